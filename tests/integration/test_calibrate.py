@@ -12,7 +12,7 @@ import pytest
 from bionic.app import main
 from bionic.study import load_study
 from bionic.workflows.calibrate import apply_calibration, load_calibration
-from bionic.workflows.doe import calibrated_study
+from bionic.workflows.calibrate import calibrated_study
 
 pytestmark = pytest.mark.engine
 

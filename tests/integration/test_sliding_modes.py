@@ -71,13 +71,18 @@ def test_halving_the_slice_spacing_changes_the_headline_metrics_by_at_most_5_per
 
 
 def test_mesh_and_sphere_bumps_agree_and_in_deck_archard_matches_the_contacts(workspace: Path, engine) -> None:
-    """The STL mesh path against the exact fixed-sphere bumps (D 3 / S 1, 16 segments): mean
-    total normal force within 2 %, friction coefficient and Archard volume within 5 %.  On the
-    mesh, the in-deck Archard integral equals the per-contact post-processing within 2 %, and
-    the engine's Finnie wear the Finnie formula applied to the contact samples within 10 %."""
+    """The STL mesh path (default tessellation: 10 um chordal tolerance) against the exact
+    fixed-sphere bumps (D 3 / S 1): mean total normal force within 2 %, force per contact patch,
+    friction coefficient and Archard volume within 5 %.  The force per (stalk sphere, bump)
+    contact is guarded within 20 % only: measured +11 %, and no tessellation brings it within
+    5 % (the engine's facet contacts, docs/sliding.md "Do they agree?").  On the mesh, the
+    in-deck Archard integral equals the per-contact post-processing within 2 %, and the
+    engine's Finnie wear the Finnie formula applied to the contact samples within 10 %."""
     common = ("plate.kind=bumped", *SHORT)
     spheres, mesh = run_all([quick(*common), quick(*common, "plate.representation=mesh")], workspace, engine)
     assert mesh["normal_force_total_mean_N"] == pytest.approx(spheres["normal_force_total_mean_N"], rel=0.02)
+    assert mesh["normal_force_per_patch_mean_N"] == pytest.approx(spheres["normal_force_per_patch_mean_N"], rel=0.05)
+    assert mesh["normal_force_per_contact_mean_N"] == pytest.approx(spheres["normal_force_per_contact_mean_N"], rel=0.20)
     assert mesh["friction_coefficient"] == pytest.approx(spheres["friction_coefficient"], rel=0.05)
     assert mesh["archard_volume_m3"] == pytest.approx(spheres["archard_volume_m3"], rel=0.05)
     assert mesh["archard_volume_deck_m3"] == pytest.approx(mesh["archard_volume_m3"], rel=0.02)

@@ -11,8 +11,12 @@ from scipy.spatial import cKDTree
 
 from bionic.errors import StudyError
 from bionic.geometry.plate import (
+    MAX_CAP_TRIANGLES,
+    CapTessellation,
     Region,
     bump_pitch_m,
+    cap_rings,
+    chordal_errors_m,
     edge_use_counts,
     nearest_triangle,
     plate_geometry,
@@ -124,8 +128,8 @@ def test_smooth_plate_has_no_bumps_and_two_triangles() -> None:
 
 
 @pytest.mark.parametrize("segments", [8, 16, 24])
-def test_bump_caps_have_the_expected_triangle_count_and_the_flat_part_the_exact_area(segments: int) -> None:
-    geom = plate_geometry(plate(bumps_in="plate", mesh_segments=segments))
+def test_uniform_caps_have_the_expected_triangle_count_and_the_flat_part_the_exact_area(segments: int) -> None:
+    geom = plate_geometry(plate(bumps_in="plate", mesh_segments=segments, mesh_chord_tolerance_um=0))
     mesh = plate_mesh(geom, segments)
     rings = rings_for(segments)
     per_bump = segments * (2 * rings - 1)
@@ -137,6 +141,125 @@ def test_bump_caps_have_the_expected_triangle_count_and_the_flat_part_the_exact_
     # bump tops at D/2, everything else at or below
     assert mesh.triangles_m[..., 2].max() == pytest.approx(1.5 * MM)
     assert mesh.triangles_m[..., 2].min() == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("tolerance_um, fine_deg", [(20.0, 40.0), (10.0, 40.0), (5.0, 25.0)])
+def test_graded_caps_have_the_ring_triangle_count_and_the_flat_part_the_exact_area(tolerance_um: float, fine_deg: float) -> None:
+    """A graded cap is an apex fan over ring 1 plus one band per pair of rings; a band between
+    rings of n and m vertices has n + m triangles (each vertex starts one)."""
+    geom = plate_geometry(plate(bumps_in="plate", mesh_chord_tolerance_um=tolerance_um, mesh_fine_angle_deg=fine_deg))
+    mesh = plate_mesh(geom, 16)
+    _, counts = cap_rings(geom.bump_radius_m, 0.0, 16, geom.tessellation)
+    per_bump = counts[0] + int(np.sum(counts[:-1] + counts[1:]))
+    assert counts[0] == 6 and counts[-1] == 16  # a hexagon around the apex; the footprint as before
+    for k in range(geom.n_bumps):
+        assert np.count_nonzero(mesh.body == k + 1) == per_bump
+    flat_area = mesh.areas_m2()[mesh.body == 0].sum()
+    polygon = 0.5 * 16 * geom.footprint_radius_m**2 * math.sin(2 * math.pi / 16)
+    assert flat_area == pytest.approx(geom.length_m * geom.width_m - geom.n_bumps * polygon, rel=1e-9)
+    assert mesh.triangles_m[..., 2].max() == pytest.approx(1.5 * MM)
+
+
+def _bump_triangles(geom, mesh, k: int) -> np.ndarray:
+    return mesh.triangles_m[mesh.body == k + 1]
+
+
+def _polar_deg(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    d = points - centre
+    return np.degrees(np.arccos(np.clip(d[..., 2] / np.linalg.norm(d, axis=-1), -1.0, 1.0)))
+
+
+@pytest.mark.parametrize("d, f, tolerance_um, fine_deg", [
+    (3.0, 0.0, 10.0, 40.0), (3.0, 0.0, 2.0, 25.0), (2.0, 0.0, 5.0, 60.0), (4.0, 0.0, 3.0, 30.0),
+    (3.0, 0.5, 5.0, 40.0), (2.975, 0.0, 1.0, 20.0), (3.0, 0.0, 5.0, 90.0),
+])
+def test_graded_cap_vertices_lie_on_the_sphere_and_facets_within_the_tolerance_where_the_stalk_touches(
+        d: float, f: float, tolerance_um: float, fine_deg: float) -> None:
+    """Every cap vertex on the bump's sphere (facets inside it); within the fine zone (polar
+    angle from the apex up to mesh_fine_angle_deg) no facet is farther than the tolerance from
+    the sphere (exact distance, relative 1e-9), and the tolerance is used (worst facet above 70 %
+    of it: the mesh is not needlessly fine)."""
+    geom = plate_geometry(plate(bump_diameter_mm=d, bump_flattening_mm=f, mesh_chord_tolerance_um=tolerance_um,
+                                mesh_fine_angle_deg=fine_deg), swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+    mesh = plate_mesh(geom, 16)
+    centre = geom.sphere_centres_m()[0]
+    tris = _bump_triangles(geom, mesh, 0)
+    assert np.allclose(np.linalg.norm(tris - centre, axis=2), geom.bump_radius_m, rtol=1e-9)
+    errors = chordal_errors_m(tris, centre, geom.bump_radius_m)
+    assert errors.min() >= -1e-15  # no facet outside the sphere
+    in_zone = _polar_deg(tris, centre).max(axis=1) <= fine_deg + 1e-9
+    assert in_zone.sum() >= 6
+    worst = errors[in_zone].max()
+    assert worst <= tolerance_um * 1e-6 * (1 + 1e-9)
+    assert worst >= 0.7 * tolerance_um * 1e-6
+    # the apex is a vertex of a hexagonal fan
+    apex = np.array([centre[0], centre[1], geom.bump_height_m])
+    assert np.count_nonzero(np.all(np.isclose(tris, apex, rtol=0, atol=1e-12), axis=2).any(axis=1)) == 6
+
+
+def test_uniform_16_segment_caps_lie_up_to_50_um_inside_the_sphere() -> None:
+    """The old default (documented in docs/sliding.md): 16 segments around a 3 mm bump, facets up
+    to 56 um inside the sphere, 29 um already in the apex fan where the stalk touches."""
+    geom = plate_geometry(plate(mesh_chord_tolerance_um=0), swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+    mesh = plate_mesh(geom, 16)
+    centre = geom.sphere_centres_m()[0]
+    tris = _bump_triangles(geom, mesh, 0)
+    errors = chordal_errors_m(tris, centre, geom.bump_radius_m)
+    apex_fan = _polar_deg(tris, centre).max(axis=1) <= 22.5 + 1e-9
+    r = geom.bump_radius_m
+    # the fan triangle's circumcircle through the apex and two ring-1 vertices (22.5 deg off the pole)
+    assert errors[apex_fan].max() == pytest.approx(r - math.sqrt(r * r - _fan_circumradius(r) ** 2), rel=1e-9)
+    assert errors[apex_fan].max() > 25e-6 and 50e-6 < errors.max() < 60e-6
+
+
+def _fan_circumradius(r: float) -> float:
+    a = np.array([0.0, 0.0, r])
+    t = math.radians(22.5)
+    b = np.array([r * math.sin(t), 0.0, r * math.cos(t)])
+    c = np.array([r * math.sin(t) * math.cos(2 * math.pi / 16), r * math.sin(t) * math.sin(2 * math.pi / 16), r * math.cos(t)])
+    ab, bc, ca = np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)
+    return ab * bc * ca / (2 * np.linalg.norm(np.cross(b - a, c - a)))
+
+
+def test_chordal_error_of_a_small_inscribed_triangle_is_its_circumradius_squared_over_2R() -> None:
+    r, rho = 1.5e-3, 0.1e-3
+    z = math.sqrt(r * r - rho * rho)
+    tri = np.array([[[rho * math.cos(a), rho * math.sin(a), z] for a in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)]])
+    assert chordal_errors_m(tri, np.zeros(3), r)[0] == pytest.approx(r - z, rel=1e-9)
+    assert r - z == pytest.approx(rho * rho / (2 * r), rel=1e-2)
+    # an obtuse triangle: the deepest point is the middle of its longest edge
+    obtuse = np.array([[[-rho, 0.0, z], [rho, 0.0, z], [0.0, 0.1 * rho, math.sqrt(r * r - 0.01 * rho * rho)]]])
+    edge_mid = np.array([0.0, 0.0, z])
+    assert chordal_errors_m(obtuse, np.zeros(3), r)[0] == pytest.approx(r - np.linalg.norm(edge_mid), rel=1e-9)
+
+
+def test_the_worst_facet_error_follows_the_tolerance_and_the_fine_triangles_its_inverse() -> None:
+    """Chordal error ~ edge^2 / R: an 8 x smaller tolerance gives an 8 x smaller worst facet error
+    and about 8 x the triangles in the fine zone (within 30 %: whole rings)."""
+    errors, counts = [], []
+    for tol in (4.0, 0.5):
+        geom = plate_geometry(plate(mesh_chord_tolerance_um=tol, mesh_fine_angle_deg=30),
+                              swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+        assert geom.tessellation == CapTessellation(tol * 1e-6, math.radians(30))
+        tris = _bump_triangles(geom, plate_mesh(geom, 16), 0)
+        centre = geom.sphere_centres_m()[0]
+        zone = _polar_deg(tris, centre).max(axis=1) <= 30 + 1e-9
+        errors.append(chordal_errors_m(tris[zone], centre, geom.bump_radius_m).max())
+        counts.append(int(zone.sum()))
+    assert errors[0] / errors[1] == pytest.approx(8.0, rel=0.3)
+    assert counts[1] / counts[0] == pytest.approx(8.0, rel=0.3)
+
+
+def test_tessellation_fields_are_validated_naming_the_field() -> None:
+    with pytest.raises(StudyError, match=r"plate\.mesh_chord_tolerance_um = 0\.1"):
+        plate(mesh_chord_tolerance_um=0.1)
+    with pytest.raises(StudyError, match=r"plate\.mesh_fine_angle_deg"):
+        plate(mesh_fine_angle_deg=0)
+    with pytest.raises(StudyError, match=r"plate\.mesh_chord_tolerance_um = 0\.2: \d+ triangles per bump"):
+        geom = plate_geometry(plate(mesh_chord_tolerance_um=0.2, mesh_fine_angle_deg=90, bump_diameter_mm=4.0),
+                              swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+        plate_mesh(geom, 16)
+    assert MAX_CAP_TRIANGLES >= 10000
 
 
 def test_top_surface_is_open_only_along_the_plate_outline() -> None:
@@ -171,7 +294,8 @@ def test_solid_plate_is_watertight_with_the_right_volume(kind: str) -> None:
 
 
 def test_finer_tessellation_converges_to_the_sphere_volume() -> None:
-    geom = plate_geometry(plate(bumps_in="swept"), swept=Region(-3 * MM, 3 * MM, -3 * MM, 3 * MM), reach_m=0.0)
+    geom = plate_geometry(plate(bumps_in="swept", mesh_chord_tolerance_um=0),
+                          swept=Region(-3 * MM, 3 * MM, -3 * MM, 3 * MM), reach_m=0.0)
     errors = []
     for segments in (8, 16, 32):
         solid = plate_mesh(geom, segments, solid=True)
@@ -183,16 +307,17 @@ def test_finer_tessellation_converges_to_the_sphere_volume() -> None:
     assert errors[0] / errors[1] > 3.0 and errors[1] / errors[2] > 3.0
 
 
-def test_flattened_bumps_are_lower_caps_of_the_same_sphere() -> None:
-    geom = plate_geometry(plate(bump_flattening_mm=0.5, bumps_in="plate"))
+@pytest.mark.parametrize("tolerance_um", [0.0, 10.0])
+def test_flattened_bumps_are_lower_caps_of_the_same_sphere(tolerance_um: float) -> None:
+    geom = plate_geometry(plate(bump_flattening_mm=0.5, bumps_in="plate", mesh_chord_tolerance_um=tolerance_um))
     assert geom.bump_height_m == pytest.approx(1.0 * MM)
     assert np.allclose(geom.sphere_centres_m()[:, 2], -0.5 * MM)
     mesh = plate_mesh(geom, 16)
-    caps = mesh.triangles_m[mesh.body > 0].reshape(-1, 3)
-    centres = np.repeat(geom.sphere_centres_m(), 16 * (2 * rings_for(16) - 1) * 3, axis=0)
-    radii = np.linalg.norm(caps - centres, axis=1)
+    caps = mesh.triangles_m[mesh.body > 0]
+    centres = geom.sphere_centres_m()[mesh.body[mesh.body > 0] - 1]
+    radii = np.linalg.norm(caps - centres[:, None, :], axis=2)
     assert np.allclose(radii, 1.5 * MM, rtol=1e-9)  # every cap vertex lies on the bump's sphere
-    assert caps[:, 2].max() == pytest.approx(1.0 * MM)
+    assert caps[..., 2].max() == pytest.approx(1.0 * MM)
 
 
 def test_ascii_stl_round_trips_in_millimetres() -> None:

@@ -32,6 +32,7 @@ from bionic.errors import StudyError
 from bionic.study.sliding import PlateSection
 
 MM = 1.0e-3
+UM = 1.0e-6
 FLAT_BODY = 0
 #: Names of the plate files in a run folder (fixed identifiers; documented in docs/sliding.md).
 PLATE_STL = "plate.stl"
@@ -67,6 +68,7 @@ class PlateGeometry:
     row_direction: Literal["x", "y"]
     centres_xy_m: np.ndarray = field(repr=False)  # (K, 2) bump centres on the surface
     region: Region | None = None
+    tessellation: "CapTessellation" = field(default_factory=lambda: CapTessellation())
 
     @property
     def n_bumps(self) -> int:
@@ -110,6 +112,36 @@ class PlateGeometry:
             "bump_gap_m": self.pitch_m - 2 * self.footprint_radius_m if self.n_bumps else 0.0,
             "plate_length_m": self.length_m, "plate_width_m": self.width_m,
         }
+
+
+@dataclass(frozen=True)
+class CapTessellation:
+    """How a bump cap is triangulated (every vertex on the bump's sphere, so every facet lies
+    inside it by its chordal error).
+
+    ``chord_tolerance_m == 0``: uniform latitude rings (``segments`` around, ``segments / 4``
+    rings, the apex a vertex shared by a fan of ``segments`` triangles).  ``> 0``: graded rings:
+    up to the polar angle ``fine_angle_rad`` (from the apex, where the stalk touches) every
+    facet's chordal error - the largest distance between the facet and the sphere - stays
+    within the tolerance (near-equilateral triangles, a hexagon around the apex, the number of
+    vertices per ring growing with the polar angle); below it the triangles grow by
+    ``growth`` x their size per unit arc length up to the base ring of ``segments`` vertices.
+    """
+
+    chord_tolerance_m: float = 0.0
+    fine_angle_rad: float = math.radians(40.0)
+    growth: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not (self.chord_tolerance_m >= 0 and math.isfinite(self.chord_tolerance_m)):
+            raise StudyError(f"plate.mesh_chord_tolerance_um = {self.chord_tolerance_m / UM}: must be >= 0")
+        if not 0 < self.fine_angle_rad <= math.pi / 2:
+            raise StudyError(f"plate.mesh_fine_angle_deg = {math.degrees(self.fine_angle_rad)}: must be in (0, 90]")
+
+    @classmethod
+    def of(cls, plate: PlateSection) -> "CapTessellation":
+        """The tessellation a study's plate section asks for."""
+        return cls(plate.mesh_chord_tolerance_um * UM, math.radians(plate.mesh_fine_angle_deg))
 
 
 def bump_pitch_m(plate: PlateSection) -> float:
@@ -173,7 +205,7 @@ def plate_geometry(plate: PlateSection, kind: Literal["smooth", "bumped"] | None
                 + (" within the swept strip" if region is not None else "")
             )
     return PlateGeometry(chosen, length, width, plate.thickness_mm * MM, d, pitch, f,
-                         plate.row_direction, centres, region)
+                         plate.row_direction, centres, region, CapTessellation.of(plate))
 
 
 # --------------------------------------------------------------------------------------------
@@ -211,9 +243,13 @@ def rings_for(segments: int) -> int:
     return max(2, int(round(segments / 4)))
 
 
-def _cap(centre: np.ndarray, radius: float, flattening: float, segments: int, phase: float) -> tuple[np.ndarray, np.ndarray]:
+def _cap(centre: np.ndarray, radius: float, flattening: float, segments: int, phase: float,
+         tessellation: CapTessellation | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Triangles of one spherical cap above z = 0 (every vertex on the sphere) and its base ring
-    (segments, 3) at z = 0."""
+    (segments, 3) at z = 0: uniform rings, or graded rings with a chordal tolerance."""
+    if tessellation is not None and tessellation.chord_tolerance_m > 0:
+        thetas, counts = cap_rings(radius, flattening, segments, tessellation)
+        return _graded_cap(centre, radius, flattening, thetas, counts)
     rings = rings_for(segments)
     theta_max = math.acos(min(1.0, flattening / radius)) if radius > 0 else 0.0
     phis = phase + 2 * math.pi * np.arange(segments) / segments
@@ -236,6 +272,138 @@ def _cap(centre: np.ndarray, radius: float, flattening: float, segments: int, ph
             tris.append((upper[j], lower[j], lower[jn]))
             tris.append((upper[j], lower[jn], upper[jn]))
     return np.array(tris, dtype=float), levels[-1]
+
+
+#: refuse tessellations finer than this many triangles per bump (the engine's cost per step grows
+#: with the triangle count, docs/sliding.md "Cost")
+MAX_CAP_TRIANGLES = 20000
+#: target edge = SAFETY x the equilateral edge whose chordal error is the tolerance (the rings'
+#: mismatched vertex counts make some triangles less regular; checked by `chordal_errors_m`)
+_EDGE_SAFETY = 0.9
+
+
+def cap_rings(radius: float, flattening: float, segments: int,
+              tessellation: CapTessellation) -> tuple[np.ndarray, np.ndarray]:
+    """Polar angles (from the apex) and vertex counts of the graded rings of a cap, apex
+    excluded; the last ring is the footprint (polar angle acos(f / R), ``segments`` vertices).
+
+    Target edge length L(theta): in the fine zone the edge of an equilateral triangle whose
+    chordal error is the tolerance, L_f = sqrt(3) sqrt(2 R tol - tol^2) (x a safety factor);
+    beyond it L grows by ``growth`` per unit arc length up to the footprint's chord
+    L_c = 2 r_foot sin(pi / segments).  Ring spacing sqrt(3)/2 L / R (equilateral rows), placed
+    by equidistributing the integral of 1 / spacing so the last ring falls on the footprint;
+    vertices per ring ceil(2 pi R sin(theta) / L), at least 6; the footprint ring has ``segments``
+    vertices, or more when the fine zone reaches it (the flat part is triangulated against it)."""
+    r, tol = radius, tessellation.chord_tolerance_m
+    theta_max = math.acos(min(1.0, flattening / r))
+    r_foot = r * math.sin(theta_max)
+    coarse = 2 * r_foot * math.sin(math.pi / segments)
+    fine = _EDGE_SAFETY * math.sqrt(3.0) * math.sqrt(max(2 * r * tol - tol * tol, 0.0))
+    fine = min(fine, coarse)
+
+    def edge(theta: np.ndarray) -> np.ndarray:
+        return np.minimum(coarse, fine + tessellation.growth * r * np.maximum(theta - tessellation.fine_angle_rad, 0.0))
+
+    grid = np.linspace(0.0, theta_max, 4097)
+    density = 1.0 / (0.5 * math.sqrt(3.0) * edge(grid) / r)  # rings per radian
+    cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(grid))])
+    n_rings = max(2, int(math.ceil(cumulative[-1] - 1e-9)))
+    thetas = np.interp(np.arange(1, n_rings + 1) * cumulative[-1] / n_rings, cumulative, grid)
+    thetas[-1] = theta_max
+    # the spacing actually used is at most the target; the edge follows the spacing
+    counts = np.maximum(6, np.ceil(2 * math.pi * r * np.sin(thetas) / edge(thetas) - 1e-9)).astype(int)
+    # in the fine zone 6k vertices on ring k: the rows of a hexagonal (geodesic) lattice, whose
+    # triangles stay near-equilateral (rings with other count steps make near-square quads)
+    fine_rings = thetas <= tessellation.fine_angle_rad + 1e-12
+    hexagonal = 6 * np.arange(1, len(thetas) + 1)
+    counts = np.where(fine_rings, np.maximum(counts, hexagonal), counts)
+    # the footprint ring: ``segments`` vertices, more where the fine zone reaches the footprint
+    counts[-1] = max(segments, int(math.ceil(math.pi / math.asin(min(1.0, edge(np.array([theta_max]))[0] / (2 * r_foot))) - 1e-9)))
+    n_triangles = int(counts[0] + np.sum(counts[:-1] + counts[1:]))
+    if n_triangles > MAX_CAP_TRIANGLES:
+        raise StudyError(
+            f"plate.mesh_chord_tolerance_um = {tol / UM:g}: {n_triangles} triangles per bump (at most "
+            f"{MAX_CAP_TRIANGLES}); use a larger tolerance or a smaller plate.mesh_fine_angle_deg "
+            f"({math.degrees(tessellation.fine_angle_rad):g})"
+        )
+    return thetas, counts
+
+
+def _circumradius(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    """Circumradius of the triangle abc (sets a facet's chordal error: ~rho^2 / 2R)."""
+    ab, bc, ca = np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)
+    area2 = np.linalg.norm(np.cross(b - a, c - a))
+    return math.inf if area2 <= 0 else ab * bc * ca / (2.0 * area2)
+
+
+def _band(upper: np.ndarray, lower: np.ndarray) -> list:
+    """Triangles between two closed rings of vertices (both counter-clockwise in phi, starting
+    near phi = 0; outward normals): walk both rings at once, each step closing whichever of the
+    two candidate triangles has the smaller circumradius (so the smaller chordal error), which
+    keeps the triangles near-equilateral where the vertex counts differ."""
+    nu, nl = len(upper), len(lower)
+    tris = []
+    i = j = 0
+    while i < nu or j < nl:
+        if i < nu and j < nl:
+            advance_upper = (_circumradius(upper[i], lower[j], upper[(i + 1) % nu])
+                             < _circumradius(upper[i], lower[j], lower[(j + 1) % nl]))
+        else:
+            advance_upper = i < nu
+        if advance_upper:
+            tris.append((upper[i], lower[j % nl], upper[(i + 1) % nu]))
+            i += 1
+        else:
+            tris.append((upper[i % nu], lower[j], lower[(j + 1) % nl]))
+            j += 1
+    return tris
+
+
+def _graded_cap(centre: np.ndarray, radius: float, flattening: float, thetas: np.ndarray,
+                counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cap from its rings: apex fan, then bands between consecutive rings.  Ring k is turned
+    by half its vertex spacing on every other ring (rows of near-equilateral triangles); the
+    footprint ring starts at phi = 0 like the uniform one."""
+    top = np.array([centre[0], centre[1], radius - flattening])
+    rings = []
+    n_rings = len(thetas)
+    for k, (theta, n) in enumerate(zip(thetas, counts)):
+        last = k == n_rings - 1
+        phase = 0.0 if last or (n_rings - 1 - k) % 2 == 0 else math.pi / n
+        phi = phase + 2 * math.pi * np.arange(n) / n
+        rho = radius * math.sin(theta)
+        z = 0.0 if last else radius * math.cos(theta) - flattening
+        rings.append(np.column_stack([centre[0] + rho * np.cos(phi), centre[1] + rho * np.sin(phi), np.full(n, z)]))
+    first, n0 = rings[0], len(rings[0])
+    tris = [(top, first[j], first[(j + 1) % n0]) for j in range(n0)]
+    for k in range(n_rings - 1):
+        tris += _band(rings[k], rings[k + 1])
+    return np.array(tris, dtype=float), rings[-1]
+
+
+def chordal_errors_m(triangles_m: np.ndarray, centre_m: np.ndarray, radius_m: float) -> np.ndarray:
+    """Per triangle, the largest depth of the facet inside the sphere (centre, radius): R minus
+    the distance from the centre to the nearest point of the triangle (0 for a triangle whose
+    vertices lie on the sphere and which is a point; negative where a facet lies outside)."""
+    t = np.asarray(triangles_m, dtype=float)
+    p = np.asarray(centre_m, dtype=float)[None, :]
+    a, b, c = t[:, 0], t[:, 1], t[:, 2]
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    d = np.einsum("ij,ij->i", p - a, n)
+    q = p - d[:, None] * n  # projection of the centre onto each facet's plane
+    inside = np.ones(len(t), dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ij,ij->i", np.cross(v - u, q - u), n) >= 0
+
+    def segment_distance(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        e = v - u
+        s = np.clip(np.einsum("ij,ij->i", p - u, e) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
+        return np.linalg.norm(p - (u + s[:, None] * e), axis=1)
+
+    edges = np.minimum(np.minimum(segment_distance(a, b), segment_distance(b, c)), segment_distance(c, a))
+    nearest = np.where(inside, np.abs(d), edges)
+    return radius_m - nearest
 
 
 def _outline(length: float, width: float, spacing: float) -> np.ndarray:
@@ -271,10 +439,14 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
         spacing = math.inf  # a smooth plate without fill points: its four corners, two triangles
     outline = _outline(geom.length_m, geom.width_m, spacing)
     caps, rings = [], []
-    for cx, cy in geom.centres_xy_m:
-        tris, ring = _cap(np.array([cx, cy]), geom.bump_radius_m, geom.flattening_m, segments, phase=0.0)
-        caps.append(tris)
-        rings.append(ring[:, :2])
+    n_ring = segments
+    if geom.n_bumps:  # every bump has the same cap: triangulate it once, then translate it
+        cap, ring = _cap(np.zeros(2), geom.bump_radius_m, geom.flattening_m, segments, phase=0.0,
+                         tessellation=geom.tessellation)
+        n_ring = len(ring)
+        for cx, cy in geom.centres_xy_m:
+            caps.append(cap + np.array([cx, cy, 0.0]))
+            rings.append(ring[:, :2] + np.array([cx, cy]))
     points = [outline] + rings
     if flat_cell_m > 0:
         nx = int(math.floor(geom.length_m / flat_cell_m))
@@ -292,8 +464,8 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
     centroids = pts[simplices].mean(axis=1)
     if geom.n_bumps:
         dist = np.min(np.linalg.norm(centroids[:, None, :] - geom.centres_xy_m[None, :, :], axis=2), axis=1)
-        simplices = simplices[dist > r_foot * math.cos(math.pi / segments) * 0.999]
-        _check_rings(simplices, len(outline), len(geom.centres_xy_m), segments)
+        simplices = simplices[dist > r_foot * math.cos(math.pi / n_ring) * 0.999]
+        _check_rings(simplices, len(outline), len(geom.centres_xy_m), n_ring)
     flat = pts[simplices]
     # orient counter-clockwise seen from +z
     cross = (flat[:, 1, 0] - flat[:, 0, 0]) * (flat[:, 2, 1] - flat[:, 0, 1]) - \
@@ -373,15 +545,20 @@ def triangle_table(mesh: PlateMesh):  # -> pandas.DataFrame
 
 
 def edge_use_counts(mesh: PlateMesh, decimals: int = 12) -> dict[tuple, int]:
-    """How many triangles use each (undirected) edge; a closed surface uses each exactly twice."""
-    counts: dict[tuple, int] = {}
+    """How many triangles use each (undirected) edge; a closed surface uses each exactly twice.
+    Keys: the edge's two vertices (rounded to ``decimals``), in lexicographic order."""
     rounded = np.round(mesh.triangles_m, decimals)
-    for t in rounded:
-        verts = [tuple(v) for v in t]
-        for a, b in ((0, 1), (1, 2), (2, 0)):
-            key = tuple(sorted((verts[a], verts[b])))
-            counts[key] = counts.get(key, 0) + 1
-    return counts
+    a = rounded[:, [0, 1, 2]].reshape(-1, 3)
+    b = rounded[:, [1, 2, 0]].reshape(-1, 3)
+    # lexicographic a > b -> swap, so each undirected edge has one key
+    greater = np.zeros(len(a), dtype=bool)
+    decided = np.zeros(len(a), dtype=bool)
+    for k in range(3):
+        greater |= ~decided & (a[:, k] > b[:, k])
+        decided |= a[:, k] != b[:, k]
+    lo, hi = np.where(greater[:, None], b, a), np.where(greater[:, None], a, b)
+    keys, counts = np.unique(np.hstack([lo, hi]), axis=0, return_counts=True)
+    return {(tuple(k[:3]), tuple(k[3:])): int(n) for k, n in zip(keys.tolist(), counts)}
 
 
 def nearest_triangle(centroids_m: np.ndarray, triangle_body: np.ndarray, points_m: np.ndarray,

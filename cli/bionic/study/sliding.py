@@ -45,7 +45,20 @@ class PlateSection(Section):
     representation: Literal["spheres", "mesh"] = field(
         "spheres", "engine representation of bumps: fixed spheres (exact, fast) or an STL mesh"
     )
-    mesh_segments: int = field(16, "tessellation: segments around a bump in the STL mesh", ge=6, le=128)
+    mesh_segments: int = field(
+        16, "tessellation: vertices around a bump's footprint in the STL mesh (all rings with "
+        "mesh_chord_tolerance_um = 0)", ge=6, le=128
+    )
+    mesh_chord_tolerance_um: float = field(
+        10.0, "tessellation: largest distance between a cap facet and the bump's sphere [um] up to "
+        "mesh_fine_angle_deg from the apex (graded rings, vertices on the sphere); 0 = uniform rings "
+        "of mesh_segments (facets up to ~50 um inside the sphere at 16); measured best per-contact "
+        "agreement with the spheres at 10 (docs/sliding.md)", ge=0, le=100
+    )
+    mesh_fine_angle_deg: float = field(
+        25.0, "tessellation: polar angle from a bump's apex [deg] within which the chordal tolerance "
+        "holds (where the stalk touches: up to 18 deg at D 3 / S 1; coarser below it)", gt=0, le=90
+    )
     mesh_flat_cell_mm: float = field(
         0.0, "spacing of fill points of the flat part of the engine mesh [mm]; 0 = as few triangles as possible", ge=0
     )
@@ -61,6 +74,11 @@ class PlateSection(Section):
             raise ValueError(
                 f"bump_flattening_mm = {self.bump_flattening_mm}: must be below half the bump "
                 f"diameter ({self.bump_diameter_mm / 2} mm)"
+            )
+        if 0 < self.mesh_chord_tolerance_um < 0.2:
+            raise ValueError(
+                f"mesh_chord_tolerance_um = {self.mesh_chord_tolerance_um}: must be 0 (uniform rings) "
+                f"or at least 0.2 um (finer meshes cost thousands of triangles per bump)"
             )
         if self.bump_diameter_mm >= min(self.length_mm, self.width_mm):
             raise ValueError(

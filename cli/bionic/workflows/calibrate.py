@@ -391,3 +391,12 @@ def apply_calibration(study: Study, study_dir: Path) -> Study:
     a = st.slice_spacing_mm * MM
     return study.with_values({KN_PATH: float(data["EI_N_m2"]) / (second * a),
                               KT_PATH: float(data["GA_N"]) / (area * a)})
+
+
+def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
+    """(the study with the calibrated bond stiffness, True) if `bionic calibrate` wrote a
+    calibration into the study folder, else (the study unchanged, False).  What `bionic doe`,
+    `bionic optimize` and `bionic simulate` run with."""
+    if load_calibration(study_dir) is None:
+        return study, False
+    return apply_calibration(study, study_dir), True

@@ -29,6 +29,7 @@ from bionic.engine.run import RunSpec, prepare_run
 from bionic.errors import BionicError, DataError, StudyError
 from bionic.files import write_csv, write_json
 from bionic.study import Study
+from bionic.workflows.calibrate import calibrated_study
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.commands.common import Session
@@ -178,17 +179,6 @@ def default_providers() -> tuple[SpecProvider, MetricsReader]:
     except ImportError as exc:  # the sliding workflow is not installed in this checkout
         raise BionicError(f"the sliding simulation (bionic.workflows.sliding) is not available: {exc}") from None
     return sliding_spec, read_sliding_metrics
-
-
-def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
-    """The study with the calibrated bond stiffness if `bionic calibrate` has run, else as is."""
-    try:
-        from bionic.workflows.calibrate import apply_calibration, load_calibration
-    except ImportError:
-        return study, False
-    if load_calibration(study_dir) is None:
-        return study, False
-    return apply_calibration(study, study_dir), True
 
 
 def run_doe(session: "Session", spec_provider: SpecProvider | None = None,

@@ -24,6 +24,7 @@ from bionic.errors import DataError, DesignError, StudyError
 from bionic.report import rsm_plots
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.workflows import doe as doe_flow
+from bionic.workflows.calibrate import calibrated_study
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.commands.common import Session
@@ -413,7 +414,7 @@ def confirm(session: "Session", report: OptimizeReport, runs: int,
         default_spec, default_reader = doe_flow.default_providers()
         spec_provider = spec_provider or default_spec
         metrics_reader = metrics_reader or default_reader
-    base, _ = doe_flow.calibrated_study(study, session.study_dir)
+    base, _ = calibrated_study(study, session.study_dir)
     studies = {int(r["run"]): doe_flow.point_study(base, r, factors) for _, r in table.iterrows()}
     results = doe_flow.run_design(session, table, lambda r: spec_provider(studies[int(r["run"])], int(r["seed"])),
                                   metrics_reader, label=f"confirm {study.name}")

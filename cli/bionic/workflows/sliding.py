@@ -37,6 +37,7 @@ from bionic.geometry.plate import (
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.study import Study
 from bionic.study.stalk import StalkSection
+from bionic.workflows.calibrate import calibrated_study
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.commands.common import Session
@@ -492,18 +493,6 @@ HEADLINE = (
 )
 
 
-def with_calibration(study: Study, study_dir: Path) -> tuple[Study, bool]:
-    """The study with the calibrated bond stiffness if `bionic calibrate` wrote a calibration
-    into the study folder, else unchanged."""
-    try:
-        from bionic.workflows.calibrate import apply_calibration, load_calibration
-    except ImportError:
-        return study, False
-    if load_calibration(study_dir) is None:
-        return study, False
-    return apply_calibration(study, study_dir), True
-
-
 def plate_cad_stl(study: Study, kind: str) -> bytes:
     """The whole plate (all bumps, closed solid with the study's thickness) as a binary STL in
     mm for CAD: the design's plate, not restricted to the strip the stalk sweeps."""
@@ -520,7 +509,7 @@ def simulate(session: "Session", plate_kind: Literal["smooth", "bumped"] | None 
     study = session.study
     if plate_kind is not None:
         study = study.with_values({"plate.kind": plate_kind})
-    study, calibrated = with_calibration(study, session.study_dir)
+    study, calibrated = calibrated_study(study, session.study_dir)
     spec = sliding_spec(study, seed)
     folder = prepare_run(spec, session.workspace, study.name, session.profile)
     outcomes = session.executor().run([folder], force=session.force, label=f"simulate {study.plate.kind}")
