@@ -62,6 +62,17 @@ def test_run_folders_stay_inside_the_workspace(tmp_path: Path, part: str) -> Non
         safe_folder(tmp_path, "study", part)
 
 
+def test_a_symlink_inside_the_workspace_cannot_lead_a_run_folder_out(tmp_path: Path) -> None:
+    """A study folder that is a symlink to somewhere else is refused (the path is resolved)."""
+    workspace, outside = tmp_path / "runs", tmp_path / "elsewhere"
+    workspace.mkdir()
+    outside.mkdir()
+    (workspace / "study").symlink_to(outside, target_is_directory=True)
+    with pytest.raises(SecurityError, match="outside the workspace"):
+        safe_folder(workspace, "study", "sliding")
+    assert safe_folder(workspace, "other", "sliding") == workspace.resolve() / "other" / "sliding"
+
+
 def test_run_file_names_are_plain(tmp_path: Path) -> None:
     with pytest.raises(SecurityError, match="plain file name"):
         RunSpec(kind="probe", template="probe.lmp.j2", params={}, inputs={"../escape.stl": "x"})
