@@ -94,6 +94,21 @@ def test_amplitude_spectrum_recovers_a_sine_to_1e9() -> None:
     assert amp[far].max() < 1e-9  # Hann: leakage of on-bin tones stays in the neighbouring bins
 
 
+def test_zero_padded_spectrum_finds_an_off_bin_peak() -> None:
+    """A 50 Hz sine over 0.035 s (bins 28.6 Hz apart): unpadded the peak sits on a bin (57 Hz);
+    padded 8 x within an eighth of a bin of 50 Hz, the on-bin values unchanged (1e-12)."""
+    t = np.arange(350) / 10000.0
+    x = 0.07 * np.sin(2 * np.pi * 50.0 * t)
+    f1, a1 = fg.amplitude_spectrum(t, x)
+    f8, a8 = fg.amplitude_spectrum(t, x, pad=8)
+    resolution = 1.0 / (t.size * (t[1] - t[0]))
+    assert abs(f1[np.argmax(a1)] - 50.0) > resolution / 4
+    assert abs(f8[np.argmax(a8)] - 50.0) <= resolution / 8
+    assert np.allclose(a8[::8][: a1.size], a1, rtol=0, atol=1e-12)
+    with pytest.raises(DataError, match="pad"):
+        fg.amplitude_spectrum(t, x, pad=0)
+
+
 def test_spectrum_figure_and_bad_sampling(tmp_path: Path) -> None:
     series = {"smooth": _series(0.01, 40.0, 0.5), "bumped": _series(0.05, 120.0, 0.17)}
     fig = fg.spectrum_figure(series, max_frequency_Hz=300)

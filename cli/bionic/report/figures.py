@@ -151,12 +151,18 @@ def plot_sliding_time_series(series: Mapping[str, pd.DataFrame], path: Path) -> 
     return save_figure(sliding_time_series_figure(series), path)
 
 
-def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float],
+                       pad: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Single-sided amplitude spectrum of a uniformly sampled signal (mean removed, Hann window).
 
     The window's coherent gain is divided out, so a sine of amplitude A on a frequency bin shows
-    a peak of height A. Returns (frequency [Hz], amplitude [units of `values`]).
+    a peak of height A. ``pad`` > 1 zero-pads to ``pad`` x the length: the same spectrum
+    interpolated between bins, so an off-bin peak shows at its frequency (as the metric
+    `vibration_frequency_Hz` finds it, 8 x padded). Returns (frequency [Hz], amplitude [units
+    of `values`]).
     """
+    if not (isinstance(pad, int) and 1 <= pad <= 64):
+        raise DataError(f"spectrum: pad = {pad!r}: must be an integer in [1, 64]")
     t = np.asarray(time_s, float)
     x = np.asarray(values, float)
     if t.ndim != 1 or t.shape != x.shape:
@@ -170,23 +176,29 @@ def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float]) -> tupl
     if step <= 0 or np.max(np.abs(dt - step)) > 1e-6 * step:
         raise DataError(f"spectrum: samples must be uniformly spaced in time (median step {step:g} s)")
     window = get_window("hann", x.size, fftbins=True)  # periodic Hann: exact for on-bin tones
-    spectrum = np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
+    n = pad * x.size
+    spectrum = np.abs(np.fft.rfft((x - x.mean()) * window, n=n)) / window.sum()
     spectrum[1:] *= 2.0
-    if x.size % 2 == 0:
+    if n % 2 == 0:
         spectrum[-1] /= 2.0  # the Nyquist bin has no mirror image
-    return np.fft.rfftfreq(x.size, step), spectrum
+    return np.fft.rfftfreq(n, step), spectrum
+
+
+#: zero padding of the plotted spectra: the metric's (bionic.metrics.sliding.vibration)
+SPECTRUM_PAD = 8
 
 
 def spectrum_figure(series: Mapping[str, pd.DataFrame], column: str = "displacement_mm",
                     unit: str = "mm", max_frequency_Hz: float | None = None, title: str | None = None) -> Figure:
-    """Amplitude spectrum of one column (default: the stalk's normal displacement) per case."""
+    """Amplitude spectrum of one column (default: the stalk's normal displacement) per case,
+    zero-padded like the metric so the labelled peak is the metric's frequency."""
     if not series:
         raise DataError("spectrum figure: no series given")
     fig, axes = _new()
     ax = axes[0, 0]
     for i, (label, frame) in enumerate(series.items()):
         _require(frame, ("time_s", column), f"spectrum '{label}'")
-        freq, amp = amplitude_spectrum(frame["time_s"].to_numpy(), frame[column].to_numpy())
+        freq, amp = amplitude_spectrum(frame["time_s"].to_numpy(), frame[column].to_numpy(), pad=SPECTRUM_PAD)
         peak = int(np.argmax(amp[1:]) + 1) if amp.size > 1 else 0
         ax.plot(freq, amp, color=_color(label, i), lw=0.9,
                 label=f"{label} (peak {amp[peak]:.3g} {unit} at {freq[peak]:.4g} Hz)")

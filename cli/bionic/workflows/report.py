@@ -240,13 +240,15 @@ class _Builder:
             limit = _spectrum_limit([run for _, run in runs], series)
             self.figure(fg.plot_spectrum, "sliding_spectrum.png", series, max_frequency_Hz=limit,
                         title="Amplitude spectrum of the stalk's normal displacement (Hann window)")
-            s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in (b)"))
+            s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in (b), zero-padded 8 x "
+                                "(interpolated between bins, as for vibration_frequency_Hz)"))
             table = pd.concat([f.assign(case=c) for c, f in series.items()], ignore_index=True)
             s.items.append(Item(self.csv(table[["case", "time_s", "normal_force_N", "displacement_mm"]],
                                          "sliding_time_series.csv"), "the plotted time series", inline=False))
             spectra = []
             for c, f in series.items():
-                freq, amp = fg.amplitude_spectrum(f["time_s"].to_numpy(), f["displacement_mm"].to_numpy())
+                freq, amp = fg.amplitude_spectrum(f["time_s"].to_numpy(), f["displacement_mm"].to_numpy(),
+                                                  pad=fg.SPECTRUM_PAD)
                 spectra.append(pd.DataFrame({"case": c, "frequency_Hz": freq, "amplitude_mm": amp}))
             s.items.append(Item(self.csv(pd.concat(spectra, ignore_index=True), "sliding_spectrum.csv"),
                                 "the plotted spectra", inline=False))
