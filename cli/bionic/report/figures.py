@@ -300,16 +300,22 @@ def wear_map_figure(points_mm: np.ndarray, triangles: np.ndarray, values: np.nda
     polys = PolyCollection(pts[tri][:, :, :2], array=vals, cmap="inferno", edgecolors="face", linewidths=0.3)
     ax.add_collection(polys)
     ax.autoscale_view()
+    _finish_top_view(fig, ax, polys, label, title, extent_mm)
+    ax.grid(False)
+    return fig
+
+
+def _finish_top_view(fig: Figure, ax: Any, mappable: Any, label: str, title: str,
+                     extent_mm: tuple[float, float, float, float] | None) -> None:
+    """Common frame of the plate's top views: shown region, equal axes in mm, colour bar."""
     if extent_mm is not None:
         ax.set_xlim(extent_mm[0], extent_mm[1])
         ax.set_ylim(extent_mm[2], extent_mm[3])
     ax.set_aspect("equal")
-    fig.colorbar(polys, ax=ax, label=label)
+    fig.colorbar(mappable, ax=ax, label=label)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_title(title)
-    ax.grid(False)
-    return fig
 
 
 def _map_size(box: Sequence[float], width: float = 9.0) -> tuple[float, float]:
@@ -343,14 +349,7 @@ def bump_map_figure(bumps: pd.DataFrame, value: str, *, label: str, diameter_mm:
         for x, y, v in zip(bumps["x_mm"], bumps["y_mm"], bumps[value]):
             ax.add_patch(Circle((x, y), diameter_mm / 2, color=scatter.cmap(norm(v))))
         ax.autoscale_view()
-    if extent_mm is not None:
-        ax.set_xlim(extent_mm[0], extent_mm[1])
-        ax.set_ylim(extent_mm[2], extent_mm[3])
-    ax.set_aspect("equal")
-    fig.colorbar(scatter, ax=ax, label=label)
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
-    ax.set_title(title)
+    _finish_top_view(fig, ax, scatter, label, title, extent_mm)
     return fig
 
 
