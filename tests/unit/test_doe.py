@@ -318,6 +318,22 @@ def test_run_doe_writes_results_with_every_column(tmp_path: Path) -> None:
     assert summary["design_runs"] == 10 and summary["baseline"] == pytest.approx(0.5001)
 
 
+def test_the_baseline_starts_first_and_results_keep_the_table_order(tmp_path: Path) -> None:
+    """The costliest run (smooth baseline, last row) is handed to the executor first; the
+    results still list the runs in the design's order, each with its own folder's metrics."""
+    session = _session(tmp_path, ["design.center_points=1"])
+    result = doe_flow.run_doe(session, _fake_spec, _fake_metrics)
+    table = pd.read_csv(result.files["results"])
+    (submitted,) = session._executor.calls
+    baseline_folder = Path(table.loc[table.point_type == "baseline", "run_folder"].iloc[0])
+    assert submitted[0] == baseline_folder and table.point_type.iloc[-1] == "baseline"
+    assert [str(f) for f in submitted[1:]] == list(table.run_folder.iloc[:-1])
+    assert list(table.run) == list(range(1, len(table) + 1))
+    for _, row in table.iterrows():  # each row's metrics come from its own folder
+        assert row.normal_force_total_mean_N == pytest.approx(_fake_metrics(Path(row.run_folder))["normal_force_total_mean_N"])
+    assert doe_flow.execution_order(pd.DataFrame({"x": [1, 2]})) == [0, 1]  # no point_type: table order
+
+
 def test_run_doe_refuses_a_response_the_runs_do_not_have(tmp_path: Path) -> None:
     session = _session(tmp_path, ["design.center_points=1", "design.response=wear_depth_m"])
     with pytest.raises(DataError, match=r"design.response = 'wear_depth_m': not a metric of the runs \(metrics: "):

@@ -97,6 +97,16 @@ def point_study(study: Study, row: Mapping[str, Any], factors: Sequence[doe.Fact
 
 
 # ----------------------------------------------------------------------- generic machinery
+def execution_order(table: pd.DataFrame) -> list[int]:
+    """Row indices in the order the runs are started: baseline rows first, then the design in
+    its own order.  The smooth-plate baseline is the costliest run of a sliding design (the stalk
+    rests on the plate with ~200 contacts: ~1.3 x a bumped run); started last it would run alone
+    at the end of the batch (longest first keeps both workers busy).  Results keep the table's
+    order."""
+    kinds = table["point_type"].astype(str).tolist() if "point_type" in table.columns else [""] * len(table)
+    return sorted(range(len(table)), key=lambda i: kinds[i] != BASELINE)
+
+
 def run_design(session: "Session", table: pd.DataFrame, spec_for_point: Callable[[pd.Series], RunSpec],
                read_metrics: MetricsReader, *, label: str = "design") -> pd.DataFrame:
     """Run every row of a design table and return it with the metrics of each run.
@@ -117,7 +127,9 @@ def run_design(session: "Session", table: pd.DataFrame, spec_for_point: Callable
     if duplicates:
         raise DataError(f"{label}: {duplicates} run(s) have exactly the same parameters as another run "
                         f"(replicates must differ by seed)")
-    outcomes = session.executor().run(folders, force=session.force, label=label)
+    order = execution_order(table)
+    executed = session.executor().run([folders[i] for i in order], force=session.force, label=label)
+    outcomes = [executed[order.index(i)] for i in range(len(folders))]
     raise_for_failures(outcomes)
     rows: list[dict[str, Any]] = []
     for folder in folders:
