@@ -150,6 +150,11 @@ def steady_duration(ts: pd.DataFrame) -> float:
     return window * len(st)
 
 
+#: zero padding of the displacement spectrum (x its length): the peak found between bins; the
+#: report's plotted spectrum uses the same, so its labelled peak is vibration_frequency_Hz
+SPECTRUM_ZERO_PAD = 8
+
+
 def vibration(t_s: np.ndarray, z_m: np.ndarray, min_frequency_Hz: float = 0.0) -> tuple[float, float, pd.DataFrame]:
     """(amplitude [m], dominant frequency [Hz], spectrum) of a displacement signal.
 
@@ -162,7 +167,7 @@ def vibration(t_s: np.ndarray, z_m: np.ndarray, min_frequency_Hz: float = 0.0) -
     amplitude = float(math.sqrt(2.0) * np.std(detrended))
     fs = 1.0 / float(np.median(np.diff(t_s)))
     freq, psd = signal.periodogram(z_m, fs=fs, window="hann", detrend="linear", scaling="density",
-                                   nfft=8 * len(z_m))  # zero padding: the peak between bins
+                                   nfft=SPECTRUM_ZERO_PAD * len(z_m))
     resolution = fs / len(z_m)
     valid = freq > max(min_frequency_Hz, resolution)
     frequency = float(freq[valid][np.argmax(psd[valid])]) if valid.any() and psd[valid].max() > 0 else math.nan

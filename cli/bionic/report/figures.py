@@ -22,6 +22,7 @@ from scipy.signal import get_window
 
 from bionic.errors import DataError
 from bionic.files import save_figure
+from bionic.metrics.sliding import SPECTRUM_ZERO_PAD
 from bionic.rsm import _desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
@@ -184,8 +185,8 @@ def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float],
     return np.fft.rfftfreq(n, step), spectrum
 
 
-#: zero padding of the plotted spectra: the metric's (bionic.metrics.sliding.vibration)
-SPECTRUM_PAD = 8
+#: zero padding of the plotted spectra: the vibration metric's
+SPECTRUM_PAD = SPECTRUM_ZERO_PAD
 
 
 def spectrum_figure(series: Mapping[str, pd.DataFrame], column: str = "displacement_mm",

@@ -300,11 +300,11 @@ def bend_study(session: Any, seed: int = 0, calibrated: bool = False) -> BendRes
 
     study = session.study
     if calibrated:
-        from bionic.workflows.calibrate import apply_calibration, load_calibration
+        from bionic.workflows.calibrate import calibrated_study  # calibrate imports this module
 
-        if load_calibration(session.study_dir) is None:
+        study, found = calibrated_study(study, session.study_dir)
+        if not found:
             raise StudyError(f"--calibrated: no calibration.json in {session.study_dir}; run `bionic calibrate` first")
-        study = apply_calibration(study, session.study_dir)
     folder, metrics = bend_run(session, study, seed)
     png = plot_force_deflection(curves_frame([folder], [f"seed {seed}"]), folder / PLOT_FILE,
                                 title=f"Three-point bending, span {metrics['span_m'] * 1e3:g} mm: "

@@ -374,9 +374,17 @@ def apply_calibration(study: Study, study_dir: Path) -> Study:
     radius so that the stalk's EI and GA are the calibrated ones (unchanged if there is no
     calibration).  A stalk of another outer diameter, wall or section is refused: the
     calibration describes another stalk."""
+    return calibrated_study(study, study_dir)[0]
+
+
+def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
+    """(the study with the calibrated bond stiffness, True) if `bionic calibrate` wrote a
+    calibration into the study folder, else (the study unchanged, False).  What `bionic doe`,
+    `bionic optimize`, `bionic simulate` and `bionic bend --calibrated` run with; reads
+    calibration.json once."""
     data = load_calibration(study_dir)
     if data is None:
-        return study
+        return study, False
     calibrated = data["stalk"]
     for name in PHYSICAL_FIELDS:
         if name == "wall_thickness_mm" and study.stalk.section == "solid" and calibrated.get("section") == "solid":
@@ -390,13 +398,4 @@ def apply_calibration(study: Study, study_dir: Path) -> Study:
     area, second = bond_section(st)
     a = st.slice_spacing_mm * MM
     return study.with_values({KN_PATH: float(data["EI_N_m2"]) / (second * a),
-                              KT_PATH: float(data["GA_N"]) / (area * a)})
-
-
-def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
-    """(the study with the calibrated bond stiffness, True) if `bionic calibrate` wrote a
-    calibration into the study folder, else (the study unchanged, False).  What `bionic doe`,
-    `bionic optimize` and `bionic simulate` run with."""
-    if load_calibration(study_dir) is None:
-        return study, False
-    return apply_calibration(study, study_dir), True
+                              KT_PATH: float(data["GA_N"]) / (area * a)}), True

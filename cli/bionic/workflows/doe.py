@@ -129,7 +129,8 @@ def run_design(session: "Session", table: pd.DataFrame, spec_for_point: Callable
                         f"(replicates must differ by seed)")
     order = execution_order(table)
     executed = session.executor().run([folders[i] for i in order], force=session.force, label=label)
-    outcomes = [executed[order.index(i)] for i in range(len(folders))]
+    by_row = dict(zip(order, executed))
+    outcomes = [by_row[i] for i in range(len(folders))]
     raise_for_failures(outcomes)
     rows: list[dict[str, Any]] = []
     for folder in folders:

@@ -240,7 +240,8 @@ class _Builder:
             limit = _spectrum_limit([run for _, run in runs], series)
             self.figure(fg.plot_spectrum, "sliding_spectrum.png", series, max_frequency_Hz=limit,
                         title="Amplitude spectrum of the stalk's normal displacement (Hann window)")
-            s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in (b), zero-padded 8 x "
+            s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in (b), zero-padded "
+                                f"{fg.SPECTRUM_PAD} x "
                                 "(interpolated between bins, as for vibration_frequency_Hz)"))
             table = pd.concat([f.assign(case=c) for c, f in series.items()], ignore_index=True)
             s.items.append(Item(self.csv(table[["case", "time_s", "normal_force_N", "displacement_mm"]],
