@@ -58,12 +58,6 @@ def run_case(study_overrides: list[str], profile: EngineProfile, workspace: Path
             "mesh_triangles": spec.mesh_triangles.get("bot", 0)}
 
 
-def loop_time(study_overrides: list[str], profile: EngineProfile, workspace: Path) -> tuple[float, int]:
-    """(engine loop time [s], steps) of one run."""
-    result = run_case(study_overrides, profile, workspace)
-    return result["loop_s"], result["steps"]
-
-
 def triangles_per_contact(folder: Path) -> float:
     """Mean number of mesh triangles in one (stalk sphere, bump) contact over the steady contact
     samples (1 for fixed-sphere bumps)."""
@@ -106,6 +100,7 @@ def convergence(args: argparse.Namespace, profile: EngineProfile) -> dict[str, A
                 metrics = read_sliding_metrics(result["folder"])
                 runs.append({**{k: metrics[k] for k in COMPARED}, "us_per_step": 1e6 * result["loop_s"] / result["steps"],
                              "triangles_per_contact": triangles_per_contact(result["folder"]),
+                             "triangles_per_bump": 0.0 if name == "spheres" else cap_triangles(result["folder"]),
                              "mesh_triangles": result["mesh_triangles"], "n_bumps": metrics["n_bumps"]})
                 print(f"  {name} seed {seed}: per contact {metrics['normal_force_per_contact_mean_N']:.4f} N, "
                       f"{runs[-1]['us_per_step']:.1f} us/step", flush=True)
@@ -118,8 +113,7 @@ def convergence(args: argparse.Namespace, profile: EngineProfile) -> dict[str, A
     print(f"{'bumps':>8} {'tri/bump':>8} {'us/step':>8} {'x sph':>6} {'per contact':>15} {'per patch':>15} "
           f"{'total':>14} {'contacts':>14} {'friction':>8} {'Archard':>8} {'tri/contact':>11}")
     for name, row in rows.items():
-        per_bump = 0.0 if name == "spheres" else _cap_triangles(name, args.fine_angle_deg)
-        row["triangles_per_bump"] = per_bump
+        per_bump = row["triangles_per_bump"]
         row["cost_over_spheres"] = row["us_per_step"] / base["us_per_step"]
         change = {k: row[k] / base[k] - 1.0 for k in COMPARED}
         row["change"] = change
@@ -134,15 +128,18 @@ def convergence(args: argparse.Namespace, profile: EngineProfile) -> dict[str, A
     return {"convergence": rows, "seeds": seeds, "fine_angle_deg": args.fine_angle_deg}
 
 
-def _cap_triangles(name: str, fine_angle_deg: float) -> float:
-    """Triangles of one bump cap of the case's plate for a tessellation name."""
-    from bionic.geometry.plate import plate_mesh
-    from bionic.workflows.sliding import build_plate
+def cap_triangles(folder: Path) -> float:
+    """Triangles of one bump cap, from the run folder's triangle table of the plate mesh."""
+    import pandas as pd
 
-    study = load_study(None, profile="quick", overrides=CONVERGENCE_CASE + tessellation_overrides(name, fine_angle_deg))
-    plate = build_plate(study)
-    mesh = plate_mesh(plate, study.plate.mesh_segments)
-    return float((mesh.body > 0).sum()) / plate.n_bumps
+    from bionic.workflows.sliding import PLATE_TRIANGLES_CSV
+
+    path = folder / PLATE_TRIANGLES_CSV
+    if not path.is_file():
+        return 0.0
+    body = pd.read_csv(path)["body"].to_numpy()
+    bumps = body[body > 0]
+    return float(bumps.size) / len(set(bumps.tolist())) if bumps.size else 0.0
 
 
 def main() -> None:
