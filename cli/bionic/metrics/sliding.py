@@ -407,3 +407,125 @@ def contact_metrics(contacts: pd.DataFrame, steps: np.ndarray, bottom_ids: np.nd
         "contact_samples": float(n_samples),
     }
     return metrics, per_step
+
+
+# --------------------------------------------------------------------------------------------
+# support metrics that mean the same on both plates (issue 14)
+# --------------------------------------------------------------------------------------------
+
+
+def prescribed_axis_y_m(schedule: Schedule, steps: np.ndarray, y_start_m: float) -> np.ndarray:
+    """y of the stalk's axis at the given steps: every sphere moves at the prescribed +v, -v, ...
+    one stroke each after settling (the first stroke in +y), so the axis position is exact."""
+    steps = np.asarray(steps, dtype=float)
+    sliding = np.clip(steps - schedule.settle_steps, 0.0, schedule.strokes * schedule.stroke_steps)
+    full, part = np.divmod(sliding, schedule.stroke_steps)
+    # completed strokes alternate +1, -1: their sum is 1 for an odd count, 0 for an even one
+    net_strokes = np.where(full % 2 == 1, 1.0, 0.0) * schedule.stroke_steps + np.where(full % 2 == 0, part, -part)
+    return y_start_m + net_strokes * schedule.timestep_s * schedule.speed_m_per_s
+
+
+def rigid_ride_height_m(axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_radius_m: float,
+                        stalk_radius_m: float) -> np.ndarray:
+    """Axis height of a rigid straight horizontal cylinder (radius R_s, along x) resting on the
+    highest support at each axis position y: the flat plate (R_s) or a bump."""
+    y = np.asarray(axis_y_m, float)[:, None]
+    centres = np.asarray(bump_centres_m, float).reshape(-1, 3)
+    d2 = (y - centres[None, :, 1]) ** 2
+    reach2 = (stalk_radius_m + bump_radius_m) ** 2
+    height = np.where(d2 < reach2, centres[None, :, 2] + np.sqrt(np.clip(reach2 - d2, 0.0, None)), -np.inf)
+    return np.maximum(stalk_radius_m, height.max(axis=1, initial=-np.inf))
+
+
+def rigid_stalk_contacts(axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_radius_m: float,
+                         stalk_radius_m: float, tolerance_m: float = 1.0e-9) -> np.ndarray:
+    """(samples x bumps) booleans: which bumps carry a rigid, straight, horizontal cylinder of
+    radius R_s lying along x at each axis position y (the geometric baseline).  The cylinder
+    resting on bump b (centre (y_b, z_b), radius R_b) has its axis at z_b + sqrt((R_s + R_b)^2 -
+    d^2), d = |y - y_b|; it rests at the highest of these and the flat plate's R_s; the bumps
+    within ``tolerance_m`` of that height touch."""
+    y = np.asarray(axis_y_m, float)[:, None]
+    centres = np.asarray(bump_centres_m, float).reshape(-1, 3)
+    d2 = (y - centres[None, :, 1]) ** 2
+    reach2 = (stalk_radius_m + bump_radius_m) ** 2
+    height = np.where(d2 < reach2, centres[None, :, 2] + np.sqrt(np.clip(reach2 - d2, 0.0, None)), -np.inf)
+    rest = rigid_ride_height_m(axis_y_m, centres, bump_radius_m, stalk_radius_m)
+    return height >= rest[:, None] - tolerance_m
+
+
+def support_metrics(contacts: pd.DataFrame, steps: np.ndarray, axis_y_m: np.ndarray, bump_centres_m: np.ndarray,
+                    bump_radius_m: float, stalk_radius_m: float, stalk_half_length_m: float,
+                    bin_centres_x_m: np.ndarray) -> dict[str, float]:
+    """Contact-time metrics with one definition on both plates.
+
+    * ``airborne_fraction``: fraction of the steady contact samples in which the stalk touches
+      nothing at all (flat plate or bump);
+    * ``contact_time_fraction``: fraction of (support bin, sample) pairs in which the bin carries
+      the stalk - the stalk's length is split into bins centred on ``bin_centres_x_m`` (the bump
+      columns on a bumped plate; bins of the same width on a smooth one) and a bin carries the
+      stalk when any contact point (flat or bump) lies in it (nearest centre);
+    * ``bump_duty_cycle``: fraction of (bump, sample) pairs with the bump in reach (horizontal
+      distance from the axis below R_s + R_b, within the stalk's length) in which it touches;
+    * ``*_rigid``: the same two for a rigid straight cylinder on the same trajectory
+      (`rigid_stalk_contacts`): the pure hexagonal geometry, against which lift-off and
+      bending are judged; ``vibration_rigid_amplitude_m``: sqrt(2) x the standard deviation of
+      that cylinder's ride height (`rigid_ride_height_m`), the geometric baseline of the
+      vibration amplitude (0 on a smooth plate).
+    """
+    steps = np.asarray(steps, dtype=int)
+    n = len(steps)
+    sel = contacts[contacts["step"].isin(steps)]
+    touching_steps = set(sel["step"].astype(int))
+    out: dict[str, float] = {"airborne_fraction": 1.0 - len(touching_steps) / n if n else math.nan}
+    bins = np.sort(np.asarray(bin_centres_x_m, dtype=float))
+    if n and len(bins):
+        b = np.argmin(np.abs(sel["cx_m"].to_numpy()[:, None] - bins[None, :]), axis=1)
+        engaged = pd.DataFrame({"step": sel["step"].to_numpy(), "bin": b}).drop_duplicates()
+        out["contact_time_fraction"] = len(engaged) / (len(bins) * n)
+    else:
+        out["contact_time_fraction"] = math.nan
+    centres = np.asarray(bump_centres_m, float).reshape(-1, 3)
+    inside = np.abs(centres[:, 0]) <= stalk_half_length_m
+    centres_in = centres[inside]
+    ids_in = np.flatnonzero(inside) + 1  # body ids of the bumps within the stalk's length
+    if not n or not len(centres_in):
+        out.update(bump_duty_cycle=math.nan, bump_duty_cycle_rigid=math.nan, vibration_rigid_amplitude_m=0.0,
+                   contact_time_fraction_rigid=1.0 if n and len(bins) else math.nan)
+        return out
+    y = np.asarray(axis_y_m, float)
+    in_reach = np.abs(y[:, None] - centres_in[None, :, 1]) < stalk_radius_m + bump_radius_m
+    step_index = {int(s): i for i, s in enumerate(steps)}
+    body_index = {int(bid): j for j, bid in enumerate(ids_in)}
+    touched = np.zeros_like(in_reach)
+    bumps = sel[sel["body"] > 0][["step", "body"]].drop_duplicates()
+    for s, bid in zip(bumps["step"].astype(int), bumps["body"].astype(int)):
+        if bid in body_index:
+            touched[step_index[s], body_index[bid]] = True
+    rigid = rigid_stalk_contacts(y, centres_in, bump_radius_m, stalk_radius_m)
+    ride = rigid_ride_height_m(y, centres_in, bump_radius_m, stalk_radius_m)
+    out["vibration_rigid_amplitude_m"] = float(math.sqrt(2.0) * np.std(ride))
+    reach = in_reach.sum()
+    out["bump_duty_cycle"] = float((touched & in_reach).sum() / reach) if reach else math.nan
+    out["bump_duty_cycle_rigid"] = float((rigid & in_reach).sum() / reach) if reach else math.nan
+    column = np.argmin(np.abs(centres_in[:, 0][:, None] - bins[None, :]), axis=1) if len(bins) else np.zeros(len(centres_in), int)
+    rigid_bins = np.zeros((n, max(len(bins), 1)), dtype=bool)
+    for j, c in enumerate(column):
+        rigid_bins[:, c] |= rigid[:, j]
+    out["contact_time_fraction_rigid"] = float(rigid_bins.mean())
+    return out
+
+
+def support_bins_x_m(columns_x_m: np.ndarray, stalk_half_length_m: float, bin_width_m: float) -> np.ndarray:
+    """Bin centres of `support_metrics`: the bump columns if there are any, else bins of
+    ``bin_width_m`` covering the stalk (centred on x = 0, as the lattice's central column)."""
+    columns = np.asarray(columns_x_m, dtype=float)
+    if len(columns):
+        return columns
+    k = int(math.floor(stalk_half_length_m / bin_width_m + 0.5))
+    return np.arange(-k, k + 1) * bin_width_m
+
+
+#: measured (docs/sliding.md, bench/wear_discretisation.py): the vibration amplitude and frequency
+#: of the tracked sphere move by more than 10 % between 3, 6 and 12 strands - reported with this
+#: flag set (1.0) in metrics.json; quote them with stalk.strands and sliding.slice_spacing_mm
+VIBRATION_DISCRETISATION_DEPENDENT = True
