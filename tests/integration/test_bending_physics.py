@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from bionic.engine.executors import LocalExecutor, raise_for_failures
@@ -16,7 +17,8 @@ from bionic.engine.run import prepare_run
 from bionic.errors import EngineError
 from bionic.geometry.stalk import build_stalk, second_moment_m4
 from bionic.study import load_study
-from bionic.workflows.bending import bending_spec, compute_metrics, read_bending_metrics
+from bionic.metrics.bending import fit_window
+from bionic.workflows.bending import bending_spec, compute_metrics, read_bending_metrics, read_curve
 
 pytestmark = pytest.mark.engine
 
@@ -89,11 +91,25 @@ def test_replicates_differ_but_agree(runs):
 
 
 def test_metrics_file_and_support_balance(runs):
+    """metrics.json holds what compute_metrics returned; and the stalk is in equilibrium while
+    it is loaded: force on the indenter + force on the supports + the stalk's weight = 0
+    (forces the stalk exerts, z up) within 2 % of the indenter force, averaged over the fitted
+    loading window, and within 10 % of the peak force in every sample of it (the stalk's
+    inertia and damping are the only other forces)."""
     m = runs["span70"]
     stored = read_bending_metrics(Path(m["folder"]))
     assert stored["E_eq_Pa"] == m["E_eq_Pa"]
     assert stored["E_eq_Pa"] == pytest.approx(
         m["stiffness_N_per_m"] * m["span_m"] ** 3 / (48 * m["second_moment_m4"]), rel=1e-12)
+    curve = read_curve(Path(m["folder"]))
+    study = load_study(None)
+    weight = build_stalk(study.stalk, study.bending.sample_length_mm * 1e-3).mass_kg() * 9.81
+    window = fit_window(curve.force_N, tuple(study.bending.fit_force_fraction))
+    residual = curve.force_N[window] + curve.support_force_N[window] + weight
+    assert abs(residual.mean()) < 0.02 * curve.force_N[window].mean()
+    assert np.abs(residual).max() < 0.10 * curve.force_N.max()
+    # the balance is not trivially zero: the supports carry the indenter force and the weight
+    assert curve.support_force_N[window].mean() < -0.5 * curve.force_N[window].mean()
 
 
 def test_stable_timestep_limit_is_real(engine, tmp_path):

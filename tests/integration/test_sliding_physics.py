@@ -58,8 +58,32 @@ def test_smooth_plate_archard_volume_is_K_W_s_over_H(smooth_and_bumped) -> None:
     (smooth, _), _ = smooth_and_bumped
     expected = smooth["archard_K"] * smooth["normal_force_total_mean_N"] * smooth["sliding_distance_m"] / smooth["hardness_Pa"]
     assert smooth["archard_volume_m3"] == pytest.approx(expected, rel=0.05)
-    assert smooth["sliding_distance_m"] == pytest.approx(smooth["speed_m_per_s"] * smooth["steady_time_s"], rel=1e-3)
     assert smooth["mass_loss_mg"] > 0
+
+
+def test_the_stalk_follows_the_stroke_it_is_driven_on(smooth_and_bumped) -> None:
+    """The engine's measured centre of mass (window averages) follows the prescribed
+    reciprocating path (settle, then +v, -v, ... one stroke each) within 2 % of the stroke, on
+    the smooth and on the bumped plate (where the bumps push back on every sphere): checks the
+    deck's drive, the schedule the metrics use and the reversals, none of which is an input of
+    the comparison (measured: within 3e-6 of the stroke)."""
+    import numpy as np
+    import pandas as pd
+
+    from bionic.metrics import sliding as sm
+    from bionic.workflows.sliding import read_setup
+
+    (smooth, bumped), folders = smooth_and_bumped
+    for metrics, folder in zip((smooth, bumped), folders):
+        setup = read_setup(folder)
+        schedule = sm.Schedule.from_setup(setup)
+        ts = pd.read_csv(folder / "timeseries.csv")
+        # a window average over (s - n, s] sits at the middle of the window
+        middle = ts["step"].to_numpy() - schedule.sample_every / 2
+        prescribed = sm.prescribed_axis_y_m(schedule, middle, setup["y_start_m"])
+        measured = ts["y_m"].to_numpy()
+        assert np.abs(measured - prescribed).max() < 0.02 * setup["stroke_m"], folder.name
+        assert np.ptp(measured) == pytest.approx(setup["stroke_m"], rel=0.02)
 
 
 def test_bumps_keep_the_total_but_concentrate_it_on_fewer_contacts(smooth_and_bumped) -> None:

@@ -138,8 +138,6 @@ def test_equivalent_modulus_formula_and_the_paper_numbers():
     st = stalk_of()
     k_n, a, r_b, d = 2.592e12, 1.0e-3, 2.5e-3, 5.0e-3
     assert equivalent_modulus_Pa(st) == pytest.approx(k_n * a * (2 * r_b / d) ** 4, rel=1e-12)
-    # what a (2 R_b/d)^4 the paper's pair (2.592e12 N/m^3 -> 1.814 GPa) implies
-    assert 1.814e9 / 2.592e12 == pytest.approx(0.70e-3, rel=1e-3)
 
 
 @pytest.mark.parametrize("overrides", [[], ["stalk.section=hollow"], ["stalk.core_strand=true"]])

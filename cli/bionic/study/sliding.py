@@ -170,8 +170,13 @@ class SlidingSection(Section):
         return self
 
 
+#: wear mechanisms beyond Archard computed from a run's contact data (metrics/mechanisms.py,
+#: docs/wear-mechanisms.md)
+WearMechanism = Literal["pressure_power", "pressure_power_run_in", "track_engagement"]
+
+
 class WearSection(Section):
-    """Archard wear V = K Fn s / H of the bottom plate."""
+    """Archard wear V = K Fn s / H of the bottom plate, and the wear mechanisms reported beside it."""
 
     archard_K: float = field(1.0e-5, "dimensionless Archard wear coefficient K (not reported)", gt=0)
     hardness_Pa: float = field(
@@ -184,3 +189,30 @@ class WearSection(Section):
         "Finnie integral [N m]; 0 = Archard only",
         ge=0,
     )
+    mechanisms: tuple[WearMechanism, ...] = field(
+        (),
+        "wear mechanisms computed beside Archard from the contact data (docs/wear-mechanisms.md): "
+        "pressure_power (dh/ds = K (p/H)^m on the Hertz contact patches), pressure_power_run_in (the "
+        "same with the bump caps wearing flat over the test), track_engagement (abrasive engagement "
+        "1 - exp(-s/lambda) growing with the continuous sliding length s of a contact track); each "
+        "gives wear_<name>_mass_loss_mg in the run's metrics",
+    )
+    pressure_exponent: float = field(
+        1.0, "pressure exponent m of pressure_power: dh/ds = K (p/H)^m (1 = Archard; 0 = wear per "
+        "contact area, independent of pressure)", ge=0, le=3
+    )
+    engagement_length_mm: float = field(
+        0.0, "engagement length lambda of track_engagement [mm]: a contact track abrades at "
+        "1 - exp(-s/lambda) of the Archard rate after sliding s without interruption (0 = Archard)", ge=0, le=100
+    )
+    stalk_contact_radius_mm: Optional[float] = field(
+        None, "radius of the stalk's continuum contact for the mechanisms [mm]; null = half the stalk's "
+        "outer diameter", gt=0
+    )
+
+    @model_validator(mode="after")
+    def _mechanisms_unique(self) -> "WearSection":
+        if len(set(self.mechanisms)) != len(self.mechanisms):
+            raise ValueError(f"mechanisms = {list(self.mechanisms)}: each mechanism at most once")
+        return self
+
