@@ -237,8 +237,9 @@ def flat_contacts(atoms: pd.DataFrame, radius_m: float, omega: dict | None) -> p
 
 
 def bump_contacts(pairs: pd.DataFrame, n_stalk: int, radius_m: float, bump_radius_m: float,
-                  omega: dict | None) -> pd.DataFrame:
-    """Contacts of stalk spheres with fixed bump spheres, from the pair/gran/local dump."""
+                  omega: dict | None, n_bumps: int | None = None) -> pd.DataFrame:
+    """Contacts of stalk spheres with fixed bump spheres, from the pair/gran/local dump (atom ids:
+    stalk 1..n_stalk, bumps the next n_bumps; pairs with other atoms, e.g. grit, are left out)."""
     c = pairs
     col = lambda k: c[f"c_cpair[{k}]"].to_numpy()  # noqa: E731
     id_i, id_j = col(13).astype(int), col(14).astype(int)
@@ -247,7 +248,10 @@ def bump_contacts(pairs: pd.DataFrame, n_stalk: int, radius_m: float, bump_radiu
     vi = np.column_stack([col(7), col(8), col(9)])
     vj = np.column_stack([col(10), col(11), col(12)])
     stalk_first = id_i <= n_stalk
-    keep = stalk_first ^ (id_j <= n_stalk)  # exactly one stalk atom: a stalk-bump pair
+    keep = stalk_first ^ (id_j <= n_stalk)  # exactly one stalk atom
+    if n_bumps is not None:  # and the other one a bump (not e.g. a grit particle)
+        other = np.where(stalk_first, id_j, id_i)
+        keep &= (other > n_stalk) & (other <= n_stalk + n_bumps)
     s_id = np.where(stalk_first, id_i, id_j)
     b_id = np.where(stalk_first, id_j, id_i)
     xs, xb = np.where(stalk_first[:, None], xi, xj), np.where(stalk_first[:, None], xj, xi)
@@ -313,7 +317,7 @@ def read_contacts(folder: Path, setup: Mapping[str, Any], body_of_triangle: np.n
         parts.append(flat_contacts(atoms, radius, omega))
         if int(setup["n_bump_atoms"]) > 0:
             parts.append(bump_contacts(read_dump_local(folder / files["pair"]), int(setup["n_stalk_atoms"]),
-                                       radius, float(setup["bump_radius_m"]), omega))
+                                       radius, float(setup["bump_radius_m"]), omega, int(setup["n_bump_atoms"])))
     frame = pd.concat([p for p in parts if len(p)], ignore_index=True) if any(len(p) for p in parts) \
         else pd.DataFrame(columns=list(CONTACT_COLUMNS))
     return frame.drop_duplicates(subset=["step", "atom", "body", "triangle"]).reset_index(drop=True)

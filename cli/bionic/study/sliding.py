@@ -210,6 +210,27 @@ class WearSection(Section):
         "outer diameter", gt=0
     )
 
+    grit_coverage: float = field(
+        0.02, "third-body grit (run kind sliding_grit): fraction of the swept strip's flat area covered "
+        "by grains at the start", ge=0, le=0.3
+    )
+    grit_diameter_mm: float = field(
+        0.3, "third-body grit: grain diameter [mm] (fine sand / soil grit carried by field straw)", ge=0.05, le=1.0
+    )
+    grit_density_kg_per_m3: float = field(2650.0, "third-body grit: grain density [kg/m^3] (quartz)", gt=0)
+    grit_youngs_modulus_Pa: float = field(
+        1.0e9, "third-body grit: contact modulus of the grains [Pa] (reduced from quartz's ~70 GPa so the "
+        "stalk's timestep resolves their contacts; the force each grain transmits is set by the load)", gt=0, le=1e11
+    )
+    grit_friction: float = field(0.5, "third-body grit: sliding friction of grains on steel, stalk and each other", ge=0, le=2)
+    grit_rolling_friction: float = field(
+        0.3, "third-body grit: rolling friction of the (angular) grains (epsd2 model)", ge=0, le=1
+    )
+    third_body_K_ratio: float = field(
+        1.0, "third-body grit: wear coefficient of grain-steel contacts / archard_K (three-body abrasion; the "
+        "volume is K_3/H x normal force x the grain's transit distance over the steel)", ge=0
+    )
+
     @model_validator(mode="after")
     def _mechanisms_unique(self) -> "WearSection":
         if len(set(self.mechanisms)) != len(self.mechanisms):
