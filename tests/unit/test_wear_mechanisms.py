@@ -119,6 +119,14 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
             assert run_in > 1.5 * initial
             h = mech.cap_height_m(np.array([run_in]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
             assert 0 < h < GEOMETRY.bump_height_m
+            # the same ODE by explicit Euler on `worn_bump_pressure_integral` (2 %)
+            volume, n = 0.0, 4000
+            for _ in range(n):
+                hk = mech.cap_height_m(np.array([volume]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
+                rate = K / H**m * dt / T * np.sum(0.2 * mech.worn_bump_pressure_integral(
+                    np.array([0.07, 0.07]), hk, GEOMETRY, m))
+                volume += rate * duration / n
+            assert run_in == pytest.approx(volume, rel=0.02)
 
 
 # ---- track engagement ------------------------------------------------------------------------

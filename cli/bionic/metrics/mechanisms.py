@@ -194,21 +194,24 @@ def cap_height_m(volume_m3: np.ndarray, radius_m: float, max_height_m: float) ->
     return np.interp(np.asarray(volume_m3, float), cap_volume_m3(table_h, radius_m), table_h)
 
 
-def worn_bump_pressure_integral(force_N: np.ndarray, h_m: float, geometry: ContactGeometry, m: float) -> np.ndarray:
+def worn_bump_pressure_integral(force_N: np.ndarray, h_m: float, geometry: ContactGeometry, m: float,
+                                unit: hertz.EllipticalContact | None = None) -> np.ndarray:
     """int p^m dA of the stalk on a bump whose top is worn flat by h: the plateau of radius
     r = sqrt(2 R h - h^2) carries a line contact over its mean chord pi r / 2 once that is longer
-    than the initial Hertz ellipse (2a); below that the spherical Hertz contact holds."""
+    than the initial Hertz ellipse (2a); below that the spherical Hertz contact holds.  ``unit``:
+    the 1 N cylinder-on-sphere ellipse (computed if not given)."""
     F = np.clip(np.asarray(force_N, float), 0.0, None)
-    sphere = bump_pressure_integral(F, geometry.stalk_radius_m, geometry.bump_radius_m, geometry.E_eq_bump_Pa, m)
+    if unit is None:
+        unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, geometry.bump_radius_m, geometry.E_eq_bump_Pa)
+    scale = F ** (1.0 / 3.0)
+    sphere = (math.pi * unit.semi_major_m * unit.semi_minor_m * scale**2 * (unit.max_pressure_Pa * scale) ** m
+              * ellipse_pressure_factor(m))
     if h_m <= 0:
         return sphere
     R = geometry.bump_radius_m
-    r = math.sqrt(max(2.0 * R * h_m - h_m * h_m, 0.0))
-    chord = math.pi * r / 2.0
-    unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, R, geometry.E_eq_bump_Pa)
-    a = unit.semi_major_m * F ** (1.0 / 3.0)
+    chord = math.pi * math.sqrt(max(2.0 * R * h_m - h_m * h_m, 0.0)) / 2.0
     line = line_pressure_integral(F, np.full(len(F), chord), geometry.stalk_radius_m, geometry.E_eq_bump_Pa, m)
-    return np.where(chord > 2.0 * a, line, sphere)
+    return np.where(chord > 2.0 * unit.semi_major_m * scale, line, sphere)
 
 
 def run_in_bump_volumes_m3(patches: pd.DataFrame, geometry: ContactGeometry, steady_time_s: float,
@@ -222,17 +225,25 @@ def run_in_bump_volumes_m3(patches: pd.DataFrame, geometry: ContactGeometry, ste
     bumps = patches[patches["body"] > 0]
     if bumps.empty:
         return pd.Series(dtype=float)
-    groups = {int(b): g for b, g in bumps.groupby("body")}
-    ids = sorted(groups)
+    ids, index = np.unique(bumps["body"].to_numpy().astype(int), return_inverse=True)
+    F = np.clip(bumps["force_N"].to_numpy(), 0.0, None)
+    v = bumps["slip_m_per_s"].to_numpy()
     R, h_max = geometry.bump_radius_m, geometry.bump_height_m
     scale = K / H_Pa**m * sample_dt_s / steady_time_s
+    unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, R, geometry.E_eq_bump_Pa)
+    cube = F ** (1.0 / 3.0)
+    sphere = v * (math.pi * unit.semi_major_m * unit.semi_minor_m * cube**2 * (unit.max_pressure_Pa * cube) ** m
+                  * ellipse_pressure_factor(m))
+    E, Rs = geometry.E_eq_bump_Pa, geometry.stalk_radius_m
+    half_length = 2.0 * unit.semi_major_m * cube  # the initial ellipse's length 2a
 
     def rates(volumes: np.ndarray) -> np.ndarray:
-        h = cap_height_m(np.clip(volumes, 0.0, None), R, h_max)
-        return np.array([scale * np.sum(groups[b]["slip_m_per_s"].to_numpy()
-                                        * worn_bump_pressure_integral(groups[b]["force_N"].to_numpy(), float(hb),
-                                                                      geometry, m))
-                         for b, hb in zip(ids, h)])
+        """Worn-cap rate of every bump (vectorised over all its samples; `worn_bump_pressure_integral`)."""
+        h = cap_height_m(np.clip(volumes, 0.0, None), R, h_max)[index]
+        chord = math.pi * np.sqrt(np.clip(2.0 * R * h - h * h, 0.0, None)) / 2.0
+        line = v * line_pressure_integral(F, chord, Rs, E, m)
+        per_sample = np.where((h > 0) & (chord > half_length), line, sphere)
+        return scale * np.bincount(index, weights=per_sample, minlength=len(ids))
 
     if abs(m - 1.0) < 1e-12:
         return pd.Series(rates(np.zeros(len(ids))) * duration_s, index=ids)
@@ -393,19 +404,21 @@ class RunContacts:
                                   2.0 * self.geometry.bump_radius_m)[0])
 
 
-def mechanism_metrics(run: RunContacts, parameters: MechanismParameters) -> dict[str, float]:
-    """Mass loss of every mechanism at the study's K (uncalibrated scale) and parameters."""
+def mechanism_metrics(run: RunContacts, parameters: MechanismParameters, run_in: bool = True) -> dict[str, float]:
+    """Mass loss of every mechanism at the study's K (uncalibrated scale) and parameters (the
+    run-in integration only if ``run_in``)."""
     m, lam = parameters.pressure_exponent, parameters.engagement_length_m
-    run_in, h_max = run.run_in_mg(m)
     out = {
         "wear_archard_patch_mass_loss_mg": run.archard_mg(),
         "wear_pressure_power_mass_loss_mg": run.pressure_power_mg(m),
-        "wear_pressure_power_run_in_mass_loss_mg": run_in,
-        "wear_pressure_power_run_in_cap_height_max_m": h_max,
         "wear_track_engagement_mass_loss_mg": run.track_engagement_mg(lam),
         "wear_pressure_exponent": m,
         "wear_engagement_length_m": lam,
     }
+    if run_in:
+        mass, h_max = run.run_in_mg(m)
+        out["wear_pressure_power_run_in_mass_loss_mg"] = mass
+        out["wear_pressure_power_run_in_cap_height_max_m"] = h_max
     out.update(track_statistics(run.tracks, run.steady_steps))
     return out
 
@@ -442,3 +455,71 @@ def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, mechanism: str, v
         b = bumped.track_engagement_mg(value, K_cal)
         return {"ratio": b / smooth_mg, "K": K_cal, "bumped_mg": b}
     raise ValueError(f"unknown mechanism {mechanism!r}; known: archard, {', '.join(MECHANISMS)}")
+
+
+def run_mechanism_metrics(contacts_all: pd.DataFrame, steady_steps: np.ndarray, setup: Mapping[str, Any],
+                          params: Mapping[str, Any], steady_time_s: float) -> dict[str, float]:
+    """The mechanisms the run's set-up names (``wear_mechanisms``; none: {}), as metrics.json
+    columns ``wear_<mechanism>_mass_loss_mg`` (at the study's K, uncalibrated) plus their
+    parameters and the track statistics.  ``params``: the run's params.json (the moduli)."""
+    names = tuple(setup.get("wear_mechanisms", ()))
+    if not names:
+        return {}
+    geometry = ContactGeometry.from_run(setup, params, float(setup["stalk_contact_radius_m"]))
+    run = RunContacts.build(contacts_all, steady_steps, setup, geometry, steady_time_s)
+    parameters = MechanismParameters(float(setup["pressure_exponent"]), float(setup["engagement_length_m"]))
+    everything = mechanism_metrics(run, parameters, run_in="pressure_power_run_in" in names)
+    keep = {"wear_pressure_exponent", "wear_engagement_length_m", "track_length_bumps_mean_m",
+            "track_length_flat_mean_m", "bump_track_length_median_m"}
+    for name in names:
+        keep |= {k for k in everything if k.startswith(f"wear_{name}_")}
+    if "pressure_power" not in names:
+        keep -= {"wear_pressure_power_mass_loss_mg"}
+    return {k: float(v) for k, v in everything.items() if k in keep}
+
+
+# --------------------------------------------------------------------------------------------
+# response curves: every mechanism at a grid of its parameter, as metrics.json columns
+# --------------------------------------------------------------------------------------------
+
+#: pressure exponents m of the stored pressure_power curve
+PRESSURE_EXPONENT_GRID = tuple(round(0.1 * k, 1) for k in range(11))
+#: engagement lengths lambda [mm] of the stored track_engagement curve (0: Archard)
+ENGAGEMENT_LENGTH_GRID_MM = (0.0, 0.03, 0.1, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0)
+
+
+def _token(value: float) -> str:
+    return f"{value:g}".replace(".", "p")
+
+
+def curve_column(mechanism: str, value: float) -> str:
+    """metrics.json column of a mechanism's mass loss at a grid value, e.g.
+    wear_pressure_power_m0p6_mass_loss_mg, wear_track_engagement_l1_mass_loss_mg (lambda in mm)."""
+    if mechanism == "pressure_power":
+        return f"wear_pressure_power_m{_token(value)}_mass_loss_mg"
+    if mechanism == "track_engagement":
+        return f"wear_track_engagement_l{_token(value)}_mass_loss_mg"
+    raise ValueError(f"unknown mechanism {mechanism!r} (curves: pressure_power, track_engagement)")
+
+
+def mechanism_curves(run: RunContacts) -> dict[str, float]:
+    """Mass loss [mg] at the study's K of pressure_power on PRESSURE_EXPONENT_GRID and of
+    track_engagement on ENGAGEMENT_LENGTH_GRID_MM: each a column, so a design's results table
+    holds them (``bionic optimize --response <column>``) and a fit can interpolate them."""
+    out = {curve_column("pressure_power", m): run.pressure_power_mg(m) for m in PRESSURE_EXPONENT_GRID}
+    out.update({curve_column("track_engagement", lam): run.track_engagement_mg(lam * 1e-3)
+                for lam in ENGAGEMENT_LENGTH_GRID_MM})
+    return out
+
+
+def mass_loss_from_curves(metrics: Mapping[str, float], mechanism: str, value: float) -> float:
+    """A mechanism's mass loss at parameter ``value`` (m, or lambda in mm) interpolated on the
+    run's stored curve: log-linear in the mass (both curves are close to exponential in their
+    parameter); NaN outside the grid."""
+    grid = PRESSURE_EXPONENT_GRID if mechanism == "pressure_power" else ENGAGEMENT_LENGTH_GRID_MM
+    if not grid[0] <= value <= grid[-1]:
+        return math.nan
+    ys = np.array([float(metrics[curve_column(mechanism, g)]) for g in grid])
+    if np.any(ys <= 0):
+        return float(np.interp(value, grid, ys))
+    return float(np.exp(np.interp(value, grid, np.log(ys))))
