@@ -122,3 +122,37 @@ def test_metrics_json_and_tables_are_written(smooth_and_bumped) -> None:
     again = read_sliding_metrics(folder)
     assert again.keys() == bumped.keys()
     assert all(again[k] == bumped[k] or (again[k] != again[k] and bumped[k] != bumped[k]) for k in again)
+
+
+def test_support_metrics_mean_the_same_on_both_plates_and_sit_at_the_rigid_geometry(smooth_and_bumped) -> None:
+    """Smooth: never airborne, every support bin engaged (exactly 1).  Bumped (D 3, S 1): the
+    engaged fraction of the column bins and the per-bump duty cycle are those of a rigid
+    cylinder on the same path within 20 % (measured 0.45 vs 0.50 and 0.23 vs 0.25 at D 2.975),
+    the stalk is off all supports less than 15 % of the time, and the vibration amplitude is the
+    rigid ride amplitude within a factor 2 (measured 0.74) - and flagged as discretisation-
+    dependent."""
+    (smooth, bumped), _ = smooth_and_bumped
+    assert smooth["airborne_fraction"] == 0.0
+    assert smooth["contact_time_fraction"] == 1.0
+    assert bumped["contact_time_fraction"] == pytest.approx(bumped["contact_time_fraction_rigid"], rel=0.20)
+    assert bumped["bump_duty_cycle"] == pytest.approx(bumped["bump_duty_cycle_rigid"], rel=0.20)
+    assert 0.0 <= bumped["airborne_fraction"] < 0.15
+    assert 0.5 < bumped["vibration_amplitude_m"] / bumped["vibration_rigid_amplitude_m"] < 2.0
+    assert bumped["vibration_discretisation_dependent"] == 1.0
+
+
+def test_wear_mechanisms_reduce_to_archard_and_bumps_wear_less_only_through_them(smooth_and_bumped) -> None:
+    """On the real runs: pressure_power at m = 1 and track_engagement at lambda = 0 are the
+    Archard mass loss (1e-9); below m = 1 / above lambda = 0 the bumped plate loses less than the
+    smooth one, Archard does not (measured at D 2.975 / S 1: 0.29 at m = 0.5, 0.37 at lambda = 1
+    mm, 1.02 for Archard; bounds 0.15-0.6 and 0.9-1.1)."""
+    from bionic.metrics.mechanisms import curve_column
+
+    (smooth, bumped), _ = smooth_and_bumped
+    for m in (smooth, bumped):
+        assert m[curve_column("pressure_power", 1.0)] == pytest.approx(m["archard_mass_loss_mg"], rel=1e-9)
+        assert m[curve_column("track_engagement", 0.0)] == pytest.approx(m["archard_mass_loss_mg"], rel=1e-9)
+    ratio = lambda column: bumped[column] / smooth[column]  # noqa: E731
+    assert 0.9 < ratio("archard_mass_loss_mg") < 1.1
+    assert 0.15 < ratio(curve_column("pressure_power", 0.5)) < 0.6
+    assert 0.15 < ratio(curve_column("track_engagement", 1.0)) < 0.6
