@@ -459,14 +459,17 @@ def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, mechanism: str, v
 
 def run_mechanism_metrics(contacts_all: pd.DataFrame, steady_steps: np.ndarray, setup: Mapping[str, Any],
                           params: Mapping[str, Any], steady_time_s: float) -> dict[str, float]:
-    """The mechanisms the run's set-up names (``wear_mechanisms``; none: {}), as metrics.json
-    columns ``wear_<mechanism>_mass_loss_mg`` (at the study's K, uncalibrated) plus their
-    parameters and the track statistics.  ``params``: the run's params.json (the moduli)."""
-    names = tuple(setup.get("wear_mechanisms", ()))
-    if not names:
-        return {}
+    """Every sliding run's wear-mechanism columns: the response curves (`mechanism_curves`) and,
+    for the mechanisms the run's set-up names (``wear_mechanisms``), ``wear_<mechanism>_mass_loss_mg``
+    at the study's parameters (at the study's K, uncalibrated) with the track statistics.
+    ``contacts_all``: every contact sample of the run (tracks begin while settling);
+    ``params``: the run's params.json (the moduli)."""
     geometry = ContactGeometry.from_run(setup, params, float(setup["stalk_contact_radius_m"]))
     run = RunContacts.build(contacts_all, steady_steps, setup, geometry, steady_time_s)
+    curves = mechanism_curves(run)
+    names = tuple(setup.get("wear_mechanisms", ()))
+    if not names:
+        return curves
     parameters = MechanismParameters(float(setup["pressure_exponent"]), float(setup["engagement_length_m"]))
     everything = mechanism_metrics(run, parameters, run_in="pressure_power_run_in" in names)
     keep = {"wear_pressure_exponent", "wear_engagement_length_m", "track_length_bumps_mean_m",
@@ -475,7 +478,7 @@ def run_mechanism_metrics(contacts_all: pd.DataFrame, steady_steps: np.ndarray, 
         keep |= {k for k in everything if k.startswith(f"wear_{name}_")}
     if "pressure_power" not in names:
         keep -= {"wear_pressure_power_mass_loss_mg"}
-    return {k: float(v) for k, v in everything.items() if k in keep}
+    return {**curves, **{k: float(v) for k, v in everything.items() if k in keep}}
 
 
 # --------------------------------------------------------------------------------------------

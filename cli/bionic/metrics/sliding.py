@@ -533,3 +533,17 @@ def support_bins_x_m(columns_x_m: np.ndarray, stalk_half_length_m: float, bin_wi
 #: of the tracked sphere move by more than 10 % between 3, 6 and 12 strands - reported with this
 #: flag set (1.0) in metrics.json; quote them with stalk.strands and sliding.slice_spacing_mm
 VIBRATION_DISCRETISATION_DEPENDENT = True
+
+
+def run_support_metrics(contacts: pd.DataFrame, steps: np.ndarray, schedule: Schedule,
+                        setup: Mapping[str, Any]) -> dict[str, float]:
+    """`support_metrics` of a sliding run from its set-up (the prescribed axis path, the bump
+    centres, the stalk's contact radius and the support bins), plus the vibration flag."""
+    half_length = float(setup["stalk_length_m"]) / 2
+    bins = support_bins_x_m(np.asarray(setup.get("contact_columns_x_m", []), dtype=float), half_length,
+                            float(setup["contact_bin_width_m"]))
+    out = support_metrics(contacts, steps, prescribed_axis_y_m(schedule, steps, float(setup["y_start_m"])),
+                          np.asarray(setup["bump_centres_m"], dtype=float), float(setup.get("bump_radius_m") or 0.0),
+                          float(setup["stalk_contact_radius_m"]), half_length, bins)
+    out["vibration_discretisation_dependent"] = 1.0 if VIBRATION_DISCRETISATION_DEPENDENT else 0.0
+    return out
