@@ -191,3 +191,17 @@ def test_support_metrics_mean_the_same_on_both_plates():
     assert out["bump_duty_cycle_rigid"] == pytest.approx(1.0)
     assert out["airborne_fraction"] == pytest.approx(0.5)
     assert out["contact_time_fraction"] == pytest.approx(0.5)
+
+
+def test_curves_interpolate_log_linearly_and_select_by_the_study():
+    """A curve that is exactly exponential in m is interpolated exactly; outside the grid NaN;
+    no contact-data mechanism selected -> None (Archard)."""
+    metrics = {mech.curve_column("pressure_power", m): 4.0 * math.exp(2.0 * (m - 1.0)) for m in mech.PRESSURE_EXPONENT_GRID}
+    metrics.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in mech.ENGAGEMENT_LENGTH_GRID_MM})
+    assert mech.mass_loss_from_curves(metrics, "pressure_power", 0.55) == pytest.approx(4.0 * math.exp(-0.9), rel=1e-12)
+    assert math.isnan(mech.mass_loss_from_curves(metrics, "pressure_power", 1.5))
+    assert mech.study_mechanism_mass_loss_mg(metrics, ("pressure_power",), 0.55, 0.0) == pytest.approx(
+        4.0 * math.exp(-0.9), rel=1e-12)
+    assert mech.study_mechanism_mass_loss_mg(metrics, ("track_engagement",), 1.0, 1.0) == pytest.approx(2.0, rel=1e-12)
+    assert mech.study_mechanism_mass_loss_mg(metrics, (), 0.5, 1.0) is None
+    assert mech.study_mechanism_mass_loss_mg(metrics, ("pressure_power_run_in",), 0.5, 1.0) is None

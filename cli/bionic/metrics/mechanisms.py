@@ -526,3 +526,19 @@ def mass_loss_from_curves(metrics: Mapping[str, float], mechanism: str, value: f
     if np.any(ys <= 0):
         return float(np.interp(value, grid, ys))
     return float(np.exp(np.interp(value, grid, np.log(ys))))
+
+
+def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], mechanisms: tuple[str, ...], pressure_exponent: float,
+                                 engagement_length_mm: float) -> float | None:
+    """The mass loss [mg, at the run's K] of the contact-data mechanism a study selects
+    (``wear.mechanisms``: pressure_power or track_engagement, at most one of them), from the
+    run's stored curves; None when the study selects neither (plain Archard).  Post-processing
+    only: the same run serves every parameter value (reconcile's post effects)."""
+    chosen = [name for name in mechanisms if name in ("pressure_power", "track_engagement")]
+    if not chosen:
+        return None
+    if len(chosen) > 1:
+        raise ValueError(f"wear.mechanisms = {list(mechanisms)}: at most one of pressure_power, track_engagement "
+                         "defines the mass loss")
+    value = pressure_exponent if chosen[0] == "pressure_power" else engagement_length_mm
+    return mass_loss_from_curves(metrics, chosen[0], value)
