@@ -35,7 +35,7 @@ from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
 from bionic.study import load_study
-from bionic.workflows.sliding import read_sliding_metrics, sliding_spec
+from bionic.kinds.sliding import read_sliding_metrics, sliding_spec
 
 #: the integration test's case (test_mesh_and_sphere_bumps_agree...)
 CONVERGENCE_CASE = ["plate.kind=bumped", "sliding.stalk_length_mm=12", "sliding.strokes=1"]
@@ -64,7 +64,7 @@ def triangles_per_contact(folder: Path) -> float:
     import pandas as pd
 
     from bionic.metrics import sliding as sm
-    from bionic.workflows.sliding import CONTACTS_ATOMS, CONTACTS_PAIR, CONTACTS_WALL, PLATE_TRIANGLES_CSV, read_setup
+    from bionic.kinds.sliding import CONTACTS_ATOMS, CONTACTS_PAIR, CONTACTS_WALL, PLATE_TRIANGLES_CSV, read_setup
 
     setup = read_setup(folder)
     triangles = pd.read_csv(folder / PLATE_TRIANGLES_CSV)
@@ -132,7 +132,7 @@ def cap_triangles(folder: Path) -> float:
     """Triangles of one bump cap, from the run folder's triangle table of the plate mesh."""
     import pandas as pd
 
-    from bionic.workflows.sliding import PLATE_TRIANGLES_CSV
+    from bionic.kinds.sliding import PLATE_TRIANGLES_CSV
 
     path = folder / PLATE_TRIANGLES_CSV
     if not path.is_file():

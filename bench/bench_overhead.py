@@ -16,7 +16,7 @@ from pathlib import Path
 from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
-from bionic.workflows.probe import probe_spec, read_probe
+from bionic.kinds.probe import probe_spec, read_probe
 
 
 def measure(runs: int, steps: int) -> dict[str, float]:

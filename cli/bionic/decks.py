@@ -34,11 +34,12 @@ def templates_dir() -> Path:
     raise FileNotFoundError("bionic templates directory not found")
 
 
-@lru_cache(maxsize=1)
-def environment() -> jinja2.Environment:
-    """Jinja environment: StrictUndefined so a missing value is an error, not an empty string."""
+@lru_cache(maxsize=8)
+def environment(directory: str = "") -> jinja2.Environment:
+    """Jinja environment of a template folder ("" = the package's templates): StrictUndefined so
+    a missing value is an error, not an empty string."""
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        loader=jinja2.FileSystemLoader(directory or str(templates_dir())),
         undefined=jinja2.StrictUndefined,
         autoescape=False,
         keep_trailing_newline=True,
@@ -93,17 +94,14 @@ def check_deck(text: str) -> None:
             raise SecurityError(f"deck line {number}: embedded python is not allowed")
 
 
-def render(template: str, context: Mapping[str, Any]) -> str:
-    """Render one template; append the end-of-deck sentinel that proves the deck ran to the end."""
+def render(template: str, context: Mapping[str, Any], template_dir: str = "") -> str:
+    """Render one template (from `template_dir`, default the package's templates); append the
+    end-of-deck sentinel that proves the deck ran to the end."""
     check_context(dict(context))
     try:
-        text = environment().get_template(template).render(**context)
+        text = environment(str(template_dir)).get_template(template).render(**context)
     except jinja2.TemplateNotFound:
-        raise FileNotFoundError(f"deck template {template!r} not found in {templates_dir()}") from None
+        raise FileNotFoundError(f"deck template {template!r} not found in {template_dir or templates_dir()}") from None
     check_deck(text)
     return text.rstrip("\n") + f'\n\nprint "{END_SENTINEL}"\n'
 
-
-def template_source(template: str) -> str:
-    """The template's text (part of a run's identity)."""
-    return (templates_dir() / template).read_text(encoding="utf-8")

@@ -16,7 +16,7 @@ from bionic.engine.run import prepare_run
 from bionic.errors import EngineError
 from bionic.geometry.stalk import build_stalk, second_moment_m4
 from bionic.study import load_study
-from bionic.workflows.bending import bending_spec, compute_metrics, read_bending_metrics
+from bionic.kinds.bending import bending_spec, read_bending_metrics
 
 pytestmark = pytest.mark.engine
 
@@ -42,7 +42,7 @@ def runs(engine, tmp_path_factory) -> dict[str, dict]:
         folders[name] = prepare_run(bending_spec(study, seed=seed), workspace, "physics", engine)
     outcomes = LocalExecutor(engine, workers=2, timeout_s=300, progress=False).run(list(folders.values()))
     raise_for_failures(outcomes)
-    return {name: compute_metrics(folder) for name, folder in folders.items()}
+    return {name: read_bending_metrics(folder) for name, folder in folders.items()}
 
 
 def test_measured_stiffness_matches_the_derivation(runs):
@@ -113,8 +113,8 @@ def test_stable_timestep_limit_is_real(engine, tmp_path):
         results[factor] = (folder, executor.run([folder])[0])
     folder, outcome = results[0.95]
     assert outcome.ok, outcome.message
-    assert math.isfinite(compute_metrics(folder)["E_eq_Pa"])
+    assert math.isfinite(read_bending_metrics(folder)["E_eq_Pa"])
     folder, outcome = results[1.1]
     assert not outcome.ok and "Bond atoms" in outcome.message
     with pytest.raises(EngineError, match="not done"):
-        compute_metrics(folder)
+        read_bending_metrics(folder)

@@ -11,8 +11,8 @@ import pytest
 
 from bionic.app import main
 from bionic.study import load_study
-from bionic.workflows.calibrate import apply_calibration, load_calibration
-from bionic.workflows.calibrate import calibrated_study
+from bionic.calibration import apply_calibration, load_calibration
+from bionic.calibration import calibrated_study
 
 pytestmark = pytest.mark.engine
 

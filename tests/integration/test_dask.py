@@ -17,7 +17,7 @@ from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
 from bionic.outputs import read_table_file
-from bionic.workflows.probe import probe_spec
+from bionic.kinds.probe import probe_spec
 
 pytestmark = pytest.mark.engine
 

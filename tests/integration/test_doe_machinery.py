@@ -5,21 +5,19 @@ response surface of the table recovers the physics."""
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from bionic import doe, rsm
-from bionic.commands.common import Session
+from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
-from bionic.study import load_study
+from bionic.engine.runner import Runner
+from bionic.kinds.probe import ProbeKind, probe_spec
 from bionic.workflows import doe as doe_flow
-from bionic.workflows.probe import probe_spec, read_probe
 
 pytestmark = pytest.mark.engine
 
@@ -28,20 +26,19 @@ def test_run_design_parallel_cached_and_physical(engine: EngineProfile, workspac
     factors = [doe.Factor("diameter_m", 0.0016, 0.0024), doe.Factor("density", 800.0, 1600.0)]
     table = doe.design_table(factors, "full-factorial", levels=2, center_points=0)
 
-    def spec_for(row: pd.Series):
-        return probe_spec(spheres=2, steps=6000, diameter_m=float(row["diameter_m"]), density=float(row["density"]))
+    class ProbeDesign(ProbeKind):
+        """The probe deck with a design row's diameter and density (the row is the 'study')."""
 
-    def metrics(folder: Path) -> dict[str, float]:
-        """Read a run back from its folder alone (params.json + outputs)."""
-        params = json.loads((folder / "params.json").read_text())["params"]
-        result = read_probe(folder, SimpleNamespace(params=params))
-        return {"wall_force_N": result.wall_force_N, "weight_N": result.weight_N}
+        def spec(self, row, seed=0):
+            return probe_spec(spheres=2, steps=6000, diameter_m=float(row["diameter_m"]),
+                              density=float(row["density"]))
 
-    session = Session(load_study(profile="quick"), workspace, engine, workers=2, progress=False)
-    first = doe_flow.run_design(session, table, spec_for, metrics, label="probe design")
+    table = table.assign(seed=0)
+    runner = Runner(workspace, "probe-design", engine, LocalExecutor(engine, workers=2, progress=False))
+    first = doe_flow.run_design(runner, table, ProbeDesign(), lambda row: row, label="probe design")
     assert list(first["status"]) == ["done"] * 4
     np.testing.assert_allclose(first["wall_force_N"], first["weight_N"], rtol=0.01)
-    again = doe_flow.run_design(session, table, spec_for, metrics, label="probe design")
+    again = doe_flow.run_design(runner, table, ProbeDesign(), lambda row: row, label="probe design")
     assert list(again["status"]) == ["cached"] * 4
     pd.testing.assert_series_equal(first["wall_force_N"], again["wall_force_N"])
     # weight = 2 rho pi/6 d^3 g is linear in density: a 2FI fit in (d^3, rho) is exact up to noise

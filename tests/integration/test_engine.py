@@ -15,7 +15,7 @@ from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import DONE, FAILED, execute_folder, prepare_run
 from bionic.errors import EngineOutputError, EngineRunError, EngineTimeout
-from bionic.workflows.probe import probe_spec, read_probe, square_plate_stl
+from bionic.kinds.probe import probe_spec, read_probe, square_plate_stl
 
 pytestmark = pytest.mark.engine
 

@@ -12,7 +12,7 @@ import pytest
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import DONE, execute_folder, prepare_run
 from bionic.outputs import read_log, read_table_file
-from bionic.workflows.probe import probe_spec
+from bionic.kinds.probe import probe_spec
 
 pytestmark = pytest.mark.engine
 

@@ -17,7 +17,8 @@ import pandas as pd
 import pytest
 
 from bionic.app import main
-from bionic.commands.common import Session
+from bionic.engine.executors import LocalExecutor
+from bionic.session import Session
 from bionic.reconcile.synthetic import synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.study import load_study
@@ -37,7 +38,7 @@ def workspace_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def session(engine, workspace_dir: Path) -> Session:
-    return Session(load_study(None, profile="quick"), workspace_dir, engine, workers=2, progress=False)
+    return Session(load_study(None, profile="quick"), workspace_dir, engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
 
 
 def _measured(session: Session, tmp: Path, name: str, effect: str | None, theta: float | None,
@@ -118,7 +119,7 @@ def test_paper_case_measured_modulus_on_the_tube(engine, workspace_dir: Path, tm
     the workflow names the hollow section's moment-of-inertia correction and fits w = 0.915 mm
     (w/d = 0.183) within its uncertainty."""
     study = load_study(None, profile="quick", overrides=["stalk.bond.normal_stiffness_N_per_m3=1.814e12"])
-    session = Session(study, workspace_dir, engine, workers=2, progress=False)
+    session = Session(study, workspace_dir, engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
     p = reconcile(session, _paper_row(tmp_path, 2.164e9), ReconcileOptions(out_dir=tmp_path / "out")).payload()
     assert p["verdict"] == "effect", p["decision"]["reasons"]
     assert p["effect"] == "hollow_modulus"
@@ -138,7 +139,7 @@ def test_paper_case_solid_model_with_the_wall_modulus(engine, workspace_dir: Pat
     span cannot tell a hollow section from shear or indentation compliance: the workflow must
     then say 'ambiguous' and name span as the separating condition (or name the hollow section)."""
     study = load_study(None, profile="quick", overrides=["stalk.bond.normal_stiffness_N_per_m3=2.164e12"])
-    session = Session(study, workspace_dir, engine, workers=2, progress=False)
+    session = Session(study, workspace_dir, engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
     p = reconcile(session, _paper_row(tmp_path, 1.814e9), ReconcileOptions(out_dir=tmp_path / "out")).payload()
     hollow = p["candidates"]["hollow_section"]
     assert abs(hollow["theta"] - 0.915) <= max(3 * hollow["theta_se"], 0.05), hollow

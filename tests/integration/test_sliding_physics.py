@@ -13,7 +13,7 @@ import pytest
 from bionic.engine.run import prepare_run
 from bionic.engine.executors import raise_for_failures
 from bionic.study import load_study
-from bionic.workflows.sliding import read_sliding_metrics, sliding_spec
+from bionic.kinds.sliding import read_sliding_metrics, sliding_spec
 
 pytestmark = pytest.mark.engine
 

@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from bionic.decks import render
+
 from bionic.errors import EngineError, EngineOutputError, StudyError
 from bionic.geometry.stalk import build_stalk, second_moment_m4
 from bionic.metrics.bending import BendingCurve, bending_metrics, fit_window
 from bionic.study import load_study
-from bionic.workflows.bending import bending_spec, compute_metrics
+from bionic.kinds.bending import bending_spec, read_bending_metrics
 
 
 def synthetic_curve(k: float = 1.1e4, n: int = 400, noise: float = 0.0, ring: float = 0.0) -> BendingCurve:
@@ -93,7 +93,7 @@ def test_spec_geometry_and_deck():
     assert (supports[:, 4] + supports[:, 5] / 2).max() == pytest.approx(0.0, abs=1e-15)  # tops at z = 0
     indenter = rows[rows[:, 7] == 3]
     assert (indenter[:, 4] - indenter[:, 5] / 2).min() > (stalk[:, 4] + stalk[:, 5] / 2).max()
-    deck = render(spec.template, spec.params)
+    deck = spec.render()
     for needed in ("read_data       stalk.data", "exclude molecule all", "fix             integr stalk nve",
                    "move linear 0.0 0.0 -0.02", "file bending.txt"):
         assert needed in deck
@@ -123,4 +123,4 @@ def test_explicit_timestep_above_the_limit_is_refused():
 
 def test_metrics_of_an_unfinished_run_are_refused(tmp_path):
     with pytest.raises(EngineError, match="not done"):
-        compute_metrics(tmp_path)
+        read_bending_metrics(tmp_path)

@@ -13,17 +13,14 @@ from bionic.errors import DataError, StudyError
 from bionic.geometry.stalk import truss_springs
 from bionic.files import write_json
 from bionic.study import load_study
+from bionic.calibration import CALIBRATION_JSON, apply_calibration, carried_stiffness, load_calibration
 from bionic.workflows.calibrate import (
-    CALIBRATION_JSON,
     KN,
     KT,
-    _carried_stiffness,
-    apply_calibration,
     check_target_reachable,
     design_region,
     factor_effects,
     identifiability,
-    load_calibration,
     plan_calibration,
     shear_share,
 )
@@ -96,7 +93,7 @@ def write_calibration(folder, study, k_n: float, k_t: float) -> None:
     point = study.with_values({"stalk.bond.normal_stiffness_N_per_m3": k_n,
                                "stalk.bond.tangential_stiffness_N_per_m3": k_t})
     write_json({"normal_stiffness_N_per_m3": k_n, "tangential_stiffness_N_per_m3": k_t,
-                "stalk": point.stalk.model_dump(mode="json"), **_carried_stiffness(point)},
+                "stalk": point.stalk.model_dump(mode="json"), **carried_stiffness(point)},
                folder / CALIBRATION_JSON)
 
 

@@ -225,13 +225,14 @@ from pathlib import Path  # noqa: E402
 
 import pandas as pd  # noqa: E402
 
-from bionic.commands.common import Session  # noqa: E402
+from bionic.kinds.base import RunKind  # noqa: E402
+from bionic.session import Session  # noqa: E402
 from bionic.engine.profile import EngineProfile  # noqa: E402
 from bionic.engine.run import PARAMS, RunOutcome  # noqa: E402
 from bionic.errors import DataError, StudyError  # noqa: E402
 from bionic.study import load_study  # noqa: E402
 from bionic.workflows import doe as doe_flow  # noqa: E402
-from bionic.workflows.probe import probe_spec  # noqa: E402
+from bionic.kinds.probe import probe_spec  # noqa: E402
 
 
 class _MarkDone:
@@ -240,14 +241,9 @@ class _MarkDone:
     def __init__(self) -> None:
         self.calls: list[list[Path]] = []
 
-    def run(self, folders, *, force=False, label="runs"):
+    def run(self, folders, *, force=False, label="runs", accept=None):
         self.calls.append(list(folders))
         return [RunOutcome(Path(f), "x", "done") for f in folders]
-
-
-class _Session(Session):
-    def executor(self):  # type: ignore[override]
-        return self._executor
 
 
 def _version_only_binary(tmp_path: Path) -> str:
@@ -261,12 +257,10 @@ def _version_only_binary(tmp_path: Path) -> str:
     return str(path)
 
 
-def _session(tmp_path: Path, overrides: list[str] | None = None) -> _Session:
+def _session(tmp_path: Path, overrides: list[str] | None = None) -> Session:
     study = load_study(profile="quick", overrides=overrides or [])
     profile = EngineProfile(binary=_version_only_binary(tmp_path))
-    session = _Session(study, tmp_path / "runs", profile, workers=1, progress=False)
-    session._executor = _MarkDone()
-    return session
+    return Session(study, tmp_path / "runs", profile, _MarkDone(), progress=False)
 
 
 def _fake_spec(study, seed: int):
@@ -280,6 +274,25 @@ def _fake_metrics(folder: Path) -> dict[str, float]:
     p = json.loads((folder / PARAMS).read_text())["params"]
     force = 0.5 if p["smooth"] else 0.2 + 0.02 * (p["D_mm"] - 3) ** 2 + 0.03 * p["S_mm"]
     return {"normal_force_total_mean_N": force + 1e-4 * p["seed_value"], "contacts_mean": 3.0, "note": "text"}
+
+
+class _FakeKind(RunKind):
+    """A design kind over the probe deck whose metrics come from the run's params (no engine)."""
+
+    name = "probe"
+
+    def __init__(self, spec=_fake_spec) -> None:
+        super().__init__()
+        self._spec = spec
+
+    def spec(self, study, seed=0):
+        return self._spec(study, seed)
+
+    def read(self, folder, *, write=True):
+        return _fake_metrics(Path(folder))
+
+
+FAKE = _FakeKind()
 
 
 def test_plan_design_default_study_is_14_runs_plus_baseline() -> None:
@@ -301,7 +314,7 @@ def test_adding_centre_points_keeps_earlier_seeds(tmp_path: Path) -> None:
 
 def test_run_doe_writes_results_with_every_column(tmp_path: Path) -> None:
     session = _session(tmp_path, ["design.center_points=2"])
-    result = doe_flow.run_doe(session, _fake_spec, _fake_metrics)
+    result = doe_flow.run_doe(session, FAKE)
     table = pd.read_csv(result.files["results"])
     assert len(table) == 4 + 4 + 2 + 1
     for column in ("run", "std_order", "point_type", "plate_kind", "seed", "coded_D", "coded_S", "D", "S",
@@ -322,9 +335,9 @@ def test_the_baseline_starts_first_and_results_keep_the_table_order(tmp_path: Pa
     """The costliest run (smooth baseline, last row) is handed to the executor first; the
     results still list the runs in the design's order, each with its own folder's metrics."""
     session = _session(tmp_path, ["design.center_points=1"])
-    result = doe_flow.run_doe(session, _fake_spec, _fake_metrics)
+    result = doe_flow.run_doe(session, FAKE)
     table = pd.read_csv(result.files["results"])
-    (submitted,) = session._executor.calls
+    (submitted,) = session.executor.calls
     baseline_folder = Path(table.loc[table.point_type == "baseline", "run_folder"].iloc[0])
     assert submitted[0] == baseline_folder and table.point_type.iloc[-1] == "baseline"
     assert [str(f) for f in submitted[1:]] == list(table.run_folder.iloc[:-1])
@@ -337,7 +350,7 @@ def test_the_baseline_starts_first_and_results_keep_the_table_order(tmp_path: Pa
 def test_run_doe_refuses_a_response_the_runs_do_not_have(tmp_path: Path) -> None:
     session = _session(tmp_path, ["design.center_points=1", "design.response=wear_depth_m"])
     with pytest.raises(DataError, match=r"design.response = 'wear_depth_m': not a metric of the runs \(metrics: "):
-        doe_flow.run_doe(session, _fake_spec, _fake_metrics)
+        doe_flow.run_doe(session, FAKE)
     assert not (session.study_dir / doe_flow.RESULTS_CSV).exists()  # nothing half-written
 
 
@@ -345,8 +358,8 @@ def test_design_point_outside_the_valid_study_names_the_point(tmp_path: Path) ->
     session = _session(tmp_path, ["plate.spacing_mode=pitch", "plate.bump_spacing_mm=4", "design.factors.1.low=2.5",
                                   "design.factors.1.high=5", "design.factors.0.high=3.5"])
     with pytest.raises(StudyError, match=r"design run 2 \(D = 3.5, S = 2.5\): .*bump_spacing_mm"):
-        doe_flow.run_doe(session, _fake_spec, _fake_metrics)
-    assert session._executor.calls == []  # no engine time spent on a design that cannot run
+        doe_flow.run_doe(session, FAKE)
+    assert session.executor.calls == []  # no engine time spent on a design that cannot run
 
 
 def test_factor_path_must_be_a_numeric_study_field(tmp_path: Path) -> None:
@@ -359,14 +372,14 @@ def test_factor_path_must_be_a_numeric_study_field(tmp_path: Path) -> None:
 def test_identical_runs_are_refused(tmp_path: Path) -> None:
     session = _session(tmp_path, ["design.center_points=2"])
     with pytest.raises(DataError, match="replicates must differ by seed"):
-        doe_flow.run_doe(session, lambda study, seed: _fake_spec(study, 0), _fake_metrics)
+        doe_flow.run_doe(session, _FakeKind(lambda study, seed: _fake_spec(study, 0)))
 
 
 def test_dry_run_writes_only_the_design(tmp_path: Path) -> None:
     session = _session(tmp_path)
     result = doe_flow.run_doe(session, dry_run=True)
     assert set(result.files) == {"design"} and result.files["design"].is_file()
-    assert session._executor.calls == []
+    assert session.executor.calls == []
 
 
 def test_design_section_validation() -> None:

@@ -32,7 +32,7 @@ from bionic.study import load_study
 from bionic.workflows import calibrate as cal_flow
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
-from bionic.workflows import sliding as sl_flow
+from bionic.kinds import sliding as sl_flow
 from bionic.workflows.hertz import run_hertz
 from bionic.workflows.report import REPORT_DIR, build_report
 
@@ -110,11 +110,10 @@ def fake_run(study, folder: Path, seed: int, response: float | None) -> dict[str
         "bump_diameter_m": 0.0 if smooth else float(plate["bump_diameter_m"]),
         "bump_pitch_m": 0.0 if smooth else float(plate["bump_pitch_m"]), "seed": float(seed),
         "plate_smooth": 1.0 if smooth else 0.0, "slice_spacing_m": 5e-4,
-        "metrics_version": sl_flow.METRICS_VERSION, "done_finished": done["finished"],
     }
     if response is not None:
         metrics[study.design.response] = response
-    write_json(metrics, folder / sl_flow.METRICS_FILE)
+    sl_flow.KIND.store(folder, metrics)  # metrics.json current for this done.json
     return metrics
 
 
@@ -128,7 +127,7 @@ def make_design(study, study_dir: Path, response_name: str) -> pd.DataFrame:
         value = None if row["point_type"] == "baseline" else response_of(row["D"], row["S"])
         folder = study_dir / "sliding" / f"sliding-{i:012x}"
         metrics = fake_run(point, folder, int(row["seed"]), value)
-        rows.append({**{k: v for k, v in metrics.items() if k not in doe_flow.BOOKKEEPING_KEYS},
+        rows.append({**metrics,
                      "run_folder": str(folder), "status": "done"})
     results = pd.concat([table, pd.DataFrame(rows).drop(columns=["seed"])], axis=1)
     write_csv(results, study_dir / doe_flow.RESULTS_CSV)
@@ -496,7 +495,7 @@ def test_a_bumped_run_with_other_settings_than_the_smooth_run_comes_last(tmp_pat
     fake_run(study_of("plate.kind=smooth"), smooth, 1, None)
     fake_run(study_of("plate.bump_diameter_mm=3.0"), design, 2, 0.2)
     metrics = fake_run(study_of("plate.bump_diameter_mm=3.2"), confirm, 10001, 0.19)
-    write_json({**metrics, "stroke_m": 0.008}, confirm / "metrics.json")
+    sl_flow.KIND.store(confirm, {**metrics, "stroke_m": 0.008})
     results = pd.DataFrame({"run": [1, 2], "point_type": ["axial", "baseline"], "D": [3.0, np.nan],
                             "S": [1.0, np.nan], "seed": [2, 1], "run_folder": [str(design), str(smooth)]})
     confirmation = pd.DataFrame({"run": [1], "point_type": ["confirmation"], "D": [3.2], "S": [1.0],

@@ -17,7 +17,7 @@ from bionic.engine.executors import LocalExecutor, raise_for_failures
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import DONE, FAILED, execute_folder, prepare_run, read_done, run_status
 from bionic.errors import EngineError, EngineNotFound, EngineRunError, EngineTimeout
-from bionic.workflows.probe import probe_spec
+from bionic.kinds.probe import probe_spec
 
 FAKE = """#!{python}
 import os, signal, sys, time

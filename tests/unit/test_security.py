@@ -11,7 +11,7 @@ from bionic.decks import check_context, check_deck, render
 from bionic.engine.run import RunSpec, safe_folder
 from bionic.errors import SecurityError, StudyError
 from bionic.study import load_study
-from bionic.workflows.probe import probe_spec
+from bionic.kinds.probe import probe_spec
 
 
 @pytest.mark.parametrize(
@@ -35,7 +35,7 @@ def test_non_finite_and_foreign_types_are_refused() -> None:
 def test_render_refuses_an_evil_value_before_writing_anything() -> None:
     spec = probe_spec(wall_model="hertz\nshell touch pwned")
     with pytest.raises(SecurityError):
-        render(spec.template, spec.params)
+        spec.render()
 
 
 @pytest.mark.parametrize("line", ["shell touch x", "  SHELL rm -rf /", "python source x.py", "include other.lmp",

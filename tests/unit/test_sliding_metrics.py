@@ -16,7 +16,7 @@ from bionic.metrics.sliding import (
     read_timeseries,
     vibration,
 )
-from bionic.workflows.sliding import read_sliding_metrics
+from bionic.kinds.sliding import read_sliding_metrics
 
 SCHEDULE = Schedule(timestep_s=1e-6, settle_steps=100, stroke_steps=1000, strokes=3, sample_every=100,
                     contact_every=200, speed_m_per_s=0.1)

@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from bionic.decks import render
+
 from bionic.errors import StudyError
 from bionic.geometry.stalk import build_stalk, timestep_for
 from bionic.study import load_study
-from bionic.workflows.sliding import (
+from bionic.kinds.sliding import (
     ARCHARD_DECK,
     CONTACTS_PAIR,
     CONTACTS_WALL,
@@ -39,7 +39,7 @@ def setup_of(spec) -> dict:
 def test_default_spec_is_fixed_spheres_on_a_plane_with_addforce() -> None:
     s = study()
     spec = sliding_spec(s)
-    deck = render(spec.template, spec.params)
+    deck = spec.render()
     assert "primitive type 3 zplane 0.0 store_force yes" in deck
     assert "fix             load stalk addforce 0.0 0.0" in deck
     assert "mesh/surface" not in deck and "rolling_friction" not in deck and "cohesion" not in deck
@@ -99,7 +99,7 @@ def test_seed_moves_only_the_placement() -> None:
 
 def test_mesh_representation_reads_the_plate_stl_with_finnie_and_in_deck_archard() -> None:
     spec = sliding_spec(study("plate.representation=mesh", "plate.mesh_segments=8"))
-    deck = render(spec.template, spec.params)
+    deck = spec.render()
     assert "mesh/surface/stress file plate.stl type 3 scale 0.001" in deck and "wear finnie" in deck
     assert "c_arch file archard_deck.txt" in deck and "mesh/vtk 1 wear_finnie.vtk" in deck
     assert spec.inputs["plate.stl"].startswith(b"solid ")
@@ -111,7 +111,7 @@ def test_mesh_representation_reads_the_plate_stl_with_finnie_and_in_deck_archard
 @pytest.mark.parametrize("mode", ["servo", "displacement"])
 def test_load_plate_modes(mode: str) -> None:
     spec = sliding_spec(study(f"sliding.load_mode={mode}"))
-    deck = render(spec.template, spec.params)
+    deck = spec.render()
     assert "mesh/surface/stress/servo file load_plate.stl" in deck and "addforce" not in deck
     assert ("servo/integrate stop" in deck) == (mode == "displacement")
     assert LOAD_PLATE_STL in spec.inputs and spec.mesh_triangles["top"] == 2
@@ -119,7 +119,7 @@ def test_load_plate_modes(mode: str) -> None:
 
 def test_hooks_switch_on_rotation_rolling_friction_and_cohesion() -> None:
     spec = sliding_spec(study("sliding.sphere_rotation=free", "sliding.cohesion_energy_density_J_per_m3=1000"))
-    deck = render(spec.template, spec.params)
+    deck = spec.render()
     assert "nve/sphere" in deck
     assert "model hertz tangential history cohesion sjkr rolling_friction epsd2" in deck
     assert "coefficientRollingFriction peratomtypepair 4" in deck and "cohesionEnergyDensity" in deck
@@ -130,7 +130,7 @@ def test_neutral_hooks_change_nothing() -> None:
     base = sliding_spec(study())
     same = sliding_spec(study("wear.finnie_weight=0", "sliding.cohesion_energy_density_J_per_m3=0",
                               "plate.bump_flattening_mm=0"))
-    assert render(base.template, base.params) == render(same.template, same.params)
+    assert base.render() == same.render()
 
 
 def test_stroke_that_leaves_the_plate_is_a_study_error() -> None:

@@ -19,7 +19,6 @@ from bionic.commands.common import (
     emit,
     open_session,
 )
-from bionic.workflows.bending import bend_study
 
 ORDER = 20
 
@@ -38,6 +37,8 @@ def bend(
     json_: JsonOpt = False,
 ) -> None:
     """Simulate the three-point bending test; print E_eq = F L^3 / (48 S I) and write metrics.json."""
+    from bionic.workflows.bending import bend_study
+
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     result = bend_study(session, seed=seed, calibrated=calibrated)
     m = result.metrics

@@ -17,7 +17,6 @@ from bionic.commands.common import (
     emit,
     open_session,
 )
-from bionic.workflows.calibrate import run_calibration
 
 ORDER = 21
 
@@ -33,6 +32,8 @@ def calibrate(
     json_: JsonOpt = False,
 ) -> None:
     """CCD over the bond normal/tangential stiffness, fit E_eq, solve for the target, verify."""
+    from bionic.workflows.calibrate import run_calibration
+
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     result = run_calibration(session)
     s = result.summary

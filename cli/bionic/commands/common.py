@@ -1,21 +1,23 @@
-"""Options shared by every command and the small glue between the CLI and the workflows."""
+"""Options shared by every command and the small glue between the CLI and the workflows: the
+CLI builds the session (study, workspace, profile and the executor chosen by the root options)
+and hands it down; nothing below `bionic.commands` imports this module."""
 
 from __future__ import annotations
 
 import json
 import os
 from contextvars import ContextVar
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Callable, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Callable, Optional
 
 import typer
 from rich.console import Console
 
-from bionic.engine.executors import Executor, LocalExecutor, default_workers
-from bionic.engine.profile import EngineProfile
-from bionic.files import json_plain
-from bionic.study import Study, load_study
+if TYPE_CHECKING:  # pragma: no cover - the heavy modules load when a command runs
+    from bionic.engine.executors import Executor
+    from bionic.engine.profile import EngineProfile
+    from bionic.session import Session
 
 console = Console()
 
@@ -53,55 +55,41 @@ def current_executor_choice() -> ExecutorChoice:
     return EXECUTOR_CHOICE.get()
 
 
-@dataclass
-class Session:
-    """What a command works with: the resolved study, where runs go, how they are executed."""
+def build_executor(choice: ExecutorChoice, profile: EngineProfile, workers: int, timeout_s: float,
+                   progress: bool) -> "Executor":
+    """The executor the user chose on the command line: a local pool (default) or Dask workers."""
+    from bionic.engine.executors import LocalExecutor
 
-    study: Study
-    workspace: Path
-    profile: EngineProfile
-    workers: int
-    force: bool = False
-    progress: bool = True
-    choice: ExecutorChoice = field(default_factory=ExecutorChoice)
+    if choice.kind == "dask":
+        from bionic.engine.dask_executor import DaskExecutor
 
-    @property
-    def study_dir(self) -> Path:
-        """The study's own folder in the workspace (results, plots, reports)."""
-        from bionic.engine.run import safe_folder
-
-        folder = safe_folder(self.workspace, self.study.name)
-        folder.mkdir(parents=True, exist_ok=True)
-        return folder
-
-    def executor(self) -> "Executor":
-        """The executor the user chose: a local pool (default) or Dask workers."""
-        if self.choice.kind == "dask":
-            from bionic.engine.dask_executor import DaskExecutor
-
-            return DaskExecutor(self.profile, scheduler=self.choice.scheduler,
-                                workers=self.choice.dask_workers or self.workers,
-                                timeout_s=self.study.engine.timeout_s, progress=self.progress,
-                                host=self.choice.host)
-        return LocalExecutor(self.profile, workers=self.workers, timeout_s=self.study.engine.timeout_s,
-                             progress=self.progress)
+        return DaskExecutor(profile, scheduler=choice.scheduler, workers=choice.dask_workers or workers,
+                            timeout_s=timeout_s, progress=progress, host=choice.host)
+    return LocalExecutor(profile, workers=workers, timeout_s=timeout_s, progress=progress)
 
 
 def open_session(study: Optional[Path], overrides: Optional[list[str]], profile: Optional[str],
                  workspace: Path = DEFAULT_WORKSPACE, workers: int = 0, force: bool = False,
                  liggghts: Optional[str] = None, json_mode: bool = False) -> Session:
-    """Load and validate the study, set up the engine profile and the executor settings."""
+    """Load and validate the study, set up the engine profile and the executor the user chose."""
+    from bionic.engine.executors import default_workers
+    from bionic.engine.profile import EngineProfile
+    from bionic.session import Session
+    from bionic.study import load_study
+
     resolved = load_study(study, profile=profile, overrides=list(overrides or []))
     engine = EngineProfile.from_environment(np=resolved.engine.np, binary=liggghts)
     chosen = workers or resolved.engine.workers or default_workers(resolved.engine.np)
     progress = os.environ.get("BIONIC_PROGRESS", "1") != "0"
-    return Session(resolved, Path(workspace), engine, chosen, force=force, progress=progress,
-                   choice=current_executor_choice())
+    executor = build_executor(current_executor_choice(), engine, chosen, resolved.engine.timeout_s, progress)
+    return Session(resolved, Path(workspace), engine, executor, force=force, progress=progress)
 
 
 def emit(json_mode: bool, payload: dict[str, Any], human: Callable[[], None]) -> None:
     """Print the JSON object (for scripts) or the human-readable output."""
     if json_mode:
+        from bionic.files import json_plain
+
         typer.echo(json.dumps(json_plain(payload), indent=2, sort_keys=True, allow_nan=False))
     else:
         human()

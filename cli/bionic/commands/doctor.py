@@ -10,9 +10,7 @@ from typing import Annotated
 import typer
 
 from bionic.commands.common import JsonOpt, LiggghtsOpt, console, emit
-from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import INSTALL_HINT, EngineProfile
-from bionic.engine.run import prepare_run
 from bionic.errors import BionicError, EngineError
 
 ORDER = 1
@@ -73,21 +71,19 @@ def doctor(
 
 
 def _probe_run(profile: EngineProfile, problems: list[str]) -> str:
-    from bionic.workflows.probe import probe_spec, read_probe
+    from bionic.engine.executors import LocalExecutor
+    from bionic.engine.runner import Runner
+    from bionic.kinds.probe import KIND as PROBE
 
-    spec = probe_spec()
     with tempfile.TemporaryDirectory(prefix="bionic-doctor-") as tmp:
-        folder = prepare_run(spec, Path(tmp), "doctor", profile)
-        outcome = LocalExecutor(profile, workers=1, timeout_s=120, progress=False).run([folder])[0]
-        if not outcome.ok:
-            problems.append(f"probe run failed: {outcome.message}")
-            return "failed"
+        runner = Runner(Path(tmp), "doctor", profile, LocalExecutor(profile, workers=1, timeout_s=120, progress=False))
         try:
-            result = read_probe(folder, spec)
-        except EngineError as exc:  # pragma: no cover - defensive
-            problems.append(str(exc))
+            _, metrics = runner.run_one(PROBE, None, 0, label="probe")
+        except EngineError as exc:
+            problems.append(f"probe run failed: {exc}")
             return "failed"
-        return f"ok in {outcome.wall_time_s:.2f} s (wall force {result.wall_force_N:.3e} N, weight {result.weight_N:.3e} N)"
+        wall = runner.last.outcomes[0].wall_time_s
+        return f"ok in {wall:.2f} s (wall force {metrics['wall_force_N']:.3e} N, weight {metrics['weight_N']:.3e} N)"
 
 
 def register(app: typer.Typer) -> None:

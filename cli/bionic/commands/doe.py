@@ -19,7 +19,6 @@ from bionic.commands.common import (
     emit,
     open_session,
 )
-from bionic.workflows.doe import BASELINE, run_doe
 
 ORDER = 40
 
@@ -36,6 +35,8 @@ def doe(
     json_: JsonOpt = False,
 ) -> None:
     """Run the design (default: 14-run face-centred CCD over D and S + the smooth plate); write results.csv."""
+    from bionic.workflows.doe import BASELINE, run_doe
+
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     result = run_doe(session, dry_run=dry_run)
     payload = result.payload()

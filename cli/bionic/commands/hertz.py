@@ -5,9 +5,6 @@ from __future__ import annotations
 import typer
 
 from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, ProfileOpt, SetOpt, StudyArg, WorkspaceOpt, emit
-from bionic.engine.run import safe_folder
-from bionic.study import load_study
-from bionic.workflows.hertz import run_hertz
 
 ORDER = 60
 
@@ -20,6 +17,10 @@ def hertz(
     json_: JsonOpt = False,
 ) -> None:
     """Contact area and peak pressure of stalk and grain on a flat plate and on one bump vs bump radius."""
+    from bionic.engine.run import safe_folder
+    from bionic.study import load_study
+    from bionic.workflows.hertz import run_hertz
+
     resolved = load_study(study, profile=profile, overrides=list(set_ or []))
     out_dir = safe_folder(workspace, resolved.name, "hertz")
     result = run_hertz(resolved, out_dir)

@@ -21,7 +21,6 @@ from bionic.commands.common import (
     open_session,
 )
 from bionic.errors import StudyError
-from bionic.workflows import optimize as flow
 
 ORDER = 45
 
@@ -51,6 +50,8 @@ def optimize(
     json_: JsonOpt = False,
 ) -> None:
     """Fit candidate models, print the fit summary, ANOVA, coefficients and the optimum; write optimum.json and plots."""
+    from bionic.workflows import optimize as flow
+
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     responses = flow.parse_list(response, "--response")
     factor_list = flow.parse_list(factors, "--factors")

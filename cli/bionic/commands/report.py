@@ -9,10 +9,6 @@ from typing import Annotated, Optional
 import typer
 
 from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, ProfileOpt, SetOpt, StudyArg, WorkspaceOpt, emit
-from bionic.engine.run import safe_folder
-from bionic.report.html import STATUS_LABELS
-from bionic.study import load_study
-from bionic.workflows.report import build_report
 
 ORDER = 80
 
@@ -26,6 +22,11 @@ def report(
     json_: JsonOpt = False,
 ) -> None:
     """Gather the study folder into <study>/report/: report.html (self-contained), PNG, CSV, VTK."""
+    from bionic.engine.run import safe_folder
+    from bionic.report.html import STATUS_LABELS
+    from bionic.study import load_study
+    from bionic.workflows.report import build_report
+
     resolved = load_study(study, profile=profile, overrides=list(set_ or []))
     study_dir = safe_folder(workspace, resolved.name)
     args = [str(study)] if study is not None else []

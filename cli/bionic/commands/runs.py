@@ -7,7 +7,6 @@ from typing import Annotated, Optional
 import typer
 
 from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, WorkspaceOpt, console, emit
-from bionic.engine.catalog import runs_table
 
 ORDER = 80
 
@@ -19,6 +18,8 @@ def runs(
     json_: JsonOpt = False,
 ) -> None:
     """List every run folder in the workspace with its status and parameters."""
+    from bionic.engine.catalog import runs_table
+
     table = runs_table(workspace, kind=kind)
     if csv:
         table.to_csv(csv, index=False)

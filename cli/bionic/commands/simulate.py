@@ -21,7 +21,6 @@ from bionic.commands.common import (
     open_session,
 )
 from bionic.errors import StudyError
-from bionic.workflows.sliding import HEADLINE, output_files, simulate
 
 ORDER = 30
 PLATES = ("smooth", "bumped")
@@ -45,6 +44,8 @@ def simulate_command(
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
+    from bionic.workflows.sliding import HEADLINE, output_files, simulate
+
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)

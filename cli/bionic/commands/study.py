@@ -21,7 +21,6 @@ from bionic.commands.common import (
     open_session,
 )
 from bionic.errors import StudyError
-from bionic.workflows.study import plan_steps, run_study
 
 ORDER = 5
 
@@ -39,6 +38,8 @@ def study(
     json_: JsonOpt = False,
 ) -> None:
     """calibrate -> doe -> optimize (+confirm) -> hertz -> report; up-to-date steps are skipped."""
+    from bionic.workflows.study import plan_steps, run_study
+
     names = [name for name, _, _ in plan_steps(confirm)]
     for step in only or []:
         if step not in names:

@@ -13,16 +13,17 @@ from typing import Sequence
 
 from bionic.engine.executors import ProgressTracker, print_summary, split_cached
 from bionic.engine.profile import EngineProfile
-from bionic.engine.run import RunOutcome, execute_folder
+from bionic.engine.run import AcceptHook, RunOutcome, execute_folder
 from bionic.errors import EngineError, StudyError
 
 LOOPBACK = "127.0.0.1"
 
 
-def run_on_worker(folder: str, profile: EngineProfile, timeout_s: float, force: bool) -> RunOutcome:
+def run_on_worker(folder: str, profile: EngineProfile, timeout_s: float, force: bool,
+                  accept: AcceptHook | None = None) -> RunOutcome:
     """Task executed on a Dask worker: run one folder, never raise for an engine failure."""
     try:
-        return execute_folder(Path(folder), profile, timeout_s, force)
+        return execute_folder(Path(folder), profile, timeout_s, force, accept)
     except EngineError as exc:
         return RunOutcome(Path(folder), Path(folder).name.rsplit("-", 1)[-1], "failed", message=str(exc))
 
@@ -50,7 +51,8 @@ class DaskExecutor:
                                silence_logs=40)
         return Client(cluster), cluster
 
-    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs") -> list[RunOutcome]:
+    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs",
+            accept: AcceptHook | None = None) -> list[RunOutcome]:
         from dask.distributed import as_completed
 
         folders = [Path(f).resolve() for f in folders]
@@ -61,7 +63,7 @@ class DaskExecutor:
         try:
             if todo:
                 futures = {client.submit(run_on_worker, str(folders[i]), self.profile, self.timeout_s, force,
-                                         pure=False, key=f"bionic-{folders[i].name}-{i}"): i for i in todo}
+                                         accept, pure=False, key=f"bionic-{folders[i].name}-{i}"): i for i in todo}
                 for future in as_completed(futures):
                     index = futures[future]
                     try:

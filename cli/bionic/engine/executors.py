@@ -18,16 +18,19 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from bionic.engine.profile import EngineProfile
-from bionic.engine.run import RunOutcome, execute_folder, read_done, stop_all_engines
+from bionic.engine.run import AcceptHook, RunOutcome, execute_folder, read_done, stop_all_engines
 from bionic.errors import EngineError
 
 stderr_console = Console(stderr=True)
 
 
 class Executor(Protocol):
-    """Runs prepared folders; returns one outcome per folder, in order; never raises per run."""
+    """Runs prepared folders; returns one outcome per folder, in order; never raises per run.
+    `accept` (the run kind's parse check) is passed to `execute_folder`: a run whose outputs do not
+    parse is failed, not done."""
 
-    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs") -> list[RunOutcome]:
+    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs",
+            accept: AcceptHook | None = None) -> list[RunOutcome]:
         ...
 
 
@@ -64,7 +67,8 @@ class LocalExecutor:
     timeout_s: float = 3600.0
     progress: bool = True
 
-    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs") -> list[RunOutcome]:
+    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs",
+            accept: AcceptHook | None = None) -> list[RunOutcome]:
         folders = [Path(f) for f in folders]
         outcomes, todo = split_cached(folders, force)
         tracker = ProgressTracker(label, len(folders), enabled=self.progress)
@@ -73,7 +77,8 @@ class LocalExecutor:
         pool = ThreadPoolExecutor(max_workers=max(1, min(workers, len(todo) or 1)))
         try:
             pending: dict[Future, int] = {
-                pool.submit(execute_folder, folders[i], self.profile, self.timeout_s, force): i for i in todo
+                pool.submit(execute_folder, folders[i], self.profile, self.timeout_s, force, accept): i
+                for i in todo
             }
             while pending:
                 finished, _ = wait(list(pending), timeout=0.5, return_when=FIRST_COMPLETED)

@@ -21,7 +21,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from bionic import __version__
 from bionic.decks import END_SENTINEL, SAFE_TOKEN, render
@@ -67,7 +67,10 @@ class RunSpec:
     `params` are the validated plain values the template receives (SI numbers, booleans, fixed
     identifiers); they and the files in `inputs` define the run's identity.  `outputs` are the
     files the deck must write; `mesh_triangles` maps a mesh fix ID to the triangle count written,
-    checked against the engine's log (a truncated STL loads silently).
+    checked against the engine's log (a truncated STL loads silently).  `files` (role -> file
+    name, the kind's) reaches the template as `files`, not as params: the names enter the run's
+    identity through the rendered deck only.  `template_dir` is the template's folder ("" = the
+    package's templates).
     """
 
     kind: str
@@ -76,12 +79,18 @@ class RunSpec:
     inputs: dict[str, str | bytes] = field(default_factory=dict)
     outputs: tuple[str, ...] = ()
     mesh_triangles: dict[str, int] = field(default_factory=dict)
+    files: dict[str, str] = field(default_factory=dict)
+    template_dir: str = ""
 
     def __post_init__(self) -> None:
         if not SAFE_TOKEN.match(self.kind) or "." in self.kind:
             raise SecurityError(f"run kind {self.kind!r}: must be an identifier")
-        for name in [*self.inputs, *self.outputs]:
+        for name in [*self.inputs, *self.outputs, *self.files.values()]:
             _check_file_name(name)
+
+    def render(self) -> str:
+        """The deck: the template with the params and the kind's file names (`files`)."""
+        return render(self.template, {**self.params, "files": self.files}, self.template_dir)
 
 
 @dataclass
@@ -169,7 +178,7 @@ def prepare_run(spec: RunSpec, workspace: Path, group: str, profile: EngineProfi
 
     `group` is the study name; folders are ``workspace/group/kind/kind-<hash12>``.
     """
-    deck = render(spec.template, spec.params)
+    deck = spec.render()
     version = profile.version()
     digest = run_hash(spec, deck, version)
     folder = safe_folder(workspace, group, spec.kind, f"{spec.kind}-{digest[:12]}")
@@ -237,8 +246,12 @@ def _clear(folder: Path, names: list[str]) -> None:
             pass
 
 
+#: a kind's check that a finished run's outputs parse (raises if they do not)
+AcceptHook = Callable[[Path], Any]
+
+
 def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600.0,
-                   force: bool = False) -> RunOutcome:
+                   force: bool = False, accept: AcceptHook | None = None) -> RunOutcome:
     """Run a prepared folder unless it is done; check the post-conditions; record the result.
 
     Raises EngineError subclasses on failure (after writing `failed.json`).  Safe to call from a
@@ -280,7 +293,7 @@ def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600
     finally:
         _clear(folder, [RUNNING])
     wall = time.time() - started
-    return _check_postconditions(folder, params, code, wall, timed_out, timeout_s, profile)
+    return _check_postconditions(folder, params, code, wall, timed_out, timeout_s, profile, accept)
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -297,7 +310,8 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 
 def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall: float,
-                          timed_out: bool, timeout_s: float, profile: EngineProfile) -> RunOutcome:
+                          timed_out: bool, timeout_s: float, profile: EngineProfile,
+                          accept: AcceptHook | None = None) -> RunOutcome:
     digest = params["hash"]
     stdout_log = read_log(folder / STDOUT) if (folder / STDOUT).exists() else None
     file_log = read_log(folder / LOG) if (folder / LOG).exists() else None
@@ -327,6 +341,8 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
                     problem = (EngineOutputError, f"mesh {mesh_id}: engine read {seen.get(mesh_id, 0)} "
                                                   f"triangles, {expected} were written (truncated mesh file?)")
                     break
+        if problem is None and accept is not None:
+            problem = _parse_problem(folder, accept)
     loop_time = stdout_log.loop_time_s if stdout_log else 0.0
     if problem is not None:
         kind, message = problem
@@ -345,6 +361,16 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
         "finished": time.time(),
     })
     return RunOutcome(folder, digest, "done", wall_time_s=wall, engine_loop_time_s=loop_time)
+
+
+def _parse_problem(folder: Path, accept: AcceptHook) -> tuple[type[EngineError], str] | None:
+    """Parse before done: outputs the kind cannot read are a failed run, never a done one."""
+    try:
+        accept(folder)
+    except Exception as exc:  # noqa: BLE001 - any parse failure means the outputs are not a result
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        return EngineOutputError, f"the outputs cannot be parsed ({exc.__class__.__name__}: {first})"
+    return None
 
 
 def run_status(folder: Path) -> str:

@@ -14,15 +14,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Sequence
 
-from bionic.engine.executors import raise_for_failures
-from bionic.engine.run import prepare_run
+from bionic.engine.run import RunSpec
+from bionic.engine.runner import Runner
 from bionic.errors import DataError, StudyError
 from bionic.geometry.stalk import MM, second_moment_m4
+from bionic.kinds import registry
 from bionic.reconcile.measured import CONDITIONS, MeasuredData
 from bionic.study import Study
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
 
 def row_study(base: Study, conditions: dict[str, Any], label: str = "row") -> Study:
@@ -70,7 +71,10 @@ def predict_response(response: str, metrics: dict[str, Any], study: Study) -> fl
 
 @dataclass
 class Simulator:
-    """Prepares, runs (cached) and reads the runs a reconcile needs; counts engine runs."""
+    """Prepares, runs (cached) and reads the runs a reconcile needs; counts engine runs.
+
+    Its own Runner (one per reconcile): --force reruns each folder once per reconcile, not again
+    when a later batch reuses it; the kind of each job comes from the kinds registry."""
 
     session: "Session"
     seed: int = 0
@@ -78,50 +82,39 @@ class Simulator:
     cached: int = 0
     batches: list[dict[str, Any]] = field(default_factory=list)
     _metrics: dict[Path, dict[str, Any]] = field(default_factory=dict)
-    _seen: set[Path] = field(default_factory=set)
+    _runner: Runner | None = None
 
-    def spec(self, kind: str, study: Study):
-        if kind == "bending":
-            from bionic.workflows.bending import bending_spec
+    @property
+    def runner(self) -> Runner:
+        if self._runner is None:
+            self._runner = self.session.new_runner()
+        return self._runner
 
-            return bending_spec(study, seed=self.seed)
-        from bionic.workflows.sliding import sliding_spec
-
-        return sliding_spec(study, seed=self.seed)
+    def spec(self, kind: str, study: Study) -> RunSpec:
+        return registry.get(kind).spec(study, self.seed)
 
     def read(self, kind: str, folder: Path) -> dict[str, Any]:
         if folder not in self._metrics:
-            if kind == "bending":
-                from bionic.workflows.bending import read_bending_metrics as reader
-            else:
-                from bionic.workflows.sliding import read_sliding_metrics as reader
-            self._metrics[folder] = dict(reader(folder))
+            self._metrics[folder] = dict(registry.get(kind).read(folder))
         return self._metrics[folder]
 
     def run(self, jobs: Sequence[tuple[str, Study]], label: str) -> list[Path]:
         """Folders of (kind, engine study) jobs, run where not done; one engine run per distinct folder."""
-        folders: list[Path] = []
-        for kind, study in jobs:
-            folders.append(prepare_run(self.spec(kind, study), self.session.workspace, self.session.study.name,
-                                       self.session.profile))
-        unique = list(dict.fromkeys(folders))
-        # --force reruns each folder once per reconcile: not again when a later batch reuses it
-        fresh = [f for f in unique if f not in self._seen]
-        outcome_of = {}
-        if fresh:
-            outcome_of.update(zip(fresh, self.session.executor().run(fresh, force=self.session.force, label=label)))
-        seen = [f for f in unique if f in self._seen]
-        if seen:
-            outcome_of.update(zip(seen, self.session.executor().run(seen, force=False, label=label)))
-        outcomes = [outcome_of[f] for f in unique]
-        raise_for_failures(outcomes)
-        new = sum(1 for o in outcomes if o.status == "done")
-        # reused: done before this reconcile (not folders this reconcile already ran or read)
-        reused = sum(1 for f, o in zip(unique, outcomes) if o.status == "cached" and f not in self._seen)
-        self.executed += new
+        by_kind: dict[str, list[int]] = {}
+        for index, (kind, _) in enumerate(jobs):
+            by_kind.setdefault(kind, []).append(index)
+        folders: list[Path] = [Path()] * len(jobs)
+        executed = reused = distinct = 0
+        for kind, indices in by_kind.items():
+            results = self.runner.run(registry.get(kind), [(jobs[i][1], self.seed) for i in indices], label=label)
+            for i, (folder, metrics) in zip(indices, results):
+                folders[i] = folder
+                self._metrics[folder] = dict(metrics)
+            batch = self.runner.last
+            executed, reused, distinct = executed + batch.executed, reused + batch.reused, distinct + batch.folders
+        self.executed += executed
         self.cached += reused
-        self._seen.update(unique)
-        self.batches.append({"label": label, "folders": len(unique), "executed": new, "reused_from_cache": reused})
+        self.batches.append({"label": label, "folders": distinct, "executed": executed, "reused_from_cache": reused})
         return folders
 
     def predict(self, data: MeasuredData, engine_studies: Sequence[Study], eval_studies: Sequence[Study],

@@ -17,7 +17,7 @@ from bionic.reconcile.measured import RESPONSES, MeasuredData, parse_measured
 from bionic.reconcile.simulate import Simulator, row_study
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
 
 def synthetic_measurements(session: "Session", kind: str, response: str, conditions: Sequence[dict[str, Any]],

@@ -31,7 +31,7 @@ from bionic.files import atomic_write_text, write_csv, write_json
 from bionic.study import Study, study_to_yaml
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
 RECONCILE_JSON = "reconcile.json"
 REPORT_MD = "reconcile.md"

@@ -27,6 +27,7 @@ import pandas as pd
 
 from bionic.engine.run import read_done
 from bionic.errors import BionicError, DataError
+from bionic.kinds import registry
 from bionic.study import Study
 
 SLIDING_KIND = "sliding"
@@ -52,7 +53,9 @@ class SlidingRun:
 
     @property
     def finished(self) -> float:
-        return float(self.metrics.get("done_finished", 0.0) or 0.0)
+        """When the run finished (done.json), for "the newest run"."""
+        done = read_done(self.folder) or {}
+        return float(done.get("finished", 0.0) or 0.0)
 
     def describe(self) -> str:
         where = ", ".join(f"{k} = {v:.4g}" for k, v in self.factors.items() if np.isfinite(v))
@@ -120,14 +123,12 @@ def locate_run_folder(study_dir: Path, recorded: str | Path) -> Path | None:
 
 
 def run_metrics(folder: Path) -> dict[str, float] | None:
-    """The metrics of a done sliding run (None if the run is not done); computed and cached by
-    the sliding workflow if its metrics.json is missing or outdated."""
+    """The metrics of a done sliding run (None if the run is not done): its metrics.json if
+    current, else parsed from its outputs; nothing is written into the run folder."""
     if read_done(Path(folder)) is None:
         return None
-    from bionic.workflows.sliding import read_sliding_metrics
-
     try:
-        metrics = read_sliding_metrics(Path(folder))
+        metrics = registry.get(SLIDING_KIND).read(Path(folder), write=False)
     except BionicError as exc:
         raise DataError(f"{folder}: the metrics of this sliding run cannot be read ({exc})") from None
     return {k: float(v) for k, v in metrics.items()}
@@ -141,7 +142,7 @@ def factors_from_setup(folder: Path, study: Study) -> dict[str, float]:
     """Design factor values of a run made outside the design (`bionic simulate`), read from its
     sliding_setup.json; only plate diameter and spacing are known there (others: NaN)."""
     try:
-        setup = json.loads((Path(folder) / "sliding_setup.json").read_text(encoding="utf-8"))
+        setup = json.loads((Path(folder) / registry.get(SLIDING_KIND).files["setup"]).read_text(encoding="utf-8"))
         plate = setup["plate"]
     except (OSError, ValueError, KeyError):
         return {}

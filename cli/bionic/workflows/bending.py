@@ -1,258 +1,22 @@
-"""One three-point bending simulation of the bonded stalk: spec -> run -> metrics.json.
-
-Geometry (all from the study, SI inside): the stalk (``bending.sample_length_mm``) lies along x
-on two supports at x = +-span/2 whose tops are at z = 0; the indenter starts just above the
-stalk's top at midspan and moves down at constant speed.  Supports and indenter are rows of
-fixed steel spheres along y (cylinders across the stalk).  The deck records the force on the
-indenter and on the supports, and the z of the stalk slices bracketing midspan and each support,
-so the deflection is that of the stalk's axis relative to the supports (contact compliance does
-not enter the modulus).
-"""
+"""`bionic bend`: one three-point bending run of the study (the bending kind, `kinds/bending`),
+its E_eq and its force-deflection plot; the curves of several runs for the calibration plot."""
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
-import numpy as np
 import pandas as pd
 
-from bionic.engine.run import RunSpec, prepare_run, read_done
-from bionic.engine.executors import raise_for_failures
-from bionic.errors import EngineError, StudyError
-from bionic.geometry.stalk import (
-    MM,
-    ExtraAtom,
-    StalkModel,
-    build_stalk,
-    equivalent_modulus_Pa,
-    second_moment_m4,
-    stalk_data_file,
-    timestep_for,
-)
-from bionic.metrics.bending import BendingCurve, bending_metrics
-from bionic.outputs import read_table_file
-from bionic.files import write_csv, write_json
+from bionic.calibration import calibrated_study
+from bionic.engine.runner import Runner, RunResult
+from bionic.errors import StudyError
+from bionic.kinds.bending import FILES, KIND as BENDING, read_curve
 from bionic.study import Study
 
-KIND = "bending"
-TEMPLATE = "bending.lmp.j2"
-DATA_FILE = "stalk.data"
-OUTPUT_FILE = "bending.txt"
-METRICS_FILE = "metrics.json"
-GEOMETRY_FILE = "geometry.json"
-CURVE_FILE = "force_deflection.csv"
-PLOT_FILE = "force_deflection.png"
-STALK_TYPE, STEEL_TYPE = 1, 2
-STALK_MOL, SUPPORT_MOL, INDENTER_MOL = 1, 2, 3
-#: spacing of the tool spheres along y, as a fraction of the stalk's sphere diameter
-TOOL_SPACING_FRACTION = 0.25
-#: initial gap between the indenter and the stalk's top, as a fraction of the max deflection
-GAP_FRACTION = 0.05
-
-
-def _bracketing_slices(model: StalkModel, x: float) -> tuple[int, int]:
-    xs = model.slice_positions_m()
-    k = int(np.searchsorted(xs, x)) - 1
-    k = min(max(k, 0), len(xs) - 2)
-    return k, k + 1
-
-
-def _tool_row(x: float, z: float, diameter: float, half_width: float, spacing: float, mol: int,
-              density: float) -> list[ExtraAtom]:
-    count = int(math.ceil(half_width / spacing))
-    return [ExtraAtom(STEEL_TYPE, mol, (x, i * spacing, z), diameter, density) for i in range(-count, count + 1)]
-
-
-def bending_spec(study: Study, seed: int = 0) -> RunSpec:
-    """The RunSpec of one bending run; `seed` perturbs only the stalk's placement (replicates)."""
-    st, bd = study.stalk, study.bending
-    span = bd.span_mm * MM
-    model = build_stalk(st, bd.sample_length_mm * MM)
-    if span >= model.length_m - st.sphere_diameter_mm * MM:
-        raise StudyError(
-            f"bending.span_mm = {bd.span_mm}: must be shorter than the modelled stalk "
-            f"({model.length_m * 1e3:g} mm) minus one sphere diameter"
-        )
-    # a slice exactly over the left support (and, when span / a is an integer, over the right
-    # one): a support between two slices acts as a partial clamp (+2.7 % stiffness measured)
-    xs = model.slice_positions_m()
-    model = model.translated((-span / 2 - float(xs[np.argmin(np.abs(xs + span / 2))]), 0.0, 0.0))
-    model = model.placed(seed, turn=True, shift_fraction=bd.placement_jitter)
-    model = model.translated((0.0, 0.0, -model.lowest_point_m()))
-    d_s = st.sphere_diameter_mm * MM
-    top = float(np.max(model.positions_m[:, 2] + model.diameters_m / 2))
-    travel_contact = bd.max_deflection_mm * MM
-    gap = GAP_FRACTION * travel_contact
-    r_sup, r_ind = bd.support_diameter_mm * MM / 2, bd.indenter_diameter_mm * MM / 2
-    half_width = st.outer_diameter_mm * MM
-    spacing = TOOL_SPACING_FRACTION * d_s
-    rho_steel = study.materials.steel_density_kg_per_m3
-    supports = [a for x in (-span / 2, span / 2)
-                for a in _tool_row(x, -r_sup, 2 * r_sup, half_width, spacing, SUPPORT_MOL, rho_steel)]
-    indenter = _tool_row(0.0, top + gap + r_ind, 2 * r_ind, half_width, spacing, INDENTER_MOL, rho_steel)
-
-    dt_limit = model.stable_timestep_s()
-    dt = timestep_for(model, study.engine.timestep_safety, study.engine.timestep_s)
-    travel = gap + travel_contact
-    steps = int(math.ceil(travel / (bd.indenter_speed_mm_per_s * MM) / dt))
-    sample_every = max(1, steps // bd.samples)
-
-    groups: dict[str, dict[str, Any]] = {}
-    xs = model.slice_positions_m()
-    a = model.slice_spacing_m
-    support_offset = max(float(np.min(np.abs(xs - x))) / a for x in (-span / 2, span / 2))
-    for label, x in (("mid", 0.0), ("left", -span / 2), ("right", span / 2)):
-        for tag, s in zip(("a", "b"), _bracketing_slices(model, x)):
-            ids = (model.atoms_of_slice(s) + 1).tolist()
-            groups[f"{label}_{tag}"] = {"x_m": float(xs[s]), "atom_ids": ids}
-
-    margin = 2 * d_s
-    reach = max(r_sup, r_ind) * 2
-    xlo = min(float(model.positions_m[:, 0].min()), -span / 2 - r_sup) - margin
-    xhi = max(float(model.positions_m[:, 0].max()), span / 2 + r_sup) + margin
-    box = (xlo, xhi, -half_width - reach, half_width + reach, -2 * r_sup - margin,
-           top + gap + 2 * r_ind + margin)
-    data = stalk_data_file(model, box, n_atom_types=2, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL,
-                           extra_atoms=[*supports, *indenter])
-
-    springs = model.springs
-    mu = float(model.mass_kg() / model.length_m)
-    omega_1 = (math.pi / span) ** 2 * math.sqrt(springs.EI_target_N_m2 / mu)
-    sphere_mass = float(model.masses_kg().mean())
-    damping = 2.0 * bd.damping_ratio * sphere_mass * omega_1
-
-    mat = study.materials
-    second = second_moment_m4(st, bd.modulus_section)
-    params: dict[str, Any] = {
-        "comm_cutoff_m": 1.2 * model.max_bond_length_m() + d_s,
-        "skin_m": 0.25 * d_s,
-        "stalk_youngs_modulus_Pa": mat.stalk_youngs_modulus_Pa,
-        "steel_youngs_modulus_Pa": mat.steel_youngs_modulus_Pa,
-        "stalk_poisson_ratio": mat.stalk_poisson_ratio,
-        "steel_poisson_ratio": mat.steel_poisson_ratio,
-        "restitution": mat.stalk_steel_restitution,
-        "friction": bd.tool_friction,
-        "timestep_s": dt,
-        "damping_N_s_per_m": damping,
-        "indenter_speed_m_per_s": bd.indenter_speed_mm_per_s * MM,
-        "slice_groups": {name: g["atom_ids"] for name, g in groups.items()},
-        "steps": steps,
-        "sample_every": sample_every,
-        "thermo_every": max(1, steps // 10),
-        # identity / provenance only (not used by the template):
-        "seed": int(seed),
-        "span_m": span,
-        "second_moment_m4": second,
-        "stable_timestep_s": dt_limit,
-        "normal_stiffness_N_per_m3": st.bond.normal_stiffness_N_per_m3,
-        "tangential_stiffness_N_per_m3": st.bond.tangential_stiffness_N_per_m3,
-    }
-    geometry = {
-        "span_m": span, "length_m": model.length_m, "support_x_m": [-span / 2, span / 2],
-        "midspan_x_m": 0.0, "slice_groups": groups, "second_moment_m4": second,
-        "modulus_section": bd.modulus_section, "timestep_s": dt, "stable_timestep_s": dt_limit,
-        "steps": steps, "sample_every": sample_every, "gap_m": gap, "seed": int(seed),
-        "fit_force_fraction": list(bd.fit_force_fraction),
-        "stalk_atoms": model.n_atoms, "bonds": int(len(model.bonds)),
-        "first_mode_rad_per_s": omega_1, "damping_N_s_per_m": damping,
-        "support_offset_fraction": support_offset,
-        "ideal_modulus_Pa": equivalent_modulus_Pa(st, bd.modulus_section),
-        "predicted_stiffness_N_per_m": 1.0 / (span**3 / (48 * springs.EI_truss_N_m2) + span / (4 * springs.GA_truss_N)),
-        "springs": springs.as_dict(),
-    }
-    return RunSpec(
-        kind=KIND, template=TEMPLATE, params=params,
-        inputs={DATA_FILE: data, GEOMETRY_FILE: json.dumps(geometry, indent=2, sort_keys=True) + "\n"},
-        outputs=(OUTPUT_FILE,),
-    )
-
-
-def read_curve(folder: Path) -> BendingCurve:
-    """Force and deflection of a done run from its output table and geometry.json."""
-    geometry = json.loads((folder / GEOMETRY_FILE).read_text(encoding="utf-8"))
-    table = read_table_file(folder / OUTPUT_FILE)
-    groups = geometry["slice_groups"]
-
-    def axis_z(label: str, x: float) -> np.ndarray:
-        xa, xb = groups[f"{label}_a"]["x_m"], groups[f"{label}_b"]["x_m"]
-        za, zb = table[f"c_z_{label}_a"].to_numpy(), table[f"c_z_{label}_b"].to_numpy()
-        w = (x - xa) / (xb - xa)
-        return (1 - w) * za + w * zb
-
-    left, right = geometry["support_x_m"]
-    z_mid = axis_z("mid", geometry["midspan_x_m"])
-    z_sup = 0.5 * (axis_z("left", left) + axis_z("right", right))
-    rel = z_mid - z_sup
-    deflection = rel[0] - rel
-    z_ind = table["c_z_ind"].to_numpy()
-    return BendingCurve(
-        step=table.iloc[:, 0].to_numpy(),
-        force_N=table["c_f_ind"].to_numpy(),
-        support_force_N=table["c_f_sup"].to_numpy(),
-        deflection_m=deflection,
-        indenter_travel_m=z_ind[0] - z_ind,
-        timestep_s=float(geometry["timestep_s"]),
-    )
-
-
-def compute_metrics(folder: Path) -> dict[str, Any]:
-    """E_eq and friends of a done run; written atomically to metrics.json."""
-    folder = Path(folder)
-    if read_done(folder) is None:
-        raise EngineError(f"run {folder.name} is not done: its outputs are not a result", str(folder))
-    geometry = json.loads((folder / GEOMETRY_FILE).read_text(encoding="utf-8"))
-    curve = read_curve(folder)
-    metrics = bending_metrics(curve, span_m=geometry["span_m"], second_moment_m4=geometry["second_moment_m4"],
-                              fit_force_fraction=tuple(geometry["fit_force_fraction"]))
-    params = json.loads((folder / "params.json").read_text(encoding="utf-8"))["params"]
-    springs = geometry["springs"]
-    metrics.update(
-        modulus_section=geometry["modulus_section"],
-        seed=geometry["seed"],
-        normal_stiffness_N_per_m3=params["normal_stiffness_N_per_m3"],
-        tangential_stiffness_N_per_m3=params["tangential_stiffness_N_per_m3"],
-        ideal_modulus_Pa=geometry["ideal_modulus_Pa"],
-        predicted_stiffness_N_per_m=geometry["predicted_stiffness_N_per_m"],
-        EI_target_N_m2=springs["EI_target_N_m2"],
-        EI_measured_N_m2=metrics["stiffness_N_per_m"] * geometry["span_m"] ** 3 / 48.0,
-        timestep_s=geometry["timestep_s"],
-        stable_timestep_s=geometry["stable_timestep_s"],
-        steps=geometry["steps"],
-        stalk_atoms=geometry["stalk_atoms"],
-        support_offset_fraction=geometry["support_offset_fraction"],
-        folder=str(folder),
-    )
-    notes = []
-    if geometry["support_offset_fraction"] > 0.1:
-        notes.append(f"a support sits {geometry['support_offset_fraction']:.2f} slice spacings off the nearest "
-                     f"slice (span / slice spacing is not an integer): the two straddling slices clamp "
-                     f"the stalk partly and shift E_eq by up to about 3 % (docs/stalk-model.md)")
-    if metrics["stiffness_r2"] < 0.999:
-        notes.append(f"the force-deflection fit has r^2 = {metrics['stiffness_r2']:.4f}: not a clean linear part")
-    metrics["notes"] = notes
-    write_csv(curve.to_frame(), folder / CURVE_FILE)
-    metrics["curve_csv"] = str(folder / CURVE_FILE)
-    write_json(metrics, folder / METRICS_FILE)
-    return metrics
-
-
-def read_bending_metrics(folder: Path) -> dict[str, Any]:
-    """metrics.json of a done run (computed from the outputs if missing or stale)."""
-    folder = Path(folder)
-    path = folder / METRICS_FILE
-    done = read_done(folder)
-    if done is None:
-        raise EngineError(f"run {folder.name} is not done: its outputs are not a result", str(folder))
-    if path.exists() and path.stat().st_mtime >= (folder / "done.json").stat().st_mtime:
-        try:
-            return json.loads(path.read_text(encoding="utf-8"))
-        except ValueError:
-            pass
-    return compute_metrics(folder)
+if TYPE_CHECKING:  # pragma: no cover
+    from bionic.session import Session
 
 
 @dataclass
@@ -284,30 +48,24 @@ def curves_frame(folders: Sequence[Path], labels: Sequence[str]) -> pd.DataFrame
     return pd.concat(frames, ignore_index=True)
 
 
-def bend_run(session: Any, study: Study, seed: int = 0) -> tuple[Path, dict[str, Any]]:
+def bend_run(runner: Runner, study: Study, seed: int = 0) -> RunResult:
     """Prepare, run (or reuse) and evaluate one bending run of `study`."""
-    spec = bending_spec(study, seed=seed)
-    folder = prepare_run(spec, session.workspace, session.study.name, session.profile)
-    outcomes = session.executor().run([folder], force=session.force, label="bending")
-    raise_for_failures(outcomes)
-    return folder, compute_metrics(folder)
+    return runner.run_one(BENDING, study, seed, label="bending")
 
 
-def bend_study(session: Any, seed: int = 0, calibrated: bool = False) -> BendResult:
+def bend_study(session: "Session", seed: int = 0, calibrated: bool = False) -> BendResult:
     """`bionic bend`: one bending run of the session's study (optionally with the calibrated
     stiffness); writes metrics.json, force_deflection.csv and force_deflection.png in the run folder."""
     from bionic.report.figures import plot_force_deflection
 
     study = session.study
     if calibrated:
-        from bionic.workflows.calibrate import calibrated_study  # calibrate imports this module
-
         study, found = calibrated_study(study, session.study_dir)
         if not found:
             raise StudyError(f"--calibrated: no calibration.json in {session.study_dir}; run `bionic calibrate` first")
-    folder, metrics = bend_run(session, study, seed)
-    png = plot_force_deflection(curves_frame([folder], [f"seed {seed}"]), folder / PLOT_FILE,
+    folder, metrics = bend_run(session.runner, study, seed)
+    png = plot_force_deflection(curves_frame([folder], [f"seed {seed}"]), folder / FILES["plot"],
                                 title=f"Three-point bending, span {metrics['span_m'] * 1e3:g} mm: "
                                       f"E_eq = {metrics['E_eq_Pa'] / 1e9:.4g} GPa")
-    files = {"metrics": folder / METRICS_FILE, "curve_csv": folder / CURVE_FILE, "plot": png}
+    files = {"metrics": folder / FILES["metrics"], "curve_csv": folder / FILES["curve_csv"], "plot": png}
     return BendResult(folder, metrics, files, calibrated)

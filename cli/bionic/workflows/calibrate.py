@@ -13,9 +13,8 @@ p-values and the effect sizes; when k_t is not identifiable, it keeps the study'
 for k_n alone (and says so).
 
 The calibrated quantities that carry over to other runs are the stalk's bending and shear
-stiffness EI and GA: `apply_calibration` converts them back to k_n, k_t for the study's own
-slice spacing and bond radius (EI = k_n I_b a, GA = k_t A_b a), so a sliding stalk with another
-discretisation gets the same calibrated stalk.
+stiffness EI and GA, written to calibration.json; reading it back and converting EI, GA to the
+bond stiffness of another discretisation lives in `bionic.calibration` (below the workflows).
 """
 
 from __future__ import annotations
@@ -30,21 +29,27 @@ import numpy as np
 import pandas as pd
 
 from bionic import doe, rsm
-from bionic.errors import DataError, DesignError, StudyError
-from bionic.geometry.stalk import MM, bond_section, equivalent_modulus_Pa
-from bionic.files import write_csv, write_json
-from bionic.study import Study
-from bionic.workflows.bending import (
-    bend_run,
-    bending_spec,
-    curves_frame,
-    read_bending_metrics,
+from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibration: this flow's file
+    CALIBRATION_JSON,
+    KN_PATH,
+    KT_PATH,
+    apply_calibration,
+    calibrated_study,
+    carried_stiffness,
+    load_calibration,
 )
+from bionic.engine.run import DONE
+from bionic.errors import DesignError, StudyError
+from bionic.geometry.stalk import MM, equivalent_modulus_Pa
+from bionic.files import write_csv, write_json
+from bionic.kinds.bending import KIND as BENDING, bending_spec
+from bionic.study import Study
+from bionic.workflows.bending import bend_run, curves_frame
+from bionic.workflows.doe import run_design
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
-CALIBRATION_JSON = "calibration.json"
 FAILED_JSON = "calibration_failed.json"
 DESIGN_CSV = "calibration_design.csv"
 ANOVA_CSV = "calibration_anova.csv"
@@ -52,14 +57,10 @@ CURVES_PNG = "calibration_force_deflection.png"
 SURFACE_PNG = "calibration_surface.png"
 RESPONSE = "E_eq_Pa"
 KN, KT = "k_n", "k_t"
-KN_PATH = "stalk.bond.normal_stiffness_N_per_m3"
-KT_PATH = "stalk.bond.tangential_stiffness_N_per_m3"
 #: a factor whose effect on E_eq over its design range is below this fraction of the other
 #: factor's effect (or whose main effect has p >= 0.05) is "not identifiable" by the test
 IDENTIFIABLE_EFFECT_RATIO = 0.1
 IDENTIFIABLE_P = 0.05
-#: stalk fields a calibration depends on physically (not the discretisation): must match
-PHYSICAL_FIELDS = ("outer_diameter_mm", "wall_thickness_mm", "section")
 
 
 # ------------------------------------------------------------------------------ the design
@@ -135,7 +136,7 @@ def factor_effects(surface: rsm.ResponseSurface, region: dict[str, tuple[float, 
 def shear_share(study: Study) -> float:
     """Fraction of the midspan deflection that is shear deflection, L/(4 GA) over
     L^3/(48 EI) + L/(4 GA), for the study's stalk and span (the only way k_t enters E_eq)."""
-    carried = _carried_stiffness(study)
+    carried = carried_stiffness(study)
     span = study.bending.span_mm * MM
     shear = span / (4 * carried["GA_N"])
     return shear / (span**3 / (48 * carried["EI_N_m2"]) + shear)
@@ -234,8 +235,6 @@ def _plots(surface: rsm.ResponseSurface, results: pd.DataFrame, region: dict[str
 def run_calibration(session: "Session") -> CalibrationResult:
     """The whole calibration; writes calibration.json (only if verified within tolerance or
     verification is off), the design table, the ANOVA table and the plots."""
-    from bionic.workflows.doe import run_design
-
     study = session.study
     cal, bd = study.calibration, study.bending
     out_dir = session.study_dir
@@ -251,13 +250,8 @@ def run_calibration(session: "Session") -> CalibrationResult:
             raise StudyError(f"calibration design run {run} (k_n = {bond.normal_stiffness_N_per_m3:.4g}, "
                              f"k_t = {bond.tangential_stiffness_N_per_m3:.4g} N/m^3): {exc}") from None
 
-    def spec_for_point(row: pd.Series):
-        return bending_spec(studies[int(row["run"])], seed=int(row["seed"]))
-
-    def read_metrics(folder: Path) -> dict[str, Any]:
-        return {k: v for k, v in read_bending_metrics(folder).items() if k not in table.columns}
-
-    results = run_design(session, table, spec_for_point, read_metrics, label=f"calibrate {study.name}")
+    results = run_design(session.runner, table, BENDING, lambda row: studies[int(row["run"])],
+                         label=f"calibrate {study.name}")
     files: dict[str, Path] = {"design_csv": write_csv(results, out_dir / DESIGN_CSV)}
     surface = _fit(results, study, region)
     anova = surface.anova().reset_index()
@@ -292,10 +286,10 @@ def run_calibration(session: "Session") -> CalibrationResult:
         "runs": int(len(results)),
         "engine_wall_time_s": _wall_time(folders),
     }
-    summary.update(_carried_stiffness(point_study(study, solution[KN], solution[KT])))
+    summary.update(carried_stiffness(point_study(study, solution[KN], solution[KT])))
     if cal.verify:
         verify_seed = int(table["seed"].max()) + 1
-        folder, metrics = bend_run(session, point_study(study, solution[KN], solution[KT]), seed=verify_seed)
+        folder, metrics = bend_run(session.runner, point_study(study, solution[KN], solution[KT]), seed=verify_seed)
         verified = float(metrics[RESPONSE])
         error = (verified - bd.target_modulus_Pa) / bd.target_modulus_Pa
         summary.update(verified_modulus_Pa=verified, relative_error=error, verification_seed=verify_seed,
@@ -337,65 +331,7 @@ def _wall_time(folders: list[Path]) -> float:
     total = 0.0
     for folder in folders:
         try:
-            total += float(json.loads((Path(folder) / "done.json").read_text(encoding="utf-8"))["wall_time_s"])
+            total += float(json.loads((Path(folder) / DONE).read_text(encoding="utf-8"))["wall_time_s"])
         except (OSError, ValueError, KeyError):
             continue
     return total
-
-
-def _carried_stiffness(study: Study) -> dict[str, float]:
-    """The calibrated EI and GA targets (what carries over to another discretisation)."""
-    st = study.stalk
-    area, second = bond_section(st)
-    a = st.slice_spacing_mm * MM
-    return {"EI_N_m2": st.bond.normal_stiffness_N_per_m3 * second * a,
-            "GA_N": st.bond.tangential_stiffness_N_per_m3 * area * a}
-
-
-# ---------------------------------------------------------------- using a calibration
-def load_calibration(study_dir: Path) -> dict[str, Any] | None:
-    """The study's calibration.json, or None if `bionic calibrate` has not run (or was not
-    verified within tolerance).  An unreadable file is a DataError."""
-    path = Path(study_dir) / CALIBRATION_JSON
-    if not path.is_file():
-        return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise DataError(f"{path}: not a readable calibration ({exc.__class__.__name__}); rerun `bionic calibrate`") from None
-    for key in ("EI_N_m2", "GA_N", "stalk", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3"):
-        if key not in data:
-            raise DataError(f"{path}: field {key!r} missing; rerun `bionic calibrate`")
-    return data
-
-
-def apply_calibration(study: Study, study_dir: Path) -> Study:
-    """The study with the calibrated bond stiffness, converted to its own slice spacing and bond
-    radius so that the stalk's EI and GA are the calibrated ones (unchanged if there is no
-    calibration).  A stalk of another outer diameter, wall or section is refused: the
-    calibration describes another stalk."""
-    return calibrated_study(study, study_dir)[0]
-
-
-def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
-    """(the study with the calibrated bond stiffness, True) if `bionic calibrate` wrote a
-    calibration into the study folder, else (the study unchanged, False).  What `bionic doe`,
-    `bionic optimize`, `bionic simulate` and `bionic bend --calibrated` run with; reads
-    calibration.json once."""
-    data = load_calibration(study_dir)
-    if data is None:
-        return study, False
-    calibrated = data["stalk"]
-    for name in PHYSICAL_FIELDS:
-        if name == "wall_thickness_mm" and study.stalk.section == "solid" and calibrated.get("section") == "solid":
-            continue
-        if calibrated.get(name) != getattr(study.stalk, name):
-            raise StudyError(
-                f"stalk.{name} = {getattr(study.stalk, name)!r}: the calibration in {Path(study_dir) / CALIBRATION_JSON} "
-                f"was made for {calibrated.get(name)!r}; rerun `bionic calibrate` for this stalk"
-            )
-    st = study.stalk
-    area, second = bond_section(st)
-    a = st.slice_spacing_mm * MM
-    return study.with_values({KN_PATH: float(data["EI_N_m2"]) / (second * a),
-                              KT_PATH: float(data["GA_N"]) / (area * a)}), True

@@ -1,10 +1,9 @@
 """`bionic doe`: a design over study fields -> one validated study per point -> run specs ->
 run folders executed in parallel (cached, resumable) -> one results table.
 
-The machinery is generic (`run_design`): the bending calibration uses it with its own spec
-provider and metrics reader.  For the sliding design the spec provider is
-`bionic.workflows.sliding.sliding_spec(study, seed)` and the reader `read_sliding_metrics(folder)`;
-the dependency is one-way (this module imports the sliding workflow, never the reverse).
+The machinery is generic (`run_design`: any run kind through the session's Runner): the bending
+calibration uses it with the bending kind; `bionic doe` runs the sliding kind (`DESIGN_KIND`,
+from the kinds registry).
 
 Seeds: run i of the design (standard order, i = 1..N) gets seed `design.seed + i - 1`, so
 centre replicates differ by seed (otherwise a deterministic simulation gives zero pure error)
@@ -14,7 +13,6 @@ The smooth-plate baseline gets `design.seed`.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,25 +22,23 @@ import numpy as np
 import pandas as pd
 
 from bionic import doe
-from bionic.engine.executors import raise_for_failures
-from bionic.engine.run import RunSpec, prepare_run
-from bionic.errors import BionicError, DataError, StudyError
+from bionic.calibration import calibrated_study
+from bionic.engine.runner import Runner
+from bionic.errors import DataError, StudyError
 from bionic.files import write_csv, write_json
+from bionic.kinds import registry
+from bionic.kinds.base import RunKind
 from bionic.study import Study
-from bionic.workflows.calibrate import calibrated_study
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
-
-SpecProvider = Callable[[Study, int], RunSpec]
-MetricsReader = Callable[[Path], Mapping[str, float]]
+    from bionic.session import Session
 
 RESULTS_CSV = "results.csv"
 DESIGN_CSV = "design.csv"
 DOE_JSON = "doe.json"
 BASELINE = "baseline"
-#: keys of a metrics reader's dict that are bookkeeping, not metrics (sliding's metrics.json)
-BOOKKEEPING_KEYS = frozenset({"metrics_version", "done_finished"})
+#: the run kind of a study's design (`bionic doe`, `bionic optimize --confirm`)
+DESIGN_KIND = "sliding"
 #: columns of a results table that are not metrics
 META_COLUMNS = ("run", "std_order", "point_type", "plate_kind", "seed")
 
@@ -107,36 +103,24 @@ def execution_order(table: pd.DataFrame) -> list[int]:
     return sorted(range(len(table)), key=lambda i: kinds[i] != BASELINE)
 
 
-def run_design(session: "Session", table: pd.DataFrame, spec_for_point: Callable[[pd.Series], RunSpec],
-               read_metrics: MetricsReader, *, label: str = "design") -> pd.DataFrame:
-    """Run every row of a design table and return it with the metrics of each run.
+def run_design(runner: Runner, table: pd.DataFrame, kind: RunKind,
+               study_of: Callable[[pd.Series], Study], *, label: str = "design") -> pd.DataFrame:
+    """Run every row of a design table (row -> `study_of(row)`, seed `row["seed"]`) as a run of
+    `kind` and return the table with the metrics of each run.
 
-    `spec_for_point(row)` gives the RunSpec of a row; all folders are prepared first (a bad
-    point fails before any engine time is spent), then run by `session.executor()` in parallel;
-    folders already done are reused (cached), so an interrupted design resumes.  Any failed run
-    stops the workflow (nothing half-done becomes a result).  Adds the metric columns,
+    The runner prepares all folders first (a bad point fails before any engine time is spent),
+    runs them in parallel (the baseline first, see `execution_order`), reuses done folders (an
+    interrupted design resumes) and stops on any failed run.  Adds the metric columns,
     `run_folder` and `status` (done | cached).
     """
     if table.empty:
         raise DataError(f"{label}: the design table has no runs")
-    folders: list[Path] = []
-    for _, row in table.iterrows():
-        spec = spec_for_point(row)
-        folders.append(prepare_run(spec, session.workspace, session.study.name, session.profile))
-    duplicates = len(folders) - len(set(folders))
-    if duplicates:
-        raise DataError(f"{label}: {duplicates} run(s) have exactly the same parameters as another run "
-                        f"(replicates must differ by seed)")
-    order = execution_order(table)
-    executed = session.executor().run([folders[i] for i in order], force=session.force, label=label)
-    by_row = dict(zip(order, executed))
-    outcomes = [by_row[i] for i in range(len(folders))]
-    raise_for_failures(outcomes)
-    rows: list[dict[str, Any]] = []
-    for folder in folders:
-        metrics = read_metrics(folder)
-        rows.append({k: float(v) for k, v in metrics.items() if k not in BOOKKEEPING_KEYS
-                     and isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)})
+    jobs = [(study_of(row), int(row["seed"])) for _, row in table.iterrows()]
+    results = runner.run(kind, jobs, label=label, order=execution_order(table), distinct=True)
+    outcomes = runner.last.outcomes
+    rows = [{k: float(v) for k, v in metrics.items()
+             if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)}
+            for _, metrics in results]
     metrics_frame = pd.DataFrame(rows)
     out = table.reset_index(drop=True).copy()
     for name in [c for c in metrics_frame.columns if c in out.columns]:
@@ -147,7 +131,7 @@ def run_design(session: "Session", table: pd.DataFrame, spec_for_point: Callable
         else:
             metrics_frame = metrics_frame.rename(columns={name: f"metric_{name}"})
     out = pd.concat([out, metrics_frame], axis=1)
-    out["run_folder"] = [str(f) for f in folders]
+    out["run_folder"] = [str(folder) for folder, _ in results]
     out["status"] = [o.status for o in outcomes]
     return out
 
@@ -185,17 +169,12 @@ class DoeResult:
                 "files": {k: str(v) for k, v in self.files.items()}, "notes": self.notes}
 
 
-def default_providers() -> tuple[SpecProvider, MetricsReader]:
-    """The sliding simulation's contract (issue #8)."""
-    try:
-        from bionic.workflows.sliding import read_sliding_metrics, sliding_spec
-    except ImportError as exc:  # the sliding workflow is not installed in this checkout
-        raise BionicError(f"the sliding simulation (bionic.workflows.sliding) is not available: {exc}") from None
-    return sliding_spec, read_sliding_metrics
+def design_kind(kind: RunKind | None = None) -> RunKind:
+    """The run kind a design runs: `kind`, else the sliding simulation (from the registry)."""
+    return kind if kind is not None else registry.get(DESIGN_KIND)
 
 
-def run_doe(session: "Session", spec_provider: SpecProvider | None = None,
-            metrics_reader: MetricsReader | None = None, *, dry_run: bool = False) -> DoeResult:
+def run_doe(session: "Session", kind: RunKind | None = None, *, dry_run: bool = False) -> DoeResult:
     """Build the study's design, run every point (and the smooth baseline), write results.csv."""
     study = session.study
     factors = design_factors(study)
@@ -205,19 +184,11 @@ def run_doe(session: "Session", spec_provider: SpecProvider | None = None,
     notes: list[str] = []
     if dry_run:
         return DoeResult(table.assign(status="planned"), files, study.design.response, [f.name for f in factors])
-    if spec_provider is None or metrics_reader is None:
-        default_spec, default_reader = default_providers()
-        spec_provider = spec_provider or default_spec
-        metrics_reader = metrics_reader or default_reader
     base, calibrated = calibrated_study(study, out_dir)
     if calibrated:
         notes.append("the stalk uses the calibrated bond stiffness (calibration.json)")
-    studies = {int(row["run"]): point_study(base, row, factors) for _, row in table.iterrows()}
-
-    def spec_for_point(row: pd.Series) -> RunSpec:
-        return spec_provider(studies[int(row["run"])], int(row["seed"]))
-
-    results = run_design(session, table, spec_for_point, metrics_reader, label=f"doe {study.name}")
+    results = run_design(session.runner, table, design_kind(kind), lambda row: point_study(base, row, factors),
+                         label=f"doe {study.name}")
     response = study.design.response
     if response not in results.columns:
         metric_names = [c for c in results.columns if c not in table.columns and c not in ("run_folder", "status")]
@@ -254,13 +225,6 @@ def split_baseline(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
         return frame, frame.iloc[0:0]
     is_base = frame["point_type"].astype(str) == BASELINE
     return frame[~is_base].reset_index(drop=True), frame[is_base].reset_index(drop=True)
-
-
-def load_summary(study_dir: Path) -> dict[str, Any] | None:
-    try:
-        return json.loads((Path(study_dir) / DOE_JSON).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
 
 
 def finite_or_none(value: Any) -> float | None:

@@ -24,10 +24,11 @@ from bionic.errors import DataError, DesignError, StudyError
 from bionic.report import rsm_plots
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.workflows import doe as doe_flow
-from bionic.workflows.calibrate import calibrated_study
+from bionic.calibration import calibrated_study
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.kinds.base import RunKind
+    from bionic.session import Session
 
 OPTIMUM_JSON = "optimum.json"
 CONFIRMATION_CSV = "confirmation.csv"
@@ -384,9 +385,7 @@ def write_outputs(report: OptimizeReport) -> None:
 
 
 # --------------------------------------------------------------------------- confirmation
-def confirm(session: "Session", report: OptimizeReport, runs: int,
-            spec_provider: doe_flow.SpecProvider | None = None,
-            metrics_reader: doe_flow.MetricsReader | None = None) -> Confirmation:
+def confirm(session: "Session", report: OptimizeReport, runs: int, kind: "RunKind | None" = None) -> Confirmation:
     """Run `runs` simulations at the optimum (seeds design.seed + 10000 + i) and the smooth
     baseline, through the same design machinery; compare with the prediction intervals."""
     if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= 50:
@@ -410,14 +409,9 @@ def confirm(session: "Session", report: OptimizeReport, runs: int,
     rows.append({"run": runs + 1, "std_order": 0, "point_type": doe_flow.BASELINE, "plate_kind": "smooth",
                  "seed": study.design.seed, **{f.name: np.nan for f in factors}})
     table = pd.DataFrame(rows)
-    if spec_provider is None or metrics_reader is None:
-        default_spec, default_reader = doe_flow.default_providers()
-        spec_provider = spec_provider or default_spec
-        metrics_reader = metrics_reader or default_reader
     base, _ = calibrated_study(study, session.study_dir)
-    studies = {int(r["run"]): doe_flow.point_study(base, r, factors) for _, r in table.iterrows()}
-    results = doe_flow.run_design(session, table, lambda r: spec_provider(studies[int(r["run"])], int(r["seed"])),
-                                  metrics_reader, label=f"confirm {study.name}")
+    results = doe_flow.run_design(session.runner, table, doe_flow.design_kind(kind),
+                                  lambda r: doe_flow.point_study(base, r, factors), label=f"confirm {study.name}")
     response = analysis.response
     if response not in results.columns:
         raise DataError(f"--confirm: the runs have no metric {response!r}")

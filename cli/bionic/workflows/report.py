@@ -44,7 +44,7 @@ from bionic.workflows import optimize as opt_flow
 from bionic.workflows import sliding as sl_flow
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
 REPORT_DIR = "report"
 REPORT_HTML = "report.html"

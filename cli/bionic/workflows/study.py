@@ -24,7 +24,7 @@ from bionic.engine.run import canonical_json
 from bionic.files import atomic_write_text
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
 STEPS_DIR = "steps"
 

@@ -1,0 +1,89 @@
+"""The calibrated stalk, persisted: calibration.json in the study folder, read once, and the
+conversion of the calibrated bending and shear stiffness (EI, GA) back to bond stiffnesses.
+
+Below the workflows on purpose: `bionic doe`, `bionic simulate`, `bionic optimize` and
+`bionic bend --calibrated` all run with the calibrated stalk; `workflows/calibrate.py` writes the
+file (design -> fit -> solve -> verify) and is imported by none of them.
+
+The calibrated quantities that carry over to other runs are the stalk's EI and GA: with a per-area
+bond stiffness EI = k_n I_b a and GA = k_t A_b a (a: slice spacing), so a stalk with another
+discretisation gets the same calibrated stalk.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from bionic.errors import DataError, StudyError
+from bionic.geometry.stalk import MM, bond_section
+from bionic.study import Study
+
+CALIBRATION_JSON = "calibration.json"
+KN_PATH = "stalk.bond.normal_stiffness_N_per_m3"
+KT_PATH = "stalk.bond.tangential_stiffness_N_per_m3"
+#: stalk fields a calibration depends on physically (not the discretisation): must match
+PHYSICAL_FIELDS = ("outer_diameter_mm", "wall_thickness_mm", "section")
+#: fields calibration.json must hold to be used
+REQUIRED_FIELDS = ("EI_N_m2", "GA_N", "stalk", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3")
+
+
+def carried_stiffness(study: Study) -> dict[str, float]:
+    """The stalk's bending and shear stiffness EI, GA from its bond stiffness (what a calibration
+    carries over to another discretisation)."""
+    st = study.stalk
+    area, second = bond_section(st)
+    a = st.slice_spacing_mm * MM
+    return {"EI_N_m2": st.bond.normal_stiffness_N_per_m3 * second * a,
+            "GA_N": st.bond.tangential_stiffness_N_per_m3 * area * a}
+
+
+def bond_stiffness_for(study: Study, EI_N_m2: float, GA_N: float) -> dict[str, float]:
+    """The bond stiffnesses (study paths -> N/m^3) that give `study`'s stalk the stiffness EI, GA."""
+    st = study.stalk
+    area, second = bond_section(st)
+    a = st.slice_spacing_mm * MM
+    return {KN_PATH: float(EI_N_m2) / (second * a), KT_PATH: float(GA_N) / (area * a)}
+
+
+def load_calibration(study_dir: Path) -> dict[str, Any] | None:
+    """The study's calibration.json, or None if `bionic calibrate` has not run (or was not
+    verified within tolerance).  An unreadable file is a DataError."""
+    path = Path(study_dir) / CALIBRATION_JSON
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise DataError(f"{path}: not a readable calibration ({exc.__class__.__name__}); rerun `bionic calibrate`") from None
+    for key in REQUIRED_FIELDS:
+        if key not in data:
+            raise DataError(f"{path}: field {key!r} missing; rerun `bionic calibrate`")
+    return data
+
+
+def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
+    """(the study with the calibrated bond stiffness, True) if `bionic calibrate` wrote a
+    calibration into the study folder, else (the study unchanged, False).  Converted to the
+    study's own slice spacing and bond radius, so the stalk's EI and GA are the calibrated ones;
+    a stalk of another outer diameter, wall or section is refused (the calibration describes
+    another stalk)."""
+    data = load_calibration(study_dir)
+    if data is None:
+        return study, False
+    calibrated = data["stalk"]
+    for name in PHYSICAL_FIELDS:
+        if name == "wall_thickness_mm" and study.stalk.section == "solid" and calibrated.get("section") == "solid":
+            continue
+        if calibrated.get(name) != getattr(study.stalk, name):
+            raise StudyError(
+                f"stalk.{name} = {getattr(study.stalk, name)!r}: the calibration in {Path(study_dir) / CALIBRATION_JSON} "
+                f"was made for {calibrated.get(name)!r}; rerun `bionic calibrate` for this stalk"
+            )
+    return study.with_values(bond_stiffness_for(study, data["EI_N_m2"], data["GA_N"])), True
+
+
+def apply_calibration(study: Study, study_dir: Path) -> Study:
+    """The study with the calibrated bond stiffness (unchanged if there is no calibration)."""
+    return calibrated_study(study, study_dir)[0]

@@ -1,0 +1,109 @@
+"""The one loop every workflow runs engine work through: prepare -> execute -> fail -> read.
+
+A Runner holds where runs go (workspace, group = the study's folder), how the engine is launched
+(profile), who executes folders (an injected Executor: a local pool, Dask workers or a test
+double), `force` and progress.  `run(kind, [(study, seed), ...])` prepares every folder first (a
+bad point fails before any engine time), runs those not done (each distinct folder once; with
+`force`, each folder is rerun once per Runner, not again when a later batch reuses it), stops on
+any failure (nothing half-done becomes a result) and reads each folder's metrics through the kind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NamedTuple, Sequence
+
+from bionic.engine.executors import Executor, raise_for_failures
+from bionic.engine.profile import EngineProfile
+from bionic.engine.run import RunOutcome, prepare_run
+from bionic.errors import DataError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from bionic.kinds.base import RunKind
+    from bionic.study import Study
+
+
+class RunResult(NamedTuple):
+    """One job's run folder and its metrics."""
+
+    folder: Path
+    metrics: dict[str, Any]
+
+
+@dataclass
+class Batch:
+    """What one `Runner.run` did: outcomes by job (in job order), distinct folders, counts."""
+
+    label: str
+    outcomes: list[RunOutcome]
+    folders: int
+    executed: int
+    reused: int
+
+    def record(self) -> dict[str, Any]:
+        return {"label": self.label, "folders": self.folders, "executed": self.executed,
+                "reused_from_cache": self.reused}
+
+
+@dataclass
+class Runner:
+    """Runs jobs of a run kind through an injected executor (see the module docstring)."""
+
+    workspace: Path
+    group: str
+    profile: EngineProfile
+    executor: Executor
+    force: bool = False
+    progress: bool = True
+    batches: list[Batch] = field(default_factory=list)
+    _touched: set[Path] = field(default_factory=set)
+
+    def prepare(self, kind: "RunKind", jobs: Sequence[tuple["Study", int]]) -> list[Path]:
+        """The run folder of every (study, seed) job, written if new (no engine run)."""
+        return [prepare_run(kind.spec(study, int(seed)), self.workspace, self.group, self.profile)
+                for study, seed in jobs]
+
+    def run(self, kind: "RunKind", jobs: Sequence[tuple["Study", int]], *, label: str = "",
+            order: Sequence[int] | None = None, distinct: bool = False) -> list[RunResult]:
+        """(folder, metrics) of every job, in job order.
+
+        `order`: job indices in the order runs are started (results keep the job order).
+        `distinct`: two jobs with the same folder are an error (a design's replicates must differ
+        by seed); otherwise the folder is run once and read for both.
+        """
+        label = label or kind.name
+        folders = self.prepare(kind, jobs)
+        if distinct and len(set(folders)) < len(folders):
+            raise DataError(f"{label}: {len(folders) - len(set(folders))} run(s) have exactly the same parameters "
+                            f"as another run (replicates must differ by seed)")
+        started = [folders[i] for i in order] if order is not None else folders
+        unique = list(dict.fromkeys(started))
+        outcome_of = self._execute(kind, unique, label)
+        outcomes = [outcome_of[f] for f in folders]
+        raise_for_failures([outcome_of[f] for f in unique])
+        executed = sum(1 for f in unique if outcome_of[f].status == "done")
+        reused = sum(1 for f in unique if outcome_of[f].status == "cached" and f not in self._touched)
+        self._touched.update(unique)
+        self.batches.append(Batch(label, outcomes, len(unique), executed, reused))
+        return [RunResult(folder, kind.read(folder)) for folder in folders]
+
+    def run_one(self, kind: "RunKind", study: "Study", seed: int = 0, *, label: str = "") -> RunResult:
+        """One job: its folder and metrics."""
+        return self.run(kind, [(study, seed)], label=label)[0]
+
+    @property
+    def last(self) -> Batch:
+        """The most recent batch."""
+        return self.batches[-1]
+
+    def _execute(self, kind: "RunKind", folders: list[Path], label: str) -> dict[Path, RunOutcome]:
+        # --force reruns a folder once per Runner: not again when a later batch reuses it
+        fresh = [f for f in folders if f not in self._touched]
+        again = [f for f in folders if f in self._touched]
+        outcome_of: dict[Path, RunOutcome] = {}
+        for group, force in ((fresh, self.force), (again, False)):
+            if group:
+                outcome_of.update(zip(group, self.executor.run(group, force=force, label=label,
+                                                               accept=kind.accept)))
+        return outcome_of
