@@ -26,7 +26,7 @@ from bionic.workflows.study import run_study
 def design_wall_time(workers: int) -> float:
     with tempfile.TemporaryDirectory(prefix="bionic-bench-doe-") as tmp:
         session = open_session(None, [], "quick", Path(tmp), workers=workers)
-        session.progress = False
+        session.progress = session.executor.progress = False
         started = time.perf_counter()
         result = run_doe(session)
         elapsed = time.perf_counter() - started
@@ -38,7 +38,7 @@ def design_wall_time(workers: int) -> float:
 def study_wall_time(profile: str) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="bionic-bench-study-") as tmp:
         session = open_session(None, [], profile, Path(tmp))
-        session.progress = False
+        session.progress = session.executor.progress = False
         started = time.perf_counter()
         result = run_study(session, confirm_runs=2)
         total = time.perf_counter() - started

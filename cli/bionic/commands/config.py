@@ -9,7 +9,6 @@ import typer
 
 from bionic.commands.common import JsonOpt, ProfileOpt, SetOpt, StudyArg, console, emit
 from bionic.errors import StudyError
-from bionic.study import load_study, study_to_yaml
 
 ORDER = 90
 config_app = typer.Typer(help="Show the resolved study or write a commented study template.", no_args_is_help=True)
@@ -18,6 +17,8 @@ config_app = typer.Typer(help="Show the resolved study or write a commented stud
 @config_app.command("show")
 def show(study: StudyArg = None, set_: SetOpt = None, profile: ProfileOpt = None, json_: JsonOpt = False) -> None:
     """Print the resolved study (defaults <- profile <- file <- --set)."""
+    from bionic.study import load_study, study_to_yaml
+
     resolved = load_study(study, profile=profile, overrides=set_)
     emit(json_, resolved.model_dump(mode="json"), lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False))
 
@@ -29,6 +30,8 @@ def init(
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing file")] = False,
 ) -> None:
     """Write a commented study template with every field, its unit and its source."""
+    from bionic.study import load_study, study_to_yaml
+
     if path.exists() and not force:
         raise StudyError(f"{path} exists; use --force to overwrite it")
     path.write_text(study_to_yaml(load_study(None, profile=profile), comments=True), encoding="utf-8")

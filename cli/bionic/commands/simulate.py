@@ -44,7 +44,7 @@ def simulate_command(
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
-    from bionic.workflows.sliding import HEADLINE, output_files, simulate
+    from bionic.workflows.sliding import HEADLINE, METRICS_FILE, output_files, simulate
 
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
@@ -65,7 +65,7 @@ def simulate_command(
                    f"{'calibrated' if payload['calibrated_stalk'] else 'from the study'}")
         for key in HEADLINE:
             typer.echo(f"  {key:34s} {_fmt(metrics.get(key))}")
-        typer.echo(f"all metrics: {files.get('metrics.json', folder / 'metrics.json')}")
+        typer.echo(f"all metrics: {files.get(METRICS_FILE, folder / METRICS_FILE)}")
 
     emit(json_, payload, human)
 

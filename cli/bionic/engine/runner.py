@@ -41,10 +41,6 @@ class Batch:
     executed: int
     reused: int
 
-    def record(self) -> dict[str, Any]:
-        return {"label": self.label, "folders": self.folders, "executed": self.executed,
-                "reused_from_cache": self.reused}
-
 
 @dataclass
 class Runner:

@@ -232,11 +232,6 @@ class PlateMesh:
     def centroids_m(self) -> np.ndarray:
         return self.triangles_m.mean(axis=1)
 
-    def unit_normals(self) -> np.ndarray:
-        t = self.triangles_m
-        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-        return n / np.linalg.norm(n, axis=1)[:, None]
-
 
 def rings_for(segments: int) -> int:
     """Latitude rings of a bump cap for ``segments`` around it (quarter circle ~ segments/4)."""

@@ -182,6 +182,33 @@ def _rotation_free(study: Study) -> bool:
     return study.sliding.sphere_rotation == "free"
 
 
+def _schedule(study: Study, dt: float) -> tuple[int, int, int, int, int]:
+    """Steps per sample, per contact sample, per stroke, of settling and of the transient: whole
+    sample windows, strokes as whole windows (no window straddles a reversal)."""
+    sl = study.sliding
+    sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
+    contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
+    speed = sl.speed_mm_per_s * MM
+    stroke_windows = max(1, int(round(sl.stroke_mm * MM / speed / (sample_every * dt))))
+    stroke_steps = stroke_windows * sample_every
+    settle_steps = max(1, int(round(sl.settle_time_s / (sample_every * dt)))) * sample_every
+    transient_steps = int(round(sl.transient_mm * MM / speed / (sample_every * dt))) * sample_every
+    return sample_every, contact_every, stroke_steps, settle_steps, transient_steps
+
+
+def _marked_atoms(model: StalkModel, d_s: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """Atom ids of the lower half (1-based), indices of the bottom strand (0-based) and the id of
+    the tracked atom (bottom strand, middle slice)."""
+    axis_z = float(model.axis_origin_m[2])
+    lowside = np.flatnonzero(model.positions_m[:, 2] <= axis_z + 1e-9) + 1
+    bottom_strand = np.flatnonzero(model.positions_m[:, 2] - model.diameters_m / 2
+                                   <= model.lowest_point_m() + 0.25 * d_s)
+    mid_slice = model.n_slices // 2
+    candidates = bottom_strand[model.slice_of_atom[bottom_strand] == mid_slice]
+    track_id = int(candidates[0] if len(candidates) else bottom_strand[0]) + 1
+    return lowside, bottom_strand, track_id
+
+
 def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
     """The RunSpec of one sliding run of ``study`` (plate kind from ``study.plate.kind``).
 
@@ -200,27 +227,14 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
     mesh_path = pl.representation == "mesh"
     sphere_bumps = plate.n_bumps > 0 and not mesh_path
 
-    # sampling and strokes: whole sample windows, strokes as whole windows (no window straddles
-    # a reversal)
-    sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
-    contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
+    sample_every, contact_every, stroke_steps, settle_steps, transient_steps = _schedule(study, dt)
     speed = sl.speed_mm_per_s * MM
-    stroke_windows = max(1, int(round(sl.stroke_mm * MM / speed / (sample_every * dt))))
-    stroke_steps = stroke_windows * sample_every
-    settle_steps = max(1, int(round(sl.settle_time_s / (sample_every * dt)))) * sample_every
-    transient_steps = int(round(sl.transient_mm * MM / speed / (sample_every * dt))) * sample_every
     strokes = [{"velocity_m_per_s": speed if k % 2 == 0 else -speed, "steps": stroke_steps} for k in range(sl.strokes)]
     total_steps = settle_steps + sl.strokes * stroke_steps
 
     # geometry files
     top_of_stalk = float(np.max(model.positions_m[:, 2] + model.diameters_m / 2))
-    axis_z = float(model.axis_origin_m[2])
-    lowside = np.flatnonzero(model.positions_m[:, 2] <= axis_z + 1e-9) + 1
-    bottom_strand = np.flatnonzero(model.positions_m[:, 2] - model.diameters_m / 2
-                                   <= model.lowest_point_m() + 0.25 * d_s)
-    mid_slice = model.n_slices // 2
-    candidates = bottom_strand[model.slice_of_atom[bottom_strand] == mid_slice]
-    track_id = int(candidates[0] if len(candidates) else bottom_strand[0]) + 1
+    lowside, bottom_strand, track_id = _marked_atoms(model, d_s)
     extras: list[ExtraAtom] = []
     if sphere_bumps:
         extras = [ExtraAtom(BUMP_TYPE, BUMP_MOL, (float(x), float(y), float(z)), plate.bump_diameter_m,
