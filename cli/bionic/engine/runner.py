@@ -89,6 +89,11 @@ class Runner:
         return self.run(kind, [(study, seed)], label=label)[0]
 
     @property
+    def touched(self) -> frozenset[Path]:
+        """Every distinct folder this runner has run or reused."""
+        return frozenset(self._touched)
+
+    @property
     def last(self) -> Batch:
         """The most recent batch."""
         return self.batches[-1]

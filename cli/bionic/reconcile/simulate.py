@@ -85,6 +85,11 @@ class Simulator:
     _runner: Runner | None = None
 
     @property
+    def _seen(self) -> frozenset[Path]:
+        """Distinct folders this reconcile has run or reused (reconcile.workflow reports the count)."""
+        return self.runner.touched
+
+    @property
     def runner(self) -> Runner:
         if self._runner is None:
             self._runner = self.session.new_runner()
