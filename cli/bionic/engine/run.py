@@ -329,20 +329,7 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
     elif END_SENTINEL not in screen:
         problem = (EngineRunError, "the deck did not run to its end (no end sentinel printed)")
     else:
-        for name in params.get("outputs", []):
-            path = folder / name
-            if not path.is_file() or path.stat().st_size == 0:
-                problem = (EngineOutputError, f"expected output {name} is missing or empty")
-                break
-        if problem is None:
-            seen = stdout_log.mesh_triangles if stdout_log else {}
-            for mesh_id, expected in params.get("mesh_triangles", {}).items():
-                if seen.get(mesh_id) != expected:
-                    problem = (EngineOutputError, f"mesh {mesh_id}: engine read {seen.get(mesh_id, 0)} "
-                                                  f"triangles, {expected} were written (truncated mesh file?)")
-                    break
-        if problem is None and accept is not None:
-            problem = _parse_problem(folder, accept)
+        problem = _output_problem(folder, params, stdout_log.mesh_triangles if stdout_log else {}, accept)
     loop_time = stdout_log.loop_time_s if stdout_log else 0.0
     if problem is not None:
         kind, message = problem
@@ -363,13 +350,24 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
     return RunOutcome(folder, digest, "done", wall_time_s=wall, engine_loop_time_s=loop_time)
 
 
-def _parse_problem(folder: Path, accept: AcceptHook) -> tuple[type[EngineError], str] | None:
-    """Parse before done: outputs the kind cannot read are a failed run, never a done one."""
-    try:
-        accept(folder)
-    except Exception as exc:  # noqa: BLE001 - any parse failure means the outputs are not a result
-        first = str(exc).splitlines()[0] if str(exc) else ""
-        return EngineOutputError, f"the outputs cannot be parsed ({exc.__class__.__name__}: {first})"
+def _output_problem(folder: Path, params: dict[str, Any], mesh_seen: Mapping[str, int],
+                    accept: AcceptHook | None) -> tuple[type[EngineError], str] | None:
+    """Of a run that ended cleanly: every expected output non-empty, every mesh read whole, and
+    (parse before done) the outputs readable by the kind; else what is wrong."""
+    for name in params.get("outputs", []):
+        path = folder / name
+        if not path.is_file() or path.stat().st_size == 0:
+            return EngineOutputError, f"expected output {name} is missing or empty"
+    for mesh_id, expected in params.get("mesh_triangles", {}).items():
+        if mesh_seen.get(mesh_id) != expected:
+            return EngineOutputError, (f"mesh {mesh_id}: engine read {mesh_seen.get(mesh_id, 0)} "
+                                       f"triangles, {expected} were written (truncated mesh file?)")
+    if accept is not None:
+        try:
+            accept(folder)
+        except Exception as exc:  # noqa: BLE001 - any parse failure means the outputs are not a result
+            first = str(exc).splitlines()[0] if str(exc) else ""
+            return EngineOutputError, f"the outputs cannot be parsed ({exc.__class__.__name__}: {first})"
     return None
 
 
