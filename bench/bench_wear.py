@@ -4,7 +4,7 @@ post-processing of the contact-data mechanisms, each against a plain sliding run
 Engine: the same study (quick profile, one stroke, the paper's optimum D 2.975 / S 1.0 and the
 smooth plate) run serially as the plain `sliding` kind and as `sliding_grit`; the ratio is the
 engine's loop time per step (LIGGGHTS' "Loop time": start-up excluded), goal <= 2.  Post-
-processing: the time of `read_sliding_metrics` (recomputed) vs the same plus every contact-data
+processing: the time of `parse_sliding` (the run's metrics from its outputs) vs the same plus every contact-data
 mechanism (pressure_power, its run-in, track_engagement).  Prints the ratios and one JSON line;
 quote them with the machine load (printed).
 
@@ -26,7 +26,7 @@ from bionic.engine.run import prepare_run
 from bionic.kinds.sliding_grit import sliding_grit_spec
 from bionic.study import load_study
 from bionic.metrics.mechanisms import MechanismParameters, mechanism_metrics
-from bionic.workflows.sliding import compute_sliding_metrics, sliding_spec
+from bionic.kinds.sliding import parse_sliding, sliding_spec
 from wear_discretisation import load_run  # bench/ (the script's folder) is on sys.path
 
 CASE = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0", "sliding.strokes=1", "sliding.transient_mm=0.5"]
@@ -57,7 +57,7 @@ def main() -> None:
         result[f"{plate}_grit_ratio"] = (grit_s / grit_steps) / (plain_s / plain_steps)
         if plate == "bumped":
             t0 = time.perf_counter()
-            compute_sliding_metrics(plain_folder)
+            parse_sliding(plain_folder)
             t1 = time.perf_counter()
             _, _, contacts_run, _, _ = load_run(plain_folder)
             mechanism_metrics(contacts_run, MechanismParameters(0.5, 1e-3))

@@ -27,8 +27,8 @@ from bionic.study import load_study
 from bionic.geometry.plate import PLATE_TRIANGLES_CSV
 from bionic.metrics import mechanisms as mech
 from bionic.metrics import sliding as sm
-from bionic.workflows.sliding import (CONTACTS_ATOMS, CONTACTS_PAIR, CONTACTS_WALL, read_setup,
-                                      read_sliding_metrics, sliding_spec)
+from bionic.kinds.sliding import (CONTACTS_ATOMS, CONTACTS_PAIR, CONTACTS_WALL, read_setup,
+                                  read_sliding_metrics, sliding_spec)
 
 #: the paper's optimum plate (section 3.2)
 OPTIMUM = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]

@@ -13,7 +13,7 @@ import pytest
 from bionic.engine.run import prepare_run
 from bionic.engine.executors import raise_for_failures
 from bionic.study import load_study
-from bionic.workflows.sliding import read_sliding_metrics, sliding_spec
+from bionic.kinds.sliding import read_sliding_metrics, sliding_spec
 
 pytestmark = pytest.mark.engine
 
@@ -71,7 +71,7 @@ def test_the_stalk_follows_the_stroke_it_is_driven_on(smooth_and_bumped) -> None
     import pandas as pd
 
     from bionic.metrics import sliding as sm
-    from bionic.workflows.sliding import read_setup
+    from bionic.kinds.sliding import read_setup
 
     (smooth, bumped), folders = smooth_and_bumped
     for metrics, folder in zip((smooth, bumped), folders):

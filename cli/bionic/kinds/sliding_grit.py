@@ -24,15 +24,13 @@ import numpy as np
 
 from bionic.engine.run import RunSpec
 from bionic.errors import StudyError
+from bionic.kinds.base import Parsed, RunKind
+from bionic.kinds.sliding import DATA_FILE, FILES, SETUP_FILE, parse_sliding, read_setup, sliding_spec
 from bionic.study import Study
-from bionic.workflows.sliding import DATA_FILE, SETUP_FILE, read_setup, read_sliding_metrics, sliding_spec
 
-KIND = "sliding_grit"
-TEMPLATE = "sliding_grit.lmp.j2"
 GRIT_TYPE, GRIT_MOL, N_TYPES = 5, 3, 5
-GRIT_CONTACTS = "contacts_grit.dump"
-GRIT_POSITIONS = "grit_positions.dump"
-GRIT_METRICS = "grit_metrics.json"
+#: the sliding kind's files and the grains' dumps
+GRIT_FILES = {**FILES, "contacts_grit": "contacts_grit.dump", "grit_positions": "grit_positions.dump"}
 #: grains placed this far above the plate and the stalk this far above the grains [m]
 GRIT_GAP_M = 0.5e-6
 #: most grains a run may hold (cost and memory stay bounded)
@@ -128,28 +126,48 @@ def sliding_grit_spec(study: Study, seed: int = 0) -> RunSpec:
     })
     setup.update({"n_grit": int(len(grains)), "grit_diameter_m": d_g, "grit_first_id": int(setup["n_stalk_atoms"])
                   + int(setup["n_bump_atoms"]) + 1, "grit_lift_m": lift, "grit_coverage": wear.grit_coverage,
-                  "third_body_K_ratio": wear.third_body_K_ratio, "run_kind": KIND})
+                  "third_body_K_ratio": wear.third_body_K_ratio, "run_kind": SlidingGritKind.name})
     inputs = dict(base.inputs)
     inputs[DATA_FILE] = with_atoms(base.inputs[DATA_FILE], grains, d_g, wear.grit_density_kg_per_m3)
     inputs[SETUP_FILE] = json.dumps(setup, indent=2, sort_keys=True) + "\n"
-    outputs = tuple(dict.fromkeys([*base.outputs, "contacts_pair.dump", GRIT_CONTACTS, GRIT_POSITIONS]))
-    return RunSpec(kind=KIND, template=TEMPLATE, params=params, inputs=inputs, outputs=outputs,
-                   mesh_triangles=dict(base.mesh_triangles))
+    outputs = tuple(dict.fromkeys([*base.outputs, GRIT_FILES["contacts_pair"], GRIT_FILES["contacts_grit"],
+                                   GRIT_FILES["grit_positions"]]))
+    return KIND.run_spec(params, inputs, outputs=outputs, mesh_triangles=dict(base.mesh_triangles))
 
 
-def read_sliding_grit_metrics(folder: Path) -> dict[str, float]:
-    """The sliding metrics of the run plus the grit metrics (`bionic.metrics.grit`), the latter
-    also written to grit_metrics.json."""
-    from bionic.files import write_json
+def parse_sliding_grit(folder: Path) -> Parsed:
+    """The sliding metrics and tables of the run plus the grit metrics (`bionic.metrics.grit`)."""
     from bionic.metrics import grit as gm
     from bionic.metrics import sliding as sm
 
     folder = Path(folder)
-    metrics = read_sliding_metrics(folder)
+    parsed = parse_sliding(folder)
     setup = read_setup(folder)
     schedule = sm.Schedule.from_setup(setup)
-    extra = gm.grit_metrics(folder, setup, schedule.contact_steps(), schedule.contact_every * schedule.timestep_s,
-                            metrics["steady_time_s"], metrics["archard_volume_m3"])
-    write_json(extra, folder / GRIT_METRICS)
-    metrics.update(extra)
-    return metrics
+    m = parsed.metrics
+    m.update(gm.grit_metrics(folder, setup, schedule.contact_steps(), schedule.contact_every * schedule.timestep_s,
+                             m["steady_time_s"], m["archard_volume_m3"], GRIT_FILES))
+    return parsed
+
+
+class SlidingGritKind(RunKind):
+    name = "sliding_grit"
+    template = "sliding_grit.lmp.j2"
+    files = GRIT_FILES
+
+    def spec(self, study: Study, seed: int = 0) -> RunSpec:
+        return sliding_grit_spec(study, seed)
+
+    def parse(self, folder: Path) -> Parsed:
+        return parse_sliding_grit(folder)
+
+    def decode(self, stored: dict[str, Any]) -> dict[str, Any]:
+        return {k: (math.nan if v is None else float(v)) for k, v in stored.items()}
+
+
+KIND = SlidingGritKind()
+
+
+def read_sliding_grit_metrics(folder: Path) -> dict[str, float]:
+    """The metrics of a done sliding_grit run (metrics.json if current, else parsed and stored)."""
+    return KIND.read(folder)

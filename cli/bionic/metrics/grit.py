@@ -73,18 +73,18 @@ def grit_pair_contacts(pairs: pd.DataFrame, n_stalk: int, n_bumps: int, grit_rad
 
 
 def grit_metrics(folder: Path, setup: Mapping[str, Any], steady_steps: np.ndarray, sample_dt_s: float,
-                 steady_time_s: float, archard_volume_m3: float) -> dict[str, float]:
+                 steady_time_s: float, archard_volume_m3: float, files: Mapping[str, str]) -> dict[str, float]:
     """Grain load share, transit work and three-body wear volume / mass loss of a sliding_grit
     run (steady window), and the total with the stalk's own (two-body) Archard volume."""
     folder = Path(folder)
     steps = np.asarray(steady_steps)
     n_samples = max(len(steps), 1)
     radius = float(setup["grit_diameter_m"]) / 2
-    grit_dump = read_dump_custom(folder / "contacts_grit.dump")
+    grit_dump = read_dump_custom(folder / files["contacts_grit"])
     flat = grit_flat_contacts(grit_dump, radius) if len(grit_dump) else grit_flat_contacts(
         pd.DataFrame(columns=["timestep", "id", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "f_force_wgrit[3]"]),
         radius)
-    pair_file = folder / "contacts_pair.dump"
+    pair_file = folder / files["contacts_pair"]
     pairs = read_dump_local(pair_file) if pair_file.exists() else pd.DataFrame()
     parts = grit_pair_contacts(pairs, int(setup["n_stalk_atoms"]), int(setup["n_bump_atoms"]), radius)
     steel = pd.concat([f for f in (flat, parts["bumps"]) if len(f)], ignore_index=True) if (len(flat) or len(parts["bumps"])) \
