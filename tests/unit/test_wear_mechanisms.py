@@ -205,3 +205,13 @@ def test_curves_interpolate_log_linearly_and_select_by_the_study():
     assert mech.study_mechanism_mass_loss_mg(metrics, ("track_engagement",), 1.0, 1.0) == pytest.approx(2.0, rel=1e-12)
     assert mech.study_mechanism_mass_loss_mg(metrics, (), 0.5, 1.0) is None
     assert mech.study_mechanism_mass_loss_mg(metrics, ("pressure_power_run_in",), 0.5, 1.0) is None
+
+
+def test_a_run_without_any_stalk_contact_has_zero_mechanism_wear():
+    """An empty contact table (the stalk rests on grit only): no patches, no tracks, zero volume."""
+    empty = pd.DataFrame(columns=["step", "atom", "body", "fn_N", "slip_m_per_s", "cx_m"])
+    patches = mech.contact_patches(empty, np.arange(10), 0.5e-3)
+    tracks = mech.track_lengths(empty, np.arange(10), 10, 1e-3, 0)
+    assert patches.empty and tracks.empty
+    assert mech.pressure_power_volume_m3(patches, GEOMETRY, 1e-3, 1e-5, H, 0.5) == 0.0
+    assert mech.track_engagement_volume_m3(tracks, np.array([10, 20]), 1e-3, 1e-5, H, 1e-3) == 0.0

@@ -78,15 +78,25 @@ class ContactGeometry:
 # --------------------------------------------------------------------------------------------
 
 
+def _numeric(contacts: pd.DataFrame) -> pd.DataFrame:
+    """The columns the mechanisms use, typed (an empty contact table has object columns), with
+    tensile (negative) normal forces clipped to 0."""
+    c = contacts[["step", "atom", "body", "fn_N", "slip_m_per_s"]].copy()
+    c = c.astype({"step": int, "atom": int, "body": int, "fn_N": float, "slip_m_per_s": float})
+    c["fn_N"] = c["fn_N"].clip(lower=0.0)
+    return c
+
+
 def contact_patches(contacts: pd.DataFrame, slice_of_atom: np.ndarray, slice_spacing_m: float) -> pd.DataFrame:
     """One row per (sample step, patch): a bump touched (patch = body id), or a contiguous
     stretch of slices on the flat plate (patch = -(first slice + 1)).  Columns: step, body,
     patch, force_N (sum of contact normal forces), slip_m_per_s (force-weighted mean slip),
     length_m (flat: touching slices x spacing; bumps: 0)."""
     if contacts.empty:
-        return pd.DataFrame(columns=["step", "body", "patch", "force_N", "slip_m_per_s", "length_m"])
-    c = contacts[["step", "atom", "body", "fn_N", "slip_m_per_s"]].copy()
-    c["fn_N"] = c["fn_N"].clip(lower=0.0)
+        return pd.DataFrame({"step": pd.Series(dtype=int), "body": pd.Series(dtype=int), "patch": pd.Series(dtype=int),
+                             "force_N": pd.Series(dtype=float), "slip_m_per_s": pd.Series(dtype=float),
+                             "length_m": pd.Series(dtype=float)})
+    c = _numeric(contacts)
     c["fv"] = c["fn_N"] * c["slip_m_per_s"]
     sl = np.asarray(slice_of_atom, dtype=int)
     flat = c[c["body"] == 0].copy()
@@ -270,9 +280,11 @@ def track_lengths(contacts: pd.DataFrame, slice_of_atom: np.ndarray, contact_eve
     A track already in contact at or before ``established_until_step`` (the end of settling: a
     contact that was never broken since the stalk was put down, e.g. the whole line contact on a
     smooth plate) stands for a track of the real test that has been sliding for hours: s = inf."""
-    c = contacts[["step", "atom", "body", "fn_N", "slip_m_per_s"]].copy()
-    c["fn_N"] = c["fn_N"].clip(lower=0.0)
+    c = _numeric(contacts)
     sl = np.asarray(slice_of_atom, dtype=int)
+    if c.empty:
+        return c.assign(key=pd.Series(dtype=int), fv=pd.Series(dtype=float), s_m=pd.Series(dtype=float),
+                        track=pd.Series(dtype=int))
     c["key"] = np.where(c["body"] > 0, c["body"], -(sl[c["atom"].to_numpy().astype(int) - 1] + 1))
     c["fv"] = c["fn_N"] * c["slip_m_per_s"]
     per_key = c.groupby(["key", "step"], as_index=False).agg(fn=("fn_N", "sum"), fv=("fv", "sum"))

@@ -27,8 +27,10 @@ PLATE_CAD_STL = FILES["plate_cad_stl"]
 HEADLINE = (
     "normal_force_total_mean_N", "normal_force_per_contact_mean_N", "contacts_mean",
     "normal_force_per_patch_mean_N", "contact_patches_mean", "contact_time_fraction",
+    "contact_time_fraction_rigid", "airborne_fraction", "bump_duty_cycle", "bump_duty_cycle_rigid",
     "friction_force_mean_N", "friction_coefficient", "sliding_distance_m", "vibration_amplitude_m",
-    "vibration_frequency_Hz", "archard_volume_m3", "archard_expected_m3", "mass_loss_mg",
+    "vibration_frequency_Hz", "vibration_rigid_amplitude_m", "archard_volume_m3", "archard_expected_m3",
+    "mass_loss_mg",
 )
 
 
