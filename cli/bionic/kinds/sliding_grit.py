@@ -24,8 +24,9 @@ import numpy as np
 
 from bionic.engine.run import RunSpec
 from bionic.errors import StudyError
-from bionic.kinds.base import Parsed, RunKind
-from bionic.kinds.sliding import DATA_FILE, FILES, SETUP_FILE, parse_sliding, read_setup, sliding_spec
+from bionic.kinds.base import Parsed
+from bionic.kinds.sliding import (DATA_FILE, FILES, SETUP_FILE, SlidingKind, parse_sliding, read_setup,
+                                  sliding_spec)
 from bionic.study import Study
 
 GRIT_TYPE, GRIT_MOL, N_TYPES = 5, 3, 5
@@ -150,19 +151,19 @@ def parse_sliding_grit(folder: Path) -> Parsed:
     return parsed
 
 
-class SlidingGritKind(RunKind):
+class SlidingGritKind(SlidingKind):
+    """The sliding kind with grit: its own template, files, spec and parse (metrics decoded alike)."""
+
     name = "sliding_grit"
     template = "sliding_grit.lmp.j2"
     files = GRIT_FILES
+    version = 1
 
     def spec(self, study: Study, seed: int = 0) -> RunSpec:
         return sliding_grit_spec(study, seed)
 
     def parse(self, folder: Path) -> Parsed:
         return parse_sliding_grit(folder)
-
-    def decode(self, stored: dict[str, Any]) -> dict[str, Any]:
-        return {k: (math.nan if v is None else float(v)) for k, v in stored.items()}
 
 
 KIND = SlidingGritKind()
