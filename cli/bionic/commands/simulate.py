@@ -40,21 +40,26 @@ def simulate_command(
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
+    kind: Annotated[str, typer.Option("--kind", help="sliding | sliding_grit (third-body grit grains "
+                                      "between stalk and plate, wear.grit_*)")] = "sliding",
     json_: JsonOpt = False,
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
-    from bionic.workflows.sliding import HEADLINE, METRICS_FILE, output_files, simulate
+    from bionic.workflows.sliding import GRIT_HEADLINE, HEADLINE, METRICS_FILE, SLIDING_KINDS, output_files, simulate
 
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
+    if kind not in SLIDING_KINDS:
+        raise StudyError(f"--kind {kind!r}: allowed values are {', '.join(SLIDING_KINDS)}")
+    headline = HEADLINE + (GRIT_HEADLINE if kind == "sliding_grit" else ())
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
-    folder, metrics = simulate(session, plate_kind=plate, seed=seed)  # type: ignore[arg-type]
+    folder, metrics = simulate(session, plate_kind=plate, seed=seed, kind=kind)  # type: ignore[arg-type]
     files = output_files(folder)
     kind = plate or session.study.plate.kind
     payload = {
         "study": session.study.name, "plate": kind, "representation": session.study.plate.representation,
-        "run_folder": str(folder), "metrics": {k: metrics.get(k) for k in HEADLINE},
+        "run_folder": str(folder), "kind": kind, "metrics": {k: metrics.get(k) for k in headline},
         "calibrated_stalk": bool(metrics.get("calibrated_stalk", 0.0)),
         "files": {name: str(path) for name, path in files.items()},
     }
@@ -63,7 +68,7 @@ def simulate_command(
         typer.echo(f"run folder: {folder}")
         typer.echo(f"plate: {kind} ({session.study.plate.representation}), stalk "
                    f"{'calibrated' if payload['calibrated_stalk'] else 'from the study'}")
-        for key in HEADLINE:
+        for key in headline:
             typer.echo(f"  {key:34s} {_fmt(metrics.get(key))}")
         typer.echo(f"all metrics: {files.get(METRICS_FILE, folder / METRICS_FILE)}")
 

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 from bionic.calibration import calibrated_study
+from bionic.errors import StudyError
 from bionic.geometry.plate import plate_geometry, plate_mesh, stl_bytes
 from bionic.kinds.sliding import FILES, KIND as SLIDING
 from bionic.study import Study
@@ -41,17 +42,28 @@ def plate_cad_stl(study: Study, kind: str) -> bytes:
     return stl_bytes(plate_mesh(plate, study.plate.mesh_segments, solid=True), "bionic_plate_cad", binary=True)
 
 
-def simulate(session: "Session", plate_kind: Literal["smooth", "bumped"] | None = None,
-             seed: int = 0) -> tuple[Path, dict[str, float]]:
-    """One sliding run of the session's study (optionally another plate kind): prepare, run
-    (cached), read the metrics; also writes the plate as a closed CAD STL into the run folder."""
-    from bionic.files import atomic_write_bytes
+#: run kinds `bionic simulate --kind` accepts: the sliding test and its variants
+SLIDING_KINDS = ("sliding", "sliding_grit")
+#: metrics printed in addition for the grit kind
+GRIT_HEADLINE = ("grit_grains", "grit_load_mean_N", "grit_engaged_fraction", "wear_third_body_mass_loss_mg",
+                 "wear_grit_total_mass_loss_mg")
 
+
+def simulate(session: "Session", plate_kind: Literal["smooth", "bumped"] | None = None,
+             seed: int = 0, kind: str = "sliding") -> tuple[Path, dict[str, float]]:
+    """One sliding run of the session's study (optionally another plate kind, or the
+    ``sliding_grit`` kind: third-body grit in the deck): prepare, run (cached), read the metrics;
+    also writes the plate as a closed CAD STL into the run folder."""
+    from bionic.files import atomic_write_bytes
+    from bionic.kinds import registry
+
+    if kind not in SLIDING_KINDS:
+        raise StudyError(f"--kind {kind!r}: allowed values are {', '.join(SLIDING_KINDS)}")
     study = session.study
     if plate_kind is not None:
         study = study.with_values({"plate.kind": plate_kind})
     study, calibrated = calibrated_study(study, session.study_dir)
-    folder, metrics = session.runner.run_one(SLIDING, study, seed, label=f"simulate {study.plate.kind}")
+    folder, metrics = session.runner.run_one(registry.get(kind), study, seed, label=f"simulate {study.plate.kind}")
     metrics = dict(metrics)
     metrics["calibrated_stalk"] = 1.0 if calibrated else 0.0
     cad = folder / PLATE_CAD_STL
