@@ -45,6 +45,8 @@ def optimize(
     alpha_out: Annotated[float, typer.Option("--alpha-out", help="p-value above which --backward drops a term")] = 0.1,
     out: Annotated[Optional[Path], typer.Option("--out", help="output folder (default: the study's folder)")] = None,
     confirm: Annotated[int, typer.Option("--confirm", help="run N confirmation simulations at the optimum")] = 0,
+    allow_flat: Annotated[bool, typer.Option("--allow-flat", help="optimise a response whose spread is within "
+                                                                   "its replicate scatter (refused otherwise)")] = False,
     workers: WorkersOpt = 0,
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
@@ -54,7 +56,7 @@ def optimize(
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     responses = flow.parse_list(response, "--response")
     factor_list = flow.parse_list(factors, "--factors")
-    options = {"backward": backward, "alpha_out": alpha_out}
+    options = {"backward": backward, "alpha_out": alpha_out, "on_flat": "report" if allow_flat else "refuse"}
     if model is not None:
         options["model"] = model
     if not 0 < alpha_out < 1:

@@ -14,6 +14,7 @@ Modules (one responsibility each, as pyDOE3 splits its designs):
 - `reduction`: backward elimination;
 - `model`: `ResponseSurface` (surface + search + canonical + reduction) and `fit_response_surface`;
 - `desirability`: Derringer-Suich desirability, public, and the multi-response optimum;
+- `flatness`: whether a response moves beyond its replicate scatter (no optimising of noise).
 
 Conventions (Design-Expert's):
 - Factors are coded to [-1, +1] from `ranges` (natural low/high; default: the data's min/max).
@@ -38,6 +39,7 @@ from bionic.rsm.desirability import (
     optimize_desirability,
     overall_desirability,
 )
+from bionic.rsm.flatness import FLAT_P, FLAT_RELATIVE_SPREAD, ResponseSignal, moving_responses, response_signal
 from bionic.rsm.model import ResponseSurface, fit_response_surface
 from bionic.rsm.search import Goal, Optimum, goal_label, parse_goal
 from bionic.rsm.summary import FitSummary, fit_summary
@@ -55,10 +57,10 @@ from bionic.rsm.terms import (
 )
 
 __all__ = [
-    "CANDIDATES", "LETTERS", "MODELS", "MODEL_LABELS",
-    "DesirabilityOptimum", "FitSummary", "FittedSurface", "Goal", "LackOfFit", "Optimum",
+    "CANDIDATES", "FLAT_P", "FLAT_RELATIVE_SPREAD", "LETTERS", "MODELS", "MODEL_LABELS",
+    "DesirabilityOptimum", "FitSummary", "FittedSurface", "Goal", "LackOfFit", "Optimum", "ResponseSignal",
     "ResponseSurface", "StationaryPoint", "Term",
     "_desirability", "clean_data", "desirability", "find_aliases", "fit_response_surface", "fit_summary",
-    "goal_label", "model_matrix", "model_terms", "optimize_desirability",
-    "overall_desirability", "parse_goal", "parse_terms", "pure_error", "replicate_groups",
+    "goal_label", "model_matrix", "model_terms", "moving_responses", "optimize_desirability",
+    "overall_desirability", "parse_goal", "parse_terms", "pure_error", "replicate_groups", "response_signal",
 ]

@@ -21,7 +21,8 @@ import pandas as pd
 
 from bionic import rsm
 from bionic.errors import DataError, DesignError, StudyError
-from bionic.report import rsm_plots
+from bionic.report import optimize_tables, rsm_plots
+from bionic.report.optimize_tables import render_text
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.workflows import doe as doe_flow
 from bionic.workflows.calibrate import calibrated_study
@@ -33,6 +34,7 @@ OPTIMUM_JSON = "optimum.json"
 CONFIRMATION_CSV = "confirmation.csv"
 REPORT_TXT = "fit_report.txt"
 CONFIRM_SEED_OFFSET = 10_000  # confirmation run i gets design.seed + 10000 + i: never a design seed
+FLAT_POLICIES = ("refuse", "report")  # a response within its replicate scatter: stop, or analyse and flag
 _UNIT_SUFFIXES = ("mm", "um", "m", "N", "Pa", "GPa", "MPa", "s", "Hz", "deg", "rad", "kg", "mg",
                   "N_per_m", "N_per_m3", "mm_per_s", "m_per_s", "h", "m3")
 
@@ -53,6 +55,7 @@ class OptimizeRequest:
     baseline: dict[str, float] = field(default_factory=dict)
     units: dict[str, str] = field(default_factory=dict)
     source: str = ""
+    on_flat: str = "report"
 
 
 def unit_of(path: str) -> str:
@@ -172,6 +175,7 @@ class ResponseAnalysis:
     warnings: list[str]
     files: dict[str, Path]
     baseline: float | None
+    signal: rsm.ResponseSignal | None = None
 
     @property
     def change_vs_baseline_percent(self) -> float | None:
@@ -190,6 +194,7 @@ class ResponseAnalysis:
                 "coefficients_coded": self.surface.coefficients_coded.to_dict(),
                 "coefficients_natural": self.surface.coefficients_natural.to_dict(),
                 "letters": self.surface.letters, "warnings": self.warnings,
+                "signal": self.signal.to_dict() if self.signal else None,
                 "files": {k: str(v) for k, v in self.files.items()}}
 
 
@@ -243,6 +248,11 @@ class OptimizeReport:
     def primary(self) -> ResponseAnalysis:
         return self.analyses[0]
 
+    @property
+    def flat_responses(self) -> list[str]:
+        """Responses analysed although their spread is within their replicate scatter."""
+        return [a.response for a in self.analyses if a.signal is not None and a.signal.flat]
+
     def optimum_payload(self) -> dict[str, Any]:
         """The content of optimum.json (the issue's minimum keys first)."""
         first = self.primary
@@ -260,6 +270,7 @@ class OptimizeReport:
                      "baseline": first.baseline, "change_vs_baseline_percent": first.change_vs_baseline_percent,
                      "stationary_point": first.stationary.to_dict() if first.stationary else None,
                      "statistics": first.surface.statistics(), "warnings": first.warnings,
+                     "flat_responses": self.flat_responses,
                      "analyses": [a.payload() for a in self.analyses],
                      "files": {k: str(v) for k, v in self.files.items()}})
         if self.confirmation is not None:
@@ -277,7 +288,8 @@ class OptimizeReport:
                "interval": list(first.optimum.interval), "on_edge": first.optimum.on_edge,
                "stationary_point": first.stationary.to_dict() if first.stationary else None,
                "baseline": first.baseline, "change_vs_baseline_percent": first.change_vs_baseline_percent,
-               "warnings": first.warnings, "out_dir": str(self.out_dir),
+               "warnings": first.warnings, "flat_responses": self.flat_responses,
+               "signal": first.signal.to_dict() if first.signal else None, "out_dir": str(self.out_dir),
                "files": {k: str(v) for k, v in self.files.items()}}
         for a in self.analyses[1:]:
             out.setdefault("other_responses", {})[a.response] = {"model": a.surface.model, "r2": a.surface.r2,
@@ -325,48 +337,30 @@ def _analysis_warnings(surface: rsm.ResponseSurface, summary: rsm.FitSummary) ->
 
 
 def analyze(request: OptimizeRequest, out_dir: Path) -> OptimizeReport:
-    """Fit, summarise, optimise and plot every response; write the tables, figures and optimum.json."""
+    """Fit, summarise, optimise and plot every response; write the tables, figures and optimum.json.
+
+    Every response is fitted and judged against its replicate scatter before anything is
+    written: with `request.on_flat == "refuse"` a flat response stops the analysis (DesignError
+    naming the numbers and the responses that move); with "report" it is analysed and flagged.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if len(request.goals) != len(request.responses):
         raise StudyError(f"{len(request.responses)} responses but {len(request.goals)} goals")
+    if request.on_flat not in FLAT_POLICIES:
+        raise StudyError(f"on_flat = {request.on_flat!r}: allowed are {', '.join(FLAT_POLICIES)}")
+    fits = [_fit(request, response) for response in request.responses]
+    flat = [fit[3] for fit in fits if fit[3].flat]
+    if flat and request.on_flat == "refuse":
+        raise DesignError(flat_refusal(flat, moving_responses(request)))
+    multi = len(request.responses) > 1
     analyses: list[ResponseAnalysis] = []
     files: dict[str, Path] = {}
-    multi = len(request.responses) > 1
-    for response, goal in zip(request.responses, request.goals):
-        prefix = f"{_safe_name(response)}_" if multi else ""
-        summary = rsm.fit_summary(request.data, request.factors, response, request.ranges)
-        model, note = _choose_model(summary, request.model)
-        surface = rsm.fit_response_surface(request.data, request.factors, response, model, request.ranges)
-        if request.backward:
-            surface = surface.backward(request.alpha_out)
-            note += f"; backward elimination (alpha out {request.alpha_out:g}) kept {', '.join(surface.term_names[1:])}"
-        optimum = surface.optimize(goal)
-        try:
-            stationary, stationary_note = surface.stationary_point(), ""
-        except DesignError as exc:
-            stationary, stationary_note = None, str(exc)
-        if stationary is not None and not stationary.inside_region:
-            stationary_note = "the stationary point lies outside the design region"
-        own: dict[str, Path] = {}
-        own["fit_summary_sequential"] = write_csv(summary.sequential.reset_index(), out_dir / f"{prefix}fit_summary_sequential.csv")
-        own["fit_summary_lack_of_fit"] = write_csv(summary.lack_of_fit.reset_index(), out_dir / f"{prefix}fit_summary_lack_of_fit.csv")
-        own["fit_summary_models"] = write_csv(summary.statistics.reset_index(), out_dir / f"{prefix}fit_summary_models.csv")
-        own["anova"] = write_csv(surface.anova().reset_index(), out_dir / f"{prefix}anova.csv")
-        coef = surface.coefficient_table().rename_axis("term").reset_index()
-        own["coefficients_coded"] = write_csv(coef, out_dir / f"{prefix}coefficients_coded.csv")
-        natural = surface.coefficients_natural.rename("estimate").rename_axis("term").reset_index()
-        own["coefficients_natural"] = write_csv(natural, out_dir / f"{prefix}coefficients_natural.csv")
-        runs = surface.data.assign(predicted=surface.fitted, residual=surface.residuals,
-                                   studentized_residual=surface.studentized_residuals, leverage=surface.leverage)
-        own["diagnostics"] = write_csv(runs, out_dir / f"{prefix}diagnostics.csv")
-        own["response_surface_png"] = rsm_plots.plot_surface(surface, out_dir / f"{prefix}response_surface.png",
-                                                             optimum, units=request.units)
-        own["predicted_vs_actual_png"] = rsm_plots.plot_predicted_vs_actual(surface, out_dir / f"{prefix}predicted_vs_actual.png")
-        own["residuals_png"] = rsm_plots.plot_residuals(surface, out_dir / f"{prefix}residuals.png")
-        files.update({f"{prefix}{k}": v for k, v in own.items()})
-        analyses.append(ResponseAnalysis(response, summary, surface, optimum, stationary, stationary_note, note,
-                                         _analysis_warnings(surface, summary), own, request.baseline.get(response)))
+    for fit, goal in zip(fits, request.goals):
+        prefix = f"{_safe_name(fit[1].response)}_" if multi else ""
+        analysis = _optimise(request, *fit, goal, out_dir, prefix)
+        files.update({f"{prefix}{k}": v for k, v in analysis.files.items()})
+        analyses.append(analysis)
     desirability = None
     if multi:
         desirability = rsm.optimize_desirability([a.surface for a in analyses], request.goals)
@@ -375,6 +369,73 @@ def analyze(request: OptimizeRequest, out_dir: Path) -> OptimizeReport:
     files["report_txt"] = out_dir / REPORT_TXT
     write_outputs(report)
     return report
+
+
+def _fit(request: OptimizeRequest, response: str) -> tuple[rsm.FitSummary, rsm.ResponseSurface, str,
+                                                           rsm.ResponseSignal]:
+    """The fit summary, the chosen (and optionally reduced) surface, why that model, and the
+    response's signal against its replicate scatter."""
+    summary = rsm.fit_summary(request.data, request.factors, response, request.ranges)
+    model, note = _choose_model(summary, request.model)
+    surface = rsm.fit_response_surface(request.data, request.factors, response, model, request.ranges)
+    if request.backward:
+        surface = surface.backward(request.alpha_out)
+        note += f"; backward elimination (alpha out {request.alpha_out:g}) kept {', '.join(surface.term_names[1:])}"
+    return summary, surface, note, rsm.response_signal(request.data, request.factors, response)
+
+
+def _optimise(request: OptimizeRequest, summary: rsm.FitSummary, surface: rsm.ResponseSurface, note: str,
+              signal: rsm.ResponseSignal, goal: rsm.Goal, out_dir: Path, prefix: str) -> ResponseAnalysis:
+    """Optimum and stationary point of one fitted response; its tables and figures written."""
+    optimum = surface.optimize(goal)
+    try:
+        stationary, stationary_note = surface.stationary_point(), ""
+    except DesignError as exc:
+        stationary, stationary_note = None, str(exc)
+    if stationary is not None and not stationary.inside_region:
+        stationary_note = "the stationary point lies outside the design region"
+    own = {name: write_csv(frame, out_dir / f"{prefix}{name}.csv")
+           for name, frame in optimize_tables.fit_tables(summary, surface).items()}
+    own["response_surface_png"] = rsm_plots.plot_surface(surface, out_dir / f"{prefix}response_surface.png",
+                                                         optimum, units=request.units)
+    own["predicted_vs_actual_png"] = rsm_plots.plot_predicted_vs_actual(surface, out_dir / f"{prefix}predicted_vs_actual.png")
+    own["residuals_png"] = rsm_plots.plot_residuals(surface, out_dir / f"{prefix}residuals.png")
+    warnings = _analysis_warnings(surface, summary)
+    if signal.flat:
+        warnings.insert(0, flat_warning(signal, moving_responses(request)))
+    return ResponseAnalysis(surface.response, summary, surface, optimum, stationary, stationary_note, note,
+                            warnings, own, request.baseline.get(surface.response), signal)
+
+
+# ------------------------------------------------------------------------- flat responses
+def moving_responses(request: OptimizeRequest) -> list[rsm.ResponseSignal]:
+    """The other columns of the results that move beyond their replicate scatter, best first."""
+    exclude = [*doe_flow.META_COLUMNS, *request.responses, *(f"coded_{f}" for f in request.factors)]
+    return rsm.moving_responses(request.data, request.factors, exclude)
+
+
+def _moving_text(moving: Sequence[rsm.ResponseSignal], count: int = 5) -> str:
+    if not moving:
+        return "no other column of the results moves beyond its scatter"
+    measure = "signal/noise" if moving[0].has_scatter else "relative spread"
+    items = [f"{s.response} ({s.signal_to_noise:.3g})" if s.has_scatter else
+             f"{s.response} ({100 * s.relative_spread:.2g} %)" for s in moving[:count]]
+    return f"responses that move ({measure}): " + ", ".join(items)
+
+
+def flat_refusal(flat: Sequence[rsm.ResponseSignal], moving: Sequence[rsm.ResponseSignal]) -> str:
+    """The one-line refusal: which response is flat, the numbers, what moves, how to go on."""
+    first = flat[0]
+    also = f" (also flat: {', '.join(s.response for s in flat[1:])})" if len(flat) > 1 else ""
+    return (f"response {first.response} is flat{also}: {first.describe()}, so its optimum would be noise; "
+            f"{_moving_text(moving)}; choose one with --response NAME, or give --allow-flat to optimise "
+            f"{first.response} anyway")
+
+
+def flat_warning(signal: rsm.ResponseSignal, moving: Sequence[rsm.ResponseSignal]) -> str:
+    """The warning an analysis of a flat response carries at the top of its warnings."""
+    return (f"{signal.response} is flat: {signal.describe()}; the optimum below is noise, not an effect of "
+            f"the factors; {_moving_text(moving)}")
 
 
 def write_outputs(report: OptimizeReport) -> None:
@@ -433,116 +494,3 @@ def confirm(session: "Session", report: OptimizeReport, runs: int,
     report.files["confirmation_csv"] = path
     write_outputs(report)
     return confirmation
-
-
-# ------------------------------------------------------------------------------- printing
-def _num(value: Any, p_value: bool = False) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return ""
-    if isinstance(value, (bool, np.bool_)):
-        return "yes" if value else ""
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        if p_value:
-            return "< 0.0001" if value < 1e-4 else f"{value:.4f}"
-        return f"{value:.6g}"
-    return str(value)
-
-
-def format_table(frame: pd.DataFrame, index_name: str = "Source") -> str:
-    """A DataFrame as aligned text; p-value columns shown as Design-Expert does ('< 0.0001')."""
-    headers = {"sum_sq": "Sum of squares", "df": "df", "mean_sq": "Mean square", "F": "F value", "p": "p-value",
-               "note": "", "std_dev": "Std. dev.", "r2": "R²", "adj_r2": "Adj. R²", "pred_r2": "Pred. R²",
-               "press": "PRESS", "adeq_precision": "Adeq. precision", "df_resid": "Resid. df",
-               "aliased": "Aliased", "estimate": "Estimate", "std_error": "Std. error", "ci_low": "95% CI low",
-               "ci_high": "95% CI high", "t": "t value", "vif": "VIF"}
-    columns = [c for c in frame.columns if c != "aliased"]
-    rows = [[index_name, *[headers.get(c, c) for c in columns]]]
-    for idx, row in frame.iterrows():
-        rows.append([str(idx), *[_num(row[c], p_value=(c == "p")) for c in columns]])
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = []
-    for n, r in enumerate(rows):
-        cells = [r[0].ljust(widths[0])] + [c.rjust(w) if i < len(columns) - (columns[-1] == "note")
-                                           else c.ljust(w) for i, (c, w) in enumerate(zip(r[1:], widths[1:]))]
-        lines.append("  ".join(cells).rstrip())
-        if n == 0:
-            lines.append("-" * len(lines[0]))
-    return "\n".join(lines)
-
-
-def render_analysis(a: ResponseAnalysis) -> str:
-    """One response's report, in Design-Expert's order."""
-    s = a.surface
-    factors = ", ".join(f"{letter} = {name} [{s.low[i]:g}, {s.high[i]:g}]"
-                        for i, (letter, name) in enumerate(s.letters.items()))
-    out = [f"Response {a.response}: {s.n_runs} runs; coded factors {factors} (low -> -1, high -> +1)", ""]
-    out += ["Fit summary: sequential model sums of squares [Type I]", format_table(a.summary.sequential), ""]
-    if not a.summary.lack_of_fit.empty:
-        out += ["Lack-of-fit tests (pure error from replicated runs)", format_table(a.summary.lack_of_fit), ""]
-    out += ["Model summary statistics", format_table(a.summary.statistics, "Model"), ""]
-    out += [f"Suggested model: {a.summary.suggested or 'none'} ({a.summary.reason})", ""]
-    out += [f"Chosen model: {s.model} - {a.model_note}", ""]
-    out += [f"ANOVA for the {s.model} model [partial sums of squares, Type III]", format_table(s.anova()), ""]
-    st = s.statistics()
-    out += [f"Std. dev. {_num(st['std_dev'])}   Mean {_num(st['mean'])}   C.V. % {_num(st['cv_percent'])}   "
-            f"R² {st['r2']:.4f}   Adj. R² {st['adj_r2']:.4f}   Pred. R² {_num(st['pred_r2'])}   "
-            f"Adeq. precision {_num(st['adeq_precision'])}   Residual df {st['df_resid']}", ""]
-    out += ["Coefficients in coded units", format_table(s.coefficient_table(), "Term"), ""]
-    out += ["Final equation in coded units:", "  " + s.equation(), ""]
-    out += ["Final equation in natural units:", "  " + s.equation(natural=True), ""]
-    opt = a.optimum
-    where = ", ".join(f"{k} = {v:.6g}" for k, v in opt.x.items())
-    out += [f"Optimum ({opt.goal}) within the design region: {where}",
-            f"  predicted {a.response} = {opt.predicted:.6g}; 95% prediction interval "
-            f"[{opt.interval[0]:.6g}, {opt.interval[1]:.6g}]; 95% CI of the mean [{opt.confidence[0]:.6g}, "
-            f"{opt.confidence[1]:.6g}]",
-            f"  on the edge of the region: {'YES - ' + ', '.join(f'{k} at its {v} limit' for k, v in opt.edge.items()) if opt.on_edge else 'no'}"]
-    for note in opt.notes:
-        out.append(f"  note: {note}")
-    if a.baseline is not None:
-        out.append(f"  smooth plate (baseline) {a.response} = {a.baseline:.6g}; change at the optimum "
-                   f"{a.change_vs_baseline_percent:+.1f} %")
-    if a.stationary is not None:
-        sp = a.stationary
-        loc = ", ".join(f"{k} = {v:.6g}" for k, v in sp.x.items())
-        eig = ", ".join(f"{e:.4g}" for e in sp.eigenvalues)
-        out.append(f"Stationary point: {loc} -> {sp.predicted:.6g}, a {sp.kind} (eigenvalues {eig}); "
-                   f"{'inside' if sp.inside_region else 'OUTSIDE'} the design region")
-    elif a.stationary_note:
-        out.append(f"Stationary point: {a.stationary_note}")
-    for w in a.warnings:
-        out.append(f"warning: {w}")
-    return "\n".join(out)
-
-
-def render_text(report: OptimizeReport) -> str:
-    """The whole printed report (also written to fit_report.txt)."""
-    parts = [render_analysis(a) for a in report.analyses]
-    if report.desirability is not None:
-        d = report.desirability
-        loc = ", ".join(f"{k} = {v:.6g}" for k, v in d.x.items())
-        lines = [f"Desirability optimum: {loc}; overall desirability {d.desirability:.4f}"]
-        for name, info in d.responses.items():
-            lines.append(f"  {name}: goal {info['goal']}, predicted {info['predicted']:.6g}, "
-                         f"d = {info['desirability']:.4f}")
-        if d.on_edge:
-            lines.append("  warning: the desirability optimum lies on the edge of the design region")
-        parts.append("\n".join(lines))
-    if report.confirmation is not None:
-        c = report.confirmation.payload()
-        lines = [f"Confirmation at the optimum: {c['runs']} runs of {c['response']}: "
-                 + ", ".join(f"{v:.6g}" for v in c["values"]),
-                 f"  mean {c['mean']:.6g} vs predicted {c['predicted']:.6g}; 95% PI of one run "
-                 f"[{c['interval_single_run'][0]:.6g}, {c['interval_single_run'][1]:.6g}] "
-                 f"({sum(c['inside_single_interval'])} of {c['runs']} inside); 95% PI of the mean of {c['runs']} "
-                 f"[{c['interval_mean_of_runs'][0]:.6g}, {c['interval_mean_of_runs'][1]:.6g}] "
-                 f"({'inside' if c['mean_inside_interval'] else 'OUTSIDE'})"]
-        if c["baseline"] is not None:
-            lines.append(f"  smooth plate {c['baseline']:.6g}: change of the confirmed mean "
-                         f"{c['change_vs_baseline_percent']:+.1f} %")
-        parts.append("\n".join(lines))
-    files = "\n".join(f"  {k}: {v}" for k, v in report.files.items())
-    parts.append("Files:\n" + files)
-    return "\n\n".join(parts) + "\n"
