@@ -279,7 +279,9 @@ def _fake_spec(study, seed: int):
 def _fake_metrics(folder: Path) -> dict[str, float]:
     p = json.loads((folder / PARAMS).read_text())["params"]
     force = 0.5 if p["smooth"] else 0.2 + 0.02 * (p["D_mm"] - 3) ** 2 + 0.03 * p["S_mm"]
-    return {"normal_force_total_mean_N": force + 1e-4 * p["seed_value"], "contacts_mean": 3.0, "note": "text"}
+    value = force + 1e-4 * p["seed_value"]  # one contact patch: the per-patch force (the design response) is the total
+    return {"normal_force_total_mean_N": value, "normal_force_per_patch_mean_N": value, "contacts_mean": 3.0,
+            "note": "text"}
 
 
 def test_plan_design_default_study_is_14_runs_plus_baseline() -> None:

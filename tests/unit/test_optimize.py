@@ -14,6 +14,7 @@ import pytest
 from bionic.files import json_plain
 from bionic import doe
 from bionic.app import main
+from bionic.errors import DesignError
 from bionic.workflows import optimize as flow
 
 from test_rsm import MONTGOMERY  # noqa: E402  (tests/unit is on sys.path under pytest's rootdir)
@@ -206,3 +207,111 @@ def test_insignificant_model_is_flagged(tmp_path: Path) -> None:
     request = flow.OptimizeRequest(table, ["D", "S"], ["y"], ["min"], {"D": (2.0, 4.0), "S": (1.0, 3.0)})
     report = flow.analyze(request, tmp_path)
     assert any("the model is not significant" in w for w in report.primary.warnings)
+
+
+# ------------------------------------------------------------------ flat responses (real numbers)
+QUICK_STUDY = Path(__file__).parents[1] / "fixtures" / "quick_study_results.csv"  # the quick study's results.csv
+
+
+def _quick_design() -> pd.DataFrame:
+    table = pd.read_csv(QUICK_STUDY)
+    return table[table["point_type"] != "baseline"].reset_index(drop=True)
+
+
+def test_flat_response_of_the_quick_study_is_refused_with_its_numbers(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """Constant load: the total normal force spreads 0.37 % across the design, as much as the
+    centre replicates scatter; optimising it would optimise noise."""
+    code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
+                             "normal_force_total_mean_N", "--out", str(tmp_path / "o"))
+    assert code == 2, (out, err)
+    assert len(err.strip().splitlines()) == 1
+    for words in ("response normal_force_total_mean_N is flat", "spans 0.506047 to 0.512082",
+                  "replicate scatter of s.d. 0.00164 (5 pure-error df)", "signal/noise 1.14",
+                  "F = 1.5, p = 0.34 >= 0.05", "normal_force_per_patch_mean_N (13.9)", "--allow-flat"):
+        assert words in err, words
+    assert not (tmp_path / "o" / "optimum.json").exists()
+
+
+def test_allow_flat_analyses_it_and_says_so_first(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
+                             "normal_force_total_mean_N", "--allow-flat", "--out", str(tmp_path / "o"), "--json")
+    assert code == 0, err
+    payload = json.loads(out)
+    assert payload["flat_responses"] == ["normal_force_total_mean_N"]
+    assert payload["signal"]["flat"] is True and payload["signal"]["p"] > 0.05
+    assert payload["warnings"][0].startswith("normal_force_total_mean_N is flat")
+    assert "Signal vs scatter: FLAT" in (tmp_path / "o" / "fit_report.txt").read_text()
+
+
+def test_moving_response_of_the_quick_study_is_optimised(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
+                             "normal_force_per_patch_mean_N", "--out", str(tmp_path / "o"), "--json")
+    assert code == 0, err
+    payload = json.loads(out)
+    assert payload["flat_responses"] == []
+    signal = payload["signal"]
+    assert signal["flat"] is False and signal["p"] < 1e-4
+    assert signal["signal_to_noise"] == pytest.approx(13.9, abs=0.05)
+    assert not any("is flat" in w for w in payload["warnings"])
+
+
+def test_the_flat_rule_is_the_one_way_anova_of_the_design_points() -> None:
+    """F and p agree with scipy's one-way ANOVA of the runs grouped by (D, S)."""
+    from scipy import stats
+
+    from bionic import rsm
+
+    data = _quick_design()
+    for response in ("normal_force_total_mean_N", "normal_force_per_patch_mean_N", "friction_coefficient"):
+        groups = [g[response].to_numpy() for _, g in data.groupby(["D", "S"])]
+        F, p = stats.f_oneway(*groups)
+        signal = rsm.response_signal(data, ["D", "S"], response)
+        assert signal.F == pytest.approx(F, rel=1e-9) and signal.p == pytest.approx(p, rel=1e-9)
+        centre = data.loc[data["point_type"] == "center", response]
+        assert signal.scatter_sd == pytest.approx(centre.std(ddof=1), rel=1e-9)  # one replicated point
+        assert signal.flat == (p >= rsm.FLAT_P)
+    assert rsm.response_signal(data, ["D", "S"], "friction_coefficient").flat  # p = 0.21: also noise here
+
+
+def test_without_replicates_the_relative_spread_decides() -> None:
+    from bionic import rsm
+
+    data = _quick_design()
+    single = data.drop(index=data.index[data["point_type"] == "center"][1:]).reset_index(drop=True)
+    total = rsm.response_signal(single, ["D", "S"], "normal_force_total_mean_N")
+    patch = rsm.response_signal(single, ["D", "S"], "normal_force_per_patch_mean_N")
+    assert total.scatter_df == 0 and not total.has_scatter
+    assert total.relative_spread < rsm.FLAT_RELATIVE_SPREAD and total.flat
+    assert patch.relative_spread > 0.1 and not patch.flat
+
+
+def test_columns_set_by_the_factors_are_not_offered_as_responses() -> None:
+    from bionic import rsm
+
+    moving = [s.response for s in rsm.moving_responses(_quick_design(), ["D", "S"], ["run", "std_order", "seed"])]
+    assert "normal_force_per_patch_mean_N" in moving and "contact_patches_mean" in moving
+    for setting in ("n_bumps", "bump_diameter_m", "bump_pitch_m", "mesh_triangles", "coded_D"):
+        assert setting not in moving, setting
+    assert "normal_force_total_mean_N" not in moving and "friction_coefficient" not in moving
+
+
+def test_a_study_analysis_reports_a_flat_response_instead_of_failing(tmp_path: Path) -> None:
+    data = _quick_design()
+    request = flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"],
+                                   {"D": (2.0, 4.0), "S": (1.0, 3.0)})  # on_flat="report", as the study runs it
+    report = flow.analyze(request, tmp_path)
+    assert report.flat_responses == ["normal_force_total_mean_N"]
+    assert json.loads((tmp_path / "optimum.json").read_text())["flat_responses"] == ["normal_force_total_mean_N"]
+    with pytest.raises(DesignError, match="is flat"):
+        flow.analyze(flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"], on_flat="refuse"),
+                     tmp_path / "refused")
+
+
+def test_the_study_default_response_moves_on_the_quick_study() -> None:
+    from bionic import rsm
+    from bionic.study.design import DesignSection
+
+    response = DesignSection().response
+    signal = rsm.response_signal(_quick_design(), ["D", "S"], response)
+    assert not signal.flat and signal.signal_to_noise > 10

@@ -484,7 +484,7 @@ def test_metric_definitions_are_the_ones_docs_sliding_defines() -> None:
     for name in METRIC_DEFINITIONS:
         assert f"`{name}`" in table, name
     assert "**This is the design response by default (`design.response`).**" in table
-    assert load_study(None).design.response == "normal_force_total_mean_N"
+    assert load_study(None).design.response == "normal_force_per_patch_mean_N"
 
 
 def test_a_bumped_run_with_other_settings_than_the_smooth_run_comes_last(tmp_path: Path) -> None:

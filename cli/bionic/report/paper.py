@@ -32,12 +32,12 @@ PAPER = {
 #: contact time fraction and vibration are taken from there only, so they cannot drift
 METRIC_DEFINITIONS: dict[str, str] = {
     "normal_force_total_mean_N": "time average over the steady window of the normal force on the stalk from the "
-                                 "bottom (flat plate + bumps, z components); the design response by default "
-                                 "(design.response). Under a constant load it equals load + stalk weight once "
-                                 "sliding is steady",
+                                 "bottom (flat plate + bumps, z components). Under a constant load it equals "
+                                 "load + stalk weight once sliding is steady (flat across a design)",
     "normal_force_per_contact_mean_N": "sum of contact normal-force magnitudes / number of contacts over the contact "
                                        "samples ('contact' above)",
-    "normal_force_per_patch_mean_N": "the same per contact patch ('contact' above)",
+    "normal_force_per_patch_mean_N": "the same per contact patch ('contact' above); the design response by "
+                                     "default (design.response)",
     "friction_coefficient": "friction_force_mean_N / normal_force_total_mean_N ('friction force' above)",
     "archard_volume_m3": "(K/H) sum over contact samples of Fn x |v_slip| x sample interval (steady window, "
                          "simulated time)",

@@ -47,7 +47,9 @@ class DesignSection(Section):
         "factors and ranges (Table 3 missing: D 2-4 mm, S 1-3 mm assumed)",
     )
     response: Identifier = field(
-        "normal_force_total_mean_N", "metric used as the design response", source="paper 2.3"
+        "normal_force_per_patch_mean_N",
+        "metric used as the design response: the paper's mean normal force per contact patch (the "
+        "total is fixed by the constant load and flat across the design)", source="assumption"
     )
     goal: Literal["min", "max", "target"] = field("min", "optimisation goal", source="paper 3.2")
     target: Optional[float] = field(None, "response value sought when goal is 'target'")
