@@ -254,7 +254,7 @@ class OptimizeReport:
         return [a.response for a in self.analyses if a.signal is not None and a.signal.flat]
 
     def optimum_payload(self) -> dict[str, Any]:
-        """The content of optimum.json (the issue's minimum keys first)."""
+        """The content of optimum.json (the headline keys first)."""
         first = self.primary
         if self.desirability is not None:
             d = self.desirability
