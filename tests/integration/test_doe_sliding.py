@@ -65,7 +65,18 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     assert {"goal", "x", "predicted", "interval", "on_edge"} <= set(optimum)
     conf = optimum["confirmation"]
     assert conf["runs"] == 2 and len(set(conf["values"])) == 2
-    assert conf["baseline"] == pytest.approx(results["normal_force_total_mean_N"].iloc[-1])
-    assert abs(conf["change_vs_baseline_percent"]) < 2.0  # constant load: the total force cannot move
+    assert optimum["response"] == "normal_force_per_patch_mean_N"  # the default design response
+    assert conf["baseline"] == pytest.approx(results["normal_force_per_patch_mean_N"].iloc[-1])
+    assert conf["change_vs_baseline_percent"] < -20  # bump patches share the load (measured -73 %)
+    confirmed = pd.read_csv(study_dir / "confirmation.csv")
+    expected = confirmed["load_N"] + confirmed["stalk_weight_N"]
+    assert ((confirmed["normal_force_total_mean_N"] / expected - 1).abs() < 0.02).all()  # constant load
     for name in ("response_surface.png", "predicted_vs_actual.png", "residuals.png", "confirmation.csv"):
         assert (study_dir / name).stat().st_size > 0
+
+    # the total normal force is flat under a constant load: refused, with the numbers, in one line
+    code, out, err = run_cli(capsys, "optimize", *REDUCED, "--workspace", str(ws), "--response",
+                             "normal_force_total_mean_N")
+    assert code == 2 and len(err.strip().splitlines()) == 1, (out, err)
+    assert "normal_force_total_mean_N is flat" in err and "less than 1 % of its mean" in err
+    assert "normal_force_per_patch_mean_N (" in err  # pointed to a response that moves

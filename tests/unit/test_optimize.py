@@ -228,7 +228,8 @@ def test_flat_response_of_the_quick_study_is_refused_with_its_numbers(
     assert len(err.strip().splitlines()) == 1
     for words in ("response normal_force_total_mean_N is flat", "spans 0.506047 to 0.512082",
                   "replicate scatter of s.d. 0.00164 (5 pure-error df)", "signal/noise 1.14",
-                  "F = 1.5, p = 0.34 >= 0.05", "normal_force_per_patch_mean_N (13.9)", "--allow-flat"):
+                  "F = 1.5, p = 0.34 >= 0.05", "less than 1 % of its mean",
+                  "normal_force_per_patch_mean_N (13.9)", "--allow-flat"):
         assert words in err, words
     assert not (tmp_path / "o" / "optimum.json").exists()
 
@@ -270,7 +271,7 @@ def test_the_flat_rule_is_the_one_way_anova_of_the_design_points() -> None:
         assert signal.F == pytest.approx(F, rel=1e-9) and signal.p == pytest.approx(p, rel=1e-9)
         centre = data.loc[data["point_type"] == "center", response]
         assert signal.scatter_sd == pytest.approx(centre.std(ddof=1), rel=1e-9)  # one replicated point
-        assert signal.flat == (p >= rsm.FLAT_P)
+        assert signal.within_scatter == (p >= rsm.FLAT_P)
     assert rsm.response_signal(data, ["D", "S"], "friction_coefficient").flat  # p = 0.21: also noise here
 
 
@@ -284,6 +285,24 @@ def test_without_replicates_the_relative_spread_decides() -> None:
     assert total.scatter_df == 0 and not total.has_scatter
     assert total.relative_spread < rsm.FLAT_RELATIVE_SPREAD and total.flat
     assert patch.relative_spread > 0.1 and not patch.flat
+
+
+def test_a_response_moving_less_than_one_percent_is_flat_even_when_its_replicates_agree() -> None:
+    """Engine numbers of a reduced design (2x2 factorial + 2 centre runs, 20 mm stalk, 2 strokes):
+    the two centre seeds agree to 5e-6 N, so the F test calls the 0.4 % range of the total force
+    real; the floor does not (a short window biases each geometry a little).  The force per patch
+    of the same runs moves by 35 %."""
+    from bionic import rsm
+
+    data = pd.DataFrame({"D": [2.0, 4.0, 2.0, 4.0, 3.0, 3.0], "S": [1.0, 1.0, 3.0, 3.0, 2.0, 2.0],
+                         "total": [0.5043205115, 0.5035091466, 0.502272929, 0.5043243075, 0.5037016256,
+                                   0.5037063132],
+                         "per_patch": [0.1361106194, 0.150477188, 0.1739937973, 0.3086672624, 0.1629866715,
+                                       0.1642449901]})
+    total, patch = (rsm.response_signal(data, ["D", "S"], r) for r in ("total", "per_patch"))
+    assert total.p < 0.05 and not total.within_scatter  # the F test alone would optimise it
+    assert total.below_floor and total.flat and total.relative_spread == pytest.approx(0.0015, abs=5e-5)
+    assert not patch.flat and patch.relative_spread > 0.3
 
 
 def test_columns_set_by_the_factors_are_not_offered_as_responses() -> None:

@@ -60,7 +60,7 @@ __all__ = [
     "CANDIDATES", "FLAT_P", "FLAT_RELATIVE_SPREAD", "LETTERS", "MODELS", "MODEL_LABELS",
     "DesirabilityOptimum", "FitSummary", "FittedSurface", "Goal", "LackOfFit", "Optimum", "ResponseSignal",
     "ResponseSurface", "StationaryPoint", "Term",
-    "_desirability", "clean_data", "desirability", "find_aliases", "fit_response_surface", "fit_summary",
+    "clean_data", "desirability", "find_aliases", "fit_response_surface", "fit_summary",
     "goal_label", "model_matrix", "model_terms", "moving_responses", "optimize_desirability",
     "overall_desirability", "parse_goal", "parse_terms", "pure_error", "replicate_groups", "response_signal",
 ]

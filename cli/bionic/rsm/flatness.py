@@ -6,8 +6,10 @@ A response is *flat* when its spread across the design is within its numerical s
 - with replicated runs (centre points, placement seeds) that do not all agree: the design
   points' means do not differ beyond the replicate scatter, i.e. the one-way ANOVA of the runs
   grouped by factor settings, F = MS(between points) / MS(pure error), has p >= `FLAT_P`;
-- without that scatter (no replicates, or replicates that agree exactly): the standard
-  deviation across the runs is below `FLAT_RELATIVE_SPREAD` of the mean's magnitude.
+- in any case: the standard deviation across the runs is below `FLAT_RELATIVE_SPREAD` of the
+  mean's magnitude.  Replicates that differ only by a placement seed need not show all of a
+  simulation's numerical scatter (a short averaging window biases every run a little, by its
+  geometry): a response that moves by less than 1 % is not optimised on a numerical model.
 
 Signal to noise = the standard deviation across all design runs / the pure-error standard
 deviation (about 1 for pure noise).  `moving_responses` ranks the other columns of a results
@@ -61,23 +63,33 @@ class ResponseSignal:
         return self.spread_sd / self.scatter_sd if self.has_scatter else float("inf")
 
     @property
-    def flat(self) -> bool:
-        if self.has_scatter:
-            return not self.p < FLAT_P
+    def within_scatter(self) -> bool:
+        """The design points do not differ beyond the replicate scatter (False without scatter)."""
+        return self.has_scatter and not self.p < FLAT_P
+
+    @property
+    def below_floor(self) -> bool:
+        """The spread is below `FLAT_RELATIVE_SPREAD` of the mean."""
         return self.relative_spread < FLAT_RELATIVE_SPREAD
+
+    @property
+    def flat(self) -> bool:
+        return self.within_scatter or self.below_floor
 
     def describe(self) -> str:
         """The numbers behind the verdict, in one clause."""
-        spread = (f"across the {self.runs} design runs it spans {self.low:.6g} to {self.high:.6g} "
-                  f"(s.d. {self.spread_sd:.3g}, {100 * self.relative_spread:.2g} % of the mean)")
-        if not self.has_scatter:
-            why = "no replicate scatter" if self.scatter_df == 0 else "replicates that agree exactly"
-            verdict = "below" if self.flat else "above"
-            return f"{spread}; {why}, so the test is the relative spread: {verdict} {100 * FLAT_RELATIVE_SPREAD:g} %"
-        differ = (f"do not differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} >= {FLAT_P:g})" if self.flat else
-                  f"differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} < {FLAT_P:g})")
-        return (f"{spread} against a replicate scatter of s.d. {self.scatter_sd:.3g} ({self.scatter_df} "
-                f"pure-error df): signal/noise {self.signal_to_noise:.3g}; the {self.points} design points {differ}")
+        text = (f"across the {self.runs} design runs it spans {self.low:.6g} to {self.high:.6g} "
+                f"(s.d. {self.spread_sd:.3g}, {100 * self.relative_spread:.2g} % of the mean)")
+        if self.has_scatter:
+            differ = (f"do not differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} >= {FLAT_P:g})"
+                      if self.within_scatter else f"differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} < {FLAT_P:g})")
+            text += (f" against a replicate scatter of s.d. {self.scatter_sd:.3g} ({self.scatter_df} pure-error "
+                     f"df): signal/noise {self.signal_to_noise:.3g}; the {self.points} design points {differ}")
+        else:
+            text += "; no replicate scatter" if self.scatter_df == 0 else "; the replicates agree exactly"
+        floor = f"{100 * FLAT_RELATIVE_SPREAD:g} %"
+        return text + (f"; it moves by less than {floor} of its mean" if self.below_floor
+                       else f"; it moves by more than {floor} of its mean")
 
     def to_dict(self) -> dict[str, Any]:
         return {"response": self.response, "flat": self.flat, "runs": self.runs, "points": self.points,
@@ -89,8 +101,8 @@ class ResponseSignal:
 
 def response_signal(data: pd.DataFrame, factors: Sequence[str], response: str) -> ResponseSignal:
     """The spread of `response` across the design runs against its replicate scatter."""
-    factors = list(factors) if not isinstance(factors, str) else factors
     clean = checked_data(data, factors, response)
+    factors = list(factors)
     y = clean[response].to_numpy(dtype=float)
     coded = coded_factors(clean, factors, *ranges_for(clean, factors, None, "ranges"))
     ss_pe, df_pe = pure_error(coded, y)

@@ -74,8 +74,8 @@ def fit_response_surface(data: pd.DataFrame, factors: Sequence[str], response: s
     with one level, fewer runs than terms + 1, aliased terms.  Warns (in `.warnings`): residual df
     below 3, zero pure error, leverage 1.
     """
-    factors = list(factors) if not isinstance(factors, str) else factors
     clean = checked_data(data, factors, response)
+    factors = list(factors)
     low, high = ranges_for(clean, factors, ranges, "ranges")
     region_low, region_high = ranges_for(clean, factors, region, "region") if region is not None else (low, high)
     if terms is not None:

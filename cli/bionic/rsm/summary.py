@@ -83,8 +83,8 @@ def fit_summary(data: pd.DataFrame, factors: Sequence[str], response: str,
     the tables, flagged "Aliased" and never suggested.  Suggested: the highest-order model whose
     added terms are significant (p < `significance`) and that is not aliased.
     """
-    factors = list(factors) if not isinstance(factors, str) else factors
     clean = checked_data(data, factors, response)
+    factors = list(factors)
     y = clean[response].to_numpy(dtype=float)
     low, high = ranges_for(clean, factors, ranges, "ranges")
     coded = coded_factors(clean, factors, low, high)

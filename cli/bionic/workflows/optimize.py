@@ -14,7 +14,7 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, NamedTuple, Sequence
 
 import numpy as np
 import pandas as pd
@@ -350,15 +350,15 @@ def analyze(request: OptimizeRequest, out_dir: Path) -> OptimizeReport:
     if request.on_flat not in FLAT_POLICIES:
         raise StudyError(f"on_flat = {request.on_flat!r}: allowed are {', '.join(FLAT_POLICIES)}")
     fits = [_fit(request, response) for response in request.responses]
-    flat = [fit[3] for fit in fits if fit[3].flat]
+    flat = [fit.signal for fit in fits if fit.signal.flat]
     if flat and request.on_flat == "refuse":
         raise DesignError(flat_refusal(flat, moving_responses(request)))
     multi = len(request.responses) > 1
     analyses: list[ResponseAnalysis] = []
     files: dict[str, Path] = {}
     for fit, goal in zip(fits, request.goals):
-        prefix = f"{_safe_name(fit[1].response)}_" if multi else ""
-        analysis = _optimise(request, *fit, goal, out_dir, prefix)
+        prefix = f"{_safe_name(fit.surface.response)}_" if multi else ""
+        analysis = _optimise(request, fit, goal, out_dir, prefix)
         files.update({f"{prefix}{k}": v for k, v in analysis.files.items()})
         analyses.append(analysis)
     desirability = None
@@ -371,22 +371,30 @@ def analyze(request: OptimizeRequest, out_dir: Path) -> OptimizeReport:
     return report
 
 
-def _fit(request: OptimizeRequest, response: str) -> tuple[rsm.FitSummary, rsm.ResponseSurface, str,
-                                                           rsm.ResponseSignal]:
-    """The fit summary, the chosen (and optionally reduced) surface, why that model, and the
-    response's signal against its replicate scatter."""
+class Fitted(NamedTuple):
+    """One response fitted: the fit summary, the chosen (and optionally reduced) surface, why that
+    model, and the response's spread against its replicate scatter."""
+
+    summary: rsm.FitSummary
+    surface: rsm.ResponseSurface
+    model_note: str
+    signal: rsm.ResponseSignal
+
+
+def _fit(request: OptimizeRequest, response: str) -> Fitted:
+    """Fit one response; every refusal of bad data happens here, before anything is written."""
     summary = rsm.fit_summary(request.data, request.factors, response, request.ranges)
     model, note = _choose_model(summary, request.model)
     surface = rsm.fit_response_surface(request.data, request.factors, response, model, request.ranges)
     if request.backward:
         surface = surface.backward(request.alpha_out)
         note += f"; backward elimination (alpha out {request.alpha_out:g}) kept {', '.join(surface.term_names[1:])}"
-    return summary, surface, note, rsm.response_signal(request.data, request.factors, response)
+    return Fitted(summary, surface, note, rsm.response_signal(request.data, request.factors, response))
 
 
-def _optimise(request: OptimizeRequest, summary: rsm.FitSummary, surface: rsm.ResponseSurface, note: str,
-              signal: rsm.ResponseSignal, goal: rsm.Goal, out_dir: Path, prefix: str) -> ResponseAnalysis:
+def _optimise(request: OptimizeRequest, fit: Fitted, goal: rsm.Goal, out_dir: Path, prefix: str) -> ResponseAnalysis:
     """Optimum and stationary point of one fitted response; its tables and figures written."""
+    summary, surface, note, signal = fit
     optimum = surface.optimize(goal)
     try:
         stationary, stationary_note = surface.stationary_point(), ""
