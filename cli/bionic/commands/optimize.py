@@ -45,8 +45,8 @@ def optimize(
     alpha_out: Annotated[float, typer.Option("--alpha-out", help="p-value above which --backward drops a term")] = 0.1,
     out: Annotated[Optional[Path], typer.Option("--out", help="output folder (default: the study's folder)")] = None,
     confirm: Annotated[int, typer.Option("--confirm", help="run N confirmation simulations at the optimum")] = 0,
-    allow_flat: Annotated[bool, typer.Option("--allow-flat", help="optimise a response whose spread is within "
-                                                                   "its replicate scatter (refused otherwise)")] = False,
+    allow_flat: Annotated[bool, typer.Option("--allow-flat", help="optimise a flat response (spread within its "
+                                                                   "replicate scatter or below 1 % of its mean)")] = False,
     workers: WorkersOpt = 0,
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
