@@ -200,11 +200,20 @@ def test_curves_interpolate_log_linearly_and_select_by_the_study():
     metrics.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in mech.ENGAGEMENT_LENGTH_GRID_MM})
     assert mech.mass_loss_from_curves(metrics, "pressure_power", 0.55) == pytest.approx(4.0 * math.exp(-0.9), rel=1e-12)
     assert math.isnan(mech.mass_loss_from_curves(metrics, "pressure_power", 1.5))
-    assert mech.study_mechanism_mass_loss_mg(metrics, ("pressure_power",), 0.55, 0.0) == pytest.approx(
+    from types import SimpleNamespace
+
+    metrics.update(archard_K=1e-5, hardness_Pa=H)
+    wear = lambda names, m=1.0, lam=0.0, K=1e-5, Hs=H: SimpleNamespace(  # noqa: E731
+        mechanisms=names, pressure_exponent=m, engagement_length_mm=lam, archard_K=K, hardness_Pa=Hs)
+    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power",), 0.55)) == pytest.approx(
         4.0 * math.exp(-0.9), rel=1e-12)
-    assert mech.study_mechanism_mass_loss_mg(metrics, ("track_engagement",), 1.0, 1.0) == pytest.approx(2.0, rel=1e-12)
-    assert mech.study_mechanism_mass_loss_mg(metrics, (), 0.5, 1.0) is None
-    assert mech.study_mechanism_mass_loss_mg(metrics, ("pressure_power_run_in",), 0.5, 1.0) is None
+    # K x 3 and H x 2: pressure_power scales as K / H^m, track_engagement as K / H
+    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power",), 0.5, K=3e-5, Hs=2 * H)) == pytest.approx(
+        4.0 * math.exp(-1.0) * 3 / 2**0.5, rel=1e-12)
+    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("track_engagement",), lam=1.0, K=3e-5, Hs=2 * H)) == \
+        pytest.approx(2.0 * 1.5, rel=1e-12)
+    assert mech.study_mechanism_mass_loss_mg(metrics, wear(())) is None
+    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power_run_in",))) is None
 
 
 def test_a_run_without_any_stalk_contact_has_zero_mechanism_wear():

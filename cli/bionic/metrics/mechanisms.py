@@ -540,17 +540,20 @@ def mass_loss_from_curves(metrics: Mapping[str, float], mechanism: str, value: f
     return float(np.exp(np.interp(value, grid, np.log(ys))))
 
 
-def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], mechanisms: tuple[str, ...], pressure_exponent: float,
-                                 engagement_length_mm: float) -> float | None:
-    """The mass loss [mg, at the run's K] of the contact-data mechanism a study selects
-    (``wear.mechanisms``: pressure_power or track_engagement, at most one of them), from the
-    run's stored curves; None when the study selects neither (plain Archard).  Post-processing
-    only: the same run serves every parameter value (reconcile's post effects)."""
-    chosen = [name for name in mechanisms if name in ("pressure_power", "track_engagement")]
+def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: Any) -> float | None:
+    """The mass loss [mg] of the contact-data mechanism a study's wear section selects
+    (``wear.mechanisms``: pressure_power or track_engagement, at most one), at the study's K and
+    H, from the run's stored curves (made at the run's K and H: pressure_power scales as K / H^m,
+    track_engagement as K / H); None when the study selects neither (plain Archard).
+    Post-processing only: the same run serves every parameter value (reconcile's post effects)."""
+    chosen = [name for name in wear.mechanisms if name in ("pressure_power", "track_engagement")]
     if not chosen:
         return None
     if len(chosen) > 1:
-        raise ValueError(f"wear.mechanisms = {list(mechanisms)}: at most one of pressure_power, track_engagement "
-                         "defines the mass loss")
-    value = pressure_exponent if chosen[0] == "pressure_power" else engagement_length_mm
-    return mass_loss_from_curves(metrics, chosen[0], value)
+        raise ValueError(f"wear.mechanisms = {list(wear.mechanisms)}: at most one of pressure_power, "
+                         "track_engagement defines the mass loss")
+    name = chosen[0]
+    value = wear.pressure_exponent if name == "pressure_power" else wear.engagement_length_mm
+    exponent = wear.pressure_exponent if name == "pressure_power" else 1.0
+    scale = (wear.archard_K / float(metrics["archard_K"])) * (float(metrics["hardness_Pa"]) / wear.hardness_Pa) ** exponent
+    return mass_loss_from_curves(metrics, name, value) * scale
