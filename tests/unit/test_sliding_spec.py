@@ -158,3 +158,21 @@ def test_sliding_stalk_is_the_same_beam_at_a_finer_spacing() -> None:
     for name in ("EI_target_N_m2", "EA_target_N", "GA_target_N", "EI_truss_N_m2", "GA_truss_N"):
         assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-9), name
     assert sliding_stalk_section(study("sliding.slice_spacing_mm=null")) == study().stalk
+
+
+def test_setup_carries_the_support_bins_and_the_mechanisms_only_when_selected() -> None:
+    """The support bins are the study lattice's column spacing p sqrt(3)/2 on both plates (one
+    contact-time definition), the continuum contact radius is half the stalk's outer diameter;
+    the mechanism parameters reach the set-up (the run's identity) only when a mechanism is
+    selected, so default runs keep their hash."""
+    import math
+
+    for kind in ("smooth", "bumped"):
+        setup = json.loads(sliding_spec(load_study(None, overrides=[f"plate.kind={kind}"])).inputs["sliding_setup.json"])
+        assert setup["contact_bin_width_m"] == pytest.approx(4e-3 * math.sqrt(3) / 2, rel=1e-12)
+        assert setup["stalk_contact_radius_m"] == pytest.approx(2.5e-3, rel=1e-12)
+        assert "wear_mechanisms" not in setup
+    chosen = load_study(None, overrides=["wear.mechanisms=[track_engagement]", "wear.engagement_length_mm=1.5"])
+    setup = json.loads(sliding_spec(chosen).inputs["sliding_setup.json"])
+    assert setup["wear_mechanisms"] == ["track_engagement"]
+    assert setup["engagement_length_m"] == pytest.approx(1.5e-3)
