@@ -224,3 +224,20 @@ def test_a_run_without_any_stalk_contact_has_zero_mechanism_wear():
     assert patches.empty and tracks.empty
     assert mech.pressure_power_volume_m3(patches, GEOMETRY, 1e-3, 1e-5, H, 0.5) == 0.0
     assert mech.track_engagement_volume_m3(tracks, np.array([10, 20]), 1e-3, 1e-5, H, 1e-3) == 0.0
+
+
+def test_wear_effects_are_post_processing_and_switch_the_mechanism_on():
+    """The reconcile effects of the mechanisms cost no run (post only) and set wear.mechanisms and
+    the parameter; at their neutral value they give the Archard mass loss."""
+    from bionic.reconcile.wear_effects import WEAR_EFFECTS
+    from bionic.study import load_study
+
+    study = load_study(None)
+    curves = {mech.curve_column("pressure_power", m): 4.0 * math.exp(m - 1.0) for m in mech.PRESSURE_EXPONENT_GRID}
+    curves.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in mech.ENGAGEMENT_LENGTH_GRID_MM})
+    curves.update(archard_K=study.wear.archard_K, hardness_Pa=study.wear.hardness_Pa)
+    for effect in WEAR_EFFECTS:
+        assert effect.exact and not effect.engine(0.5, study)
+        neutral = 1.0 if effect.name == "wear_pressure_power" else 0.0
+        on = effect.apply(study, neutral)
+        assert on.wear.mechanisms and mech.study_mechanism_mass_loss_mg(curves, on.wear) == pytest.approx(4.0)
