@@ -30,9 +30,8 @@ from scipy.spatial import Delaunay
 
 from bionic.errors import StudyError
 from bionic.study.sliding import PlateSection
+from bionic.units import MM, UM
 
-MM = 1.0e-3
-UM = 1.0e-6
 FLAT_BODY = 0
 #: Names of the plate files in a run folder (fixed identifiers; documented in docs/sliding.md).
 PLATE_STL = "plate.stl"

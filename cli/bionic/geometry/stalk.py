@@ -52,8 +52,8 @@ from scipy.linalg import null_space
 
 from bionic.errors import StudyError
 from bionic.study.stalk import StalkSection
+from bionic.units import MM
 
-MM = 1.0e-3
 #: Axial stiffness of the core strand when the axial stiffness cannot be matched, and of the core
 #: ties (core to outer strands of the next slice), as a fraction of the outer axial spring.
 CORE_FLOOR_FRACTION = 0.05

@@ -21,8 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from bionic.study import Study
-
-MM = 1.0e-3
+from bionic.units import MM
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, Any, Sequence
 from bionic.engine.executors import raise_for_failures
 from bionic.engine.run import prepare_run
 from bionic.errors import DataError, StudyError
-from bionic.geometry.stalk import MM, second_moment_m4
+from bionic.geometry.stalk import second_moment_m4
+from bionic.units import MM
 from bionic.reconcile.measured import CONDITIONS, MeasuredData
 from bionic.study import Study
 

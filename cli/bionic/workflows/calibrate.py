@@ -31,7 +31,8 @@ import pandas as pd
 
 from bionic import doe, rsm
 from bionic.errors import DataError, DesignError, StudyError
-from bionic.geometry.stalk import MM, bond_section, equivalent_modulus_Pa
+from bionic.geometry.stalk import bond_section, equivalent_modulus_Pa
+from bionic.units import MM
 from bionic.files import write_csv, write_json
 from bionic.study import Study
 from bionic.workflows.bending import (

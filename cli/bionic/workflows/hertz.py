@@ -23,8 +23,8 @@ from scipy.optimize import brentq
 from bionic.geometry import hertz as hz
 from bionic.files import write_csv, write_json
 from bionic.study import Study
+from bionic.units import MM
 
-MM = 1e-3
 MM2 = 1e-6
 MPA = 1e6
 

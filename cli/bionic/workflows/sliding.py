@@ -37,6 +37,7 @@ from bionic.geometry.plate import (
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.study import Study
 from bionic.study.stalk import StalkSection
+from bionic.units import MM
 from bionic.workflows.calibrate import calibrated_study
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -44,7 +45,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
 KIND = "sliding"
 TEMPLATE = "sliding.lmp.j2"
-MM = 1.0e-3
 GRAVITY = 9.81
 STALK_TYPE, BUMP_TYPE, PLATE_TYPE, LOAD_TYPE = 1, 2, 3, 4
 STALK_MOL, BUMP_MOL = 1, 2
