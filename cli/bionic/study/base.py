@@ -4,7 +4,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, field_validator, model_validator
+from pydantic_core import PydanticCustomError
+
+#: No study number is larger in magnitude: beyond it products of a few fields (r^4, k a r^2)
+#: overflow a float (`outer_diameter_mm: 1e308`), so it is refused at the field.
+MAX_MAGNITUDE = 1.0e30
 
 #: A name that may reach a file path or a deck: letters, digits, '_' and '-', no dots or slashes.
 IDENTIFIER_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$"
@@ -21,9 +26,14 @@ def field(default: Any, description: str, *, source: str = "assumption", **const
 
 
 class Section(BaseModel):
-    """A study section: unknown keys, NaN/inf and silent type coercion of strings are refused."""
+    """A study section: unknown keys, NaN/inf and silent type coercion are refused.
+
+    Strict mode: "5" is not a number and "yes" or 1 not a boolean (a YAML typo must not become
+    a value); an integer is still accepted for a float field, and a YAML list for a tuple field.
+    """
 
     model_config = ConfigDict(
+        strict=True,
         extra="forbid",
         allow_inf_nan=False,
         validate_assignment=True,
@@ -34,3 +44,26 @@ class Section(BaseModel):
     #: Resolution presets per profile name: {profile: {field: value}}. Profiles change resolution
     #: and simulated time only, never physics.
     PROFILE_PRESETS: ClassVar[dict[str, dict[str, Any]]] = {}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _lists_as_tuples(cls, data: Any) -> Any:
+        """YAML has no tuples: a list given for a tuple-typed field is taken as that tuple
+        (strict mode would refuse it); its items are still validated strictly."""
+        if not isinstance(data, dict):
+            return data
+        out = dict(data)
+        for name, info in cls.model_fields.items():
+            if isinstance(out.get(name), list) and getattr(info.annotation, "__origin__", None) is tuple:
+                out[name] = tuple(out[name])
+        return out
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _bounded_magnitude(cls, value: Any) -> Any:
+        numbers = value if isinstance(value, tuple) else (value,)
+        for number in numbers:
+            if isinstance(number, float) and abs(number) > MAX_MAGNITUDE:
+                raise PydanticCustomError("magnitude", f"larger than {MAX_MAGNITUDE:g} in magnitude "
+                                          "(no physical value of a study is; overflow)")
+        return value

@@ -16,6 +16,7 @@ from bionic.study.design import DesignSection
 from bionic.study.engine import EngineSection
 from bionic.study.hertz import HertzSection
 from bionic.study.materials import MaterialsSection
+from bionic.study.safe_yaml import excerpt, load_yaml_text, read_bounded_text, show_value
 from bionic.study.sliding import PlateSection, SlidingSection, WearSection
 from bionic.study.stalk import BendingSection, CalibrationSection, StalkSection
 
@@ -94,10 +95,7 @@ def parse_override(text: str) -> tuple[str, Any]:
         raise StudyError(f"--set {text!r}: expected dotted.key=value")
     key, raw = text.split("=", 1)
     key = key.strip()
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
-    except yaml.YAMLError as exc:
-        raise StudyError(f"--set {key}: value {raw!r} is not valid YAML ({exc.__class__.__name__})") from None
+    value = load_yaml_text(raw, f"--set {excerpt(key)}") if raw.strip() else ""
     return key, value
 
 
@@ -134,11 +132,11 @@ def _describe_error(err: dict[str, Any], source: str) -> str:
         return f"{source}: unknown field '{loc}' (allowed here: {allowed})"
     if kind == "value_error" or msg.startswith("Value error, "):
         # Section validators name fields relative to their section; prefix the section's path.
-        text = msg.removeprefix("Value error, ")
+        text = excerpt(msg.removeprefix("Value error, "), 300)
         return f"{source}: {loc + '.' if loc else ''}{text}"
     msg = msg.replace("Input should be ", "must be ").replace("String should match pattern", "must match")
     where = loc or "(top level)"
-    return f"{source}: {where} = {value!r}: {msg}"
+    return f"{source}: {where} = {show_value(value)}: {excerpt(msg, 200)}"
 
 
 def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
@@ -169,16 +167,7 @@ def validate_study(data: dict[str, Any], source: str = "study") -> Study:
 
 def read_study_file(path: Path) -> dict[str, Any]:
     """The raw mapping of a YAML study file."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise StudyError(f"study file {path}: cannot read ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" line {mark.line + 1}" if mark is not None else ""
-        raise StudyError(f"study file {path}{where}: not valid YAML") from None
+    data = load_yaml_text(read_bounded_text(Path(path)), f"study file {path}")
     if data is None:
         return {}
     if not isinstance(data, dict):
