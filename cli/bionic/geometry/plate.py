@@ -29,6 +29,7 @@ import numpy as np
 from scipy.spatial import Delaunay
 
 from bionic.errors import StudyError
+from bionic.study.limits import LimitsSection, check_count
 from bionic.study.sliding import PlateSection
 from bionic.units import MM, UM
 
@@ -418,7 +419,7 @@ def _outline(length: float, width: float, spacing: float) -> np.ndarray:
 
 
 def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0,
-               solid: bool = False) -> PlateMesh:
+               solid: bool = False, max_triangles: int | None = None) -> PlateMesh:
     """Triangulate the plate's top surface (flat part + bump caps); with ``solid`` add the sides
     and the bottom (thickness) so the mesh is closed (watertight) for CAD.
 
@@ -426,6 +427,8 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
     optional fill points every ``flat_cell_m`` away from the bumps; triangles inside a footprint
     are dropped and every footprint edge is checked to be present (else the surface would have
     a crack), which fails only for nearly touching bumps with a coarse tessellation.
+    The triangle count is checked against ``max_triangles`` (default: engine.limits'
+    default) once one cap is triangulated, before the caps and the flat part are built.
     """
     if segments < 6:
         raise StudyError(f"plate.mesh_segments = {segments}: must be at least 6")
@@ -443,6 +446,7 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
         cap, ring = _cap(np.zeros(2), geom.bump_radius_m, geom.flattening_m, segments, phase=0.0,
                          tessellation=geom.tessellation)
         n_ring = len(ring)
+        _check_triangles(geom, len(cap), n_ring, len(outline), flat_cell_m, max_triangles)
         for cx, cy in geom.centres_xy_m:
             caps.append(cap + np.array([cx, cy, 0.0]))
             rings.append(ring[:, :2] + np.array([cx, cy]))
@@ -478,6 +482,18 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
         parts += [sides, bottom]
         bodies += [np.full(len(sides), -1), np.full(len(bottom), -1)]
     return PlateMesh(np.concatenate(parts), np.concatenate(bodies).astype(int), closed=solid)
+
+
+def _check_triangles(geom: PlateGeometry, per_cap: int, n_ring: int, n_outline: int, flat_cell_m: float,
+                     max_triangles: int | None) -> None:
+    """Refuse a mesh whose caps + flat fill would exceed the triangle limit (before building)."""
+    fill = (geom.length_m / flat_cell_m) * (geom.width_m / flat_cell_m) if flat_cell_m > 0 else 0.0
+    # Delaunay of N points has < 2 N triangles; the caps add per_cap each
+    count = geom.n_bumps * per_cap + 2 * (fill + n_outline + geom.n_bumps * n_ring)
+    limit = max_triangles if max_triangles is not None else LimitsSection().max_triangles
+    check_count("mesh triangles", count, limit, "engine.limits.max_triangles",
+                f"{geom.n_bumps} bumps of {per_cap} triangles (plate.mesh_chord_tolerance_um, "
+                f"plate.mesh_segments) and the flat part")
 
 
 def _check_rings(simplices: np.ndarray, offset: int, n_bumps: int, segments: int) -> None:

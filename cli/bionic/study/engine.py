@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Optional
 
 from bionic.study.base import Section, field
+from bionic.study.limits import LimitsSection
 
 
 class EngineSection(Section):
@@ -21,3 +22,4 @@ class EngineSection(Section):
         None, "explicit timestep [s]; unset: timestep_safety times the bonds' stable limit "
         "(refused above that limit)", gt=0
     )
+    limits: LimitsSection = LimitsSection()

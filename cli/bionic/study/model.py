@@ -8,13 +8,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ValidationError, model_validator
 
 from bionic.errors import StudyError
 from bionic.study.base import Identifier, Section, field
 from bionic.study.design import DesignSection
 from bionic.study.engine import EngineSection
 from bionic.study.hertz import HertzSection
+from bionic.study.limits import check_study_sizes
 from bionic.study.materials import MaterialsSection
 from bionic.study.safe_yaml import excerpt, load_yaml_text, read_bounded_text, show_value
 from bionic.study.sliding import PlateSection, SlidingSection, WearSection
@@ -46,6 +47,14 @@ class Study(Section):
     design: DesignSection = DesignSection()
     hertz: HertzSection = HertzSection()
     engine: EngineSection = EngineSection()
+
+    @model_validator(mode="after")
+    def _sizes_within_limits(self) -> "Study":
+        try:
+            check_study_sizes(self)
+        except StudyError as exc:
+            raise ValueError(str(exc)) from None
+        return self
 
     def get(self, dotted: str) -> Any:
         """Value of a dotted field path, e.g. ``plate.bump_diameter_mm``."""

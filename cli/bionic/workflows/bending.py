@@ -37,6 +37,7 @@ from bionic.metrics.bending import BendingCurve, bending_metrics
 from bionic.outputs import read_table_file
 from bionic.files import write_csv, write_json
 from bionic.study import Study
+from bionic.study.limits import check_count
 
 KIND = "bending"
 TEMPLATE = "bending.lmp.j2"
@@ -98,6 +99,8 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
     dt_limit = model.stable_timestep_s()
     dt = timestep_for(model, study.engine.timestep_safety, study.engine.timestep_s)
     travel = gap + travel_contact
+    check_count("bending steps", travel / (bd.indenter_speed_mm_per_s * MM) / dt, study.engine.limits.max_steps,
+                "engine.limits.max_steps", f"a timestep of {dt:.3g} s over {travel / (bd.indenter_speed_mm_per_s * MM):.3g} s")
     steps = int(math.ceil(travel / (bd.indenter_speed_mm_per_s * MM) / dt))
     sample_every = max(1, steps // bd.samples)
 

@@ -36,6 +36,7 @@ from bionic.geometry.plate import (
 )
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.study import Study
+from bionic.study.limits import check_count
 from bionic.study.stalk import StalkSection
 from bionic.units import MM
 from bionic.workflows.calibrate import calibrated_study
@@ -193,6 +194,9 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
     mesh_path = pl.representation == "mesh"
     sphere_bumps = plate.n_bumps > 0 and not mesh_path
 
+    slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
+    check_count("sliding steps", slide_time_s / dt, study.engine.limits.max_steps, "engine.limits.max_steps",
+                f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s")
     # sampling and strokes: whole sample windows, strokes as whole windows (no window straddles
     # a reversal)
     sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
@@ -225,8 +229,8 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
            -plate.bump_diameter_m - margin, load_plate_z + margin)
     data = stalk_data_file(model, box, n_atom_types=4, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL,
                            extra_atoms=extras)
-    engine_mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM) if mesh_path \
-        else plate_mesh(plate, pl.mesh_segments, flat_cell_m=MAP_FLAT_CELL_M)
+    engine_mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path
+                             else MAP_FLAT_CELL_M, max_triangles=study.engine.limits.max_triangles)
     inputs: dict[str, str | bytes] = {
         DATA_FILE: data,
         PLATE_STL: stl_bytes(engine_mesh, "bionic_plate", binary=not mesh_path),
