@@ -91,3 +91,45 @@ def test_cli_requires_measured(tmp_path: Path, capsys: pytest.CaptureFixture[str
     code = main(["reconcile", "--workspace", str(tmp_path / "runs")])
     assert code == 2
     assert "--measured" in capsys.readouterr().err
+
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "measured"
+
+
+def test_line_numbers_count_the_skipped_comment_and_blank_lines(tmp_path: Path) -> None:
+    # the shipped example starts with two comment lines: a bad cell in its 3rd data row is on
+    # the line an editor shows, not on "row + 2"
+    lines = (EXAMPLES / "hidden_effect_bending.csv").read_text(encoding="utf-8").splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("kind,"))
+    target = header + 3  # 0-based index of the 3rd data row
+    lines[target] = ",".join(lines[target].split(",")[:-2] + ["lots", "1e7"])
+    lines.insert(header + 2, "")  # a blank line between data rows counts too
+    path = _csv(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(DataError, match=f"line {target + 2}: bending_modulus_Pa = 'lots': not a number"):
+        read_measured(path)
+    assert read_measured(EXAMPLES / "hidden_effect_bending.csv").rows_read == 6
+
+
+@pytest.mark.parametrize("data, message", [
+    (b"kind,id,kind,bending_modulus_Pa\nbending,a,bending,2e9\n", "line 1: column 'kind' appears twice"),
+    (b"# c\nkind,bending_modulus_Pa\nbending,2e9,7\n", "line 3: 3 cells, the header has 2 columns"),
+    (b"kind,id,bending_modulus_Pa\nbending,a,2e9\nbending,\xff,2e9\n", "line 3 column 2: not UTF-8"),
+    (b"# only a comment\n\n", "no header row"),
+])
+def test_malformed_csv_is_one_line_naming_the_line(tmp_path: Path, data: bytes, message: str) -> None:
+    path = tmp_path / "measured.csv"
+    path.write_bytes(data)
+    with pytest.raises(DataError, match=message) as info:
+        read_measured(path)
+    assert "\n" not in str(info.value)
+    with pytest.raises(DataError, match="is a folder"):
+        read_measured(tmp_path)
+
+
+def test_short_rows_are_padded_and_a_bom_is_ignored(tmp_path: Path) -> None:
+    path = tmp_path / "measured.csv"
+    path.write_bytes("\ufeffkind,id,bending_modulus_Pa\nbending,a,2e9\nbending,b\n".encode())
+    with pytest.raises(DataError, match="line 3: no response value"):
+        read_measured(path)
+    path.write_bytes("\ufeffkind,id,bending_modulus_Pa\nbending,a,2e9\n".encode())
+    assert read_measured(path, u_rel=0.01).observations["label"].tolist() == ["a"]

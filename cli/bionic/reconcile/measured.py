@@ -147,16 +147,69 @@ def _blank(value: Any) -> bool:
     return value is None or (isinstance(value, float) and math.isnan(value)) or str(value).strip() == ""
 
 
+#: The largest measured-data CSV read [bytes] (a lab's table is a few kB).
+MAX_CSV_BYTES = 16 << 20
+
+
 def read_measured(path: str | Path, u_rel: float | None = None) -> MeasuredData:
     """Read and validate a measured-data CSV; raise DataError naming row, column, value and range."""
-    path = Path(path)
+    return parse_measured(read_measured_table(Path(path)), str(path), u_rel=u_rel)
+
+
+def read_measured_table(path: Path) -> pd.DataFrame:
+    """The CSV as a table of text cells; its `attrs["lines"]` holds the file line of each row.
+
+    Comment (`#`) and blank lines are skipped but counted, so errors name the line an editor
+    shows; a duplicate column, a row with more cells than the header, a cell that is not UTF-8
+    are one-line errors naming the line (and column)."""
+    import csv
+    import io
+
+    where = f"--measured {path}"
+    if path.is_dir():
+        raise DataError(f"{where}: is a folder, not a CSV file")
     try:
-        frame = pd.read_csv(path, dtype=str, keep_default_na=False, comment="#", skipinitialspace=True)
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_CSV_BYTES + 1)
     except FileNotFoundError:
-        raise DataError(f"--measured {path}: no such file") from None
-    except (OSError, pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
-        raise DataError(f"--measured {path}: not a readable CSV ({exc.__class__.__name__})") from None
-    return parse_measured(frame, str(path), u_rel=u_rel)
+        raise DataError(f"{where}: no such file") from None
+    except OSError as exc:
+        raise DataError(f"{where}: cannot read ({exc.strerror})") from None
+    if len(data) > MAX_CSV_BYTES:
+        raise DataError(f"{where}: larger than {MAX_CSV_BYTES} bytes (refused)")
+    header: list[str] | None = None
+    rows: list[list[str]] = []
+    lines: list[int] = []
+    for number, raw in enumerate(data.splitlines(), start=1):
+        try:
+            text = raw.decode("utf-8-sig" if number == 1 else "utf-8")
+        except UnicodeDecodeError as exc:
+            column = raw[: exc.start].count(b",") + 1
+            raise DataError(f"{where} line {number} column {column}: not UTF-8 text") from None
+        if not text.strip() or text.lstrip().startswith("#"):
+            continue
+        try:
+            cells = [c.strip() for c in next(csv.reader(io.StringIO(text), skipinitialspace=True))]
+        except csv.Error as exc:
+            raise DataError(f"{where} line {number}: not a CSV row ({exc})") from None
+        if header is None:
+            header = cells
+            seen: dict[str, int] = {}
+            for index, name in enumerate(header, start=1):
+                if name in seen:
+                    raise DataError(f"{where} line {number}: column {name[:40]!r} appears twice "
+                                    f"(columns {seen[name]} and {index})")
+                seen[name] = index
+            continue
+        if len(cells) > len(header):
+            raise DataError(f"{where} line {number}: {len(cells)} cells, the header has {len(header)} columns")
+        rows.append(cells + [""] * (len(header) - len(cells)))
+        lines.append(number)
+    if header is None:
+        raise DataError(f"{where}: no header row (an empty file?)")
+    frame = pd.DataFrame(rows, columns=header, dtype=str)
+    frame.attrs["lines"] = lines
+    return frame
 
 
 def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float | None = None) -> MeasuredData:
@@ -187,13 +240,14 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
 
     records: list[dict[str, Any]] = []
     labels: set[str] = set()
-    for i, row in frame.iterrows():
-        line = int(i) + 2  # header is line 1
+    file_lines = frame.attrs.get("lines")
+    for position, (i, row) in enumerate(frame.iterrows()):
+        line = file_lines[position] if file_lines else int(i) + 2  # header is line 1
         where = f"{source} line {line}"
         kind = str(row["kind"]).strip()
         if kind not in KINDS:
             raise DataError(f"{where}: kind = {kind!r}: allowed values are {', '.join(KINDS)}")
-        label = str(row["id"]).strip() if "id" in columns and not _blank(row["id"]) else f"row{line - 1}"
+        label = str(row["id"]).strip() if "id" in columns and not _blank(row["id"]) else f"row{position + 1}"
         if not label.replace("_", "").replace("-", "").replace(".", "").isalnum() or len(label) > 64:
             raise DataError(f"{where}: id = {label!r}: letters, digits, '_', '-', '.' only (at most 64)")
         labels.add(label)
