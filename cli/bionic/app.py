@@ -12,6 +12,7 @@ import sys
 from typing import Annotated, Optional
 
 import typer
+from typer._click import exceptions as click_exceptions
 
 from bionic import __version__
 from bionic import commands as commands_pkg
@@ -73,16 +74,25 @@ def main(argv: list[str] | None = None) -> int:
     """Console-script entry point."""
     token = EXECUTOR_CHOICE.set(ExecutorChoice())
     try:
-        app(args=argv, prog_name="bionic")
+        # not standalone: a usage error (bad option value, unknown option) is one line too
+        code = app(args=argv, prog_name="bionic", standalone_mode=False)
     except BionicError as exc:
         message = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         typer.echo(f"error: {message}", err=True)
         return exc.exit_code
-    except SystemExit as exc:  # click's normal exit path
+    except click_exceptions.NoArgsIsHelpError as exc:
+        typer.echo(exc.ctx.get_help() if exc.ctx else "", err=True)
+        return 2
+    except click_exceptions.UsageError as exc:
+        where = f"{exc.ctx.command_path}: " if exc.ctx else ""
+        message = (exc.format_message().splitlines() or [exc.__class__.__name__])[0]
+        typer.echo(f"error: {where}{message[:300]}", err=True)
+        return exc.exit_code
+    except SystemExit as exc:  # an explicit sys.exit
         return int(exc.code or 0) if not isinstance(exc.code, str) else 1
     finally:
         EXECUTOR_CHOICE.reset(token)
-    return 0
+    return int(code) if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -14,6 +14,7 @@ from rich.console import Console
 
 from bionic.engine.executors import Executor, LocalExecutor, default_workers
 from bionic.engine.profile import EngineProfile
+from bionic.errors import StudyError
 from bionic.files import json_plain
 from bionic.study import Study, load_study
 
@@ -27,7 +28,8 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object (he
 WorkspaceOpt = Annotated[Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE",
                                             help="folder holding all run folders")]
 ForceOpt = Annotated[bool, typer.Option("--force", help="rerun runs that are already done")]
-WorkersOpt = Annotated[int, typer.Option("--workers", help="runs at once (0: study's engine.workers or cores)")]
+WorkersOpt = Annotated[int, typer.Option("--workers", min=0, max=1024,
+                                          help="runs at once (0: study's engine.workers or cores)")]
 LiggghtsOpt = Annotated[Optional[str], typer.Option("--liggghts", envvar="BIONIC_LIGGGHTS",
                                                     help="LIGGGHTS binary (default: liggghts on PATH)")]
 
@@ -92,6 +94,8 @@ def open_session(study: Optional[Path], overrides: Optional[list[str]], profile:
                  liggghts: Optional[str] = None, json_mode: bool = False) -> Session:
     """Load and validate the study, set up the engine profile and the executor settings."""
     resolved = load_study(study, profile=profile, overrides=list(overrides or []))
+    if Path(workspace).exists() and not Path(workspace).is_dir():
+        raise StudyError(f"--workspace {workspace}: is a file, not a folder")
     engine = EngineProfile.from_environment(np=resolved.engine.np, binary=liggghts)
     chosen = workers or resolved.engine.workers or default_workers(resolved.engine.np)
     progress = os.environ.get("BIONIC_PROGRESS", "1") != "0"

@@ -9,6 +9,7 @@ import typer
 
 from bionic.commands.common import JsonOpt, ProfileOpt, SetOpt, StudyArg, console, emit
 from bionic.errors import StudyError
+from bionic.files import atomic_write_text
 from bionic.study import load_study, study_to_yaml
 
 ORDER = 90
@@ -29,9 +30,16 @@ def init(
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing file")] = False,
 ) -> None:
     """Write a commented study template with every field, its unit and its source."""
+    if path.is_dir():
+        raise StudyError(f"{path}: is a folder; give the file to write, e.g. {path / 'study.yaml'}")
     if path.exists() and not force:
         raise StudyError(f"{path} exists; use --force to overwrite it")
-    path.write_text(study_to_yaml(load_study(None, profile=profile), comments=True), encoding="utf-8")
+    if not path.parent.is_dir():
+        raise StudyError(f"{path}: folder {path.parent} does not exist (create it first)")
+    try:
+        atomic_write_text(path, study_to_yaml(load_study(None, profile=profile), comments=True))
+    except OSError as exc:
+        raise StudyError(f"{path}: cannot write ({exc.strerror})") from None
     console.print(f"wrote {path}")
 
 

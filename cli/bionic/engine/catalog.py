@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from bionic.engine.run import DONE, PARAMS, run_status
+from bionic.engine.run import PARAMS, read_done, run_status
 
 
 def runs_table(workspace: Path, kind: str | None = None) -> pd.DataFrame:
@@ -17,14 +17,16 @@ def runs_table(workspace: Path, kind: str | None = None) -> pd.DataFrame:
         folder = params_path.parent
         try:
             params = json.loads(params_path.read_text(encoding="utf-8"))
-        except ValueError:
-            continue
+        except (OSError, ValueError):
+            params = None
+        if not isinstance(params, dict) or not isinstance(params.get("params", {}), dict):
+            rows.append({"study": folder.parent.parent.name, "kind": folder.parent.name, "run": folder.name,
+                         "hash": None, "status": "damaged", "folder": str(folder)})
+            continue  # a damaged params.json: shown, never trusted (the next run rewrites it)
         row = {"study": folder.parent.parent.name, "kind": params.get("kind"), "run": folder.name,
                "hash": params.get("hash"), "status": run_status(folder), "folder": str(folder)}
-        done_path = folder / DONE
         if row["status"] == "done":
-            done = json.loads(done_path.read_text(encoding="utf-8"))
-            row["wall_time_s"] = done.get("wall_time_s")
+            row["wall_time_s"] = (read_done(folder) or {}).get("wall_time_s")
         for key, value in params.get("params", {}).items():
             if isinstance(value, (int, float, str, bool)):
                 row[f"param.{key}"] = value

@@ -364,9 +364,24 @@ def load_calibration(study_dir: Path) -> dict[str, Any] | None:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise DataError(f"{path}: not a readable calibration ({exc.__class__.__name__}); rerun `bionic calibrate`") from None
-    for key in ("EI_N_m2", "GA_N", "stalk", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3"):
-        if key not in data:
+    return check_calibration(data, path)
+
+
+def check_calibration(data: Any, path: Path) -> dict[str, Any]:
+    """A calibration read from disk is untrusted (it may be hand-edited or damaged): a mapping
+    whose stiffnesses are positive finite numbers and whose stalk is a mapping, else a one-line
+    DataError naming the field."""
+    if not isinstance(data, dict):
+        raise DataError(f"{path}: not a calibration (a JSON object expected); rerun `bionic calibrate`")
+    for key in ("EI_N_m2", "GA_N", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3"):
+        value = data.get(key)
+        if value is None:
             raise DataError(f"{path}: field {key!r} missing; rerun `bionic calibrate`")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+            raise DataError(f"{path}: {key} = {str(value)[:40]!r}: must be a positive finite number; "
+                            f"rerun `bionic calibrate`")
+    if not isinstance(data.get("stalk"), dict):
+        raise DataError(f"{path}: field 'stalk' must be the calibrated stalk section; rerun `bionic calibrate`")
     return data
 
 
