@@ -1,7 +1,17 @@
 """How to launch the engine: binary path, MPI launcher and process count, environment.
 
-Kept apart from any run (ASE's "profile"). The binary and launcher come from the command line
-or the environment (BIONIC_LIGGGHTS, BIONIC_MPIRUN), never from a study file.
+Kept apart from any run (ASE's "profile"). The binary, the launcher and the MPI network come
+from the command line or the environment (BIONIC_LIGGGHTS, BIONIC_MPIRUN, BIONIC_MPI_INTERFACE),
+never from a study file.
+
+The engine stays off the network by default (docs/security.md).  Measured with Open MPI 4.1:
+a plain run listens on 0.0.0.0 and [::] (the liggghts ranks' TCP transport, the singleton's
+orted or mpirun's out-of-band channel, whose listener binds every interface whatever
+`oob_tcp_if_include` says).  So: np = 1 runs as an *isolated* singleton (no orted, no TCP
+transport: nothing listens); np > 1 uses shared memory between the ranks (btl self,vader) and
+runs mpirun in a private network namespace holding only loopback (`unshare --net`, or with a
+user namespace when not root).  For a real cluster set BIONIC_MPI_INTERFACE to the interface or
+CIDR the ranks should use (e.g. eth0 or 10.0.0.0/8): TCP is then allowed on that network only.
 """
 
 from __future__ import annotations
@@ -10,13 +20,30 @@ import os
 import re
 import shutil
 import subprocess
+import sys
+import tempfile
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from bionic.errors import EngineNotFound
+from bionic.errors import EngineNotFound, StudyError
 
 INSTALL_HINT = "install it with: apt-get install -y --no-install-recommends liggghts"
 ROOT_MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
+#: the environment variable naming the network MPI may use (unset: none, single host)
+MPI_INTERFACE_ENV = "BIONIC_MPI_INTERFACE"
+_INTERFACE = re.compile(r"^[A-Za-z0-9_.:-]{1,32}(/[0-9]{1,3})?$")
+#: single host: ranks talk over shared memory, a singleton starts no orted daemon
+SINGLE_HOST_MPI_ENV = {"OMPI_MCA_btl": "self,vader", "OMPI_MCA_ess_singleton_isolated": "1",
+                       "OMPI_MCA_oob_tcp_if_include": "lo", "PMIX_MCA_ptl_tcp_if_include": "lo"}
+#: run inside `unshare --net`: bring the namespace's loopback up, then exec the launcher (a
+#: constant program, argv passed through; no shell)
+LOOPBACK_UP_EXEC = (
+    "import fcntl, os, socket, struct, sys\n"
+    "s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)\n"
+    "flags = struct.unpack('16sH14s', fcntl.ioctl(s, 0x8913, struct.pack('16sH14s', b'lo', 0, b'')))[1]\n"
+    "fcntl.ioctl(s, 0x8914, struct.pack('16sH14s', b'lo', flags | 1, b''))\n"
+    "os.execvp(sys.argv[1], sys.argv[1:])\n"
+)
 
 
 @dataclass(frozen=True)
@@ -28,18 +55,27 @@ class EngineProfile:
     np: int = 1
     unbuffered: bool = True
     env: tuple[tuple[str, str], ...] = field(default_factory=tuple)
+    #: network interface or CIDR the MPI ranks may use; "" = single host, off the network
+    mpi_interface: str = ""
+
+    def __post_init__(self) -> None:
+        if self.mpi_interface and not _INTERFACE.match(self.mpi_interface):
+            raise StudyError(f"{MPI_INTERFACE_ENV}={self.mpi_interface[:40]!r}: an interface name or CIDR "
+                             f"(e.g. eth0 or 10.0.0.0/8)")
 
     @classmethod
     def from_environment(cls, np: int = 1, binary: str | None = None, mpirun: str | None = None) -> "EngineProfile":
-        """Profile from explicit values, else BIONIC_LIGGGHTS / BIONIC_MPIRUN, else PATH."""
+        """Profile from explicit values, else BIONIC_LIGGGHTS / BIONIC_MPIRUN /
+        BIONIC_MPI_INTERFACE, else PATH and no network."""
         return cls(
             binary=binary or os.environ.get("BIONIC_LIGGGHTS", "liggghts"),
             mpirun=mpirun or os.environ.get("BIONIC_MPIRUN", "mpirun"),
             np=np,
+            mpi_interface=os.environ.get(MPI_INTERFACE_ENV, ""),
         )
 
     def with_np(self, np: int) -> "EngineProfile":
-        return EngineProfile(self.binary, self.mpirun, np, self.unbuffered, self.env)
+        return EngineProfile(self.binary, self.mpirun, np, self.unbuffered, self.env, self.mpi_interface)
 
     def resolve_binary(self) -> str:
         """Absolute path of the engine binary, or EngineNotFound with how to install it."""
@@ -61,8 +97,27 @@ class EngineProfile:
         env = dict(os.environ)
         env.update(ROOT_MPI_ENV)
         env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+        for key, value in self.mpi_environment().items():
+            env.setdefault(key, value)  # an explicit OMPI_MCA_* of the caller is a deliberate choice
         env.update(dict(self.env))
         return env
+
+    def mpi_environment(self) -> dict[str, str]:
+        """Open MPI settings: off the network (default) or TCP on the chosen interface only."""
+        if not self.mpi_interface:
+            return dict(SINGLE_HOST_MPI_ENV)
+        return {"OMPI_MCA_btl": "self,vader,tcp", "OMPI_MCA_btl_tcp_if_include": self.mpi_interface,
+                "OMPI_MCA_oob_tcp_if_include": self.mpi_interface,
+                "PMIX_MCA_ptl_tcp_if_include": self.mpi_interface}
+
+    def network(self) -> str:
+        """How the run reaches the network: none (singleton), isolated namespace, or an interface."""
+        if self.mpi_interface:
+            return f"interface {self.mpi_interface}"
+        if self.np == 1:
+            return "none (isolated singleton)"
+        return "none (private network namespace)" if _netns_prefix() else \
+            "loopback advertised; mpirun's out-of-band listener on all interfaces (no network namespace here)"
 
     def command(self, deck: str, log: str) -> list[str]:
         """argv of one run (never a shell string); stdout is redirected by the caller, so the
@@ -72,6 +127,8 @@ class EngineProfile:
             argv = [shutil.which("stdbuf") or "stdbuf", "-o0", "-e0", *argv]
         if self.np > 1:
             argv = [self.resolve_mpirun(), "-np", str(self.np), "--oversubscribe", *argv]
+            if not self.mpi_interface:
+                argv = [*_netns_prefix(), *argv]
         setpriv = shutil.which("setpriv")
         if setpriv:
             # The engine gets SIGKILL when the client dies, even by SIGKILL, so a killed study
@@ -92,15 +149,34 @@ class EngineProfile:
     def describe(self) -> dict[str, object]:
         """Provenance recorded in each run: what ran it."""
         return {"binary": self.resolve_binary(), "version": self.version(), "np": self.np,
-                "mpirun": self.resolve_mpirun() if self.np > 1 else None}
+                "mpirun": self.resolve_mpirun() if self.np > 1 else None, "network": self.network()}
+
+
+@lru_cache(maxsize=1)
+def _netns_prefix() -> tuple[str, ...]:
+    """argv prefix that runs a command in a private network namespace with loopback up, or ()
+    when this machine does not allow it (no unshare, no privilege, no user namespaces)."""
+    unshare = shutil.which("unshare")
+    if not unshare:
+        return ()
+    flags = ["--net"] if os.geteuid() == 0 else ["--user", "--map-root-user", "--net"]
+    prefix = (unshare, *flags, "--", sys.executable, "-I", "-S", "-c", LOOPBACK_UP_EXEC)
+    try:
+        proc = subprocess.run([*prefix, "true"], capture_output=True, timeout=20, stdin=subprocess.DEVNULL)
+    except (OSError, subprocess.TimeoutExpired):
+        return ()
+    return prefix if proc.returncode == 0 else ()
 
 
 @lru_cache(maxsize=8)
 def _probe(path: str, mtime: float) -> tuple[str, dict[str, set[str]]]:
-    """Run `liggghts -h` once per binary (cached on path + mtime)."""
+    """Run `liggghts -h` once per binary (cached on path + mtime), in a scratch folder (the
+    engine writes log.liggghts into its working folder) as an isolated singleton."""
     try:
-        proc = subprocess.run([path, "-h"], capture_output=True, text=True, timeout=60,
-                              env={**os.environ, **ROOT_MPI_ENV}, stdin=subprocess.DEVNULL)
+        with tempfile.TemporaryDirectory(prefix="bionic-probe-") as scratch:
+            proc = subprocess.run([path, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch,
+                                  env={**os.environ, **ROOT_MPI_ENV, **SINGLE_HOST_MPI_ENV},
+                                  stdin=subprocess.DEVNULL)
     except (OSError, subprocess.TimeoutExpired) as exc:
         raise EngineNotFound(f"LIGGGHTS binary '{path}' cannot be run: {exc}") from None
     text = proc.stdout + proc.stderr
