@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import signal
 import sys
 from typing import Annotated, Optional
 
@@ -70,9 +71,26 @@ def _register_commands() -> None:
 _register_commands()
 
 
+INTERRUPTED_EXIT = 130
+INTERRUPTED_MESSAGE = "error: interrupted (runs in flight are marked failed: interrupted; rerun to resume)"
+
+
+def _sigterm_as_interrupt() -> object | None:
+    """SIGTERM (kill, a scheduler's stop) takes the Ctrl-C path: engines are stopped, their run
+    folders say "interrupted". Returns the previous handler (None off the main thread)."""
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread
+        return None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console-script entry point."""
     token = EXECUTOR_CHOICE.set(ExecutorChoice())
+    previous = _sigterm_as_interrupt()
     try:
         # not standalone: a usage error (bad option value, unknown option) is one line too
         code = app(args=argv, prog_name="bionic", standalone_mode=False)
@@ -90,8 +108,15 @@ def main(argv: list[str] | None = None) -> int:
         return exc.exit_code
     except SystemExit as exc:  # an explicit sys.exit
         return int(exc.code or 0) if not isinstance(exc.code, str) else 1
+    except (KeyboardInterrupt, typer.Abort):
+        typer.echo(INTERRUPTED_MESSAGE, err=True)
+        return INTERRUPTED_EXIT
     finally:
         EXECUTOR_CHOICE.reset(token)
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+    if code == INTERRUPTED_EXIT:  # typer turns Ctrl-C (and SIGTERM, above) into this exit code
+        typer.echo(INTERRUPTED_MESSAGE, err=True)
     return int(code) if isinstance(code, int) else 0
 
 

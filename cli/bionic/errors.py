@@ -55,6 +55,10 @@ class EngineTimeout(EngineError):
     """The engine ran longer than the run's timeout and was killed."""
 
 
+class EngineInterrupted(EngineError):
+    """The client stopped the engine (Ctrl-C, SIGTERM) before the run finished."""
+
+
 class EngineOutputError(EngineError):
     """The engine exited cleanly but its outputs are missing, empty or inconsistent."""
 

@@ -73,6 +73,8 @@ def test_ctrl_c_stops_the_engines_and_leaves_no_false_done(tmp_path: Path) -> No
     for folder in workspace.glob("*/bending/*"):
         if not (folder / DONE).exists():  # the run in flight (if any) is recorded as failed
             assert not (folder / "running.json").exists()
+            if (folder / "failed.json").exists():  # ... as interrupted, not as an engine failure
+                assert json.loads((folder / "failed.json").read_text())["failure"] == "EngineInterrupted"
     assert not (workspace / "paper-default" / "steps" / "calibrate.json").exists()
 
 

@@ -5,9 +5,15 @@ binary; the proof that runs work is in tests/integration with the real engine.""
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
+import socket
 import stat
+import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import psutil
@@ -15,8 +21,18 @@ import pytest
 
 from bionic.engine.executors import LocalExecutor, raise_for_failures
 from bionic.engine.profile import EngineProfile
-from bionic.engine.run import DONE, FAILED, execute_folder, prepare_run, read_done, run_status
-from bionic.errors import EngineError, EngineNotFound, EngineRunError, EngineTimeout
+from bionic.engine.run import (
+    DONE,
+    FAILED,
+    LOCK,
+    RUNNING,
+    execute_folder,
+    prepare_run,
+    read_done,
+    run_status,
+    stop_all_engines,
+)
+from bionic.errors import EngineError, EngineInterrupted, EngineNotFound, EngineRunError, EngineTimeout
 from bionic.workflows.probe import probe_spec
 
 FAKE = """#!{python}
@@ -32,6 +48,9 @@ if mode == "segfault":
     os.kill(os.getpid(), signal.SIGSEGV)
 if mode == "hang":
     time.sleep(60)
+if mode == "slow":
+    time.sleep(1.5)
+    mode = "ok"
 if mode == "no_sentinel":
     print("Loop time of 0.1 on 1 procs for 10 steps with 1 atoms", flush=True)
     sys.exit(0)
@@ -121,3 +140,102 @@ def test_run_folder_identity(tmp_path: Path, fake_binary: Path) -> None:
     params = json.loads((a / "params.json").read_text())
     assert params["hash"].startswith(a.name.split("-")[1]) and params["engine_version"] == "LIGGGHTS-PUBLIC 3.8.0"
     assert (a / "deck.lmp").read_text().rstrip().endswith('print "BIONIC_END_OF_DECK"')
+
+
+# ------------------------------------------------------------- one process per run folder
+def test_two_invocations_on_one_folder_run_the_engine_once(tmp_path: Path, fake_binary: Path) -> None:
+    profile = _profile(fake_binary, "slow")
+    folder = prepare_run(probe_spec(), tmp_path, "s", profile)
+    outcomes: list[str] = []
+    threads = [threading.Thread(target=lambda: outcomes.append(execute_folder(folder, profile).status))
+               for _ in range(2)]
+    for thread in threads:
+        thread.start()
+        time.sleep(0.3)  # the second arrives while the first runs
+    for thread in threads:
+        thread.join()
+    assert sorted(outcomes) == ["cached", "done"]
+    assert (folder / "invocations.txt").read_text().splitlines() == ["slow"]
+    assert (folder / DONE).exists() and not (folder / FAILED).exists()
+
+
+def test_a_live_holder_is_waited_for_at_most_the_timeout(tmp_path: Path, fake_binary: Path) -> None:
+    profile = _profile(fake_binary, "ok")
+    folder = prepare_run(probe_spec(), tmp_path, "s", profile)
+    (folder / RUNNING).write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname()}))
+    with open(folder / LOCK, "a+b") as held:
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
+        assert run_status(folder) == "running"
+        started = time.monotonic()
+        with pytest.raises(EngineError, match=f"being run by another bionic \\(pid {os.getpid()}"):
+            execute_folder(folder, profile, timeout_s=0.5)
+        assert time.monotonic() - started < 3
+    assert not (folder / "invocations.txt").exists() and not (folder / FAILED).exists()
+    # the holder is gone (its lock with it): the stale running.json says so, the run proceeds
+    assert run_status(folder) == "interrupted"
+    assert execute_folder(folder, profile).status == "done"
+
+
+def test_a_running_json_of_a_dead_process_is_not_running(tmp_path: Path, fake_binary: Path) -> None:
+    folder = prepare_run(probe_spec(), tmp_path, "s", _profile(fake_binary, "ok"))
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (folder / RUNNING).write_text(json.dumps({"pid": dead.pid, "host": socket.gethostname()}))
+    assert run_status(folder) == "interrupted"
+    (folder / RUNNING).write_text(json.dumps({"pid": dead.pid, "host": "another-host"}))
+    assert run_status(folder) == "running"  # another host's run is taken at its word
+    (folder / RUNNING).write_text("[garbage")
+    assert run_status(folder) == "interrupted"
+
+
+def test_a_stopped_engine_leaves_failed_json_saying_interrupted(tmp_path: Path, fake_binary: Path) -> None:
+    profile = _profile(fake_binary, "hang")
+    folder = prepare_run(probe_spec(), tmp_path, "s", profile)
+    errors: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            execute_folder(folder, profile, timeout_s=60)
+        except BaseException as exc:  # noqa: BLE001 - the test inspects it
+            errors.append(exc)
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not (folder / "invocations.txt").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert stop_all_engines() == 1  # what Ctrl-C / SIGTERM of the client does
+    thread.join(timeout=20)
+    assert len(errors) == 1 and isinstance(errors[0], EngineInterrupted)
+    failed = json.loads((folder / FAILED).read_text())
+    assert failed["failure"] == "EngineInterrupted" and failed["message"].startswith("interrupted")
+    assert run_status(folder) == "failed" and not (folder / RUNNING).exists() and not (folder / DONE).exists()
+
+
+def test_a_damaged_params_json_is_a_clear_error(tmp_path: Path, fake_binary: Path) -> None:
+    profile = _profile(fake_binary, "ok")
+    folder = prepare_run(probe_spec(), tmp_path, "s", profile)
+    for text in ('{"no": "hash"}', "[1]", "{broken"):
+        (folder / "params.json").write_text(text)
+        with pytest.raises(EngineError, match="params.json missing or damaged"):
+            execute_folder(folder, profile)
+    assert prepare_run(probe_spec(), tmp_path, "s", profile) == folder  # preparing again repairs it
+    assert execute_folder(folder, profile).status == "done"
+
+
+def test_sigterm_of_the_client_marks_the_run_interrupted(tmp_path: Path, fake_binary: Path) -> None:
+    env = {**os.environ, "FAKE_MODE": "hang", "BIONIC_PROGRESS": "0"}
+    workspace = tmp_path / "runs"
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from bionic.app import main; sys.exit(main(sys.argv[1:]))",
+                             "bend", "--profile", "quick", "--liggghts", str(fake_binary), "--workspace", str(workspace)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not list(workspace.glob("*/bending/*/invocations.txt")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    proc.terminate()
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err.strip().splitlines() == [
+        "error: interrupted (runs in flight are marked failed: interrupted; rerun to resume)"]
+    (folder,) = workspace.glob("*/bending/*")
+    assert json.loads((folder / FAILED).read_text())["failure"] == "EngineInterrupted"
+    assert run_status(folder) == "failed" and not (folder / RUNNING).exists()

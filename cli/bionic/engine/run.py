@@ -10,6 +10,7 @@ records the exit code, the error line and the log tail, and a typed EngineError 
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import math
@@ -19,9 +20,10 @@ import socket
 import subprocess
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 from bionic import __version__
 from bionic.decks import END_SENTINEL, SAFE_TOKEN, render
@@ -29,6 +31,7 @@ from bionic.engine.profile import EngineProfile
 from bionic.files import atomic_write_bytes, atomic_write_text
 from bionic.errors import (
     EngineError,
+    EngineInterrupted,
     EngineOutputError,
     EngineRunError,
     EngineTimeout,
@@ -43,12 +46,17 @@ PARAMS = "params.json"
 DONE = "done.json"
 FAILED = "failed.json"
 RUNNING = "running.json"
+LOCK = "run.lock"
 TAIL_LINES = 40
-_RESERVED = {DECK, LOG, STDOUT, PARAMS, DONE, FAILED, RUNNING}
+_RESERVED = {DECK, LOG, STDOUT, PARAMS, DONE, FAILED, RUNNING, LOCK}
+#: seconds between two attempts to take a run folder's lock held by another live process
+LOCK_POLL_S = 0.25
 
 #: Engine processes running in this client, so an interrupted client can stop them all.
 _LIVE: set[subprocess.Popen] = set()
 _LIVE_LOCK = threading.Lock()
+#: Engine processes this client stopped itself (Ctrl-C, SIGTERM): their runs are "interrupted".
+_STOPPED: set[int] = set()
 
 
 def stop_all_engines() -> int:
@@ -56,6 +64,7 @@ def stop_all_engines() -> int:
     with _LIVE_LOCK:
         live = list(_LIVE)
     for proc in live:
+        _STOPPED.add(proc.pid)
         _kill_group(proc)
     return len(live)
 
@@ -194,10 +203,12 @@ def prepare_run(spec: RunSpec, workspace: Path, group: str, profile: EngineProfi
 
 
 def _read_json(path: Path) -> dict[str, Any]:
+    """A JSON object from a run folder; {} when missing, unreadable or not an object."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return {}
+    return data if isinstance(data, dict) else {}
 
 
 def read_done(folder: Path) -> dict[str, Any] | None:
@@ -245,9 +256,16 @@ def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600
     worker process or another machine: everything it needs is in the folder.
     """
     folder = Path(folder)
+    with _folder_lock(folder, wait_s=timeout_s):
+        return _execute_locked(folder, profile, timeout_s, force)
+
+
+def _execute_locked(folder: Path, profile: EngineProfile, timeout_s: float, force: bool) -> RunOutcome:
+    """execute_folder's body, holding the folder's lock (so the done check is not racy)."""
     params = _read_json(folder / PARAMS)
-    if not params:
-        raise EngineError(f"{folder}: not a prepared run folder (no params.json)", str(folder))
+    if not isinstance(params.get("hash"), str) or not isinstance(params.get("outputs", []), list):
+        raise EngineError(f"{folder}: not a prepared run folder (params.json missing or damaged; "
+                          f"rerun the command to prepare it again)", str(folder))
     digest = params["hash"]
     if not force and (done := read_done(folder)) is not None:
         return RunOutcome(folder, digest, "cached", wall_time_s=0.0,
@@ -272,7 +290,9 @@ def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600
                 _kill_group(proc)
                 code = proc.returncode if proc.returncode is not None else -9
             except BaseException:
+                _STOPPED.add(proc.pid)
                 _kill_group(proc)  # interrupted client: never leave an orphan engine behind
+                _record_interrupted(folder, digest, proc, started)
                 raise
             finally:
                 with _LIVE_LOCK:
@@ -280,7 +300,77 @@ def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600
     finally:
         _clear(folder, [RUNNING])
     wall = time.time() - started
+    if _record_interrupted(folder, digest, proc, started):
+        raise EngineInterrupted(f"run {folder.name} {INTERRUPTED}", str(folder))
     return _check_postconditions(folder, params, code, wall, timed_out, timeout_s, profile)
+
+
+INTERRUPTED = "interrupted: the client stopped the engine (Ctrl-C or SIGTERM); rerun to redo it"
+
+
+def _record_interrupted(folder: Path, digest: str, proc: subprocess.Popen, started: float) -> bool:
+    """failed.json saying "interrupted" if this client stopped the engine; True if it did."""
+    if proc.pid not in _STOPPED:
+        return False
+    _STOPPED.discard(proc.pid)
+    _write_json(folder / FAILED, {"hash": digest, "failure": EngineInterrupted.__name__, "message": INTERRUPTED,
+                                  "exit_code": proc.returncode, "error_line": None,
+                                  "wall_time_s": time.time() - started, "log_tail": _tail(folder / STDOUT),
+                                  "finished": time.time()})
+    return True
+
+
+@contextmanager
+def _folder_lock(folder: Path, wait_s: float) -> Iterator[None]:
+    """Hold the run folder's lock (flock on run.lock): one process per run folder.
+
+    The kernel drops the lock when its holder dies, so a stale lock of a killed process is
+    simply taken over; a live holder is waited for at most `wait_s` (then its result is
+    usually there to reuse), else a one-line EngineError names it."""
+    if not folder.is_dir():
+        raise EngineError(f"{folder}: not a prepared run folder (missing)", str(folder))
+    handle = open(folder / LOCK, "a+b")
+    try:
+        deadline = time.monotonic() + wait_s
+        while True:
+            try:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() >= deadline:
+                    holder = _read_json(folder / RUNNING)
+                    raise EngineError(
+                        f"run {folder.name} is being run by another bionic (pid {holder.get('pid', '?')} on "
+                        f"{holder.get('host', '?')}); waited {wait_s:g} s - wait for it or stop it", str(folder))
+                time.sleep(LOCK_POLL_S)
+        yield
+    finally:
+        handle.close()  # releases the lock
+
+
+def _lock_is_held(folder: Path) -> bool:
+    """True while some process holds the folder's run lock."""
+    try:
+        with open(folder / LOCK, "rb") as handle:
+            try:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return True
+            return False
+    except OSError:
+        return False
+
+
+def _pid_alive(pid: Any) -> bool:
+    if not isinstance(pid, int) or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -348,11 +438,18 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
 
 
 def run_status(folder: Path) -> str:
-    """done | failed | running | pending, from the folder alone."""
+    """done | failed | running | interrupted | pending, from the folder alone.
+
+    A running.json left by a client killed with SIGKILL (or a crashed host) is "interrupted"
+    once its process is gone and nobody holds the folder's lock (checked on this host; a run
+    of another host is taken at its word)."""
     if read_done(folder) is not None:
         return "done"
     if (folder / FAILED).exists():
         return "failed"
     if (folder / RUNNING).exists():
-        return "running"
+        holder = _read_json(folder / RUNNING)
+        if holder.get("host") not in (None, socket.gethostname()):
+            return "running"
+        return "running" if _pid_alive(holder.get("pid")) and _lock_is_held(folder) else "interrupted"
     return "pending"
