@@ -68,6 +68,12 @@ def _ws(tmp: Path) -> str:
     return str(tmp / "runs")
 
 
+def _run(command: str, *overrides: str) -> Callable[[Path], list[str]]:
+    """A quick-profile command with `--set` overrides in a scratch workspace."""
+    sets = [part for o in overrides for part in ("--set", o)]
+    return lambda tmp: [command, "--profile", "quick", *sets, "--workspace", _ws(tmp)]
+
+
 def _study(name: str, text: str | bytes) -> Callable[[Path], list[str]]:
     return lambda tmp: ["config", "show", str(_write(tmp / name, text))]
 
@@ -111,26 +117,17 @@ def _deep(levels: int) -> str:
 
 
 CASES: list[Case] = [
-    Case("spheres: stalk.slice_spacing_mm=1e-6", "bad",
-         lambda t: ["bend", "--profile", "quick", "--set", "stalk.slice_spacing_mm=1e-6", "--workspace", _ws(t)],
+    Case("spheres: stalk.slice_spacing_mm=1e-6", "bad", _run("bend", "stalk.slice_spacing_mm=1e-6"),
          ("stalk.slice_spacing_mm", "max_spheres")),
-    Case("bumps: plate.length_mm=1e9", "bad",
-         lambda t: ["simulate", "--profile", "quick", "--set", "plate.length_mm=1e9", "--workspace", _ws(t)],
-         ("plate.length_mm", "max_bumps")),
+    Case("bumps: plate.length_mm=1e9", "bad", _run("simulate", "plate.length_mm=1e9"), ("plate.length_mm", "max_bumps")),
     Case("spheres: sliding.stalk_length_mm=1e6", "bad",
-         lambda t: ["simulate", "--profile", "quick", "--set", "sliding.stalk_length_mm=1e6",
-                    "--set", "plate.length_mm=2e6", "--workspace", _ws(t)],
-         ("sliding.stalk_length_mm", "max_")),
+         _run("simulate", "sliding.stalk_length_mm=1e6", "plate.length_mm=2e6"), ("sliding.stalk_length_mm", "max_")),
     Case("triangles: plate.mesh_flat_cell_mm=1e-4", "bad",
-         lambda t: ["simulate", "--profile", "quick", "--set", "plate.representation=mesh",
-                    "--set", "plate.mesh_flat_cell_mm=1e-4", "--workspace", _ws(t)],
+         _run("simulate", "plate.representation=mesh", "plate.mesh_flat_cell_mm=1e-4"),
          ("plate.mesh_flat_cell_mm", "max_triangles")),
-    Case("steps: engine.timestep_s=1e-30", "weak",
-         lambda t: ["bend", "--profile", "quick", "--set", "engine.timestep_s=1e-30", "--workspace", _ws(t)],
+    Case("steps: engine.timestep_s=1e-30", "weak", _run("bend", "engine.timestep_s=1e-30"),
          ("engine.timestep_s", "max_steps")),
-    Case("samples: sliding.sample_rate_Hz=1e9", "bad",
-         lambda t: ["simulate", "--profile", "quick", "--set", "sliding.sample_rate_Hz=1e9",
-                    "--workspace", _ws(t)],
+    Case("samples: sliding.sample_rate_Hz=1e9", "bad", _run("simulate", "sliding.sample_rate_Hz=1e9"),
          ("sliding.sample_rate_Hz", "max_samples")),
     Case("design runs: full factorial 9^5", "bad",
          lambda t: ["doe", "--dry-run", "--profile", "quick", "--set", "design.kind=full-factorial",
