@@ -46,7 +46,8 @@ def _root(
                                                           "LocalCluster on loopback)")] = None,
     dask_host: Annotated[str, typer.Option("--dask-host", help="interface a LocalCluster listens on "
                                                                   "(default loopback only)")] = "127.0.0.1",
-    dask_workers: Annotated[int, typer.Option("--dask-workers", help="LocalCluster workers (0: cores)")] = 0,
+    dask_workers: Annotated[int, typer.Option("--dask-workers", min=0, max=1024,
+                                                     help="LocalCluster workers (0: cores)")] = 0,
 ) -> None:
     """bionic: calibrate a bonded stalk, simulate sliding on bumped plates, design and optimise."""
     if executor not in ("local", "dask"):

@@ -25,6 +25,7 @@ def _one_line(capsys: pytest.CaptureFixture[str]) -> str:
 @pytest.mark.parametrize("argv, message", [
     (["bend", "--workers", "-5"], "error: bionic bend: Invalid value for '--workers'"),
     (["bend", "--workers", "x"], "error: bionic bend: Invalid value for '--workers'"),
+    (["--dask-workers", "-5", "bend"], "error: bionic: Invalid value for '--dask-workers'"),
     (["bend", "--no-such-option"], "error: bionic bend: No such option: --no-such-option"),
     (["no-such-command"], "error: bionic: No such command 'no-such-command'"),
 ])
