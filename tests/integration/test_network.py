@@ -18,7 +18,7 @@ import pytest
 
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import execute_folder, prepare_run
-from bionic.workflows.probe import probe_spec
+from bionic.kinds.probe import probe_spec
 
 pytestmark = pytest.mark.engine
 LISTEN = "0A"

@@ -13,7 +13,7 @@ from bionic.geometry.plate import plate_geometry, plate_mesh
 from bionic.geometry.stalk import build_stalk
 from bionic.study import PROFILES, load_study
 from bionic.study.limits import study_sizes
-from bionic.workflows.bending import bending_spec
+from bionic.kinds.bending import bending_spec
 
 
 @pytest.mark.parametrize("profile", PROFILES)

@@ -10,7 +10,7 @@ import pytest
 
 from bionic.app import main
 from bionic.errors import DataError
-from bionic.workflows.calibrate import check_calibration
+from bionic.calibration import check_calibration
 
 GOOD = {"EI_N_m2": 1.0, "GA_N": 2.0, "stalk": {}, "normal_stiffness_N_per_m3": 3.0,
         "tangential_stiffness_N_per_m3": 4.0}

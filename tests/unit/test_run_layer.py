@@ -33,7 +33,7 @@ from bionic.engine.run import (
     stop_all_engines,
 )
 from bionic.errors import EngineError, EngineInterrupted, EngineNotFound, EngineRunError, EngineTimeout
-from bionic.workflows.probe import probe_spec
+from bionic.kinds.probe import probe_spec
 
 FAKE = """#!{python}
 import os, signal, sys, time

@@ -9,8 +9,6 @@ import typer
 
 from bionic.commands.common import JsonOpt, ProfileOpt, SetOpt, StudyArg, console, emit
 from bionic.errors import StudyError
-from bionic.files import atomic_write_text
-from bionic.study import load_study, study_to_yaml
 
 ORDER = 90
 config_app = typer.Typer(help="Show the resolved study or write a commented study template.", no_args_is_help=True)
@@ -19,6 +17,8 @@ config_app = typer.Typer(help="Show the resolved study or write a commented stud
 @config_app.command("show")
 def show(study: StudyArg = None, set_: SetOpt = None, profile: ProfileOpt = None, json_: JsonOpt = False) -> None:
     """Print the resolved study (defaults <- profile <- file <- --set)."""
+    from bionic.study import load_study, study_to_yaml
+
     resolved = load_study(study, profile=profile, overrides=set_)
     emit(json_, resolved.model_dump(mode="json"), lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False))
 
@@ -32,6 +32,9 @@ def init(
     """Write a commented study template with every field, its unit and its source."""
     if path.is_dir():
         raise StudyError(f"{path}: is a folder; give the file to write, e.g. {path / 'study.yaml'}")
+    from bionic.files import atomic_write_text
+    from bionic.study import load_study, study_to_yaml
+
     if path.exists() and not force:
         raise StudyError(f"{path} exists; use --force to overwrite it")
     if not path.parent.is_dir():
