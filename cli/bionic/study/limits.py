@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any
 
 from bionic.errors import StudyError
 from bionic.study.base import Section, field
 
-if TYPE_CHECKING:
-    from bionic.study.model import Study
+#: a `bionic.study.model.Study` (not imported: the model imports this module)
+StudyLike = Any
 
 
 class LimitsSection(Section):
@@ -46,7 +46,7 @@ class Size:
     limit: str
 
 
-def _cause(study: "Study", dotted: str) -> str:
+def _cause(study: StudyLike, dotted: str) -> str:
     return f"{dotted} = {study.get(dotted):g}"
 
 
@@ -54,11 +54,11 @@ def _slices(length_mm: float, spacing_mm: float) -> float:
     return length_mm / spacing_mm + 1
 
 
-def _spheres_per_slice(study: "Study") -> int:
+def _spheres_per_slice(study: StudyLike) -> int:
     return study.stalk.strands + (1 if study.stalk.core_strand else 0)
 
 
-def _bonds_per_slice(study: "Study") -> int:
+def _bonds_per_slice(study: StudyLike) -> int:
     """Upper bound of the bonds of one slice (section_topology: chords, spokes, second chords,
     axial, two diagonals per face, core axial and ties)."""
     n = study.stalk.strands
@@ -74,7 +74,7 @@ def _hex_sites(length_mm: float, width_mm: float, pitch_mm: float, rows_along: s
     return (2.0 * n_rows + 1) * (2.0 * n_along + 1)
 
 
-def study_sizes(study: "Study") -> list[Size]:
+def study_sizes(study: StudyLike) -> list[Size]:
     """The derived sizes of a study that follow from its fields alone (no geometry built)."""
     st, bd, sl, pl, lim = study.stalk, study.bending, study.sliding, study.plate, "engine.limits."
     sizes: list[Size] = []
@@ -122,7 +122,7 @@ def study_sizes(study: "Study") -> list[Size]:
     return sizes
 
 
-def _design_runs(study: "Study") -> float:
+def _design_runs(study: StudyLike) -> float:
     """Runs of the design before any is built (pyDOE3 would allocate them all)."""
     ds = study.design
     k = len(ds.factors)
@@ -133,7 +133,7 @@ def _design_runs(study: "Study") -> float:
     return 2.0**k + 2 * k + ds.center_points
 
 
-def check_study_sizes(study: "Study") -> None:
+def check_study_sizes(study: StudyLike) -> None:
     """Refuse the first size above its limit (one line: field, count, limit to raise)."""
     for size in study_sizes(study):
         check_count(size.what, size.count, study.get(size.limit), size.limit, size.cause)
