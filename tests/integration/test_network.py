@@ -8,6 +8,7 @@ whose only interface is loopback is reachable through loopback only, so it count
 
 from __future__ import annotations
 
+import json
 import os
 import threading
 import time
@@ -90,7 +91,7 @@ def test_a_run_listens_on_loopback_only(engine: EngineProfile, tmp_path: Path, n
     assert "liggghts" in names  # the poll did see the engine running
     exposed = sorted(key for key, bad in seen.items() if bad)
     assert exposed == [], f"listening beyond loopback: {exposed} ({profile.network()})"
-    assert (folder / "done.json").exists()
+    assert json.loads((folder / "done.json").read_text())["engine"]["network"].startswith("none")
 
 
 def test_the_version_probe_leaves_nothing_in_the_callers_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

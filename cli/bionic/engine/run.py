@@ -433,7 +433,7 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
     _write_json(folder / DONE, {
         "hash": digest, "exit_code": code, "wall_time_s": wall, "engine_loop_time_s": loop_time,
         "engine": {"np": profile.np, "binary": profile.resolve_binary(), "version": params.get("engine_version"),
-                   "host": socket.gethostname()},
+                   "host": socket.gethostname(), "network": profile.network()},
         "warnings": (stdout_log.warnings if stdout_log else [])[:20],
         "outputs": {name: (folder / name).stat().st_size for name in params.get("outputs", [])},
         "finished": time.time(),
