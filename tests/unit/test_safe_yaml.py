@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from bionic.errors import StudyError
@@ -76,9 +77,14 @@ def test_no_silent_coercion(override: str, message: str) -> None:
         load_study(None, overrides=[override])
 
 
-def test_lists_for_tuples_and_ints_for_floats_are_still_accepted() -> None:
+def test_lossless_inputs_are_still_accepted() -> None:
     study = load_study(None, overrides=["bending.fit_force_fraction=[0.1, 0.8]", "stalk.outer_diameter_mm=6"])
     assert study.bending.fit_force_fraction == (0.1, 0.8) and study.stalk.outer_diameter_mm == 6.0
+    point = study.with_values({"stalk.strands": 4.0, "sliding.load_N": np.float64(0.4), "sliding.strokes": np.int64(3)})
+    assert (point.stalk.strands, point.sliding.load_N, point.sliding.strokes) == (4, 0.4, 3)
+    assert type(point.sliding.strokes) is int
+    with pytest.raises(StudyError, match="stalk.strands = 4.5: must be a valid integer"):
+        study.with_values({"stalk.strands": 4.5})
 
 
 def test_error_messages_show_a_short_excerpt_of_a_huge_value() -> None:

@@ -47,15 +47,21 @@ class Section(BaseModel):
 
     @model_validator(mode="before")
     @classmethod
-    def _lists_as_tuples(cls, data: Any) -> Any:
-        """YAML has no tuples: a list given for a tuple-typed field is taken as that tuple
-        (strict mode would refuse it); its items are still validated strictly."""
+    def _lossless_inputs(cls, data: Any) -> Any:
+        """Inputs strict mode would refuse although nothing is lost: a YAML list for a tuple
+        field (YAML has no tuples), a numpy scalar (design tables), an integral float for an
+        integer field (a design level 4.0 of `stalk.strands`).  Strings are never converted."""
         if not isinstance(data, dict):
             return data
         out = dict(data)
         for name, info in cls.model_fields.items():
-            if isinstance(out.get(name), list) and getattr(info.annotation, "__origin__", None) is tuple:
-                out[name] = tuple(out[name])
+            value = out.get(name)
+            if type(value).__module__ == "numpy" and hasattr(value, "item"):
+                value = out[name] = value.item()
+            if isinstance(value, list) and getattr(info.annotation, "__origin__", None) is tuple:
+                out[name] = tuple(value)
+            elif info.annotation is int and isinstance(value, float) and value.is_integer():
+                out[name] = int(value)
         return out
 
     @field_validator("*", mode="after")
