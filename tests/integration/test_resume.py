@@ -75,6 +75,7 @@ def test_ctrl_c_stops_the_engines_and_leaves_no_false_done(tmp_path: Path) -> No
             assert not (folder / "running.json").exists()
             if (folder / "failed.json").exists():  # ... as interrupted, not as an engine failure
                 assert json.loads((folder / "failed.json").read_text())["failure"] == "EngineInterrupted"
+                assert not list(folder.glob("restart_forced_*"))  # the engine's SIGTERM dump is removed
     assert not (workspace / "paper-default" / "steps" / "calibrate.json").exists()
 
 

@@ -327,6 +327,8 @@ def _record_interrupted(folder: Path, digest: str, proc: subprocess.Popen, start
     if proc.pid not in _STOPPED:
         return False
     _STOPPED.discard(proc.pid)
+    for leftover in folder.glob("restart_forced_*"):  # LIGGGHTS dumps a restart on SIGTERM; never used
+        leftover.unlink(missing_ok=True)
     _write_json(folder / FAILED, {"hash": digest, "failure": EngineInterrupted.__name__, "message": INTERRUPTED,
                                   "exit_code": proc.returncode, "error_line": None,
                                   "wall_time_s": time.time() - started, "log_tail": _tail(folder / STDOUT),
