@@ -296,17 +296,37 @@ def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600
     return _check_postconditions(folder, params, code, wall, timed_out, timeout_s, profile, accept)
 
 
-def _kill_group(proc: subprocess.Popen) -> None:
+def _kill_group(proc: subprocess.Popen, grace_s: float = 5.0) -> None:
+    """Stop the engine's whole process group (mpirun and its ranks): SIGTERM, then SIGKILL.
+
+    Returns once no process of the group is left (or after the grace periods): the launcher
+    exiting first does not mean its ranks have, and a run folder must not keep a live engine."""
     for sig in (signal.SIGTERM, signal.SIGKILL):
         try:
             os.killpg(proc.pid, sig)
         except ProcessLookupError:
             return
         try:
-            proc.wait(timeout=5)
-            return
+            proc.wait(timeout=grace_s)
         except subprocess.TimeoutExpired:
             continue
+        if _group_gone(proc.pid, grace_s):
+            return
+
+
+def _group_gone(pgid: int, within_s: float) -> bool:
+    """True once the process group `pgid` has no member left (polled for at most `within_s`)."""
+    deadline = time.monotonic() + within_s
+    while True:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        except PermissionError:
+            return False
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.02)
 
 
 def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall: float,
