@@ -31,7 +31,14 @@ PAPER_MEASURED_MASS_LOSS_MG: dict[str, tuple[float, float | None]] = {
     "optimum": (51.3, None),
 }
 
-_COLORS = {"smooth": "#1f77b4", "bumped": "#d62728", "optimum": "#d62728"}
+#: Okabe & Ito's colour-blind-safe palette (Nature Methods 8, 441 (2011)); smooth blue, bumped vermilion
+OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
+#: Paul Tol's "muted" qualitative palette: 9 colour-blind-safe colours, distinct in print
+TOL_MUTED = ("#332288", "#88CCEE", "#44AA99", "#117733", "#999933", "#DDCC77", "#CC6677", "#882255", "#AA4499")
+#: perceptually uniform colour map of the maps (light = more wear reads on paper and screen)
+MAP_CMAP = "viridis"
+_COLORS = {"smooth": OKABE_ITO[0], "bumped": OKABE_ITO[1], "optimum": OKABE_ITO[1], "measured": OKABE_ITO[2],
+           "simulated": "#7f7f7f"}
 
 
 def _require(frame: pd.DataFrame, columns: Iterable[str], what: str) -> None:
@@ -45,7 +52,14 @@ def _require(frame: pd.DataFrame, columns: Iterable[str], what: str) -> None:
 
 
 def _color(label: str, index: int) -> str:
-    return _COLORS.get(str(label).lower(), f"C{index % 10}")
+    return _COLORS.get(str(label).lower(), OKABE_ITO[(index + 2) % len(OKABE_ITO)])
+
+
+def panel_letters(axes: Sequence[Any], start: int = 0) -> None:
+    """Bold "(a)", "(b)" ... at the top left of each panel, outside the plot area, like the paper's."""
+    for i, ax in enumerate(axes):
+        ax.text(-0.02, 1.02, f"({chr(ord('a') + start + i)})", transform=ax.transAxes, ha="right", va="bottom",
+                fontsize=11, fontweight="bold")
 
 
 def _new(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.5)) -> tuple[Figure, Any]:
@@ -59,23 +73,52 @@ def _new(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.5))
 # --- stalk calibration ----------------------------------------------------------------------------
 
 
-def force_deflection_figure(curves: pd.DataFrame, title: str = "Three-point bending") -> Figure:
-    """Force-deflection curves, one line per run. Columns: run, deflection_mm, force_N."""
+def force_deflection_figure(curves: pd.DataFrame, title: str = "Three-point bending", *,
+                            target_stiffness_N_per_m: float | None = None, target_label: str = "target",
+                            highlight: str | None = None, legend_title: str | None = None) -> Figure:
+    """Force-deflection curves, one line per run. Columns: run, deflection_mm, force_N and
+    optionally label (the legend text; runs with the same label, e.g. centre replicates, share
+    one colour and one legend entry).
+
+    Up to 9 distinct labels get Paul Tol's muted colours, more a viridis ramp. The label
+    `highlight` (e.g. the verification run) is drawn black and thicker; `target_stiffness_N_per_m`
+    adds the line F = k x deflection of the target modulus, dashed.
+    """
     _require(curves, ("run", "deflection_mm", "force_N"), "force-deflection figure")
-    fig, axes = _new()
+    curves = curves.assign(label=curves["label"].astype(str) if "label" in curves.columns
+                           else curves["run"].astype(str))
+    fig, axes = _new(size=(7.5, 6.0))
     ax = axes[0, 0]
-    for i, (run, group) in enumerate(curves.groupby("run", sort=False)):
-        ax.plot(group["deflection_mm"], group["force_N"], color=f"C{i % 10}", lw=1.2, label=str(run))
-    ax.set_xlabel("midpoint deflection [mm]")
-    ax.set_ylabel("indenter force [N]")
+    others = [lab for lab in dict.fromkeys(curves["label"]) if lab != highlight]
+    if len(others) <= len(TOL_MUTED):
+        palette: dict[str, Any] = {lab: TOL_MUTED[i] for i, lab in enumerate(others)}
+    else:
+        from matplotlib import colormaps
+
+        ramp = colormaps["viridis"]
+        palette = {lab: ramp(i / max(1, len(others) - 1)) for i, lab in enumerate(others)}
+    legend: dict[str, Any] = {}
+    for _run, group in curves.groupby(curves["run"].astype(str), sort=False):
+        name = str(group["label"].iloc[0])
+        top = name == highlight
+        line, = ax.plot(group["deflection_mm"], group["force_N"], color="k" if top else palette[name],
+                        lw=2.0 if top else 1.3, zorder=3 if top else 2)
+        legend.setdefault(name, line)
+    if target_stiffness_N_per_m is not None and np.isfinite(target_stiffness_N_per_m):
+        xs = np.array([0.0, float(curves["deflection_mm"].max())])
+        legend[target_label], = ax.plot(xs, target_stiffness_N_per_m * xs * 1e-3, color="k", ls="--", lw=1.2,
+                                        zorder=4)
+    ax.set_xlabel("Midpoint deflection (mm)")
+    ax.set_ylabel("Indenter force (N)")
     ax.set_title(title)
-    if curves["run"].nunique() <= 15:
-        ax.legend(fontsize=8, title="run")
+    if len(legend) <= 16:
+        fig.legend(list(legend.values()), list(legend), fontsize=7, loc="outside lower center",
+                   ncol=1 if len(legend) <= 4 else 2, frameon=False, title=legend_title, title_fontsize=7)
     return fig
 
 
-def plot_force_deflection(curves: pd.DataFrame, path: Path, title: str = "Three-point bending") -> Path:
-    return save_figure(force_deflection_figure(curves, title), path)
+def plot_force_deflection(curves: pd.DataFrame, path: Path, title: str = "Three-point bending", **kwargs: Any) -> Path:
+    return save_figure(force_deflection_figure(curves, title, **kwargs), path)
 
 
 def response_contour_figure(
@@ -138,13 +181,14 @@ def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
         axes[0, 0].plot(frame["time_s"], frame["normal_force_N"], color=color, lw=0.8,
                         label=f"{label} (mean {mean:.4g} N)")
         axes[1, 0].plot(frame["time_s"], frame["displacement_mm"], color=color, lw=0.8, label=str(label))
-    axes[0, 0].set_ylabel("normal force on the plate [N]")
-    axes[0, 0].set_title("Normal contact force")
-    axes[1, 0].set_ylabel("stalk normal displacement [mm]")
-    axes[1, 0].set_xlabel("time [s]")
-    axes[1, 0].set_title("Stalk vibration normal to the plate")
+    axes[0, 0].set_ylabel("Normal force (N)")
+    axes[0, 0].set_title("Normal contact force of the plate on the stalk", fontsize=10)
+    axes[1, 0].set_ylabel("Normal displacement (mm)")
+    axes[1, 0].set_xlabel("Time from the start of the steady window (s)")
+    axes[1, 0].set_title("Stalk vibration normal to the plate", fontsize=10)
     for ax in axes[:, 0]:
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper right", frameon=False)
+    panel_letters(axes[:, 0])
     return fig
 
 
@@ -189,10 +233,35 @@ def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float],
 SPECTRUM_PAD = SPECTRUM_ZERO_PAD
 
 
+#: a spectral maximum is called a peak only if it is this many times the spectrum's median over
+#: the plotted band (the noise level) ...
+PEAK_OVER_NOISE = 10.0
+#: ... and at least this large [mm]: 1 nm, far above round-off (a smooth plate's 1e-16 mm) and
+#: far below any vibration a reader would look at
+PEAK_FLOOR_MM = 1e-6
+
+
+def spectral_peak(freq: np.ndarray, amp: np.ndarray, max_frequency_Hz: float | None = None,
+                  floor: float = PEAK_FLOOR_MM) -> tuple[float, float] | None:
+    """(frequency, amplitude) of the highest maximum above 0 Hz within the band, if it stands out
+    of the noise: amplitude >= PEAK_OVER_NOISE x the band's median amplitude and >= `floor`;
+    None for a spectrum of noise (nothing is labelled a peak then)."""
+    band = (freq > 0) & ((freq <= max_frequency_Hz) if max_frequency_Hz else True)
+    if band.sum() < 3:
+        return None
+    f, a = freq[band], amp[band]
+    i = int(np.argmax(a))
+    noise = float(np.median(a))
+    if not (a[i] >= floor and a[i] >= PEAK_OVER_NOISE * noise):
+        return None
+    return float(f[i]), float(a[i])
+
+
 def spectrum_figure(series: Mapping[str, pd.DataFrame], column: str = "displacement_mm",
                     unit: str = "mm", max_frequency_Hz: float | None = None, title: str | None = None) -> Figure:
     """Amplitude spectrum of one column (default: the stalk's normal displacement) per case,
-    zero-padded like the metric so the labelled peak is the metric's frequency."""
+    zero-padded like the metric so the labelled peak is the metric's frequency. A case's legend
+    names its peak only if `spectral_peak` finds one (else "no peak above the noise")."""
     if not series:
         raise DataError("spectrum figure: no series given")
     fig, axes = _new()
@@ -200,15 +269,19 @@ def spectrum_figure(series: Mapping[str, pd.DataFrame], column: str = "displacem
     for i, (label, frame) in enumerate(series.items()):
         _require(frame, ("time_s", column), f"spectrum '{label}'")
         freq, amp = amplitude_spectrum(frame["time_s"].to_numpy(), frame[column].to_numpy(), pad=SPECTRUM_PAD)
-        peak = int(np.argmax(amp[1:]) + 1) if amp.size > 1 else 0
-        ax.plot(freq, amp, color=_color(label, i), lw=0.9,
-                label=f"{label} (peak {amp[peak]:.3g} {unit} at {freq[peak]:.4g} Hz)")
+        peak = spectral_peak(freq, amp, max_frequency_Hz)
+        color = _color(label, i)
+        text = (f"{label}: peak {peak[1]:.3g} {unit} at {peak[0]:.4g} Hz" if peak
+                else f"{label}: no peak above the noise (max {amp[1:].max():.2g} {unit})")
+        ax.plot(freq, amp, color=color, lw=1.0, label=text)
+        if peak:
+            ax.plot([peak[0]], [peak[1]], "v", color=color, ms=6)
     if max_frequency_Hz:
         ax.set_xlim(0, max_frequency_Hz)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"amplitude [{unit}]")
-    ax.set_title(title or f"Amplitude spectrum of {column}")
-    ax.legend(fontsize=8)
+    ax.set_xlabel("Frequency (Hz)")
+    ax.set_ylabel(f"Amplitude ({unit})")
+    ax.set_title(title or f"Amplitude spectrum of {column}", fontsize=10)
+    ax.legend(fontsize=8, frameon=False)
     return fig
 
 
@@ -228,7 +301,7 @@ def measured_mass_loss_table() -> pd.DataFrame:
 
 
 def wear_bars_figure(simulated: pd.DataFrame, measured: pd.DataFrame | None = None, *,
-                     volume_label: str = "Archard wear volume [mm³]") -> Figure:
+                     volume_label: str = "Archard wear volume (mm³)") -> Figure:
     """Paper Fig. 12: Archard wear volume (simulated) and mass loss (simulated next to measured).
 
     `simulated`: columns case, archard_volume_mm3 and optionally mass_loss_mg. `measured`:
@@ -246,26 +319,29 @@ def wear_bars_figure(simulated: pd.DataFrame, measured: pd.DataFrame | None = No
     bars = axes[0, 0].bar(xs, vol, color=[_color(c, i) for i, c in enumerate(cases)], width=0.6)
     axes[0, 0].bar_label(bars, fmt="%.3g", fontsize=8)
     axes[0, 0].set_ylabel(volume_label)
-    axes[0, 0].set_title("Simulated wear volume (Archard)")
+    axes[0, 0].set_title("Simulated wear volume (Archard)", fontsize=10)
     width = 0.38
     ax = axes[0, 1]
     if "mass_loss_mg" in sim.columns:
         sim_mass = [float(sim["mass_loss_mg"].get(c, np.nan)) for c in cases]
-        b1 = ax.bar(xs - width / 2, sim_mass, width, color="#7f7f7f", label="simulated")
+        b1 = ax.bar(xs - width / 2, sim_mass, width, color=_COLORS["simulated"], label="simulated")
         ax.bar_label(b1, fmt="%.3g", fontsize=8)
     meas = measured.set_index("case")
     mean = [float(meas["mass_loss_mg"].get(c, np.nan)) for c in cases]
     std = ([float(meas["mass_loss_std_mg"].get(c, np.nan)) for c in cases]
            if "mass_loss_std_mg" in meas.columns else [np.nan] * len(cases))
     err = np.nan_to_num(np.asarray(std, float), nan=0.0)
-    b2 = ax.bar(xs + width / 2, mean, width, yerr=err, capsize=4, color="#2ca02c", label="measured")
+    b2 = ax.bar(xs + width / 2, mean, width, yerr=err, capsize=4, color=_COLORS["measured"],
+                label="measured (paper 3.3)")
     ax.bar_label(b2, labels=[_measured_label(m, s) for m, s in zip(mean, std)], fontsize=8, padding=2)
-    ax.set_ylabel("mass loss [mg]")
-    ax.set_title("Mass loss: simulated vs measured")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("Mass loss (mg)")
+    ax.set_title("Mass loss: simulated vs measured", fontsize=10)
+    ax.legend(fontsize=8, frameon=False)
     for a in axes[0]:
         a.set_xticks(xs, cases)
-        a.set_xlabel("plate")
+        a.set_xlabel("Plate")
+        a.margins(y=0.15)
+    panel_letters(axes[0])
     return fig
 
 
@@ -298,7 +374,7 @@ def wear_map_figure(points_mm: np.ndarray, triangles: np.ndarray, values: np.nda
     box = extent_mm or (pts[:, 0].min(), pts[:, 0].max(), pts[:, 1].min(), pts[:, 1].max())
     fig, axes = _new(size=_map_size(box))
     ax = axes[0, 0]
-    polys = PolyCollection(pts[tri][:, :, :2], array=vals, cmap="inferno", edgecolors="face", linewidths=0.3)
+    polys = PolyCollection(pts[tri][:, :, :2], array=vals, cmap=MAP_CMAP, edgecolors="face", linewidths=0.3)
     ax.add_collection(polys)
     ax.autoscale_view()
     _finish_top_view(fig, ax, polys, label, title, extent_mm)
@@ -314,8 +390,8 @@ def _finish_top_view(fig: Figure, ax: Any, mappable: Any, label: str, title: str
         ax.set_ylim(extent_mm[2], extent_mm[3])
     ax.set_aspect("equal")
     fig.colorbar(mappable, ax=ax, label=label)
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
     ax.set_title(title)
 
 
@@ -331,26 +407,131 @@ def plot_wear_map(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarr
     return save_figure(wear_map_figure(points_mm, triangles, values, **kwargs), path)
 
 
+#: bin edge of the rasterised wear maps [mm]: finer than a bump's contact cap, coarser than the
+#: flat plate's triangles are fine, so neither a triangle checkerboard nor empty bins show
+WEAR_BIN_MM = 0.25
+#: Gaussian smoothing of the wear maps [mm]: the engine attributes each contact to one facet, so
+#: the per-triangle depth carries the mesh's pattern (a checkerboard on the flat plate); a
+#: volume-conserving blur at about the flat plate's facet size shows the worn area instead
+WEAR_SMOOTH_MM = 0.35
+
+
+def rasterise_wear(vectors_mm: np.ndarray, volume: np.ndarray, extent_mm: Sequence[float],
+                   bin_mm: float = WEAR_BIN_MM) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-triangle wear volumes spread evenly over their triangles (top view) and summed on a
+    square grid: returns (x edges, y edges, volume per bin area (ny, nx)), the wear depth
+    averaged over each bin. The total is conserved (every triangle's volume lands in the grid
+    if the triangle lies inside `extent_mm`): each worn triangle is split into k^2 equal
+    sub-triangles (k from its size over the bin) whose centroids carry volume / k^2."""
+    tri = np.asarray(vectors_mm, float)[:, :, :2]
+    vol = np.asarray(volume, float)
+    if tri.shape[0] != vol.shape[0]:
+        raise DataError(f"wear raster: {vol.size} values for {tri.shape[0]} triangles")
+    x0, x1, y0, y1 = (float(v) for v in extent_mm)
+    xe = np.arange(x0, x1 + bin_mm, bin_mm)
+    ye = np.arange(y0, y1 + bin_mm, bin_mm)
+    total = np.zeros((ye.size - 1, xe.size - 1))
+    worn = np.flatnonzero(vol > 0)
+    for i in worn:
+        a, b, c = tri[i]
+        size = max(np.linalg.norm(b - a), np.linalg.norm(c - a), np.linalg.norm(c - b))
+        k = int(min(40, max(1, np.ceil(3.0 * size / bin_mm))))
+        u, v = [], []
+        for p_ in range(k):
+            for q in range(k - p_):
+                u.append((p_ + 1 / 3) / k)
+                v.append((q + 1 / 3) / k)
+                if p_ + q < k - 1:
+                    u.append((p_ + 2 / 3) / k)
+                    v.append((q + 2 / 3) / k)
+        uu, vv = np.array(u), np.array(v)
+        pts = a + np.outer(uu, b - a) + np.outer(vv, c - a)
+        h, _, _ = np.histogram2d(pts[:, 1], pts[:, 0], bins=(ye, xe), weights=np.full(uu.size, vol[i] / uu.size))
+        total += h
+    return xe, ye, total / (bin_mm * bin_mm)
+
+
+def wear_maps_figure(panels: Sequence[Mapping[str, Any]], *, label: str, extent_mm: Sequence[float],
+                     bin_mm: float = WEAR_BIN_MM, smooth_mm: float = WEAR_SMOOTH_MM) -> Figure:
+    """The plates' top views side by side on one colour scale: each panel a mapping with
+    title, vectors_mm (triangle corners), volume (per triangle, in the unit of `label` x mm^2,
+    e.g. um mm^2 for a depth in um) and optionally bumps (x_mm, y_mm, diameter_mm: drawn as
+    outlines). Bins without wear are left white; one colour scale for all panels (perceptual
+    viridis, square-root stretched so a shallow wide strip and deep bump caps both show).
+    The raster is smoothed by a Gaussian of `smooth_mm` (the engine's facet pattern)."""
+    from matplotlib.colors import PowerNorm
+    from matplotlib.patches import Circle
+
+    if not panels:
+        raise DataError("wear maps: no plates given")
+    from scipy.ndimage import gaussian_filter
+
+    rasters = []
+    for p in panels:
+        xe, ye, depth = rasterise_wear(p["vectors_mm"], p["volume"], extent_mm, bin_mm)
+        if smooth_mm > 0:
+            depth = gaussian_filter(depth, sigma=smooth_mm / bin_mm, mode="constant", truncate=2.5)
+        rasters.append((xe, ye, depth))
+    worn = np.concatenate([r[2][r[2] > 0] for r in rasters])
+    box = tuple(float(v) for v in extent_mm)
+    width = 9.0
+    aspect = (box[3] - box[2]) / (box[1] - box[0])
+    height = min(9.0, len(panels) * (0.72 * width * aspect + 0.45) + 0.7)
+    fig = Figure(figsize=(width, height), layout="constrained")
+    axes = fig.subplots(len(panels), 1, squeeze=False, sharex=True, sharey=True)[:, 0]
+    norm = None
+    if worn.size:
+        top = float(worn.max())
+        norm = PowerNorm(gamma=0.5, vmin=0.0, vmax=top)
+    mesh = None
+    for ax, panel, (xe, ye, depth) in zip(axes, panels, rasters):
+        if norm is not None:  # white below 0.5 % of the deepest bin (the blur's far tail)
+            shown = np.ma.masked_where(depth < 5e-3 * norm.vmax, depth)
+            mesh = ax.pcolormesh(xe, ye, shown, cmap=MAP_CMAP, norm=norm, shading="flat", rasterized=True)
+        for x, y, d in panel.get("bumps", ()) or ():
+            ax.add_patch(Circle((x, y), d / 2, fill=False, ec="0.35", lw=0.6))
+        ax.set_xlim(box[0], box[1])
+        ax.set_ylim(box[2], box[3])
+        ax.set_aspect("equal")
+        ax.set_title(str(panel.get("title", "")), fontsize=10, loc="left", x=0.04)
+        ax.set_ylabel("y (mm)")
+        ax.set_facecolor("white")
+    axes[-1].set_xlabel("x (mm): sliding direction")
+    if mesh is not None:
+        fig.colorbar(mesh, ax=list(axes), label=label, shrink=0.9)
+    panel_letters(axes)
+    return fig
+
+
+def plot_wear_maps(panels: Sequence[Mapping[str, Any]], path: Path, **kwargs: Any) -> Path:
+    return save_figure(wear_maps_figure(panels, **kwargs), path)
+
+
 def bump_map_figure(bumps: pd.DataFrame, value: str, *, label: str, diameter_mm: float | None = None,
                     title: str = "Wear per bump", extent_mm: tuple[float, float, float, float] | None = None) -> Figure:
-    """Top view of the bump centres (columns x_mm, y_mm) coloured by one per-bump column."""
+    """Top view of the bump centres (columns x_mm, y_mm) coloured by one per-bump column; with a
+    diameter the bumps are true-size discs, every bump outlined and unworn ones (value 0) left
+    white, so a reader sees which bumps the stalk touched."""
+    from matplotlib.colors import Normalize
+    from matplotlib.patches import Circle
+
     _require(bumps, ("x_mm", "y_mm", value), "bump map")
     r = (diameter_mm or 0.0) / 2
     box = extent_mm or (bumps["x_mm"].min() - r, bumps["x_mm"].max() + r, bumps["y_mm"].min() - r, bumps["y_mm"].max() + r)
     fig, axes = _new(size=_map_size(box))
     ax = axes[0, 0]
-    size = 30.0 if diameter_mm is None else None
-    scatter = ax.scatter(bumps["x_mm"], bumps["y_mm"], c=bumps[value], cmap="inferno", s=size or 30.0,
-                         edgecolors="k", linewidths=0.3)
+    vals = bumps[value].to_numpy(dtype=float)
+    worn = vals > 0
+    norm = Normalize(vmin=0.0, vmax=float(vals.max()) if worn.any() else 1.0)
+    scatter = ax.scatter(bumps["x_mm"], bumps["y_mm"], c=vals, cmap=MAP_CMAP, norm=norm, s=30.0,
+                         edgecolors="0.3", linewidths=0.5)
     if diameter_mm is not None:  # draw true-size discs
-        from matplotlib.patches import Circle
-
         scatter.set_visible(False)
-        norm = scatter.norm
-        for x, y, v in zip(bumps["x_mm"], bumps["y_mm"], bumps[value]):
-            ax.add_patch(Circle((x, y), diameter_mm / 2, color=scatter.cmap(norm(v))))
+        for x, y, v, w in zip(bumps["x_mm"], bumps["y_mm"], vals, worn):
+            ax.add_patch(Circle((x, y), diameter_mm / 2, fc=scatter.cmap(norm(v)) if w else "white", ec="0.3", lw=0.6))
         ax.autoscale_view()
     _finish_top_view(fig, ax, scatter, label, title, extent_mm)
+    ax.grid(False)
     return fig
 
 

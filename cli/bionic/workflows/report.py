@@ -32,6 +32,8 @@ from bionic.errors import BionicError, DataError
 from bionic.report import figures as fg
 from bionic.report import paper as paper_table
 from bionic.report import sources as src
+from bionic.report import tables as tb
+from bionic.report.output import FigureOptions
 from bionic.files import atomic_write_bytes, json_plain, write_csv
 from bionic.report.html import Item, Section, write_html
 from bionic.report.vtk import write_plate_vtk
@@ -50,7 +52,6 @@ REPORT_DIR = "report"
 REPORT_HTML = "report.html"
 HERTZ_DIR = "hertz"
 RECONCILE_DIR = "reconcile"
-SECONDS_PER_HOUR = 3600.0
 _PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 #: what each section is built from, relative to the study folder (the producers' own names)
@@ -72,15 +73,6 @@ SOURCES: dict[str, tuple[str, ...]] = {
                                                                rec_flow.ROWS_CSV, rec_flow.CANDIDATES_CSV,
                                                                rec_flow.PLOT_PNG)),
 }
-
-#: headline sliding metrics compared side by side (sliding_runs.csv)
-COMPARED_METRICS = ("normal_force_total_mean_N", "normal_force_per_contact_mean_N", "normal_force_per_patch_mean_N",
-                    "contacts_mean", "contact_patches_mean", "contact_time_fraction", "normal_force_std_N",
-                    "normal_force_max_N", "friction_force_mean_N", "friction_coefficient", "sliding_distance_m",
-                    "vibration_amplitude_m", "vibration_frequency_Hz", "archard_volume_m3", "archard_expected_m3",
-                    "mass_loss_mg", "load_N", "stalk_weight_N", "n_bumps", "bump_diameter_m", "bump_pitch_m",
-                    "steady_time_s", "seed")
-
 
 @dataclass
 class ReportResult:
@@ -109,8 +101,10 @@ class ReportResult:
 class _Builder:
     """Collects the report's files in a staging folder and the sections that show them."""
 
-    def __init__(self, study: Study, study_dir: Path, staging: Path, command_args: str) -> None:
+    def __init__(self, study: Study, study_dir: Path, staging: Path, command_args: str,
+                 options: FigureOptions) -> None:
         self.study = study
+        self.options = options
         self.study_dir = Path(study_dir)
         self.staging = staging
         self.args = command_args
@@ -152,9 +146,11 @@ class _Builder:
         self.files.append(name)
         return name
 
-    def figure(self, writer: Callable[..., Path], name: str, *args: Any, **kwargs: Any) -> str:
-        writer(*args, self.staging / name, **kwargs)
-        self.files.append(name)
+    def figure(self, build: Callable[..., Any], name: str, *args: Any, **kwargs: Any) -> str:
+        """Draw a figure (`build` returns a matplotlib Figure) and save it in every requested
+        format (`--format`, `--dpi`); returns the PNG's name (the page shows the PNG)."""
+        for written in self.options.save(build(*args, **kwargs), self.staging / name):
+            self.files.append(written.name)
         return name
 
     # ------------------------------------------------------------------ inputs
@@ -194,16 +190,28 @@ class _Builder:
                     self.cmd("bionic calibrate"))
         failed = src.read_json_file(self.study_dir / cal_flow.FAILED_JSON)
         summary = self.calibration or failed
-        shown = [self.copy(cal_flow.CURVES_PNG, "calibration_force_deflection.png"),
-                 self.copy(cal_flow.SURFACE_PNG, "calibration_surface.png")]
+        design = src.read_csv_file(self.study_dir / cal_flow.DESIGN_CSV)
+        curves, target, target_text = tb.calibration_curves(self.study_dir, design, summary)
+        if len(curves):
+            self.figure(fg.force_deflection_figure, "calibration_force_deflection.png", curves,
+                        "Three-point bending: calibration design and verification", target_stiffness_N_per_m=target,
+                        target_label=target_text, legend_title="bond stiffnesses k_n, k_t (10¹² N/m³)",
+                        highlight=str(curves["label"].iloc[-1])
+                        if (curves["run"] == "verification").any() else None)
+            shown = [True]
+        else:
+            shown = [self.copy(cal_flow.CURVES_PNG, "calibration_force_deflection.png")]
+        shown.append(self.copy(cal_flow.SURFACE_PNG, "calibration_surface.png"))
         if shown[0]:
             s.items.append(Item("calibration_force_deflection.png",
-                                "Three-point bending of the design runs and the verification run"))
+                                "Three-point bending of the design runs (legend: bond stiffnesses and the measured "
+                                "equivalent modulus; centre replicates share a colour), the verification run (black) "
+                                "and the target modulus' line (dashed)"))
         if shown[1]:
             s.items.append(Item("calibration_surface.png", "E_eq response surface over the bond stiffnesses, "
                                 "design points, solution (star) and the target iso-line"))
         if summary:
-            s.items.append(Item(self.csv(_calibration_summary(summary), "calibration_summary.csv"),
+            s.items.append(Item(self.csv(tb.calibration_summary(summary), "calibration_summary.csv"),
                                 "calibration and verification"))
             if summary.get("identifiability"):
                 s.notes.append(str(summary["identifiability"]))
@@ -232,17 +240,20 @@ class _Builder:
             s.notes.append(f"bumped: {choice.reason_bumped}")
         if choice.differences:
             s.notes.append("the two runs differ in settings: " + "; ".join(choice.differences))
-        series = {case: fig9_frame(run) for case, run in runs}
+        series = {case: tb.fig9_frame(run) for case, run in runs}
         if series:
-            self.figure(fg.plot_sliding_time_series, "sliding_time_series.png", series)
+            self.figure(fg.sliding_time_series_figure, "sliding_time_series.png", series)
             s.items.append(Item("sliding_time_series.png", "Fig. 9: (a) normal force of the bottom on the stalk, "
                                 "(b) the tracked sphere's height about its linear trend, steady window"))
-            limit = _spectrum_limit([run for _, run in runs], series)
-            self.figure(fg.plot_spectrum, "sliding_spectrum.png", series, max_frequency_Hz=limit,
+            limit = tb.spectrum_limit([run for _, run in runs], series)
+            self.figure(fg.spectrum_figure, "sliding_spectrum.png", series, max_frequency_Hz=limit,
                         title="Amplitude spectrum of the stalk's normal displacement (Hann window)")
-            s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in (b), zero-padded "
-                                f"{fg.SPECTRUM_PAD} x "
-                                "(interpolated between bins, as for vibration_frequency_Hz)"))
+            s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in "
+                                f"Fig. 9b, zero-padded {fg.SPECTRUM_PAD} x (interpolated between bins, as for the "
+                                "dominant vibration frequency). A maximum is called a peak (triangle) only if it is "
+                                f"at least {fg.PEAK_OVER_NOISE:g} x the median amplitude of the plotted band and at "
+                                f"least {fg.PEAK_FLOOR_MM * 1e6:g} nm; otherwise the legend says 'no peak above the "
+                                "noise'"))
             table = pd.concat([f.assign(case=c) for c, f in series.items()], ignore_index=True)
             s.items.append(Item(self.csv(table[["case", "time_s", "normal_force_N", "displacement_mm"]],
                                          "sliding_time_series.csv"), "the plotted time series", inline=False))
@@ -253,7 +264,7 @@ class _Builder:
                 spectra.append(pd.DataFrame({"case": c, "frequency_Hz": freq, "amplitude_mm": amp}))
             s.items.append(Item(self.csv(pd.concat(spectra, ignore_index=True), "sliding_spectrum.csv"),
                                 "the plotted spectra", inline=False))
-            s.items.append(Item(self.csv(compare_runs(choice), "sliding_runs.csv"),
+            s.items.append(Item(self.csv(tb.compare_runs(choice), "sliding_runs.csv"),
                                 "metrics of the runs shown (steady-window averages, metrics.json)"))
         for case, run in runs:
             self.headline[f"{case}_run"] = str(run.folder)
@@ -304,7 +315,7 @@ class _Builder:
             s.items.append(Item("fit_report.txt", "the whole printed analysis (bionic optimize)", inline=False))
         if self.results is not None:
             self.copy(doe_flow.RESULTS_CSV, "design_results.csv")
-            s.items.append(Item(self.csv(_design_points(self.results, self.study, self.response),
+            s.items.append(Item(self.csv(tb.design_points(self.results, self.study, self.response),
                                          "design_points.csv"), "design points and their response"))
             s.items.append(Item("design_results.csv", "every metric of every design run (results.csv)", inline=False))
         else:
@@ -321,12 +332,12 @@ class _Builder:
             return s
         opt = self.optimum
         ramps, desirability = optimum_ramps(opt, self.results, self.study)
-        self.figure(fg.plot_optimum_ramps, "optimum.png", ramps, desirability=desirability,
+        self.figure(fg.optimum_ramps_figure, "optimum.png", ramps, desirability=desirability,
                     title=f"Optimum ({opt.get('goal')}) of {opt.get('response')}")
         s.items.append(Item("optimum.png", "Fig. 11: factor values at the optimum within the design range, "
                             "predicted response on its desirability ramp with the 95 % prediction interval, "
                             "smooth plate dashed"))
-        s.items.append(Item(self.csv(optimum_table(opt), "optimum.csv"), "the optimum"))
+        s.items.append(Item(self.csv(tb.optimum_table(opt), "optimum.csv"), "the optimum"))
         if opt.get("on_edge") and not any("edge" in str(n) for n in opt.get("notes", []) or []):
             s.notes.append("the optimum lies on the edge of the design region ("
                            + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
@@ -353,16 +364,27 @@ class _Builder:
             s.todo.append(f"Not run yet: sliding runs. Produce with {self.cmd('bionic doe')} "
                           f"(or {self.cmd('bionic simulate')} --plate smooth / --plate bumped).")
             return s
-        table = wear_table(runs)
+        table = tb.wear_table(runs)
         s.items.append(Item(self.csv(table, "wear.csv"), "simulated wear of the runs shown"))
         duration = float(table["test_duration_h"].iloc[0])
-        self.figure(fg.plot_wear_bars, "wear_bars.png", table, measured=_measured(),
-                    volume_label=f"Archard volume over {duration:g} h [mm³]")
+        self.figure(fg.wear_bars_figure, "wear_bars.png", table, measured=tb.measured(),
+                    volume_label=f"Archard volume over {duration:g} h (mm³)")
         s.items.insert(0, Item("wear_bars.png", f"Fig. 12: Archard volume and mass loss over the test duration "
                                                 f"({duration:g} h), simulated next to the paper's measurement "
                                                 f"(3.3; bumped = the optimised plate there)"))
+        panels: list[dict[str, Any]] = []
         for case, run in runs:
-            s.items += self._wear_maps(case, run, s)
+            s.items += self._wear_maps(case, run, s, panels)
+        if panels:
+            extent = tb.union_extent([p.pop("extent") for p in panels])
+            self.figure(fg.wear_maps_figure, "wear_map.png", panels, extent_mm=extent,
+                        label=f"Archard depth over {duration:g} h (µm), square-root scale")
+            s.items.insert(1, Item("wear_map.png", "Plate wear seen from above, smooth and bumped on one colour scale: "
+                                   "the per-triangle Archard depth over the test duration averaged over "
+                                   f"{fg.WEAR_BIN_MM:g} mm bins (each triangle's volume spread over its area) and smoothed "
+                                   f"by a Gaussian of {fg.WEAR_SMOOTH_MM:g} mm (the engine assigns each contact to one "
+                                   "facet, which otherwise shows as the mesh's pattern); white: no wear; bump outlines "
+                                   "grey; zoomed to the worn region + 3 mm"))
         s.notes.append("VTK: the plate's top surface (plate.stl of the run) as POLYDATA in metres with per-triangle "
                        "CELL_DATA: archard_depth_m / archard_volume_m3 (simulated time), archard_depth_test_m "
                        "(over the test duration), contact_time_s, finnie_integral_N_m, body (0 flat, k bump k-1) "
@@ -377,22 +399,21 @@ class _Builder:
         s.status = "done" if len(runs) == 2 else "partial"
         return s
 
-    def _wear_maps(self, case: str, run: src.SlidingRun, s: Section) -> list[Item]:
+    def _wear_maps(self, case: str, run: src.SlidingRun, s: Section, panels: list[dict[str, Any]]) -> list[Item]:
         items: list[Item] = []
-        plate = plate_wear(run)
+        plate = tb.plate_wear(run)
         if plate is None:
             s.notes.append(f"{case}: no plate.stl / {sl_flow.WEAR_TRIANGLES_CSV} in {run.folder.name}; no wear map")
             return items
         vectors_m, wear = plate
-        scale = _test_scale(run.metrics)
+        scale = tb.duration_scale(run.metrics)
         depth_um = wear["archard_depth_m"].to_numpy() * scale * 1e6
-        points, tris = _mesh(vectors_m)
-        extent = _worn_extent(wear, depth_um, vectors_m)
-        name = f"wear_map_{case}.png"
-        self.figure(fg.plot_wear_map, name, points * 1e3, tris, depth_um,
-                    label=f"Archard depth over {run.metrics.get('test_duration_h', 0):g} h [µm]",
-                    title=f"{case}: wear per triangle (zoomed to the worn strip)", extent_mm=extent)
-        items.append(Item(name, f"{case}: per-triangle Archard depth over the test duration ({run.describe()})"))
+        extent = tb.worn_extent(wear, depth_um, vectors_m)
+        panel: dict[str, Any] = {"title": f"{case}: {run.describe()}", "vectors_mm": vectors_m * 1e3,
+                                 "volume": depth_um * wear["area_m2"].to_numpy() * 1e6 if "area_m2" in wear.columns
+                                 else depth_um * tb.triangle_areas_mm2(vectors_m * 1e3),
+                                 "extent": extent or tb.plate_extent(vectors_m), "bumps": []}
+        panels.append(panel)
         bodies = src.read_csv_file(run.folder / sl_flow.WEAR_BODIES_CSV)
         cell = {"archard_depth_m": wear["archard_depth_m"].to_numpy(), "archard_depth_test_m": depth_um * 1e-6,
                 "archard_volume_m3": wear["archard_volume_m3"].to_numpy(),
@@ -404,6 +425,8 @@ class _Builder:
             cell["body_archard_volume_m3"] = wear["body"].map(per_body).fillna(0.0).to_numpy(dtype=float)
             bumps = bodies[bodies["body"] > 0]
             if len(bumps) and run.metrics.get("bump_diameter_m", 0.0) > 0:
+                panel["bumps"] = [(x * 1e3, y * 1e3, float(run.metrics["bump_diameter_m"]) * 1e3)
+                                  for x, y in zip(bumps["x_m"], bumps["y_m"])]
                 frame = pd.DataFrame({"bump": bumps["body"].to_numpy() - 1, "x_mm": bumps["x_m"].to_numpy() * 1e3,
                                       "y_mm": bumps["y_m"].to_numpy() * 1e3,
                                       "archard_volume_m3": bumps["archard_volume_m3"].to_numpy(),
@@ -416,10 +439,11 @@ class _Builder:
                 extent_b = (box["x_mm"].min() - d_mm, box["x_mm"].max() + d_mm,
                             box["y_mm"].min() - d_mm, box["y_mm"].max() + d_mm)
                 bname = f"bump_wear_{case}.png"
-                self.figure(fg.plot_bump_map, bname, frame, "archard_volume_test_mm3",
-                            label=f"Archard volume over {run.metrics.get('test_duration_h', 0):g} h [mm³]",
+                self.figure(fg.bump_map_figure, bname, frame, "archard_volume_test_mm3",
+                            label=f"Archard volume over {run.metrics.get('test_duration_h', 0):g} h (mm³)",
                             diameter_mm=d_mm, title=f"{case}: wear per bump", extent_mm=extent_b)
-                items.append(Item(bname, f"{case}: Archard volume of each bump (true-size discs)"))
+                items.append(Item(bname, f"{case}: Archard volume of each bump over the test duration (true-size "
+                                         "discs, outlined; white: not touched)"))
                 items.append(Item(self.csv(frame, f"wear_bumps_{case}.csv"), f"{case}: wear per bump", inline=False))
         vtk_name = f"plate_wear_{case}.vtk"
         write_plate_vtk(self.staging / vtk_name, vectors_m, cell, title=f"bionic plate wear {case} {run.folder.name}")
@@ -430,13 +454,16 @@ class _Builder:
 
     def hertz_section(self) -> Section:
         s = Section("hertz", "Hertz contact analysis (Fig. 7)", self.cmd("bionic hertz"))
-        shown = [self.copy(f"{HERTZ_DIR}/{hertz_flow.PNG_NAME}", "hertz.png"),
+        table = src.read_csv_file(self.study_dir / HERTZ_DIR / hertz_flow.CSV_NAME)
+        if table is not None:  # redrawn from the table: every format and dpi of the report
+            self.figure(fg.hertz_figure, "hertz.png", table, hertz_flow.PAPER_FIG7)
+        shown = [table is not None or self.copy(f"{HERTZ_DIR}/{hertz_flow.PNG_NAME}", "hertz.png"),
                  self.copy(f"{HERTZ_DIR}/{hertz_flow.CSV_NAME}", "hertz.csv"),
                  self.copy(f"{HERTZ_DIR}/{hertz_flow.JSON_NAME}", "hertz.json")]
         if shown[0]:
             s.items.append(Item("hertz.png", "Fig. 7: contact area and peak pressure vs bump radius, grain and stalk"))
         if self.hertz:
-            s.items.append(Item(self.csv(_hertz_summary(self.hertz), "hertz_summary.csv"), "headline numbers"))
+            s.items.append(Item(self.csv(tb.hertz_summary(self.hertz), "hertz_summary.csv"), "headline numbers"))
             for r in self.hertz.get("readings", []) or []:
                 if isinstance(r, dict):
                     s.notes.append(f"reading '{r.get('reading')}': {r.get('statement')} -> "
@@ -540,76 +567,6 @@ def _prefix(optimum: dict[str, Any] | None) -> str:
     return f"{opt_flow._safe_name(str(optimum.get('response')))}_"
 
 
-def _calibration_summary(summary: dict[str, Any]) -> pd.DataFrame:
-    fit = summary.get("fit") or {}
-    interval = summary.get("prediction_interval_Pa") or [None, None]
-    rows = [("target modulus", summary.get("target_modulus_Pa"), "Pa"),
-            ("predicted modulus at the solution", summary.get("predicted_modulus_Pa"), "Pa"),
-            ("95 % prediction interval, low", interval[0], "Pa"), ("95 % prediction interval, high", interval[1], "Pa"),
-            ("verification run modulus", summary.get("verified_modulus_Pa"), "Pa"),
-            ("verification error", None if summary.get("relative_error") is None else 100 * summary["relative_error"], "%"),
-            ("tolerance", None if summary.get("tolerance") is None else 100 * summary["tolerance"], "%"),
-            ("within tolerance", summary.get("within_tolerance"), ""),
-            ("bond normal stiffness k_n", summary.get("normal_stiffness_N_per_m3"), "N/m^3"),
-            ("bond tangential stiffness k_t", summary.get("tangential_stiffness_N_per_m3"), "N/m^3"),
-            ("bending stiffness EI", summary.get("EI_N_m2"), "N m^2"), ("shear stiffness GA", summary.get("GA_N"), "N"),
-            ("shear deflection share", None if summary.get("shear_deflection_share") is None
-             else 100 * summary["shear_deflection_share"], "%"),
-            ("design runs", summary.get("runs"), ""), ("R^2", fit.get("r2"), ""), ("adj. R^2", fit.get("adj_r2"), ""),
-            ("pred. R^2", fit.get("pred_r2"), ""), ("engine wall time (summed)", summary.get("engine_wall_time_s"), "s")]
-    return pd.DataFrame([{"quantity": q, "value": "" if v is None else v, "unit": u} for q, v, u in rows])
-
-
-def fig9_frame(run: src.SlidingRun) -> pd.DataFrame:
-    """The steady window of a run's timeseries.csv as Fig. 9 needs it: time_s from the window's
-    start (step x timestep, exact), normal_force_N, displacement_mm (tracked sphere minus its
-    linear trend)."""
-    path = run.folder / sl_flow.TIMESERIES_CSV
-    ts = src.read_csv_file(path)
-    if ts is None:
-        raise DataError(f"{path}: missing (the run's metrics were never computed)")
-    for column in ("step", "F_normal_N", "z_track_m", "steady"):
-        if column not in ts.columns:
-            raise DataError(f"{path}: column '{column}' missing")
-    steady = ts[ts["steady"].astype(str).str.lower().isin(("true", "1", "1.0"))]
-    if len(steady) < 8:
-        raise DataError(f"{path}: only {len(steady)} steady samples (need 8 for a spectrum)")
-    dt = float(run.metrics.get("timestep_s", math.nan))
-    if not (math.isfinite(dt) and dt > 0):
-        raise DataError(f"{run.folder / sl_flow.METRICS_FILE}: timestep_s missing")
-    t = steady["step"].to_numpy(dtype=float) * dt
-    z = steady["z_track_m"].to_numpy(dtype=float)
-    return pd.DataFrame({"time_s": t - t[0], "normal_force_N": steady["F_normal_N"].to_numpy(dtype=float),
-                         "displacement_mm": detrend(z, type="linear") * 1e3})
-
-
-def _spectrum_limit(runs: list[src.SlidingRun], series: dict[str, pd.DataFrame]) -> float:
-    """Upper frequency of the spectrum plot: 8 x the highest dominant frequency (Nyquist at most)."""
-    nyquist = min(0.5 / float(np.median(np.diff(f["time_s"]))) for f in series.values())
-    peaks = [float(r.metrics.get("vibration_frequency_Hz", 0.0)) for r in runs]
-    peaks = [p for p in peaks if math.isfinite(p) and p > 0]
-    return min(nyquist, 8.0 * max(peaks)) if peaks else nyquist
-
-
-def compare_runs(choice: src.RunChoice) -> pd.DataFrame:
-    """Metric, smooth, bumped, change: the headline metrics of the two runs side by side."""
-    rows = []
-    for key in COMPARED_METRICS:
-        a = choice.smooth.metrics.get(key) if choice.smooth else None
-        b = choice.bumped.metrics.get(key) if choice.bumped else None
-        # no percentage against a numerical zero (e.g. the smooth plate's 1e-19 m vibration)
-        change = (100.0 * (b - a) / abs(a) if a is not None and b is not None and math.isfinite(a)
-                  and math.isfinite(b) and abs(a) > 1e-9 * max(abs(a), abs(b)) else None)
-        rows.append({"metric": key, "smooth": a, "bumped": b, "change_percent": change})
-    return pd.DataFrame(rows)
-
-
-def _design_points(results: pd.DataFrame, study: Study, response: str) -> pd.DataFrame:
-    columns = [c for c in ("run", "std_order", "point_type", "seed", *[f.name for f in study.design.factors],
-                           response, "status") if c in results.columns]
-    return results[columns]
-
-
 def optimum_ramps(opt: dict[str, Any], results: pd.DataFrame | None,
                   study: Study) -> tuple[list[fg.Ramp], float | None]:
     """The Fig. 11 rows from optimum.json: each factor over its design region (results.csv, else
@@ -646,130 +603,6 @@ def optimum_ramps(opt: dict[str, Any], results: pd.DataFrame | None,
     return ramps, float(desirability)
 
 
-def optimum_table(opt: dict[str, Any]) -> pd.DataFrame:
-    """Quantity, value, low, high, note: the optimum's numbers from optimum.json."""
-    rows = [{"quantity": f"factor {k}", "value": v, "low": "", "high": "",
-             "note": f"at its {opt['edge'][k]} limit" if k in (opt.get("edge") or {}) else ""}
-            for k, v in (opt.get("x") or {}).items()]
-    interval = opt.get("interval") or ["", ""]
-    ci = opt.get("confidence_interval") or ["", ""]
-    rows.append({"quantity": f"predicted {opt.get('response')}", "value": opt.get("predicted"), "low": interval[0],
-                 "high": interval[1], "note": "95 % prediction interval of one run"})
-    rows.append({"quantity": "mean response at the optimum", "value": opt.get("predicted"), "low": ci[0], "high": ci[1],
-                 "note": "95 % confidence interval of the mean"})
-    rows.append({"quantity": "smooth plate (baseline)", "value": opt.get("baseline"), "low": "", "high": "",
-                 "note": "design baseline"})
-    rows.append({"quantity": "change vs smooth [%]", "value": opt.get("change_vs_baseline_percent"), "low": "",
-                 "high": "", "note": ""})
-    sp = opt.get("stationary_point") or {}
-    if sp:
-        rows.append({"quantity": "stationary point", "value": sp.get("predicted"), "low": "", "high": "",
-                     "note": f"{sp.get('kind')} at " + ", ".join(f"{k} = {float(v):.4g}" for k, v in (sp.get("x") or {}).items())
-                     + ("" if sp.get("inside_region") else " (outside the design region)")})
-    conf = opt.get("confirmation") or {}
-    if conf:
-        rows.append({"quantity": "confirmation mean", "value": conf.get("mean"),
-                     "low": (conf.get("interval_mean_of_runs") or ["", ""])[0],
-                     "high": (conf.get("interval_mean_of_runs") or ["", ""])[1],
-                     "note": f"{conf.get('runs')} runs; mean {'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} "
-                             "the 95 % prediction interval of their mean"})
-    return pd.DataFrame(rows)
-
-
-def _test_scale(metrics: dict[str, float]) -> float:
-    """Factor from the simulated steady window to the test duration (wear.test_duration_h)."""
-    steady = float(metrics.get("steady_time_s", math.nan))
-    hours = float(metrics.get("test_duration_h", math.nan))
-    if not (math.isfinite(steady) and steady > 0 and math.isfinite(hours)):
-        raise DataError("metrics.json: steady_time_s or test_duration_h missing; cannot scale the wear")
-    return hours * SECONDS_PER_HOUR / steady
-
-
-def wear_table(runs: list[tuple[str, src.SlidingRun]]) -> pd.DataFrame:
-    """Case, Archard volume (simulated, over the test duration), mass loss: the Fig. 12 numbers."""
-    rows = []
-    for case, run in runs:
-        m = run.metrics
-        scale = _test_scale(m)
-        rows.append({"case": case, "run_folder": run.folder.name, "archard_volume_m3": m.get("archard_volume_m3"),
-                     "steady_time_s": m.get("steady_time_s"), "test_duration_h": m.get("test_duration_h"),
-                     "archard_volume_mm3": float(m["archard_volume_m3"]) * scale * 1e9,
-                     "mass_loss_mg": m.get("mass_loss_mg"), "archard_mass_loss_mg": m.get("archard_mass_loss_mg"),
-                     "finnie_integral_N_m": m.get("finnie_integral_N_m"),
-                     "archard_K": m.get("archard_K"), "hardness_Pa": m.get("hardness_Pa")})
-    return pd.DataFrame(rows)
-
-
-def _measured() -> pd.DataFrame:
-    table = fg.measured_mass_loss_table()
-    return table.replace({"case": {"optimum": "bumped"}})
-
-
-def plate_wear(run: src.SlidingRun) -> tuple[np.ndarray, pd.DataFrame] | None:
-    """The run's plate (triangle corners [m] from plate.stl, mm in the file) and its per-triangle
-    wear table, checked to be the same triangles in the same order (centroids within 1 µm)."""
-    from stl import mesh as stl_mesh
-
-    from bionic.geometry.plate import PLATE_STL
-
-    stl_path, wear_path = run.folder / PLATE_STL, run.folder / sl_flow.WEAR_TRIANGLES_CSV
-    if not stl_path.is_file() or not wear_path.is_file():
-        return None
-    try:
-        vectors_m = np.asarray(stl_mesh.Mesh.from_file(str(stl_path)).vectors, dtype=float) * 1e-3
-    except (OSError, ValueError, AssertionError, RuntimeError) as exc:
-        raise DataError(f"{stl_path}: not a readable STL ({exc.__class__.__name__})") from None
-    wear = src.read_csv_file(wear_path)
-    need = ("triangle", "body", "x_m", "y_m", "z_m", "archard_volume_m3", "archard_depth_m", "contact_time_s",
-            "finnie_integral_N_m")
-    missing = [c for c in need if c not in wear.columns]
-    if missing:
-        raise DataError(f"{wear_path}: column '{missing[0]}' missing")
-    if len(wear) != len(vectors_m):
-        raise DataError(f"{wear_path}: {len(wear)} rows for {len(vectors_m)} triangles of {PLATE_STL}")
-    wear = wear.sort_values("triangle").reset_index(drop=True)
-    offset = np.abs(vectors_m.mean(axis=1) - wear[["x_m", "y_m", "z_m"]].to_numpy()).max()
-    if offset > 1e-6:
-        raise DataError(f"{wear_path}: triangle centroids differ from {PLATE_STL} by {offset:.3g} m")
-    return vectors_m, wear
-
-
-def _mesh(vectors_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    from bionic.report.vtk import mesh_from_triangles
-
-    return mesh_from_triangles(vectors_m)
-
-
-def _worn_extent(wear: pd.DataFrame, values: np.ndarray, vectors_m: np.ndarray,
-                 margin_mm: float = 3.0) -> tuple[float, float, float, float] | None:
-    """The bounding box of the worn triangles (+ margin) within the plate [mm]; None if nothing wore."""
-    worn = values > 0
-    if not worn.any():
-        return None
-    corners = vectors_m[worn].reshape(-1, 3) * 1e3
-    whole = vectors_m.reshape(-1, 3) * 1e3
-    lo, hi = corners.min(axis=0) - margin_mm, corners.max(axis=0) + margin_mm
-    lo = np.maximum(lo, whole.min(axis=0))
-    hi = np.minimum(hi, whole.max(axis=0))
-    return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
-
-
-def _hertz_summary(h: dict[str, Any]) -> pd.DataFrame:
-    rows = []
-    paper = h.get("paper") or {}
-    for body in ("stalk", "grain"):
-        b = h.get(body) or {}
-        ref = paper.get(body) or {}
-        rows.append({"body": body, "flat_area_mm2": b.get("flat_area_mm2"), "flat_p0_MPa": b.get("flat_p0_MPa"),
-                     "bump_radius_min_mm": b.get("bump_radius_min_mm"), "bump_area_at_min_mm2": b.get("bump_area_at_min_mm2"),
-                     "bump_radius_max_mm": b.get("bump_radius_max_mm"), "bump_area_at_max_mm2": b.get("bump_area_at_max_mm2"),
-                     "trend_with_radius": b.get("bump_area_trend_with_radius"),
-                     "change_flat_to_bump_at_max_pct": b.get("change_flat_to_bump_at_max_pct"),
-                     "paper_area_at_0_mm2": ref.get("area_at_0_mm2"), "paper_area_at_10_mm2": ref.get("area_at_10_mm2"),
-                     "paper_change_pct": ref.get("change_pct")})
-    return pd.DataFrame(rows)
-
-
 # ------------------------------------------------------------------------ the workflow
 _SECTION_ORDER = ("paper", "calibration", "sliding", "response_surface", "optimum", "wear", "hertz", "reconcile",
                   "definitions")
@@ -797,7 +630,8 @@ def _stale_staging(study_dir: Path) -> None:
             shutil.rmtree(folder, ignore_errors=True)
 
 
-def build_report(study: Study, study_dir: Path, *, out: Path | None = None, command_args: str = "") -> ReportResult:
+def build_report(study: Study, study_dir: Path, *, out: Path | None = None, command_args: str = "",
+                 options: FigureOptions | None = None, study_file: str | None = None) -> ReportResult:
     """Write `<study_dir>/report/` (HTML + PNG + CSV + VTK) from the files in the study folder;
     `out` also gets a copy of the HTML. `command_args` is appended to the commands a missing part
     names (e.g. the study file and --workspace)."""
@@ -810,7 +644,7 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
     staging = study_dir / f".report-new-{tag}"
     staging.mkdir()
     try:
-        builder = _Builder(study, study_dir, staging, command_args)
+        builder = _Builder(study, study_dir, staging, command_args, options or FigureOptions())
         sections: dict[str, Section] = {}
         builder.load()
         for key, make in (("calibration", builder.calibration_section), ("sliding", builder.sliding_section),
@@ -850,6 +684,7 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
     return result
 
 
-def run_report(session: "Session", out: Path | None = None, command_args: str = "") -> ReportResult:
+def run_report(session: "Session", out: Path | None = None, command_args: str = "",
+               options: FigureOptions | None = None) -> ReportResult:
     """`bionic report` for a session (also the last step of `bionic study`)."""
-    return build_report(session.study, session.study_dir, out=out, command_args=command_args)
+    return build_report(session.study, session.study_dir, out=out, command_args=command_args, options=options)
