@@ -16,7 +16,7 @@ from bionic.report import figures as fg
 from bionic.study import load_study
 from bionic.workflows.hertz import PAPER_FIG7, HertzInputs, hertz_table
 
-UNIT = re.compile(r"\[[^\]]+\]")
+UNIT = re.compile(r"\([^)]+\)|\[[^\]]+\]")
 
 
 def _png_ok(path: Path) -> None:
@@ -52,7 +52,7 @@ def test_force_deflection(tmp_path: Path) -> None:
     ax = fig.axes[0]
     assert len(ax.lines) == 3
     np.testing.assert_allclose(ax.lines[2].get_ydata(), 4.0 * d)
-    assert ax.get_xlabel() == "midpoint deflection [mm]" and ax.get_ylabel() == "indenter force [N]"
+    assert ax.get_xlabel() == "Midpoint deflection (mm)" and ax.get_ylabel() == "Indenter force (N)"
     _png_ok(fg.plot_force_deflection(curves, tmp_path / "fd.png"))
 
 
@@ -113,6 +113,7 @@ def test_spectrum_figure_and_bad_sampling(tmp_path: Path) -> None:
     series = {"smooth": _series(0.01, 40.0, 0.5), "bumped": _series(0.05, 120.0, 0.17)}
     fig = fg.spectrum_figure(series, max_frequency_Hz=300)
     labels = [line.get_label() for line in fig.axes[0].lines]
+    labels = [t for t in labels if not t.startswith("_")]  # the peak markers have no legend entry
     assert "at 40 Hz" in labels[0] and "at 120 Hz" in labels[1] and "0.05 mm" in labels[1]
     _labels_have_units(fig)
     _png_ok(fg.plot_spectrum(series, tmp_path / "spec.png"))
@@ -131,7 +132,7 @@ def test_wear_bars_show_measured_values_next_to_simulated(tmp_path: Path) -> Non
     assert heights == pytest.approx([150.0, 60.0, 142.5, 51.3])  # simulated, then measured (paper 3.3)
     texts = [t.get_text() for t in mass_ax.texts]
     assert "142.5 ± 8.2" in texts and "51.3" in texts
-    assert [t.get_text() for t in mass_ax.get_legend().get_texts()] == ["simulated", "measured"]
+    assert [t.get_text() for t in mass_ax.get_legend().get_texts()] == ["simulated", "measured (paper 3.3)"]
     _labels_have_units(fig, categorical_x=True)
     _png_ok(fg.plot_wear_bars(simulated, tmp_path / "fig12.png"))
     with pytest.raises(DataError, match="archard_volume_mm3"):

@@ -207,7 +207,7 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
     pngs = sorted(p.name for p in r.report_dir.glob("*.png"))
     assert pngs == sorted(["calibration_force_deflection.png", "calibration_surface.png", "sliding_time_series.png",
                            "sliding_spectrum.png", "response_surface.png", "predicted_vs_actual.png", "residuals.png",
-                           "optimum.png", "wear_bars.png", "wear_map_smooth.png", "wear_map_bumped.png",
+                           "optimum.png", "wear_bars.png", "wear_map.png",
                            "bump_wear_bumped.png", "hertz.png"])
     for png in r.report_dir.glob("*.png"):
         image = imread(png)
@@ -537,7 +537,7 @@ def test_a_failing_section_leaves_none_of_its_files(full_study, tmp_path: Path,
     def broken(*args, **kwargs):
         raise DataError("synthetic failure after the first figures")
 
-    monkeypatch.setattr(flow, "plate_wear", broken)
+    monkeypatch.setattr(flow.tb, "plate_wear", broken)
     result = build_report(full_study.study, study_dir)
     wear = next(s for s in result.sections if s.key == "wear")
     assert wear.status == "problem" and "synthetic failure" in wear.problems[0]

@@ -22,6 +22,7 @@ from scipy.signal import get_window
 
 from bionic.errors import DataError
 from bionic.files import save_figure
+from bionic.report import labels
 from bionic.metrics.sliding import SPECTRUM_ZERO_PAD
 from bionic.rsm import _desirability
 
@@ -601,10 +602,10 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
         ax.set_xlim(lo - pad, hi + pad)
         ax.set_ylim(-0.15, 1.25)
         ax.set_yticks([0, 1])
-        ax.set_xlabel(f"{r.name} [{r.unit or '-'}]")
-        ax.set_ylabel("d [-]")
+        ax.set_xlabel(f"{labels.describe(r.name)} ({r.unit or '-'})")
+        ax.set_ylabel("d (-)")
         goal = "factor: in the design range" if r.goal == "in range" else f"response: goal {r.goal}"
-        ax.set_title(f"{r.name} ({goal})", fontsize=9, loc="left")
+        ax.set_title(f"{labels.describe(r.name)} ({goal})", fontsize=9, loc="left", x=0.03)
         ax.legend(fontsize=7, loc="best", ncol=2)
     if desirability is not None:
         ax = axes[-1, 0]
@@ -612,7 +613,8 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
         ax.text(min(desirability, 0.85) + 0.01, 0, f"{desirability:.3f}", va="center", fontsize=9)
         ax.set_xlim(0, 1)
         ax.set_yticks([])
-        ax.set_xlabel("overall desirability [-]")
+        ax.set_xlabel("Overall desirability (-)")
+    panel_letters(axes[:, 0])
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
@@ -660,8 +662,8 @@ def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] |
             ax.plot([0.0, 10.0], [ref["area_at_0_mm2"], ref["area_at_10_mm2"]], ls="none", marker="o",
                     mfc="none", mec="k", ms=7, label="paper 2.3, reported (R = 0 and 10 mm)")
         ax.set_yscale("log")
-        ax.set_xlabel("bump radius R [mm]")
-        ax.set_ylabel("contact area A [mm²]")
+        ax.set_xlabel("Bump radius R (mm)")
+        ax.set_ylabel("Contact area A (mm²)")
         ax.set_title(name)
         ax.set_xlim(left=-0.02 * float(r.max()))
         _log_axis_125(ax.yaxis)
@@ -671,7 +673,7 @@ def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] |
                      label="p0, flat plate")
         twin.set_yscale("log")
         _log_axis_125(twin.yaxis)
-        twin.set_ylabel("maximum contact pressure p0 [MPa]", color="C3")
+        twin.set_ylabel("Maximum contact pressure p0 (MPa)", color="C3")
         lines, labels = ax.get_legend_handles_labels()
         lines2, labels2 = twin.get_legend_handles_labels()
     fig.legend(lines + lines2, labels + labels2, fontsize=8, loc="outside lower center", ncol=4)

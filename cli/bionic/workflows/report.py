@@ -32,6 +32,7 @@ from bionic.errors import BionicError, DataError
 from bionic.report import figures as fg
 from bionic.report import paper as paper_table
 from bionic.report import sources as src
+from bionic.report import labels
 from bionic.report import tables as tb
 from bionic.report.output import FigureOptions
 from bionic.files import atomic_write_bytes, json_plain, write_csv
@@ -333,7 +334,7 @@ class _Builder:
         opt = self.optimum
         ramps, desirability = optimum_ramps(opt, self.results, self.study)
         self.figure(fg.optimum_ramps_figure, "optimum.png", ramps, desirability=desirability,
-                    title=f"Optimum ({opt.get('goal')}) of {opt.get('response')}")
+                    title=f"Optimum ({opt.get('goal')}) of {labels.label(str(opt.get('response')))}")
         s.items.append(Item("optimum.png", "Fig. 11: factor values at the optimum within the design range, "
                             "predicted response on its desirability ramp with the 95 % prediction interval, "
                             "smooth plate dashed"))
