@@ -1,4 +1,5 @@
-"""Legacy-VTK plate output: structure, exact read-back, shared vertices, bad input."""
+"""VTK plate output (meshio): every array read back by meshio itself and by VTK when installed,
+exact read-back, shared vertices, bad input."""
 
 from __future__ import annotations
 
@@ -18,20 +19,20 @@ WEAR = np.array([1.5e-7, 0.0, 2.0 / 3.0 * 1e-6, 1e-9])
 FORCE = np.array([[0.0, 0.0, 0.25], [0.1, 0.0, 0.2], [0.0, -0.1, 1.0 / 3.0], [0.0, 0.0, 0.0]])
 
 
-def test_structure_counts(tmp_path: Path) -> None:
+def test_header_and_meshio_reads_every_array(tmp_path: Path) -> None:
+    import meshio
+
     path = write_vtk_polydata(tmp_path / "plate.vtk", POINTS, TRIS,
-                              {"wear_depth_m": WEAR, "normal_force_N": FORCE})
-    lines = path.read_text().splitlines()
-    assert lines[0] == "# vtk DataFile Version 3.0" and lines[2] == "ASCII" and lines[3] == "DATASET POLYDATA"
-    assert lines[4] == "POINTS 6 double"
-    i = lines.index("POLYGONS 4 16")
-    assert all(row.split()[0] == "3" and len(row.split()) == 4 for row in lines[i + 1:i + 5])
-    j = lines.index("CELL_DATA 4")
-    k = lines.index("SCALARS wear_depth_m double 1")
-    assert j < k and lines[k + 1] == "LOOKUP_TABLE default"
-    assert len(lines[k + 2:k + 6]) == 4 and all(len(r.split()) == 1 for r in lines[k + 2:k + 6])
-    v = lines.index("VECTORS normal_force_N double")
-    assert len(lines[v + 1:]) == 4 and all(len(r.split()) == 3 for r in lines[v + 1:])
+                              {"wear_depth_m": WEAR, "normal_force_N": FORCE}, title="plate D3 S1")
+    head = path.read_bytes().split(b"\n")[:4]
+    assert head == [b"# vtk DataFile Version 4.2", b"plate D3 S1", b"BINARY", b"DATASET UNSTRUCTURED_GRID"]
+    mesh = meshio.read(str(path))  # the library on its own, by the file's extension
+    assert [block.type for block in mesh.cells] == ["triangle"]
+    np.testing.assert_array_equal(mesh.points, POINTS)
+    np.testing.assert_array_equal(mesh.cells[0].data, TRIS)
+    assert set(mesh.cell_data) == {"wear_depth_m", "normal_force_N"}
+    np.testing.assert_array_equal(np.ravel(mesh.cell_data["wear_depth_m"][0]), WEAR)
+    np.testing.assert_array_equal(mesh.cell_data["normal_force_N"][0], FORCE)
 
 
 def test_read_back_is_exact(tmp_path: Path) -> None:
@@ -41,26 +42,21 @@ def test_read_back_is_exact(tmp_path: Path) -> None:
     assert data.title == "plate D3 S1"
     np.testing.assert_array_equal(data.points, POINTS)
     np.testing.assert_array_equal(data.triangles, TRIS)
-    np.testing.assert_array_equal(data.cell_data["wear_depth_m"], WEAR)  # 17 digits: exact float64
+    np.testing.assert_array_equal(data.cell_data["wear_depth_m"], WEAR)  # binary float64: exact
     np.testing.assert_array_equal(data.cell_data["normal_force_N"], FORCE)
 
 
-def test_vtk_library_reads_it_when_installed(tmp_path: Path) -> None:
-    """ParaView's own reader (VTK) agrees when the `vtk` package is importable (checked with VTK 9.7.2);
-    without it the parser and structural tests above are the check."""
+def test_vtk_library_reads_every_array(tmp_path: Path) -> None:
+    """ParaView's own reader (VTK's legacy unstructured-grid reader) sees every array."""
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy  # type: ignore[import-not-found]
+
     path = write_vtk_polydata(tmp_path / "plate.vtk", POINTS, TRIS, {"wear_depth_m": WEAR, "normal_force_N": FORCE})
-    try:
-        import vtk  # type: ignore[import-not-found]
-        from vtk.util.numpy_support import vtk_to_numpy  # type: ignore[import-not-found]
-    except ImportError:
-        data = read_vtk_polydata(path)
-        assert data.points.shape == (6, 3) and data.triangles.shape == (4, 3)
-        return
-    reader = vtk.vtkPolyDataReader()
+    reader = vtk.vtkUnstructuredGridReader()
     reader.SetFileName(str(path))
     reader.Update()
     out = reader.GetOutput()
-    assert out.GetNumberOfPoints() == 6 and out.GetNumberOfPolys() == 4
+    assert out.GetNumberOfPoints() == 6 and out.GetNumberOfCells() == 4
     np.testing.assert_array_equal(vtk_to_numpy(out.GetPoints().GetData()), POINTS)
     np.testing.assert_array_equal(vtk_to_numpy(out.GetCellData().GetArray("wear_depth_m")), WEAR)
     np.testing.assert_array_equal(vtk_to_numpy(out.GetCellData().GetArray("normal_force_N")), FORCE)
@@ -99,5 +95,5 @@ def test_bad_input(tmp_path: Path, kwargs: dict, words: list[str]) -> None:
 def test_reader_refuses_other_files(tmp_path: Path) -> None:
     other = tmp_path / "x.vtk"
     other.write_text("# vtk DataFile Version 3.0\nx\nBINARY\nDATASET POLYDATA\n")
-    with pytest.raises(DataError, match="ASCII"):
+    with pytest.raises(DataError, match="cannot read"):
         read_vtk_polydata(other)

@@ -1,10 +1,8 @@
-"""The plate as a legacy-VTK PolyData file with per-triangle values, for ParaView.
+"""The plate as a VTK file with per-triangle values, for ParaView, written and read with meshio.
 
-Plain numpy, ASCII legacy format (`# vtk DataFile Version 3.0`, DATASET POLYDATA, POINTS,
-POLYGONS, CELL_DATA with SCALARS or VECTORS): ParaView, VisIt and meshio read it directly. Numbers
-are written with 17 significant digits, so a read-back gives the same float64 values.
-
-`read_vtk_polydata` parses exactly the subset this module writes (the report and the tests use it).
+Legacy binary VTK 4.2 (`DATASET UNSTRUCTURED_GRID`, triangle cells, CELL_DATA scalars (m,) or
+vectors (m, 3)): the format ParaView (every version since 5.0), VisIt, VTK and meshio read.
+Binary float64, so a read-back gives the same values exactly (tested). The title goes into the file's header line.
 """
 
 from __future__ import annotations
@@ -17,7 +15,6 @@ from typing import Mapping
 import numpy as np
 
 from bionic.errors import DataError
-from bionic.files import atomic_write_text
 
 #: A cell-data array name: it becomes a VTK token, so no spaces or special characters.
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
@@ -72,13 +69,14 @@ def _check(points: np.ndarray, triangles: np.ndarray, cell_data: Mapping[str, np
     return arrays
 
 
-def _fmt(rows: np.ndarray) -> str:
-    return "\n".join(" ".join(f"{v:.17g}" for v in np.atleast_1d(row)) for row in rows)
-
-
 def write_vtk_polydata(path: Path, points_m: np.ndarray, triangles: np.ndarray,
                        cell_data: Mapping[str, np.ndarray] | None = None, title: str = "bionic plate") -> Path:
-    """Write triangles + per-triangle arrays (scalars (m,) or vectors (m, 3)) as legacy VTK, atomically."""
+    """Write triangles + per-triangle arrays (scalars (m,) or vectors (m, 3)) as legacy VTK 4.2
+    (meshio), atomically (a temp file in the same folder, then renamed)."""
+    import os
+
+    import meshio
+
     points = np.asarray(points_m, dtype=float)
     tris = np.asarray(triangles)
     if not np.issubdtype(tris.dtype, np.integer):
@@ -86,25 +84,18 @@ def write_vtk_polydata(path: Path, points_m: np.ndarray, triangles: np.ndarray,
     arrays = _check(points, tris, dict(cell_data or {}))
     if not _TITLE.match(title):
         raise DataError("VTK title: printable ASCII on one line, at most 200 characters")
-    m = tris.shape[0]
-    parts = [
-        "# vtk DataFile Version 3.0",
-        title,
-        "ASCII",
-        "DATASET POLYDATA",
-        f"POINTS {points.shape[0]} double",
-        _fmt(points),
-        f"POLYGONS {m} {4 * m}",
-        "\n".join(f"3 {a} {b} {c}" for a, b, c in tris.tolist()),
-    ]
-    if arrays:
-        parts.append(f"CELL_DATA {m}")
-        for name, arr in arrays.items():
-            if arr.ndim == 1:
-                parts += [f"SCALARS {name} double 1", "LOOKUP_TABLE default", _fmt(arr)]
-            else:
-                parts += [f"VECTORS {name} double", _fmt(arr)]
-    return atomic_write_text(path, "\n".join(parts) + "\n")
+    mesh = meshio.Mesh(points, [("triangle", tris.astype(np.int64))],
+                       cell_data={name: [arr] for name, arr in arrays.items()})
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        meshio.vtk.write(str(tmp), mesh, binary=True, fmt_version="4.2")
+        first, _name, rest = tmp.read_bytes().split(b"\n", 2)
+        tmp.write_bytes(b"\n".join([first, title.encode("ascii"), rest]))  # meshio writes its own name there
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
 
 
 def write_plate_vtk(path: Path, vectors_m: np.ndarray, cell_data: Mapping[str, np.ndarray] | None = None,
@@ -115,58 +106,19 @@ def write_plate_vtk(path: Path, vectors_m: np.ndarray, cell_data: Mapping[str, n
 
 
 def read_vtk_polydata(path: Path) -> PolyData:
-    """Parse a file written by `write_vtk_polydata` (raises DataError on anything else)."""
+    """Read a triangle VTK file with meshio (raises DataError on anything else)."""
+    import meshio
+
+    path = Path(path)
     try:
-        tokens_by_line = [line.split() for line in Path(path).read_text(encoding="ascii").splitlines()]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataError(f"VTK file {path}: cannot read ({exc.__class__.__name__})") from None
-    if len(tokens_by_line) < 4 or tokens_by_line[0][:2] != ["#", "vtk"] or tokens_by_line[2] != ["ASCII"]:
-        raise DataError(f"VTK file {path}: not an ASCII legacy VTK file")
-    if tokens_by_line[3] != ["DATASET", "POLYDATA"]:
-        raise DataError(f"VTK file {path}: not POLYDATA")
-    title = " ".join(tokens_by_line[1])
-    lines = tokens_by_line[4:]
-    i = 0
-
-    def take(count: int, width: int, what: str) -> np.ndarray:
-        nonlocal i
-        block = lines[i:i + count]
-        if len(block) != count or any(len(row) != width for row in block):
-            raise DataError(f"VTK file {path}: {what}: expected {count} rows of {width} numbers")
-        i += count
-        try:
-            return np.array(block, dtype=float)
-        except ValueError:
-            raise DataError(f"VTK file {path}: {what}: not numbers") from None
-
-    points = triangles = None
-    cell: dict[str, np.ndarray] = {}
-    cells = 0
-    while i < len(lines):
-        head = lines[i]
-        i += 1
-        if not head:
-            continue
-        if head[0] == "POINTS":
-            points = take(int(head[1]), 3, "POINTS")
-        elif head[0] == "POLYGONS":
-            raw = take(int(head[1]), 4, "POLYGONS")
-            if not (raw[:, 0] == 3).all() or int(head[2]) != 4 * raw.shape[0]:
-                raise DataError(f"VTK file {path}: POLYGONS: only triangles are supported")
-            triangles = raw[:, 1:].astype(np.int64)
-        elif head[0] == "CELL_DATA":
-            cells = int(head[1])
-        elif head[0] == "SCALARS":
-            if i >= len(lines) or lines[i][:1] != ["LOOKUP_TABLE"]:
-                raise DataError(f"VTK file {path}: SCALARS {head[1]}: LOOKUP_TABLE line missing")
-            i += 1
-            cell[head[1]] = take(cells, 1, f"SCALARS {head[1]}")[:, 0]
-        elif head[0] == "VECTORS":
-            cell[head[1]] = take(cells, 3, f"VECTORS {head[1]}")
-        else:
-            raise DataError(f"VTK file {path}: unexpected section {head[0]!r}")
-    if points is None or triangles is None:
-        raise DataError(f"VTK file {path}: POINTS or POLYGONS missing")
-    if cell and cells != triangles.shape[0]:
-        raise DataError(f"VTK file {path}: CELL_DATA {cells} for {triangles.shape[0]} triangles")
-    return PolyData(points, triangles, cell, title)
+        mesh = meshio.read(str(path), file_format="vtk")
+        title = path.read_bytes()[:512].split(b"\n", 2)[1].decode("ascii", errors="replace").strip()
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - meshio raises many types, some readers exit
+        raise DataError(f"VTK file {path}: cannot read ({exc.__class__.__name__}: {exc})") from None
+    blocks = [i for i, block in enumerate(mesh.cells) if block.type == "triangle"]
+    if len(blocks) != 1 or len(mesh.cells) != 1:
+        raise DataError(f"VTK file {path}: expected one block of triangles, got "
+                        f"{', '.join(b.type for b in mesh.cells) or 'no cells'}")
+    cell = {name: np.asarray(values[0], dtype=float) for name, values in mesh.cell_data.items()}
+    cell = {name: (arr[:, 0] if arr.ndim == 2 and arr.shape[1] == 1 else arr) for name, arr in cell.items()}
+    return PolyData(np.asarray(mesh.points, dtype=float), np.asarray(mesh.cells[0].data, dtype=np.int64), cell, title)

@@ -386,7 +386,7 @@ class _Builder:
                                    f"by a Gaussian of {fg.WEAR_SMOOTH_MM:g} mm (the engine assigns each contact to one "
                                    "facet, which otherwise shows as the mesh's pattern); white: no wear; bump outlines "
                                    "grey; zoomed to the worn region + 3 mm"))
-        s.notes.append("VTK: the plate's top surface (plate.stl of the run) as POLYDATA in metres with per-triangle "
+        s.notes.append("VTK: the plate's top surface (plate.stl of the run) as triangles (legacy VTK 4.2, meshio) in metres with per-triangle "
                        "CELL_DATA: archard_depth_m / archard_volume_m3 (simulated time), archard_depth_test_m "
                        "(over the test duration), contact_time_s, finnie_integral_N_m, body (0 flat, k bump k-1) "
                        "and body_archard_volume_m3 (the whole bump's volume on each of its triangles). Open in "
