@@ -11,6 +11,7 @@ import typer
 from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, ProfileOpt, SetOpt, StudyArg, WorkspaceOpt, emit
 from bionic.engine.run import safe_folder
 from bionic.report.html import STATUS_LABELS
+from bionic.report.output import DEFAULT_DPI, FigureOptions
 from bionic.study import load_study
 from bionic.workflows.report import build_report
 
@@ -23,9 +24,13 @@ def report(
     profile: ProfileOpt = None,
     workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
     out: Annotated[Optional[Path], typer.Option("--out", help="also write the HTML to this file")] = None,
+    formats: Annotated[str, typer.Option("--format", metavar="png,svg,pdf",
+                                         help="figure formats, comma-separated (PNG always)")] = "png",
+    dpi: Annotated[int, typer.Option("--dpi", metavar="N", help="resolution of the PNGs (50-1200)")] = DEFAULT_DPI,
     json_: JsonOpt = False,
 ) -> None:
     """Gather the study folder into <study>/report/: report.html (self-contained), PNG, CSV, VTK."""
+    options = FigureOptions.parse(formats, dpi)
     resolved = load_study(study, profile=profile, overrides=list(set_ or []))
     study_dir = safe_folder(workspace, resolved.name)
     args = [str(study)] if study is not None else []
@@ -35,7 +40,8 @@ def report(
         args += ["--profile", profile]
     for item in set_ or []:
         args += ["--set", item]
-    result = build_report(resolved, study_dir, out=out, command_args=shlex.join(args))
+    result = build_report(resolved, study_dir, out=out, command_args=shlex.join(args), options=options,
+                          study_file=str(study) if study is not None else None)
 
     def human() -> None:
         for section in result.sections:

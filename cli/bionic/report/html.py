@@ -20,6 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from bionic import __version__
+from bionic.report import labels
 from bionic.errors import DataError
 from bionic.files import atomic_write_text
 
@@ -29,6 +30,8 @@ MAX_EMBED_BYTES = 20 * 1024 * 1024
 MAX_DOWNLOAD_BYTES = 8 * 1024 * 1024
 #: Rows shown per CSV table (the full CSV is embedded as a download link).
 MAX_TABLE_ROWS = 40
+#: longer tables (and those marked `folded`) are shown behind a "show the table" fold
+FOLD_ROWS = 12
 _PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 _TEXT_SUFFIXES = {".md", ".txt"}
 _MIME = {".csv": "text/csv", ".json": "application/json", ".md": "text/markdown", ".txt": "text/plain",
@@ -50,6 +53,10 @@ th,td{border:1px solid #ccc;padding:.2rem .45rem;text-align:left;vertical-align:
 pre{background:#f7f7f7;padding:.6rem;overflow-x:auto;font-size:.8rem;max-height:28rem;white-space:pre-wrap}
 code{background:#f3f3f3;padding:0 .25rem} .todo{color:#7a1c1c} .note{font-size:.9rem}
 nav li{margin:.1rem 0}
+.front{background:#f7f9fc;border:1px solid #dde3ec;padding:.6rem 1rem;margin:1rem 0}
+.front table{font-size:.85rem;margin:.3rem 0} .front th{width:9rem;background:#eef2f8}
+.finding{margin:.35rem 0} .caveat{color:#7a5500;font-size:.85rem;display:block}
+details summary{cursor:pointer;color:#245;font-size:.85rem}
 """
 
 
@@ -61,6 +68,7 @@ class Item:
     caption: str = ""
     inline: bool = True
     full: bool = False  # a table shown whole (no scroll box), e.g. definitions
+    folded: bool = False  # shown behind a "show table" fold (keeps the page short)
 
 
 @dataclass
@@ -113,15 +121,18 @@ def _render_csv(data: bytes, item: Item) -> str:
         frame = pd.read_csv(io.BytesIO(data), keep_default_na=False, na_values=[""])
     except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
         return f'<p class="todo">{html.escape(item.name)}: cannot be read as CSV ({html.escape(exc.__class__.__name__)}).</p>'
-    shown = frame.head(MAX_TABLE_ROWS).copy()
+    shown = labels.display_frame(frame.head(MAX_TABLE_ROWS))  # human labels; the CSV keeps the names
     for column in shown.columns:  # numbers inside text columns (mixed tables) get 6 digits too
         if shown[column].dtype == object or pd.api.types.is_string_dtype(shown[column]):
             shown[column] = shown[column].map(_short_number)
     more = f", first {MAX_TABLE_ROWS} shown" if len(frame) > MAX_TABLE_ROWS else ""
     table = shown.to_html(index=False, escape=True, border=0, float_format=lambda v: f"{v:.6g}", na_rep="")
     scroll = " long" if len(shown) > 20 and not item.full else ""
-    return (f'<p class="file">{_caption(item)} — {len(frame)} rows{more} · {link}</p>'
-            f'<div class="tablebox{scroll}">{table}</div>')
+    box = f'<div class="tablebox{scroll}">{table}</div>'
+    if item.folded or (len(frame) > FOLD_ROWS and not item.full):
+        box = f"<details><summary>show the table</summary>{box}</details>"
+    return f'<p class="file">{_caption(item)} — {len(frame)} rows{more} · {link}</p>{box}'
+
 
 
 def _short_number(value: object) -> object:
@@ -181,7 +192,21 @@ def _badge(status: str) -> str:
     return f'<span class="status {status}">{STATUS_LABELS[status]}</span>'
 
 
-def render_page(root: Path, sections: list[Section], *, title: str, meta: str) -> tuple[str, list[str]]:
+def render_front(front: object | None) -> str:
+    """The front page block (a `bionic.report.front.FrontPage`): settings table and findings."""
+    if front is None:
+        return ""
+    rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in front.settings)
+    findings = "".join(
+        f'<li class="finding"><b>{html.escape(topic)}:</b> {html.escape(result)}'
+        + (f'<span class="caveat">caveat: {html.escape(caveat)}</span>' if caveat else "") + "</li>"
+        for topic, result, caveat in front.findings)
+    return (f'<div class="front"><h2>What was studied</h2><table>{rows}</table>'
+            f"<h2>Headline results</h2><ul>{findings or '<li>nothing run yet</li>'}</ul></div>")
+
+
+def render_page(root: Path, sections: list[Section], *, title: str, meta: str,
+                front: object | None = None) -> tuple[str, list[str]]:
     """The HTML text and the names of the files it embeds (files missing from `root` are skipped)."""
     embedded: list[str] = []
     toc: list[str] = []
@@ -213,16 +238,18 @@ def render_page(root: Path, sections: list[Section], *, title: str, meta: str) -
         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
         f"<h1>{html.escape(title)}</h1><p class=\"meta\">{html.escape(meta)} · {counts}</p>"
+        f"{render_front(front)}<h2>Sections</h2>"
         f"<nav><ul>{''.join(toc)}</ul></nav>{''.join(blocks)}</body></html>\n"
     )
     return page, embedded
 
 
-def write_html(root: Path, sections: list[Section], path: Path, *, title: str, source: str) -> list[str]:
+def write_html(root: Path, sections: list[Section], path: Path, *, title: str, source: str,
+               front: object | None = None) -> list[str]:
     """Render the sections from the files in `root` and write the page to `path` atomically;
     returns the embedded file names."""
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     meta = f"study folder {source} · generated {stamp} by bionic {__version__}"
-    page, embedded = render_page(Path(root), sections, title=title, meta=meta)
+    page, embedded = render_page(Path(root), sections, title=title, meta=meta, front=front)
     atomic_write_text(Path(path), page)
     return embedded

@@ -297,3 +297,20 @@ def plate_extent(vectors_m: np.ndarray) -> tuple[float, float, float, float]:
 def union_extent(boxes: list[tuple[float, float, float, float]]) -> tuple[float, float, float, float]:
     """The smallest box holding all boxes (x0, x1, y0, y1)."""
     return (min(b[0] for b in boxes), max(b[1] for b in boxes), min(b[2] for b in boxes), max(b[3] for b in boxes))
+
+
+def engine_version(folders: list[Any]) -> str | None:
+    """The engine that ran the first of these run folders that says so (done.json's engine block)."""
+    import json
+    from pathlib import Path
+
+    for folder in folders:
+        try:
+            done = json.loads((Path(folder) / "done.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        engine = done.get("engine") or {}
+        if engine.get("version"):
+            return f"{engine['version']} ({Path(str(engine.get('binary', ''))).name or 'liggghts'}, " \
+                   f"{engine.get('np', 1)} MPI rank{'s' if engine.get('np', 1) != 1 else ''})"
+    return None

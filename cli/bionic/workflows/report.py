@@ -36,6 +36,7 @@ from bionic.report import labels
 from bionic.report import tables as tb
 from bionic.report.output import FigureOptions
 from bionic.files import atomic_write_bytes, json_plain, write_csv
+from bionic.report.front import build_front
 from bionic.report.html import Item, Section, write_html
 from bionic.report.vtk import write_plate_vtk
 from bionic.study import Study
@@ -668,7 +669,13 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
             sections[key] = section
         ordered = [sections[k] for k in _SECTION_ORDER]
         html_path = staging / REPORT_HTML
-        write_html(staging, ordered, html_path, title=f"bionic report — {study.name}", source=str(study_dir))
+        choice = builder.choice
+        front = build_front(study, study_file=study_file, choice=choice, calibration=builder.calibration,
+                            optimum=builder.optimum, results=builder.results, hertz=builder.hertz,
+                            engine=tb.engine_version([r.folder for r in (choice.smooth, choice.bumped) if r]
+                                                     if choice else []))
+        write_html(staging, ordered, html_path, title=f"bionic report — {study.name}", source=str(study_dir),
+                   front=front)
         final = study_dir / REPORT_DIR
         old = study_dir / f".report-old-{tag}"
         if final.exists():

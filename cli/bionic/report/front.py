@@ -1,0 +1,162 @@
+"""The report's front page: what was studied, the headline results with their caveats.
+
+Built only from what the workflow read (the resolved study, calibration.json, optimum.json,
+results.csv, the chosen runs' metrics, hertz.json); returns rows of text the HTML renderer shows
+as a settings table and a list of findings. Every number says where it comes from; a finding
+whose basis is weak carries its caveat in the same line, not in a footnote.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from bionic.report import labels
+from bionic.report.sources import RunChoice
+from bionic.study import Study
+
+#: a design response "moves" if its range over the design runs exceeds this many standard
+#: deviations of the centre-point replicates (6 normal replicates alone span ~2.5 SD; 15 runs of
+#: pure scatter ~3.5 SD)
+MOVES_OVER_SCATTER = 6.0
+#: responses the front page checks for movement, in this order
+CANDIDATE_RESPONSES = ("normal_force_total_mean_N", "normal_force_per_patch_mean_N", "normal_force_per_contact_mean_N",
+                       "contacts_mean", "contact_time_fraction", "vibration_amplitude_m", "friction_coefficient",
+                       "mass_loss_mg")
+
+_PROFILE_WORDS = {
+    "quick": "quick profile: coarse stalk, short strokes; numbers show trends and run in minutes, not "
+             "converged values",
+    "standard": "standard profile: the default resolution",
+    "paper": "paper profile: the paper's resolution and durations",
+}
+
+
+@dataclass
+class FrontPage:
+    """The settings block and the findings of the front page."""
+
+    title: str
+    settings: list[tuple[str, str]] = field(default_factory=list)
+    findings: list[tuple[str, str, str]] = field(default_factory=list)  # (topic, result, caveat)
+
+
+def _g(value: Any, digits: int = 4) -> str:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return "?"
+    return f"{v:.{digits}g}" if math.isfinite(v) else "?"
+
+
+def _pct(new: Any, old: Any) -> str:
+    try:
+        a, b = float(old), float(new)
+    except (TypeError, ValueError):
+        return "?"
+    if not (math.isfinite(a) and math.isfinite(b)) or a == 0:
+        return "?"
+    return f"{100.0 * (b - a) / abs(a):+.1f} %"
+
+
+def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CANDIDATE_RESPONSES
+                      ) -> list[tuple[str, float, float]]:
+    """(response, range over the design runs, centre replicates' SD) for each response present;
+    the baseline (smooth) run is left out, as in the fit."""
+    if results is None or "point_type" not in results.columns:
+        return []
+    design = results[results["point_type"].astype(str) != "baseline"]
+    centre = design[design["point_type"].astype(str) == "center"]
+    out = []
+    for name in names:
+        if name in design.columns and len(centre) >= 2:
+            values = pd.to_numeric(design[name], errors="coerce").dropna()
+            sd = float(pd.to_numeric(centre[name], errors="coerce").std())
+            if len(values):
+                out.append((name, float(values.max() - values.min()), sd))
+    return out
+
+
+def build_front(study: Study, *, study_file: str | None, engine: str | None, choice: RunChoice | None,
+                calibration: dict[str, Any] | None, optimum: dict[str, Any] | None,
+                results: pd.DataFrame | None, hertz: dict[str, Any] | None) -> FrontPage:
+    """The front page of one study folder's report."""
+    page = FrontPage(title=f"{study.name}: {study.description}")
+    sl, plate = study.sliding, study.plate
+    factors = ", ".join(f"{labels.describe(f.name)} {f.low:g}-{f.high:g} {labels.unit(f.name) or ''}".strip()
+                        for f in study.design.factors)
+    page.settings = [
+        ("Study file", study_file or "(built-in defaults: the paper's setup)"),
+        ("Profile", _PROFILE_WORDS.get(study.profile, study.profile)),
+        ("Stalk", f"{study.stalk.outer_diameter_mm:g} mm diameter, {sl.stalk_length_mm:g} mm long "
+                  f"(sliding), bonded spheres of {study.stalk.sphere_diameter_mm:g} mm, {study.stalk.strands} strands"),
+        ("Sliding", f"load {sl.load_N:g} N ({sl.load_mode}), {sl.speed_mm_per_s:g} mm/s, {sl.strokes} strokes of "
+                    f"{sl.stroke_mm:g} mm"),
+        ("Plate", f"{plate.kind}; bumps {plate.representation}, spacing as {plate.spacing_mode}"),
+        ("Design", f"{study.design.kind} ({study.design.ccd_variant}) over {factors}; response "
+                   f"{labels.label(study.design.response)}, goal {study.design.goal}"),
+        ("Wear model", f"Archard K = {study.wear.archard_K:g}, H = {study.wear.hardness_Pa / 1e9:.3g} GPa, "
+                       f"scaled to {study.wear.test_duration_h:g} h"),
+        ("Engine", engine or "unknown (no finished run found)"),
+    ]
+    f = page.findings
+    if calibration:
+        ident = calibration.get("identifiable") or {}
+        caveat = ("k_n belongs to the discretisation (E_eq = k_n a (2R/d)^4), not to the material"
+                  + ("; k_t is not identifiable from three-point bending, kept at the study's value"
+                     if ident and not all(ident.values()) else ""))
+        f.append(("Calibration", f"E_eq {_g(calibration.get('verified_modulus_Pa', math.nan) / 1e9)} GPa verified "
+                                 f"against the target {_g(calibration.get('target_modulus_Pa', math.nan) / 1e9)} GPa "
+                                 f"(error {_g(100 * float(calibration.get('relative_error') or math.nan), 2)} %), "
+                                 f"k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³", caveat))
+    if choice and choice.smooth and choice.bumped:
+        a, b = choice.smooth.metrics, choice.bumped.metrics
+        f.append(("Sliding, smooth vs bumped",
+                  f"force per contact patch {_g(a.get('normal_force_per_patch_mean_N'), 3)} -> "
+                  f"{_g(b.get('normal_force_per_patch_mean_N'), 3)} N "
+                  f"({_pct(b.get('normal_force_per_patch_mean_N'), a.get('normal_force_per_patch_mean_N'))}), "
+                  f"time in contact {_g(a.get('contact_time_fraction'), 3)} -> {_g(b.get('contact_time_fraction'), 3)}, "
+                  f"vibration amplitude {_g(1e3 * float(a.get('vibration_amplitude_m', math.nan)), 2)} -> "
+                  f"{_g(1e3 * float(b.get('vibration_amplitude_m', math.nan)), 3)} mm",
+                  f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
+                  f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
+                  "any plate, so the paper's -65.6 % cannot appear in it"))
+    moving = response_movement(results)
+    if optimum:
+        response = str(optimum.get("response"))
+        stats = optimum.get("statistics") or {}
+        flat = [m for m in moving if m[0] == response and m[2] > 0 and m[1] < MOVES_OVER_SCATTER * m[2]]
+        movers = [m[0] for m in moving if m[2] > 0 and m[1] >= MOVES_OVER_SCATTER * m[2]]
+        x = ", ".join(f"{k} {_g(v, 3)}" for k, v in (optimum.get("x") or {}).items())
+        caveat = []
+        if flat:
+            caveat.append(f"the response's range over the design ({_g(flat[0][1], 2)}) is only "
+                          f"{flat[0][1] / flat[0][2]:.1f} x the centre replicates' SD ({_g(flat[0][2], 2)}): within its "
+                          f"numerical scatter (criterion: > {MOVES_OVER_SCATTER:g} x), so this optimum is not meaningful"
+                          + (f"; responses that do move: {', '.join(labels.describe(m) for m in movers)}"
+                             if movers else ""))
+        if optimum.get("on_edge"):
+            caveat.append("on the edge of the design region")
+        caveat.append(f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² "
+                      f"{_g(stats.get('pred_r2'), 3)}")
+        f.append(("Optimum", f"{labels.describe(response)} {optimum.get('goal')} at {x}: "
+                             f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
+                             f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)", "; ".join(caveat)))
+    if choice and choice.smooth and choice.bumped:
+        a, b = choice.smooth.metrics, choice.bumped.metrics
+        f.append(("Wear", f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
+                          f"{_g(b.get('mass_loss_mg'), 3)} mg ({_pct(b.get('mass_loss_mg'), a.get('mass_loss_mg'))}); "
+                          "measured in the paper 142.5 -> 51.3 mg (-64 %)",
+                  "the absolute value scales with K x speed (neither reported); Archard at the same load and "
+                  "distance barely depends on the plate"))
+    if hertz:
+        stalk = hertz.get("stalk") or {}
+        f.append(("Hertz (one bump)", f"stalk contact area {_g(stalk.get('flat_area_mm2'), 3)} mm² flat -> "
+                                      f"{_g(stalk.get('bump_area_at_max_mm2'), 3)} mm² on a bump of R "
+                                      f"{_g(stalk.get('bump_radius_max_mm'), 3)} mm",
+                  "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
+                  "(docs/hertz.md)"))
+    return page
