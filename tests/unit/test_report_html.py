@@ -64,7 +64,9 @@ def test_sections_embed_png_csv_json_and_text(folder: Path) -> None:
     assert base64.b64decode(parsed.images[0][len(prefix):]) == (folder / "hertz.png").read_bytes()
     csv_links = [u for u in parsed.urls if u.startswith("data:text/csv;base64,")]
     assert base64.b64decode(csv_links[0].split(",", 1)[1]) == (folder / "hertz.csv").read_bytes()
-    assert "<th>stalk_bump_area_mm2</th>" in page and "10 rows" in page
+    # the page shows human labels with units, the embedded CSV keeps the variable names
+    assert "<th>Stalk bump area (mm²)</th>" in page and "<th>stalk_bump_area_mm2</th>" not in page
+    assert "10 rows" in page and b"stalk_bump_area_mm2" in (folder / "hertz.csv").read_bytes()
     json_links = [u for u in parsed.urls if u.startswith("data:application/json;base64,")]
     assert base64.b64decode(json_links[0].split(",", 1)[1]) == (folder / "hertz.json").read_bytes()
     assert "bump_area_trend_with_radius" not in page.split("<pre>")[0]  # JSON not inline (inline=False)
