@@ -123,3 +123,25 @@ def test_calibration_summary_value_column_holds_numbers_only() -> None:
     table = calibration_summary({"target_modulus_Pa": 1.8e9, "relative_error": -0.0015, "within_tolerance": True})
     assert pd.api.types.is_float_dtype(table["value"])
     assert "within the tolerance" in table.set_index("quantity").loc["verification error", "note"]
+
+
+def test_study_stamps_store_paths_relative_to_the_study_folder(tmp_path: Path) -> None:
+    """A step stamp (steps/<step>.json) names its files relative to the study folder, so a copied
+    study folder is still up to date; a file outside it keeps its absolute path."""
+    import shutil
+
+    from bionic.workflows.study import _files_of, _up_to_date
+
+    study = tmp_path / "a" / "s"
+    (study / "report").mkdir(parents=True)
+    (study / "report" / "report.html").write_text("x")
+    outside = tmp_path / "elsewhere.txt"
+    outside.write_text("y")
+    files = _files_of({"files": {"html": str(study / "report" / "report.html"), "other": str(outside),
+                                 "gone": str(study / "missing.csv")}}, study)
+    assert files == {"html": "report/report.html", "other": str(outside.resolve())}
+    stamp = {"inputs": "h", "files": {"html": files["html"]}}
+    copy = tmp_path / "b" / "s"
+    shutil.copytree(study, copy)
+    shutil.rmtree(study)
+    assert _up_to_date(stamp, "h", copy) and not _up_to_date(stamp, "h", study)

@@ -68,15 +68,23 @@ def _read_stamp(study_dir: Path, name: str) -> dict[str, Any] | None:
         return None
 
 
-def _up_to_date(stamp: dict[str, Any] | None, inputs: str) -> bool:
+def _up_to_date(stamp: dict[str, Any] | None, inputs: str, study_dir: Path) -> bool:
     if not stamp or stamp.get("inputs") != inputs:
         return False
-    return all(Path(p).is_file() for p in stamp.get("files", {}).values())
+    return all((Path(study_dir) / p).is_file() for p in stamp.get("files", {}).values())
 
 
-def _files_of(payload: dict[str, Any]) -> dict[str, str]:
+def _files_of(payload: dict[str, Any], study_dir: Path) -> dict[str, str]:
+    """The step's files, relative to the study folder when inside it (a copied or moved study
+    folder keeps working); files elsewhere keep their absolute path."""
     files = payload.get("files", {}) if isinstance(payload, dict) else {}
-    return {str(k): str(v) for k, v in files.items() if isinstance(v, (str, Path)) and Path(v).is_file()}
+    root = Path(study_dir).resolve()
+    out = {}
+    for k, v in files.items():
+        if isinstance(v, (str, Path)) and Path(v).is_file():
+            path = Path(v).resolve()
+            out[str(k)] = path.relative_to(root).as_posix() if path.is_relative_to(root) else str(path)
+    return out
 
 
 def _headline(payload: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
@@ -144,7 +152,7 @@ def run_study(session: "Session", confirm_runs: int = 2, only: tuple[str, ...] =
             continue
         stamp = _read_stamp(study_dir, name)
         started = time.perf_counter()
-        if not session.force and _up_to_date(stamp, inputs):
+        if not session.force and _up_to_date(stamp, inputs, study_dir):
             outcomes.append(StepOutcome(name, "skipped", 0.0, stamp.get("files", {}), stamp.get("headline", {})))
             if progress:
                 progress(f"{name}: up to date, skipped")
@@ -152,7 +160,7 @@ def run_study(session: "Session", confirm_runs: int = 2, only: tuple[str, ...] =
             if progress:
                 progress(f"{name}: running")
             payload = action(session)
-            files = _files_of(payload)
+            files = _files_of(payload, study_dir)
             headline = _headline(payload, keys)
             seconds = time.perf_counter() - started
             stamp = {"step": name, "inputs": inputs, "files": files, "headline": headline,
