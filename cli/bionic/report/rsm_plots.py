@@ -17,6 +17,7 @@ from scipy import stats
 from bionic.doe import to_natural
 from bionic.errors import DesignError
 from bionic.files import save_figure
+from bionic.report.labels import label as _label
 from bionic.rsm import ResponseSurface
 
 GRID = 61
@@ -63,18 +64,18 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     fig = Figure(figsize=(12.0, 5.0), layout="constrained")
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
-    label = lambda f: f"{f} [{units[f]}]" if f in units else f  # noqa: E731
+    label = lambda f: f"{f} [{units[f]}]" if f in units else _label(f)  # noqa: E731
     ax3.plot_surface(gx, gy, z, cmap="viridis", linewidth=0, antialiased=True, alpha=0.85, rcount=30, ccount=30)
     pts = surface.data[[fx, fy]].to_numpy()
     ax3.scatter(pts[:, 0], pts[:, 1], surface.y, color="k", s=18, depthshade=False, label="runs")
     ax3.set_xlabel(label(fx))
     ax3.set_ylabel(label(fy))
-    ax3.set_zlabel(surface.response)
+    ax3.set_zlabel(_label(surface.response), fontsize=8)
     levels = 14
     filled = ax2.contourf(gx, gy, z, levels=levels, cmap="viridis")
     lines = ax2.contour(gx, gy, z, levels=levels, colors="k", linewidths=0.5)
     ax2.clabel(lines, inline=True, fontsize=7, fmt="%.4g")
-    fig.colorbar(filled, ax=ax2, label=surface.response)
+    fig.colorbar(filled, ax=ax2, label=_label(surface.response))
     unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
     ax2.scatter(unique[:, 0], unique[:, 1], s=30 + 25 * (counts - 1), facecolor="white", edgecolor="k",
                 zorder=3, clip_on=False, label="design points (size: replicates)")
@@ -90,7 +91,7 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     ax2.set_ylabel(label(fy))
     ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8, frameon=False)
     others = [f"{f} = {held[f]:.4g}" for f in surface.factors if f not in (fx, fy)]
-    heading = title or f"{surface.response}: {surface.model} model"
+    heading = title or f"{_label(surface.response)}: {surface.model} model"
     fig.suptitle(heading + (f" ({', '.join(others)})" if others else ""))
     return fig
 
@@ -108,8 +109,8 @@ def line_figure(surface: ResponseSurface, optimum: Any | None = None, units: Map
     ax.scatter(surface.data[f], surface.y, color="k", s=18, label="runs")
     if optimum is not None:
         ax.scatter([optimum.x[f]], [optimum.predicted], marker="*", s=220, color="red", label="optimum")
-    ax.set_xlabel(f"{f} [{units[f]}]" if units and f in units else f)
-    ax.set_ylabel(surface.response)
+    ax.set_xlabel(f"{f} [{units[f]}]" if units and f in units else _label(f))
+    ax.set_ylabel(_label(surface.response))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig
@@ -124,8 +125,8 @@ def predicted_vs_actual_figure(surface: ResponseSurface) -> Figure:
     pad = 0.05 * (hi - lo or 1.0)
     ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="grey", lw=1, label="predicted = actual")
     ax.scatter(actual, predicted, color="C0", edgecolor="k", zorder=3, label="runs")
-    ax.set_xlabel(f"actual {surface.response}")
-    ax.set_ylabel(f"predicted {surface.response}")
+    ax.set_xlabel(f"Actual: {_label(surface.response)}")
+    ax.set_ylabel(f"Predicted: {_label(surface.response)}")
     ax.set_title(f"{surface.model}: R² {surface.r2:.4f}, adj. {surface.adj_r2:.4f}, pred. {surface.pred_r2:.4f}")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left")
@@ -149,7 +150,7 @@ def residuals_figure(surface: ResponseSurface) -> Figure:
     axes[0].set_ylabel("normal quantile")
     axes[0].set_title("normal probability")
     axes[1].scatter(surface.fitted[finite], resid[finite], color="C0", edgecolor="k")
-    axes[1].set_xlabel(f"predicted {surface.response}")
+    axes[1].set_xlabel(f"Predicted: {_label(surface.response)}")
     axes[1].set_ylabel(label)
     axes[1].set_title("residuals vs predicted")
     runs = np.arange(1, surface.n_runs + 1)

@@ -22,6 +22,8 @@ from bionic.study import Study
 from bionic.workflows import sliding as sl_flow
 
 SECONDS_PER_HOUR = 3600.0
+#: identifiers and counts for which a percentage change means nothing
+_NO_CHANGE = frozenset({"seed", "n_bumps", "bump_diameter_m", "bump_pitch_m"})
 
 #: headline sliding metrics compared side by side (sliding_runs.csv)
 COMPARED_METRICS = ("normal_force_total_mean_N", "normal_force_per_contact_mean_N", "normal_force_per_patch_mean_N",
@@ -94,7 +96,7 @@ def compare_runs(choice: src.RunChoice) -> pd.DataFrame:
         a = choice.smooth.metrics.get(key) if choice.smooth else None
         b = choice.bumped.metrics.get(key) if choice.bumped else None
         # no percentage against a numerical zero (e.g. the smooth plate's 1e-19 m vibration)
-        change = (100.0 * (b - a) / abs(a) if a is not None and b is not None and math.isfinite(a)
+        change = (100.0 * (b - a) / abs(a) if key not in _NO_CHANGE and a is not None and b is not None and math.isfinite(a)
                   and math.isfinite(b) and abs(a) > 1e-9 * max(abs(a), abs(b)) else None)
         rows.append({"metric": key, "smooth": a, "bumped": b, "change_percent": change})
     return pd.DataFrame(rows)
