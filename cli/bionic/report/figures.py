@@ -235,7 +235,7 @@ SPECTRUM_PAD = SPECTRUM_ZERO_PAD
 
 
 #: a spectral maximum is called a peak only if it is this many times the spectrum's median over
-#: the plotted band (the noise level) ...
+#: all frequencies up to Nyquist (the noise floor; white noise's maximum is ~3.5 x its median) ...
 PEAK_OVER_NOISE = 10.0
 #: ... and at least this large [mm]: 1 nm, far above round-off (a smooth plate's 1e-16 mm) and
 #: far below any vibration a reader would look at
@@ -244,15 +244,17 @@ PEAK_FLOOR_MM = 1e-6
 
 def spectral_peak(freq: np.ndarray, amp: np.ndarray, max_frequency_Hz: float | None = None,
                   floor: float = PEAK_FLOOR_MM) -> tuple[float, float] | None:
-    """(frequency, amplitude) of the highest maximum above 0 Hz within the band, if it stands out
-    of the noise: amplitude >= PEAK_OVER_NOISE x the band's median amplitude and >= `floor`;
-    None for a spectrum of noise (nothing is labelled a peak then)."""
-    band = (freq > 0) & ((freq <= max_frequency_Hz) if max_frequency_Hz else True)
+    """(frequency, amplitude) of the highest maximum above 0 Hz within the plotted band, if it
+    stands out of the noise: amplitude >= PEAK_OVER_NOISE x the median amplitude of the whole
+    spectrum (0 < f <= Nyquist) and >= `floor`; None for a spectrum of noise (nothing is
+    labelled a peak then)."""
+    positive = freq > 0
+    band = positive & ((freq <= max_frequency_Hz) if max_frequency_Hz else True)
     if band.sum() < 3:
         return None
     f, a = freq[band], amp[band]
     i = int(np.argmax(a))
-    noise = float(np.median(a))
+    noise = float(np.median(amp[positive]))
     if not (a[i] >= floor and a[i] >= PEAK_OVER_NOISE * noise):
         return None
     return float(f[i]), float(a[i])

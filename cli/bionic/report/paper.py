@@ -15,6 +15,7 @@ from typing import Any, Mapping
 import pandas as pd
 
 from bionic.metrics import sliding as sliding_metrics
+from bionic.report.labels import describe
 from bionic.report.sources import RunChoice
 
 #: what the paper reports (section in brackets)
@@ -215,7 +216,8 @@ def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[
                           + "), as the paper's S = 1.0 mm: the best plate may lie outside the studied range")
                          if optimum.get("on_edge") else "inside the design region"))
         interval = optimum.get("interval") or [None, None]
-        rows.append(_row(f"predicted {optimum.get('response', response)} at the optimum (change vs smooth)",
+        rows.append(_row(f"predicted {describe(str(optimum.get('response', response))).lower()} at the optimum "
+                         "(change vs smooth)",
                          f"{p['optimum_predicted_N']} ({p['optimum_change_pct']} %)",
                          f"{_f(optimum.get('predicted'))} ({_signed(optimum.get('change_vs_baseline_percent'))}); "
                          f"95 % PI [{_f(interval[0])}, {_f(interval[1])}]", "N" if response.endswith("_N") else "",

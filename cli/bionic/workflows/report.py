@@ -253,7 +253,8 @@ class _Builder:
             s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in "
                                 f"Fig. 9b, zero-padded {fg.SPECTRUM_PAD} x (interpolated between bins, as for the "
                                 "dominant vibration frequency). A maximum is called a peak (triangle) only if it is "
-                                f"at least {fg.PEAK_OVER_NOISE:g} x the median amplitude of the plotted band and at "
+                                f"at least {fg.PEAK_OVER_NOISE:g} x the median amplitude of the whole spectrum (up to "
+                                "Nyquist: the noise floor) and at "
                                 f"least {fg.PEAK_FLOOR_MM * 1e6:g} nm; otherwise the legend says 'no peak above the "
                                 "noise'"))
             table = pd.concat([f.assign(case=c) for c, f in series.items()], ignore_index=True)
