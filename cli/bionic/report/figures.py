@@ -392,7 +392,8 @@ def _finish_top_view(fig: Figure, ax: Any, mappable: Any, label: str, title: str
         ax.set_xlim(extent_mm[0], extent_mm[1])
         ax.set_ylim(extent_mm[2], extent_mm[3])
     ax.set_aspect("equal")
-    fig.colorbar(mappable, ax=ax, label=label)
+    fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # room for the rotated y label of a flat map
+    fig.colorbar(mappable, ax=ax, label=label, shrink=0.9)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title(title)
@@ -402,7 +403,7 @@ def _map_size(box: Sequence[float], width: float = 9.0) -> tuple[float, float]:
     """Figure size of a top view: the plot's aspect follows the shown region (2.8 to 6 in high)."""
     dx, dy = float(box[1] - box[0]), float(box[3] - box[2])
     aspect = dy / dx if dx > 0 and dy > 0 else 0.5
-    return width, float(min(6.0, max(2.8, 0.8 * width * aspect + 1.0)))
+    return width, float(min(6.0, max(3.6, 0.8 * width * aspect + 1.0)))
 
 
 def plot_wear_map(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarray, path: Path,

@@ -443,7 +443,7 @@ class _Builder:
                             box["y_mm"].min() - d_mm, box["y_mm"].max() + d_mm)
                 bname = f"bump_wear_{case}.png"
                 self.figure(fg.bump_map_figure, bname, frame, "archard_volume_test_mm3",
-                            label=f"Archard volume over {run.metrics.get('test_duration_h', 0):g} h (mm³)",
+                            label=f"Archard volume, {run.metrics.get('test_duration_h', 0):g} h (mm³)",
                             diameter_mm=d_mm, title=f"{case}: wear per bump", extent_mm=extent_b)
                 items.append(Item(bname, f"{case}: Archard volume of each bump over the test duration (true-size "
                                          "discs, outlined; white: not touched)"))
