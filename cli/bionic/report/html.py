@@ -45,7 +45,7 @@ section{border-top:1px solid #ddd;margin-top:1.5rem;padding-top:.5rem}
 .status{display:inline-block;font-size:.8rem;padding:.1rem .5rem;border-radius:.6rem;margin-left:.5rem;vertical-align:middle}
 .done{background:#d9f2d9;color:#185c18} .partial{background:#fff1cc;color:#7a5500} .missing{background:#f6d5d5;color:#7a1c1c}
 .problem{background:#f3c6f0;color:#5c0f57}
-figure{margin:1rem 0} img{max-width:100%;height:auto;border:1px solid #eee}
+figure{margin:1rem 0} img{max-width:min(100%,940px);height:auto;border:1px solid #eee}
 figcaption,.file{color:#555;font-size:.85rem}
 .tablebox{overflow:auto;margin:.5rem 0;border:1px solid #eee} .tablebox.long{max-height:24rem}
 table{border-collapse:collapse;font-size:.8rem}

@@ -268,7 +268,7 @@ class _Builder:
             s.items.append(Item(self.csv(pd.concat(spectra, ignore_index=True), "sliding_spectrum.csv"),
                                 "the plotted spectra", inline=False))
             s.items.append(Item(self.csv(tb.compare_runs(choice), "sliding_runs.csv"),
-                                "metrics of the runs shown (steady-window averages, metrics.json)"))
+                                "metrics of the runs shown (steady-window averages, metrics.json)", full=True))
         for case, run in runs:
             self.headline[f"{case}_run"] = str(run.folder)
             for key in ("normal_force_total_mean_N", "normal_force_per_contact_mean_N", "contact_time_fraction",
@@ -301,7 +301,8 @@ class _Builder:
                 shown.append(name)
         if self.optimum:
             stats = self.optimum.get("statistics") or {}
-            s.notes.append(f"response {self.response}, model {self.optimum.get('model')}: R^2 {_g(stats.get('r2'))}, "
+            s.notes.append(f"response: {labels.label(self.response)}, model {self.optimum.get('model')}: "
+                           f"R^2 {_g(stats.get('r2'))}, "
                            f"adj. R^2 {_g(stats.get('adj_r2'))}, pred. R^2 {_g(stats.get('pred_r2'))}, "
                            f"{stats.get('df_resid', '?')} residual df")
             s.notes += [f"warning: {w}" for w in self.optimum.get("warnings", [])]
