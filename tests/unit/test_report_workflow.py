@@ -305,7 +305,7 @@ def test_paper_table_and_definitions(full_study) -> None:
 def test_optimum_figure_data(full_study) -> None:
     """Fig. 11 rows: each factor over the design's range with the optimum's value; the response
     ramp from the observed min to max with the prediction and the smooth plate."""
-    from bionic.workflows.report import optimum_ramps
+    from bionic.report.tables import optimum_ramps
 
     ramps, d = optimum_ramps(full_study.optimum, full_study.results, full_study.study)
     by_name = {r.name: r for r in ramps}

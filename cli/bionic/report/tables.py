@@ -20,6 +20,8 @@ from bionic.report import figures as fg
 from bionic.report import sources as src
 from bionic.study import Study
 from bionic.workflows import sliding as sl_flow
+from bionic.workflows.doe import split_baseline
+from bionic.workflows.optimize import unit_of
 
 SECONDS_PER_HOUR = 3600.0
 #: identifiers and counts for which a percentage change means nothing
@@ -316,3 +318,69 @@ def engine_version(folders: list[Any]) -> str | None:
             return f"{engine['version']} ({Path(str(engine.get('binary', ''))).name or 'liggghts'}, " \
                    f"{engine.get('np', 1)} MPI rank{'s' if engine.get('np', 1) != 1 else ''})"
     return None
+
+
+def optimum_ramps(opt: dict[str, Any], results: pd.DataFrame | None,
+                  study: Study) -> tuple[list[fg.Ramp], float | None]:
+    """The Fig. 11 rows from optimum.json: each factor over its design region (results.csv, else
+    the study's levels), the response over its observed range with its goal and interval."""
+    x = opt.get("x") or {}
+    units = {f.name: unit_of(f.path) for f in study.design.factors}
+    levels = {f.name: (f.low, f.high) for f in study.design.factors}
+    design = split_baseline(results)[0] if results is not None else None
+    ramps = []
+    for name, value in x.items():
+        if design is not None and name in design.columns and len(design):
+            low, high = float(design[name].min()), float(design[name].max())
+        else:
+            low, high = levels.get(name, (float(value), float(value) + 1.0))
+        if not low < high:
+            low, high = levels.get(name, (low - 0.5, high + 0.5))
+        ramps.append(fg.Ramp(name, units.get(name, ""), low, high, float(value)))
+    response = str(opt.get("response"))
+    predicted = float(opt.get("predicted"))
+    interval = tuple(float(v) for v in (opt.get("interval") or [math.nan, math.nan]))
+    if design is not None and response in design.columns and design[response].nunique() > 1:
+        low, high = float(design[response].min()), float(design[response].max())
+    else:
+        low, high = min(interval[0], predicted), max(interval[1], predicted)
+    goal = str(opt.get("goal") if opt.get("goal") in ("min", "max", "target") else study.design.goal)
+    baseline = opt.get("baseline")
+    ramps.append(fg.Ramp(response, unit_of(response), low, high, predicted, goal=goal,
+                         target=study.design.target, interval=interval if all(map(math.isfinite, interval)) else None,
+                         reference=float(baseline) if baseline is not None else None,
+                         reference_label="smooth plate"))
+    desirability = opt.get("desirability")
+    if desirability is None:
+        desirability = float(ramps[-1].desirability(predicted)[0])
+    return ramps, float(desirability)
+
+
+def plate_cell_data(wear: pd.DataFrame, bodies: pd.DataFrame | None, depth_test_um: np.ndarray) -> dict[str, np.ndarray]:
+    """The VTK cell arrays of a plate: per-triangle wear (simulated window and test duration),
+    contact time, Finnie integral, body index and the whole body's Archard volume."""
+    cell = {"archard_depth_m": wear["archard_depth_m"].to_numpy(), "archard_depth_test_m": depth_test_um * 1e-6,
+            "archard_volume_m3": wear["archard_volume_m3"].to_numpy(),
+            "contact_time_s": wear["contact_time_s"].to_numpy(),
+            "finnie_integral_N_m": wear["finnie_integral_N_m"].to_numpy(),
+            "body": wear["body"].to_numpy(dtype=float)}
+    if bodies is not None and len(bodies):
+        per_body = bodies.set_index("body")["archard_volume_m3"]
+        cell["body_archard_volume_m3"] = wear["body"].map(per_body).fillna(0.0).to_numpy(dtype=float)
+    return cell
+
+
+def bump_wear(bodies: pd.DataFrame | None, scale: float) -> pd.DataFrame | None:
+    """Per-bump wear (wear_bodies.csv without the flat plate, body k = bump k-1) with the volume
+    over the test duration [mm^3]; None without bumps."""
+    if bodies is None or not len(bodies):
+        return None
+    bumps = bodies[bodies["body"] > 0]
+    if not len(bumps):
+        return None
+    return pd.DataFrame({"bump": bumps["body"].to_numpy() - 1, "x_mm": bumps["x_m"].to_numpy() * 1e3,
+                         "y_mm": bumps["y_m"].to_numpy() * 1e3,
+                         "archard_volume_m3": bumps["archard_volume_m3"].to_numpy(),
+                         "archard_volume_test_mm3": bumps["archard_volume_m3"].to_numpy() * scale * 1e9,
+                         "contact_samples": bumps["contact_samples"].to_numpy(),
+                         "normal_impulse_N_s": bumps["normal_impulse_N_s"].to_numpy()})

@@ -24,9 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-import numpy as np
 import pandas as pd
-from scipy.signal import detrend
 
 from bionic.errors import BionicError, DataError
 from bionic.report import figures as fg
@@ -335,7 +333,7 @@ class _Builder:
             s.todo.append(f"Not run yet: the optimisation. Produce with {self.cmd('bionic optimize')}.")
             return s
         opt = self.optimum
-        ramps, desirability = optimum_ramps(opt, self.results, self.study)
+        ramps, desirability = tb.optimum_ramps(opt, self.results, self.study)
         self.figure(fg.optimum_ramps_figure, "optimum.png", ramps, desirability=desirability,
                     title=f"Optimum ({opt.get('goal')}) of {labels.label(str(opt.get('response')))}")
         s.items.append(Item("optimum.png", "Fig. 11: factor values at the optimum within the design range, "
@@ -419,36 +417,22 @@ class _Builder:
                                  "extent": extent or tb.plate_extent(vectors_m), "bumps": []}
         panels.append(panel)
         bodies = src.read_csv_file(run.folder / sl_flow.WEAR_BODIES_CSV)
-        cell = {"archard_depth_m": wear["archard_depth_m"].to_numpy(), "archard_depth_test_m": depth_um * 1e-6,
-                "archard_volume_m3": wear["archard_volume_m3"].to_numpy(),
-                "contact_time_s": wear["contact_time_s"].to_numpy(),
-                "finnie_integral_N_m": wear["finnie_integral_N_m"].to_numpy(),
-                "body": wear["body"].to_numpy(dtype=float)}
-        if bodies is not None and len(bodies):
-            per_body = bodies.set_index("body")["archard_volume_m3"]
-            cell["body_archard_volume_m3"] = wear["body"].map(per_body).fillna(0.0).to_numpy(dtype=float)
-            bumps = bodies[bodies["body"] > 0]
-            if len(bumps) and run.metrics.get("bump_diameter_m", 0.0) > 0:
-                panel["bumps"] = [(x * 1e3, y * 1e3, float(run.metrics["bump_diameter_m"]) * 1e3)
-                                  for x, y in zip(bumps["x_m"], bumps["y_m"])]
-                frame = pd.DataFrame({"bump": bumps["body"].to_numpy() - 1, "x_mm": bumps["x_m"].to_numpy() * 1e3,
-                                      "y_mm": bumps["y_m"].to_numpy() * 1e3,
-                                      "archard_volume_m3": bumps["archard_volume_m3"].to_numpy(),
-                                      "archard_volume_test_mm3": bumps["archard_volume_m3"].to_numpy() * scale * 1e9,
-                                      "contact_samples": bumps["contact_samples"].to_numpy(),
-                                      "normal_impulse_N_s": bumps["normal_impulse_N_s"].to_numpy()})
-                d_mm = float(run.metrics["bump_diameter_m"]) * 1e3
-                worn = frame[frame["archard_volume_m3"] > 0]
-                box = worn if len(worn) else frame
-                extent_b = (box["x_mm"].min() - d_mm, box["x_mm"].max() + d_mm,
-                            box["y_mm"].min() - d_mm, box["y_mm"].max() + d_mm)
-                bname = f"bump_wear_{case}.png"
-                self.figure(fg.bump_map_figure, bname, frame, "archard_volume_test_mm3",
-                            label=f"Archard volume, {run.metrics.get('test_duration_h', 0):g} h (mm³)",
-                            diameter_mm=d_mm, title=f"{case}: wear per bump", extent_mm=extent_b)
-                items.append(Item(bname, f"{case}: Archard volume of each bump over the test duration (true-size "
-                                         "discs, outlined; white: not touched)"))
-                items.append(Item(self.csv(frame, f"wear_bumps_{case}.csv"), f"{case}: wear per bump", inline=False))
+        cell = tb.plate_cell_data(wear, bodies, depth_um)
+        frame = tb.bump_wear(bodies, scale) if run.metrics.get("bump_diameter_m", 0.0) > 0 else None
+        if frame is not None:
+            d_mm = float(run.metrics["bump_diameter_m"]) * 1e3
+            panel["bumps"] = [(x, y, d_mm) for x, y in zip(frame["x_mm"], frame["y_mm"])]
+            worn = frame[frame["archard_volume_m3"] > 0]
+            box = worn if len(worn) else frame
+            extent_b = (box["x_mm"].min() - d_mm, box["x_mm"].max() + d_mm,
+                        box["y_mm"].min() - d_mm, box["y_mm"].max() + d_mm)
+            bname = f"bump_wear_{case}.png"
+            self.figure(fg.bump_map_figure, bname, frame, "archard_volume_test_mm3",
+                        label=f"Archard volume, {run.metrics.get('test_duration_h', 0):g} h (mm³)",
+                        diameter_mm=d_mm, title=f"{case}: wear per bump", extent_mm=extent_b)
+            items.append(Item(bname, f"{case}: Archard volume of each bump over the test duration (true-size "
+                                     "discs, outlined; white: not touched)"))
+            items.append(Item(self.csv(frame, f"wear_bumps_{case}.csv"), f"{case}: wear per bump", inline=False))
         vtk_name = f"plate_wear_{case}.vtk"
         write_plate_vtk(self.staging / vtk_name, vectors_m, cell, title=f"bionic plate wear {case} {run.folder.name}")
         self.files.append(vtk_name)
@@ -569,42 +553,6 @@ def _prefix(optimum: dict[str, Any] | None) -> str:
     if not optimum or len(optimum.get("analyses", []) or []) <= 1:
         return ""
     return f"{opt_flow._safe_name(str(optimum.get('response')))}_"
-
-
-def optimum_ramps(opt: dict[str, Any], results: pd.DataFrame | None,
-                  study: Study) -> tuple[list[fg.Ramp], float | None]:
-    """The Fig. 11 rows from optimum.json: each factor over its design region (results.csv, else
-    the study's levels), the response over its observed range with its goal and interval."""
-    x = opt.get("x") or {}
-    units = {f.name: opt_flow.unit_of(f.path) for f in study.design.factors}
-    levels = {f.name: (f.low, f.high) for f in study.design.factors}
-    design = doe_flow.split_baseline(results)[0] if results is not None else None
-    ramps = []
-    for name, value in x.items():
-        if design is not None and name in design.columns and len(design):
-            low, high = float(design[name].min()), float(design[name].max())
-        else:
-            low, high = levels.get(name, (float(value), float(value) + 1.0))
-        if not low < high:
-            low, high = levels.get(name, (low - 0.5, high + 0.5))
-        ramps.append(fg.Ramp(name, units.get(name, ""), low, high, float(value)))
-    response = str(opt.get("response"))
-    predicted = float(opt.get("predicted"))
-    interval = tuple(float(v) for v in (opt.get("interval") or [math.nan, math.nan]))
-    if design is not None and response in design.columns and design[response].nunique() > 1:
-        low, high = float(design[response].min()), float(design[response].max())
-    else:
-        low, high = min(interval[0], predicted), max(interval[1], predicted)
-    goal = str(opt.get("goal") if opt.get("goal") in ("min", "max", "target") else study.design.goal)
-    baseline = opt.get("baseline")
-    ramps.append(fg.Ramp(response, opt_flow.unit_of(response), low, high, predicted, goal=goal,
-                         target=study.design.target, interval=interval if all(map(math.isfinite, interval)) else None,
-                         reference=float(baseline) if baseline is not None else None,
-                         reference_label="smooth plate"))
-    desirability = opt.get("desirability")
-    if desirability is None:
-        desirability = float(ramps[-1].desirability(predicted)[0])
-    return ramps, float(desirability)
 
 
 # ------------------------------------------------------------------------ the workflow
