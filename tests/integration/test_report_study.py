@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import meshio
 import numpy as np
 import pandas as pd
 import pytest
@@ -36,7 +37,7 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
     runs = {plate: cli(capsys, "simulate", *TINY, *ws, "--workers", "1", "--plate", plate, "--json")
             for plate in ("smooth", "bumped")}
     cli(capsys, "hertz", *TINY, *ws, "--json")
-    payload = cli(capsys, "report", *TINY, *ws, "--json")
+    payload = cli(capsys, "report", *TINY, *ws, "--format", "png,svg,pdf", "--dpi", "150", "--json")
 
     # every section that these commands feed is complete; the others name their command
     assert payload["sections"] == {"paper": "partial", "calibration": "missing", "sliding": "done",
@@ -49,11 +50,13 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert payload["headline"]["bumped_run"] == runs["bumped"]["run_folder"]
     report = Path(payload["report_dir"])
     pngs = {p.name for p in report.glob("*.png")}
-    assert pngs == {"sliding_time_series.png", "sliding_spectrum.png", "wear_bars.png", "wear_map_smooth.png",
-                    "wear_map_bumped.png", "bump_wear_bumped.png", "hertz.png"}
-    for png in report.glob("*.png"):
+    assert pngs == {"sliding_time_series.png", "sliding_spectrum.png", "wear_bars.png", "wear_map.png",
+                    "bump_wear_bumped.png", "hertz.png"}
+    for png in report.glob("*.png"):  # every figure the report draws, in every format asked for
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert imread(png).shape[0] > 200, png.name
+        assert png.with_suffix(".pdf").read_bytes()[:4] == b"%PDF", png.name
+        assert "<svg" in png.with_suffix(".svg").read_text()[:2000], png.name
     page = Path(payload["html"]).read_text()
     assert page.count("<img ") == len(pngs) and 'src="http' not in page
 
@@ -74,6 +77,10 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
         np.testing.assert_allclose(vtk.points[vtk.triangles].mean(axis=1), plate_stl.vectors.mean(axis=1) * 1e-3,
                                    atol=1e-9)
         assert vtk.cell_data["archard_volume_m3"].sum() == pytest.approx(metrics["archard_volume_m3"], rel=1e-6)
+        # meshio on its own reads every array of it
+        mesh = meshio.read(str(report / f"plate_wear_{plate}.vtk"))
+        assert set(mesh.cell_data) == set(vtk.cell_data) >= {"archard_depth_m", "archard_depth_test_m", "body",
+                                                             "contact_time_s", "finnie_integral_N_m"}
     # bumps vibrate the stalk, the smooth plate does not (the spectrum's reason to exist)
     disp = series.groupby("case")["displacement_mm"].std()
     assert disp["smooth"] < 1e-6 < 1e-3 < disp["bumped"]
