@@ -268,6 +268,8 @@ class _Builder:
             s.items.append(Item(self.csv(tb.compare_runs(choice), "sliding_runs.csv"),
                                 "metrics of the runs shown (steady-window averages, metrics.json)", full=True))
         for case, run in runs:
+            s.items += self._snapshots(case, run, s)
+        for case, run in runs:
             self.headline[f"{case}_run"] = str(run.folder)
             for key in ("normal_force_total_mean_N", "normal_force_per_contact_mean_N", "contact_time_fraction",
                         "vibration_amplitude_m", "mass_loss_mg"):
@@ -283,6 +285,30 @@ class _Builder:
                           f"(or {self.cmd('bionic simulate')} --plate bumped).")
         s.status = "done" if len(runs) == 2 else "partial" if runs else "missing"
         return s
+
+    def _snapshots(self, case: str, run: src.SlidingRun, s: Section) -> list[Item]:
+        """Fig. 9a: snapshot frames of the run's trajectory dump (if the study asked for one)."""
+        from bionic.report import trajectory as traj
+
+        path = run.folder / traj.TRAJECTORY_DUMP
+        if not path.is_file():
+            return []
+        frames = traj.read_trajectory(path)
+        chosen = traj.pick_frames(frames)
+        if not chosen:
+            return []
+        dt = float(run.metrics.get("timestep_s", math.nan))
+        name = f"sliding_snapshots_{case}.png"
+        self.figure(traj.snapshots_figure, name, chosen, dt,
+                    title=f"{case}: the stalk seen along its axis, contact and disengagement")
+        for written in traj.write_vtk_frames(chosen, self.staging, f"trajectory_{case}"):
+            self.files.append(written.name)
+        s.notes.append(f"{case}: {len(frames)} trajectory frames in {run.folder.name}/{traj.TRAJECTORY_DUMP} "
+                       "(LAMMPS dump custom: OVITO opens it as is); the snapshots are also trajectory_"
+                       f"{case}_<step>.vtk point clouds for ParaView (Glyph filter, scale by radius)")
+        return [Item(name, f"Fig. 9a ({case}): the frames with the most and the fewest stalk spheres touching "
+                           "the plate and two more evenly in time; stalk spheres blue, touching vermilion, "
+                           "bump spheres grey")]
 
     def response_surface_section(self) -> Section:
         s = Section("response_surface", "Response surface and contour with design points and optimum (Fig. 10)",

@@ -1,0 +1,147 @@
+"""The sliding run's trajectory (paper Fig. 9a): read the engine's dump, pick snapshot frames,
+draw them (matplotlib, no GUI) and write them as VTK for ParaView.
+
+The deck writes `trajectory.dump` (LAMMPS/LIGGGHTS `dump custom` text, which OVITO opens as is)
+when `sliding.trajectory_rate_Hz` > 0: every atom (stalk spheres type 1, bump spheres type 2)
+with id, type, x, y, z [m], radius [m], the number of sphere-sphere contacts (`c_ncont`: a stalk
+sphere touching a bump) and the flat plate's normal force on it (`f_force_wbot[3]` [N]). A stalk
+sphere is *in contact with the plate* if either is non-zero. The parser is
+`bionic.outputs.read_dump_custom` (tested on fixtures, blocks cut short ignored).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from bionic.errors import DataError
+from bionic.outputs import read_dump_custom
+
+TRAJECTORY_DUMP = "trajectory.dump"
+STALK_TYPE, BUMP_TYPE = 1, 2
+#: columns the deck writes (dump custom header names)
+COLUMNS = ("id", "type", "x", "y", "z", "radius", "c_ncont", "f_force_wbot[3]")
+
+
+@dataclass
+class Frame:
+    """One snapshot: its time step and its atoms (columns of COLUMNS, plus in_contact)."""
+
+    timestep: int
+    atoms: pd.DataFrame
+
+    @property
+    def stalk(self) -> pd.DataFrame:
+        return self.atoms[self.atoms["type"] == STALK_TYPE]
+
+    @property
+    def contacts(self) -> int:
+        """Stalk spheres touching the plate (flat part or a bump)."""
+        return int(self.stalk["in_contact"].sum())
+
+
+def read_trajectory(path: Path) -> list[Frame]:
+    """The frames of a trajectory dump, in time order; DataError if a column is missing or an
+    atom id repeats within a frame."""
+    table = read_dump_custom(path)
+    missing = [c for c in COLUMNS if c not in table.columns]
+    if missing:
+        raise DataError(f"{path}: column '{missing[0]}' missing (have: {', '.join(table.columns)})")
+    table["in_contact"] = (table["c_ncont"] > 0) | (table["f_force_wbot[3]"] != 0.0)
+    frames = []
+    for step, atoms in table.groupby("timestep", sort=True):
+        if atoms["id"].duplicated().any():
+            raise DataError(f"{path}: time step {int(step)}: an atom id appears twice")
+        frames.append(Frame(int(step), atoms.sort_values("id").reset_index(drop=True)))
+    return frames
+
+
+def pick_frames(frames: Sequence[Frame], count: int = 4) -> list[Frame]:
+    """Snapshots for the figure: from the first frame with a contact on (the stalk has landed),
+    the frames with the most and the fewest stalk spheres in contact (contact and
+    disengagement, as the paper's Fig. 9a) and the rest evenly in time."""
+    landed = next((i for i, f in enumerate(frames) if f.contacts > 0), None)
+    if landed is None:
+        return list(frames[:: max(1, len(frames) // count)][:count])
+    frames = frames[landed:]  # before the stalk lands (settling from above) nothing is in contact
+    chosen = {max(range(len(frames)), key=lambda i: frames[i].contacts),
+              min(range(len(frames)), key=lambda i: frames[i].contacts)}
+    for i in np.linspace(0, len(frames) - 1, count).round().astype(int):
+        if len(chosen) >= count:
+            break
+        chosen.add(int(i))
+    return [frames[i] for i in sorted(chosen)]
+
+
+def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = "") -> Figure:
+    """Each frame seen along the stalk's axis (y-z plane: the stalk slides along y over the bump
+    rows): bump spheres grey, stalk spheres blue, those touching the plate vermilion; z from
+    the plate (z = 0) up. One panel per frame, lettered."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    from bionic.report.figures import OKABE_ITO, panel_letters
+
+    if not frames:
+        raise DataError("trajectory snapshots: no frames")
+    n = len(frames)
+    cols = 2 if n > 1 else 1
+    rows = (n + cols - 1) // cols
+    fig = Figure(figsize=(9.0, 2.6 * rows + 0.6), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True).ravel()
+    stalk_all = pd.concat([f.stalk for f in frames])
+    y0, y1 = float(stalk_all["y"].min()), float(stalk_all["y"].max())
+    r_max = float(stalk_all["radius"].max())
+    zmax = float(stalk_all["z"].max() + r_max)
+    for ax, frame in zip(axes, frames):
+        atoms = frame.atoms
+        bumps = atoms[(atoms["type"] == BUMP_TYPE) & (atoms["y"] + atoms["radius"] > y0 - 4 * r_max)
+                      & (atoms["y"] - atoms["radius"] < y1 + 4 * r_max)]
+        ax.add_collection(PatchCollection([Circle((y * 1e3, z * 1e3), r * 1e3) for y, z, r in
+                                           zip(bumps["y"], bumps["z"], bumps["radius"])],
+                                          facecolor="0.8", edgecolor="0.45", lw=0.5))
+        stalk = frame.stalk
+        for touching, color in ((False, OKABE_ITO[0]), (True, OKABE_ITO[1])):
+            part = stalk[stalk["in_contact"] == touching]
+            ax.add_collection(PatchCollection([Circle((y * 1e3, z * 1e3), r * 1e3) for y, z, r in
+                                               zip(part["y"], part["z"], part["radius"])],
+                                              facecolor=color, edgecolor="none", alpha=0.55))
+        ax.axhline(0.0, color="k", lw=1.0)
+        ax.set_xlim((y0 - 3 * r_max) * 1e3, (y1 + 3 * r_max) * 1e3)
+        ax.set_ylim(-0.5, zmax * 1e3 + 0.5)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {frame.timestep * timestep_s * 1e3:.2f} ms: {frame.contacts} of {len(stalk)} "
+                     "stalk spheres touch the plate", fontsize=9, loc="left", x=0.06)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for ax in axes[:n]:
+        ax.set_xlabel("y (mm): sliding direction")
+        ax.set_ylabel("z (mm)")
+    panel_letters(axes[:n])
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def write_vtk_frames(frames: Sequence[Frame], folder: Path, stem: str) -> list[Path]:
+    """Each frame as a VTK point cloud (meshio, legacy binary; points in m, point data radius,
+    type, contacts, in_contact, plate_force_N) for ParaView (Glyph filter, scale by radius)."""
+    import meshio
+
+    written = []
+    for frame in frames:
+        atoms = frame.atoms
+        points = atoms[["x", "y", "z"]].to_numpy(dtype=float)
+        cells = [("vertex", np.arange(len(points), dtype=np.int64).reshape(-1, 1))]
+        data = {"radius": atoms["radius"].to_numpy(float), "type": atoms["type"].to_numpy(float),
+                "contacts": atoms["c_ncont"].to_numpy(float), "in_contact": atoms["in_contact"].to_numpy(float),
+                "plate_force_N": atoms["f_force_wbot[3]"].to_numpy(float)}
+        path = Path(folder) / f"{stem}_{frame.timestep:09d}.vtk"
+        meshio.vtk.write(str(path), meshio.Mesh(points, cells, point_data=data), binary=True, fmt_version="4.2")
+        written.append(path)
+    return written
