@@ -17,6 +17,7 @@ from scipy.signal import detrend
 
 from bionic.errors import DataError
 from bionic.report import figures as fg
+from bionic.report import labels
 from bionic.report import sources as src
 from bionic.study import Study
 from bionic.workflows import sliding as sl_flow
@@ -117,7 +118,7 @@ def optimum_table(opt: dict[str, Any]) -> pd.DataFrame:
             for k, v in (opt.get("x") or {}).items()]
     interval = opt.get("interval") or ["", ""]
     ci = opt.get("confidence_interval") or ["", ""]
-    rows.append({"quantity": f"predicted {opt.get('response')}", "value": opt.get("predicted"), "low": interval[0],
+    rows.append({"quantity": f"predicted {labels.label(str(opt.get('response')))}", "value": opt.get("predicted"), "low": interval[0],
                  "high": interval[1], "note": "95 % prediction interval of one run"})
     rows.append({"quantity": "mean response at the optimum", "value": opt.get("predicted"), "low": ci[0], "high": ci[1],
                  "note": "95 % confidence interval of the mean"})
