@@ -62,6 +62,17 @@ def _pct(new: Any, old: Any) -> str:
     return f"{100.0 * (b - a) / abs(a):+.1f} %"
 
 
+def _mm(value_m: Any) -> str:
+    """A displacement in mm; below 1 nm (round-off of a stalk at rest) "0 (< 1 nm)"."""
+    try:
+        v = float(value_m)
+    except (TypeError, ValueError):
+        return "?"
+    if not math.isfinite(v):
+        return "?"
+    return "0 (< 1 nm)" if abs(v) < 1e-9 else f"{v * 1e3:.3g} mm"
+
+
 def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CANDIDATE_RESPONSES
                       ) -> list[tuple[str, float, float]]:
     """(response, range over the design runs, centre replicates' SD) for each response present;
@@ -119,8 +130,8 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                   f"{_g(b.get('normal_force_per_patch_mean_N'), 3)} N "
                   f"({_pct(b.get('normal_force_per_patch_mean_N'), a.get('normal_force_per_patch_mean_N'))}), "
                   f"time in contact {_g(a.get('contact_time_fraction'), 3)} -> {_g(b.get('contact_time_fraction'), 3)}, "
-                  f"vibration amplitude {_g(1e3 * float(a.get('vibration_amplitude_m', math.nan)), 2)} -> "
-                  f"{_g(1e3 * float(b.get('vibration_amplitude_m', math.nan)), 3)} mm",
+                  f"vibration amplitude {_mm(a.get('vibration_amplitude_m'))} -> "
+                  f"{_mm(b.get('vibration_amplitude_m'))}",
                   f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
                   f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
                   "any plate, so the paper's -65.6 % cannot appear in it"))
