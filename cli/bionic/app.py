@@ -15,7 +15,11 @@ import typer
 
 from bionic import __version__
 from bionic import commands as commands_pkg
+from typer import Abort, BadParameter
+from typer._click.exceptions import ClickException, NoArgsIsHelpError
+
 from bionic.commands.common import EXECUTOR_CHOICE, ExecutorChoice
+from bionic.commands.envelope import command_of, dumps, error_envelope
 from bionic.errors import BionicError, StudyError
 
 app = typer.Typer(
@@ -24,6 +28,8 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
+    rich_markup_mode=None,  # Click's plain help: no framed boxes, no type metavars
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
 
 
@@ -37,14 +43,14 @@ def _version(value: bool) -> None:
 def _root(
     version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True,
                                                     help="print the version and exit")] = None,
-    executor: Annotated[str, typer.Option("--executor", envvar="BIONIC_EXECUTOR",
+    executor: Annotated[str, typer.Option("--executor", envvar="BIONIC_EXECUTOR", metavar="[local|dask]",
                                           help="local (process pool here) or dask")] = "local",
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", envvar="BIONIC_SCHEDULER",
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", envvar="BIONIC_SCHEDULER", metavar="URL",
                                                      help="dask scheduler tcp://HOST:PORT (default: start a "
                                                           "LocalCluster on loopback)")] = None,
-    dask_host: Annotated[str, typer.Option("--dask-host", help="interface a LocalCluster listens on "
+    dask_host: Annotated[str, typer.Option("--dask-host", metavar="HOST", help="interface a LocalCluster listens on "
                                                                   "(default loopback only)")] = "127.0.0.1",
-    dask_workers: Annotated[int, typer.Option("--dask-workers", help="LocalCluster workers (0: cores)")] = 0,
+    dask_workers: Annotated[int, typer.Option("--dask-workers", metavar="N", help="LocalCluster workers (0: cores)")] = 0,
 ) -> None:
     """bionic: calibrate a bonded stalk, simulate sliding on bumped plates, design and optimise."""
     if executor not in ("local", "dask"):
@@ -69,20 +75,61 @@ def _register_commands() -> None:
 _register_commands()
 
 
+def _given(args: list[str], opts: list[str]) -> str | None:
+    """The value given to an option on the command line (`--seed -1` or `--seed=-1`)."""
+    for i, word in enumerate(args):
+        for opt in opts:
+            if word == opt and i + 1 < len(args):
+                return args[i + 1]
+            if word.startswith(opt + "="):
+                return word[len(opt) + 1:]
+    return None
+
+
+def _click_message(exc: Exception, args: list[str]) -> str:
+    """One line for a command-line usage error (bad option value, unknown option, missing
+    argument): the option, the value given, what is allowed, where help is; never a box."""
+    ctx = getattr(exc, "ctx", None)
+    param = getattr(exc, "param", None)
+    text = " ".join((exc.format_message() if hasattr(exc, "format_message") else str(exc)).split())
+    opts = list(getattr(param, "opts", None) or [])
+    if isinstance(exc, BadParameter) and opts:
+        raw = " ".join(str(getattr(exc, "message", "") or text).split())
+        given = _given(args, opts)
+        text = f"{opts[0]}{' ' + given if given is not None else ''}: {raw[:1].lower()}{raw[1:]}"
+    where = f" (see {ctx.command_path} -h)" if ctx is not None and getattr(ctx, "command_path", "") else ""
+    return text + where
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Console-script entry point."""
+    """Console-script entry point. Errors are one line on stderr and a non-zero exit code; under
+    `--json` the same error is also the one JSON envelope on stdout (`ok: false`)."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    json_mode = "--json" in args
     token = EXECUTOR_CHOICE.set(ExecutorChoice())
+    code, message = 0, ""
     try:
-        app(args=argv, prog_name="bionic")
+        result = app(args=args, prog_name="bionic", standalone_mode=False)
+        code = int(result) if isinstance(result, int) and not isinstance(result, bool) else 0
     except BionicError as exc:
         message = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
-        typer.echo(f"error: {message}", err=True)
-        return exc.exit_code
+        code = exc.exit_code
+    except NoArgsIsHelpError as exc:  # `bionic` alone: the help text, as Click prints it
+        typer.echo(exc.format_message() if hasattr(exc, "format_message") else str(exc))
+        code = 0
+    except ClickException as exc:  # bad option value, unknown option, missing argument
+        message, code = _click_message(exc, args), int(getattr(exc, "exit_code", 2) or 2)
+    except Abort:
+        message, code = "aborted", 130
     except SystemExit as exc:  # click's normal exit path
-        return int(exc.code or 0) if not isinstance(exc.code, str) else 1
+        code = int(exc.code or 0) if not isinstance(exc.code, str) else 1
     finally:
         EXECUTOR_CHOICE.reset(token)
-    return 0
+    if message:
+        typer.echo(f"error: {message}", err=True)
+        if json_mode:
+            typer.echo(dumps(error_envelope(command_of(args), message, code)))
+    return code
 
 
 if __name__ == "__main__":  # pragma: no cover

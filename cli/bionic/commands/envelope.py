@@ -1,0 +1,67 @@
+"""The one shape of every command's `--json` output, success or error.
+
+    {"command": "simulate", "ok": true, "study": "paper-default",
+     "headline": {...the numbers a script wants...},
+     "files": {"name": "/abs/path", ...},
+     "warnings": ["..."],
+     ...command-specific details...}
+
+Under `--json` an error is the same object with `"ok": false` and
+`"error": {"message": "...", "exit_code": N}` (printed on stdout, the exit code as usual), so a
+script reads one shape and checks `ok`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Mapping
+
+ENVELOPE_KEYS = ("command", "ok", "study", "headline", "files", "warnings")
+
+
+def _plain(value: Any) -> Any:
+    from bionic.files import json_plain
+
+    return json_plain(value)
+
+
+def envelope(command: str, *, study: str | None = None, headline: Mapping[str, Any] | None = None,
+             files: Mapping[str, Any] | None = None, warnings: list[str] | None = None,
+             **details: Any) -> dict[str, Any]:
+    """A success object: the envelope keys first, then the command's own details (which may not
+    reuse an envelope key)."""
+    clash = sorted(set(details) & set(ENVELOPE_KEYS + ("error",)))
+    if clash:
+        raise ValueError(f"envelope of {command}: detail keys {clash} are envelope keys")
+    paths = {str(k): str(v) for k, v in (files or {}).items() if isinstance(v, (str, Path)) and str(v)}
+    out: dict[str, Any] = {"command": command, "ok": True, "study": study, "headline": dict(headline or {}),
+                           "files": paths, "warnings": [str(w) for w in (warnings or [])]}
+    out.update(details)
+    return _plain(out)
+
+
+def error_envelope(command: str | None, message: str, exit_code: int, study: str | None = None) -> dict[str, Any]:
+    """The object printed under --json when a command fails."""
+    return {"command": command, "ok": False, "study": study, "headline": {}, "files": {}, "warnings": [],
+            "error": {"message": message, "exit_code": int(exit_code)}}
+
+
+def dumps(payload: Mapping[str, Any]) -> str:
+    """The JSON text every command prints (sorted keys, no NaN: a spreadsheet-safe JSON)."""
+    return json.dumps(_plain(dict(payload)), indent=2, sort_keys=True, allow_nan=False)
+
+
+def command_of(argv: list[str]) -> str | None:
+    """The subcommand named on a command line (first word that is not an option or its value)."""
+    skip_value = {"--executor", "--scheduler", "--dask-host", "--dask-workers"}
+    i = 0
+    while i < len(argv):
+        word = argv[i]
+        if word in skip_value:
+            i += 2
+            continue
+        if not word.startswith("-"):
+            return word
+        i += 1
+    return None

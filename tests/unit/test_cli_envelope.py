@@ -1,0 +1,48 @@
+"""The command line's errors and help: one line per error (never a framed box), `-h`, and under
+`--json` the error as the one envelope on stdout."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bionic.app import main
+from bionic.commands.envelope import ENVELOPE_KEYS, command_of, envelope
+
+
+def test_bad_option_value_is_one_line_naming_option_and_value(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--seed", "-1"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1
+    assert err.startswith("error: --seed -1: ") and "greater than or equal to 0" in err and "╭" not in err
+
+
+def test_usage_error_under_json_is_the_envelope(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--seed=-1", "--json"]) == 2
+    out, _ = capsys.readouterr()
+    payload = json.loads(out)
+    assert set(ENVELOPE_KEYS) <= set(payload) and payload["ok"] is False and payload["command"] == "simulate"
+    assert payload["error"]["exit_code"] == 2 and "--seed -1" in payload["error"]["message"]
+
+
+def test_study_error_under_json_is_the_envelope(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["report", "--set", "sliding.load_N=-3", "--json"])
+    out, err = capsys.readouterr()
+    payload = json.loads(out)
+    assert code == payload["error"]["exit_code"] != 0 and payload["ok"] is False
+    assert "sliding.load_N" in payload["error"]["message"] and err.startswith("error: ")
+
+
+def test_dash_h_and_plain_help(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["report", "-h"]) == 0
+    out, _ = capsys.readouterr()
+    assert out.startswith("Usage: bionic report") and "--format" in out and "╭" not in out
+
+
+def test_envelope_shape_and_command_of() -> None:
+    e = envelope("hertz", study="s", headline={"a": 1.0}, files={"png": "/x.png", "none": None}, extra=2)
+    assert list(e)[:6] == list(ENVELOPE_KEYS) and e["files"] == {"png": "/x.png"} and e["extra"] == 2
+    with pytest.raises(ValueError):
+        envelope("hertz", ok=False)
+    assert command_of(["--executor", "dask", "doe", "--json"]) == "doe" and command_of(["-h"]) is None
