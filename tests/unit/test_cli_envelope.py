@@ -46,3 +46,13 @@ def test_envelope_shape_and_command_of() -> None:
     with pytest.raises(ValueError):
         envelope("hertz", ok=False)
     assert command_of(["--executor", "dask", "doe", "--json"]) == "doe" and command_of(["-h"]) is None
+
+
+def test_to_envelope_lifts_files_and_warnings() -> None:
+    from bionic.commands.envelope import to_envelope
+
+    e = to_envelope("doe", {"runs": 15, "response_min": 0.5, "files": {"results": "/r.csv"}, "warnings": ["w"],
+                            "notes": ["n"]}, study="paper-default", headline_keys=("runs", "response_min", "absent"))
+    assert e["headline"] == {"runs": 15, "response_min": 0.5} and e["files"] == {"results": "/r.csv"}
+    assert e["warnings"] == ["w"] and e["details"] == {"runs": 15, "response_min": 0.5, "notes": ["n"]}
+    assert e["ok"] is True and e["study"] == "paper-default" and e["command"] == "doe"

@@ -4,7 +4,7 @@
      "headline": {...the numbers a script wants...},
      "files": {"name": "/abs/path", ...},
      "warnings": ["..."],
-     ...command-specific details...}
+     "details": {...everything else the command reports...}}
 
 Under `--json` an error is the same object with `"ok": false` and
 `"error": {"message": "...", "exit_code": N}` (printed on stdout, the exit code as usual), so a
@@ -39,6 +39,21 @@ def envelope(command: str, *, study: str | None = None, headline: Mapping[str, A
                            "files": paths, "warnings": [str(w) for w in (warnings or [])]}
     out.update(details)
     return _plain(out)
+
+
+def to_envelope(command: str, payload: Mapping[str, Any], *, study: str | None,
+                headline_keys: tuple[str, ...] = (), headline: Mapping[str, Any] | None = None,
+                files: Mapping[str, Any] | None = None, warnings: list[str] | None = None) -> dict[str, Any]:
+    """The envelope of a workflow's payload: its `files` (name -> path) and `warnings` lifted
+    to the top, the headline numbers picked by name (or given), the rest under `details`."""
+    rest = dict(payload)
+    found_files = dict(rest.pop("files", None) or {})
+    found_files.update(files or {})
+    found_warnings = [str(w) for w in (rest.pop("warnings", None) or [])] + [str(w) for w in (warnings or [])]
+    picked = {k: rest[k] for k in headline_keys if k in rest}
+    picked.update(headline or {})
+    return envelope(command, study=study, headline=picked, files=found_files, warnings=found_warnings,
+                    details=rest)
 
 
 def error_envelope(command: str | None, message: str, exit_code: int, study: str | None = None) -> dict[str, Any]:
