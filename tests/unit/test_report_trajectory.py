@@ -60,9 +60,10 @@ def test_reader_refuses_a_dump_without_the_columns(tmp_path: Path) -> None:
 def test_snapshot_figure_and_vtk_frames(tmp_path: Path) -> None:
     frames = traj.read_trajectory(_dump(tmp_path))
     fig = traj.snapshots_figure(frames[1:3], 1e-7, title="t")
-    panels = [ax for ax in fig.axes if ax.get_visible()]
-    assert len(panels) == 2 and panels[0].get_title(loc="left").startswith("t = 0.01 ms: 2 of 2")
-    assert len(panels[0].collections) == 3  # bumps, free spheres, touching spheres
+    assert len(fig.axes) == 4  # per frame: along the axis, from the side
+    assert fig.axes[1].get_title(loc="left").startswith("t = 0.01 ms: 2 of 2")
+    assert len(fig.axes[0].collections) == 3  # bumps, free spheres, touching spheres
+    assert [t.get_text() for t in fig.axes[0].texts] == ["(a)"]
     paths = traj.write_vtk_frames(frames[1:2], tmp_path, "trajectory_bumped")
     mesh = meshio.read(str(paths[0]))
     assert mesh.points.shape == (3, 3) and [c.type for c in mesh.cells] == ["vertex"]

@@ -78,51 +78,52 @@ def pick_frames(frames: Sequence[Frame], count: int = 4) -> list[Frame]:
     return [frames[i] for i in sorted(chosen)]
 
 
-def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = "") -> Figure:
-    """Each frame seen along the stalk's axis (y-z plane: the stalk slides along y over the bump
-    rows): bump spheres grey, stalk spheres blue, those touching the plate vermilion; z from
-    the plate (z = 0) up. One panel per frame, lettered."""
+def _circles(ax, frame_atoms: pd.DataFrame, u: str, v: str, **style) -> None:
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
+    ax.add_collection(PatchCollection([Circle((a * 1e3, b * 1e3), r * 1e3) for a, b, r in
+                                       zip(frame_atoms[u], frame_atoms[v], frame_atoms["radius"])], **style))
+
+
+def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = "") -> Figure:
+    """One row per frame: (left) seen along the stalk's axis (y-z: the stalk slides along y over
+    the bump rows), (right) seen from the side (x-z: which stalk spheres sit on which bumps).
+    Bump spheres grey, stalk spheres blue, those touching the plate vermilion; z from the plate
+    (z = 0) up. Rows lettered (a), (b) ..."""
     from bionic.report.figures import OKABE_ITO, panel_letters
 
     if not frames:
         raise DataError("trajectory snapshots: no frames")
     n = len(frames)
-    cols = 2 if n > 1 else 1
-    rows = (n + cols - 1) // cols
-    fig = Figure(figsize=(9.0, 2.6 * rows + 0.6), layout="constrained")
-    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True).ravel()
+    fig = Figure(figsize=(10.0, 1.9 * n + 0.7), layout="constrained")
+    axes = fig.subplots(n, 2, squeeze=False, width_ratios=[1.0, 3.2])
     stalk_all = pd.concat([f.stalk for f in frames])
-    y0, y1 = float(stalk_all["y"].min()), float(stalk_all["y"].max())
     r_max = float(stalk_all["radius"].max())
+    y0, y1 = float(stalk_all["y"].min()) - 3 * r_max, float(stalk_all["y"].max()) + 3 * r_max
+    x0, x1 = float(stalk_all["x"].min()) - 2 * r_max, float(stalk_all["x"].max()) + 2 * r_max
     zmax = float(stalk_all["z"].max() + r_max)
-    for ax, frame in zip(axes, frames):
-        atoms = frame.atoms
-        bumps = atoms[(atoms["type"] == BUMP_TYPE) & (atoms["y"] + atoms["radius"] > y0 - 4 * r_max)
-                      & (atoms["y"] - atoms["radius"] < y1 + 4 * r_max)]
-        ax.add_collection(PatchCollection([Circle((y * 1e3, z * 1e3), r * 1e3) for y, z, r in
-                                           zip(bumps["y"], bumps["z"], bumps["radius"])],
-                                          facecolor="0.8", edgecolor="0.45", lw=0.5))
-        stalk = frame.stalk
-        for touching, color in ((False, OKABE_ITO[0]), (True, OKABE_ITO[1])):
-            part = stalk[stalk["in_contact"] == touching]
-            ax.add_collection(PatchCollection([Circle((y * 1e3, z * 1e3), r * 1e3) for y, z, r in
-                                               zip(part["y"], part["z"], part["radius"])],
-                                              facecolor=color, edgecolor="none", alpha=0.55))
-        ax.axhline(0.0, color="k", lw=1.0)
-        ax.set_xlim((y0 - 3 * r_max) * 1e3, (y1 + 3 * r_max) * 1e3)
-        ax.set_ylim(-0.5, zmax * 1e3 + 0.5)
-        ax.set_aspect("equal")
-        ax.set_title(f"t = {frame.timestep * timestep_s * 1e3:.2f} ms: {frame.contacts} of {len(stalk)} "
-                     "stalk spheres touch the plate", fontsize=9, loc="left", x=0.06)
-    for ax in axes[n:]:
-        ax.set_visible(False)
-    for ax in axes[:n]:
-        ax.set_xlabel("y (mm): sliding direction")
-        ax.set_ylabel("z (mm)")
-    panel_letters(axes[:n])
+    for (end_ax, side_ax), frame in zip(axes, frames):
+        atoms, stalk = frame.atoms, frame.stalk
+        bumps = atoms[atoms["type"] == BUMP_TYPE]
+        near = bumps[(bumps["y"] + bumps["radius"] > y0) & (bumps["y"] - bumps["radius"] < y1)]
+        # the side view shows the bump row under the stalk: bumps whose cap reaches the stalk's y band
+        under = bumps[(bumps["y"] - stalk["y"].mean()).abs() < bumps["radius"] + r_max]
+        for ax, (u, v), shown in ((end_ax, ("y", "z"), near), (side_ax, ("x", "z"), under)):
+            _circles(ax, shown, u, v, facecolor="0.82", edgecolor="0.45", lw=0.5)
+            _circles(ax, stalk[~stalk["in_contact"]], u, v, facecolor=OKABE_ITO[0], edgecolor="none", alpha=0.55)
+            _circles(ax, stalk[stalk["in_contact"]], u, v, facecolor=OKABE_ITO[1], edgecolor="none", alpha=0.9)
+            ax.axhline(0.0, color="k", lw=1.0)
+            ax.set_ylim(-0.5, zmax * 1e3 + 0.5)
+            ax.set_aspect("equal")
+            ax.set_ylabel("z (mm)")
+        end_ax.set_xlim(y0 * 1e3, y1 * 1e3)
+        side_ax.set_xlim(x0 * 1e3, x1 * 1e3)
+        side_ax.set_title(f"t = {frame.timestep * timestep_s * 1e3:.2f} ms: {frame.contacts} of {len(stalk)} "
+                          "stalk spheres touch the plate", fontsize=9, loc="left")
+    axes[-1, 0].set_xlabel("y (mm): sliding direction")
+    axes[-1, 1].set_xlabel("x (mm): along the stalk")
+    panel_letters(axes[:, 0])
     if title:
         fig.suptitle(title, fontsize=10)
     return fig
