@@ -47,3 +47,38 @@ def test_run_progress_reads_a_growing_file(tmp_path: Path) -> None:
     assert snap.fraction == pytest.approx(309760 / 563200)
     assert snap.simulated_s == pytest.approx(309760 * 7.794499932041561e-08)
     assert snap.eta_s == pytest.approx(10.0 * (1 - snap.fraction) / snap.fraction, rel=0.05)
+
+
+def test_tracker_shows_the_run_in_flight_and_moves_the_batch_bar(tmp_path: Path) -> None:
+    """The executor's tracker: a pending folder whose screen output grows gets its own line
+    (step of total, simulated time) and the batch bar moves by its fraction; done removes it."""
+    from io import StringIO
+
+    from rich.console import Console
+
+    from bionic.engine import executors
+    from bionic.engine.run import RunOutcome
+
+    folder = tmp_path / "sliding-abc"
+    folder.mkdir()
+    (folder / "deck.lmp").write_text((FIXTURES / "sliding_deck.lmp").read_text())
+    lines = (FIXTURES / "liggghts_sliding_stdout.txt").read_text().splitlines()
+    cut = next(i for i, line in enumerate(lines) if line.strip().startswith("309760")) + 1
+    sink = StringIO()
+    old = executors.stderr_console
+    executors.stderr_console = Console(file=sink, force_terminal=True, width=160)
+    try:
+        tracker = executors.ProgressTracker("simulate", 2)
+        tracker.start()
+        (folder / "stdout.txt").write_text("\n".join(lines[:cut]) + "\n")
+        tracker.poll([folder])
+        progress = tracker._progress
+        tasks = {t.description.split(":")[0].strip(): t for t in progress.tasks}
+        run = tasks["sliding-abc"]
+        assert run.completed == 309760 and run.total == 563200 and "24.1 ms simulated" in run.description
+        assert progress.tasks[0].completed == pytest.approx(309760 / 563200)  # batch bar: a fraction of one run
+        tracker.advance(RunOutcome(folder, "h", "done"))
+        assert len(progress.tasks) == 1 and progress.tasks[0].completed == 1.0
+        tracker.stop()
+    finally:
+        executors.stderr_console = old

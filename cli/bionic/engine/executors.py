@@ -11,7 +11,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Protocol, Sequence
+from typing import Any, Iterable, Protocol, Sequence
 
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -77,6 +77,7 @@ class LocalExecutor:
             }
             while pending:
                 finished, _ = wait(list(pending), timeout=0.5, return_when=FIRST_COMPLETED)
+                tracker.poll(folders[i] for f, i in pending.items() if f not in finished)
                 for future in finished:
                     index = pending.pop(future)
                     try:
@@ -100,13 +101,18 @@ class LocalExecutor:
 
 
 class ProgressTracker:
-    """Progress bar on stderr: runs done / failed / cached, elapsed, ETA."""
+    """Progress bar on stderr: runs done / failed / cached, elapsed, ETA; and one line per run
+    in flight with its engine step, the simulated time and its own ETA, read from the run's
+    growing screen output (`bionic.engine.progress`)."""
 
     def __init__(self, label: str, total: int, enabled: bool = True) -> None:
         self.label, self.total, self.enabled = label, total, enabled and total > 0
         self.counts = {"done": 0, "failed": 0, "cached": 0}
         self._progress: Progress | None = None
         self._task = None
+        self._started = time.time()
+        self._runs: dict[Path, tuple[Any, Any]] = {}  # folder -> (RunProgress, rich task id)
+        self._fractions: dict[Path, float] = {}  # folder in flight -> fraction of its steps done
 
     def _text(self) -> str:
         c = self.counts
@@ -114,6 +120,7 @@ class ProgressTracker:
 
     def start(self, cached: int = 0) -> None:
         self.counts["cached"] = cached
+        self._started = time.time()
         if not self.enabled:
             return
         self._progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -122,10 +129,47 @@ class ProgressTracker:
         self._progress.start()
         self._task = self._progress.add_task(self._text(), total=self.total, completed=cached)
 
+    def poll(self, folders: Iterable[Path]) -> None:
+        """Update the in-flight lines of these (pending) folders: a folder counts as running once
+        its screen output was written after this batch started."""
+        if self._progress is None:
+            return
+        from bionic.engine.progress import RunProgress
+        from bionic.engine.run import STDOUT
+
+        for folder in folders:
+            out = Path(folder) / STDOUT
+            try:
+                fresh = out.stat().st_mtime >= self._started - 1.0
+            except OSError:
+                fresh = False
+            if not fresh:
+                continue
+            if folder not in self._runs:
+                watcher = RunProgress(Path(folder))
+                total = watcher.plan.total_steps if watcher.plan else 0
+                task = self._progress.add_task(f"  {Path(folder).name}: starting", total=total or None)
+                self._runs[folder] = (watcher, task)
+            watcher, task = self._runs[folder]
+            snap = watcher.poll()
+            self._fractions[folder] = snap.fraction if snap is not None else 0.0
+            if snap is not None:
+                self._progress.update(task, completed=snap.step, total=snap.total_steps,
+                                      description=f"  {Path(folder).name}: step {snap.step:,} of "
+                                                  f"{snap.total_steps:,}, {snap.simulated_s * 1e3:.3g} ms simulated")
+        # the batch bar moves with the runs in flight too, so its ETA is not blank during one long run
+        finished = sum(self.counts.values())
+        self._progress.update(self._task, completed=finished + sum(self._fractions.values()))
+
     def advance(self, outcome: RunOutcome) -> None:
         self.counts[outcome.status if outcome.status in self.counts else "failed"] += 1
         if self._progress is not None:
-            self._progress.update(self._task, advance=1, description=self._text())
+            self._fractions.pop(Path(outcome.folder), None)
+            done = sum(self.counts.values()) + sum(self._fractions.values())
+            self._progress.update(self._task, completed=done, description=self._text())
+            entry = self._runs.pop(Path(outcome.folder), None)
+            if entry is not None:
+                self._progress.remove_task(entry[1])
 
     def stop(self) -> None:
         if self._progress is not None:
