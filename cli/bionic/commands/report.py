@@ -9,11 +9,9 @@ from typing import Annotated, Optional
 import typer
 
 from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, ProfileOpt, SetOpt, StudyArg, WorkspaceOpt, emit
-from bionic.engine.run import safe_folder
-from bionic.report.html import STATUS_LABELS
-from bionic.report.output import DEFAULT_DPI, FigureOptions
-from bionic.study import load_study
-from bionic.workflows.report import build_report
+
+#: = bionic.report.output.DEFAULT_DPI (not imported here: the app's import stays light; a test checks)
+DEFAULT_DPI = 200
 
 ORDER = 80
 
@@ -30,6 +28,12 @@ def report(
     json_: JsonOpt = False,
 ) -> None:
     """Gather the study folder into <study>/report/: report.html (self-contained), PNG, CSV, VTK."""
+    from bionic.engine.run import safe_folder
+    from bionic.report.html import STATUS_LABELS
+    from bionic.report.output import FigureOptions
+    from bionic.study import load_study
+    from bionic.workflows.report import build_report
+
     options = FigureOptions.parse(formats, dpi)
     resolved = load_study(study, profile=profile, overrides=list(set_ or []))
     study_dir = safe_folder(workspace, resolved.name)

@@ -20,7 +20,7 @@ from bionic.report import figures as fg
 from bionic.report import labels
 from bionic.report import sources as src
 from bionic.study import Study
-from bionic.workflows import sliding as sl_flow
+from bionic.kinds.sliding import FILES as SLIDING_FILES
 from bionic.workflows.doe import split_baseline
 from bionic.workflows.optimize import unit_of
 
@@ -65,7 +65,7 @@ def fig9_frame(run: src.SlidingRun) -> pd.DataFrame:
     """The steady window of a run's timeseries.csv as Fig. 9 needs it: time_s from the window's
     start (step x timestep, exact), normal_force_N, displacement_mm (tracked sphere minus its
     linear trend)."""
-    path = run.folder / sl_flow.TIMESERIES_CSV
+    path = run.folder / SLIDING_FILES["timeseries_csv"]
     ts = src.read_csv_file(path)
     if ts is None:
         raise DataError(f"{path}: missing (the run's metrics were never computed)")
@@ -77,7 +77,7 @@ def fig9_frame(run: src.SlidingRun) -> pd.DataFrame:
         raise DataError(f"{path}: only {len(steady)} steady samples (need 8 for a spectrum)")
     dt = float(run.metrics.get("timestep_s", math.nan))
     if not (math.isfinite(dt) and dt > 0):
-        raise DataError(f"{run.folder / sl_flow.METRICS_FILE}: timestep_s missing")
+        raise DataError(f"{run.folder / SLIDING_FILES['metrics']}: timestep_s missing")
     t = steady["step"].to_numpy(dtype=float) * dt
     z = steady["z_track_m"].to_numpy(dtype=float)
     return pd.DataFrame({"time_s": t - t[0], "normal_force_N": steady["F_normal_N"].to_numpy(dtype=float),
@@ -177,7 +177,7 @@ def plate_wear(run: src.SlidingRun) -> tuple[np.ndarray, pd.DataFrame] | None:
 
     from bionic.geometry.plate import PLATE_STL
 
-    stl_path, wear_path = run.folder / PLATE_STL, run.folder / sl_flow.WEAR_TRIANGLES_CSV
+    stl_path, wear_path = run.folder / PLATE_STL, run.folder / SLIDING_FILES["wear_triangles_csv"]
     if not stl_path.is_file() or not wear_path.is_file():
         return None
     try:
@@ -248,7 +248,7 @@ def calibration_curves(study_dir: Any, design: pd.DataFrame | None,
     labelled with its bond stiffnesses and measured E_eq (centre replicates share a label),
     plus the target line's stiffness F/deflection = 48 E_target I / L^3 (the definition E_eq
     is measured with) and its legend text. Empty frame if no run folder is found."""
-    from bionic.workflows.bending import read_curve
+    from bionic.kinds.bending import read_curve
 
     frames = []
     if design is not None and "run_folder" in design.columns:
