@@ -57,7 +57,8 @@ def bend(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, result.payload(), human)
+    emit(json_, result.payload(), human, command="bend", study=session.study.name,
+         headline_keys=("E_eq_Pa", "E_eq_stderr_Pa", "stiffness_N_per_m", "peak_force_N", "seed"))
 
 
 def register(app: typer.Typer) -> None:

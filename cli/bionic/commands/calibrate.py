@@ -58,7 +58,9 @@ def calibrate(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, result.payload(), human)
+    emit(json_, result.payload(), human, command="calibrate", study=session.study.name,
+         headline_keys=("normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3", "target_modulus_Pa",
+                        "verified_modulus_Pa", "relative_error", "within_tolerance"))
 
 
 def register(app: typer.Typer) -> None:

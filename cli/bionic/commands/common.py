@@ -85,11 +85,16 @@ def open_session(study: Optional[Path], overrides: Optional[list[str]], profile:
     return Session(resolved, Path(workspace), engine, executor, force=force, progress=progress)
 
 
-def emit(json_mode: bool, payload: dict[str, Any], human: Callable[[], None]) -> None:
-    """Print the JSON object (for scripts) or the human-readable output."""
+def emit(json_mode: bool, payload: dict[str, Any], human: Callable[[], None], *, command: str,
+         study: str | None = None, headline_keys: tuple[str, ...] = (), headline: dict[str, Any] | None = None,
+         files: dict[str, Any] | None = None, warnings: list[str] | None = None,
+         error: dict[str, Any] | None = None) -> None:
+    """Print the one JSON envelope (for scripts: command, ok, study, headline, files, warnings,
+    details; `bionic.commands.envelope`) or the human-readable output."""
     if json_mode:
-        from bionic.files import json_plain
+        from bionic.commands.envelope import dumps, to_envelope
 
-        typer.echo(json.dumps(json_plain(payload), indent=2, sort_keys=True, allow_nan=False))
+        typer.echo(dumps(to_envelope(command, payload, study=study, headline_keys=headline_keys, headline=headline,
+                                     files=files, warnings=warnings, error=error)))
     else:
         human()

@@ -65,7 +65,10 @@ def doctor(
             console.print(f"fix: {INSTALL_HINT}")
         console.print("[green]ready[/green]" if report["ok"] else "[red]not ready[/red]")
 
-    emit(json_, report, human)
+    tools = {name: report.get(name) for name in ("liggghts", "mpirun", "stdbuf") if report.get(name)}
+    emit(json_, report, human, command="doctor", headline={"ready": report["ok"], "version": report.get("version")},
+         files=tools, warnings=[p for p in problems if p.startswith(("mpirun", "stdbuf"))],
+         error=None if report["ok"] else {"message": problems[0] if problems else "not ready", "exit_code": 1})
     if not report["ok"]:
         raise typer.Exit(1)
 

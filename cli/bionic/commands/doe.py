@@ -62,7 +62,8 @@ def doe(
         if not dry_run:
             typer.echo(f"next: bionic optimize {study or ''} --workspace {workspace}".replace("  ", " "))
 
-    emit(json_, payload, human)
+    emit(json_, payload, human, command="doe", study=session.study.name,
+         headline_keys=("runs", "design_runs", "response", "response_min", "response_max", "baseline"))
 
 
 def register(app: typer.Typer) -> None:

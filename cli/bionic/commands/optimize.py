@@ -82,7 +82,9 @@ def optimize(
     def human() -> None:
         typer.echo(flow.render_text(report), nl=False)
 
-    emit(json_, payload, human)
+    emit(json_, payload, human, command="optimize", study=session.study.name,
+         headline_keys=("response", "model", "r2", "adj_r2", "pred_r2", "optimum", "predicted", "interval", "on_edge",
+                        "baseline", "change_vs_baseline_percent"))
 
 
 def register(app: typer.Typer) -> None:

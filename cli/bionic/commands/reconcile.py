@@ -63,7 +63,7 @@ def reconcile_command(
                 typer.echo(f"{c['name']}: {c['title']} -- {c['description']}")
                 typer.echo(f"    parameter {c['symbol']} = {c['parameter']} [{c['unit']}], prior {c['prior']}; "
                            f"kinds {', '.join(c['kinds'])}; changes {c['changes_study']}; cost {c['engine_cost']}")
-        emit(json_, {"effects": cards}, show)
+        emit(json_, {"effects": cards}, show, command="reconcile", headline={"effects": [c["name"] for c in cards]})
         return
     if measured is None:
         raise StudyError("--measured: a CSV of measured experiments is required (see docs/reconcile.md)")
@@ -93,7 +93,8 @@ def reconcile_command(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, p, human)
+    emit(json_, p, human, command="reconcile", study=session.study.name,
+         files={name: str(path) for name, path in result.files.items()}, headline_keys=("verdict", "words"))
 
 
 def register(app: typer.Typer) -> None:

@@ -58,7 +58,7 @@ def report(
         if result.out is not None:
             typer.echo(f"wrote {result.out}")
 
-    emit(json_, result.payload(), human)
+    emit(json_, result.payload(), human, command="report", study=resolved.name, headline=result.headline)
 
 
 def register(app: typer.Typer) -> None:

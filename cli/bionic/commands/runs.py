@@ -2,39 +2,53 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
-from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, WorkspaceOpt, console, emit
+from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, WorkspaceOpt, emit
 
 ORDER = 80
 
 
+#: the columns of the table, CSV and JSON rows (then the run's parameters, param.*)
+COLUMNS = ("study", "kind", "run", "status", "profile", "seed", "plate", "D_mm", "S_mm", "pitch_mm", "wall_time_s",
+           "folder")
+
+
 def runs(
     workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    kind: Annotated[Optional[str], typer.Option("--kind", help="only runs of this kind")] = None,
-    csv: Annotated[Optional[str], typer.Option("--csv", help="also write the table to this CSV file")] = None,
+    kind: Annotated[Optional[str], typer.Option("--kind", metavar="KIND", help="only runs of this kind "
+                                                "(bending, sliding, probe)")] = None,
+    csv: Annotated[Optional[str], typer.Option("--csv", metavar="FILE", help="also write the table to this CSV file")] = None,
     json_: JsonOpt = False,
 ) -> None:
-    """List every run folder in the workspace with its status and parameters."""
-    from bionic.engine.catalog import runs_table
+    """List every run folder in the workspace: what it is (kind, design point D and S, plate,
+    seed, profile), its status and wall time."""
+    from bionic.engine.catalog import describe_runs
+    from bionic.errors import StudyError
 
-    table = runs_table(workspace, kind=kind)
+    if not Path(workspace).is_dir():
+        raise StudyError(f"--workspace {workspace}: no such folder (give the workspace your runs went to)")
+    table = describe_runs(workspace, kind=kind)
+    ordered = [c for c in COLUMNS if c in table.columns] + [c for c in table.columns if c not in COLUMNS]
+    table = table[ordered] if len(table) else table
     if csv:
         table.to_csv(csv, index=False)
-    payload = {"workspace": str(workspace), "count": int(len(table)),
-               "by_status": table["status"].value_counts().to_dict() if len(table) else {},
-               "csv": csv}
+    rows = [{k: v for k, v in row.items() if k in COLUMNS} for row in table.to_dict(orient="records")]
+    payload = {"workspace": str(workspace), "rows": rows}
 
     def human() -> None:
         if table.empty:
-            console.print(f"no runs in {workspace}")
+            typer.echo(f"no runs in {workspace}")
             return
-        shown = [c for c in ("study", "kind", "run", "status", "wall_time_s") if c in table.columns]
-        console.print(table[shown].to_string(index=False))
+        shown = [c for c in COLUMNS if c in table.columns and c != "folder"]
+        typer.echo(table[shown].to_string(index=False, na_rep="-", float_format=lambda v: f"{v:.4g}"))
 
-    emit(json_, payload, human)
+    by_status = table["status"].value_counts().to_dict() if len(table) else {}
+    emit(json_, payload, human, command="runs", headline={"count": int(len(table)), "by_status": by_status},
+         files={"csv": csv} if csv else None)
 
 
 def register(app: typer.Typer) -> None:

@@ -67,7 +67,8 @@ def simulate_command(
             typer.echo(f"  {key:34s} {_fmt(metrics.get(key))}")
         typer.echo(f"all metrics: {files.get(METRICS_FILE, folder / METRICS_FILE)}")
 
-    emit(json_, payload, human)
+    emit(json_, payload, human, command="simulate", study=session.study.name,
+         headline={"run_folder": str(folder), "plate": kind, **payload["metrics"]})
 
 
 def register(app: typer.Typer) -> None:

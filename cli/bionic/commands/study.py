@@ -55,7 +55,7 @@ def study(
             console.print(f"{step.name:10s} {step.status:8s} {step.seconds:7.1f} s  {step.headline}")
         console.print(f"study folder: {result.study_dir}")
 
-    emit(json_, result.payload(), human)
+    emit(json_, result.payload(), human, command="study", study=session.study.name)
 
 
 def register(app: typer.Typer) -> None:

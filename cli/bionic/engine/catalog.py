@@ -30,3 +30,63 @@ def runs_table(workspace: Path, kind: str | None = None) -> pd.DataFrame:
                 row[f"param.{key}"] = value
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _json(path: Path) -> dict:
+    try:
+        value = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return value if isinstance(value, dict) else {}
+
+
+def _study_profiles(study_dir: Path) -> dict[str, str]:
+    """Run folder name -> profile, from the study's own records (for runs made before
+    origin.json): the runs of results.csv / confirmation.csv (doe.json's profile) and of
+    calibration_design.csv (calibration.json's)."""
+    import csv
+
+    out: dict[str, str] = {}
+    for record, tables in (("doe.json", ("results.csv", "confirmation.csv")),
+                           ("calibration.json", ("calibration_design.csv",))):
+        profile = _json(study_dir / record).get("profile")
+        if not profile:
+            continue
+        for table in tables:
+            try:
+                with (study_dir / table).open(encoding="utf-8", newline="") as handle:
+                    for row in csv.DictReader(handle):
+                        if row.get("run_folder"):
+                            out.setdefault(Path(row["run_folder"]).name, str(profile))
+            except OSError:
+                continue
+    return out
+
+
+def describe_runs(workspace: Path, kind: str | None = None) -> pd.DataFrame:
+    """`runs_table` plus what each run is: profile (origin.json, else the study's records), seed,
+    plate kind and the design point (bump diameter D, gap S and pitch [mm], from the run's setup
+    file) for sliding runs."""
+    table = runs_table(workspace, kind=kind)
+    if table.empty:
+        return table
+    profiles: dict[str, dict[str, str]] = {}
+    extra = []
+    for _, row in table.iterrows():
+        folder = Path(row["folder"])
+        origin = _json(folder / "origin.json").get("requested_by") or []
+        names = sorted({str(e.get("profile")) for e in origin if isinstance(e, dict) and e.get("profile")})
+        if not names:
+            study_dir = folder.parent.parent
+            known = profiles.setdefault(str(study_dir), _study_profiles(study_dir))
+            names = [known[folder.name]] if folder.name in known else []
+        setup = _json(folder / "sliding_setup.json").get("plate") or {}
+        if setup.get("plate_kind") == "smooth":
+            setup = {}  # a smooth plate has no design point (its bump fields are the study's unused values)
+        d, gap, pitch = (setup.get(k) for k in ("bump_diameter_m", "bump_gap_m", "bump_pitch_m"))
+        extra.append({"profile": ",".join(names), "seed": row.get("param.seed"),
+                      "plate": row.get("param.plate_kind", ""),
+                      "D_mm": 1e3 * d if isinstance(d, (int, float)) and d else None,
+                      "S_mm": 1e3 * gap if isinstance(gap, (int, float)) and d else None,
+                      "pitch_mm": 1e3 * pitch if isinstance(pitch, (int, float)) and d else None})
+    return pd.concat([table.reset_index(drop=True), pd.DataFrame(extra)], axis=1)

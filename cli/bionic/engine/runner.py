@@ -42,6 +42,28 @@ class Batch:
     reused: int
 
 
+#: which study and profile asked for a run folder (not hashed, not an input: `bionic runs` reads it)
+ORIGIN = "origin.json"
+
+
+def record_origin(folder: Path, study: str, profile: str, seed: int) -> None:
+    """Add (study, profile) to the folder's origin.json if new: the same run can serve several
+    profiles when the profile does not change its parameters."""
+    import json
+
+    from bionic.files import atomic_write_text
+
+    path = Path(folder) / ORIGIN
+    try:
+        known = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        known = {}
+    entries = [e for e in known.get("requested_by", []) if isinstance(e, dict)]
+    entry = {"study": study, "profile": profile, "seed": seed}
+    if entry not in entries:
+        atomic_write_text(path, json.dumps({"requested_by": [*entries, entry]}, indent=2, sort_keys=True) + "\n")
+
+
 @dataclass
 class Runner:
     """Runs jobs of a run kind through an injected executor (see the module docstring)."""
@@ -57,8 +79,12 @@ class Runner:
 
     def prepare(self, kind: "RunKind", jobs: Sequence[tuple["Study", int]]) -> list[Path]:
         """The run folder of every (study, seed) job, written if new (no engine run)."""
-        return [prepare_run(kind.spec(study, int(seed)), self.workspace, self.group, self.profile)
-                for study, seed in jobs]
+        folders = []
+        for study, seed in jobs:
+            folder = prepare_run(kind.spec(study, int(seed)), self.workspace, self.group, self.profile)
+            record_origin(folder, study.name, str(study.profile), int(seed))
+            folders.append(folder)
+        return folders
 
     def run(self, kind: "RunKind", jobs: Sequence[tuple["Study", int]], *, label: str = "",
             order: Sequence[int] | None = None, distinct: bool = False) -> list[RunResult]:
