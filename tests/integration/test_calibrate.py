@@ -13,6 +13,7 @@ from bionic.app import main
 from bionic.study import load_study
 from bionic.calibration import apply_calibration, load_calibration
 from bionic.calibration import calibrated_study
+from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
@@ -36,7 +37,7 @@ def run_cli(argv: list[str]) -> tuple[int, str, str]:
 def test_calibration_reaches_the_target_within_one_percent(calibrated):
     workspace, (code, out, err) = calibrated
     assert code == 0, err
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["runs"] == 13
     assert abs(payload["relative_error"]) < 0.01
     assert payload["within_tolerance"] is True
@@ -52,7 +53,7 @@ def test_calibration_reaches_the_target_within_one_percent(calibrated):
 
 def test_design_table_and_replicates(calibrated):
     workspace, (code, out, _) = calibrated
-    table = pd.read_csv(json.loads(out)["files"]["design_csv"])
+    table = pd.read_csv(flatten(json.loads(out))["files"]["design_csv"])
     assert len(table) == 13 and table["E_eq_Pa"].notna().all()
     centre = table[table["point_type"] == "center"]["E_eq_Pa"]
     assert centre.nunique() == 5  # replicates differ (pure error is not zero) ...
@@ -69,7 +70,7 @@ def test_calibration_feeds_other_commands(calibrated):
     assert calibrated_study(study, study_dir)[1] is True  # what `bionic doe` uses
     code, out, err = run_cli(["bend", "--workspace", str(workspace), "--calibrated", "--seed", "3", "--json"])
     assert code == 0, err
-    assert json.loads(out)["E_eq_Pa"] == pytest.approx(1.814e9, rel=0.01)
+    assert flatten(json.loads(out))["E_eq_Pa"] == pytest.approx(1.814e9, rel=0.01)
 
 
 def test_failed_verification_writes_no_calibration(calibrated, tmp_path):

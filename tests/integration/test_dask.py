@@ -18,6 +18,7 @@ from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
 from bionic.outputs import read_table_file
 from bionic.kinds.probe import probe_spec
+from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
@@ -108,7 +109,7 @@ def test_a_design_through_dask_gives_the_local_results_csv(tmp_path: Path, dask_
         code = main([*prefix, "doe", *TINY_DOE, "--workspace", str(tmp_path / name), "--workers", "2"])
         out, err = capsys.readouterr()
         assert code == 0, err
-        tables[name] = pd.read_csv(json.loads(out)["files"]["results"])
+        tables[name] = pd.read_csv(flatten(json.loads(out))["files"]["results"])
     local, remote = tables["local"], tables["dask"]
     assert len(local) == 5  # 2x2 factorial + the smooth baseline
     assert [Path(p).name for p in local["run_folder"]] == [Path(p).name for p in remote["run_folder"]]

@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 
 from bionic.app import main
+from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
@@ -34,7 +35,7 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     ws = tmp_path / "ws"
     code, out, err = run_cli(capsys, "doe", *REDUCED, "--workspace", str(ws), "--workers", "2", "--json")
     assert code == 0, err
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["runs"] == 4 + 2 + 1 and payload["status"] == {"done": 7}
     results = pd.read_csv(payload["files"]["results"])
     assert list(results["point_type"]) == ["factorial"] * 4 + ["center"] * 2 + ["baseline"]
@@ -51,7 +52,7 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     # resumable: a second call runs nothing
     code, out, err = run_cli(capsys, "doe", *REDUCED, "--workspace", str(ws), "--workers", "2", "--json")
     assert code == 0, err
-    assert json.loads(out)["status"] == {"cached": 7}
+    assert flatten(json.loads(out))["status"] == {"cached": 7}
 
     code, out, err = run_cli(capsys, "optimize", *REDUCED, "--workspace", str(ws), "--workers", "2",
                              "--confirm", "2")

@@ -22,6 +22,7 @@ from bionic.session import Session
 from bionic.reconcile.synthetic import synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.study import load_study
+from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
@@ -98,7 +99,7 @@ def test_cli_json(session: Session, tmp_path: Path, workspace_dir: Path, capsys:
                  "--json"])
     out = capsys.readouterr().out
     assert code == 0
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["verdict"] == "effect" and payload["effect"] == "hollow_section"
     assert set(payload["files"]) >= {"json", "report", "plot", "rows", "candidates", "study"}
     assert "hollow cross-section: wall thickness" in Path(payload["files"]["report"]).read_text()

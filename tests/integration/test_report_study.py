@@ -18,6 +18,7 @@ from stl import mesh as stl_mesh
 
 from bionic.app import main
 from bionic.report.vtk import read_vtk_polydata
+from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
@@ -29,7 +30,7 @@ def cli(capsys: pytest.CaptureFixture[str], *args: str) -> dict:
     code = main(list(args))
     out, err = capsys.readouterr()
     assert code == 0, err
-    return json.loads(out)
+    return flatten(json.loads(out))
 
 
 def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -15,6 +15,7 @@ from pathlib import Path
 import psutil
 import pytest
 
+from bionic.commands.envelope import flatten
 from bionic.engine.run import DONE, read_done
 
 pytestmark = pytest.mark.engine
@@ -97,12 +98,12 @@ def test_killed_study_resumes_with_nothing_lost_and_nothing_run_twice(tmp_path: 
     for folder, finished in before.items():
         assert after[folder] == finished, f"{folder} was run twice"  # reused, not rerun
     _assert_consistent(workspace)
-    payload = json.loads(resumed.stdout)
+    payload = flatten(json.loads(resumed.stdout))
     assert payload["steps"]["calibrate"]["status"] == "ran"
     design = (workspace / "paper-default" / "calibration_design.csv").read_text().splitlines()
     assert len(after) >= len(design) - 1  # every design run (+ the verification) is done now
 
     again = subprocess.run([BIONIC, *STUDY_ARGS, "--workspace", str(workspace), "--json"], capture_output=True,
                            text=True, env={**os.environ, "BIONIC_PROGRESS": "0"}, timeout=120)
-    assert json.loads(again.stdout)["steps"]["calibrate"]["status"] == "skipped"
+    assert flatten(json.loads(again.stdout))["steps"]["calibrate"]["status"] == "skipped"
     assert _done_folders(workspace) == after

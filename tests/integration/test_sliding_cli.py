@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from bionic.commands.envelope import flatten
 from bionic.app import main
 
 pytestmark = pytest.mark.engine
@@ -16,7 +17,7 @@ def test_simulate_json_prints_headline_metrics_and_every_output(tmp_path: Path, 
     args = ["simulate", "--plate", "bumped", "--profile", "quick", "--workspace", str(tmp_path / "runs"),
             "--set", "sliding.stalk_length_mm=12", "--set", "sliding.strokes=1", "--json"]
     assert main(args) == 0
-    payload = json.loads(capsys.readouterr().out)
+    payload = flatten(json.loads(capsys.readouterr().out))
     assert payload["plate"] == "bumped" and payload["representation"] == "spheres"
     folder = Path(payload["run_folder"])
     assert (folder / "done.json").exists()

@@ -14,6 +14,7 @@ from bionic import __version__
 from bionic.app import main
 from bionic.study import load_study
 from bionic.study.model import validate_study
+from bionic.commands.envelope import flatten
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
@@ -37,7 +38,7 @@ def test_console_script_is_installed() -> None:
 
 def test_config_show_json_and_set(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run_cli(capsys, "config", "show", "--json", "--profile", "quick", "--set", "plate.bump_diameter_mm=2.5")
-    data = json.loads(out)
+    data = flatten(json.loads(out))
     assert code == 0 and data["plate"]["bump_diameter_mm"] == 2.5 and data["profile"] == "quick"
 
 
@@ -61,7 +62,7 @@ def test_bad_input_is_one_line_on_stderr_with_exit_2(capsys: pytest.CaptureFixtu
 
 def test_doctor_reports_a_missing_binary(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     code, out, _ = run_cli(capsys, "doctor", "--json", "--liggghts", str(tmp_path / "nope"))
-    data = json.loads(out)
+    data = flatten(json.loads(out))
     assert code == 1 and data["ok"] is False
     assert any("apt-get install -y --no-install-recommends liggghts" in p for p in data["problems"])
 

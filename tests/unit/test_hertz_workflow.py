@@ -12,6 +12,7 @@ import pytest
 from bionic.app import main
 from bionic.study import load_study
 from bionic.workflows.hertz import HertzInputs, hertz_table, run_hertz, summarize
+from bionic.commands.envelope import flatten
 
 POINTS = ["--set", "hertz.bump_radius_points=12"]
 
@@ -101,7 +102,7 @@ def test_cli_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code = main(["hertz", "--json", "--workspace", str(tmp_path), *POINTS])
     out, _ = capsys.readouterr()
     assert code == 0
-    data = json.loads(out)
+    data = flatten(json.loads(out))
     for key in ("csv", "png", "json"):
         assert Path(data["files"][key]).is_file()
         assert Path(data["files"][key]).parent == (tmp_path / "paper-default" / "hertz").resolve()

@@ -15,6 +15,7 @@ from bionic.files import json_plain
 from bionic import doe
 from bionic.app import main
 from bionic.workflows import optimize as flow
+from bionic.commands.envelope import flatten
 
 from test_rsm import MONTGOMERY  # noqa: E402  (tests/unit is on sys.path under pytest's rootdir)
 
@@ -83,7 +84,7 @@ def test_optimize_json_is_one_object_with_headline_numbers_and_paths(
     code, out, _ = run_cli(capsys, "optimize", "--data", str(chem_csv), "--factors", "time_min,temp_F",
                            "--response", "yield_pct", "--goal", "max", "--out", str(tmp_path / "o"), "--json")
     assert code == 0
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["model"] == "quadratic" and payload["r2"] == pytest.approx(0.98277, abs=1e-5)
     assert payload["stationary_point"]["kind"] == "maximum"
     for key, path in payload["files"].items():
@@ -117,14 +118,14 @@ def test_target_goal_and_backward_elimination(capsys: pytest.CaptureFixture[str]
                              "normal_force_total_mean_N", "--goal", "target:0.2", "--backward",
                              "--out", str(tmp_path / "t"), "--json")
     assert code == 0, err
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["predicted"] == pytest.approx(0.2, abs=1e-9)
     assert "backward" in payload["model"]
     code, out, err = run_cli(capsys, "optimize", "--data", str(path), "--factors", "D,S", "--response",
                              "normal_force_total_mean_N", "--goal", "target", "--target", "0.25",
                              "--out", str(tmp_path / "t2"), "--json")
     assert code == 0, err
-    assert json.loads(out)["predicted"] == pytest.approx(0.25, abs=1e-9)
+    assert flatten(json.loads(out))["predicted"] == pytest.approx(0.25, abs=1e-9)
 
 
 def test_two_responses_desirability(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
@@ -133,7 +134,7 @@ def test_two_responses_desirability(capsys: pytest.CaptureFixture[str], tmp_path
                              "normal_force_total_mean_N,contacts_mean", "--goal", "min,max",
                              "--out", str(tmp_path / "d"), "--json")
     assert code == 0, err
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert 0 < payload["desirability"]["desirability"] <= 1
     assert (tmp_path / "d" / "contacts_mean_anova.csv").is_file()
     saved = json.loads((tmp_path / "d" / "optimum.json").read_text())

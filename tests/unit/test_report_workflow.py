@@ -23,6 +23,7 @@ import pytest
 from matplotlib.image import imread
 
 from bionic.app import main
+from bionic.commands.envelope import flatten
 from bionic.errors import DataError
 from bionic.report import figures as fg
 from bionic.files import write_csv, write_json
@@ -464,7 +465,7 @@ def test_cli_report_json_and_out(tmp_path: Path, capsys: pytest.CaptureFixture[s
     code = main(["report", "--workspace", str(ws), "--out", str(out), "--json"])
     captured = capsys.readouterr()
     assert code == 0, captured.err
-    payload = json.loads(captured.out)
+    payload = flatten(json.loads(captured.out))
     assert payload["sections"]["sliding"] == "partial" and payload["files"]["out"] == str(out)
     assert out.read_bytes() == Path(payload["html"]).read_bytes()
     assert any("--plate bumped" in t for t in payload["not_run_yet"]["sliding"])

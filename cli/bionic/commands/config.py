@@ -20,7 +20,7 @@ def show(study: StudyArg = None, set_: SetOpt = None, profile: ProfileOpt = None
     from bionic.study import load_study, study_to_yaml
 
     resolved = load_study(study, profile=profile, overrides=set_)
-    emit(json_, {"resolved": resolved.model_dump(mode="json")},
+    emit(json_, resolved.model_dump(mode="json"),
          lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False), command="config show",
          study=resolved.name, headline={"name": resolved.name, "profile": resolved.profile},
          files={"study_file": str(study)} if study is not None else None)

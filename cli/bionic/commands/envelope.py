@@ -84,3 +84,16 @@ def command_of(argv: list[str]) -> str | None:
             return word
         i += 1
     return None
+
+
+def flatten(payload: Mapping[str, Any]) -> dict[str, Any]:
+    """One dict of an envelope's details, headline, files and warnings (details win on a clash),
+    for a script (or a test) that wants every number of a command in one place."""
+    out: dict[str, Any] = dict(payload.get("headline") or {})
+    out.update(payload.get("details") or {})
+    out["files"] = dict(payload.get("files") or {})
+    out["warnings"] = list(payload.get("warnings") or [])
+    for key in ("command", "ok", "study", "error"):
+        if key in payload:
+            out[f"envelope_{key}"] = payload[key]
+    return out

@@ -82,7 +82,8 @@ class Runner:
         folders = []
         for study, seed in jobs:
             folder = prepare_run(kind.spec(study, int(seed)), self.workspace, self.group, self.profile)
-            record_origin(folder, study.name, str(study.profile), int(seed))
+            if study is not None and hasattr(study, "profile"):  # test kinds may pass no study
+                record_origin(folder, study.name, str(study.profile), int(seed))
             folders.append(folder)
         return folders
 
