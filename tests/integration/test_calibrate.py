@@ -38,6 +38,8 @@ def test_calibration_reaches_the_target_within_one_percent(calibrated):
     workspace, (code, out, err) = calibrated
     assert code == 0, err
     payload = flatten(json.loads(out))
+    assert payload["envelope_command"] == "calibrate" and payload["envelope_ok"] is True  # the one envelope
+    assert payload["normal_stiffness_N_per_m3"] > 0 and payload["files"]
     assert payload["runs"] == 13
     assert abs(payload["relative_error"]) < 0.01
     assert payload["within_tolerance"] is True
@@ -70,7 +72,9 @@ def test_calibration_feeds_other_commands(calibrated):
     assert calibrated_study(study, study_dir)[1] is True  # what `bionic doe` uses
     code, out, err = run_cli(["bend", "--workspace", str(workspace), "--calibrated", "--seed", "3", "--json"])
     assert code == 0, err
-    assert flatten(json.loads(out))["E_eq_Pa"] == pytest.approx(1.814e9, rel=0.01)
+    bent = json.loads(out)
+    assert bent["command"] == "bend" and bent["ok"] is True and "E_eq_Pa" in bent["headline"]
+    assert flatten(bent)["E_eq_Pa"] == pytest.approx(1.814e9, rel=0.01)
 
 
 def test_failed_verification_writes_no_calibration(calibrated, tmp_path):

@@ -36,6 +36,7 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     code, out, err = run_cli(capsys, "doe", *REDUCED, "--workspace", str(ws), "--workers", "2", "--json")
     assert code == 0, err
     payload = flatten(json.loads(out))
+    assert payload["envelope_command"] == "doe" and payload["envelope_ok"] is True and "results" in payload["files"]
     assert payload["runs"] == 4 + 2 + 1 and payload["status"] == {"done": 7}
     results = pd.read_csv(payload["files"]["results"])
     assert list(results["point_type"]) == ["factorial"] * 4 + ["center"] * 2 + ["baseline"]

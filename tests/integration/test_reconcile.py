@@ -100,6 +100,7 @@ def test_cli_json(session: Session, tmp_path: Path, workspace_dir: Path, capsys:
     out = capsys.readouterr().out
     assert code == 0
     payload = flatten(json.loads(out))
+    assert payload["envelope_command"] == "reconcile" and payload["envelope_ok"] is True
     assert payload["verdict"] == "effect" and payload["effect"] == "hollow_section"
     assert set(payload["files"]) >= {"json", "report", "plot", "rows", "candidates", "study"}
     assert "hollow cross-section: wall thickness" in Path(payload["files"]["report"]).read_text()

@@ -99,6 +99,7 @@ def test_killed_study_resumes_with_nothing_lost_and_nothing_run_twice(tmp_path: 
         assert after[folder] == finished, f"{folder} was run twice"  # reused, not rerun
     _assert_consistent(workspace)
     payload = flatten(json.loads(resumed.stdout))
+    assert payload["envelope_command"] == "study" and payload["envelope_ok"] is True
     assert payload["steps"]["calibrate"]["status"] == "ran"
     design = (workspace / "paper-default" / "calibration_design.csv").read_text().splitlines()
     assert len(after) >= len(design) - 1  # every design run (+ the verification) is done now

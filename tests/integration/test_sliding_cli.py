@@ -17,7 +17,10 @@ def test_simulate_json_prints_headline_metrics_and_every_output(tmp_path: Path, 
     args = ["simulate", "--plate", "bumped", "--profile", "quick", "--workspace", str(tmp_path / "runs"),
             "--set", "sliding.stalk_length_mm=12", "--set", "sliding.strokes=1", "--json"]
     assert main(args) == 0
-    payload = flatten(json.loads(capsys.readouterr().out))
+    envelope = json.loads(capsys.readouterr().out)
+    assert envelope["command"] == "simulate" and envelope["ok"] is True
+    assert envelope["headline"]["run_folder"] and "normal_force_total_mean_N" in envelope["headline"]
+    payload = flatten(envelope)
     assert payload["plate"] == "bumped" and payload["representation"] == "spheres"
     folder = Path(payload["run_folder"])
     assert (folder / "done.json").exists()

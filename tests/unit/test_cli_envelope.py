@@ -56,3 +56,34 @@ def test_to_envelope_lifts_files_and_warnings() -> None:
     assert e["headline"] == {"runs": 15, "response_min": 0.5} and e["files"] == {"results": "/r.csv"}
     assert e["warnings"] == ["w"] and e["details"] == {"runs": 15, "response_min": 0.5, "notes": ["n"]}
     assert e["ok"] is True and e["study"] == "paper-default" and e["command"] == "doe"
+
+
+def _envelope(capsys: pytest.CaptureFixture[str], *args: str) -> dict:
+    code = main([*args, "--json"])
+    out, err = capsys.readouterr()
+    payload = json.loads(out)
+    assert set(ENVELOPE_KEYS) <= set(payload), payload.keys()
+    assert isinstance(payload["headline"], dict) and isinstance(payload["files"], dict)
+    assert isinstance(payload["warnings"], list) and all(isinstance(v, str) for v in payload["files"].values())
+    assert (code == 0) == payload["ok"], err
+    return payload
+
+
+def test_every_cheap_command_prints_the_envelope(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
+    """config show, doctor, hertz, report, runs and reconcile --list-effects without the engine
+    (the engine commands are checked in their integration tests: bend, calibrate, simulate, doe,
+    optimize, study, reconcile)."""
+    ws = ["--workspace", str(tmp_path / "ws")]
+    config = _envelope(capsys, "config", "show", "--profile", "quick")
+    assert config["command"] == "config show" and config["headline"]["profile"] == "quick"
+    doctor = _envelope(capsys, "doctor")
+    assert doctor["command"] == "doctor" and "liggghts" in doctor["files"] and "ready" in doctor["headline"]
+    hertz = _envelope(capsys, "hertz", "--profile", "quick", *ws)
+    assert hertz["study"] == "paper-default" and set(hertz["files"]) >= {"csv", "png", "json"}
+    assert hertz["headline"]["stalk_flat_area_mm2"] > 0
+    report = _envelope(capsys, "report", "--profile", "quick", *ws)
+    assert report["command"] == "report" and "html" in report["files"] and report["details"]["sections"]["hertz"] == "done"
+    runs = _envelope(capsys, "runs", *ws)
+    assert runs["headline"]["count"] == 0 and runs["details"]["rows"] == []
+    effects = _envelope(capsys, "reconcile", "--list-effects")
+    assert effects["command"] == "reconcile" and effects["headline"]["effects"]

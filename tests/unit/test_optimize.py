@@ -84,7 +84,9 @@ def test_optimize_json_is_one_object_with_headline_numbers_and_paths(
     code, out, _ = run_cli(capsys, "optimize", "--data", str(chem_csv), "--factors", "time_min,temp_F",
                            "--response", "yield_pct", "--goal", "max", "--out", str(tmp_path / "o"), "--json")
     assert code == 0
-    payload = flatten(json.loads(out))
+    envelope = json.loads(out)
+    assert envelope["command"] == "optimize" and envelope["ok"] is True and envelope["headline"]["model"] == "quadratic"
+    payload = flatten(envelope)
     assert payload["model"] == "quadratic" and payload["r2"] == pytest.approx(0.98277, abs=1e-5)
     assert payload["stationary_point"]["kind"] == "maximum"
     for key, path in payload["files"].items():
