@@ -22,6 +22,35 @@ from bionic.commands.common import EXECUTOR_CHOICE, ExecutorChoice
 from bionic.commands.envelope import command_of, dumps, error_envelope
 from bionic.errors import BionicError, StudyError
 
+def _click_style_metavars() -> None:
+    """Help metavars as Click prints them (INTEGER, FLOAT, TEXT, PATH, [a|b]) instead of this
+    typer's type names in angle brackets (<int>, <list[str]>, <path>); an explicit metavar wins.
+    Patches typer's display_type once; if typer changes that hook, its own names stay."""
+    try:
+        from typer.core import _TyperParameter
+    except ImportError:  # pragma: no cover - another typer version
+        return
+    original = getattr(_TyperParameter, "display_type", None)
+    if original is None or getattr(original, "_bionic", False):
+        return
+    names = {"int": "INTEGER", "float": "FLOAT", "str": "TEXT", "bool": "BOOLEAN", "path": "PATH"}
+
+    def display_type(self, ctx):  # type: ignore[no-untyped-def]
+        label = str(original(self, ctx)).strip("<>")
+        if label.startswith("list[") and label.endswith("]"):
+            label = label[5:-1]
+        if label.endswith(" range"):
+            return f"{names.get(label[:-6], label[:-6].upper())} RANGE"
+        if "|" in label:
+            return f"[{label}]"
+        return names.get(label, label.upper())
+
+    display_type._bionic = True  # type: ignore[attr-defined]
+    _TyperParameter.display_type = display_type  # type: ignore[method-assign]
+
+
+_click_style_metavars()
+
 app = typer.Typer(
     name="bionic",
     help="Design bio-inspired bumped surfaces against rice-stalk wear with LIGGGHTS DEM.",

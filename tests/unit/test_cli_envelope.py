@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -87,3 +88,21 @@ def test_every_cheap_command_prints_the_envelope(capsys: pytest.CaptureFixture[s
     assert runs["headline"]["count"] == 0 and runs["details"]["rows"] == []
     effects = _envelope(capsys, "reconcile", "--list-effects")
     assert effects["command"] == "reconcile" and effects["headline"]["effects"]
+
+
+def test_help_looks_like_clicks(capsys: pytest.CaptureFixture[str]) -> None:
+    """No <bool> / <list[str]> type metavars; --profile names its choices and default; --only its steps."""
+    from bionic.commands.common import PROFILE_CHOICES
+    from bionic.study import PROFILES
+    from bionic.workflows.study import plan_steps
+
+    assert PROFILE_CHOICES == PROFILES
+    for command in (["simulate"], ["report"], ["study"], ["runs"], ["doe"], ["optimize"], ["bend"], ["calibrate"],
+                    ["hertz"], ["reconcile"], ["doctor"], ["config", "show"]):
+        assert main([*command, "-h"]) == 0
+        out, _ = capsys.readouterr()
+        assert not re.search(r"(--[\w-]+|STUDY\.yaml)\s+<[^>]+>", out), (command, out)  # no <bool>, <list[str]>, <path>
+    main(["study", "-h"])
+    out, _ = capsys.readouterr()
+    assert "[quick|standard|paper]" in out and "default: the study" in out
+    assert all(name in out for name, _, _ in plan_steps(0))

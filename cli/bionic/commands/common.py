@@ -21,16 +21,24 @@ if TYPE_CHECKING:  # pragma: no cover - the heavy modules load when a command ru
 
 console = Console()
 
-StudyArg = Annotated[Optional[Path], typer.Argument(help="study YAML file (default: the built-in paper study)",
+#: the profiles `--profile` accepts (= bionic.study.PROFILES; not imported: the app's import stays light)
+PROFILE_CHOICES = ("quick", "standard", "paper")
+
+StudyArg = Annotated[Optional[Path], typer.Argument(metavar="STUDY.yaml",
+                                                     help="study YAML file (default: the built-in paper study)",
                                                      show_default=False)]
-SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="override one field: dotted.key=value (repeatable)")]
-ProfileOpt = Annotated[Optional[str], typer.Option("--profile", help="quick | standard | paper")]
-JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object (headline numbers, output paths)")]
-WorkspaceOpt = Annotated[Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE",
+SetOpt = Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE",
+                                                     help="override one field: dotted.key=value (repeatable)")]
+ProfileOpt = Annotated[Optional[str], typer.Option("--profile", metavar="[quick|standard|paper]",
+                                                   help="resolution / simulated-time profile  [default: the study "
+                                                        "file's profile, else standard]")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object (command, ok, study, headline, files, "
+                                                      "warnings, details)")]
+WorkspaceOpt = Annotated[Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE", metavar="DIR",
                                             help="folder holding all run folders")]
 ForceOpt = Annotated[bool, typer.Option("--force", help="rerun runs that are already done")]
-WorkersOpt = Annotated[int, typer.Option("--workers", help="runs at once (0: study's engine.workers or cores)")]
-LiggghtsOpt = Annotated[Optional[str], typer.Option("--liggghts", envvar="BIONIC_LIGGGHTS",
+WorkersOpt = Annotated[int, typer.Option("--workers", metavar="N", help="runs at once (0: study's engine.workers or cores)")]
+LiggghtsOpt = Annotated[Optional[str], typer.Option("--liggghts", envvar="BIONIC_LIGGGHTS", metavar="PATH",
                                                     help="LIGGGHTS binary (default: liggghts on PATH)")]
 
 DEFAULT_WORKSPACE = Path("runs")

@@ -31,7 +31,9 @@ def study(
     profile: ProfileOpt = None,
     workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
     confirm: Annotated[int, typer.Option("--confirm", help="confirmation runs at the optimum")] = 2,
-    only: Annotated[Optional[list[str]], typer.Option("--only", help="run only these steps (repeatable)")] = None,
+    only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STEP",
+                                                      help="run only this step (repeatable): calibrate, doe, "
+                                                           "optimize, hertz, report")] = None,
     workers: WorkersOpt = 0,
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
