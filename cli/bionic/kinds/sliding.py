@@ -49,7 +49,7 @@ FILES = {
     "contacts_atoms": "contacts_atoms.dump", "finnie_vtk": "wear_finnie.vtk", "archard_deck": "archard_deck.txt",
     "timeseries_csv": "timeseries.csv", "contacts_csv": "contacts.csv", "spectrum_csv": "spectrum.csv",
     "wear_triangles_csv": "wear_triangles.csv", "wear_bodies_csv": "wear_bodies.csv",
-    "plate_cad_stl": "plate_cad.stl", "metrics": METRICS_FILE,
+    "plate_cad_stl": "plate_cad.stl", "metrics": METRICS_FILE, "trajectory": "trajectory.dump",
 }
 DATA_FILE = FILES["data"]
 LOAD_PLATE_STL = FILES["load_plate_stl"]
@@ -299,6 +299,8 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
         "seed": int(seed),
         "plate_kind": plate.kind,
     }
+    if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
+        params["trajectory_every"] = max(1, int(round(1.0 / (sl.trajectory_rate_Hz * dt))))
     setup = {
         "seed": int(seed), "plate": plate.describe(), "representation": pl.representation,
         "bump_centres_m": plate.sphere_centres_m().tolist(), "bump_radius_m": plate.bump_radius_m,
@@ -330,6 +332,8 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
         outputs.append(CONTACTS_PAIR)
     if mesh_path:
         outputs += [CONTACTS_WALL, FINNIE_VTK, ARCHARD_DECK]
+    if "trajectory_every" in params:
+        outputs.append(FILES["trajectory"])
     return KIND.run_spec(params, inputs, outputs=tuple(outputs), mesh_triangles=mesh_triangles)
 
 

@@ -143,6 +143,11 @@ class SlidingSection(Section):
     start_offset_mm: float = field(
         0.0, "y offset of the stroke centre from the plate centre [mm] (phase against the bump rows)"
     )
+    trajectory_rate_Hz: float = field(
+        0.0, "frames per simulated second of the trajectory dump (every atom: id, type, x, y, z, radius, "
+        "contacts; OVITO opens it, the report draws snapshots, Fig. 9a); 0 = no dump (the deck is then "
+        "unchanged, so existing runs stay cached)", ge=0, le=1e6
+    )
 
     PROFILE_PRESETS: ClassVar[dict] = {
         "quick": {"strokes": 2},
