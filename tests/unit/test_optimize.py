@@ -241,7 +241,7 @@ def test_allow_flat_analyses_it_and_says_so_first(capsys: pytest.CaptureFixture[
     code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
                              "normal_force_total_mean_N", "--allow-flat", "--out", str(tmp_path / "o"), "--json")
     assert code == 0, err
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["flat_responses"] == ["normal_force_total_mean_N"]
     assert payload["signal"]["flat"] is True and payload["signal"]["p"] > 0.05
     assert payload["warnings"][0].startswith("normal_force_total_mean_N is flat")
@@ -252,7 +252,7 @@ def test_moving_response_of_the_quick_study_is_optimised(capsys: pytest.CaptureF
     code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
                              "normal_force_per_patch_mean_N", "--out", str(tmp_path / "o"), "--json")
     assert code == 0, err
-    payload = json.loads(out)
+    payload = flatten(json.loads(out))
     assert payload["flat_responses"] == []
     signal = payload["signal"]
     assert signal["flat"] is False and signal["p"] < 1e-4
