@@ -143,6 +143,15 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
         movers = [m[0] for m in moving if m[2] > 0 and m[1] >= MOVES_OVER_SCATTER * m[2]]
         x = ", ".join(f"{k} {_g(v, 3)}" for k, v in (optimum.get("x") or {}).items())
         caveat = []
+        signal = next((a.get("signal") for a in optimum.get("analyses", []) or []
+                       if isinstance(a, dict) and a.get("response") == response and a.get("signal")), None)
+        if signal:  # bionic optimize's own test of the response against its replicate scatter
+            flat = []
+            words = (f"signal/noise {_g(signal.get('signal_to_noise'), 3)}, design points differ with "
+                     f"p = {_g(signal.get('p'), 2)}, spread {_g(100 * float(signal.get('relative_spread') or 0), 2)} % "
+                     "of the mean")
+            caveat.append(("FLAT: within its numerical scatter, this optimum is noise (" + words + ")")
+                          if signal.get("flat") else f"the response moves ({words})")
         if flat:
             caveat.append(f"the response's range over the design ({_g(flat[0][1], 2)}) is only "
                           f"{flat[0][1] / flat[0][2]:.1f} x the centre replicates' SD ({_g(flat[0][2], 2)}): within its "
