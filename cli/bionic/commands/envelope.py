@@ -54,7 +54,9 @@ def to_envelope(command: str, payload: Mapping[str, Any], *, study: str | None,
     found_files = dict(rest.pop("files", None) or {})
     found_files.update(files or {})
     found_warnings = [str(w) for w in (rest.pop("warnings", None) or [])] + [str(w) for w in (warnings or [])]
-    picked = {k: rest[k] for k in headline_keys if k in rest}
+    embedded = rest.pop("headline", None)  # a payload with its own headline: lifted, not repeated
+    picked = dict(embedded) if isinstance(embedded, Mapping) else {}
+    picked.update({k: rest[k] for k in headline_keys if k in rest})
     picked.update(headline or {})
     return envelope(command, study=study, headline=picked, files=found_files, warnings=found_warnings,
                     error=error, details=rest)
