@@ -24,7 +24,7 @@ from bionic.errors import DataError
 from bionic.files import save_figure
 from bionic.report import labels
 from bionic.metrics.sliding import SPECTRUM_ZERO_PAD
-from bionic.rsm import _desirability
+from bionic.rsm import desirability as _rsm_desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
 PAPER_MEASURED_MASS_LOSS_MG: dict[str, tuple[float, float | None]] = {
@@ -567,7 +567,10 @@ class Ramp:
         ys = np.atleast_1d(np.asarray(y, float))
         if self.goal == "in range":
             return ((ys >= self.low - 1e-12) & (ys <= self.high + 1e-12)).astype(float)
-        return np.array([_desirability(float(v), self.goal, self.target, self.low, self.high) for v in ys])
+        target = self.target
+        return np.array([float(_rsm_desirability(float(v), self.goal, self.low, self.high,
+                                                 target=(float(v) if self.goal == "target" and target is None
+                                                         else target))) for v in ys])
 
 
 def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = None, title: str = "") -> Figure:
