@@ -124,15 +124,10 @@ def _row(quantity: str, paper: str, simulation: str, unit: str, source: str, com
             "simulation_source": source, "comment": comment}
 
 
-def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[str, Any] | None,
-                     choice: RunChoice | None, hertz: Mapping[str, Any] | None, response: str,
-                     study_name: str, load_mode: str) -> pd.DataFrame:
-    """The paper's numbers next to the study's, one row per quantity, with a comment that says
-    why they cannot agree where the physics or the set-up rules it out."""
+def _calibration_rows(calibration: Mapping[str, Any] | None, todo: Any) -> list[dict[str, str]]:
+    """The target, verified modulus and bond stiffnesses (paper 2.2, 3.1)."""
     p = PAPER
-    todo = lambda cmd: "not run yet: " + re.sub(r"\s+", " ", cmd.replace("STUDY", study_name)).replace(" )", ")")  # noqa: E731
     rows: list[dict[str, str]] = []
-
     # stalk calibration (paper 2.2, 3.1)
     if calibration:
         target = calibration.get("target_modulus_Pa")
@@ -162,7 +157,13 @@ def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[
     else:
         rows.append(_row("verification run modulus", f"{p['verified_modulus_GPa']} GPa", "", "GPa", "",
                          todo("bionic calibrate STUDY")))
+    return rows
 
+
+def _sliding_rows(choice: RunChoice | None, load_mode: str, todo: Any) -> list[dict[str, str]]:
+    """The mean normal force smooth and bumped (paper 3.2)."""
+    p = PAPER
+    rows: list[dict[str, str]] = []
     # sliding (paper 3.2)
     smooth = choice.smooth if choice else None
     bumped = choice.bumped if choice else None
@@ -204,7 +205,14 @@ def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[
     else:
         rows.append(_row("bumped plate (D 3, S 1): mean normal force", f"{p['bumped_normal_force_N']} "
                          f"({p['bumped_change_pct']} %)", "", "N", "", todo("bionic doe STUDY (or bionic simulate STUDY)")))
+    return rows
 
+
+def _optimum_rows(optimum: Mapping[str, Any] | None, response: str, todo: Any) -> list[dict[str, str]]:
+    """The optimum plate, its prediction and the model statistics (paper 3.2, Fig. 10-11)."""
+    p = PAPER
+    rows: list[dict[str, str]] = []
+    total = "normal_force_total_mean_N"
     # optimum (paper 3.2, Fig. 10-11)
     if optimum:
         x = optimum.get("x") or {}
@@ -234,7 +242,13 @@ def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[
     else:
         rows.append(_row("optimum plate", f"D {p['optimum_D_mm']}, S {p['optimum_S_mm']}", "", "mm", "",
                          todo("bionic optimize STUDY")))
+    return rows
 
+
+def _hertz_rows(hertz: Mapping[str, Any] | None, todo: Any) -> list[dict[str, str]]:
+    """The Hertz contact areas flat vs one bump (paper 2.3, Fig. 7)."""
+    p = PAPER
+    rows: list[dict[str, str]] = []
     # Hertz (paper 2.3, Fig. 7)
     for body in ("stalk", "grain"):
         ref = {"stalk": (7.26, 3.63, -50.0), "grain": (0.0983, 0.0783, -20.3)}[body]
@@ -256,7 +270,15 @@ def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[
         else:
             rows.append(_row(f"Hertz contact area, {body}", f"{ref[0]} -> {ref[1]} ({ref[2]:+.1f} %)", "", "mm^2", "",
                              todo("bionic hertz STUDY")))
+    return rows
 
+
+def _wear_rows(choice: RunChoice | None, todo: Any) -> list[dict[str, str]]:
+    """The mass loss smooth and bumped (paper 3.3, Fig. 12)."""
+    p = PAPER
+    rows: list[dict[str, str]] = []
+    smooth = choice.smooth if choice else None
+    bumped = choice.bumped if choice else None
     # wear (paper 3.3, Fig. 12)
     s_mass, b_mass = _metric(smooth, "mass_loss_mg"), _metric(bumped, "mass_loss_mg")
     if smooth is not None:
@@ -284,4 +306,20 @@ def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[
     else:
         rows.append(_row("bumped plate: mass loss", f"{p['bumped_mass_loss_mg']} ({p['mass_loss_change_pct']:+.0f} %)",
                          "", "mg", "", todo("bionic doe STUDY (or bionic simulate STUDY)")))
+    return rows
+
+
+def comparison_table(*, calibration: Mapping[str, Any] | None, optimum: Mapping[str, Any] | None,
+                     choice: RunChoice | None, hertz: Mapping[str, Any] | None, response: str,
+                     study_name: str, load_mode: str) -> pd.DataFrame:
+    """The paper's numbers next to the study's, one row per quantity, with a comment that says
+    why they cannot agree where the physics or the set-up rules it out."""
+    todo = lambda cmd: "not run yet: " + re.sub(r"\s+", " ", cmd.replace("STUDY", study_name)).replace(" )", ")")  # noqa: E731
+    rows: list[dict[str, str]] = []
+
+    rows += _calibration_rows(calibration, todo)
+    rows += _sliding_rows(choice, load_mode, todo)
+    rows += _optimum_rows(optimum, response, todo)
+    rows += _hertz_rows(hertz, todo)
+    rows += _wear_rows(choice, todo)
     return pd.DataFrame(rows)
