@@ -23,11 +23,11 @@ def _one_line(capsys: pytest.CaptureFixture[str]) -> str:
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["bend", "--workers", "-5"], "error: bionic bend: Invalid value for '--workers'"),
-    (["bend", "--workers", "x"], "error: bionic bend: Invalid value for '--workers'"),
-    (["--dask-workers", "-5", "bend"], "error: bionic: Invalid value for '--dask-workers'"),
-    (["bend", "--no-such-option"], "error: bionic bend: No such option: --no-such-option"),
-    (["no-such-command"], "error: bionic: No such command 'no-such-command'"),
+    (["bend", "--workers", "-5"], "error: --workers -5: input should be greater than or equal to 0 (see bionic bend -h)"),
+    (["bend", "--workers", "x"], "error: --workers x: input should be a valid integer"),
+    (["--dask-workers", "-5", "bend"], "error: --dask-workers -5: input should be greater than or equal to 0"),
+    (["bend", "--no-such-option"], "error: No such option: --no-such-option (see bionic bend -h)"),
+    (["no-such-command"], "error: No such command 'no-such-command'"),
 ])
 def test_usage_errors_are_one_line(argv: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(argv) == 2
@@ -69,4 +69,4 @@ def test_damaged_params_json_is_listed_as_damaged(tmp_path: Path, capsys: pytest
         folder.mkdir(parents=True)
         (folder / "params.json").write_text(text)
     assert main(["runs", "--workspace", str(tmp_path), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["by_status"] == {"damaged": 3}
+    assert json.loads(capsys.readouterr().out)["headline"]["by_status"] == {"damaged": 3}

@@ -23,6 +23,7 @@ import pytest
 from matplotlib.image import imread
 
 from bionic.app import main
+from bionic.commands.envelope import flatten
 from bionic.errors import DataError
 from bionic.report import figures as fg
 from bionic.files import write_csv, write_json
@@ -206,7 +207,7 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
     pngs = sorted(p.name for p in r.report_dir.glob("*.png"))
     assert pngs == sorted(["calibration_force_deflection.png", "calibration_surface.png", "sliding_time_series.png",
                            "sliding_spectrum.png", "response_surface.png", "predicted_vs_actual.png", "residuals.png",
-                           "optimum.png", "wear_bars.png", "wear_map_smooth.png", "wear_map_bumped.png",
+                           "optimum.png", "wear_bars.png", "wear_map.png",
                            "bump_wear_bumped.png", "hertz.png"])
     for png in r.report_dir.glob("*.png"):
         image = imread(png)
@@ -304,7 +305,7 @@ def test_paper_table_and_definitions(full_study) -> None:
 def test_optimum_figure_data(full_study) -> None:
     """Fig. 11 rows: each factor over the design's range with the optimum's value; the response
     ramp from the observed min to max with the prediction and the smooth plate."""
-    from bionic.workflows.report import optimum_ramps
+    from bionic.report.tables import optimum_ramps
 
     ramps, d = optimum_ramps(full_study.optimum, full_study.results, full_study.study)
     by_name = {r.name: r for r in ramps}
@@ -464,7 +465,7 @@ def test_cli_report_json_and_out(tmp_path: Path, capsys: pytest.CaptureFixture[s
     code = main(["report", "--workspace", str(ws), "--out", str(out), "--json"])
     captured = capsys.readouterr()
     assert code == 0, captured.err
-    payload = json.loads(captured.out)
+    payload = flatten(json.loads(captured.out))
     assert payload["sections"]["sliding"] == "partial" and payload["files"]["out"] == str(out)
     assert out.read_bytes() == Path(payload["html"]).read_bytes()
     assert any("--plate bumped" in t for t in payload["not_run_yet"]["sliding"])
@@ -536,7 +537,7 @@ def test_a_failing_section_leaves_none_of_its_files(full_study, tmp_path: Path,
     def broken(*args, **kwargs):
         raise DataError("synthetic failure after the first figures")
 
-    monkeypatch.setattr(flow, "plate_wear", broken)
+    monkeypatch.setattr(flow.tb, "plate_wear", broken)
     result = build_report(full_study.study, study_dir)
     wear = next(s for s in result.sections if s.key == "wear")
     assert wear.status == "problem" and "synthetic failure" in wear.problems[0]
