@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from bionic.commands.envelope import flatten
+
 pytestmark = pytest.mark.engine
 
 BIONIC = str(Path(sys.executable).with_name("bionic"))
@@ -28,7 +30,7 @@ def test_two_concurrent_invocations_give_one_result(tmp_path: Path) -> None:
     results = [proc.communicate(timeout=600) for proc in (first, second)]
     for proc, (out, err) in zip((first, second), results):
         assert proc.returncode == 0, err[-2000:]
-    payloads = [json.loads(out) for out, _ in results]
+    payloads = [flatten(json.loads(out)) for out, _ in results]
     assert payloads[0]["run_folder"] == payloads[1]["run_folder"]
     assert payloads[0]["E_eq_Pa"] == payloads[1]["E_eq_Pa"]
     folders = list(workspace.glob("*/bending/bending-*"))
