@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Annotated, Any, Callable, Optional
 import typer
 from rich.console import Console
 
+from bionic.errors import StudyError
+
 if TYPE_CHECKING:  # pragma: no cover - the heavy modules load when a command runs
     from bionic.engine.executors import Executor
     from bionic.engine.profile import EngineProfile
@@ -21,16 +23,25 @@ if TYPE_CHECKING:  # pragma: no cover - the heavy modules load when a command ru
 
 console = Console()
 
-StudyArg = Annotated[Optional[Path], typer.Argument(help="study YAML file (default: the built-in paper study)",
+#: the profiles `--profile` accepts (= bionic.study.PROFILES; not imported: the app's import stays light)
+PROFILE_CHOICES = ("quick", "standard", "paper")
+
+StudyArg = Annotated[Optional[Path], typer.Argument(metavar="STUDY.yaml",
+                                                     help="study YAML file (default: the built-in paper study)",
                                                      show_default=False)]
-SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="override one field: dotted.key=value (repeatable)")]
-ProfileOpt = Annotated[Optional[str], typer.Option("--profile", help="quick | standard | paper")]
-JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object (headline numbers, output paths)")]
-WorkspaceOpt = Annotated[Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE",
+SetOpt = Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE",
+                                                     help="override one field: dotted.key=value (repeatable)")]
+ProfileOpt = Annotated[Optional[str], typer.Option("--profile", metavar="[quick|standard|paper]",
+                                                   help="resolution / simulated-time profile  [default: the study "
+                                                        "file's profile, else standard]")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object (command, ok, study, headline, files, "
+                                                      "warnings, details)")]
+WorkspaceOpt = Annotated[Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE", metavar="DIR",
                                             help="folder holding all run folders")]
 ForceOpt = Annotated[bool, typer.Option("--force", help="rerun runs that are already done")]
-WorkersOpt = Annotated[int, typer.Option("--workers", help="runs at once (0: study's engine.workers or cores)")]
-LiggghtsOpt = Annotated[Optional[str], typer.Option("--liggghts", envvar="BIONIC_LIGGGHTS",
+WorkersOpt = Annotated[int, typer.Option("--workers", min=0, max=1024, metavar="N",
+                                          help="runs at once (0: study's engine.workers or cores)")]
+LiggghtsOpt = Annotated[Optional[str], typer.Option("--liggghts", envvar="BIONIC_LIGGGHTS", metavar="PATH",
                                                     help="LIGGGHTS binary (default: liggghts on PATH)")]
 
 DEFAULT_WORKSPACE = Path("runs")
@@ -78,6 +89,8 @@ def open_session(study: Optional[Path], overrides: Optional[list[str]], profile:
     from bionic.study import load_study
 
     resolved = load_study(study, profile=profile, overrides=list(overrides or []))
+    if Path(workspace).exists() and not Path(workspace).is_dir():
+        raise StudyError(f"--workspace {workspace}: is a file, not a folder")
     engine = EngineProfile.from_environment(np=resolved.engine.np, binary=liggghts)
     chosen = workers or resolved.engine.workers or default_workers(resolved.engine.np)
     progress = os.environ.get("BIONIC_PROGRESS", "1") != "0"
@@ -85,11 +98,16 @@ def open_session(study: Optional[Path], overrides: Optional[list[str]], profile:
     return Session(resolved, Path(workspace), engine, executor, force=force, progress=progress)
 
 
-def emit(json_mode: bool, payload: dict[str, Any], human: Callable[[], None]) -> None:
-    """Print the JSON object (for scripts) or the human-readable output."""
+def emit(json_mode: bool, payload: dict[str, Any], human: Callable[[], None], *, command: str,
+         study: str | None = None, headline_keys: tuple[str, ...] = (), headline: dict[str, Any] | None = None,
+         files: dict[str, Any] | None = None, warnings: list[str] | None = None,
+         error: dict[str, Any] | None = None) -> None:
+    """Print the one JSON envelope (for scripts: command, ok, study, headline, files, warnings,
+    details; `bionic.commands.envelope`) or the human-readable output."""
     if json_mode:
-        from bionic.files import json_plain
+        from bionic.commands.envelope import dumps, to_envelope
 
-        typer.echo(json.dumps(json_plain(payload), indent=2, sort_keys=True, allow_nan=False))
+        typer.echo(dumps(to_envelope(command, payload, study=study, headline_keys=headline_keys, headline=headline,
+                                     files=files, warnings=warnings, error=error)))
     else:
         human()

@@ -20,7 +20,10 @@ def show(study: StudyArg = None, set_: SetOpt = None, profile: ProfileOpt = None
     from bionic.study import load_study, study_to_yaml
 
     resolved = load_study(study, profile=profile, overrides=set_)
-    emit(json_, resolved.model_dump(mode="json"), lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False))
+    emit(json_, resolved.model_dump(mode="json"),
+         lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False), command="config show",
+         study=resolved.name, headline={"name": resolved.name, "profile": resolved.profile},
+         files={"study_file": str(study)} if study is not None else None)
 
 
 @config_app.command("init")
@@ -30,11 +33,19 @@ def init(
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing file")] = False,
 ) -> None:
     """Write a commented study template with every field, its unit and its source."""
+    if path.is_dir():
+        raise StudyError(f"{path}: is a folder; give the file to write, e.g. {path / 'study.yaml'}")
+    from bionic.files import atomic_write_text
     from bionic.study import load_study, study_to_yaml
 
     if path.exists() and not force:
         raise StudyError(f"{path} exists; use --force to overwrite it")
-    path.write_text(study_to_yaml(load_study(None, profile=profile), comments=True), encoding="utf-8")
+    if not path.parent.is_dir():
+        raise StudyError(f"{path}: folder {path.parent} does not exist (create it first)")
+    try:
+        atomic_write_text(path, study_to_yaml(load_study(None, profile=profile), comments=True))
+    except OSError as exc:
+        raise StudyError(f"{path}: cannot write ({exc.strerror})") from None
     console.print(f"wrote {path}")
 
 

@@ -21,7 +21,6 @@ import numpy as np
 from bionic.engine.run import PARAMS, RunSpec
 from bionic.errors import StudyError
 from bionic.geometry.stalk import (
-    MM,
     ExtraAtom,
     StalkModel,
     build_stalk,
@@ -33,6 +32,8 @@ from bionic.geometry.stalk import (
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
 from bionic.metrics.bending import BendingCurve, bending_metrics
 from bionic.study import Study
+from bionic.study.limits import check_count
+from bionic.units import MM
 
 #: every file of a bending run folder (inputs, the engine's output, derived files)
 FILES = {"data": "stalk.data", "geometry": "geometry.json", "output": "bending.txt",
@@ -91,6 +92,8 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
     dt_limit = model.stable_timestep_s()
     dt = timestep_for(model, study.engine.timestep_safety, study.engine.timestep_s)
     travel = gap + travel_contact
+    check_count("bending steps", travel / (bd.indenter_speed_mm_per_s * MM) / dt, study.engine.limits.max_steps,
+                "engine.limits.max_steps", f"a timestep of {dt:.3g} s over {travel / (bd.indenter_speed_mm_per_s * MM):.3g} s")
     steps = int(math.ceil(travel / (bd.indenter_speed_mm_per_s * MM) / dt))
     sample_every = max(1, steps // bd.samples)
 

@@ -34,9 +34,10 @@ from bionic.geometry.plate import (
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
 from bionic.study import Study
+from bionic.study.limits import check_count
 from bionic.study.stalk import StalkSection
+from bionic.units import MM
 
-MM = 1.0e-3
 GRAVITY = 9.81
 STALK_TYPE, BUMP_TYPE, PLATE_TYPE, LOAD_TYPE = 1, 2, 3, 4
 STALK_MOL, BUMP_MOL = 1, 2
@@ -49,7 +50,7 @@ FILES = {
     "contacts_atoms": "contacts_atoms.dump", "finnie_vtk": "wear_finnie.vtk", "archard_deck": "archard_deck.txt",
     "timeseries_csv": "timeseries.csv", "contacts_csv": "contacts.csv", "spectrum_csv": "spectrum.csv",
     "wear_triangles_csv": "wear_triangles.csv", "wear_bodies_csv": "wear_bodies.csv",
-    "plate_cad_stl": "plate_cad.stl", "metrics": METRICS_FILE,
+    "plate_cad_stl": "plate_cad.stl", "metrics": METRICS_FILE, "trajectory": "trajectory.dump",
 }
 DATA_FILE = FILES["data"]
 LOAD_PLATE_STL = FILES["load_plate_stl"]
@@ -195,6 +196,9 @@ def _schedule(study: Study, dt: float) -> tuple[int, int, int, int, int]:
     """Steps per sample, per contact sample, per stroke, of settling and of the transient: whole
     sample windows, strokes as whole windows (no window straddles a reversal)."""
     sl = study.sliding
+    slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
+    check_count("sliding steps", slide_time_s / dt, study.engine.limits.max_steps, "engine.limits.max_steps",
+                f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s")
     sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
     contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
     speed = sl.speed_mm_per_s * MM
@@ -255,8 +259,8 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
            -plate.bump_diameter_m - margin, load_plate_z + margin)
     data = stalk_data_file(model, box, n_atom_types=4, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL,
                            extra_atoms=extras)
-    engine_mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM) if mesh_path \
-        else plate_mesh(plate, pl.mesh_segments, flat_cell_m=MAP_FLAT_CELL_M)
+    engine_mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path
+                             else MAP_FLAT_CELL_M, max_triangles=study.engine.limits.max_triangles)
     inputs: dict[str, str | bytes] = {
         DATA_FILE: data,
         PLATE_STL: stl_bytes(engine_mesh, "bionic_plate", binary=not mesh_path),
@@ -308,6 +312,8 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
         "seed": int(seed),
         "plate_kind": plate.kind,
     }
+    if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
+        params["trajectory_every"] = max(1, int(round(1.0 / (sl.trajectory_rate_Hz * dt))))
     setup = {
         "seed": int(seed), "plate": plate.describe(), "representation": pl.representation,
         "bump_centres_m": plate.sphere_centres_m().tolist(), "bump_radius_m": plate.bump_radius_m,
@@ -345,6 +351,8 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
         outputs.append(CONTACTS_PAIR)
     if mesh_path:
         outputs += [CONTACTS_WALL, FINNIE_VTK, ARCHARD_DECK]
+    if "trajectory_every" in params:
+        outputs.append(FILES["trajectory"])
     return KIND.run_spec(params, inputs, outputs=tuple(outputs), mesh_triangles=mesh_triangles)
 
 

@@ -17,10 +17,11 @@ from typing import TYPE_CHECKING, Any, Sequence
 from bionic.engine.run import RunSpec
 from bionic.engine.runner import Runner
 from bionic.errors import DataError, StudyError
-from bionic.geometry.stalk import MM, second_moment_m4
+from bionic.geometry.stalk import second_moment_m4
 from bionic.kinds import registry
 from bionic.reconcile.measured import CONDITIONS, MeasuredData
 from bionic.study import Study
+from bionic.units import MM
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session

@@ -40,10 +40,11 @@ from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibrat
 )
 from bionic.engine.run import DONE
 from bionic.errors import DesignError, StudyError
-from bionic.geometry.stalk import MM, equivalent_modulus_Pa
+from bionic.geometry.stalk import equivalent_modulus_Pa
 from bionic.files import write_csv, write_json
 from bionic.kinds.bending import KIND as BENDING, bending_spec
 from bionic.study import Study
+from bionic.units import MM
 from bionic.workflows.bending import bend_run, curves_frame
 from bionic.workflows.doe import run_design
 
