@@ -40,7 +40,7 @@ def simulate_command(
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
-    kind: Annotated[str, typer.Option("--kind", help="sliding | sliding_grit (third-body grit grains "
+    run_kind: Annotated[str, typer.Option("--kind", help="sliding | sliding_grit (third-body grit grains "
                                       "between stalk and plate, wear.grit_*)")] = "sliding",
     json_: JsonOpt = False,
 ) -> None:
@@ -50,16 +50,16 @@ def simulate_command(
 
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
-    if kind not in SLIDING_KINDS:
-        raise StudyError(f"--kind {kind!r}: allowed values are {', '.join(SLIDING_KINDS)}")
-    headline = HEADLINE + (GRIT_HEADLINE if kind == "sliding_grit" else ())
+    if run_kind not in SLIDING_KINDS:
+        raise StudyError(f"--kind {run_kind!r}: allowed values are {', '.join(SLIDING_KINDS)}")
+    headline = HEADLINE + (GRIT_HEADLINE if run_kind == "sliding_grit" else ())
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
-    folder, metrics = simulate(session, plate_kind=plate, seed=seed, kind=kind)  # type: ignore[arg-type]
+    folder, metrics = simulate(session, plate_kind=plate, seed=seed, kind=run_kind)  # type: ignore[arg-type]
     files = output_files(folder)
     kind = plate or session.study.plate.kind
     payload = {
         "study": session.study.name, "plate": kind, "representation": session.study.plate.representation,
-        "run_folder": str(folder), "kind": kind, "metrics": {k: metrics.get(k) for k in headline},
+        "run_folder": str(folder), "run_kind": run_kind, "metrics": {k: metrics.get(k) for k in headline},
         "calibrated_stalk": bool(metrics.get("calibrated_stalk", 0.0)),
         "files": {name: str(path) for name, path in files.items()},
     }

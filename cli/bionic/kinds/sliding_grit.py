@@ -28,6 +28,7 @@ from bionic.kinds.base import Parsed
 from bionic.kinds.sliding import (DATA_FILE, FILES, SETUP_FILE, SlidingKind, parse_sliding, read_setup,
                                   sliding_spec)
 from bionic.study import Study
+from bionic.units import MM
 
 GRIT_TYPE, GRIT_MOL, N_TYPES = 5, 3, 5
 #: the sliding kind's files and the grains' dumps
@@ -36,7 +37,6 @@ GRIT_FILES = {**FILES, "contacts_grit": "contacts_grit.dump", "grit_positions": 
 GRIT_GAP_M = 0.5e-6
 #: most grains a run may hold (cost and memory stay bounded)
 MAX_GRAINS = 3000
-MM = 1.0e-3
 
 
 def place_grit(setup: dict[str, Any], diameter_m: float, coverage: float, seed: int,
