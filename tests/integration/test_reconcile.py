@@ -32,7 +32,10 @@ K_T0 = 2.5e12
 
 @pytest.fixture(scope="module")
 def workspace_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("reconcile_runs")
+    """The run folder shared by every reconcile engine test of the session (cached runs)."""
+    folder = tmp_path_factory.getbasetemp() / "reconcile_shared_runs"
+    folder.mkdir(exist_ok=True)
+    return folder
 
 
 @pytest.fixture(scope="module")

@@ -108,6 +108,15 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
         f"uncertainty: {m['uncertainty']}.",
     ]
     lines += [f"- note: {note}" for note in m["notes"]]
+    if payload.get("scales"):
+        lines += ["", "## Scale parameters (calibrated by the measurements, not tested)", "",
+                  "| parameter | study value | fitted | se | dof used | calibrated on | why a scale |", "|---|---|---|---|---|---|---|"]
+        for sc in payload["scales"]:
+            lines.append(f"| {sc['title']} {sc['symbol']} (`{sc['field']}`) | {_num(sc['study_value'])} | "
+                         f"{_num(sc['value'])} | {_num(sc['se'], '.2g')} | {sc['dof_used']} | "
+                         f"{', '.join(sc['calibrated_on'])} | {sc['why']} |")
+        lines += ["", "The gap below is judged after this calibration (z includes the scale's uncertainty; "
+                      "chi^2 has n - (number of scales) degrees of freedom)."]
     sig = payload["significance"]
     lines += ["", "## Where the model and the measurements disagree", "",
               f"Gap test ({payload['gap_before']['test']}): p = {_num(sig['p_gap'], '.3g')}; "
@@ -132,7 +141,34 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
                       f"{_num(payload['base_model']['loo_rmse_z'], '.3g')}."]
     for s in payload["skipped_effects"]:
         lines.append(f"- not tried: {s['effect']} ({s['reason']})")
+    if payload.get("parameters"):
+        lines += ["", "## Adopted effects (forward selection)", "", "| effect | parameter | range | at edge |",
+                  "|---|---|---|---|"]
+        for prm in payload["parameters"]:
+            lo, hi = prm["range"]
+            lines.append(f"| {prm['effect']} | {prm['words']} | {_num(lo)} - {_num(hi)} {prm['unit']} | "
+                         f"{'yes' if prm['at_bound'] else 'no'} |")
+    steps = payload.get("steps") or []
+    if len(steps) > 1:
+        lines += ["", "| step | model chi2 | significant | decision |", "|---|---|---|---|"]
+        for st in steps:
+            d = st["decision"]
+            lines.append(f"| {st['step']} | {_num(st['model_chi2'], '.4g')} | "
+                         f"{'yes' if st['significance']['significant'] else 'no'} | {d['verdict']} {d['best'] or ''} |")
     lines += ["", "## Decision", ""] + [f"- {r}" for r in payload["decision"]["reasons"]]
+    lines += [f"- after re-simulation: {r}" for r in payload.get("verdict_reasons", [])]
+    for where, laws in (payload.get("discrepancy") or {}).items():
+        if not laws:
+            continue
+        lines += ["", f"## What the library leaves ({'against the base model' if where == 'base' else 'against the reconciled model'})",
+                  "", "Hypotheses to test, not models of the physics: the ratio measured / predicted per condition.", ""]
+        for d in laws:
+            lines.append(f"- {d['words']}")
+            for law in d["laws"]:
+                if law["law"] == "constant":
+                    continue
+                lines.append(f"  - {law['law']} in {law['condition']}: BIC {law['bic']:.4g} "
+                             f"(constant {d['laws'][0]['bic']:.4g}), slope p = {_num(law['p_value'], '.3g')}")
     for name, text in payload["separating_conditions"].items():
         lines.append(f"- to separate {payload['best_candidate']} from {name}: {text}")
     check = payload.get("interpolation_vs_resimulation")

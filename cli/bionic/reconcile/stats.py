@@ -24,6 +24,9 @@ import pandas as pd
 from scipy import interpolate, optimize
 from scipy import stats as sps
 
+#: fits the scale parameters to raw predictions: calibrate(pred, keep=None) -> .predictions, .chi2, .k
+Calibrate = Any
+
 ALPHA = 0.01
 BIC_MARGIN = 6.0
 COLLINEAR = 0.95
@@ -190,10 +193,18 @@ def criteria(n2ll: float, n: int, k: int) -> tuple[float, float]:
     return bic, aicc
 
 
+def _cost(y: np.ndarray, s: np.ndarray, pred: np.ndarray, mask: np.ndarray, calibrate: Calibrate | None) -> float:
+    if calibrate is not None:
+        return float(calibrate(pred, mask).chi2)
+    return float(np.sum(((y[mask] - pred[mask]) / s[mask]) ** 2))
+
+
 def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndarray], bounds: tuple[float, float],
                   sigma_known: bool, log_scale: bool = False, scan: int = 41,
-                  mask: np.ndarray | None = None) -> tuple[float, float]:
-    """theta minimising the weighted SSE over `bounds` (grid scan + bounded Brent); returns (theta, chi2)."""
+                  mask: np.ndarray | None = None, calibrate: Calibrate | None = None) -> tuple[float, float]:
+    """theta minimising the weighted SSE over `bounds` (grid scan + bounded Brent); returns (theta, chi2).
+
+    With `calibrate` the cost is the chi^2 after fitting the scale parameters (profiled out)."""
     y, s = np.asarray(y, float), np.asarray(s, float)
     mask = np.ones(len(y), bool) if mask is None else mask
     lo, hi = bounds
@@ -202,8 +213,7 @@ def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
     ulo, uhi = to(lo), to(hi)
 
     def cost(u: float) -> float:
-        pred = model(back(u))
-        return float(np.sum(((y[mask] - pred[mask]) / s[mask]) ** 2))
+        return _cost(y, s, model(back(u)), mask, calibrate)
 
     grid = np.linspace(ulo, uhi, scan)
     costs = np.array([cost(u) for u in grid])
@@ -218,24 +228,36 @@ def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
 
 
 def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndarray], bounds: tuple[float, float],
-                  sigma_known: bool, log_scale: bool = False, loo: bool = True) -> Fit:
-    """Fit, standard error (Gauss-Newton), information criteria and leave-one-out predictions."""
+                  sigma_known: bool, log_scale: bool = False, loo: bool = True,
+                  calibrate: Calibrate | None = None, k_base: int = 0) -> Fit:
+    """Fit, standard error (Gauss-Newton), information criteria and leave-one-out predictions.
+
+    `calibrate` fits the scale parameters at every theta (their dof count in k); `k_base` counts
+    parameters already in the model (effects adopted before this one)."""
     y, s_eff = np.asarray(y, float), (np.asarray(s, float) if sigma_known else np.ones(len(y)))
     n = len(y)
-    theta, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale)
-    pred = model(theta)
+    k_scales = calibrate.k if calibrate is not None else 0
+
+    def scaled(theta: float) -> np.ndarray:
+        raw = model(theta)
+        return calibrate(raw).predictions if calibrate is not None else raw
+
+    theta, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, calibrate=calibrate)
+    pred = scaled(theta)
     r = y - pred
-    n2ll = neg2loglik(r, s_eff, sigma_known)
-    bic, aicc = criteria(n2ll, n, 1)
+    chi2 = calibrate(model(theta)).chi2 if calibrate is not None else float(np.sum((r / s_eff) ** 2))
+    n2ll = chi2 if sigma_known else neg2loglik(r, s_eff, sigma_known)
+    bic, aicc = criteria(n2ll, n, 1 + k_scales + k_base)
     # standard error from the local slope of the predictions (central difference, inside the bounds)
     lo, hi = bounds
     h = (max(theta * 1e-3, 1e-12) if log_scale else max((hi - lo) * 1e-3, 1e-12))
     t1, t2 = max(lo, theta - h), min(hi, theta + h)
-    jac = (model(t2) - model(t1)) / (t2 - t1) if t2 > t1 else np.zeros(n)
+    jac = (scaled(t2) - scaled(t1)) / (t2 - t1) if t2 > t1 else np.zeros(n)
     info = float(np.sum((jac / s_eff) ** 2))
     se = 1.0 / math.sqrt(info) if info > 0 else math.inf
     if not sigma_known:
-        se *= math.sqrt(float(np.sum(r**2)) / (n - 1)) if n > 1 else math.nan
+        dof = n - 1 - k_scales - k_base
+        se *= math.sqrt(float(np.sum(r**2)) / dof) if dof > 0 else math.nan
     span = hi - lo
     at_bound = bool(min(theta - lo, hi - theta) <= 1e-3 * span)
     loo_pred = None
@@ -245,35 +267,48 @@ def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
         for i in range(n):
             keep = np.ones(n, bool)
             keep[i] = False
-            ti, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, mask=keep)
-            loo_pred[i] = model(ti)[i]
+            ti, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, mask=keep, calibrate=calibrate)
+            raw = model(ti)
+            loo_pred[i] = (calibrate(raw, keep).predictions if calibrate is not None else raw)[i]
         loo_rmse = float(np.sqrt(np.mean(((y - loo_pred) / s_eff) ** 2)))
-    return Fit(theta, se, float(np.sum((r / s_eff) ** 2)), n2ll, bic, aicc, at_bound, (lo, hi), pred,
-               loo_rmse, loo_pred)
+    return Fit(theta, se, float(chi2 if sigma_known else np.sum((r / s_eff) ** 2)), n2ll, bic, aicc, at_bound,
+               (lo, hi), pred, loo_rmse, loo_pred)
 
 
-def base_criteria(y: np.ndarray, s: np.ndarray, pred: np.ndarray, sigma_known: bool) -> dict[str, float]:
-    """BIC, AICc and LOO error of the base model (no fitted parameter: LOO = the residuals)."""
+def base_criteria(y: np.ndarray, s: np.ndarray, pred: np.ndarray, sigma_known: bool,
+                  calibrate: Calibrate | None = None, k: int = 0) -> dict[str, float]:
+    """BIC, AICc and LOO error of the base model (its only fitted parameters are the scales, or
+    `k` already adopted ones; without any, LOO = the residuals)."""
     y, pred = np.asarray(y, float), np.asarray(pred, float)
     s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
-    r = y - pred
-    n2ll = neg2loglik(r, s_eff, sigma_known)
-    bic, aicc = criteria(n2ll, len(y), 0)
-    return {"chi2": float(np.sum((r / s_eff) ** 2)), "neg2loglik": n2ll, "bic": bic, "aicc": aicc,
-            "loo_rmse_z": float(np.sqrt(np.mean((r / s_eff) ** 2)))}
+    n = len(y)
+    if calibrate is not None:
+        cal = calibrate(pred)
+        scaled, chi2, k_all = cal.predictions, cal.chi2, k + cal.k
+        loo = np.array([calibrate(pred, np.arange(n) != i).predictions[i] for i in range(n)]) if cal.k else scaled
+    else:
+        scaled, k_all = pred, k
+        chi2 = float(np.sum(((y - pred) / s_eff) ** 2))
+        loo = pred
+    r = y - scaled
+    n2ll = chi2 if sigma_known else neg2loglik(r, s_eff, sigma_known)
+    bic, aicc = criteria(n2ll, n, k_all)
+    return {"chi2": chi2, "neg2loglik": n2ll, "bic": bic, "aicc": aicc, "k": k_all,
+            "loo_rmse_z": float(np.sqrt(np.mean(((y - loo) / s_eff) ** 2)))}
 
 
-def nested_test(base_chi2: float, cand_chi2: float, n: int, sigma_known: bool) -> dict[str, float]:
-    """Does one extra parameter help?  LR test (chi^2(1) of the chi^2 drop, sigma known) or F(1, n-2)."""
+def nested_test(base_chi2: float, cand_chi2: float, n: int, sigma_known: bool, k_base: int = 0) -> dict[str, float]:
+    """Does one extra parameter help?  LR test (chi^2(1) of the chi^2 drop, sigma known) or
+    F(1, n - k_base - 1) (k_base: parameters the smaller model fits)."""
     drop = max(base_chi2 - cand_chi2, 0.0)
     if sigma_known:
         return {"test": "LR chi2(1)", "statistic": drop, "p_value": float(sps.chi2.sf(drop, 1))}
-    if n - 1 <= 0 or cand_chi2 <= 0:
-        return {"test": "F(1, n-1)", "statistic": math.inf if drop > 0 else 0.0,
-                "p_value": 0.0 if drop > 0 and n > 1 else math.nan}
-    # the base model has no fitted parameter: SSE0 has n dof, the candidate's n - 1
-    f = drop / (cand_chi2 / (n - 1))
-    return {"test": "F(1, n-1)", "statistic": float(f), "p_value": float(sps.f.sf(f, 1, n - 1))}
+    dof = n - k_base - 1
+    if dof <= 0 or cand_chi2 <= 0:
+        return {"test": f"F(1, {dof})", "statistic": math.inf if drop > 0 else 0.0,
+                "p_value": 0.0 if drop > 0 and dof > 0 else math.nan}
+    f = drop / (cand_chi2 / dof)
+    return {"test": f"F(1, {dof})", "statistic": float(f), "p_value": float(sps.f.sf(f, 1, dof))}
 
 
 def cosine(a: np.ndarray, b: np.ndarray) -> float:

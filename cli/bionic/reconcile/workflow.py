@@ -23,7 +23,9 @@ import numpy as np
 import pandas as pd
 
 from bionic.errors import DataError
-from bionic.reconcile import stats
+from bionic.reconcile import selection, stats
+from bionic.reconcile.discrepancy import characterise
+from bionic.reconcile.scales import SCALES, Calibrator
 from bionic.reconcile.effects import LIBRARY, Effect, select_effects
 from bionic.reconcile.measured import MeasuredData, read_measured
 from bionic.reconcile.simulate import Simulator, predict_response, row_study
@@ -55,6 +57,8 @@ class ReconcileOptions:
     u_rel: float | None = None
     out_dir: Path | None = None
     recheck: bool = True
+    max_effects: int = 2                   # forward selection cap
+    scales: list[str] | None = None        # scale parameters to calibrate (default: all of SCALES)
 
 
 @dataclass
@@ -171,6 +175,47 @@ def _uncertainty(data: MeasuredData) -> tuple[np.ndarray, bool]:
     return u, True
 
 
+def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], options: ReconcileOptions
+                        ) -> tuple[np.ndarray, list[Path], dict[str, selection.CandidateModel], list[dict[str, str]], int]:
+    """Base predictions of every observation and each applicable effect's model theta -> predictions
+    (real runs: the base, then all grid runs of all effects in one batch so two engines stay busy).
+    Only the conditions of `data` are used: other measured values at the same conditions reuse it."""
+    obs = data.observations
+    n = data.n
+    base = sim.session.study
+    responses = list(obs["response"])
+    base_list, base_folders = sim.predict(data, rows, rows, "reconcile: base model")
+    base_raw = np.array(base_list)
+    base_metrics = [sim.read(str(obs.iloc[i]["kind"]), base_folders[i]) for i in range(n)]
+    effects, skipped = applicable(select_effects(options.effects), base, data)
+    jobs: list[tuple[str, Study]] = []
+    plan: dict[str, list[tuple[float, list[Study]]]] = {}
+    for effect in effects:
+        plan[effect.name] = []
+        for theta in ([] if effect.exact else list(effect.grid(base))):
+            eng = [row.with_values(effect.engine(theta, row)) for row in rows]
+            plan[effect.name].append((theta, eng))
+            jobs += [(str(obs.iloc[i]["kind"]), eng[i]) for i in range(n)]
+    before_exec = sim.executed
+    folders = sim.run(jobs, "reconcile: candidate effects") if jobs else []
+    models: dict[str, selection.CandidateModel] = {}
+    cursor = 0
+    for effect in effects:
+        grid, grid_pred, used = [], [], set()
+        for theta, eng in plan[effect.name]:
+            fl = folders[cursor:cursor + n]
+            cursor += n
+            used.update(fl)
+            values = [predict_response(responses[i], sim.read(str(obs.iloc[i]["kind"]), fl[i]),
+                                       effect.apply(rows[i], theta)) for i in range(n)]
+            grid.append(float(theta))
+            grid_pred.append(np.array(values))
+        model = _candidate_model(effect, data, rows, base_raw, base_metrics, grid, grid_pred)
+        models[effect.name] = selection.CandidateModel(effect, model, _bounds(effect, base, rows),
+                                                       len(used - set(base_folders)), grid)
+    return base_raw, base_folders, models, skipped, sim.executed - before_exec
+
+
 # ------------------------------------------------------------------------------ the workflow
 def reconcile(session: "Session", measured: str | Path | MeasuredData,
               options: ReconcileOptions | None = None) -> ReconcileResult:
@@ -184,83 +229,81 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     y = obs["value"].to_numpy(dtype=float)
     s, sigma_known = _uncertainty(data)
     responses = list(obs["response"])
-    rows = [row_study(base, data.condition_values(i), str(obs.iloc[i]["label"])) for i in range(n)]
+    labels = [str(v) for v in obs["label"]]
+    rows = [row_study(base, data.condition_values(i), labels[i]) for i in range(n)]
     sim = Simulator(session, seed=options.seed)
-
-    # 1. base model and the gap
-    base_list, base_folders = sim.predict(data, rows, rows, "reconcile: base model")
-    base_pred = np.array(base_list)
-    base_metrics = [sim.read(str(obs.iloc[i]["kind"]), base_folders[i]) for i in range(n)]
-    gap0 = stats.gap_summary(y, base_pred, s, responses, sigma_known)
+    calibrate = _calibrator(y, s, responses, rows, sigma_known, options)
     cond_frame = obs[data.conditions].copy() if data.conditions else pd.DataFrame(index=obs.index)
-    trends = stats.trend_tests(y - base_pred, s, cond_frame, sigma_known)
-    signif = stats.significance(gap0, trends, options.alpha)
-    base_crit = stats.base_criteria(y, s, base_pred, sigma_known)
 
-    # 2. candidates: all grid runs of all effects in one batch (two engines stay busy)
-    effects, skipped = applicable(select_effects(options.effects), base, data)
-    jobs: list[tuple[str, Study]] = []
-    plan: dict[str, list[tuple[float, list[Study]]]] = {}
-    for effect in effects:
-        plan[effect.name] = []
-        for theta in ([] if effect.exact else list(effect.grid(base))):
-            eng = [row.with_values(effect.engine(theta, row)) for row in rows]
-            plan[effect.name].append((theta, eng))
-            jobs += [(str(obs.iloc[i]["kind"]), eng[i]) for i in range(n)]
-    before_exec = sim.executed
-    folders = sim.run(jobs, "reconcile: candidate effects") if jobs else []
-    per_effect_folders: dict[str, set[Path]] = {}
-    candidates: dict[str, Candidate] = {}
-    cursor = 0
-    for effect in effects:
-        grid, grid_pred, used = [], [], set()
-        for theta, eng in plan[effect.name]:
-            fl = folders[cursor:cursor + n]
-            cursor += n
-            used.update(fl)
-            values = [predict_response(responses[i], sim.read(str(obs.iloc[i]["kind"]), fl[i]),
-                                       effect.apply(rows[i], theta)) for i in range(n)]
-            grid.append(float(theta))
-            grid_pred.append(np.array(values))
-        per_effect_folders[effect.name] = used - set(base_folders)
-        model = _candidate_model(effect, data, rows, base_pred, base_metrics, grid, grid_pred)
-        bounds = _bounds(effect, base, rows)
-        fit = stats.fit_candidate(y, s, model, bounds, sigma_known, effect.log_scale)
-        nested = stats.nested_test(base_crit["chi2"], fit.chi2, n, sigma_known)
-        s_eff = s if sigma_known else np.ones(n)
-        candidates[effect.name] = Candidate(effect, fit, nested, bounds, len(per_effect_folders[effect.name]),
-                                            (fit.predictions - base_pred) / s_eff, grid)
-    candidate_runs_executed = sim.executed - before_exec
+    # 1.-2. base runs and the candidates' signature runs (real, cached)
+    base_raw, base_folders, models, skipped, candidate_runs_executed = simulate_candidates(sim, data, rows, options)
+    gap0, trends, signif, cal0 = selection.model_gap(y, s, base_raw, responses, cond_frame, sigma_known,
+                                                     calibrate, 0, options.alpha)
+    base_pred = cal0.predictions if cal0 is not None else base_raw
+    base_crit = stats.base_criteria(y, s, base_raw, sigma_known, calibrate)
+    scales0 = calibrate.describe(cal0, base, labels) if cal0 is not None else []
 
-    # 3. decide
-    cand_stats = {nm: {"bic": c.fit.bic, "p_value": c.nested["p_value"]} for nm, c in candidates.items()}
-    decision = stats.decide(signif["significant"], base_crit, cand_stats,
-                            {nm: c.signature for nm, c in candidates.items()},
-                            options.alpha, options.bic_margin, options.collinear)
+    # 3. decide: forward selection with the same criteria, capped
+    chosen_sel = selection.select(y, s, sigma_known, responses, cond_frame, base_raw, models, calibrate,
+                                  options.alpha, options.bic_margin, options.collinear, options.max_effects)
+    first = chosen_sel.first
+    decision = first.decision
+    s_eff = s if sigma_known else np.ones(n)
+    candidates = {nm: Candidate(models[nm].effect, f, first.nested[nm], models[nm].bounds, models[nm].runs,
+                                (f.predictions - base_pred) / s_eff, models[nm].grid) for nm, f in first.fits.items()}
     separation = {nm: stats.separating_condition(LIBRARY[decision.best], LIBRARY[nm], cond_frame, responses)
                   for nm in decision.tied} if decision.best else {}
-    chosen = candidates.get(decision.best) if decision.best else None
+    adopted = chosen_sel.adopted
 
     # 4. the new study and the real re-simulation
     out_dir = Path(options.out_dir) if options.out_dir else session.study_dir / "reconcile"
     out_dir.mkdir(parents=True, exist_ok=True)
     files: dict[str, Path] = {}
-    after_pred = None
-    gap1 = None
+    after_raw = None
+    after_source = None
     new_study = None
-    if chosen is not None:
-        new_study = chosen.effect.apply(base, chosen.fit.theta)
-        header = (f"# written by `bionic reconcile` from {base.name}: {chosen.effect.describe(chosen.fit.theta, chosen.fit.se)}\n"
-                  f"# verdict: {decision.verdict}; the effect changes: {chosen.effect.how}\n")
+    if adopted:
+        new_study = base
+        for a in adopted:
+            new_study = a.effect.apply(new_study, a.theta)
+        sel_cal = calibrate(chosen_sel.raw) if calibrate is not None else None
+        if sel_cal is not None:
+            new_study = calibrate.apply_to_study(sel_cal, new_study)
+        header = (f"# written by `bionic reconcile` from {base.name}: "
+                  f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
+                  + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
+                  + "".join(f"# calibrated: {sc['words']}\n" for sc in (calibrate.describe(sel_cal, base, labels)
+                                                                         if sel_cal is not None else [])))
         files["study"] = atomic_write_text(out_dir / STUDY_YAML, header + study_to_yaml(new_study))
         if options.recheck:
-            new_rows = [row_study(new_study, data.condition_values(i), str(obs.iloc[i]["label"])) for i in range(n)]
+            new_rows = [row_study(new_study, data.condition_values(i), labels[i]) for i in range(n)]
             after_list, _ = sim.predict(data, new_rows, new_rows, "reconcile: re-simulation with the effect")
-            after_pred = np.array(after_list)
-            gap1 = stats.gap_summary(y, after_pred, s, responses, sigma_known, k_params=1)
+            after_raw = np.array(after_list)
+            after_source = "re-simulation"
+        else:
+            after_raw = chosen_sel.raw
+            after_source = "interpolation (--no-recheck)"
+    judged = selection.judge(y, s, sigma_known, responses, cond_frame, labels, chosen_sel, signif["significant"],
+                             base_crit, after_raw, calibrate, options.alpha, options.bic_margin)
+    verdict, verdict_reasons = judged.verdict, judged.reasons
+    gap1, after_trends, after_signif, cal1 = judged.gap, judged.trends, judged.significance, judged.calibrated
+    after_pred = judged.predictions
 
-    words = _headline(decision, chosen, candidates)
-    rows_frame = _rows_frame(data, y, s, sigma_known, base_pred, candidates, after_pred)
+    # 5. what the library leaves: discrepancy laws of the remaining gap
+    discrepancy: dict[str, Any] = {}
+    if verdict in ("unexplained", "partly explained") or (verdict == "ambiguous" and after_signif
+                                                            and after_signif["significant"]):
+        u_base = cal0.u_total if cal0 is not None else s_eff
+        discrepancy["base"] = characterise(y, u_base, base_pred, responses, cond_frame, sigma_known,
+                                           options.alpha, options.bic_margin)
+        if after_pred is not None:
+            discrepancy["reconciled"] = characterise(y, cal1.u_total if cal1 is not None else s_eff, after_pred,
+                                                     responses, cond_frame, sigma_known, options.alpha,
+                                                     options.bic_margin)
+    words = _headline(verdict, decision, adopted, candidates, verdict_reasons, discrepancy)
+    rows_frame = _rows_frame(data, y, s, sigma_known, base_pred, candidates, after_pred,
+                             cal0.u_total if cal0 is not None else None,
+                             cal1.u_total if gap1 is not None and cal1 is not None else None)
     files["rows"] = write_csv(rows_frame, out_dir / ROWS_CSV)
     cand_frame = pd.DataFrame([c.summary(base_crit["bic"]) for c in candidates.values()])
     files["candidates"] = write_csv(cand_frame if len(cand_frame) else pd.DataFrame({"effect": []}), out_dir / CANDIDATES_CSV)
@@ -268,36 +311,45 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
 
     files["plot"] = plot_measured_vs_predicted(rows_frame, out_dir / PLOT_PNG, title=words, trends=trends)
     interp_check = None
-    if chosen is not None and after_pred is not None:
-        rel = np.abs(after_pred - chosen.fit.predictions) / np.maximum(np.abs(after_pred), 1e-300)
+    if adopted and after_raw is not None and after_source == "re-simulation":
+        rel = np.abs(after_pred - chosen_sel.predictions) / np.maximum(np.abs(after_pred), 1e-300)
         interp_check = {"max_relative_difference": float(np.max(rel)),
-                        "max_abs_difference_z": float(np.max(np.abs(after_pred - chosen.fit.predictions) /
-                                                             (s if sigma_known else np.ones(n))))}
+                        "max_abs_difference_z": float(np.max(np.abs(after_pred - chosen_sel.predictions) / s_eff))}
+    first_adopted = adopted[0] if adopted else None
     payload: dict[str, Any] = {
-        "verdict": decision.verdict,
-        "effect": decision.best if decision.verdict == "effect" else None,
+        "verdict": verdict,
+        "effect": first_adopted.name if verdict == "effect" and first_adopted else None,
+        "effects": [a.name for a in adopted] if verdict in ("effect", "prior edge", "partly explained") else [],
         "best_candidate": decision.best,
         "tied": decision.tied,
         "words": words,
-        "parameter": None if chosen is None else {
-            "name": chosen.effect.parameter, "symbol": chosen.effect.symbol, "unit": chosen.effect.unit,
-            "value": chosen.fit.theta, "se": chosen.fit.se, "at_bound": chosen.fit.at_bound},
+        "verdict_reasons": verdict_reasons,
+        "parameter": None if first_adopted is None else _parameter(first_adopted),
+        "parameters": [_parameter(a) for a in adopted],
+        "scales": scales0,
+        "scales_reconciled": (calibrate.describe(cal1, base, labels) if gap1 is not None and cal1 is not None else []),
         "measured": {"file": data.source, "rows": data.rows_read, "observations": n,
                      "uncertainty": data.uncertainty, "sigma_known": sigma_known, "notes": data.notes,
                      "responses": sorted(set(responses)), "conditions": data.conditions},
-        "gap_before": gap0, "gap_after": gap1,
+        "gap_before": gap0, "gap_after": gap1, "gap_after_source": after_source,
+        "significance_after": after_signif, "trends_after": after_trends,
         "rmse_ratio": _rmse_ratio(gap0, gap1),
         "significance": signif, "trends": trends,
         "base_model": base_crit,
         "candidates": {nm: c.summary(base_crit["bic"]) for nm, c in candidates.items()},
         "skipped_effects": skipped,
         "decision": decision.as_dict(),
+        "steps": [st.as_dict() for st in chosen_sel.steps],
         "separating_conditions": separation,
+        "discrepancy": discrepancy,
         "interpolation_vs_resimulation": interp_check,
         "criteria": {"alpha": options.alpha, "bic_margin": options.bic_margin, "collinear_cosine": options.collinear,
-                     "rule": "gap significant (chi^2 or Bonferroni trend test, p < alpha); a candidate helps when its "
-                             "nested test has p < alpha and it lowers BIC by > bic_margin; the best is named when it "
-                             "beats every other helping candidate by > bic_margin, else 'ambiguous'"},
+                     "max_effects": options.max_effects,
+                     "rule": "gap significant (chi^2 or Bonferroni trend test, p < alpha, scales fitted first); a "
+                             "candidate helps when its nested test has p < alpha and it lowers BIC by > bic_margin; "
+                             "the best is named when it beats every other helping candidate by > bic_margin, else "
+                             "'ambiguous'; then forward selection on the reconciled model; the verdict is judged on "
+                             "the re-simulated model: 'effect' only when its gap is no longer significant"},
         "engine_runs": {"executed": sim.executed, "reused_from_cache": sim.cached,
                         "distinct_runs": len(sim._seen), "candidate_runs_executed": candidate_runs_executed,
                         "batches": sim.batches, "seed": options.seed},
@@ -309,7 +361,20 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     files["json"] = out_dir / RECONCILE_JSON
     payload["files"] = {k: str(v) for k, v in files.items()}
     write_json(payload, files["json"])
-    return ReconcileResult(decision.verdict, words, payload, files)
+    return ReconcileResult(verdict, words, payload, files)
+
+
+def _calibrator(y: np.ndarray, s: np.ndarray, responses: list[str], rows: list[Study], sigma_known: bool,
+                options: ReconcileOptions) -> Calibrator | None:
+    chosen = [SCALES[nm] for nm in (options.scales if options.scales is not None else list(SCALES))]
+    cal = Calibrator(y, s, responses, rows, chosen, sigma_known)
+    return cal if cal.k else None
+
+
+def _parameter(a: selection.Adopted) -> dict[str, Any]:
+    e = a.effect
+    return {"effect": a.name, "name": e.parameter, "symbol": e.symbol, "unit": e.unit, "value": a.theta, "se": a.se,
+            "at_bound": a.at_bound, "range": list(a.bounds), "words": e.describe(a.theta, a.se)}
 
 
 def _rmse_ratio(gap0: dict[str, Any], gap1: dict[str, Any] | None) -> dict[str, float] | None:
@@ -319,36 +384,48 @@ def _rmse_ratio(gap0: dict[str, Any], gap1: dict[str, Any] | None) -> dict[str, 
             for r, v in gap0["per_response"].items()}
 
 
-def _headline(decision: stats.Decision, chosen: Candidate | None, candidates: dict[str, Candidate]) -> str:
-    if decision.verdict == "no missing effect":
+def _headline(verdict: str, decision: stats.Decision, adopted: list[selection.Adopted],
+              candidates: dict[str, Candidate], reasons: list[str], discrepancy: dict[str, Any]) -> str:
+    laws = [d["words"] for d in discrepancy.get("base", []) if d.get("chosen")]
+    law_text = ("; the gap follows: " + "; ".join(laws) + " (a hypothesis to test, not a model)") if laws else ""
+    if verdict == "no missing effect":
         return "no missing effect: the model agrees with the measurements within their uncertainty"
-    if decision.verdict == "unexplained":
-        return "significant gap, but no effect of the library explains it"
-    if chosen is None:
-        return decision.verdict
-    text = chosen.effect.describe(chosen.fit.theta, chosen.fit.se)
-    if chosen.fit.at_bound:
-        text += " (at the edge of its prior range)"
-    if decision.verdict == "ambiguous":
+    text = "; ".join(a.effect.describe(a.theta, a.se) + (" (at the edge of its range)" if a.at_bound else "")
+                     for a in adopted)
+    if verdict == "unexplained":
+        tried = f" ({text} was tried and does not close it)" if adopted else ""
+        return f"unexplained: significant gap, but no effect of the library explains it{tried}{law_text}" + (
+            "; no library effect has this signature" if laws else "")
+    if verdict == "ambiguous":
+        best = candidates.get(decision.best)
+        head = best.effect.describe(best.fit.theta, best.fit.se) if best else text
         others = ", ".join(candidates[nm].effect.describe(candidates[nm].fit.theta, candidates[nm].fit.se)
                            for nm in decision.tied)
-        return f"ambiguous: {text}; tied with {others}"
+        return f"ambiguous: {head}; tied with {others}"
+    if verdict == "partly explained":
+        remain = next((r for r in reasons if "remains" in r), "a significant gap remains")
+        return f"partly explained: {text}; {remain}{law_text}"
+    if verdict == "prior edge":
+        return f"{text}: closes the gap only at the edge of its range; " + "; ".join(reasons)
     return text
 
 
 def _rows_frame(data: MeasuredData, y: np.ndarray, s: np.ndarray, sigma_known: bool, base_pred: np.ndarray,
-                candidates: dict[str, Candidate], after_pred: np.ndarray | None) -> pd.DataFrame:
+                candidates: dict[str, Candidate], after_pred: np.ndarray | None,
+                u_base: np.ndarray | None = None, u_after: np.ndarray | None = None) -> pd.DataFrame:
+    """Per row: conditions, measured, u, base prediction (scales fitted) and z, each candidate's fit,
+    the re-simulated prediction and z (z includes the fitted scales' uncertainty)."""
     obs = data.observations
     frame = obs[["label", "kind", "response", *data.conditions, "n"]].copy()
     frame["measured"] = y
     frame["u"] = s if sigma_known else np.nan
     frame["base"] = base_pred
     frame["residual_base"] = y - base_pred
-    frame["z_base"] = (y - base_pred) / s if sigma_known else np.nan
+    frame["z_base"] = (y - base_pred) / (s if u_base is None else u_base) if sigma_known else np.nan
     for nm, c in candidates.items():
         frame[f"fit_{nm}"] = c.fit.predictions
     if after_pred is not None:
         frame["after"] = after_pred
         frame["residual_after"] = y - after_pred
-        frame["z_after"] = (y - after_pred) / s if sigma_known else np.nan
+        frame["z_after"] = (y - after_pred) / (s if u_after is None else u_after) if sigma_known else np.nan
     return frame
