@@ -62,6 +62,8 @@ def fit_laws(q: np.ndarray, u: np.ndarray, conditions: pd.DataFrame, sigma_known
             levels = sorted(set(col))
             if len(levels) != 2:
                 continue
+            # the reference level is the one where the model agrees best (mean ratio nearest 1)
+            levels.sort(key=lambda lv: abs(float(np.mean(q[(col == lv).to_numpy()])) - 1.0))
             x = (col == levels[1]).to_numpy(dtype=float)
             res = _wls(q, u, np.column_stack([np.ones(n), x]), sigma_known)
             laws.append({"law": "two levels", "condition": str(name), "levels": levels,
@@ -74,8 +76,7 @@ def fit_laws(q: np.ndarray, u: np.ndarray, conditions: pd.DataFrame, sigma_known
         x = col.to_numpy(dtype=float)
         if len(np.unique(x)) < 2:
             continue
-        ref = float(np.exp(np.mean(np.log(x)))) if (x > 0).all() else float(np.mean(x))
-        ref = float(np.round(ref, 3))
+        ref = float(np.median(np.unique(x)))  # the middle of the measured levels
         res = _wls(q, u, np.column_stack([np.ones(n), x - ref]), sigma_known)
         laws.append({"law": "linear", "condition": str(name), "reference": ref,
                      "q0": float(res.params[0]), "q0_se": float(res.bse[0]),

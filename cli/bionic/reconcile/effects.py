@@ -312,10 +312,22 @@ BUMP_FLATTENING = Effect(
     how="plate.bump_flattening_mm: f (bumped plates only; a smooth plate is unchanged)",
 )
 
-LIBRARY: dict[str, Effect] = {e.name: e for e in (
-    HOLLOW_SECTION, HOLLOW_MODULUS, SHEAR_COMPLIANCE, INDENTATION,
-    FREE_ROTATION, COHESION, FINNIE_WEAR, BUMP_FLATTENING,
-)}
+#: the library: a registry of effects, name -> Effect.  A new effect is one additive entry:
+#: define an Effect and `register` it (docs/reconcile.md, "Adding an effect").
+LIBRARY: dict[str, Effect] = {}
+
+
+def register(effect: Effect) -> Effect:
+    """Add one effect to the library (names are unique); returns it, so it can decorate a definition."""
+    if effect.name in LIBRARY:
+        raise ValueError(f"effect {effect.name!r} is already in the library")
+    LIBRARY[effect.name] = effect
+    return effect
+
+
+for _effect in (HOLLOW_SECTION, HOLLOW_MODULUS, SHEAR_COMPLIANCE, INDENTATION,
+                FREE_ROTATION, COHESION, FINNIE_WEAR, BUMP_FLATTENING):
+    register(_effect)
 
 
 def select_effects(names: list[str] | None) -> list[Effect]:

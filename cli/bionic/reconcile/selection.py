@@ -88,6 +88,21 @@ class Selection:
         return self.steps[0]
 
 
+def conflict(a: Effect, b: Effect) -> bool:
+    """Two effects that set the same study value cannot both be adopted (e.g. two wall thicknesses)."""
+    from bionic.study import Study
+
+    probe = Study()
+    keys = lambda e: set(e.engine(1.0, probe)) | set(e.post(1.0, probe))  # noqa: E731
+    return a.name != b.name and bool(keys(a) & keys(b))
+
+
+def free_parameters(adopted: Sequence[Adopted]) -> int:
+    """Degrees of freedom the adopted effects use: a parameter stopped at the edge of its range is
+    not free (the fit sits on the constraint), so it does not use one."""
+    return sum(1 for a in adopted if not a.at_bound)
+
+
 def combined(base_raw: np.ndarray, models: dict[str, CandidateModel], thetas: dict[str, float]) -> np.ndarray:
     """Predictions with several effects: the product of their relative signatures."""
     out = np.asarray(base_raw, float).copy()
@@ -117,33 +132,36 @@ def model_gap(y: np.ndarray, s: np.ndarray, raw: np.ndarray, responses: Sequence
 def select(y: np.ndarray, s: np.ndarray, sigma_known: bool, responses: Sequence[str], conditions: pd.DataFrame,
            base_raw: np.ndarray, models: dict[str, CandidateModel], calibrate: Any = None,
            alpha: float = stats.ALPHA, bic_margin: float = stats.BIC_MARGIN, collinear: float = stats.COLLINEAR,
-           max_effects: int = 2, loo: bool = True) -> Selection:
-    """Forward selection (module docstring)."""
+           max_effects: int = 2, loo: bool = True, k_offset: int = 0,
+           exclude: Sequence[str] = ()) -> Selection:
+    """Forward selection (module docstring).  `k_offset`: free parameters the base model already
+    has (effects adopted before, on real runs); `exclude`: effects that may not be added (they
+    change the same study values as an adopted one)."""
     y = np.asarray(y, float)
     s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
     n = len(y)
     base_raw = np.asarray(base_raw, float)
     thetas: dict[str, float] = {}
-    adopted: list[Adopted] = []
+    free = k_offset                    # adopted parameters not stopped at a bound (dof they use)
     steps: list[Step] = []
     raw = base_raw
     for number in range(1, max(max_effects, 1) + 1):
-        crit = stats.base_criteria(y, s, raw, sigma_known, calibrate, k=len(adopted))
-        _, _, signif, cal = model_gap(y, s, raw, responses, conditions, sigma_known, calibrate, len(adopted), alpha)
+        crit = stats.base_criteria(y, s, raw, sigma_known, calibrate, k=free)
+        _, _, signif, cal = model_gap(y, s, raw, responses, conditions, sigma_known, calibrate, free, alpha)
         pred_now = cal.predictions if cal is not None else raw
         fits, nested, signatures = {}, {}, {}
         for name, cm in models.items():
-            if name in thetas:
+            if name in thetas or name in exclude or any(conflict(cm.effect, models[a].effect) for a in thetas):
                 continue
             current = dict(thetas)
 
             def model(theta: float, name: str = name, current: dict = current) -> np.ndarray:
                 return combined(base_raw, models, {**current, name: theta})
             fit = stats.fit_candidate(y, s, model, cm.bounds, sigma_known, cm.effect.log_scale, loo=loo,
-                                      calibrate=calibrate, k_base=len(adopted))
+                                      calibrate=calibrate, k_base=free)
             fits[name] = fit
             nested[name] = stats.nested_test(crit["chi2"], fit.chi2, n, sigma_known,
-                                             k_base=len(adopted) + (calibrate.k if calibrate is not None else 0))
+                                             k_base=free + (calibrate.k if calibrate is not None else 0))
             signatures[name] = (fit.predictions - pred_now) / s_eff
         decision = stats.decide(signif["significant"], crit,
                                 {nm: {"bic": f.bic, "p_value": nested[nm]["p_value"]} for nm, f in fits.items()},
@@ -155,6 +173,7 @@ def select(y: np.ndarray, s: np.ndarray, sigma_known: bool, responses: Sequence[
             break
         best = decision.best
         thetas[best] = fits[best].theta
+        free += 0 if fits[best].at_bound else 1
         if len(thetas) > 1:
             thetas = _joint_refit(y, s, sigma_known, base_raw, models, thetas, calibrate)
         raw = combined(base_raw, models, thetas)
@@ -251,7 +270,7 @@ def final_verdict(significant_before: bool, first: Step, adopted: Sequence[Adopt
     if after is None or after_signif is None:
         return first.decision.verdict, reasons
     drop = max(base_chi2 - after["chi2"], 0.0) if math.isfinite(after.get("chi2", math.nan)) else math.nan
-    p_help = float(sps.chi2.sf(drop, len(adopted))) if math.isfinite(drop) else math.nan
+    p_help = float(sps.chi2.sf(drop, max(free_parameters(adopted), 1))) if math.isfinite(drop) else math.nan
     helps = (math.isfinite(p_help) and p_help < alpha and after_bic is not None and base_bic - after_bic > bic_margin)
     if not math.isfinite(drop):  # sigma unknown: compare BIC only
         helps = after_bic is not None and base_bic - after_bic > bic_margin
@@ -304,14 +323,16 @@ def judge(y: np.ndarray, s: np.ndarray, sigma_known: bool, responses: Sequence[s
     if sel.adopted and after_raw is not None:
         y = np.asarray(y, float)
         s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
+        free = free_parameters(sel.adopted)
         gap, trends, signif, cal = model_gap(y, s, after_raw, responses, conditions, sigma_known, calibrate,
-                                             len(sel.adopted), alpha)
+                                             free, alpha)
         pred = cal.predictions if cal is not None else np.asarray(after_raw, float)
-        k = len(sel.adopted) + (cal.k if cal is not None else 0)
+        k = free + (cal.k if cal is not None else 0)
         n2ll = gap["chi2"] if sigma_known else stats.neg2loglik(y - pred, s_eff, False)
         bic = stats.criteria(n2ll, len(y), k)[0]
         z = (y - pred) / (cal.u_total if cal is not None else s_eff)
-        rows = [f"{labels[i]} (z {z[i]:+.2g})" for i in np.argsort(-np.abs(z)) if abs(z[i]) > 2][:5]
+        rows = [f"{labels[i]}: predicted {pred[i]:.4g} vs measured {y[i]:.4g} ({100 * (pred[i] - y[i]) / y[i]:+.3g} %, "
+                f"z {z[i]:+.2g})" for i in np.argsort(-np.abs(z)) if abs(z[i]) > 2][:5]
     verdict, reasons = final_verdict(significant_before, sel.first, sel.adopted, base_crit["chi2"], base_crit["bic"],
                                      gap, signif, bic, rows, alpha, bic_margin)
     if verdict == "partly explained":

@@ -118,13 +118,21 @@ def trend_tests(r: np.ndarray, s: np.ndarray, conditions: pd.DataFrame, sigma_kn
 
 def significance(gap: dict[str, Any], trends: list[dict[str, Any]], alpha: float = ALPHA) -> dict[str, Any]:
     """Whether the disagreement is significant: the chi^2 (or bias) test, or any trend test with
-    Bonferroni correction over the tested conditions."""
+    Bonferroni correction over the tested conditions.  With no degree of freedom left (as many
+    fitted parameters as observations) the chi^2 test is undefined: then the largest |z| is
+    tested against the Bonferroni normal quantile over the rows."""
     p_gap = gap.get("p_value", math.nan)
     m = max(len(trends), 1)
     trend_hits = [t["condition"] for t in trends if t["p_value"] < alpha / m]
     significant = (math.isfinite(p_gap) and p_gap < alpha) or bool(trend_hits)
-    return {"significant": bool(significant), "alpha": alpha, "p_gap": p_gap, "trend_alpha": alpha / m,
-            "trending_with": trend_hits}
+    out = {"alpha": alpha, "p_gap": p_gap, "trend_alpha": alpha / m, "trending_with": trend_hits}
+    if not math.isfinite(p_gap) and gap.get("dof") == 0 and math.isfinite(gap.get("max_abs_z", math.nan)):
+        n = max(int(gap.get("n", 1)), 1)
+        p_z = float(min(1.0, n * 2 * sps.norm.sf(gap["max_abs_z"])))
+        out.update(p_gap=p_z, test_without_dof="max |z| (Bonferroni over rows)")
+        significant = significant or p_z < alpha
+    out["significant"] = bool(significant)
+    return out
 
 
 # ------------------------------------------------------------------------------ interpolation

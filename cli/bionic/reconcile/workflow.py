@@ -13,6 +13,7 @@ Everything goes to reconcile.json, reconcile.md, rows.csv, candidates.csv in the
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -175,8 +176,8 @@ def _uncertainty(data: MeasuredData) -> tuple[np.ndarray, bool]:
     return u, True
 
 
-def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], options: ReconcileOptions
-                        ) -> tuple[np.ndarray, list[Path], dict[str, selection.CandidateModel], list[dict[str, str]], int]:
+def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], options: ReconcileOptions,
+                        label: str = "reconcile: base model") -> tuple[np.ndarray, list[Path], dict[str, selection.CandidateModel], list[dict[str, str]], int]:
     """Base predictions of every observation and each applicable effect's model theta -> predictions
     (real runs: the base, then all grid runs of all effects in one batch so two engines stay busy).
     Only the conditions of `data` are used: other measured values at the same conditions reuse it."""
@@ -184,7 +185,7 @@ def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], o
     n = data.n
     base = sim.session.study
     responses = list(obs["response"])
-    base_list, base_folders = sim.predict(data, rows, rows, "reconcile: base model")
+    base_list, base_folders = sim.predict(data, rows, rows, label)
     base_raw = np.array(base_list)
     base_metrics = [sim.read(str(obs.iloc[i]["kind"]), base_folders[i]) for i in range(n)]
     effects, skipped = applicable(select_effects(options.effects), base, data)
@@ -216,6 +217,46 @@ def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], o
     return base_raw, base_folders, models, skipped, sim.executed - before_exec
 
 
+def _forward_on_real_runs(sim: Simulator, data: MeasuredData, labels: list[str], y: np.ndarray, s: np.ndarray,
+                          sigma_known: bool, responses: list[str], cond_frame: pd.DataFrame, calibrate: Any,
+                          options: ReconcileOptions, sel: selection.Selection, tried: list[str]
+                          ) -> tuple[selection.Selection, np.ndarray | None]:
+    """Forward selection on the reconciled model: after an effect is adopted, the study with it is
+    re-simulated (the new base) and the remaining candidates' signatures are simulated on top of it
+    (real runs, not a product of signatures); the same criteria decide, up to options.max_effects.
+    Returns the selection and the real predictions of the final model (None: nothing adopted)."""
+    if not sel.adopted:
+        return sel, None
+    n = data.n
+    study = sim.session.study
+    for a in sel.adopted:
+        study = a.effect.apply(study, a.theta)
+    adopted, steps = list(sel.adopted), list(sel.steps)
+    predictions = sel.predictions
+    while True:
+        rows_now = [row_study(study, data.condition_values(i), labels[i]) for i in range(n)]
+        remaining = [nm for nm in tried if nm not in {a.name for a in adopted}
+                     and not any(selection.conflict(LIBRARY[nm], a.effect) for a in adopted)]
+        if steps[-1].decision.verdict != "effect" or len(adopted) >= options.max_effects or not remaining:
+            raw_now, _ = sim.predict(data, rows_now, rows_now, "reconcile: re-simulation with the effect")
+            return selection.Selection(steps, adopted, predictions, np.array(raw_now)), np.array(raw_now)
+        step_options = dataclasses.replace(options, effects=remaining)
+        raw_now, _, models_now, _, _ = simulate_candidates(sim, data, rows_now, step_options,
+                                                           label="reconcile: re-simulation with the effect")
+        nxt = selection.select(y, s, sigma_known, responses, cond_frame, raw_now, models_now, calibrate,
+                               options.alpha, options.bic_margin, options.collinear, 1, loo=False,
+                               k_offset=selection.free_parameters(adopted))
+        step = nxt.first
+        step.number = len(steps) + 1
+        steps.append(step)
+        if step.decision.verdict != "effect" or not nxt.adopted:
+            return selection.Selection(steps, adopted, predictions, raw_now), raw_now
+        new = nxt.adopted[0]
+        adopted.append(new)
+        predictions = nxt.predictions
+        study = new.effect.apply(study, new.theta)
+
+
 # ------------------------------------------------------------------------------ the workflow
 def reconcile(session: "Session", measured: str | Path | MeasuredData,
               options: ReconcileOptions | None = None) -> ReconcileResult:
@@ -243,9 +284,16 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     base_crit = stats.base_criteria(y, s, base_raw, sigma_known, calibrate)
     scales0 = calibrate.describe(cal0, base, labels) if cal0 is not None else []
 
-    # 3. decide: forward selection with the same criteria, capped
+    # 3. decide: forward selection with the same criteria, capped; with re-simulation every
+    # further step starts from the real runs of the reconciled model
+    real_forward = options.recheck and options.max_effects > 1
     chosen_sel = selection.select(y, s, sigma_known, responses, cond_frame, base_raw, models, calibrate,
-                                  options.alpha, options.bic_margin, options.collinear, options.max_effects)
+                                  options.alpha, options.bic_margin, options.collinear,
+                                  1 if real_forward else options.max_effects)
+    resimulated = None
+    if real_forward:
+        chosen_sel, resimulated = _forward_on_real_runs(sim, data, labels, y, s, sigma_known, responses, cond_frame,
+                                                        calibrate, options, chosen_sel, list(models))
     first = chosen_sel.first
     decision = first.decision
     s_eff = s if sigma_known else np.ones(n)
@@ -275,7 +323,10 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
                   + "".join(f"# calibrated: {sc['words']}\n" for sc in (calibrate.describe(sel_cal, base, labels)
                                                                          if sel_cal is not None else [])))
         files["study"] = atomic_write_text(out_dir / STUDY_YAML, header + study_to_yaml(new_study))
-        if options.recheck:
+        if resimulated is not None:
+            after_raw = resimulated
+            after_source = "re-simulation"
+        elif options.recheck:
             new_rows = [row_study(new_study, data.condition_values(i), labels[i]) for i in range(n)]
             after_list, _ = sim.predict(data, new_rows, new_rows, "reconcile: re-simulation with the effect")
             after_raw = np.array(after_list)
