@@ -36,6 +36,8 @@ def reconcile_command(
                                                    "(default: the whole library)")] = None,
     alpha: Annotated[float, typer.Option("--alpha", help="significance level of the gap and nested tests")] = 0.01,
     bic_margin: Annotated[float, typer.Option("--bic-margin", help="delta BIC that counts as clearly better")] = 6.0,
+    max_effects: Annotated[int, typer.Option("--max-effects", min=1, max=3, help="forward selection: at most this many "
+                                             "effects are adopted (each on the reconciled model)")] = 2,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed of the model's runs")] = 0,
     out: Annotated[Optional[Path], typer.Option("--out", help="output folder (default: <workspace>/<study>/reconcile)")] = None,
     no_recheck: Annotated[bool, typer.Option("--no-recheck", help="skip the re-simulation with the fitted effect")] = False,
@@ -50,6 +52,7 @@ def reconcile_command(
 ) -> None:
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
     from bionic.reconcile.effects import LIBRARY
+    from bionic.reconcile.scales import SCALES
     from bionic.reconcile.workflow import ReconcileOptions, reconcile
 
     if list_effects:
@@ -57,13 +60,19 @@ def reconcile_command(
 
         base = load_study(study, profile=profile, overrides=list(set_ or []))
         cards = [e.card(base) for e in LIBRARY.values()]
+        scales = list(SCALES.values())
 
         def show() -> None:
             for c in cards:
                 typer.echo(f"{c['name']}: {c['title']} -- {c['description']}")
                 typer.echo(f"    parameter {c['symbol']} = {c['parameter']} [{c['unit']}], prior {c['prior']}; "
                            f"kinds {', '.join(c['kinds'])}; changes {c['changes_study']}; cost {c['engine_cost']}")
-        emit(json_, {"effects": cards}, show)
+            for sc in scales:
+                typer.echo(f"scale {sc.name}: {sc.title} ({sc.field}) calibrates {', '.join(sc.responses)} on "
+                           f"{sc.reference_words}; {sc.why}")
+        emit(json_, {"effects": cards, "scales": [{"name": sc.name, "field": sc.field, "responses": list(sc.responses),
+                                                   "reference": sc.reference_words, "why": sc.why} for sc in scales]},
+             show)
         return
     if measured is None:
         raise StudyError("--measured: a CSV of measured experiments is required (see docs/reconcile.md)")
@@ -74,13 +83,15 @@ def reconcile_command(
     names = [e.strip() for e in effects.split(",") if e.strip()] if effects else None
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     options = ReconcileOptions(alpha=alpha, bic_margin=bic_margin, seed=seed, effects=names, u_rel=u_rel,
-                               out_dir=out, recheck=not no_recheck)
+                               out_dir=out, recheck=not no_recheck, max_effects=max_effects)
     result = reconcile(session, measured, options)
     p = result.payload()
 
     def human() -> None:
         words = p["words"]
         typer.echo(words if words.startswith(p["verdict"]) else f"{p['verdict']}: {words}")
+        for sc in p["scales"]:
+            typer.echo(f"  calibrated {sc['words']}")
         for label, gap in (("before", p["gap_before"]), ("after", p["gap_after"])):
             if gap is None:
                 continue

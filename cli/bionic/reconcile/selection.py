@@ -185,9 +185,18 @@ def select(y: np.ndarray, s: np.ndarray, sigma_known: bool, responses: Sequence[
 
 
 def _joint_refit(y, s, sigma_known, base_raw, models, thetas, calibrate) -> dict[str, float]:
-    """All adopted parameters refitted together (bounded quasi-Newton in the unit box of each
-    parameter's fit coordinate, from a grid-free start: the one-at-a-time fits)."""
-    names = list(thetas)
+    """All adopted parameters refitted together on the product of interpolated signatures."""
+    return joint_fit(y, s, sigma_known, {nm: models[nm] for nm in thetas},
+                     lambda th: combined(base_raw, models, th), thetas, calibrate)
+
+
+def joint_fit(y: np.ndarray, s: np.ndarray, sigma_known: bool, models: dict[str, CandidateModel],
+              model_of: Callable[[dict[str, float]], np.ndarray], start: dict[str, float],
+              calibrate: Any = None) -> dict[str, float]:
+    """Parameters {name: theta} minimising the chi^2 of model_of(thetas) (scales profiled out):
+    bounded quasi-Newton and Powell in the unit box of each parameter's fit coordinate, from
+    `start` and from the box centre; the best of them (never worse than `start`)."""
+    names = list(start)
     s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
     y = np.asarray(y, float)
 
@@ -205,27 +214,34 @@ def _joint_refit(y, s, sigma_known, base_raw, models, thetas, calibrate) -> dict
         return lo + u * (hi - lo)
 
     def cost(us: np.ndarray) -> float:
-        raw = combined(base_raw, models, {nm: from_unit(nm, u) for nm, u in zip(names, us)})
+        raw = model_of({nm: from_unit(nm, u) for nm, u in zip(names, us)})
         if calibrate is not None:
             return float(calibrate(raw).chi2)
         return float(np.sum(((y - raw) / s_eff) ** 2))
 
-    start = np.array([to_unit(nm, thetas[nm]) for nm in names])
-    best = min((optimize.minimize(cost, x0, method=method, bounds=[(0.0, 1.0)] * len(names),
-                                  options={"maxiter": 400}) for x0 in (start, np.full(len(names), 0.5))
+    x0 = np.array([to_unit(nm, start[nm]) for nm in names])
+    best = min((optimize.minimize(cost, x, method=method, bounds=[(0.0, 1.0)] * len(names),
+                                  options={"maxiter": 400}) for x in (x0, np.full(len(names), 0.5))
                 for method in ("L-BFGS-B", "Powell")), key=lambda r: r.fun)
-    us = best.x if best.fun <= cost(start) else start
+    us = best.x if best.fun <= cost(x0) else x0
     return {nm: from_unit(nm, float(u)) for nm, u in zip(names, us)}
 
 
 def _adopted(y, s, sigma_known, base_raw, models, thetas, calibrate) -> list[Adopted]:
-    """Each adopted parameter with its standard error given the others (conditional)."""
+    return conditional_fits(y, s, sigma_known, {nm: models[nm] for nm in thetas},
+                            lambda th: combined(base_raw, models, th), thetas, calibrate)
+
+
+def conditional_fits(y: np.ndarray, s: np.ndarray, sigma_known: bool, models: dict[str, CandidateModel],
+                     model_of: Callable[[dict[str, float]], np.ndarray], thetas: dict[str, float],
+                     calibrate: Any = None) -> list[Adopted]:
+    """Each parameter with its standard error given the others (conditional) and its bound flag."""
     out = []
     for name, theta in thetas.items():
         others = {k: v for k, v in thetas.items() if k != name}
 
         def model(t: float, name: str = name, others: dict = others) -> np.ndarray:
-            return combined(base_raw, models, {**others, name: t})
+            return model_of({**others, name: t})
         fit = stats.fit_candidate(y, s, model, models[name].bounds, sigma_known, models[name].effect.log_scale,
                                   loo=False, calibrate=calibrate, k_base=len(thetas) - 1)
         out.append(Adopted(name, models[name].effect, fit.theta, fit.se, fit.at_bound, models[name].bounds))

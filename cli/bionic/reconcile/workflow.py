@@ -219,7 +219,8 @@ def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], o
 
 def _forward_on_real_runs(sim: Simulator, data: MeasuredData, labels: list[str], y: np.ndarray, s: np.ndarray,
                           sigma_known: bool, responses: list[str], cond_frame: pd.DataFrame, calibrate: Any,
-                          options: ReconcileOptions, sel: selection.Selection, tried: list[str]
+                          options: ReconcileOptions, sel: selection.Selection,
+                          models: dict[str, selection.CandidateModel]
                           ) -> tuple[selection.Selection, np.ndarray | None]:
     """Forward selection on the reconciled model: after an effect is adopted, the study with it is
     re-simulated (the new base) and the remaining candidates' signatures are simulated on top of it
@@ -233,13 +234,21 @@ def _forward_on_real_runs(sim: Simulator, data: MeasuredData, labels: list[str],
         study = a.effect.apply(study, a.theta)
     adopted, steps = list(sel.adopted), list(sel.steps)
     predictions = sel.predictions
+    fit_models = {a.name: models[a.name] for a in adopted}   # the model each parameter was fitted on
+    hats = {a.name: a.theta for a in adopted}                # where the real runs of later steps sit
     while True:
         rows_now = [row_study(study, data.condition_values(i), labels[i]) for i in range(n)]
-        remaining = [nm for nm in tried if nm not in {a.name for a in adopted}
+        remaining = [nm for nm in models if nm not in {a.name for a in adopted}
                      and not any(selection.conflict(LIBRARY[nm], a.effect) for a in adopted)]
         if steps[-1].decision.verdict != "effect" or len(adopted) >= options.max_effects or not remaining:
             raw_now, _ = sim.predict(data, rows_now, rows_now, "reconcile: re-simulation with the effect")
             return selection.Selection(steps, adopted, predictions, np.array(raw_now)), np.array(raw_now)
+        # the reconciled model's real runs first: when they close the gap, no further step is needed
+        raw_now = np.array(sim.predict(data, rows_now, rows_now, "reconcile: re-simulation with the effect")[0])
+        _, _, now_signif, _ = selection.model_gap(y, s, raw_now, responses, cond_frame, sigma_known, calibrate,
+                                                  selection.free_parameters(adopted), options.alpha)
+        if not now_signif["significant"]:
+            return selection.Selection(steps, adopted, predictions, raw_now), raw_now
         step_options = dataclasses.replace(options, effects=remaining)
         raw_now, _, models_now, _, _ = simulate_candidates(sim, data, rows_now, step_options,
                                                            label="reconcile: re-simulation with the effect")
@@ -252,9 +261,28 @@ def _forward_on_real_runs(sim: Simulator, data: MeasuredData, labels: list[str],
         if step.decision.verdict != "effect" or not nxt.adopted:
             return selection.Selection(steps, adopted, predictions, raw_now), raw_now
         new = nxt.adopted[0]
-        adopted.append(new)
-        predictions = nxt.predictions
-        study = new.effect.apply(study, new.theta)
+        fit_models[new.name] = models_now[new.name]
+        prev = list(adopted)
+
+        def model_of(th: dict[str, float], new_name: str = new.name, prev: list = prev,
+                     hats: dict = dict(hats)) -> np.ndarray:
+            # the new effect on the real runs of the reconciled model, the earlier ones as their
+            # relative change around the point those runs were simulated at
+            out = fit_models[new_name].model(th[new_name])
+            for a in prev:
+                m = fit_models[a.name]
+                out = out * (m.model(th[a.name]) / m.model(hats[a.name]))
+            return out
+        start = {**{a.name: a.theta for a in prev}, new.name: new.theta}
+        thetas = selection.joint_fit(y, s, sigma_known, fit_models, model_of, start, calibrate)
+        adopted = selection.conditional_fits(y, s, sigma_known, {nm: fit_models[nm] for nm in thetas}, model_of,
+                                             thetas, calibrate)
+        raw_fit = model_of(thetas)
+        predictions = calibrate(raw_fit).predictions if calibrate is not None else raw_fit
+        hats = dict(thetas)
+        study = sim.session.study
+        for a in adopted:
+            study = a.effect.apply(study, a.theta)
 
 
 # ------------------------------------------------------------------------------ the workflow
@@ -293,7 +321,7 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     resimulated = None
     if real_forward:
         chosen_sel, resimulated = _forward_on_real_runs(sim, data, labels, y, s, sigma_known, responses, cond_frame,
-                                                        calibrate, options, chosen_sel, list(models))
+                                                        calibrate, options, chosen_sel, models)
     first = chosen_sel.first
     decision = first.decision
     s_eff = s if sigma_known else np.ones(n)
