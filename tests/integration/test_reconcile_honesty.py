@@ -80,9 +80,9 @@ def _write(tmp: Path, name: str, conditions: list[dict], values: np.ndarray, see
     return path
 
 
-def _run(session: Session, measured: Path, out: Path) -> dict:
+def _run(session: Session, measured: Path, out: Path, max_effects: int = 2) -> dict:
     started = time.time()
-    p = reconcile(session, measured, ReconcileOptions(out_dir=out, effects=BENDING)).payload()
+    p = reconcile(session, measured, ReconcileOptions(out_dir=out, effects=BENDING, max_effects=max_effects)).payload()
     g0, g1 = p["gap_before"], p["gap_after"]
     print(f"\n[{measured.stem}] verdict {p['verdict']}: {p['words']}\n"
           f"  before chi2/dof {g0['chi2_per_dof']:.3g}, max|z| {g0['max_abs_z']:.3g}; after "
@@ -131,7 +131,8 @@ def test_simulator_at_another_discretisation_and_seed(engine, session: Session, 
                                       noise_rel=NOISE, rng_seed=13, sim_seed=3)
     path = tmp_path / "other_discretisation.csv"
     frame.to_csv(path, index=False)
-    p = _run(session, path, tmp_path / "out")
+    # one effect: whether it closes the gap is the question here (the second step is tested in (d))
+    p = _run(session, path, tmp_path / "out", max_effects=1)
     _named_consistently(p)
     assert p["parameters"] and p["parameters"][0]["effect"] == "hollow_section"
     assert p["verdict"] in ("effect", "partly explained"), p["verdict_reasons"]
@@ -142,7 +143,9 @@ def test_effect_outside_the_library(session: Session, tmp_path: Path) -> None:
     """The modulus falls with the stalk diameter as (d / 5 mm)^-0.3: no library effect has that shape."""
     values = np.array([beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"]) * (c["stalk_diameter_mm"] / 5.0) ** -0.3
                        for c in NINE])
-    p = _run(session, _write(tmp_path, "outside_library", NINE, values, 14), tmp_path / "out")
+    # one step: a second library effect cannot have this signature either (the forward selection is
+    # tested in (d); on the full run docs/reconcile.md shows step 2 finds nothing)
+    p = _run(session, _write(tmp_path, "outside_library", NINE, values, 14), tmp_path / "out", max_effects=1)
     _named_consistently(p)
     assert p["verdict"] not in ("effect", "prior edge"), p["words"]
     assert p["verdict"] in ("unexplained", "partly explained")
@@ -166,6 +169,9 @@ def test_two_effects_at_once(session: Session, tmp_path: Path) -> None:
     assert found and found[0] in ("hollow_section", "shear_compliance")
     if sorted(found) == ["hollow_section", "shear_compliance"]:
         assert p["verdict"] in ("effect", "partly explained", "prior edge")
+        if p["verdict"] == "effect":  # both found and the gap closed: the wall near the hidden 0.8 mm
+            wall = next(prm for prm in p["parameters"] if prm["effect"] == "hollow_section")
+            assert abs(wall["value"] - 0.8) <= 0.05, wall
     else:
         assert p["verdict"] in ("partly explained", "unexplained") and p["significance_after"]["significant"]
 

@@ -160,3 +160,24 @@ def test_power_law_exponent_and_its_standard_error() -> None:
         ses.append(law["exponent_se"])
     assert np.mean(exps) == pytest.approx(0.5, abs=3 * np.std(exps) / math.sqrt(300))
     assert np.std(exps) == pytest.approx(np.mean(ses), rel=0.2)
+
+
+def test_confusion_outcomes() -> None:
+    from bionic.reconcile.confusion import outcome
+
+    assert outcome("hollow_section", "effect", ["hollow_section"]) == "correct"
+    assert outcome("hollow_section", "partly explained", ["shear_compliance", "hollow_section"]) == "wrong"
+    assert outcome(None, "effect", ["indentation"]) == "wrong"
+    assert outcome(None, "no missing effect", []) == "no missing effect"
+    assert outcome("indentation", "ambiguous", ["indentation"]) == "ambiguous"
+
+
+def test_two_level_law_is_relative_to_the_level_the_model_matches() -> None:
+    """The paper's wear numbers after K: smooth ratio 1, bumped 0.354: 'bumped is 0.354 of smooth'."""
+    conds = pd.DataFrame({"plate_kind": ["smooth", "bumped"]})
+    (out,) = characterise(np.array([142.5, 51.3]), np.array([8.2, 8.85]), np.array([142.5, 144.9]),
+                          ["mass_loss_mg"] * 2, conds, True, 0.01, 6.0)
+    law = out["chosen"]
+    assert law["levels"] == ["smooth", "bumped"]
+    assert law["ratio"] == pytest.approx(51.3 / 144.9, rel=1e-6)
+    assert "plate_kind = bumped is 0.354 of that at plate_kind = smooth" in out["words"]
