@@ -26,6 +26,11 @@ CONDITIONS = [{"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span
               for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])]
 TRUTHS = {None: None, "hollow_section": 0.8, "hollow_modulus": 0.6, "shear_compliance": 0.25 * 2.5e12,
           "indentation": 5.0e7}
+# sliding: short stalk (20 mm, 2 strokes of 4 mm), smooth and bumped plates at two loads, friction
+# and mass loss (K calibrated on the smooth rows)
+SLIDING_SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=2", "sliding.stroke_mm=4"]
+SLIDING_CONDITIONS = [{"plate_kind": plate, "load_N": load} for plate in ("smooth", "bumped") for load in (0.5, 1.0)]
+SLIDING_TRUTHS = {None: None, "free_rotation": 0.1, "cohesion": 1.5e5, "finnie_wear": 5.0e10, "bump_flattening": 0.6}
 
 
 def main() -> int:
@@ -34,13 +39,22 @@ def main() -> int:
     ap.add_argument("--replicates", type=int, default=200)
     ap.add_argument("--noise", type=float, nargs="+", default=[0.01, 0.03])
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--kind", choices=["bending", "sliding"], default="bending")
     args = ap.parse_args()
     engine = EngineProfile.from_environment()
-    session = Session(load_study(None, profile="quick"), args.workspace, engine, workers=2, progress=False)
-    table, costs = confusion_matrix(session, "bending", "bending_modulus_Pa", CONDITIONS, TRUTHS, args.noise,
-                                    args.replicates, rng_seed=args.seed,
-                                    effects=["hollow_section", "hollow_modulus", "shear_compliance", "indentation"])
-    out = args.workspace / "confusion.csv"
+    if args.kind == "bending":
+        session = Session(load_study(None, profile="quick"), args.workspace, engine, workers=2, progress=False)
+        table, costs = confusion_matrix(session, "bending", "bending_modulus_Pa", CONDITIONS, TRUTHS, args.noise,
+                                        args.replicates, rng_seed=args.seed,
+                                        effects=["hollow_section", "hollow_modulus", "shear_compliance", "indentation"])
+    else:
+        session = Session(load_study(None, profile="quick", overrides=SLIDING_SHORT), args.workspace, engine,
+                          workers=2, progress=False)
+        table, costs = confusion_matrix(session, "sliding", ["friction_coefficient", "mass_loss_mg"],
+                                        SLIDING_CONDITIONS, SLIDING_TRUTHS, args.noise, args.replicates,
+                                        rng_seed=args.seed,
+                                        effects=["free_rotation", "cohesion", "finnie_wear", "bump_flattening"])
+    out = args.workspace / f"confusion_{args.kind}.csv"
     table.to_csv(out, index=False)
     cols = ["truth", "theta", "noise_rel", *OUTCOMES]
     print("| " + " | ".join(cols) + " |")

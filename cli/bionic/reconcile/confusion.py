@@ -43,7 +43,7 @@ def outcome(truth: str | None, verdict: str, named: Sequence[str]) -> str:
     return verdict
 
 
-def confusion_matrix(session: "Session", kind: str, response: str, conditions: Sequence[dict[str, Any]],
+def confusion_matrix(session: "Session", kind: str, response: str | Sequence[str], conditions: Sequence[dict[str, Any]],
                      truths: dict[str | None, float | None], noise_levels: Sequence[float], replicates: int,
                      rng_seed: int = 0, effects: list[str] | None = None, alpha: float = stats.ALPHA,
                      bic_margin: float = stats.BIC_MARGIN, max_effects: int = 2) -> tuple[pd.DataFrame, dict[str, Any]]:
@@ -52,8 +52,9 @@ def confusion_matrix(session: "Session", kind: str, response: str, conditions: S
 
     started = time.time()
     frame = pd.DataFrame([{"kind": kind, "id": f"c{i + 1}", **c} for i, c in enumerate(conditions)])
-    frame[response] = RESPONSES[response].low * 2 or 1.0
-    frame[f"u_{response}"] = 1.0
+    for name in ([response] if isinstance(response, str) else list(response)):
+        frame[name] = RESPONSES[name].low * 2 or 1.0
+        frame[f"u_{name}"] = 1.0
     data = parse_measured(frame, "confusion")
     obs = data.observations
     n = data.n
