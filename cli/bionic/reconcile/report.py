@@ -156,6 +156,8 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
             lines.append(f"| {st['step']} | {_num(st['model_chi2'], '.4g')} | "
                          f"{'yes' if st['significance']['significant'] else 'no'} | {d['verdict']} {d['best'] or ''} |")
     lines += ["", "## Decision", ""] + [f"- {r}" for r in payload["decision"]["reasons"]]
+    for st in steps[1:]:
+        lines += [f"- step {st['step']} (on the reconciled model): {r}" for r in st["decision"]["reasons"]]
     lines += [f"- after re-simulation: {r}" for r in payload.get("verdict_reasons", [])]
     for where, laws in (payload.get("discrepancy") or {}).items():
         if not laws:

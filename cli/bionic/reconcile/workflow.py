@@ -1,13 +1,19 @@
 """`bionic reconcile STUDY --measured FILE`: find the gap, name the missing effect, add it, show
 the gap shrink.
 
-1. base predictions of every measured row (real runs); residuals, z, chi^2 and trend tests;
+1. base predictions of every measured row (real runs); scale parameters (scales.py) fitted;
+   residuals, z, chi^2 and trend tests;
 2. per applicable effect of the library: simulate its grid at the same conditions (the base run
    is the effect's neutral point; post-processing effects cost no runs), interpolate per row,
-   fit the parameter (weighted least squares, standard error, LOO), nested test and BIC/AICc;
-3. decide (stats.decide) and write a study with the chosen effect at its fitted parameter;
-4. re-simulate that study at every measured condition (real runs, not the interpolation) and
-   report RMSE, bias, max |z| and chi^2/dof before and after, with a measured-vs-predicted PNG.
+   fit the parameter (weighted least squares, scales profiled out, standard error, LOO), nested
+   test and BIC/AICc;
+3. decide (stats.decide); adopt the named effect, re-simulate it and look again on the real runs
+   of the reconciled model (forward selection, capped; selection.py), refitting all adopted
+   parameters jointly;
+4. write the study with the adopted effects and calibrated scales, re-simulate it at every
+   measured condition (real runs, not the interpolation) and judge the verdict on those numbers
+   (effect / partly explained / prior edge / ambiguous / unexplained / no missing effect);
+5. when a significant gap remains: discrepancy laws per condition (discrepancy.py).
 Everything goes to reconcile.json, reconcile.md, rows.csv, candidates.csv in the output folder.
 """
 
