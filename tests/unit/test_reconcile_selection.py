@@ -181,3 +181,8 @@ def test_two_level_law_is_relative_to_the_level_the_model_matches() -> None:
     assert law["levels"] == ["smooth", "bumped"]
     assert law["ratio"] == pytest.approx(51.3 / 144.9, rel=1e-6)
     assert "plate_kind = bumped is 0.354 of that at plate_kind = smooth" in out["words"]
+
+
+def test_effects_that_set_the_same_value_are_not_combined() -> None:
+    assert selection.conflict(LIBRARY["hollow_section"], LIBRARY["hollow_modulus"])  # both set the wall
+    assert not selection.conflict(LIBRARY["hollow_section"], LIBRARY["shear_compliance"])

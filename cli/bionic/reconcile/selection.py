@@ -88,13 +88,22 @@ class Selection:
         return self.steps[0]
 
 
+_FIELDS: dict[str, frozenset[str]] = {}
+
+
+def _fields(effect: Effect) -> frozenset[str]:
+    """The study values an effect sets (cached per name)."""
+    if effect.name not in _FIELDS:
+        from bionic.study import Study
+
+        probe = Study()
+        _FIELDS[effect.name] = frozenset(effect.engine(1.0, probe)) | frozenset(effect.post(1.0, probe))
+    return _FIELDS[effect.name]
+
+
 def conflict(a: Effect, b: Effect) -> bool:
     """Two effects that set the same study value cannot both be adopted (e.g. two wall thicknesses)."""
-    from bionic.study import Study
-
-    probe = Study()
-    keys = lambda e: set(e.engine(1.0, probe)) | set(e.post(1.0, probe))  # noqa: E731
-    return a.name != b.name and bool(keys(a) & keys(b))
+    return a.name != b.name and bool(_fields(a) & _fields(b))
 
 
 def free_parameters(adopted: Sequence[Adopted]) -> int:
