@@ -17,7 +17,8 @@ import json
 import sys
 from pathlib import Path
 
-from bionic.commands.common import Session
+from bionic.engine.executors import LocalExecutor
+from bionic.session import Session
 from bionic.engine.profile import EngineProfile
 from bionic.reconcile.confusion import OUTCOMES, confusion_matrix
 from bionic.study import load_study
@@ -43,13 +44,14 @@ def main() -> int:
     args = ap.parse_args()
     engine = EngineProfile.from_environment()
     if args.kind == "bending":
-        session = Session(load_study(None, profile="quick"), args.workspace, engine, workers=2, progress=False)
+        session = Session(load_study(None, profile="quick"), args.workspace, engine,
+                   LocalExecutor(engine, workers=2, progress=False), progress=False)
         table, costs = confusion_matrix(session, "bending", "bending_modulus_Pa", CONDITIONS, TRUTHS, args.noise,
                                         args.replicates, rng_seed=args.seed,
                                         effects=["hollow_section", "hollow_modulus", "shear_compliance", "indentation"])
     else:
         session = Session(load_study(None, profile="quick", overrides=SLIDING_SHORT), args.workspace, engine,
-                          workers=2, progress=False)
+                      LocalExecutor(engine, workers=2, progress=False), progress=False)
         table, costs = confusion_matrix(session, "sliding", ["friction_coefficient", "mass_loss_mg"],
                                         SLIDING_CONDITIONS, SLIDING_TRUTHS, args.noise, args.replicates,
                                         rng_seed=args.seed,

@@ -25,7 +25,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bionic.commands.common import Session
+from bionic.engine.executors import LocalExecutor
+from bionic.session import Session
 from bionic.reconcile.confusion import confusion_matrix
 from bionic.reconcile.synthetic import synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
@@ -53,8 +54,8 @@ def shared_workspace(factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="module")
 def session(engine, tmp_path_factory: pytest.TempPathFactory) -> Session:
-    return Session(load_study(None, profile="quick"), shared_workspace(tmp_path_factory), engine, workers=2,
-                   progress=False)
+    return Session(load_study(None, profile="quick"), shared_workspace(tmp_path_factory), engine,
+                   LocalExecutor(engine, workers=2, progress=False), progress=False)
 
 
 def beam_modulus_Pa(d_mm: float, span_mm: float, wall_mm: float | None = None, shear_GA_factor: float = 1.0) -> float:
@@ -126,7 +127,7 @@ def test_analytic_timoshenko(session: Session, tmp_path: Path) -> None:
 # ---------------------------------------------------------------------------- (b) other discretisation
 def test_simulator_at_another_discretisation_and_seed(engine, session: Session, tmp_path: Path) -> None:
     other = Session(load_study(None, profile="quick", overrides=["stalk.strands=4"]), session.workspace, engine,
-                    workers=2, progress=False)
+                      LocalExecutor(engine, workers=2, progress=False), progress=False)
     frame, _ = synthetic_measurements(other, "bending", "bending_modulus_Pa", CONDITIONS, "hollow_section", 0.8,
                                       noise_rel=NOISE, rng_seed=13, sim_seed=3)
     path = tmp_path / "other_discretisation.csv"

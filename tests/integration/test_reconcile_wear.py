@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from bionic.commands.common import Session
+from bionic.engine.executors import LocalExecutor
+from bionic.session import Session
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.study import load_study
 
@@ -22,8 +23,8 @@ PAPER = Path(__file__).resolve().parents[2] / "examples" / "measured" / "paper_w
 
 
 def test_paper_wear_test_calibrates_K_and_keeps_the_bump_gap(engine, tmp_path: Path) -> None:
-    session = Session(load_study(None, profile="quick", overrides=SHORT), tmp_path / "runs", engine, workers=2,
-                      progress=False)
+    session = Session(load_study(None, profile="quick", overrides=SHORT), tmp_path / "runs", engine,
+                   LocalExecutor(engine, workers=2, progress=False), progress=False)
     started = time.time()
     # the post-processing Finnie effect and cohesion (one run per condition) keep this short; the
     # whole library on the full study is the documented run

@@ -28,7 +28,7 @@ from bionic.reconcile.scales import SCALES, Calibrator
 from bionic.reconcile.simulate import Simulator, row_study
 
 if TYPE_CHECKING:  # pragma: no cover
-    from bionic.commands.common import Session
+    from bionic.session import Session
 
 NAMED = ("effect", "prior edge", "partly explained")
 OUTCOMES = ("correct", "wrong", "ambiguous", "unexplained", "no missing effect")
