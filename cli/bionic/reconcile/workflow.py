@@ -341,33 +341,8 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     out_dir = Path(options.out_dir) if options.out_dir else session.study_dir / "reconcile"
     out_dir.mkdir(parents=True, exist_ok=True)
     files: dict[str, Path] = {}
-    after_raw = None
-    after_source = None
-    new_study = None
-    if adopted:
-        new_study = base
-        for a in adopted:
-            new_study = a.effect.apply(new_study, a.theta)
-        sel_cal = calibrate(chosen_sel.raw) if calibrate is not None else None
-        if sel_cal is not None:
-            new_study = calibrate.apply_to_study(sel_cal, new_study)
-        header = (f"# written by `bionic reconcile` from {base.name}: "
-                  f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
-                  + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
-                  + "".join(f"# calibrated: {sc['words']}\n" for sc in (calibrate.describe(sel_cal, base, labels)
-                                                                         if sel_cal is not None else [])))
-        files["study"] = atomic_write_text(out_dir / STUDY_YAML, header + study_to_yaml(new_study))
-        if resimulated is not None:
-            after_raw = resimulated
-            after_source = "re-simulation"
-        elif options.recheck:
-            new_rows = [row_study(new_study, data.condition_values(i), labels[i]) for i in range(n)]
-            after_list, _ = sim.predict(data, new_rows, new_rows, "reconcile: re-simulation with the effect")
-            after_raw = np.array(after_list)
-            after_source = "re-simulation"
-        else:
-            after_raw = chosen_sel.raw
-            after_source = "interpolation (--no-recheck)"
+    new_study, after_raw, after_source = _reconciled_model(sim, data, labels, base, chosen_sel, calibrate, options,
+                                                           resimulated, out_dir, files)
     judged = selection.judge(y, s, sigma_known, responses, cond_frame, labels, chosen_sel, signif["significant"],
                              base_crit, after_raw, calibrate, options.alpha, options.bic_margin)
     verdict, verdict_reasons = judged.verdict, judged.reasons
@@ -375,16 +350,8 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     after_pred = judged.predictions
 
     # 5. what the library leaves: discrepancy laws of the remaining gap
-    discrepancy: dict[str, Any] = {}
-    if verdict in ("unexplained", "partly explained") or (verdict == "ambiguous" and after_signif
-                                                            and after_signif["significant"]):
-        u_base = cal0.u_total if cal0 is not None else s_eff
-        discrepancy["base"] = characterise(y, u_base, base_pred, responses, cond_frame, sigma_known,
-                                           options.alpha, options.bic_margin)
-        if after_pred is not None:
-            discrepancy["reconciled"] = characterise(y, cal1.u_total if cal1 is not None else s_eff, after_pred,
-                                                     responses, cond_frame, sigma_known, options.alpha,
-                                                     options.bic_margin)
+    discrepancy = _what_is_left(verdict, after_signif, y, s_eff, sigma_known, responses, cond_frame, options,
+                                base_pred, cal0, after_pred, cal1)
     words = _headline(verdict, decision, adopted, candidates, verdict_reasons, discrepancy)
     rows_frame = _rows_frame(data, y, s, sigma_known, base_pred, candidates, after_pred,
                              cal0.u_total if cal0 is not None else None,
@@ -447,6 +414,52 @@ def reconcile(session: "Session", measured: str | Path | MeasuredData,
     payload["files"] = {k: str(v) for k, v in files.items()}
     write_json(payload, files["json"])
     return ReconcileResult(verdict, words, payload, files)
+
+
+def _reconciled_model(sim: Simulator, data: MeasuredData, labels: list[str], base: Study,
+                      chosen_sel: selection.Selection, calibrate: Calibrator | None, options: ReconcileOptions,
+                      resimulated: np.ndarray | None, out_dir: Path, files: dict[str, Path]
+                      ) -> tuple[Study | None, np.ndarray | None, str | None]:
+    """The study with every adopted effect and the calibrated scales (written to
+    reconciled_study.yaml) and its predictions: the real re-simulation, or with --no-recheck the
+    interpolated fit.  (None, None, None) when nothing was adopted."""
+    adopted = chosen_sel.adopted
+    if not adopted:
+        return None, None, None
+    new_study = base
+    for a in adopted:
+        new_study = a.effect.apply(new_study, a.theta)
+    sel_cal = calibrate(chosen_sel.raw) if calibrate is not None else None
+    if sel_cal is not None:
+        new_study = calibrate.apply_to_study(sel_cal, new_study)
+    header = (f"# written by `bionic reconcile` from {base.name}: "
+              f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
+              + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
+              + "".join(f"# calibrated: {sc['words']}\n" for sc in (calibrate.describe(sel_cal, base, labels)
+                                                                     if sel_cal is not None else [])))
+    files["study"] = atomic_write_text(out_dir / STUDY_YAML, header + study_to_yaml(new_study))
+    if resimulated is not None:
+        return new_study, resimulated, "re-simulation"
+    if options.recheck:
+        new_rows = [row_study(new_study, data.condition_values(i), labels[i]) for i in range(data.n)]
+        after_list, _ = sim.predict(data, new_rows, new_rows, "reconcile: re-simulation with the effect")
+        return new_study, np.array(after_list), "re-simulation"
+    return new_study, chosen_sel.raw, "interpolation (--no-recheck)"
+
+
+def _what_is_left(verdict: str, after_signif: dict[str, Any] | None, y: np.ndarray, s_eff: np.ndarray,
+                  sigma_known: bool, responses: list[str], cond_frame: pd.DataFrame, options: ReconcileOptions,
+                  base_pred: np.ndarray, cal0: Any, after_pred: np.ndarray | None, cal1: Any) -> dict[str, Any]:
+    """Discrepancy laws against the base and the reconciled model when a significant gap remains."""
+    if not (verdict in ("unexplained", "partly explained")
+            or (verdict == "ambiguous" and after_signif and after_signif["significant"])):
+        return {}
+    out = {"base": characterise(y, cal0.u_total if cal0 is not None else s_eff, base_pred, responses, cond_frame,
+                                sigma_known, options.alpha, options.bic_margin)}
+    if after_pred is not None:
+        out["reconciled"] = characterise(y, cal1.u_total if cal1 is not None else s_eff, after_pred, responses,
+                                         cond_frame, sigma_known, options.alpha, options.bic_margin)
+    return out
 
 
 def _calibrator(y: np.ndarray, s: np.ndarray, responses: list[str], rows: list[Study], sigma_known: bool,
