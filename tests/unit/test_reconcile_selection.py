@@ -186,3 +186,11 @@ def test_two_level_law_is_relative_to_the_level_the_model_matches() -> None:
 def test_effects_that_set_the_same_value_are_not_combined() -> None:
     assert selection.conflict(LIBRARY["hollow_section"], LIBRARY["hollow_modulus"])  # both set the wall
     assert not selection.conflict(LIBRARY["hollow_section"], LIBRARY["shear_compliance"])
+
+
+def test_a_non_finite_prediction_is_no_valid_fit(rows) -> None:
+    """A candidate point whose prediction is not finite gets chi^2 = inf (the fit avoids it), no crash."""
+    three = [rows[0], rows[1], rows[1]]
+    cal = Calibrator(np.array([10.0, 4.0, 5.0]), np.array([1.0, 0.5, 0.5]), ["mass_loss_mg"] * 3, three,
+                     [ARCHARD_K])(np.array([1.0, np.nan, 0.5]))
+    assert cal.chi2 == math.inf

@@ -150,10 +150,15 @@ class Calibrator:
                 rt = y[test] - pred[test]
                 var_v = var if math.isfinite(var) else 0.0
                 cov = np.diag(s[test] ** 2) + var_v * np.outer(mt, mt)
-                chi2 += float(rt @ np.linalg.solve(cov, rt))
                 u_tot[test] = np.sqrt(s[test] ** 2 + var_v * mt**2)
+                try:
+                    chi2 += float(rt @ np.linalg.solve(cov, rt))
+                except np.linalg.LinAlgError:  # non-finite predictions: no valid fit at this point
+                    chi2 = math.inf
         rest = keep & ~covered
         chi2 += float(np.sum(((y[rest] - pred[rest]) / s[rest]) ** 2))
+        if not math.isfinite(chi2):
+            chi2 = math.inf
         z = (y - pred) / u_tot
         return Calibrated(pred, z, u_tot, chi2, fits)
 
