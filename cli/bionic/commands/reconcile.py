@@ -72,7 +72,7 @@ def reconcile_command(
                            f"{sc.reference_words}; {sc.why}")
         emit(json_, {"effects": cards, "scales": [{"name": sc.name, "field": sc.field, "responses": list(sc.responses),
                                                    "reference": sc.reference_words, "why": sc.why} for sc in scales]},
-             show)
+             show, command="reconcile", headline={"effects": [c["name"] for c in cards]})
         return
     if measured is None:
         raise StudyError("--measured: a CSV of measured experiments is required (see docs/reconcile.md)")
@@ -104,7 +104,8 @@ def reconcile_command(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, p, human)
+    emit(json_, p, human, command="reconcile", study=session.study.name,
+         files={name: str(path) for name, path in result.files.items()}, headline_keys=("verdict", "words"))
 
 
 def register(app: typer.Typer) -> None:
