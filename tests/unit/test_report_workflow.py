@@ -566,3 +566,78 @@ def test_reconcile_section_when_present(tmp_path: Path) -> None:
                                                "reconcile_rows.csv", "reconcile_candidates.csv", "reconcile.json"]
     assert "the gap shrinks from 40 % to 3 %" in result.html.read_text()
     assert result.headline["reconcile_verdict"] == "effect"
+
+
+def make_real_calibration(study, study_dir: Path) -> dict:
+    """calibration_design.csv and calibration.json as `bionic calibrate` writes them (its design,
+    fit and solve on a synthetic E_eq(k_n, k_t)), without curves or the producer's surface PNG."""
+    table = cal_flow.plan_calibration(study)
+    rng = np.random.default_rng(7)
+    kn, kt = table[cal_flow.KN].to_numpy(), table[cal_flow.KT].to_numpy()
+    table[cal_flow.RESPONSE] = 1.814e9 * (kn / 2.5e12) ** 0.9 * (1 + 0.01 * (kt / 2.5e12 - 1)) \
+        + 2e6 * rng.standard_normal(len(table))
+    write_csv(table, study_dir / cal_flow.DESIGN_CSV)
+    region = cal_flow.design_region(table)
+    surface = cal_flow._fit(table, study, region)
+    solution = cal_flow._solve(surface, study, region, kt_identifiable=False)
+    cal = study.calibration
+    summary = {"target_modulus_Pa": study.bending.target_modulus_Pa,
+               "normal_stiffness_N_per_m3": solution[cal_flow.KN], "tangential_stiffness_N_per_m3": solution[cal_flow.KT],
+               "predicted_modulus_Pa": float(surface.predict(solution)[0]), "fit": surface.statistics(),
+               "design": {"variant": cal.ccd_variant, "center_points": cal.center_points, "model": cal.model,
+                          "factorial_levels": {cal_flow.KN: list(cal.normal_stiffness_range_N_per_m3),
+                                               cal_flow.KT: list(cal.tangential_stiffness_range_N_per_m3)},
+                          "region": {k: list(v) for k, v in region.items()}},
+               "verified_modulus_Pa": 1.82e9, "relative_error": 0.0033, "tolerance": 0.01, "within_tolerance": True,
+               "runs": len(table)}
+    write_json(summary, study_dir / cal_flow.CALIBRATION_JSON)
+    return summary
+
+
+def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study, tmp_path: Path) -> None:
+    """The calibration surface and the design's Fig. 10, predicted-vs-actual and residuals are
+    refitted from the study folder and drawn as PNG, SVG and PDF at --dpi (PNG pixels = inches x
+    dpi, not the producers' 120 dpi copies), with human labels and panel letters."""
+    import shutil
+
+    from bionic.report.output import FigureOptions
+
+    study_dir = tmp_path / full_study.study.name
+    shutil.copytree(full_study.dir, study_dir, ignore=shutil.ignore_patterns(REPORT_DIR))
+    (study_dir / cal_flow.SURFACE_PNG).unlink()  # nothing to copy: the figure must be drawn
+    make_real_calibration(full_study.study, study_dir)
+    dpi = 150
+    result = build_report(full_study.study, study_dir, options=FigureOptions.parse("png,svg,pdf", dpi))
+    sizes_in = {"calibration_surface": (7.0, 4.5), "response_surface": (12.0, 5.0),
+                "predicted_vs_actual": (5.5, 5.0), "residuals": (13.0, 4.2)}  # the builders' figure sizes
+    for stem, (width_in, height_in) in sizes_in.items():
+        png = result.report_dir / f"{stem}.png"
+        assert imread(png).shape[:2] == (pytest.approx(height_in * dpi, abs=2), pytest.approx(width_in * dpi, abs=2))
+        svg = (result.report_dir / f"{stem}.svg").read_text()
+        assert svg.lstrip().startswith(("<?xml", "<svg")) and "<text" in svg
+        assert (result.report_dir / f"{stem}.pdf").read_bytes().startswith(b"%PDF")
+        assert {f"{stem}.png", f"{stem}.svg", f"{stem}.pdf"} <= set(result.files)
+    svg = (result.report_dir / "calibration_surface.svg").read_text()
+    assert "Bond normal stiffness k_n (10¹² N/m³)" in svg and "Equivalent elastic modulus E_eq (GPa)" in svg
+    svg = (result.report_dir / "response_surface.svg").read_text()
+    assert "Bump diameter D (mm)" in svg and "(a)" in svg and "(b)" in svg
+    assert all(f"({c})" in (result.report_dir / "residuals.svg").read_text() for c in "abc")
+    sections = {s.key: s for s in result.sections}
+    assert not any("copied as" in n for key in ("calibration", "response_surface") for n in sections[key].notes)
+    # the refit is the surface the optimize step chose: its R^2 as optimum.json records it
+    stats = full_study.optimum["statistics"]
+    title = f"{full_study.optimum['model']}: R² {stats['r2']:.4f}, adj. {stats['adj_r2']:.4f}"
+    assert title in (result.report_dir / "predicted_vs_actual.svg").read_text()
+
+
+def test_an_older_study_keeps_the_copied_figures_and_says_so(full_study) -> None:
+    """full_study's calibration.json records no design (as before calibrate wrote it): its
+    surface is the producer's PNG, PNG only, and the page says why it is not redrawn."""
+    section = next(s for s in full_study.report.sections if s.key == "calibration")
+    assert any(n.startswith("calibration_surface.png: copied as bionic calibrate drew it") and "older study" in n
+               for n in section.notes)
+    assert (full_study.report.report_dir / "calibration_surface.png").read_bytes() == \
+        (full_study.dir / cal_flow.SURFACE_PNG).read_bytes()
+    assert not (full_study.report.report_dir / "calibration_surface.svg").exists()
+    assert (full_study.report.report_dir / "response_surface.svg").exists() is False  # default: PNG only
+    assert imread(full_study.report.report_dir / "residuals.png").shape[1] == pytest.approx(13.0 * 200, abs=2)

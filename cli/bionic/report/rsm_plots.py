@@ -17,10 +17,12 @@ from scipy import stats
 from bionic.doe import to_natural
 from bionic.errors import DesignError
 from bionic.files import save_figure
+from bionic.report.figures import OKABE_ITO, panel_letters
 from bionic.report.labels import label as _label
 from bionic.rsm import ResponseSurface
 
 GRID = 61
+_POINTS, _OPTIMUM, _LIMIT = OKABE_ITO[0], OKABE_ITO[1], OKABE_ITO[1]  # colour-blind safe (Okabe & Ito)
 
 
 def _pair(surface: ResponseSurface, pair: Sequence[str] | None) -> tuple[str, str]:
@@ -71,6 +73,9 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     ax3.set_xlabel(label(fx))
     ax3.set_ylabel(label(fy))
     ax3.set_zlabel(_label(surface.response), fontsize=8)
+    ax3.text2D(-0.02, 1.02, "(a)", transform=ax3.transAxes, ha="right", va="bottom", fontsize=11,
+               fontweight="bold")  # a 3D axes' text() takes x, y, z: the panel letter goes in 2D
+    panel_letters([ax2], start=1)
     levels = 14
     filled = ax2.contourf(gx, gy, z, levels=levels, cmap="viridis")
     lines = ax2.contour(gx, gy, z, levels=levels, colors="k", linewidths=0.5)
@@ -84,9 +89,9 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
             ax2.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8)
     if optimum is not None:
         ox, oy = optimum.x[fx], optimum.x[fy]
-        ax2.scatter([ox], [oy], marker="*", s=260, color="red", edgecolor="k", zorder=4, clip_on=False,
+        ax2.scatter([ox], [oy], marker="*", s=260, color=_OPTIMUM, edgecolor="k", zorder=4, clip_on=False,
                     label=f"optimum ({optimum.goal}): {optimum.predicted:.4g}")
-        ax3.scatter([ox], [oy], [optimum.predicted], marker="*", s=200, color="red", depthshade=False)
+        ax3.scatter([ox], [oy], [optimum.predicted], marker="*", s=200, color=_OPTIMUM, depthshade=False)
     ax2.set_xlabel(label(fx))
     ax2.set_ylabel(label(fy))
     ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8, frameon=False)
@@ -104,11 +109,12 @@ def line_figure(surface: ResponseSurface, optimum: Any | None = None, units: Map
     ci = surface.confidence_interval({f: xs})
     fig = Figure(figsize=(7.0, 4.5), layout="constrained")
     ax = fig.subplots()
-    ax.fill_between(xs, ci[:, 0], ci[:, 1], alpha=0.25, label="95 % confidence band")
-    ax.plot(xs, y, label=f"{surface.model} model")
+    ax.fill_between(xs, ci[:, 0], ci[:, 1], color=_POINTS, alpha=0.25, label="95 % confidence band")
+    ax.plot(xs, y, color=_POINTS, label=f"{surface.model} model")
     ax.scatter(surface.data[f], surface.y, color="k", s=18, label="runs")
     if optimum is not None:
-        ax.scatter([optimum.x[f]], [optimum.predicted], marker="*", s=220, color="red", label="optimum")
+        ax.scatter([optimum.x[f]], [optimum.predicted], marker="*", s=220, color=_OPTIMUM, edgecolor="k",
+                   zorder=4, label="optimum")
     ax.set_xlabel(f"{f} [{units[f]}]" if units and f in units else _label(f))
     ax.set_ylabel(_label(surface.response))
     ax.grid(True, alpha=0.3)
@@ -124,7 +130,7 @@ def predicted_vs_actual_figure(surface: ResponseSurface) -> Figure:
     lo, hi = float(min(actual.min(), predicted.min())), float(max(actual.max(), predicted.max()))
     pad = 0.05 * (hi - lo or 1.0)
     ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="grey", lw=1, label="predicted = actual")
-    ax.scatter(actual, predicted, color="C0", edgecolor="k", zorder=3, label="runs")
+    ax.scatter(actual, predicted, color=_POINTS, edgecolor="k", zorder=3, label="runs")
     ax.set_xlabel(f"Actual: {_label(surface.response)}")
     ax.set_ylabel(f"Predicted: {_label(surface.response)}")
     ax.set_title(f"{surface.model}: R² {surface.r2:.4f}, adj. {surface.adj_r2:.4f}, pred. {surface.pred_r2:.4f}")
@@ -144,17 +150,17 @@ def residuals_figure(surface: ResponseSurface) -> Figure:
     if not finite.any():  # every run has leverage 1 or zero residual variance: plot raw residuals
         resid, finite, label = surface.residuals, np.ones(surface.n_runs, bool), "residual"
     (osm, osr), (slope, intercept, _) = stats.probplot(resid[finite], dist="norm")
-    axes[0].scatter(osr, osm, color="C0", edgecolor="k")
+    axes[0].scatter(osr, osm, color=_POINTS, edgecolor="k")
     axes[0].plot(slope * osm + intercept, osm, color="grey", lw=1)
     axes[0].set_xlabel(label)
     axes[0].set_ylabel("normal quantile")
     axes[0].set_title("normal probability")
-    axes[1].scatter(surface.fitted[finite], resid[finite], color="C0", edgecolor="k")
+    axes[1].scatter(surface.fitted[finite], resid[finite], color=_POINTS, edgecolor="k")
     axes[1].set_xlabel(f"Predicted: {_label(surface.response)}")
     axes[1].set_ylabel(label)
     axes[1].set_title("residuals vs predicted")
     runs = np.arange(1, surface.n_runs + 1)
-    axes[2].plot(runs[finite], resid[finite], marker="o", color="C0")
+    axes[2].plot(runs[finite], resid[finite], marker="o", color=_POINTS)
     axes[2].set_xlabel("run")
     axes[2].set_ylabel(label)
     axes[2].set_title("residuals vs run")
@@ -162,9 +168,10 @@ def residuals_figure(surface: ResponseSurface) -> Figure:
         ax.axhline(0, color="grey", lw=1)
         if label != "residual":
             for limit in (-3, 3):
-                ax.axhline(limit, color="red", lw=0.8, ls="--")
+                ax.axhline(limit, color=_LIMIT, lw=0.8, ls="--")
     for ax in axes:
         ax.grid(True, alpha=0.3)
+    panel_letters(axes)
     return fig
 
 

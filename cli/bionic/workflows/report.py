@@ -24,13 +24,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
+import numpy as np
 import pandas as pd
 
+from bionic import rsm
 from bionic.errors import BionicError, DataError
 from bionic.report import figures as fg
 from bionic.report import paper as paper_table
 from bionic.report import sources as src
 from bionic.report import labels
+from bionic.report import rsm_plots
 from bionic.report import tables as tb
 from bionic.report.output import FigureOptions
 from bionic.files import atomic_write_bytes, json_plain, write_csv
@@ -201,7 +204,7 @@ class _Builder:
             shown = [True]
         else:
             shown = [self.copy(cal_flow.CURVES_PNG, "calibration_force_deflection.png")]
-        shown.append(self.copy(cal_flow.SURFACE_PNG, "calibration_surface.png"))
+        shown.append(self._calibration_surface(summary, design, s))
         if shown[0]:
             s.items.append(Item("calibration_force_deflection.png",
                                 "Three-point bending of the design runs (legend: bond stiffnesses and the measured "
@@ -227,6 +230,36 @@ class _Builder:
             return s
         _status(s, [summary is not None, *shown], "the calibration (calibration.json and its plots)")
         return s
+
+    def _calibration_surface(self, summary: dict[str, Any] | None, design: pd.DataFrame | None,
+                             s: Section) -> bool:
+        """The E_eq response surface refitted from the design table and calibration.json's model and
+        ranges (every format and dpi); else the PNG bionic calibrate drew, said so in the page."""
+        name = "calibration_surface.png"
+        try:
+            surface = _refit_calibration(summary, design)
+        except (BionicError, KeyError, ValueError, TypeError, IndexError) as exc:
+            if not self.copy(cal_flow.SURFACE_PNG, name):
+                return False
+            s.notes.append(f"{name}: copied as bionic calibrate drew it (PNG only, its resolution), not redrawn "
+                           f"in the report's formats: {exc}")
+            return True
+        summary = summary or {}  # not None: _refit_calibration refuses that
+        kn = np.linspace(surface.region_low[0], surface.region_high[0], 41)  # the grid bionic calibrate draws
+        kt = np.linspace(surface.region_low[1], surface.region_high[1], 41)
+        grid_n, grid_t = np.meshgrid(kn, kt)
+        z = surface.predict(pd.DataFrame({cal_flow.KN: grid_n.ravel(), cal_flow.KT: grid_t.ravel()}))
+        tera = "(10¹² N/m³)"
+        self.figure(fg.response_contour_figure, name, kn / 1e12, kt / 1e12, z.reshape(grid_n.shape) / 1e9,
+                    x_label=f"{labels.describe(cal_flow.KN)} {tera}", y_label=f"{labels.describe(cal_flow.KT)} {tera}",
+                    z_label=f"{labels.describe(cal_flow.RESPONSE)} (GPa)",
+                    points=pd.DataFrame({"x": surface.data[cal_flow.KN] / 1e12,
+                                         "y": surface.data[cal_flow.KT] / 1e12}),
+                    optimum=(float(summary["normal_stiffness_N_per_m3"]) / 1e12,
+                             float(summary["tangential_stiffness_N_per_m3"]) / 1e12),
+                    target=float(summary["target_modulus_Pa"]) / 1e9,
+                    title=f"E_eq response surface, {surface.model} model (white: target)")
+        return True
 
     def sliding_section(self) -> Section:
         s = Section("sliding", "Sliding: normal force smooth vs bumped, the stalk's normal displacement (Fig. 9) "
@@ -317,12 +350,26 @@ class _Builder:
         figures = (("response_surface.png", "Fig. 10: fitted response over the factors (3D and contour), design "
                     "points (size: replicates) and the optimum (star)"),
                    ("predicted_vs_actual.png", "predicted vs actual responses"),
-                   ("residuals.png", "externally studentized residuals"))
+                   ("residuals.png", "externally studentized residuals: (a) normal probability, (b) vs predicted, "
+                    "(c) vs run order"))
+        try:
+            surface, optimum = _refit_design(self.optimum, self.results, self.study, self.response)
+        except (BionicError, KeyError, ValueError, TypeError, IndexError) as exc:
+            surface, optimum, reason = None, None, str(exc)
         shown = []
         for name, caption in figures:
-            if self.copy(prefix + name, name):
-                s.items.append(Item(name, caption))
-                shown.append(name)
+            if surface is not None:  # redrawn: every format and dpi of the report
+                build = {"response_surface.png": _surface_or_line, "predicted_vs_actual.png":
+                         lambda f, _o: rsm_plots.predicted_vs_actual_figure(f),
+                         "residuals.png": lambda f, _o: rsm_plots.residuals_figure(f)}[name]
+                self.figure(build, name, surface, optimum)
+            elif not self.copy(prefix + name, name):
+                continue
+            s.items.append(Item(name, caption))
+            shown.append(name)
+        if shown and surface is None:
+            s.notes.append(f"{', '.join(shown)}: copied as bionic optimize drew them (PNG only, its resolution), "
+                           f"not redrawn in the report's formats: {reason}")
         if self.optimum:
             stats = self.optimum.get("statistics") or {}
             s.notes.append(f"response: {labels.label(self.response)}, model {self.optimum.get('model')}: "
@@ -579,6 +626,71 @@ def _prefix(optimum: dict[str, Any] | None) -> str:
     if not optimum or len(optimum.get("analyses", []) or []) <= 1:
         return ""
     return f"{opt_flow._safe_name(str(optimum.get('response')))}_"
+
+
+def _close(refit: float, recorded: Any, what: str) -> None:
+    """Refuse a refit that does not reproduce a number the producer recorded (1e-6 relative)."""
+    if not math.isclose(float(refit), float(recorded), rel_tol=1e-6, abs_tol=1e-12):
+        raise DataError(f"refitting gives {what} {float(refit):.6g}, the file says {float(recorded):.6g} "
+                        "(the data or model changed since)")
+
+
+def _refit_calibration(summary: dict[str, Any] | None, design: pd.DataFrame | None) -> rsm.ResponseSurface:
+    """The E_eq surface `bionic calibrate` fitted, refitted from calibration_design.csv with the
+    model, coding ranges and region calibration.json records; checked against its R^2 and
+    prediction at the solution. DataError (the reason) if the study folder lacks any of it."""
+    if not summary or design is None or "design" not in summary:
+        raise DataError(f"{cal_flow.CALIBRATION_JSON} or {cal_flow.DESIGN_CSV} lacks the design (an older study)")
+    spec = summary["design"]
+    factors = [cal_flow.KN, cal_flow.KT]
+    surface = rsm.fit_response_surface(design, factors, cal_flow.RESPONSE, model=str(spec["model"]),
+                                       ranges={f: tuple(spec["factorial_levels"][f]) for f in factors},
+                                       region={f: tuple(spec["region"][f]) for f in factors})
+    _close(surface.r2, summary["fit"]["r2"], "R^2")
+    solution = {cal_flow.KN: [float(summary["normal_stiffness_N_per_m3"])],
+                cal_flow.KT: [float(summary["tangential_stiffness_N_per_m3"])]}
+    _close(surface.predict(pd.DataFrame(solution))[0], summary["predicted_modulus_Pa"], "E_eq at the solution")
+    return surface
+
+
+def _refit_design(optimum: dict[str, Any] | None, results: pd.DataFrame | None, study: Study,
+                  response: str) -> tuple[rsm.ResponseSurface, rsm.Optimum]:
+    """The surface `bionic optimize` chose for `response`, refitted from results.csv (baseline rows
+    left out, as optimize does) with optimum.json's terms and the study's coding ranges, checked
+    against the recorded coded coefficients; and the recorded optimum. DataError if not possible."""
+    if not optimum or results is None:
+        raise DataError(f"no {opt_flow.OPTIMUM_JSON} or {doe_flow.RESULTS_CSV}")
+    analysis = next((a for a in optimum.get("analyses", []) or [] if a.get("response") == response), None)
+    if analysis is None or not analysis.get("letters") or not analysis.get("terms"):
+        raise DataError(f"{opt_flow.OPTIMUM_JSON} does not record the model's terms (an older study)")
+    letters = analysis["letters"]
+    factors = [str(letters[k]) for k in sorted(letters)]
+    ranges = {f.name: (f.low, f.high) for f in doe_flow.design_factors(study)}
+    data, _ = doe_flow.split_baseline(results)
+    surface = rsm.fit_response_surface(data, factors, response, ranges=ranges if set(factors) <= set(ranges) else None,
+                                       terms=[t for t in analysis["terms"] if t != "Intercept"],
+                                       _label=str(analysis.get("model") or "custom"))
+    recorded = analysis.get("coefficients_coded") or {}
+    refit = surface.coefficients_coded
+    if set(recorded) != set(refit.index):
+        raise DataError(f"refitting gives the terms {', '.join(refit.index)}, {opt_flow.OPTIMUM_JSON} has "
+                        f"{', '.join(recorded)}")
+    for term, value in recorded.items():
+        _close(refit[term], value, f"the coded coefficient {term}")
+    o = analysis["optimum"]
+    chosen = rsm.Optimum(goal=str(o["goal"]), x={k: float(v) for k, v in o["x"].items()},
+                         x_coded={k: float(v) for k, v in (o.get("x_coded") or {}).items()},
+                         predicted=float(o["predicted"]), interval=tuple(o["interval"]),
+                         confidence=tuple(o.get("confidence_interval") or o["interval"]),
+                         on_edge=bool(o.get("on_edge")), edge=dict(o.get("edge") or {}))
+    return surface, chosen
+
+
+def _surface_or_line(surface: rsm.ResponseSurface, optimum: rsm.Optimum | None) -> Any:
+    """Fig. 10 as bionic optimize draws it (labels with units from bionic.report.labels)."""
+    if len(surface.factors) == 1:
+        return rsm_plots.line_figure(surface, optimum)
+    return rsm_plots.surface_figure(surface, optimum)
 
 
 # ------------------------------------------------------------------------ the workflow
