@@ -608,7 +608,7 @@ def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study
     make_real_calibration(full_study.study, study_dir)
     dpi = 150
     result = build_report(full_study.study, study_dir, options=FigureOptions.parse("png,svg,pdf", dpi))
-    sizes_in = {"calibration_surface": (7.0, 4.5), "response_surface": (12.0, 5.0),
+    sizes_in = {"calibration_surface": (7.0, 5.2), "response_surface": (12.0, 5.0),
                 "predicted_vs_actual": (5.5, 5.0), "residuals": (13.0, 4.2)}  # the builders' figure sizes
     for stem, (width_in, height_in) in sizes_in.items():
         png = result.report_dir / f"{stem}.png"
@@ -619,6 +619,7 @@ def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study
         assert {f"{stem}.png", f"{stem}.svg", f"{stem}.pdf"} <= set(result.files)
     svg = (result.report_dir / "calibration_surface.svg").read_text()
     assert "Bond normal stiffness k_n (10¹² N/m³)" in svg and "Equivalent elastic modulus E_eq (GPa)" in svg
+    assert "target 1.814 GPa" in svg and "solution: k_n" in svg
     svg = (result.report_dir / "response_surface.svg").read_text()
     assert "Bump diameter D (mm)" in svg and "(a)" in svg and "(b)" in svg
     assert all(f"({c})" in (result.report_dir / "residuals.svg").read_text() for c in "abc")

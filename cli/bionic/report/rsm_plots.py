@@ -18,6 +18,7 @@ from bionic.doe import to_natural
 from bionic.errors import DesignError
 from bionic.files import save_figure
 from bionic.report.figures import OKABE_ITO, panel_letters
+from bionic.report.labels import describe as _describe
 from bionic.report.labels import label as _label
 from bionic.rsm import ResponseSurface
 
@@ -98,6 +99,51 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     others = [f"{f} = {held[f]:.4g}" for f in surface.factors if f not in (fx, fy)]
     heading = title or f"{_label(surface.response)}: {surface.model} model"
     fig.suptitle(heading + (f" ({', '.join(others)})" if others else ""))
+    return fig
+
+
+def target_contour_figure(surface: ResponseSurface, target: float, solution: Mapping[str, float] | None = None, *,
+                          scale: Mapping[str, tuple[float, str]] | None = None, title: str | None = None) -> Figure:
+    """Filled contour of a two-factor surface over its design region with the design points (size:
+    replicates), the response = `target` iso-line and the solution on it (the calibration's E_eq
+    surface). `scale` {name: (divisor, unit)} shows a variable in other units, e.g.
+    {"k_n": (1e12, "10¹² N/m³"), "E_eq_Pa": (1e9, "GPa")}; the others keep their labels' units."""
+    from matplotlib import patheffects
+    from matplotlib.lines import Line2D
+
+    fx, fy = _pair(surface, None)
+    scale = dict(scale or {})
+    div = {name: scale[name][0] if name in scale else 1.0 for name in (fx, fy, surface.response)}
+    label = lambda n: f"{_describe(n)} ({scale[n][1]})" if n in scale else _label(n)  # noqa: E731
+    gx, gy, z = _grid(surface, fx, fy, _held_values(surface, None))
+    zs = div[surface.response]
+    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
+    ax = fig.subplots()
+    filled = ax.contourf(gx / div[fx], gy / div[fy], z / zs, levels=15, cmap="viridis")
+    fig.colorbar(filled, ax=ax, label=label(surface.response))
+    handles = []
+    outlined = [patheffects.withStroke(linewidth=3.5, foreground="k")]
+    unit = f" {scale[surface.response][1]}" if surface.response in scale else ""
+    if np.nanmin(z) < target < np.nanmax(z):
+        iso = ax.contour(gx / div[fx], gy / div[fy], z / zs, levels=[target / zs], colors="white", linewidths=2.0)
+        iso.set(path_effects=outlined)
+        handles.append(Line2D([], [], color="white", lw=2.0, path_effects=outlined,
+                              label=f"target {target / zs:.4g}{unit}"))
+    pts = surface.data[[fx, fy]].to_numpy() / np.array([div[fx], div[fy]])
+    unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
+    handles.append(ax.scatter(unique[:, 0], unique[:, 1], s=30 + 25 * (counts - 1), facecolor="white", edgecolor="k",
+                              zorder=3, clip_on=False, label="design points (size: replicates)"))
+    for (px, py), n in zip(unique, counts):
+        if n > 1:
+            ax.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8, color="white")
+    if solution is not None:
+        text = ", ".join(f"{f} {solution[f] / div[f]:.4g}" for f in (fx, fy))
+        handles.append(ax.scatter([solution[fx] / div[fx]], [solution[fy] / div[fy]], marker="*", s=260,
+                                  color=_OPTIMUM, edgecolor="k", zorder=4, clip_on=False, label=f"solution: {text}"))
+    ax.set_xlabel(label(fx))
+    ax.set_ylabel(label(fy))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
+    ax.set_title(title or f"{_label(surface.response)}: {surface.model} model")
     return fig
 
 

@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
-import numpy as np
 import pandas as pd
 
 from bionic import rsm
@@ -245,20 +244,12 @@ class _Builder:
                            f"in the report's formats: {exc}")
             return True
         summary = summary or {}  # not None: _refit_calibration refuses that
-        kn = np.linspace(surface.region_low[0], surface.region_high[0], 41)  # the grid bionic calibrate draws
-        kt = np.linspace(surface.region_low[1], surface.region_high[1], 41)
-        grid_n, grid_t = np.meshgrid(kn, kt)
-        z = surface.predict(pd.DataFrame({cal_flow.KN: grid_n.ravel(), cal_flow.KT: grid_t.ravel()}))
-        tera = "(10¹² N/m³)"
-        self.figure(fg.response_contour_figure, name, kn / 1e12, kt / 1e12, z.reshape(grid_n.shape) / 1e9,
-                    x_label=f"{labels.describe(cal_flow.KN)} {tera}", y_label=f"{labels.describe(cal_flow.KT)} {tera}",
-                    z_label=f"{labels.describe(cal_flow.RESPONSE)} (GPa)",
-                    points=pd.DataFrame({"x": surface.data[cal_flow.KN] / 1e12,
-                                         "y": surface.data[cal_flow.KT] / 1e12}),
-                    optimum=(float(summary["normal_stiffness_N_per_m3"]) / 1e12,
-                             float(summary["tangential_stiffness_N_per_m3"]) / 1e12),
-                    target=float(summary["target_modulus_Pa"]) / 1e9,
-                    title=f"E_eq response surface, {surface.model} model (white: target)")
+        tera = (1e12, "10¹² N/m³")
+        solution = {cal_flow.KN: float(summary["normal_stiffness_N_per_m3"]),
+                    cal_flow.KT: float(summary["tangential_stiffness_N_per_m3"])}
+        self.figure(rsm_plots.target_contour_figure, name, surface, float(summary["target_modulus_Pa"]), solution,
+                    scale={cal_flow.KN: tera, cal_flow.KT: tera, cal_flow.RESPONSE: (1e9, "GPa")},
+                    title=f"E_eq response surface ({surface.model} model) and the target modulus")
         return True
 
     def sliding_section(self) -> Section:
