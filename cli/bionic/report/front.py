@@ -119,10 +119,13 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
         caveat = ("k_n belongs to the discretisation (E_eq = k_n a (2R/d)^4), not to the material"
                   + ("; k_t is not identifiable from three-point bending, kept at the study's value"
                      if ident and not all(ident.values()) else ""))
-        f.append(("Calibration", f"E_eq {_g(calibration.get('verified_modulus_Pa', math.nan) / 1e9)} GPa verified "
-                                 f"against the target {_g(calibration.get('target_modulus_Pa', math.nan) / 1e9)} GPa "
-                                 f"(error {_g(100 * float(calibration.get('relative_error') or math.nan), 2)} %), "
-                                 f"k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³", caveat))
+        verified = _number(calibration.get("verified_modulus_Pa"))
+        target = _number(calibration.get("target_modulus_Pa"))
+        check = (f"E_eq {_g(verified / 1e9)} GPa verified against the target {_g(target / 1e9)} GPa "
+                 f"(error {_g(100 * _number(calibration.get('relative_error')), 2)} %)"
+                 if math.isfinite(verified) else
+                 f"target E_eq {_g(target / 1e9)} GPa (not verified by a bending run: verification off)")
+        f.append(("Calibration", f"{check}, k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³", caveat))
     if choice and choice.smooth and choice.bumped:
         a, b = choice.smooth.metrics, choice.bumped.metrics
         f.append(("Sliding, smooth vs bumped",
@@ -180,3 +183,11 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                   "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
                   "(docs/hertz.md)"))
     return page
+
+
+def _number(value: object) -> float:
+    """A JSON value as a float; None or anything unreadable is NaN (a field the producer left out)."""
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return math.nan
