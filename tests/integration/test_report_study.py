@@ -47,8 +47,8 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert any("bionic calibrate" in t for t in payload["not_run_yet"]["calibration"])
     assert any("bionic optimize" in t for t in payload["not_run_yet"]["optimum"])
     assert payload["problems"] == {}
-    assert payload["headline"]["smooth_run"] == runs["smooth"]["run_folder"]
-    assert payload["headline"]["bumped_run"] == runs["bumped"]["run_folder"]
+    assert payload["smooth_run"] == runs["smooth"]["run_folder"]
+    assert payload["bumped_run"] == runs["bumped"]["run_folder"]
     report = Path(payload["report_dir"])
     pngs = {p.name for p in report.glob("*.png")}
     assert pngs == {"sliding_time_series.png", "sliding_spectrum.png", "wear_bars.png", "wear_map.png",
