@@ -103,7 +103,8 @@ def test_applicable_effects_follow_the_measured_kinds_and_plates(study: Study) -
     bending = parse_measured(pd.DataFrame({"kind": ["bending"], "bending_modulus_Pa": ["2e9"]}), u_rel=0.02)
     chosen, skipped = applicable(select_effects(None), study, bending)
     assert {e.name for e in chosen} == {"hollow_section", "hollow_modulus", "shear_compliance", "indentation"}
-    assert {s["effect"] for s in skipped} == {"free_rotation", "cohesion", "finnie_wear", "bump_flattening"}
+    assert {s["effect"] for s in skipped} == {"free_rotation", "cohesion", "finnie_wear", "bump_flattening",
+                                             "wear_pressure_power", "wear_track_engagement"}
     smooth = parse_measured(pd.DataFrame({"kind": ["sliding"], "plate_kind": ["smooth"], "friction_coefficient": ["0.3"]}),
                             u_rel=0.02)
     chosen, skipped = applicable(select_effects(None), study, smooth)

@@ -229,7 +229,9 @@ def test_a_run_without_any_stalk_contact_has_zero_mechanism_wear():
 def test_wear_effects_are_post_processing_and_switch_the_mechanism_on():
     """The reconcile effects of the mechanisms cost no run (post only) and set wear.mechanisms and
     the parameter; at their neutral value they give the Archard mass loss."""
-    from bionic.reconcile.wear_effects import WEAR_EFFECTS
+    from bionic.reconcile.effects import WEAR_PRESSURE_POWER, WEAR_TRACK_ENGAGEMENT
+
+    WEAR_EFFECTS = (WEAR_PRESSURE_POWER, WEAR_TRACK_ENGAGEMENT)
     from bionic.study import load_study
 
     study = load_study(None)

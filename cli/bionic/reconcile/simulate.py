@@ -20,6 +20,7 @@ from bionic.errors import DataError, StudyError
 from bionic.geometry.stalk import second_moment_m4
 from bionic.kinds import registry
 from bionic.reconcile.measured import CONDITIONS, MeasuredData
+from bionic.metrics.mechanisms import study_mechanism_mass_loss_mg
 from bionic.study import Study
 from bionic.units import MM
 
@@ -60,6 +61,9 @@ def predict_response(response: str, metrics: dict[str, Any], study: Study) -> fl
         archard_mg = float(metrics["archard_mass_loss_mg"])
         volume = float(metrics["archard_volume_m3"])
         wear = study.wear
+        mechanism_mg = study_mechanism_mass_loss_mg(metrics, wear)  # a wear mechanism (docs/wear-mechanisms.md)
+        if mechanism_mg is not None:
+            return mechanism_mg
         # Archard scales with K/H of this study; Finnie is weighted by wear.finnie_weight (metrics.wear)
         ratio = (wear.archard_K / wear.hardness_Pa) / (float(metrics["archard_K"]) / float(metrics["hardness_Pa"]))
         archard_now = volume * ratio
