@@ -337,3 +337,19 @@ def test_the_study_default_response_moves_on_the_quick_study() -> None:
     response = DesignSection().response
     signal = rsm.response_signal(_quick_design(), ["D", "S"], response)
     assert not signal.flat and signal.signal_to_noise > 10
+
+
+def test_a_mechanisms_parameter_scan_is_not_suggested_as_a_response() -> None:
+    """The wear-mechanism curve columns (a parameter scan per run) never crowd the responses that
+    move out of the refusal's list."""
+    from bionic.metrics.mechanisms import curve_columns
+    from bionic.workflows import optimize as flow
+
+    data = _quick_design()
+    scan = curve_columns()
+    for k, name in enumerate(scan):  # strongly moving columns, as the real curves are
+        data[name] = data["normal_force_per_patch_mean_N"] * (10.0 + k)
+    request = flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"])
+    moving = [s.response for s in flow.moving_responses(request)]
+    assert moving and not set(moving) & set(scan)
+    assert "normal_force_per_patch_mean_N" in moving[:5]

@@ -507,6 +507,13 @@ def _token(value: float) -> str:
     return f"{value:g}".replace(".", "p")
 
 
+def curve_columns() -> tuple[str, ...]:
+    """Every response-curve column a sliding run stores (a parameter scan of each mechanism, for
+    reconcile's interpolation; not responses of their own)."""
+    return (tuple(curve_column("pressure_power", m) for m in PRESSURE_EXPONENT_GRID)
+            + tuple(curve_column("track_engagement", lam) for lam in ENGAGEMENT_LENGTH_GRID_MM))
+
+
 def curve_column(mechanism: str, value: float) -> str:
     """metrics.json column of a mechanism's mass loss at a grid value, e.g.
     wear_pressure_power_m0p6_mass_loss_mg, wear_track_engagement_l1_mass_loss_mg (lambda in mm)."""

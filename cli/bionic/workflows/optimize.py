@@ -21,6 +21,7 @@ import pandas as pd
 
 from bionic import rsm
 from bionic.errors import DataError, DesignError, StudyError
+from bionic.metrics.mechanisms import curve_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
@@ -419,7 +420,8 @@ def _optimise(request: OptimizeRequest, fit: Fitted, goal: rsm.Goal, out_dir: Pa
 # ------------------------------------------------------------------------- flat responses
 def moving_responses(request: OptimizeRequest) -> list[rsm.ResponseSignal]:
     """The other columns of the results that move beyond their replicate scatter, best first."""
-    exclude = [*doe_flow.META_COLUMNS, *request.responses, *(f"coded_{f}" for f in request.factors)]
+    exclude = [*doe_flow.META_COLUMNS, *request.responses, *(f"coded_{f}" for f in request.factors),
+               *curve_columns()]  # a mechanism's parameter scan is not a response of its own
     return rsm.moving_responses(request.data, request.factors, exclude)
 
 
