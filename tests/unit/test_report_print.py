@@ -159,3 +159,12 @@ def test_front_page_with_an_unverified_calibration() -> None:
                        optimum=None, results=None, hertz=None)
     (text, caveat), = [(t, c) for name, t, c in page.findings if name == "Calibration"]
     assert "not verified" in text and "1.814 GPa" in text and "k_t is not identifiable" in caveat
+
+
+def test_front_page_flags_discretisation_dependent_vibration() -> None:
+    """Runs whose metrics say the vibration does not converge with the strands get the caveat."""
+    from bionic.report.front import _vibration_caveat
+
+    assert "discretisation" in _vibration_caveat({"vibration_discretisation_dependent": 1.0})
+    assert _vibration_caveat({"vibration_discretisation_dependent": 0.0}) == ""
+    assert _vibration_caveat({}) == ""  # runs made before the flag existed

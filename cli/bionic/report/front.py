@@ -137,7 +137,8 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                   f"{_mm(b.get('vibration_amplitude_m'))}",
                   f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
                   f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
-                  "any plate, so the paper's -65.6 % cannot appear in it"))
+                  "any plate, so the paper's -65.6 % cannot appear in it"
+                  + _vibration_caveat(b)))
     moving = response_movement(results)
     if optimum:
         response = str(optimum.get("response"))
@@ -191,3 +192,12 @@ def _number(value: object) -> float:
         return float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         return math.nan
+
+
+def _vibration_caveat(metrics: dict[str, Any]) -> str:
+    """The vibration metrics move with the stalk's discretisation (3/6/12 strands measured in
+    docs/sliding.md); a run whose metrics carry that flag says so on the front page."""
+    if float(metrics.get("vibration_discretisation_dependent") or 0) > 0:
+        return ("; the vibration amplitude and frequency depend on the stalk's discretisation "
+                "(not converged over 3/6/12 strands, docs/sliding.md): read them as trends")
+    return ""
