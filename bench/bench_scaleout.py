@@ -1,4 +1,4 @@
-"""Scale-out benchmarks (issue #6), printed as ratios and wall times:
+"""Scale-out benchmarks, printed as ratios and wall times:
 
 1. speed-up of the 14-run quick design (+ smooth baseline) with 2 local workers vs 1
    (goal >= 1.8x on 2 cores);

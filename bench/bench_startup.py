@@ -1,6 +1,6 @@
 """Start-up time of the CLI: medians of N runs of `bionic --version` and `bionic --help` against
 the bare `python -c 'import typer, rich, pydantic, yaml'` (what any Typer CLI of this kind pays),
-printed as ratios.  Goal (issue 12): both ratios <= 2; heavy libraries (statsmodels, scipy,
+printed as ratios.  Goal: both ratios <= 2; heavy libraries (statsmodels, scipy,
 matplotlib, dask, pandas) load only when a command that needs them runs.
 
     python bench/bench_startup.py [--runs N]

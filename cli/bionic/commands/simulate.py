@@ -1,4 +1,4 @@
-"""`bionic simulate`: one reciprocating sliding run on a smooth or bumped plate (issue #8)."""
+"""`bionic simulate`: one reciprocating sliding run on a smooth or bumped plate."""
 
 from __future__ import annotations
 

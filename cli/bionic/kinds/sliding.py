@@ -338,7 +338,7 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
         "test_duration_h": wear.test_duration_h, "finnie_weight": wear.finnie_weight,
         "steel_density_kg_per_m3": mat.steel_density_kg_per_m3,
         "mesh_triangles": engine_mesh.n_triangles, "engine_reads_plate_stl": mesh_path,
-        # support metrics and wear mechanisms (issue 14, docs/wear-mechanisms.md)
+        # support metrics and wear mechanisms (docs/wear-mechanisms.md)
         "stalk_contact_radius_m": (wear.stalk_contact_radius_mm or study.stalk.outer_diameter_mm / 2) * MM,
         "contact_bin_width_m": _column_spacing_m(study),
     }
@@ -418,7 +418,7 @@ def parse_sliding(folder: Path) -> Parsed:
     metrics.update(cm)
     steady_time = metrics["steady_time_s"]
     metrics.update(wm.wear_summary(contacts, setup, steady_time, sample_dt))
-    if "contact_bin_width_m" in setup:  # issue 14: one contact-time definition, baselines, mechanisms
+    if "contact_bin_width_m" in setup:  # one contact-time definition, baselines, mechanisms
         from bionic.metrics import mechanisms as mech
 
         metrics.update(sm.run_support_metrics(contacts, steps, schedule, setup))

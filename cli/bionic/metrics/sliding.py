@@ -414,7 +414,7 @@ def contact_metrics(contacts: pd.DataFrame, steps: np.ndarray, bottom_ids: np.nd
 
 
 # --------------------------------------------------------------------------------------------
-# support metrics that mean the same on both plates (issue 14)
+# support metrics that mean the same on both plates
 # --------------------------------------------------------------------------------------------
 
 

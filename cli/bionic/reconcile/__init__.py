@@ -1,4 +1,4 @@
-"""Reconcile simulation with measurement (`bionic reconcile`, issue #5).
+"""Reconcile simulation with measurement (`bionic reconcile`).
 
 measured.py  the measured-data CSV: schema, validation, replicates -> observations
 effects.py   the effect library: named physical extensions of the model with a prior range

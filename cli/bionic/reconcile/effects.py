@@ -329,7 +329,7 @@ for _effect in (HOLLOW_SECTION, HOLLOW_MODULUS, SHEAR_COMPLIANCE, INDENTATION,
     register(_effect)
 
 
-# ------------------------------------------------------------------------------ wear mechanisms (issue 14)
+# ------------------------------------------------------------------------------ wear mechanisms
 # Post-processing effects: every sliding run stores the mechanism's response curve
 # (bionic.metrics.mechanisms.mechanism_curves), so a parameter value costs no run;
 # predict_response reads the mass loss of the study's wear.mechanisms from it.
