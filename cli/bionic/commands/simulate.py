@@ -46,7 +46,8 @@ def simulate_command(
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
-    from bionic.workflows.sliding import GRIT_HEADLINE, HEADLINE, METRICS_FILE, SLIDING_KINDS, output_files, simulate
+    from bionic.kinds.sliding import FILES
+    from bionic.workflows.sliding import GRIT_HEADLINE, HEADLINE, SLIDING_KINDS, output_files, simulate
 
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
@@ -70,7 +71,8 @@ def simulate_command(
                    f"{'calibrated' if payload['calibrated_stalk'] else 'from the study'}")
         for key in headline:
             typer.echo(f"  {key:34s} {_fmt(metrics.get(key))}")
-        typer.echo(f"all metrics: {files.get(METRICS_FILE, folder / METRICS_FILE)}")
+        metrics_file = FILES["metrics"]
+        typer.echo(f"all metrics: {files.get(metrics_file, folder / metrics_file)}")
 
     emit(json_, payload, human, command="simulate", study=session.study.name,
          headline={"run_folder": str(folder), "plate": kind, **payload["metrics"]})

@@ -45,10 +45,7 @@ class FrontPage:
 
 
 def _g(value: Any, digits: int = 4) -> str:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return "?"
+    v = _number(value)
     return f"{v:.{digits}g}" if math.isfinite(v) else "?"
 
 

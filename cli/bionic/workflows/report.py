@@ -45,7 +45,7 @@ from bionic.workflows import calibrate as cal_flow
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import hertz as hertz_flow
 from bionic.workflows import optimize as opt_flow
-from bionic.workflows import sliding as sl_flow
+from bionic.kinds.sliding import FILES as SLIDING_FILES, KIND as SLIDING
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
@@ -60,15 +60,15 @@ _PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 SOURCES: dict[str, tuple[str, ...]] = {
     "calibration": (cal_flow.CALIBRATION_JSON, cal_flow.FAILED_JSON, cal_flow.CURVES_PNG, cal_flow.SURFACE_PNG,
                     cal_flow.DESIGN_CSV, cal_flow.ANOVA_CSV),
-    "sliding": (doe_flow.RESULTS_CSV, opt_flow.CONFIRMATION_CSV, f"{sl_flow.KIND}/*/{sl_flow.TIMESERIES_CSV}",
-                f"{sl_flow.KIND}/*/{sl_flow.METRICS_FILE}"),
+    "sliding": (doe_flow.RESULTS_CSV, opt_flow.CONFIRMATION_CSV, f"{SLIDING.name}/*/{SLIDING_FILES['timeseries_csv']}",
+                f"{SLIDING.name}/*/{SLIDING_FILES['metrics']}"),
     "response_surface": (opt_flow.OPTIMUM_JSON, "response_surface.png", "predicted_vs_actual.png", "residuals.png",
                          "anova.csv", "fit_summary_models.csv", "fit_summary_sequential.csv",
                          "fit_summary_lack_of_fit.csv", "coefficients_coded.csv", "coefficients_natural.csv",
                          "diagnostics.csv", opt_flow.REPORT_TXT, doe_flow.RESULTS_CSV),
     "optimum": (opt_flow.OPTIMUM_JSON, doe_flow.RESULTS_CSV, opt_flow.CONFIRMATION_CSV),
-    "wear": (f"{sl_flow.KIND}/*/{sl_flow.WEAR_TRIANGLES_CSV}", f"{sl_flow.KIND}/*/{sl_flow.WEAR_BODIES_CSV}",
-             f"{sl_flow.KIND}/*/plate.stl"),
+    "wear": (f"{SLIDING.name}/*/{SLIDING_FILES['wear_triangles_csv']}", f"{SLIDING.name}/*/{SLIDING_FILES['wear_bodies_csv']}",
+             f"{SLIDING.name}/*/{SLIDING_FILES['plate_stl']}"),
     "hertz": (f"{HERTZ_DIR}/{hertz_flow.PNG_NAME}", f"{HERTZ_DIR}/{hertz_flow.CSV_NAME}",
               f"{HERTZ_DIR}/{hertz_flow.JSON_NAME}"),
     "reconcile": tuple(f"{RECONCILE_DIR}/{name}" for name in (rec_flow.RECONCILE_JSON, rec_flow.REPORT_MD,
@@ -469,7 +469,7 @@ class _Builder:
         items: list[Item] = []
         plate = tb.plate_wear(run)
         if plate is None:
-            s.notes.append(f"{case}: no plate.stl / {sl_flow.WEAR_TRIANGLES_CSV} in {run.folder.name}; no wear map")
+            s.notes.append(f"{case}: no {SLIDING_FILES['plate_stl']} / {SLIDING_FILES['wear_triangles_csv']} in {run.folder.name}; no wear map")
             return items
         vectors_m, wear = plate
         scale = tb.duration_scale(run.metrics)
@@ -480,7 +480,7 @@ class _Builder:
                                  else depth_um * tb.triangle_areas_mm2(vectors_m * 1e3),
                                  "extent": extent or tb.plate_extent(vectors_m), "bumps": []}
         panels.append(panel)
-        bodies = src.read_csv_file(run.folder / sl_flow.WEAR_BODIES_CSV)
+        bodies = src.read_csv_file(run.folder / SLIDING_FILES["wear_bodies_csv"])
         cell = tb.plate_cell_data(wear, bodies, depth_um)
         frame = tb.bump_wear(bodies, scale) if run.metrics.get("bump_diameter_m", 0.0) > 0 else None
         if frame is not None:

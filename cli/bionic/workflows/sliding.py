@@ -16,14 +16,6 @@ from bionic.study import Study
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-#: names other modules use for the sliding runs' folders and files (owned by the kind)
-KIND = SLIDING.name
-METRICS_FILE = FILES["metrics"]
-TIMESERIES_CSV = FILES["timeseries_csv"]
-WEAR_TRIANGLES_CSV = FILES["wear_triangles_csv"]
-WEAR_BODIES_CSV = FILES["wear_bodies_csv"]
-PLATE_CAD_STL = FILES["plate_cad_stl"]
-
 #: metrics printed by `bionic simulate` (in this order)
 HEADLINE = (
     "normal_force_total_mean_N", "normal_force_per_contact_mean_N", "contacts_mean",
@@ -66,7 +58,7 @@ def simulate(session: "Session", plate_kind: Literal["smooth", "bumped"] | None 
     folder, metrics = session.runner.run_one(registry.get(kind), study, seed, label=f"simulate {study.plate.kind}")
     metrics = dict(metrics)
     metrics["calibrated_stalk"] = 1.0 if calibrated else 0.0
-    cad = folder / PLATE_CAD_STL
+    cad = folder / FILES["plate_cad_stl"]
     if not cad.exists():
         atomic_write_bytes(cad, plate_cad_stl(study, study.plate.kind))
     return folder, metrics
