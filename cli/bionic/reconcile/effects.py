@@ -11,7 +11,13 @@ effect's *coordinate* (a monotone transform of theta in which the response, or i
 for compliance-like effects, is close to linear); the base model sits at the effect's neutral
 coordinate (e.g. the solid stalk is the hollow tube with moment-of-inertia fraction 1).
 ``scaling`` gives the approximate power law of the relative effect on each condition (used to
-say which measurement would separate two candidates whose signatures look alike).
+say which measurement would separate two candidates whose signatures look alike); ``switch_off``
+names a measurement in which the effect vanishes (e.g. grit-free stalks), for the same purpose.
+
+``run_kind`` maps the run kind of a measured row (its ``kind`` column) to the kind that simulates
+it with the effect on: the identity for most effects; ``wear_third_body_grit`` runs ``sliding``
+rows as ``sliding_grit`` (grains in the deck).  An effect with an empty ``engine`` and such a
+switch costs one run of the other kind per condition; its parameter is post-processing of it.
 """
 
 from __future__ import annotations
@@ -51,11 +57,18 @@ class Effect:
     available: Callable[[Study], str | None] = lambda study: None
     how: str = ""                         # how it changes the study, in words
     notes: str = ""
+    run_kind: Callable[[str], str] = lambda kind: kind   # measured kind -> run kind with the effect on
+    switch_off: str = ""                  # a measurement in which the effect vanishes (separating words)
 
     @property
     def exact(self) -> bool:
-        """True when the effect is post-processing only: evaluated exactly from the base runs."""
+        """True when the effect is post-processing only: evaluated exactly at every theta from one
+        run per condition (the base runs, or the runs of its own kind when it switches the kind)."""
         return not self.engine(1.0, Study())
+
+    def switches_kind(self, kind: str) -> bool:
+        """True when rows of measured `kind` are simulated by another run kind with the effect on."""
+        return self.run_kind(kind) != kind
 
     def apply(self, study: Study, theta: float) -> Study:
         """The study with this effect switched on at parameter theta (validated)."""
@@ -97,10 +110,19 @@ class Effect:
             "parameter": self.parameter, "symbol": self.symbol, "unit": self.unit,
             "prior": [lo, hi], "grid": list(self.grid(study)), "kinds": list(self.kinds),
             "responses": list(self.responses), "changes_study": self.how,
-            "engine_cost": "none (post-processing of the base runs)" if self.exact
-            else f"{len(self.grid(study))} extra runs per condition (fewer when a grid point is the base)",
+            "run_kind": {k: self.run_kind(k) for k in self.kinds if self.switches_kind(k)},
+            "engine_cost": self._cost(study),
             "scaling": dict(self.scaling), "available": self.available(study) or "yes", "notes": self.notes,
         }
+
+    def _cost(self, study: Study) -> str:
+        switched = [self.run_kind(k) for k in self.kinds if self.switches_kind(k)]
+        if self.exact and switched:
+            return (f"one {', '.join(switched)} run per condition (the parameter is post-processing of it; the "
+                    f"re-simulation reuses it)")
+        if self.exact:
+            return "none (post-processing of the base runs)"
+        return f"{len(self.grid(study))} extra runs per condition (fewer when a grid point is the base)"
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -355,7 +377,7 @@ WEAR_PRESSURE_POWER = register(Effect(
         "the run's stored curve of the mass loss over m)",
     notes="initial cap geometry (docs/wear-mechanisms.md: -64 % at m = 0.59; with the caps wearing flat over "
           "the 240 h the same -64 % needs m -> 0, see pressure_power_run_in there, not a reconcile effect: "
-          "nonlinear in K).",
+          "nonlinear in K, docs/reconcile.md says why).",
 ))
 
 WEAR_TRACK_ENGAGEMENT = register(Effect(
@@ -380,6 +402,58 @@ WEAR_TRACK_ENGAGEMENT = register(Effect(
         "runs: the run's stored curve of the mass loss over lambda)",
 ))
 
+
+
+def _grit_available(study: Study) -> str | None:
+    """The sliding_grit kind's limits (kinds/sliding_grit.py): fixed-sphere bumps, constant load."""
+    if study.plate.representation != "spheres":
+        return f"plate.representation = {study.plate.representation!r}: the grit run kind needs 'spheres'"
+    if study.sliding.load_mode != "addforce":
+        return f"sliding.load_mode = {study.sliding.load_mode!r}: the grit run kind needs 'addforce'"
+    return None
+
+
+#: prior of K_3/K (docs/wear-mechanisms.md, "third-body grit"): three-body abrasion by loose hard
+#: grains has K_3 ~ 1e-4 - 1e-3 (Rabinowicz 1995, ch. 8); K_3/K = 30 at K_3 = 1e-3 means a stalk
+#: whose own two-body K is 3.3e-5, ten times below the Archard K the smooth plate's loss calibrates
+#: without grit (3.3e-4): beyond that the grains would do practically all the wear, a claim the
+#: paper's worn surfaces (soft-abrasive micro-cutting by the stalk) do not support.
+GRIT_K_RATIO_MAX = 30.0
+
+WEAR_THIRD_BODY_GRIT = register(Effect(
+    name="wear_third_body_grit",
+    title="third-body grit wear, grains trapped in the valleys",
+    description="Hard grains carried by field straw (soil grit, shed silica) lie on the plate and abrade it as "
+                "a third body under the stalk (three-body abrasion: dV = K_3/H x the grain's load x its transit "
+                "distance over the steel); on a bumped plate the valleys trap them below the bump tops that carry "
+                "the stalk, so there only the stalk's own two-body wear remains.",
+    parameter="three-body / two-body wear coefficient ratio", symbol="K_3/K", unit="-", scale=1.0, display_unit="",
+    kinds=("sliding",),
+    responses=("mass_loss_mg",),
+    prior=lambda s: (0.0, GRIT_K_RATIO_MAX),
+    grid=lambda s: (),
+    engine=lambda r, s: {},
+    post=lambda r, s: {"wear.third_body_K_ratio": float(r)},
+    run_kind=lambda kind: "sliding_grit" if kind == "sliding" else kind,
+    coordinate=lambda r, s: r,
+    # with grit the smooth stalk rests on grains (0 N on the steel): at K_3/K = 0 the model is not the
+    # grit-free base model, whose runs have no grains at all
+    neutral_coordinate=lambda s: None,
+    neutral_side="low",
+    # both wear volumes are linear in the load (three-body: Rabinowicz; two-body: Archard), so the bumped /
+    # smooth ratio is to first order load-independent (not simulated at another load)
+    scaling={"load_N": 0.0},
+    available=_grit_available,
+    switch_off="measure the smooth plate with grit-free (washed) stalks (its loss falls to the bumped "
+               "plate's two-body level if the grit explains the gap)",
+    how="run kind sliding_grit (grains of wear.grit_* on the flat plate, at the study's settings: one run per "
+        "condition), wear.third_body_K_ratio: K_3/K (post-processing of that run: the three-body volume is "
+        "linear in K_3)",
+    notes="the base model is not on this effect's curve (with grit the smooth stalk rests on the grains, at "
+          "K_3/K = 0 its wear is ~0, not Archard's), so the comparison with the base is not nested: the "
+          "likelihood-ratio p is indicative, BIC (one parameter more) decides. Prior [0, 30]: see "
+          "GRIT_K_RATIO_MAX. The grit runs use the study's wear.grit_* (coverage 2 %, 0.3 mm grains).",
+))
 
 def select_effects(names: list[str] | None) -> list[Effect]:
     """The named effects (all when None); unknown names are a StudyError naming the allowed ones."""

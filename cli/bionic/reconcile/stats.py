@@ -380,8 +380,9 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
 
 
 def separating_condition(a: Any, b: Any, conditions: pd.DataFrame, measured_responses: Sequence[str]) -> str:
-    """Which measurement would separate two effects: a response only one of them changes, or the
-    condition whose power laws differ most (direction: where the effects grow)."""
+    """Which measurement would separate two effects: a response only one of them changes, the
+    condition whose power laws differ most (direction: where the effects grow), or a measurement
+    that switches one of them off (its `switch_off` words)."""
     only_a = [r for r in a.responses if r not in b.responses and r not in measured_responses]
     only_b = [r for r in b.responses if r not in a.responses and r not in measured_responses]
     hints = []
@@ -407,4 +408,8 @@ def separating_condition(a: Any, b: Any, conditions: pd.DataFrame, measured_resp
         hints.append(f"measure {only_a[0]}: {a.name} changes it, {b.name} does not")
     elif only_b:
         hints.append(f"measure {only_b[0]}: {b.name} changes it, {a.name} does not")
+    for one, other in ((a, b), (b, a)):  # a measurement that switches one of them off
+        words = getattr(one, "switch_off", "")
+        if words and words != getattr(other, "switch_off", ""):
+            hints.append(f"{words}: it switches {one.name} off, not {other.name}")
     return "; ".join(hints) if hints else "no condition in the library's scaling laws separates them"

@@ -35,7 +35,7 @@ from bionic.reconcile.discrepancy import characterise
 from bionic.reconcile.scales import SCALES, Calibrator
 from bionic.reconcile.effects import LIBRARY, Effect, select_effects
 from bionic.reconcile.measured import MeasuredData, read_measured
-from bionic.reconcile.simulate import Simulator, predict_response, row_study
+from bionic.reconcile.simulate import Simulator, engine_study, predict_response, row_study, run_kind_of
 from bionic.files import atomic_write_text, write_csv, write_json
 from bionic.study import Study, study_to_yaml
 
@@ -183,44 +183,75 @@ def _uncertainty(data: MeasuredData) -> tuple[np.ndarray, bool]:
 
 
 def simulate_candidates(sim: Simulator, data: MeasuredData, rows: list[Study], options: ReconcileOptions,
-                        label: str = "reconcile: base model") -> tuple[np.ndarray, list[Path], dict[str, selection.CandidateModel], list[dict[str, str]], int]:
+                        label: str = "reconcile: base model", engine_rows: list[Study] | None = None,
+                        run_kind: Callable[[str], str] | None = None,
+                        ) -> tuple[np.ndarray, list[Path], dict[str, selection.CandidateModel], list[dict[str, str]], int]:
     """Base predictions of every observation and each applicable effect's model theta -> predictions
     (real runs: the base, then all grid runs of all effects in one batch so two engines stay busy).
-    Only the conditions of `data` are used: other measured values at the same conditions reuse it."""
+    Only the conditions of `data` are used: other measured values at the same conditions reuse it.
+    `rows`: the studies the predictions are evaluated with; `engine_rows`: the studies that are run
+    (default `rows`; without the post values of effects adopted before, so their runs are reused);
+    `run_kind`: measured kind -> run kind of the base (effects adopted before may switch it).  An
+    exact effect that switches the run kind gets one run of its kind per condition and is evaluated
+    exactly on those runs."""
     obs = data.observations
     n = data.n
     base = sim.session.study
     responses = list(obs["response"])
-    base_list, base_folders = sim.predict(data, rows, rows, label)
+    engine_rows = list(rows) if engine_rows is None else list(engine_rows)
+    kind_now = run_kind or (lambda kind: kind)
+    kinds = [str(obs.iloc[i]["kind"]) for i in range(n)]
+    base_list, base_folders = sim.predict(data, engine_rows, rows, label, kind_now)
     base_raw = np.array(base_list)
-    base_metrics = [sim.read(str(obs.iloc[i]["kind"]), base_folders[i]) for i in range(n)]
+    base_metrics = [sim.read(kind_now(kinds[i]), base_folders[i]) for i in range(n)]
     effects, skipped = applicable(select_effects(options.effects), base, data)
     jobs: list[tuple[str, Study]] = []
-    plan: dict[str, list[tuple[float, list[Study]]]] = {}
+    plan: dict[str, list[tuple[float | None, list[Study]]]] = {}
+
+    def kind_with(effect: Effect, kind: str) -> str:
+        return effect.run_kind(kind_now(kind))
+
     for effect in effects:
         plan[effect.name] = []
-        for theta in ([] if effect.exact else list(effect.grid(base))):
-            eng = [row.with_values(effect.engine(theta, row)) for row in rows]
+        if effect.exact:  # post-processing: no grid; its own runs only when it switches the run kind
+            switched = any(kind_with(effect, k) != kind_now(k) for k in kinds)
+            thetas: list[float | None] = [None] if switched else []
+        else:
+            thetas = list(effect.grid(base))
+        for theta in thetas:
+            eng = [engine_rows[i] if theta is None else engine_rows[i].with_values(effect.engine(theta, rows[i]))
+                   for i in range(n)]
             plan[effect.name].append((theta, eng))
-            jobs += [(str(obs.iloc[i]["kind"]), eng[i]) for i in range(n)]
+            jobs += [(kind_with(effect, kinds[i]), eng[i]) for i in range(n)]
     before_exec = sim.executed
     folders = sim.run(jobs, "reconcile: candidate effects") if jobs else []
     models: dict[str, selection.CandidateModel] = {}
     cursor = 0
     for effect in effects:
         grid, grid_pred, used = [], [], set()
+        own_metrics = None
         for theta, eng in plan[effect.name]:
             fl = folders[cursor:cursor + n]
             cursor += n
             used.update(fl)
-            values = [predict_response(responses[i], sim.read(str(obs.iloc[i]["kind"]), fl[i]),
-                                       effect.apply(rows[i], theta)) for i in range(n)]
+            metrics = [sim.read(kind_with(effect, kinds[i]), fl[i]) for i in range(n)]
+            if theta is None:  # the exact effect's own runs (another run kind)
+                own_metrics = metrics
+                continue
+            values = [predict_response(responses[i], metrics[i], effect.apply(rows[i], theta)) for i in range(n)]
             grid.append(float(theta))
             grid_pred.append(np.array(values))
-        model = _candidate_model(effect, data, rows, base_raw, base_metrics, grid, grid_pred)
+        model = _candidate_model(effect, data, rows, base_raw, own_metrics or base_metrics, grid, grid_pred)
         models[effect.name] = selection.CandidateModel(effect, model, _bounds(effect, base, rows),
                                                        len(used - set(base_folders)), grid)
     return base_raw, base_folders, models, skipped, sim.executed - before_exec
+
+
+def _engine_rows(session_study: Study, adopted: list[Any], data: MeasuredData, labels: list[str]) -> list[Study]:
+    """The studies the reconciled model's rows are run with: the adopted effects' engine values only
+    (post values and calibrated scales change how a run is read, not the run: it is reused)."""
+    study = engine_study(session_study, [(a.effect, a.theta) for a in adopted])
+    return [row_study(study, data.condition_values(i), labels[i]) for i in range(data.n)]
 
 
 def _forward_on_real_runs(sim: Simulator, data: MeasuredData, labels: list[str], y: np.ndarray, s: np.ndarray,
@@ -244,20 +275,24 @@ def _forward_on_real_runs(sim: Simulator, data: MeasuredData, labels: list[str],
     hats = {a.name: a.theta for a in adopted}                # where the real runs of later steps sit
     while True:
         rows_now = [row_study(study, data.condition_values(i), labels[i]) for i in range(n)]
+        eng_now = _engine_rows(sim.session.study, adopted, data, labels)
+        kind_now = run_kind_of([a.effect for a in adopted])
         remaining = [nm for nm in models if nm not in {a.name for a in adopted}
                      and not any(selection.conflict(LIBRARY[nm], a.effect) for a in adopted)]
         if steps[-1].decision.verdict != "effect" or len(adopted) >= options.max_effects or not remaining:
-            raw_now, _ = sim.predict(data, rows_now, rows_now, "reconcile: re-simulation with the effect")
+            raw_now, _ = sim.predict(data, eng_now, rows_now, "reconcile: re-simulation with the effect", kind_now)
             return selection.Selection(steps, adopted, predictions, np.array(raw_now)), np.array(raw_now)
         # the reconciled model's real runs first: when they close the gap, no further step is needed
-        raw_now = np.array(sim.predict(data, rows_now, rows_now, "reconcile: re-simulation with the effect")[0])
+        raw_now = np.array(sim.predict(data, eng_now, rows_now, "reconcile: re-simulation with the effect",
+                                       kind_now)[0])
         _, _, now_signif, _ = selection.model_gap(y, s, raw_now, responses, cond_frame, sigma_known, calibrate,
                                                   selection.free_parameters(adopted), options.alpha)
         if not now_signif["significant"]:
             return selection.Selection(steps, adopted, predictions, raw_now), raw_now
         step_options = dataclasses.replace(options, effects=remaining)
         raw_now, _, models_now, _, _ = simulate_candidates(sim, data, rows_now, step_options,
-                                                           label="reconcile: re-simulation with the effect")
+                                                           label="reconcile: re-simulation with the effect",
+                                                           engine_rows=eng_now, run_kind=kind_now)
         nxt = selection.select(y, s, sigma_known, responses, cond_frame, raw_now, models_now, calibrate,
                                options.alpha, options.bic_margin, options.collinear, 1, loo=False,
                                k_offset=selection.free_parameters(adopted))
@@ -435,6 +470,9 @@ def _reconciled_model(sim: Simulator, data: MeasuredData, labels: list[str], bas
     header = (f"# written by `bionic reconcile` from {base.name}: "
               f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
               + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
+              + "".join(f"# run kind: {k} rows are simulated as {a.effect.run_kind(k)} (`bionic simulate --kind "
+                        f"{a.effect.run_kind(k)}`)\n" for a in adopted for k in a.effect.kinds
+                        if a.effect.switches_kind(k))
               + "".join(f"# calibrated: {sc['words']}\n" for sc in (calibrate.describe(sel_cal, base, labels)
                                                                      if sel_cal is not None else [])))
     files["study"] = atomic_write_text(out_dir / STUDY_YAML, header + study_to_yaml(new_study))
@@ -442,7 +480,8 @@ def _reconciled_model(sim: Simulator, data: MeasuredData, labels: list[str], bas
         return new_study, resimulated, "re-simulation"
     if options.recheck:
         new_rows = [row_study(new_study, data.condition_values(i), labels[i]) for i in range(data.n)]
-        after_list, _ = sim.predict(data, new_rows, new_rows, "reconcile: re-simulation with the effect")
+        after_list, _ = sim.predict(data, _engine_rows(base, adopted, data, labels), new_rows,
+                                    "reconcile: re-simulation with the effect", run_kind_of([a.effect for a in adopted]))
         return new_study, np.array(after_list), "re-simulation"
     return new_study, chosen_sel.raw, "interpolation (--no-recheck)"
 
