@@ -1,45 +1,84 @@
-"""Partial hidden-effect check of the contact-data wear mechanisms (docs/wear-mechanisms.md):
-truth = a mechanism switched on in the 6-strand or 0.25 mm-slice runs of bench/wear_discretisation.py
-(bumped / smooth at D 2.975 / S 1.0, K calibrated on the smooth plate); model = the 3-strand,
-0.5 mm runs; prints the parameter that makes the model's ratio equal the truth's, and the null
-case (Archard truth).  Needs the runs of bench/wear_discretisation.py in the same workspace.
+"""Hidden-effect table of the wear mechanisms through `bionic reconcile` (docs/wear-mechanisms.md).
 
-    PYTHONPATH=$PWD/cli .venv/bin/python bench/wear_hidden_check.py --workspace /tmp/ws
+Per mechanism (pressure_power m, track_engagement lambda, third-body grit K_3/K) and the null
+(Archard): truth = the simulator with the mechanism on at another discretisation, seed and K than
+the model (default truth 6 strands, seed 7, K 3e-4; model the study's 3 strands, seed 0, K 1e-5),
+at four design points (smooth; bumped D 2.975 / S 1, D 2 / S 3, D 4 / S 2), plus seeded Gaussian
+noise (u given); the reconcile (all three wear effects) is told nothing.  Prints one markdown row
+per case: verdict, recovered parameter ± se, calibrated K, chi^2 before / after, separating
+measurement, engine runs.  The test tests/integration/test_reconcile_wear_hidden.py is the same on
+a 20 mm stalk; this script takes the stalk length and the discretisation as options.
+
+    PYTHONPATH=$PWD/cli .venv/bin/python bench/wear_hidden_check.py --workspace /tmp/ws [--stalk-length-mm 50]
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
-from scipy.optimize import brentq
-
+from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
-from bionic.metrics import mechanisms as mech
-from wear_discretisation import REFERENCE, case_folders, load_run  # bench/ is on sys.path
+from bionic.reconcile.synthetic import synthetic_measurements
+from bionic.reconcile.workflow import ReconcileOptions, reconcile
+from bionic.session import Session
+from bionic.study import load_study
 
-CASES = (("pressure_power", 0.5, 0.0, 1.0), ("pressure_power", 0.8, 0.0, 1.0),
-         ("track_engagement", 0.5e-3, 1e-6, 5e-3), ("track_engagement", 2e-3, 1e-6, 5e-3))
+CONDITIONS = [{"plate_kind": "smooth"},
+              {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0},
+              {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
+              {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0}]
+EFFECTS = ["wear_pressure_power", "wear_track_engagement", "wear_third_body_grit"]
+CASES = (("wear_pressure_power", 0.6), ("wear_track_engagement", 1.0), ("wear_third_body_grit", 6.0), (None, None))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workspace", type=Path, required=True)
+    parser.add_argument("--stalk-length-mm", type=float, default=20.0)
+    parser.add_argument("--strokes", type=int, default=2)
+    parser.add_argument("--truth-set", action="append", default=None,
+                        help="truth study overrides (default: stalk.strands=6, wear.archard_K=3e-4)")
+    parser.add_argument("--truth-seed", type=int, default=7)
+    parser.add_argument("--noise", type=float, default=0.03)
+    parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    folders = case_folders(args.workspace, EngineProfile.from_environment())
-    model = {plate: load_run(folders[(REFERENCE, plate)])[2] for plate in ("smooth", "bumped")}
-    for truth_name in ("6 strands, 0.5 mm", "3 strands, 0.25 mm"):
-        truth = {plate: load_run(folders[(truth_name, plate)])[2] for plate in ("smooth", "bumped")}
-        for name, true, lo, hi in CASES:
-            target = mech.calibrated_ratio(truth["smooth"], truth["bumped"], name, true)["ratio"]
-            gap = lambda v: mech.calibrated_ratio(model["smooth"], model["bumped"], name, v)["ratio"] - target  # noqa: E731
-            fitted = brentq(gap, lo, hi) if gap(lo) * gap(hi) < 0 else float("nan")
-            print(f"truth {truth_name}: {name} {true:g} (ratio {target:.3f}) -> fitted {fitted:.4g} "
-                  f"({(fitted / true - 1) * 100:+.1f} %)")
-        null = mech.calibrated_ratio(truth["smooth"], truth["bumped"], "archard", 1.0)["ratio"]
-        at_bound = mech.calibrated_ratio(model["smooth"], model["bumped"], "pressure_power", 1.0)["ratio"] < null
-        print(f"truth {truth_name}: Archard (ratio {null:.3f}) -> pressure_power needs m "
-              f"{'> 1: at its neutral bound' if at_bound else '< 1'}")
+    engine = EngineProfile.from_environment()
+    common = [f"sliding.stalk_length_mm={args.stalk_length_mm:g}", f"sliding.strokes={args.strokes}"]
+    truth_set = args.truth_set or ["stalk.strands=6", "wear.archard_K=3e-4"]
+
+    def session(overrides: list[str]) -> Session:
+        return Session(load_study(None, profile="quick", overrides=overrides), args.workspace, engine,
+                       LocalExecutor(engine, workers=args.workers, progress=False), progress=False)
+
+    truth, model = session(common + truth_set), session(common)
+    print(f"truth {', '.join(common + truth_set)}, seed {args.truth_seed}; model {', '.join(common)}, seed 0; "
+          f"noise {args.noise:g}")
+    print("| truth | value | verdict | recovered | K | chi^2 before -> after | separating | runs executed / wall |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k, (effect, theta) in enumerate(CASES):
+        started = time.time()
+        frame, clean = synthetic_measurements(truth, "sliding", "mass_loss_mg", CONDITIONS, effect, theta,
+                                              noise_rel=args.noise, rng_seed=20 + k, sim_seed=args.truth_seed)
+        path = args.workspace / f"hidden_{effect or 'null'}.csv"
+        frame.to_csv(path, index=False)
+        p = reconcile(model, path, ReconcileOptions(out_dir=args.workspace / f"out_{effect or 'null'}",
+                                                    effects=EFFECTS)).payload()
+        fits = {prm["effect"]: (prm["value"], prm["se"]) for prm in p["parameters"]}
+        if effect and effect not in fits and effect in p["candidates"]:
+            c = p["candidates"][effect]
+            fits[effect] = (c["theta"], c["theta_se"])
+        rec = "; ".join(f"{nm} {v:.3g} ± {se:.2g}" for nm, (v, se) in fits.items()) or "-"
+        (sc,) = p["scales"]
+        g0, g1 = p["gap_before"], p["gap_after"]
+        after = f"{g1['chi2']:.3g}" if g1 else "-"
+        sep = "; ".join(p["separating_conditions"].values()) or "-"
+        ratios = ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:])
+        print(f"| {effect or 'Archard (null)'} | {theta if theta is not None else '-'} (ratios {ratios}) | "
+              f"{p['verdict']} {p['effects']} | {rec} | {sc['value']:.3g} ± {sc['se']:.2g} | "
+              f"{g0['chi2']:.3g} (p {g0['p_value']:.2g}) -> {after} | {sep} | "
+              f"{p['engine_runs']['executed']} / {time.time() - started:.0f} s |", flush=True)
 
 
 if __name__ == "__main__":

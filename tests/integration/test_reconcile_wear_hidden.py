@@ -1,0 +1,143 @@
+"""Hidden-effect tests of the wear mechanisms through `bionic reconcile` (the CLI, real engine).
+
+Per mechanism the "measured" CSV is made here by the simulator with the mechanism switched on at
+another discretisation and placement seed than the model the reconcile uses (truth: 6 strands,
+seed 7, K = 3e-4; model: the study's 3 strands, seed 0, K = 1e-5), at four design points (smooth
+and three bumped plates differing in D and S), plus 3 % seeded Gaussian noise (u = 3 % given).
+The reconcile is told nothing about the truth: it must name the mechanism and recover its
+parameter; the null truth (Archard, same other discretisation and noise) must not be named.
+
+Cost: the truth runs (4 sliding + 4 sliding_grit at 6 strands) serve every case (the contact-data
+mechanisms are post-processing of the same runs); the model's runs (4 sliding + 4 sliding_grit)
+are shared by all reconciles through one workspace; the re-simulation of a post-processing
+effect reuses them (its parameter and the calibrated K only change how a run is read).  A short
+stalk (20 mm; 2 strokes of 4 mm, the quick profile) keeps it within a few minutes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from bionic.app import main
+from bionic.commands.envelope import flatten
+from bionic.engine.executors import LocalExecutor
+from bionic.reconcile.synthetic import synthetic_measurements
+from bionic.session import Session
+from bionic.study import load_study
+
+pytestmark = pytest.mark.engine
+
+SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1"]
+#: the truth's discretisation and scale: not the model's
+TRUTH = [*SHORT, "stalk.strands=6", "wear.archard_K=3e-4"]
+TRUTH_SEED = 7
+NOISE = 0.03
+CONDITIONS = [{"plate_kind": "smooth"},
+              {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0},
+              {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
+              {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0}]
+EFFECTS = "wear_pressure_power,wear_track_engagement,wear_third_body_grit"
+#: the hidden mechanisms: effect name, true parameter (the effect's own unit: m, lambda in mm, K_3/K)
+CASES = {"pressure_power": ("wear_pressure_power", 0.6), "track_engagement": ("wear_track_engagement", 1.0),
+         "third_body_grit": ("wear_third_body_grit", 6.0)}
+#: recovery tolerance: |theta - truth| < max(3 se, 15 % of the truth)
+REL_TOL = 0.15
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One workspace for the truth runs and every reconcile (runs cached between the tests);
+    BIONIC_WEAR_HIDDEN_WS names a persistent one (development: runs kept between sessions)."""
+    if os.environ.get("BIONIC_WEAR_HIDDEN_WS"):
+        folder = Path(os.environ["BIONIC_WEAR_HIDDEN_WS"])
+        folder.mkdir(parents=True, exist_ok=True)
+        return folder
+    return tmp_path_factory.mktemp("wear_hidden_ws")
+
+
+@pytest.fixture(scope="module")
+def truth_session(engine, workspace: Path) -> Session:
+    return Session(load_study(None, profile="quick", overrides=TRUTH), workspace, engine,
+                   LocalExecutor(engine, workers=2, progress=False), progress=False)
+
+
+def _measured(truth_session: Session, folder: Path, name: str, effect: str | None, theta: float | None,
+              rng_seed: int) -> tuple[Path, str]:
+    frame, clean = synthetic_measurements(truth_session, "sliding", "mass_loss_mg", CONDITIONS, effect, theta,
+                                          noise_rel=NOISE, rng_seed=rng_seed, sim_seed=TRUTH_SEED)
+    frame["id"] = ["smooth", "D2.975_S1", "D2_S3", "D4_S2"]
+    path = folder / f"{name}.csv"
+    frame.to_csv(path, index=False)
+    return path, (f"truth {effect or 'Archard'} {theta if theta is not None else ''}: clean "
+                  + ", ".join(f"{i} {v:.4g} mg" for i, v in zip(frame["id"], clean))
+                  + " (bumped / smooth " + ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:]) + ")")
+
+
+def _reconcile(capsys: pytest.CaptureFixture[str], workspace: Path, measured: tuple[Path, str], out: Path) -> dict:
+    measured, truth_words = measured
+    started = time.time()
+    code = main(["reconcile", "--measured", str(measured), "--profile", "quick", *sum((["--set", s] for s in SHORT), []),
+                 "--effects", EFFECTS, "--workspace", str(workspace), "--workers", "2", "--out", str(out), "--json"])
+    stdout, err = capsys.readouterr()
+    assert code == 0, err
+    p = flatten(json.loads(stdout))
+    g0, g1 = p["gap_before"], p["gap_after"]
+    (k,) = p["scales"]
+    cands = "; ".join(f"{nm} {c['theta']:.4g} ± {c['theta_se']:.2g} (dBIC {c['delta_bic_vs_base']:.3g})"
+                      for nm, c in p["candidates"].items())
+    print(f"\n[{measured.stem}] {truth_words}\n  verdict {p['verdict']}: {p['words']}\n"
+          f"  K = {k['value']:.4g} ± {k['se']:.2g}; before chi2 {g0['chi2']:.3g} (p {g0['p_value']:.2g}); after "
+          + (f"chi2 {g1['chi2']:.3g} (p {g1['p_value']:.2g})" if g1 else "-")
+          + f"\n  candidates: {cands}\n  separating: {p['separating_conditions']}\n"
+          f"  engine runs executed {p['engine_runs']['executed']}, reused {p['engine_runs']['reused_from_cache']}, "
+          f"wall {time.time() - started:.1f} s")
+    return p
+
+
+def _recovered(p: dict, effect: str, truth: float) -> tuple[float, float]:
+    """The truth mechanism's fitted parameter (adopted, or its candidate fit when tied) and se."""
+    adopted = [prm for prm in p["parameters"] if prm["effect"] == effect]
+    if adopted:
+        return adopted[0]["value"], adopted[0]["se"]
+    cand = p["candidates"][effect]
+    return cand["theta"], cand["theta_se"]
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_hidden_wear_mechanism_is_named(case: str, truth_session: Session, workspace: Path, tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    effect, truth = CASES[case]
+    measured = _measured(truth_session, tmp_path, f"hidden_{case}", effect, truth, rng_seed=21 + list(CASES).index(case))
+    p = _reconcile(capsys, workspace, measured, tmp_path / "out")
+    assert p["significance"]["significant"], "the hidden mechanism must make a significant gap"
+    if p["verdict"] == "ambiguous":  # the plates cannot tell the truth from another mechanism
+        assert effect in [p["best_candidate"], *p["tied"]], p["words"]
+        assert all(p["separating_conditions"].values()), p["separating_conditions"]
+    else:
+        # the truth is named first; "partly explained" when what is left is the model's own
+        # discretisation error (3 strands, seed 0 vs the truth's 6 strands, seed 7: ~5 % on a
+        # bumped / smooth ratio, docs/sliding.md), which the stated 3 % u does not contain
+        assert p["verdict"] in ("effect", "partly explained"), p["verdict_reasons"]
+        assert [prm["effect"] for prm in p["parameters"]][:1] == [effect], p["words"]
+        if p["verdict"] == "effect":
+            assert p["significance_after"]["significant"] is False
+        else:
+            assert p["gap_after"]["chi2"] < 0.1 * p["gap_before"]["chi2"], (p["gap_before"], p["gap_after"])
+    theta, se = _recovered(p, effect, truth)
+    assert math.isfinite(theta) and abs(theta - truth) < max(3 * se, REL_TOL * truth), (theta, se, truth)
+
+
+def test_null_wear_truth_is_not_named(truth_session: Session, workspace: Path, tmp_path: Path,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    """Archard truth at the other discretisation, seed and K, same noise: no mechanism named."""
+    measured = _measured(truth_session, tmp_path, "hidden_null", None, None, rng_seed=20)
+    p = _reconcile(capsys, workspace, measured, tmp_path / "out")
+    assert p["verdict"] in ("no missing effect", "unexplained"), p["words"]
+    assert p["effects"] == [] and p["effect"] is None
