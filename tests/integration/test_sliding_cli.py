@@ -35,6 +35,9 @@ def test_simulate_json_prints_headline_metrics_and_every_output(tmp_path: Path, 
 
     cad = stl_mesh.Mesh.from_file(payload["files"]["plate_cad.stl"])
     assert cad.is_closed(exact=True)
+    # ... written beside the run folders: a done run folder holds only what its run wrote
+    assert not Path(payload["files"]["plate_cad.stl"]).is_relative_to(folder)
+    assert not (folder / "plate_cad.stl").exists()
     # a second call is served from the cache and prints the same numbers (human output)
     assert main(args[:-1]) == 0
     out = capsys.readouterr().out

@@ -40,23 +40,25 @@ def simulate_command(
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
-    run_kind: Annotated[str, typer.Option("--kind", help="sliding | sliding_grit (third-body grit grains "
-                                      "between stalk and plate, wear.grit_*)")] = "sliding",
+    run_kind: Annotated[str, typer.Option("--kind", help="a run kind of the sliding test: sliding, sliding_grit "
+                                      "(third-body grit grains between stalk and plate, wear.grit_*), or any "
+                                      "other registered one")] = "sliding",
     json_: JsonOpt = False,
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
     from bionic.kinds.sliding import FILES
-    from bionic.workflows.sliding import GRIT_HEADLINE, HEADLINE, SLIDING_KINDS, output_files, simulate
+    from bionic.workflows.sliding import headline as kind_headline, output_files, simulate, sliding_kinds
 
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
-    if run_kind not in SLIDING_KINDS:
-        raise StudyError(f"--kind {run_kind!r}: allowed values are {', '.join(SLIDING_KINDS)}")
-    headline = HEADLINE + (GRIT_HEADLINE if run_kind == "sliding_grit" else ())
+    allowed = sliding_kinds()
+    if run_kind not in allowed:
+        raise StudyError(f"--kind {run_kind!r}: allowed values are {', '.join(allowed)}")
+    headline = kind_headline(run_kind)
     session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
     folder, metrics = simulate(session, plate_kind=plate, seed=seed, kind=run_kind)  # type: ignore[arg-type]
-    files = output_files(folder)
+    files = output_files(session, folder, run_kind)
     kind = plate or session.study.plate.kind
     payload = {
         "study": session.study.name, "plate": kind, "representation": session.study.plate.representation,

@@ -54,6 +54,11 @@ class RunKind:
     version: ClassVar[int] = 1
     #: folder of the template ("" = the package's templates/)
     template_dir: ClassVar[str] = ""
+    #: the experiment this kind simulates ("bending", "sliding"; "" = internal, e.g. the probe):
+    #: a command that runs one experiment offers every registered kind of it
+    experiment: ClassVar[str] = ""
+    #: metrics a command prints for this kind beside the experiment's common ones
+    headline: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self) -> None:
         self._memo: dict[Path, tuple[tuple, Parsed]] = {}

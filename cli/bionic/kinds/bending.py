@@ -238,6 +238,7 @@ class BendingKind(RunKind):
     name = "bending"
     template = "bending.lmp.j2"
     files = FILES
+    experiment = "bending"
 
     def spec(self, study: Study, seed: int = 0) -> RunSpec:
         return bending_spec(study, seed)

@@ -54,3 +54,8 @@ def names() -> list[str]:
 
     found = {info.name for info in pkgutil.iter_modules(package.__path__) if info.name not in _NOT_KINDS}
     return sorted(found | set(_KINDS))
+
+
+def of_experiment(experiment: str) -> list[str]:
+    """Names of every known kind that simulates `experiment` (imports the built-in kinds)."""
+    return [name for name in names() if get(name).experiment == experiment]

@@ -50,7 +50,7 @@ FILES = {
     "contacts_atoms": "contacts_atoms.dump", "finnie_vtk": "wear_finnie.vtk", "archard_deck": "archard_deck.txt",
     "timeseries_csv": "timeseries.csv", "contacts_csv": "contacts.csv", "spectrum_csv": "spectrum.csv",
     "wear_triangles_csv": "wear_triangles.csv", "wear_bodies_csv": "wear_bodies.csv",
-    "plate_cad_stl": "plate_cad.stl", "metrics": METRICS_FILE, "trajectory": "trajectory.dump",
+    "metrics": METRICS_FILE, "trajectory": "trajectory.dump",
 }
 DATA_FILE = FILES["data"]
 LOAD_PLATE_STL = FILES["load_plate_stl"]
@@ -66,7 +66,6 @@ CONTACTS_CSV = FILES["contacts_csv"]
 SPECTRUM_CSV = FILES["spectrum_csv"]
 WEAR_TRIANGLES_CSV = FILES["wear_triangles_csv"]
 WEAR_BODIES_CSV = FILES["wear_bodies_csv"]
-PLATE_CAD_STL = FILES["plate_cad_stl"]
 #: initial gap between the stalk's lowest point and the plate's highest point [m]
 START_GAP_M = 1.0e-6
 #: seeded replicate jitter of the stroke's start along y [m] (shift along x: +-a/2)
@@ -501,6 +500,7 @@ class SlidingKind(RunKind):
     name = "sliding"
     template = "sliding.lmp.j2"
     files = FILES
+    experiment = "sliding"
     #: 2: one contact-time definition on both plates, rigid baselines, wear-mechanism columns
     version = 2
 

@@ -158,6 +158,8 @@ class SlidingGritKind(SlidingKind):
     template = "sliding_grit.lmp.j2"
     files = GRIT_FILES
     version = 1
+    headline = ("grit_grains", "grit_load_mean_N", "grit_engaged_fraction", "wear_third_body_mass_loss_mg",
+                "wear_grit_total_mass_loss_mg")
 
     def spec(self, study: Study, seed: int = 0) -> RunSpec:
         return sliding_grit_spec(study, seed)
