@@ -8,6 +8,7 @@ seed 0 and the parameter that gives -64 % on each seed: mean, standard deviation
 relative spread (max - min) / mean, flagged like the discretisation table (> 10 %).
 
     PYTHONPATH=$PWD/cli nice -n 10 .venv/bin/python bench/wear_seeds.py --workspace /tmp/ws --seeds 0 1 2 3
+    ... --seeds 0 --set sliding.strokes=8        # the steady window four times longer (7 -> 31 mm)
 """
 
 from __future__ import annotations
@@ -28,12 +29,15 @@ from bionic.study import load_study
 from wear_discretisation import FLAG, OPTIMUM, TABLE_PARAMETERS, load_run, paper_parameter
 
 
-def seed_folders(workspace: Path, profile: EngineProfile, seeds: list[int]) -> dict[tuple[int, str], Path]:
-    """Prepared run folders {(seed, plate): folder}, cached by their hash."""
+def seed_folders(workspace: Path, profile: EngineProfile, seeds: list[int],
+                 overrides: list[str] | None = None) -> dict[tuple[int, str], Path]:
+    """Prepared run folders {(seed, plate): folder}, cached by their hash (`overrides`: study
+    values on top, e.g. sliding.strokes=8 for a four times longer steady window)."""
     folders = {}
     for seed in seeds:
         for plate in ("smooth", "bumped"):
-            study = load_study(None, profile="quick", overrides=[f"plate.kind={plate}", *OPTIMUM])
+            study = load_study(None, profile="quick",
+                               overrides=[f"plate.kind={plate}", *OPTIMUM, *(overrides or [])])
             folders[(seed, plate)] = prepare_run(sliding_spec(study, seed), workspace, "wear-seeds", profile)
     return folders
 
@@ -64,9 +68,11 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3])
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        help="study value on top of the quick profile, e.g. sliding.strokes=8 (repeatable)")
     args = parser.parse_args()
     profile = EngineProfile.from_environment()
-    folders = seed_folders(args.workspace, profile, args.seeds)
+    folders = seed_folders(args.workspace, profile, args.seeds, args.overrides)
     raise_for_failures(LocalExecutor(profile, workers=args.workers, timeout_s=7200, progress=True).run(list(folders.values())))
     table = seed_table(folders, args.seeds)
     with pd.option_context("display.width", 200, "display.float_format", "{:.4g}".format):
