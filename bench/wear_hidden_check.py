@@ -2,12 +2,12 @@
 
 Per mechanism (pressure_power m, track_engagement lambda, third-body grit K_3/K) and the null
 (Archard): truth = the simulator with the mechanism on at another discretisation, seed and K than
-the model (default truth 6 strands, seed 7, K 3e-4; model the study's 3 strands, seed 0, K 1e-5),
+the model (default truth 0.25 mm slices, seed 7, K 3e-4; model the study's 0.5 mm, seed 0, K 1e-5),
 at four design points (smooth; bumped D 2.975 / S 1, D 2 / S 3, D 4 / S 2), plus seeded Gaussian
 noise (u given); the reconcile (all three wear effects) is told nothing.  Prints one markdown row
 per case: verdict, recovered parameter ± se, calibrated K, chi^2 before / after, separating
-measurement, engine runs.  The test tests/integration/test_reconcile_wear_hidden.py is the same on
-a 20 mm stalk; this script takes the stalk length and the discretisation as options.
+measurement, engine runs.  The defaults are the test's (tests/integration/test_reconcile_wear_hidden.py:
+20 mm stalk, one stroke); this script takes the stalk length, strokes and truth as options.
 
     PYTHONPATH=$PWD/cli .venv/bin/python bench/wear_hidden_check.py --workspace /tmp/ws [--stalk-length-mm 50]
 """
@@ -37,16 +37,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workspace", type=Path, required=True)
     parser.add_argument("--stalk-length-mm", type=float, default=20.0)
-    parser.add_argument("--strokes", type=int, default=2)
+    parser.add_argument("--strokes", type=int, default=1)
     parser.add_argument("--truth-set", action="append", default=None,
-                        help="truth study overrides (default: stalk.strands=6, wear.archard_K=3e-4)")
+                        help="truth study overrides (default: sliding.slice_spacing_mm=0.25, wear.archard_K=3e-4)")
     parser.add_argument("--truth-seed", type=int, default=7)
     parser.add_argument("--noise", type=float, default=0.03)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     engine = EngineProfile.from_environment()
     common = [f"sliding.stalk_length_mm={args.stalk_length_mm:g}", f"sliding.strokes={args.strokes}"]
-    truth_set = args.truth_set or ["stalk.strands=6", "wear.archard_K=3e-4"]
+    truth_set = args.truth_set or ["sliding.slice_spacing_mm=0.25", "wear.archard_K=3e-4"]
 
     def session(overrides: list[str]) -> Session:
         return Session(load_study(None, profile="quick", overrides=overrides), args.workspace, engine,

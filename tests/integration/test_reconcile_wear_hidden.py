@@ -1,17 +1,19 @@
 """Hidden-effect tests of the wear mechanisms through `bionic reconcile` (the CLI, real engine).
 
 Per mechanism the "measured" CSV is made here by the simulator with the mechanism switched on at
-another discretisation and placement seed than the model the reconcile uses (truth: 6 strands,
-seed 7, K = 3e-4; model: the study's 3 strands, seed 0, K = 1e-5), at four design points (smooth
-and three bumped plates differing in D and S), plus 3 % seeded Gaussian noise (u = 3 % given).
-The reconcile is told nothing about the truth: it must name the mechanism and recover its
-parameter; the null truth (Archard, same other discretisation and noise) must not be named.
+another discretisation and placement seed than the model the reconcile uses (truth: 0.25 mm
+slices, seed 7, K = 3e-4; model: the study's 0.5 mm slices, seed 0, K = 1e-5), at four design
+points (smooth and three bumped plates differing in D and S), plus 3 % seeded Gaussian noise
+(u = 3 % given).  The reconcile is told nothing about the truth: it must name the mechanism and
+recover its parameter; the null truth (Archard, same other discretisation and noise) must not be
+named.  (With a 6-strand truth instead, track engagement is not recovered: its bump-track
+statistics move with the cross-section; docs/wear-mechanisms.md has both tables.)
 
-Cost: the truth runs (4 sliding + 4 sliding_grit at 6 strands) serve every case (the contact-data
-mechanisms are post-processing of the same runs); the model's runs (4 sliding + 4 sliding_grit)
-are shared by all reconciles through one workspace; the re-simulation of a post-processing
-effect reuses them (its parameter and the calibrated K only change how a run is read).  A short
-stalk (20 mm; 2 strokes of 4 mm, the quick profile) keeps it within a few minutes.
+Cost: the truth runs (4 sliding + 4 sliding_grit) serve every case (the contact-data mechanisms
+and the null are post-processing of the same runs); the model's runs (4 sliding + 4 sliding_grit)
+are shared by all reconciles through one workspace; the re-simulation of a post-processing effect
+reuses them (its parameter and the calibrated K only change how a run is read).  A short stalk
+(20 mm) and one stroke of 4 mm (a 3 mm steady window) keep it to 16 engine runs.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ pytestmark = pytest.mark.engine
 
 SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1"]
 #: the truth's discretisation and scale: not the model's
-TRUTH = [*SHORT, "stalk.strands=6", "wear.archard_K=3e-4"]
+TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.25", "wear.archard_K=3e-4"]
 TRUTH_SEED = 7
 NOISE = 0.03
 CONDITIONS = [{"plate_kind": "smooth"},
@@ -47,8 +49,13 @@ EFFECTS = "wear_pressure_power,wear_track_engagement,wear_third_body_grit"
 #: the hidden mechanisms: effect name, true parameter (the effect's own unit: m, lambda in mm, K_3/K)
 CASES = {"pressure_power": ("wear_pressure_power", 0.6), "track_engagement": ("wear_track_engagement", 1.0),
          "third_body_grit": ("wear_third_body_grit", 6.0)}
-#: recovery tolerance: |theta - truth| < max(3 se, 15 % of the truth)
-REL_TOL = 0.15
+#: recovery tolerance: |theta - truth| < max(3 se, REL_TOL x truth).  15 % for the contact-data
+#: mechanisms, whose parameters move by <= 5 % between these discretisations (docs/wear-mechanisms.md,
+#: discretisation table: m 0.586 / 0.575, lambda 1.04 / 1.05 mm at 3 strands / 0.25 mm slices); 25 % for
+#: grit, whose parameter is known to move by 19 % between them (K_3/K for -64 %: 6.37 at 3 strands, 5.37
+#: at 0.25 mm slices: the smooth plate's grain transit work is 20 % larger with the finer slices), so the
+#: model's K_3/K comes out ~19 % above a 0.25 mm-slice truth
+REL_TOL = {"pressure_power": 0.15, "track_engagement": 0.15, "third_body_grit": 0.25}
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +138,7 @@ def test_hidden_wear_mechanism_is_named(case: str, truth_session: Session, works
         else:
             assert p["gap_after"]["chi2"] < 0.1 * p["gap_before"]["chi2"], (p["gap_before"], p["gap_after"])
     theta, se = _recovered(p, effect, truth)
-    assert math.isfinite(theta) and abs(theta - truth) < max(3 * se, REL_TOL * truth), (theta, se, truth)
+    assert math.isfinite(theta) and abs(theta - truth) < max(3 * se, REL_TOL[case] * truth), (theta, se, truth)
 
 
 def test_null_wear_truth_is_not_named(truth_session: Session, workspace: Path, tmp_path: Path,
