@@ -38,7 +38,8 @@ pytestmark = pytest.mark.engine
 
 SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1"]
 #: the truth's discretisation and scale: not the model's
-TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.25", "wear.archard_K=3e-4"]
+TRUTH_K = 3e-4
+TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.25", f"wear.archard_K={TRUTH_K:g}"]
 TRUTH_SEED = 7
 NOISE = 0.03
 CONDITIONS = [{"plate_kind": "smooth"},
@@ -135,6 +136,10 @@ def test_hidden_wear_mechanism_is_named(case: str, truth_session: Session, works
         assert [prm["effect"] for prm in p["parameters"]][:1] == [effect], p["words"]
         if p["verdict"] == "effect":
             assert p["significance_after"]["significant"] is False
+            # the reconciled model's K (the mechanism's own wear coefficient) is the truth's, within
+            # max(3 se, 15 %): it is calibrated on the smooth row (3 % noise)
+            (k,) = p["scales_reconciled"]
+            assert abs(k["value"] - TRUTH_K) < max(3 * k["se"], 0.15 * TRUTH_K), k["words"]
         else:
             assert p["gap_after"]["chi2"] < 0.1 * p["gap_before"]["chi2"], (p["gap_before"], p["gap_after"])
     theta, se = _recovered(p, effect, truth)
