@@ -53,6 +53,14 @@ def response_of(d_mm: float, s_mm: float) -> float:
     return 0.2 + 0.03 * (d_mm - 3.2) ** 2 + 0.02 * (s_mm - 1.0) + 0.005 * (s_mm - 1.0) ** 2
 
 
+def wear_of(d_mm: float, s_mm: float) -> float:
+    """A synthetic wear response [mg] with its minimum at another corner (D 2, S 3) than the force's."""
+    return 40.0 + 5.0 * (d_mm - 2.0) - 3.0 * (s_mm - 1.0) + 0.25 * (s_mm - 1.0) ** 2
+
+
+WEAR_SMOOTH_MG = 130.0  # the synthetic smooth plate's wear response
+
+
 def fake_run(study, folder: Path, seed: int, response: float | None) -> dict[str, float]:
     """A done sliding run folder: the real inputs (sliding_spec) and synthetic engine results."""
     spec = sl_flow.sliding_spec(study, seed)
@@ -114,6 +122,8 @@ def fake_run(study, folder: Path, seed: int, response: float | None) -> dict[str
     }
     if response is not None:
         metrics[study.design.response] = response
+    metrics[study.design.wear_response] = (WEAR_SMOOTH_MG if smooth else
+                                           wear_of(study.plate.bump_diameter_mm, study.plate.bump_spacing_mm))
     sl_flow.KIND.store(folder, metrics)  # metrics.json current for this done.json
     return metrics
 
@@ -157,6 +167,7 @@ def make_calibration(study_dir: Path) -> None:
 def make_optimum(study, study_dir: Path) -> dict:
     session = SimpleNamespace(study=study, study_dir=study_dir)
     report = opt_flow.analyze(opt_flow.study_request(session), study_dir)
+    opt_flow.wear_analysis(session)  # the wear response into responses/<name>/ (no confirmation: no engine)
     return report.optimum_payload()
 
 
@@ -202,12 +213,13 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
     r = full_study.report
     status = {s.key: s.status for s in r.sections}
     assert status == {"paper": "done", "calibration": "done", "sliding": "done", "response_surface": "done",
-                      "optimum": "done", "wear": "done", "hertz": "done", "reconcile": "missing", "definitions": "done"}
+                      "optimum": "done", "plates": "partial", "wear": "done", "hertz": "done", "reconcile": "missing",
+                      "definitions": "done"}  # plates: no confirmation runs without the engine
     assert r.html == full_study.dir / REPORT_DIR / "report.html"
     pngs = sorted(p.name for p in r.report_dir.glob("*.png"))
     assert pngs == sorted(["calibration_force_deflection.png", "calibration_surface.png", "sliding_time_series.png",
                            "sliding_spectrum.png", "response_surface.png", "predicted_vs_actual.png", "residuals.png",
-                           "optimum.png", "wear_bars.png", "wear_map.png",
+                           "optimum.png", "which_plate.png", "wear_bars.png", "wear_map.png",
                            "bump_wear_bumped.png", "hertz.png"])
     for png in r.report_dir.glob("*.png"):
         image = imread(png)
@@ -215,8 +227,8 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
     page = parse(r.html)
     assert len(page.images) == len(pngs)  # every figure is embedded, nothing else is an image
     assert all(u.startswith(("data:", "#")) for u in page.urls)  # self-contained: no external reference
-    assert page.sections == ["paper", "calibration", "sliding", "response_surface", "optimum", "wear", "hertz",
-                             "reconcile", "definitions"]
+    assert page.sections == ["paper", "calibration", "sliding", "response_surface", "optimum", "plates", "wear",
+                             "hertz", "reconcile", "definitions"]
     text = r.html.read_text()
     assert "Not run yet (optional): compare with measurements. Produce with bionic reconcile s.yaml --workspace ws" in text
     assert set(r.payload()["files"]) >= {"html", "wear.csv", "paper_vs_simulation.csv", "plate_wear_bumped.vtk"}
@@ -516,7 +528,7 @@ def test_source_names_are_the_producers_files(full_study) -> None:
     are absent here."""
     from bionic.workflows.report import SOURCES
 
-    absent = {"calibration_failed.json", "confirmation.csv"}
+    absent = {"calibration_failed.json", "confirmation.csv", "responses/*/confirmation.csv"}
     for key, names in SOURCES.items():
         for name in names:
             if key == "reconcile" or name in absent:

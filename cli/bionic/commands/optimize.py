@@ -42,7 +42,9 @@ def optimize(
     target: Annotated[Optional[float], typer.Option("--target", help="target value for --goal target")] = None,
     backward: Annotated[bool, typer.Option("--backward", help="backward elimination of insignificant terms")] = False,
     alpha_out: Annotated[float, typer.Option("--alpha-out", help="p-value above which --backward drops a term")] = 0.1,
-    out: Annotated[Optional[Path], typer.Option("--out", help="output folder (default: the study's folder)")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="output folder (default: the study's folder for "
+                                                              "the design response, <study>/responses/<name>/ "
+                                                              "for another single response)")] = None,
     confirm: Annotated[int, typer.Option("--confirm", help="run N confirmation simulations at the optimum")] = 0,
     allow_flat: Annotated[bool, typer.Option("--allow-flat", help="optimise a flat response (spread within its "
                                                                    "replicate scatter or below 1 % of its mean)")] = False,
@@ -74,7 +76,7 @@ def optimize(
         request = flow.study_request(session, responses or None, goals, data_path=data, **options)
         if range_:
             request.ranges = {**(request.ranges or {}), **(flow.parse_ranges(range_) or {})}
-        out_dir = out or session.study_dir
+        out_dir = out or flow.study_out_dir(session, request.responses)
     out_dir = Path(out_dir)
     report = flow.analyze(request, out_dir)
     if confirm:

@@ -33,13 +33,14 @@ def study(
     confirm: Annotated[int, typer.Option("--confirm", help="confirmation runs at the optimum")] = 2,
     only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STEP",
                                                       help="run only this step (repeatable): calibrate, doe, "
-                                                           "optimize, hertz, report")] = None,
+                                                           "optimize, optimize_wear, hertz, report")] = None,
     workers: WorkersOpt = 0,
     force: ForceOpt = False,
     liggghts: LiggghtsOpt = None,
     json_: JsonOpt = False,
 ) -> None:
-    """calibrate -> doe -> optimize (+confirm) -> hertz -> report; up-to-date steps are skipped."""
+    """calibrate -> doe -> optimize (+confirm) -> optimize_wear (+confirm) -> hertz -> report; up-to-date steps
+    are skipped."""
     from bionic.workflows.study import plan_steps, run_study
 
     names = [name for name, _, _ in plan_steps(confirm)]

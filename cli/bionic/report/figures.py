@@ -16,6 +16,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
+from matplotlib.patches import Patch
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 from scipy.signal import get_window
@@ -632,6 +633,79 @@ def plot_optimum_ramps(ramps: Sequence[Ramp], path: Path, desirability: float | 
 
 # --- Hertz: Fig. 7 ------------------------------------------------------------------------------
 
+
+
+#: colours of the three plates of "Which plate" (Okabe-Ito: smooth blue as elsewhere)
+PLATE_COLORS = {"smooth": OKABE_ITO[0], "force-optimal": OKABE_ITO[1], "wear-optimal": OKABE_ITO[2]}
+
+
+def plates_figure(table: pd.DataFrame, runs: pd.DataFrame | None = None, *, columns: Mapping[str, str],
+                  labels_by_role: Mapping[str, str], factor_columns: Sequence[str] = (), title: str = "") -> Figure:
+    """The smooth, the force-optimal and the wear-optimal plate side by side: (a) the design
+    (force) response, (b) the wear response. Bar = mean of the runs at the plate (confirmation
+    runs; smooth: its baseline run), dots = the single runs, diamond with whiskers = the surface's
+    prediction with its 95 % prediction interval of one run, text = change vs smooth (%) of the
+    runs (of the prediction if the plate has no confirmation run, bar hatched).
+
+    `table`: plates.which_plate_table's; `columns`: its columns_for(); `labels_by_role`: axis
+    labels with units for "force" and "wear"."""
+    _require(table, ("plate", *columns.values()), "which-plate figure")
+    fig, axes = _new(1, 2, size=(9.0, 4.4))
+    plates = list(table["plate"])
+    xs = np.arange(len(plates))
+    ticks = []
+    for _, row in table.iterrows():
+        values = [f"{c.split('_')[0]} {float(row[c]):.3g}" for c in factor_columns if np.isfinite(float(row[c]))]
+        ticks.append(str(row["plate"]) + ("\n" + ", ".join(values) + " mm" if values else ""))
+    for ax, role in zip(axes[0], ("force", "wear")):
+        confirmed = table[columns[f"{role}_confirmed"]].astype(float).to_numpy()
+        predicted = table[columns[f"{role}_predicted"]].astype(float).to_numpy()
+        low = table[columns[f"{role}_low"]].astype(float).to_numpy()
+        high = table[columns[f"{role}_high"]].astype(float).to_numpy()
+        shown = np.where(np.isfinite(confirmed), confirmed, predicted)
+        change = np.where(np.isfinite(confirmed), table[columns[f"{role}_change_confirmed"]].astype(float),
+                          table[columns[f"{role}_change_predicted"]].astype(float))
+        colors = [PLATE_COLORS.get(p, OKABE_ITO[(i + 3) % len(OKABE_ITO)]) for i, p in enumerate(plates)]
+        bars = ax.bar(xs, np.nan_to_num(shown), width=0.55, color=colors, alpha=0.85, edgecolor="black",
+                      linewidth=0.6)
+        for bar, ok in zip(bars, np.isfinite(confirmed)):
+            if not ok:
+                bar.set_hatch("//")
+                bar.set_alpha(0.45)
+        tops = np.nan_to_num(shown).copy()
+        if runs is not None and len(runs):
+            mine = runs[runs["role"] == role]
+            for i, plate in enumerate(plates):
+                values = mine.loc[mine["plate"] == plate, "value"].to_numpy(dtype=float)
+                if len(values):
+                    ax.plot(np.full(len(values), xs[i] - 0.1), values, "o", color="black", markersize=3.5,
+                            label="single runs" if i == 0 else None, zorder=3)
+                    tops[i] = max(tops[i], float(np.nanmax(values)))
+        ok = np.isfinite(predicted)
+        if ok.any():
+            err = np.vstack([predicted - low, high - predicted])[:, ok]
+            ax.errorbar(xs[ok] + 0.12, predicted[ok], yerr=np.nan_to_num(err), fmt="D", color="black",
+                        markerfacecolor="white", markersize=5, capsize=3, linewidth=0.9,
+                        label="predicted, 95 % PI", zorder=4)
+            tops = np.where(ok & np.isfinite(high), np.fmax(tops, high), tops)
+        for i, (c, p) in enumerate(zip(change, plates)):
+            if np.isfinite(c) and p != "smooth":
+                ax.annotate(f"{c:+.0f} %", (xs[i], tops[i]), xytext=(0, 4), textcoords="offset points",
+                            ha="center", va="bottom", fontsize=8)
+        handles, names = ax.get_legend_handles_labels()
+        handles.insert(0, Patch(facecolor="#d9d9d9", edgecolor="black", linewidth=0.6))
+        names.insert(0, "mean of the runs")
+        ax.set_xticks(xs, ticks, fontsize=8)
+        ax.set_ylabel(labels_by_role[role])
+        ax.set_ylim(bottom=0)
+        ax.margins(y=0.15)
+        ax.legend(handles, names, fontsize=7, frameon=False, loc="upper right")
+    axes[0, 0].set_title("Design (force) response", fontsize=10)
+    axes[0, 1].set_title("Wear response", fontsize=10)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    panel_letters(axes[0])
+    return fig
 
 
 def _log_axis_125(axis: Any) -> None:

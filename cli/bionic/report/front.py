@@ -15,6 +15,7 @@ from typing import Any
 import pandas as pd
 
 from bionic.report import labels
+from bionic.report.plates import Mechanism, columns_for
 from bionic.report.sources import RunChoice
 from bionic.study import Study
 
@@ -90,7 +91,8 @@ def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CAN
 
 def build_front(study: Study, *, study_file: str | None, engine: str | None, choice: RunChoice | None,
                 calibration: dict[str, Any] | None, optimum: dict[str, Any] | None,
-                results: pd.DataFrame | None, hertz: dict[str, Any] | None) -> FrontPage:
+                results: pd.DataFrame | None, hertz: dict[str, Any] | None,
+                plates: pd.DataFrame | None = None, mechanism: Mechanism | None = None) -> FrontPage:
     """The front page of one study folder's report."""
     page = FrontPage(title=f"{study.name}: {study.description}")
     sl, plate = study.sliding, study.plate
@@ -105,7 +107,9 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                     f"{sl.stroke_mm:g} mm"),
         ("Plate", f"{plate.kind}; bumps {plate.representation}, spacing as {plate.spacing_mode}"),
         ("Design", f"{study.design.kind} ({study.design.ccd_variant}) over {factors}; response "
-                   f"{labels.label(study.design.response)}, goal {study.design.goal}"),
+                   f"{labels.label(study.design.response)}, goal {study.design.goal}; wear response "
+                   + (f"{labels.label(study.design.wear_response)}, goal min" if study.design.wear_response != "none"
+                      else "none (off)")),
         ("Wear model", f"Archard K = {study.wear.archard_K:g}, H = {study.wear.hardness_Pa / 1e9:.3g} GPa, "
                        f"scaled to {study.wear.test_duration_h:g} h"),
         ("Engine", engine or "unknown (no finished run found)"),
@@ -166,6 +170,8 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
         f.append(("Optimum", f"{labels.describe(response)} {optimum.get('goal')} at {x}: "
                              f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
                              f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)", "; ".join(caveat)))
+    if plates is not None and mechanism is not None and optimum:
+        f.append(which_plate_finding(plates, str(optimum.get("response")), mechanism))
     if choice and choice.smooth and choice.bumped:
         a, b = choice.smooth.metrics, choice.bumped.metrics
         f.append(("Wear", f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
@@ -181,6 +187,32 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                   "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
                   "(docs/hertz.md)"))
     return page
+
+
+def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism) -> tuple[str, str, str]:
+    """The front page's "Which plate" line: each optimum's factors and both changes vs smooth
+    (of its confirmation runs, else predicted), with the mechanism's caveat."""
+    cols = columns_for(force, mechanism.column)
+    factor_cols = [c for c in plates.columns if c not in cols.values() and c not in ("plate", "confirmation_runs",
+                                                                                      "on_edge")]
+    parts, edges = [], []
+    for _, row in plates[plates["plate"] != "smooth"].iterrows():
+        where = ", ".join(f"{c.split('_')[0]} {_g(row[c], 3)}" for c in factor_cols)
+        changes = []
+        for role, what in (("force", labels.describe(force).lower()), ("wear", "wear")):
+            confirmed = _number(row[cols[f"{role}_change_confirmed"]])
+            value = confirmed if math.isfinite(confirmed) else _number(row[cols[f"{role}_change_predicted"]])
+            basis = "" if math.isfinite(confirmed) else " predicted"
+            changes.append(f"{what} {value:+.0f} %{basis}" if math.isfinite(value) else f"{what} ?")
+        runs = int(_number(row["confirmation_runs"])) if math.isfinite(_number(row["confirmation_runs"])) else 0
+        parts.append(f"{row['plate']} at {where} mm: " + ", ".join(changes)
+                     + (f" ({runs} confirmation run{'s' if runs != 1 else ''})" if runs else " (not confirmed)"))
+        if str(row["on_edge"]).startswith("yes"):
+            edges.append(str(row["plate"]))
+    caveat = (f"wear = {mechanism.describe()} ({'FLAGGED: not converged over the discretisation' if mechanism.flagged else 'converged over the discretisation'}); "
+              "under plain Archard the ratio is ~1, so the wear-optimal plate is that mechanism's prediction"
+              + (f"; on the edge of the design region: {', '.join(edges)}" if edges else ""))
+    return ("Which plate", "; ".join(parts) + " vs the smooth plate", caveat)
 
 
 def _number(value: object) -> float:

@@ -81,6 +81,23 @@ LABELS: dict[str, tuple[str, str | None]] = {
     "y_mm": ("y", "mm"),
 }
 
+# "Which plate" table (bionic.report.plates): the two responses' columns, for the units they can carry
+_ROLES = {"force": "Force response", "wear": "Wear response"}
+for _role, _what in _ROLES.items():
+    for _suffix, _unit in (("_N", "N"), ("_mg", "mg"), ("", "")):
+        LABELS[f"{_role}_predicted{_suffix}"] = (f"{_what}, predicted", _unit)
+        LABELS[f"{_role}_interval_low{_suffix}"] = (f"{_what}, 95 % PI low", _unit)
+        LABELS[f"{_role}_interval_high{_suffix}"] = (f"{_what}, 95 % PI high", _unit)
+        LABELS[f"{_role}_confirmed{_suffix}"] = (f"{_what}, confirmation runs' mean (smooth: its run)", _unit)
+    LABELS[f"{_role}_change_predicted_percent"] = (f"{_what}, predicted change vs smooth", "%")
+    LABELS[f"{_role}_change_confirmed_percent"] = (f"{_what}, confirmed change vs smooth", "%")
+LABELS.update({"D_mm": ("Bump diameter D", "mm"), "S_mm": ("Bump spacing S", "mm"),
+               "confirmation_runs": ("Confirmation runs", ""), "on_edge": ("On the edge of the design region", None),
+               "plate": ("Plate", None), "role": ("Response", None), "value": ("Value", None),
+               "wear_pressure_power_mass_loss_mg": ("Mass loss, pressure power law (study's m)", "mg"),
+               "wear_pressure_power_run_in_mass_loss_mg": ("Mass loss, pressure power law with run-in", "mg"),
+               "wear_track_engagement_mass_loss_mg": ("Mass loss, track engagement (study's lambda)", "mg")})
+
 _UNIT_SUFFIX = (("_N_per_m3", "N/m³"), ("_N_m2", "N m²"), ("_m_per_s", "m/s"), ("_N_m", "N m"), ("_m3", "m³"),
                 ("_mm3", "mm³"), ("_mm2", "mm²"), ("_MPa", "MPa"), ("_GPa", "GPa"), ("_Pa", "Pa"), ("_Hz", "Hz"),
                 ("_mm", "mm"), ("_mg", "mg"), ("_um", "µm"), ("_m", "m"), ("_s", "s"), ("_h", "h"), ("_N", "N"),
@@ -98,10 +115,18 @@ def unit(name: str) -> str:
     return ""
 
 
+#: the wear mechanisms' response-curve columns (metrics.mechanisms.curve_column)
+_CURVES = ((re.compile(r"^wear_pressure_power_m([0-9p]+)_mass_loss_mg$"), "Mass loss, pressure power law m = {}"),
+           (re.compile(r"^wear_track_engagement_l([0-9p]+)_mass_loss_mg$"), "Mass loss, track engagement lambda = {} mm"))
+
+
 def describe(name: str) -> str:
     """What the variable is, without its unit."""
     if name in LABELS:
         return LABELS[name][0]
+    for pattern, text in _CURVES:
+        if match := pattern.match(name):
+            return text.format(match.group(1).replace("p", "."))
     stem = name
     for suffix, _ in _UNIT_SUFFIX:
         if stem.endswith(suffix):

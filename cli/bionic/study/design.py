@@ -9,6 +9,23 @@ from pydantic import model_validator
 from bionic.study.base import Identifier, Section, field
 
 
+#: the wear mechanisms' response curves a sliding run stores (metrics.mechanisms.curve_columns;
+#: the same grids, kept here so the schema does not import the metrics; a unit test checks they agree)
+_PRESSURE_EXPONENT_TOKENS = ("0", "0p1", "0p2", "0p3", "0p4", "0p5", "0p6", "0p7", "0p8", "0p9", "1")
+_ENGAGEMENT_LENGTH_TOKENS = ("0", "0p03", "0p1", "0p3", "0p5", "1", "2", "3", "5")
+#: mass-loss columns at the study's own mechanism parameters (need wear.mechanisms to name them)
+STUDY_MECHANISM_COLUMNS = ("wear_pressure_power_mass_loss_mg", "wear_pressure_power_run_in_mass_loss_mg",
+                           "wear_track_engagement_mass_loss_mg")
+#: design.wear_response: a wear column of the design's results table, or "none"
+WEAR_RESPONSES = ("none", "mass_loss_mg",
+                  *(f"wear_pressure_power_m{t}_mass_loss_mg" for t in _PRESSURE_EXPONENT_TOKENS),
+                  *(f"wear_track_engagement_l{t}_mass_loss_mg" for t in _ENGAGEMENT_LENGTH_TOKENS),
+                  *STUDY_MECHANISM_COLUMNS)
+_WEAR_RESPONSES_TEXT = ("none, mass_loss_mg, wear_pressure_power_m{0,0p1,...,0p9,1}_mass_loss_mg, "
+                        "wear_track_engagement_l{" + ",".join(_ENGAGEMENT_LENGTH_TOKENS) + "}_mass_loss_mg, "
+                        "wear_{pressure_power,pressure_power_run_in,track_engagement}_mass_loss_mg")
+
+
 class FactorSpec(Section):
     """One design factor: a study field (dotted path) and its natural range.
 
@@ -51,6 +68,11 @@ class DesignSection(Section):
         "metric used as the design response: the paper's mean normal force per contact patch (the "
         "total is fixed by the constant load and flat across the design)", source="assumption"
     )
+    wear_response: str = field(
+        "wear_pressure_power_m0p6_mass_loss_mg",
+        "wear column optimised (goal min) beside the design response, or none: pressure-power wear at m = 0.6, "
+        "the mechanism whose bumped/smooth ratio converges over the stalk's discretisation (3.7 %; "
+        "docs/wear-mechanisms.md); plain Archard (mass_loss_mg) gives a ratio of ~1", source="assumption")
     goal: Literal["min", "max", "target"] = field("min", "optimisation goal", source="paper 3.2")
     target: Optional[float] = field(None, "response value sought when goal is 'target'")
     model: Literal["auto", "linear", "2fi", "quadratic", "cubic", "reduced-cubic"] = field(
@@ -77,6 +99,8 @@ class DesignSection(Section):
             raise ValueError(f"factors: a central composite design needs 2 to 10 factors, got {len(names)}")
         if self.kind == "box-behnken" and not 3 <= len(self.factors) <= 10:
             raise ValueError(f"factors: a Box-Behnken design needs 3 to 10 factors, got {len(names)}")
+        if self.wear_response not in WEAR_RESPONSES:
+            raise ValueError(f"wear_response = {self.wear_response[:40]!r}: allowed are {_WEAR_RESPONSES_TEXT}")
         if self.goal == "target" and self.target is None:
             raise ValueError("target: goal 'target' needs a target value")
         return self

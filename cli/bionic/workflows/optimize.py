@@ -27,6 +27,7 @@ from bionic.report.optimize_tables import render_text
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.workflows import doe as doe_flow
 from bionic.calibration import calibrated_study
+from bionic.study.design import STUDY_MECHANISM_COLUMNS
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
@@ -35,6 +36,9 @@ if TYPE_CHECKING:  # pragma: no cover
 OPTIMUM_JSON = "optimum.json"
 CONFIRMATION_CSV = "confirmation.csv"
 REPORT_TXT = "fit_report.txt"
+#: a study's other single-response analyses (e.g. its wear response) live in <study>/responses/<name>/,
+#: so they never overwrite the design response's optimum.json / confirmation.csv in the study folder
+RESPONSES_DIR = "responses"
 CONFIRM_SEED_OFFSET = 10_000  # confirmation run i gets design.seed + 10000 + i: never a design seed
 FLAT_POLICIES = ("refuse", "report")  # a response within its replicate scatter: stop, or analyse and flag
 _UNIT_SUFFIXES = ("mm", "um", "m", "N", "Pa", "GPa", "MPa", "s", "Hz", "deg", "rad", "kg", "mg",
@@ -150,6 +154,36 @@ def study_request(session: "Session", responses: list[str] | None = None, goals:
     options.setdefault("model", design.model)
     return OptimizeRequest(data, [f.name for f in factors], responses, goals, ranges,
                            baseline=_baseline_values(base_rows, responses), units=units, source=str(path), **options)
+
+
+def response_dir(study_dir: Path, response: str) -> Path:
+    """Where the analysis of one response other than the design response is written."""
+    return Path(study_dir) / RESPONSES_DIR / _safe_name(response)
+
+
+def study_out_dir(session: "Session", responses: Sequence[str]) -> Path:
+    """The output folder of a study analysis: the study folder for the design response (and for
+    several responses, the desirability optimum), `responses/<name>/` for any other single one."""
+    if len(responses) == 1 and responses[0] != session.study.design.response:
+        return response_dir(session.study_dir, responses[0])
+    return Path(session.study_dir)
+
+
+def wear_analysis(session: "Session", confirm_runs: int = 0) -> "OptimizeReport | None":
+    """The study's wear response (design.wear_response, goal min) analysed into its own folder,
+    with `confirm_runs` confirmation runs at its optimum; None when the study switches it off."""
+    response = session.study.design.wear_response
+    if response == "none":
+        return None
+    request = study_request(session, [response], ["min"])
+    if response not in request.data.columns:
+        raise DataError(f"design.wear_response = {response!r}: not a column of {request.source} "
+                        + ("(it needs its mechanism in wear.mechanisms)" if response in STUDY_MECHANISM_COLUMNS
+                           else "(results of an older bionic: rerun bionic doe)"))
+    report = analyze(request, response_dir(session.study_dir, response))
+    if confirm_runs:
+        confirm(session, report, confirm_runs)
+    return report
 
 
 def _baseline_values(rows: pd.DataFrame, responses: Sequence[str]) -> dict[str, float]:

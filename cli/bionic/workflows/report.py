@@ -30,6 +30,7 @@ from bionic import rsm
 from bionic.errors import BionicError, DataError
 from bionic.report import figures as fg
 from bionic.report import paper as paper_table
+from bionic.report import plates as pl
 from bionic.report import sources as src
 from bionic.report import labels
 from bionic.report import rsm_plots
@@ -67,6 +68,9 @@ SOURCES: dict[str, tuple[str, ...]] = {
                          "fit_summary_lack_of_fit.csv", "coefficients_coded.csv", "coefficients_natural.csv",
                          "diagnostics.csv", opt_flow.REPORT_TXT, doe_flow.RESULTS_CSV),
     "optimum": (opt_flow.OPTIMUM_JSON, doe_flow.RESULTS_CSV, opt_flow.CONFIRMATION_CSV),
+    "plates": (opt_flow.OPTIMUM_JSON, opt_flow.CONFIRMATION_CSV, doe_flow.RESULTS_CSV,
+               f"{opt_flow.RESPONSES_DIR}/*/{opt_flow.OPTIMUM_JSON}",
+               f"{opt_flow.RESPONSES_DIR}/*/{opt_flow.CONFIRMATION_CSV}"),
     "wear": (f"{SLIDING.name}/*/{SLIDING_FILES['wear_triangles_csv']}", f"{SLIDING.name}/*/{SLIDING_FILES['wear_bodies_csv']}",
              f"{SLIDING.name}/*/{SLIDING_FILES['plate_stl']}"),
     "hertz": (f"{HERTZ_DIR}/{hertz_flow.PNG_NAME}", f"{HERTZ_DIR}/{hertz_flow.CSV_NAME}",
@@ -118,6 +122,10 @@ class _Builder:
         self.hertz: dict[str, Any] | None = None
         self.results: pd.DataFrame | None = None
         self.confirmation: pd.DataFrame | None = None
+        self.wear_optimum: dict[str, Any] | None = None
+        self.wear_confirmation: pd.DataFrame | None = None
+        self.plates: pd.DataFrame | None = None
+        self.mechanism: pl.Mechanism | None = None
         self.run_notes: list[str] = []
         self.problems: dict[str, list[str]] = {}
 
@@ -172,6 +180,12 @@ class _Builder:
         self.results = self._read(src.read_csv_file, doe_flow.RESULTS_CSV, ("sliding", "response_surface", "wear"))
         self.confirmation = self._read(src.read_csv_file, opt_flow.CONFIRMATION_CSV, ("optimum", "sliding"))
         self.hertz = self._read(src.read_json_file, f"{HERTZ_DIR}/{hertz_flow.JSON_NAME}", ("hertz", "paper"))
+        wear = self.wear_response
+        if wear != "none":
+            folder = opt_flow.response_dir(Path("."), wear).as_posix()
+            self.wear_optimum = self._read(src.read_json_file, f"{folder}/{opt_flow.OPTIMUM_JSON}", ("plates",))
+            self.wear_confirmation = self._read(src.read_csv_file, f"{folder}/{opt_flow.CONFIRMATION_CSV}",
+                                                ("plates",))
         try:
             runs = src.collect_runs(self.study_dir, self.study, self.results, self.confirmation, self.run_notes)
         except (BionicError, OSError) as exc:
@@ -185,6 +199,10 @@ class _Builder:
         if self.optimum and self.optimum.get("response"):
             return str(self.optimum["response"])
         return self.study.design.response
+
+    @property
+    def wear_response(self) -> str:
+        return self.study.design.wear_response
 
     # ---------------------------------------------------------------- sections
     def calibration_section(self) -> Section:
@@ -419,6 +437,102 @@ class _Builder:
                               "optimum_interval": opt.get("interval"), "optimum_on_edge": opt.get("on_edge"),
                               "change_vs_baseline_percent": opt.get("change_vs_baseline_percent")})
         s.status = "done"
+        return s
+
+    def plates_section(self) -> Section:
+        """Which plate: the smooth, the force-optimal and the wear-optimal plate in one table and
+        figure (both responses predicted and confirmed at each), with the wear mechanism named."""
+        wear = self.wear_response
+        s = Section("plates", "Which plate: smooth, force-optimal and wear-optimal", self.cmd("bionic study"))
+        if wear == "none":
+            s.todo.append("Switched off: design.wear_response is none, so only the design response is optimised. "
+                          f"Produce with {self.cmd('bionic study')} --set design.wear_response=COLUMN.")
+            return s
+        force = self.response
+        if not self.optimum:
+            s.todo.append(f"Not run yet: the design response's optimum. Produce with {self.cmd('bionic optimize')} "
+                          "--confirm 2 (or bionic study).")
+        if not self.wear_optimum:
+            s.todo.append(f"Not run yet: the wear optimum ({wear}). Produce with {self.cmd('bionic optimize')} "
+                          f"--response {wear} --goal min --confirm 2 (or bionic study).")
+        if not self.optimum or not self.wear_optimum:
+            s.status = "partial" if self.optimum or self.wear_optimum else "missing"
+            return s
+        surfaces: dict[str, rsm.ResponseSurface | None] = {}
+        for role, optimum, response in (("force", self.optimum, force), ("wear", self.wear_optimum, wear)):
+            try:
+                surfaces[role] = _refit_design(optimum, self.results, self.study, response)[0]
+            except (BionicError, KeyError, ValueError, TypeError, IndexError) as exc:
+                surfaces[role] = None
+                s.notes.append(f"{labels.describe(response)}: not predicted at the other optimum ({exc})")
+        factors = [(f.name, opt_flow.unit_of(f.path)) for f in self.study.design.factors]
+        table, runs = pl.which_plate_table(
+            force, wear, factors, force_optimum=pl.Optimum(self.optimum, self.confirmation),
+            wear_optimum=pl.Optimum(self.wear_optimum, self.wear_confirmation), surfaces=surfaces,
+            results=self.results)
+        self.plates = table
+        columns = pl.columns_for(force, wear)
+        factor_columns = [f"{n}_{u}" if u else n for n, u in factors]
+        self.figure(fg.plates_figure, "which_plate.png", table, runs, columns=columns,
+                    labels_by_role={"force": labels.label(force), "wear": labels.label(wear)},
+                    factor_columns=factor_columns)
+        s.items.append(Item("which_plate.png", "The smooth, the force-optimal and the wear-optimal plate: (a) "
+                            f"{labels.describe(force)}, (b) {labels.describe(wear)}; bars: mean of the runs at the "
+                            "plate (confirmation runs; smooth: its baseline run), dots: single runs, diamonds: the "
+                            "response surface's prediction with its 95 % prediction interval of one run, text: "
+                            "change vs smooth (of the runs; hatched bar: no run, the prediction's)"))
+        s.items.append(Item(self.csv(table, "which_plate.csv"), "the three plates: factors, both responses predicted "
+                            "(95 % prediction interval of one run) and confirmed, change vs smooth", full=True))
+        s.items.append(Item(self.csv(runs, "which_plate_runs.csv"), "every run shown (plate, response, value)",
+                            inline=False))
+        folder = opt_flow.response_dir(Path("."), wear).as_posix()
+        if self.copy(f"{folder}/{opt_flow.CONFIRMATION_CSV}", "wear_confirmation.csv"):
+            s.items.append(Item("wear_confirmation.csv", "confirmation runs at the wear optimum", inline=False))
+        if self.copy(f"{folder}/{opt_flow.REPORT_TXT}", "wear_fit_report.txt"):
+            s.items.append(Item("wear_fit_report.txt", f"the whole analysis of {wear} (bionic optimize)", inline=False))
+        mech = pl.mechanism_of(wear, self.study.wear.pressure_exponent, self.study.wear.engagement_length_mm)
+        self.mechanism = mech
+        s.notes.append(f"force response: {labels.label(force)}; wear response: {labels.label(wear)} = {mech.describe()} "
+                       f"at the study's K (a scale: only its ratio to the smooth plate is a prediction)")
+        s.notes.append(f"{mech.key}: {mech.discretisation()} (docs/wear-mechanisms.md)")
+        ratio = pl.archard_ratio(pl.Optimum(self.wear_optimum, self.wear_confirmation), self.results)
+        s.notes.append("caveat: under plain Archard (mass_loss_mg: the same load and sliding distance on every plate) "
+                       "the bumped/smooth ratio is ~1"
+                       + (f" ({ratio:.3g} at the wear-optimal plate's confirmation runs)" if math.isfinite(ratio) else "")
+                       + f", so the wear-optimal plate is a prediction of the {mech.name}, not of Archard")
+        for plate, opt in (("force-optimal", self.optimum), ("wear-optimal", self.wear_optimum)):
+            if opt.get("on_edge"):
+                s.notes.append(f"{plate}: on the edge of the design region ("
+                               + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
+                               + "): the best plate may lie outside the studied range")
+            conf = opt.get("confirmation") or {}
+            if conf:
+                s.notes.append(f"{plate}: {conf.get('runs')} confirmation run(s) of {labels.describe(str(opt.get('response')))}, "
+                               f"mean {_g(conf.get('mean'))} "
+                               f"{'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} the 95 % prediction "
+                               f"interval of their mean [{_g((conf.get('interval_mean_of_runs') or ['?', '?'])[0])}, "
+                               f"{_g((conf.get('interval_mean_of_runs') or ['?', '?'])[1])}]")
+            else:
+                s.notes.append(f"{plate}: no confirmation runs (bionic optimize --confirm N, or bionic study)")
+            s.notes += [f"{plate}: warning: {w}" for w in opt.get("warnings", []) or []]
+        rows = table.set_index("plate")
+        self.headline.update({"wear_response": wear, "wear_mechanism": mech.describe(),
+                              "wear_discretisation_flagged": mech.flagged,
+                              "wear_optimum": self.wear_optimum.get("x"),
+                              "wear_optimum_predicted": self.wear_optimum.get("predicted"),
+                              "wear_optimum_interval": self.wear_optimum.get("interval"),
+                              "wear_optimum_on_edge": self.wear_optimum.get("on_edge"),
+                              "archard_ratio_at_wear_optimum": ratio})
+        for plate in ("force-optimal", "wear-optimal"):
+            if plate in rows.index:
+                key = plate.replace("-", "_")
+                for role in ("force", "wear"):
+                    self.headline[f"{key}_{role}_change_confirmed_percent"] = rows.loc[plate, columns[f"{role}_change_confirmed"]]
+                    self.headline[f"{key}_{role}_change_predicted_percent"] = rows.loc[plate, columns[f"{role}_change_predicted"]]
+        s.status = "done" if self.wear_confirmation is not None and self.confirmation is not None else "partial"
+        if s.status == "partial":
+            s.todo.append("Partly missing: confirmation runs at an optimum. Produce with "
+                          f"{self.cmd('bionic study')} (or bionic optimize ... --confirm 2).")
         return s
 
     def wear_section(self) -> Section:
@@ -685,10 +799,11 @@ def _surface_or_line(surface: rsm.ResponseSurface, optimum: rsm.Optimum | None) 
 
 
 # ------------------------------------------------------------------------ the workflow
-_SECTION_ORDER = ("paper", "calibration", "sliding", "response_surface", "optimum", "wear", "hertz", "reconcile",
-                  "definitions")
+_SECTION_ORDER = ("paper", "calibration", "sliding", "response_surface", "optimum", "plates", "wear", "hertz",
+                  "reconcile", "definitions")
 _TITLES = {"paper": "Paper vs simulation", "calibration": "Stalk calibration", "sliding": "Sliding (Fig. 9)",
            "response_surface": "Response surface (Fig. 10)", "optimum": "Optimisation result (Fig. 11)",
+           "plates": "Which plate",
            "wear": "Wear (Fig. 12)", "hertz": "Hertz contact analysis (Fig. 7)",
            "reconcile": "Reconcile", "definitions": "Definitions"}
 
@@ -730,7 +845,8 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
         builder.load()
         for key, make in (("calibration", builder.calibration_section), ("sliding", builder.sliding_section),
                           ("response_surface", builder.response_surface_section),
-                          ("optimum", builder.optimum_section), ("wear", builder.wear_section),
+                          ("optimum", builder.optimum_section), ("plates", builder.plates_section),
+                          ("wear", builder.wear_section),
                           ("hertz", builder.hertz_section), ("reconcile", builder.reconcile_section),
                           ("definitions", builder.definitions_section), ("paper", builder.paper_section)):
             written = len(builder.files)
@@ -751,6 +867,7 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
         choice = builder.choice
         front = build_front(study, study_file=study_file, choice=choice, calibration=builder.calibration,
                             optimum=builder.optimum, results=builder.results, hertz=builder.hertz,
+                            plates=builder.plates, mechanism=builder.mechanism,
                             engine=tb.engine_version([r.folder for r in (choice.smooth, choice.bumped) if r]
                                                      if choice else []))
         write_html(staging, ordered, html_path, title=f"bionic report — {study.name}", source=str(study_dir),

@@ -1,4 +1,9 @@
-"""`bionic study`: calibrate -> doe -> optimize (+ confirm) -> hertz -> report, resumable.
+"""`bionic study`: calibrate -> doe -> optimize (+ confirm) -> optimize_wear (+ confirm) -> hertz ->
+report, resumable.
+
+`optimize` analyses the design response (design.response) into the study folder;
+`optimize_wear` the wear response (design.wear_response, goal min; `none` switches it off) into
+`responses/<name>/`, each with its own confirmation runs, so neither overwrites the other.
 
 Each step leaves a stamp `<study_dir>/steps/<step>.json` written atomically after it finished:
 the hash of its inputs (the resolved study, the stamps of the steps before it, the bionic
@@ -112,6 +117,15 @@ def _optimize(session: "Session", confirm_runs: int) -> dict[str, Any]:
     return report.payload()
 
 
+def _optimize_wear(session: "Session", confirm_runs: int) -> dict[str, Any]:
+    from bionic.workflows import optimize as flow
+
+    report = flow.wear_analysis(session, confirm_runs)
+    if report is None:
+        return {"response": "none", "files": {}}
+    return report.payload()
+
+
 def _hertz(session: "Session") -> dict[str, Any]:
     from bionic.workflows.hertz import run_hertz
 
@@ -131,6 +145,8 @@ def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[["Session"], dict[
         ("calibrate", _calibrate, ("normal_stiffness_N_per_m3", "verified_modulus_Pa", "relative_error")),
         ("doe", _doe, ("response", "runs", "baseline")),
         ("optimize", lambda s: _optimize(s, confirm_runs), ("response",)),
+        ("optimize_wear", lambda s: _optimize_wear(s, confirm_runs),
+         ("response", "predicted", "on_edge", "change_vs_baseline_percent")),
         ("hertz", _hertz, ()),
         ("report", _report, ()),
     ]

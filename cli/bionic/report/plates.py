@@ -1,0 +1,227 @@
+"""The report's "Which plate" table: the smooth plate, the force-optimal and the wear-optimal plate.
+
+Built from what `bionic study` (or `bionic optimize`) stored: the design response's optimum.json
+and confirmation.csv in the study folder, the wear response's in `responses/<name>/`, results.csv
+(the smooth baseline) and the two response surfaces refitted from it by the caller (so each plate
+gets both predictions: the force at the wear optimum and the wear at the force optimum). Nothing
+is simulated here. Which wear mechanism the wear column is, its parameter and whether its
+bumped/smooth ratio is converged over the stalk's discretisation are named by `mechanism_of`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from bionic import rsm
+from bionic.workflows.doe import BASELINE
+
+#: the three plates, in the table's order
+PLATES = ("smooth", "force-optimal", "wear-optimal")
+#: spread of the bumped/smooth ratio over 3/6/12 strands and 0.25 mm slices (bench/wear_discretisation.py,
+#: docs/wear-mechanisms.md "Discretisation independence"); above 10 % a mechanism is flagged
+DISCRETISATION_SPREAD_PCT = {"archard": 1.3, "pressure_power": 3.7, "pressure_power_run_in": 10.9,
+                             "track_engagement": 32.0}
+FLAG_ABOVE_PCT = 10.0
+_NAMES = {"archard": "plain Archard", "pressure_power": "pressure power law dh/ds = K (p/H)^m",
+          "pressure_power_run_in": "pressure power law with the caps wearing flat (run-in)",
+          "track_engagement": "abrasive engagement growing with the track length"}
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    """The wear mechanism a wear column stands for, its parameter and its discretisation check."""
+
+    column: str
+    key: str
+    parameter: str
+    spread_pct: float
+
+    @property
+    def name(self) -> str:
+        return _NAMES.get(self.key, self.key)
+
+    @property
+    def flagged(self) -> bool:
+        return self.spread_pct > FLAG_ABOVE_PCT
+
+    def discretisation(self) -> str:
+        verdict = "FLAGGED: not converged" if self.flagged else "converged"
+        return (f"{verdict} over the stalk's discretisation (bumped/smooth ratio spread {self.spread_pct:g} % over "
+                f"3/6/12 strands and 0.25 mm slices; flag above {FLAG_ABOVE_PCT:g} %)")
+
+    def describe(self) -> str:
+        return f"{self.name}" + (f", {self.parameter}" if self.parameter else "")
+
+
+def _token(text: str) -> float:
+    return float(text.replace("p", "."))
+
+
+def mechanism_of(column: str, pressure_exponent: float | None = None,
+                 engagement_length_mm: float | None = None) -> Mechanism:
+    """The mechanism of a wear column: `wear_pressure_power_m0p6_mass_loss_mg` -> pressure power,
+    m = 0.6; the study-parameter columns take their parameter from the study's wear section."""
+    spread = DISCRETISATION_SPREAD_PCT
+    if match := re.fullmatch(r"wear_pressure_power_m([0-9p]+)_mass_loss_mg", column):
+        return Mechanism(column, "pressure_power", f"m = {_token(match.group(1)):g}", spread["pressure_power"])
+    if match := re.fullmatch(r"wear_track_engagement_l([0-9p]+)_mass_loss_mg", column):
+        return Mechanism(column, "track_engagement", f"lambda = {_token(match.group(1)):g} mm",
+                         spread["track_engagement"])
+    m = "" if pressure_exponent is None else f"m = {pressure_exponent:g} (wear.pressure_exponent)"
+    lam = "" if engagement_length_mm is None else f"lambda = {engagement_length_mm:g} mm (wear.engagement_length_mm)"
+    known = {"wear_pressure_power_mass_loss_mg": ("pressure_power", m),
+             "wear_pressure_power_run_in_mass_loss_mg": ("pressure_power_run_in", m),
+             "wear_track_engagement_mass_loss_mg": ("track_engagement", lam),
+             "mass_loss_mg": ("archard", "")}
+    key, parameter = known.get(column, (column, ""))
+    return Mechanism(column, key, parameter, spread.get(key, math.nan))
+
+
+def _unit_suffix(response: str) -> str:
+    """'normal_force_per_patch_mean_N' -> 'N', 'wear_..._mass_loss_mg' -> 'mg' (the column's unit)."""
+    tail = response.rsplit("_", 1)[-1]
+    return tail if tail in ("N", "mg", "m", "m3", "Pa", "s", "Hz") else ""
+
+
+def columns_for(force: str, wear: str) -> dict[str, str]:
+    """The table's value columns for the two responses (units in the names: force_predicted_N)."""
+    out = {}
+    for role, response in (("force", force), ("wear", wear)):
+        u = _unit_suffix(response)
+        unit = f"_{u}" if u else ""
+        out.update({f"{role}_predicted": f"{role}_predicted{unit}", f"{role}_low": f"{role}_interval_low{unit}",
+                    f"{role}_high": f"{role}_interval_high{unit}", f"{role}_confirmed": f"{role}_confirmed{unit}",
+                    f"{role}_change_predicted": f"{role}_change_predicted_percent",
+                    f"{role}_change_confirmed": f"{role}_change_confirmed_percent"})
+    return out
+
+
+def _number(value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return math.nan
+    return v if math.isfinite(v) else math.nan
+
+
+def _pct(value: float, smooth: float) -> float:
+    return 100.0 * (value - smooth) / abs(smooth) if math.isfinite(value) and math.isfinite(smooth) and smooth else math.nan
+
+
+def _column_values(frame: pd.DataFrame | None, column: str, point_type: str) -> np.ndarray:
+    if frame is None or column not in frame.columns or "point_type" not in frame.columns:
+        return np.array([])
+    rows = frame[frame["point_type"].astype(str) == point_type]
+    return pd.to_numeric(rows[column], errors="coerce").dropna().to_numpy(dtype=float)
+
+
+def smooth_value(response: str, *frames: pd.DataFrame | None) -> float:
+    """The smooth plate's value of a response: the first baseline row that has it (the
+    confirmation runs' smooth baseline, else the design's)."""
+    for frame in frames:
+        values = _column_values(frame, response, BASELINE)
+        if len(values):
+            return float(values[0])
+    return math.nan
+
+
+def _edge_text(optimum: Mapping[str, Any]) -> str:
+    edge = optimum.get("edge") or {}
+    if not optimum.get("on_edge"):
+        return "no"
+    return "yes: " + ", ".join(f"{k} at its {v} limit" for k, v in edge.items()) if edge else "yes"
+
+
+def _predict(surface: rsm.ResponseSurface | None, x: Mapping[str, float]) -> tuple[float, float, float]:
+    """Prediction and 95 % prediction interval of one run at x (NaN without a surface)."""
+    if surface is None or not x or not set(surface.factors) <= set(x):
+        return math.nan, math.nan, math.nan
+    point = {f: float(x[f]) for f in surface.factors}
+    low, high = surface.prediction_interval(point)[0]
+    return float(surface.predict(point)[0]), float(low), float(high)
+
+
+@dataclass
+class Optimum:
+    """One stored optimum: optimum.json's content and its confirmation.csv (or None)."""
+
+    payload: Mapping[str, Any]
+    confirmation: pd.DataFrame | None = None
+
+    @property
+    def x(self) -> dict[str, float]:
+        return {str(k): float(v) for k, v in (self.payload.get("x") or {}).items()}
+
+
+def which_plate_table(force: str, wear: str, factors: Sequence[tuple[str, str]], *,
+                      force_optimum: Optimum | None, wear_optimum: Optimum | None,
+                      surfaces: Mapping[str, rsm.ResponseSurface | None],
+                      results: pd.DataFrame | None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(table, runs): one row per plate (smooth, force-optimal, wear-optimal) with the factor
+    values, both responses predicted (95 % prediction interval of one run) and confirmed (mean of
+    the confirmation runs; smooth: its baseline run), their change vs smooth (%) and whether the
+    optimum is on the edge; `runs` lists every confirmation value (plate, role, value) for the
+    figure. `surfaces` maps "force" / "wear" to the refitted surfaces (None: only the optimum's
+    own response is predicted, from its optimum.json). `factors`: (name, unit) of the design."""
+    cols = columns_for(force, wear)
+    responses = {"force": force, "wear": wear}
+    frames = [o.confirmation for o in (force_optimum, wear_optimum) if o is not None]
+    smooth = {role: smooth_value(r, *frames, results) for role, r in responses.items()}
+    factor_cols = {name: f"{name}_{unit}" if unit else name for name, unit in factors}
+    rows: list[dict[str, Any]] = []
+    runs: list[dict[str, Any]] = []
+    base = {"plate": "smooth", **{c: math.nan for c in factor_cols.values()}, "on_edge": "",
+            "confirmation_runs": 0}
+    for role in responses:
+        base.update({cols[f"{role}_predicted"]: math.nan, cols[f"{role}_low"]: math.nan,
+                     cols[f"{role}_high"]: math.nan, cols[f"{role}_confirmed"]: smooth[role],
+                     cols[f"{role}_change_predicted"]: math.nan, cols[f"{role}_change_confirmed"]: math.nan})
+        if math.isfinite(smooth[role]):
+            runs.append({"plate": "smooth", "role": role, "value": smooth[role]})
+    rows.append(base)
+    for plate, own, optimum in (("force-optimal", "force", force_optimum), ("wear-optimal", "wear", wear_optimum)):
+        if optimum is None:
+            continue
+        x = optimum.x
+        row: dict[str, Any] = {"plate": plate, **{c: x.get(n, math.nan) for n, c in factor_cols.items()},
+                               "on_edge": _edge_text(optimum.payload)}
+        count = 0
+        for role, response in responses.items():
+            if role == own:  # its own response: exactly what optimum.json recorded
+                interval = optimum.payload.get("interval") or [math.nan, math.nan]
+                pred, low, high = (_number(optimum.payload.get("predicted")), _number(interval[0]),
+                                   _number(interval[1]))
+            else:
+                pred, low, high = _predict(surfaces.get(role), x)
+            values = _column_values(optimum.confirmation, response, "confirmation")
+            count = max(count, len(values))
+            confirmed = float(values.mean()) if len(values) else math.nan
+            runs += [{"plate": plate, "role": role, "value": float(v)} for v in values]
+            row.update({cols[f"{role}_predicted"]: pred, cols[f"{role}_low"]: low, cols[f"{role}_high"]: high,
+                        cols[f"{role}_confirmed"]: confirmed,
+                        cols[f"{role}_change_predicted"]: _pct(pred, smooth[role]),
+                        cols[f"{role}_change_confirmed"]: _pct(confirmed, smooth[role])})
+        row["confirmation_runs"] = count
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    order = ["plate", *factor_cols.values(), *(cols[f"{r}_{k}"] for r in responses for k in
+                                               ("predicted", "low", "high", "confirmed", "change_predicted",
+                                                "change_confirmed")), "confirmation_runs", "on_edge"]
+    return table[order], pd.DataFrame(runs, columns=["plate", "role", "value"])
+
+
+def archard_ratio(optimum: Optimum | None, results: pd.DataFrame | None, column: str = "mass_loss_mg") -> float:
+    """Plain Archard's mass loss at an optimum's confirmation runs over the smooth plate's: the
+    number that says whether the wear column's ranking is the mechanism's or Archard's."""
+    if optimum is None:
+        return math.nan
+    values = _column_values(optimum.confirmation, column, "confirmation")
+    smooth = smooth_value(column, optimum.confirmation, results)
+    return float(values.mean() / smooth) if len(values) and math.isfinite(smooth) and smooth else math.nan
+

@@ -1,0 +1,146 @@
+"""The report's "Which plate" section, table and figure from stored outputs (no engine).
+
+The study folder is `wear_study.make_folder`'s: known force and wear responses with their optima
+at different corners, analysed by the real `bionic optimize` code and confirmed by fake runs whose
+means are the known responses at the optima.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.colors import to_hex
+
+from bionic.report import figures as fg
+from bionic.report import plates as pl
+from bionic.report.output import FigureOptions
+from bionic.workflows import optimize as opt_flow
+from bionic.workflows.report import build_report
+from wear_study import FORCE, SMOOTH, WEAR, archard_of, force_of, make_folder, wear_of
+
+
+@pytest.fixture(scope="module")
+def confirmed(tmp_path_factory):
+    mp = pytest.MonkeyPatch()
+    try:
+        folder = make_folder(tmp_path_factory.mktemp("plates"), 2, mp)
+    finally:
+        mp.undo()
+    folder.report = build_report(folder.study, folder.dir, command_args="--workspace ws",
+                                 options=FigureOptions.parse("png,svg", 120))
+    folder.table = pd.read_csv(folder.report.report_dir / "which_plate.csv", keep_default_na=False, na_values=[""])
+    return folder
+
+
+def test_mechanism_of_names_the_mechanism_its_parameter_and_its_discretisation_flag() -> None:
+    m = pl.mechanism_of("wear_pressure_power_m0p6_mass_loss_mg")
+    assert (m.key, m.parameter, m.flagged) == ("pressure_power", "m = 0.6", False)
+    assert "converged" in m.discretisation() and "3.7 %" in m.discretisation()
+    t = pl.mechanism_of("wear_track_engagement_l0p3_mass_loss_mg")
+    assert (t.key, t.parameter, t.flagged) == ("track_engagement", "lambda = 0.3 mm", True)
+    assert t.discretisation().startswith("FLAGGED")
+    assert pl.mechanism_of("mass_loss_mg").key == "archard"
+    study_m = pl.mechanism_of("wear_pressure_power_run_in_mass_loss_mg", 0.4, 1.0)
+    assert study_m.parameter == "m = 0.4 (wear.pressure_exponent)" and study_m.flagged  # 10.9 % > 10 %
+
+
+def test_the_three_plates_carry_the_stored_optima_and_their_confirmation_runs(confirmed) -> None:
+    """Each number of which_plate.csv against where it comes from: the optima of optimum.json, the
+    other response predicted by its own fitted surface (1e-9), the confirmation means (= the known
+    responses at the optimum: the fake runs' offsets cancel, 1e-9), the change vs smooth."""
+    t = confirmed.table.set_index("plate")
+    assert list(t.index) == ["smooth", "force-optimal", "wear-optimal"]
+    fx, wx = confirmed.force.primary.optimum.x, confirmed.wear.primary.optimum.x
+    assert fx == pytest.approx({"D": 2.0, "S": 1.0}, abs=0.05) and wx == pytest.approx({"D": 2.0, "S": 3.0}, abs=0.05)
+    assert (t.loc["force-optimal", "D_mm"], t.loc["force-optimal", "S_mm"]) == pytest.approx((fx["D"], fx["S"]))
+    assert (t.loc["wear-optimal", "D_mm"], t.loc["wear-optimal", "S_mm"]) == pytest.approx((wx["D"], wx["S"]))
+    assert np.isnan(t.loc["smooth", "D_mm"]) and t.loc["smooth", "force_confirmed_N"] == SMOOTH[FORCE]
+    assert t.loc["smooth", "wear_confirmed_mg"] == SMOOTH[WEAR]
+    for plate, x, own, other in (("force-optimal", fx, confirmed.force, confirmed.wear),
+                                 ("wear-optimal", wx, confirmed.wear, confirmed.force)):
+        own_role, other_role = ("force", "wear") if own is confirmed.force else ("wear", "force")
+        unit = {"force": "N", "wear": "mg"}
+        assert t.loc[plate, f"{own_role}_predicted_{unit[own_role]}"] == pytest.approx(own.primary.optimum.predicted,
+                                                                                      rel=1e-9)
+        expected = float(other.primary.surface.predict(x)[0])
+        assert t.loc[plate, f"{other_role}_predicted_{unit[other_role]}"] == pytest.approx(expected, rel=1e-9)
+        for role in ("force", "wear"):
+            low, high = t.loc[plate, f"{role}_interval_low_{unit[role]}"], t.loc[plate, f"{role}_interval_high_{unit[role]}"]
+            assert low < t.loc[plate, f"{role}_predicted_{unit[role]}"] < high
+        known = {"force": force_of(x["D"], x["S"]), "wear": wear_of(x["D"], x["S"])}
+        for role in ("force", "wear"):
+            mean = t.loc[plate, f"{role}_confirmed_{unit[role]}"]
+            assert mean == pytest.approx(known[role], rel=1e-9)
+            smooth = SMOOTH[FORCE if role == "force" else WEAR]
+            assert t.loc[plate, f"{role}_change_confirmed_percent"] == pytest.approx(100 * (mean - smooth) / smooth,
+                                                                                    rel=1e-9)
+        assert t.loc[plate, "confirmation_runs"] == 2 and t.loc[plate, "on_edge"].startswith("yes")
+    # the wear-optimal plate wears less and the force-optimal one carries less force per patch
+    assert t.loc["wear-optimal", "wear_confirmed_mg"] < t.loc["force-optimal", "wear_confirmed_mg"]
+    assert t.loc["force-optimal", "force_confirmed_N"] < t.loc["wear-optimal", "force_confirmed_N"]
+    runs = pd.read_csv(confirmed.report.report_dir / "which_plate_runs.csv")
+    assert len(runs) == 2 + 2 * 2 * 2  # smooth: one per response; 2 runs x 2 responses at each optimum
+
+
+def test_which_plate_figure_shows_the_table(confirmed) -> None:
+    """Bars = the confirmation means, diamonds = the predictions, Okabe-Ito colours, labels with units."""
+    columns = pl.columns_for(FORCE, WEAR)
+    table, runs = confirmed.table, pd.read_csv(confirmed.report.report_dir / "which_plate_runs.csv")
+    fig = fg.plates_figure(table, runs, columns=columns, labels_by_role={"force": "Force (N)", "wear": "Wear (mg)"},
+                           factor_columns=["D_mm", "S_mm"])
+    axes = fig.axes
+    assert len(axes) == 2 and axes[0].get_ylabel() == "Force (N)" and axes[1].get_ylabel() == "Wear (mg)"
+    for ax, role in zip(axes, ("force", "wear")):
+        heights = [p.get_height() for p in ax.patches]
+        assert heights == pytest.approx(list(table[columns[f"{role}_confirmed"]]), rel=1e-12)
+        assert [to_hex(p.get_facecolor()) for p in ax.patches] == [c.lower() for c in fg.OKABE_ITO[:3]]
+        diamonds = [line for line in ax.get_lines() if line.get_marker() == "D"]
+        assert diamonds and list(diamonds[0].get_ydata()) == pytest.approx(
+            list(table[columns[f"{role}_predicted"]].dropna()), rel=1e-12)
+    ticks = [t.get_text() for t in axes[0].get_xticklabels()]
+    assert ticks[0] == "smooth" and ticks[2].startswith("wear-optimal\nD 2") and "S 3" in ticks[2]
+
+
+def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confirmed) -> None:
+    r = confirmed.report
+    section = next(s for s in r.sections if s.key == "plates")
+    assert section.status == "done" and not section.problems
+    notes = " ".join(section.notes)
+    assert "pressure power law dh/ds = K (p/H)^m, m = 0.6" in notes and "converged" in notes
+    ratio = archard_of(2, 3) / SMOOTH["mass_loss_mg"]
+    assert f"the bumped/smooth ratio is ~1 ({ratio:.3g} at the wear-optimal plate" in notes
+    assert r.headline["archard_ratio_at_wear_optimum"] == pytest.approx(ratio, rel=1e-9)
+    assert r.headline["wear_response"] == WEAR and r.headline["wear_optimum_on_edge"] is True
+    files = r.payload()["files"]
+    for name in ("which_plate.png", "which_plate.svg", "which_plate.csv", "which_plate_runs.csv",
+                 "wear_confirmation.csv", "wear_fit_report.txt"):
+        assert name in files and Path(files[name]).is_file(), name
+    page = r.html.read_text()
+    assert 'id="plates"' in page and "Which plate" in page
+    front = page[:page.index('id="paper"')]
+    assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
+    assert "under plain Archard the ratio is ~1" in front
+    assert "Wear response, confirmed change vs smooth (%)" in page  # the table's human labels
+
+
+def test_wear_response_none_switches_the_section_off(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    folder = make_folder(tmp_path, 0, None, "design.wear_response=none")
+    assert folder.wear is None and not (folder.dir / opt_flow.RESPONSES_DIR).exists()
+    section = next(s for s in build_report(folder.study, folder.dir).sections if s.key == "plates")
+    assert section.status == "missing" and "design.wear_response is none" in section.todo[0]
+
+
+def test_without_the_wear_optimum_the_section_names_the_command(tmp_path: Path) -> None:
+    folder = make_folder(tmp_path, 0, None)
+    for path in (folder.dir / opt_flow.RESPONSES_DIR).rglob("*"):
+        if path.is_file():
+            path.unlink()
+    result = build_report(folder.study, folder.dir, command_args="--workspace ws")
+    section = next(s for s in result.sections if s.key == "plates")
+    assert section.status == "partial"
+    assert (f"bionic optimize --workspace ws --response {WEAR} --goal min --confirm 2" in section.todo[0])
+    assert json.loads(json.dumps(result.payload()))["sections"]["plates"] == "partial"
