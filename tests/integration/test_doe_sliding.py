@@ -82,3 +82,31 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     assert code == 2 and len(err.strip().splitlines()) == 1, (out, err)
     assert "normal_force_total_mean_N is flat" in err and "less than 1 % of its mean" in err
     assert "normal_force_per_patch_mean_N (" in err  # pointed to a response that moves
+
+    # the wear response beside the force (bionic study's optimize_wear step, one confirmation run
+    # at the wear optimum; the smooth baseline is the cached design run), then the report's three
+    # plates; the force optimum's files are left as they were
+    wear = "wear_pressure_power_m0p6_mass_loss_mg"
+    before = {name: (study_dir / name).read_bytes() for name in ("optimum.json", "confirmation.csv")}
+    code, out, err = run_cli(capsys, "study", *REDUCED, "--workspace", str(ws), "--workers", "2",
+                             "--only", "optimize_wear", "--confirm", "1", "--json")
+    assert code == 0, err
+    step = flatten(json.loads(out))["steps"]["optimize_wear"]
+    assert step["status"] == "ran" and step["headline"]["response"] == wear
+    assert {name: (study_dir / name).read_bytes() for name in before} == before
+    confirmed = pd.read_csv(study_dir / "responses" / wear / "confirmation.csv")
+    expected = confirmed["load_N"] + confirmed["stalk_weight_N"]
+    assert ((confirmed["normal_force_total_mean_N"] / expected - 1).abs() < 0.02).all()  # constant load (2 %)
+    code, out, err = run_cli(capsys, "report", *REDUCED, "--workspace", str(ws), "--json")
+    assert code == 0, err
+    report = flatten(json.loads(out))
+    assert report["sections"]["plates"] == "done", report["problems"]
+    table = pd.read_csv(report["files"]["which_plate.csv"]).set_index("plate")
+    run = confirmed[confirmed["point_type"] == "confirmation"]
+    assert table.loc["wear-optimal", "wear_confirmed_mg"] == pytest.approx(run[wear].mean(), rel=1e-9)
+    assert table.loc["force-optimal", "force_confirmed_N"] == pytest.approx(conf["mean"], rel=1e-9)
+    assert table.loc["smooth", "wear_confirmed_mg"] == pytest.approx(results[wear].iloc[-1], rel=1e-9)
+    # physics: plain Archard (same load, same sliding distance) barely depends on the plate (10 %);
+    # the pressure power law at m = 0.6 < 1 wears less under the bumps' higher contact pressure
+    assert abs(report["archard_ratio_at_wear_optimum"] - 1) < 0.1
+    assert table.loc["wear-optimal", "wear_confirmed_mg"] < 0.8 * table.loc["smooth", "wear_confirmed_mg"]

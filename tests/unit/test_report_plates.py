@@ -116,7 +116,7 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     assert r.headline["archard_ratio_at_wear_optimum"] == pytest.approx(ratio, rel=1e-9)
     assert r.headline["wear_response"] == WEAR and r.headline["wear_optimum_on_edge"] is True
     files = r.payload()["files"]
-    for name in ("which_plate.png", "which_plate.svg", "which_plate.csv", "which_plate_runs.csv",
+    for name in ("which_plate.png", "which_plate.svg", "which_plate.csv", "which_plate_summary.csv", "which_plate_runs.csv",
                  "wear_confirmation.csv", "wear_fit_report.txt"):
         assert name in files and Path(files[name]).is_file(), name
     page = r.html.read_text()
@@ -124,7 +124,12 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     front = page[:page.index('id="paper"')]
     assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
     assert "under plain Archard the ratio is ~1" in front
-    assert "Wear response, confirmed change vs smooth (%)" in page  # the table's human labels
+    assert "Wear response, predicted [95 % PI] (mg)" in page  # the table's human labels
+    summary = pd.read_csv(r.report_dir / "which_plate_summary.csv", keep_default_na=False).set_index("plate")
+    t = confirmed.table.set_index("plate")
+    low, high = t.loc["wear-optimal", "wear_interval_low_mg"], t.loc["wear-optimal", "wear_interval_high_mg"]
+    assert summary.loc["wear-optimal", "wear_predicted_interval_mg"].endswith(f"[{low:.4g}, {high:.4g}]")
+    assert summary.loc["smooth", "wear_predicted_interval_mg"] == "" and summary.loc["smooth", "on_edge"] == ""
 
 
 def test_wear_response_none_switches_the_section_off(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -89,8 +89,10 @@ for _role, _what in _ROLES.items():
         LABELS[f"{_role}_interval_low{_suffix}"] = (f"{_what}, 95 % PI low", _unit)
         LABELS[f"{_role}_interval_high{_suffix}"] = (f"{_what}, 95 % PI high", _unit)
         LABELS[f"{_role}_confirmed{_suffix}"] = (f"{_what}, confirmation runs' mean (smooth: its run)", _unit)
+        LABELS[f"{_role}_predicted_interval{_suffix}"] = (f"{_what}, predicted [95 % PI]", _unit)
     LABELS[f"{_role}_change_predicted_percent"] = (f"{_what}, predicted change vs smooth", "%")
     LABELS[f"{_role}_change_confirmed_percent"] = (f"{_what}, confirmed change vs smooth", "%")
+    LABELS[f"{_role}_change_vs_smooth_percent"] = (f"{_what}, change vs smooth: runs (predicted)", "%")
 LABELS.update({"D_mm": ("Bump diameter D", "mm"), "S_mm": ("Bump spacing S", "mm"),
                "confirmation_runs": ("Confirmation runs", ""), "on_edge": ("On the edge of the design region", None),
                "plate": ("Plate", None), "role": ("Response", None), "value": ("Value", None),

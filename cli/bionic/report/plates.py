@@ -135,7 +135,7 @@ def _edge_text(optimum: Mapping[str, Any]) -> str:
     edge = optimum.get("edge") or {}
     if not optimum.get("on_edge"):
         return "no"
-    return "yes: " + ", ".join(f"{k} at its {v} limit" for k, v in edge.items()) if edge else "yes"
+    return "yes: " + ", ".join(f"{k} {v}" for k, v in edge.items()) if edge else "yes"
 
 
 def _predict(surface: rsm.ResponseSurface | None, x: Mapping[str, float]) -> tuple[float, float, float]:
@@ -214,6 +214,35 @@ def which_plate_table(force: str, wear: str, factors: Sequence[tuple[str, str]],
                                                ("predicted", "low", "high", "confirmed", "change_predicted",
                                                 "change_confirmed")), "confirmation_runs", "on_edge"]
     return table[order], pd.DataFrame(runs, columns=["plate", "role", "value"])
+
+
+def _g(value: Any, digits: int = 4) -> str:
+    v = _number(value)
+    return f"{v:.{digits}g}" if math.isfinite(v) else ""
+
+
+def summary_table(table: pd.DataFrame, force: str, wear: str) -> pd.DataFrame:
+    """The page's compact form of which_plate_table's table (text cells): per response the
+    prediction with its 95 % interval, the confirmation mean and the change vs smooth (of the runs,
+    the prediction's in brackets). The numbers stay in the numeric table's CSV."""
+    cols = columns_for(force, wear)
+    out = pd.DataFrame({"plate": table["plate"]})
+    for c in table.columns:
+        if c not in cols.values() and c not in ("plate", "confirmation_runs", "on_edge"):
+            out[c] = table[c]
+    for role in ("force", "wear"):
+        unit = cols[f"{role}_predicted"].removeprefix(f"{role}_predicted")
+        pred, low, high = (table[cols[f"{role}_{k}"]] for k in ("predicted", "low", "high"))
+        out[f"{role}_predicted_interval{unit}"] = [f"{_g(p)} [{_g(lo)}, {_g(hi)}]" if _g(p) else ""
+                                                  for p, lo, hi in zip(pred, low, high)]
+        out[f"{role}_confirmed{unit}"] = [_g(v) for v in table[cols[f"{role}_confirmed"]]]
+        out[f"{role}_change_vs_smooth_percent"] = [
+            (f"{_number(c):+.1f}" if math.isfinite(_number(c)) else "")
+            + (f" (predicted {_number(p):+.1f})" if math.isfinite(_number(p)) else "")
+            for c, p in zip(table[cols[f"{role}_change_confirmed"]], table[cols[f"{role}_change_predicted"]])]
+    out["confirmation_runs"] = table["confirmation_runs"]
+    out["on_edge"] = table["on_edge"].fillna("")
+    return out
 
 
 def archard_ratio(optimum: Optimum | None, results: pd.DataFrame | None, column: str = "mass_loss_mg") -> float:

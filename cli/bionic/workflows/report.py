@@ -481,8 +481,11 @@ class _Builder:
                             "plate (confirmation runs; smooth: its baseline run), dots: single runs, diamonds: the "
                             "response surface's prediction with its 95 % prediction interval of one run, text: "
                             "change vs smooth (of the runs; hatched bar: no run, the prediction's)"))
-        s.items.append(Item(self.csv(table, "which_plate.csv"), "the three plates: factors, both responses predicted "
-                            "(95 % prediction interval of one run) and confirmed, change vs smooth", full=True))
+        s.items.append(Item(self.csv(pl.summary_table(table, force, wear), "which_plate_summary.csv"),
+                            "the three plates: factors, both responses predicted [95 % prediction interval of one "
+                            "run], the mean of the confirmation runs (smooth: its baseline run), change vs smooth "
+                            "(of the runs; of the prediction in brackets), edge of the design region", full=True))
+        s.items.append(Item(self.csv(table, "which_plate.csv"), "the same as numbers, one column each", inline=False))
         s.items.append(Item(self.csv(runs, "which_plate_runs.csv"), "every run shown (plate, response, value)",
                             inline=False))
         folder = opt_flow.response_dir(Path("."), wear).as_posix()

@@ -1,0 +1,97 @@
+"""The wear response beside the force response through the real CLI (no engine: the confirmation
+runs' engine is `wear_study.fake_run_design`): where `bionic optimize` and `bionic study` write
+it, that neither overwrites the other's optimum, resuming, switching it off, bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from bionic.app import main
+from bionic.commands.envelope import flatten
+from bionic.metrics.mechanisms import curve_columns
+from bionic.study.design import STUDY_MECHANISM_COLUMNS, WEAR_RESPONSES
+from bionic.workflows import doe as doe_flow
+from bionic.workflows import optimize as opt_flow
+from wear_study import FORCE, WEAR, fake_run_design, make_results, study
+
+
+def cli(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, dict, str]:
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, (flatten(json.loads(out)) if code == 0 and out.strip().startswith("{") else {}), err
+
+
+@pytest.fixture
+def ws(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A workspace whose quick study has results.csv; confirmation runs answered without the engine."""
+    workspace = tmp_path / "ws"
+    make_results(study(), workspace / "paper-default")
+    monkeypatch.setattr(doe_flow, "run_design", fake_run_design)
+    return workspace
+
+
+def test_the_schema_allows_exactly_the_wear_columns_the_runs_store() -> None:
+    """design.wear_response's list is the metrics' response curves + Archard + the study-parameter
+    mechanism columns (the schema keeps its own copy of the grids so it does not import the metrics)."""
+    assert set(WEAR_RESPONSES) == {"none", "mass_loss_mg", *curve_columns(), *STUDY_MECHANISM_COLUMNS}
+    assert study().design.wear_response == WEAR
+
+
+def test_a_bad_wear_response_is_one_line_naming_the_field_and_the_allowed_columns(capsys, tmp_path: Path) -> None:
+    code, _, err = cli(capsys, "study", "--profile", "quick", "--workspace", str(tmp_path),
+                       "--set", "design.wear_response=normal_force_per_patch_mean_N")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, err
+    assert "design.wear_response = 'normal_force_per_patch_mean_N'" in lines[0]
+    assert "none, mass_loss_mg, wear_pressure_power_m{0,0p1,...,0p9,1}_mass_loss_mg" in lines[0]
+
+
+def test_standalone_optimize_of_the_wear_column_does_not_touch_the_force_optimum(capsys, ws: Path) -> None:
+    study_dir = ws / "paper-default"
+    code, force, err = cli(capsys, "optimize", "--profile", "quick", "--workspace", str(ws), "--confirm", "2", "--json")
+    assert code == 0, err
+    before = {name: (study_dir / name).read_bytes() for name in (opt_flow.OPTIMUM_JSON, opt_flow.CONFIRMATION_CSV)}
+    code, wear, err = cli(capsys, "optimize", "--profile", "quick", "--workspace", str(ws), "--response", WEAR,
+                          "--goal", "min", "--confirm", "2", "--json")
+    assert code == 0, err
+    folder = opt_flow.response_dir(study_dir, WEAR)
+    assert Path(wear["out_dir"]) == folder and folder == study_dir / "responses" / WEAR
+    assert json.loads((folder / opt_flow.OPTIMUM_JSON).read_text())["response"] == WEAR
+    assert wear["confirmation"]["runs"] == 2 and (folder / opt_flow.CONFIRMATION_CSV).is_file()
+    for name, data in before.items():  # the force optimum and its confirmation are left as they were
+        assert (study_dir / name).read_bytes() == data, name
+    assert json.loads((study_dir / opt_flow.OPTIMUM_JSON).read_text())["response"] == FORCE
+    # the report picks both up
+    code, report, err = cli(capsys, "report", "--profile", "quick", "--workspace", str(ws), "--json")
+    assert code == 0, err
+    assert report["sections"]["plates"] == "done" and "which_plate.csv" in report["files"]
+    assert report["wear_optimum"]["S"] == pytest.approx(3.0, abs=0.05)
+
+
+def test_study_optimises_both_keeps_both_and_resumes(capsys, ws: Path) -> None:
+    study_dir = ws / "paper-default"
+    args = ["study", "--profile", "quick", "--workspace", str(ws), "--only", "optimize", "--only", "optimize_wear",
+            "--confirm", "2", "--json"]
+    code, first, err = cli(capsys, *args)
+    assert code == 0, err
+    steps = first["steps"]
+    assert steps["optimize"]["status"] == steps["optimize_wear"]["status"] == "ran"
+    assert steps["optimize_wear"]["headline"]["response"] == WEAR
+    assert steps["optimize_wear"]["files"]["confirmation_csv"] == f"responses/{WEAR}/{opt_flow.CONFIRMATION_CSV}"
+    assert steps["optimize"]["files"]["confirmation_csv"] == opt_flow.CONFIRMATION_CSV
+    force = json.loads((study_dir / opt_flow.OPTIMUM_JSON).read_text())
+    wear = json.loads((opt_flow.response_dir(study_dir, WEAR) / opt_flow.OPTIMUM_JSON).read_text())
+    assert (force["response"], wear["response"]) == (FORCE, WEAR)
+    assert force["x"] != wear["x"] and force["confirmation"]["runs"] == wear["confirmation"]["runs"] == 2
+    code, again, err = cli(capsys, *args)
+    assert code == 0, err
+    assert again["steps"]["optimize"]["status"] == again["steps"]["optimize_wear"]["status"] == "skipped"
+    (opt_flow.response_dir(study_dir, WEAR) / opt_flow.OPTIMUM_JSON).unlink()  # a lost file: only that step reruns
+    code, third, err = cli(capsys, *args)
+    assert (third["steps"]["optimize"]["status"], third["steps"]["optimize_wear"]["status"]) == ("skipped", "ran")
+    code, off, err = cli(capsys, *args[:-1], "--set", "design.wear_response=none", "--json")
+    assert code == 0, err
+    assert off["steps"]["optimize_wear"]["headline"] == {"response": "none"} and off["steps"]["optimize_wear"]["files"] == {}
