@@ -112,7 +112,13 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     notes = " ".join(section.notes)
     assert "pressure power law dh/ds = K (p/H)^m, m = 0.6" in notes and "converged" in notes
     ratio = archard_of(2, 3) / SMOOTH["mass_loss_mg"]
-    assert f"the bumped/smooth ratio is ~1 ({ratio:.3g} at the wear-optimal plate" in notes
+    assert f"its bumped/smooth ratio is ~1 ({ratio:.3g} at the wear-optimal plate" in notes
+    # the synthetic wear falls by 4 mg per mm of S: the two optima differ far beyond the interval
+    t = confirmed.table.set_index("plate")
+    diff = t.loc["force-optimal", "wear_confirmed_mg"] - t.loc["wear-optimal", "wear_confirmed_mg"]
+    assert f"the force-optimal plate wears {diff:.3g} mg more" in notes and "separates them" in notes
+    assert r.headline["wear_optima_separated"] is True
+    assert "is not an effect of" not in notes  # both factors move both synthetic responses
     assert r.headline["archard_ratio_at_wear_optimum"] == pytest.approx(ratio, rel=1e-9)
     assert r.headline["wear_response"] == WEAR and r.headline["wear_optimum_on_edge"] is True
     files = r.payload()["files"]
@@ -130,6 +136,33 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     low, high = t.loc["wear-optimal", "wear_interval_low_mg"], t.loc["wear-optimal", "wear_interval_high_mg"]
     assert summary.loc["wear-optimal", "wear_predicted_interval_mg"].endswith(f"[{low:.4g}, {high:.4g}]")
     assert summary.loc["smooth", "wear_predicted_interval_mg"] == "" and summary.loc["smooth", "on_edge"] == ""
+
+
+def test_separation_says_when_the_wear_does_not_tell_the_plates_apart() -> None:
+    """Measured in the quick study: 45.76 vs 46.13 mg at the two optima, interval +/- 1.17 mg."""
+    cols = pl.columns_for(FORCE, WEAR)
+    table = pd.DataFrame({"plate": ["smooth", "force-optimal", "wear-optimal"],
+                          cols["wear_confirmed"]: [131.7, 45.76, 46.13], cols["wear_low"]: [np.nan, 45.29, 44.97],
+                          cols["wear_high"]: [np.nan, 47.62, 47.31], cols["wear_predicted"]: [np.nan, 46.46, 46.14]})
+    sep = pl.wear_separation(table, FORCE, WEAR)
+    assert sep.difference == pytest.approx(-0.37) and sep.half_width == pytest.approx(1.17)
+    assert not sep.separated and sep.basis == "confirmation runs"
+    text = pl.separation_text(sep, "mg")
+    assert text.startswith("the force-optimal plate wears 0.37 mg less")
+    assert text.endswith("within it, so the wear response does not tell the two plates apart")
+    no_runs = table.assign(**{cols["wear_confirmed"]: [131.7, np.nan, np.nan]})
+    assert pl.wear_separation(no_runs, FORCE, WEAR).basis == "predictions"
+
+
+def test_idle_factors_are_those_no_significant_term_involves() -> None:
+    """The quick study's wear model: A p = 1e-8, B p = 0.40 -> S is idle; a factor that enters a
+    significant interaction is not."""
+    anova = pd.DataFrame({"source": ["Model", "A", "B", "Residual", "Lack of Fit", "Pure Error", "Cor Total"],
+                          "p": [4e-8, 1e-8, 0.3990, np.nan, 0.18, np.nan, np.nan]})
+    assert pl.idle_factors(anova, {"A": "D", "B": "S"}) == {"S": pytest.approx(0.399)}
+    with_ab = pd.concat([anova, pd.DataFrame({"source": ["AB"], "p": [0.01]})], ignore_index=True)
+    assert pl.idle_factors(with_ab, {"A": "D", "B": "S"}) == {}
+    assert pl.idle_factors(None, {"A": "D"}) == {}
 
 
 def test_wear_response_none_switches_the_section_off(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -15,7 +15,7 @@ from typing import Any
 import pandas as pd
 
 from bionic.report import labels
-from bionic.report.plates import Mechanism, columns_for
+from bionic.report.plates import Mechanism, Separation, columns_for
 from bionic.report.sources import RunChoice
 from bionic.study import Study
 
@@ -92,7 +92,9 @@ def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CAN
 def build_front(study: Study, *, study_file: str | None, engine: str | None, choice: RunChoice | None,
                 calibration: dict[str, Any] | None, optimum: dict[str, Any] | None,
                 results: pd.DataFrame | None, hertz: dict[str, Any] | None,
-                plates: pd.DataFrame | None = None, mechanism: Mechanism | None = None) -> FrontPage:
+                plates: pd.DataFrame | None = None, mechanism: Mechanism | None = None,
+                archard_ratio: float | None = None, separation: Separation | None = None,
+                idle: dict[str, dict[str, float]] | None = None) -> FrontPage:
     """The front page of one study folder's report."""
     page = FrontPage(title=f"{study.name}: {study.description}")
     sl, plate = study.sliding, study.plate
@@ -171,7 +173,8 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                              f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
                              f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)", "; ".join(caveat)))
     if plates is not None and mechanism is not None and optimum:
-        f.append(which_plate_finding(plates, str(optimum.get("response")), mechanism))
+        f.append(which_plate_finding(plates, str(optimum.get("response")), mechanism, archard_ratio, separation,
+                                     idle))
     if choice and choice.smooth and choice.bumped:
         a, b = choice.smooth.metrics, choice.bumped.metrics
         f.append(("Wear", f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
@@ -189,9 +192,12 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
     return page
 
 
-def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism) -> tuple[str, str, str]:
+def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, archard_ratio: float | None = None,
+                        separation: Separation | None = None, idle: dict[str, dict[str, float]] | None = None
+                        ) -> tuple[str, str, str]:
     """The front page's "Which plate" line: each optimum's factors and both changes vs smooth
-    (of its confirmation runs, else predicted), with the mechanism's caveat."""
+    (of its confirmation runs, else predicted), with the mechanism's caveat, plain Archard's ratio
+    and whether the wear tells the two plates apart."""
     cols = columns_for(force, mechanism.column)
     factor_cols = [c for c in plates.columns if c not in cols.values() and c not in ("plate", "confirmation_runs",
                                                                                       "on_edge")]
@@ -210,7 +216,15 @@ def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism) 
         if str(row["on_edge"]).startswith("yes"):
             edges.append(str(row["plate"]))
     caveat = (f"wear = {mechanism.describe()} ({'FLAGGED: not converged over the discretisation' if mechanism.flagged else 'converged over the discretisation'}); "
-              "under plain Archard the ratio is ~1, so the wear-optimal plate is that mechanism's prediction"
+              "under plain Archard the ratio is ~1"
+              + (f" ({_g(archard_ratio, 3)} at the wear-optimal plate)" if math.isfinite(_number(archard_ratio)) else "")
+              + ", so the wear-optimal plate is that mechanism's prediction"
+              + ("" if separation is None else
+                 f"; the two optima's wear differs by {separation.difference:+.2g} {labels.unit(mechanism.column)}, "
+                 + ("beyond" if separation.separated else "within")
+                 + f" the prediction's +/- {separation.half_width:.2g}")
+              + "".join(f"; {plate}: {factor} does not affect its response (p = {p:.2g}), its value is arbitrary"
+                        for plate, factors in (idle or {}).items() for factor, p in factors.items())
               + (f"; on the edge of the design region: {', '.join(edges)}" if edges else ""))
     return ("Which plate", "; ".join(parts) + " vs the smooth plate", caveat)
 

@@ -245,6 +245,66 @@ def summary_table(table: pd.DataFrame, force: str, wear: str) -> pd.DataFrame:
     return out
 
 
+@dataclass(frozen=True)
+class Separation:
+    """How much more the force-optimal plate wears than the wear-optimal one, against the wear
+    prediction's 95 % half-width at the wear optimum (one run): does the wear tell them apart?"""
+
+    difference: float  # force-optimal minus wear-optimal (runs' means, else predictions)
+    half_width: float
+    basis: str  # "confirmation runs" | "predictions"
+
+    @property
+    def separated(self) -> bool:
+        return abs(self.difference) > self.half_width
+
+
+def wear_separation(table: pd.DataFrame, force: str, wear: str) -> Separation | None:
+    """The two optima's wear compared (None if a plate is missing)."""
+    cols = columns_for(force, wear)
+    rows = table.set_index("plate")
+    if not {"force-optimal", "wear-optimal"} <= set(rows.index):
+        return None
+    f, w = rows.loc["force-optimal"], rows.loc["wear-optimal"]
+    half = (_number(w[cols["wear_high"]]) - _number(w[cols["wear_low"]])) / 2
+    for column, basis in ((cols["wear_confirmed"], "confirmation runs"), (cols["wear_predicted"], "predictions")):
+        diff = _number(f[column]) - _number(w[column])
+        if math.isfinite(diff) and math.isfinite(half):
+            return Separation(diff, half, basis)
+    return None
+
+
+def separation_text(sep: Separation, unit: str) -> str:
+    """One sentence on whether the wear response separates the two plates."""
+    more = "more" if sep.difference >= 0 else "less"
+    words = (f"the force-optimal plate wears {abs(sep.difference):.3g} {unit} {more} than the wear-optimal one "
+             f"({sep.basis}); the wear prediction's 95 % interval is +/- {sep.half_width:.3g} {unit}")
+    if sep.separated:
+        return words + ": the wear response separates them"
+    return words + ": within it, so the wear response does not tell the two plates apart"
+
+
+#: ANOVA rows that are not model terms
+_NOT_TERMS = {"Model", "Residual", "Lack of Fit", "Pure Error", "Cor Total", "Intercept"}
+
+
+def idle_factors(anova: pd.DataFrame | None, letters: Mapping[str, str], alpha: float = 0.05) -> dict[str, float]:
+    """Factors no term of the model involves significantly: {factor: smallest p of its terms}.
+    Such a factor's value at the optimum is not an effect of the factor (any value in the range
+    predicts the same within the noise). `anova`: anova.csv of the analysis; `letters`: its
+    optimum.json's letter -> factor map (A -> D)."""
+    if anova is None or not {"source", "p"} <= set(anova.columns):
+        return {}
+    terms = anova[~anova["source"].astype(str).isin(_NOT_TERMS)]
+    out = {}
+    for letter, factor in letters.items():
+        mine = pd.to_numeric(terms.loc[terms["source"].astype(str).str.contains(str(letter), regex=False), "p"],
+                             errors="coerce").dropna()
+        if len(mine) and float(mine.min()) > alpha:
+            out[str(factor)] = float(mine.min())
+    return out
+
+
 def archard_ratio(optimum: Optimum | None, results: pd.DataFrame | None, column: str = "mass_loss_mg") -> float:
     """Plain Archard's mass loss at an optimum's confirmation runs over the smooth plate's: the
     number that says whether the wear column's ranking is the mechanism's or Archard's."""

@@ -126,6 +126,9 @@ class _Builder:
         self.wear_confirmation: pd.DataFrame | None = None
         self.plates: pd.DataFrame | None = None
         self.mechanism: pl.Mechanism | None = None
+        self.archard_ratio: float | None = None
+        self.separation: pl.Separation | None = None
+        self.idle: dict[str, dict[str, float]] = {}
         self.run_notes: list[str] = []
         self.problems: dict[str, list[str]] = {}
 
@@ -499,11 +502,26 @@ class _Builder:
                        f"at the study's K (a scale: only its ratio to the smooth plate is a prediction)")
         s.notes.append(f"{mech.key}: {mech.discretisation()} (docs/wear-mechanisms.md)")
         ratio = pl.archard_ratio(pl.Optimum(self.wear_optimum, self.wear_confirmation), self.results)
-        s.notes.append("caveat: under plain Archard (mass_loss_mg: the same load and sliding distance on every plate) "
-                       "the bumped/smooth ratio is ~1"
+        self.archard_ratio = ratio
+        s.notes.append("caveat: plain Archard (mass_loss_mg: dV = K/H Fn ds, the same load and sliding distance on every "
+                       "plate) gives no such drop: its bumped/smooth ratio is ~1"
                        + (f" ({ratio:.3g} at the wear-optimal plate's confirmation runs)" if math.isfinite(ratio) else "")
                        + f", so the wear-optimal plate is a prediction of the {mech.name}, not of Archard")
-        for plate, opt in (("force-optimal", self.optimum), ("wear-optimal", self.wear_optimum)):
+        separation = pl.wear_separation(table, force, wear)
+        self.separation = separation
+        if separation is not None:
+            s.notes.append(pl.separation_text(separation, labels.unit(wear)))
+        self.idle = {}
+        for plate, opt, folder_rel in (("force-optimal", self.optimum, "."), ("wear-optimal", self.wear_optimum, folder)):
+            analysis = next((a for a in opt.get("analyses", []) or [] if a.get("response") == opt.get("response")), {})
+            anova = src.read_csv_file(self.study_dir / folder_rel / f"{_prefix(opt)}anova.csv")
+            idle = pl.idle_factors(anova, analysis.get("letters") or {})
+            self.idle[plate] = idle
+            for factor, p in idle.items():
+                s.notes.append(f"{plate}: no term with {factor} is significant in the model of "
+                               f"{labels.describe(str(opt.get('response')))} (smallest p = {p:.2g}): {factor} = "
+                               f"{_g((opt.get('x') or {}).get(factor))} at the optimum is not an effect of {factor}; "
+                               "any value in the design range predicts the same within the noise")
             if opt.get("on_edge"):
                 s.notes.append(f"{plate}: on the edge of the design region ("
                                + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
@@ -525,7 +543,8 @@ class _Builder:
                               "wear_optimum_predicted": self.wear_optimum.get("predicted"),
                               "wear_optimum_interval": self.wear_optimum.get("interval"),
                               "wear_optimum_on_edge": self.wear_optimum.get("on_edge"),
-                              "archard_ratio_at_wear_optimum": ratio})
+                              "archard_ratio_at_wear_optimum": ratio,
+                              "wear_optima_separated": separation.separated if separation else None})
         for plate in ("force-optimal", "wear-optimal"):
             if plate in rows.index:
                 key = plate.replace("-", "_")
@@ -870,7 +889,8 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
         choice = builder.choice
         front = build_front(study, study_file=study_file, choice=choice, calibration=builder.calibration,
                             optimum=builder.optimum, results=builder.results, hertz=builder.hertz,
-                            plates=builder.plates, mechanism=builder.mechanism,
+                            plates=builder.plates, mechanism=builder.mechanism, archard_ratio=builder.archard_ratio,
+                            separation=builder.separation, idle=builder.idle,
                             engine=tb.engine_version([r.folder for r in (choice.smooth, choice.bumped) if r]
                                                      if choice else []))
         write_html(staging, ordered, html_path, title=f"bionic report — {study.name}", source=str(study_dir),
