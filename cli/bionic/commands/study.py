@@ -55,7 +55,7 @@ def study(
 
     def human() -> None:
         for step in result.steps:
-            console.print(f"{step.name:10s} {step.status:8s} {step.seconds:7.1f} s  {step.headline}")
+            console.print(f"{step.name:13s} {step.status:8s} {step.seconds:7.1f} s  {step.headline}")
         console.print(f"study folder: {result.study_dir}")
 
     emit(json_, result.payload(), human, command="study", study=session.study.name)
