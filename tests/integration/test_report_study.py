@@ -42,10 +42,11 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
 
     # every section that these commands feed is complete; the others name their command
     assert payload["sections"] == {"paper": "partial", "calibration": "missing", "sliding": "done",
-                                   "response_surface": "missing", "optimum": "missing", "wear": "done",
-                                   "hertz": "done", "reconcile": "missing", "definitions": "done"}
+                                   "response_surface": "missing", "optimum": "missing", "plates": "missing",
+                                   "wear": "done", "hertz": "done", "reconcile": "missing", "definitions": "done"}
     assert any("bionic calibrate" in t for t in payload["not_run_yet"]["calibration"])
     assert any("bionic optimize" in t for t in payload["not_run_yet"]["optimum"])
+    assert any("--response wear_pressure_power_m0p6_mass_loss_mg --goal min" in t for t in payload["not_run_yet"]["plates"])
     assert payload["problems"] == {}
     assert payload["smooth_run"] == runs["smooth"]["run_folder"]
     assert payload["bumped_run"] == runs["bumped"]["run_folder"]
