@@ -154,6 +154,22 @@ def test_separation_says_when_the_wear_does_not_tell_the_plates_apart() -> None:
     assert pl.wear_separation(no_runs, FORCE, WEAR).basis == "predictions"
 
 
+def test_a_confirmation_mean_outside_the_prediction_interval_is_named(confirmed) -> None:
+    """Measured in the quick study: force per patch at the wear optimum 0.1295 N, interval
+    [0.1159, 0.125]. In the synthetic study the wear surface (fitted to noisy points) misses the
+    true wear at the force optimum (the runs' mean is the truth there, 45 mg)."""
+    flagged = pl.outside_interval(confirmed.table, FORCE, WEAR)
+    assert [(p, r) for p, r, *_ in flagged] == [("force-optimal", "wear")]
+    assert flagged[0][2] == pytest.approx(wear_of(2.0, 1.0), rel=1e-9)
+    section = next(s for s in confirmed.report.sections if s.key == "plates")
+    assert any(n.startswith("force-optimal: the confirmation runs' mean of Mass loss") for n in section.notes)
+    cols = pl.columns_for(FORCE, WEAR)
+    table = confirmed.table.copy()
+    row = table.index[table["plate"] == "wear-optimal"][0]
+    table.loc[row, [cols["force_confirmed"], cols["force_low"], cols["force_high"]]] = [0.1295, 0.1159, 0.125]
+    assert pl.outside_interval(table, FORCE, WEAR)[1:] == [("wear-optimal", "force", 0.1295, 0.1159, 0.125)]
+
+
 def test_idle_factors_are_those_no_significant_term_involves() -> None:
     """The quick study's wear model: A p = 1e-8, B p = 0.40 -> S is idle; a factor that enters a
     significant interaction is not."""

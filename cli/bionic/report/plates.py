@@ -284,6 +284,19 @@ def separation_text(sep: Separation, unit: str) -> str:
     return words + ": within it, so the wear response does not tell the two plates apart"
 
 
+def outside_interval(table: pd.DataFrame, force: str, wear: str) -> list[tuple[str, str, float, float, float]]:
+    """(plate, role, runs' mean, low, high) wherever the confirmation runs' mean lies outside the
+    95 % prediction interval of one run: the surface mispredicts that plate."""
+    cols = columns_for(force, wear)
+    out = []
+    for _, row in table.iterrows():
+        for role in ("force", "wear"):
+            mean, low, high = (_number(row[cols[f"{role}_{k}"]]) for k in ("confirmed", "low", "high"))
+            if row["plate"] != "smooth" and all(map(math.isfinite, (mean, low, high))) and not low <= mean <= high:
+                out.append((str(row["plate"]), role, mean, low, high))
+    return out
+
+
 #: ANOVA rows that are not model terms
 _NOT_TERMS = {"Model", "Residual", "Lack of Fit", "Pure Error", "Cor Total", "Intercept"}
 

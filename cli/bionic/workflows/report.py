@@ -511,6 +511,11 @@ class _Builder:
         self.separation = separation
         if separation is not None:
             s.notes.append(pl.separation_text(separation, labels.unit(wear)))
+        for plate, role, mean, low, high in pl.outside_interval(table, force, wear):
+            response = force if role == "force" else wear
+            s.notes.append(f"{plate}: the confirmation runs' mean of {labels.describe(response)} ({_g(mean)} "
+                           f"{labels.unit(response)}) lies outside the 95 % prediction interval of one run "
+                           f"[{_g(low)}, {_g(high)}]: the surface mispredicts this plate")
         self.idle = {}
         for plate, opt, folder_rel in (("force-optimal", self.optimum, "."), ("wear-optimal", self.wear_optimum, folder)):
             analysis = next((a for a in opt.get("analyses", []) or [] if a.get("response") == opt.get("response")), {})
