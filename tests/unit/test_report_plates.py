@@ -198,3 +198,15 @@ def test_without_the_wear_optimum_the_section_names_the_command(tmp_path: Path) 
     assert section.status == "partial"
     assert (f"bionic optimize --workspace ws --response {WEAR} --goal min --confirm 2" in section.todo[0])
     assert json.loads(json.dumps(result.payload()))["sections"]["plates"] == "partial"
+
+
+def test_a_wear_optimum_for_the_most_wear_is_not_called_wear_optimal(tmp_path: Path) -> None:
+    folder = make_folder(tmp_path, 0, None)
+    path = opt_flow.response_dir(folder.dir, WEAR) / opt_flow.OPTIMUM_JSON
+    payload = json.loads(path.read_text())
+    payload["goal"] = "max"  # what `bionic optimize --response WEAR --goal max` records
+    path.write_text(json.dumps(payload))
+    section = next(s for s in build_report(folder.study, folder.dir).sections if s.key == "plates")
+    assert section.status == "partial"
+    assert any("goal 'max'" in note and "not shown as the wear-optimal plate" in note for note in section.notes)
+    assert "--goal min" in section.todo[0]

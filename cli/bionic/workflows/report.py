@@ -104,6 +104,11 @@ class ReportResult:
             "headline": self.headline, "files": files})
 
 
+def folder_note(response: str) -> str:
+    """Where a single response's analysis lives, as the report names it."""
+    return f"{opt_flow.RESPONSES_DIR}/{response}/{opt_flow.OPTIMUM_JSON}"
+
+
 class _Builder:
     """Collects the report's files in a staging folder and the sections that show them."""
 
@@ -455,6 +460,10 @@ class _Builder:
         if not self.optimum:
             s.todo.append(f"Not run yet: the design response's optimum. Produce with {self.cmd('bionic optimize')} "
                           "--confirm 2 (or bionic study).")
+        if self.wear_optimum and self.wear_optimum.get("goal") != "min":
+            s.notes.append(f"{folder_note(wear)} holds an optimum for goal {self.wear_optimum.get('goal')!r}, "
+                           "not the least wear: not shown as the wear-optimal plate.")
+            self.wear_optimum = None
         if not self.wear_optimum:
             s.todo.append(f"Not run yet: the wear optimum ({wear}). Produce with {self.cmd('bionic optimize')} "
                           f"--response {wear} --goal min --confirm 2 (or bionic study).")
