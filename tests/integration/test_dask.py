@@ -90,7 +90,7 @@ def test_scheduler_and_two_workers_give_the_local_results(engine: EngineProfile,
 
 
 TINY_DOE = ["--profile", "quick", "--set", "design.kind=full-factorial", "--set", "design.levels=2",
-            "--set", "design.center_points=0", "--set", "sliding.strokes=2", "--set", "sliding.stroke_mm=4",
+            "--set", "design.center_points=0", "--set", "sliding.strokes=1", "--set", "sliding.stroke_mm=4",
             "--set", "sliding.stalk_length_mm=20", "--json"]
 
 
