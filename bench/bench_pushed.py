@@ -11,7 +11,7 @@ Runs are cached by hash in `--workspace` (a cached run keeps the loop time of th
 it; `--force` reruns for a cost measured now).  One JSON line at the end.
 
     PYTHONPATH=$PWD/cli nice -n 10 .venv/bin/python bench/bench_pushed.py [--workspace DIR]
-        [--strands 3 6 12] [--seeds 0 1] [--force] [--set key=value ...]
+        [--strands 3 6 12] [--seeds 0 1] [--force] [--pushed-only] [--set key=value ...]
 """
 
 from __future__ import annotations
@@ -29,9 +29,10 @@ from bionic.kinds import registry
 from bionic.study import load_study
 
 OPTIMUM = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
-PUSHED_KEYS = ("slip_ratio", "friction_coefficient", "friction_coefficient_sliding", "rolling_fraction",
+PUSHED_KEYS = ("slip_ratio", "friction_coefficient", "plate_friction_coefficient", "friction_coefficient_sliding", "rolling_fraction",
                "airborne_fraction", "dwell_fraction", "body_roll_ratio", "stalk_speed_ratio",
-               "normal_force_balance_error", "pusher_force_mean_N", "archard_mass_loss_mg")
+               "normal_force_balance_error", "pusher_force_mean_N", "archard_mass_loss_mg",
+               "slip_ratio_away_from_reversals", "archard_mass_loss_away_from_reversals_mg")
 
 
 def run(kind_name: str, overrides: list[str], profile_name: str, seed: int, workspace: Path,
@@ -55,6 +56,10 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--profile", default="quick")
     parser.add_argument("--force", action="store_true", help="rerun cached runs (cost measured now)")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="run each case this many times, alternating the kinds (with --force: the cost is "
+                             "the fastest of the repeats, robust to load spikes from other jobs)")
+    parser.add_argument("--pushed-only", action="store_true", help="skip the prescribed-velocity kind (no cost ratio)")
     parser.add_argument("--set", dest="sets", action="append", default=[], help="extra study override key=value")
     args = parser.parse_args()
     workspace = args.workspace or Path(tempfile.mkdtemp(prefix="bench-pushed-"))
@@ -66,20 +71,30 @@ def main() -> None:
             archard: dict[str, float] = {}
             for plate in ("smooth", "bumped"):
                 overrides = [f"plate.kind={plate}", f"stalk.strands={strands}", *OPTIMUM, *args.sets]
-                plain, plain_us = run("sliding", overrides, args.profile, seed, workspace, engine, args.force)
-                pushed, pushed_us = run("sliding_pushed", overrides, args.profile, seed, workspace, engine, args.force)
                 key = f"{tag}_{plate}"
-                result[f"{key}_plain_us_per_step"] = plain_us
+                pushed_times, plain_times = [], []
+                for _ in range(args.repeat):
+                    pushed, us = run("sliding_pushed", overrides, args.profile, seed, workspace, engine, args.force)
+                    pushed_times.append(us)
+                    if not args.pushed_only:
+                        plain, us = run("sliding", overrides, args.profile, seed, workspace, engine, args.force)
+                        plain_times.append(us)
+                pushed_us = min(pushed_times)
                 result[f"{key}_pushed_us_per_step"] = pushed_us
-                result[f"{key}_cost_ratio"] = pushed_us / plain_us if plain_us else float("nan")
-                result[f"{key}_plain_archard_mass_loss_mg"] = plain["archard_mass_loss_mg"]
-                result[f"{key}_plain_friction_coefficient"] = plain["friction_coefficient"]
                 for name in PUSHED_KEYS:
                     result[f"{key}_pushed_{name}"] = pushed[name]
-                archard[f"plain_{plate}"] = plain["archard_mass_loss_mg"]
                 archard[f"pushed_{plate}"] = pushed["archard_mass_loss_mg"]
-            result[f"{tag}_plain_bumped_over_smooth"] = archard["plain_bumped"] / archard["plain_smooth"]
-            result[f"{tag}_pushed_bumped_over_smooth"] = archard["pushed_bumped"] / archard["pushed_smooth"]
+                archard[f"pushed_away_{plate}"] = pushed["archard_mass_loss_away_from_reversals_mg"]
+                if not args.pushed_only:
+                    plain_us = min(plain_times)
+                    result[f"{key}_plain_us_per_step"] = plain_us
+                    result[f"{key}_cost_ratio"] = pushed_us / plain_us if plain_us else float("nan")
+                    result[f"{key}_plain_archard_mass_loss_mg"] = plain["archard_mass_loss_mg"]
+                    result[f"{key}_plain_friction_coefficient"] = plain["friction_coefficient"]
+                    archard[f"plain_{plate}"] = plain["archard_mass_loss_mg"]
+            for k in ("plain", "pushed", "pushed_away"):
+                if f"{k}_bumped" in archard:
+                    result[f"{tag}_{k}_bumped_over_smooth"] = archard[f"{k}_bumped"] / archard[f"{k}_smooth"]
     result["load_after"] = os.getloadavg()[0]
     for key, value in result.items():
         print(f"{key:52s} {value:.4g}")

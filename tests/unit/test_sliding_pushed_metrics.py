@@ -87,3 +87,9 @@ def test_pusher_force_follows_the_forks_direction_and_the_steady_pushing_windows
     assert m["friction_coefficient"] == pytest.approx(m["pusher_force_mean_N"] / 0.5)
     assert m["pusher_force_per_load"] == pytest.approx(m["pusher_force_mean_N"] / 0.49)
     assert m["pushing_steadily_fraction"] == pytest.approx(1 - 5 / len(steps))
+
+
+def test_away_from_reversals_leaves_out_each_strokes_first_transient() -> None:
+    s = schedule(strokes=3)  # settle 100, strokes of 1000, transient 200 steps
+    steps = np.array([150, 300, 301, 1100, 1299, 1300, 1301, 2301, 3100])
+    assert pm.away_from_reversals(s, steps).tolist() == [False, False, True, True, False, False, True, True, True]

@@ -156,6 +156,9 @@ class SlidingPushedKind(SlidingKind):
     template = "sliding_pushed.lmp.j2"
     files = PUSHED_FILES
     version = 1
+    headline = ("slip_ratio", "slip_speed_mean_m_per_s", "rolling_fraction", "dwell_fraction", "body_roll_ratio",
+                "stalk_speed_ratio", "pusher_force_mean_N", "pusher_force_per_load", "plate_friction_coefficient",
+                "normal_force_balance_error", "archard_mass_loss_mg")
 
     def spec(self, study: Study, seed: int = 0) -> RunSpec:
         return sliding_pushed_spec(study, seed)

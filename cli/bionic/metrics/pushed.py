@@ -31,12 +31,16 @@ speed (the stroke speed), v_push(t) = +-v its velocity along y:
   v: steady pushing, no reversal transient); ``friction_coefficient`` = pusher_force_mean /
   normal_force_total_mean (the denominator of the sliding kind's friction coefficient),
   ``friction_coefficient_sliding`` the same with the sliding windows' force and normal force,
-  ``pusher_force_per_load`` = pusher_force_mean / load;
+  ``pusher_force_per_load`` = pusher_force_mean / load; ``plate_friction_coefficient``: the
+  plate's force opposing the stalk's own motion over the normal force (the sliding kind's
+  ``friction_coefficient``; equal to the fork's in steady pushing);
 * force balance: ``pusher_vertical_force_mean_N`` (0 for the frictionless fork) and
   ``normal_force_balance_error`` = normal_force_total_mean / (load + weight + pusher vertical) - 1;
 * Archard: `metrics.wear.wear_summary` on these contacts (``archard_volume_m3``, ``mass_loss_mg``
   ...), ``archard_prescribed_slip_volume_m3`` the same contacts at slip v,
-  ``archard_expected_m3`` = K (load + weight) v t_steady / H.
+  ``archard_expected_m3`` = K (load + weight) v t_steady / H; ``*_away_from_reversals``: the mass
+  loss and slip ratio without the first ``sliding.transient_mm`` of fork travel after each
+  reversal (the fork's impact on the stalk and its bounce), on both plates alike.
 """
 
 from __future__ import annotations
@@ -158,6 +162,15 @@ def pusher_force_metrics(ts: pd.DataFrame, schedule: sm.Schedule, normal_force_N
     }
 
 
+def away_from_reversals(schedule: sm.Schedule, steps: np.ndarray) -> np.ndarray:
+    """True for the steps at which the fork has travelled more than the transient distance since
+    its last reversal (or the start): the reversal's impact and bounce are over."""
+    steps = np.asarray(steps, dtype=int)
+    transient = schedule.stroke_steps if schedule.transient_steps < 0 else schedule.transient_steps
+    into_stroke = (steps - 1 - schedule.settle_steps) % schedule.stroke_steps + 1
+    return (steps > schedule.settle_steps) & (into_stroke > transient)
+
+
 def read_pushed_timeseries(path: Path, schedule: sm.Schedule) -> pd.DataFrame:
     """The sliding kind's time series (`metrics.sliding.read_timeseries`) plus the fork's force
     on the stalk and the deck's body angular velocity."""
@@ -182,6 +195,9 @@ def pushed_metrics(folder: Path, setup: Mapping[str, Any],
     ts = read_pushed_timeseries(folder / files["timeseries"], schedule)
     metrics: dict[str, float] = {}
     metrics.update(sm.force_metrics(ts))
+    # the plate's friction force over the normal force (the sliding kind's friction coefficient);
+    # ``friction_coefficient`` below is the fork's force over the normal force
+    metrics["plate_friction_coefficient"] = metrics.pop("friction_coefficient")
     vib, spectrum = sm.vibration_metrics(ts, schedule)
     metrics.update(vib)
     triangles = pd.read_csv(folder / files["plate_triangles"])
@@ -219,6 +235,14 @@ def pushed_metrics(folder: Path, setup: Mapping[str, Any],
     metrics["archard_prescribed_slip_volume_m3"] = float(K / H * fn.sum() * v * sample_dt)
     metrics["archard_expected_m3"] = K * (load + weight) * v * steady_time / H
     metrics["pusher_distance_m"] = v * steady_time
+    # the same wear away from the reversals (each stroke's first transient distance left out on
+    # both plates): how much of it the fork's impacts at the reversals make
+    away = away_from_reversals(schedule, contacts["step"].to_numpy())
+    away_time = float(np.count_nonzero(away_from_reversals(schedule, steps))) * sample_dt
+    away_volume = wm.archard_volume_m3(contacts[away], sample_dt, K, H)
+    metrics["archard_mass_loss_away_from_reversals_mg"] = wm.mass_loss_mg(
+        away_volume, away_time, float(setup["test_duration_h"]), float(setup["steel_density_kg_per_m3"]))
+    metrics["slip_ratio_away_from_reversals"] = slip_metrics(contacts[away], body, v)["slip_ratio"]
     plate = setup["plate"]
     metrics.update({
         "load_N": load, "stalk_weight_N": weight, "sliding_friction": float(setup["sliding_friction"]),
