@@ -15,8 +15,8 @@ spec is `sliding_spec`'s with the drive replaced, so the two kinds cannot drift 
 Fork (module constants, argued in docs/pushed-stalk.md): frictionless (it only pushes: every
 horizontal resistance the stalk meets comes from the plate, and it does not hold the stalk
 down or stop it rolling), restitution of stalk-steel, inner width = the stalk's width +
-``FORK_CLEARANCE_M`` (the stalk coasts to rest after each reversal before the other tine
-arrives), its lower edge ``FORK_FLOOR_CLEARANCE_M`` above the plate's highest point (it never
+``FORK_CLEARANCE_M`` (a loose fork: the stalk coasts after each reversal until the other tine
+meets it, instead of being clamped and re-launched at 2 v), its lower edge ``FORK_FLOOR_CLEARANCE_M`` above the plate's highest point (it never
 touches a bump sphere), its upper edge ``FORK_HEADROOM_M`` above the stalk.
 
 Limits: fixed-sphere bumps only (`plate.representation: spheres`); ``load_mode`` addforce or
@@ -43,9 +43,10 @@ from bionic.units import MM
 FORK_TYPE, N_TYPES = 5, 5
 #: the sliding kind's files and the fork's mesh
 PUSHED_FILES = {**FILES, "fork_stl": "fork.stl", "body_csv": "body_motion.csv"}
-#: inner width of the fork minus the stalk's width [m]: larger than the distance the stalk coasts
-#: after a reversal (v^2 / (2 mu g_eff) ~ 0.12 mm at 200 mm/s, 0.5 N, 1 g), so it comes to rest
-#: before the other tine arrives; a dwell of (clearance - coast) / v per reversal (~3 % of a stroke)
+#: inner width of the fork minus the stalk's width [m].  After a reversal the stalk coasts
+#: (friction stops it in v^2 / (2 a) ~ 0.14 mm at 200 mm/s, a = mu (load + weight) / m ~ 150 m/s^2)
+#: while the other tine closes the gap: measured, it meets the stalk at ~0.3 m/s relative speed
+#: (between v for a gap above 1.5 v^2 / a ~ 0.4 mm and 2 v for a clamped stalk)
 FORK_CLEARANCE_M = 0.25e-3
 #: gap between the rear tine and the stalk at the start [m] (it pushes from the first step)
 FORK_START_GAP_M = 1.0e-6
