@@ -4,7 +4,9 @@ cost per step and the wear numbers of docs/pushed-stalk.md.
 For each stalk cross-section (`--strands`, default 3) and seed (`--seeds`, default 0) the same
 study (quick profile unless `--profile`: default study, 50 mm stalk, 2 strokes of 4 mm at 200 mm/s)
 is run on the smooth plate and on the paper's optimum D 2.975 / S 1.0, serially, as both kinds.
-Prints per case: the engine's loop time per step of each kind and their ratio (goal <= 2), the
+Prints per case: the engine's loop time per step of each kind and their ratio (goal <= 2) - raw,
+and normalised by each run's bond time (identical work in both kinds, so the load of other jobs
+cancels) - the
 pushed run's slip ratio, friction coefficient, rolling and airborne fractions, and the Archard
 mass loss of both kinds; per (strands, seed): the bumped / smooth Archard ratio of both kinds.
 Runs are cached by hash in `--workspace` (a cached run keeps the loop time of the run that made
@@ -19,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -35,9 +38,22 @@ PUSHED_KEYS = ("slip_ratio", "friction_coefficient", "plate_friction_coefficient
                "slip_ratio_away_from_reversals", "archard_mass_loss_away_from_reversals_mg")
 
 
+def bond_time_s(folder: Path) -> float:
+    """The engine's "Bond time" summed over the deck's runs (log.liggghts).  The bonds are the same
+    work in both kinds (same stalk, same steps), so loop time / bond time is a cost that other
+    jobs' load on the machine cancels out of."""
+    total = 0.0
+    for line in (folder / "log.liggghts").read_text(encoding="utf-8", errors="replace").splitlines():
+        match = re.match(r"Bond\s+time \(%\) = ([0-9.eE+-]+)", line)
+        if match:
+            total += float(match.group(1))
+    return total
+
+
 def run(kind_name: str, overrides: list[str], profile_name: str, seed: int, workspace: Path,
-        engine: EngineProfile, force: bool) -> tuple[dict[str, float], float]:
-    """(metrics, loop time per step [us]) of one run (cached by hash unless `force`)."""
+        engine: EngineProfile, force: bool) -> tuple[dict[str, float], float, float]:
+    """(metrics, loop time per step [us], loop time / bond time) of one run (cached by hash
+    unless `force`)."""
     kind = registry.get(kind_name)
     spec = kind.spec(load_study(None, profile=profile_name, overrides=overrides), seed)
     folder = prepare_run(spec, workspace, f"bench-{kind_name}", engine)
@@ -46,7 +62,8 @@ def run(kind_name: str, overrides: list[str], profile_name: str, seed: int, work
         raise SystemExit(f"bench run {kind_name} failed: {outcome.message}")
     steps = spec.params["settle_steps"] + sum(s["steps"] for s in spec.params["strokes"])
     loop = float((read_done(folder) or {}).get("engine_loop_time_s", 0.0))
-    return kind.read(folder), 1e6 * loop / steps
+    bond = bond_time_s(folder)
+    return kind.read(folder), 1e6 * loop / steps, loop / bond if bond > 0 else float("nan")
 
 
 def main() -> None:
@@ -72,13 +89,15 @@ def main() -> None:
             for plate in ("smooth", "bumped"):
                 overrides = [f"plate.kind={plate}", f"stalk.strands={strands}", *OPTIMUM, *args.sets]
                 key = f"{tag}_{plate}"
-                pushed_times, plain_times = [], []
+                pushed_times, plain_times, pushed_norm, plain_norm = [], [], [], []
                 for _ in range(args.repeat):
-                    pushed, us = run("sliding_pushed", overrides, args.profile, seed, workspace, engine, args.force)
+                    pushed, us, norm = run("sliding_pushed", overrides, args.profile, seed, workspace, engine, args.force)
                     pushed_times.append(us)
+                    pushed_norm.append(norm)
                     if not args.pushed_only:
-                        plain, us = run("sliding", overrides, args.profile, seed, workspace, engine, args.force)
+                        plain, us, norm = run("sliding", overrides, args.profile, seed, workspace, engine, args.force)
                         plain_times.append(us)
+                        plain_norm.append(norm)
                 pushed_us = min(pushed_times)
                 result[f"{key}_pushed_us_per_step"] = pushed_us
                 for name in PUSHED_KEYS:
@@ -89,6 +108,7 @@ def main() -> None:
                     plain_us = min(plain_times)
                     result[f"{key}_plain_us_per_step"] = plain_us
                     result[f"{key}_cost_ratio"] = pushed_us / plain_us if plain_us else float("nan")
+                    result[f"{key}_cost_ratio_bond_normalised"] = min(pushed_norm) / min(plain_norm)
                     result[f"{key}_plain_archard_mass_loss_mg"] = plain["archard_mass_loss_mg"]
                     result[f"{key}_plain_friction_coefficient"] = plain["friction_coefficient"]
                     archard[f"plain_{plate}"] = plain["archard_mass_loss_mg"]
