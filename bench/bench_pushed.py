@@ -32,7 +32,8 @@ from bionic.kinds import registry
 from bionic.study import load_study
 
 OPTIMUM = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
-PUSHED_KEYS = ("slip_ratio", "friction_coefficient", "plate_friction_coefficient", "friction_coefficient_sliding", "rolling_fraction",
+PUSHED_KEYS = ("slip_ratio", "friction_coefficient", "plate_friction_coefficient", "friction_coefficient_sliding",
+               "rolling_fraction",
                "airborne_fraction", "dwell_fraction", "body_roll_ratio", "stalk_speed_ratio",
                "normal_force_balance_error", "pusher_force_mean_N", "archard_mass_loss_mg",
                "slip_ratio_away_from_reversals", "archard_mass_loss_away_from_reversals_mg")
@@ -91,7 +92,8 @@ def main() -> None:
                 key = f"{tag}_{plate}"
                 pushed_times, plain_times, pushed_norm, plain_norm = [], [], [], []
                 for _ in range(args.repeat):
-                    pushed, us, norm = run("sliding_pushed", overrides, args.profile, seed, workspace, engine, args.force)
+                    pushed, us, norm = run("sliding_pushed", overrides, args.profile, seed, workspace, engine,
+                                           args.force)
                     pushed_times.append(us)
                     pushed_norm.append(norm)
                     if not args.pushed_only:

@@ -16,8 +16,9 @@ Fork (module constants, argued in docs/pushed-stalk.md): frictionless (it only p
 horizontal resistance the stalk meets comes from the plate, and it does not hold the stalk
 down or stop it rolling), restitution of stalk-steel, inner width = the stalk's width +
 ``FORK_CLEARANCE_M`` (a loose fork: the stalk coasts after each reversal until the other tine
-meets it, instead of being clamped and re-launched at 2 v), its lower edge ``FORK_FLOOR_CLEARANCE_M`` above the plate's highest point (it never
-touches a bump sphere), its upper edge ``FORK_HEADROOM_M`` above the stalk.
+meets it, instead of being clamped and re-launched at 2 v), its lower edge
+``FORK_FLOOR_CLEARANCE_M`` above the plate's highest point (it never touches a bump sphere), its
+upper edge ``FORK_HEADROOM_M`` above the stalk.
 
 Limits: fixed-sphere bumps only (`plate.representation: spheres`); ``load_mode`` addforce or
 servo (a displacement-controlled plate is refused); no wear-mechanism curves (only Archard).
@@ -40,6 +41,7 @@ from bionic.kinds.sliding import (DATA_FILE, FILES, SETUP_FILE, SlidingKind, _pl
 from bionic.study import Study
 from bionic.units import MM
 
+#: the fork's wall type (the template's `type 5`) and the deck's atom-type count
 FORK_TYPE, N_TYPES = 5, 5
 #: the sliding kind's files and the fork's mesh
 PUSHED_FILES = {**FILES, "fork_stl": "fork.stl", "body_csv": "body_motion.csv"}

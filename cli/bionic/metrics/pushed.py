@@ -220,7 +220,8 @@ def pushed_metrics(folder: Path, setup: Mapping[str, Any],
     bins = sm.support_bins_x_m(np.asarray(setup["contact_columns_x_m"], float), half_length,
                                float(setup["contact_bin_width_m"]))
     metrics.update(sm.support_metrics(contacts, steps, body["y_com_m"].to_numpy(float),
-                                      np.asarray(setup["bump_centres_m"], float), float(setup.get("bump_radius_m") or 0.0),
+                                      np.asarray(setup["bump_centres_m"], float),
+                                      float(setup.get("bump_radius_m") or 0.0),
                                       float(setup["stalk_contact_radius_m"]), half_length, bins))
     metrics.update(slip_metrics(contacts, body, v))
     metrics.update(body_metrics(body, v_push, v, float(setup["stalk_axis_height_m"])))
