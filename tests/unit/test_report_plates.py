@@ -112,7 +112,7 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     notes = " ".join(section.notes)
     assert "pressure power law dh/ds = K (p/H)^m, m = 0.6" in notes and "converged" in notes
     ratio = archard_of(2, 3) / SMOOTH["mass_loss_mg"]
-    assert f"its bumped/smooth ratio is ~1 ({ratio:.3g} at the wear-optimal plate" in notes
+    assert f"its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate" in notes
     # the synthetic wear falls by 4 mg per mm of S: the two optima differ far beyond the interval
     t = confirmed.table.set_index("plate")
     diff = t.loc["force-optimal", "wear_confirmed_mg"] - t.loc["wear-optimal", "wear_confirmed_mg"]
@@ -129,7 +129,7 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     assert 'id="plates"' in page and "Which plate" in page
     front = page[:page.index('id="paper"')]
     assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
-    assert "under plain Archard the ratio is ~1" in front
+    assert "under plain Archard there is no such drop (bumped/smooth ratio" in front
     assert "Wear response, predicted [95 % PI] (mg)" in page  # the table's human labels
     summary = pd.read_csv(r.report_dir / "which_plate_summary.csv", keep_default_na=False).set_index("plate")
     t = confirmed.table.set_index("plate")

@@ -216,8 +216,8 @@ def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, 
         if str(row["on_edge"]).startswith("yes"):
             edges.append(str(row["plate"]))
     caveat = (f"wear = {mechanism.describe()} ({'FLAGGED: not converged over the discretisation' if mechanism.flagged else 'converged over the discretisation'}); "
-              "under plain Archard the ratio is ~1"
-              + (f" ({_g(archard_ratio, 3)} at the wear-optimal plate)" if math.isfinite(_number(archard_ratio)) else "")
+              "under plain Archard there is no such drop (bumped/smooth ratio"
+              + (f" {_g(archard_ratio, 3)} at the wear-optimal plate)" if math.isfinite(_number(archard_ratio)) else " ~1)")
               + ", so the wear-optimal plate is that mechanism's prediction"
               + ("" if separation is None else
                  f"; the two optima's wear differs by {separation.difference:+.2g} {labels.unit(mechanism.column)}, "

@@ -513,8 +513,8 @@ class _Builder:
         ratio = pl.archard_ratio(pl.Optimum(self.wear_optimum, self.wear_confirmation), self.results)
         self.archard_ratio = ratio
         s.notes.append("caveat: plain Archard (mass_loss_mg: dV = K/H Fn ds, the same load and sliding distance on every "
-                       "plate) gives no such drop: its bumped/smooth ratio is ~1"
-                       + (f" ({ratio:.3g} at the wear-optimal plate's confirmation runs)" if math.isfinite(ratio) else "")
+                       "plate) gives no such drop: its bumped/smooth ratio is"
+                       + (f" {ratio:.3g} at the wear-optimal plate's confirmation runs" if math.isfinite(ratio) else " ~1")
                        + f", so the wear-optimal plate is a prediction of the {mech.name}, not of Archard")
         separation = pl.wear_separation(table, force, wear)
         self.separation = separation
