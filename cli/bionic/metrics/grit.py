@@ -14,13 +14,13 @@ Atom ids of such a run: stalk 1..n_stalk, bumps the next n_bumps, grains after t
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
 
+from bionic.metrics.wear import mass_loss_mg
 from bionic.outputs import read_dump_custom, read_dump_local
 
 
@@ -97,8 +97,9 @@ def grit_metrics(folder: Path, setup: Mapping[str, Any], steady_steps: np.ndarra
     slip = steel["slip_m_per_s"].to_numpy(dtype=float)
     slip_work = float(np.nansum(steel["fn_N"].to_numpy() * slip) * sample_dt_s)
     v3 = K3 / H * transit_work
-    rho, duration_s = float(setup["steel_density_kg_per_m3"]), float(setup["test_duration_h"]) * 3600.0
-    to_mg = (lambda v: v / steady_time_s * duration_s * rho * 1e6) if steady_time_s > 0 else (lambda v: math.nan)
+    def to_mg(volume_m3: float) -> float:
+        return mass_loss_mg(volume_m3, steady_time_s, float(setup["test_duration_h"]),
+                            float(setup["steel_density_kg_per_m3"]))
     engaged = stalk.loc[stalk["fn_N"] > 0, "grain"].nunique()
     return {
         "grit_grains": float(setup["n_grit"]),

@@ -22,6 +22,7 @@ from bionic.geometry.stalk import second_moment_m4
 from bionic.kinds import registry
 from bionic.reconcile.measured import CONDITIONS, MeasuredData
 from bionic.metrics.mechanisms import study_mechanism_mass_loss_mg
+from bionic.metrics.wear import mass_loss_mg
 from bionic.study import Study
 from bionic.units import MM
 
@@ -88,11 +89,9 @@ def third_body_mass_loss_mg(metrics: dict[str, Any], study: Study) -> float:
     archard_K and H: K_3/H x the grains' transit work on the steel, scaled from the steady window to the
     test duration (bionic.metrics.grit; linear in K_3, so one run serves every ratio)."""
     wear = study.wear
-    steady_s = float(metrics["steady_time_s"])
-    if steady_s <= 0:
-        return math.nan
     volume = wear.third_body_K_ratio * wear.archard_K / wear.hardness_Pa * float(metrics["grit_transit_work_N_m"])
-    return volume / steady_s * wear.test_duration_h * 3600.0 * study.materials.steel_density_kg_per_m3 * 1e6
+    return mass_loss_mg(volume, float(metrics["steady_time_s"]), wear.test_duration_h,
+                        study.materials.steel_density_kg_per_m3)
 
 
 def _two_body_mass_loss_mg(metrics: dict[str, Any], study: Study) -> float:
