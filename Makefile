@@ -4,10 +4,14 @@ VENV  ?= .venv
 PY    := $(VENV)/bin/python
 BIONIC := $(VENV)/bin/bionic
 PYTEST_ARGS ?=
+# two pytest workers (one per core); a module's tests stay on one worker so its fixtures run once
+XDIST ?= -n 2 --dist loadfile
+# every tier prints its slowest tests, so the next slow one is seen in CI's output
+DURATIONS ?= --durations=15
 APT_PACKAGES := liggghts openmpi-bin coreutils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: install system-deps test test-unit demo paper bench clean
+.PHONY: install system-deps lint format test test-fast test-unit test-engine demo paper bench clean
 
 # System packages (LIGGGHTS + MPI) only when missing; --no-install-recommends keeps ParaView out.
 system-deps:
@@ -20,16 +24,37 @@ system-deps:
 $(VENV)/.installed: pyproject.toml | system-deps
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	$(PY) -m pip install -q -e '.[test,lint]'
 	@touch $@
 
 install: system-deps $(VENV)/.installed
 
+# ruff (lint + format check) and mypy: the first gate, seconds, before any test runs
+lint: install
+	$(VENV)/bin/ruff check cli tests bench
+	$(VENV)/bin/ruff format --check cli tests bench
+	$(VENV)/bin/mypy
+
+# rewrite the code in the house format and apply ruff's safe fixes
+format: install
+	$(VENV)/bin/ruff check --fix cli tests bench
+	$(VENV)/bin/ruff format cli tests bench
+
+# the full suite, fail fast: lint -> unit tests -> engine tests (the README's test command, CI's gate)
 test: install
-	$(PY) -m pytest -q $(PYTEST_ARGS)
+	@$(MAKE) --no-print-directory lint
+	@$(MAKE) --no-print-directory test-unit
+	@$(MAKE) --no-print-directory test-engine
+
+# the developer loop: unit tests plus a few engine smoke runs (under 3 minutes on 2 cores)
+test-fast: install
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "not engine or smoke" $(PYTEST_ARGS)
 
 test-unit: install
-	$(PY) -m pytest -q -m "not engine" $(PYTEST_ARGS)
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "not engine" $(PYTEST_ARGS)
+
+test-engine: install
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m engine $(PYTEST_ARGS)
 
 demo: install
 	$(BIONIC) study --profile quick

@@ -12,6 +12,16 @@ from bionic.engine.profile import EngineProfile
 
 os.environ.setdefault("BIONIC_PROGRESS", "0")
 FIXTURES = Path(__file__).parent / "fixtures"
+INTEGRATION = Path(__file__).parent / "integration"
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Every test under tests/integration runs the real engine: mark it `engine` (a module that
+    forgets `pytestmark` would otherwise slip into the unit tier), and a `smoke` test is always
+    an engine test too."""
+    for item in items:
+        if INTEGRATION in Path(str(item.fspath)).parents:
+            item.add_marker(pytest.mark.engine)
 
 
 @pytest.fixture(scope="session")
@@ -37,3 +47,28 @@ def executor(engine: EngineProfile) -> LocalExecutor:
 @pytest.fixture
 def fixtures() -> Path:
     return FIXTURES
+
+
+def shared_runs_folder(factory: pytest.TempPathFactory) -> Path:
+    """The one engine-run workspace of this pytest session, shared by every module and every
+    xdist worker: run folders are content-addressed (hash of parameters, deck, inputs, engine),
+    so a run two modules ask for is simulated once, and the run folder's lock lets one worker
+    run it while the other waits and reuses it. `BIONIC_TEST_RUNS=DIR` keeps the runs between
+    sessions (development only: CI starts from an empty folder, so every run is real there)."""
+    named = os.environ.get("BIONIC_TEST_RUNS")
+    if named:
+        folder = Path(named)
+    else:
+        base = factory.getbasetemp()
+        # under xdist each worker has basetemp .../popen-gwN; their parent is the session's root
+        root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+        folder = root / "shared-engine-runs"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def shared_runs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Workspace for engine runs that any test may reuse (see `shared_runs_folder`). Tests of
+    caching, resuming, failures or study-level outputs keep their own `workspace`."""
+    return shared_runs_folder(tmp_path_factory)

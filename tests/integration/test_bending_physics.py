@@ -35,8 +35,8 @@ CASES = {
 
 
 @pytest.fixture(scope="module")
-def runs(engine, tmp_path_factory) -> dict[str, dict]:
-    workspace = tmp_path_factory.mktemp("bending")
+def runs(engine, shared_runs) -> dict[str, dict]:
+    workspace = shared_runs
     folders = {}
     for name, overrides in CASES.items():
         seed = next((int(o[5:]) for o in overrides if o.startswith("seed=")), 0)

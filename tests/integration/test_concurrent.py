@@ -20,6 +20,7 @@ pytestmark = pytest.mark.engine
 BIONIC = str(Path(sys.executable).with_name("bionic"))
 
 
+@pytest.mark.smoke
 def test_two_concurrent_invocations_give_one_result(tmp_path: Path) -> None:
     workspace = tmp_path / "runs"
     env = {**os.environ, "BIONIC_PROGRESS": "0"}

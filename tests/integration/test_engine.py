@@ -29,6 +29,7 @@ def _processes_in(folder: Path) -> list[int]:
     return found
 
 
+@pytest.mark.smoke
 def test_tiny_deck_runs_and_reads_back_force_balance(engine: EngineProfile, workspace: Path) -> None:
     """Settled spheres on a plate: the wall carries their weight (within 1 %)."""
     spec = probe_spec(spheres=3, steps=8000)
@@ -50,6 +51,7 @@ def test_mesh_plate_with_matching_triangle_count(engine: EngineProfile, workspac
     assert read_probe(folder, spec).wall_force_N == pytest.approx(read_probe(folder, spec).weight_N, rel=0.01)
 
 
+@pytest.mark.smoke
 def test_error_line_from_a_bad_style(engine: EngineProfile, workspace: Path) -> None:
     folder = prepare_run(probe_spec(wall_model="hertzz"), workspace, "t", engine)
     with pytest.raises(EngineRunError, match=r"exited with code 1: ERROR: Fix wall/gran \(id floor\): Invalid model"):
@@ -66,6 +68,7 @@ def test_missing_output(engine: EngineProfile, workspace: Path) -> None:
     assert (folder / FAILED).exists() and not (folder / DONE).exists()
 
 
+@pytest.mark.smoke
 def test_truncated_mesh_is_caught_by_the_triangle_count(engine: EngineProfile, workspace: Path) -> None:
     """A truncated STL loads silently with exit code 0 (facts file); the log's count gives it away."""
     full = square_plate_stl(0.012)

@@ -34,6 +34,7 @@ def _runner(engine, workspace: Path) -> Runner:
     return Runner(workspace, "kinds", engine, LocalExecutor(engine, workers=2, timeout_s=120, progress=False))
 
 
+@pytest.mark.smoke
 def test_a_kind_from_outside_the_package_runs_and_is_cached(engine, workspace: Path, freefall) -> None:
     assert "freefall" in registry.names() and registry.get("freefall") is freefall
     study = load_study(None, profile="quick")

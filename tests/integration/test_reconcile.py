@@ -33,11 +33,10 @@ K_T0 = 2.5e12
 
 
 @pytest.fixture(scope="module")
-def workspace_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The run folder shared by every reconcile engine test of the session (cached runs)."""
-    folder = tmp_path_factory.getbasetemp() / "reconcile_shared_runs"
-    folder.mkdir(exist_ok=True)
-    return folder
+def workspace_dir(shared_runs: Path) -> Path:
+    """The session's shared run workspace (tests/conftest.py): the base and candidate runs are
+    simulated once for every reconcile engine test, whichever xdist worker asks first."""
+    return shared_runs
 
 
 @pytest.fixture(scope="module")

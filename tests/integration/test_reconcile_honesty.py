@@ -10,7 +10,7 @@ Hidden "measured" data the workflow is not told about; the truth lives here only
 and a small measured confusion matrix on the cached candidate runs.
 
 The reconcile's runs (base, candidates) are shared with tests/integration/test_reconcile.py
-through one workspace per session (the same folder under pytest's base temp), so only the
+through the session's shared run workspace (tests/conftest.py `shared_runs`), so only the
 re-simulations and the few new conditions cost engine time.  Each case prints its cost.
 """
 
@@ -45,16 +45,9 @@ E_PA = 2.592e12 * 1e-3
 G_PA = 2.5e12 * 1e-3
 
 
-def shared_workspace(factory: pytest.TempPathFactory) -> Path:
-    """One run folder per pytest session for all reconcile engine tests (cached runs)."""
-    folder = factory.getbasetemp() / "reconcile_shared_runs"
-    folder.mkdir(exist_ok=True)
-    return folder
-
-
 @pytest.fixture(scope="module")
-def session(engine, tmp_path_factory: pytest.TempPathFactory) -> Session:
-    return Session(load_study(None, profile="quick"), shared_workspace(tmp_path_factory), engine,
+def session(engine, shared_runs: Path) -> Session:
+    return Session(load_study(None, profile="quick"), shared_runs, engine,
                    LocalExecutor(engine, workers=2, progress=False), progress=False)
 
 

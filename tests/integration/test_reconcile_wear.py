@@ -22,8 +22,8 @@ SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=2", "sliding.stroke_mm=4
 PAPER = Path(__file__).resolve().parents[2] / "examples" / "measured" / "paper_wear_test.csv"
 
 
-def test_paper_wear_test_calibrates_K_and_keeps_the_bump_gap(engine, tmp_path: Path) -> None:
-    session = Session(load_study(None, profile="quick", overrides=SHORT), tmp_path / "runs", engine,
+def test_paper_wear_test_calibrates_K_and_keeps_the_bump_gap(engine, tmp_path: Path, shared_runs: Path) -> None:
+    session = Session(load_study(None, profile="quick", overrides=SHORT), shared_runs, engine,
                    LocalExecutor(engine, workers=2, progress=False), progress=False)
     started = time.time()
     # the post-processing Finnie effect and cohesion (one run per condition) keep this short; the

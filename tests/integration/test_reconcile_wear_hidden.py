@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from pathlib import Path
 
@@ -60,14 +59,10 @@ REL_TOL = {"pressure_power": 0.15, "track_engagement": 0.15, "third_body_grit": 
 
 
 @pytest.fixture(scope="module")
-def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """One workspace for the truth runs and every reconcile (runs cached between the tests);
-    BIONIC_WEAR_HIDDEN_WS names a persistent one (development: runs kept between sessions)."""
-    if os.environ.get("BIONIC_WEAR_HIDDEN_WS"):
-        folder = Path(os.environ["BIONIC_WEAR_HIDDEN_WS"])
-        folder.mkdir(parents=True, exist_ok=True)
-        return folder
-    return tmp_path_factory.mktemp("wear_hidden_ws")
+def workspace(shared_runs: Path) -> Path:
+    """The session's shared run workspace for the truth runs and every reconcile (runs cached
+    between the tests and the xdist workers; `BIONIC_TEST_RUNS=DIR` keeps them between sessions)."""
+    return shared_runs
 
 
 @pytest.fixture(scope="module")

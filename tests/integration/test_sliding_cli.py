@@ -13,6 +13,7 @@ from bionic.app import main
 pytestmark = pytest.mark.engine
 
 
+@pytest.mark.smoke
 def test_simulate_json_prints_headline_metrics_and_every_output(tmp_path: Path, capsys, engine) -> None:
     args = ["simulate", "--plate", "bumped", "--profile", "quick", "--workspace", str(tmp_path / "runs"),
             "--set", "sliding.stalk_length_mm=12", "--set", "sliding.strokes=1", "--json"]

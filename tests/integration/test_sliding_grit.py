@@ -18,9 +18,9 @@ SMALL = ["sliding.stalk_length_mm=12", "sliding.strokes=1", "sliding.transient_m
 
 
 @pytest.fixture(scope="module")
-def grit_runs(tmp_path_factory, engine):
+def grit_runs(shared_runs, engine):
     kind = registry.get("sliding_grit")
-    workspace = tmp_path_factory.mktemp("grit")
+    workspace = shared_runs
     folders = [prepare_run(kind.spec(load_study(None, profile="quick", overrides=[f"plate.kind={p}", *SMALL])),
                            workspace, "grit", engine) for p in ("smooth", "bumped")]
     raise_for_failures(LocalExecutor(engine, workers=2, timeout_s=900, progress=False).run(folders))

@@ -29,11 +29,11 @@ def quick(*overrides: str):
 
 
 @pytest.fixture(scope="module")
-def smooth_and_bumped(tmp_path_factory, engine):
+def smooth_and_bumped(shared_runs, engine):
     """The default study (quick profile) on the smooth and on the bumped plate (D 3, S 1 mm)."""
     from bionic.engine.executors import LocalExecutor
 
-    workspace = tmp_path_factory.mktemp("sliding")
+    workspace = shared_runs
     executor = LocalExecutor(engine, workers=2, timeout_s=900, progress=False)
     studies = [quick("plate.kind=smooth"), quick("plate.kind=bumped")]
     folders = [prepare_run(sliding_spec(s), workspace, s.name, engine) for s in studies]

@@ -29,9 +29,9 @@ CASES = {
 
 
 @pytest.fixture(scope="module")
-def pushed_runs(tmp_path_factory, engine) -> dict[str, dict[str, float]]:
+def pushed_runs(shared_runs, engine) -> dict[str, dict[str, float]]:
     kind = registry.get("sliding_pushed")
-    workspace = tmp_path_factory.mktemp("pushed")
+    workspace = shared_runs
     folders = {name: prepare_run(kind.spec(load_study(None, profile="quick", overrides=[*SMALL, *extra])),
                                  workspace, "pushed", engine) for name, extra in CASES.items()}
     raise_for_failures(LocalExecutor(engine, workers=2, timeout_s=900, progress=False).run(list(folders.values())))
