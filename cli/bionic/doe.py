@@ -127,7 +127,8 @@ def full_factorial(levels: Sequence[int]) -> np.ndarray:
     return -1.0 + 2.0 * index / spans
 
 
-def _bounds(low: Sequence[float] | float, high: Sequence[float] | float) -> tuple[np.ndarray, np.ndarray]:
+def _bounds(low: np.ndarray | Sequence[float] | float,
+            high: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, np.ndarray]:
     lo = np.atleast_1d(np.asarray(low, dtype=float))
     hi = np.atleast_1d(np.asarray(high, dtype=float))
     if lo.shape != hi.shape:
@@ -144,8 +145,9 @@ def _check_columns(arr: np.ndarray, lo: np.ndarray, what: str) -> None:
         raise DesignError(f"{what} values have {columns} columns, ranges are given for {lo.size} factors")
 
 
-def to_natural(coded: np.ndarray | Sequence | float, low: Sequence[float] | float,
-               high: Sequence[float] | float) -> np.ndarray:
+def to_natural(coded: np.ndarray | Sequence[float] | Sequence[Sequence[float]] | float,
+               low: np.ndarray | Sequence[float] | float,
+               high: np.ndarray | Sequence[float] | float) -> np.ndarray:
     """Coded -> natural units, column by column: x = centre + coded * half-range."""
     lo, hi = _bounds(low, high)
     arr = np.asarray(coded, dtype=float)
@@ -155,8 +157,9 @@ def to_natural(coded: np.ndarray | Sequence | float, low: Sequence[float] | floa
     return (lo + hi) / 2.0 + arr * (hi - lo) / 2.0
 
 
-def to_coded(natural: np.ndarray | Sequence | float, low: Sequence[float] | float,
-             high: Sequence[float] | float) -> np.ndarray:
+def to_coded(natural: np.ndarray | Sequence[float] | Sequence[Sequence[float]] | float,
+             low: np.ndarray | Sequence[float] | float,
+             high: np.ndarray | Sequence[float] | float) -> np.ndarray:
     """Natural -> coded units, column by column: coded = (x - centre) / half-range."""
     lo, hi = _bounds(low, high)
     arr = np.asarray(natural, dtype=float)
