@@ -7,14 +7,18 @@ reads results back from the folders.  A LocalCluster started here listens on loo
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING
 
 from bionic.engine.executors import ProgressTracker, print_summary, split_cached
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import AcceptHook, RunOutcome, execute_folder
 from bionic.errors import EngineError, StudyError
+
+if TYPE_CHECKING:  # dask is imported only when this executor runs (a slow import)
+    from dask.distributed import Client, LocalCluster
 
 LOOPBACK = "127.0.0.1"
 
@@ -39,7 +43,7 @@ class DaskExecutor:
     progress: bool = True
     host: str = LOOPBACK
 
-    def _client(self):  # noqa: ANN202 - dask types are optional imports
+    def _client(self) -> tuple[Client, LocalCluster | None]:
         from dask.distributed import Client, LocalCluster
 
         if self.scheduler:
@@ -61,7 +65,7 @@ class DaskExecutor:
         tracker.start(cached=len(outcomes))
         client, cluster = self._client() if todo else (None, None)
         try:
-            if todo:
+            if client is not None:  # set exactly when there is something to do
                 futures = {client.submit(run_on_worker, str(folders[i]), self.profile, self.timeout_s, force,
                                          accept, pure=False, key=f"bionic-{folders[i].name}-{i}"): i for i in todo}
                 for future in as_completed(futures):

@@ -11,15 +11,26 @@ import time
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Protocol, Sequence
+from typing import TYPE_CHECKING, Iterable, Protocol, Sequence
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 from rich.table import Table
 
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import AcceptHook, RunOutcome, execute_folder, read_done, stop_all_engines
 from bionic.errors import EngineError
+
+if TYPE_CHECKING:  # imported lazily at run time (only when a bar is shown)
+    from bionic.engine.progress import RunProgress
 
 stderr_console = Console(stderr=True)
 
@@ -114,9 +125,9 @@ class ProgressTracker:
         self.label, self.total, self.enabled = label, total, enabled and total > 0
         self.counts = {"done": 0, "failed": 0, "cached": 0}
         self._progress: Progress | None = None
-        self._task = None
+        self._task: TaskID | None = None
         self._started = time.time()
-        self._runs: dict[Path, tuple[Any, Any]] = {}  # folder -> (RunProgress, rich task id)
+        self._runs: dict[Path, tuple[RunProgress, TaskID]] = {}  # folder -> (watcher, rich task id)
         self._fractions: dict[Path, float] = {}  # folder in flight -> fraction of its steps done
 
     def _text(self) -> str:
@@ -137,7 +148,7 @@ class ProgressTracker:
     def poll(self, folders: Iterable[Path]) -> None:
         """Update the in-flight lines of these (pending) folders: a folder counts as running once
         its screen output was written after this batch started."""
-        if self._progress is None:
+        if self._progress is None or self._task is None:
             return
         from bionic.engine.progress import RunProgress
         from bionic.engine.run import STDOUT
@@ -168,7 +179,7 @@ class ProgressTracker:
 
     def advance(self, outcome: RunOutcome) -> None:
         self.counts[outcome.status if outcome.status in self.counts else "failed"] += 1
-        if self._progress is not None:
+        if self._progress is not None and self._task is not None:
             self._fractions.pop(Path(outcome.folder), None)
             done = sum(self.counts.values()) + sum(self._fractions.values())
             self._progress.update(self._task, completed=done, description=self._text())

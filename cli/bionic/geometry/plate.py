@@ -539,10 +539,10 @@ def stl_bytes(mesh: PlateMesh, name: str = "bionic_plate", binary: bool = False)
     solid.update_normals()
     buffer = io.BytesIO()
     solid.save(name, fh=buffer, mode=Mode.BINARY if binary else Mode.ASCII, update_normals=False)
-    data = buffer.getvalue()
+    stl = buffer.getvalue()
     if binary:  # numpy-stl's 80-byte header holds the wall-clock time: fix it, or every run hash differs
-        data = f"bionic {name}".encode("ascii", "replace")[:80].ljust(80, b" ") + data[80:]
-    return data
+        stl = f"bionic {name}".encode("ascii", "replace")[:80].ljust(80, b" ") + stl[80:]
+    return stl
 
 
 def triangle_table(mesh: PlateMesh):  # -> pandas.DataFrame

@@ -209,7 +209,7 @@ def section_topology(n: int, core: bool, r_c: float, a: float) -> SectionTopolog
         lengths["chord2"] = 2 * r_c * math.sin(2 * math.pi / n)
         seen: set[tuple[int, int]] = set()
         for j in range(n):
-            pair = tuple(sorted((j, (j + 2) % n)))
+            pair = (min(j, (j + 2) % n), max(j, (j + 2) % n))
             if pair not in seen:
                 seen.add(pair)
                 bonds.append(("chord2", pair[0], pair[1], 0))
@@ -238,7 +238,8 @@ def cell_stiffness(topology: SectionTopology, a: float, k: dict[str, float]) -> 
     the in-section compliance that the rigid-section formulas neglect.
     """
     p = len(topology.nodes_yz)
-    rows, elong = [], {"EI": [], "EA": [], "GA": []}
+    rows: list[np.ndarray] = []
+    elong: dict[str, list[float]] = {"EI": [], "EA": [], "GA": []}
     ks = []
     for kind, i, j, shift in topology.bonds:
         yi, zi = topology.nodes_yz[i]
@@ -376,6 +377,12 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     return c * np.eye(3) + s * cross + (1 - c) * np.outer(axis, axis)
 
 
+def _xyz(values: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
+    """A 3-vector as a tuple of three floats (ValueError if it has another length)."""
+    x, y, z = (float(v) for v in values)
+    return x, y, z
+
+
 @dataclass(frozen=True, eq=False)
 class StalkModel:
     """Spheres, bonds and bond coefficients of one stalk (SI units).
@@ -472,8 +479,7 @@ class StalkModel:
         return float(max(r0 for _, r0 in self.bond_coeffs)) if self.bond_coeffs else 0.0
 
     def _moved(self, positions: np.ndarray, origin: np.ndarray, direction: np.ndarray) -> "StalkModel":
-        return replace(self, positions_m=positions, axis_origin_m=tuple(float(v) for v in origin),
-                       axis_direction=tuple(float(v) for v in direction))
+        return replace(self, positions_m=positions, axis_origin_m=_xyz(origin), axis_direction=_xyz(direction))
 
     def translated(self, offset_m: Sequence[float]) -> "StalkModel":
         """The same stalk shifted by offset_m (3 components)."""
@@ -648,10 +654,10 @@ def stalk_data_file(
     if min(types) < 1 or max(types) > n_atom_types:
         raise ValueError(f"atom types {sorted(set(types))}: must be within 1..{n_atom_types}")
     rows: list[tuple[int, int, tuple[float, float, float], float, float]] = [
-        (stalk_type, stalk_molecule, tuple(p), d, rho)
+        (stalk_type, stalk_molecule, _xyz(p), d, rho)
         for p, d, rho in zip(model.positions_m, model.diameters_m, model.densities_kg_per_m3)
     ]
-    rows += [(e.type, e.molecule, tuple(e.position_m), e.diameter_m, e.density_kg_per_m3) for e in extra_atoms]
+    rows += [(e.type, e.molecule, _xyz(e.position_m), e.diameter_m, e.density_kg_per_m3) for e in extra_atoms]
     pos = np.array([r[2] for r in rows], dtype=float)
     inside = ((pos[:, 0] > xlo) & (pos[:, 0] < xhi) & (pos[:, 1] > ylo) & (pos[:, 1] < yhi)
               & (pos[:, 2] > zlo) & (pos[:, 2] < zhi))

@@ -387,10 +387,10 @@ def contact_metrics(contacts: pd.DataFrame, steps: np.ndarray, bottom_ids: np.nd
     if columns_x_m is not None and len(sel):
         cols = np.sort(np.asarray(columns_x_m, dtype=float))
         if len(cols):
-            column = np.argmin(np.abs(sel["cx_m"].to_numpy()[:, None] - cols[None, :]), axis=1)
+            nearest = np.argmin(np.abs(sel["cx_m"].to_numpy()[:, None] - cols[None, :]), axis=1)
         else:
-            column = np.zeros(len(sel), dtype=int)
-        touched = pd.DataFrame({"step": sel["step"].to_numpy(), "column": column}).drop_duplicates()
+            nearest = np.zeros(len(sel), dtype=int)
+        touched = pd.DataFrame({"step": sel["step"].to_numpy(), "column": nearest}).drop_duplicates()
         fraction = len(touched) / (max(len(cols), 1) * n_samples) if n_samples else math.nan
     elif len(pairs):
         touched = pairs[pairs["atom"].isin(bottom)].drop_duplicates(subset=["step", "atom"])

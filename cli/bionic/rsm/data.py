@@ -97,8 +97,9 @@ def coded_factors(data: pd.DataFrame, factors: Sequence[str], low: np.ndarray, h
 
 def replicate_groups(coded: np.ndarray, decimals: int = 9) -> np.ndarray:
     """Group id per run: runs with the same factor settings (replicates) share an id."""
-    keys = [tuple(np.round(row, decimals)) for row in np.atleast_2d(coded)]
-    ids: dict[tuple, int] = {}
+    rounded: list[list[float]] = np.round(np.atleast_2d(coded), decimals).tolist()
+    keys = [tuple(row) for row in rounded]
+    ids: dict[tuple[float, ...], int] = {}
     return np.asarray([ids.setdefault(key, len(ids)) for key in keys])
 
 

@@ -135,6 +135,8 @@ def optimize_desirability(surfaces: Sequence[FittedSurface], goals: Sequence[Goa
         d = overall(x)
         if d > best_d + 1e-12:
             best_x, best_d = x, d
+    if best_x is None:  # every start gave a NaN desirability
+        raise DesignError("desirability: no start point gave a finite overall desirability")
     point = {f: float(v) for f, v in zip(first.factors, np.atleast_1d(to_natural(best_x, first.low, first.high)))}
     responses = {s.response: _response_at(s, point, k, v, lo, hi, alpha)
                  for s, (k, v), (lo, hi) in zip(surfaces, parsed, limits)}

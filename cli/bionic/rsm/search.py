@@ -170,6 +170,8 @@ def extreme(surface: FittedSurface, sign: float, box: Box) -> np.ndarray:
         val = fun(z)[0]
         if best_z is None or val < best_val - 1e-14 * max(1.0, abs(best_val)):
             best_z, best_val = z, val
+    if best_z is None:  # start_points always holds the box centre; this would mean no starts at all
+        raise DesignError(f"{surface.response}: the extreme search had no start points")
     return box.full(best_z, k)
 
 
@@ -197,6 +199,8 @@ def optimize(surface: FittedSurface, goal: Goal = "min", fixed: Mapping[str, flo
     notes: list[str] = []
     if kind in ("min", "max"):
         x = extreme(surface, +1.0 if kind == "min" else -1.0, box)
+    elif value is None:  # parse_goal gives every target a value
+        raise DesignError(f"goal = {goal!r}: target needs a number, e.g. target:0.15")
     else:
         xmin, xmax, ymin, ymax = _extremes(surface, box)
         if ymin < value < ymax:

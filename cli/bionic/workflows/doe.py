@@ -83,7 +83,7 @@ def point_study(study: Study, row: Mapping[str, Any], factors: Sequence[doe.Fact
     """The validated study of one design row (the baseline: the smooth plate)."""
     if row.get("point_type") == BASELINE:
         return study.with_values({"plate.kind": "smooth"})
-    values = {f.path: float(row[f.name]) for f in factors}
+    values: dict[str, float | str] = {f.path: float(row[f.name]) for f in factors}
     values["plate.kind"] = str(row.get("plate_kind", "bumped"))
     try:
         return study.with_values(values)

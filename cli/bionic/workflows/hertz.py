@@ -55,6 +55,7 @@ class HertzInputs:
     @classmethod
     def from_study(cls, study: Study) -> "HertzInputs":
         h, m = study.hertz, study.materials
+        a_mm, b_mm, c_mm = h.grain_semi_axes_mm
         radii = np.linspace(h.bump_radius_min_mm, h.bump_radius_max_mm, h.bump_radius_points) * MM
         return cls(
             load_N=h.load_N,
@@ -62,7 +63,7 @@ class HertzInputs:
             stalk_length_m=h.stalk_contact_length_mm * MM,
             stalk_E_eq_Pa=hz.effective_modulus_Pa(m.stalk_youngs_modulus_Pa, m.stalk_poisson_ratio,
                                                   m.steel_youngs_modulus_Pa, m.steel_poisson_ratio),
-            grain_semi_axes_m=tuple(v * MM for v in h.grain_semi_axes_mm),  # type: ignore[arg-type]
+            grain_semi_axes_m=(a_mm * MM, b_mm * MM, c_mm * MM),
             grain_E_eq_Pa=hz.effective_modulus_Pa(h.grain_youngs_modulus_Pa, h.grain_poisson_ratio,
                                                   m.steel_youngs_modulus_Pa, m.steel_poisson_ratio),
             bump_radii_m=tuple(float(r) for r in radii),
@@ -207,7 +208,7 @@ def paper_implied_inputs(inputs: HertzInputs) -> dict[str, Any]:
     target = PAPER_FIG7["grain"]["area_at_10_mm2"] / PAPER_FIG7["grain"]["area_at_0_mm2"]
 
     def grain_ratio(scale: float) -> float:
-        scaled = tuple(scale * v for v in axes)
+        scaled = (scale * axes[0], scale * axes[1], scale * axes[2])
         return (hz.ellipsoid_on_sphere(q, scaled, radius, e_grain).area_m2
                 / hz.ellipsoid_on_flat(q, scaled, e_grain).area_m2)
 

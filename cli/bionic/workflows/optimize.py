@@ -148,7 +148,12 @@ def study_request(session: "Session", responses: list[str] | None = None, goals:
     data, base_rows = doe_flow.split_baseline(frame)
     responses = responses or [design.response]
     if goals is None:
-        goals = [("target", float(design.target)) if design.goal == "target" else design.goal] * len(responses)
+        if design.goal != "target":
+            goals = [design.goal] * len(responses)
+        elif design.target is None:  # the design section's validator already refuses this
+            raise StudyError("design.target: goal 'target' needs a target value")
+        else:
+            goals = [("target", float(design.target))] * len(responses)
     ranges = {f.name: (f.low, f.high) for f in factors}
     units = {f.name: unit_of(f.path) for f in factors}
     options.setdefault("model", design.model)

@@ -27,7 +27,7 @@ HEADLINE = (
 )
 
 
-def plate_cad_stl(study: Study, kind: str) -> bytes:
+def plate_cad_stl(study: Study, kind: Literal["smooth", "bumped"]) -> bytes:
     """The whole plate (all bumps, closed solid with the study's thickness) as a binary STL in
     mm for CAD: the design's plate, not restricted to the strip the stalk sweeps."""
     plate = plate_geometry(study.plate.model_copy(update={"bumps_in": "plate"}), kind=kind)

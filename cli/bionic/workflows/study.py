@@ -19,9 +19,10 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, TypedDict
 
 from bionic import __version__
 from bionic.decks import templates_dir
@@ -66,14 +67,25 @@ def _stamp_path(study_dir: Path, name: str) -> Path:
     return study_dir / STEPS_DIR / f"{name}.json"
 
 
-def _read_stamp(study_dir: Path, name: str) -> dict[str, Any] | None:
+class StepStamp(TypedDict):
+    """The stamp of a finished step, `<study_dir>/steps/<step>.json`."""
+
+    step: str
+    inputs: str  # hash of everything the step read
+    files: dict[str, str]  # name -> path, relative to the study folder when inside it
+    headline: dict[str, Any]
+    seconds: float
+    finished: float  # time.time() when the step finished
+
+
+def _read_stamp(study_dir: Path, name: str) -> StepStamp | None:
     try:
         return json.loads(_stamp_path(study_dir, name).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
 
 
-def _up_to_date(stamp: dict[str, Any] | None, inputs: str, study_dir: Path) -> bool:
+def _up_to_date(stamp: StepStamp | None, inputs: str, study_dir: Path) -> bool:
     if not stamp or stamp.get("inputs") != inputs:
         return False
     return all((Path(study_dir) / p).is_file() for p in stamp.get("files", {}).values())
@@ -168,7 +180,7 @@ def run_study(session: "Session", confirm_runs: int = 2, only: tuple[str, ...] =
             continue
         stamp = _read_stamp(study_dir, name)
         started = time.perf_counter()
-        if not session.force and _up_to_date(stamp, inputs, study_dir):
+        if not session.force and stamp is not None and _up_to_date(stamp, inputs, study_dir):
             outcomes.append(StepOutcome(name, "skipped", 0.0, stamp.get("files", {}), stamp.get("headline", {})))
             if progress:
                 progress(f"{name}: up to date, skipped")
