@@ -22,8 +22,9 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Sequence
+from typing import Literal
 
 import numpy as np
 from scipy.spatial import Delaunay
@@ -68,7 +69,7 @@ class PlateGeometry:
     row_direction: Literal["x", "y"]
     centres_xy_m: np.ndarray = field(repr=False)  # (K, 2) bump centres on the surface
     region: Region | None = None
-    tessellation: "CapTessellation" = field(default_factory=lambda: CapTessellation())
+    tessellation: CapTessellation = field(default_factory=lambda: CapTessellation())
 
     @property
     def n_bumps(self) -> int:
@@ -139,7 +140,7 @@ class CapTessellation:
             raise StudyError(f"plate.mesh_fine_angle_deg = {math.degrees(self.fine_angle_rad)}: must be in (0, 90]")
 
     @classmethod
-    def of(cls, plate: PlateSection) -> "CapTessellation":
+    def of(cls, plate: PlateSection) -> CapTessellation:
         """The tessellation a study's plate section asks for."""
         return cls(plate.mesh_chord_tolerance_um * UM, math.radians(plate.mesh_fine_angle_deg))
 
@@ -313,7 +314,8 @@ def cap_rings(radius: float, flattening: float, segments: int,
     hexagonal = 6 * np.arange(1, len(thetas) + 1)
     counts = np.where(fine_rings, np.maximum(counts, hexagonal), counts)
     # the footprint ring: ``segments`` vertices, more where the fine zone reaches the footprint
-    counts[-1] = max(segments, int(math.ceil(math.pi / math.asin(min(1.0, edge(np.array([theta_max]))[0] / (2 * r_foot))) - 1e-9)))
+    foot_edge = edge(np.array([theta_max]))[0]
+    counts[-1] = max(segments, int(math.ceil(math.pi / math.asin(min(1.0, foot_edge / (2 * r_foot))) - 1e-9)))
     n_triangles = int(counts[0] + np.sum(counts[:-1] + counts[1:]))
     if n_triangles > MAX_CAP_TRIANGLES:
         raise StudyError(

@@ -44,8 +44,9 @@ LAMMPS ``bond_style harmonic`` has energy ``K (r - r0)^2``: the spring constant 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from scipy.linalg import null_space
@@ -190,8 +191,8 @@ class SectionTopology:
 
 def section_topology(n: int, core: bool, r_c: float, a: float) -> SectionTopology:
     """Node layout and bonds of one slice (core first, then the outer strands counter-clockwise;
-    the section rests on a flat side: strands 1 and n are the lowest, symmetric about y = 0).  For n >= 4 without a core, second-neighbour chords keep the
-    polygon rigid."""
+    the section rests on a flat side: strands 1 and n are the lowest, symmetric about y = 0).
+    For n >= 4 without a core, second-neighbour chords keep the polygon rigid."""
     angles = -math.pi / 2 + math.pi / n + 2 * math.pi * np.arange(n) / n
     ring = np.column_stack([r_c * np.cos(angles), r_c * np.sin(angles)])
     nodes = np.vstack([[0.0, 0.0], ring]) if core else ring
@@ -478,22 +479,22 @@ class StalkModel:
         """Longest rest length (for `communicate single cutoff C`, C above it)."""
         return float(max(r0 for _, r0 in self.bond_coeffs)) if self.bond_coeffs else 0.0
 
-    def _moved(self, positions: np.ndarray, origin: np.ndarray, direction: np.ndarray) -> "StalkModel":
+    def _moved(self, positions: np.ndarray, origin: np.ndarray, direction: np.ndarray) -> StalkModel:
         return replace(self, positions_m=positions, axis_origin_m=_xyz(origin), axis_direction=_xyz(direction))
 
-    def translated(self, offset_m: Sequence[float]) -> "StalkModel":
+    def translated(self, offset_m: Sequence[float]) -> StalkModel:
         """The same stalk shifted by offset_m (3 components)."""
         offset = np.asarray(offset_m, dtype=float).reshape(3)
         return self._moved(self.positions_m + offset, np.asarray(self.axis_origin_m) + offset,
                            np.asarray(self.axis_direction))
 
-    def rotated_about_axis(self, angle_rad: float) -> "StalkModel":
+    def rotated_about_axis(self, angle_rad: float) -> StalkModel:
         """The cross-section turned by angle_rad about the stalk's own axis."""
         origin = np.asarray(self.axis_origin_m)
         rot = _rotation(np.asarray(self.axis_direction), angle_rad)
         return self._moved((self.positions_m - origin) @ rot.T + origin, origin, np.asarray(self.axis_direction))
 
-    def rotated_z(self, angle_rad: float) -> "StalkModel":
+    def rotated_z(self, angle_rad: float) -> StalkModel:
         """The stalk turned by angle_rad about a vertical (z) axis through its centre
         (angle pi/2 lays it along +y)."""
         origin = np.asarray(self.axis_origin_m)
@@ -501,7 +502,7 @@ class StalkModel:
         direction = rot @ np.asarray(self.axis_direction)
         return self._moved((self.positions_m - origin) @ rot.T + origin, origin, direction)
 
-    def placed(self, seed: int, turn: bool = False, shift_fraction: float = 0.5) -> "StalkModel":
+    def placed(self, seed: int, turn: bool = False, shift_fraction: float = 0.5) -> StalkModel:
         """Seeded placement of a replicate: a shift along the axis, uniform in
         [-shift_fraction a, +shift_fraction a), and with ``turn`` the cross-section turned by
         pi/n for odd draws (flat side down <-> vertex down: the two orientations that are stable

@@ -30,9 +30,10 @@ Definitions (docs/sliding.md):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -66,7 +67,7 @@ class Schedule:
     transient_steps: int = -1  # -1: the whole first stroke
 
     @classmethod
-    def from_setup(cls, setup: Mapping[str, Any]) -> "Schedule":
+    def from_setup(cls, setup: Mapping[str, Any]) -> Schedule:
         return cls(float(setup["timestep_s"]), int(setup["settle_steps"]), int(setup["stroke_steps"]),
                    int(setup["strokes"]), int(setup["sample_every"]), int(setup["contact_every"]),
                    float(setup["speed_m_per_s"]), int(setup.get("transient_steps", -1)))
@@ -361,11 +362,13 @@ def contact_metrics(contacts: pd.DataFrame, steps: np.ndarray, bottom_ids: np.nd
     per_step = pd.DataFrame({"step": steps})
     if len(pairs):
         agg = pairs.groupby("step").agg(contacts=("fn_N", "size"), normal_force_N=("fn_N", "sum"))
-        flat = pairs[pairs["body"] == 0].groupby("step").agg(contacts_flat=("fn_N", "size"), normal_force_flat_N=("fn_N", "sum"))
+        flat = pairs[pairs["body"] == 0].groupby("step").agg(contacts_flat=("fn_N", "size"),
+                                                           normal_force_flat_N=("fn_N", "sum"))
         bump = pairs[pairs["body"] > 0].groupby("step").agg(contacts_bumps=("fn_N", "size"),
                                                           normal_force_bumps_N=("fn_N", "sum"),
                                                           patches_bumps=("body", "nunique"))
-        per_step = per_step.merge(agg, on="step", how="left").merge(flat, on="step", how="left").merge(bump, on="step", how="left")
+        per_step = (per_step.merge(agg, on="step", how="left").merge(flat, on="step", how="left")
+                    .merge(bump, on="step", how="left"))
         if slice_of_atom is not None:
             sl = np.asarray(slice_of_atom, dtype=int)
             flat_pairs = pairs[pairs["body"] == 0]
@@ -511,7 +514,8 @@ def support_metrics(contacts: pd.DataFrame, steps: np.ndarray, axis_y_m: np.ndar
     reach = in_reach.sum()
     out["bump_duty_cycle"] = float((touched & in_reach).sum() / reach) if reach else math.nan
     out["bump_duty_cycle_rigid"] = float((rigid & in_reach).sum() / reach) if reach else math.nan
-    column = np.argmin(np.abs(centres_in[:, 0][:, None] - bins[None, :]), axis=1) if len(bins) else np.zeros(len(centres_in), int)
+    column = (np.argmin(np.abs(centres_in[:, 0][:, None] - bins[None, :]), axis=1) if len(bins)
+              else np.zeros(len(centres_in), int))
     rigid_bins = np.zeros((n, max(len(bins), 1)), dtype=bool)
     for j, c in enumerate(column):
         rigid_bins[:, c] |= rigid[:, j]

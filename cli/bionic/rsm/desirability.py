@@ -10,8 +10,9 @@ fitted surfaces, with Design-Expert's default limits (each response's observed m
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from scipy import optimize as sopt

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Union
+from typing import Any
 
 import numpy as np
 from scipy import optimize as sopt
@@ -22,7 +23,7 @@ from bionic.errors import DesignError
 from bionic.rsm.surface import FittedSurface
 from bionic.rsm.terms import gradient_matrix, model_matrix
 
-Goal = Union[str, tuple[str, float]]
+Goal = str | tuple[str, float]
 Bounds = Mapping[str, tuple[float, float]]
 
 

@@ -14,9 +14,10 @@ The smooth-plate baseline gets `design.seed`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -174,7 +175,7 @@ def design_kind(kind: RunKind | None = None) -> RunKind:
     return kind if kind is not None else registry.get(DESIGN_KIND)
 
 
-def run_doe(session: "Session", kind: RunKind | None = None, *, dry_run: bool = False) -> DoeResult:
+def run_doe(session: Session, kind: RunKind | None = None, *, dry_run: bool = False) -> DoeResult:
     """Build the study's design, run every point (and the smooth baseline), write results.csv."""
     study = session.study
     factors = design_factors(study)
@@ -213,7 +214,8 @@ def read_results(path: Path) -> pd.DataFrame:
         # only a blank cell is missing; 'n/a' and the like stay text and are reported as such
         frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise DataError(f"{path}: not a readable CSV table ({exc.__class__.__name__}: {str(exc).splitlines()[0]})") from None
+        raise DataError(f"{path}: not a readable CSV table "
+                        f"({exc.__class__.__name__}: {str(exc).splitlines()[0]})") from None
     if frame.empty:
         raise DataError(f"{path}: the table has no rows")
     return frame

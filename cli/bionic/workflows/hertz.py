@@ -20,8 +20,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from bionic.geometry import hertz as hz
 from bionic.files import write_csv, write_json
+from bionic.geometry import hertz as hz
 from bionic.study import Study
 from bionic.units import MM
 
@@ -53,7 +53,7 @@ class HertzInputs:
     bump_radii_m: tuple[float, ...]
 
     @classmethod
-    def from_study(cls, study: Study) -> "HertzInputs":
+    def from_study(cls, study: Study) -> HertzInputs:
         h, m = study.hertz, study.materials
         a_mm, b_mm, c_mm = h.grain_semi_axes_mm
         radii = np.linspace(h.bump_radius_min_mm, h.bump_radius_max_mm, h.bump_radius_points) * MM

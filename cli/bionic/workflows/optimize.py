@@ -12,22 +12,23 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping, NamedTuple, Sequence
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pandas as pd
 
 from bionic import rsm
+from bionic.calibration import calibrated_study
 from bionic.errors import DataError, DesignError, StudyError
+from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.metrics.mechanisms import curve_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
-from bionic.files import atomic_write_text, json_plain, write_csv, write_json
-from bionic.workflows import doe as doe_flow
-from bionic.calibration import calibrated_study
 from bionic.study.design import STUDY_MECHANISM_COLUMNS
+from bionic.workflows import doe as doe_flow
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
@@ -137,7 +138,7 @@ def csv_request(path: Path, factors: list[str], responses: list[str], goals: lis
     return OptimizeRequest(data, factors, responses, goals, ranges, baseline=baseline, source=str(path), **options)
 
 
-def study_request(session: "Session", responses: list[str] | None = None, goals: list[rsm.Goal] | None = None,
+def study_request(session: Session, responses: list[str] | None = None, goals: list[rsm.Goal] | None = None,
                   data_path: Path | None = None, **options: Any) -> OptimizeRequest:
     """An analysis of a study's results.csv: factors, coding ranges, response and goal from the
     study's design section (the coded -1/+1 levels are the factors' low/high)."""
@@ -166,7 +167,7 @@ def response_dir(study_dir: Path, response: str) -> Path:
     return Path(study_dir) / RESPONSES_DIR / _safe_name(response)
 
 
-def study_out_dir(session: "Session", responses: Sequence[str]) -> Path:
+def study_out_dir(session: Session, responses: Sequence[str]) -> Path:
     """The output folder of a study analysis: the study folder for the design response (and for
     several responses, the desirability optimum), `responses/<name>/` for any other single one."""
     if len(responses) == 1 and responses[0] != session.study.design.response:
@@ -174,7 +175,7 @@ def study_out_dir(session: "Session", responses: Sequence[str]) -> Path:
     return Path(session.study_dir)
 
 
-def wear_analysis(session: "Session", confirm_runs: int = 0) -> "OptimizeReport | None":
+def wear_analysis(session: Session, confirm_runs: int = 0) -> OptimizeReport | None:
     """The study's wear response (design.wear_response, goal min) analysed into its own folder,
     with `confirm_runs` confirmation runs at its optimum; None when the study switches it off."""
     response = session.study.design.wear_response
@@ -447,7 +448,8 @@ def _optimise(request: OptimizeRequest, fit: Fitted, goal: rsm.Goal, out_dir: Pa
            for name, frame in optimize_tables.fit_tables(summary, surface).items()}
     own["response_surface_png"] = rsm_plots.plot_surface(surface, out_dir / f"{prefix}response_surface.png",
                                                          optimum, units=request.units)
-    own["predicted_vs_actual_png"] = rsm_plots.plot_predicted_vs_actual(surface, out_dir / f"{prefix}predicted_vs_actual.png")
+    own["predicted_vs_actual_png"] = rsm_plots.plot_predicted_vs_actual(
+        surface, out_dir / f"{prefix}predicted_vs_actual.png")
     own["residuals_png"] = rsm_plots.plot_residuals(surface, out_dir / f"{prefix}residuals.png")
     warnings = _analysis_warnings(surface, summary)
     if signal.flat:
@@ -495,7 +497,7 @@ def write_outputs(report: OptimizeReport) -> None:
 
 
 # --------------------------------------------------------------------------- confirmation
-def confirm(session: "Session", report: OptimizeReport, runs: int, kind: "RunKind | None" = None) -> Confirmation:
+def confirm(session: Session, report: OptimizeReport, runs: int, kind: RunKind | None = None) -> Confirmation:
     """Run `runs` simulations at the optimum (seeds design.seed + 10000 + i) and the smooth
     baseline, through the same design machinery; compare with the prediction intervals."""
     if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= 50:

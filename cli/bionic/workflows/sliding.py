@@ -46,12 +46,12 @@ def sliding_kinds() -> list[str]:
     return registry.of_experiment("sliding")
 
 
-def cad_path(session: "Session", folder: Path) -> Path:
+def cad_path(session: Session, folder: Path) -> Path:
     """The CAD STL of a run folder's plate, in the study's folder (named after the run)."""
     return session.study_dir / CAD_DIR / f"{folder.name}_{CAD_FILE}"
 
 
-def simulate(session: "Session", plate_kind: Literal["smooth", "bumped"] | None = None,
+def simulate(session: Session, plate_kind: Literal["smooth", "bumped"] | None = None,
              seed: int = 0, kind: str = "sliding") -> tuple[Path, dict[str, float]]:
     """One sliding run of the session's study (optionally another plate kind, or the
     ``sliding_grit`` kind: third-body grit in the deck): prepare, run (cached), read the metrics;
@@ -80,7 +80,7 @@ def headline(kind: str) -> tuple[str, ...]:
     return HEADLINE + tuple(name for name in registry.get(kind).headline if name not in HEADLINE)
 
 
-def output_files(session: "Session", folder: Path, kind: str = "sliding") -> dict[str, Path]:
+def output_files(session: Session, folder: Path, kind: str = "sliding") -> dict[str, Path]:
     """Paths of every file of a run of `kind` that exists (engine and derived), and its plate's CAD STL."""
     files = {path.name: path for path in registry.get(kind).output_files(folder).values()}
     cad = cad_path(session, folder)

@@ -108,19 +108,19 @@ def _headline(payload: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
     return {k: payload[k] for k in keys if k in payload and isinstance(payload[k], (int, float, str, bool))}
 
 
-def _calibrate(session: "Session") -> dict[str, Any]:
+def _calibrate(session: Session) -> dict[str, Any]:
     from bionic.workflows.calibrate import run_calibration
 
     return run_calibration(session).payload()
 
 
-def _doe(session: "Session") -> dict[str, Any]:
+def _doe(session: Session) -> dict[str, Any]:
     from bionic.workflows.doe import run_doe
 
     return run_doe(session).payload()
 
 
-def _optimize(session: "Session", confirm_runs: int) -> dict[str, Any]:
+def _optimize(session: Session, confirm_runs: int) -> dict[str, Any]:
     from bionic.workflows import optimize as flow
 
     report = flow.analyze(flow.study_request(session), session.study_dir)
@@ -129,7 +129,7 @@ def _optimize(session: "Session", confirm_runs: int) -> dict[str, Any]:
     return report.payload()
 
 
-def _optimize_wear(session: "Session", confirm_runs: int) -> dict[str, Any]:
+def _optimize_wear(session: Session, confirm_runs: int) -> dict[str, Any]:
     from bionic.workflows import optimize as flow
 
     report = flow.wear_analysis(session, confirm_runs)
@@ -138,20 +138,20 @@ def _optimize_wear(session: "Session", confirm_runs: int) -> dict[str, Any]:
     return report.payload()
 
 
-def _hertz(session: "Session") -> dict[str, Any]:
+def _hertz(session: Session) -> dict[str, Any]:
     from bionic.workflows.hertz import run_hertz
 
     result = run_hertz(session.study, session.study_dir / "hertz")
     return {"files": {k: str(v) for k, v in result.files.items()}}
 
 
-def _report(session: "Session") -> dict[str, Any]:
+def _report(session: Session) -> dict[str, Any]:
     from bionic.workflows.report import run_report
 
     return run_report(session).payload()
 
 
-def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[["Session"], dict[str, Any]], tuple[str, ...]]]:
+def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[[Session], dict[str, Any]], tuple[str, ...]]]:
     """The study's steps in order, with the headline keys each reports."""
     return [
         ("calibrate", _calibrate, ("normal_stiffness_N_per_m3", "verified_modulus_Pa", "relative_error")),
@@ -164,7 +164,7 @@ def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[["Session"], dict[
     ]
 
 
-def run_study(session: "Session", confirm_runs: int = 2, only: tuple[str, ...] = (),
+def run_study(session: Session, confirm_runs: int = 2, only: tuple[str, ...] = (),
               progress: Callable[[str], None] | None = None) -> StudyResult:
     """Run every step whose inputs changed or whose files are missing; skip the rest."""
     study_dir = session.study_dir
