@@ -19,9 +19,10 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, TypedDict
 
 from bionic import __version__
 from bionic.decks import templates_dir
@@ -66,14 +67,25 @@ def _stamp_path(study_dir: Path, name: str) -> Path:
     return study_dir / STEPS_DIR / f"{name}.json"
 
 
-def _read_stamp(study_dir: Path, name: str) -> dict[str, Any] | None:
+class StepStamp(TypedDict):
+    """The stamp of a finished step, `<study_dir>/steps/<step>.json`."""
+
+    step: str
+    inputs: str  # hash of everything the step read
+    files: dict[str, str]  # name -> path, relative to the study folder when inside it
+    headline: dict[str, Any]
+    seconds: float
+    finished: float  # time.time() when the step finished
+
+
+def _read_stamp(study_dir: Path, name: str) -> StepStamp | None:
     try:
         return json.loads(_stamp_path(study_dir, name).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
 
 
-def _up_to_date(stamp: dict[str, Any] | None, inputs: str, study_dir: Path) -> bool:
+def _up_to_date(stamp: StepStamp | None, inputs: str, study_dir: Path) -> bool:
     if not stamp or stamp.get("inputs") != inputs:
         return False
     return all((Path(study_dir) / p).is_file() for p in stamp.get("files", {}).values())
@@ -96,19 +108,19 @@ def _headline(payload: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
     return {k: payload[k] for k in keys if k in payload and isinstance(payload[k], (int, float, str, bool))}
 
 
-def _calibrate(session: "Session") -> dict[str, Any]:
+def _calibrate(session: Session) -> dict[str, Any]:
     from bionic.workflows.calibrate import run_calibration
 
     return run_calibration(session).payload()
 
 
-def _doe(session: "Session") -> dict[str, Any]:
+def _doe(session: Session) -> dict[str, Any]:
     from bionic.workflows.doe import run_doe
 
     return run_doe(session).payload()
 
 
-def _optimize(session: "Session", confirm_runs: int) -> dict[str, Any]:
+def _optimize(session: Session, confirm_runs: int) -> dict[str, Any]:
     from bionic.workflows import optimize as flow
 
     report = flow.analyze(flow.study_request(session), session.study_dir)
@@ -117,7 +129,7 @@ def _optimize(session: "Session", confirm_runs: int) -> dict[str, Any]:
     return report.payload()
 
 
-def _optimize_wear(session: "Session", confirm_runs: int) -> dict[str, Any]:
+def _optimize_wear(session: Session, confirm_runs: int) -> dict[str, Any]:
     from bionic.workflows import optimize as flow
 
     report = flow.wear_analysis(session, confirm_runs)
@@ -126,20 +138,20 @@ def _optimize_wear(session: "Session", confirm_runs: int) -> dict[str, Any]:
     return report.payload()
 
 
-def _hertz(session: "Session") -> dict[str, Any]:
+def _hertz(session: Session) -> dict[str, Any]:
     from bionic.workflows.hertz import run_hertz
 
     result = run_hertz(session.study, session.study_dir / "hertz")
     return {"files": {k: str(v) for k, v in result.files.items()}}
 
 
-def _report(session: "Session") -> dict[str, Any]:
+def _report(session: Session) -> dict[str, Any]:
     from bionic.workflows.report import run_report
 
     return run_report(session).payload()
 
 
-def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[["Session"], dict[str, Any]], tuple[str, ...]]]:
+def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[[Session], dict[str, Any]], tuple[str, ...]]]:
     """The study's steps in order, with the headline keys each reports."""
     return [
         ("calibrate", _calibrate, ("normal_stiffness_N_per_m3", "verified_modulus_Pa", "relative_error")),
@@ -152,7 +164,7 @@ def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[["Session"], dict[
     ]
 
 
-def run_study(session: "Session", confirm_runs: int = 2, only: tuple[str, ...] = (),
+def run_study(session: Session, confirm_runs: int = 2, only: tuple[str, ...] = (),
               progress: Callable[[str], None] | None = None) -> StudyResult:
     """Run every step whose inputs changed or whose files are missing; skip the rest."""
     study_dir = session.study_dir
@@ -168,7 +180,7 @@ def run_study(session: "Session", confirm_runs: int = 2, only: tuple[str, ...] =
             continue
         stamp = _read_stamp(study_dir, name)
         started = time.perf_counter()
-        if not session.force and _up_to_date(stamp, inputs, study_dir):
+        if not session.force and stamp is not None and _up_to_date(stamp, inputs, study_dir):
             outcomes.append(StepOutcome(name, "skipped", 0.0, stamp.get("files", {}), stamp.get("headline", {})))
             if progress:
                 progress(f"{name}: up to date, skipped")
