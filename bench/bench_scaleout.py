@@ -18,14 +18,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from bionic.commands.common import open_session
+from bionic.commands.common import SessionOptions
 from bionic.workflows.doe import run_doe
 from bionic.workflows.study import run_study
 
 
 def design_wall_time(workers: int) -> float:
     with tempfile.TemporaryDirectory(prefix="bionic-bench-doe-") as tmp:
-        session = open_session(None, [], "quick", Path(tmp), workers=workers)
+        session = SessionOptions(profile="quick", workspace=Path(tmp), workers=workers).open_session()
         session.progress = session.executor.progress = False
         started = time.perf_counter()
         result = run_doe(session)
@@ -37,7 +37,7 @@ def design_wall_time(workers: int) -> float:
 
 def study_wall_time(profile: str) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="bionic-bench-study-") as tmp:
-        session = open_session(None, [], profile, Path(tmp))
+        session = SessionOptions(profile=profile, workspace=Path(tmp)).open_session()
         session.progress = session.executor.progress = False
         started = time.perf_counter()
         result = run_study(session, confirm_runs=2)

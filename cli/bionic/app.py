@@ -10,47 +10,17 @@ import importlib
 import pkgutil
 import signal
 import sys
-from typing import Annotated, Optional
+from collections.abc import Callable
+from types import FrameType
+from typing import Annotated, Any
 
 import typer
 
 from bionic import __version__
 from bionic import commands as commands_pkg
-from typer import Abort, BadParameter
-from typer._click.exceptions import ClickException, NoArgsIsHelpError
-
-from bionic.commands.common import EXECUTOR_CHOICE, ExecutorChoice
+from bionic.commands.common import EXECUTOR_CHOICE, BionicGroup, ExecutorChoice
 from bionic.commands.envelope import command_of, dumps, error_envelope
 from bionic.errors import BionicError, StudyError
-
-def _click_style_metavars() -> None:
-    """Help metavars as Click prints them (INTEGER, FLOAT, TEXT, PATH, [a|b]) instead of this
-    typer's type names in angle brackets (<int>, <list[str]>, <path>); an explicit metavar wins.
-    Patches typer's display_type once; if typer changes that hook, its own names stay."""
-    try:
-        from typer.core import _TyperParameter
-    except ImportError:  # pragma: no cover - another typer version
-        return
-    original = getattr(_TyperParameter, "display_type", None)
-    if original is None or getattr(original, "_bionic", False):
-        return
-    names = {"int": "INTEGER", "float": "FLOAT", "str": "TEXT", "bool": "BOOLEAN", "path": "PATH"}
-
-    def display_type(self, ctx):  # type: ignore[no-untyped-def]
-        label = str(original(self, ctx)).strip("<>")
-        if label.startswith("list[") and label.endswith("]"):
-            label = label[5:-1]
-        if label.endswith(" range"):
-            return f"{names.get(label[:-6], label[:-6].upper())} RANGE"
-        if "|" in label:
-            return f"[{label}]"
-        return names.get(label, label.upper())
-
-    display_type._bionic = True  # type: ignore[attr-defined]
-    _TyperParameter.display_type = display_type  # type: ignore[method-assign]
-
-
-_click_style_metavars()
 
 app = typer.Typer(
     name="bionic",
@@ -58,7 +28,8 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
-    rich_markup_mode=None,  # Click's plain help: no framed boxes, no type metavars
+    rich_markup_mode=None,  # Click's plain help: no framed boxes
+    cls=BionicGroup,  # Click's type names in the help; `bionic` alone prints the help, exit 0
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
@@ -71,11 +42,11 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _root(
-    version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True,
+    version: Annotated[bool | None, typer.Option("--version", callback=_version, is_eager=True,
                                                     help="print the version and exit")] = None,
     executor: Annotated[str, typer.Option("--executor", envvar="BIONIC_EXECUTOR", metavar="[local|dask]",
                                           help="local (process pool here) or dask")] = "local",
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", envvar="BIONIC_SCHEDULER", metavar="URL",
+    scheduler: Annotated[str | None, typer.Option("--scheduler", envvar="BIONIC_SCHEDULER", metavar="URL",
                                                      help="dask scheduler tcp://HOST:PORT (default: start a "
                                                           "LocalCluster on loopback)")] = None,
     dask_host: Annotated[str, typer.Option("--dask-host", metavar="HOST", help="interface a LocalCluster listens on "
@@ -107,13 +78,15 @@ _register_commands()
 
 
 INTERRUPTED_EXIT = 130
+#: what signal.signal returns and accepts
+SignalHandler = Callable[[int, FrameType | None], Any] | int | signal.Handlers | None
 INTERRUPTED_MESSAGE = "interrupted (runs in flight are marked failed: interrupted; rerun to resume)"
 
 
-def _sigterm_as_interrupt() -> object | None:
+def _sigterm_as_interrupt() -> SignalHandler:
     """SIGTERM (kill, a scheduler's stop) takes the Ctrl-C path: engines are stopped, their run
     folders say "interrupted". Returns the previous handler (None off the main thread)."""
-    def interrupt(signum: int, frame: object) -> None:
+    def interrupt(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt
 
     try:
@@ -140,11 +113,12 @@ def _click_message(exc: Exception, args: list[str]) -> str:
     param = getattr(exc, "param", None)
     text = " ".join((exc.format_message() if hasattr(exc, "format_message") else str(exc)).split())
     opts = list(getattr(param, "opts", None) or [])
-    if isinstance(exc, BadParameter) and opts:
+    if isinstance(exc, typer.BadParameter) and opts:
         raw = " ".join(str(getattr(exc, "message", "") or text).split())
         given = _given(args, opts)
         text = f"{opts[0]}{' ' + given if given is not None else ''}: {raw[:1].lower()}{raw[1:]}"
-    where = f" (see {ctx.command_path} -h)" if ctx is not None and getattr(ctx, "command_path", "") else ""
+    path = str(getattr(ctx, "command_path", "") or "")
+    where = f" (see {path} -h)" if path else ""
     return text + where
 
 
@@ -165,12 +139,9 @@ def main(argv: list[str] | None = None) -> int:
     except BionicError as exc:
         message = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         code = exc.exit_code
-    except NoArgsIsHelpError as exc:  # `bionic` alone: the help text, as Click prints it
-        typer.echo(exc.format_message() if hasattr(exc, "format_message") else str(exc))
-        code = 0
-    except ClickException as exc:  # bad option value, unknown option, missing argument
+    except typer.TyperException as exc:  # Click's usage errors: bad option value, unknown option, missing argument
         message, code = _click_message(exc, args)[:300], int(getattr(exc, "exit_code", 2) or 2)
-    except (KeyboardInterrupt, Abort):
+    except (KeyboardInterrupt, typer.Abort):
         message, code = INTERRUPTED_MESSAGE, INTERRUPTED_EXIT
     except SystemExit as exc:  # an explicit sys.exit
         code = int(exc.code or 0) if not isinstance(exc.code, str) else 1

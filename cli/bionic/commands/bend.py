@@ -6,40 +6,22 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import (
-    DEFAULT_WORKSPACE,
-    ForceOpt,
-    JsonOpt,
-    LiggghtsOpt,
-    ProfileOpt,
-    SetOpt,
-    StudyArg,
-    WorkersOpt,
-    WorkspaceOpt,
-    emit,
-    open_session,
-)
+from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
 
 ORDER = 20
 
 
+@session_options(*RUN_OPTIONS)
 def bend(
-    study: StudyArg = None,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    workers: WorkersOpt = 0,
-    force: ForceOpt = False,
-    liggghts: LiggghtsOpt = None,
+    options: SessionOptions,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
     calibrated: Annotated[bool, typer.Option("--calibrated", help="use the bond stiffness of the study's "
                                              "calibration.json (from `bionic calibrate`)")] = False,
-    json_: JsonOpt = False,
 ) -> None:
     """Simulate the three-point bending test; print E_eq = F L^3 / (48 S I) and write metrics.json."""
     from bionic.workflows.bending import bend_study
 
-    session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
+    session = options.open_session()
     result = bend_study(session, seed=seed, calibrated=calibrated)
     m = result.metrics
 
@@ -57,9 +39,9 @@ def bend(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, result.payload(), human, command="bend", study=session.study.name,
+    emit(options.json, result.payload(), human, command="bend", study=session.study.name,
          headline_keys=("E_eq_Pa", "E_eq_stderr_Pa", "stiffness_N_per_m", "peak_force_N", "seed"))
 
 
 def register(app: typer.Typer) -> None:
-    app.command("bend")(bend)
+    add_command(app, "bend", bend)

@@ -4,37 +4,19 @@ from __future__ import annotations
 
 import typer
 
-from bionic.commands.common import (
-    DEFAULT_WORKSPACE,
-    ForceOpt,
-    JsonOpt,
-    LiggghtsOpt,
-    ProfileOpt,
-    SetOpt,
-    StudyArg,
-    WorkersOpt,
-    WorkspaceOpt,
-    emit,
-    open_session,
-)
+from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
 
 ORDER = 21
 
 
+@session_options(*RUN_OPTIONS)
 def calibrate(
-    study: StudyArg = None,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    workers: WorkersOpt = 0,
-    force: ForceOpt = False,
-    liggghts: LiggghtsOpt = None,
-    json_: JsonOpt = False,
+    options: SessionOptions,
 ) -> None:
     """CCD over the bond normal/tangential stiffness, fit E_eq, solve for the target, verify."""
     from bionic.workflows.calibrate import run_calibration
 
-    session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
+    session = options.open_session()
     result = run_calibration(session)
     s = result.summary
 
@@ -58,10 +40,10 @@ def calibrate(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, result.payload(), human, command="calibrate", study=session.study.name,
+    emit(options.json, result.payload(), human, command="calibrate", study=session.study.name,
          headline_keys=("normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3", "target_modulus_Pa",
                         "verified_modulus_Pa", "relative_error", "within_tolerance"))
 
 
 def register(app: typer.Typer) -> None:
-    app.command("calibrate")(calibrate)
+    add_command(app, "calibrate", calibrate)

@@ -7,29 +7,32 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import JsonOpt, ProfileOpt, SetOpt, StudyArg, console, emit
+from bionic.commands.common import BionicCommand, BionicGroup, SessionOptions, console, emit, session_options
 from bionic.errors import StudyError
 
 ORDER = 90
-config_app = typer.Typer(help="Show the resolved study or write a commented study template.", no_args_is_help=True)
+config_app = typer.Typer(help="Show the resolved study or write a commented study template.", no_args_is_help=True,
+                         cls=BionicGroup)
 
 
-@config_app.command("show")
-def show(study: StudyArg = None, set_: SetOpt = None, profile: ProfileOpt = None, json_: JsonOpt = False) -> None:
+@config_app.command("show", cls=BionicCommand)
+@session_options("study", "overrides", "profile", "json")
+def show(options: SessionOptions) -> None:
     """Print the resolved study (defaults <- profile <- file <- --set)."""
-    from bionic.study import load_study, study_to_yaml
+    from bionic.study import study_to_yaml
 
-    resolved = load_study(study, profile=profile, overrides=set_)
-    emit(json_, resolved.model_dump(mode="json"),
+    resolved = options.load_study()
+    emit(options.json, resolved.model_dump(mode="json"),
          lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False), command="config show",
          study=resolved.name, headline={"name": resolved.name, "profile": resolved.profile},
-         files={"study_file": str(study)} if study is not None else None)
+         files={"study_file": str(options.study)} if options.study is not None else None)
 
 
-@config_app.command("init")
+@config_app.command("init", cls=BionicCommand)
+@session_options("profile")
 def init(
+    options: SessionOptions,
     path: Annotated[Path, typer.Argument(help="file to write")] = Path("study.yaml"),
-    profile: ProfileOpt = None,
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing file")] = False,
 ) -> None:
     """Write a commented study template with every field, its unit and its source."""
@@ -43,10 +46,10 @@ def init(
     if not path.parent.is_dir():
         raise StudyError(f"{path}: folder {path.parent} does not exist (create it first)")
     try:
-        atomic_write_text(path, study_to_yaml(load_study(None, profile=profile), comments=True))
+        atomic_write_text(path, study_to_yaml(load_study(None, profile=options.profile), comments=True))
     except OSError as exc:
         raise StudyError(f"{path}: cannot write ({exc.strerror})") from None
-    console.print(f"wrote {path}")
+    console().print(f"wrote {path}")
 
 
 def register(app: typer.Typer) -> None:

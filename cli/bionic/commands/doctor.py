@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import JsonOpt, LiggghtsOpt, console, emit
+from bionic.commands.common import SessionOptions, add_command, console, emit, session_options
 from bionic.engine.profile import INSTALL_HINT, EngineProfile
 from bionic.errors import BionicError, EngineError
 
@@ -22,13 +22,13 @@ REQUIRED_STYLES = {
 }
 
 
+@session_options("liggghts", "json")
 def doctor(
-    liggghts: LiggghtsOpt = None,
+    options: SessionOptions,
     run: Annotated[bool, typer.Option("--run", help="also run a tiny real deck")] = False,
-    json_: JsonOpt = False,
 ) -> None:
     """Check the LIGGGHTS binary, its version and styles, mpirun and stdbuf."""
-    profile = EngineProfile.from_environment(binary=liggghts)
+    profile = EngineProfile.from_environment(binary=options.liggghts)
     report: dict[str, object] = {"ok": True, "problems": []}
     problems: list[str] = report["problems"]  # type: ignore[assignment]
     try:
@@ -44,8 +44,8 @@ def doctor(
         problems.append(str(exc))
     report["mpirun"] = shutil.which(profile.mpirun)
     if report["mpirun"] is None:
-        problems.append(f"mpirun not found (only needed for engine.np > 1): apt-get install -y "
-                        f"--no-install-recommends openmpi-bin")
+        problems.append("mpirun not found (only needed for engine.np > 1): apt-get install -y "
+                        "--no-install-recommends openmpi-bin")
     report["stdbuf"] = shutil.which("stdbuf")
     if report["stdbuf"] is None:
         problems.append("stdbuf not found: error lines may be lost; apt-get install coreutils")
@@ -54,19 +54,19 @@ def doctor(
     report["ok"] = not problems or all(p.startswith("mpirun") for p in problems)
 
     def human() -> None:
-        console.print(f"liggghts : {report.get('liggghts') or 'NOT FOUND'}  {report.get('version', '')}")
-        console.print(f"mpirun   : {report['mpirun'] or 'not found'}")
-        console.print(f"stdbuf   : {report['stdbuf'] or 'not found'}")
+        console().print(f"liggghts : {report.get('liggghts') or 'NOT FOUND'}  {report.get('version', '')}")
+        console().print(f"mpirun   : {report['mpirun'] or 'not found'}")
+        console().print(f"stdbuf   : {report['stdbuf'] or 'not found'}")
         if "probe" in report:
-            console.print(f"probe run: {report['probe']}")
+            console().print(f"probe run: {report['probe']}")
         for problem in problems:
-            console.print(f"[red]problem[/red]: {problem}")
+            console().print(f"[red]problem[/red]: {problem}")
         if not report.get("liggghts"):
-            console.print(f"fix: {INSTALL_HINT}")
-        console.print("[green]ready[/green]" if report["ok"] else "[red]not ready[/red]")
+            console().print(f"fix: {INSTALL_HINT}")
+        console().print("[green]ready[/green]" if report["ok"] else "[red]not ready[/red]")
 
     tools = {name: report.get(name) for name in ("liggghts", "mpirun", "stdbuf") if report.get(name)}
-    emit(json_, report, human, command="doctor", headline={"ready": report["ok"], "version": report.get("version")},
+    emit(options.json, report, human, command="doctor", headline={"ready": report["ok"], "version": report.get("version")},
          files=tools, warnings=[p for p in problems if p.startswith(("mpirun", "stdbuf"))],
          error=None if report["ok"] else {"message": problems[0] if problems else "not ready", "exit_code": 1})
     if not report["ok"]:
@@ -90,4 +90,4 @@ def _probe_run(profile: EngineProfile, problems: list[str]) -> str:
 
 
 def register(app: typer.Typer) -> None:
-    app.command("doctor")(doctor)
+    add_command(app, "doctor", doctor)

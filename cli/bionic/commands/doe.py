@@ -6,38 +6,20 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import (
-    DEFAULT_WORKSPACE,
-    ForceOpt,
-    JsonOpt,
-    LiggghtsOpt,
-    ProfileOpt,
-    SetOpt,
-    StudyArg,
-    WorkersOpt,
-    WorkspaceOpt,
-    emit,
-    open_session,
-)
+from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
 
 ORDER = 40
 
 
+@session_options(*RUN_OPTIONS)
 def doe(
-    study: StudyArg = None,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    workers: WorkersOpt = 0,
-    force: ForceOpt = False,
-    liggghts: LiggghtsOpt = None,
+    options: SessionOptions,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="only write design.csv (no engine runs)")] = False,
-    json_: JsonOpt = False,
 ) -> None:
     """Run the design (default: 14-run face-centred CCD over D and S + the smooth plate); write results.csv."""
     from bionic.workflows.doe import BASELINE, run_doe
 
-    session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
+    session = options.open_session()
     result = run_doe(session, dry_run=dry_run)
     payload = result.payload()
     payload["dry_run"] = dry_run
@@ -57,14 +39,15 @@ def doe(
             typer.echo(f"{BASELINE} (smooth plate) {result.response} = {base:.6g}")
         for note in result.notes:
             typer.echo(f"note: {note}")
-        for name, path in result.files.items():
+        for path in result.files.values():
             typer.echo(f"wrote {path}")
         if not dry_run:
-            typer.echo(f"next: bionic optimize {study or ''} --workspace {workspace}".replace("  ", " "))
+            study_arg = f" {options.study}" if options.study is not None else ""
+            typer.echo(f"next: bionic optimize{study_arg} --workspace {options.workspace}")
 
-    emit(json_, payload, human, command="doe", study=session.study.name,
+    emit(options.json, payload, human, command="doe", study=session.study.name,
          headline_keys=("runs", "design_runs", "response", "response_min", "response_max", "baseline"))
 
 
 def register(app: typer.Typer) -> None:
-    app.command("doe")(doe)
+    add_command(app, "doe", doe)

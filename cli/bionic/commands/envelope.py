@@ -14,8 +14,9 @@ script reads one shape and checks `ok`.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 ENVELOPE_KEYS = ("command", "ok", "study", "headline", "files", "warnings")
 

@@ -4,25 +4,19 @@ from __future__ import annotations
 
 import typer
 
-from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, ProfileOpt, SetOpt, StudyArg, WorkspaceOpt, emit
+from bionic.commands.common import STUDY_OPTIONS, SessionOptions, add_command, emit, session_options
 
 ORDER = 60
 
 
-def hertz(
-    study: StudyArg = None,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    json_: JsonOpt = False,
-) -> None:
+@session_options(*STUDY_OPTIONS)
+def hertz(options: SessionOptions) -> None:
     """Contact area and peak pressure of stalk and grain on a flat plate and on one bump vs bump radius."""
     from bionic.engine.run import safe_folder
-    from bionic.study import load_study
     from bionic.workflows.hertz import run_hertz
 
-    resolved = load_study(study, profile=profile, overrides=list(set_ or []))
-    out_dir = safe_folder(workspace, resolved.name, "hertz")
+    resolved = options.load_study()
+    out_dir = safe_folder(options.workspace, resolved.name, "hertz")
     result = run_hertz(resolved, out_dir)
     summary = result.summary
 
@@ -51,11 +45,11 @@ def hertz(
             f"{implied['stalk_load_over_modulus_ours_m2']:.3g}) with contact length "
             f"{implied['stalk_contact_length_mm']:.3g} mm"
         )
-        for name, path in result.files.items():
+        for path in result.files.values():
             typer.echo(f"wrote {path}")
 
     stalk, grain = summary.get("stalk", {}), summary.get("grain", {})
-    emit(json_, summary, human, command="hertz", study=resolved.name,
+    emit(options.json, summary, human, command="hertz", study=resolved.name,
          files={name: str(path) for name, path in result.files.items()},
          headline={"stalk_flat_area_mm2": stalk.get("flat_area_mm2"),
                    "stalk_bump_area_at_max_mm2": stalk.get("bump_area_at_max_mm2"),
@@ -65,4 +59,4 @@ def hertz(
 
 
 def register(app: typer.Typer) -> None:
-    app.command("hertz")(hertz)
+    add_command(app, "hertz", hertz)

@@ -4,51 +4,33 @@ disagree, name the missing effect, add it with its fitted parameter, show the ga
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-from bionic.commands.common import (
-    DEFAULT_WORKSPACE,
-    ForceOpt,
-    JsonOpt,
-    LiggghtsOpt,
-    ProfileOpt,
-    SetOpt,
-    StudyArg,
-    WorkersOpt,
-    WorkspaceOpt,
-    emit,
-    open_session,
-)
+from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
 from bionic.errors import StudyError
 
 ORDER = 70
 
 
+@session_options(*RUN_OPTIONS)
 def reconcile_command(
-    study: StudyArg = None,
-    measured: Annotated[Optional[Path], typer.Option("--measured", help="CSV of measured experiments "
+    options: SessionOptions,
+    measured: Annotated[Path | None, typer.Option("--measured", help="CSV of measured experiments "
                                                      "(docs/reconcile.md)")] = None,
-    u_rel: Annotated[Optional[float], typer.Option("--u-rel", help="relative standard uncertainty of every "
+    u_rel: Annotated[float | None, typer.Option("--u-rel", help="relative standard uncertainty of every "
                                                    "value without u_ column or replicates")] = None,
-    effects: Annotated[Optional[str], typer.Option("--effects", help="comma-separated effect names to try "
+    effects: Annotated[str | None, typer.Option("--effects", help="comma-separated effect names to try "
                                                    "(default: the whole library)")] = None,
     alpha: Annotated[float, typer.Option("--alpha", help="significance level of the gap and nested tests")] = 0.01,
     bic_margin: Annotated[float, typer.Option("--bic-margin", help="delta BIC that counts as clearly better")] = 6.0,
     max_effects: Annotated[int, typer.Option("--max-effects", min=1, max=3, help="forward selection: at most this many "
                                              "effects are adopted (each on the reconciled model)")] = 2,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed of the model's runs")] = 0,
-    out: Annotated[Optional[Path], typer.Option("--out", help="output folder (default: <workspace>/<study>/reconcile)")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="output folder (default: <workspace>/<study>/reconcile)")] = None,
     no_recheck: Annotated[bool, typer.Option("--no-recheck", help="skip the re-simulation with the fitted effect")] = False,
     list_effects: Annotated[bool, typer.Option("--list-effects", help="print the effect library and exit")] = False,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    workers: WorkersOpt = 0,
-    force: ForceOpt = False,
-    liggghts: LiggghtsOpt = None,
-    json_: JsonOpt = False,
 ) -> None:
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
     from bionic.reconcile.effects import LIBRARY
@@ -56,9 +38,7 @@ def reconcile_command(
     from bionic.reconcile.workflow import ReconcileOptions, reconcile
 
     if list_effects:
-        from bionic.study import load_study
-
-        base = load_study(study, profile=profile, overrides=list(set_ or []))
+        base = options.load_study()
         cards = [e.card(base) for e in LIBRARY.values()]
         scales = list(SCALES.values())
 
@@ -70,7 +50,7 @@ def reconcile_command(
             for sc in scales:
                 typer.echo(f"scale {sc.name}: {sc.title} ({sc.field}) calibrates {', '.join(sc.responses)} on "
                            f"{sc.reference_words}; {sc.why}")
-        emit(json_, {"effects": cards, "scales": [{"name": sc.name, "field": sc.field, "responses": list(sc.responses),
+        emit(options.json, {"effects": cards, "scales": [{"name": sc.name, "field": sc.field, "responses": list(sc.responses),
                                                    "reference": sc.reference_words, "why": sc.why} for sc in scales]},
              show, command="reconcile", headline={"effects": [c["name"] for c in cards]})
         return
@@ -81,10 +61,10 @@ def reconcile_command(
     if bic_margin <= 0:
         raise StudyError(f"--bic-margin {bic_margin}: must be > 0")
     names = [e.strip() for e in effects.split(",") if e.strip()] if effects else None
-    session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
-    options = ReconcileOptions(alpha=alpha, bic_margin=bic_margin, seed=seed, effects=names, u_rel=u_rel,
-                               out_dir=out, recheck=not no_recheck, max_effects=max_effects)
-    result = reconcile(session, measured, options)
+    session = options.open_session()
+    settings = ReconcileOptions(alpha=alpha, bic_margin=bic_margin, seed=seed, effects=names, u_rel=u_rel,
+                                out_dir=out, recheck=not no_recheck, max_effects=max_effects)
+    result = reconcile(session, measured, settings)
     p = result.payload()
 
     def human() -> None:
@@ -104,9 +84,9 @@ def reconcile_command(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(json_, p, human, command="reconcile", study=session.study.name,
+    emit(options.json, p, human, command="reconcile", study=session.study.name,
          files={name: str(path) for name, path in result.files.items()}, headline_keys=("verdict", "words"))
 
 
 def register(app: typer.Typer) -> None:
-    app.command("reconcile")(reconcile_command)
+    add_command(app, "reconcile", reconcile_command)

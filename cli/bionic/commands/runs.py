@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-from bionic.commands.common import DEFAULT_WORKSPACE, JsonOpt, WorkspaceOpt, emit
+from bionic.commands.common import SessionOptions, add_command, emit, session_options
 
 ORDER = 80
 
@@ -17,19 +17,20 @@ COLUMNS = ("study", "kind", "run", "status", "profile", "seed", "plate", "D_mm",
            "folder")
 
 
+@session_options("workspace", "json")
 def runs(
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    kind: Annotated[Optional[str], typer.Option("--kind", metavar="KIND", help="only runs of this kind "
+    options: SessionOptions,
+    kind: Annotated[str | None, typer.Option("--kind", metavar="KIND", help="only runs of this kind "
                                                 "(bending, sliding, probe)")] = None,
-    csv: Annotated[Optional[str], typer.Option("--csv", metavar="FILE", help="also write the table to this CSV file")] = None,
-    json_: JsonOpt = False,
+    csv: Annotated[str | None, typer.Option("--csv", metavar="FILE", help="also write the table to this CSV file")] = None,
 ) -> None:
     """List every run folder in the workspace: what it is (kind, design point D and S, plate,
     seed, profile), its status and wall time."""
     from bionic.engine.catalog import describe_runs
     from bionic.errors import StudyError
 
-    if not Path(workspace).is_dir():
+    workspace = Path(options.workspace)
+    if not workspace.is_dir():
         raise StudyError(f"--workspace {workspace}: no such folder (give the workspace your runs went to)")
     table = describe_runs(workspace, kind=kind)
     ordered = [c for c in COLUMNS if c in table.columns] + [c for c in table.columns if c not in COLUMNS]
@@ -47,9 +48,9 @@ def runs(
         typer.echo(table[shown].to_string(index=False, na_rep="-", float_format=lambda v: f"{v:.4g}"))
 
     by_status = table["status"].value_counts().to_dict() if len(table) else {}
-    emit(json_, payload, human, command="runs", headline={"count": int(len(table)), "by_status": by_status},
+    emit(options.json, payload, human, command="runs", headline={"count": len(table), "by_status": by_status},
          files={"csv": csv} if csv else None)
 
 
 def register(app: typer.Typer) -> None:
-    app.command("runs")(runs)
+    add_command(app, "runs", runs)

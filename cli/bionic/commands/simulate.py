@@ -3,52 +3,35 @@
 from __future__ import annotations
 
 import math
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-from bionic.commands.common import (
-    DEFAULT_WORKSPACE,
-    ForceOpt,
-    JsonOpt,
-    LiggghtsOpt,
-    ProfileOpt,
-    SetOpt,
-    StudyArg,
-    WorkersOpt,
-    WorkspaceOpt,
-    emit,
-    open_session,
-)
+from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
 from bionic.errors import StudyError
 
 ORDER = 30
 PLATES = ("smooth", "bumped")
 
 
-def _fmt(value: float) -> str:
+def _fmt(value: float | None) -> str:
     return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.5g}"
 
 
+@session_options(*RUN_OPTIONS)
 def simulate_command(
-    study: StudyArg = None,
-    plate: Annotated[Optional[str], typer.Option("--plate", help="smooth | bumped (default: the study's plate.kind)")] = None,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
-    workers: WorkersOpt = 0,
-    force: ForceOpt = False,
-    liggghts: LiggghtsOpt = None,
+    options: SessionOptions,
+    plate: Annotated[str | None, typer.Option("--plate", help="smooth | bumped (default: the study's plate.kind)")] = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
     run_kind: Annotated[str, typer.Option("--kind", help="a run kind of the sliding test: sliding, sliding_grit "
                                       "(third-body grit grains between stalk and plate, wear.grit_*), or any "
                                       "other registered one")] = "sliding",
-    json_: JsonOpt = False,
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
     from bionic.kinds.sliding import FILES
-    from bionic.workflows.sliding import headline as kind_headline, output_files, simulate, sliding_kinds
+    from bionic.workflows.sliding import headline as kind_headline
+    from bionic.workflows.sliding import output_files, simulate, sliding_kinds
 
     if plate is not None and plate not in PLATES:
         raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
@@ -56,13 +39,14 @@ def simulate_command(
     if run_kind not in allowed:
         raise StudyError(f"--kind {run_kind!r}: allowed values are {', '.join(allowed)}")
     headline = kind_headline(run_kind)
-    session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
+    session = options.open_session()
     folder, metrics = simulate(session, plate_kind=plate, seed=seed, kind=run_kind)  # type: ignore[arg-type]
     files = output_files(session, folder, run_kind)
     kind = plate or session.study.plate.kind
+    shown = {k: metrics.get(k) for k in headline}
     payload = {
         "study": session.study.name, "plate": kind, "representation": session.study.plate.representation,
-        "run_folder": str(folder), "run_kind": run_kind, "metrics": {k: metrics.get(k) for k in headline},
+        "run_folder": str(folder), "run_kind": run_kind, "metrics": shown,
         "calibrated_stalk": bool(metrics.get("calibrated_stalk", 0.0)),
         "files": {name: str(path) for name, path in files.items()},
     }
@@ -76,9 +60,9 @@ def simulate_command(
         metrics_file = FILES["metrics"]
         typer.echo(f"all metrics: {files.get(metrics_file, folder / metrics_file)}")
 
-    emit(json_, payload, human, command="simulate", study=session.study.name,
-         headline={"run_folder": str(folder), "plate": kind, **payload["metrics"]})
+    emit(options.json, payload, human, command="simulate", study=session.study.name,
+         headline={"run_folder": str(folder), "plate": kind, **shown})
 
 
 def register(app: typer.Typer) -> None:
-    app.command("simulate")(simulate_command)
+    add_command(app, "simulate", simulate_command)

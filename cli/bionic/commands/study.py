@@ -2,42 +2,23 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-from bionic.commands.common import (
-    DEFAULT_WORKSPACE,
-    ForceOpt,
-    JsonOpt,
-    LiggghtsOpt,
-    ProfileOpt,
-    SetOpt,
-    StudyArg,
-    WorkersOpt,
-    WorkspaceOpt,
-    console,
-    emit,
-    open_session,
-)
+from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, console, emit, session_options
 from bionic.errors import StudyError
 
 ORDER = 5
 
 
+@session_options(*RUN_OPTIONS)
 def study(
-    study: StudyArg = None,
-    set_: SetOpt = None,
-    profile: ProfileOpt = None,
-    workspace: WorkspaceOpt = DEFAULT_WORKSPACE,
+    options: SessionOptions,
     confirm: Annotated[int, typer.Option("--confirm", help="confirmation runs at the optimum")] = 2,
-    only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STEP",
+    only: Annotated[list[str] | None, typer.Option("--only", metavar="STEP",
                                                       help="run only this step (repeatable): calibrate, doe, "
                                                            "optimize, optimize_wear, hertz, report")] = None,
-    workers: WorkersOpt = 0,
-    force: ForceOpt = False,
-    liggghts: LiggghtsOpt = None,
-    json_: JsonOpt = False,
 ) -> None:
     """calibrate -> doe -> optimize (+confirm) -> optimize_wear (+confirm) -> hertz -> report; up-to-date steps
     are skipped."""
@@ -49,17 +30,17 @@ def study(
             raise StudyError(f"--only {step!r}: steps are {', '.join(names)}")
     if not 0 <= confirm <= 50:
         raise StudyError(f"--confirm {confirm}: allowed 0 to 50")
-    session = open_session(study, set_, profile, workspace, workers, force, liggghts, json_)
-    say = None if json_ else (lambda text: console.print(f"[bold]study[/bold] {text}"))
+    session = options.open_session()
+    say = None if options.json else (lambda text: console().print(f"[bold]study[/bold] {text}"))
     result = run_study(session, confirm_runs=confirm, only=tuple(only or ()), progress=say)
 
     def human() -> None:
         for step in result.steps:
-            console.print(f"{step.name:13s} {step.status:8s} {step.seconds:7.1f} s  {step.headline}")
-        console.print(f"study folder: {result.study_dir}")
+            console().print(f"{step.name:13s} {step.status:8s} {step.seconds:7.1f} s  {step.headline}")
+        console().print(f"study folder: {result.study_dir}")
 
-    emit(json_, result.payload(), human, command="study", study=session.study.name)
+    emit(options.json, result.payload(), human, command="study", study=session.study.name)
 
 
 def register(app: typer.Typer) -> None:
-    app.command("study")(study)
+    add_command(app, "study", study)
