@@ -6,8 +6,10 @@ the first factor changing fastest), then the axial points (-alpha, +alpha for fa
 factor 2, ...), then the centre points.  Scaling to natural units is a separate function
 (`to_natural`), so a design can be checked in coded units first.
 
-pyDOE3 builds the blocks (2-level factorials, star points, Box-Behnken, general factorials).
-Its rotatable alpha is the textbook one; its "orthogonal" alpha is the alpha for *orthogonal
+pyDOE3 builds the Box-Behnken and general-factorial blocks, imported where they are built: its
+package import loads all its designs and scipy.stats (~2 s), so the CCD's two blocks (the 2-level
+factorial and the star points, a few lines each) are built here, equal to pyDOE3's `ff2n` and
+`star` (tested), and planning the default design never imports pyDOE3.  Its rotatable alpha is the textbook one; its "orthogonal" alpha is the alpha for *orthogonal
 blocking* (two blocks), not the alpha that makes the quadratic terms orthogonal, so the
 orthogonal alpha is computed here from Myers & Montgomery's formula (see `ccd_alpha`).
 """
@@ -20,8 +22,6 @@ from typing import Sequence
 
 import numpy as np
 import pandas as pd
-from pyDOE3 import bbdesign, ff2n, fullfact
-from pyDOE3.doe_star import star
 
 from bionic.errors import DesignError
 
@@ -50,8 +50,18 @@ def _check_variant(variant: str) -> None:
 
 
 def _factorial_2level(n_factors: int) -> np.ndarray:
-    """2^k factorial in Yates (standard) order: the first factor changes fastest."""
-    return ff2n(n_factors)[:, ::-1].astype(float)
+    """2^k factorial in Yates (standard) order: the first factor changes fastest (= pyDOE3's
+    `ff2n` with its columns reversed)."""
+    bits = (np.arange(2**n_factors)[:, None] >> np.arange(n_factors)) & 1
+    return np.where(bits == 1, 1.0, -1.0)
+
+
+def _star_unit(n_factors: int) -> np.ndarray:
+    """Axial points at +-1 on each axis, in order -x1, +x1, -x2, ... (= pyDOE3's `star(n, "faced")`)."""
+    axial = np.zeros((2 * n_factors, n_factors))
+    for i in range(n_factors):
+        axial[2 * i:2 * i + 2, i] = (-1.0, 1.0)
+    return axial
 
 
 def rotatable_alpha(n_factors: int) -> float:
@@ -91,7 +101,7 @@ def central_composite(n_factors: int, variant: str = "face", center_points: int 
     """CCD in coded units, rows in standard order: 2^k factorial, 2k axial, n0 centre points."""
     alpha = ccd_alpha(n_factors, variant, center_points)
     factorial = _factorial_2level(n_factors)
-    axial_unit, _ = star(n_factors, alpha="faced")  # +-1 on each axis, in order -x1, +x1, -x2, ...
+    axial_unit = _star_unit(n_factors)
     if variant == "inscribed":
         factorial = factorial / alpha
         axial = axial_unit
@@ -110,6 +120,8 @@ def box_behnken(n_factors: int, center_points: int = 1) -> np.ndarray:
     """Box-Behnken design (3 to 10 factors) in coded units: edge mid-points, then centre points."""
     _check_n_factors(n_factors, 3, "Box-Behnken design")
     _check_center_points(center_points)
+    from pyDOE3 import bbdesign
+
     return np.asarray(bbdesign(n_factors, center=center_points), dtype=float)
 
 
@@ -122,6 +134,8 @@ def full_factorial(levels: Sequence[int]) -> np.ndarray:
     for i, count in enumerate(levels):
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 2 <= count <= 21:
             raise DesignError(f"levels[{i}] = {count!r}: a factor needs an integer 2 to 21 levels")
+    from pyDOE3 import fullfact
+
     index = np.asarray(fullfact(levels), dtype=float)
     spans = np.asarray(levels, dtype=float) - 1.0
     return -1.0 + 2.0 * index / spans

@@ -1,7 +1,7 @@
 """What a workflow works with: the resolved study, where runs go, how they are executed.
 
-Built by the CLI (`bionic.commands.common.open_session`, which picks the executor from the root
-options) or by a test with any Executor; the workflows below never reach up into the CLI.
+Built by the CLI (`bionic.commands.common.SessionOptions.open_session`, which picks the executor
+from the root options) or by a test with any Executor; the workflows below never reach up into the CLI.
 """
 
 from __future__ import annotations
