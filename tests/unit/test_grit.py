@@ -1,5 +1,5 @@
-"""The third-body grit kind's pieces without the engine: grain placement, the data file, the
-pair tables and the grit contact kinematics (metrics/grit.py)."""
+"""The third-body grit kind's pieces without the engine: grain placement and the grit contact
+kinematics (metrics/grit.py); the data file and pair tables: test_sliding_grit_spec.py."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from bionic.errors import StudyError
-from bionic.kinds.sliding_grit import _table, place_grit, with_atoms
+from bionic.kinds.sliding_grit import place_grit
 from bionic.metrics.grit import grit_flat_contacts, grit_pair_contacts
 
 SETUP = {"stalk_length_m": 0.02, "y_start_m": -0.002, "stroke_m": 0.004,
@@ -39,23 +39,6 @@ def test_grains_cover_the_swept_strip_at_the_coverage_without_touching_bumps_or_
 def test_too_many_grains_is_a_study_error_naming_the_field():
     with pytest.raises(StudyError, match="wear.grit_coverage"):
         place_grit({**SETUP, "stalk_length_m": 0.09}, 0.05e-3, 0.3, seed=0, stalk_radius_m=2.5e-3)
-
-
-def test_grains_are_appended_to_the_data_file_as_type_5():
-    data = "\n".join(["title", "", "2 atoms", "0 bonds", "4 atom types", "", "Atoms", "",
-                      "1 1 0.0 0.0 0.001 0.002 1000 1", "2 2 0.0 0.0 0.0 0.003 7850 2", "", "Bonds", ""])
-    out = with_atoms(data, np.array([[0.001, 0.0, 0.00015]]), 0.3e-3, 2650.0).split("\n")
-    assert "3 atoms" in out and "5 atom types" in out
-    atoms = out[out.index("Atoms") + 2: out.index("Atoms") + 5]
-    assert atoms[2].split() == ["3", "5", "0.001", "0.0", "0.00015", "0.0003", "2650.0", "3"]
-    assert out[out.index("Atoms") + 5] == ""  # the blank line before the next section stays
-
-
-def test_pair_tables_grow_to_five_types_symmetrically():
-    base = list(np.arange(16, dtype=float))
-    t = np.asarray(_table(base, {1: 0.5, 3: 0.7}, 0.9)).reshape(5, 5)
-    assert np.array_equal(t[:4, :4], np.arange(16).reshape(4, 4))
-    assert t[4, 0] == t[0, 4] == 0.5 and t[4, 2] == t[2, 4] == 0.7 and t[4, 3] == 0.0 and t[4, 4] == 0.9
 
 
 def test_a_rolling_grain_transits_without_slipping():

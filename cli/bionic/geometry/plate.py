@@ -23,6 +23,7 @@ from __future__ import annotations
 import io
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Literal, Sequence
 
 import numpy as np
@@ -324,6 +325,17 @@ def cap_rings(radius: float, flattening: float, segments: int,
     return thetas, counts
 
 
+@lru_cache(maxsize=32)
+def _origin_cap(radius: float, flattening: float, segments: int,
+                tessellation: "CapTessellation") -> tuple[np.ndarray, np.ndarray]:
+    """`_cap` at the origin, built once per cap shape (plates of one bump size share it; the
+    graded cap is the costliest part of a plate mesh).  Read-only arrays: callers translate copies."""
+    cap, ring = _cap(np.zeros(2), radius, flattening, segments, phase=0.0, tessellation=tessellation)
+    cap.setflags(write=False)
+    ring.setflags(write=False)
+    return cap, ring
+
+
 def _circumradius(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """Circumradius of the triangle abc (sets a facet's chordal error: ~rho^2 / 2R)."""
     ab, bc, ca = np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)
@@ -438,8 +450,7 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
     caps, rings = [], []
     n_ring = segments
     if geom.n_bumps:  # every bump has the same cap: triangulate it once, then translate it
-        cap, ring = _cap(np.zeros(2), geom.bump_radius_m, geom.flattening_m, segments, phase=0.0,
-                         tessellation=geom.tessellation)
+        cap, ring = _origin_cap(geom.bump_radius_m, geom.flattening_m, segments, geom.tessellation)
         n_ring = len(ring)
         _check_triangles(geom, len(cap), n_ring, len(outline), flat_cell_m, max_triangles)
         for cx, cy in geom.centres_xy_m:
@@ -451,7 +462,7 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
         ny = int(math.floor(geom.width_m / flat_cell_m))
         gx = (np.arange(1, nx) - nx / 2) * flat_cell_m if nx > 1 else np.zeros(0)
         gy = (np.arange(1, ny) - ny / 2) * flat_cell_m if ny > 1 else np.zeros(0)
-        grid = np.array([(x, y) for x in gx for y in gy]).reshape(-1, 2)
+        grid = np.column_stack([np.repeat(gx, len(gy)), np.tile(gy, len(gx))]).reshape(-1, 2)
         if len(grid) and geom.n_bumps:
             dist = np.min(np.linalg.norm(grid[:, None, :] - geom.centres_xy_m[None, :, :], axis=2), axis=1)
             grid = grid[dist > r_foot + 0.5 * flat_cell_m]
@@ -493,20 +504,23 @@ def _check_triangles(geom: PlateGeometry, per_cap: int, n_ring: int, n_outline: 
 
 def _check_rings(simplices: np.ndarray, offset: int, n_bumps: int, segments: int) -> None:
     """Every footprint edge of every bump must be an edge of the flat triangulation."""
-    edges = set()
-    for a, b, c in simplices:
-        for u, v in ((a, b), (b, c), (c, a)):
-            edges.add((min(u, v), max(u, v)))
-    for k in range(n_bumps):
-        base = offset + k * segments
-        for j in range(segments):
-            u, v = base + j, base + (j + 1) % segments
-            if (min(u, v), max(u, v)) not in edges:
-                raise StudyError(
-                    f"plate.bump_spacing_mm: bumps are too close for a watertight mesh with "
-                    f"mesh_segments = {segments} (bump {k} footprint edge {j} missing); use "
-                    f"representation 'spheres', a larger spacing or more segments"
-                )
+    tri = np.asarray(simplices, dtype=np.int64).reshape(-1, 3)
+    pairs = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    size = int(tri.max(initial=0)) + 1 if len(tri) else 1
+    size = max(size, offset + n_bumps * segments)
+    edges = np.min(pairs, axis=1) * size + np.max(pairs, axis=1)
+    base = offset + segments * np.arange(n_bumps, dtype=np.int64)[:, None]
+    j = np.arange(segments, dtype=np.int64)[None, :]
+    u, v = base + j, base + (j + 1) % segments
+    wanted = np.minimum(u, v) * size + np.maximum(u, v)
+    missing = ~np.isin(wanted, edges)
+    if missing.any():
+        k, edge = (int(i) for i in np.argwhere(missing)[0])
+        raise StudyError(
+            f"plate.bump_spacing_mm: bumps are too close for a watertight mesh with "
+            f"mesh_segments = {segments} (bump {k} footprint edge {edge} missing); use "
+            f"representation 'spheres', a larger spacing or more segments"
+        )
 
 
 def _sides_and_bottom(outline: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
@@ -552,6 +566,20 @@ def triangle_table(mesh: PlateMesh):  # -> pandas.DataFrame
     c = mesh.centroids_m()
     return pd.DataFrame({"triangle": np.arange(mesh.n_triangles), "body": mesh.body,
                          "x_m": c[:, 0], "y_m": c[:, 1], "z_m": c[:, 2], "area_m2": mesh.areas_m2()})
+
+
+#: header of the triangle table's CSV text (`triangle_csv`)
+TRIANGLE_COLUMNS = ("triangle", "body", "x_m", "y_m", "z_m", "area_m2")
+
+
+def triangle_csv(mesh: PlateMesh) -> str:
+    """`triangle_table(mesh)` as CSV text, the bytes of ``to_csv(index=False, float_format="%.9g")``
+    written without pandas (~50x faster: the table is part of every sliding run's identity)."""
+    c = mesh.centroids_m()
+    rows = zip(range(mesh.n_triangles), mesh.body.tolist(), c[:, 0].tolist(), c[:, 1].tolist(), c[:, 2].tolist(),
+               mesh.areas_m2().tolist())
+    lines = [",".join(TRIANGLE_COLUMNS)] + ["%d,%d,%.9g,%.9g,%.9g,%.9g" % row for row in rows]  # noqa: UP031 - as pandas
+    return "\n".join(lines) + "\n"
 
 
 def edge_use_counts(mesh: PlateMesh, decimals: int = 12) -> dict[tuple, int]:

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 import numpy as np
 
@@ -29,7 +31,7 @@ from bionic.geometry.plate import (
     plate_geometry,
     plate_mesh,
     stl_bytes,
-    triangle_table,
+    triangle_csv,
 )
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
@@ -122,14 +124,6 @@ def _check_fits(study: Study, model: StalkModel) -> None:
         )
 
 
-def _pair_table(pairs: dict[tuple[int, int], float], default: float) -> list[float]:
-    """A row-major 4 x 4 per-type-pair table (symmetric)."""
-    table = [[default] * 4 for _ in range(4)]
-    for (i, j), value in pairs.items():
-        table[i - 1][j - 1] = table[j - 1][i - 1] = value
-    return [v for row in table for v in row]
-
-
 def sliding_stalk_section(study: Study) -> StalkSection:
     """The stalk section used by the sliding runs: the study's (calibrated) stalk, re-discretised
     to ``sliding.slice_spacing_mm`` at constant bending, axial and shear stiffness.
@@ -151,21 +145,6 @@ def sliding_stalk_section(study: Study) -> StalkSection:
         return StalkSection.model_validate(data)
     except ValueError as exc:
         raise StudyError(f"sliding.slice_spacing_mm = {spacing}: {str(exc).splitlines()[-1]}") from None
-
-
-def _placed_stalk(study: Study, seed: int, top_m: float) -> tuple[StalkModel, float]:
-    """The stalk on the plate: bottom strand down, lowest point START_GAP_M above the plate's
-    highest point, axis at y = start of the first stroke (+ seeded jitter); returns (model, y0)."""
-    sl = study.sliding
-    model = build_stalk(sliding_stalk_section(study), sl.stalk_length_mm * MM)
-    y_start = sl.start_offset_mm * MM - sl.stroke_mm * MM / 2
-    if seed:
-        rng = np.random.default_rng(seed)
-        shift_x = (rng.random() - 0.5) * model.slice_spacing_m
-        y_start += (rng.random() - 0.5) * 2 * SEED_Y_JITTER_M
-        model = model.translated((shift_x, 0.0, 0.0))
-    model = model.translated((0.0, y_start, top_m + START_GAP_M - model.lowest_point_m()))
-    return model, y_start
 
 
 def _columns(model: StalkModel, plate: PlateGeometry) -> list[float]:
@@ -191,23 +170,6 @@ def _rotation_free(study: Study) -> bool:
     return study.sliding.sphere_rotation == "free"
 
 
-def _schedule(study: Study, dt: float) -> tuple[int, int, int, int, int]:
-    """Steps per sample, per contact sample, per stroke, of settling and of the transient: whole
-    sample windows, strokes as whole windows (no window straddles a reversal)."""
-    sl = study.sliding
-    slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
-    check_count("sliding steps", slide_time_s / dt, study.engine.limits.max_steps, "engine.limits.max_steps",
-                f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s")
-    sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
-    contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
-    speed = sl.speed_mm_per_s * MM
-    stroke_windows = max(1, int(round(sl.stroke_mm * MM / speed / (sample_every * dt))))
-    stroke_steps = stroke_windows * sample_every
-    settle_steps = max(1, int(round(sl.settle_time_s / (sample_every * dt)))) * sample_every
-    transient_steps = int(round(sl.transient_mm * MM / speed / (sample_every * dt))) * sample_every
-    return sample_every, contact_every, stroke_steps, settle_steps, transient_steps
-
-
 def _marked_atoms(model: StalkModel, d_s: float) -> tuple[np.ndarray, np.ndarray, int]:
     """Atom ids of the lower half (1-based), indices of the bottom strand (0-based) and the id of
     the tracked atom (bottom strand, middle slice)."""
@@ -221,138 +183,395 @@ def _marked_atoms(model: StalkModel, d_s: float) -> tuple[np.ndarray, np.ndarray
     return lowside, bottom_strand, track_id
 
 
-def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
-    """The RunSpec of one sliding run of ``study`` (plate kind from ``study.plate.kind``).
+# ------------------------------------------------------------------ the typed set-up
+#: a value of the params or of sliding_setup.json (plain JSON)
+JsonValue: TypeAlias = "None | bool | int | float | str | Sequence[JsonValue] | Mapping[str, JsonValue]"
+
+
+@dataclass(frozen=True)
+class StrokeSchedule:
+    """Steps of a sliding run: per sample, per contact sample, per stroke, of settling and of the
+    transient (whole sample windows, strokes as whole windows: no window straddles a reversal)."""
+
+    timestep_s: float
+    sample_every: int
+    contact_every: int
+    stroke_steps: int
+    settle_steps: int
+    transient_steps: int
+    n_strokes: int
+    speed_m_per_s: float
+
+    @property
+    def total_steps(self) -> int:
+        return self.settle_steps + self.n_strokes * self.stroke_steps
+
+    @property
+    def thermo_every(self) -> int:
+        return max(self.sample_every, self.total_steps // 20 // self.sample_every * self.sample_every)
+
+    def strokes(self) -> list[dict[str, float | int]]:
+        """The deck's strokes: +v, -v, ... one stroke each."""
+        v = self.speed_m_per_s
+        return [{"velocity_m_per_s": v if k % 2 == 0 else -v, "steps": self.stroke_steps} for k in range(self.n_strokes)]
+
+
+def stroke_schedule(study: Study, dt: float) -> StrokeSchedule:
+    """The schedule of the study's sliding run at timestep ``dt`` (checked against max_steps)."""
+    sl = study.sliding
+    slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
+    check_count("sliding steps", slide_time_s / dt, study.engine.limits.max_steps, "engine.limits.max_steps",
+                f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s")
+    sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
+    contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
+    speed = sl.speed_mm_per_s * MM
+    stroke_windows = max(1, int(round(sl.stroke_mm * MM / speed / (sample_every * dt))))
+    settle_steps = max(1, int(round(sl.settle_time_s / (sample_every * dt)))) * sample_every
+    transient_steps = int(round(sl.transient_mm * MM / speed / (sample_every * dt))) * sample_every
+    return StrokeSchedule(dt, sample_every, contact_every, stroke_windows * sample_every, settle_steps,
+                          transient_steps, sl.strokes, speed)
+
+
+@dataclass(frozen=True)
+class PlacedStalk:
+    """The stalk on the plate (model in place) and the atoms the deck and the metrics mark."""
+
+    model: StalkModel
+    section: StalkSection
+    y_start_m: float
+    #: atom ids (1-based) of the lower half, of the bottom strand; the tracked atom's id
+    lowside_ids: tuple[int, ...]
+    bottom_ids: tuple[int, ...]
+    track_atom_id: int
+
+    @property
+    def sphere_diameter_m(self) -> float:
+        return self.section.sphere_diameter_mm * MM
+
+    @property
+    def top_m(self) -> float:
+        """Height of the stalk's highest point."""
+        return float(np.max(self.model.positions_m[:, 2] + self.model.diameters_m / 2))
+
+
+def placed_stalk(study: Study, seed: int, plate_top_m: float) -> PlacedStalk:
+    """The stalk on the plate: bottom strand down, lowest point START_GAP_M above the plate's
+    highest point, axis at y = start of the first stroke (+ seeded jitter)."""
+    sl = study.sliding
+    section = sliding_stalk_section(study)
+    model = build_stalk(section, sl.stalk_length_mm * MM)
+    y_start = sl.start_offset_mm * MM - sl.stroke_mm * MM / 2
+    if seed:
+        rng = np.random.default_rng(seed)
+        shift_x = (rng.random() - 0.5) * model.slice_spacing_m
+        y_start += (rng.random() - 0.5) * 2 * SEED_Y_JITTER_M
+        model = model.translated((shift_x, 0.0, 0.0))
+    model = model.translated((0.0, y_start, plate_top_m + START_GAP_M - model.lowest_point_m()))
+    lowside, bottom_strand, track_id = _marked_atoms(model, section.sphere_diameter_mm * MM)
+    return PlacedStalk(model, section, y_start, tuple(int(i) for i in lowside),
+                       tuple(int(i) + 1 for i in bottom_strand), track_id)
+
+
+@dataclass(frozen=True)
+class AtomType:
+    """One more atom type (after the base four): its material and its row of every pair table
+    (the values with types 1..n, then with itself).  ``k_finnie`` None: that table keeps its size
+    (it is read on the mesh path only; the grit kind refuses the mesh and has always kept it)."""
+
+    youngs_Pa: float
+    poisson: float
+    restitution: tuple[float, ...]
+    friction: tuple[float, ...]
+    rolling_friction: tuple[float, ...]
+    cohesion_J_per_m3: tuple[float, ...]
+    k_finnie: tuple[float, ...] | None = None
+
+
+def _grown(table: tuple[float, ...], row: Sequence[float]) -> tuple[float, ...]:
+    """A row-major n x n symmetric pair table grown to n + 1 with ``row`` (n partners + itself)."""
+    n = len(row) - 1
+    if n * n != len(table):
+        raise ValueError(f"pair table of {len(table)} values: not {n} x {n}")
+    old = np.asarray(table, float).reshape(n, n)
+    new = np.zeros((n + 1, n + 1))
+    new[:n, :n] = old
+    new[n, :] = new[:, n] = np.asarray(row, float)
+    return tuple(float(v) for v in new.ravel())
+
+
+@dataclass(frozen=True)
+class PairTables:
+    """Per-type materials and row-major per-type-pair contact tables (the deck's `m1`..`m7`)."""
+
+    youngs_Pa: tuple[float, ...]
+    poisson: tuple[float, ...]
+    restitution: tuple[float, ...]
+    friction: tuple[float, ...]
+    rolling_friction: tuple[float, ...]
+    cohesion_J_per_m3: tuple[float, ...]
+    k_finnie: tuple[float, ...]
+
+    @property
+    def n_types(self) -> int:
+        return len(self.youngs_Pa)
+
+    def with_type(self, extra: AtomType) -> PairTables:
+        return PairTables(
+            (*self.youngs_Pa, extra.youngs_Pa), (*self.poisson, extra.poisson),
+            _grown(self.restitution, extra.restitution), _grown(self.friction, extra.friction),
+            _grown(self.rolling_friction, extra.rolling_friction),
+            _grown(self.cohesion_J_per_m3, extra.cohesion_J_per_m3),
+            self.k_finnie if extra.k_finnie is None else _grown(self.k_finnie, extra.k_finnie))
+
+    def params(self) -> dict[str, JsonValue]:
+        out: dict[str, JsonValue] = {name: list(getattr(self, name)) for name in (
+            "youngs_Pa", "poisson", "restitution", "friction", "rolling_friction", "cohesion_J_per_m3", "k_finnie")}
+        if self.n_types != len(BASE_TYPES):  # the template's default: 4 types (today's decks, same hash)
+            out["n_types"] = self.n_types
+        return out
+
+
+#: the base deck's atom types (type i + 1): stalk, bump spheres, bottom plate, load plate
+BASE_TYPES = ("stalk", "bump", "plate", "load_plate")
+
+
+def _pair_table(pairs: dict[tuple[int, int], float], default: float) -> tuple[float, ...]:
+    """A row-major 4 x 4 per-type-pair table (symmetric)."""
+    table = [[default] * 4 for _ in range(4)]
+    for (i, j), value in pairs.items():
+        table[i - 1][j - 1] = table[j - 1][i - 1] = value
+    return tuple(v for row in table for v in row)
+
+
+def base_pair_tables(study: Study) -> PairTables:
+    """The four base types' materials and contact tables (stalk-steel everywhere it touches)."""
+    mat, sl = study.materials, study.sliding
+    mu, mu_r, e = mat.stalk_steel_friction, mat.stalk_steel_rolling_friction, mat.stalk_steel_restitution
+    w = sl.cohesion_energy_density_J_per_m3
+    return PairTables(
+        (mat.stalk_youngs_modulus_Pa, *[mat.steel_youngs_modulus_Pa] * 3),
+        (mat.stalk_poisson_ratio, *[mat.steel_poisson_ratio] * 3),
+        _pair_table({}, e), _pair_table({(1, 2): mu, (1, 3): mu, (1, 4): mat.load_plate_friction}, mu),
+        _pair_table({(1, 2): mu_r, (1, 3): mu_r, (1, 4): 0.0}, 0.0),
+        _pair_table({(1, 2): w, (1, 3): w}, 0.0), _pair_table({}, 1.0))
+
+
+@dataclass(frozen=True)
+class PlateFiles:
+    """The plate's mesh as the run folder holds it: STL bytes, triangle table text, count."""
+
+    stl: bytes
+    triangles_csv: str
+    n_triangles: int
+
+
+#: plates built per process, keyed by what they are built from (a design's replicates and a rerun
+#: of a finished study share one plate: its mesh is the costliest part of a spec)
+_PLATES: dict[tuple[str, Region, float, int], tuple[PlateGeometry, PlateFiles]] = {}
+_PLATES_KEPT = 16
+
+
+def plate_and_files(study: Study) -> tuple[PlateGeometry, PlateFiles]:
+    """The study's sliding plate (bumps within reach of the swept strip) and its mesh files:
+    pure functions of the plate section, the strip and the limits, so built once per plate."""
+    pl = study.plate
+    mesh_path = pl.representation == "mesh"
+    region, reach = swept_region(study), bump_reach_m(study)
+    key = (pl.model_dump_json(), region, reach, study.engine.limits.max_triangles)
+    found = _PLATES.get(key)
+    if found is not None:
+        return found
+    plate = plate_geometry(pl, kind=pl.kind, swept=region, reach_m=reach)
+    mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path else MAP_FLAT_CELL_M,
+                      max_triangles=study.engine.limits.max_triangles)
+    built = plate, PlateFiles(stl_bytes(mesh, "bionic_plate", binary=not mesh_path), triangle_csv(mesh),
+                              mesh.n_triangles)
+    while len(_PLATES) >= _PLATES_KEPT:
+        _PLATES.pop(next(iter(_PLATES)))
+    _PLATES[key] = built
+    return built
+
+
+@dataclass(frozen=True)
+class SlidingSetup:
+    """One sliding run as objects until the deck is written: the plate, the placed stalk, the
+    schedule, the pair tables and the atoms beside the stalk (bump spheres, a variant's own)."""
+
+    study: Study
+    seed: int
+    plate: PlateGeometry
+    plate_files: PlateFiles
+    stalk: PlacedStalk
+    schedule: StrokeSchedule
+    pairs: PairTables
+    atoms: tuple[ExtraAtom, ...]
+    n_bump_atoms: int
+
+    @property
+    def mesh_path(self) -> bool:
+        return self.study.plate.representation == "mesh"
+
+    @property
+    def sphere_bumps(self) -> bool:
+        return self.plate.n_bumps > 0 and not self.mesh_path
+
+    @property
+    def load_plate_z_m(self) -> float:
+        return self.stalk.top_m + SERVO_GAP_M
+
+    @property
+    def stroke_m(self) -> float:
+        return self.schedule.stroke_steps * self.schedule.timestep_s * self.schedule.speed_m_per_s
+
+    def box_m(self) -> tuple[float, float, float, float, float, float]:
+        margin, plate = 5 * MM, self.plate
+        return (-plate.length_m / 2 - margin, plate.length_m / 2 + margin,
+                -plate.width_m / 2 - margin, plate.width_m / 2 + margin,
+                -plate.bump_diameter_m - margin, self.load_plate_z_m + margin)
+
+    def with_type(self, extra: AtomType) -> SlidingSetup:
+        return replace(self, pairs=self.pairs.with_type(extra))
+
+    def with_atoms(self, atoms: Sequence[ExtraAtom]) -> SlidingSetup:
+        return replace(self, atoms=(*self.atoms, *atoms))
+
+    def shared(self) -> dict[str, JsonValue]:
+        """The entries both the params and sliding_setup.json hold (written once here)."""
+        sl, sch = self.study.sliding, self.schedule
+        return {"seed": int(self.seed), "representation": self.study.plate.representation,
+                "timestep_s": sch.timestep_s, "sample_every": sch.sample_every, "contact_every": sch.contact_every,
+                "settle_steps": sch.settle_steps, "track_atom_id": self.stalk.track_atom_id, "load_N": sl.load_N,
+                "load_mode": sl.load_mode}
+
+    def params(self) -> dict[str, JsonValue]:
+        """The deck's params (SI numbers; the template's context besides `files`)."""
+        sl, sch, model = self.study.sliding, self.schedule, self.stalk.model
+        d_s, n_stalk = self.stalk.sphere_diameter_m, model.n_atoms
+        params: dict[str, JsonValue] = {
+            **self.shared(), **self.pairs.params(),
+            "comm_cutoff_m": 1.2 * model.max_bond_length_m() + d_s, "skin_m": 0.25 * d_s,
+            "gravity_m_per_s2": GRAVITY, "cohesion": sl.cohesion_energy_density_J_per_m3 > 0,
+            "rotation_free": _rotation_free(self.study), "has_bump_spheres": self.sphere_bumps,
+            "load_per_atom_N": sl.load_N / n_stalk, "load_plate_z_m": self.load_plate_z_m,
+            "servo_vel_max_m_per_s": SERVO_VEL_MAX_M_PER_S, "servo_kp": SERVO_KP,
+            "lowside_ids": list(self.stalk.lowside_ids),
+            "settle_damping_N_s_per_m": float(model.mass_kg() / SETTLE_TAU_S / n_stalk),
+            "strokes": sch.strokes(), "archard_every": ARCHARD_EVERY, "thermo_every": sch.thermo_every,
+            "plate_kind": self.plate.kind,  # identity / provenance only (not used by the template)
+        }
+        if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
+            params["trajectory_every"] = max(1, int(round(1.0 / (sl.trajectory_rate_Hz * sch.timestep_s))))
+        return params
+
+    def record(self) -> dict[str, JsonValue]:
+        """sliding_setup.json: what the post-processing needs to know about the run."""
+        study, sl, wear, sch = self.study, self.study.sliding, self.study.wear, self.schedule
+        model, plate, section = self.stalk.model, self.plate, self.stalk.section
+        rot = _rotation_free(study)
+        record: dict[str, JsonValue] = {
+            **self.shared(), "plate": plate.describe(), "bump_centres_m": plate.sphere_centres_m().tolist(),
+            "bump_radius_m": plate.bump_radius_m, "n_stalk_atoms": model.n_atoms, "n_bump_atoms": self.n_bump_atoms,
+            "stalk_sphere_radius_m": self.stalk.sphere_diameter_m / 2, "stalk_mass_kg": model.mass_kg(),
+            "stalk_weight_N": model.mass_kg() * GRAVITY, "stalk_length_m": model.length_m,
+            "slice_spacing_m": model.slice_spacing_m, "stalk_slice_spacing_m": study.stalk.slice_spacing_mm * MM,
+            "bond_normal_stiffness_N_per_m3": section.bond.normal_stiffness_N_per_m3,
+            "bond_tangential_stiffness_N_per_m3": section.bond.tangential_stiffness_N_per_m3,
+            "EI_N_m2": model.springs.EI_truss_N_m2 if model.springs else math.nan,
+            "bottom_atom_ids": list(self.stalk.bottom_ids), "slice_of_atom": [int(i) for i in model.slice_of_atom],
+            "contact_columns_x_m": _columns(model, plate), "stable_timestep_s": model.stable_timestep_s(),
+            "stroke_steps": sch.stroke_steps, "strokes": sch.n_strokes, "transient_steps": sch.transient_steps,
+            "speed_m_per_s": sch.speed_m_per_s, "stroke_m": self.stroke_m, "y_start_m": self.stalk.y_start_m,
+            "sliding_friction": study.materials.stalk_steel_friction,
+            "rolling_friction": study.materials.stalk_steel_rolling_friction if rot else 0.0,
+            "sphere_rotation": sl.sphere_rotation, "archard_K": wear.archard_K, "hardness_Pa": wear.hardness_Pa,
+            "test_duration_h": wear.test_duration_h, "finnie_weight": wear.finnie_weight,
+            "steel_density_kg_per_m3": study.materials.steel_density_kg_per_m3,
+            "mesh_triangles": self.plate_files.n_triangles, "engine_reads_plate_stl": self.mesh_path,
+            # support metrics and wear mechanisms (docs/wear-mechanisms.md)
+            "stalk_contact_radius_m": (wear.stalk_contact_radius_mm or study.stalk.outer_diameter_mm / 2) * MM,
+            "contact_bin_width_m": _column_spacing_m(study),
+        }
+        if wear.mechanisms:  # only then: the default runs keep their identity
+            record.update({"wear_mechanisms": list(wear.mechanisms), "pressure_exponent": wear.pressure_exponent,
+                           "engagement_length_m": wear.engagement_length_mm * MM})
+        return record
+
+
+def sliding_setup(study: Study, seed: int = 0) -> SlidingSetup:
+    """The typed set-up of one sliding run of ``study`` (plate kind from ``study.plate.kind``).
 
     ``seed`` perturbs only the stalk's initial placement (a shift along its axis by up to half
     a slice spacing and of the stroke start by up to 0.25 mm), so centre replicates of a design
-    differ without changing the physics.  seed 0 is the unperturbed placement.
-    """
-    sl, pl, mat, wear = study.sliding, study.plate, study.materials, study.wear
-    plate = build_plate(study)
-    model, y_start = _placed_stalk(study, seed, plate.top_m)
-    _check_fits(study, model)
-    n_stalk = model.n_atoms
-    stalk_section = sliding_stalk_section(study)
-    d_s = stalk_section.sphere_diameter_mm * MM
-    dt = timestep_for(model, study.engine.timestep_safety, study.engine.timestep_s)
-    mesh_path = pl.representation == "mesh"
-    sphere_bumps = plate.n_bumps > 0 and not mesh_path
+    differ without changing the physics.  seed 0 is the unperturbed placement."""
+    plate, files = plate_and_files(study)
+    stalk = placed_stalk(study, seed, plate.top_m)
+    _check_fits(study, stalk.model)
+    dt = timestep_for(stalk.model, study.engine.timestep_safety, study.engine.timestep_s)
+    bumps: tuple[ExtraAtom, ...] = ()
+    if plate.n_bumps > 0 and study.plate.representation != "mesh":
+        rho = study.materials.steel_density_kg_per_m3
+        bumps = tuple(ExtraAtom(BUMP_TYPE, BUMP_MOL, (float(x), float(y), float(z)), plate.bump_diameter_m, rho)
+                      for x, y, z in plate.sphere_centres_m())
+    return SlidingSetup(study, int(seed), plate, files, stalk, stroke_schedule(study, dt), base_pair_tables(study),
+                        bumps, len(bumps))
 
-    sample_every, contact_every, stroke_steps, settle_steps, transient_steps = _schedule(study, dt)
-    speed = sl.speed_mm_per_s * MM
-    strokes = [{"velocity_m_per_s": speed if k % 2 == 0 else -speed, "steps": stroke_steps} for k in range(sl.strokes)]
-    total_steps = settle_steps + sl.strokes * stroke_steps
 
-    # geometry files
-    top_of_stalk = float(np.max(model.positions_m[:, 2] + model.diameters_m / 2))
-    lowside, bottom_strand, track_id = _marked_atoms(model, d_s)
-    extras: list[ExtraAtom] = []
-    if sphere_bumps:
-        extras = [ExtraAtom(BUMP_TYPE, BUMP_MOL, (float(x), float(y), float(z)), plate.bump_diameter_m,
-                            mat.steel_density_kg_per_m3) for x, y, z in plate.sphere_centres_m()]
-    margin = 5 * MM
-    load_plate_z = top_of_stalk + SERVO_GAP_M
-    box = (-plate.length_m / 2 - margin, plate.length_m / 2 + margin,
-           -plate.width_m / 2 - margin, plate.width_m / 2 + margin,
-           -plate.bump_diameter_m - margin, load_plate_z + margin)
-    data = stalk_data_file(model, box, n_atom_types=4, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL,
-                           extra_atoms=extras)
-    engine_mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path
-                             else MAP_FLAT_CELL_M, max_triangles=study.engine.limits.max_triangles)
+@dataclass(frozen=True)
+class Addition:
+    """What a variant adds to the base run: params, sliding_setup.json entries, input files,
+    outputs, mesh triangle counts; ``drop_params`` names base params its deck does not use."""
+
+    params: Mapping[str, JsonValue] = field(default_factory=dict)
+    setup: Mapping[str, JsonValue] = field(default_factory=dict)
+    inputs: Mapping[str, str | bytes] = field(default_factory=dict)
+    outputs: tuple[str, ...] = ()
+    mesh_triangles: Mapping[str, int] = field(default_factory=dict)
+    drop_params: tuple[str, ...] = ()
+
+    def __add__(self, other: Addition) -> Addition:
+        return Addition({**self.params, **other.params}, {**self.setup, **other.setup},
+                        {**self.inputs, **other.inputs}, (*self.outputs, *other.outputs),
+                        {**self.mesh_triangles, **other.mesh_triangles}, (*self.drop_params, *other.drop_params))
+
+
+def identity_inputs(setup: SlidingSetup, extra: Addition) -> dict[str, str | bytes]:
+    """The run folder's input files of a set-up (the plate's files come built and cached)."""
+    study = setup.study
     inputs: dict[str, str | bytes] = {
-        DATA_FILE: data,
-        PLATE_STL: stl_bytes(engine_mesh, "bionic_plate", binary=not mesh_path),
-        PLATE_TRIANGLES_CSV: triangle_table(engine_mesh).to_csv(index=False, float_format="%.9g"),
+        DATA_FILE: stalk_data_file(setup.stalk.model, setup.box_m(), n_atom_types=setup.pairs.n_types,
+                                   stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL, extra_atoms=setup.atoms),
+        PLATE_STL: setup.plate_files.stl,
+        PLATE_TRIANGLES_CSV: setup.plate_files.triangles_csv,
     }
-    mesh_triangles: dict[str, int] = {"bot": engine_mesh.n_triangles} if mesh_path else {}
-    if sl.load_mode != "addforce":
-        inputs[LOAD_PLATE_STL] = _load_plate_stl(study, load_plate_z, y_start)
-        mesh_triangles["top"] = 2
+    if study.sliding.load_mode != "addforce":
+        inputs[LOAD_PLATE_STL] = _load_plate_stl(study, setup.load_plate_z_m, setup.stalk.y_start_m)
+    inputs.update(extra.inputs)
+    inputs[SETUP_FILE] = json.dumps({**setup.record(), **extra.setup}, indent=2, sort_keys=True) + "\n"
+    return inputs
 
-    mass = model.mass_kg()
-    weight = mass * GRAVITY
-    rot = _rotation_free(study)
-    mu, mu_r, e = mat.stalk_steel_friction, mat.stalk_steel_rolling_friction, mat.stalk_steel_restitution
-    cohesion = sl.cohesion_energy_density_J_per_m3 > 0
-    params: dict[str, Any] = {
-        "comm_cutoff_m": 1.2 * model.max_bond_length_m() + d_s,
-        "skin_m": 0.25 * d_s,
-        "timestep_s": dt,
-        "gravity_m_per_s2": GRAVITY,
-        "youngs_Pa": [mat.stalk_youngs_modulus_Pa] + [mat.steel_youngs_modulus_Pa] * 3,
-        "poisson": [mat.stalk_poisson_ratio] + [mat.steel_poisson_ratio] * 3,
-        "restitution": _pair_table({}, e),
-        "friction": _pair_table({(1, 2): mu, (1, 3): mu, (1, 4): mat.load_plate_friction}, mu),
-        "rolling_friction": _pair_table({(1, 2): mu_r, (1, 3): mu_r, (1, 4): 0.0}, 0.0),
-        "cohesion": cohesion,
-        "cohesion_J_per_m3": _pair_table({(1, 2): sl.cohesion_energy_density_J_per_m3,
-                                          (1, 3): sl.cohesion_energy_density_J_per_m3}, 0.0),
-        "k_finnie": _pair_table({}, 1.0),
-        "rotation_free": rot,
-        "representation": pl.representation,
-        "has_bump_spheres": sphere_bumps,
-        "load_mode": sl.load_mode,
-        "load_N": sl.load_N,
-        "load_per_atom_N": sl.load_N / n_stalk,
-        "load_plate_z_m": load_plate_z,
-        "servo_vel_max_m_per_s": SERVO_VEL_MAX_M_PER_S,
-        "servo_kp": SERVO_KP,
-        "track_atom_id": track_id,
-        "lowside_ids": [int(i) for i in lowside],
-        "settle_steps": settle_steps,
-        "settle_damping_N_s_per_m": float(mass / SETTLE_TAU_S / n_stalk),
-        "strokes": strokes,
-        "sample_every": sample_every,
-        "contact_every": contact_every,
-        "archard_every": ARCHARD_EVERY,
-        "thermo_every": max(sample_every, total_steps // 20 // sample_every * sample_every),
-        # identity / provenance only (not used by the template):
-        "seed": int(seed),
-        "plate_kind": plate.kind,
-    }
-    if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
-        params["trajectory_every"] = max(1, int(round(1.0 / (sl.trajectory_rate_Hz * dt))))
-    setup = {
-        "seed": int(seed), "plate": plate.describe(), "representation": pl.representation,
-        "bump_centres_m": plate.sphere_centres_m().tolist(), "bump_radius_m": plate.bump_radius_m,
-        "n_stalk_atoms": n_stalk, "n_bump_atoms": len(extras), "stalk_sphere_radius_m": d_s / 2,
-        "stalk_mass_kg": mass, "stalk_weight_N": weight, "stalk_length_m": model.length_m,
-        "slice_spacing_m": model.slice_spacing_m, "track_atom_id": track_id,
-        "stalk_slice_spacing_m": study.stalk.slice_spacing_mm * MM,
-        "bond_normal_stiffness_N_per_m3": stalk_section.bond.normal_stiffness_N_per_m3,
-        "bond_tangential_stiffness_N_per_m3": stalk_section.bond.tangential_stiffness_N_per_m3,
-        "EI_N_m2": model.springs.EI_truss_N_m2 if model.springs else math.nan,
-        "bottom_atom_ids": [int(i) + 1 for i in bottom_strand],
-        "slice_of_atom": [int(i) for i in model.slice_of_atom],
-        "contact_columns_x_m": _columns(model, plate),
-        "timestep_s": dt, "stable_timestep_s": model.stable_timestep_s(),
-        "sample_every": sample_every, "contact_every": contact_every,
-        "settle_steps": settle_steps, "stroke_steps": stroke_steps, "strokes": sl.strokes,
-        "transient_steps": transient_steps,
-        "speed_m_per_s": speed, "stroke_m": stroke_steps * dt * speed, "y_start_m": y_start,
-        "load_N": sl.load_N, "load_mode": sl.load_mode, "sliding_friction": mu,
-        "rolling_friction": mu_r if rot else 0.0, "sphere_rotation": sl.sphere_rotation,
-        "archard_K": wear.archard_K, "hardness_Pa": wear.hardness_Pa,
-        "test_duration_h": wear.test_duration_h, "finnie_weight": wear.finnie_weight,
-        "steel_density_kg_per_m3": mat.steel_density_kg_per_m3,
-        "mesh_triangles": engine_mesh.n_triangles, "engine_reads_plate_stl": mesh_path,
-        # support metrics and wear mechanisms (docs/wear-mechanisms.md)
-        "stalk_contact_radius_m": (wear.stalk_contact_radius_mm or study.stalk.outer_diameter_mm / 2) * MM,
-        "contact_bin_width_m": _column_spacing_m(study),
-    }
-    if wear.mechanisms:  # only then: the default runs keep their identity
-        setup.update({"wear_mechanisms": list(wear.mechanisms), "pressure_exponent": wear.pressure_exponent,
-                      "engagement_length_m": wear.engagement_length_mm * MM})
-    inputs[SETUP_FILE] = json.dumps(setup, indent=2, sort_keys=True) + "\n"
+
+def sliding_run_spec(kind: RunKind, setup: SlidingSetup, extra: Addition = Addition()) -> RunSpec:
+    """The RunSpec of a set-up plus a variant's addition: the one place a sliding spec is written."""
+    params = {**setup.params(), **extra.params}
+    for name in extra.drop_params:
+        params.pop(name, None)
     outputs = [TIMESERIES_FILE, CONTACTS_ATOMS]
-    if sphere_bumps:
+    if setup.sphere_bumps:
         outputs.append(CONTACTS_PAIR)
-    if mesh_path:
+    if setup.mesh_path:
         outputs += [CONTACTS_WALL, FINNIE_VTK, ARCHARD_DECK]
     if "trajectory_every" in params:
         outputs.append(FILES["trajectory"])
-    return KIND.run_spec(params, inputs, outputs=tuple(outputs), mesh_triangles=mesh_triangles)
+    mesh_triangles: dict[str, int] = {"bot": setup.plate_files.n_triangles} if setup.mesh_path else {}
+    if setup.study.sliding.load_mode != "addforce":
+        mesh_triangles["top"] = 2
+    return kind.run_spec(params, identity_inputs(setup, extra), outputs=tuple(dict.fromkeys([*outputs, *extra.outputs])),
+                         mesh_triangles={**mesh_triangles, **extra.mesh_triangles})
+
+
+def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
+    """The RunSpec of one sliding run of ``study`` (see `sliding_setup`)."""
+    return KIND.spec(study, seed)
 
 
 def _load_plate_stl(study: Study, z_m: float, y_start_m: float) -> bytes:
@@ -366,7 +585,6 @@ def _load_plate_stl(study: Study, z_m: float, y_start_m: float) -> bytes:
     corners = np.array([[-half_x, y_lo, z_m], [half_x, y_lo, z_m], [half_x, y_hi, z_m], [-half_x, y_hi, z_m]])
     tris = np.array([[corners[0], corners[2], corners[1]], [corners[0], corners[3], corners[2]]])
     return stl_bytes(PlateMesh(tris, np.zeros(2, dtype=int), closed=False), "bionic_load_plate")
-
 
 
 
@@ -497,6 +715,10 @@ def _deck_archard(path: Path, schedule: Any, ts: Any) -> float:
 
 
 class SlidingKind(RunKind):
+    """The sliding kind; a variant (another module) subclasses it and overrides the hooks below
+    (`check`, `extra_types`, `extra_atoms`, `drive`, `additions`) plus its template, which
+    includes the shared deck blocks (templates/_sliding_*.j2)."""
+
     name = "sliding"
     template = "sliding.lmp.j2"
     files = FILES
@@ -504,8 +726,38 @@ class SlidingKind(RunKind):
     #: 2: one contact-time definition on both plates, rigid baselines, wear-mechanism columns
     version = 2
 
+    # ------------------------------------------------------------------- variant hooks
+    def check(self, study: Study) -> None:
+        """Refuse a study this kind cannot simulate (StudyError naming the field)."""
+
+    def extra_types(self, setup: SlidingSetup) -> tuple[AtomType, ...]:
+        """Atom types after the base four (types 5, 6, ...)."""
+        return ()
+
+    def extra_atoms(self, setup: SlidingSetup) -> tuple[ExtraAtom, ...]:
+        """Atoms written after the stalk and the bump spheres (set-up with the extra types)."""
+        return ()
+
+    def drive(self, setup: SlidingSetup) -> Addition:
+        """How the stalk is moved; the base kind's drive (y velocity prescribed) is in its deck."""
+        return Addition()
+
+    def additions(self, setup: SlidingSetup) -> Addition:
+        """Anything else the variant's deck and post-processing need (set-up with its atoms)."""
+        return Addition()
+
+    # ------------------------------------------------------------------------ the spec
+    def set_up(self, study: Study, seed: int = 0) -> SlidingSetup:
+        """The typed set-up of this kind's run: the base set-up with the variant's types and atoms."""
+        self.check(study)
+        setup = sliding_setup(study, seed)
+        for extra in self.extra_types(setup):
+            setup = setup.with_type(extra)
+        return setup.with_atoms(self.extra_atoms(setup))
+
     def spec(self, study: Study, seed: int = 0) -> RunSpec:
-        return sliding_spec(study, seed)
+        setup = self.set_up(study, seed)
+        return sliding_run_spec(self, setup, self.drive(setup) + self.additions(setup))
 
     def parse(self, folder: Path) -> Parsed:
         return parse_sliding(folder)

@@ -15,8 +15,8 @@ path would need the lift and a grain wall on the mesh).
 
 from __future__ import annotations
 
-import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -24,9 +24,9 @@ import numpy as np
 
 from bionic.engine.run import RunSpec
 from bionic.errors import StudyError
+from bionic.geometry.stalk import ExtraAtom
 from bionic.kinds.base import Parsed
-from bionic.kinds.sliding import (DATA_FILE, FILES, SETUP_FILE, SlidingKind, parse_sliding, read_setup,
-                                  sliding_spec)
+from bionic.kinds.sliding import FILES, Addition, AtomType, SlidingKind, SlidingSetup, parse_sliding, read_setup
 from bionic.study import Study
 from bionic.units import MM
 
@@ -39,11 +39,12 @@ GRIT_GAP_M = 0.5e-6
 MAX_GRAINS = 3000
 
 
-def place_grit(setup: dict[str, Any], diameter_m: float, coverage: float, seed: int,
+def place_grit(setup: Mapping[str, Any], diameter_m: float, coverage: float, seed: int,
                stalk_radius_m: float) -> np.ndarray:
     """Grain centres [m] on the flat plate (z = r + gap) of the strip the stalk sweeps (its length
     x the stroke widened by its radius on both sides), not touching a bump or each other; count
-    = coverage x strip area / grain footprint, seeded placement."""
+    = coverage x strip area / grain footprint, seeded placement.  ``setup``: the set-up record's
+    stalk_length_m, y_start_m, stroke_m, bump_centres_m and bump_radius_m."""
     r = diameter_m / 2
     half_x = float(setup["stalk_length_m"]) / 2
     y0 = float(setup["y_start_m"])
@@ -72,68 +73,68 @@ def place_grit(setup: dict[str, Any], diameter_m: float, coverage: float, seed: 
     return np.asarray(grains).reshape(-1, 3)
 
 
-def with_atoms(data: str, centres_m: np.ndarray, diameter_m: float, density: float) -> str:
-    """The read_data text with grains appended to its Atoms section (ids after the last atom) and
-    the atom-type count raised to N_TYPES."""
-    lines = data.split("\n")
-    n_atoms_line = next(i for i, line in enumerate(lines) if line.endswith(" atoms"))
-    n = int(lines[n_atoms_line].split()[0])
-    types_line = next(i for i, line in enumerate(lines) if line.endswith(" atom types"))
-    lines[n_atoms_line] = f"{n + len(centres_m)} atoms"
-    lines[types_line] = f"{N_TYPES} atom types"
-    start = lines.index("Atoms") + 2
-    end = start + n
-    new = [f"{n + 1 + k} {GRIT_TYPE} {float(x)!r} {float(y)!r} {float(z)!r} {float(diameter_m)!r} "
-           f"{float(density)!r} {GRIT_MOL}" for k, (x, y, z) in enumerate(centres_m)]
-    return "\n".join(lines[:end] + new + lines[end:])
+def _strip(setup: SlidingSetup) -> dict[str, Any]:
+    """The swept strip and the bumps in it, as `place_grit` reads them (from the typed set-up)."""
+    return {"stalk_length_m": setup.stalk.model.length_m, "y_start_m": setup.stalk.y_start_m,
+            "stroke_m": setup.stroke_m, "bump_centres_m": setup.plate.sphere_centres_m(),
+            "bump_radius_m": setup.plate.bump_radius_m}
 
 
-def _table(base: list[float], grit: dict[int, float], grit_grit: float) -> list[float]:
-    """A 4 x 4 row-major pair table extended to 5 x 5 with the grain rows (type 5)."""
-    old = np.asarray(base, float).reshape(4, 4)
-    table = np.zeros((5, 5))
-    table[:4, :4] = old
-    for j in range(1, 5):
-        table[4, j - 1] = table[j - 1, 4] = grit.get(j, 0.0)
-    table[4, 4] = grit_grit
-    return [float(v) for v in table.ravel()]
+def _lift_m(setup: SlidingSetup) -> float:
+    """How far the stalk is lifted (in the deck) to clear the grains before it settles."""
+    return max(0.0, setup.study.wear.grit_diameter_mm * MM + GRIT_GAP_M - setup.plate.top_m)
+
+
+class SlidingGritKind(SlidingKind):
+    """The sliding kind with grit: one more atom type, the grains as atoms, the grit deck block."""
+
+    name = "sliding_grit"
+    template = "sliding_grit.lmp.j2"
+    files = GRIT_FILES
+    version = 1
+    headline = ("grit_grains", "grit_load_mean_N", "grit_engaged_fraction", "wear_third_body_mass_loss_mg",
+                "wear_grit_total_mass_loss_mg")
+
+    def check(self, study: Study) -> None:
+        if study.plate.representation != "spheres":
+            raise StudyError(f"plate.representation = {study.plate.representation!r}: the grit kind needs 'spheres'")
+        if study.sliding.load_mode != "addforce":
+            raise StudyError(f"sliding.load_mode = {study.sliding.load_mode!r}: the grit kind needs 'addforce'")
+
+    def extra_types(self, setup: SlidingSetup) -> tuple[AtomType, ...]:
+        wear, e = setup.study.wear, setup.study.materials.stalk_steel_restitution
+        mu, mu_r = wear.grit_friction, wear.grit_rolling_friction
+        return (AtomType(wear.grit_youngs_modulus_Pa, 0.25, restitution=(e, e, e, e, e),
+                         friction=(mu, mu, mu, 0.0, mu), rolling_friction=(mu_r, mu_r, mu_r, 0.0, mu_r),
+                         cohesion_J_per_m3=(0.0,) * 5),)
+
+    def extra_atoms(self, setup: SlidingSetup) -> tuple[ExtraAtom, ...]:
+        wear = setup.study.wear
+        d_g = wear.grit_diameter_mm * MM
+        grains = place_grit(_strip(setup), d_g, wear.grit_coverage, setup.seed,
+                            setup.study.stalk.outer_diameter_mm * MM / 2)
+        return tuple(ExtraAtom(GRIT_TYPE, GRIT_MOL, (float(x), float(y), float(z)), d_g, wear.grit_density_kg_per_m3)
+                     for x, y, z in grains)
+
+    def additions(self, setup: SlidingSetup) -> Addition:
+        wear = setup.study.wear
+        n_grit = sum(1 for atom in setup.atoms if atom.type == GRIT_TYPE)
+        lift = _lift_m(setup)
+        return Addition(
+            params={"grit": True, "grit_lift_m": lift, "grit_end_step": setup.schedule.total_steps},
+            setup={"n_grit": n_grit, "grit_diameter_m": wear.grit_diameter_mm * MM,
+                   "grit_first_id": setup.stalk.model.n_atoms + setup.n_bump_atoms + 1, "grit_lift_m": lift,
+                   "grit_coverage": wear.grit_coverage, "third_body_K_ratio": wear.third_body_K_ratio,
+                   "run_kind": self.name},
+            outputs=(GRIT_FILES["contacts_pair"], GRIT_FILES["contacts_grit"], GRIT_FILES["grit_positions"]))
+
+    def parse(self, folder: Path) -> Parsed:
+        return parse_sliding_grit(folder)
 
 
 def sliding_grit_spec(study: Study, seed: int = 0) -> RunSpec:
     """The sliding run of ``study`` with grit grains on the plate (see module doc)."""
-    if study.plate.representation != "spheres":
-        raise StudyError(f"plate.representation = {study.plate.representation!r}: the grit kind needs 'spheres'")
-    if study.sliding.load_mode != "addforce":
-        raise StudyError(f"sliding.load_mode = {study.sliding.load_mode!r}: the grit kind needs 'addforce'")
-    base = sliding_spec(study, seed)
-    wear, mat = study.wear, study.materials
-    setup = json.loads(base.inputs[SETUP_FILE])
-    d_g = wear.grit_diameter_mm * MM
-    stalk_r = study.stalk.outer_diameter_mm * MM / 2
-    grains = place_grit(setup, d_g, wear.grit_coverage, seed, stalk_r)
-    plate_top = float(setup["plate"]["bump_height_m"]) if setup["plate"]["n_bumps"] else 0.0
-    lift = max(0.0, d_g + GRIT_GAP_M - plate_top)
-    params = dict(base.params)
-    e, mu_g, mu_rg = mat.stalk_steel_restitution, wear.grit_friction, wear.grit_rolling_friction
-    params.update({
-        "grit": True, "n_types": N_TYPES, "grit_lift_m": lift,
-        "grit_end_step": int(params["settle_steps"] + sum(s["steps"] for s in params["strokes"])),
-        "youngs_Pa": [*params["youngs_Pa"], wear.grit_youngs_modulus_Pa],
-        "poisson": [*params["poisson"], 0.25],
-        "restitution": _table(params["restitution"], {1: e, 2: e, 3: e, 4: e}, e),
-        "friction": _table(params["friction"], {1: mu_g, 2: mu_g, 3: mu_g, 4: 0.0}, mu_g),
-        "rolling_friction": _table(params["rolling_friction"], {1: mu_rg, 2: mu_rg, 3: mu_rg, 4: 0.0}, mu_rg),
-        "cohesion_J_per_m3": _table(params["cohesion_J_per_m3"], {}, 0.0),
-    })
-    setup.update({"n_grit": int(len(grains)), "grit_diameter_m": d_g, "grit_first_id": int(setup["n_stalk_atoms"])
-                  + int(setup["n_bump_atoms"]) + 1, "grit_lift_m": lift, "grit_coverage": wear.grit_coverage,
-                  "third_body_K_ratio": wear.third_body_K_ratio, "run_kind": SlidingGritKind.name})
-    inputs = dict(base.inputs)
-    inputs[DATA_FILE] = with_atoms(base.inputs[DATA_FILE], grains, d_g, wear.grit_density_kg_per_m3)
-    inputs[SETUP_FILE] = json.dumps(setup, indent=2, sort_keys=True) + "\n"
-    outputs = tuple(dict.fromkeys([*base.outputs, GRIT_FILES["contacts_pair"], GRIT_FILES["contacts_grit"],
-                                   GRIT_FILES["grit_positions"]]))
-    return KIND.run_spec(params, inputs, outputs=outputs, mesh_triangles=dict(base.mesh_triangles))
+    return KIND.spec(study, seed)
 
 
 def parse_sliding_grit(folder: Path) -> Parsed:
@@ -151,26 +152,4 @@ def parse_sliding_grit(folder: Path) -> Parsed:
     return parsed
 
 
-class SlidingGritKind(SlidingKind):
-    """The sliding kind with grit: its own template, files, spec and parse (metrics decoded alike)."""
-
-    name = "sliding_grit"
-    template = "sliding_grit.lmp.j2"
-    files = GRIT_FILES
-    version = 1
-    headline = ("grit_grains", "grit_load_mean_N", "grit_engaged_fraction", "wear_third_body_mass_loss_mg",
-                "wear_grit_total_mass_loss_mg")
-
-    def spec(self, study: Study, seed: int = 0) -> RunSpec:
-        return sliding_grit_spec(study, seed)
-
-    def parse(self, folder: Path) -> Parsed:
-        return parse_sliding_grit(folder)
-
-
 KIND = SlidingGritKind()
-
-
-def read_sliding_grit_metrics(folder: Path) -> dict[str, float]:
-    """The metrics of a done sliding_grit run (metrics.json if current, else parsed and stored)."""
-    return KIND.read(folder)

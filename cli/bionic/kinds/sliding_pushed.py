@@ -9,8 +9,8 @@ servo load plate), and a pusher fork - two vertical steel walls either side of t
 and speed.  The stalk can slide, roll, lift and bounce inside the fork; its slip, roll, lift and
 the fork's force are measured from the contact data (`bionic.metrics.pushed`).
 
-Everything else (study -> plate, stalk, schedule, materials, files) is the sliding kind's: the
-spec is `sliding_spec`'s with the drive replaced, so the two kinds cannot drift apart.
+Everything else (study -> plate, stalk, schedule, materials, files) is the sliding kind's: this
+kind overrides its hooks (the fork's wall type, the drive), so the two kinds cannot drift apart.
 
 Fork (module constants, argued in docs/pushed-stalk.md): frictionless (it only pushes: every
 horizontal resistance the stalk meets comes from the plate, and it does not hold the stalk
@@ -26,9 +26,7 @@ servo (a displacement-controlled plate is refused); no wear-mechanism curves (on
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -36,8 +34,7 @@ from bionic.engine.run import RunSpec
 from bionic.errors import StudyError
 from bionic.geometry.plate import PlateMesh, stl_bytes
 from bionic.kinds.base import Parsed
-from bionic.kinds.sliding import (DATA_FILE, FILES, SETUP_FILE, SlidingKind, _placed_stalk, build_plate, read_setup,
-                                  sliding_spec)
+from bionic.kinds.sliding import FILES, Addition, AtomType, SlidingKind, SlidingSetup, read_setup
 from bionic.study import Study
 from bionic.units import MM
 
@@ -71,76 +68,64 @@ def fork_geometry(y_lo_m: float, y_hi_m: float, z_lo_m: float, z_hi_m: float, ha
     return PlateMesh(np.asarray(tris, dtype=float), np.zeros(4, dtype=int), closed=False)
 
 
-def _with_fork(table: list[float], fork_stalk: float, fork_other: float = 0.0) -> list[float]:
-    """A row-major 4 x 4 pair table extended to 5 x 5 with the fork's row (type 5)."""
-    old = np.asarray(table, float).reshape(4, 4)
-    new = np.full((5, 5), fork_other)
-    new[:4, :4] = old
-    new[4, 0] = new[0, 4] = fork_stalk
-    return [float(v) for v in new.ravel()]
+class SlidingPushedKind(SlidingKind):
+    """The sliding kind with a free, pushed stalk: the fork's wall type and the fork as drive."""
 
+    name = "sliding_pushed"
+    template = "sliding_pushed.lmp.j2"
+    files = PUSHED_FILES
+    version = 1
+    headline = ("slip_ratio", "slip_speed_mean_m_per_s", "rolling_fraction", "dwell_fraction", "body_roll_ratio",
+                "stalk_speed_ratio", "pusher_force_mean_N", "pusher_force_per_load", "plate_friction_coefficient",
+                "normal_force_balance_error", "archard_mass_loss_mg")
 
-def with_atom_types(data: str, n_types: int) -> str:
-    """The read_data text with its atom-type count set to ``n_types`` (the fork's wall type)."""
-    lines = data.split("\n")
-    index = next(i for i, line in enumerate(lines) if line.endswith(" atom types"))
-    lines[index] = f"{n_types} atom types"
-    return "\n".join(lines)
+    def check(self, study: Study) -> None:
+        if study.plate.representation != "spheres":
+            raise StudyError(f"plate.representation = {study.plate.representation!r}: the pushed kind needs "
+                             f"'spheres' (fixed-sphere bumps)")
+        if study.sliding.load_mode not in ("addforce", "servo"):
+            raise StudyError(f"sliding.load_mode = {study.sliding.load_mode!r}: the pushed kind needs 'addforce' "
+                             f"or 'servo' (a displacement-controlled plate does not hold the load)")
+
+    def extra_types(self, setup: SlidingSetup) -> tuple[AtomType, ...]:
+        mat = setup.study.materials
+        e = mat.stalk_steel_restitution
+        return (AtomType(mat.steel_youngs_modulus_Pa, mat.steel_poisson_ratio, restitution=(e,) * 5,
+                         friction=(FORK_FRICTION, 0.0, 0.0, 0.0, 0.0), rolling_friction=(0.0,) * 5,
+                         cohesion_J_per_m3=(0.0,) * 5, k_finnie=(1.0,) * 5),)
+
+    def drive(self, setup: SlidingSetup) -> Addition:
+        """The fork around the placed stalk: its mesh, its place in the set-up record; the deck's
+        in-deck Archard (mesh path) is not in this deck, so its atom list is dropped."""
+        model, study = setup.stalk.model, setup.study
+        plate_top = setup.plate.top_m
+        r = model.diameters_m / 2
+        y_lo = float(np.min(model.positions_m[:, 1] - r))
+        y_hi = float(np.max(model.positions_m[:, 1] + r))
+        rear, front = y_lo - FORK_START_GAP_M, y_hi + FORK_CLEARANCE_M
+        z_lo, z_hi = plate_top + FORK_FLOOR_CLEARANCE_M, setup.stalk.top_m + FORK_HEADROOM_M
+        centre_z = float(np.min(model.positions_m[:, 2]))  # lowest sphere centres: the tines must reach them
+        if z_lo >= centre_z:
+            raise StudyError(f"stalk.sphere_diameter_mm = {study.stalk.sphere_diameter_mm}: the fork's lower edge "
+                             f"({FORK_FLOOR_CLEARANCE_M / MM} mm above the plate) would pass under the stalk's "
+                             f"lowest spheres; spheres must be larger than {2 * FORK_FLOOR_CLEARANCE_M / MM} mm")
+        fork = fork_geometry(rear, front, z_lo, z_hi, model.length_m / 2 + FORK_OVERHANG_M)
+        return Addition(
+            setup={"run_kind": self.name, "drive": "pusher_fork", "fork_y_m": [rear, front], "fork_z_m": [z_lo, z_hi],
+                   "fork_clearance_m": FORK_CLEARANCE_M, "fork_friction": FORK_FRICTION, "stalk_width_m": y_hi - y_lo,
+                   "stalk_axis_height_m": float(model.axis_origin_m[2]) - plate_top,
+                   "stalk_outer_radius_m": study.stalk.outer_diameter_mm * MM / 2,
+                   "pusher_speed_m_per_s": study.sliding.speed_mm_per_s * MM},
+            inputs={PUSHED_FILES["fork_stl"]: stl_bytes(fork, "bionic_fork")},
+            mesh_triangles={"push": fork.n_triangles}, drop_params=("lowside_ids",))
+
+    def parse(self, folder: Path) -> Parsed:
+        return parse_sliding_pushed(folder)
 
 
 def sliding_pushed_spec(study: Study, seed: int = 0) -> RunSpec:
     """The sliding run of ``study`` with the stalk free and pushed by the fork (see module doc)."""
-    if study.plate.representation != "spheres":
-        raise StudyError(f"plate.representation = {study.plate.representation!r}: the pushed kind needs "
-                         f"'spheres' (fixed-sphere bumps)")
-    if study.sliding.load_mode not in ("addforce", "servo"):
-        raise StudyError(f"sliding.load_mode = {study.sliding.load_mode!r}: the pushed kind needs 'addforce' "
-                         f"or 'servo' (a displacement-controlled plate does not hold the load)")
-    base = sliding_spec(study, seed)
-    plate = build_plate(study)
-    model, _ = _placed_stalk(study, seed, plate.top_m)
-    r = model.diameters_m / 2
-    y_lo = float(np.min(model.positions_m[:, 1] - r))
-    y_hi = float(np.max(model.positions_m[:, 1] + r))
-    top = float(np.max(model.positions_m[:, 2] + r))
-    rear, front = y_lo - FORK_START_GAP_M, y_hi + FORK_CLEARANCE_M
-    z_lo, z_hi = plate.top_m + FORK_FLOOR_CLEARANCE_M, top + FORK_HEADROOM_M
-    centre_z = float(np.min(model.positions_m[:, 2]))  # lowest sphere centres: the tines must reach them
-    if z_lo >= centre_z:
-        raise StudyError(f"stalk.sphere_diameter_mm = {study.stalk.sphere_diameter_mm}: the fork's lower edge "
-                         f"({FORK_FLOOR_CLEARANCE_M / MM} mm above the plate) would pass under the stalk's "
-                         f"lowest spheres; spheres must be larger than {2 * FORK_FLOOR_CLEARANCE_M / MM} mm")
-    half_x = model.length_m / 2 + FORK_OVERHANG_M
-    fork = fork_geometry(rear, front, z_lo, z_hi, half_x)
-    mat = study.materials
-    e = mat.stalk_steel_restitution
-    params = dict(base.params)
-    params.update({
-        "n_types": N_TYPES,
-        "youngs_Pa": [*params["youngs_Pa"], mat.steel_youngs_modulus_Pa],
-        "poisson": [*params["poisson"], mat.steel_poisson_ratio],
-        "restitution": _with_fork(params["restitution"], e, e),
-        "friction": _with_fork(params["friction"], FORK_FRICTION),
-        "rolling_friction": _with_fork(params["rolling_friction"], 0.0),
-        "cohesion_J_per_m3": _with_fork(params["cohesion_J_per_m3"], 0.0),
-        "k_finnie": _with_fork(params["k_finnie"], 1.0, 1.0),
-    })
-    params.pop("lowside_ids", None)  # the in-deck Archard of the mesh path: not in this deck
-    setup = json.loads(base.inputs[SETUP_FILE])
-    setup.update({
-        "run_kind": SlidingPushedKind.name, "drive": "pusher_fork",
-        "fork_y_m": [rear, front], "fork_z_m": [z_lo, z_hi], "fork_clearance_m": FORK_CLEARANCE_M,
-        "fork_friction": FORK_FRICTION, "stalk_width_m": y_hi - y_lo,
-        "stalk_axis_height_m": float(model.axis_origin_m[2]) - plate.top_m,
-        "stalk_outer_radius_m": study.stalk.outer_diameter_mm * MM / 2,
-        "pusher_speed_m_per_s": study.sliding.speed_mm_per_s * MM,
-    })
-    inputs = dict(base.inputs)
-    inputs[DATA_FILE] = with_atom_types(base.inputs[DATA_FILE], N_TYPES)
-    inputs[SETUP_FILE] = json.dumps(setup, indent=2, sort_keys=True) + "\n"
-    inputs[PUSHED_FILES["fork_stl"]] = stl_bytes(fork, "bionic_fork")
-    mesh_triangles = {**base.mesh_triangles, "push": fork.n_triangles}
-    return KIND.run_spec(params, inputs, outputs=tuple(base.outputs), mesh_triangles=mesh_triangles)
+    return KIND.spec(study, seed)
 
 
 def parse_sliding_pushed(folder: Path) -> Parsed:
@@ -152,28 +137,4 @@ def parse_sliding_pushed(folder: Path) -> Parsed:
     return Parsed(metrics, tables)
 
 
-class SlidingPushedKind(SlidingKind):
-    """The sliding kind with a free, pushed stalk: its own template, files, spec and parse."""
-
-    name = "sliding_pushed"
-    template = "sliding_pushed.lmp.j2"
-    files = PUSHED_FILES
-    version = 1
-    headline = ("slip_ratio", "slip_speed_mean_m_per_s", "rolling_fraction", "dwell_fraction", "body_roll_ratio",
-                "stalk_speed_ratio", "pusher_force_mean_N", "pusher_force_per_load", "plate_friction_coefficient",
-                "normal_force_balance_error", "archard_mass_loss_mg")
-
-    def spec(self, study: Study, seed: int = 0) -> RunSpec:
-        return sliding_pushed_spec(study, seed)
-
-    def parse(self, folder: Path) -> Parsed:
-        return parse_sliding_pushed(folder)
-
-
 KIND = SlidingPushedKind()
-
-
-def read_sliding_pushed_metrics(folder: Path) -> dict[str, Any]:
-    """The metrics of a done sliding_pushed run (metrics.json if current, else parsed and stored)."""
-    return KIND.read(folder)
-
