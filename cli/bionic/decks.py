@@ -36,10 +36,12 @@ def templates_dir() -> Path:
 
 @lru_cache(maxsize=8)
 def environment(directory: str = "") -> jinja2.Environment:
-    """Jinja environment of a template folder ("" = the package's templates): StrictUndefined so
-    a missing value is an error, not an empty string."""
+    """Jinja environment of a template folder ("" = the package's templates, which a kind's own
+    folder falls back to, so its template can extend or include a package deck's blocks):
+    StrictUndefined so a missing value is an error, not an empty string."""
+    folders = [directory, str(templates_dir())] if directory else [str(templates_dir())]
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(directory or str(templates_dir())),
+        loader=jinja2.FileSystemLoader(folders),
         undefined=jinja2.StrictUndefined,
         autoescape=False,
         keep_trailing_newline=True,
