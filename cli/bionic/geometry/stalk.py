@@ -647,12 +647,15 @@ def stalk_data_file(
     types = [stalk_type, *(e.type for e in extra_atoms)]
     if min(types) < 1 or max(types) > n_atom_types:
         raise ValueError(f"atom types {sorted(set(types))}: must be within 1..{n_atom_types}")
-    rows: list[tuple[int, int, tuple[float, float, float], float, float]] = [
-        (stalk_type, stalk_molecule, tuple(p), d, rho)
-        for p, d, rho in zip(model.positions_m, model.diameters_m, model.densities_kg_per_m3)
-    ]
-    rows += [(e.type, e.molecule, tuple(e.position_m), e.diameter_m, e.density_kg_per_m3) for e in extra_atoms]
-    pos = np.array([r[2] for r in rows], dtype=float)
+    # one array of every atom's x y z diameter density (plain floats below: the same repr as _num)
+    values = np.vstack([
+        np.column_stack([model.positions_m, model.diameters_m, model.densities_kg_per_m3]).astype(float),
+        np.array([[*e.position_m, e.diameter_m, e.density_kg_per_m3] for e in extra_atoms], dtype=float).reshape(-1, 5),
+    ])
+    type_mol = [(stalk_type, stalk_molecule)] * len(model.positions_m) + [(e.type, e.molecule) for e in extra_atoms]
+    if not np.isfinite(values).all():
+        raise ValueError(f"non-finite number {values[~np.isfinite(values)][0]} in a data file")
+    pos = values[:, :3]
     inside = ((pos[:, 0] > xlo) & (pos[:, 0] < xhi) & (pos[:, 1] > ylo) & (pos[:, 1] < yhi)
               & (pos[:, 2] > zlo) & (pos[:, 2] < zhi))
     if not inside.all():
@@ -661,7 +664,7 @@ def stalk_data_file(
     lines = [
         "LIGGGHTS data file written by bionic (bonded-sphere stalk)",
         "",
-        f"{len(rows)} atoms",
+        f"{len(values)} atoms",
         f"{len(model.bonds)} bonds",
         f"{n_atom_types} atom types",
         f"{len(model.bond_coeffs)} bond types",
@@ -675,9 +678,9 @@ def stalk_data_file(
     ]
     lines += [f"{t} {_num(k)} {_num(r0)}" for t, (k, r0) in enumerate(model.bond_coeffs, start=1)]
     lines += ["", "Atoms", ""]
-    for index, (atype, mol, (x, y, z), d, rho) in enumerate(rows, start=1):
-        lines.append(f"{index} {atype} {_num(x)} {_num(y)} {_num(z)} {_num(d)} {_num(rho)} {mol}")
+    lines += [f"{index} {atype} {x!r} {y!r} {z!r} {d!r} {rho!r} {mol}"
+              for index, ((atype, mol), (x, y, z, d, rho)) in enumerate(zip(type_mol, values.tolist()), start=1)]
     lines += ["", "Bonds", ""]
-    for index, (btype, i, j) in enumerate(model.bonds, start=1):
-        lines.append(f"{index} {int(btype)} {int(i) + 1} {int(j) + 1}")
+    lines += [f"{index} {int(btype)} {int(i) + 1} {int(j) + 1}"
+              for index, (btype, i, j) in enumerate(np.asarray(model.bonds).reshape(-1, 3).tolist(), start=1)]
     return "\n".join(lines) + "\n"
