@@ -5,7 +5,9 @@ package module changes."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import ClassVar
 
 from bionic.geometry.stalk import ExtraAtom
 from bionic.kinds.sliding import FILES, Addition, AtomType, SlidingKind, SlidingSetup
@@ -21,7 +23,7 @@ class SlidingMarkers(SlidingKind):
     name = "sliding_markers"
     template = "sliding_markers.lmp.j2"
     template_dir = str(Path(__file__).parent / "kind_templates")
-    files = {**FILES, "markers": "markers.dump"}
+    files: ClassVar[Mapping[str, str]] = {**FILES, "markers": "markers.dump"}
 
     def check(self, study: Study) -> None:
         if study.plate.representation != "spheres":

@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-
 from bionic.errors import StudyError
 from bionic.kinds.sliding_grit import place_grit
 from bionic.metrics.grit import grit_flat_contacts, grit_pair_contacts

@@ -7,7 +7,6 @@ import json
 
 import numpy as np
 import pytest
-
 from bionic.errors import StudyError
 from bionic.kinds.sliding import DATA_FILE, SETUP_FILE, AtomType, PairTables, sliding_spec
 from bionic.kinds.sliding_grit import GRIT_MOL, GRIT_TYPE, KIND, sliding_grit_spec

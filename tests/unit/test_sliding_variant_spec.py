@@ -8,11 +8,9 @@ import json
 
 import numpy as np
 import pytest
-
 from bionic.kinds import registry
 from bionic.kinds.sliding import DATA_FILE, SETUP_FILE, sliding_spec
 from bionic.study import load_study
-
 from sliding_variant_kind import MARKER_MOL, MARKER_TYPE, SlidingMarkers
 
 

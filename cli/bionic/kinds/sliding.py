@@ -17,7 +17,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, TypeAlias
+from typing import Any, Literal, TypeAlias
 
 import numpy as np
 
@@ -101,7 +101,7 @@ def bump_reach_m(study: Study) -> float:
     return (study.stalk.outer_diameter_mm + study.plate.bump_diameter_mm) * MM / 2 + 0.5 * MM
 
 
-def build_plate(study: Study, kind: str | None = None) -> PlateGeometry:
+def build_plate(study: Study, kind: Literal["smooth", "bumped"] | None = None) -> PlateGeometry:
     """The plate of a study for the sliding test (bumps restricted to the swept strip if asked)."""
     return plate_geometry(study.plate, kind=kind or study.plate.kind, swept=swept_region(study),
                           reach_m=bump_reach_m(study))
@@ -381,7 +381,7 @@ def plate_and_files(study: Study) -> tuple[PlateGeometry, PlateFiles]:
     found = _PLATES.get(key)
     if found is not None:
         return found
-    plate = plate_geometry(pl, kind=pl.kind, swept=region, reach_m=reach)
+    plate = build_plate(study)
     mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path else MAP_FLAT_CELL_M,
                       max_triangles=study.engine.limits.max_triangles)
     built = plate, PlateFiles(stl_bytes(mesh, "bionic_plate", binary=not mesh_path), triangle_csv(mesh),
