@@ -222,12 +222,12 @@ def stroke_schedule(study: Study, dt: float) -> StrokeSchedule:
     slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
     check_count("sliding steps", slide_time_s / dt, study.engine.limits.max_steps, "engine.limits.max_steps",
                 f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s")
-    sample_every = max(1, int(round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY)))) * ARCHARD_EVERY
+    sample_every = max(1, round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY))) * ARCHARD_EVERY
     contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
     speed = sl.speed_mm_per_s * MM
-    stroke_windows = max(1, int(round(sl.stroke_mm * MM / speed / (sample_every * dt))))
-    settle_steps = max(1, int(round(sl.settle_time_s / (sample_every * dt)))) * sample_every
-    transient_steps = int(round(sl.transient_mm * MM / speed / (sample_every * dt))) * sample_every
+    stroke_windows = max(1, round(sl.stroke_mm * MM / speed / (sample_every * dt)))
+    settle_steps = max(1, round(sl.settle_time_s / (sample_every * dt))) * sample_every
+    transient_steps = round(sl.transient_mm * MM / speed / (sample_every * dt)) * sample_every
     return StrokeSchedule(dt, sample_every, contact_every, stroke_windows * sample_every, settle_steps,
                           transient_steps, sl.strokes, speed)
 
@@ -460,7 +460,7 @@ class SlidingSetup:
             "plate_kind": self.plate.kind,  # identity / provenance only (not used by the template)
         }
         if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
-            params["trajectory_every"] = max(1, int(round(1.0 / (sl.trajectory_rate_Hz * sch.timestep_s))))
+            params["trajectory_every"] = max(1, round(1.0 / (sl.trajectory_rate_Hz * sch.timestep_s)))
         return params
 
     def record(self) -> dict[str, JsonValue]:

@@ -50,7 +50,7 @@ def place_grit(setup: Mapping[str, Any], diameter_m: float, coverage: float, see
     y0 = float(setup["y_start_m"])
     y_lo, y_hi = y0 - stalk_radius_m, y0 + float(setup["stroke_m"]) + stalk_radius_m
     area = 2 * half_x * (y_hi - y_lo)
-    n = int(round(coverage * area / (math.pi * r * r)))
+    n = round(coverage * area / (math.pi * r * r))
     if n > MAX_GRAINS:
         raise StudyError(f"wear.grit_coverage = {coverage}: {n} grains of {diameter_m / MM:g} mm; at most "
                          f"{MAX_GRAINS} (lower the coverage or use larger grains)")
