@@ -20,9 +20,9 @@ from typing import Any
 from bionic.errors import DataError, StudyError
 from bionic.geometry.stalk import bond_section
 from bionic.study import Study
+from bionic.study_files import CALIBRATION_JSON
 from bionic.units import MM
 
-CALIBRATION_JSON = "calibration.json"
 KN_PATH = "stalk.bond.normal_stiffness_N_per_m3"
 KT_PATH = "stalk.bond.tangential_stiffness_N_per_m3"
 #: stalk fields a calibration depends on physically (not the discretisation): must match

@@ -36,6 +36,13 @@ from scipy.special import ellipe, ellipk, ellipkm1, elliprd
 
 from bionic.errors import StudyError
 
+#: Paper section 2.3: contact areas as "the bump radius increases from 0 mm to 10 mm" (the numbers
+#: `bionic hertz` and the report's Fig. 7 compare with)
+PAPER_FIG7: dict[str, dict[str, float]] = {
+    "stalk": {"area_at_0_mm2": 7.26, "area_at_10_mm2": 3.63, "change_pct": -50.0},
+    "grain": {"area_at_0_mm2": 0.0983, "area_at_10_mm2": 0.0783, "change_pct": -20.3},
+}
+
 #: (b/a)^2 below which an ellipse counts as degenerate (a/b > 1e8): no physical contact is that thin.
 _MIN_AXIS_RATIO_SQ = 1e-16
 

@@ -37,16 +37,17 @@ from bionic.reconcile.effects import LIBRARY, Effect, select_effects
 from bionic.reconcile.measured import MeasuredData, read_measured
 from bionic.reconcile.simulate import Simulator, engine_study, predict_response, row_study, run_kind_of
 from bionic.files import atomic_write_text, write_csv, write_json
+from bionic import study_files as sf
 from bionic.study import Study, study_to_yaml
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-RECONCILE_JSON = "reconcile.json"
-REPORT_MD = "reconcile.md"
-ROWS_CSV = "rows.csv"
-CANDIDATES_CSV = "candidates.csv"
-PLOT_PNG = "measured_vs_predicted.png"
+RECONCILE_JSON = sf.RECONCILE_JSON
+REPORT_MD = sf.RECONCILE_MD
+ROWS_CSV = sf.RECONCILE_ROWS_CSV
+CANDIDATES_CSV = sf.RECONCILE_CANDIDATES_CSV
+PLOT_PNG = sf.RECONCILE_PLOT_PNG
 STUDY_YAML = "reconciled_study.yaml"
 #: hollow-wall fits stay below this fraction of the thinnest stalk's diameter (2w < d)
 WALL_CAP_FRACTION = 0.45

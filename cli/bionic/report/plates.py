@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from bionic import rsm
-from bionic.workflows.doe import BASELINE
+from bionic.study_files import BASELINE
 
 #: the three plates, in the table's order
 PLATES = ("smooth", "force-optimal", "wear-optimal")

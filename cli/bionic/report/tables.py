@@ -21,8 +21,8 @@ from bionic.report import labels
 from bionic.report import sources as src
 from bionic.study import Study
 from bionic.kinds.sliding import FILES as SLIDING_FILES
-from bionic.workflows.doe import split_baseline
-from bionic.workflows.optimize import unit_of
+from bionic.study_files import split_baseline
+from bionic.units import unit_of
 
 SECONDS_PER_HOUR = 3600.0
 #: identifiers and counts for which a percentage change means nothing

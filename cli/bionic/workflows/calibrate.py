@@ -43,6 +43,7 @@ from bionic.errors import DesignError, StudyError
 from bionic.geometry.stalk import equivalent_modulus_Pa
 from bionic.files import write_csv, write_json
 from bionic.kinds.bending import KIND as BENDING, bending_spec
+from bionic import study_files as sf
 from bionic.study import Study
 from bionic.units import MM
 from bionic.workflows.bending import bend_run, curves_frame
@@ -51,13 +52,13 @@ from bionic.workflows.doe import run_design
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-FAILED_JSON = "calibration_failed.json"
-DESIGN_CSV = "calibration_design.csv"
-ANOVA_CSV = "calibration_anova.csv"
-CURVES_PNG = "calibration_force_deflection.png"
-SURFACE_PNG = "calibration_surface.png"
-RESPONSE = "E_eq_Pa"
-KN, KT = "k_n", "k_t"
+FAILED_JSON = sf.CALIBRATION_FAILED_JSON
+DESIGN_CSV = sf.CALIBRATION_DESIGN_CSV
+ANOVA_CSV = sf.CALIBRATION_ANOVA_CSV
+CURVES_PNG = sf.CALIBRATION_CURVES_PNG
+SURFACE_PNG = sf.CALIBRATION_SURFACE_PNG
+RESPONSE = sf.CALIBRATION_RESPONSE
+KN, KT = sf.CALIBRATION_KN, sf.CALIBRATION_KT
 #: a factor whose effect on E_eq over its design range is below this fraction of the other
 #: factor's effect (or whose main effect has p >= 0.05) is "not identifiable" by the test
 IDENTIFIABLE_EFFECT_RATIO = 0.1

@@ -29,14 +29,13 @@ from bionic.files import write_csv, write_json
 from bionic.kinds import registry
 from bionic.kinds.base import RunKind
 from bionic.study import Study
+from bionic.study_files import BASELINE, RESULTS_CSV, split_baseline  # noqa: F401 - re-exported
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-RESULTS_CSV = "results.csv"
 DESIGN_CSV = "design.csv"
 DOE_JSON = "doe.json"
-BASELINE = "baseline"
 #: the run kind of a study's design (`bionic doe`, `bionic optimize --confirm`)
 DESIGN_KIND = "sliding"
 #: columns of a results table that are not metrics
@@ -217,14 +216,6 @@ def read_results(path: Path) -> pd.DataFrame:
     if frame.empty:
         raise DataError(f"{path}: the table has no rows")
     return frame
-
-
-def split_baseline(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(design rows, baseline rows) of a results table; tables without point_type have no baseline."""
-    if "point_type" not in frame.columns:
-        return frame, frame.iloc[0:0]
-    is_base = frame["point_type"].astype(str) == BASELINE
-    return frame[~is_base].reset_index(drop=True), frame[is_base].reset_index(drop=True)
 
 
 def finite_or_none(value: Any) -> float | None:

@@ -21,23 +21,20 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from bionic.geometry import hertz as hz
+from bionic.geometry.hertz import PAPER_FIG7  # noqa: F401 - re-exported
 from bionic.files import write_csv, write_json
 from bionic.study import Study
+from bionic.study_files import HERTZ_CSV, HERTZ_JSON, HERTZ_PNG
 from bionic.units import MM
 
 MM2 = 1e-6
 MPA = 1e6
 
-#: Paper section 2.3: contact areas as "the bump radius increases from 0 mm to 10 mm".
-PAPER_FIG7: dict[str, dict[str, float]] = {
-    "stalk": {"area_at_0_mm2": 7.26, "area_at_10_mm2": 3.63, "change_pct": -50.0},
-    "grain": {"area_at_0_mm2": 0.0983, "area_at_10_mm2": 0.0783, "change_pct": -20.3},
-}
 
 #: Hertz theory assumes a contact small against the radii; beyond a/R = 0.1 a row is flagged.
 SMALL_CONTACT_LIMIT = 0.1
 
-CSV_NAME, PNG_NAME, JSON_NAME = "hertz.csv", "hertz.png", "hertz.json"
+CSV_NAME, PNG_NAME, JSON_NAME = HERTZ_CSV, HERTZ_PNG, HERTZ_JSON
 
 
 @dataclass(frozen=True)

@@ -28,21 +28,18 @@ from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.workflows import doe as doe_flow
 from bionic.calibration import calibrated_study
 from bionic.study.design import STUDY_MECHANISM_COLUMNS
+from bionic.study_files import (  # noqa: F401 - this flow's file names, re-exported
+    CONFIRMATION_CSV, FIT_REPORT_TXT, OPTIMUM_JSON, RESPONSES_DIR, response_dir, safe_name as _safe_name)
+from bionic.units import unit_of  # noqa: F401 - re-exported: callers use optimize.unit_of
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
     from bionic.session import Session
 
-OPTIMUM_JSON = "optimum.json"
-CONFIRMATION_CSV = "confirmation.csv"
-REPORT_TXT = "fit_report.txt"
-#: a study's other single-response analyses (e.g. its wear response) live in <study>/responses/<name>/,
-#: so they never overwrite the design response's optimum.json / confirmation.csv in the study folder
-RESPONSES_DIR = "responses"
+#: this flow's files (names in bionic.study_files; the wear response's analysis under RESPONSES_DIR)
+REPORT_TXT = FIT_REPORT_TXT
 CONFIRM_SEED_OFFSET = 10_000  # confirmation run i gets design.seed + 10000 + i: never a design seed
 FLAT_POLICIES = ("refuse", "report")  # a response within its replicate scatter: stop, or analyse and flag
-_UNIT_SUFFIXES = ("mm", "um", "m", "N", "Pa", "GPa", "MPa", "s", "Hz", "deg", "rad", "kg", "mg",
-                  "N_per_m", "N_per_m3", "mm_per_s", "m_per_s", "h", "m3")
 
 
 # ------------------------------------------------------------------------------- inputs
@@ -62,15 +59,6 @@ class OptimizeRequest:
     units: dict[str, str] = field(default_factory=dict)
     source: str = ""
     on_flat: str = "report"
-
-
-def unit_of(path: str) -> str:
-    """The unit in a study field name: plate.bump_diameter_mm -> mm ('' if none)."""
-    name = path.rsplit(".", 1)[-1]
-    for suffix in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
-        if name.endswith("_" + suffix):
-            return suffix.replace("_per_", "/")
-    return ""
 
 
 def parse_list(text: str | None, what: str) -> list[str]:
@@ -154,11 +142,6 @@ def study_request(session: "Session", responses: list[str] | None = None, goals:
     options.setdefault("model", design.model)
     return OptimizeRequest(data, [f.name for f in factors], responses, goals, ranges,
                            baseline=_baseline_values(base_rows, responses), units=units, source=str(path), **options)
-
-
-def response_dir(study_dir: Path, response: str) -> Path:
-    """Where the analysis of one response other than the design response is written."""
-    return Path(study_dir) / RESPONSES_DIR / _safe_name(response)
 
 
 def study_out_dir(session: "Session", responses: Sequence[str]) -> Path:
@@ -335,10 +318,6 @@ class OptimizeReport:
         if self.confirmation is not None:
             out["confirmation"] = self.confirmation.payload()
         return json_plain(out)
-
-
-def _safe_name(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_-]", "_", name)[:60] or "response"
 
 
 def _choose_model(summary: rsm.FitSummary, requested: str) -> tuple[str, str]:

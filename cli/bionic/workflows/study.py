@@ -27,6 +27,7 @@ from bionic import __version__
 from bionic.decks import templates_dir
 from bionic.engine.run import canonical_json
 from bionic.files import atomic_write_text
+from bionic.study_files import HERTZ_DIR
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
@@ -129,7 +130,7 @@ def _optimize_wear(session: "Session", confirm_runs: int) -> dict[str, Any]:
 def _hertz(session: "Session") -> dict[str, Any]:
     from bionic.workflows.hertz import run_hertz
 
-    result = run_hertz(session.study, session.study_dir / "hertz")
+    result = run_hertz(session.study, session.study_dir / HERTZ_DIR)
     return {"files": {k: str(v) for k, v in result.files.items()}}
 
 
