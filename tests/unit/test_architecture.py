@@ -1,6 +1,8 @@
 """The house rules that keep the package's rooms apart, checked on the source with ast:
 no import cycle among bionic modules (imports inside functions and under TYPE_CHECKING count),
-nothing outside the CLI imports `bionic.commands`, and `import bionic.app` stays light."""
+nothing outside the CLI imports `bionic.commands`, nothing under `bionic.report` imports
+`bionic.workflows` (the study folder's file names live in `bionic.study_files`), and
+`import bionic.app` stays light."""
 
 from __future__ import annotations
 
@@ -97,6 +99,18 @@ def test_nothing_below_the_cli_imports_it() -> None:
     offenders = sorted(f"{name} imports {target}" for name, targets in _graph().items()
                        if not name.startswith(CLI_ROOTS) for target in targets if target.startswith("bionic.commands"))
     assert offenders == []
+
+
+def test_the_report_does_not_import_the_workflows() -> None:
+    """The report is built from the study folder's files; only the thin workflow
+    `bionic.workflows.report` (a workflow) imports the report, never the other way."""
+    graph = _graph()
+    report = [name for name in graph if name == "bionic.report" or name.startswith("bionic.report.")]
+    assert len(report) > 20 and "bionic.report.sections.plates" in report
+    offenders = sorted(f"{name} imports {target}" for name in report for target in graph[name]
+                       if target == "bionic.workflows" or target.startswith("bionic.workflows."))
+    assert offenders == []
+    assert graph["bionic.study_files"] == set()  # the file names import no bionic module: anyone may use them
 
 
 def test_importing_the_app_loads_no_heavy_library() -> None:

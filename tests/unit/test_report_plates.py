@@ -129,7 +129,9 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     assert 'id="plates"' in page and "Which plate" in page
     front = page[:page.index('id="paper"')]
     assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
-    assert "under plain Archard there is no such drop (bumped/smooth ratio" in front
+    caveat = (f"gives no such drop: its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate's confirmation runs, "
+              "so the wear-optimal plate is a prediction of the pressure power law")
+    assert caveat in front and caveat in notes  # one sentence, built once, on the front page and in the section
     assert "Wear response, predicted [95 % PI] (mg)" in page  # the table's human labels
     summary = pd.read_csv(r.report_dir / "which_plate_summary.csv", keep_default_na=False).set_index("plate")
     t = confirmed.table.set_index("plate")

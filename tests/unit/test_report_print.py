@@ -149,14 +149,13 @@ def test_study_stamps_store_paths_relative_to_the_study_folder(tmp_path: Path) -
 
 def test_front_page_with_an_unverified_calibration() -> None:
     """calibrate with verification off writes verified_modulus_Pa: null; the front page says so."""
-    from bionic.report.front import build_front
+    from bionic.report.front import build_front, calibration_finding
     from bionic.study import load_study
 
     study = load_study(None, profile="quick")
     calibration = {"verified_modulus_Pa": None, "target_modulus_Pa": 1.814e9, "relative_error": None,
                    "normal_stiffness_N_per_m3": 1.8e12, "identifiable": {"k_n": True, "k_t": False}}
-    page = build_front(study, study_file=None, engine=None, choice=None, calibration=calibration,
-                       optimum=None, results=None, hertz=None)
+    page = build_front(study, study_file=None, engine=None, findings=calibration_finding(calibration))
     (text, caveat), = [(t, c) for name, t, c in page.findings if name == "Calibration"]
     assert "not verified" in text and "1.814 GPa" in text and "k_t is not identifiable" in caveat
 

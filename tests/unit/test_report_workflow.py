@@ -523,25 +523,26 @@ def test_a_bumped_run_with_other_settings_than_the_smooth_run_comes_last(tmp_pat
 
 
 def test_source_names_are_the_producers_files(full_study) -> None:
-    """Every file name the report reads (SOURCES) is one the producers wrote into the synthetic
+    """Every file name a section reads (its SECTION.reads) is one the producers wrote into the synthetic
     study (made with their own code and constants); only reconcile and the failed calibration
     are absent here."""
-    from bionic.workflows.report import SOURCES
+    from bionic.report.sections import SECTIONS
 
     absent = {"calibration_failed.json", "confirmation.csv", "responses/*/confirmation.csv"}
-    for key, names in SOURCES.items():
-        for name in names:
-            if key == "reconcile" or name in absent:
+    assert sum(len(spec.reads) for spec in SECTIONS) > 30
+    for spec in SECTIONS:
+        for name in spec.reads:
+            if spec.key == "reconcile" or name in absent:
                 continue
             found = list(full_study.dir.glob(name))
-            assert found, f"{key}: {name}"
+            assert found, f"{spec.key}: {name}"
 
 
 def test_a_failing_section_leaves_none_of_its_files(full_study, tmp_path: Path,
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
     import shutil
 
-    import bionic.workflows.report as flow
+    from bionic.report import tables
 
     study_dir = tmp_path / full_study.study.name
     shutil.copytree(full_study.dir, study_dir, ignore=shutil.ignore_patterns(REPORT_DIR))
@@ -549,7 +550,7 @@ def test_a_failing_section_leaves_none_of_its_files(full_study, tmp_path: Path,
     def broken(*args, **kwargs):
         raise DataError("synthetic failure after the first figures")
 
-    monkeypatch.setattr(flow.tb, "plate_wear", broken)
+    monkeypatch.setattr(tables, "plate_wear", broken)
     result = build_report(full_study.study, study_dir)
     wear = next(s for s in result.sections if s.key == "wear")
     assert wear.status == "problem" and "synthetic failure" in wear.problems[0]

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
 from bionic.report import labels
+from bionic.report.context import Finding
 from bionic.report.plates import Mechanism, Separation, columns_for
 from bionic.report.sources import RunChoice
 from bionic.study import Study
@@ -42,7 +43,7 @@ class FrontPage:
 
     title: str
     settings: list[tuple[str, str]] = field(default_factory=list)
-    findings: list[tuple[str, str, str]] = field(default_factory=list)  # (topic, result, caveat)
+    findings: list[Finding] = field(default_factory=list)
 
 
 def _g(value: Any, digits: int = 4) -> str:
@@ -89,13 +90,10 @@ def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CAN
     return out
 
 
-def build_front(study: Study, *, study_file: str | None, engine: str | None, choice: RunChoice | None,
-                calibration: dict[str, Any] | None, optimum: dict[str, Any] | None,
-                results: pd.DataFrame | None, hertz: dict[str, Any] | None,
-                plates: pd.DataFrame | None = None, mechanism: Mechanism | None = None,
-                archard_ratio: float | None = None, separation: Separation | None = None,
-                idle: dict[str, dict[str, float]] | None = None) -> FrontPage:
-    """The front page of one study folder's report."""
+def build_front(study: Study, *, study_file: str | None, engine: str | None,
+                findings: Sequence[Finding] = ()) -> FrontPage:
+    """The front page of one study folder's report: the study's settings and the sections'
+    findings (in the order given: the sections' page order)."""
     page = FrontPage(title=f"{study.name}: {study.description}")
     sl, plate = study.sliding, study.plate
     factors = ", ".join(f"{labels.describe(f.name)} {f.low:g}-{f.high:g} {labels.unit(f.name) or ''}".strip()
@@ -116,85 +114,111 @@ def build_front(study: Study, *, study_file: str | None, engine: str | None, cho
                        f"scaled to {study.wear.test_duration_h:g} h"),
         ("Engine", engine or "unknown (no finished run found)"),
     ]
-    f = page.findings
-    if calibration:
-        ident = calibration.get("identifiable") or {}
-        caveat = ("k_n belongs to the discretisation (E_eq = k_n a (2R/d)^4), not to the material"
-                  + ("; k_t is not identifiable from three-point bending, kept at the study's value"
-                     if ident and not all(ident.values()) else ""))
-        verified = _number(calibration.get("verified_modulus_Pa"))
-        target = _number(calibration.get("target_modulus_Pa"))
-        check = (f"E_eq {_g(verified / 1e9)} GPa verified against the target {_g(target / 1e9)} GPa "
-                 f"(error {_g(100 * _number(calibration.get('relative_error')), 2)} %)"
-                 if math.isfinite(verified) else
-                 f"target E_eq {_g(target / 1e9)} GPa (not verified by a bending run: verification off)")
-        f.append(("Calibration", f"{check}, k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³", caveat))
-    if choice and choice.smooth and choice.bumped:
-        a, b = choice.smooth.metrics, choice.bumped.metrics
-        f.append(("Sliding, smooth vs bumped",
-                  f"force per contact patch {_g(a.get('normal_force_per_patch_mean_N'), 3)} -> "
-                  f"{_g(b.get('normal_force_per_patch_mean_N'), 3)} N "
-                  f"({_pct(b.get('normal_force_per_patch_mean_N'), a.get('normal_force_per_patch_mean_N'))}), "
-                  f"time in contact {_g(a.get('contact_time_fraction'), 3)} -> {_g(b.get('contact_time_fraction'), 3)}, "
-                  f"vibration amplitude {_mm(a.get('vibration_amplitude_m'))} -> "
-                  f"{_mm(b.get('vibration_amplitude_m'))}",
-                  f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
-                  f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
-                  "any plate, so the paper's -65.6 % cannot appear in it"
-                  + _vibration_caveat(b)))
-    moving = response_movement(results)
-    if optimum:
-        response = str(optimum.get("response"))
-        stats = optimum.get("statistics") or {}
-        flat = [m for m in moving if m[0] == response and m[2] > 0 and m[1] < MOVES_OVER_SCATTER * m[2]]
-        movers = [m[0] for m in moving if m[2] > 0 and m[1] >= MOVES_OVER_SCATTER * m[2]]
-        x = ", ".join(f"{k} {_g(v, 3)}" for k, v in (optimum.get("x") or {}).items())
-        caveat = []
-        signal = next((a.get("signal") for a in optimum.get("analyses", []) or []
-                       if isinstance(a, dict) and a.get("response") == response and a.get("signal")), None)
-        if signal:  # bionic optimize's own test of the response against its replicate scatter
-            flat = []
-            words = (f"signal/noise {_g(signal.get('signal_to_noise'), 3)}, design points differ with "
-                     f"p = {_g(signal.get('p'), 2)}, spread {_g(100 * float(signal.get('relative_spread') or 0), 2)} % "
-                     "of the mean")
-            caveat.append(("FLAT: within its numerical scatter, this optimum is noise (" + words + ")")
-                          if signal.get("flat") else f"the response moves ({words})")
-        if flat:
-            caveat.append(f"the response's range over the design ({_g(flat[0][1], 2)}) is only "
-                          f"{flat[0][1] / flat[0][2]:.1f} x the centre replicates' SD ({_g(flat[0][2], 2)}): within its "
-                          f"numerical scatter (criterion: > {MOVES_OVER_SCATTER:g} x), so this optimum is not meaningful"
-                          + (f"; responses that do move: {', '.join(labels.describe(m) for m in movers)}"
-                             if movers else ""))
-        if optimum.get("on_edge"):
-            caveat.append("on the edge of the design region")
-        caveat.append(f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² "
-                      f"{_g(stats.get('pred_r2'), 3)}")
-        f.append(("Optimum", f"{labels.describe(response)} {optimum.get('goal')} at {x}: "
-                             f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
-                             f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)", "; ".join(caveat)))
-    if plates is not None and mechanism is not None and optimum:
-        f.append(which_plate_finding(plates, str(optimum.get("response")), mechanism, archard_ratio, separation,
-                                     idle))
-    if choice and choice.smooth and choice.bumped:
-        a, b = choice.smooth.metrics, choice.bumped.metrics
-        f.append(("Wear", f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
-                          f"{_g(b.get('mass_loss_mg'), 3)} mg ({_pct(b.get('mass_loss_mg'), a.get('mass_loss_mg'))}); "
-                          "measured in the paper 142.5 -> 51.3 mg (-64 %)",
-                  "the absolute value scales with K x speed (neither reported); Archard at the same load and "
-                  "distance barely depends on the plate"))
-    if hertz:
-        stalk = hertz.get("stalk") or {}
-        f.append(("Hertz (one bump)", f"stalk contact area {_g(stalk.get('flat_area_mm2'), 3)} mm² flat -> "
-                                      f"{_g(stalk.get('bump_area_at_max_mm2'), 3)} mm² on a bump of R "
-                                      f"{_g(stalk.get('bump_radius_max_mm'), 3)} mm",
-                  "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
-                  "(docs/hertz.md)"))
+    page.findings = list(findings)
     return page
+
+
+def calibration_finding(calibration: Mapping[str, Any] | None) -> tuple[Finding, ...]:
+    """calibration.json's verified modulus and bond stiffness, with the discretisation caveat."""
+    if not calibration:
+        return ()
+    ident = calibration.get("identifiable") or {}
+    caveat = ("k_n belongs to the discretisation (E_eq = k_n a (2R/d)^4), not to the material"
+              + ("; k_t is not identifiable from three-point bending, kept at the study's value"
+                 if ident and not all(ident.values()) else ""))
+    verified = _number(calibration.get("verified_modulus_Pa"))
+    target = _number(calibration.get("target_modulus_Pa"))
+    check = (f"E_eq {_g(verified / 1e9)} GPa verified against the target {_g(target / 1e9)} GPa "
+             f"(error {_g(100 * _number(calibration.get('relative_error')), 2)} %)"
+             if math.isfinite(verified) else
+             f"target E_eq {_g(target / 1e9)} GPa (not verified by a bending run: verification off)")
+    return (Finding("Calibration", f"{check}, k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³",
+                    caveat),)
+
+
+def sliding_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
+    """The chosen smooth and bumped runs' force per patch, contact time and vibration."""
+    if not (choice and choice.smooth and choice.bumped):
+        return ()
+    a, b = choice.smooth.metrics, choice.bumped.metrics
+    return (Finding("Sliding, smooth vs bumped",
+                    f"force per contact patch {_g(a.get('normal_force_per_patch_mean_N'), 3)} -> "
+                    f"{_g(b.get('normal_force_per_patch_mean_N'), 3)} N "
+                    f"({_pct(b.get('normal_force_per_patch_mean_N'), a.get('normal_force_per_patch_mean_N'))}), "
+                    f"time in contact {_g(a.get('contact_time_fraction'), 3)} -> "
+                    f"{_g(b.get('contact_time_fraction'), 3)}, "
+                    f"vibration amplitude {_mm(a.get('vibration_amplitude_m'))} -> "
+                    f"{_mm(b.get('vibration_amplitude_m'))}",
+                    f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
+                    f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
+                    "any plate, so the paper's -65.6 % cannot appear in it"
+                    + _vibration_caveat(b)),)
+
+
+def optimum_finding(optimum: Mapping[str, Any] | None, results: pd.DataFrame | None) -> tuple[Finding, ...]:
+    """optimum.json's optimum, flagged flat if the response does not move beyond its scatter."""
+    if not optimum:
+        return ()
+    moving = response_movement(results)
+    response = str(optimum.get("response"))
+    stats = optimum.get("statistics") or {}
+    flat = [m for m in moving if m[0] == response and m[2] > 0 and m[1] < MOVES_OVER_SCATTER * m[2]]
+    movers = [m[0] for m in moving if m[2] > 0 and m[1] >= MOVES_OVER_SCATTER * m[2]]
+    x = ", ".join(f"{k} {_g(v, 3)}" for k, v in (optimum.get("x") or {}).items())
+    caveat = []
+    signal = next((a.get("signal") for a in optimum.get("analyses", []) or []
+                   if isinstance(a, dict) and a.get("response") == response and a.get("signal")), None)
+    if signal:  # bionic optimize's own test of the response against its replicate scatter
+        flat = []
+        words = (f"signal/noise {_g(signal.get('signal_to_noise'), 3)}, design points differ with "
+                 f"p = {_g(signal.get('p'), 2)}, spread {_g(100 * float(signal.get('relative_spread') or 0), 2)} % "
+                 "of the mean")
+        caveat.append(("FLAT: within its numerical scatter, this optimum is noise (" + words + ")")
+                      if signal.get("flat") else f"the response moves ({words})")
+    if flat:
+        caveat.append(f"the response's range over the design ({_g(flat[0][1], 2)}) is only "
+                      f"{flat[0][1] / flat[0][2]:.1f} x the centre replicates' SD ({_g(flat[0][2], 2)}): within its "
+                      f"numerical scatter (criterion: > {MOVES_OVER_SCATTER:g} x), so this optimum is not meaningful"
+                      + (f"; responses that do move: {', '.join(labels.describe(m) for m in movers)}"
+                         if movers else ""))
+    if optimum.get("on_edge"):
+        caveat.append("on the edge of the design region")
+    caveat.append(f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² "
+                  f"{_g(stats.get('pred_r2'), 3)}")
+    return (Finding("Optimum", f"{labels.describe(response)} {optimum.get('goal')} at {x}: "
+                               f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
+                               f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)",
+                    "; ".join(caveat)),)
+
+
+def wear_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
+    """The chosen runs' mass loss over the test duration next to the paper's measurement."""
+    if not (choice and choice.smooth and choice.bumped):
+        return ()
+    a, b = choice.smooth.metrics, choice.bumped.metrics
+    return (Finding("Wear", f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
+                            f"{_g(b.get('mass_loss_mg'), 3)} mg "
+                            f"({_pct(b.get('mass_loss_mg'), a.get('mass_loss_mg'))}); "
+                            "measured in the paper 142.5 -> 51.3 mg (-64 %)",
+                    "the absolute value scales with K x speed (neither reported); Archard at the same load and "
+                    "distance barely depends on the plate"),)
+
+
+def hertz_finding(hertz: Mapping[str, Any] | None) -> tuple[Finding, ...]:
+    """hertz.json's stalk contact area, flat and on the largest bump."""
+    if not hertz:
+        return ()
+    stalk = hertz.get("stalk") or {}
+    return (Finding("Hertz (one bump)", f"stalk contact area {_g(stalk.get('flat_area_mm2'), 3)} mm² flat -> "
+                                        f"{_g(stalk.get('bump_area_at_max_mm2'), 3)} mm² on a bump of R "
+                                        f"{_g(stalk.get('bump_radius_max_mm'), 3)} mm",
+                    "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
+                    "(docs/hertz.md)"),)
 
 
 def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, archard_ratio: float | None = None,
                         separation: Separation | None = None, idle: dict[str, dict[str, float]] | None = None
-                        ) -> tuple[str, str, str]:
+                        ) -> Finding:
     """The front page's "Which plate" line: each optimum's factors and both changes vs smooth
     (of its confirmation runs, else predicted), with the mechanism's caveat, plain Archard's ratio
     and whether the wear tells the two plates apart."""
@@ -215,10 +239,10 @@ def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, 
                      + (f" ({runs} confirmation run{'s' if runs != 1 else ''})" if runs else " (not confirmed)"))
         if str(row["on_edge"]).startswith("yes"):
             edges.append(str(row["plate"]))
-    caveat = (f"wear = {mechanism.describe()} ({'FLAGGED: not converged over the discretisation' if mechanism.flagged else 'converged over the discretisation'}); "
-              "under plain Archard there is no such drop (bumped/smooth ratio"
-              + (f" {_g(archard_ratio, 3)} at the wear-optimal plate)" if math.isfinite(_number(archard_ratio)) else " ~1)")
-              + ", so the wear-optimal plate is that mechanism's prediction"
+    converged = ("FLAGGED: not converged over the discretisation" if mechanism.flagged
+                 else "converged over the discretisation")
+    caveat = (f"wear = {mechanism.describe()} ({converged}); "
+              + plain_archard_caveat(archard_ratio, mechanism.name)
               + ("" if separation is None else
                  f"; the two optima's wear differs by {separation.difference:+.2g} {labels.unit(mechanism.column)}, "
                  + ("beyond" if separation.separated else "within")
@@ -226,7 +250,17 @@ def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, 
               + "".join(f"; {plate}: {factor} does not affect its response (p = {p:.2g}), its value is arbitrary"
                         for plate, factors in (idle or {}).items() for factor, p in factors.items())
               + (f"; on the edge of the design region: {', '.join(edges)}" if edges else ""))
-    return ("Which plate", "; ".join(parts) + " vs the smooth plate", caveat)
+    return Finding("Which plate", "; ".join(parts) + " vs the smooth plate", caveat)
+
+
+def plain_archard_caveat(archard_ratio: float | None, mechanism_name: str) -> str:
+    """The caveat of a wear-optimal plate (the section's note and the front page say the same):
+    plain Archard predicts no drop, so the plate is the wear mechanism's prediction."""
+    ratio = _number(archard_ratio)
+    return ("plain Archard (mass_loss_mg: dV = K/H Fn ds, the same load and sliding distance on every plate) "
+            "gives no such drop: its bumped/smooth ratio is"
+            + (f" {ratio:.3g} at the wear-optimal plate's confirmation runs" if math.isfinite(ratio) else " ~1")
+            + f", so the wear-optimal plate is a prediction of the {mechanism_name}, not of Archard")
 
 
 def _number(value: object) -> float:

@@ -235,9 +235,9 @@ def representative_target(study: Study) -> dict[str, float]:
 
 def choose_runs(runs: list[SlidingRun], study: Study, optimum: Mapping[str, Any] | None) -> RunChoice:
     """The smooth baseline and the bumped run nearest the optimum (or D 3 / S 1)."""
-    names = {f.name for f in study.design.factors}
+    names = [f.name for f in study.design.factors]  # the study's order (a set's would vary between processes)
     x = (optimum or {}).get("x") or {}
-    if x and set(x) >= names and all(_finite(x[n]) for n in names):
+    if x and set(x) >= set(names) and all(_finite(x[n]) for n in names):
         target, kind = {n: float(x[n]) for n in names}, "optimum"
     else:
         target, kind = representative_target(study), "paper's representative plate"
