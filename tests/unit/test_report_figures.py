@@ -94,6 +94,28 @@ def test_amplitude_spectrum_recovers_a_sine_to_1e9() -> None:
     assert amp[far].max() < 1e-9  # Hann: leakage of on-bin tones stays in the neighbouring bins
 
 
+def test_one_spectrum_the_metric_peak_is_the_plotted_peak() -> None:
+    """The report plots `metrics.sliding.amplitude_spectrum`, the spectrum the vibration metric
+    takes its frequency from: an off-bin, noisy displacement on a trend gives the metric's
+    frequency at the plotted spectrum's peak (the same bin), and the run's PSD (spectrum.csv) is
+    scipy's Hann periodogram of the signal (1e-12)."""
+    from scipy import signal
+
+    from bionic.metrics import sliding as sm
+
+    assert fg.amplitude_spectrum is sm.amplitude_spectrum
+    rng = np.random.default_rng(5)
+    t = np.arange(1001) * 2e-4
+    z = 1e-3 + 3e-7 * t / t[-1] + 2e-5 * np.sin(2 * np.pi * 263.0 * t) + 1e-7 * rng.standard_normal(t.size)
+    amplitude, frequency, spectrum = sm.vibration(t, z)
+    freq, amp = fg.amplitude_spectrum(t, signal.detrend(z) * 1e3, pad=fg.SPECTRUM_PAD)
+    assert frequency == freq[np.argmax(amp)] and abs(frequency - 263.0) < 1.0
+    fs = 1.0 / float(np.median(np.diff(t)))
+    f0, p0 = signal.periodogram(z, fs=fs, window="hann", detrend="linear", scaling="density", nfft=8 * t.size)
+    assert np.array_equal(spectrum["frequency_Hz"].to_numpy(), f0)
+    assert np.allclose(spectrum["psd_m2_per_Hz"].to_numpy(), p0, rtol=0, atol=1e-12 * p0.max())
+
+
 def test_zero_padded_spectrum_finds_an_off_bin_peak() -> None:
     """A 50 Hz sine over 0.035 s (bins 28.6 Hz apart): unpadded the peak sits on a bin (57 Hz);
     padded 8 x within an eighth of a bin of 50 Hz, the on-bin values unchanged (1e-12)."""

@@ -32,13 +32,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 from scipy import signal
 
-from bionic.errors import ParseError
+from bionic.errors import DataError, ParseError
 from bionic.outputs import read_dump_custom, read_dump_local, read_table_file
 
 #: below this amplitude [m] the stalk does not vibrate (its frequency is reported as 0)
@@ -155,19 +155,71 @@ def steady_duration(ts: pd.DataFrame) -> float:
 SPECTRUM_ZERO_PAD = 8
 
 
+def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float],
+                       pad: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Single-sided amplitude spectrum of a uniformly sampled signal (mean removed, Hann window):
+    the one spectrum of the stalk's displacement (`vibration` finds its peak, the report plots it).
+
+    The window's coherent gain is divided out, so a sine of amplitude A on a frequency bin shows
+    a peak of height A. ``pad`` > 1 zero-pads to ``pad`` x the length: the same spectrum
+    interpolated between bins, so an off-bin peak shows at its frequency (as the metric
+    `vibration_frequency_Hz` finds it, SPECTRUM_ZERO_PAD x padded). Returns (frequency [Hz],
+    amplitude [units of `values`]).
+    """
+    if not (isinstance(pad, int) and 1 <= pad <= 64):
+        raise DataError(f"spectrum: pad = {pad!r}: must be an integer in [1, 64]")
+    t = np.asarray(time_s, float)
+    x = np.asarray(values, float)
+    if t.ndim != 1 or t.shape != x.shape:
+        raise DataError(f"spectrum: time and values must be 1-D of equal length, got {t.shape} and {x.shape}")
+    if t.size < 8:
+        raise DataError(f"spectrum: need at least 8 samples, got {t.size}")
+    if not (np.isfinite(t).all() and np.isfinite(x).all()):
+        raise DataError("spectrum: time or values contain NaN/inf")
+    dt = np.diff(t)
+    step = float(np.median(dt))
+    if step <= 0 or np.max(np.abs(dt - step)) > 1e-6 * step:
+        raise DataError(f"spectrum: samples must be uniformly spaced in time (median step {step:g} s)")
+    return _hann_amplitude(x - x.mean(), step, pad)
+
+
+def _hann_amplitude(x: np.ndarray, step_s: float, pad: int) -> tuple[np.ndarray, np.ndarray]:
+    """The amplitude spectrum of an already centred signal (no checks): periodic Hann window,
+    coherent gain divided out, single-sided."""
+    window = signal.get_window("hann", x.size, fftbins=True)  # periodic Hann: exact for on-bin tones
+    n = pad * x.size
+    spectrum = np.abs(np.fft.rfft(x * window, n=n)) / window.sum()
+    spectrum[1:] *= 2.0
+    if n % 2 == 0:
+        spectrum[-1] /= 2.0  # the Nyquist bin has no mirror image
+    return np.fft.rfftfreq(n, step_s), spectrum
+
+
+def _amplitude_to_psd(amplitude: np.ndarray, samples: int, n_fft: int, fs_Hz: float) -> np.ndarray:
+    """The single-sided power spectral density (scipy.signal.periodogram's: Hann window, density
+    scaling) of the amplitude spectrum `_hann_amplitude` gives for `samples` samples, `n_fft` long."""
+    window = signal.get_window("hann", samples, fftbins=True)
+    magnitude = amplitude * window.sum()  # |FFT|, x 2 in the bins with a mirror image
+    psd = magnitude ** 2 / (fs_Hz * float(np.sum(window ** 2)))
+    psd[1:-1 if n_fft % 2 == 0 else None] /= 2.0  # (2|X|)^2 / 2: the periodogram doubles |X|^2 there
+    return psd
+
+
 def vibration(t_s: np.ndarray, z_m: np.ndarray, min_frequency_Hz: float = 0.0) -> tuple[float, float, pd.DataFrame]:
     """(amplitude [m], dominant frequency [Hz], spectrum) of a displacement signal.
 
-    Amplitude: sqrt(2) x the standard deviation about a linear trend; frequency: the peak of the
-    Hann-windowed periodogram above ``min_frequency_Hz`` (and above the lowest bin)."""
+    Amplitude: sqrt(2) x the standard deviation about a linear trend; frequency: the peak above
+    ``min_frequency_Hz`` (and above the lowest bin) of the amplitude spectrum about that trend,
+    zero-padded SPECTRUM_ZERO_PAD x (`amplitude_spectrum`'s, the one the report plots); spectrum:
+    the same as a power spectral density (the run's spectrum.csv)."""
     t_s, z_m = np.asarray(t_s, float), np.asarray(z_m, float)
     if len(z_m) < 8:
         return math.nan, math.nan, pd.DataFrame({"frequency_Hz": [], "psd_m2_per_Hz": []})
     detrended = signal.detrend(z_m, type="linear")
     amplitude = float(math.sqrt(2.0) * np.std(detrended))
     fs = 1.0 / float(np.median(np.diff(t_s)))
-    freq, psd = signal.periodogram(z_m, fs=fs, window="hann", detrend="linear", scaling="density",
-                                   nfft=SPECTRUM_ZERO_PAD * len(z_m))
+    freq, amp = _hann_amplitude(detrended, 1.0 / fs, SPECTRUM_ZERO_PAD)
+    psd = _amplitude_to_psd(amp, len(z_m), SPECTRUM_ZERO_PAD * len(z_m), fs)
     resolution = fs / len(z_m)
     valid = freq > max(min_frequency_Hz, resolution)
     frequency = float(freq[valid][np.argmax(psd[valid])]) if valid.any() and psd[valid].max() > 0 else math.nan

@@ -19,12 +19,11 @@ from matplotlib.collections import PolyCollection
 from matplotlib.patches import Patch
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-from scipy.signal import get_window
 
 from bionic.errors import DataError
 from bionic.files import save_figure
 from bionic.report import labels
-from bionic.metrics.sliding import SPECTRUM_ZERO_PAD
+from bionic.metrics.sliding import SPECTRUM_ZERO_PAD, amplitude_spectrum
 from bionic.rsm import desirability as _rsm_desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
@@ -196,39 +195,6 @@ def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
 
 def plot_sliding_time_series(series: Mapping[str, pd.DataFrame], path: Path) -> Path:
     return save_figure(sliding_time_series_figure(series), path)
-
-
-def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float],
-                       pad: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """Single-sided amplitude spectrum of a uniformly sampled signal (mean removed, Hann window).
-
-    The window's coherent gain is divided out, so a sine of amplitude A on a frequency bin shows
-    a peak of height A. ``pad`` > 1 zero-pads to ``pad`` x the length: the same spectrum
-    interpolated between bins, so an off-bin peak shows at its frequency (as the metric
-    `vibration_frequency_Hz` finds it, 8 x padded). Returns (frequency [Hz], amplitude [units
-    of `values`]).
-    """
-    if not (isinstance(pad, int) and 1 <= pad <= 64):
-        raise DataError(f"spectrum: pad = {pad!r}: must be an integer in [1, 64]")
-    t = np.asarray(time_s, float)
-    x = np.asarray(values, float)
-    if t.ndim != 1 or t.shape != x.shape:
-        raise DataError(f"spectrum: time and values must be 1-D of equal length, got {t.shape} and {x.shape}")
-    if t.size < 8:
-        raise DataError(f"spectrum: need at least 8 samples, got {t.size}")
-    if not (np.isfinite(t).all() and np.isfinite(x).all()):
-        raise DataError("spectrum: time or values contain NaN/inf")
-    dt = np.diff(t)
-    step = float(np.median(dt))
-    if step <= 0 or np.max(np.abs(dt - step)) > 1e-6 * step:
-        raise DataError(f"spectrum: samples must be uniformly spaced in time (median step {step:g} s)")
-    window = get_window("hann", x.size, fftbins=True)  # periodic Hann: exact for on-bin tones
-    n = pad * x.size
-    spectrum = np.abs(np.fft.rfft((x - x.mean()) * window, n=n)) / window.sum()
-    spectrum[1:] *= 2.0
-    if n % 2 == 0:
-        spectrum[-1] /= 2.0  # the Nyquist bin has no mirror image
-    return np.fft.rfftfreq(n, step), spectrum
 
 
 #: zero padding of the plotted spectra: the vibration metric's
@@ -506,10 +472,6 @@ def wear_maps_figure(panels: Sequence[Mapping[str, Any]], *, label: str, extent_
         fig.colorbar(mesh, ax=list(axes), label=label, shrink=0.9)
     panel_letters(axes)
     return fig
-
-
-def plot_wear_maps(panels: Sequence[Mapping[str, Any]], path: Path, **kwargs: Any) -> Path:
-    return save_figure(wear_maps_figure(panels, **kwargs), path)
 
 
 def bump_map_figure(bumps: pd.DataFrame, value: str, *, label: str, diameter_mm: float | None = None,
