@@ -4,7 +4,7 @@ PNGs are embedded as base64 data URIs, CSV tables are rendered (and embedded for
 files (Markdown, plain text) are shown as preformatted text, other files (JSON, VTK) are embedded
 as download links up to `MAX_DOWNLOAD_BYTES`; nothing is loaded from outside the page. Which
 files belong to which section, and what a missing part's command is, is decided by the caller
-(`bionic.workflows.report`); this module only renders, escapes and writes atomically.
+(the section modules, `bionic.report.sections`); this module only renders, escapes and writes atomically.
 """
 
 from __future__ import annotations

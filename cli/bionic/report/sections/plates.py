@@ -5,6 +5,9 @@ Archard's caveat (bionic study, or bionic optimize for each response with --conf
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Mapping
+
+import pandas as pd
 
 from bionic import rsm
 from bionic import study_files as sf
@@ -32,12 +35,11 @@ def build(ctx: Context) -> tuple[Section, Facts]:
     inp = ctx.inputs
     wear = inp.wear_response
     wear_optimum = inp.wear_optimum
-    headline: dict[str, object] = {}
     s = Section(KEY, "Which plate: smooth, force-optimal and wear-optimal", ctx.cmd("bionic study"))
     if wear == "none":
         s.todo.append("Switched off: design.wear_response is none, so only the design response is optimised. "
                       f"Produce with {ctx.cmd('bionic study')} --set design.wear_response=COLUMN.")
-        return s, Facts(headline)
+        return s, Facts()
     force = inp.response
     if not inp.optimum:
         s.todo.append(f"Not run yet: the design response's optimum. Produce with {ctx.cmd('bionic optimize')} "
@@ -51,7 +53,7 @@ def build(ctx: Context) -> tuple[Section, Facts]:
                       f"--response {wear} --goal min --confirm 2 (or bionic study).")
     if not inp.optimum or not wear_optimum:
         s.status = "partial" if inp.optimum or wear_optimum else "missing"
-        return s, Facts(headline)
+        return s, Facts()
     surfaces: dict[str, rsm.ResponseSurface | None] = {}
     for role, optimum, response in (("force", inp.optimum, force), ("wear", wear_optimum, wear)):
         try:
@@ -100,42 +102,30 @@ def build(ctx: Context) -> tuple[Section, Facts]:
         s.notes.append(f"{plate}: the confirmation runs' mean of {labels.describe(response)} ({g(mean)} "
                        f"{labels.unit(response)}) lies outside the 95 % prediction interval of one run "
                        f"[{g(low)}, {g(high)}]: the surface mispredicts this plate")
-    idle_by_plate: dict[str, dict[str, float]] = {}
-    for plate, opt, folder_rel in (("force-optimal", inp.optimum, "."), ("wear-optimal", wear_optimum, folder)):
-        analysis: JsonDoc = next((a for a in opt.get("analyses", []) or [] if a.get("response") == opt.get("response")),
-                                 {})
-        anova = src.read_csv_file(ctx.study_dir / folder_rel / f"{file_prefix(opt)}anova.csv")
-        idle = pl.idle_factors(anova, analysis.get("letters") or {})
-        idle_by_plate[plate] = idle
-        for factor, p in idle.items():
-            s.notes.append(f"{plate}: no term with {factor} is significant in the model of "
-                           f"{labels.describe(str(opt.get('response')))} (smallest p = {p:.2g}): {factor} = "
-                           f"{g((opt.get('x') or {}).get(factor))} at the optimum is not an effect of {factor}; "
-                           "any value in the design range predicts the same within the noise")
-        if opt.get("on_edge"):
-            s.notes.append(f"{plate}: on the edge of the design region ("
-                           + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
-                           + "): the best plate may lie outside the studied range")
-        conf = opt.get("confirmation") or {}
-        if conf:
-            s.notes.append(f"{plate}: {conf.get('runs')} confirmation run(s) of "
-                           f"{labels.describe(str(opt.get('response')))}, "
-                           f"mean {g(conf.get('mean'))} "
-                           f"{'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} the 95 % prediction "
-                           f"interval of their mean [{g((conf.get('interval_mean_of_runs') or ['?', '?'])[0])}, "
-                           f"{g((conf.get('interval_mean_of_runs') or ['?', '?'])[1])}]")
-        else:
-            s.notes.append(f"{plate}: no confirmation runs (bionic optimize --confirm N, or bionic study)")
-        s.notes += [f"{plate}: warning: {w}" for w in opt.get("warnings", []) or []]
+    idle_by_plate = {plate: _optimum_notes(ctx, s, plate, opt, folder_rel) for plate, opt, folder_rel in
+                     (("force-optimal", inp.optimum, "."), ("wear-optimal", wear_optimum, folder))}
+    headline = _headline(wear, mech, wear_optimum, ratio, separation, table, columns)
+    s.status = "done" if inp.wear_confirmation is not None and inp.confirmation is not None else "partial"
+    if s.status == "partial":
+        s.todo.append("Partly missing: confirmation runs at an optimum. Produce with "
+                      f"{ctx.cmd('bionic study')} (or bionic optimize ... --confirm 2).")
+    finding = front.which_plate_finding(table, str(inp.optimum.get("response")), mech, ratio, separation,
+                                        idle_by_plate)
+    return s, Facts(headline, (finding,))
+
+def _headline(wear: str, mech: pl.Mechanism, wear_optimum: JsonDoc, ratio: float, separation: pl.Separation | None,
+              table: pd.DataFrame, columns: Mapping[str, str]) -> dict[str, object]:
+    """The section's numbers for --json: the wear optimum, its mechanism, and both changes vs smooth
+    (confirmed and predicted) at each optimum."""
     rows = table.set_index("plate")
-    headline.update({"wear_response": wear, "wear_mechanism": mech.describe(),
-                     "wear_discretisation_flagged": mech.flagged,
-                     "wear_optimum": wear_optimum.get("x"),
-                     "wear_optimum_predicted": wear_optimum.get("predicted"),
-                     "wear_optimum_interval": wear_optimum.get("interval"),
-                     "wear_optimum_on_edge": wear_optimum.get("on_edge"),
-                     "archard_ratio_at_wear_optimum": ratio,
-                     "wear_optima_separated": separation.separated if separation else None})
+    headline: dict[str, object] = {"wear_response": wear, "wear_mechanism": mech.describe(),
+                             "wear_discretisation_flagged": mech.flagged,
+                             "wear_optimum": wear_optimum.get("x"),
+                             "wear_optimum_predicted": wear_optimum.get("predicted"),
+                             "wear_optimum_interval": wear_optimum.get("interval"),
+                             "wear_optimum_on_edge": wear_optimum.get("on_edge"),
+                             "archard_ratio_at_wear_optimum": ratio,
+                             "wear_optima_separated": separation.separated if separation else None}
     for plate in ("force-optimal", "wear-optimal"):
         if plate in rows.index:
             key = plate.replace("-", "_")
@@ -144,13 +134,37 @@ def build(ctx: Context) -> tuple[Section, Facts]:
                     rows.loc[plate, columns[f"{role}_change_confirmed"]]
                 headline[f"{key}_{role}_change_predicted_percent"] = \
                     rows.loc[plate, columns[f"{role}_change_predicted"]]
-    s.status = "done" if inp.wear_confirmation is not None and inp.confirmation is not None else "partial"
-    if s.status == "partial":
-        s.todo.append("Partly missing: confirmation runs at an optimum. Produce with "
-                      f"{ctx.cmd('bionic study')} (or bionic optimize ... --confirm 2).")
-    finding = front.which_plate_finding(table, str(inp.optimum.get("response")), mech, ratio, separation,
-                                        idle_by_plate)
-    return s, Facts(headline, (finding,))
+    return headline
+
+
+def _optimum_notes(ctx: Context, s: Section, plate: str, opt: JsonDoc, folder_rel: str) -> dict[str, float]:
+    """The notes of one optimum (factors without effect, edge, confirmation runs, warnings); returns
+    its factors without effect (factor -> smallest p)."""
+    analysis: JsonDoc = next((a for a in opt.get("analyses", []) or [] if a.get("response") == opt.get("response")),
+                             {})
+    anova = src.read_csv_file(ctx.study_dir / folder_rel / f"{file_prefix(opt)}anova.csv")
+    idle = pl.idle_factors(anova, analysis.get("letters") or {})
+    for factor, p in idle.items():
+        s.notes.append(f"{plate}: no term with {factor} is significant in the model of "
+                       f"{labels.describe(str(opt.get('response')))} (smallest p = {p:.2g}): {factor} = "
+                       f"{g((opt.get('x') or {}).get(factor))} at the optimum is not an effect of {factor}; "
+                       "any value in the design range predicts the same within the noise")
+    if opt.get("on_edge"):
+        s.notes.append(f"{plate}: on the edge of the design region ("
+                       + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
+                       + "): the best plate may lie outside the studied range")
+    conf = opt.get("confirmation") or {}
+    if conf:
+        s.notes.append(f"{plate}: {conf.get('runs')} confirmation run(s) of "
+                       f"{labels.describe(str(opt.get('response')))}, "
+                       f"mean {g(conf.get('mean'))} "
+                       f"{'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} the 95 % prediction "
+                       f"interval of their mean [{g((conf.get('interval_mean_of_runs') or ['?', '?'])[0])}, "
+                       f"{g((conf.get('interval_mean_of_runs') or ['?', '?'])[1])}]")
+    else:
+        s.notes.append(f"{plate}: no confirmation runs (bionic optimize --confirm N, or bionic study)")
+    s.notes += [f"{plate}: warning: {w}" for w in opt.get("warnings", []) or []]
+    return idle
 
 
 SECTION = SectionSpec(
