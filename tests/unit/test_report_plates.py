@@ -7,6 +7,7 @@ means are the known responses at the optima.
 
 from __future__ import annotations
 
+import html
 import json
 from pathlib import Path
 
@@ -131,7 +132,7 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
     caveat = (f"gives no such drop: its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate's confirmation runs, "
               "so the wear-optimal plate is a prediction of the pressure power law")
-    assert caveat in front and caveat in notes  # one sentence, built once, on the front page and in the section
+    assert html.escape(caveat) in front and caveat in notes  # one sentence, built once: front page and section
     assert "Wear response, predicted [95 % PI] (mg)" in page  # the table's human labels
     summary = pd.read_csv(r.report_dir / "which_plate_summary.csv", keep_default_na=False).set_index("plate")
     t = confirmed.table.set_index("plate")
