@@ -1,0 +1,139 @@
+"""Every registered wear law on one run (or a smooth/bumped pair): the response curves, the
+study-parameter columns, the calibrated ratios, and the mass loss read back from stored curves.
+
+Why: this is the one place that loops over the registry; a law's own arithmetic is in its module
+(`laws/`), so no function here knows a mechanism by name.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any, Mapping, Protocol, Sequence
+
+import numpy as np
+import pandas as pd
+
+from bionic.metrics.mechanisms import registry
+from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts, track_statistics
+
+#: the paper's wear test (section 2.4 / 3.3): smooth 142.5 +- 8.2 mg, bumped D 2.975 / S 1.0 51.3 mg
+PAPER_SMOOTH_MG = 142.5
+PAPER_BUMPED_MG = 51.3
+#: track statistics a run's metrics.json leaves out (`mechanism_metrics` has them)
+UNSTORED_TRACK_STATISTICS = ("track_established_bumps_fraction", "track_established_flat_fraction")
+
+
+@dataclass(frozen=True)
+class MechanismParameters:
+    """The built-in laws' parameters in SI (sliding_setup.json keys): pressure exponent m, engagement length."""
+
+    pressure_exponent: float = 0.5
+    engagement_length_m: float = 1.0e-3
+
+
+class WearChoice(Protocol):
+    """What `study_mechanism_mass_loss_mg` reads of a study's wear section (plus each law's parameter field)."""
+
+    mechanisms: Sequence[str]
+    archard_K: float
+    hardness_Pa: float
+
+
+def _values(parameters: Mapping[str, float] | MechanismParameters) -> dict[str, float]:
+    raw = asdict(parameters) if isinstance(parameters, MechanismParameters) else dict(parameters)
+    return {p.setup_key: float(raw[p.setup_key]) for p in registry.parameters() if p.setup_key in raw}
+
+
+def mechanism_curves(run: RunContacts) -> dict[str, float]:
+    """Mass loss [mg] at the study's K of every law with a curve at every value of its grid: each a
+    column, so a design's results table holds them (``bionic optimize --response <column>``) and a
+    fit can interpolate them."""
+    out: dict[str, float] = {}
+    for law in registry.curve_laws():
+        if law.parameter is None or law.curve is None:
+            continue
+        out.update({law.curve_column(v): law.curve(run, v * law.parameter.si_scale) for v in law.parameter.grid})
+    return out
+
+
+def mechanism_metrics(run: RunContacts, parameters: Mapping[str, float] | MechanismParameters,
+                      names: Sequence[str] | None = None) -> dict[str, float]:
+    """Mass loss of the named laws (default: every law) at the study's K (uncalibrated scale) and
+    parameters (SI, by setup key), the parameters' values and the track statistics."""
+    values = _values(parameters)
+    chosen = registry.laws() if names is None else tuple(registry.law(n) for n in names)
+    out: dict[str, float] = {}
+    for law in chosen:
+        if law.study_metrics is not None:
+            out.update(law.study_metrics(run, values))
+    out.update({p.metric: values[p.setup_key] for p in registry.parameters() if p.setup_key in values})
+    out.update(track_statistics(run.tracks, run.steady_steps))
+    return out
+
+
+def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, mechanism: str, value: float,
+                     smooth_mg: float = PAPER_SMOOTH_MG) -> dict[str, float]:
+    """Bumped / smooth mass loss of a mechanism at parameter ``value`` (SI) with K calibrated so the
+    smooth plate loses ``smooth_mg`` (the smooth plate's rate does not depend on the cap geometry,
+    so K is found on it in closed form; a law nonlinear in K integrates with the calibrated K)."""
+    law = registry.law(mechanism)
+    if law.calibrated_ratio is None:
+        raise ValueError(f"wear mechanism {mechanism!r} has no calibrated ratio")
+    return law.calibrated_ratio(smooth, bumped, value, smooth_mg)
+
+
+def run_mechanism_metrics(contacts_all: pd.DataFrame, steady_steps: np.ndarray, setup: Mapping[str, Any],
+                          params: Mapping[str, Any], steady_time_s: float) -> dict[str, float]:
+    """Every sliding run's wear-mechanism columns: the response curves (`mechanism_curves`) and,
+    for the mechanisms the run's set-up names (``wear_mechanisms``), their study columns at the
+    study's parameters (at the study's K, uncalibrated) with the parameters and track statistics.
+    ``contacts_all``: every contact sample of the run (tracks begin while settling);
+    ``params``: the run's params.json (the moduli)."""
+    geometry = ContactGeometry.from_run(setup, params, float(setup["stalk_contact_radius_m"]))
+    run = RunContacts.build(contacts_all, steady_steps, setup, geometry, steady_time_s)
+    curves = mechanism_curves(run)
+    names = tuple(setup.get("wear_mechanisms", ()))
+    if not names:
+        return curves
+    values = {p.setup_key: float(setup[p.setup_key]) for p in registry.parameters()}
+    everything = mechanism_metrics(run, values, names)
+    return {**curves, **{k: float(v) for k, v in everything.items() if k not in UNSTORED_TRACK_STATISTICS}}
+
+
+def mass_loss_from_curves(metrics: Mapping[str, float], mechanism: str, value: float) -> float:
+    """A mechanism's mass loss at parameter ``value`` (its study field's unit: m, lambda in mm)
+    interpolated on the run's stored curve: log-linear in the mass (the curves are close to
+    exponential in their parameter); NaN outside the grid."""
+    law = registry.law(mechanism)
+    if law.parameter is None or law.curve is None:
+        raise ValueError(f"wear mechanism {mechanism!r} stores no response curve")
+    grid = law.parameter.grid
+    if not grid[0] <= value <= grid[-1]:
+        return math.nan
+    ys = np.array([float(metrics[law.curve_column(g)]) for g in grid])
+    if np.any(ys <= 0):
+        return float(np.interp(value, grid, ys))
+    return float(np.exp(np.interp(value, grid, np.log(ys))))
+
+
+def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice) -> float | None:
+    """The mass loss [mg] of the curve-storing mechanism a study's wear section selects
+    (``wear.mechanisms``, at most one), at the study's K and H, from the run's stored curves (made
+    at the run's K and H, rescaled as K / H^e, e the law's hardness exponent); None when the study
+    selects none (plain Archard).  Post-processing only: the same run serves every parameter value
+    (reconcile's post effects)."""
+    with_curves = [law.name for law in registry.curve_laws()]
+    chosen = [name for name in wear.mechanisms if name in with_curves]
+    if not chosen:
+        return None
+    if len(chosen) > 1:
+        raise ValueError(f"wear.mechanisms = {list(wear.mechanisms)}: at most one of {', '.join(with_curves)} "
+                         "defines the mass loss")
+    law = registry.law(chosen[0])
+    if law.parameter is None:
+        return None
+    value = float(getattr(wear, law.parameter.field))
+    exponent = law.hardness_exponent(value)
+    scale = (wear.archard_K / float(metrics["archard_K"])) * (float(metrics["hardness_Pa"]) / wear.hardness_Pa) ** exponent
+    return mass_loss_from_curves(metrics, law.name, value) * scale
