@@ -35,5 +35,8 @@ def unit_text(name: str) -> str:
 
 
 def unit_ascii(name: str) -> str:
-    """The unit of a variable name in plain text ('m3', 'um', 'N/m3', 'N m'; '' if none)."""
-    return unit_suffix(name).replace("_per_", "/").replace("_", " ")
+    """The unit of a variable name in plain text ('m3', 'um', 'N/m3', '%'; '' if none)."""
+    return unit_text(name).translate(_ASCII)
+
+
+_ASCII = str.maketrans({"³": "3", "²": "2", "µ": "u"})

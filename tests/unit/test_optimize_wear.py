@@ -11,8 +11,8 @@ import pytest
 
 from bionic.app import main
 from bionic.commands.envelope import flatten
-from bionic.metrics.mechanisms import curve_columns
-from bionic.study.design import STUDY_MECHANISM_COLUMNS, WEAR_RESPONSES
+from bionic.metrics.mechanisms import curve_columns, study_columns
+from bionic.study.design import wear_responses
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
 from wear_study import FORCE, WEAR, fake_run_design, make_results, study
@@ -34,9 +34,14 @@ def ws(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_the_schema_allows_exactly_the_wear_columns_the_runs_store() -> None:
-    """design.wear_response's list is the metrics' response curves + Archard + the study-parameter
-    mechanism columns (the schema keeps its own copy of the grids so it does not import the metrics)."""
-    assert set(WEAR_RESPONSES) == {"none", "mass_loss_mg", *curve_columns(), *STUDY_MECHANISM_COLUMNS}
+    """design.wear_response's list is plain Archard + the metrics' response curves (pressure_power m 0..1
+    by 0.1, track_engagement lambda on 9 lengths in mm) + the study-parameter mechanism columns."""
+    allowed = wear_responses()
+    assert set(allowed) == {"none", "mass_loss_mg", *curve_columns(), *study_columns()}
+    assert len(allowed) == len(set(allowed)) == 2 + 11 + 9 + 3
+    assert {"wear_pressure_power_m0_mass_loss_mg", "wear_pressure_power_m0p6_mass_loss_mg",
+            "wear_pressure_power_m1_mass_loss_mg", "wear_track_engagement_l0p03_mass_loss_mg",
+            "wear_track_engagement_l5_mass_loss_mg", "wear_pressure_power_run_in_mass_loss_mg"} <= set(allowed)
     assert study().design.wear_response == WEAR
 
 

@@ -1,4 +1,4 @@
-"""Wear mechanisms from contact data (metrics/mechanisms.py) and the plate-independent support
+"""Wear mechanisms from contact data (metrics/mechanisms/) and the plate-independent support
 metrics (metrics/sliding.py): each against an analytic result with a stated tolerance."""
 
 from __future__ import annotations
@@ -12,10 +12,14 @@ from scipy import integrate
 
 from bionic.geometry import hertz
 from bionic.metrics import mechanisms as mech
+from bionic.metrics.mechanisms import contacts
+from bionic.metrics.mechanisms.laws import pressure_power as pp
+from bionic.metrics.mechanisms.laws import pressure_power_run_in as ppr
+from bionic.metrics.mechanisms.laws import track_engagement as te
 from bionic.metrics import sliding as sm
 
 H = 165 * 9.80665e6
-GEOMETRY = mech.ContactGeometry(stalk_radius_m=2.5e-3, bump_radius_m=1.4875e-3, bump_height_m=1.4875e-3,
+GEOMETRY = contacts.ContactGeometry(stalk_radius_m=2.5e-3, bump_radius_m=1.4875e-3, bump_height_m=1.4875e-3,
                                 E_eq_plate_Pa=1.1e8, E_eq_bump_Pa=1.1e8, slice_spacing_m=0.5e-3)
 
 
@@ -37,7 +41,7 @@ def test_line_pressure_integral_is_the_integral_of_the_hertz_strip(m):
     c = hertz.line_contact(P, L, GEOMETRY.stalk_radius_m, GEOMETRY.E_eq_plate_Pa)
     numeric = L * integrate.quad(lambda x: (c.max_pressure_Pa * math.sqrt(max(0.0, 1 - (x / c.half_width_m) ** 2))) ** m,
                                  -c.half_width_m, c.half_width_m)[0]
-    value = mech.line_pressure_integral(np.array([P]), np.array([L]), GEOMETRY.stalk_radius_m,
+    value = pp.line_pressure_integral(np.array([P]), np.array([L]), GEOMETRY.stalk_radius_m,
                                         GEOMETRY.E_eq_plate_Pa, m)[0]
     assert value == pytest.approx(numeric, rel=1e-6)
     if m == 1.0:
@@ -51,7 +55,7 @@ def test_bump_pressure_integral_scales_the_unit_ellipse_like_a_direct_hertz_solu
     P = 0.07
     c = hertz.cylinder_on_sphere(P, GEOMETRY.stalk_radius_m, GEOMETRY.bump_radius_m, GEOMETRY.E_eq_bump_Pa)
     direct = math.pi * c.semi_major_m * c.semi_minor_m * c.max_pressure_Pa**m * 2 / (m + 2)
-    value = mech.bump_pressure_integral(np.array([P]), GEOMETRY.stalk_radius_m, GEOMETRY.bump_radius_m,
+    value = pp.bump_pressure_integral(np.array([P]), GEOMETRY.stalk_radius_m, GEOMETRY.bump_radius_m,
                                         GEOMETRY.E_eq_bump_Pa, m)[0]
     assert value == pytest.approx(direct, rel=1e-9)
     if m == 1.0:
@@ -67,15 +71,15 @@ def test_patches_do_not_depend_on_how_many_spheres_touch():
                          (10, 9, 5, 0.3, 0.2, 0)])
     many = contact_table([(10, a, 0, 0.2, 0.2, 0) for a in range(1, 9)]
                          + [(10, 9, 5, 0.1, 0.2, 0), (10, 11, 5, 0.1, 0.2, 0), (10, 13, 5, 0.1, 0.2, 0)])
-    p_few = mech.contact_patches(few, slice_of_atom, 0.5e-3)
-    p_many = mech.contact_patches(many, slice_of_atom, 0.5e-3)
+    p_few = contacts.contact_patches(few, slice_of_atom, 0.5e-3)
+    p_many = contacts.contact_patches(many, slice_of_atom, 0.5e-3)
     assert len(p_few) == len(p_many) == 2
     assert p_few["length_m"].max() == pytest.approx(4 * 0.5e-3)
     for m in (0.0, 0.5, 1.0):
-        assert mech.pressure_power_volume_m3(p_few, GEOMETRY, 1e-4, 1e-5, H, m) == pytest.approx(
-            mech.pressure_power_volume_m3(p_many, GEOMETRY, 1e-4, 1e-5, H, m), rel=1e-12)
+        assert pp.pressure_power_volume_m3(p_few, GEOMETRY, 1e-4, 1e-5, H, m) == pytest.approx(
+            pp.pressure_power_volume_m3(p_many, GEOMETRY, 1e-4, 1e-5, H, m), rel=1e-12)
     gap = contact_table([(10, 1, 0, 0.4, 0.2, 0), (10, 7, 0, 0.4, 0.2, 0)])
-    assert len(mech.contact_patches(gap, slice_of_atom, 0.5e-3)) == 2
+    assert len(contacts.contact_patches(gap, slice_of_atom, 0.5e-3)) == 2
 
 
 def test_pressure_power_at_m_1_is_archard_and_below_1_favours_large_contacts():
@@ -84,11 +88,11 @@ def test_pressure_power_at_m_1_is_archard_and_below_1_favours_large_contacts():
     line = pd.DataFrame({"step": [1], "body": [0], "patch": [-1], "force_N": [0.5], "slip_m_per_s": [0.2],
                          "length_m": [0.05]})
     point = line.assign(body=[3], patch=[3], length_m=[0.0])
-    v_line = mech.pressure_power_volume_m3(line, GEOMETRY, 1e-3, 1e-5, H, 1.0)
+    v_line = pp.pressure_power_volume_m3(line, GEOMETRY, 1e-3, 1e-5, H, 1.0)
     assert v_line == pytest.approx(1e-5 / H * 0.5 * 0.2 * 1e-3, rel=1e-12)
-    assert mech.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 1.0) == pytest.approx(v_line, rel=1e-9)
-    assert (mech.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 0.5)
-            < mech.pressure_power_volume_m3(line, GEOMETRY, 1e-3, 1e-5, H, 0.5))
+    assert pp.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 1.0) == pytest.approx(v_line, rel=1e-9)
+    assert (pp.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 0.5)
+            < pp.pressure_power_volume_m3(line, GEOMETRY, 1e-3, 1e-5, H, 0.5))
 
 
 # ---- run-in of the caps ----------------------------------------------------------------------
@@ -98,9 +102,9 @@ def test_cap_volume_and_height_are_inverse_and_the_digest_numbers_hold():
     """A 0.30 mm cap of a 2.975 mm bump is ~0.38 mm^3 (paper digest: 3 mg of steel); the inverse
     recovers h within 1e-4 relative."""
     R = 2.975e-3 / 2
-    v = mech.cap_volume_m3(np.array([0.3e-3]), R)[0]
+    v = contacts.cap_volume_m3(np.array([0.3e-3]), R)[0]
     assert v * 7850 * 1e6 == pytest.approx(3.0, rel=0.05)
-    assert mech.cap_height_m(np.array([v]), R, R)[0] == pytest.approx(0.3e-3, rel=1e-4)
+    assert contacts.cap_height_m(np.array([v]), R, R)[0] == pytest.approx(0.3e-3, rel=1e-4)
 
 
 def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
@@ -111,19 +115,19 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
                             "slip_m_per_s": [0.2, 0.2], "length_m": [0.0, 0.0]})
     dt, T, duration = 1e-4, 2e-4, 240 * 3600.0
     for m, K in ((1.0, 1e-5), (0.0, 1e-7)):  # K of the calibrated scale (K / H^m differs by m)
-        initial = mech.pressure_power_volume_m3(patches, GEOMETRY, dt, K, H, m) / T * duration
-        run_in = float(mech.run_in_bump_volumes_m3(patches, GEOMETRY, T, dt, K, H, m, duration).sum())
+        initial = pp.pressure_power_volume_m3(patches, GEOMETRY, dt, K, H, m) / T * duration
+        run_in = float(ppr.run_in_bump_volumes_m3(patches, GEOMETRY, T, dt, K, H, m, duration).sum())
         if m == 1.0:
             assert run_in == pytest.approx(initial, rel=1e-9)
         else:
             assert run_in > 1.5 * initial
-            h = mech.cap_height_m(np.array([run_in]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
+            h = contacts.cap_height_m(np.array([run_in]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
             assert 0 < h < GEOMETRY.bump_height_m
             # the same ODE by explicit Euler on `worn_bump_pressure_integral` (2 %)
             volume, n = 0.0, 4000
             for _ in range(n):
-                hk = mech.cap_height_m(np.array([volume]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
-                rate = K / H**m * dt / T * np.sum(0.2 * mech.worn_bump_pressure_integral(
+                hk = contacts.cap_height_m(np.array([volume]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
+                rate = K / H**m * dt / T * np.sum(0.2 * ppr.worn_bump_pressure_integral(
                     np.array([0.07, 0.07]), hk, GEOMETRY, m))
                 volume += rate * duration / n
             assert run_in == pytest.approx(volume, rel=0.02)
@@ -139,17 +143,17 @@ def test_track_length_grows_while_in_contact_and_restarts_when_contact_is_lost()
     slice_of_atom = np.arange(20)
     c = contact_table([(s, 1, 7, 0.1, 0.1, 0) for s in (10, 20, 30, 50, 60)]
                       + [(s, 5, 0, 0.1, 0.1, 0) for s in (0, 10, 20, 30)])
-    t = mech.track_lengths(c, slice_of_atom, contact_every=10, sample_dt_s=1e-3, established_until_step=0)
+    t = contacts.track_lengths(c, slice_of_atom, contact_every=10, sample_dt_s=1e-3, established_until_step=0)
     bump = t[t["body"] == 7].sort_values("step")
     assert bump["s_m"].to_numpy() == pytest.approx([0.0, 1e-4, 2e-4, 0.0, 1e-4], abs=1e-15)
     assert np.isinf(t.loc[t["body"] == 0, "s_m"]).all()
     # engagement: long lambda -> only the established flat track wears fully
     lam = 1e-3
-    v = mech.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, lam)
+    v = te.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, lam)
     g = 1 - np.exp(-np.array([0.0, 1e-4, 2e-4, 0.0, 1e-4]) / lam)
     expected = 1e-5 / H * 0.1 * 0.1 * 1e-3 * (g.sum() + 3)
     assert v == pytest.approx(expected, rel=1e-12)
-    assert mech.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, 0.0) == pytest.approx(
+    assert te.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, 0.0) == pytest.approx(
         1e-5 / H * 0.1 * 0.1 * 1e-3 * 8, rel=1e-12)
 
 
@@ -196,8 +200,8 @@ def test_support_metrics_mean_the_same_on_both_plates():
 def test_curves_interpolate_log_linearly_and_select_by_the_study():
     """A curve that is exactly exponential in m is interpolated exactly; outside the grid NaN;
     no contact-data mechanism selected -> None (Archard)."""
-    metrics = {mech.curve_column("pressure_power", m): 4.0 * math.exp(2.0 * (m - 1.0)) for m in mech.PRESSURE_EXPONENT_GRID}
-    metrics.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in mech.ENGAGEMENT_LENGTH_GRID_MM})
+    metrics = {mech.curve_column("pressure_power", m): 4.0 * math.exp(2.0 * (m - 1.0)) for m in pp.PRESSURE_EXPONENT.grid}
+    metrics.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in te.ENGAGEMENT_LENGTH.grid})
     assert mech.mass_loss_from_curves(metrics, "pressure_power", 0.55) == pytest.approx(4.0 * math.exp(-0.9), rel=1e-12)
     assert math.isnan(mech.mass_loss_from_curves(metrics, "pressure_power", 1.5))
     from types import SimpleNamespace
@@ -219,11 +223,11 @@ def test_curves_interpolate_log_linearly_and_select_by_the_study():
 def test_a_run_without_any_stalk_contact_has_zero_mechanism_wear():
     """An empty contact table (the stalk rests on grit only): no patches, no tracks, zero volume."""
     empty = pd.DataFrame(columns=["step", "atom", "body", "fn_N", "slip_m_per_s", "cx_m"])
-    patches = mech.contact_patches(empty, np.arange(10), 0.5e-3)
-    tracks = mech.track_lengths(empty, np.arange(10), 10, 1e-3, 0)
+    patches = contacts.contact_patches(empty, np.arange(10), 0.5e-3)
+    tracks = contacts.track_lengths(empty, np.arange(10), 10, 1e-3, 0)
     assert patches.empty and tracks.empty
-    assert mech.pressure_power_volume_m3(patches, GEOMETRY, 1e-3, 1e-5, H, 0.5) == 0.0
-    assert mech.track_engagement_volume_m3(tracks, np.array([10, 20]), 1e-3, 1e-5, H, 1e-3) == 0.0
+    assert pp.pressure_power_volume_m3(patches, GEOMETRY, 1e-3, 1e-5, H, 0.5) == 0.0
+    assert te.track_engagement_volume_m3(tracks, np.array([10, 20]), 1e-3, 1e-5, H, 1e-3) == 0.0
 
 
 def test_wear_effects_are_post_processing_and_switch_the_mechanism_on():
@@ -235,8 +239,8 @@ def test_wear_effects_are_post_processing_and_switch_the_mechanism_on():
     from bionic.study import load_study
 
     study = load_study(None)
-    curves = {mech.curve_column("pressure_power", m): 4.0 * math.exp(m - 1.0) for m in mech.PRESSURE_EXPONENT_GRID}
-    curves.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in mech.ENGAGEMENT_LENGTH_GRID_MM})
+    curves = {mech.curve_column("pressure_power", m): 4.0 * math.exp(m - 1.0) for m in pp.PRESSURE_EXPONENT.grid}
+    curves.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in te.ENGAGEMENT_LENGTH.grid})
     curves.update(archard_K=study.wear.archard_K, hardness_Pa=study.wear.hardness_Pa)
     for effect in WEAR_EFFECTS:
         assert effect.exact and not effect.engine(0.5, study)

@@ -33,6 +33,7 @@ from bionic.geometry.plate import (
 )
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
+from bionic.metrics.mechanisms import registry as mechanism_registry
 from bionic.study import Study
 from bionic.study.limits import check_count
 from bionic.study.stalk import StalkSection
@@ -342,8 +343,7 @@ def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
         "contact_bin_width_m": _column_spacing_m(study),
     }
     if wear.mechanisms:  # only then: the default runs keep their identity
-        setup.update({"wear_mechanisms": list(wear.mechanisms), "pressure_exponent": wear.pressure_exponent,
-                      "engagement_length_m": wear.engagement_length_mm * MM})
+        setup.update({"wear_mechanisms": list(wear.mechanisms), **mechanism_registry.setup_parameters(wear)})
     inputs[SETUP_FILE] = json.dumps(setup, indent=2, sort_keys=True) + "\n"
     outputs = [TIMESERIES_FILE, CONTACTS_ATOMS]
     if sphere_bumps:

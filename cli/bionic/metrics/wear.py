@@ -27,8 +27,7 @@ import numpy as np
 import pandas as pd
 
 from bionic.errors import ParseError
-
-SECONDS_PER_HOUR = 3600.0
+from bionic.units import SECONDS_PER_HOUR
 
 
 def archard_rates(contacts: pd.DataFrame) -> np.ndarray:

@@ -12,6 +12,9 @@ import re
 
 import pandas as pd
 
+from bionic.metrics.mechanisms import registry as mechanisms
+from bionic.units import unit_suffix, unit_text
+
 #: variable name -> (what it is, unit); unit "" = dimensionless, None = not a quantity
 LABELS: dict[str, tuple[str, str | None]] = {
     # sliding metrics (metrics.json, results.csv)
@@ -95,45 +98,32 @@ for _role, _what in _ROLES.items():
     LABELS[f"{_role}_change_vs_smooth_percent"] = (f"{_what}, change vs smooth: runs (predicted)", "%")
 LABELS.update({"D_mm": ("Bump diameter D", "mm"), "S_mm": ("Bump spacing S", "mm"),
                "confirmation_runs": ("Confirmation runs", ""), "on_edge": ("On the edge of the design region", None),
-               "plate": ("Plate", None), "role": ("Response", None), "value": ("Value", None),
-               "wear_pressure_power_mass_loss_mg": ("Mass loss, pressure power law (study's m)", "mg"),
-               "wear_pressure_power_run_in_mass_loss_mg": ("Mass loss, pressure power law with run-in", "mg"),
-               "wear_track_engagement_mass_loss_mg": ("Mass loss, track engagement (study's lambda)", "mg")})
-
-_UNIT_SUFFIX = (("_N_per_m3", "N/m³"), ("_N_m2", "N m²"), ("_m_per_s", "m/s"), ("_N_m", "N m"), ("_m3", "m³"),
-                ("_mm3", "mm³"), ("_mm2", "mm²"), ("_MPa", "MPa"), ("_GPa", "GPa"), ("_Pa", "Pa"), ("_Hz", "Hz"),
-                ("_mm", "mm"), ("_mg", "mg"), ("_um", "µm"), ("_m", "m"), ("_s", "s"), ("_h", "h"), ("_N", "N"),
-                ("_pct", "%"), ("_percent", "%"))
+               "plate": ("Plate", None), "role": ("Response", None), "value": ("Value", None)})
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_.]*$")
+
+
+def _entry(name: str) -> tuple[str, str | None] | None:
+    """The label entry of a name: LABELS, else the wear laws' columns (asked when needed, so a law
+    registered later is labelled too)."""
+    return LABELS.get(name) or mechanisms.labels().get(name)
 
 
 def unit(name: str) -> str:
     """The unit of a variable name ("" when dimensionless or unknown)."""
-    if name in LABELS:
-        return LABELS[name][1] or ""
-    for suffix, text in _UNIT_SUFFIX:
-        if name.endswith(suffix):
-            return text
-    return ""
-
-
-#: the wear mechanisms' response-curve columns (metrics.mechanisms.curve_column)
-_CURVES = ((re.compile(r"^wear_pressure_power_m([0-9p]+)_mass_loss_mg$"), "Mass loss, pressure power law m = {}"),
-           (re.compile(r"^wear_track_engagement_l([0-9p]+)_mass_loss_mg$"), "Mass loss, track engagement lambda = {} mm"))
+    entry = _entry(name)
+    return (entry[1] or "") if entry else unit_text(name)
 
 
 def describe(name: str) -> str:
     """What the variable is, without its unit."""
-    if name in LABELS:
-        return LABELS[name][0]
-    for pattern, text in _CURVES:
-        if match := pattern.match(name):
-            return text.format(match.group(1).replace("p", "."))
-    stem = name
-    for suffix, _ in _UNIT_SUFFIX:
-        if stem.endswith(suffix):
-            stem = stem[: -len(suffix)]
-            break
+    entry = _entry(name)
+    if entry:
+        return entry[0]
+    curve = mechanisms.curve_label(name)  # a wear law's response-curve column
+    if curve is not None:
+        return curve
+    suffix = unit_suffix(name)
+    stem = name[: -len(suffix) - 1] if suffix else name
     text = stem.replace(".", " ").replace("_", " ").strip()
     return text[:1].upper() + text[1:] if text else name
 
@@ -146,7 +136,7 @@ def label(name: str) -> str:
 
 def is_variable(value: object) -> bool:
     """True for an identifier-like string that has a label (e.g. a metric name in a table cell)."""
-    return isinstance(value, str) and bool(_IDENT.match(value)) and ("_" in value or value in LABELS)
+    return isinstance(value, str) and bool(_IDENT.match(value)) and ("_" in value or _entry(value) is not None)
 
 
 def display_frame(frame: pd.DataFrame, value_columns: tuple[str, ...] = ("metric", "quantity", "name")) -> pd.DataFrame:
@@ -156,6 +146,6 @@ def display_frame(frame: pd.DataFrame, value_columns: tuple[str, ...] = ("metric
     for column in value_columns:
         if column in shown.columns:
             shown[column] = shown[column].map(lambda v: label(v) if is_variable(v) else v)
-    shown.columns = [label(str(c)) if "_" in str(c) or str(c) in LABELS else str(c)[:1].upper() + str(c)[1:]
+    shown.columns = [label(str(c)) if "_" in str(c) or _entry(str(c)) is not None else str(c)[:1].upper() + str(c)[1:]
                      for c in shown.columns]
     return shown

@@ -11,7 +11,6 @@ bumped/smooth ratio is converged over the stalk's discretisation are named by `m
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
@@ -19,18 +18,16 @@ import numpy as np
 import pandas as pd
 
 from bionic import rsm
+from bionic.metrics.mechanisms import registry as mechanisms
+from bionic.units import unit_suffix
 from bionic.workflows.doe import BASELINE
 
 #: the three plates, in the table's order
 PLATES = ("smooth", "force-optimal", "wear-optimal")
-#: spread of the bumped/smooth ratio over 3/6/12 strands and 0.25 mm slices (bench/wear_discretisation.py,
-#: docs/wear-mechanisms.md "Discretisation independence"); above 10 % a mechanism is flagged
-DISCRETISATION_SPREAD_PCT = {"archard": 1.3, "pressure_power": 3.7, "pressure_power_run_in": 10.9,
-                             "track_engagement": 32.0}
+#: a mechanism whose bumped/smooth ratio spreads more than this over the stalk's discretisation (3/6/12
+#: strands and 0.25 mm slices: bench/wear_discretisation.py, docs/wear-mechanisms.md "Discretisation
+#: independence"; each law's spread is in its module, `WearLaw.spread_pct`) is flagged
 FLAG_ABOVE_PCT = 10.0
-_NAMES = {"archard": "plain Archard", "pressure_power": "pressure power law dh/ds = K (p/H)^m",
-          "pressure_power_run_in": "pressure power law with the caps wearing flat (run-in)",
-          "track_engagement": "abrasive engagement growing with the track length"}
 
 
 @dataclass(frozen=True)
@@ -44,7 +41,8 @@ class Mechanism:
 
     @property
     def name(self) -> str:
-        return _NAMES.get(self.key, self.key)
+        law = next((w for w in mechanisms.laws() if w.name == self.key), None)
+        return law.title if law else self.key
 
     @property
     def flagged(self) -> bool:
@@ -59,41 +57,30 @@ class Mechanism:
         return f"{self.name}" + (f", {self.parameter}" if self.parameter else "")
 
 
-def _token(text: str) -> float:
-    return float(text.replace("p", "."))
-
-
 def mechanism_of(column: str, pressure_exponent: float | None = None,
-                 engagement_length_mm: float | None = None) -> Mechanism:
+                 engagement_length_mm: float | None = None, **parameters: float | None) -> Mechanism:
     """The mechanism of a wear column: `wear_pressure_power_m0p6_mass_loss_mg` -> pressure power,
-    m = 0.6; the study-parameter columns take their parameter from the study's wear section."""
-    spread = DISCRETISATION_SPREAD_PCT
-    if match := re.fullmatch(r"wear_pressure_power_m([0-9p]+)_mass_loss_mg", column):
-        return Mechanism(column, "pressure_power", f"m = {_token(match.group(1)):g}", spread["pressure_power"])
-    if match := re.fullmatch(r"wear_track_engagement_l([0-9p]+)_mass_loss_mg", column):
-        return Mechanism(column, "track_engagement", f"lambda = {_token(match.group(1)):g} mm",
-                         spread["track_engagement"])
-    m = "" if pressure_exponent is None else f"m = {pressure_exponent:g} (wear.pressure_exponent)"
-    lam = "" if engagement_length_mm is None else f"lambda = {engagement_length_mm:g} mm (wear.engagement_length_mm)"
-    known = {"wear_pressure_power_mass_loss_mg": ("pressure_power", m),
-             "wear_pressure_power_run_in_mass_loss_mg": ("pressure_power_run_in", m),
-             "wear_track_engagement_mass_loss_mg": ("track_engagement", lam),
-             "mass_loss_mg": ("archard", "")}
-    key, parameter = known.get(column, (column, ""))
-    return Mechanism(column, key, parameter, spread.get(key, math.nan))
-
-
-def _unit_suffix(response: str) -> str:
-    """'normal_force_per_patch_mean_N' -> 'N', 'wear_..._mass_loss_mg' -> 'mg' (the column's unit)."""
-    tail = response.rsplit("_", 1)[-1]
-    return tail if tail in ("N", "mg", "m", "m3", "Pa", "s", "Hz") else ""
+    m = 0.6; the study-parameter columns take their parameter from the study's wear section
+    (``parameters``: its values by field name; the two built-in ones may be given by position)."""
+    values = {"pressure_exponent": pressure_exponent, "engagement_length_mm": engagement_length_mm, **parameters}
+    curve = mechanisms.parse_curve_column(column)
+    if curve is not None and curve[0].parameter is not None:
+        law, text = curve
+        return Mechanism(column, law.name, law.parameter.text(mechanisms.token_value(text)), law.spread_pct)
+    law_of = mechanisms.law_of_column(column)
+    if law_of is None:
+        return Mechanism(column, column, "", math.nan)
+    p = law_of.parameter
+    value = values.get(p.field) if p is not None else None
+    parameter = "" if p is None or value is None else f"{p.text(float(value))} (wear.{p.field})"
+    return Mechanism(column, law_of.name, parameter, law_of.spread_pct)
 
 
 def columns_for(force: str, wear: str) -> dict[str, str]:
     """The table's value columns for the two responses (units in the names: force_predicted_N)."""
     out = {}
     for role, response in (("force", force), ("wear", wear)):
-        u = _unit_suffix(response)
+        u = unit_suffix(response)  # normal_force_per_patch_mean_N -> N
         unit = f"_{u}" if u else ""
         out.update({f"{role}_predicted": f"{role}_predicted{unit}", f"{role}_low": f"{role}_interval_low{unit}",
                     f"{role}_high": f"{role}_interval_high{unit}", f"{role}_confirmed": f"{role}_confirmed{unit}",

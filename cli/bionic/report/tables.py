@@ -23,8 +23,8 @@ from bionic.study import Study
 from bionic.kinds.sliding import FILES as SLIDING_FILES
 from bionic.workflows.doe import split_baseline
 from bionic.workflows.optimize import unit_of
+from bionic.units import SECONDS_PER_HOUR
 
-SECONDS_PER_HOUR = 3600.0
 #: identifiers and counts for which a percentage change means nothing
 _NO_CHANGE = frozenset({"seed", "n_bumps", "bump_diameter_m", "bump_pitch_m"})
 

@@ -6,24 +6,14 @@ from typing import ClassVar, Literal, Optional
 
 from pydantic import model_validator
 
+from bionic.metrics.mechanisms import registry
 from bionic.study.base import Identifier, Section, field
 
 
-#: the wear mechanisms' response curves a sliding run stores (metrics.mechanisms.curve_columns;
-#: the same grids, kept here so the schema does not import the metrics; a unit test checks they agree)
-_PRESSURE_EXPONENT_TOKENS = ("0", "0p1", "0p2", "0p3", "0p4", "0p5", "0p6", "0p7", "0p8", "0p9", "1")
-_ENGAGEMENT_LENGTH_TOKENS = ("0", "0p03", "0p1", "0p3", "0p5", "1", "2", "3", "5")
-#: mass-loss columns at the study's own mechanism parameters (need wear.mechanisms to name them)
-STUDY_MECHANISM_COLUMNS = ("wear_pressure_power_mass_loss_mg", "wear_pressure_power_run_in_mass_loss_mg",
-                           "wear_track_engagement_mass_loss_mg")
-#: design.wear_response: a wear column of the design's results table, or "none"
-WEAR_RESPONSES = ("none", "mass_loss_mg",
-                  *(f"wear_pressure_power_m{t}_mass_loss_mg" for t in _PRESSURE_EXPONENT_TOKENS),
-                  *(f"wear_track_engagement_l{t}_mass_loss_mg" for t in _ENGAGEMENT_LENGTH_TOKENS),
-                  *STUDY_MECHANISM_COLUMNS)
-_WEAR_RESPONSES_TEXT = ("none, mass_loss_mg, wear_pressure_power_m{0,0p1,...,0p9,1}_mass_loss_mg, "
-                        "wear_track_engagement_l{" + ",".join(_ENGAGEMENT_LENGTH_TOKENS) + "}_mass_loss_mg, "
-                        "wear_{pressure_power,pressure_power_run_in,track_engagement}_mass_loss_mg")
+def wear_responses() -> tuple[str, ...]:
+    """design.wear_response's allowed values: a wear column of the design's results table, or "none"
+    (the registered wear laws' columns: `bionic.metrics.mechanisms.registry`, import-light)."""
+    return registry.wear_responses()
 
 
 class FactorSpec(Section):
@@ -99,8 +89,8 @@ class DesignSection(Section):
             raise ValueError(f"factors: a central composite design needs 2 to 10 factors, got {len(names)}")
         if self.kind == "box-behnken" and not 3 <= len(self.factors) <= 10:
             raise ValueError(f"factors: a Box-Behnken design needs 3 to 10 factors, got {len(names)}")
-        if self.wear_response not in WEAR_RESPONSES:
-            raise ValueError(f"wear_response = {self.wear_response[:40]!r}: allowed are {_WEAR_RESPONSES_TEXT}")
+        if self.wear_response not in wear_responses():
+            raise ValueError(f"wear_response = {self.wear_response[:40]!r}: allowed are {registry.wear_responses_text()}")
         if self.goal == "target" and self.target is None:
             raise ValueError("target: goal 'target' needs a target value")
         return self

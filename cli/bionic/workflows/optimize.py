@@ -21,13 +21,13 @@ import pandas as pd
 
 from bionic import rsm
 from bionic.errors import DataError, DesignError, StudyError
-from bionic.metrics.mechanisms import curve_columns
+from bionic.metrics.mechanisms.registry import curve_columns, study_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.workflows import doe as doe_flow
 from bionic.calibration import calibrated_study
-from bionic.study.design import STUDY_MECHANISM_COLUMNS
+from bionic.units import unit_ascii
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
@@ -41,8 +41,6 @@ REPORT_TXT = "fit_report.txt"
 RESPONSES_DIR = "responses"
 CONFIRM_SEED_OFFSET = 10_000  # confirmation run i gets design.seed + 10000 + i: never a design seed
 FLAT_POLICIES = ("refuse", "report")  # a response within its replicate scatter: stop, or analyse and flag
-_UNIT_SUFFIXES = ("mm", "um", "m", "N", "Pa", "GPa", "MPa", "s", "Hz", "deg", "rad", "kg", "mg",
-                  "N_per_m", "N_per_m3", "mm_per_s", "m_per_s", "h", "m3")
 
 
 # ------------------------------------------------------------------------------- inputs
@@ -65,12 +63,8 @@ class OptimizeRequest:
 
 
 def unit_of(path: str) -> str:
-    """The unit in a study field name: plate.bump_diameter_mm -> mm ('' if none)."""
-    name = path.rsplit(".", 1)[-1]
-    for suffix in sorted(_UNIT_SUFFIXES, key=len, reverse=True):
-        if name.endswith("_" + suffix):
-            return suffix.replace("_per_", "/")
-    return ""
+    """The unit in a study field name: plate.bump_diameter_mm -> mm ('' if none; plain text)."""
+    return unit_ascii(path)
 
 
 def parse_list(text: str | None, what: str) -> list[str]:
@@ -178,7 +172,7 @@ def wear_analysis(session: "Session", confirm_runs: int = 0) -> "OptimizeReport 
     request = study_request(session, [response], ["min"])
     if response not in request.data.columns:
         raise DataError(f"design.wear_response = {response!r}: not a column of {request.source} "
-                        + ("(it needs its mechanism in wear.mechanisms)" if response in STUDY_MECHANISM_COLUMNS
+                        + ("(it needs its mechanism in wear.mechanisms)" if response in study_columns()
                            else "(results of an older bionic: rerun bionic doe)"))
     report = analyze(request, response_dir(session.study_dir, response))
     if confirm_runs:
