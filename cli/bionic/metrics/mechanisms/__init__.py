@@ -17,9 +17,9 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+# (the registry's `laws()` is not re-exported: `mechanisms.laws` is the package of law modules)
 from bionic.metrics.mechanisms.registry import (ARCHARD_COLUMN, Parameter, WearLaw, curve_column, curve_columns,
-                                                curve_laws, law, laws, register, study_columns, unregister,
-                                                wear_responses)
+                                                curve_laws, law, register, study_columns, unregister, wear_responses)
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.metrics.mechanisms.contacts import (ContactGeometry, RunContacts, cap_height_m, cap_volume_m3,
@@ -36,8 +36,8 @@ _LAZY = {**dict.fromkeys(("ContactGeometry", "RunContacts", "cap_height_m", "cap
                           "mass_loss_from_curves", "mechanism_curves", "mechanism_metrics", "run_mechanism_metrics",
                           "study_mechanism_mass_loss_mg"), "evaluate")}
 
-__all__ = ["ARCHARD_COLUMN", "Parameter", "WearLaw", "curve_column", "curve_columns", "curve_laws", "law", "laws",
-           "register", "study_columns", "unregister", "wear_responses", *_LAZY]
+__all__ = ["ARCHARD_COLUMN", "Parameter", "WearLaw", "curve_column", "curve_columns", "curve_laws", "law", "register",
+           "study_columns", "unregister", "wear_responses", *_LAZY]
 
 
 def __getattr__(name: str) -> Any:

@@ -126,7 +126,9 @@ def token_value(text: str) -> float:
 
 
 def register(law: WearLaw) -> WearLaw:
-    """Add a law (a module of LAWS_PACKAGE calls this at import; a test may add its own)."""
+    """Add a law (a module of LAWS_PACKAGE calls this at import; a test may add its own, after the
+    package's laws)."""
+    _discover()
     if law.curve is not None and law.parameter is None:
         raise ValueError(f"wear law {law.name!r}: a response curve needs a parameter")
     _LAWS[law.name] = law
@@ -145,12 +147,15 @@ def _discover() -> None:
         return
     _discovered = True
     package = importlib.import_module(LAWS_PACKAGE)
-    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda i: i.name):
+    for info in pkgutil.iter_modules(package.__path__):
         importlib.import_module(f"{LAWS_PACKAGE}.{info.name}")
+    ordered = sorted(_LAWS.items())  # by name, whatever order the modules import each other in
+    _LAWS.clear()
+    _LAWS.update(ordered)
 
 
 def laws() -> tuple[WearLaw, ...]:
-    """Every registered law (the package's in module-name order, then any added later)."""
+    """Every registered law (the package's by name, then any added later)."""
     _discover()
     return tuple(_LAWS.values())
 
