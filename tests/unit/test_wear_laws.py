@@ -11,21 +11,20 @@ import math
 import os
 import subprocess
 import sys
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Iterator, Mapping
 
 import numpy as np
 import pandas as pd
 import pytest
-from pydantic import ValidationError
-
 from bionic.metrics import mechanisms as mech
 from bionic.metrics.mechanisms import registry
 from bionic.metrics.mechanisms.contacts import RunContacts
 from bionic.report import labels
 from bionic.report import plates as pl
 from bionic.study.design import DesignSection, wear_responses
+from pydantic import ValidationError
 
 LOAD_EXPONENT = registry.Parameter(field="load_exponent", symbol="n", unit="", low=0.5, high=3.0, neutral=1.0,
                                    grid=(0.5, 1.0, 1.5, 2.0), token="n", setup_key="load_exponent")

@@ -418,7 +418,7 @@ def parse_sliding(folder: Path) -> Parsed:
     steady_time = metrics["steady_time_s"]
     metrics.update(wm.wear_summary(contacts, setup, steady_time, sample_dt))
     if "contact_bin_width_m" in setup:  # one contact-time definition, baselines, mechanisms
-        from bionic.metrics import mechanisms as mech
+        from bionic.metrics.mechanisms import evaluate as mech
 
         metrics.update(sm.run_support_metrics(contacts, steps, schedule, setup))
         params = json.loads((folder / PARAMS).read_text(encoding="utf-8"))["params"]

@@ -64,9 +64,9 @@ def mechanism_of(column: str, pressure_exponent: float | None = None,
     (``parameters``: its values by field name; the two built-in ones may be given by position)."""
     values = {"pressure_exponent": pressure_exponent, "engagement_length_mm": engagement_length_mm, **parameters}
     curve = mechanisms.parse_curve_column(column)
-    if curve is not None and curve[0].parameter is not None:
-        law, text = curve
-        return Mechanism(column, law.name, law.parameter.text(mechanisms.token_value(text)), law.spread_pct)
+    if curve is not None and (curve_parameter := curve[0].parameter) is not None:
+        return Mechanism(column, curve[0].name, curve_parameter.text(mechanisms.token_value(curve[1])),
+                         curve[0].spread_pct)
     law_of = mechanisms.law_of_column(column)
     if law_of is None:
         return Mechanism(column, column, "", math.nan)

@@ -15,19 +15,22 @@ registry; the numeric names below are loaded on first use so `import bionic.stud
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 # (the registry's `laws()` is not re-exported: `mechanisms.laws` is the package of law modules)
-from bionic.metrics.mechanisms.registry import (ARCHARD_COLUMN, Parameter, WearLaw, curve_column, curve_columns,
-                                                curve_laws, law, register, study_columns, unregister, wear_responses)
-
-if TYPE_CHECKING:  # pragma: no cover
-    from bionic.metrics.mechanisms.contacts import (ContactGeometry, RunContacts, cap_height_m, cap_volume_m3,
-                                                    contact_patches, track_lengths, track_statistics)
-    from bionic.metrics.mechanisms.evaluate import (PAPER_BUMPED_MG, PAPER_SMOOTH_MG, MechanismParameters,
-                                                    calibrated_ratio, mass_loss_from_curves, mechanism_curves,
-                                                    mechanism_metrics, run_mechanism_metrics,
-                                                    study_mechanism_mass_loss_mg)
+from bionic.metrics.mechanisms.registry import (
+    ARCHARD_COLUMN,
+    Parameter,
+    WearLaw,
+    curve_column,
+    curve_columns,
+    curve_laws,
+    law,
+    register,
+    study_columns,
+    unregister,
+    wear_responses,
+)
 
 #: numeric names of this package -> the module that defines them (imported on first use)
 _LAZY = {**dict.fromkeys(("ContactGeometry", "RunContacts", "cap_height_m", "cap_volume_m3", "contact_patches",
@@ -35,12 +38,12 @@ _LAZY = {**dict.fromkeys(("ContactGeometry", "RunContacts", "cap_height_m", "cap
          **dict.fromkeys(("PAPER_BUMPED_MG", "PAPER_SMOOTH_MG", "MechanismParameters", "calibrated_ratio",
                           "mass_loss_from_curves", "mechanism_curves", "mechanism_metrics", "run_mechanism_metrics",
                           "study_mechanism_mass_loss_mg"), "evaluate")}
-
 __all__ = ["ARCHARD_COLUMN", "Parameter", "WearLaw", "curve_column", "curve_columns", "curve_laws", "law", "register",
-           "study_columns", "unregister", "wear_responses", *_LAZY]
+           "study_columns", "unregister", "wear_responses"]
 
 
 def __getattr__(name: str) -> Any:
+    """The numeric names (`_LAZY`), imported from their module on first use."""
     if name in _LAZY:
         return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -14,8 +14,9 @@ shared by all laws (`laws/`); the laws only integrate their own wear rate over t
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -37,7 +38,7 @@ class ContactGeometry:
     slice_spacing_m: float
 
     @classmethod
-    def from_run(cls, setup: Mapping[str, Any], params: Mapping[str, Any], stalk_radius_m: float) -> "ContactGeometry":
+    def from_run(cls, setup: Mapping[str, Any], params: Mapping[str, Any], stalk_radius_m: float) -> ContactGeometry:
         """From a run's sliding_setup.json and params.json (types 1 stalk, 2 bumps, 3 plate)."""
         E, nu = params["youngs_Pa"], params["poisson"]
         plate = setup["plate"]
@@ -192,7 +193,7 @@ class RunContacts:
 
     @classmethod
     def build(cls, contacts_all: pd.DataFrame, steady_steps: np.ndarray, setup: Mapping[str, Any],
-              geometry: ContactGeometry, steady_time_s: float) -> "RunContacts":
+              geometry: ContactGeometry, steady_time_s: float) -> RunContacts:
         """From all contact samples of a run (transient included: tracks start there) and its set-up."""
         sample_dt = int(setup["contact_every"]) * float(setup["timestep_s"])
         sl = np.asarray(setup["slice_of_atom"], dtype=int)

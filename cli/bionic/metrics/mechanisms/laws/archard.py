@@ -7,7 +7,8 @@ calibrated bumped/smooth ratio and the patch check ``wear_archard_patch_mass_los
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from bionic.metrics.mechanisms.laws import pressure_power
 from bionic.metrics.mechanisms.registry import ARCHARD_COLUMN, WearLaw, register

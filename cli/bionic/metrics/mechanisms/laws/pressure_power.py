@@ -15,7 +15,8 @@ study schema at CLI start-up.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from bionic.metrics.mechanisms.registry import Parameter, WearLaw, register
 

@@ -13,10 +13,15 @@ numpy/pandas/scipy are imported inside the functions (the declaration is read at
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
-from bionic.metrics.mechanisms.laws.pressure_power import (PRESSURE_EXPONENT, ellipse_pressure_factor,
-                                                           line_pressure_integral, pressure_power_volume_m3)
+from bionic.metrics.mechanisms.laws.pressure_power import (
+    PRESSURE_EXPONENT,
+    ellipse_pressure_factor,
+    line_pressure_integral,
+    pressure_power_volume_m3,
+)
 from bionic.metrics.mechanisms.laws.pressure_power import mass_loss_mg as pressure_power_mg
 from bionic.metrics.mechanisms.registry import WearLaw, register
 

@@ -11,7 +11,8 @@ numpy is imported inside the functions (the declaration is read at CLI start-up)
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from bionic.metrics.mechanisms.registry import Parameter, WearLaw, register
 from bionic.units import MM
