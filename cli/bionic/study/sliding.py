@@ -175,7 +175,7 @@ class SlidingSection(Section):
         return self
 
 
-#: wear mechanisms beyond Archard computed from a run's contact data (metrics/mechanisms.py,
+#: wear mechanisms beyond Archard computed from a run's contact data (metrics/mechanisms/laws/,
 #: docs/wear-mechanisms.md)
 WearMechanism = Literal["pressure_power", "pressure_power_run_in", "track_engagement"]
 
