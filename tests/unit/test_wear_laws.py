@@ -120,9 +120,20 @@ def test_unregistered_the_law_is_gone_again() -> None:
         DesignSection(wear_response="wear_load_power_n1p5_mass_loss_mg")
 
 
+def _fresh(code: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(Path(mech.__file__).resolve().parents[3])}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120, check=True)
+    return out.stdout.strip()
+
+
 def test_the_built_in_laws_are_the_package_modules_and_their_columns() -> None:
+    """By name, also when a law module is imported before anything asked the registry (a fresh
+    interpreter: the order must not depend on which module was imported first)."""
     names = [w.name for w in registry.laws()]
     assert names == ["archard", "pressure_power", "pressure_power_run_in", "track_engagement"]
+    first = ("from bionic.metrics.mechanisms.laws import track_engagement; "
+             "from bionic.metrics.mechanisms import registry; print(','.join(w.name for w in registry.laws()))")
+    assert _fresh(first) == ",".join(names)
     assert registry.curve_column("track_engagement", 0.03) == "wear_track_engagement_l0p03_mass_loss_mg"
     assert registry.study_columns() == ("wear_pressure_power_mass_loss_mg", "wear_pressure_power_run_in_mass_loss_mg",
                                         "wear_track_engagement_mass_loss_mg")
@@ -133,9 +144,6 @@ def test_the_built_in_laws_are_the_package_modules_and_their_columns() -> None:
 def test_the_schema_side_of_the_registry_loads_no_numeric_library() -> None:
     """Loading a study (which validates design.wear_response against every law) imports neither
     numpy, pandas nor scipy: the laws' arithmetic imports them only when it runs."""
-    code = ("import sys; from bionic.study import load_study; load_study(None); "
-            "from bionic.metrics.mechanisms import registry; registry.laws(); "
-            "print(','.join(x for x in ('numpy', 'pandas', 'scipy') if x in sys.modules))")
-    env = {**os.environ, "PYTHONPATH": str(Path(mech.__file__).resolve().parents[3])}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120, check=True)
-    assert out.stdout.strip() == ""
+    assert _fresh("import sys; from bionic.study import load_study; load_study(None); "
+                  "from bionic.metrics.mechanisms import registry; registry.laws(); "
+                  "print(','.join(x for x in ('numpy', 'pandas', 'scipy') if x in sys.modules))") == ""

@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib
 import pkgutil
 import re
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -113,6 +114,8 @@ class WearLaw:
 
 
 _LAWS: dict[str, WearLaw] = {}
+#: the modules of LAWS_PACKAGE (each defines its ``LAW``)
+_PACKAGE_MODULES: list[str] = []
 _discovered = False
 
 
@@ -142,23 +145,24 @@ def unregister(name: str) -> None:
 
 
 def _discover() -> None:
-    """Import every module of LAWS_PACKAGE once (each registers its law)."""
+    """Import every module of LAWS_PACKAGE once (each registers its law as its ``LAW``)."""
     global _discovered
     if _discovered:
         return
     _discovered = True
     package = importlib.import_module(LAWS_PACKAGE)
     for info in pkgutil.iter_modules(package.__path__):
-        importlib.import_module(f"{LAWS_PACKAGE}.{info.name}")
-    ordered = sorted(_LAWS.items())  # by name, whatever order the modules import each other in
-    _LAWS.clear()
-    _LAWS.update(ordered)
+        _PACKAGE_MODULES.append(f"{LAWS_PACKAGE}.{info.name}")
+        importlib.import_module(_PACKAGE_MODULES[-1])
 
 
 def laws() -> tuple[WearLaw, ...]:
-    """Every registered law (the package's by name, then any added later)."""
+    """Every registered law: the package's by name (whatever order their modules import each other
+    in), then any other in the order it was registered."""
     _discover()
-    return tuple(_LAWS.values())
+    mine = {law.name for m in _PACKAGE_MODULES if isinstance(law := getattr(sys.modules.get(m), "LAW", None), WearLaw)}
+    package = sorted(name for name in _LAWS if name in mine)
+    return tuple(_LAWS[name] for name in [*package, *(n for n in _LAWS if n not in mine)])
 
 
 def law(name: str) -> WearLaw:
