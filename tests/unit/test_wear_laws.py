@@ -58,11 +58,12 @@ def load_power() -> Iterator[registry.WearLaw]:
 
 
 def _run() -> tuple[pd.DataFrame, np.ndarray, dict, dict]:
-    """A small bumped run: 4 slices of flat contact and two bumps over 8 samples (forces vary)."""
+    """A small bumped run: 4 slices of flat contact and two bumps over 8 samples (forces vary); bump 4
+    is first touched after settling (a fresh track)."""
     rows = []
     for k, step in enumerate(range(0, 80, 10)):
         rows += [(step, atom, 0, 0.05 + 0.01 * atom, 0.2) for atom in (1, 2, 3, 4)]
-        rows += [(step, 7, 3, 0.08 + 0.01 * k, 0.2), (step, 9, 4, 0.12, 0.15)]
+        rows += [(step, 7, 3, 0.08 + 0.01 * k, 0.2)] + ([(step, 9, 4, 0.12, 0.15)] if step >= 10 else [])
     contacts = pd.DataFrame(rows, columns=["step", "atom", "body", "fn_N", "slip_m_per_s"])
     setup = {"contact_every": 10, "timestep_s": 1e-4, "slice_of_atom": list(range(12)), "settle_steps": 5,
              "archard_K": 1e-5, "hardness_Pa": 1.6e9, "steel_density_kg_per_m3": 7850.0, "test_duration_h": 240.0,
@@ -118,6 +119,21 @@ def test_unregistered_the_law_is_gone_again() -> None:
     assert "load_power" not in {w.name for w in registry.laws()}
     with pytest.raises(ValidationError, match="allowed are none, mass_loss_mg"):
         DesignSection(wear_response="wear_load_power_n1p5_mass_loss_mg")
+
+
+def test_every_curve_law_is_archard_at_its_neutral_parameter() -> None:
+    """The registry's `neutral` is where each law reduces to plain Archard (the same mass loss as the
+    archard law's patch sum, 1e-9): what keeps a K calibrated with Archard meaningful."""
+    contacts, steps, setup, params = _run()
+    run = RunContacts.build(contacts, steps, setup, mech.ContactGeometry.from_run(setup, params, 2.5e-3), 6e-3)
+    archard = mech.mechanism_metrics(run, {}, names=["archard"])["wear_archard_patch_mass_loss_mg"]
+    curve_laws = registry.curve_laws()
+    assert {w.name for w in curve_laws} == {"pressure_power", "track_engagement"}
+    for w in curve_laws:
+        assert w.parameter is not None and w.curve is not None
+        assert w.curve(run, w.parameter.neutral * w.parameter.si_scale) == pytest.approx(archard, rel=1e-9), w.name
+        other = max(w.parameter.grid, key=lambda v: abs(v - w.parameter.neutral))  # the farthest grid value
+        assert w.curve(run, other * w.parameter.si_scale) != pytest.approx(archard, rel=1e-3), w.name
 
 
 def _fresh(code: str) -> str:

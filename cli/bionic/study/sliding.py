@@ -10,6 +10,8 @@ from typing import ClassVar, Literal, Optional
 
 from pydantic import model_validator
 
+from bionic.metrics.mechanisms.laws.pressure_power import PRESSURE_EXPONENT
+from bionic.metrics.mechanisms.laws.track_engagement import ENGAGEMENT_LENGTH
 from bionic.study.base import Section, field
 
 HB_TO_PA = 9.80665e6  # 1 HB = 1 kgf/mm^2
@@ -204,11 +206,12 @@ class WearSection(Section):
     )
     pressure_exponent: float = field(
         1.0, "pressure exponent m of pressure_power: dh/ds = K (p/H)^m (1 = Archard; 0 = wear per "
-        "contact area, independent of pressure)", ge=0, le=3
+        "contact area, independent of pressure)", ge=PRESSURE_EXPONENT.low, le=PRESSURE_EXPONENT.high
     )
     engagement_length_mm: float = field(
         0.0, "engagement length lambda of track_engagement [mm]: a contact track abrades at "
-        "1 - exp(-s/lambda) of the Archard rate after sliding s without interruption (0 = Archard)", ge=0, le=100
+        "1 - exp(-s/lambda) of the Archard rate after sliding s without interruption (0 = Archard)",
+        ge=ENGAGEMENT_LENGTH.low, le=ENGAGEMENT_LENGTH.high
     )
     stalk_contact_radius_mm: Optional[float] = field(
         None, "radius of the stalk's continuum contact for the mechanisms [mm]; null = half the stalk's "
