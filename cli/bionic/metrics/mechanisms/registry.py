@@ -169,7 +169,7 @@ def law(name: str) -> WearLaw:
     """The law called ``name`` (ValueError naming the known ones)."""
     _discover()
     if name not in _LAWS:
-        raise ValueError(f"unknown wear mechanism {name!r}; known: {', '.join(_LAWS)}")
+        raise ValueError(f"unknown wear mechanism {name!r}; known: {', '.join(w.name for w in laws())}")
     return _LAWS[name]
 
 
