@@ -35,6 +35,8 @@ from bionic.geometry.plate import (
 )
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
+from bionic.metrics.mechanisms import registry as mechanism_registry
+from bionic.metrics.mechanisms import registry as mechanism_registry
 from bionic.study import Study
 from bionic.study.limits import check_count
 from bionic.study.stalk import StalkSection
@@ -492,8 +494,7 @@ class SlidingSetup:
             "contact_bin_width_m": _column_spacing_m(study),
         }
         if wear.mechanisms:  # only then: the default runs keep their identity
-            record.update({"wear_mechanisms": list(wear.mechanisms), "pressure_exponent": wear.pressure_exponent,
-                           "engagement_length_m": wear.engagement_length_mm * MM})
+            record.update({"wear_mechanisms": list(wear.mechanisms), **mechanism_registry.setup_parameters(wear)})
         return record
 
 
@@ -636,7 +637,7 @@ def parse_sliding(folder: Path) -> Parsed:
     steady_time = metrics["steady_time_s"]
     metrics.update(wm.wear_summary(contacts, setup, steady_time, sample_dt))
     if "contact_bin_width_m" in setup:  # one contact-time definition, baselines, mechanisms
-        from bionic.metrics import mechanisms as mech
+        from bionic.metrics.mechanisms import evaluate as mech
 
         metrics.update(sm.run_support_metrics(contacts, steps, schedule, setup))
         params = json.loads((folder / PARAMS).read_text(encoding="utf-8"))["params"]

@@ -24,10 +24,9 @@ from bionic import rsm
 from bionic.calibration import calibrated_study
 from bionic.errors import DataError, DesignError, StudyError
 from bionic.files import atomic_write_text, json_plain, write_csv, write_json
-from bionic.metrics.mechanisms import curve_columns
+from bionic.metrics.mechanisms.registry import curve_columns, study_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
-from bionic.study.design import STUDY_MECHANISM_COLUMNS
 from bionic.study_files import (  # noqa: F401 - this flow's file names, re-exported
     CONFIRMATION_CSV, FIT_REPORT_TXT, OPTIMUM_JSON, RESPONSES_DIR, response_dir, safe_name as _safe_name)
 from bionic.units import unit_of  # noqa: F401 - re-exported: callers use optimize.unit_of
@@ -167,7 +166,7 @@ def wear_analysis(session: Session, confirm_runs: int = 0) -> OptimizeReport | N
     request = study_request(session, [response], ["min"])
     if response not in request.data.columns:
         raise DataError(f"design.wear_response = {response!r}: not a column of {request.source} "
-                        + ("(it needs its mechanism in wear.mechanisms)" if response in STUDY_MECHANISM_COLUMNS
+                        + ("(it needs its mechanism in wear.mechanisms)" if response in study_columns()
                            else "(results of an older bionic: rerun bionic doe)"))
     report = analyze(request, response_dir(session.study_dir, response))
     if confirm_runs:
