@@ -98,7 +98,7 @@ def test_applicable_effects_follow_the_measured_kinds_and_plates(study: Study) -
 
     from bionic.reconcile.effects import select_effects
     from bionic.reconcile.measured import parse_measured
-    from bionic.reconcile.workflow import applicable
+    from bionic.reconcile.candidates import applicable
 
     bending = parse_measured(pd.DataFrame({"kind": ["bending"], "bending_modulus_Pa": ["2e9"]}), u_rel=0.02)
     chosen, skipped = applicable(select_effects(None), study, bending)
@@ -134,17 +134,18 @@ def test_third_body_grit_switches_the_run_kind_and_is_linear_in_its_ratio(study:
     assert card["run_kind"] == {"sliding": "sliding_grit"} and "sliding_grit run per condition" in card["engine_cost"]
     metrics = _grit_metrics(study, transit_work_N_m=1.5e-3, archard_volume_m3=2e-17)
     two_body = predict_response("mass_loss_mg", {k: v for k, v in metrics.items() if k != "grit_transit_work_N_m"},
-                                study)
+                                study, "sliding")
     assert two_body == pytest.approx(metrics["archard_mass_loss_mg"], rel=1e-12)
     steady_to_mg = metrics["archard_mass_loss_mg"] / metrics["archard_volume_m3"]
     k_h = study.wear.archard_K / study.wear.hardness_Pa
     for ratio in (0.0, 1.0, 6.4):
         expected = two_body + ratio * k_h * 1.5e-3 * steady_to_mg
-        assert predict_response("mass_loss_mg", metrics, grit.apply(study, ratio)) == pytest.approx(expected, rel=1e-12)
+        assert predict_response("mass_loss_mg", metrics, grit.apply(study, ratio), "sliding_grit") == pytest.approx(
+            expected, rel=1e-12)
     # K is a scale: the whole prediction is proportional to it
     doubled = grit.apply(study, 6.4).with_values({"wear.archard_K": 2 * study.wear.archard_K})
-    assert predict_response("mass_loss_mg", metrics, doubled) == pytest.approx(
-        2 * predict_response("mass_loss_mg", metrics, grit.apply(study, 6.4)), rel=1e-12)
+    assert predict_response("mass_loss_mg", metrics, doubled, "sliding_grit") == pytest.approx(
+        2 * predict_response("mass_loss_mg", metrics, grit.apply(study, 6.4), "sliding_grit"), rel=1e-12)
 
 
 def test_engine_study_keeps_only_engine_values_and_run_kinds_compose(study: Study) -> None:

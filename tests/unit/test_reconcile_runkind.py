@@ -14,9 +14,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from bionic.reconcile.candidates import simulate_candidates
 from bionic.reconcile.measured import parse_measured
-from bionic.reconcile.simulate import Simulator, row_study
-from bionic.reconcile.workflow import ReconcileOptions, simulate_candidates
+from bionic.reconcile.setup import Setup, set_up
+from bionic.reconcile.simulate import Point, Simulator, row_study
 from bionic.study import Study, load_study
 
 STEADY_S = 0.035
@@ -65,21 +66,20 @@ class FakeSimulator(Simulator):
 
 
 @pytest.fixture()
-def setting() -> tuple[FakeSimulator, Any, list[Study]]:
+def setting() -> Setup:
     study = load_study(None, profile="quick")
     frame = pd.DataFrame({"kind": ["sliding", "sliding"], "id": ["smooth", "bumped"], "plate_kind": ["smooth", "bumped"],
                           "bump_diameter_mm": [np.nan, 2.975], "bump_spacing_mm": [np.nan, 1.0],
                           "mass_loss_mg": [142.5, 51.3], "u_mass_loss_mg": [8.2, 2.95]})
     data = parse_measured(frame, "fake")
-    rows = [row_study(study, data.condition_values(i), f"r{i}") for i in range(data.n)]
     session = type("S", (), {"study": study})()
-    return FakeSimulator(session), data, rows
+    return set_up(session, data, simulator=FakeSimulator(session))
 
 
 def test_grit_candidate_runs_once_per_condition_as_sliding_grit(setting) -> None:
-    sim, data, rows = setting
-    options = ReconcileOptions(effects=["wear_third_body_grit", "wear_pressure_power"])
-    base_raw, _, models, _, _ = simulate_candidates(sim, data, rows, options)
+    sim = setting.sim
+    cands = simulate_candidates(setting, ["wear_third_body_grit", "wear_pressure_power"])
+    base_raw, models = cands.base_raw, cands.models
     kinds = [k for k, _ in sim.jobs]
     assert kinds == ["sliding", "sliding", "sliding_grit", "sliding_grit"]  # base, then one grit run per row
     assert models["wear_third_body_grit"].runs == 2 and models["wear_pressure_power"].runs == 0
@@ -95,8 +95,8 @@ def test_adopted_effects_run_only_their_engine_values(setting) -> None:
     from bionic.reconcile.effects import LIBRARY
     from bionic.reconcile.simulate import engine_study, run_kind_of
 
-    sim, data, rows = setting
-    simulate_candidates(sim, data, rows, ReconcileOptions(effects=["wear_third_body_grit"]))
+    sim, data = setting.sim, setting.data
+    simulate_candidates(setting, ["wear_third_body_grit"])
     before = len(sim.jobs)
     adopted = [(LIBRARY["wear_third_body_grit"], 6.0), (LIBRARY["wear_pressure_power"], 0.6)]
     study = sim.session.study
@@ -105,7 +105,9 @@ def test_adopted_effects_run_only_their_engine_values(setting) -> None:
     rows_now = [row_study(study, data.condition_values(i), f"r{i}") for i in range(data.n)]
     eng_now = [row_study(engine_study(sim.session.study, adopted), data.condition_values(i), f"r{i}")
                for i in range(data.n)]
-    raw, _ = sim.predict(data, eng_now, rows_now, "re-simulation", run_kind_of([e for e, _ in adopted]))
-    assert len(sim.jobs) == before  # the grit runs of step one: nothing new to run
+    raw, _ = sim.predict(data, Point(rows_now, eng_now, run_kind_of([e for e, _ in adopted]), "re-simulation"))
+    assert len(sim.jobs) == before
+    point = setting.point(adopted, "re-simulation")  # the set-up's point of the same model: the same studies
+    assert point.rows == rows_now and point.engine_rows == eng_now and point.run_kind("sliding") == "sliding_grit"  # the grit runs of step one: nothing new to run
     assert rows_now[0].wear.mechanisms == ("pressure_power",) and eng_now[0].wear.mechanisms == ()
     assert np.all(np.isfinite(raw))

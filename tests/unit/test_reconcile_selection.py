@@ -14,6 +14,7 @@ from scipy import stats as sps
 from bionic.reconcile import selection, stats
 from bionic.reconcile.discrepancy import characterise
 from bionic.reconcile.effects import LIBRARY
+from bionic.reconcile.problem import Criteria, Problem, Verdict
 from bionic.reconcile.scales import ARCHARD_K, Calibrator
 from bionic.study import load_study
 
@@ -33,14 +34,17 @@ def _models(base: np.ndarray) -> dict[str, selection.CandidateModel]:
             for nm, f in shapes.items()}
 
 
+def _problem(y: np.ndarray, s: np.ndarray) -> Problem:
+    return Problem(y, s, True, ("bending_modulus_Pa",) * len(y), CONDS, tuple(f"r{i}" for i in range(len(y))))
+
+
 def _run(y: np.ndarray, s: np.ndarray, base: np.ndarray, max_effects: int = 2) -> tuple[selection.Selection, selection.Judged]:
     models = _models(base)
-    resp = ["bending_modulus_Pa"] * len(y)
-    _, _, signif, _ = selection.model_gap(y, s, base, resp, CONDS, True, None, 0, 0.01)
-    crit = stats.base_criteria(y, s, base, True)
-    sel = selection.select(y, s, True, resp, CONDS, base, models, max_effects=max_effects, loo=False)
-    judged = selection.judge(y, s, True, resp, CONDS, [f"r{i}" for i in range(len(y))], sel, signif["significant"],
-                             crit, sel.raw if sel.adopted else None)
+    problem = _problem(y, s)
+    before = selection.base_model(problem, base, 0.01)
+    assert before.criteria == stats.base_criteria(y, s, base, True)
+    sel = selection.select(problem, Criteria(), base, models, max_effects=max_effects, loo=False)
+    judged = selection.judge(problem, Criteria(), sel, before, sel.raw if sel.adopted else None)
     return sel, judged
 
 

@@ -16,88 +16,103 @@ effect (or ambiguous) is a false positive.
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
-from bionic.reconcile import selection, stats
+from bionic.reconcile import selection
+from bionic.reconcile.candidates import simulate_candidates
 from bionic.reconcile.effects import LIBRARY
 from bionic.reconcile.measured import RESPONSES, parse_measured
-from bionic.reconcile.scales import SCALES, Calibrator
-from bionic.reconcile.simulate import Simulator, row_study
+from bionic.reconcile.problem import Criteria, Verdict
+from bionic.reconcile.setup import set_up
+from bionic.reconcile.simulate import Point
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-NAMED = ("effect", "prior edge", "partly explained")
-OUTCOMES = ("correct", "wrong", "ambiguous", "unexplained", "no missing effect")
+OUTCOMES = ("correct", "wrong", str(Verdict.AMBIGUOUS), str(Verdict.UNEXPLAINED), str(Verdict.NO_MISSING_EFFECT))
 
 
-def outcome(truth: str | None, verdict: str, named: Sequence[str]) -> str:
+def outcome(truth: str | None, verdict: Verdict, named: Sequence[str]) -> str:
     """One replicate's outcome (module docstring)."""
-    if verdict in NAMED:
+    if Verdict(verdict).names_effect:
         if truth is None:
             return "wrong"
         return "correct" if named and named[0] == truth else "wrong"
-    return verdict
+    return str(verdict)
 
 
-def confusion_matrix(session: "Session", kind: str, response: str | Sequence[str], conditions: Sequence[dict[str, Any]],
-                     truths: dict[str | None, float | None], noise_levels: Sequence[float], replicates: int,
-                     rng_seed: int = 0, effects: list[str] | None = None, alpha: float = stats.ALPHA,
-                     bic_margin: float = stats.BIC_MARGIN, max_effects: int = 2) -> tuple[pd.DataFrame, dict[str, Any]]:
+@dataclass(frozen=True)
+class Design:
+    """The measured design a confusion matrix is made for: one run kind, its responses, the conditions."""
+
+    kind: str
+    responses: Sequence[str]
+    conditions: Sequence[dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Trial:
+    """What is drawn and decided: truths {effect or None: theta}, relative noise levels, replicates
+    per level, the random seed, the library effects tried, the criteria and the selection cap."""
+
+    truths: dict[str | None, float | None]
+    noise_levels: Sequence[float]
+    replicates: int
+    rng_seed: int = 0
+    effects: list[str] | None = None
+    criteria: Criteria = field(default_factory=Criteria)
+    max_effects: int = 2
+
+
+def _theta(truth: str, theta: float | None) -> float:
+    if theta is None:
+        raise ValueError(f"truth {truth!r}: a parameter value is required")
+    return float(theta)
+
+
+def confusion_matrix(session: Session, design: Design, trial: Trial) -> tuple[pd.DataFrame, dict[str, Any]]:
     """(table of outcome fractions per truth and noise level, costs)."""
-    from bionic.reconcile.workflow import ReconcileOptions, simulate_candidates
-
     started = time.time()
-    frame = pd.DataFrame([{"kind": kind, "id": f"c{i + 1}", **c} for i, c in enumerate(conditions)])
-    for name in ([response] if isinstance(response, str) else list(response)):
+    frame = pd.DataFrame([{"kind": design.kind, "id": f"c{i + 1}", **c} for i, c in enumerate(design.conditions)])
+    for name in [design.responses] if isinstance(design.responses, str) else design.responses:
         frame[name] = RESPONSES[name].low * 2 or 1.0
         frame[f"u_{name}"] = 1.0
-    data = parse_measured(frame, "confusion")
-    obs = data.observations
-    n = data.n
-    labels = [str(v) for v in obs["label"]]
-    base = session.study
-    rows = [row_study(base, data.condition_values(i), labels[i]) for i in range(n)]
-    sim = Simulator(session, seed=0)
-    options = ReconcileOptions(effects=effects, alpha=alpha, bic_margin=bic_margin, max_effects=max_effects)
-    base_raw, _, models, _, _ = simulate_candidates(sim, data, rows, options)
+    setup = set_up(session, parse_measured(frame, "confusion"), seed=0)
+    n = setup.data.n
+    cands = simulate_candidates(setup, trial.effects)
+    base_raw, models = cands.base_raw, cands.models
     clean: dict[str | None, np.ndarray] = {}
-    for truth, theta in truths.items():
+    for truth, theta in trial.truths.items():
         if truth is None:
             clean[truth] = base_raw
             continue
         if truth in models and models[truth].effect.exact:  # post-processing: exact from the base runs
-            clean[truth] = models[truth].model(float(theta))
+            clean[truth] = models[truth].model(_theta(truth, theta))
             continue
-        truth_study = LIBRARY[truth].apply(base, float(theta))
-        truth_rows = [row_study(truth_study, data.condition_values(i), labels[i]) for i in range(n)]
-        values, _ = sim.predict(data, truth_rows, truth_rows, f"confusion: truth {truth}")
-        clean[truth] = np.array(values)
-    cond_frame = obs[data.conditions].copy()
-    responses = list(obs["response"])
-    rng = np.random.default_rng(rng_seed)
+        truth_rows = setup.rows_of(LIBRARY[truth].apply(setup.base, _theta(truth, theta)))
+        clean[truth] = setup.predict(Point(truth_rows, truth_rows, label=f"confusion: truth {truth}"))
+    rng = np.random.default_rng(trial.rng_seed)
+    criteria = trial.criteria
     records = []
     stats_started = time.time()
-    for noise in noise_levels:
+    for noise in trial.noise_levels:
         for truth, values in clean.items():
             counts = dict.fromkeys(OUTCOMES, 0)
-            for _ in range(replicates):
+            for _ in range(trial.replicates):
                 y = values * (1.0 + noise * rng.standard_normal(n))
-                s = noise * np.abs(values)
-                calibrate = Calibrator(y, s, responses, rows, list(SCALES.values()), True)
-                calibrate = calibrate if calibrate.k else None
-                gap0, _, signif, _ = selection.model_gap(y, s, base_raw, responses, cond_frame, True, calibrate, 0, alpha)
-                crit = stats.base_criteria(y, s, base_raw, True, calibrate)
-                sel = selection.select(y, s, True, responses, cond_frame, base_raw, models, calibrate, alpha,
-                                       bic_margin, stats.COLLINEAR, max_effects, loo=False)
-                judged = selection.judge(y, s, True, responses, cond_frame, labels, sel, signif["significant"], crit,
-                                         sel.raw if sel.adopted else None, calibrate, alpha, bic_margin)
+                problem = setup.problem(y, noise * np.abs(values))
+                base = selection.base_model(problem, base_raw, criteria.alpha)
+                sel = selection.select(problem, criteria, base_raw, models, max_effects=trial.max_effects, loo=False)
+                judged = selection.judge(problem, criteria, sel, base, sel.raw if sel.adopted else None)
                 counts[outcome(truth, judged.verdict, [a.name for a in sel.adopted])] += 1
-            records.append({"truth": truth or "none (null)", "theta": truths[truth], "noise_rel": noise,
-                            "replicates": replicates, **{k: v / replicates for k, v in counts.items()}})
+            records.append({"truth": truth or "none (null)", "theta": trial.truths[truth], "noise_rel": noise,
+                            "replicates": trial.replicates, **{k: v / trial.replicates for k, v in counts.items()}})
+    sim = setup.sim
     costs = {"engine_runs_executed": sim.executed, "engine_runs_reused": sim.cached,
              "distinct_runs": len(sim._seen), "wall_time_s": time.time() - started,
              "statistics_time_s": time.time() - stats_started, "conditions": n}

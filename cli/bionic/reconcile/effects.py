@@ -17,17 +17,42 @@ names a measurement in which the effect vanishes (e.g. grit-free stalks), for th
 ``run_kind`` maps the run kind of a measured row (its ``kind`` column) to the kind that simulates
 it with the effect on: the identity for most effects; ``wear_third_body_grit`` runs ``sliding``
 rows as ``sliding_grit`` (grains in the deck).  An effect with an empty ``engine`` and such a
-switch costs one run of the other kind per condition; its parameter is post-processing of it.
+switch costs one run of the other kind per condition; its parameter is post-processing of it;
+``adds`` is what its mechanism adds to a response read from a run of that kind (the grains'
+three-body wear).
+
+An effect's own limits live in it too: ``available`` (the study), ``needs_rows`` (the measured
+rows, e.g. bumped plates), ``cap`` (an upper bound from the rows' studies, e.g. a wall below half
+the thinnest diameter).  The workflow names no effect: a new effect is one ``register``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any
 
+from bionic.errors import DataError
+from bionic.metrics.wear import mass_loss_mg
 from bionic.study import Study
-from bionic.units import MM
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+Metrics = Mapping[str, Any]
+
+
+def _no_need(study: Study, observations: pd.DataFrame) -> str | None:
+    return None
+
+
+def _no_cap(hi: float, rows: Sequence[Study]) -> float:
+    return hi
+
+
+def _adds_nothing(response: str, metrics: Metrics, study: Study) -> float:
+    return 0.0
 
 
 @dataclass(frozen=True)
@@ -59,6 +84,9 @@ class Effect:
     notes: str = ""
     run_kind: Callable[[str], str] = lambda kind: kind   # measured kind -> run kind with the effect on
     switch_off: str = ""                  # a measurement in which the effect vanishes (separating words)
+    needs_rows: Callable[[Study, pd.DataFrame], str | None] = _no_need   # why the measured rows miss it
+    cap: Callable[[float, Sequence[Study]], float] = _no_cap   # upper fit bound given the rows' studies
+    adds: Callable[[str, Metrics, Study], float] = _adds_nothing  # added to a response of its own run kind
 
     @property
     def exact(self) -> bool:
@@ -69,6 +97,27 @@ class Effect:
     def switches_kind(self, kind: str) -> bool:
         """True when rows of measured `kind` are simulated by another run kind with the effect on."""
         return self.run_kind(kind) != kind
+
+    def own_run_kind(self, run_kind: str) -> bool:
+        """True when `run_kind` is a kind this effect switches measured rows to (its `adds` applies)."""
+        return any(self.run_kind(k) == run_kind != k for k in self.kinds)
+
+    def why_not(self, base: Study, observations: pd.DataFrame) -> str | None:
+        """Why the effect cannot be tried on these measured rows (None: it can)."""
+        why = self.available(base)
+        if why is None and not (set(self.kinds) & set(observations["kind"])):
+            why = f"acts on {', '.join(self.kinds)} experiments; none measured"
+        if why is None and not (set(self.responses) & set(observations["response"])):
+            why = f"changes {', '.join(self.responses)}; none measured"
+        return why if why is not None else self.needs_rows(base, observations)
+
+    def bounds(self, base: Study, rows: Sequence[Study]) -> tuple[float, float]:
+        """The fit range on these rows: `fit_range`, capped by `cap` (an empty range is a DataError)."""
+        lo, hi = self.fit_range(base)
+        hi = self.cap(hi, rows)
+        if not hi > lo:
+            raise DataError(f"effect {self.name}: empty parameter range [{lo:g}, {hi:g}] for these data")
+        return lo, hi
 
     def apply(self, study: Study, theta: float) -> Study:
         """The study with this effect switched on at parameter theta (validated)."""
@@ -144,6 +193,24 @@ def _solid_only(study: Study) -> str | None:
     return None if study.stalk.section == "solid" else "the study's stalk is already hollow"
 
 
+#: hollow-wall fits stay below this fraction of the thinnest stalk's diameter (2w < d)
+WALL_CAP_FRACTION = 0.45
+
+
+def _wall_cap(hi: float, rows: Sequence[Study]) -> float:
+    """A wall must stay below half the thinnest diameter of the measured stalks."""
+    return min(hi, WALL_CAP_FRACTION * min(r.stalk.outer_diameter_mm for r in rows))
+
+
+def _bumped_rows(base: Study, observations: pd.DataFrame) -> str | None:
+    """Bump flattening acts only when a sliding row is on a bumped plate (a blank plate_kind: the study's)."""
+    sliding = observations[observations["kind"] == "sliding"]
+    kinds_of_plate = [base.plate.kind if "plate_kind" not in sliding or v is None or (isinstance(v, float) and math.isnan(v))
+                      else v
+                      for v in (sliding["plate_kind"] if "plate_kind" in sliding else [None] * len(sliding))]
+    return None if "bumped" in kinds_of_plate else "acts on bumped plates; only smooth plates measured"
+
+
 # ------------------------------------------------------------------------------ the library
 HOLLOW_SECTION = Effect(
     name="hollow_section",
@@ -162,6 +229,7 @@ HOLLOW_SECTION = Effect(
     neutral_side="high",
     scaling={"span_mm": 0.0, "stalk_diameter_mm": 2.0},
     available=_solid_only,
+    cap=_wall_cap,
     how="stalk.section: hollow, stalk.wall_thickness_mm: w (the bonds get the annulus' I and area; "
         "the bond stiffness per area, i.e. the wall material, is unchanged)",
     notes="interpolated in the moment-of-inertia fraction 1 - (1 - 2w/d)^4, in which the bending stiffness "
@@ -188,6 +256,7 @@ HOLLOW_MODULUS = Effect(
     neutral_side="high",
     scaling={"span_mm": 0.0, "stalk_diameter_mm": 2.5},
     available=lambda s: None if s.bending.modulus_section == "solid" else "the study's modulus is already on the hollow I",
+    cap=_wall_cap,
     how="bending.modulus_section: hollow, stalk.wall_thickness_mm: w (post-processing: the same runs)",
     notes="changes no physics: the bending stiffness is the model's; only the I in Eq. (2) changes.",
 )
@@ -330,6 +399,7 @@ BUMP_FLATTENING = Effect(
     neutral_coordinate=lambda s: float(s.plate.bump_flattening_mm),
     neutral_side="low",
     scaling={"plate_kind": 0.0},
+    needs_rows=_bumped_rows,
     how="plate.bump_flattening_mm: f (bumped plates only; a smooth plate is unchanged)",
 )
 
@@ -420,6 +490,21 @@ def _grit_available(study: Study) -> str | None:
 #: paper's worn surfaces (soft-abrasive micro-cutting by the stalk) do not support.
 GRIT_K_RATIO_MAX = 30.0
 
+def third_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
+    """Three-body (grit) mass loss [mg] of a sliding_grit run at the study's K_3 = third_body_K_ratio x
+    archard_K and H: K_3/H x the grains' transit work on the steel, scaled from the steady window to the
+    test duration (bionic.metrics.grit; linear in K_3, so one run serves every ratio)."""
+    wear = study.wear
+    volume = wear.third_body_K_ratio * wear.archard_K / wear.hardness_Pa * float(metrics["grit_transit_work_N_m"])
+    return mass_loss_mg(volume, float(metrics["steady_time_s"]), wear.test_duration_h,
+                        study.materials.steel_density_kg_per_m3)
+
+
+def _grit_adds(response: str, metrics: Metrics, study: Study) -> float:
+    """On a sliding_grit run the grains' three-body wear adds to the stalk's own mass loss."""
+    return third_body_mass_loss_mg(metrics, study) if response == "mass_loss_mg" else 0.0
+
+
 WEAR_THIRD_BODY_GRIT = register(Effect(
     name="wear_third_body_grit",
     title="third-body grit wear, grains trapped in the valleys",
@@ -435,6 +520,7 @@ WEAR_THIRD_BODY_GRIT = register(Effect(
     engine=lambda r, s: {},
     post=lambda r, s: {"wear.third_body_K_ratio": float(r)},
     run_kind=lambda kind: "sliding_grit" if kind == "sliding" else kind,
+    adds=_grit_adds,
     coordinate=lambda r, s: r,
     # with grit the smooth stalk rests on grains (0 N on the steel): at K_3/K = 0 the model is not the
     # grit-free base model, whose runs have no grains at all

@@ -26,21 +26,9 @@ import numpy as np
 import pandas as pd
 
 from bionic.errors import DataError
+from bionic.reconcile.responses import RESPONSES
 
 KINDS = ("bending", "sliding")
-
-
-@dataclass(frozen=True)
-class Response:
-    """A measured quantity the model predicts."""
-
-    name: str
-    kind: str
-    unit: str
-    description: str
-    low: float = 0.0          # allowed range of a measured value (exclusive low unless 0 allowed)
-    high: float = math.inf
-    allow_zero: bool = False
 
 
 @dataclass(frozen=True)
@@ -59,21 +47,6 @@ class Condition:
     @property
     def categorical(self) -> bool:
         return bool(self.choices)
-
-
-RESPONSES: dict[str, Response] = {r.name: r for r in (
-    Response("bending_modulus_Pa", "bending", "Pa",
-             "three-point bending modulus E = F L^3 / (48 S I), paper Eq. (2), with the I of the study's "
-             "bending.modulus_section (solid: pi d^4 / 64)", 1e5, 1e13),
-    Response("bending_stiffness_N_per_m", "bending", "N/m", "midspan bending stiffness F / S", 1e-3, 1e12),
-    Response("friction_coefficient", "sliding", "-", "mean friction force / mean normal force of the bottom plate",
-             0.0, 5.0, allow_zero=True),
-    Response("normal_force_N", "sliding", "N", "time-averaged total normal force on the stalk from the bottom plate",
-             0.0, 1e4),
-    Response("normal_force_per_contact_N", "sliding", "N", "mean normal force per stalk-plate contact", 0.0, 1e4),
-    Response("mass_loss_mg", "sliding", "mg", "plate mass loss scaled to the wear test duration", 0.0, 1e9,
-             allow_zero=True),
-)}
 
 
 def _diameter(value: Any) -> dict[str, Any]:

@@ -1,10 +1,13 @@
 """Forward selection of library effects and the final verdict (pure statistics, no engine).
 
-`select` runs the decision of stats.decide on the base model; when it names an effect, that effect
-is adopted (its parameter fitted) and the remaining candidates are tried again on the reconciled
-model with the same criteria, up to `max_effects`.  A candidate on top of adopted effects is
-their product of relative signatures, m = m_0 prod_e (m_e(theta_e) / m_0) (the real re-simulation
-checks the approximation).  Scale parameters are refitted inside every model (`calibrate`).
+`forward` is the one selection loop: it runs the decision of stats.decide on a *stage* (the model
+with the effects adopted so far); when it names an effect, that effect is adopted (its parameter
+fitted, all adopted parameters refitted jointly), the adopted set is re-simulated by a callback and
+the remaining candidates are tried again on the new stage with the same criteria, up to
+`max_effects`.  On the curve path (`CurveStage`, `select`) a candidate on top of adopted effects
+is their product of relative signatures, m = m_0 prod_e (m_e(theta_e) / m_0); on the real-run path
+(`RunStage`, workflow.py) each stage is the real re-simulation with the candidates simulated on top.
+Scale parameters are refitted inside every model (Problem.calibrate).
 
 `final_verdict` judges the re-simulated model (or, without one, the interpolated fit):
 
@@ -22,16 +25,22 @@ checks the approximation).  Scale parameters are refitted inside every model (`c
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
-import pandas as pd
 from scipy import optimize
 from scipy import stats as sps
 
 from bionic.reconcile import stats
 from bionic.reconcile.effects import Effect
+from bionic.reconcile.problem import Criteria, Problem, Verdict
+from bionic.reconcile.scales import Calibrated
+
+#: theta -> raw predictions of every observation; {name: theta} -> the same with several effects
+Model = Callable[[float], np.ndarray]
+JointModel = Callable[[dict[str, float]], np.ndarray]
 
 
 @dataclass
@@ -39,7 +48,7 @@ class CandidateModel:
     """An effect's predictions of every row as a function of its parameter (raw, before scales)."""
 
     effect: Effect
-    model: Callable[[float], np.ndarray]
+    model: Model
     bounds: tuple[float, float]
     runs: int = 0
     grid: list[float] = field(default_factory=list)
@@ -53,6 +62,27 @@ class Adopted:
     se: float
     at_bound: bool
     bounds: tuple[float, float]
+
+
+@dataclass
+class ModelGap:
+    """A model's predictions against the observations (scales fitted, dof n - k).  `summary`,
+    `trends` and `significance` are the JSON records of reconcile.json (stats.py makes them)."""
+
+    summary: dict[str, Any]
+    trends: list[dict[str, Any]]
+    significance: dict[str, Any]
+    calibrated: Calibrated | None
+    predictions: np.ndarray
+
+    @property
+    def significant(self) -> bool:
+        return bool(self.significance["significant"])
+
+    @property
+    def u_total(self) -> np.ndarray | None:
+        """Uncertainty of each residual with the scales' own uncertainty (None: no scale)."""
+        return self.calibrated.u_total if self.calibrated is not None else None
 
 
 @dataclass
@@ -81,7 +111,7 @@ class Selection:
     steps: list[Step]
     adopted: list[Adopted]
     predictions: np.ndarray            # the interpolated model with every adopted effect (scaled)
-    raw: np.ndarray                    # the same before the scales
+    raw: np.ndarray                    # the final model's raw predictions (re-simulated on the real-run path)
 
     @property
     def first(self) -> Step:
@@ -120,94 +150,226 @@ def combined(base_raw: np.ndarray, models: dict[str, CandidateModel], thetas: di
     return out
 
 
-def model_gap(y: np.ndarray, s: np.ndarray, raw: np.ndarray, responses: Sequence[str], conditions: pd.DataFrame,
-              sigma_known: bool, calibrate: Any, k_effects: int, alpha: float) -> tuple[dict, list, dict, Any]:
+def model_gap(problem: Problem, raw: np.ndarray, k_effects: int = 0, alpha: float = stats.ALPHA) -> ModelGap:
     """Gap summary, trend tests and significance of a model (scales fitted; dof n - k)."""
-    cal = calibrate(raw) if calibrate is not None else None
-    pred = cal.predictions if cal is not None else raw
+    y, s = problem.y, problem.s
+    cal = problem.calibrated(raw)
+    pred = cal.predictions if cal is not None else np.asarray(raw, float)
     k = k_effects + (cal.k if cal is not None else 0)
-    gap = stats.gap_summary(y, pred, s, responses, sigma_known, k_params=k)
-    if cal is not None and sigma_known:
+    gap = stats.gap_summary(y, pred, s, problem.responses, problem.sigma_known, k_params=k)
+    if cal is not None and problem.sigma_known:
         dof = max(len(y) - k, 0)
         gap.update(chi2=cal.chi2, max_abs_z=float(np.max(np.abs(cal.z))) if len(y) else math.nan,
                    chi2_per_dof=cal.chi2 / dof if dof else math.nan,
                    p_value=float(sps.chi2.sf(cal.chi2, dof)) if dof else math.nan)
-    u_eff = cal.u_total if cal is not None else (s if sigma_known else np.ones(len(y)))
-    trends = stats.trend_tests(y - pred, u_eff, conditions, sigma_known)
-    signif = stats.significance(gap, trends, alpha)
-    return gap, trends, signif, cal
+    u_eff = cal.u_total if cal is not None else (s if problem.sigma_known else np.ones(len(y)))
+    trends = stats.trend_tests(y - pred, u_eff, problem.conditions, problem.sigma_known)
+    return ModelGap(gap, trends, stats.significance(gap, trends, alpha), cal, pred)
 
 
-def select(y: np.ndarray, s: np.ndarray, sigma_known: bool, responses: Sequence[str], conditions: pd.DataFrame,
-           base_raw: np.ndarray, models: dict[str, CandidateModel], calibrate: Any = None,
-           alpha: float = stats.ALPHA, bic_margin: float = stats.BIC_MARGIN, collinear: float = stats.COLLINEAR,
-           max_effects: int = 2, loo: bool = True, k_offset: int = 0,
-           exclude: Sequence[str] = ()) -> Selection:
-    """Forward selection (module docstring).  `k_offset`: free parameters the base model already
-    has (effects adopted before, on real runs); `exclude`: effects that may not be added (they
-    change the same study values as an adopted one)."""
-    y = np.asarray(y, float)
-    s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
-    n = len(y)
-    base_raw = np.asarray(base_raw, float)
-    thetas: dict[str, float] = {}
-    free = k_offset                    # adopted parameters not stopped at a bound (dof they use)
+def model_criteria(problem: Problem, raw: np.ndarray, k: int = 0) -> dict[str, float]:
+    """BIC, AICc and LOO error of a model whose fitted parameters are the scales and `k` adopted ones."""
+    return stats.base_criteria(problem.y, problem.s, raw, problem.sigma_known, problem.calibrate, k=k)
+
+
+def fit(problem: Problem, model: Model, candidate: CandidateModel, *, loo: bool, k_base: int) -> stats.Fit:
+    """One parameter of `candidate` fitted with `model` (stats.fit_candidate, scales profiled out)."""
+    return stats.fit_candidate(problem.y, problem.s, model, candidate.bounds, problem.sigma_known,
+                               candidate.effect.log_scale, loo=loo, calibrate=problem.calibrate, k_base=k_base)
+
+
+# ------------------------------------------------------------------------------ stages
+class Stage(Protocol):
+    """The model with the effects adopted so far, and the candidates on top of it."""
+
+    @property
+    def raw(self) -> np.ndarray:
+        """Its raw predictions of every observation (before the scales)."""
+        ...
+
+    def candidates(self, names: Sequence[str]) -> dict[str, CandidateModel]:
+        """The models of the named candidates on this stage (simulated when needed)."""
+        ...
+
+    def on_top(self, name: str) -> Model:
+        """theta -> predictions with candidate `name` added to this stage."""
+        ...
+
+    def joint(self, fitted_on: dict[str, CandidateModel], new: str) -> JointModel:
+        """{name: theta} -> predictions with the adopted effects and `new`, all parameters free."""
+        ...
+
+
+@dataclass
+class CurveStage:
+    """Adopted effects as the product of their interpolated relative signatures on the base model
+    (the real re-simulation checks the approximation)."""
+
+    base_raw: np.ndarray
+    models: dict[str, CandidateModel]
+    thetas: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def raw(self) -> np.ndarray:
+        return combined(self.base_raw, self.models, self.thetas)
+
+    def candidates(self, names: Sequence[str]) -> dict[str, CandidateModel]:
+        return {nm: self.models[nm] for nm in names}
+
+    def on_top(self, name: str) -> Model:
+        current = dict(self.thetas)
+
+        def model(theta: float) -> np.ndarray:
+            return combined(self.base_raw, self.models, {**current, name: theta})
+        return model
+
+    def joint(self, fitted_on: dict[str, CandidateModel], new: str) -> JointModel:
+        def model(thetas: dict[str, float]) -> np.ndarray:
+            return combined(self.base_raw, self.models, thetas)
+        return model
+
+    def next(self, adopted: Sequence[Adopted], thetas: dict[str, float]) -> CurveStage:
+        """The re-simulation of the curve path: the same curves at the adopted parameters."""
+        return CurveStage(self.base_raw, self.models, dict(thetas))
+
+
+@dataclass
+class RunStage:
+    """The real runs of the reconciled model (`raw`) with the candidates simulated on top of them;
+    `hats`: the parameters those runs sit at (the earlier effects enter a joint fit as their
+    relative change around them)."""
+
+    raw: np.ndarray
+    hats: dict[str, float]
+    simulate: Callable[[Sequence[str]], dict[str, CandidateModel]]
+    _models: dict[str, CandidateModel] = field(default_factory=dict)
+
+    def candidates(self, names: Sequence[str]) -> dict[str, CandidateModel]:
+        missing = [nm for nm in names if nm not in self._models]
+        if missing:
+            self._models.update(self.simulate(missing))
+        return {nm: self._models[nm] for nm in names if nm in self._models}
+
+    def on_top(self, name: str) -> Model:
+        return CurveStage(self.raw, self._models).on_top(name)
+
+    def joint(self, fitted_on: dict[str, CandidateModel], new: str) -> JointModel:
+        hats, earlier = dict(self.hats), [nm for nm in fitted_on if nm != new]
+
+        def model(th: dict[str, float]) -> np.ndarray:
+            out = fitted_on[new].model(th[new])
+            for name in earlier:
+                m = fitted_on[name]
+                out = out * (m.model(th[name]) / m.model(hats[name]))
+            return out
+        return model
+
+
+#: the adopted effects (conditional fits) and their joint parameters -> the next stage
+Resimulate = Callable[[Sequence[Adopted], dict[str, float]], Stage]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How the forward selection proceeds (`forward`); `curve` and `real_runs` are the two uses."""
+
+    max_effects: int = 2
+    loo_first: bool = True               # leave-one-out errors of the first step's candidates
+    loo_later: bool = True               # ... and of later steps'
+    stop_when_closed: bool = False       # before a later step: stop when the current model's gap is closed
+    stop_when_exhausted: bool = False    # stop when no candidate is left (no empty step)
+    from_refits: bool = False            # later steps start from the adopted effects' conditional refits
+
+    @classmethod
+    def curve(cls, max_effects: int = 2, loo: bool = True) -> Plan:
+        """Every step on the interpolated curves (the confusion matrix, --no-recheck)."""
+        return cls(max_effects=max_effects, loo_first=loo, loo_later=loo)
+
+    @classmethod
+    def real_runs(cls, max_effects: int = 2) -> Plan:
+        """Every later step on the real runs of the reconciled model (each costs runs: stop early)."""
+        return cls(max_effects=max_effects, loo_first=True, loo_later=False, stop_when_closed=True,
+                   stop_when_exhausted=True, from_refits=True)
+
+
+def _step(problem: Problem, criteria: Criteria, stage: Stage, names: list[str], *, number: int, free: int,
+          loo: bool) -> Step:
+    """Fit every named candidate on top of `stage` and decide (stats.decide)."""
+    crit = model_criteria(problem, stage.raw, k=free)
+    now = model_gap(problem, stage.raw, free, criteria.alpha)
+    fits, nested, signatures = {}, {}, {}
+    for name, cm in stage.candidates(names).items():
+        f = fit(problem, stage.on_top(name), cm, loo=loo, k_base=free)
+        fits[name] = f
+        nested[name] = stats.nested_test(crit["chi2"], f.chi2, problem.n, problem.sigma_known,
+                                         k_base=free + problem.k_scales)
+        signatures[name] = (f.predictions - now.predictions) / problem.s_eff
+    decision = stats.decide(now.significant, crit,
+                            {nm: {"bic": f.bic, "p_value": nested[nm]["p_value"]} for nm, f in fits.items()},
+                            signatures, criteria)
+    return Step(number, crit["chi2"], crit["bic"], now.significance, fits, nested, signatures, decision)
+
+
+def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate: Resimulate,
+            plan: Plan) -> Selection:
+    """Forward selection (module docstring): decide on the current stage; adopt the named effect
+    (on the first step an ambiguous best too, never later), refit the adopted parameters jointly,
+    re-simulate the adopted set (`resimulate`: the curves again, or real runs) and go on with the
+    remaining candidates, up to plan.max_effects."""
+    effects = {nm: cm.effect for nm, cm in start.models.items()}
     steps: list[Step] = []
-    raw = base_raw
-    for number in range(1, max(max_effects, 1) + 1):
-        crit = stats.base_criteria(y, s, raw, sigma_known, calibrate, k=free)
-        _, _, signif, cal = model_gap(y, s, raw, responses, conditions, sigma_known, calibrate, free, alpha)
-        pred_now = cal.predictions if cal is not None else raw
-        fits, nested, signatures = {}, {}, {}
-        for name, cm in models.items():
-            if name in thetas or name in exclude or any(conflict(cm.effect, models[a].effect) for a in thetas):
-                continue
-            current = dict(thetas)
-
-            def model(theta: float, name: str = name, current: dict = current) -> np.ndarray:
-                return combined(base_raw, models, {**current, name: theta})
-            fit = stats.fit_candidate(y, s, model, cm.bounds, sigma_known, cm.effect.log_scale, loo=loo,
-                                      calibrate=calibrate, k_base=free)
-            fits[name] = fit
-            nested[name] = stats.nested_test(crit["chi2"], fit.chi2, n, sigma_known,
-                                             k_base=free + (calibrate.k if calibrate is not None else 0))
-            signatures[name] = (fit.predictions - pred_now) / s_eff
-        decision = stats.decide(signif["significant"], crit,
-                                {nm: {"bic": f.bic, "p_value": nested[nm]["p_value"]} for nm, f in fits.items()},
-                                signatures, alpha, bic_margin, collinear)
-        steps.append(Step(number, crit["chi2"], crit["bic"], signif, fits, nested, signatures, decision))
-        # adopt the named effect; on the first step an ambiguous best is adopted too (it is
-        # re-simulated and reported as such), never later
-        if decision.best is None or (decision.verdict == "ambiguous" and number > 1):
+    adopted: list[Adopted] = []
+    thetas: dict[str, float] = {}
+    fitted_on: dict[str, CandidateModel] = {}     # the model each adopted parameter was fitted on
+    free = 0                                      # adopted parameters not stopped at a bound (dof they use)
+    stage: Stage = start
+    interpolated = start.raw
+    for number in range(1, max(plan.max_effects, 1) + 1):
+        remaining = [nm for nm in effects if nm not in thetas
+                     and not any(conflict(effects[nm], effects[a]) for a in thetas)]
+        if number > 1 and plan.stop_when_exhausted and not remaining:
             break
-        best = decision.best
-        thetas[best] = fits[best].theta
-        free += 0 if fits[best].at_bound else 1
+        if number > 1 and plan.stop_when_closed and not model_gap(problem, stage.raw, free, criteria.alpha).significant:
+            break
+        step = _step(problem, criteria, stage, remaining, number=number, free=free,
+                     loo=plan.loo_first if number == 1 else plan.loo_later)
+        steps.append(step)
+        decision = step.decision
+        if decision.best is None or (decision.verdict == Verdict.AMBIGUOUS and number > 1):
+            break
+        best, best_fit = decision.best, step.fits[decision.best]
+        fitted_on[best] = stage.candidates([best])[best]
+        start_thetas = {a.name: a.theta for a in adopted} if plan.from_refits else dict(thetas)
+        thetas = {**start_thetas, best: best_fit.theta}
+        free += 0 if best_fit.at_bound else 1
+        joint = stage.joint(fitted_on, best)
         if len(thetas) > 1:
-            thetas = _joint_refit(y, s, sigma_known, base_raw, models, thetas, calibrate)
-        raw = combined(base_raw, models, thetas)
-        if decision.verdict == "ambiguous":
+            thetas = joint_fit(problem, fitted_on, joint, thetas)
+        adopted = conditional_fits(problem, fitted_on, joint, thetas)
+        interpolated = joint(thetas)
+        if plan.from_refits:
+            free = free_parameters(adopted)
+        stage = resimulate(adopted, thetas)
+        if decision.verdict == Verdict.AMBIGUOUS:
             break
-    adopted = _adopted(y, s, sigma_known, base_raw, models, thetas, calibrate)
-    cal = calibrate(raw) if calibrate is not None else None
-    return Selection(steps, adopted, cal.predictions if cal is not None else raw, raw)
+    return Selection(steps, adopted, problem.scaled(interpolated), np.asarray(stage.raw, float))
 
 
-def _joint_refit(y, s, sigma_known, base_raw, models, thetas, calibrate) -> dict[str, float]:
-    """All adopted parameters refitted together on the product of interpolated signatures."""
-    return joint_fit(y, s, sigma_known, {nm: models[nm] for nm in thetas},
-                     lambda th: combined(base_raw, models, th), thetas, calibrate)
+def select(problem: Problem, criteria: Criteria, base_raw: np.ndarray, models: dict[str, CandidateModel], *,
+           max_effects: int = 2, loo: bool = True) -> Selection:
+    """Forward selection on the interpolated curves only (`forward` with Plan.curve)."""
+    start = CurveStage(np.asarray(base_raw, float), models)
+    return forward(problem, criteria, start, start.next, Plan.curve(max_effects, loo))
 
 
-def joint_fit(y: np.ndarray, s: np.ndarray, sigma_known: bool, models: dict[str, CandidateModel],
-              model_of: Callable[[dict[str, float]], np.ndarray], start: dict[str, float],
-              calibrate: Any = None) -> dict[str, float]:
+def joint_fit(problem: Problem, models: dict[str, CandidateModel], model_of: JointModel,
+              start: dict[str, float]) -> dict[str, float]:
     """Parameters {name: theta} minimising the chi^2 of model_of(thetas) (scales profiled out):
     bounded quasi-Newton and Powell in the unit box of each parameter's fit coordinate, from
     `start` and from the box centre; the best of them (never worse than `start`)."""
     names = list(start)
-    s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
-    y = np.asarray(y, float)
+    s_eff = problem.s_eff
+    y = problem.y
 
     def to_unit(name: str, theta: float) -> float:
         lo, hi = models[name].bounds
@@ -224,8 +386,9 @@ def joint_fit(y: np.ndarray, s: np.ndarray, sigma_known: bool, models: dict[str,
 
     def cost(us: np.ndarray) -> float:
         raw = model_of({nm: from_unit(nm, u) for nm, u in zip(names, us)})
-        if calibrate is not None:
-            return float(calibrate(raw).chi2)
+        cal = problem.calibrated(raw)
+        if cal is not None:
+            return float(cal.chi2)
         return float(np.sum(((y - raw) / s_eff) ** 2))
 
     x0 = np.array([to_unit(nm, start[nm]) for nm in names])
@@ -236,24 +399,17 @@ def joint_fit(y: np.ndarray, s: np.ndarray, sigma_known: bool, models: dict[str,
     return {nm: from_unit(nm, float(u)) for nm, u in zip(names, us)}
 
 
-def _adopted(y, s, sigma_known, base_raw, models, thetas, calibrate) -> list[Adopted]:
-    return conditional_fits(y, s, sigma_known, {nm: models[nm] for nm in thetas},
-                            lambda th: combined(base_raw, models, th), thetas, calibrate)
-
-
-def conditional_fits(y: np.ndarray, s: np.ndarray, sigma_known: bool, models: dict[str, CandidateModel],
-                     model_of: Callable[[dict[str, float]], np.ndarray], thetas: dict[str, float],
-                     calibrate: Any = None) -> list[Adopted]:
+def conditional_fits(problem: Problem, models: dict[str, CandidateModel], model_of: JointModel,
+                     thetas: dict[str, float]) -> list[Adopted]:
     """Each parameter with its standard error given the others (conditional) and its bound flag."""
     out = []
-    for name, theta in thetas.items():
+    for name in thetas:
         others = {k: v for k, v in thetas.items() if k != name}
 
-        def model(t: float, name: str = name, others: dict = others) -> np.ndarray:
+        def model(t: float, name: str = name, others: dict[str, float] = others) -> np.ndarray:
             return model_of({**others, name: t})
-        fit = stats.fit_candidate(y, s, model, models[name].bounds, sigma_known, models[name].effect.log_scale,
-                                  loo=False, calibrate=calibrate, k_base=len(thetas) - 1)
-        out.append(Adopted(name, models[name].effect, fit.theta, fit.se, fit.at_bound, models[name].bounds))
+        f = fit(problem, model, models[name], loo=False, k_base=len(thetas) - 1)
+        out.append(Adopted(name, models[name].effect, f.theta, f.se, f.at_bound, models[name].bounds))
     return out
 
 
@@ -276,90 +432,123 @@ def edge_words(a: Adopted) -> str:
             f"such a value is physical")
 
 
-def final_verdict(significant_before: bool, first: Step, adopted: Sequence[Adopted], base_chi2: float,
-                  base_bic: float, after: dict[str, Any] | None, after_signif: dict[str, Any] | None,
-                  after_bic: float | None, after_rows: list[str], alpha: float = stats.ALPHA,
-                  bic_margin: float = stats.BIC_MARGIN) -> tuple[str, list[str]]:
+@dataclass
+class BaseModel:
+    """The base model against the observations: its gap and its information criteria (the
+    reconcile.json record `base_model`, stats.base_criteria)."""
+
+    gap: ModelGap
+    criteria: dict[str, float]
+
+    @property
+    def significant(self) -> bool:
+        return self.gap.significant
+
+
+def base_model(problem: Problem, raw: np.ndarray, alpha: float = stats.ALPHA) -> BaseModel:
+    """Gap and criteria of the base model (only the scales fitted)."""
+    return BaseModel(model_gap(problem, raw, 0, alpha), model_criteria(problem, raw))
+
+
+@dataclass
+class After:
+    """The model with the adopted effects (re-simulated or interpolated) against the observations."""
+
+    gap: ModelGap
+    bic: float
+    rows: list[str]                    # the worst rows in words (|z| > 2)
+
+    @property
+    def significant(self) -> bool:
+        return self.gap.significant
+
+
+def after_model(problem: Problem, sel: Selection, raw: np.ndarray, alpha: float) -> After:
+    """Gap, BIC and worst rows of the model with the adopted effects at its predictions `raw`."""
+    y, s_eff = problem.y, problem.s_eff
+    free = free_parameters(sel.adopted)
+    gap = model_gap(problem, raw, free, alpha)
+    pred, cal = gap.predictions, gap.calibrated
+    k = free + (cal.k if cal is not None else 0)
+    n2ll = gap.summary["chi2"] if problem.sigma_known else stats.neg2loglik(y - pred, s_eff, False)
+    bic = stats.criteria(n2ll, len(y), k)[0]
+    z = (y - pred) / (cal.u_total if cal is not None else s_eff)
+    labels = problem.labels
+    rows = [f"{labels[i]}: predicted {pred[i]:.4g} vs measured {y[i]:.4g} ({100 * (pred[i] - y[i]) / y[i]:+.3g} %, "
+            f"z {z[i]:+.2g})" for i in np.argsort(-np.abs(z)) if abs(z[i]) > 2][:5]
+    return After(gap, bic, rows)
+
+
+def final_verdict(base: BaseModel, sel: Selection, after: After | None,
+                  criteria: Criteria) -> tuple[Verdict, list[str]]:
     """The verdict on the re-simulated (or interpolated) model, with the reasons (module docstring)."""
     reasons: list[str] = []
-    if not significant_before:
-        return "no missing effect", reasons
-    if not adopted:
-        return "unexplained", reasons
-    tie = first.decision.verdict == "ambiguous"
-    if tie and not (after_signif is not None and after_signif["significant"]):
-        return "ambiguous", reasons
+    if not base.significant:
+        return Verdict.NO_MISSING_EFFECT, reasons
+    if not sel.adopted:
+        return Verdict.UNEXPLAINED, reasons
+    first = sel.first
+    tie = first.decision.verdict == Verdict.AMBIGUOUS
+    if tie and not (after is not None and after.significant):
+        return Verdict.AMBIGUOUS, reasons
+    if after is None:
+        return first.decision.verdict, reasons
+    gap = after.gap.summary
     if tie:  # a tie that does not close the gap: judged as the best tied candidate (below), tie said
         reasons.append(f"{first.decision.best} tied with {', '.join(first.decision.tied)}; even the best tied "
-                       f"candidate leaves a significant gap (p = {after['p_value']:.3g})")
-    if after is None or after_signif is None:
-        return first.decision.verdict, reasons
-    drop = max(base_chi2 - after["chi2"], 0.0) if math.isfinite(after.get("chi2", math.nan)) else math.nan
-    p_help = float(sps.chi2.sf(drop, max(free_parameters(adopted), 1))) if math.isfinite(drop) else math.nan
-    helps = (math.isfinite(p_help) and p_help < alpha and after_bic is not None and base_bic - after_bic > bic_margin)
+                       f"candidate leaves a significant gap (p = {gap['p_value']:.3g})")
+    base_chi2, base_bic = base.criteria["chi2"], base.criteria["bic"]
+    drop = max(base_chi2 - gap["chi2"], 0.0) if math.isfinite(gap.get("chi2", math.nan)) else math.nan
+    p_help = float(sps.chi2.sf(drop, max(free_parameters(sel.adopted), 1))) if math.isfinite(drop) else math.nan
+    helps = math.isfinite(p_help) and p_help < criteria.alpha and base_bic - after.bic > criteria.bic_margin
     if not math.isfinite(drop):  # sigma unknown: compare BIC only
-        helps = after_bic is not None and base_bic - after_bic > bic_margin
-    names = ", ".join(a.name for a in adopted)
-    if after_signif["significant"]:
+        helps = base_bic - after.bic > criteria.bic_margin
+    names = ", ".join(a.name for a in sel.adopted)
+    if after.significant:
         where = []
-        if after_rows:
-            where.append(f"rows {', '.join(after_rows)}")
-        if after_signif.get("trending_with"):
-            where.append(f"trending with {', '.join(after_signif['trending_with'])}")
+        if after.rows:
+            where.append(f"rows {', '.join(after.rows)}")
+        if after.gap.significance.get("trending_with"):
+            where.append(f"trending with {', '.join(after.gap.significance['trending_with'])}")
         tail = f" ({'; '.join(where)})" if where else ""
         if helps:
-            reasons.append(f"{names} helps (re-simulated chi^2 {base_chi2:.3g} -> {after['chi2']:.3g}, LR p = "
-                           f"{p_help:.3g}) but a significant gap remains: p = {after['p_value']:.3g}{tail}")
-            return "partly explained", reasons
+            reasons.append(f"{names} helps (re-simulated chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}, LR p = "
+                           f"{p_help:.3g}) but a significant gap remains: p = {gap['p_value']:.3g}{tail}")
+            return Verdict.PARTLY_EXPLAINED, reasons
         reasons.append(f"re-simulated with {names}, the model does not fit significantly better "
-                       f"(chi^2 {base_chi2:.3g} -> {after['chi2']:.3g}) and the gap remains (p = {after['p_value']:.3g}){tail}")
-        return "unexplained", reasons
-    edges = [a for a in adopted if a.at_bound]
+                       f"(chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}) and the gap remains (p = {gap['p_value']:.3g}){tail}")
+        return Verdict.UNEXPLAINED, reasons
+    edges = [a for a in sel.adopted if a.at_bound]
     if edges:
         reasons += [edge_words(a) for a in edges]
-        return "prior edge", reasons
-    reasons.append(f"re-simulated with {names}, the gap is no longer significant (p = {after['p_value']:.3g})")
-    return "effect", reasons
+        return Verdict.PRIOR_EDGE, reasons
+    reasons.append(f"re-simulated with {names}, the gap is no longer significant (p = {gap['p_value']:.3g})")
+    return Verdict.EFFECT, reasons
 
 
 @dataclass
 class Judged:
     """The verdict on a model with the adopted effects (re-simulated or interpolated)."""
 
-    verdict: str
+    verdict: Verdict
     reasons: list[str]
-    gap: dict[str, Any] | None
-    trends: list[dict[str, Any]] | None
-    significance: dict[str, Any] | None
-    calibrated: Any
-    predictions: np.ndarray | None
-    bic: float | None
-    rows: list[str]
+    after: After | None
+
+    @property
+    def gap(self) -> ModelGap | None:
+        return self.after.gap if self.after is not None else None
+
+    @property
+    def predictions(self) -> np.ndarray | None:
+        return self.after.gap.predictions if self.after is not None else None
 
 
-def judge(y: np.ndarray, s: np.ndarray, sigma_known: bool, responses: Sequence[str], conditions: pd.DataFrame,
-          labels: Sequence[str], sel: Selection, significant_before: bool, base_crit: dict[str, float],
-          after_raw: np.ndarray | None, calibrate: Any = None, alpha: float = stats.ALPHA,
-          bic_margin: float = stats.BIC_MARGIN) -> Judged:
-    """Gap of the model with the adopted effects (`after_raw`: its real re-simulation; None: no
-    adopted effect) and the verdict (final_verdict)."""
-    gap = trends = signif = cal = pred = bic = None
-    rows: list[str] = []
-    if sel.adopted and after_raw is not None:
-        y = np.asarray(y, float)
-        s_eff = np.asarray(s, float) if sigma_known else np.ones(len(y))
-        free = free_parameters(sel.adopted)
-        gap, trends, signif, cal = model_gap(y, s, after_raw, responses, conditions, sigma_known, calibrate,
-                                             free, alpha)
-        pred = cal.predictions if cal is not None else np.asarray(after_raw, float)
-        k = free + (cal.k if cal is not None else 0)
-        n2ll = gap["chi2"] if sigma_known else stats.neg2loglik(y - pred, s_eff, False)
-        bic = stats.criteria(n2ll, len(y), k)[0]
-        z = (y - pred) / (cal.u_total if cal is not None else s_eff)
-        rows = [f"{labels[i]}: predicted {pred[i]:.4g} vs measured {y[i]:.4g} ({100 * (pred[i] - y[i]) / y[i]:+.3g} %, "
-                f"z {z[i]:+.2g})" for i in np.argsort(-np.abs(z)) if abs(z[i]) > 2][:5]
-    verdict, reasons = final_verdict(significant_before, sel.first, sel.adopted, base_crit["chi2"], base_crit["bic"],
-                                     gap, signif, bic, rows, alpha, bic_margin)
-    if verdict == "partly explained":
+def judge(problem: Problem, criteria: Criteria, sel: Selection, base: BaseModel,
+          after_raw: np.ndarray | None) -> Judged:
+    """Gap of the model with the adopted effects (`after_raw`: its real re-simulation, or the
+    interpolated fit; None: nothing to judge) and the verdict (final_verdict)."""
+    after = after_model(problem, sel, after_raw, criteria.alpha) if sel.adopted and after_raw is not None else None
+    verdict, reasons = final_verdict(base, sel, after, criteria)
+    if verdict == Verdict.PARTLY_EXPLAINED:
         reasons += [edge_words(a) for a in sel.adopted if a.at_bound]
-    return Judged(verdict, reasons, gap, trends, signif, cal, pred, bic, rows)
+    return Judged(verdict, reasons, after)

@@ -16,20 +16,19 @@ ambiguous, with the cosine similarity of their signatures (> `collinear` = nearl
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 from scipy import interpolate, optimize
 from scipy import stats as sps
 
+from bionic.reconcile.problem import ALPHA, BIC_MARGIN, COLLINEAR, Criteria, Verdict  # noqa: F401 (re-exported)
+
 #: fits the scale parameters to raw predictions: calibrate(pred, keep=None) -> .predictions, .chi2, .k
 Calibrate = Any
-
-ALPHA = 0.01
-BIC_MARGIN = 6.0
-COLLINEAR = 0.95
 
 
 # ------------------------------------------------------------------------------ the gap
@@ -329,7 +328,7 @@ def cosine(a: np.ndarray, b: np.ndarray) -> float:
 # ------------------------------------------------------------------------------ the decision
 @dataclass
 class Decision:
-    verdict: str                      # effect | no missing effect | ambiguous | unexplained
+    verdict: Verdict                  # effect | no missing effect | ambiguous | unexplained
     best: str | None
     tied: list[str]
     helping: list[str]
@@ -341,17 +340,18 @@ class Decision:
 
 
 def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict[str, Any]],
-           signatures: dict[str, np.ndarray], alpha: float = ALPHA, bic_margin: float = BIC_MARGIN,
-           collinear: float = COLLINEAR) -> Decision:
+           signatures: dict[str, np.ndarray], criteria: Criteria | None = None) -> Decision:
     """Name the effect, say 'no missing effect', 'ambiguous' (tied candidates) or 'unexplained'.
 
     `candidates[name]` holds 'bic' and 'p_value' (nested test) of each fitted candidate;
     `signatures[name]` the weighted change of the predictions, (m_e - m_0) / s.
     """
+    criteria = criteria or Criteria()
+    alpha, bic_margin, collinear = criteria.alpha, criteria.bic_margin, criteria.collinear
     reasons: list[str] = []
     if not significant:
         reasons.append(f"the gap is not significant at alpha = {alpha:g} (chi^2 and trend tests)")
-        return Decision("no missing effect", None, [], [], reasons, {})
+        return Decision(Verdict.NO_MISSING_EFFECT, None, [], [], reasons, {})
     helping = [name for name, c in candidates.items()
                if c["p_value"] < alpha and base["bic"] - c["bic"] > bic_margin]
     for name, c in candidates.items():
@@ -360,7 +360,7 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
                            f"BIC {c['bic'] - base['bic']:+.3g} vs base)")
     if not helping:
         reasons.append("the gap is significant but no effect of the library explains it")
-        return Decision("unexplained", None, [], [], reasons, {})
+        return Decision(Verdict.UNEXPLAINED, None, [], [], reasons, {})
     helping.sort(key=lambda nm: candidates[nm]["bic"])
     best = helping[0]
     tied = [nm for nm in helping[1:] if candidates[nm]["bic"] - candidates[best]["bic"] <= bic_margin]
@@ -370,13 +370,13 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
             kind = "nearly collinear signatures" if abs(sim[nm]) > collinear else "signatures differ but the data do not separate them"
             reasons.append(f"{best} and {nm} tie: delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
                            f"<= {bic_margin:g}, cosine similarity {sim[nm]:.3f} ({kind})")
-        return Decision("ambiguous", best, tied, helping, reasons, sim)
+        return Decision(Verdict.AMBIGUOUS, best, tied, helping, reasons, sim)
     for nm in helping[1:]:
         reasons.append(f"{best} beats {nm} by delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
                        f"> {bic_margin:g} (cosine similarity {sim[nm]:.3f})")
     reasons.append(f"{best} beats the base model by delta BIC {base['bic'] - candidates[best]['bic']:.3g} and its "
                    f"nested test has p = {candidates[best]['p_value']:.3g} < {alpha:g}")
-    return Decision("effect", best, [], helping, reasons, sim)
+    return Decision(Verdict.EFFECT, best, [], helping, reasons, sim)
 
 
 def separating_condition(a: Any, b: Any, conditions: pd.DataFrame, measured_responses: Sequence[str]) -> str:

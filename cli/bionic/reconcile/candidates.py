@@ -1,0 +1,152 @@
+"""The candidates' models: each applicable effect's predictions of every observation over its parameter.
+
+`simulate_candidates` makes the base predictions at a `Point` (the base model or a reconciled one)
+and, per applicable effect, its signature runs on top of it (real runs, all in one batch so two
+engines stay busy): a post-processing effect is exact from the same runs (or from one run per
+condition of the kind it switches to), an engine effect is interpolated per row between its
+simulated grid and the base model (the effect's neutral coordinate).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bionic.reconcile import stats
+from bionic.reconcile.effects import Effect, select_effects
+from bionic.reconcile.measured import MeasuredData
+from bionic.reconcile.selection import CandidateModel, Model
+from bionic.reconcile.setup import Setup
+from bionic.reconcile.simulate import Point, predict_response
+from bionic.study import Study
+
+
+@dataclass
+class Candidates:
+    """Base predictions at a point and the applicable effects' models on top of it."""
+
+    base_raw: np.ndarray
+    base_folders: list[Path]
+    models: dict[str, CandidateModel]
+    skipped: list[dict[str, str]]          # reconcile.json skipped_effects
+    executed: int                          # engine runs the candidates' batch executed
+
+
+def applicable(effects: list[Effect], base: Study, data: MeasuredData) -> tuple[list[Effect], list[dict[str, str]]]:
+    """Effects that can change a measured response of a measured kind and apply to the study and
+    the measured rows (Effect.why_not)."""
+    chosen, skipped = [], []
+    for effect in effects:
+        why = effect.why_not(base, data.observations)
+        if why is None:
+            chosen.append(effect)
+        else:
+            skipped.append({"effect": effect.name, "reason": why})
+    return chosen, skipped
+
+
+@dataclass(frozen=True)
+class _Curves:
+    """What an effect's model is built from: the rows, their run kinds and the runs' metrics."""
+
+    responses: list[str]
+    rows: list[Study]
+    run_kinds: list[str]                       # run kind of each row's runs with the effect on
+    base_pred: np.ndarray
+    metrics: Sequence[Mapping[str, Any]]       # the runs an exact effect is evaluated on
+    grid: list[float]
+    grid_pred: list[np.ndarray]
+
+
+def _candidate_model(effect: Effect, c: _Curves) -> Model:
+    """theta -> predictions of every observation (exact for post-processing effects, else the
+    per-row interpolation between the simulated grid and the base model)."""
+    rows = c.rows
+    if effect.exact:
+        cache: dict[float, np.ndarray] = {}
+
+        def exact(theta: float) -> np.ndarray:
+            key = float(theta)
+            if key not in cache:
+                cache[key] = np.array([predict_response(c.responses[i], c.metrics[i], effect.apply(rows[i], theta),
+                                                        c.run_kinds[i]) for i in range(len(rows))])
+            return cache[key]
+        return exact
+    curves = []
+    for i, row in enumerate(rows):
+        coords = [effect.coordinate(t, row) for t in c.grid]
+        values = [float(p[i]) for p in c.grid_pred]
+        neutral = effect.neutral_coordinate(row)
+        if neutral is not None:
+            coords.append(neutral)
+            values.append(float(c.base_pred[i]))
+        curves.append(stats.RowCurve(np.array(coords), np.array(values), reciprocal=effect.reciprocal))
+
+    def interpolated(theta: float) -> np.ndarray:
+        return np.array([curves[i](effect.coordinate(theta, rows[i])) for i in range(len(rows))])
+    return interpolated
+
+
+def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, point: Point | None = None) -> Candidates:
+    """Base predictions of every observation at `point` (default: the base model) and each applicable
+    effect's model theta -> predictions (module docstring).  Only the conditions of the data are used:
+    other measured values at the same conditions reuse it.  An exact effect that switches the run kind
+    gets one run of its kind per condition and is evaluated exactly on those runs."""
+    sim, data = setup.sim, setup.data
+    point = point or setup.point()
+    obs = data.observations
+    n = data.n
+    rows, engine_rows, kind_now = point.rows, point.engine_rows, point.run_kind
+    responses = [str(r) for r in obs["response"]]
+    kinds = [str(obs.iloc[i]["kind"]) for i in range(n)]
+    base_list, base_folders = sim.predict(data, point)
+    base_raw = np.array(base_list)
+    base_metrics = [sim.read(kind_now(kinds[i]), base_folders[i]) for i in range(n)]
+    chosen, skipped = applicable(select_effects(list(effects) if effects else None), setup.base, data)
+    jobs: list[tuple[str, Study]] = []
+    plan: dict[str, list[tuple[float | None, list[Study]]]] = {}
+
+    def kind_with(effect: Effect, kind: str) -> str:
+        return effect.run_kind(kind_now(kind))
+
+    for effect in chosen:
+        plan[effect.name] = []
+        if effect.exact:  # post-processing: no grid; its own runs only when it switches the run kind
+            switched = any(kind_with(effect, k) != kind_now(k) for k in kinds)
+            thetas: list[float | None] = [None] if switched else []
+        else:
+            thetas = list(effect.grid(setup.base))
+        for theta in thetas:
+            eng = [engine_rows[i] if theta is None else engine_rows[i].with_values(effect.engine(theta, rows[i]))
+                   for i in range(n)]
+            plan[effect.name].append((theta, eng))
+            jobs += [(kind_with(effect, kinds[i]), eng[i]) for i in range(n)]
+    before_exec = sim.executed
+    folders = sim.run(jobs, "reconcile: candidate effects") if jobs else []
+    models: dict[str, CandidateModel] = {}
+    cursor = 0
+    for effect in chosen:
+        grid, grid_pred, used = [], [], set()
+        own_metrics = None
+        run_kinds = [kind_with(effect, kinds[i]) for i in range(n)]
+        for theta, _ in plan[effect.name]:
+            fl = folders[cursor:cursor + n]
+            cursor += n
+            used.update(fl)
+            metrics = [sim.read(run_kinds[i], fl[i]) for i in range(n)]
+            if theta is None:  # the exact effect's own runs (another run kind)
+                own_metrics = metrics
+                continue
+            values = [predict_response(responses[i], metrics[i], effect.apply(rows[i], theta), run_kinds[i])
+                      for i in range(n)]
+            grid.append(float(theta))
+            grid_pred.append(np.array(values))
+        exact_kinds = run_kinds if own_metrics is not None else [kind_now(k) for k in kinds]
+        curves = _Curves(responses, rows, exact_kinds, base_raw, own_metrics or base_metrics, grid, grid_pred)
+        models[effect.name] = CandidateModel(effect, _candidate_model(effect, curves), effect.bounds(setup.base, rows),
+                                             len(used - set(base_folders)), grid)
+    return Candidates(base_raw, base_folders, models, skipped, sim.executed - before_exec)
