@@ -19,7 +19,7 @@ import pytest
 from bionic.app import main
 from bionic.engine.executors import LocalExecutor
 from bionic.session import Session
-from bionic.reconcile.synthetic import synthetic_measurements
+from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.study import load_study
 from bionic.commands.envelope import flatten
@@ -47,8 +47,8 @@ def session(engine, workspace_dir: Path) -> Session:
 
 def _measured(session: Session, tmp: Path, name: str, effect: str | None, theta: float | None,
               sim_seed: int = 0) -> Path:
-    frame, _ = synthetic_measurements(session, "bending", "bending_modulus_Pa", CONDITIONS, effect, theta,
-                                      noise_rel=NOISE, rng_seed=7, sim_seed=sim_seed)
+    frame, _ = synthetic_measurements(session, Synthetic("bending", "bending_modulus_Pa", CONDITIONS, effect, theta,
+                                                         noise_rel=NOISE, rng_seed=7, sim_seed=sim_seed))
     path = tmp / f"{name}.csv"
     frame.to_csv(path, index=False)
     return path

@@ -27,8 +27,8 @@ import pytest
 
 from bionic.engine.executors import LocalExecutor
 from bionic.session import Session
-from bionic.reconcile.confusion import confusion_matrix
-from bionic.reconcile.synthetic import synthetic_measurements
+from bionic.reconcile.confusion import Design, Trial, confusion_matrix
+from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.study import load_study
 
@@ -128,8 +128,8 @@ def test_analytic_timoshenko(session: Session, tmp_path: Path) -> None:
 def test_simulator_at_another_discretisation_and_seed(engine, session: Session, tmp_path: Path) -> None:
     other = Session(load_study(None, profile="quick", overrides=["stalk.strands=4"]), session.workspace, engine,
                       LocalExecutor(engine, workers=2, progress=False), progress=False)
-    frame, _ = synthetic_measurements(other, "bending", "bending_modulus_Pa", CONDITIONS, "hollow_section", 0.8,
-                                      noise_rel=NOISE, rng_seed=13, sim_seed=3)
+    frame, _ = synthetic_measurements(other, Synthetic("bending", "bending_modulus_Pa", CONDITIONS, "hollow_section",
+                                                       0.8, noise_rel=NOISE, rng_seed=13, sim_seed=3))
     path = tmp_path / "other_discretisation.csv"
     frame.to_csv(path, index=False)
     # one effect: whether it closes the gap is the question here (the second step is tested in (d))
@@ -183,8 +183,8 @@ def test_confusion_matrix_small(session: Session) -> None:
     most sets, the null rarely named (the full table: bench/reconcile_confusion.py)."""
     truths = {None: None, "hollow_section": 0.8, "hollow_modulus": 0.6, "shear_compliance": 0.25 * 2.5e12,
               "indentation": 5.0e7}
-    table, costs = confusion_matrix(session, "bending", "bending_modulus_Pa", CONDITIONS, truths, [NOISE], 20,
-                                    rng_seed=3, effects=BENDING)
+    table, costs = confusion_matrix(session, Design("bending", ["bending_modulus_Pa"], CONDITIONS),
+                                    Trial(truths, [NOISE], 20, rng_seed=3, effects=BENDING))
     print("\n" + table.to_string() + f"\n{costs}")
     by = table.set_index("truth")
     assert by.loc["none (null)", "no missing effect"] >= 0.85

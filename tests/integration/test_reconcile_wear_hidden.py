@@ -30,7 +30,7 @@ import pytest
 from bionic.app import main
 from bionic.commands.envelope import flatten
 from bionic.engine.executors import LocalExecutor
-from bionic.reconcile.synthetic import synthetic_measurements
+from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.session import Session
 from bionic.study import load_study
 
@@ -78,8 +78,9 @@ def truth_session(engine, workspace: Path) -> Session:
 
 def _measured(truth_session: Session, folder: Path, name: str, effect: str | None, theta: float | None,
               rng_seed: int) -> tuple[Path, str]:
-    frame, clean = synthetic_measurements(truth_session, "sliding", "mass_loss_mg", CONDITIONS, effect, theta,
-                                          noise_rel=NOISE, rng_seed=rng_seed, sim_seed=TRUTH_SEED)
+    frame, clean = synthetic_measurements(truth_session, Synthetic("sliding", "mass_loss_mg", CONDITIONS, effect, theta,
+                                                                   noise_rel=NOISE, rng_seed=rng_seed,
+                                                                   sim_seed=TRUTH_SEED))
     frame["id"] = ["smooth", "D2.975_S1", "D2_S3", "D4_S2"]
     path = folder / f"{name}.csv"
     frame.to_csv(path, index=False)
