@@ -127,7 +127,7 @@ def test_out_of_library_gap_is_not_an_effect_and_its_law_names_the_diameter() ->
     y = base * (D / 5.0) ** -0.3 * (1 + 0.01 * np.random.default_rng(4).standard_normal(9))
     sel, judged = _run(y, s, base)
     assert judged.verdict in ("partly explained", "unexplained"), judged.reasons
-    laws = characterise(y, s, base, ["bending_modulus_Pa"] * 9, CONDS, True, 0.01, 6.0)
+    laws = characterise(_problem(y, s), s, base, Criteria(0.01, 6.0))
     chosen = laws[0]["chosen"]
     assert chosen["condition"] == "stalk_diameter_mm" and chosen["law"] == "power"
     assert abs(chosen["exponent"] + 0.3) < 3 * chosen["exponent_se"]
@@ -158,7 +158,8 @@ def test_power_law_exponent_and_its_standard_error() -> None:
     exps, ses = [], []
     for _ in range(300):
         q = (D / 5) ** 0.5 * (1 + 0.01 * rng.standard_normal(9))
-        (out,) = characterise(q, np.full(9, 0.01), np.ones(9), ["x"] * 9, CONDS, True, 0.01, 6.0)
+        (out,) = characterise(Problem(q, np.full(9, 0.01), True, ("x",) * 9, CONDS, ("",) * 9), np.full(9, 0.01),
+                              np.ones(9), Criteria(0.01, 6.0))
         law = next(l for l in out["laws"] if l["law"] == "power" and l["condition"] == "stalk_diameter_mm")
         exps.append(law["exponent"])
         ses.append(law["exponent_se"])
@@ -179,8 +180,9 @@ def test_confusion_outcomes() -> None:
 def test_two_level_law_is_relative_to_the_level_the_model_matches() -> None:
     """The paper's wear numbers after K: smooth ratio 1, bumped 0.354: 'bumped is 0.354 of smooth'."""
     conds = pd.DataFrame({"plate_kind": ["smooth", "bumped"]})
-    (out,) = characterise(np.array([142.5, 51.3]), np.array([8.2, 8.85]), np.array([142.5, 144.9]),
-                          ["mass_loss_mg"] * 2, conds, True, 0.01, 6.0)
+    y, u = np.array([142.5, 51.3]), np.array([8.2, 8.85])
+    (out,) = characterise(Problem(y, u, True, ("mass_loss_mg",) * 2, conds, ("smooth", "bumped")), u,
+                          np.array([142.5, 144.9]), Criteria(0.01, 6.0))
     law = out["chosen"]
     assert law["levels"] == ["smooth", "bumped"]
     assert law["ratio"] == pytest.approx(51.3 / 144.9, rel=1e-6)

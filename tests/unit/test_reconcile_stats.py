@@ -11,6 +11,13 @@ import pytest
 
 from bionic.reconcile import stats
 from bionic.reconcile.effects import LIBRARY
+from bionic.reconcile.problem import Problem
+
+
+def _known(y: np.ndarray, s: np.ndarray) -> Problem:
+    """Observations y with stated uncertainties s (no conditions, no scales)."""
+    return Problem(np.asarray(y, float), np.asarray(s, float), True, ("a",) * len(y), pd.DataFrame(index=range(len(y))),
+                   tuple(f"r{i}" for i in range(len(y))))
 
 
 def test_gap_summary_by_hand() -> None:
@@ -62,7 +69,7 @@ def test_fit_recovers_parameter_and_its_standard_error() -> None:
     thetas, ses = [], []
     for _ in range(300):
         y = model(truth) + s * rng.standard_normal(6)
-        fit = stats.fit_candidate(y, s, model, (0.0, 3.0), sigma_known=True, loo=False)
+        fit = stats.fit_candidate(_known(y, s), model, (0.0, 3.0), loo=False)
         thetas.append(fit.theta)
         ses.append(fit.se)
     assert np.mean(thetas) == pytest.approx(truth, abs=3 * np.std(thetas) / math.sqrt(300))
@@ -77,7 +84,7 @@ def test_loo_and_criteria() -> None:
     def model(theta: float) -> np.ndarray:
         return theta * x
 
-    fit = stats.fit_candidate(y, s, model, (0.0, 5.0), sigma_known=True)
+    fit = stats.fit_candidate(_known(y, s), model, (0.0, 5.0))
     assert fit.theta == pytest.approx(2.0, abs=1e-6)
     assert fit.loo_rmse_z == pytest.approx(0.0, abs=1e-4)
     bic, aicc = stats.criteria(fit.neg2loglik, 4, 1)
@@ -130,7 +137,7 @@ def _null_run(rng: np.random.Generator, x: np.ndarray, d: np.ndarray, s: np.ndar
     bc = stats.base_criteria(y, s, base, True)
     cands, sigs = {}, {}
     for name, model in models.items():
-        fit = stats.fit_candidate(y, s, model, (0.0, 0.5), sigma_known=True, loo=False)
+        fit = stats.fit_candidate(_known(y, s), model, (0.0, 0.5), loo=False)
         cands[name] = {"bic": fit.bic, "p_value": stats.nested_test(bc["chi2"], fit.chi2, len(x), True)["p_value"]}
         sigs[name] = (fit.predictions - base) / s
     return stats.decide(sig["significant"], bc, cands, sigs).verdict

@@ -24,6 +24,8 @@ import numpy as np
 import pandas as pd
 import statsmodels.api as sm
 
+from bionic.reconcile.problem import Criteria, Problem
+
 #: among laws the data do not tell apart, the one reported
 PREFERENCE = ("power", "linear", "two levels")
 
@@ -113,11 +115,13 @@ def law_words(response: str, law: dict[str, Any]) -> str:
     return f"{response} (measured / model) is a constant {law['q0']:.4g} ± {law['q0_se']:.2g}"
 
 
-def characterise(y: np.ndarray, u: np.ndarray, pred: np.ndarray, responses: Sequence[str],
-                 conditions: pd.DataFrame, sigma_known: bool, alpha: float, bic_margin: float) -> list[dict[str, Any]]:
-    """Per response: the laws tried and the chosen one (or none) with its words."""
-    y, u, pred = (np.asarray(a, float) for a in (y, u, pred))
-    responses = np.asarray(list(responses))
+def characterise(problem: Problem, u: np.ndarray, pred: np.ndarray, criteria: Criteria) -> list[dict[str, Any]]:
+    """Per response: the laws tried and the chosen one (or none) with its words, for the ratio of
+    the problem's observations to the predictions `pred` with uncertainties `u` (the scales' included)."""
+    y, u, pred = (np.asarray(a, float) for a in (problem.y, u, pred))
+    conditions, sigma_known = problem.conditions, problem.sigma_known
+    alpha, bic_margin = criteria.alpha, criteria.bic_margin
+    responses = np.asarray(list(problem.responses))
     out = []
     for response in dict.fromkeys(responses):
         mask = responses == response

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -174,8 +174,8 @@ def model_criteria(problem: Problem, raw: np.ndarray, k: int = 0) -> dict[str, f
 
 def fit(problem: Problem, model: Model, candidate: CandidateModel, *, loo: bool, k_base: int) -> stats.Fit:
     """One parameter of `candidate` fitted with `model` (stats.fit_candidate, scales profiled out)."""
-    return stats.fit_candidate(problem.y, problem.s, model, candidate.bounds, problem.sigma_known,
-                               candidate.effect.log_scale, loo=loo, calibrate=problem.calibrate, k_base=k_base)
+    return stats.fit_candidate(problem, model, candidate.bounds, log_scale=candidate.effect.log_scale, loo=loo,
+                               k_base=k_base)
 
 
 # ------------------------------------------------------------------------------ stages
@@ -292,8 +292,7 @@ class Plan:
                    stop_when_exhausted=True, from_refits=True)
 
 
-def _step(problem: Problem, criteria: Criteria, stage: Stage, names: list[str], *, number: int, free: int,
-          loo: bool) -> Step:
+def _step(problem: Problem, criteria: Criteria, stage: Stage, names: list[str], *, free: int, loo: bool) -> Step:
     """Fit every named candidate on top of `stage` and decide (stats.decide)."""
     crit = model_criteria(problem, stage.raw, k=free)
     now = model_gap(problem, stage.raw, free, criteria.alpha)
@@ -307,7 +306,7 @@ def _step(problem: Problem, criteria: Criteria, stage: Stage, names: list[str], 
     decision = stats.decide(now.significant, crit,
                             {nm: {"bic": f.bic, "p_value": nested[nm]["p_value"]} for nm, f in fits.items()},
                             signatures, criteria)
-    return Step(number, crit["chi2"], crit["bic"], now.significance, fits, nested, signatures, decision)
+    return Step(0, crit["chi2"], crit["bic"], now.significance, fits, nested, signatures, decision)
 
 
 def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate: Resimulate,
@@ -331,8 +330,8 @@ def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate:
             break
         if number > 1 and plan.stop_when_closed and not model_gap(problem, stage.raw, free, criteria.alpha).significant:
             break
-        step = _step(problem, criteria, stage, remaining, number=number, free=free,
-                     loo=plan.loo_first if number == 1 else plan.loo_later)
+        step = replace(_step(problem, criteria, stage, remaining, free=free,
+                             loo=plan.loo_first if number == 1 else plan.loo_later), number=number)
         steps.append(step)
         decision = step.decision
         if decision.best is None or (decision.verdict == Verdict.AMBIGUOUS and number > 1):

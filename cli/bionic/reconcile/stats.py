@@ -25,7 +25,7 @@ import pandas as pd
 from scipy import interpolate, optimize
 from scipy import stats as sps
 
-from bionic.reconcile.problem import ALPHA, BIC_MARGIN, COLLINEAR, Criteria, Verdict  # noqa: F401 (re-exported)
+from bionic.reconcile.problem import ALPHA, BIC_MARGIN, COLLINEAR, Criteria, Problem, Verdict  # noqa: F401
 
 #: fits the scale parameters to raw predictions: calibrate(pred, keep=None) -> .predictions, .chi2, .k
 Calibrate = Any
@@ -206,13 +206,13 @@ def _cost(y: np.ndarray, s: np.ndarray, pred: np.ndarray, mask: np.ndarray, cali
     return float(np.sum(((y[mask] - pred[mask]) / s[mask]) ** 2))
 
 
-def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndarray], bounds: tuple[float, float],
-                  sigma_known: bool, log_scale: bool = False, scan: int = 41,
-                  mask: np.ndarray | None = None, calibrate: Calibrate | None = None) -> tuple[float, float]:
+def fit_parameter(problem: Problem, model: Callable[[float], np.ndarray], bounds: tuple[float, float], *,
+                  log_scale: bool = False, scan: int = 41, mask: np.ndarray | None = None) -> tuple[float, float]:
     """theta minimising the weighted SSE over `bounds` (grid scan + bounded Brent); returns (theta, chi2).
 
-    With `calibrate` the cost is the chi^2 after fitting the scale parameters (profiled out)."""
-    y, s = np.asarray(y, float), np.asarray(s, float)
+    With the problem's scales the cost is the chi^2 after fitting them (profiled out); `mask`: the
+    observations that count (leave-one-out)."""
+    y, s, calibrate = np.asarray(problem.y, float), problem.s_eff, problem.calibrate
     mask = np.ones(len(y), bool) if mask is None else mask
     lo, hi = bounds
     to = (lambda t: math.log(t)) if log_scale else (lambda t: t)
@@ -234,14 +234,13 @@ def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
     return back(u), cost(u)
 
 
-def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndarray], bounds: tuple[float, float],
-                  sigma_known: bool, log_scale: bool = False, loo: bool = True,
-                  calibrate: Calibrate | None = None, k_base: int = 0) -> Fit:
+def fit_candidate(problem: Problem, model: Callable[[float], np.ndarray], bounds: tuple[float, float], *,
+                  log_scale: bool = False, loo: bool = True, k_base: int = 0) -> Fit:
     """Fit, standard error (Gauss-Newton), information criteria and leave-one-out predictions.
 
-    `calibrate` fits the scale parameters at every theta (their dof count in k); `k_base` counts
+    The problem's scales are fitted at every theta (their dof count in k); `k_base` counts
     parameters already in the model (effects adopted before this one)."""
-    y, s_eff = np.asarray(y, float), (np.asarray(s, float) if sigma_known else np.ones(len(y)))
+    y, s_eff, sigma_known, calibrate = np.asarray(problem.y, float), problem.s_eff, problem.sigma_known, problem.calibrate
     n = len(y)
     k_scales = calibrate.k if calibrate is not None else 0
 
@@ -249,7 +248,7 @@ def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
         raw = model(theta)
         return calibrate(raw).predictions if calibrate is not None else raw
 
-    theta, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, calibrate=calibrate)
+    theta, _ = fit_parameter(problem, model, bounds, log_scale=log_scale)
     pred = scaled(theta)
     r = y - pred
     chi2 = calibrate(model(theta)).chi2 if calibrate is not None else float(np.sum((r / s_eff) ** 2))
@@ -274,7 +273,7 @@ def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
         for i in range(n):
             keep = np.ones(n, bool)
             keep[i] = False
-            ti, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, mask=keep, calibrate=calibrate)
+            ti, _ = fit_parameter(problem, model, bounds, log_scale=log_scale, mask=keep)
             raw = model(ti)
             loo_pred[i] = (calibrate(raw, keep).predictions if calibrate is not None else raw)[i]
         loo_rmse = float(np.sqrt(np.mean(((y - loo_pred) / s_eff) ** 2)))

@@ -339,8 +339,7 @@ def _what_is_left(problem: Problem, criteria: Criteria, judged: selection.Judged
 
     def laws(gap: selection.ModelGap) -> list[dict[str, Any]]:
         u = gap.u_total if gap.u_total is not None else problem.s_eff
-        return characterise(problem.y, u, gap.predictions, problem.responses, problem.conditions,
-                            problem.sigma_known, criteria.alpha, criteria.bic_margin)
+        return characterise(problem, u, gap.predictions, criteria)
     out = {"base": laws(base.gap)}
     if after is not None:
         out["reconciled"] = laws(after.gap)
