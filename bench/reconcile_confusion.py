@@ -20,7 +20,7 @@ from pathlib import Path
 from bionic.engine.executors import LocalExecutor
 from bionic.session import Session
 from bionic.engine.profile import EngineProfile
-from bionic.reconcile.confusion import OUTCOMES, confusion_matrix
+from bionic.reconcile.confusion import OUTCOMES, Design, Trial, confusion_matrix
 from bionic.study import load_study
 
 CONDITIONS = [{"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
@@ -46,16 +46,17 @@ def main() -> int:
     if args.kind == "bending":
         session = Session(load_study(None, profile="quick"), args.workspace, engine,
                    LocalExecutor(engine, workers=2, progress=False), progress=False)
-        table, costs = confusion_matrix(session, "bending", "bending_modulus_Pa", CONDITIONS, TRUTHS, args.noise,
-                                        args.replicates, rng_seed=args.seed,
-                                        effects=["hollow_section", "hollow_modulus", "shear_compliance", "indentation"])
+        table, costs = confusion_matrix(session, Design("bending", ["bending_modulus_Pa"], CONDITIONS),
+                                        Trial(TRUTHS, args.noise, args.replicates, rng_seed=args.seed,
+                                              effects=["hollow_section", "hollow_modulus", "shear_compliance",
+                                                       "indentation"]))
     else:
         session = Session(load_study(None, profile="quick", overrides=SLIDING_SHORT), args.workspace, engine,
                       LocalExecutor(engine, workers=2, progress=False), progress=False)
-        table, costs = confusion_matrix(session, "sliding", ["friction_coefficient", "mass_loss_mg"],
-                                        SLIDING_CONDITIONS, SLIDING_TRUTHS, args.noise, args.replicates,
-                                        rng_seed=args.seed,
-                                        effects=["free_rotation", "cohesion", "finnie_wear", "bump_flattening"])
+        table, costs = confusion_matrix(session, Design("sliding", ["friction_coefficient", "mass_loss_mg"],
+                                                        SLIDING_CONDITIONS),
+                                        Trial(SLIDING_TRUTHS, args.noise, args.replicates, rng_seed=args.seed,
+                                              effects=["free_rotation", "cohesion", "finnie_wear", "bump_flattening"]))
     out = args.workspace / f"confusion_{args.kind}.csv"
     table.to_csv(out, index=False)
     cols = ["truth", "theta", "noise_rel", *OUTCOMES]

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
-from bionic.reconcile.synthetic import synthetic_measurements
+from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.session import Session
 from bionic.study import load_study
@@ -59,8 +59,9 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for k, (effect, theta) in enumerate(CASES):
         started = time.time()
-        frame, clean = synthetic_measurements(truth, "sliding", "mass_loss_mg", CONDITIONS, effect, theta,
-                                              noise_rel=args.noise, rng_seed=20 + k, sim_seed=args.truth_seed)
+        frame, clean = synthetic_measurements(truth, Synthetic("sliding", "mass_loss_mg", CONDITIONS, effect, theta,
+                                                               noise_rel=args.noise, rng_seed=20 + k,
+                                                               sim_seed=args.truth_seed))
         path = args.workspace / f"hidden_{effect or 'null'}.csv"
         frame.to_csv(path, index=False)
         p = reconcile(model, path, ReconcileOptions(out_dir=args.workspace / f"out_{effect or 'null'}",
