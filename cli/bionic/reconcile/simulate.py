@@ -3,7 +3,7 @@
 A row's study is the base study with the row's conditions (measured.CONDITIONS) and, for a
 candidate, the effect's engine values; the response is evaluated with the effect's post values
 too (post-processing effects reuse the same run).  The run kind of a row is its measured kind,
-mapped by the effects' ``run_kind`` (``sliding`` -> ``sliding_grit`` with third-body grit).  The
+mapped by the effects' ``run_kind`` (an effect may need a run kind of its own).  The
 response reads itself from the run (responses.py); a run of an effect's own kind adds what the
 effect adds (Effect.adds: the grains' wear).  All folders of a batch are prepared first
 (a bad row fails before any engine time), identical folders are run once, done folders are
