@@ -16,20 +16,19 @@ ambiguous, with the cosine similarity of their signatures (> `collinear` = nearl
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 from scipy import interpolate, optimize
 from scipy import stats as sps
 
+from bionic.reconcile.problem import ALPHA, BIC_MARGIN, COLLINEAR, Criteria, Problem, Verdict  # noqa: F401
+
 #: fits the scale parameters to raw predictions: calibrate(pred, keep=None) -> .predictions, .chi2, .k
 Calibrate = Any
-
-ALPHA = 0.01
-BIC_MARGIN = 6.0
-COLLINEAR = 0.95
 
 
 # ------------------------------------------------------------------------------ the gap
@@ -207,13 +206,13 @@ def _cost(y: np.ndarray, s: np.ndarray, pred: np.ndarray, mask: np.ndarray, cali
     return float(np.sum(((y[mask] - pred[mask]) / s[mask]) ** 2))
 
 
-def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndarray], bounds: tuple[float, float],
-                  sigma_known: bool, log_scale: bool = False, scan: int = 41,
-                  mask: np.ndarray | None = None, calibrate: Calibrate | None = None) -> tuple[float, float]:
+def fit_parameter(problem: Problem, model: Callable[[float], np.ndarray], bounds: tuple[float, float], *,
+                  log_scale: bool = False, scan: int = 41, mask: np.ndarray | None = None) -> tuple[float, float]:
     """theta minimising the weighted SSE over `bounds` (grid scan + bounded Brent); returns (theta, chi2).
 
-    With `calibrate` the cost is the chi^2 after fitting the scale parameters (profiled out)."""
-    y, s = np.asarray(y, float), np.asarray(s, float)
+    With the problem's scales the cost is the chi^2 after fitting them (profiled out); `mask`: the
+    observations that count (leave-one-out)."""
+    y, s, calibrate = np.asarray(problem.y, float), problem.s_eff, problem.calibrate
     mask = np.ones(len(y), bool) if mask is None else mask
     lo, hi = bounds
     to = (lambda t: math.log(t)) if log_scale else (lambda t: t)
@@ -235,14 +234,13 @@ def fit_parameter(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
     return back(u), cost(u)
 
 
-def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndarray], bounds: tuple[float, float],
-                  sigma_known: bool, log_scale: bool = False, loo: bool = True,
-                  calibrate: Calibrate | None = None, k_base: int = 0) -> Fit:
+def fit_candidate(problem: Problem, model: Callable[[float], np.ndarray], bounds: tuple[float, float], *,
+                  log_scale: bool = False, loo: bool = True, k_base: int = 0) -> Fit:
     """Fit, standard error (Gauss-Newton), information criteria and leave-one-out predictions.
 
-    `calibrate` fits the scale parameters at every theta (their dof count in k); `k_base` counts
+    The problem's scales are fitted at every theta (their dof count in k); `k_base` counts
     parameters already in the model (effects adopted before this one)."""
-    y, s_eff = np.asarray(y, float), (np.asarray(s, float) if sigma_known else np.ones(len(y)))
+    y, s_eff, sigma_known, calibrate = np.asarray(problem.y, float), problem.s_eff, problem.sigma_known, problem.calibrate
     n = len(y)
     k_scales = calibrate.k if calibrate is not None else 0
 
@@ -250,7 +248,7 @@ def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
         raw = model(theta)
         return calibrate(raw).predictions if calibrate is not None else raw
 
-    theta, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, calibrate=calibrate)
+    theta, _ = fit_parameter(problem, model, bounds, log_scale=log_scale)
     pred = scaled(theta)
     r = y - pred
     chi2 = calibrate(model(theta)).chi2 if calibrate is not None else float(np.sum((r / s_eff) ** 2))
@@ -275,7 +273,7 @@ def fit_candidate(y: np.ndarray, s: np.ndarray, model: Callable[[float], np.ndar
         for i in range(n):
             keep = np.ones(n, bool)
             keep[i] = False
-            ti, _ = fit_parameter(y, s_eff, model, bounds, sigma_known, log_scale, mask=keep, calibrate=calibrate)
+            ti, _ = fit_parameter(problem, model, bounds, log_scale=log_scale, mask=keep)
             raw = model(ti)
             loo_pred[i] = (calibrate(raw, keep).predictions if calibrate is not None else raw)[i]
         loo_rmse = float(np.sqrt(np.mean(((y - loo_pred) / s_eff) ** 2)))
@@ -329,7 +327,7 @@ def cosine(a: np.ndarray, b: np.ndarray) -> float:
 # ------------------------------------------------------------------------------ the decision
 @dataclass
 class Decision:
-    verdict: str                      # effect | no missing effect | ambiguous | unexplained
+    verdict: Verdict                  # effect | no missing effect | ambiguous | unexplained
     best: str | None
     tied: list[str]
     helping: list[str]
@@ -341,17 +339,18 @@ class Decision:
 
 
 def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict[str, Any]],
-           signatures: dict[str, np.ndarray], alpha: float = ALPHA, bic_margin: float = BIC_MARGIN,
-           collinear: float = COLLINEAR) -> Decision:
+           signatures: dict[str, np.ndarray], criteria: Criteria | None = None) -> Decision:
     """Name the effect, say 'no missing effect', 'ambiguous' (tied candidates) or 'unexplained'.
 
     `candidates[name]` holds 'bic' and 'p_value' (nested test) of each fitted candidate;
     `signatures[name]` the weighted change of the predictions, (m_e - m_0) / s.
     """
+    criteria = criteria or Criteria()
+    alpha, bic_margin, collinear = criteria.alpha, criteria.bic_margin, criteria.collinear
     reasons: list[str] = []
     if not significant:
         reasons.append(f"the gap is not significant at alpha = {alpha:g} (chi^2 and trend tests)")
-        return Decision("no missing effect", None, [], [], reasons, {})
+        return Decision(Verdict.NO_MISSING_EFFECT, None, [], [], reasons, {})
     helping = [name for name, c in candidates.items()
                if c["p_value"] < alpha and base["bic"] - c["bic"] > bic_margin]
     for name, c in candidates.items():
@@ -360,7 +359,7 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
                            f"BIC {c['bic'] - base['bic']:+.3g} vs base)")
     if not helping:
         reasons.append("the gap is significant but no effect of the library explains it")
-        return Decision("unexplained", None, [], [], reasons, {})
+        return Decision(Verdict.UNEXPLAINED, None, [], [], reasons, {})
     helping.sort(key=lambda nm: candidates[nm]["bic"])
     best = helping[0]
     tied = [nm for nm in helping[1:] if candidates[nm]["bic"] - candidates[best]["bic"] <= bic_margin]
@@ -370,13 +369,13 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
             kind = "nearly collinear signatures" if abs(sim[nm]) > collinear else "signatures differ but the data do not separate them"
             reasons.append(f"{best} and {nm} tie: delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
                            f"<= {bic_margin:g}, cosine similarity {sim[nm]:.3f} ({kind})")
-        return Decision("ambiguous", best, tied, helping, reasons, sim)
+        return Decision(Verdict.AMBIGUOUS, best, tied, helping, reasons, sim)
     for nm in helping[1:]:
         reasons.append(f"{best} beats {nm} by delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
                        f"> {bic_margin:g} (cosine similarity {sim[nm]:.3f})")
     reasons.append(f"{best} beats the base model by delta BIC {base['bic'] - candidates[best]['bic']:.3g} and its "
                    f"nested test has p = {candidates[best]['p_value']:.3g} < {alpha:g}")
-    return Decision("effect", best, [], helping, reasons, sim)
+    return Decision(Verdict.EFFECT, best, [], helping, reasons, sim)
 
 
 def separating_condition(a: Any, b: Any, conditions: pd.DataFrame, measured_responses: Sequence[str]) -> str:
