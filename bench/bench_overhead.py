@@ -31,9 +31,15 @@ def measure(runs: int, steps: int) -> dict[str, float]:
             read_probe(folder, spec)
         total = time.perf_counter() - started
     inside = sum(o.wall_time_s for o in outcomes)
-    return {"runs": runs, "steps_per_run": steps, "total_s": total, "engine_s": inside,
-            "outside_s": total - inside, "overhead_fraction": (total - inside) / total,
-            "engine_s_per_run": inside / runs}
+    return {
+        "runs": runs,
+        "steps_per_run": steps,
+        "total_s": total,
+        "engine_s": inside,
+        "outside_s": total - inside,
+        "overhead_fraction": (total - inside) / total,
+        "engine_s_per_run": inside / runs,
+    }
 
 
 def main() -> None:
@@ -42,9 +48,11 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200_000)
     args = parser.parse_args()
     result = measure(args.runs, args.steps)
-    print(f"overhead: {result['overhead_fraction'] * 100:.2f} % of wall time outside LIGGGHTS "
-          f"({result['outside_s']:.3f} s of {result['total_s']:.2f} s, {result['runs']} runs of "
-          f"{result['engine_s_per_run']:.2f} s each; goal <= 3 %)")
+    print(
+        f"overhead: {result['overhead_fraction'] * 100:.2f} % of wall time outside LIGGGHTS "
+        f"({result['outside_s']:.3f} s of {result['total_s']:.2f} s, {result['runs']} runs of "
+        f"{result['engine_s_per_run']:.2f} s each; goal <= 3 %)"
+    )
     print(json.dumps({"bench": "overhead", **result}))
 
 

@@ -32,11 +32,22 @@ from bionic.kinds import registry
 from bionic.study import load_study
 
 OPTIMUM = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
-PUSHED_KEYS = ("slip_ratio", "friction_coefficient", "plate_friction_coefficient", "friction_coefficient_sliding",
-               "rolling_fraction",
-               "airborne_fraction", "dwell_fraction", "body_roll_ratio", "stalk_speed_ratio",
-               "normal_force_balance_error", "pusher_force_mean_N", "archard_mass_loss_mg",
-               "slip_ratio_away_from_reversals", "archard_mass_loss_away_from_reversals_mg")
+PUSHED_KEYS = (
+    "slip_ratio",
+    "friction_coefficient",
+    "plate_friction_coefficient",
+    "friction_coefficient_sliding",
+    "rolling_fraction",
+    "airborne_fraction",
+    "dwell_fraction",
+    "body_roll_ratio",
+    "stalk_speed_ratio",
+    "normal_force_balance_error",
+    "pusher_force_mean_N",
+    "archard_mass_loss_mg",
+    "slip_ratio_away_from_reversals",
+    "archard_mass_loss_away_from_reversals_mg",
+)
 
 
 def bond_time_s(folder: Path) -> float:
@@ -51,8 +62,15 @@ def bond_time_s(folder: Path) -> float:
     return total
 
 
-def run(kind_name: str, overrides: list[str], profile_name: str, seed: int, workspace: Path,
-        engine: EngineProfile, force: bool) -> tuple[dict[str, float], float, float]:
+def run(
+    kind_name: str,
+    overrides: list[str],
+    profile_name: str,
+    seed: int,
+    workspace: Path,
+    engine: EngineProfile,
+    force: bool,
+) -> tuple[dict[str, float], float, float]:
     """(metrics, loop time per step [us], loop time / bond time) of one run (cached by hash
     unless `force`)."""
     kind = registry.get(kind_name)
@@ -74,9 +92,13 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--profile", default="quick")
     parser.add_argument("--force", action="store_true", help="rerun cached runs (cost measured now)")
-    parser.add_argument("--repeat", type=int, default=1,
-                        help="run each case this many times, alternating the kinds (with --force: the cost is "
-                             "the fastest of the repeats, robust to load spikes from other jobs)")
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="run each case this many times, alternating the kinds (with --force: the cost is "
+        "the fastest of the repeats, robust to load spikes from other jobs)",
+    )
     parser.add_argument("--pushed-only", action="store_true", help="skip the prescribed-velocity kind (no cost ratio)")
     parser.add_argument("--set", dest="sets", action="append", default=[], help="extra study override key=value")
     args = parser.parse_args()
@@ -92,8 +114,9 @@ def main() -> None:
                 key = f"{tag}_{plate}"
                 pushed_times, plain_times, pushed_norm, plain_norm = [], [], [], []
                 for _ in range(args.repeat):
-                    pushed, us, norm = run("sliding_pushed", overrides, args.profile, seed, workspace, engine,
-                                           args.force)
+                    pushed, us, norm = run(
+                        "sliding_pushed", overrides, args.profile, seed, workspace, engine, args.force
+                    )
                     pushed_times.append(us)
                     pushed_norm.append(norm)
                     if not args.pushed_only:

@@ -54,8 +54,9 @@ def ensure_finished(workspace: Path) -> dict[str, int]:
     started = time.perf_counter()
     counts = status_counts(workspace)
     if set(counts) != {"cached"}:
-        print(f"built the finished quick DOE in {workspace} ({time.perf_counter() - started:.0f} s, {counts})",
-              flush=True)
+        print(
+            f"built the finished quick DOE in {workspace} ({time.perf_counter() - started:.0f} s, {counts})", flush=True
+        )
         counts = status_counts(workspace)
     if set(counts) != {"cached"}:
         raise SystemExit(f"the quick DOE in {workspace} still executes runs on a rerun: {counts}")
@@ -80,8 +81,10 @@ def timed(argv: list[str], runs: int) -> tuple[list[float], list[float]]:
 
 
 def _line(name: str, wall: list[float], cpu: list[float]) -> str:
-    return (f"{name}: median {statistics.median(wall):.2f} s wall ({', '.join(f'{t:.2f}' for t in wall)}), "
-            f"{statistics.median(cpu):.2f} s CPU")
+    return (
+        f"{name}: median {statistics.median(wall):.2f} s wall ({', '.join(f'{t:.2f}' for t in wall)}), "
+        f"{statistics.median(cpu):.2f} s CPU"
+    )
 
 
 def main() -> int:
@@ -96,11 +99,26 @@ def main() -> int:
     ratio, ratio_cpu = rerun_s / version_s, statistics.median(rerun_cpu) / statistics.median(version_cpu)
     print(_line("bionic --version", version_wall, version_cpu))
     print(_line(f"bionic doe --profile quick (all {sum(counts.values())} runs done)", rerun_wall, rerun_cpu))
-    print(f"rerun / --version ratio: {ratio:.2f} wall, {ratio_cpu:.2f} CPU; rerun {rerun_s:.2f} s -> "
-          f"{'ok' if rerun_s <= GOAL_S else 'ABOVE GOAL'} (goal <= {GOAL_S:g} s)")
-    print(json.dumps({"bench": "rerun", "runs": args.runs, "version_s": version_s, "rerun_s": rerun_s,
-                      "ratio": ratio, "ratio_cpu": ratio_cpu, "version_wall_s": version_wall,
-                      "version_cpu_s": version_cpu, "rerun_wall_s": rerun_wall, "rerun_cpu_s": rerun_cpu}))
+    print(
+        f"rerun / --version ratio: {ratio:.2f} wall, {ratio_cpu:.2f} CPU; rerun {rerun_s:.2f} s -> "
+        f"{'ok' if rerun_s <= GOAL_S else 'ABOVE GOAL'} (goal <= {GOAL_S:g} s)"
+    )
+    print(
+        json.dumps(
+            {
+                "bench": "rerun",
+                "runs": args.runs,
+                "version_s": version_s,
+                "rerun_s": rerun_s,
+                "ratio": ratio,
+                "ratio_cpu": ratio_cpu,
+                "version_wall_s": version_wall,
+                "version_cpu_s": version_cpu,
+                "rerun_wall_s": rerun_wall,
+                "rerun_cpu_s": rerun_cpu,
+            }
+        )
+    )
     return 0
 
 

@@ -55,14 +55,20 @@ def main() -> None:
     if not args.skip_design:
         one, two = design_wall_time(1), design_wall_time(2)
         out.update({"design_1_worker_s": one, "design_2_workers_s": two, "design_speedup": one / two})
-        print(f"quick 14-run design + baseline: 1 worker {one:.1f} s, 2 workers {two:.1f} s, "
-              f"speed-up {one / two:.2f}x (goal >= 1.8x on 2 cores)", flush=True)
+        print(
+            f"quick 14-run design + baseline: 1 worker {one:.1f} s, 2 workers {two:.1f} s, "
+            f"speed-up {one / two:.2f}x (goal >= 1.8x on 2 cores)",
+            flush=True,
+        )
     if not args.skip_study:
         times = study_wall_time("standard")
         out.update({f"standard_study_{k}": v for k, v in times.items()})
         steps = ", ".join(f"{k[:-2]} {v:.0f} s" for k, v in times.items() if k != "total_s")
-        print(f"whole paper study, standard profile: {times['total_s'] / 60:.1f} min (goal < 20 min; {steps}); "
-              f"calibration {times['calibrate_s']:.0f} s (goal < 180 s)", flush=True)
+        print(
+            f"whole paper study, standard profile: {times['total_s'] / 60:.1f} min (goal < 20 min; {steps}); "
+            f"calibration {times['calibrate_s']:.0f} s (goal < 180 s)",
+            flush=True,
+        )
     print(json.dumps(out))
 
 

@@ -44,8 +44,10 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=15)
     args = parser.parse_args()
     bare = median_seconds([sys.executable, "-c", "import typer, rich, pydantic, yaml"], args.runs)
-    results = {"bionic --version": median_seconds([*_bionic(), "--version"], args.runs),
-               "bionic --help": median_seconds([*_bionic(), "--help"], args.runs)}
+    results = {
+        "bionic --version": median_seconds([*_bionic(), "--version"], args.runs),
+        "bionic --help": median_seconds([*_bionic(), "--help"], args.runs),
+    }
     print(f"bare import typer+rich+pydantic+yaml: median {bare * 1e3:.0f} ms over {args.runs} runs")
     worst = 0.0
     for name, seconds in results.items():

@@ -23,10 +23,10 @@ from pathlib import Path
 from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
-from bionic.kinds.sliding_grit import sliding_grit_spec
-from bionic.study import load_study
-from bionic.metrics.mechanisms import MechanismParameters, mechanism_metrics
 from bionic.kinds.sliding import parse_sliding, sliding_spec
+from bionic.kinds.sliding_grit import sliding_grit_spec
+from bionic.metrics.mechanisms import MechanismParameters, mechanism_metrics
+from bionic.study import load_study
 from wear_discretisation import load_run  # bench/ (the script's folder) is on sys.path
 
 CASE = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0", "sliding.strokes=1", "sliding.transient_mm=0.5"]

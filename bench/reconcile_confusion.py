@@ -18,15 +18,22 @@ import sys
 from pathlib import Path
 
 from bionic.engine.executors import LocalExecutor
-from bionic.session import Session
 from bionic.engine.profile import EngineProfile
 from bionic.reconcile.confusion import OUTCOMES, Design, Trial, confusion_matrix
+from bionic.session import Session
 from bionic.study import load_study
 
-CONDITIONS = [{"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
-              for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])]
-TRUTHS = {None: None, "hollow_section": 0.8, "hollow_modulus": 0.6, "shear_compliance": 0.25 * 2.5e12,
-          "indentation": 5.0e7}
+CONDITIONS = [
+    {"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
+    for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])
+]
+TRUTHS = {
+    None: None,
+    "hollow_section": 0.8,
+    "hollow_modulus": 0.6,
+    "shear_compliance": 0.25 * 2.5e12,
+    "indentation": 5.0e7,
+}
 # sliding: short stalk (20 mm, 2 strokes of 4 mm), smooth and bumped plates at two loads, friction
 # and mass loss (K calibrated on the smooth rows)
 SLIDING_SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=2", "sliding.stroke_mm=4"]
@@ -44,27 +51,54 @@ def main() -> int:
     args = ap.parse_args()
     engine = EngineProfile.from_environment()
     if args.kind == "bending":
-        session = Session(load_study(None, profile="quick"), args.workspace, engine,
-                   LocalExecutor(engine, workers=2, progress=False), progress=False)
-        table, costs = confusion_matrix(session, Design("bending", ["bending_modulus_Pa"], CONDITIONS),
-                                        Trial(TRUTHS, args.noise, args.replicates, rng_seed=args.seed,
-                                              effects=["hollow_section", "hollow_modulus", "shear_compliance",
-                                                       "indentation"]))
+        session = Session(
+            load_study(None, profile="quick"),
+            args.workspace,
+            engine,
+            LocalExecutor(engine, workers=2, progress=False),
+            progress=False,
+        )
+        table, costs = confusion_matrix(
+            session,
+            Design("bending", ["bending_modulus_Pa"], CONDITIONS),
+            Trial(
+                TRUTHS,
+                args.noise,
+                args.replicates,
+                rng_seed=args.seed,
+                effects=["hollow_section", "hollow_modulus", "shear_compliance", "indentation"],
+            ),
+        )
     else:
-        session = Session(load_study(None, profile="quick", overrides=SLIDING_SHORT), args.workspace, engine,
-                      LocalExecutor(engine, workers=2, progress=False), progress=False)
-        table, costs = confusion_matrix(session, Design("sliding", ["friction_coefficient", "mass_loss_mg"],
-                                                        SLIDING_CONDITIONS),
-                                        Trial(SLIDING_TRUTHS, args.noise, args.replicates, rng_seed=args.seed,
-                                              effects=["free_rotation", "cohesion", "finnie_wear", "bump_flattening"]))
+        session = Session(
+            load_study(None, profile="quick", overrides=SLIDING_SHORT),
+            args.workspace,
+            engine,
+            LocalExecutor(engine, workers=2, progress=False),
+            progress=False,
+        )
+        table, costs = confusion_matrix(
+            session,
+            Design("sliding", ["friction_coefficient", "mass_loss_mg"], SLIDING_CONDITIONS),
+            Trial(
+                SLIDING_TRUTHS,
+                args.noise,
+                args.replicates,
+                rng_seed=args.seed,
+                effects=["free_rotation", "cohesion", "finnie_wear", "bump_flattening"],
+            ),
+        )
     out = args.workspace / f"confusion_{args.kind}.csv"
     table.to_csv(out, index=False)
     cols = ["truth", "theta", "noise_rel", *OUTCOMES]
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))
     for _, row in table.iterrows():
-        cells = [str(row["truth"]), f"{row['theta']:.3g}" if row["theta"] == row["theta"] and row["theta"] is not None
-                 else "-", f"{100 * row['noise_rel']:g} %"] + [f"{100 * row[c]:.1f} %" for c in OUTCOMES]
+        cells = [
+            str(row["truth"]),
+            f"{row['theta']:.3g}" if row["theta"] == row["theta"] and row["theta"] is not None else "-",
+            f"{100 * row['noise_rel']:g} %",
+        ] + [f"{100 * row[c]:.1f} %" for c in OUTCOMES]
         print("| " + " | ".join(cells) + " |")
     print(json.dumps(costs))
     print(f"wrote {out}")

@@ -23,12 +23,18 @@ from scipy.optimize import brentq
 from bionic.engine.executors import LocalExecutor, raise_for_failures
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
-from bionic.study import load_study
 from bionic.geometry.plate import PLATE_TRIANGLES_CSV
+from bionic.kinds.sliding import (
+    CONTACTS_ATOMS,
+    CONTACTS_PAIR,
+    CONTACTS_WALL,
+    read_setup,
+    read_sliding_metrics,
+    sliding_spec,
+)
 from bionic.metrics import mechanisms as mech
 from bionic.metrics import sliding as sm
-from bionic.kinds.sliding import (CONTACTS_ATOMS, CONTACTS_PAIR, CONTACTS_WALL, read_setup,
-                                  read_sliding_metrics, sliding_spec)
+from bionic.study import load_study
 
 #: the paper's optimum plate (section 3.2)
 OPTIMUM = ["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
@@ -59,15 +65,19 @@ def case_folders(workspace: Path, profile: EngineProfile, seed: int = 0) -> dict
     return folders
 
 
-def load_run(folder: Path) -> tuple[dict, dict, "mech.RunContacts", pd.DataFrame, sm.Schedule]:
+def load_run(folder: Path) -> tuple[dict, dict, mech.RunContacts, pd.DataFrame, sm.Schedule]:
     """(metrics, setup, mechanism inputs, all contacts, schedule) of a done sliding run."""
     metrics = read_sliding_metrics(folder)
     setup = read_setup(folder)
     params = json.loads((folder / "params.json").read_text())["params"]
     schedule = sm.Schedule.from_setup(setup)
     triangles = pd.read_csv(folder / PLATE_TRIANGLES_CSV)
-    contacts = sm.read_contacts(folder, setup, triangles["body"].to_numpy(),
-                                {"atoms": CONTACTS_ATOMS, "pair": CONTACTS_PAIR, "wall": CONTACTS_WALL})
+    contacts = sm.read_contacts(
+        folder,
+        setup,
+        triangles["body"].to_numpy(),
+        {"atoms": CONTACTS_ATOMS, "pair": CONTACTS_PAIR, "wall": CONTACTS_WALL},
+    )
     geometry = mech.ContactGeometry.from_run(setup, params, STALK_RADIUS_M)
     run = mech.RunContacts.build(contacts, schedule.contact_steps(), setup, geometry, metrics["steady_time_s"])
     return metrics, setup, run, contacts, schedule
@@ -77,16 +87,25 @@ def support(setup: dict, contacts: pd.DataFrame, schedule: sm.Schedule, column_w
     steps = schedule.contact_steps()
     y = sm.prescribed_axis_y_m(schedule, steps, setup["y_start_m"])
     bins = sm.support_bins_x_m(np.asarray(setup["contact_columns_x_m"]), setup["stalk_length_m"] / 2, column_width_m)
-    return sm.support_metrics(contacts, steps, y, np.asarray(setup["bump_centres_m"]), setup["bump_radius_m"] or 0.0,
-                              STALK_RADIUS_M, setup["stalk_length_m"] / 2, bins)
+    return sm.support_metrics(
+        contacts,
+        steps,
+        y,
+        np.asarray(setup["bump_centres_m"]),
+        setup["bump_radius_m"] or 0.0,
+        STALK_RADIUS_M,
+        setup["stalk_length_m"] / 2,
+        bins,
+    )
 
 
-def paper_parameter(smooth: "mech.RunContacts", bumped: "mech.RunContacts", mechanism: str) -> float:
+def paper_parameter(smooth: mech.RunContacts, bumped: mech.RunContacts, mechanism: str) -> float:
     """The mechanism parameter at which the calibrated bumped / smooth ratio is the paper's
     51.3 / 142.5 (NaN if it is not reached inside the searched range)."""
     target = mech.PAPER_BUMPED_MG / mech.PAPER_SMOOTH_MG
-    lo, hi = {"pressure_power": (0.0, 1.0), "pressure_power_run_in": (0.0, 1.0),
-              "track_engagement": (1e-6, 1e-1)}[mechanism]
+    lo, hi = {"pressure_power": (0.0, 1.0), "pressure_power_run_in": (0.0, 1.0), "track_engagement": (1e-6, 1e-1)}[
+        mechanism
+    ]
     f = lambda v: mech.calibrated_ratio(smooth, bumped, mechanism, v)["ratio"] - target  # noqa: E731
     if mechanism == "track_engagement":
         g = lambda q: f(math.exp(q))  # noqa: E731
@@ -113,8 +132,10 @@ def discretisation_table(folders: dict[tuple[str, str], Path]) -> pd.DataFrame:
             "contact_time_fraction_smooth": sup_s["contact_time_fraction"],
             "contact_time_fraction_rigid": sup_b["contact_time_fraction_rigid"],
             "airborne_fraction": sup_b["airborne_fraction"],
-            "bump_duty_cycle": sup_b["bump_duty_cycle"], "bump_duty_cycle_rigid": sup_b["bump_duty_cycle_rigid"],
-            "vibration_amplitude_m": mb["vibration_amplitude_m"], "vibration_frequency_Hz": mb["vibration_frequency_Hz"],
+            "bump_duty_cycle": sup_b["bump_duty_cycle"],
+            "bump_duty_cycle_rigid": sup_b["bump_duty_cycle_rigid"],
+            "vibration_amplitude_m": mb["vibration_amplitude_m"],
+            "vibration_frequency_Hz": mb["vibration_frequency_Hz"],
             "vibration_com_amplitude_m": mb["vibration_com_amplitude_m"],
             "vibration_rigid_amplitude_m": sup_b["vibration_rigid_amplitude_m"],
             "contact_patches_mean": mb["contact_patches_mean"],
@@ -127,8 +148,13 @@ def discretisation_table(folders: dict[tuple[str, str], Path]) -> pd.DataFrame:
             if "cap_height_max_m" in result:
                 row[f"cap_height_max_m_{mechanism}"] = result["cap_height_max_m"]
             row[f"paper_parameter_{mechanism}"] = paper_parameter(rs, rb, mechanism)
-        row.update({f"{k}_bumped": v for k, v in mech.track_statistics(rb.tracks, rb.steady_steps).items()
-                    if "bumps" in k or "bump_" in k})
+        row.update(
+            {
+                f"{k}_bumped": v
+                for k, v in mech.track_statistics(rb.tracks, rb.steady_steps).items()
+                if "bumps" in k or "bump_" in k
+            }
+        )
         rows[name] = row
     return pd.DataFrame(rows).T
 

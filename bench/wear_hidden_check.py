@@ -25,10 +25,12 @@ from bionic.reconcile.workflow import ReconcileOptions, reconcile
 from bionic.session import Session
 from bionic.study import load_study
 
-CONDITIONS = [{"plate_kind": "smooth"},
-              {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0},
-              {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
-              {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0}]
+CONDITIONS = [
+    {"plate_kind": "smooth"},
+    {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0},
+    {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
+    {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0},
+]
 EFFECTS = ["wear_pressure_power", "wear_track_engagement", "wear_third_body_grit"]
 CASES = (("wear_pressure_power", 0.6), ("wear_track_engagement", 1.0), ("wear_third_body_grit", 6.0), (None, None))
 
@@ -38,8 +40,12 @@ def main() -> None:
     parser.add_argument("--workspace", type=Path, required=True)
     parser.add_argument("--stalk-length-mm", type=float, default=20.0)
     parser.add_argument("--strokes", type=int, default=1)
-    parser.add_argument("--truth-set", action="append", default=None,
-                        help="truth study overrides (default: sliding.slice_spacing_mm=0.25, wear.archard_K=3e-4)")
+    parser.add_argument(
+        "--truth-set",
+        action="append",
+        default=None,
+        help="truth study overrides (default: sliding.slice_spacing_mm=0.25, wear.archard_K=3e-4)",
+    )
     parser.add_argument("--truth-seed", type=int, default=7)
     parser.add_argument("--noise", type=float, default=0.03)
     parser.add_argument("--workers", type=int, default=2)
@@ -49,23 +55,41 @@ def main() -> None:
     truth_set = args.truth_set or ["sliding.slice_spacing_mm=0.25", "wear.archard_K=3e-4"]
 
     def session(overrides: list[str]) -> Session:
-        return Session(load_study(None, profile="quick", overrides=overrides), args.workspace, engine,
-                       LocalExecutor(engine, workers=args.workers, progress=False), progress=False)
+        return Session(
+            load_study(None, profile="quick", overrides=overrides),
+            args.workspace,
+            engine,
+            LocalExecutor(engine, workers=args.workers, progress=False),
+            progress=False,
+        )
 
     truth, model = session(common + truth_set), session(common)
-    print(f"truth {', '.join(common + truth_set)}, seed {args.truth_seed}; model {', '.join(common)}, seed 0; "
-          f"noise {args.noise:g}")
+    print(
+        f"truth {', '.join(common + truth_set)}, seed {args.truth_seed}; model {', '.join(common)}, seed 0; "
+        f"noise {args.noise:g}"
+    )
     print("| truth | value | verdict | recovered | K | chi^2 before -> after | separating | runs executed / wall |")
     print("|---|---|---|---|---|---|---|---|")
     for k, (effect, theta) in enumerate(CASES):
         started = time.time()
-        frame, clean = synthetic_measurements(truth, Synthetic("sliding", "mass_loss_mg", CONDITIONS, effect, theta,
-                                                               noise_rel=args.noise, rng_seed=20 + k,
-                                                               sim_seed=args.truth_seed))
+        frame, clean = synthetic_measurements(
+            truth,
+            Synthetic(
+                "sliding",
+                "mass_loss_mg",
+                CONDITIONS,
+                effect,
+                theta,
+                noise_rel=args.noise,
+                rng_seed=20 + k,
+                sim_seed=args.truth_seed,
+            ),
+        )
         path = args.workspace / f"hidden_{effect or 'null'}.csv"
         frame.to_csv(path, index=False)
-        p = reconcile(model, path, ReconcileOptions(out_dir=args.workspace / f"out_{effect or 'null'}",
-                                                    effects=EFFECTS)).payload()
+        p = reconcile(
+            model, path, ReconcileOptions(out_dir=args.workspace / f"out_{effect or 'null'}", effects=EFFECTS)
+        ).payload()
         fits = {prm["effect"]: (prm["value"], prm["se"]) for prm in p["parameters"]}
         if effect and effect not in fits and effect in p["candidates"]:
             c = p["candidates"][effect]
@@ -76,10 +100,13 @@ def main() -> None:
         after = f"{g1['chi2']:.3g}" if g1 else "-"
         sep = "; ".join(p["separating_conditions"].values()) or "-"
         ratios = ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:])
-        print(f"| {effect or 'Archard (null)'} | {theta if theta is not None else '-'} (ratios {ratios}) | "
-              f"{p['verdict']} {p['effects']} | {rec} | {sc['value']:.3g} ± {sc['se']:.2g} | "
-              f"{g0['chi2']:.3g} (p {g0['p_value']:.2g}) -> {after} | {sep} | "
-              f"{p['engine_runs']['executed']} / {time.time() - started:.0f} s |", flush=True)
+        print(
+            f"| {effect or 'Archard (null)'} | {theta if theta is not None else '-'} (ratios {ratios}) | "
+            f"{p['verdict']} {p['effects']} | {rec} | {sc['value']:.3g} ± {sc['se']:.2g} | "
+            f"{g0['chi2']:.3g} (p {g0['p_value']:.2g}) -> {after} | {sep} | "
+            f"{p['engine_runs']['executed']} / {time.time() - started:.0f} s |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

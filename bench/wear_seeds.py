@@ -14,7 +14,6 @@ relative spread (max - min) / mean, flagged like the discretisation table (> 10 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import pandas as pd
@@ -25,19 +24,18 @@ from bionic.engine.run import prepare_run
 from bionic.kinds.sliding import sliding_spec
 from bionic.metrics import mechanisms as mech
 from bionic.study import load_study
-
 from wear_discretisation import FLAG, OPTIMUM, TABLE_PARAMETERS, load_run, paper_parameter
 
 
-def seed_folders(workspace: Path, profile: EngineProfile, seeds: list[int],
-                 overrides: list[str] | None = None) -> dict[tuple[int, str], Path]:
+def seed_folders(
+    workspace: Path, profile: EngineProfile, seeds: list[int], overrides: list[str] | None = None
+) -> dict[tuple[int, str], Path]:
     """Prepared run folders {(seed, plate): folder}, cached by their hash (`overrides`: study
     values on top, e.g. sliding.strokes=8 for a four times longer steady window)."""
     folders = {}
     for seed in seeds:
         for plate in ("smooth", "bumped"):
-            study = load_study(None, profile="quick",
-                               overrides=[f"plate.kind={plate}", *OPTIMUM, *(overrides or [])])
+            study = load_study(None, profile="quick", overrides=[f"plate.kind={plate}", *OPTIMUM, *(overrides or [])])
             folders[(seed, plate)] = prepare_run(sliding_spec(study, seed), workspace, "wear-seeds", profile)
     return folders
 
@@ -68,12 +66,19 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3])
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--json", type=Path, default=None)
-    parser.add_argument("--set", dest="overrides", action="append", default=[],
-                        help="study value on top of the quick profile, e.g. sliding.strokes=8 (repeatable)")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        help="study value on top of the quick profile, e.g. sliding.strokes=8 (repeatable)",
+    )
     args = parser.parse_args()
     profile = EngineProfile.from_environment()
     folders = seed_folders(args.workspace, profile, args.seeds, args.overrides)
-    raise_for_failures(LocalExecutor(profile, workers=args.workers, timeout_s=7200, progress=True).run(list(folders.values())))
+    raise_for_failures(
+        LocalExecutor(profile, workers=args.workers, timeout_s=7200, progress=True).run(list(folders.values()))
+    )
     table = seed_table(folders, args.seeds)
     with pd.option_context("display.width", 200, "display.float_format", "{:.4g}".format):
         print(table.T.to_string())

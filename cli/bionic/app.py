@@ -42,17 +42,31 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _root(
-    version: Annotated[bool | None, typer.Option("--version", callback=_version, is_eager=True,
-                                                    help="print the version and exit")] = None,
-    executor: Annotated[str, typer.Option("--executor", envvar="BIONIC_EXECUTOR", metavar="[local|dask]",
-                                          help="local (process pool here) or dask")] = "local",
-    scheduler: Annotated[str | None, typer.Option("--scheduler", envvar="BIONIC_SCHEDULER", metavar="URL",
-                                                     help="dask scheduler tcp://HOST:PORT (default: start a "
-                                                          "LocalCluster on loopback)")] = None,
-    dask_host: Annotated[str, typer.Option("--dask-host", metavar="HOST", help="interface a LocalCluster listens on "
-                                                                  "(default loopback only)")] = "127.0.0.1",
-    dask_workers: Annotated[int, typer.Option("--dask-workers", min=0, max=1024, metavar="N",
-                                              help="LocalCluster workers (0: cores)")] = 0,
+    version: Annotated[
+        bool | None, typer.Option("--version", callback=_version, is_eager=True, help="print the version and exit")
+    ] = None,
+    executor: Annotated[
+        str,
+        typer.Option(
+            "--executor", envvar="BIONIC_EXECUTOR", metavar="[local|dask]", help="local (process pool here) or dask"
+        ),
+    ] = "local",
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            envvar="BIONIC_SCHEDULER",
+            metavar="URL",
+            help="dask scheduler tcp://HOST:PORT (default: start a LocalCluster on loopback)",
+        ),
+    ] = None,
+    dask_host: Annotated[
+        str,
+        typer.Option("--dask-host", metavar="HOST", help="interface a LocalCluster listens on (default loopback only)"),
+    ] = "127.0.0.1",
+    dask_workers: Annotated[
+        int, typer.Option("--dask-workers", min=0, max=1024, metavar="N", help="LocalCluster workers (0: cores)")
+    ] = 0,
 ) -> None:
     """bionic: calibrate a bonded stalk, simulate sliding on bumped plates, design and optimise."""
     if executor not in ("local", "dask"):
@@ -86,6 +100,7 @@ INTERRUPTED_MESSAGE = "interrupted (runs in flight are marked failed: interrupte
 def _sigterm_as_interrupt() -> SignalHandler:
     """SIGTERM (kill, a scheduler's stop) takes the Ctrl-C path: engines are stopped, their run
     folders say "interrupted". Returns the previous handler (None off the main thread)."""
+
     def interrupt(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt
 
@@ -102,7 +117,7 @@ def _given(args: list[str], opts: list[str]) -> str | None:
             if word == opt and i + 1 < len(args):
                 return args[i + 1]
             if word.startswith(opt + "="):
-                return word[len(opt) + 1:]
+                return word[len(opt) + 1 :]
     return None
 
 

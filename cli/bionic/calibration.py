@@ -37,8 +37,10 @@ def carried_stiffness(study: Study) -> dict[str, float]:
     st = study.stalk
     area, second = bond_section(st)
     a = st.slice_spacing_mm * MM
-    return {"EI_N_m2": st.bond.normal_stiffness_N_per_m3 * second * a,
-            "GA_N": st.bond.tangential_stiffness_N_per_m3 * area * a}
+    return {
+        "EI_N_m2": st.bond.normal_stiffness_N_per_m3 * second * a,
+        "GA_N": st.bond.tangential_stiffness_N_per_m3 * area * a,
+    }
 
 
 def bond_stiffness_for(study: Study, EI_N_m2: float, GA_N: float) -> dict[str, float]:
@@ -58,7 +60,9 @@ def load_calibration(study_dir: Path) -> dict[str, Any] | None:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
-        raise DataError(f"{path}: not a readable calibration ({exc.__class__.__name__}); rerun `bionic calibrate`") from None
+        raise DataError(
+            f"{path}: not a readable calibration ({exc.__class__.__name__}); rerun `bionic calibrate`"
+        ) from None
     return check_calibration(data, path)
 
 
@@ -74,8 +78,9 @@ def check_calibration(data: Any, path: Path) -> dict[str, Any]:
     for key in ("EI_N_m2", "GA_N", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3"):
         value = data.get(key)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
-            raise DataError(f"{path}: {key} = {str(value)[:40]!r}: must be a positive finite number; "
-                            f"rerun `bionic calibrate`")
+            raise DataError(
+                f"{path}: {key} = {str(value)[:40]!r}: must be a positive finite number; rerun `bionic calibrate`"
+            )
     if not isinstance(data.get("stalk"), dict):
         raise DataError(f"{path}: field 'stalk' must be the calibrated stalk section; rerun `bionic calibrate`")
     return data

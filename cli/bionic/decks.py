@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import jinja2
 
@@ -106,4 +107,3 @@ def render(template: str, context: Mapping[str, Any], template_dir: str = "") ->
         raise FileNotFoundError(f"deck template {template!r} not found in {template_dir or templates_dir()}") from None
     check_deck(text)
     return text.rstrip("\n") + f'\n\nprint "{END_SENTINEL}"\n'
-

@@ -17,8 +17,8 @@ orthogonal alpha is computed here from Myers & Montgomery's formula (see `ccd_al
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -60,7 +60,7 @@ def _star_unit(n_factors: int) -> np.ndarray:
     """Axial points at +-1 on each axis, in order -x1, +x1, -x2, ... (= pyDOE3's `star(n, "faced")`)."""
     axial = np.zeros((2 * n_factors, n_factors))
     for i in range(n_factors):
-        axial[2 * i:2 * i + 2, i] = (-1.0, 1.0)
+        axial[2 * i : 2 * i + 2, i] = (-1.0, 1.0)
     return axial
 
 
@@ -141,8 +141,9 @@ def full_factorial(levels: Sequence[int]) -> np.ndarray:
     return -1.0 + 2.0 * index / spans
 
 
-def _bounds(low: np.ndarray | Sequence[float] | float,
-            high: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, np.ndarray]:
+def _bounds(
+    low: np.ndarray | Sequence[float] | float, high: np.ndarray | Sequence[float] | float
+) -> tuple[np.ndarray, np.ndarray]:
     lo = np.atleast_1d(np.asarray(low, dtype=float))
     hi = np.atleast_1d(np.asarray(high, dtype=float))
     if lo.shape != hi.shape:
@@ -159,9 +160,11 @@ def _check_columns(arr: np.ndarray, lo: np.ndarray, what: str) -> None:
         raise DesignError(f"{what} values have {columns} columns, ranges are given for {lo.size} factors")
 
 
-def to_natural(coded: np.ndarray | Sequence[float] | Sequence[Sequence[float]] | float,
-               low: np.ndarray | Sequence[float] | float,
-               high: np.ndarray | Sequence[float] | float) -> np.ndarray:
+def to_natural(
+    coded: np.ndarray | Sequence[float] | Sequence[Sequence[float]] | float,
+    low: np.ndarray | Sequence[float] | float,
+    high: np.ndarray | Sequence[float] | float,
+) -> np.ndarray:
     """Coded -> natural units, column by column: x = centre + coded * half-range."""
     lo, hi = _bounds(low, high)
     arr = np.asarray(coded, dtype=float)
@@ -171,9 +174,11 @@ def to_natural(coded: np.ndarray | Sequence[float] | Sequence[Sequence[float]] |
     return (lo + hi) / 2.0 + arr * (hi - lo) / 2.0
 
 
-def to_coded(natural: np.ndarray | Sequence[float] | Sequence[Sequence[float]] | float,
-             low: np.ndarray | Sequence[float] | float,
-             high: np.ndarray | Sequence[float] | float) -> np.ndarray:
+def to_coded(
+    natural: np.ndarray | Sequence[float] | Sequence[Sequence[float]] | float,
+    low: np.ndarray | Sequence[float] | float,
+    high: np.ndarray | Sequence[float] | float,
+) -> np.ndarray:
     """Natural -> coded units, column by column: coded = (x - centre) / half-range."""
     lo, hi = _bounds(low, high)
     arr = np.asarray(natural, dtype=float)
@@ -193,8 +198,9 @@ class Factor:
     path: str = ""
 
 
-def build_design(kind: str, n_factors: int, *, variant: str = "face", center_points: int = 1,
-                 levels: int = 3) -> tuple[np.ndarray, list[str]]:
+def build_design(
+    kind: str, n_factors: int, *, variant: str = "face", center_points: int = 1, levels: int = 3
+) -> tuple[np.ndarray, list[str]]:
     """A design of the given family in coded units and the point type of every row."""
     if kind == "ccd":
         coded = central_composite(n_factors, variant, center_points)
@@ -214,8 +220,9 @@ def build_design(kind: str, n_factors: int, *, variant: str = "face", center_poi
     raise DesignError(f"design kind = {kind!r}: allowed are {', '.join(DESIGN_KINDS)}")
 
 
-def design_table(factors: Sequence[Factor], kind: str = "ccd", *, variant: str = "face",
-                 center_points: int = 1, levels: int = 3) -> pd.DataFrame:
+def design_table(
+    factors: Sequence[Factor], kind: str = "ccd", *, variant: str = "face", center_points: int = 1, levels: int = 3
+) -> pd.DataFrame:
     """The design as a table: std_order, point_type, coded_<name> and <name> (natural) columns.
 
     Factor low/high are the coded -1/+1 levels; circumscribed CCD axial points lie outside them.

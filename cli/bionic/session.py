@@ -12,8 +12,8 @@ from pathlib import Path
 
 from bionic.engine.executors import Executor
 from bionic.engine.profile import EngineProfile
-from bionic.engine.runner import Runner
 from bionic.engine.run import safe_folder
+from bionic.engine.runner import Runner
 from bionic.study import Study
 
 
@@ -42,5 +42,6 @@ class Session:
 
     def new_runner(self) -> Runner:
         """A fresh run loop over the same workspace, profile and executor."""
-        return Runner(Path(self.workspace), self.study.name, self.profile, self.executor,
-                      force=self.force, progress=self.progress)
+        return Runner(
+            Path(self.workspace), self.study.name, self.profile, self.executor, force=self.force, progress=self.progress
+        )

@@ -64,7 +64,7 @@ def response_dir(study_dir: Path, response: str) -> Path:
     return Path(study_dir) / RESPONSES_DIR / safe_name(response)
 
 
-def split_baseline(frame: "pd.DataFrame") -> tuple["pd.DataFrame", "pd.DataFrame"]:
+def split_baseline(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(design rows, baseline rows) of a results table; tables without point_type have no baseline."""
     if "point_type" not in frame.columns:
         return frame, frame.iloc[0:0]

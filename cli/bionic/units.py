@@ -14,10 +14,31 @@ SECONDS_PER_HOUR = 3600.0
 
 #: unit suffixes of variable names -> the unit as a page shows it
 UNIT_SUFFIXES: dict[str, str] = {
-    "N_per_m3": "N/m³", "N_per_m": "N/m", "N_m2": "N m²", "N_m": "N m", "m_per_s": "m/s", "mm_per_s": "mm/s",
-    "m3": "m³", "mm3": "mm³", "mm2": "mm²", "MPa": "MPa", "GPa": "GPa", "Pa": "Pa", "Hz": "Hz", "mm": "mm",
-    "mg": "mg", "kg": "kg", "um": "µm", "m": "m", "s": "s", "h": "h", "N": "N", "deg": "deg", "rad": "rad",
-    "pct": "%", "percent": "%",
+    "N_per_m3": "N/m³",
+    "N_per_m": "N/m",
+    "N_m2": "N m²",
+    "N_m": "N m",
+    "m_per_s": "m/s",
+    "mm_per_s": "mm/s",
+    "m3": "m³",
+    "mm3": "mm³",
+    "mm2": "mm²",
+    "MPa": "MPa",
+    "GPa": "GPa",
+    "Pa": "Pa",
+    "Hz": "Hz",
+    "mm": "mm",
+    "mg": "mg",
+    "kg": "kg",
+    "um": "µm",
+    "m": "m",
+    "s": "s",
+    "h": "h",
+    "N": "N",
+    "deg": "deg",
+    "rad": "rad",
+    "pct": "%",
+    "percent": "%",
 }
 _LONGEST_FIRST = sorted(UNIT_SUFFIXES, key=len, reverse=True)
 

@@ -25,9 +25,16 @@ class FreeFall(RunKind):
         """The study's stalk sphere dropped from 10 mm (+ 0.1 mm per seed)."""
         diameter = study.stalk.sphere_diameter_mm * MM
         steps = 2000
-        params = {"box_height_m": 0.02, "skin_m": diameter / 2, "timestep_s": 1.0e-5,
-                  "gravity_m_per_s2": GRAVITY, "drop_height_m": 0.01 + seed * 1.0e-4, "diameter_m": diameter,
-                  "steps": steps, "sample_every": 100}
+        params = {
+            "box_height_m": 0.02,
+            "skin_m": diameter / 2,
+            "timestep_s": 1.0e-5,
+            "gravity_m_per_s2": GRAVITY,
+            "drop_height_m": 0.01 + seed * 1.0e-4,
+            "diameter_m": diameter,
+            "steps": steps,
+            "sample_every": 100,
+        }
         return self.run_spec(params, outputs=(self.files["trajectory"],))
 
     def parse(self, folder: Path) -> Parsed:

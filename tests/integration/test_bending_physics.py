@@ -16,9 +16,9 @@ from bionic.engine.executors import LocalExecutor, raise_for_failures
 from bionic.engine.run import prepare_run
 from bionic.errors import EngineError
 from bionic.geometry.stalk import build_stalk, second_moment_m4
-from bionic.study import load_study
 from bionic.kinds.bending import bending_spec, read_bending_metrics, read_curve
 from bionic.metrics.bending import fit_window
+from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
@@ -100,7 +100,8 @@ def test_metrics_file_and_support_balance(runs):
     stored = read_bending_metrics(Path(m["folder"]))
     assert stored["E_eq_Pa"] == m["E_eq_Pa"]
     assert stored["E_eq_Pa"] == pytest.approx(
-        m["stiffness_N_per_m"] * m["span_m"] ** 3 / (48 * m["second_moment_m4"]), rel=1e-12)
+        m["stiffness_N_per_m"] * m["span_m"] ** 3 / (48 * m["second_moment_m4"]), rel=1e-12
+    )
     curve = read_curve(Path(m["folder"]))
     study = load_study(None)
     weight = build_stalk(study.stalk, study.bending.sample_length_mm * 1e-3).mass_kg() * 9.81

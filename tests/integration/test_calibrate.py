@@ -10,10 +10,9 @@ import pandas as pd
 import pytest
 
 from bionic.app import main
-from bionic.study import load_study
-from bionic.calibration import apply_calibration, load_calibration
-from bionic.calibration import calibrated_study
+from bionic.calibration import apply_calibration, calibrated_study, load_calibration
 from bionic.commands.envelope import flatten
+from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 

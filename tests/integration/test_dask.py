@@ -12,13 +12,13 @@ from pathlib import Path
 import psutil
 import pytest
 
+from bionic.commands.envelope import flatten
 from bionic.engine.dask_executor import DaskExecutor
 from bionic.engine.executors import LocalExecutor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import prepare_run
-from bionic.outputs import read_table_file
 from bionic.kinds.probe import probe_spec
-from bionic.commands.envelope import flatten
+from bionic.outputs import read_table_file
 
 pytestmark = pytest.mark.engine
 
@@ -45,11 +45,29 @@ def dask_cluster(tmp_path: Path):
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    scheduler = subprocess.Popen([*dask, "--host", "127.0.0.1", "--port", str(port), "--dashboard-address",
-                                  "127.0.0.1:0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    workers = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-                                 "--host", "127.0.0.1", "--no-dashboard"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(2)]
+    scheduler = subprocess.Popen(
+        [*dask, "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", "127.0.0.1:0"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    workers = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_worker",
+                address,
+                "--nthreads",
+                "1",
+                "--host",
+                "127.0.0.1",
+                "--no-dashboard",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        for _ in range(2)
+    ]
     from dask.distributed import Client
 
     deadline = time.time() + 60
@@ -89,13 +107,28 @@ def test_scheduler_and_two_workers_give_the_local_results(engine: EngineProfile,
     assert [o.status for o in again] == ["cached"] * 4
 
 
-TINY_DOE = ["--profile", "quick", "--set", "design.kind=full-factorial", "--set", "design.levels=2",
-            "--set", "design.center_points=0", "--set", "sliding.strokes=1", "--set", "sliding.stroke_mm=4",
-            "--set", "sliding.stalk_length_mm=20", "--json"]
+TINY_DOE = [
+    "--profile",
+    "quick",
+    "--set",
+    "design.kind=full-factorial",
+    "--set",
+    "design.levels=2",
+    "--set",
+    "design.center_points=0",
+    "--set",
+    "sliding.strokes=1",
+    "--set",
+    "sliding.stroke_mm=4",
+    "--set",
+    "sliding.stalk_length_mm=20",
+    "--json",
+]
 
 
-def test_a_design_through_dask_gives_the_local_results_csv(tmp_path: Path, dask_cluster,
-                                                           capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_design_through_dask_gives_the_local_results_csv(
+    tmp_path: Path, dask_cluster, capsys: pytest.CaptureFixture[str]
+) -> None:
     """`bionic --executor dask --scheduler ... doe` and the local pool write the same results.csv."""
     import json
 

@@ -30,8 +30,7 @@ def test_run_design_parallel_cached_and_physical(engine: EngineProfile, workspac
         """The probe deck with a design row's diameter and density (the row is the 'study')."""
 
         def spec(self, row, seed=0):
-            return probe_spec(spheres=2, steps=6000, diameter_m=float(row["diameter_m"]),
-                              density=float(row["density"]))
+            return probe_spec(spheres=2, steps=6000, diameter_m=float(row["diameter_m"]), density=float(row["density"]))
 
     table = table.assign(seed=0)
     runner = Runner(workspace, "probe-design", engine, LocalExecutor(engine, workers=2, progress=False))
@@ -47,4 +46,3 @@ def test_run_design_parallel_cached_and_physical(engine: EngineProfile, workspac
     slope_rho = surface.coefficients_natural["density"]
     mean_d3 = float(data["d3"].mean())
     assert slope_rho == pytest.approx(2 * math.pi / 6 * mean_d3 * 9.81, rel=0.05)
-

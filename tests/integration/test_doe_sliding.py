@@ -20,9 +20,22 @@ from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
-REDUCED = ["--profile", "quick", "--set", "design.kind=full-factorial", "--set", "design.levels=2",
-           "--set", "design.center_points=2", "--set", "sliding.strokes=2", "--set", "sliding.stroke_mm=4",
-           "--set", "sliding.stalk_length_mm=20"]
+REDUCED = [
+    "--profile",
+    "quick",
+    "--set",
+    "design.kind=full-factorial",
+    "--set",
+    "design.levels=2",
+    "--set",
+    "design.center_points=2",
+    "--set",
+    "sliding.strokes=2",
+    "--set",
+    "sliding.stroke_mm=4",
+    "--set",
+    "sliding.stalk_length_mm=20",
+]
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
@@ -42,8 +55,18 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     assert list(results["point_type"]) == ["factorial"] * 4 + ["center"] * 2 + ["baseline"]
     assert results["seed"].nunique() == 6  # every design run has its own seed (baseline reuses seed 1)
     assert results["run_folder"].nunique() == 7
-    for column in ("coded_D", "coded_S", "D", "S", "normal_force_total_mean_N", "contacts_mean",
-                   "normal_force_per_contact_mean_N", "archard_volume_m3", "load_N", "stalk_weight_N"):
+    for column in (
+        "coded_D",
+        "coded_S",
+        "D",
+        "S",
+        "normal_force_total_mean_N",
+        "contacts_mean",
+        "normal_force_per_contact_mean_N",
+        "archard_volume_m3",
+        "load_N",
+        "stalk_weight_N",
+    ):
         assert column in results.columns, column
     expected = results["load_N"] + results["stalk_weight_N"]
     assert ((results["normal_force_total_mean_N"] / expected - 1).abs() < 0.02).all()
@@ -55,12 +78,18 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     assert code == 0, err
     assert flatten(json.loads(out))["status"] == {"cached": 7}
 
-    code, out, err = run_cli(capsys, "optimize", *REDUCED, "--workspace", str(ws), "--workers", "2",
-                             "--confirm", "2")
+    code, out, err = run_cli(capsys, "optimize", *REDUCED, "--workspace", str(ws), "--workers", "2", "--confirm", "2")
     assert code == 0, err
-    for heading in ("Fit summary: sequential model sums of squares", "Lack-of-fit tests", "Model summary statistics",
-                    "Suggested model:", "ANOVA for the", "Optimum (min) within the design region",
-                    "smooth plate (baseline)", "Confirmation at the optimum: 2 runs"):
+    for heading in (
+        "Fit summary: sequential model sums of squares",
+        "Lack-of-fit tests",
+        "Model summary statistics",
+        "Suggested model:",
+        "ANOVA for the",
+        "Optimum (min) within the design region",
+        "smooth plate (baseline)",
+        "Confirmation at the optimum: 2 runs",
+    ):
         assert heading in out, heading
     study_dir = ws / "paper-default"
     optimum = json.loads((study_dir / "optimum.json").read_text())
@@ -77,8 +106,9 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
         assert (study_dir / name).stat().st_size > 0
 
     # the total normal force is flat under a constant load: refused, with the numbers, in one line
-    code, out, err = run_cli(capsys, "optimize", *REDUCED, "--workspace", str(ws), "--response",
-                             "normal_force_total_mean_N")
+    code, out, err = run_cli(
+        capsys, "optimize", *REDUCED, "--workspace", str(ws), "--response", "normal_force_total_mean_N"
+    )
     assert code == 2 and len(err.strip().splitlines()) == 1, (out, err)
     assert "normal_force_total_mean_N is flat" in err and "less than 1 % of its mean" in err
     assert "normal_force_per_patch_mean_N (" in err  # pointed to a response that moves
@@ -88,8 +118,20 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     # plates; the force optimum's files are left as they were
     wear = "wear_pressure_power_m0p6_mass_loss_mg"
     before = {name: (study_dir / name).read_bytes() for name in ("optimum.json", "confirmation.csv")}
-    code, out, err = run_cli(capsys, "study", *REDUCED, "--workspace", str(ws), "--workers", "2",
-                             "--only", "optimize_wear", "--confirm", "1", "--json")
+    code, out, err = run_cli(
+        capsys,
+        "study",
+        *REDUCED,
+        "--workspace",
+        str(ws),
+        "--workers",
+        "2",
+        "--only",
+        "optimize_wear",
+        "--confirm",
+        "1",
+        "--json",
+    )
     assert code == 0, err
     step = flatten(json.loads(out))["steps"]["optimize_wear"]
     assert step["status"] == "ran" and step["headline"]["response"] == wear

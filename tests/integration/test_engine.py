@@ -89,8 +89,9 @@ def test_timeout_with_the_real_engine(engine: EngineProfile, workspace: Path) ->
     assert _processes_in(folder) == []
 
 
-def test_rerunning_a_finished_batch_launches_no_engine(engine: EngineProfile, workspace: Path,
-                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+def test_rerunning_a_finished_batch_launches_no_engine(
+    engine: EngineProfile, workspace: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     folders = [prepare_run(probe_spec(steps=2000, seed_offset=i * 1e-4), workspace, "t", engine) for i in range(3)]
     first = LocalExecutor(engine, workers=2, progress=False).run(folders)
     assert [o.status for o in first] == ["done"] * 3

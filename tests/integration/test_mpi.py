@@ -11,8 +11,8 @@ import pytest
 
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import DONE, execute_folder, prepare_run
-from bionic.outputs import read_log, read_table_file
 from bionic.kinds.probe import probe_spec
+from bionic.outputs import read_log, read_table_file
 
 pytestmark = pytest.mark.engine
 

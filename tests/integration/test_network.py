@@ -40,10 +40,10 @@ def _inodes(pid: int) -> set[str]:
 def _address(hex_addr: str) -> str:
     host = hex_addr.split(":")[0]
     if len(host) == 8:
-        return ".".join(str(int(host[i:i + 2], 16)) for i in (6, 4, 2, 0))
-    words = [host[i:i + 8] for i in range(0, 32, 8)]
-    groups = "".join("".join(w[j:j + 2] for j in (6, 4, 2, 0)) for w in words)
-    return ":".join(groups[i:i + 4] for i in range(0, 32, 4))
+        return ".".join(str(int(host[i : i + 2], 16)) for i in (6, 4, 2, 0))
+    words = [host[i : i + 8] for i in range(0, 32, 8)]
+    groups = "".join("".join(w[j : j + 2] for j in (6, 4, 2, 0)) for w in words)
+    return ":".join(groups[i : i + 4] for i in range(0, 32, 4))
 
 
 def _loopback(address: str) -> bool:
@@ -60,8 +60,13 @@ def listeners(pid: int) -> list[dict[str, object]]:
             fields = line.split()
             if fields[3] == LISTEN and fields[9] in mine:
                 address = _address(fields[1])
-                out.append({"address": address, "interfaces": sorted(interfaces),
-                            "exposed": not _loopback(address) and bool(interfaces - {"lo"})})
+                out.append(
+                    {
+                        "address": address,
+                        "interfaces": sorted(interfaces),
+                        "exposed": not _loopback(address) and bool(interfaces - {"lo"}),
+                    }
+                )
     return out
 
 
@@ -94,7 +99,9 @@ def test_a_run_listens_on_loopback_only(engine: EngineProfile, tmp_path: Path, n
     assert json.loads((folder / "done.json").read_text())["engine"]["network"].startswith("none")
 
 
-def test_the_version_probe_leaves_nothing_in_the_callers_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_version_probe_leaves_nothing_in_the_callers_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     from bionic.engine import profile as profile_module
 
     monkeypatch.chdir(tmp_path)

@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 
 import pytest
+from freefall_kind import FreeFall
 
 from bionic.engine.executors import LocalExecutor
 from bionic.engine.run import DONE, FAILED
@@ -17,8 +18,6 @@ from bionic.errors import EngineError
 from bionic.kinds import registry
 from bionic.kinds.base import CACHE_KEY, METRICS_FILE, Parsed
 from bionic.study import load_study
-
-from freefall_kind import FreeFall
 
 pytestmark = pytest.mark.engine
 

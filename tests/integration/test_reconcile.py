@@ -17,18 +17,20 @@ import pandas as pd
 import pytest
 
 from bionic.app import main
+from bionic.commands.envelope import flatten
 from bionic.engine.executors import LocalExecutor
-from bionic.session import Session
 from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
+from bionic.session import Session
 from bionic.study import load_study
-from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
 NOISE = 0.01
-CONDITIONS = [{"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
-              for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])]
+CONDITIONS = [
+    {"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
+    for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])
+]
 K_T0 = 2.5e12
 
 
@@ -41,24 +43,40 @@ def workspace_dir(shared_runs: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def session(engine, workspace_dir: Path) -> Session:
-    return Session(load_study(None, profile="quick"), workspace_dir, engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
+    return Session(
+        load_study(None, profile="quick"),
+        workspace_dir,
+        engine,
+        LocalExecutor(engine, workers=2, progress=False),
+        progress=False,
+    )
 
 
-def _measured(session: Session, tmp: Path, name: str, effect: str | None, theta: float | None,
-              sim_seed: int = 0) -> Path:
-    frame, _ = synthetic_measurements(session, Synthetic("bending", "bending_modulus_Pa", CONDITIONS, effect, theta,
-                                                         noise_rel=NOISE, rng_seed=7, sim_seed=sim_seed))
+def _measured(
+    session: Session, tmp: Path, name: str, effect: str | None, theta: float | None, sim_seed: int = 0
+) -> Path:
+    frame, _ = synthetic_measurements(
+        session,
+        Synthetic(
+            "bending", "bending_modulus_Pa", CONDITIONS, effect, theta, noise_rel=NOISE, rng_seed=7, sim_seed=sim_seed
+        ),
+    )
     path = tmp / f"{name}.csv"
     frame.to_csv(path, index=False)
     return path
 
 
-@pytest.mark.parametrize("effect, theta", [
-    ("hollow_section", 0.8),            # wall 0.8 mm
-    ("shear_compliance", 0.25 * K_T0),  # a quarter of the bond's tangential stiffness
-    ("indentation", 5.0e7),             # crosshead deflection, stalk contact modulus 50 MPa
-])
-def test_hidden_effect_is_named_and_the_gap_shrinks(session: Session, tmp_path: Path, effect: str, theta: float) -> None:
+@pytest.mark.parametrize(
+    "effect, theta",
+    [
+        ("hollow_section", 0.8),  # wall 0.8 mm
+        ("shear_compliance", 0.25 * K_T0),  # a quarter of the bond's tangential stiffness
+        ("indentation", 5.0e7),  # crosshead deflection, stalk contact modulus 50 MPa
+    ],
+)
+def test_hidden_effect_is_named_and_the_gap_shrinks(
+    session: Session, tmp_path: Path, effect: str, theta: float
+) -> None:
     measured = _measured(session, tmp_path, effect, effect, theta)
     result = reconcile(session, measured, ReconcileOptions(out_dir=tmp_path / "out"))
     p = result.payload()
@@ -96,9 +114,24 @@ def test_cli_json(session: Session, tmp_path: Path, workspace_dir: Path, capsys:
     """`bionic reconcile --json` prints one JSON object with the verdict and every output path (the
     runs are the cached ones of the tests above, or run now)."""
     measured = _measured(session, tmp_path, "cli", "hollow_section", 0.8)
-    code = main(["reconcile", "--measured", str(measured), "--profile", "quick", "--workspace", str(workspace_dir),
-                 "--workers", "2", "--effects", "hollow_section,shear_compliance", "--out", str(tmp_path / "cli"),
-                 "--json"])
+    code = main(
+        [
+            "reconcile",
+            "--measured",
+            str(measured),
+            "--profile",
+            "quick",
+            "--workspace",
+            str(workspace_dir),
+            "--workers",
+            "2",
+            "--effects",
+            "hollow_section,shear_compliance",
+            "--out",
+            str(tmp_path / "cli"),
+            "--json",
+        ]
+    )
     out = capsys.readouterr().out
     assert code == 0
     payload = flatten(json.loads(out))
@@ -113,8 +146,18 @@ def _paper_row(tmp: Path, modulus_Pa: float) -> Path:
     """The paper's one bending number (2.2): d = 5 mm; span and scatter are not reported, so the
     study's span (70 mm) and a stated 2 % standard uncertainty are assumptions."""
     path = tmp / "paper.csv"
-    pd.DataFrame([{"kind": "bending", "id": "paper", "stalk_diameter_mm": 5.0, "span_mm": 70.0,
-                   "bending_modulus_Pa": modulus_Pa, "u_bending_modulus_Pa": 0.02 * modulus_Pa}]).to_csv(path, index=False)
+    pd.DataFrame(
+        [
+            {
+                "kind": "bending",
+                "id": "paper",
+                "stalk_diameter_mm": 5.0,
+                "span_mm": 70.0,
+                "bending_modulus_Pa": modulus_Pa,
+                "u_bending_modulus_Pa": 0.02 * modulus_Pa,
+            }
+        ]
+    ).to_csv(path, index=False)
     return path
 
 

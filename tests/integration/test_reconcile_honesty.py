@@ -26,19 +26,23 @@ import pandas as pd
 import pytest
 
 from bionic.engine.executors import LocalExecutor
-from bionic.session import Session
 from bionic.reconcile.confusion import Design, Trial, confusion_matrix
 from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
+from bionic.session import Session
 from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
 NOISE = 0.01
-CONDITIONS = [{"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
-              for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])]
-NINE = [{"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
-        for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 5.0, 6.0])]
+CONDITIONS = [
+    {"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
+    for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 6.0])
+]
+NINE = [
+    {"span_mm": span, "stalk_diameter_mm": d, "sample_length_mm": span + 20.0}
+    for span, d in itertools.product([30.0, 50.0, 70.0], [4.0, 5.0, 6.0])
+]
 BENDING = ["hollow_section", "hollow_modulus", "shear_compliance", "indentation"]
 # beam theory of the study's bonded chain: E = k_n a, G = k_t a (docs/stalk-model.md)
 E_PA = 2.592e12 * 1e-3
@@ -47,8 +51,13 @@ G_PA = 2.5e12 * 1e-3
 
 @pytest.fixture(scope="module")
 def session(engine, shared_runs: Path) -> Session:
-    return Session(load_study(None, profile="quick"), shared_runs, engine,
-                   LocalExecutor(engine, workers=2, progress=False), progress=False)
+    return Session(
+        load_study(None, profile="quick"),
+        shared_runs,
+        engine,
+        LocalExecutor(engine, workers=2, progress=False),
+        progress=False,
+    )
 
 
 def beam_modulus_Pa(d_mm: float, span_mm: float, wall_mm: float | None = None, shear_GA_factor: float = 1.0) -> float:
@@ -78,11 +87,13 @@ def _run(session: Session, measured: Path, out: Path, max_effects: int = 2) -> d
     started = time.time()
     p = reconcile(session, measured, ReconcileOptions(out_dir=out, effects=BENDING, max_effects=max_effects)).payload()
     g0, g1 = p["gap_before"], p["gap_after"]
-    print(f"\n[{measured.stem}] verdict {p['verdict']}: {p['words']}\n"
-          f"  before chi2/dof {g0['chi2_per_dof']:.3g}, max|z| {g0['max_abs_z']:.3g}; after "
-          + (f"chi2/dof {g1['chi2_per_dof']:.3g}, max|z| {g1['max_abs_z']:.3g}, p {g1['p_value']:.3g}" if g1 else "-")
-          + f"\n  engine runs executed {p['engine_runs']['executed']}, reused {p['engine_runs']['reused_from_cache']}, "
-          f"wall {time.time() - started:.1f} s")
+    print(
+        f"\n[{measured.stem}] verdict {p['verdict']}: {p['words']}\n"
+        f"  before chi2/dof {g0['chi2_per_dof']:.3g}, max|z| {g0['max_abs_z']:.3g}; after "
+        + (f"chi2/dof {g1['chi2_per_dof']:.3g}, max|z| {g1['max_abs_z']:.3g}, p {g1['p_value']:.3g}" if g1 else "-")
+        + f"\n  engine runs executed {p['engine_runs']['executed']}, reused {p['engine_runs']['reused_from_cache']}, "
+        f"wall {time.time() - started:.1f} s"
+    )
     return p
 
 
@@ -108,8 +119,9 @@ def test_analytic_hollow_tube(session: Session, tmp_path: Path) -> None:
 
 def test_analytic_timoshenko(session: Session, tmp_path: Path) -> None:
     """Shear stiffness 0.144 x the model's (kappa G = 0.36 GPa): 18 % lower modulus at d 6 / L 30."""
-    values = np.array([beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"], shear_GA_factor=0.144)
-                       for c in CONDITIONS])
+    values = np.array(
+        [beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"], shear_GA_factor=0.144) for c in CONDITIONS]
+    )
     p = _run(session, _write(tmp_path, "analytic_timoshenko", CONDITIONS, values, 12), tmp_path / "out")
     _named_consistently(p)
     assert p["parameters"] and p["parameters"][0]["effect"] == "shear_compliance", p["words"]
@@ -119,10 +131,19 @@ def test_analytic_timoshenko(session: Session, tmp_path: Path) -> None:
 
 # ---------------------------------------------------------------------------- (b) other discretisation
 def test_simulator_at_another_discretisation_and_seed(engine, session: Session, tmp_path: Path) -> None:
-    other = Session(load_study(None, profile="quick", overrides=["stalk.strands=4"]), session.workspace, engine,
-                      LocalExecutor(engine, workers=2, progress=False), progress=False)
-    frame, _ = synthetic_measurements(other, Synthetic("bending", "bending_modulus_Pa", CONDITIONS, "hollow_section",
-                                                       0.8, noise_rel=NOISE, rng_seed=13, sim_seed=3))
+    other = Session(
+        load_study(None, profile="quick", overrides=["stalk.strands=4"]),
+        session.workspace,
+        engine,
+        LocalExecutor(engine, workers=2, progress=False),
+        progress=False,
+    )
+    frame, _ = synthetic_measurements(
+        other,
+        Synthetic(
+            "bending", "bending_modulus_Pa", CONDITIONS, "hollow_section", 0.8, noise_rel=NOISE, rng_seed=13, sim_seed=3
+        ),
+    )
     path = tmp_path / "other_discretisation.csv"
     frame.to_csv(path, index=False)
     # one effect: whether it closes the gap is the question here (the second step is tested in (d))
@@ -135,8 +156,9 @@ def test_simulator_at_another_discretisation_and_seed(engine, session: Session, 
 # ---------------------------------------------------------------------------- (c) outside the library
 def test_effect_outside_the_library(session: Session, tmp_path: Path) -> None:
     """The modulus falls with the stalk diameter as (d / 5 mm)^-0.3: no library effect has that shape."""
-    values = np.array([beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"]) * (c["stalk_diameter_mm"] / 5.0) ** -0.3
-                       for c in NINE])
+    values = np.array(
+        [beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"]) * (c["stalk_diameter_mm"] / 5.0) ** -0.3 for c in NINE]
+    )
     # one step: a second library effect cannot have this signature either (the forward selection is
     # tested in (d); on the full run docs/reconcile.md shows step 2 finds nothing)
     p = _run(session, _write(tmp_path, "outside_library", NINE, values, 14), tmp_path / "out", max_effects=1)
@@ -155,8 +177,9 @@ def test_effect_outside_the_library(session: Session, tmp_path: Path) -> None:
 # ---------------------------------------------------------------------------- (d) two effects
 def test_two_effects_at_once(session: Session, tmp_path: Path) -> None:
     """A hollow tube (w 0.8 mm) that is also soft in shear (0.144 x): both found, or the second reported."""
-    values = np.array([beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"], wall_mm=0.8, shear_GA_factor=0.144)
-                       for c in CONDITIONS])
+    values = np.array(
+        [beam_modulus_Pa(c["stalk_diameter_mm"], c["span_mm"], wall_mm=0.8, shear_GA_factor=0.144) for c in CONDITIONS]
+    )
     p = _run(session, _write(tmp_path, "two_effects", CONDITIONS, values, 15), tmp_path / "out")
     _named_consistently(p)
     found = [prm["effect"] for prm in p["parameters"]]
@@ -174,10 +197,18 @@ def test_two_effects_at_once(session: Session, tmp_path: Path) -> None:
 def test_confusion_matrix_small(session: Session) -> None:
     """20 noisy replicates per truth at 1 % noise on the cached runs: each effect named correctly in
     most sets, the null rarely named (the full table: bench/reconcile_confusion.py)."""
-    truths = {None: None, "hollow_section": 0.8, "hollow_modulus": 0.6, "shear_compliance": 0.25 * 2.5e12,
-              "indentation": 5.0e7}
-    table, costs = confusion_matrix(session, Design("bending", ["bending_modulus_Pa"], CONDITIONS),
-                                    Trial(truths, [NOISE], 20, rng_seed=3, effects=BENDING))
+    truths = {
+        None: None,
+        "hollow_section": 0.8,
+        "hollow_modulus": 0.6,
+        "shear_compliance": 0.25 * 2.5e12,
+        "indentation": 5.0e7,
+    }
+    table, costs = confusion_matrix(
+        session,
+        Design("bending", ["bending_modulus_Pa"], CONDITIONS),
+        Trial(truths, [NOISE], 20, rng_seed=3, effects=BENDING),
+    )
     print("\n" + table.to_string() + f"\n{costs}")
     by = table.set_index("truth")
     assert by.loc["none (null)", "no missing effect"] >= 0.85

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from bionic.engine.executors import LocalExecutor
-from bionic.session import Session
 from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
+from bionic.session import Session
 from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
@@ -21,9 +21,15 @@ SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=2", "sliding.stroke_mm=4
 
 def test_hidden_free_rotation_lowers_friction(engine, tmp_path: Path) -> None:
     study = load_study(None, profile="quick", overrides=SHORT)
-    session = Session(study, tmp_path / "runs", engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
-    frame, clean = synthetic_measurements(session, Synthetic("sliding", "friction_coefficient", [{"load_N": 0.5}],
-                                                             "free_rotation", 0.1, noise_rel=0.02, rng_seed=3))
+    session = Session(
+        study, tmp_path / "runs", engine, LocalExecutor(engine, workers=2, progress=False), progress=False
+    )
+    frame, clean = synthetic_measurements(
+        session,
+        Synthetic(
+            "sliding", "friction_coefficient", [{"load_N": 0.5}], "free_rotation", 0.1, noise_rel=0.02, rng_seed=3
+        ),
+    )
     measured = tmp_path / "friction.csv"
     frame.to_csv(measured, index=False)
     p = reconcile(session, measured, ReconcileOptions(out_dir=tmp_path / "out")).payload()

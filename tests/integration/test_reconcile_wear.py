@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from bionic.engine.executors import LocalExecutor
-from bionic.session import Session
 from bionic.reconcile.workflow import ReconcileOptions, reconcile
+from bionic.session import Session
 from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
@@ -23,15 +23,24 @@ PAPER = Path(__file__).resolve().parents[2] / "examples" / "measured" / "paper_w
 
 
 def test_paper_wear_test_calibrates_K_and_keeps_the_bump_gap(engine, tmp_path: Path, shared_runs: Path) -> None:
-    session = Session(load_study(None, profile="quick", overrides=SHORT), shared_runs, engine,
-                   LocalExecutor(engine, workers=2, progress=False), progress=False)
+    session = Session(
+        load_study(None, profile="quick", overrides=SHORT),
+        shared_runs,
+        engine,
+        LocalExecutor(engine, workers=2, progress=False),
+        progress=False,
+    )
     started = time.time()
     # the post-processing Finnie effect and cohesion (one run per condition) keep this short; the
     # whole library on the full study is the documented run
-    p = reconcile(session, PAPER, ReconcileOptions(out_dir=tmp_path / "out", effects=["finnie_wear", "cohesion"])).payload()
+    p = reconcile(
+        session, PAPER, ReconcileOptions(out_dir=tmp_path / "out", effects=["finnie_wear", "cohesion"])
+    ).payload()
     (k,) = p["scales"]
-    print(f"\nK = {k['value']:.4g} ± {k['se']:.2g}; verdict {p['verdict']}: {p['words']}\n"
-          f"runs executed {p['engine_runs']['executed']}, wall {time.time() - started:.1f} s")
+    print(
+        f"\nK = {k['value']:.4g} ± {k['se']:.2g}; verdict {p['verdict']}: {p['words']}\n"
+        f"runs executed {p['engine_runs']['executed']}, wall {time.time() - started:.1f} s"
+    )
     assert k["field"] == "wear.archard_K" and k["calibrated_on"] == ["smooth"]
     # K scales the mass loss linearly: the calibrated smooth prediction is the measured 142.5 mg
     assert k["value"] > 0 and k["se"] == pytest.approx(k["value"] * 8.2 / 142.5, rel=1e-6)

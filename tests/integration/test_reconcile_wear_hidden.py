@@ -23,7 +23,6 @@ import math
 import time
 from pathlib import Path
 
-import pandas as pd
 import pytest
 
 from bionic.app import main
@@ -41,14 +40,19 @@ TRUTH_K = 3e-4
 TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.25", f"wear.archard_K={TRUTH_K:g}"]
 TRUTH_SEED = 7
 NOISE = 0.03
-CONDITIONS = [{"plate_kind": "smooth"},
-              {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0},
-              {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
-              {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0}]
+CONDITIONS = [
+    {"plate_kind": "smooth"},
+    {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0},
+    {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
+    {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0},
+]
 EFFECTS = "wear_pressure_power,wear_track_engagement,wear_third_body_grit"
 #: the hidden mechanisms: effect name, true parameter (the effect's own unit: m, lambda in mm, K_3/K)
-CASES = {"pressure_power": ("wear_pressure_power", 0.6), "track_engagement": ("wear_track_engagement", 1.0),
-         "third_body_grit": ("wear_third_body_grit", 6.0)}
+CASES = {
+    "pressure_power": ("wear_pressure_power", 0.6),
+    "track_engagement": ("wear_track_engagement", 1.0),
+    "third_body_grit": ("wear_third_body_grit", 6.0),
+}
 #: recovery tolerance: |theta - truth| < max(3 se, REL_TOL x truth).  15 % for the contact-data
 #: mechanisms, whose parameters move by <= 5 % between these discretisations (docs/wear-mechanisms.md,
 #: discretisation table: m 0.586 / 0.575, lambda 1.04 / 1.05 mm at 3 strands / 0.25 mm slices); 25 % for
@@ -67,41 +71,82 @@ def workspace(shared_runs: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def truth_session(engine, workspace: Path) -> Session:
-    return Session(load_study(None, profile="quick", overrides=TRUTH), workspace, engine,
-                   LocalExecutor(engine, workers=2, progress=False), progress=False)
+    return Session(
+        load_study(None, profile="quick", overrides=TRUTH),
+        workspace,
+        engine,
+        LocalExecutor(engine, workers=2, progress=False),
+        progress=False,
+    )
 
 
-def _measured(truth_session: Session, folder: Path, name: str, effect: str | None, theta: float | None,
-              rng_seed: int) -> tuple[Path, str]:
-    frame, clean = synthetic_measurements(truth_session, Synthetic("sliding", "mass_loss_mg", CONDITIONS, effect, theta,
-                                                                   noise_rel=NOISE, rng_seed=rng_seed,
-                                                                   sim_seed=TRUTH_SEED))
+def _measured(
+    truth_session: Session, folder: Path, name: str, effect: str | None, theta: float | None, rng_seed: int
+) -> tuple[Path, str]:
+    frame, clean = synthetic_measurements(
+        truth_session,
+        Synthetic(
+            "sliding",
+            "mass_loss_mg",
+            CONDITIONS,
+            effect,
+            theta,
+            noise_rel=NOISE,
+            rng_seed=rng_seed,
+            sim_seed=TRUTH_SEED,
+        ),
+    )
     frame["id"] = ["smooth", "D2.975_S1", "D2_S3", "D4_S2"]
     path = folder / f"{name}.csv"
     frame.to_csv(path, index=False)
-    return path, (f"truth {effect or 'Archard'} {theta if theta is not None else ''}: clean "
-                  + ", ".join(f"{i} {v:.4g} mg" for i, v in zip(frame["id"], clean))
-                  + " (bumped / smooth " + ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:]) + ")")
+    return path, (
+        f"truth {effect or 'Archard'} {theta if theta is not None else ''}: clean "
+        + ", ".join(f"{i} {v:.4g} mg" for i, v in zip(frame["id"], clean))
+        + " (bumped / smooth "
+        + ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:])
+        + ")"
+    )
 
 
 def _reconcile(capsys: pytest.CaptureFixture[str], workspace: Path, measured: tuple[Path, str], out: Path) -> dict:
     measured, truth_words = measured
     started = time.time()
-    code = main(["reconcile", "--measured", str(measured), "--profile", "quick", *sum((["--set", s] for s in SHORT), []),
-                 "--effects", EFFECTS, "--workspace", str(workspace), "--workers", "2", "--out", str(out), "--json"])
+    code = main(
+        [
+            "reconcile",
+            "--measured",
+            str(measured),
+            "--profile",
+            "quick",
+            *sum((["--set", s] for s in SHORT), []),
+            "--effects",
+            EFFECTS,
+            "--workspace",
+            str(workspace),
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+            "--json",
+        ]
+    )
     stdout, err = capsys.readouterr()
     assert code == 0, err
     p = flatten(json.loads(stdout))
     g0, g1 = p["gap_before"], p["gap_after"]
     (k,) = p["scales"]
-    cands = "; ".join(f"{nm} {c['theta']:.4g} ± {c['theta_se']:.2g} (dBIC {c['delta_bic_vs_base']:.3g})"
-                      for nm, c in p["candidates"].items())
-    print(f"\n[{measured.stem}] {truth_words}\n  verdict {p['verdict']}: {p['words']}\n"
-          f"  K = {k['value']:.4g} ± {k['se']:.2g}; before chi2 {g0['chi2']:.3g} (p {g0['p_value']:.2g}); after "
-          + (f"chi2 {g1['chi2']:.3g} (p {g1['p_value']:.2g})" if g1 else "-")
-          + f"\n  candidates: {cands}\n  separating: {p['separating_conditions']}\n"
-          f"  engine runs executed {p['engine_runs']['executed']}, reused {p['engine_runs']['reused_from_cache']}, "
-          f"wall {time.time() - started:.1f} s")
+    cands = "; ".join(
+        f"{nm} {c['theta']:.4g} ± {c['theta_se']:.2g} (dBIC {c['delta_bic_vs_base']:.3g})"
+        for nm, c in p["candidates"].items()
+    )
+    print(
+        f"\n[{measured.stem}] {truth_words}\n  verdict {p['verdict']}: {p['words']}\n"
+        f"  K = {k['value']:.4g} ± {k['se']:.2g}; before chi2 {g0['chi2']:.3g} (p {g0['p_value']:.2g}); after "
+        + (f"chi2 {g1['chi2']:.3g} (p {g1['p_value']:.2g})" if g1 else "-")
+        + f"\n  candidates: {cands}\n  separating: {p['separating_conditions']}\n"
+        f"  engine runs executed {p['engine_runs']['executed']}, reused {p['engine_runs']['reused_from_cache']}, "
+        f"wall {time.time() - started:.1f} s"
+    )
     return p
 
 
@@ -115,10 +160,13 @@ def _recovered(p: dict, effect: str, truth: float) -> tuple[float, float]:
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_hidden_wear_mechanism_is_named(case: str, truth_session: Session, workspace: Path, tmp_path: Path,
-                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_hidden_wear_mechanism_is_named(
+    case: str, truth_session: Session, workspace: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     effect, truth = CASES[case]
-    measured = _measured(truth_session, tmp_path, f"hidden_{case}", effect, truth, rng_seed=21 + list(CASES).index(case))
+    measured = _measured(
+        truth_session, tmp_path, f"hidden_{case}", effect, truth, rng_seed=21 + list(CASES).index(case)
+    )
     p = _reconcile(capsys, workspace, measured, tmp_path / "out")
     assert p["significance"]["significant"], "the hidden mechanism must make a significant gap"
     if p["verdict"] == "ambiguous":  # the plates cannot tell the truth from another mechanism
@@ -142,8 +190,9 @@ def test_hidden_wear_mechanism_is_named(case: str, truth_session: Session, works
     assert math.isfinite(theta) and abs(theta - truth) < max(3 * se, REL_TOL[case] * truth), (theta, se, truth)
 
 
-def test_null_wear_truth_is_not_named(truth_session: Session, workspace: Path, tmp_path: Path,
-                                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_null_wear_truth_is_not_named(
+    truth_session: Session, workspace: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """Archard truth at the other discretisation, seed and K, same noise: no mechanism named."""
     measured = _measured(truth_session, tmp_path, "hidden_null", None, None, rng_seed=20)
     p = _reconcile(capsys, workspace, measured, tmp_path / "out")

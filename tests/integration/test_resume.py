@@ -22,8 +22,17 @@ pytestmark = pytest.mark.engine
 
 BIONIC = str(Path(sys.executable).with_name("bionic"))
 # A short calibration (small samples) keeps this test cheap; resuming is what it checks.
-STUDY_ARGS = ["study", "--only", "calibrate", "--profile", "quick", "--workers", "1",
-              "--set", "bending.sample_length_mm=76"]
+STUDY_ARGS = [
+    "study",
+    "--only",
+    "calibrate",
+    "--profile",
+    "quick",
+    "--workers",
+    "1",
+    "--set",
+    "bending.sample_length_mm=76",
+]
 
 
 def _done_folders(workspace: Path) -> dict[str, float]:
@@ -42,8 +51,13 @@ def _engines_in(workspace: Path) -> list[int]:
 
 def _start(workspace: Path) -> subprocess.Popen:
     env = {**os.environ, "BIONIC_PROGRESS": "0"}
-    return subprocess.Popen([BIONIC, *STUDY_ARGS, "--workspace", str(workspace)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [BIONIC, *STUDY_ARGS, "--workspace", str(workspace)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _wait_for_done(workspace: Path, count: int, proc: subprocess.Popen, limit_s: float = 240) -> None:
@@ -94,8 +108,13 @@ def test_killed_study_resumes_with_nothing_lost_and_nothing_run_twice(tmp_path: 
     assert len(before) >= 3
     assert not (workspace / "paper-default" / "steps" / "calibrate.json").exists()  # the step is not done
 
-    resumed = subprocess.run([BIONIC, *STUDY_ARGS, "--workspace", str(workspace), "--json"], capture_output=True,
-                             text=True, env={**os.environ, "BIONIC_PROGRESS": "0"}, timeout=600)
+    resumed = subprocess.run(
+        [BIONIC, *STUDY_ARGS, "--workspace", str(workspace), "--json"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "BIONIC_PROGRESS": "0"},
+        timeout=600,
+    )
     assert resumed.returncode == 0, resumed.stderr
     after = _done_folders(workspace)
     for folder, finished in before.items():
@@ -107,7 +126,12 @@ def test_killed_study_resumes_with_nothing_lost_and_nothing_run_twice(tmp_path: 
     design = (workspace / "paper-default" / "calibration_design.csv").read_text().splitlines()
     assert len(after) >= len(design) - 1  # every design run (+ the verification) is done now
 
-    again = subprocess.run([BIONIC, *STUDY_ARGS, "--workspace", str(workspace), "--json"], capture_output=True,
-                           text=True, env={**os.environ, "BIONIC_PROGRESS": "0"}, timeout=120)
+    again = subprocess.run(
+        [BIONIC, *STUDY_ARGS, "--workspace", str(workspace), "--json"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "BIONIC_PROGRESS": "0"},
+        timeout=120,
+    )
     assert flatten(json.loads(again.stdout))["steps"]["calibrate"]["status"] == "skipped"
     assert _done_folders(workspace) == after

@@ -7,16 +7,28 @@ from pathlib import Path
 
 import pytest
 
-from bionic.commands.envelope import flatten
 from bionic.app import main
+from bionic.commands.envelope import flatten
 
 pytestmark = pytest.mark.engine
 
 
 @pytest.mark.smoke
 def test_simulate_json_prints_headline_metrics_and_every_output(tmp_path: Path, capsys, engine) -> None:
-    args = ["simulate", "--plate", "bumped", "--profile", "quick", "--workspace", str(tmp_path / "runs"),
-            "--set", "sliding.stalk_length_mm=12", "--set", "sliding.strokes=1", "--json"]
+    args = [
+        "simulate",
+        "--plate",
+        "bumped",
+        "--profile",
+        "quick",
+        "--workspace",
+        str(tmp_path / "runs"),
+        "--set",
+        "sliding.stalk_length_mm=12",
+        "--set",
+        "sliding.strokes=1",
+        "--json",
+    ]
     assert main(args) == 0
     envelope = json.loads(capsys.readouterr().out)
     assert envelope["command"] == "simulate" and envelope["ok"] is True

@@ -13,16 +13,29 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
-SMALL = ["sliding.stalk_length_mm=12", "sliding.strokes=1", "sliding.transient_mm=0.5",
-         "plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0", "wear.grit_coverage=0.04"]
+SMALL = [
+    "sliding.stalk_length_mm=12",
+    "sliding.strokes=1",
+    "sliding.transient_mm=0.5",
+    "plate.bump_diameter_mm=2.975",
+    "plate.bump_spacing_mm=1.0",
+    "wear.grit_coverage=0.04",
+]
 
 
 @pytest.fixture(scope="module")
 def grit_runs(shared_runs, engine):
     kind = registry.get("sliding_grit")
     workspace = shared_runs
-    folders = [prepare_run(kind.spec(load_study(None, profile="quick", overrides=[f"plate.kind={p}", *SMALL])),
-                           workspace, "grit", engine) for p in ("smooth", "bumped")]
+    folders = [
+        prepare_run(
+            kind.spec(load_study(None, profile="quick", overrides=[f"plate.kind={p}", *SMALL])),
+            workspace,
+            "grit",
+            engine,
+        )
+        for p in ("smooth", "bumped")
+    ]
     raise_for_failures(LocalExecutor(engine, workers=2, timeout_s=900, progress=False).run(folders))
     return [kind.read(f) for f in folders]
 

@@ -10,8 +10,8 @@ import pytest
 
 from bionic.engine.executors import LocalExecutor, raise_for_failures
 from bionic.engine.run import prepare_run
-from bionic.study import load_study
 from bionic.kinds.sliding import read_sliding_metrics, sliding_spec
+from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
@@ -35,8 +35,14 @@ def test_servo_load_plate_and_displacement_control(workspace: Path, engine) -> N
     after settling (displacement control), on bumps the stalk is squeezed over the crests and
     free in the valleys: the mean normal force is far from the load (more than 50 % off - what
     a constant load cannot give)."""
-    servo, frozen = run_all([quick("plate.kind=smooth", "sliding.load_mode=servo", *SHORT),
-                             quick("plate.kind=bumped", "sliding.load_mode=displacement", *SHORT)], workspace, engine)
+    servo, frozen = run_all(
+        [
+            quick("plate.kind=smooth", "sliding.load_mode=servo", *SHORT),
+            quick("plate.kind=bumped", "sliding.load_mode=displacement", *SHORT),
+        ],
+        workspace,
+        engine,
+    )
     assert servo["normal_force_total_mean_N"] == pytest.approx(servo["load_N"] + servo["stalk_weight_N"], rel=0.02)
     assert servo["load_plate_force_mean_N"] == pytest.approx(servo["load_N"], rel=0.02)
     assert servo["friction_coefficient"] == pytest.approx(servo["sliding_friction"], rel=0.05)
@@ -58,13 +64,27 @@ def test_halving_the_slice_spacing_changes_the_headline_metrics_by_at_most_5_per
     """Washboard check: the same stalk (k_n a and k_t a kept, so EI, EA, GA are the same) at
     0.5 and 0.25 mm slice spacing on D 3 / S 1 bumps.  Discretisation-independent headline
     metrics within 5 %; the vibration frequency within one periodogram bin."""
-    base, fine = run_all([quick("plate.kind=bumped", "sliding.stalk_length_mm=20", "sliding.strokes=2",
-                                f"sliding.slice_spacing_mm={a}")
-                          for a in (0.5, 0.25)], workspace, engine)
+    base, fine = run_all(
+        [
+            quick(
+                "plate.kind=bumped", "sliding.stalk_length_mm=20", "sliding.strokes=2", f"sliding.slice_spacing_mm={a}"
+            )
+            for a in (0.5, 0.25)
+        ],
+        workspace,
+        engine,
+    )
     assert fine["stalk_atoms"] == 2 * base["stalk_atoms"]
-    for key in ("normal_force_total_mean_N", "friction_coefficient", "archard_volume_m3", "mass_loss_mg",
-                "contact_patches_mean", "normal_force_per_patch_mean_N", "contact_time_fraction",
-                "vibration_amplitude_m"):
+    for key in (
+        "normal_force_total_mean_N",
+        "friction_coefficient",
+        "archard_volume_m3",
+        "mass_loss_mg",
+        "contact_patches_mean",
+        "normal_force_per_patch_mean_N",
+        "contact_time_fraction",
+        "vibration_amplitude_m",
+    ):
         assert fine[key] == pytest.approx(base[key], rel=0.05), key
     resolution = 1.0 / base["steady_time_s"]
     assert abs(fine["vibration_frequency_Hz"] - base["vibration_frequency_Hz"]) <= resolution
@@ -82,7 +102,9 @@ def test_mesh_and_sphere_bumps_agree_and_in_deck_archard_matches_the_contacts(wo
     spheres, mesh = run_all([quick(*common), quick(*common, "plate.representation=mesh")], workspace, engine)
     assert mesh["normal_force_total_mean_N"] == pytest.approx(spheres["normal_force_total_mean_N"], rel=0.02)
     assert mesh["normal_force_per_patch_mean_N"] == pytest.approx(spheres["normal_force_per_patch_mean_N"], rel=0.05)
-    assert mesh["normal_force_per_contact_mean_N"] == pytest.approx(spheres["normal_force_per_contact_mean_N"], rel=0.20)
+    assert mesh["normal_force_per_contact_mean_N"] == pytest.approx(
+        spheres["normal_force_per_contact_mean_N"], rel=0.20
+    )
     assert mesh["friction_coefficient"] == pytest.approx(spheres["friction_coefficient"], rel=0.05)
     assert mesh["archard_volume_m3"] == pytest.approx(spheres["archard_volume_m3"], rel=0.05)
     assert mesh["archard_volume_deck_m3"] == pytest.approx(mesh["archard_volume_m3"], rel=0.02)

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from bionic.engine.run import prepare_run
 from bionic.engine.executors import raise_for_failures
-from bionic.study import load_study
+from bionic.engine.run import prepare_run
 from bionic.kinds.sliding import read_sliding_metrics, sliding_spec
+from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
@@ -56,7 +56,9 @@ def test_smooth_plate_archard_volume_is_K_W_s_over_H(smooth_and_bumped) -> None:
     """Archard from per-contact normal force x slip equals K W s / H within 5 % (W: the mean
     total normal force, s: the sliding distance of the steady strokes)."""
     (smooth, _), _ = smooth_and_bumped
-    expected = smooth["archard_K"] * smooth["normal_force_total_mean_N"] * smooth["sliding_distance_m"] / smooth["hardness_Pa"]
+    expected = (
+        smooth["archard_K"] * smooth["normal_force_total_mean_N"] * smooth["sliding_distance_m"] / smooth["hardness_Pa"]
+    )
     assert smooth["archard_volume_m3"] == pytest.approx(expected, rel=0.05)
     assert smooth["mass_loss_mg"] > 0
 
@@ -70,8 +72,8 @@ def test_the_stalk_follows_the_stroke_it_is_driven_on(smooth_and_bumped) -> None
     import numpy as np
     import pandas as pd
 
-    from bionic.metrics import sliding as sm
     from bionic.kinds.sliding import read_setup
+    from bionic.metrics import sliding as sm
 
     (smooth, bumped), folders = smooth_and_bumped
     for metrics, folder in zip((smooth, bumped), folders):
@@ -110,8 +112,15 @@ def test_metrics_json_and_tables_are_written(smooth_and_bumped) -> None:
     folder = folders[1]
     stored = json.loads((folder / "metrics.json").read_text())
     assert stored["normal_force_total_mean_N"] == pytest.approx(bumped["normal_force_total_mean_N"])
-    for name in ("timeseries.csv", "contacts.csv", "spectrum.csv", "wear_triangles.csv", "wear_bodies.csv",
-                 "plate.stl", "plate_triangles.csv"):
+    for name in (
+        "timeseries.csv",
+        "contacts.csv",
+        "spectrum.csv",
+        "wear_triangles.csv",
+        "wear_bodies.csv",
+        "plate.stl",
+        "plate_triangles.csv",
+    ):
         assert (folder / name).stat().st_size > 0, name
     import pandas as pd
 

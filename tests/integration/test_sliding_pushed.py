@@ -15,15 +15,23 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
-SMALL = ["sliding.stalk_length_mm=12", "sliding.strokes=1", "sliding.transient_mm=0.5",
-         "plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
+SMALL = [
+    "sliding.stalk_length_mm=12",
+    "sliding.strokes=1",
+    "sliding.transient_mm=0.5",
+    "plate.bump_diameter_mm=2.975",
+    "plate.bump_spacing_mm=1.0",
+]
 #: rolling resistance far below the sliding friction (0.3153)
 LOW_ROLLING = 0.05
 CASES = {
     "smooth": ["plate.kind=smooth"],
     "bumped": ["plate.kind=bumped"],
-    "free": ["plate.kind=smooth", "sliding.sphere_rotation=free",
-             f"materials.stalk_steel_rolling_friction={LOW_ROLLING}"],
+    "free": [
+        "plate.kind=smooth",
+        "sliding.sphere_rotation=free",
+        f"materials.stalk_steel_rolling_friction={LOW_ROLLING}",
+    ],
     "servo": ["plate.kind=smooth", "sliding.load_mode=servo"],
 }
 
@@ -32,8 +40,12 @@ CASES = {
 def pushed_runs(shared_runs, engine) -> dict[str, dict[str, float]]:
     kind = registry.get("sliding_pushed")
     workspace = shared_runs
-    folders = {name: prepare_run(kind.spec(load_study(None, profile="quick", overrides=[*SMALL, *extra])),
-                                 workspace, "pushed", engine) for name, extra in CASES.items()}
+    folders = {
+        name: prepare_run(
+            kind.spec(load_study(None, profile="quick", overrides=[*SMALL, *extra])), workspace, "pushed", engine
+        )
+        for name, extra in CASES.items()
+    }
     raise_for_failures(LocalExecutor(engine, workers=2, timeout_s=900, progress=False).run(list(folders.values())))
     return {name: kind.read(folder) for name, folder in folders.items()}
 
@@ -65,7 +77,8 @@ def test_the_plate_carries_load_plus_weight(pushed_runs) -> None:
         assert m["normal_force_total_mean_N"] == pytest.approx(supported, rel=tolerance), name
     servo = pushed_runs["servo"]
     assert servo["normal_force_total_mean_N"] == pytest.approx(
-        servo["load_plate_force_mean_N"] + servo["stalk_weight_N"], rel=0.02)
+        servo["load_plate_force_mean_N"] + servo["stalk_weight_N"], rel=0.02
+    )
     assert servo["load_plate_force_mean_N"] == pytest.approx(servo["load_N"], rel=0.02)
 
 

@@ -29,7 +29,8 @@ def test_no_rate_renders_todays_deck() -> None:
     assert "trajectory_every" not in plain.params and "dtraj" not in plain.render()
     assert "dtraj" in dumped.render() and traj.TRAJECTORY_DUMP in dumped.outputs
     assert plain.render() == dumped.render().replace(
-        dumped.render()[dumped.render().index("# ---- trajectory"):dumped.render().index("# ---- settle")], "")
+        dumped.render()[dumped.render().index("# ---- trajectory") : dumped.render().index("# ---- settle")], ""
+    )
 
 
 def test_trajectory_dump_read_back_and_drawn(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -51,8 +52,9 @@ def test_trajectory_dump_read_back_and_drawn(tmp_path: Path, capsys: pytest.Capt
     assert max(f.contacts for f in frames) > 0  # the stalk lands on the bumps
     assert frames[-1].stalk["z"].min() > 0  # above the plate
 
-    payload = flatten(json.loads((capsys.readouterr(), main(["report", *TINY, *ws, "--json"]),
-                                  capsys.readouterr().out)[2]))
+    payload = flatten(
+        json.loads((capsys.readouterr(), main(["report", *TINY, *ws, "--json"]), capsys.readouterr().out)[2])
+    )
     report = Path(payload["report_dir"])
     png = report / "sliding_snapshots_bumped.png"
     assert imread(png).shape[0] > 300

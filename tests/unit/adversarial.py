@@ -20,10 +20,10 @@ import resource
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 #: address-space limit of every probe process (bytes); the CLI itself needs ~0.5 GiB
 MEMORY_LIMIT_BYTES = 2 << 30
@@ -39,10 +39,12 @@ ALIAS_BOMB = "\n".join(
     + [f"{n}: &{n} [{','.join(['*' + p] * 9)}]" for p, n in zip("abcdefg", "bcdefgh")]
     + ["stalk:", "  outer_diameter_mm: *h", ""]
 )  # 9^8 = 43 M strings once expanded, 338 bytes
-FIVE_FACTORS = ("design.factors=[{name: a, path: plate.bump_diameter_mm, low: 2, high: 3}, "
-                "{name: b, path: plate.bump_spacing_mm, low: 1, high: 2}, {name: c, path: sliding.load_N, low: 0.4, "
-                "high: 0.6}, {name: d, path: sliding.stroke_mm, low: 3, high: 4}, "
-                "{name: e, path: sliding.speed_mm_per_s, low: 100, high: 200}]")
+FIVE_FACTORS = (
+    "design.factors=[{name: a, path: plate.bump_diameter_mm, low: 2, high: 3}, "
+    "{name: b, path: plate.bump_spacing_mm, low: 1, high: 2}, {name: c, path: sliding.load_N, low: 0.4, "
+    "high: 0.6}, {name: d, path: sliding.stroke_mm, low: 3, high: 4}, "
+    "{name: e, path: sliding.speed_mm_per_s, low: 100, high: 200}]"
+)
 GOOD_CSV_HEAD = "kind,id,bending_modulus_Pa,u_bending_modulus_Pa\n"
 
 
@@ -79,8 +81,15 @@ def _study(name: str, text: str | bytes) -> Callable[[Path], list[str]]:
 
 
 def _measured(text: str | bytes) -> Callable[[Path], list[str]]:
-    return lambda tmp: ["reconcile", "--profile", "quick", "--workspace", _ws(tmp), "--measured",
-                        str(_write(tmp / "measured.csv", text))]
+    return lambda tmp: [
+        "reconcile",
+        "--profile",
+        "quick",
+        "--workspace",
+        _ws(tmp),
+        "--measured",
+        str(_write(tmp / "measured.csv", text)),
+    ]
 
 
 def _damaged_params(tmp: Path) -> list[str]:
@@ -91,9 +100,18 @@ def _damaged_params(tmp: Path) -> list[str]:
 
 def _tampered_calibration(tmp: Path) -> list[str]:
     stalk = {"outer_diameter_mm": 5.0, "wall_thickness_mm": 0.915, "section": "solid"}  # the study's stalk
-    _write(tmp / "runs" / "paper-default" / "calibration.json", json.dumps(
-        {"EI_N_m2": "lots", "GA_N": 1.0, "stalk": stalk, "normal_stiffness_N_per_m3": 1.0,
-         "tangential_stiffness_N_per_m3": 1.0}))
+    _write(
+        tmp / "runs" / "paper-default" / "calibration.json",
+        json.dumps(
+            {
+                "EI_N_m2": "lots",
+                "GA_N": 1.0,
+                "stalk": stalk,
+                "normal_stiffness_N_per_m3": 1.0,
+                "tangential_stiffness_N_per_m3": 1.0,
+            }
+        ),
+    )
     return ["bend", "--calibrated", "--profile", "quick", "--workspace", _ws(tmp)]
 
 
@@ -102,8 +120,9 @@ def _stale_running(tmp: Path) -> list[str]:
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     folder = tmp / "runs" / "paper-default" / "bending" / "bending-0123456789ab"
-    _write(folder / "params.json", json.dumps({"hash": "0123456789ab" * 5, "kind": "bending", "params": {},
-                                               "outputs": []}))
+    _write(
+        folder / "params.json", json.dumps({"hash": "0123456789ab" * 5, "kind": "bending", "params": {}, "outputs": []})
+    )
     _write(folder / "running.json", json.dumps({"pid": dead.pid, "host": os.uname().nodename, "started": 0}))
     return ["runs", "--workspace", _ws(tmp)]
 
@@ -117,53 +136,122 @@ def _deep(levels: int) -> str:
 
 
 CASES: list[Case] = [
-    Case("spheres: stalk.slice_spacing_mm=1e-6", "bad", _run("bend", "stalk.slice_spacing_mm=1e-6"),
-         ("stalk.slice_spacing_mm", "max_spheres")),
-    Case("bumps: plate.length_mm=1e9", "bad", _run("simulate", "plate.length_mm=1e9"), ("plate.length_mm", "max_bumps")),
-    Case("spheres: sliding.stalk_length_mm=1e6", "bad",
-         _run("simulate", "sliding.stalk_length_mm=1e6", "plate.length_mm=2e6"), ("sliding.stalk_length_mm", "max_")),
-    Case("triangles: plate.mesh_flat_cell_mm=1e-4", "bad",
-         _run("simulate", "plate.representation=mesh", "plate.mesh_flat_cell_mm=1e-4"),
-         ("plate.mesh_flat_cell_mm", "max_triangles")),
-    Case("steps: engine.timestep_s=1e-30", "weak", _run("bend", "engine.timestep_s=1e-30"),
-         ("engine.timestep_s", "max_steps")),
-    Case("samples: sliding.sample_rate_Hz=1e9", "bad", _run("simulate", "sliding.sample_rate_Hz=1e9"),
-         ("sliding.sample_rate_Hz", "max_samples")),
-    Case("design runs: full factorial 9^5", "bad",
-         lambda t: ["doe", "--dry-run", "--profile", "quick", "--set", "design.kind=full-factorial",
-                    "--set", "design.levels=9", "--set", FIVE_FACTORS, "--workspace", _ws(t)],
-         ("design", "max_runs")),
+    Case(
+        "spheres: stalk.slice_spacing_mm=1e-6",
+        "bad",
+        _run("bend", "stalk.slice_spacing_mm=1e-6"),
+        ("stalk.slice_spacing_mm", "max_spheres"),
+    ),
+    Case(
+        "bumps: plate.length_mm=1e9", "bad", _run("simulate", "plate.length_mm=1e9"), ("plate.length_mm", "max_bumps")
+    ),
+    Case(
+        "spheres: sliding.stalk_length_mm=1e6",
+        "bad",
+        _run("simulate", "sliding.stalk_length_mm=1e6", "plate.length_mm=2e6"),
+        ("sliding.stalk_length_mm", "max_"),
+    ),
+    Case(
+        "triangles: plate.mesh_flat_cell_mm=1e-4",
+        "bad",
+        _run("simulate", "plate.representation=mesh", "plate.mesh_flat_cell_mm=1e-4"),
+        ("plate.mesh_flat_cell_mm", "max_triangles"),
+    ),
+    Case(
+        "steps: engine.timestep_s=1e-30",
+        "weak",
+        _run("bend", "engine.timestep_s=1e-30"),
+        ("engine.timestep_s", "max_steps"),
+    ),
+    Case(
+        "samples: sliding.sample_rate_Hz=1e9",
+        "bad",
+        _run("simulate", "sliding.sample_rate_Hz=1e9"),
+        ("sliding.sample_rate_Hz", "max_samples"),
+    ),
+    Case(
+        "design runs: full factorial 9^5",
+        "bad",
+        lambda t: [
+            "doe",
+            "--dry-run",
+            "--profile",
+            "quick",
+            "--set",
+            "design.kind=full-factorial",
+            "--set",
+            "design.levels=9",
+            "--set",
+            FIVE_FACTORS,
+            "--workspace",
+            _ws(t),
+        ],
+        ("design", "max_runs"),
+    ),
     Case("YAML alias bomb (338 bytes)", "bad", _study("bomb.yaml", ALIAS_BOMB), ("alias",)),
-    Case("YAML duplicate key", "weak", _study("dup.yaml", "stalk:\n  strands: 3\n  strands: 4\n"),
-         ("line 3", "duplicate key", "strands")),
+    Case(
+        "YAML duplicate key",
+        "weak",
+        _study("dup.yaml", "stalk:\n  strands: 3\n  strands: 4\n"),
+        ("line 3", "duplicate key", "strands"),
+    ),
     Case("YAML 50 000 nesting levels", "weak", _study("deep.yaml", _deep(50_000)), ("nested deeper",)),
     Case("study not UTF-8", "weak", _study("latin1.yaml", b"description: caf\xe9\n"), ("UTF-8", "line 1")),
     Case("study is /dev/zero", "weak", lambda t: ["config", "show", "/dev/zero"], ("/dev/zero", "larger than")),
     Case("study is a folder", "weak", lambda t: ["config", "show", str(t)], ("is a folder",)),
-    Case('number as a string "5"', "weak", _study("five.yaml", 'stalk:\n  outer_diameter_mm: "5"\n'),
-         ("stalk.outer_diameter_mm", "number")),
-    Case('boolean as a string "yes"', "weak", _study("yes.yaml", 'stalk:\n  core_strand: "yes"\n'),
-         ("stalk.core_strand", "boolean")),
-    Case("float overflow outer_diameter_mm=1e308", "weak",
-         lambda t: ["bend", "--profile", "quick", "--set", "stalk.outer_diameter_mm=1e308", "--workspace", _ws(t)],
-         ("stalk.outer_diameter_mm", "1e+30")),
+    Case(
+        'number as a string "5"',
+        "weak",
+        _study("five.yaml", 'stalk:\n  outer_diameter_mm: "5"\n'),
+        ("stalk.outer_diameter_mm", "number"),
+    ),
+    Case(
+        'boolean as a string "yes"',
+        "weak",
+        _study("yes.yaml", 'stalk:\n  core_strand: "yes"\n'),
+        ("stalk.core_strand", "boolean"),
+    ),
+    Case(
+        "float overflow outer_diameter_mm=1e308",
+        "weak",
+        lambda t: ["bend", "--profile", "quick", "--set", "stalk.outer_diameter_mm=1e308", "--workspace", _ws(t)],
+        ("stalk.outer_diameter_mm", "1e+30"),
+    ),
     Case("--workers -5", "weak", lambda t: ["bend", "--workers", "-5", "--workspace", _ws(t)], ("--workers",)),
-    Case("CSV duplicate column", "weak", _measured(GOOD_CSV_HEAD.replace("id", "kind") + "bending,bending,2e9,2e7\n"),
-         ("line 1", "'kind'", "twice")),
-    Case("CSV cell not UTF-8", "weak", _measured(GOOD_CSV_HEAD.encode() + b"bending,s1,2e9,2e7\nbending,s\xe92,2e9,2e7\n"),
-         ("line 3", "column 2", "UTF-8")),
-    Case("CSV line numbers count comments", "bad",
-         _measured("# comment\n\n" + GOOD_CSV_HEAD + "# another\nbending,s1,2e9,2e7\nbending,s2,two,2e7\n"),
-         ("line 6", "bending_modulus_Pa")),
-    Case("CSV row longer than the header", "bad", _measured(GOOD_CSV_HEAD + "bending,s1,2e9,2e7,9,9\n"),
-         ("line 2", "6 cells", "4 columns")),
+    Case(
+        "CSV duplicate column",
+        "weak",
+        _measured(GOOD_CSV_HEAD.replace("id", "kind") + "bending,bending,2e9,2e7\n"),
+        ("line 1", "'kind'", "twice"),
+    ),
+    Case(
+        "CSV cell not UTF-8",
+        "weak",
+        _measured(GOOD_CSV_HEAD.encode() + b"bending,s1,2e9,2e7\nbending,s\xe92,2e9,2e7\n"),
+        ("line 3", "column 2", "UTF-8"),
+    ),
+    Case(
+        "CSV line numbers count comments",
+        "bad",
+        _measured("# comment\n\n" + GOOD_CSV_HEAD + "# another\nbending,s1,2e9,2e7\nbending,s2,two,2e7\n"),
+        ("line 6", "bending_modulus_Pa"),
+    ),
+    Case(
+        "CSV row longer than the header",
+        "bad",
+        _measured(GOOD_CSV_HEAD + "bending,s1,2e9,2e7,9,9\n"),
+        ("line 2", "6 cells", "4 columns"),
+    ),
     Case("corrupt params.json", "weak", _damaged_params, (), expect_code=0, stdout_names=("damaged",)),
     Case("tampered calibration.json", "weak", _tampered_calibration, ("calibration.json", "EI_N_m2")),
-    Case("config init into a missing folder", "weak",
-         lambda t: ["config", "init", str(t / "missing" / "study.yaml")], ("does not exist",)),
+    Case(
+        "config init into a missing folder",
+        "weak",
+        lambda t: ["config", "init", str(t / "missing" / "study.yaml")],
+        ("does not exist",),
+    ),
     Case("workspace is a regular file", "weak", _workspace_file, ("--workspace", "is a file")),
-    Case("stale running.json after SIGKILL", "weak", _stale_running, (), expect_code=0,
-         stdout_names=("interrupted",)),
+    Case("stale running.json after SIGKILL", "weak", _stale_running, (), expect_code=0, stdout_names=("interrupted",)),
 ]
 
 
@@ -215,10 +303,16 @@ def run_case(case: Case, scratch: Path, cli_path: str | None = None) -> Answer:
     code_text = "import sys; from bionic.app import main; sys.exit(main(sys.argv[1:]))"
     rss_file = scratch / ".peak_rss_kB"
     started = time.monotonic()
-    proc = subprocess.Popen([TIME, "-f", "%M", "-o", str(rss_file), sys.executable, "-c", code_text, *args],
-                            cwd=scratch, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
-                            preexec_fn=_limit_memory, start_new_session=True)
+    proc = subprocess.Popen(
+        [TIME, "-f", "%M", "-o", str(rss_file), sys.executable, "-c", code_text, *args],
+        cwd=scratch,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        stdin=subprocess.DEVNULL,
+        preexec_fn=_limit_memory,
+        start_new_session=True,
+    )
     timed_out = False
     try:
         out, err = proc.communicate(timeout=TIMEOUT_S)
@@ -233,8 +327,15 @@ def run_case(case: Case, scratch: Path, cli_path: str | None = None) -> Answer:
         peak_MB = float("nan")
     stderr = err.decode("utf-8", errors="replace")
     lines = [line for line in stderr.splitlines() if line.strip() and not line.startswith("Command exited")]
-    return Answer(None if timed_out else proc.returncode, out.decode("utf-8", errors="replace"), stderr, seconds,
-                  peak_MB, timed_out, lines)
+    return Answer(
+        None if timed_out else proc.returncode,
+        out.decode("utf-8", errors="replace"),
+        stderr,
+        seconds,
+        peak_MB,
+        timed_out,
+        lines,
+    )
 
 
 def run_all(cases: list[Case], scratch: Path, cli_path: str | None = None, workers: int = 2) -> list[Answer]:
@@ -258,10 +359,14 @@ def _main() -> None:
         verdict = answer.verdict(case)
         counts[verdict] = counts.get(verdict, 0) + 1
         if opts.markdown:
-            print(f"| {case.name} | {verdict} | {answer.summary().replace('|', '/')} | {answer.seconds:.1f} s, "
-                  f"{answer.peak_rss_MB:.0f} MB |")
+            print(
+                f"| {case.name} | {verdict} | {answer.summary().replace('|', '/')} | {answer.seconds:.1f} s, "
+                f"{answer.peak_rss_MB:.0f} MB |"
+            )
         else:
-            print(f"{verdict:5s} {answer.seconds:5.1f}s {answer.peak_rss_MB:6.0f}MB  {case.name:45s} {answer.summary()}")
+            print(
+                f"{verdict:5s} {answer.seconds:5.1f}s {answer.peak_rss_MB:6.0f}MB  {case.name:45s} {answer.summary()}"
+            )
     print(json.dumps(counts))
 
 

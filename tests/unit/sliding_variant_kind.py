@@ -31,15 +31,25 @@ class SlidingMarkers(SlidingKind):
 
     def extra_types(self, setup: SlidingSetup) -> tuple[AtomType, ...]:
         steel = setup.study.materials
-        return (AtomType(steel.steel_youngs_modulus_Pa, steel.steel_poisson_ratio, restitution=(0.5,) * 5,
-                         friction=(0.0,) * 5, rolling_friction=(0.0,) * 5, cohesion_J_per_m3=(0.0,) * 5,
-                         k_finnie=(1.0,) * 5),)
+        return (
+            AtomType(
+                steel.steel_youngs_modulus_Pa,
+                steel.steel_poisson_ratio,
+                restitution=(0.5,) * 5,
+                friction=(0.0,) * 5,
+                rolling_friction=(0.0,) * 5,
+                cohesion_J_per_m3=(0.0,) * 5,
+                k_finnie=(1.0,) * 5,
+            ),
+        )
 
     def extra_atoms(self, setup: SlidingSetup) -> tuple[ExtraAtom, ...]:
         x, y = setup.plate.length_m / 2 - MARKER_DIAMETER_M, setup.plate.width_m / 2 - MARKER_DIAMETER_M
         rho = setup.study.materials.steel_density_kg_per_m3
-        return tuple(ExtraAtom(MARKER_TYPE, MARKER_MOL, (sx * x, sy * y, MARKER_DIAMETER_M), MARKER_DIAMETER_M, rho)
-                     for sx, sy in ((-1, -1), (1, 1)))
+        return tuple(
+            ExtraAtom(MARKER_TYPE, MARKER_MOL, (sx * x, sy * y, MARKER_DIAMETER_M), MARKER_DIAMETER_M, rho)
+            for sx, sy in ((-1, -1), (1, 1))
+        )
 
     def additions(self, setup: SlidingSetup) -> Addition:
         return Addition(setup={"run_kind": self.name, "n_markers": 2}, outputs=(self.files["markers"],))

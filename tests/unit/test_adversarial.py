@@ -10,7 +10,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
 from adversarial import CASES, MAX_LINE, TIMEOUT_S, Answer, run_all
 
 
@@ -32,7 +31,7 @@ def test_hostile_input_gets_one_bounded_line(case, answers: dict[str, Answer]) -
         return
     assert len(answer.lines) == 1, answer.stderr[:2000]
     line = answer.lines[0]
-    assert line.startswith("error: ") and len(line) <= MAX_LINE, line[:MAX_LINE * 2]
+    assert line.startswith("error: ") and len(line) <= MAX_LINE, line[: MAX_LINE * 2]
     for name in case.names:
         assert name in line, line
     assert answer.verdict(case) == "ok"

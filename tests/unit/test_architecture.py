@@ -66,7 +66,7 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
         stack.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                return stack[stack.index(nxt):] + [nxt]
+                return stack[stack.index(nxt) :] + [nxt]
             if nxt not in state and (found := visit(nxt)):
                 return found
         stack.pop()
@@ -96,8 +96,13 @@ def test_no_import_cycle_among_bionic_modules() -> None:
 
 
 def test_nothing_below_the_cli_imports_it() -> None:
-    offenders = sorted(f"{name} imports {target}" for name, targets in _graph().items()
-                       if not name.startswith(CLI_ROOTS) for target in targets if target.startswith("bionic.commands"))
+    offenders = sorted(
+        f"{name} imports {target}"
+        for name, targets in _graph().items()
+        if not name.startswith(CLI_ROOTS)
+        for target in targets
+        if target.startswith("bionic.commands")
+    )
     assert offenders == []
 
 
@@ -107,15 +112,18 @@ def test_the_report_does_not_import_the_workflows() -> None:
     graph = _graph()
     report = [name for name in graph if name == "bionic.report" or name.startswith("bionic.report.")]
     assert len(report) > 20 and "bionic.report.sections.plates" in report
-    offenders = sorted(f"{name} imports {target}" for name in report for target in graph[name]
-                       if target == "bionic.workflows" or target.startswith("bionic.workflows."))
+    offenders = sorted(
+        f"{name} imports {target}"
+        for name in report
+        for target in graph[name]
+        if target == "bionic.workflows" or target.startswith("bionic.workflows.")
+    )
     assert offenders == []
     assert graph["bionic.study_files"] == set()  # the file names import no bionic module: anyone may use them
 
 
 def test_importing_the_app_loads_no_heavy_library() -> None:
-    code = ("import sys, bionic.app; "
-            f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))")
+    code = f"import sys, bionic.app; print(','.join(m for m in {HEAVY!r} if m in sys.modules))"
     env = {**os.environ, "PYTHONPATH": str(PACKAGE_DIR.parent)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120, check=True)
     assert out.stdout.strip() == ""

@@ -8,12 +8,11 @@ import math
 import numpy as np
 import pytest
 
-
 from bionic.errors import EngineError, EngineOutputError, StudyError
 from bionic.geometry.stalk import build_stalk, second_moment_m4
+from bionic.kinds.bending import bending_spec, read_bending_metrics
 from bionic.metrics.bending import BendingCurve, bending_metrics, fit_window
 from bionic.study import load_study
-from bionic.kinds.bending import bending_spec, read_bending_metrics
 
 
 def synthetic_curve(k: float = 1.1e4, n: int = 400, noise: float = 0.0, ring: float = 0.0) -> BendingCurve:
@@ -83,7 +82,7 @@ def test_spec_geometry_and_deck():
     assert spec.params["steps"] == math.ceil(travel / 0.02 / spec.params["timestep_s"])
     data = spec.inputs["stalk.data"]
     lines = data.splitlines()
-    atoms = lines[lines.index("Atoms") + 2: lines.index("Bonds") - 1]
+    atoms = lines[lines.index("Atoms") + 2 : lines.index("Bonds") - 1]
     rows = np.array([line.split() for line in atoms], dtype=float)
     stalk, tools = rows[rows[:, 7] == 1], rows[rows[:, 7] > 1]
     assert len(stalk) == model.n_atoms
@@ -94,8 +93,13 @@ def test_spec_geometry_and_deck():
     indenter = rows[rows[:, 7] == 3]
     assert (indenter[:, 4] - indenter[:, 5] / 2).min() > (stalk[:, 4] + stalk[:, 5] / 2).max()
     deck = spec.render()
-    for needed in ("read_data       stalk.data", "exclude molecule all", "fix             integr stalk nve",
-                   "move linear 0.0 0.0 -0.02", "file bending.txt"):
+    for needed in (
+        "read_data       stalk.data",
+        "exclude molecule all",
+        "fix             integr stalk nve",
+        "move linear 0.0 0.0 -0.02",
+        "file bending.txt",
+    ):
         assert needed in deck
     assert "nve/sphere" not in deck
 

@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 
 from bionic import rsm
-from bionic.errors import DataError, StudyError
-from bionic.geometry.stalk import truss_springs
-from bionic.files import write_json
-from bionic.study import load_study
 from bionic.calibration import CALIBRATION_JSON, apply_calibration, carried_stiffness, load_calibration
+from bionic.errors import DataError, StudyError
+from bionic.files import write_json
+from bionic.geometry.stalk import truss_springs
+from bionic.study import load_study
 from bionic.workflows.calibrate import (
     KN,
     KT,
@@ -61,8 +61,9 @@ def synthetic_results(study) -> tuple[pd.DataFrame, dict]:
     span = study.bending.span_mm * 1e-3
     values = []
     for _, row in table.iterrows():
-        point = study.with_values({"stalk.bond.normal_stiffness_N_per_m3": row[KN],
-                                   "stalk.bond.tangential_stiffness_N_per_m3": row[KT]})
+        point = study.with_values(
+            {"stalk.bond.normal_stiffness_N_per_m3": row[KN], "stalk.bond.tangential_stiffness_N_per_m3": row[KT]}
+        )
         springs = truss_springs(point.stalk)
         k = 1 / (span**3 / (48 * springs.EI_target_N_m2) + span / (4 * springs.GA_target_N))
         values.append(k * span**3 / (48 * np.pi * 0.005**4 / 64) * (1 + 1e-3 * rng.standard_normal()))
@@ -73,8 +74,9 @@ def synthetic_results(study) -> tuple[pd.DataFrame, dict]:
 def test_tangential_stiffness_is_not_identifiable_by_bending():
     study = load_study(None)
     table, region = synthetic_results(study)
-    surface = rsm.fit_response_surface(table, [KN, KT], "E_eq_Pa", "quadratic",
-                                       ranges={KN: (1e12, 4e12), KT: (1e12, 4e12)}, region=region)
+    surface = rsm.fit_response_surface(
+        table, [KN, KT], "E_eq_Pa", "quadratic", ranges={KN: (1e12, 4e12), KT: (1e12, 4e12)}, region=region
+    )
     effects = factor_effects(surface, region, {KN: 2.5e12, KT: 2.5e12})
     assert effects[KN]["effect_percent"] > 100
     assert effects[KT]["effect_percent"] < 5
@@ -90,11 +92,18 @@ def test_short_span_makes_shear_visible():
 
 
 def write_calibration(folder, study, k_n: float, k_t: float) -> None:
-    point = study.with_values({"stalk.bond.normal_stiffness_N_per_m3": k_n,
-                               "stalk.bond.tangential_stiffness_N_per_m3": k_t})
-    write_json({"normal_stiffness_N_per_m3": k_n, "tangential_stiffness_N_per_m3": k_t,
-                "stalk": point.stalk.model_dump(mode="json"), **carried_stiffness(point)},
-               folder / CALIBRATION_JSON)
+    point = study.with_values(
+        {"stalk.bond.normal_stiffness_N_per_m3": k_n, "stalk.bond.tangential_stiffness_N_per_m3": k_t}
+    )
+    write_json(
+        {
+            "normal_stiffness_N_per_m3": k_n,
+            "tangential_stiffness_N_per_m3": k_t,
+            "stalk": point.stalk.model_dump(mode="json"),
+            **carried_stiffness(point),
+        },
+        folder / CALIBRATION_JSON,
+    )
 
 
 def test_no_calibration_leaves_the_study_unchanged(tmp_path):

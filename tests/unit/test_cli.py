@@ -12,9 +12,9 @@ import yaml
 
 from bionic import __version__
 from bionic.app import main
+from bionic.commands.envelope import flatten
 from bionic.study import load_study
 from bionic.study.model import validate_study
-from bionic.commands.envelope import flatten
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
@@ -37,7 +37,9 @@ def test_console_script_is_installed() -> None:
 
 
 def test_config_show_json_and_set(capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = run_cli(capsys, "config", "show", "--json", "--profile", "quick", "--set", "plate.bump_diameter_mm=2.5")
+    code, out, _ = run_cli(
+        capsys, "config", "show", "--json", "--profile", "quick", "--set", "plate.bump_diameter_mm=2.5"
+    )
     data = flatten(json.loads(out))
     assert code == 0 and data["plate"]["bump_diameter_mm"] == 2.5 and data["profile"] == "quick"
 

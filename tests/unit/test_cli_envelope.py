@@ -52,8 +52,12 @@ def test_envelope_shape_and_command_of() -> None:
 def test_to_envelope_lifts_files_and_warnings() -> None:
     from bionic.commands.envelope import to_envelope
 
-    e = to_envelope("doe", {"runs": 15, "response_min": 0.5, "files": {"results": "/r.csv"}, "warnings": ["w"],
-                            "notes": ["n"]}, study="paper-default", headline_keys=("runs", "response_min", "absent"))
+    e = to_envelope(
+        "doe",
+        {"runs": 15, "response_min": 0.5, "files": {"results": "/r.csv"}, "warnings": ["w"], "notes": ["n"]},
+        study="paper-default",
+        headline_keys=("runs", "response_min", "absent"),
+    )
     assert e["headline"] == {"runs": 15, "response_min": 0.5} and e["files"] == {"results": "/r.csv"}
     assert e["warnings"] == ["w"] and e["details"] == {"runs": 15, "response_min": 0.5, "notes": ["n"]}
     assert e["ok"] is True and e["study"] == "paper-default" and e["command"] == "doe"
@@ -83,7 +87,9 @@ def test_every_cheap_command_prints_the_envelope(capsys: pytest.CaptureFixture[s
     assert hertz["study"] == "paper-default" and set(hertz["files"]) >= {"csv", "png", "json"}
     assert hertz["headline"]["stalk_flat_area_mm2"] > 0
     report = _envelope(capsys, "report", "--profile", "quick", *ws)
-    assert report["command"] == "report" and "html" in report["files"] and report["details"]["sections"]["hertz"] == "done"
+    assert (
+        report["command"] == "report" and "html" in report["files"] and report["details"]["sections"]["hertz"] == "done"
+    )
     runs = _envelope(capsys, "runs", *ws)
     assert runs["headline"]["count"] == 0 and runs["details"]["rows"] == []
     effects = _envelope(capsys, "reconcile", "--list-effects")
@@ -97,8 +103,20 @@ def test_help_looks_like_clicks(capsys: pytest.CaptureFixture[str]) -> None:
     from bionic.workflows.study import plan_steps
 
     assert PROFILE_CHOICES == PROFILES
-    for command in (["simulate"], ["report"], ["study"], ["runs"], ["doe"], ["optimize"], ["bend"], ["calibrate"],
-                    ["hertz"], ["reconcile"], ["doctor"], ["config", "show"]):
+    for command in (
+        ["simulate"],
+        ["report"],
+        ["study"],
+        ["runs"],
+        ["doe"],
+        ["optimize"],
+        ["bend"],
+        ["calibrate"],
+        ["hertz"],
+        ["reconcile"],
+        ["doctor"],
+        ["config", "show"],
+    ):
         assert main([*command, "-h"]) == 0
         out, _ = capsys.readouterr()
         assert not re.search(r"(--[\w-]+|STUDY\.yaml)\s+<[^>]+>", out), (command, out)  # no <bool>, <list[str]>, <path>

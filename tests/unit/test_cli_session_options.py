@@ -22,9 +22,16 @@ from bionic.commands.common import (
 
 PACKAGE_DIR = Path(bionic.__file__).resolve().parent
 #: how `-h` shows each session option
-SHOWN = {"study": "STUDY.yaml", "overrides": "--set KEY=VALUE", "profile": "--profile [quick|standard|paper]",
-         "workspace": "--workspace DIR", "workers": "--workers N", "force": "--force", "liggghts": "--liggghts PATH",
-         "json": "--json"}
+SHOWN = {
+    "study": "STUDY.yaml",
+    "overrides": "--set KEY=VALUE",
+    "profile": "--profile [quick|standard|paper]",
+    "workspace": "--workspace DIR",
+    "workers": "--workers N",
+    "force": "--force",
+    "liggghts": "--liggghts PATH",
+    "json": "--json",
+}
 
 
 def _help(capsys: pytest.CaptureFixture[str], *command: str) -> str:
@@ -32,14 +39,24 @@ def _help(capsys: pytest.CaptureFixture[str], *command: str) -> str:
     return capsys.readouterr().out
 
 
-@pytest.mark.parametrize("command, names", [
-    *[((name,), RUN_OPTIONS) for name in ("bend", "calibrate", "simulate", "doe", "optimize", "reconcile", "study")],
-    (("hertz",), STUDY_OPTIONS), (("report",), STUDY_OPTIONS), (("runs",), ("workspace", "json")),
-    (("doctor",), ("liggghts", "json")), (("config", "show"), ("study", "overrides", "profile", "json")),
-    (("config", "init"), ("profile",)),
-])
-def test_help_lists_each_commands_session_options(command: tuple[str, ...], names: tuple[str, ...],
-                                                  capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    "command, names",
+    [
+        *[
+            ((name,), RUN_OPTIONS)
+            for name in ("bend", "calibrate", "simulate", "doe", "optimize", "reconcile", "study")
+        ],
+        (("hertz",), STUDY_OPTIONS),
+        (("report",), STUDY_OPTIONS),
+        (("runs",), ("workspace", "json")),
+        (("doctor",), ("liggghts", "json")),
+        (("config", "show"), ("study", "overrides", "profile", "json")),
+        (("config", "init"), ("profile",)),
+    ],
+)
+def test_help_lists_each_commands_session_options(
+    command: tuple[str, ...], names: tuple[str, ...], capsys: pytest.CaptureFixture[str]
+) -> None:
     out = _help(capsys, *command)
     for name in names:
         assert SHOWN[name] in out, (command, name, out)
@@ -69,13 +86,47 @@ def _probe_app() -> tuple[typer.Typer, list[tuple[SessionOptions, int]]]:
 def test_the_command_gets_its_options_as_one_session_options() -> None:
     app, seen = _probe_app()
     command = typer.main.get_command(app)
-    command.main(["probe", "s.yaml", "--set", "a.b=1", "--set", "c=2", "--profile", "quick", "--workspace", "ws",
-                  "--workers", "3", "--force", "--liggghts", "/bin/lig", "--json", "--seed", "7"],
-                 prog_name="bionic", standalone_mode=False)
+    command.main(
+        [
+            "probe",
+            "s.yaml",
+            "--set",
+            "a.b=1",
+            "--set",
+            "c=2",
+            "--profile",
+            "quick",
+            "--workspace",
+            "ws",
+            "--workers",
+            "3",
+            "--force",
+            "--liggghts",
+            "/bin/lig",
+            "--json",
+            "--seed",
+            "7",
+        ],
+        prog_name="bionic",
+        standalone_mode=False,
+    )
     command.main(["probe"], prog_name="bionic", standalone_mode=False)
-    assert seen == [(SessionOptions(study=Path("s.yaml"), overrides=("a.b=1", "c=2"), profile="quick",
-                                    workspace=Path("ws"), workers=3, force=True, liggghts="/bin/lig", json=True), 7),
-                    (SessionOptions(), 0)]
+    assert seen == [
+        (
+            SessionOptions(
+                study=Path("s.yaml"),
+                overrides=("a.b=1", "c=2"),
+                profile="quick",
+                workspace=Path("ws"),
+                workers=3,
+                force=True,
+                liggghts="/bin/lig",
+                json=True,
+            ),
+            7,
+        ),
+        (SessionOptions(), 0),
+    ]
 
 
 def test_a_command_cannot_redeclare_a_session_option() -> None:
@@ -121,12 +172,15 @@ def _private_typer_use(path: Path) -> list[str]:
         if isinstance(node, (ast.Import, ast.ImportFrom)):
             modules = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
             typer_modules = [m for m in modules if m.split(".")[0] == "typer"]
-            found += [f"{path.name}:{node.lineno} imports {m}" for m in typer_modules
-                      if any(part.startswith("_") for part in m.split("."))]
+            found += [
+                f"{path.name}:{node.lineno} imports {m}"
+                for m in typer_modules
+                if any(part.startswith("_") for part in m.split("."))
+            ]
             if isinstance(node, ast.ImportFrom) and typer_modules:
                 found += [f"{path.name}:{node.lineno} imports {a.name}" for a in node.names if a.name.startswith("_")]
         if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
-            for target in (node.targets if isinstance(node, ast.Assign) else [node.target]):
+            for target in node.targets if isinstance(node, ast.Assign) else [node.target]:
                 root = target
                 while isinstance(root, ast.Attribute):
                     root = root.value
@@ -141,9 +195,11 @@ def _private_typer_use(path: Path) -> list[str]:
 
 def test_the_checker_sees_private_imports_and_patches(tmp_path: Path) -> None:
     sample = tmp_path / "sample.py"
-    sample.write_text("import typer\nfrom typer._click.exceptions import ClickException\n"
-                      "from typer.core import _TyperParameter\n_TyperParameter.display_type = len\n"
-                      "typer.echo = print\nfrom typer.core import TyperCommand\n")
+    sample.write_text(
+        "import typer\nfrom typer._click.exceptions import ClickException\n"
+        "from typer.core import _TyperParameter\n_TyperParameter.display_type = len\n"
+        "typer.echo = print\nfrom typer.core import TyperCommand\n"
+    )
     assert len(_private_typer_use(sample)) == 4
 
 

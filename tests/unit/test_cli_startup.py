@@ -23,14 +23,17 @@ SOURCE = str(Path(bionic.__file__).resolve().parent.parent)
 def _loaded_after(code: str, modules: tuple[str, ...]) -> list[str]:
     probe = f"import sys\n{code}\nprint(','.join(m for m in {modules!r} if m in sys.modules))"
     env = {**os.environ, "PYTHONPATH": SOURCE}
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=120,
-                         check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=120, check=True
+    )
     return [m for m in out.stdout.strip().split(",") if m]
 
 
 def test_planning_the_default_design_does_not_import_pydoe3() -> None:
-    code = ("from bionic.study import load_study\nfrom bionic.workflows.doe import plan_design\n"
-            "assert len(plan_design(load_study(None, profile='quick'))) == 15")
+    code = (
+        "from bionic.study import load_study\nfrom bionic.workflows.doe import plan_design\n"
+        "assert len(plan_design(load_study(None, profile='quick'))) == 15"
+    )
     assert _loaded_after(code, ("pyDOE3",)) == []
 
 

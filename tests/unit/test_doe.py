@@ -106,7 +106,7 @@ def test_ccd_run_count_and_blocks(variant: str, k: int) -> None:
     design = doe.central_composite(k, variant, n0)
     assert design.shape == (2**k + 2 * k + n0, k)
     alpha = doe.ccd_alpha(k, variant, n0)
-    factorial, axial, centre = design[: 2**k], design[2**k: 2**k + 2 * k], design[2**k + 2 * k:]
+    factorial, axial, centre = design[: 2**k], design[2**k : 2**k + 2 * k], design[2**k + 2 * k :]
     scale = 1 / alpha if variant == "inscribed" else 1.0
     np.testing.assert_allclose(np.abs(factorial), scale)
     assert len({tuple(r) for r in factorial}) == 2**k
@@ -125,15 +125,18 @@ def test_inscribed_ccd_stays_inside_the_unit_box() -> None:
     assert np.abs(design[0, 0]) == pytest.approx(1 / 8**0.25)
 
 
-@pytest.mark.parametrize("bad", [
-    lambda: doe.central_composite(1, "face", 1),
-    lambda: doe.central_composite(2, "spherical", 1),
-    lambda: doe.central_composite(2, "face", -1),
-    lambda: doe.ccd_alpha(2.5, "face", 1),  # type: ignore[arg-type]
-    lambda: doe.box_behnken(2, 1),
-    lambda: doe.full_factorial([1, 3]),
-    lambda: doe.full_factorial([]),
-])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        lambda: doe.central_composite(1, "face", 1),
+        lambda: doe.central_composite(2, "spherical", 1),
+        lambda: doe.central_composite(2, "face", -1),
+        lambda: doe.ccd_alpha(2.5, "face", 1),  # type: ignore[arg-type]
+        lambda: doe.box_behnken(2, 1),
+        lambda: doe.full_factorial([1, 3]),
+        lambda: doe.full_factorial([]),
+    ],
+)
 def test_bad_design_requests_are_design_errors(bad) -> None:
     with pytest.raises(DesignError):
         bad()
@@ -188,11 +191,14 @@ def test_scaling_scalars_and_single_factor() -> None:
     np.testing.assert_allclose(doe.to_coded([2.0, 3.0, 4.0], 2.0, 4.0), [-1, 0, 1])
 
 
-@pytest.mark.parametrize("low,high,match", [
-    ([2.0], [2.0], "low must be finite and below high"),
-    ([3.0, 1.0], [2.0, 3.0], "factor 0: low = 3, high = 2"),
-    ([1.0, 1.0], [2.0], "give one pair per factor"),
-])
+@pytest.mark.parametrize(
+    "low,high,match",
+    [
+        ([2.0], [2.0], "low must be finite and below high"),
+        ([3.0, 1.0], [2.0, 3.0], "factor 0: low = 3, high = 2"),
+        ([1.0, 1.0], [2.0], "give one pair per factor"),
+    ],
+)
 def test_scaling_bad_ranges(low, high, match) -> None:
     with pytest.raises(DesignError, match=match):
         doe.to_natural(np.zeros((2, len(low))), low, high)
@@ -225,14 +231,14 @@ from pathlib import Path  # noqa: E402
 
 import pandas as pd  # noqa: E402
 
-from bionic.kinds.base import RunKind  # noqa: E402
-from bionic.session import Session  # noqa: E402
 from bionic.engine.profile import EngineProfile  # noqa: E402
 from bionic.engine.run import PARAMS, RunOutcome  # noqa: E402
 from bionic.errors import DataError, StudyError  # noqa: E402
+from bionic.kinds.base import RunKind  # noqa: E402
+from bionic.kinds.probe import probe_spec  # noqa: E402
+from bionic.session import Session  # noqa: E402
 from bionic.study import load_study  # noqa: E402
 from bionic.workflows import doe as doe_flow  # noqa: E402
-from bionic.kinds.probe import probe_spec  # noqa: E402
 
 
 class _MarkDone:
@@ -265,8 +271,14 @@ def _session(tmp_path: Path, overrides: list[str] | None = None) -> Session:
 
 def _fake_spec(study, seed: int):
     spec = probe_spec()
-    spec.params.update({"D_mm": study.plate.bump_diameter_mm, "S_mm": study.plate.bump_spacing_mm,
-                        "smooth": study.plate.kind == "smooth", "seed_value": seed})
+    spec.params.update(
+        {
+            "D_mm": study.plate.bump_diameter_mm,
+            "S_mm": study.plate.bump_spacing_mm,
+            "smooth": study.plate.kind == "smooth",
+            "seed_value": seed,
+        }
+    )
     return spec
 
 
@@ -274,8 +286,12 @@ def _fake_metrics(folder: Path) -> dict[str, float]:
     p = json.loads((folder / PARAMS).read_text())["params"]
     force = 0.5 if p["smooth"] else 0.2 + 0.02 * (p["D_mm"] - 3) ** 2 + 0.03 * p["S_mm"]
     value = force + 1e-4 * p["seed_value"]  # one contact patch: the per-patch force (the design response) is the total
-    return {"normal_force_total_mean_N": value, "normal_force_per_patch_mean_N": value, "contacts_mean": 3.0,
-            "note": "text"}
+    return {
+        "normal_force_total_mean_N": value,
+        "normal_force_per_patch_mean_N": value,
+        "contacts_mean": 3.0,
+        "note": "text",
+    }
 
 
 class _FakeKind(RunKind):
@@ -319,8 +335,21 @@ def test_run_doe_writes_results_with_every_column(tmp_path: Path) -> None:
     result = doe_flow.run_doe(session, FAKE)
     table = pd.read_csv(result.files["results"])
     assert len(table) == 4 + 4 + 2 + 1
-    for column in ("run", "std_order", "point_type", "plate_kind", "seed", "coded_D", "coded_S", "D", "S",
-                   "normal_force_total_mean_N", "contacts_mean", "run_folder", "status"):
+    for column in (
+        "run",
+        "std_order",
+        "point_type",
+        "plate_kind",
+        "seed",
+        "coded_D",
+        "coded_S",
+        "D",
+        "S",
+        "normal_force_total_mean_N",
+        "contacts_mean",
+        "run_folder",
+        "status",
+    ):
         assert column in table.columns, column
     assert "note" not in table.columns  # only numeric metrics become columns
     design = table[table.point_type != "baseline"]
@@ -345,7 +374,9 @@ def test_the_baseline_starts_first_and_results_keep_the_table_order(tmp_path: Pa
     assert [str(f) for f in submitted[1:]] == list(table.run_folder.iloc[:-1])
     assert list(table.run) == list(range(1, len(table) + 1))
     for _, row in table.iterrows():  # each row's metrics come from its own folder
-        assert row.normal_force_total_mean_N == pytest.approx(_fake_metrics(Path(row.run_folder))["normal_force_total_mean_N"])
+        assert row.normal_force_total_mean_N == pytest.approx(
+            _fake_metrics(Path(row.run_folder))["normal_force_total_mean_N"]
+        )
     assert doe_flow.execution_order(pd.DataFrame({"x": [1, 2]})) == [0, 1]  # no point_type: table order
 
 
@@ -357,8 +388,16 @@ def test_run_doe_refuses_a_response_the_runs_do_not_have(tmp_path: Path) -> None
 
 
 def test_design_point_outside_the_valid_study_names_the_point(tmp_path: Path) -> None:
-    session = _session(tmp_path, ["plate.spacing_mode=pitch", "plate.bump_spacing_mm=4", "design.factors.1.low=2.5",
-                                  "design.factors.1.high=5", "design.factors.0.high=3.5"])
+    session = _session(
+        tmp_path,
+        [
+            "plate.spacing_mode=pitch",
+            "plate.bump_spacing_mm=4",
+            "design.factors.1.low=2.5",
+            "design.factors.1.high=5",
+            "design.factors.0.high=3.5",
+        ],
+    )
     with pytest.raises(StudyError, match=r"design run 2 \(D = 3.5, S = 2.5\): .*bump_spacing_mm"):
         doe_flow.run_doe(session, FAKE)
     assert session.executor.calls == []  # no engine time spent on a design that cannot run

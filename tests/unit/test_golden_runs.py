@@ -26,6 +26,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+
 from bionic.calibration import bond_stiffness_for
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import DECK, PARAMS, RunSpec, prepare_run
@@ -57,18 +58,27 @@ def golden_jobs() -> dict[str, Callable[[], tuple[str, Study, int]]]:
     jobs: dict[str, Callable[[], tuple[str, Study, int]]] = {}
     calibration = calibrate_flow.plan_calibration(study)
     for _, row in calibration.iterrows():
-        jobs[f"calibration-{int(row['run'])}"] = (
-            lambda r=row: ("bending", calibrate_flow.point_study(study, r[calibrate_flow.KN], r[calibrate_flow.KT]),
-                           int(r["seed"])))
+        jobs[f"calibration-{int(row['run'])}"] = lambda r=row: (
+            "bending",
+            calibrate_flow.point_study(study, r[calibrate_flow.KN], r[calibrate_flow.KT]),
+            int(r["seed"]),
+        )
     base = _calibrated(study)
     factors = doe_flow.design_factors(study)
     for _, row in doe_flow.plan_design(study).iterrows():
-        jobs[f"doe-{int(row['run'])}"] = lambda r=row: ("sliding", doe_flow.point_study(base, r, factors),
-                                                        int(r["seed"]))
+        jobs[f"doe-{int(row['run'])}"] = lambda r=row: (
+            "sliding",
+            doe_flow.point_study(base, r, factors),
+            int(r["seed"]),
+        )
     for i in (1, 2):
-        row = {"run": i, "point_type": "confirmation", "plate_kind": "bumped",
-               "seed": study.design.seed + CONFIRM_SEED_OFFSET + i,
-               **{f.name: (f.low + f.high) / 2 for f in factors}}
+        row = {
+            "run": i,
+            "point_type": "confirmation",
+            "plate_kind": "bumped",
+            "seed": study.design.seed + CONFIRM_SEED_OFFSET + i,
+            **{f.name: (f.low + f.high) / 2 for f in factors},
+        }
         jobs[f"confirm-{i}"] = lambda r=row: ("sliding", doe_flow.point_study(base, r, factors), int(r["seed"]))
     jobs["grit"] = lambda: ("sliding_grit", base, 3)
     jobs["pushed"] = lambda: ("sliding_pushed", base, 4)
@@ -76,9 +86,17 @@ def golden_jobs() -> dict[str, Callable[[], tuple[str, Study, int]]]:
     jobs["mesh"] = lambda: ("sliding", base.with_values({"plate.representation": "mesh"}), 0)
     jobs["servo"] = lambda: ("sliding", base.with_values({"sliding.load_mode": "servo"}), 0)
     jobs["displacement"] = lambda: ("sliding", base.with_values({"sliding.load_mode": "displacement"}), 0)
-    jobs["rolling-cohesion-trajectory"] = lambda: ("sliding", base.with_values({
-        "sliding.sphere_rotation": "free", "sliding.cohesion_energy_density_J_per_m3": 1.0e4,
-        "sliding.trajectory_rate_Hz": 2000.0}), 0)
+    jobs["rolling-cohesion-trajectory"] = lambda: (
+        "sliding",
+        base.with_values(
+            {
+                "sliding.sphere_rotation": "free",
+                "sliding.cohesion_energy_density_J_per_m3": 1.0e4,
+                "sliding.trajectory_rate_Hz": 2000.0,
+            }
+        ),
+        0,
+    )
     return jobs
 
 
@@ -110,14 +128,20 @@ def test_quick_study_runs_keep_their_folders_decks_and_inputs(tmp_path: Path, pr
     got = {}
     for label, job in jobs.items():
         kind_name, study, seed = job()
-        got[label] = {"kind": kind_name, "seed": seed,
-                      **identity_of(registry.get(kind_name).spec(study, seed), tmp_path / "runs", profile)}
+        got[label] = {
+            "kind": kind_name,
+            "seed": seed,
+            **identity_of(registry.get(kind_name).spec(study, seed), tmp_path / "runs", profile),
+        }
     if REGEN:
         GOLDEN.parent.mkdir(parents=True, exist_ok=True)
         GOLDEN.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n", encoding="utf-8")
     expected = json.loads(GOLDEN.read_text(encoding="utf-8"))
     assert sorted(got) == sorted(expected)
     assert sum(1 for label in got if label.startswith("doe-")) >= 15  # the whole quick design
-    changed = {label: [k for k in got[label] if got[label][k] != expected[label].get(k)]
-               for label in got if got[label] != expected[label]}
+    changed = {
+        label: [k for k in got[label] if got[label][k] != expected[label].get(k)]
+        for label in got
+        if got[label] != expected[label]
+    }
     assert not changed, f"run identities changed (old run folders would not be found): {changed}"

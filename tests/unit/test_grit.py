@@ -8,12 +8,18 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+
 from bionic.errors import StudyError
 from bionic.kinds.sliding_grit import place_grit
 from bionic.metrics.grit import grit_flat_contacts, grit_pair_contacts
 
-SETUP = {"stalk_length_m": 0.02, "y_start_m": -0.002, "stroke_m": 0.004,
-         "bump_centres_m": [[0.0, 0.0, 0.0], [0.004, 0.002, 0.0]], "bump_radius_m": 1.5e-3}
+SETUP = {
+    "stalk_length_m": 0.02,
+    "y_start_m": -0.002,
+    "stroke_m": 0.004,
+    "bump_centres_m": [[0.0, 0.0, 0.0], [0.004, 0.002, 0.0]],
+    "bump_radius_m": 1.5e-3,
+}
 
 
 def test_grains_cover_the_swept_strip_at_the_coverage_without_touching_bumps_or_each_other():
@@ -43,9 +49,19 @@ def test_too_many_grains_is_a_study_error_naming_the_field():
 def test_a_rolling_grain_transits_without_slipping():
     """Grain of radius r rolling at v = omega r: contact slip 0, transit v; a sliding one: both v."""
     r, v = 0.15e-3, 0.1
-    dump = pd.DataFrame({"timestep": [10, 10], "id": [7, 8], "vx": [0.0, 0.0], "vy": [v, v], "vz": [0.0, 0.0],
-                         "omegax": [-v / r, 0.0], "omegay": [0.0, 0.0], "omegaz": [0.0, 0.0],
-                         "f_force_wgrit[3]": [0.01, 0.02]})
+    dump = pd.DataFrame(
+        {
+            "timestep": [10, 10],
+            "id": [7, 8],
+            "vx": [0.0, 0.0],
+            "vy": [v, v],
+            "vz": [0.0, 0.0],
+            "omegax": [-v / r, 0.0],
+            "omegay": [0.0, 0.0],
+            "omegaz": [0.0, 0.0],
+            "f_force_wgrit[3]": [0.01, 0.02],
+        }
+    )
     c = grit_flat_contacts(dump, r)
     assert c["transit_m_per_s"].to_numpy() == pytest.approx([v, v])
     assert c["slip_m_per_s"].to_numpy() == pytest.approx([0.0, v], abs=1e-12)
@@ -57,8 +73,16 @@ def test_pair_contacts_are_split_into_grain_bump_and_stalk_grain():
     rows = []
     for i, j, fn in ((5, 4, 0.1), (2, 6, 0.2), (5, 6, 0.3)):
         row = {f"c_cpair[{k}]": 0.0 for k in range(1, 22)}
-        row.update({"c_cpair[13]": i, "c_cpair[14]": j, "c_cpair[21]": fn, "c_cpair[3]": 1e-3, "c_cpair[9]": 0.0,
-                    "c_cpair[8]": 0.05})
+        row.update(
+            {
+                "c_cpair[13]": i,
+                "c_cpair[14]": j,
+                "c_cpair[21]": fn,
+                "c_cpair[3]": 1e-3,
+                "c_cpair[9]": 0.0,
+                "c_cpair[8]": 0.05,
+            }
+        )
         rows.append(row)
     pairs = pd.DataFrame(rows).assign(timestep=20)
     parts = grit_pair_contacts(pairs, n_stalk=3, n_bumps=1, grit_radius_m=0.15e-3)

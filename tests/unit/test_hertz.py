@@ -26,6 +26,7 @@ def close(actual: float, expected: float, rel: float = REL) -> bool:
 
 # --- effective modulus ----------------------------------------------------------------------------
 
+
 def test_effective_modulus_stalk_on_steel_hand_value() -> None:
     # 1/E* = (1 - 0.3^2)/1e8 + (1 - 0.3^2)/2.1e11 = 9.1e-9 + 4.333333...e-12 = 9.104333...e-9 Pa^-1
     # E* = 2.1e19 / (0.91 * 2.101e11) = 109 837 806.172 884 7 Pa
@@ -39,6 +40,7 @@ def test_effective_modulus_is_symmetric_and_halves_for_equal_bodies() -> None:
 
 
 # --- sphere ---------------------------------------------------------------------------------------
+
 
 def test_sphere_contact_hand_value() -> None:
     # P = 1 N, R = 10 mm, E* = 1 GPa:  a^3 = 3 * 1 * 0.01 / (4e9) = 7.5e-12 m^3
@@ -54,6 +56,7 @@ def test_sphere_contact_hand_value() -> None:
 
 
 # --- line contact ---------------------------------------------------------------------------------
+
 
 def test_line_contact_hand_value() -> None:
     # Q = 0.5 N over L = 50 mm -> P' = 10 N/m; R = 2.5 mm; E* = 1e8 Pa
@@ -75,6 +78,7 @@ def test_cylinder_on_flat_is_line_contact_over_the_length() -> None:
 
 
 # --- relative curvatures --------------------------------------------------------------------------
+
 
 def test_relative_curvatures_textbook_cases() -> None:
     r = 0.01
@@ -231,6 +235,7 @@ def test_greenwood_equivalent_radius() -> None:
 
 # --- physics of the paper's cases -----------------------------------------------------------------
 
+
 def test_bump_area_grows_toward_the_flat_plate_for_the_grain() -> None:
     axes, E_eq = (3.5e-3, 1.5e-3, 1.0e-3), 3.0e8
     flat = hz.ellipsoid_on_flat(0.5, axes, E_eq).area_m2
@@ -243,8 +248,10 @@ def test_bump_area_grows_toward_the_flat_plate_for_the_grain() -> None:
 def test_small_bump_limit_scales_as_radius_two_thirds() -> None:
     # R -> 0: the bump dominates the curvature, A ~ (3 Q R / 4 E*)^(2/3) -> 0 and p0 ~ R^(-2/3) -> inf
     r1, r2 = 1e-7, 2e-7
-    for case in (lambda r: hz.cylinder_on_sphere(0.5, 2.5e-3, r, 1e8),
-                 lambda r: hz.ellipsoid_on_sphere(0.5, (3.5e-3, 1.5e-3, 1e-3), r, 1e8)):
+    for case in (
+        lambda r: hz.cylinder_on_sphere(0.5, 2.5e-3, r, 1e8),
+        lambda r: hz.ellipsoid_on_sphere(0.5, (3.5e-3, 1.5e-3, 1e-3), r, 1e8),
+    ):
         slope = math.log(case(r2).area_m2 / case(r1).area_m2) / math.log(r2 / r1)
         assert slope == pytest.approx(2.0 / 3.0, abs=2e-3)
         assert case(r1).max_pressure_Pa > case(r2).max_pressure_Pa

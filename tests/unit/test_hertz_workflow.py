@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 
 from bionic.app import main
+from bionic.commands.envelope import flatten
 from bionic.study import load_study
 from bionic.workflows.hertz import HertzInputs, hertz_table, run_hertz, summarize
-from bionic.commands.envelope import flatten
 
 POINTS = ["--set", "hertz.bump_radius_points=12"]
 
@@ -80,7 +80,8 @@ def test_summary_states_the_trend_and_the_paper_readings() -> None:
     assert readings["endpoints"]["gives_decrease"] is True
     grain = summary["grain"]
     assert grain["change_flat_to_bump_at_max_pct"] == pytest.approx(
-        100 * (table["grain_bump_area_mm2"].iloc[-1] / table["grain_flat_area_mm2"].iloc[0] - 1), rel=1e-12)
+        100 * (table["grain_bump_area_mm2"].iloc[-1] / table["grain_flat_area_mm2"].iloc[0] - 1), rel=1e-12
+    )
     assert summary["paper"]["stalk"]["change_pct"] == -50.0
 
 
@@ -90,8 +91,9 @@ def test_run_writes_csv_png_json(tmp_path: Path) -> None:
     assert set(result.files) == {"csv", "png", "json"}
     csv = pd.read_csv(result.files["csv"])
     assert len(csv) == 12 and "bump_radius_mm" in csv and "stalk_bump_p0_MPa" in csv
-    assert csv["stalk_bump_area_mm2"].to_numpy() == pytest.approx(result.table["stalk_bump_area_mm2"].to_numpy(),
-                                                                   rel=1e-9)
+    assert csv["stalk_bump_area_mm2"].to_numpy() == pytest.approx(
+        result.table["stalk_bump_area_mm2"].to_numpy(), rel=1e-9
+    )
     assert result.files["png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     data = json.loads(result.files["json"].read_text())
     assert data["files"]["csv"] == str(result.files["csv"])
@@ -127,8 +129,9 @@ def test_cli_human_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
         ("hertz.grain_poisson_ratio=0.7", ["hertz.grain_poisson_ratio", "less than 0.5"]),
     ],
 )
-def test_cli_bad_input_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], override: str,
-                                   words: list[str]) -> None:
+def test_cli_bad_input_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], override: str, words: list[str]
+) -> None:
     code = main(["hertz", "--workspace", str(tmp_path), "--set", override])
     out, err = capsys.readouterr()
     assert code == 2 and out == ""

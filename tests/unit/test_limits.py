@@ -11,9 +11,9 @@ import pytest
 from bionic.errors import StudyError
 from bionic.geometry.plate import plate_geometry, plate_mesh
 from bionic.geometry.stalk import build_stalk
+from bionic.kinds.bending import bending_spec
 from bionic.study import PROFILES, load_study
 from bionic.study.limits import study_sizes
-from bionic.kinds.bending import bending_spec
 
 
 @pytest.mark.parametrize("profile", PROFILES)
@@ -33,20 +33,31 @@ def test_the_sphere_estimate_is_the_built_count() -> None:
         assert len(built.bonds) <= bonds
 
 
-@pytest.mark.parametrize("override, names", [
-    ("stalk.slice_spacing_mm=1e-6", ("stalk.slice_spacing_mm = 1e-06", "3e+08 stalk spheres", "max_spheres = 200000")),
-    ("sliding.stalk_length_mm=1e6", ("sliding.stalk_length_mm = 1e+06", "max_spheres")),
-    ("plate.length_mm=1e9", ("plate.length_mm = 1e+09", "bump sites", "max_bumps")),
-    ("plate.mesh_flat_cell_mm=1e-4", ("plate.mesh_flat_cell_mm", "max_triangles")),
-    ("engine.timestep_s=1e-30", ("engine.timestep_s = 1e-30", "bending steps", "max_steps")),
-    ("sliding.sample_rate_Hz=1e9", ("sliding.sample_rate_Hz = 1e+09", "force samples", "max_samples")),
-    ("sliding.speed_mm_per_s=1e-9", ("sliding.speed_mm_per_s = 1e-09", "max_samples")),
-    ("design.levels=9", ("design runs", "max_runs")),
-])
+@pytest.mark.parametrize(
+    "override, names",
+    [
+        (
+            "stalk.slice_spacing_mm=1e-6",
+            ("stalk.slice_spacing_mm = 1e-06", "3e+08 stalk spheres", "max_spheres = 200000"),
+        ),
+        ("sliding.stalk_length_mm=1e6", ("sliding.stalk_length_mm = 1e+06", "max_spheres")),
+        ("plate.length_mm=1e9", ("plate.length_mm = 1e+09", "bump sites", "max_bumps")),
+        ("plate.mesh_flat_cell_mm=1e-4", ("plate.mesh_flat_cell_mm", "max_triangles")),
+        ("engine.timestep_s=1e-30", ("engine.timestep_s = 1e-30", "bending steps", "max_steps")),
+        ("sliding.sample_rate_Hz=1e9", ("sliding.sample_rate_Hz = 1e+09", "force samples", "max_samples")),
+        ("sliding.speed_mm_per_s=1e-9", ("sliding.speed_mm_per_s = 1e-09", "max_samples")),
+        ("design.levels=9", ("design runs", "max_runs")),
+    ],
+)
 def test_each_size_class_is_refused_before_building(override: str, names: tuple[str, ...]) -> None:
     extra = ["design.kind=full-factorial"] if override.startswith("design") else []
-    factors = [f"design.factors=[{', '.join(f'{{name: f{i}, path: {p}, low: 1, high: 2}}' for i, p in enumerate(('plate.bump_diameter_mm', 'plate.bump_spacing_mm', 'sliding.load_N', 'sliding.stroke_mm', 'stalk.density_kg_per_m3')))}]"] \
-        if override.startswith("design") else []
+    factors = (
+        [
+            f"design.factors=[{', '.join(f'{{name: f{i}, path: {p}, low: 1, high: 2}}' for i, p in enumerate(('plate.bump_diameter_mm', 'plate.bump_spacing_mm', 'sliding.load_N', 'sliding.stroke_mm', 'stalk.density_kg_per_m3')))}]"
+        ]
+        if override.startswith("design")
+        else []
+    )
     started = time.perf_counter()
     with pytest.raises(StudyError) as info:
         load_study(None, overrides=[*extra, *factors, override])
@@ -60,8 +71,15 @@ def test_each_size_class_is_refused_before_building(override: str, names: tuple[
 def test_a_limit_raised_on_purpose_lets_the_bigger_model_through() -> None:
     with pytest.raises(StudyError, match="max_spheres"):
         load_study(None, overrides=["stalk.slice_spacing_mm=0.0004"])
-    study = load_study(None, overrides=["stalk.slice_spacing_mm=0.0004", "engine.limits.max_spheres=1000000",
-                                        "engine.limits.max_bonds=10000000", "engine.limits.max_rows=1000000000"])
+    study = load_study(
+        None,
+        overrides=[
+            "stalk.slice_spacing_mm=0.0004",
+            "engine.limits.max_spheres=1000000",
+            "engine.limits.max_bonds=10000000",
+            "engine.limits.max_rows=1000000000",
+        ],
+    )
     assert study.stalk.slice_spacing_mm == 0.0004
 
 

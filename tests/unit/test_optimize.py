@@ -10,15 +10,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from test_rsm import MONTGOMERY  # noqa: E402  (tests/unit is on sys.path under pytest's rootdir)
 
-from bionic.files import json_plain
 from bionic import doe
 from bionic.app import main
-from bionic.errors import DesignError
-from bionic.workflows import optimize as flow
 from bionic.commands.envelope import flatten
-
-from test_rsm import MONTGOMERY  # noqa: E402  (tests/unit is on sys.path under pytest's rootdir)
+from bionic.errors import DesignError
+from bionic.files import json_plain
+from bionic.workflows import optimize as flow
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
@@ -50,15 +49,40 @@ def _paper_like_results(tmp_path: Path, seed: int = 0) -> Path:
 
 
 def test_optimize_csv_prints_design_expert_report_and_writes_everything(
-        capsys: pytest.CaptureFixture[str], chem_csv: Path, tmp_path: Path) -> None:
+    capsys: pytest.CaptureFixture[str], chem_csv: Path, tmp_path: Path
+) -> None:
     out_dir = tmp_path / "out"
-    code, out, err = run_cli(capsys, "optimize", "--data", str(chem_csv), "--factors", "time_min,temp_F",
-                             "--response", "yield_pct", "--goal", "max", "--range", "time_min=80:90",
-                             "--range", "temp_F=170:180", "--out", str(out_dir))
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(chem_csv),
+        "--factors",
+        "time_min,temp_F",
+        "--response",
+        "yield_pct",
+        "--goal",
+        "max",
+        "--range",
+        "time_min=80:90",
+        "--range",
+        "temp_F=170:180",
+        "--out",
+        str(out_dir),
+    )
     assert code == 0, err
-    for heading in ("Fit summary: sequential model sums of squares", "Lack-of-fit tests", "Model summary statistics",
-                    "Suggested model: quadratic", "ANOVA for the quadratic model", "Coefficients in coded units",
-                    "Final equation in natural units", "Optimum (max)", "Stationary point", "a maximum"):
+    for heading in (
+        "Fit summary: sequential model sums of squares",
+        "Lack-of-fit tests",
+        "Model summary statistics",
+        "Suggested model: quadratic",
+        "ANOVA for the quadratic model",
+        "Coefficients in coded units",
+        "Final equation in natural units",
+        "Optimum (max)",
+        "Stationary point",
+        "a maximum",
+    ):
         assert heading in out, heading
     assert "Cubic vs Quadratic" in out and "Aliased" in out
     optimum = json.loads((out_dir / "optimum.json").read_text())
@@ -69,9 +93,19 @@ def test_optimize_csv_prints_design_expert_report_and_writes_everything(
     lo, hi = optimum["interval"]
     assert lo < optimum["predicted"] < hi
     assert optimum["on_edge"] is False
-    for name in ("response_surface.png", "predicted_vs_actual.png", "residuals.png", "anova.csv",
-                 "coefficients_coded.csv", "coefficients_natural.csv", "fit_summary_sequential.csv",
-                 "fit_summary_lack_of_fit.csv", "fit_summary_models.csv", "diagnostics.csv", "fit_report.txt"):
+    for name in (
+        "response_surface.png",
+        "predicted_vs_actual.png",
+        "residuals.png",
+        "anova.csv",
+        "coefficients_coded.csv",
+        "coefficients_natural.csv",
+        "fit_summary_sequential.csv",
+        "fit_summary_lack_of_fit.csv",
+        "fit_summary_models.csv",
+        "diagnostics.csv",
+        "fit_report.txt",
+    ):
         path = out_dir / name
         assert path.is_file() and path.stat().st_size > 0, name
     assert (out_dir / "response_surface.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -81,9 +115,23 @@ def test_optimize_csv_prints_design_expert_report_and_writes_everything(
 
 
 def test_optimize_json_is_one_object_with_headline_numbers_and_paths(
-        capsys: pytest.CaptureFixture[str], chem_csv: Path, tmp_path: Path) -> None:
-    code, out, _ = run_cli(capsys, "optimize", "--data", str(chem_csv), "--factors", "time_min,temp_F",
-                           "--response", "yield_pct", "--goal", "max", "--out", str(tmp_path / "o"), "--json")
+    capsys: pytest.CaptureFixture[str], chem_csv: Path, tmp_path: Path
+) -> None:
+    code, out, _ = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(chem_csv),
+        "--factors",
+        "time_min,temp_F",
+        "--response",
+        "yield_pct",
+        "--goal",
+        "max",
+        "--out",
+        str(tmp_path / "o"),
+        "--json",
+    )
     assert code == 0
     envelope = json.loads(out)
     assert envelope["command"] == "optimize" and envelope["ok"] is True and envelope["headline"]["model"] == "quadratic"
@@ -92,15 +140,21 @@ def test_optimize_json_is_one_object_with_headline_numbers_and_paths(
     assert payload["stationary_point"]["kind"] == "maximum"
     for key, path in payload["files"].items():
         assert Path(path).is_file(), key
-    assert set(payload["files"]) >= {"optimum_json", "response_surface_png", "predicted_vs_actual_png",
-                                     "residuals_png", "anova"}
+    assert set(payload["files"]) >= {
+        "optimum_json",
+        "response_surface_png",
+        "predicted_vs_actual_png",
+        "residuals_png",
+        "anova",
+    }
 
 
 def test_study_style_results_with_baseline_edge_optimum_and_warnings(tmp_path: Path) -> None:
     path = _paper_like_results(tmp_path)
     goals = flow.parse_goals("min", None, 1)
-    request = flow.csv_request(path, ["D", "S"], ["normal_force_total_mean_N"], goals,
-                               {"D": (2.0, 4.0), "S": (1.0, 3.0)})
+    request = flow.csv_request(
+        path, ["D", "S"], ["normal_force_total_mean_N"], goals, {"D": (2.0, 4.0), "S": (1.0, 3.0)}
+    )
     report = flow.analyze(request, tmp_path / "out")
     a = report.primary
     assert len(a.surface.data) == 14  # the baseline row is the reference, not data
@@ -117,25 +171,64 @@ def test_study_style_results_with_baseline_edge_optimum_and_warnings(tmp_path: P
 
 def test_target_goal_and_backward_elimination(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     path = _paper_like_results(tmp_path)
-    code, out, err = run_cli(capsys, "optimize", "--data", str(path), "--factors", "D,S", "--response",
-                             "normal_force_total_mean_N", "--goal", "target:0.2", "--backward",
-                             "--out", str(tmp_path / "t"), "--json")
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(path),
+        "--factors",
+        "D,S",
+        "--response",
+        "normal_force_total_mean_N",
+        "--goal",
+        "target:0.2",
+        "--backward",
+        "--out",
+        str(tmp_path / "t"),
+        "--json",
+    )
     assert code == 0, err
     payload = flatten(json.loads(out))
     assert payload["predicted"] == pytest.approx(0.2, abs=1e-9)
     assert "backward" in payload["model"]
-    code, out, err = run_cli(capsys, "optimize", "--data", str(path), "--factors", "D,S", "--response",
-                             "normal_force_total_mean_N", "--goal", "target", "--target", "0.25",
-                             "--out", str(tmp_path / "t2"), "--json")
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(path),
+        "--factors",
+        "D,S",
+        "--response",
+        "normal_force_total_mean_N",
+        "--goal",
+        "target",
+        "--target",
+        "0.25",
+        "--out",
+        str(tmp_path / "t2"),
+        "--json",
+    )
     assert code == 0, err
     assert flatten(json.loads(out))["predicted"] == pytest.approx(0.25, abs=1e-9)
 
 
 def test_two_responses_desirability(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     path = _paper_like_results(tmp_path)
-    code, out, err = run_cli(capsys, "optimize", "--data", str(path), "--factors", "D,S", "--response",
-                             "normal_force_total_mean_N,contacts_mean", "--goal", "min,max",
-                             "--out", str(tmp_path / "d"), "--json")
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(path),
+        "--factors",
+        "D,S",
+        "--response",
+        "normal_force_total_mean_N,contacts_mean",
+        "--goal",
+        "min,max",
+        "--out",
+        str(tmp_path / "d"),
+        "--json",
+    )
     assert code == 0, err
     payload = flatten(json.loads(out))
     assert 0 < payload["desirability"]["desirability"] <= 1
@@ -151,17 +244,20 @@ def test_study_without_results_says_run_doe_first(capsys: pytest.CaptureFixture[
     assert len(err.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("edit,args,message", [
-    (None, ["--response", "nope"], "column 'nope' is missing from the data"),
-    ("text", [], "column 'yield_pct', data row 3: the cell = 'n/a' is not a finite number"),
-    ("few", ["--model", "quadratic"], "model quadratic has 6 terms but the data have 4 runs"),
-    ("one-level", [], "factor 'temp_F' has one level (175) in the data"),
-    (None, ["--model", "cubic"], "model cubic is aliased in this design"),
-    (None, ["--goal", "best"], "--goal: goal = 'best': allowed are min, max, target:VALUE"),
-    (None, ["--goal", "target"], "--goal target: give the value with --target VALUE"),
-    (None, ["--range", "time_min=90:80"], "--range 'time_min=90:80': LOW must be below HIGH"),
-    (None, ["--model", "quartic"], "--model 'quartic': allowed are auto, linear"),
-])
+@pytest.mark.parametrize(
+    "edit,args,message",
+    [
+        (None, ["--response", "nope"], "column 'nope' is missing from the data"),
+        ("text", [], "column 'yield_pct', data row 3: the cell = 'n/a' is not a finite number"),
+        ("few", ["--model", "quadratic"], "model quadratic has 6 terms but the data have 4 runs"),
+        ("one-level", [], "factor 'temp_F' has one level (175) in the data"),
+        (None, ["--model", "cubic"], "model cubic is aliased in this design"),
+        (None, ["--goal", "best"], "--goal: goal = 'best': allowed are min, max, target:VALUE"),
+        (None, ["--goal", "target"], "--goal target: give the value with --target VALUE"),
+        (None, ["--range", "time_min=90:80"], "--range 'time_min=90:80': LOW must be below HIGH"),
+        (None, ["--model", "quartic"], "--model 'quartic': allowed are auto, linear"),
+    ],
+)
 def test_bad_input_is_one_line_error(capsys: pytest.CaptureFixture[str], tmp_path: Path, edit, args, message) -> None:
     data = MONTGOMERY.copy()
     if edit == "text":
@@ -173,8 +269,17 @@ def test_bad_input_is_one_line_error(capsys: pytest.CaptureFixture[str], tmp_pat
         data = data.assign(temp_F=175.0)
     path = tmp_path / "bad.csv"
     data.to_csv(path, index=False)
-    base = ["optimize", "--data", str(path), "--factors", "time_min,temp_F", "--response", "yield_pct",
-            "--out", str(tmp_path / "o")]
+    base = [
+        "optimize",
+        "--data",
+        str(path),
+        "--factors",
+        "time_min,temp_F",
+        "--response",
+        "yield_pct",
+        "--out",
+        str(tmp_path / "o"),
+    ]
     if "--response" in args:
         base = base[:5] + base[7:]
     code, out, err = run_cli(capsys, *base, *args)
@@ -222,24 +327,53 @@ def _quick_design() -> pd.DataFrame:
 
 
 def test_flat_response_of_the_quick_study_is_refused_with_its_numbers(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     """Constant load: the total normal force spreads 0.37 % across the design, as much as the
     centre replicates scatter; optimising it would optimise noise."""
-    code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
-                             "normal_force_total_mean_N", "--out", str(tmp_path / "o"))
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(QUICK_STUDY),
+        "--factors",
+        "D,S",
+        "--response",
+        "normal_force_total_mean_N",
+        "--out",
+        str(tmp_path / "o"),
+    )
     assert code == 2, (out, err)
     assert len(err.strip().splitlines()) == 1
-    for words in ("response normal_force_total_mean_N is flat", "spans 0.506047 to 0.512082",
-                  "replicate scatter of s.d. 0.00164 (5 pure-error df)", "signal/noise 1.14",
-                  "F = 1.5, p = 0.34 >= 0.05", "less than 1 % of its mean",
-                  "normal_force_per_patch_mean_N (13.9)", "--allow-flat"):
+    for words in (
+        "response normal_force_total_mean_N is flat",
+        "spans 0.506047 to 0.512082",
+        "replicate scatter of s.d. 0.00164 (5 pure-error df)",
+        "signal/noise 1.14",
+        "F = 1.5, p = 0.34 >= 0.05",
+        "less than 1 % of its mean",
+        "normal_force_per_patch_mean_N (13.9)",
+        "--allow-flat",
+    ):
         assert words in err, words
     assert not (tmp_path / "o" / "optimum.json").exists()
 
 
 def test_allow_flat_analyses_it_and_says_so_first(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
-                             "normal_force_total_mean_N", "--allow-flat", "--out", str(tmp_path / "o"), "--json")
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(QUICK_STUDY),
+        "--factors",
+        "D,S",
+        "--response",
+        "normal_force_total_mean_N",
+        "--allow-flat",
+        "--out",
+        str(tmp_path / "o"),
+        "--json",
+    )
     assert code == 0, err
     payload = flatten(json.loads(out))
     assert payload["flat_responses"] == ["normal_force_total_mean_N"]
@@ -249,8 +383,19 @@ def test_allow_flat_analyses_it_and_says_so_first(capsys: pytest.CaptureFixture[
 
 
 def test_moving_response_of_the_quick_study_is_optimised(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    code, out, err = run_cli(capsys, "optimize", "--data", str(QUICK_STUDY), "--factors", "D,S", "--response",
-                             "normal_force_per_patch_mean_N", "--out", str(tmp_path / "o"), "--json")
+    code, out, err = run_cli(
+        capsys,
+        "optimize",
+        "--data",
+        str(QUICK_STUDY),
+        "--factors",
+        "D,S",
+        "--response",
+        "normal_force_per_patch_mean_N",
+        "--out",
+        str(tmp_path / "o"),
+        "--json",
+    )
     assert code == 0, err
     payload = flatten(json.loads(out))
     assert payload["flat_responses"] == []
@@ -297,11 +442,14 @@ def test_a_response_moving_less_than_one_percent_is_flat_even_when_its_replicate
     of the same runs moves by 35 %."""
     from bionic import rsm
 
-    data = pd.DataFrame({"D": [2.0, 4.0, 2.0, 4.0, 3.0, 3.0], "S": [1.0, 1.0, 3.0, 3.0, 2.0, 2.0],
-                         "total": [0.5043205115, 0.5035091466, 0.502272929, 0.5043243075, 0.5037016256,
-                                   0.5037063132],
-                         "per_patch": [0.1361106194, 0.150477188, 0.1739937973, 0.3086672624, 0.1629866715,
-                                       0.1642449901]})
+    data = pd.DataFrame(
+        {
+            "D": [2.0, 4.0, 2.0, 4.0, 3.0, 3.0],
+            "S": [1.0, 1.0, 3.0, 3.0, 2.0, 2.0],
+            "total": [0.5043205115, 0.5035091466, 0.502272929, 0.5043243075, 0.5037016256, 0.5037063132],
+            "per_patch": [0.1361106194, 0.150477188, 0.1739937973, 0.3086672624, 0.1629866715, 0.1642449901],
+        }
+    )
     total, patch = (rsm.response_signal(data, ["D", "S"], r) for r in ("total", "per_patch"))
     assert total.p < 0.05 and not total.within_scatter  # the F test alone would optimise it
     assert total.below_floor and total.flat and total.relative_spread == pytest.approx(0.0015, abs=5e-5)
@@ -320,14 +468,17 @@ def test_columns_set_by_the_factors_are_not_offered_as_responses() -> None:
 
 def test_a_study_analysis_reports_a_flat_response_instead_of_failing(tmp_path: Path) -> None:
     data = _quick_design()
-    request = flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"],
-                                   {"D": (2.0, 4.0), "S": (1.0, 3.0)})  # on_flat="report", as the study runs it
+    request = flow.OptimizeRequest(
+        data, ["D", "S"], ["normal_force_total_mean_N"], ["min"], {"D": (2.0, 4.0), "S": (1.0, 3.0)}
+    )  # on_flat="report", as the study runs it
     report = flow.analyze(request, tmp_path)
     assert report.flat_responses == ["normal_force_total_mean_N"]
     assert json.loads((tmp_path / "optimum.json").read_text())["flat_responses"] == ["normal_force_total_mean_N"]
     with pytest.raises(DesignError, match="is flat"):
-        flow.analyze(flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"], on_flat="refuse"),
-                     tmp_path / "refused")
+        flow.analyze(
+            flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"], on_flat="refuse"),
+            tmp_path / "refused",
+        )
 
 
 def test_the_study_default_response_moves_on_the_quick_study() -> None:

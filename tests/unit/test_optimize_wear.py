@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
+from wear_study import FORCE, WEAR, fake_run_design, make_results, study
 
 from bionic.app import main
 from bionic.commands.envelope import flatten
@@ -15,7 +16,6 @@ from bionic.metrics.mechanisms import curve_columns, study_columns
 from bionic.study.design import wear_responses
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
-from wear_study import FORCE, WEAR, fake_run_design, make_results, study
 
 
 def cli(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, dict, str]:
@@ -39,15 +39,28 @@ def test_the_schema_allows_exactly_the_wear_columns_the_runs_store() -> None:
     allowed = wear_responses()
     assert set(allowed) == {"none", "mass_loss_mg", *curve_columns(), *study_columns()}
     assert len(allowed) == len(set(allowed)) == 2 + 11 + 9 + 3
-    assert {"wear_pressure_power_m0_mass_loss_mg", "wear_pressure_power_m0p6_mass_loss_mg",
-            "wear_pressure_power_m1_mass_loss_mg", "wear_track_engagement_l0p03_mass_loss_mg",
-            "wear_track_engagement_l5_mass_loss_mg", "wear_pressure_power_run_in_mass_loss_mg"} <= set(allowed)
+    assert {
+        "wear_pressure_power_m0_mass_loss_mg",
+        "wear_pressure_power_m0p6_mass_loss_mg",
+        "wear_pressure_power_m1_mass_loss_mg",
+        "wear_track_engagement_l0p03_mass_loss_mg",
+        "wear_track_engagement_l5_mass_loss_mg",
+        "wear_pressure_power_run_in_mass_loss_mg",
+    } <= set(allowed)
     assert study().design.wear_response == WEAR
 
 
 def test_a_bad_wear_response_is_one_line_naming_the_field_and_the_allowed_columns(capsys, tmp_path: Path) -> None:
-    code, _, err = cli(capsys, "study", "--profile", "quick", "--workspace", str(tmp_path),
-                       "--set", "design.wear_response=normal_force_per_patch_mean_N")
+    code, _, err = cli(
+        capsys,
+        "study",
+        "--profile",
+        "quick",
+        "--workspace",
+        str(tmp_path),
+        "--set",
+        "design.wear_response=normal_force_per_patch_mean_N",
+    )
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1, err
     assert "design.wear_response = 'normal_force_per_patch_mean_N'" in lines[0]
@@ -59,8 +72,21 @@ def test_standalone_optimize_of_the_wear_column_does_not_touch_the_force_optimum
     code, force, err = cli(capsys, "optimize", "--profile", "quick", "--workspace", str(ws), "--confirm", "2", "--json")
     assert code == 0, err
     before = {name: (study_dir / name).read_bytes() for name in (opt_flow.OPTIMUM_JSON, opt_flow.CONFIRMATION_CSV)}
-    code, wear, err = cli(capsys, "optimize", "--profile", "quick", "--workspace", str(ws), "--response", WEAR,
-                          "--goal", "min", "--confirm", "2", "--json")
+    code, wear, err = cli(
+        capsys,
+        "optimize",
+        "--profile",
+        "quick",
+        "--workspace",
+        str(ws),
+        "--response",
+        WEAR,
+        "--goal",
+        "min",
+        "--confirm",
+        "2",
+        "--json",
+    )
     assert code == 0, err
     folder = opt_flow.response_dir(study_dir, WEAR)
     assert Path(wear["out_dir"]) == folder and folder == study_dir / "responses" / WEAR
@@ -78,8 +104,20 @@ def test_standalone_optimize_of_the_wear_column_does_not_touch_the_force_optimum
 
 def test_study_optimises_both_keeps_both_and_resumes(capsys, ws: Path) -> None:
     study_dir = ws / "paper-default"
-    args = ["study", "--profile", "quick", "--workspace", str(ws), "--only", "optimize", "--only", "optimize_wear",
-            "--confirm", "2", "--json"]
+    args = [
+        "study",
+        "--profile",
+        "quick",
+        "--workspace",
+        str(ws),
+        "--only",
+        "optimize",
+        "--only",
+        "optimize_wear",
+        "--confirm",
+        "2",
+        "--json",
+    ]
     code, first, err = cli(capsys, *args)
     assert code == 0, err
     steps = first["steps"]
@@ -99,4 +137,7 @@ def test_study_optimises_both_keeps_both_and_resumes(capsys, ws: Path) -> None:
     assert (third["steps"]["optimize"]["status"], third["steps"]["optimize_wear"]["status"]) == ("skipped", "ran")
     code, off, err = cli(capsys, *args[:-1], "--set", "design.wear_response=none", "--json")
     assert code == 0, err
-    assert off["steps"]["optimize_wear"]["headline"] == {"response": "none"} and off["steps"]["optimize_wear"]["files"] == {}
+    assert (
+        off["steps"]["optimize_wear"]["headline"] == {"response": "none"}
+        and off["steps"]["optimize_wear"]["files"] == {}
+    )

@@ -53,7 +53,9 @@ def brute_force_count(length, width, pitch, r_foot, margin=0.5e-3):
 
 def test_pitch_is_diameter_plus_gap_or_the_given_pitch() -> None:
     assert bump_pitch_m(plate(bump_diameter_mm=3.0, bump_spacing_mm=1.0)) == pytest.approx(4.0 * MM)
-    assert bump_pitch_m(plate(bump_diameter_mm=3.0, bump_spacing_mm=5.0, spacing_mode="pitch")) == pytest.approx(5.0 * MM)
+    assert bump_pitch_m(plate(bump_diameter_mm=3.0, bump_spacing_mm=5.0, spacing_mode="pitch")) == pytest.approx(
+        5.0 * MM
+    )
 
 
 def test_overlapping_pitch_is_rejected_naming_the_field() -> None:
@@ -144,7 +146,9 @@ def test_uniform_caps_have_the_expected_triangle_count_and_the_flat_part_the_exa
 
 
 @pytest.mark.parametrize("tolerance_um, fine_deg", [(20.0, 40.0), (10.0, 40.0), (5.0, 25.0)])
-def test_graded_caps_have_the_ring_triangle_count_and_the_flat_part_the_exact_area(tolerance_um: float, fine_deg: float) -> None:
+def test_graded_caps_have_the_ring_triangle_count_and_the_flat_part_the_exact_area(
+    tolerance_um: float, fine_deg: float
+) -> None:
     """A graded cap is an apex fan over ring 1 plus one band per pair of rings; a band between
     rings of n and m vertices has n + m triangles (each vertex starts one)."""
     geom = plate_geometry(plate(bumps_in="plate", mesh_chord_tolerance_um=tolerance_um, mesh_fine_angle_deg=fine_deg))
@@ -169,18 +173,31 @@ def _polar_deg(points: np.ndarray, centre: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(d[..., 2] / np.linalg.norm(d, axis=-1), -1.0, 1.0)))
 
 
-@pytest.mark.parametrize("d, f, tolerance_um, fine_deg", [
-    (3.0, 0.0, 10.0, 40.0), (3.0, 0.0, 2.0, 25.0), (2.0, 0.0, 5.0, 60.0), (4.0, 0.0, 3.0, 30.0),
-    (3.0, 0.5, 5.0, 40.0), (2.975, 0.0, 1.0, 20.0), (3.0, 0.0, 5.0, 90.0),
-])
+@pytest.mark.parametrize(
+    "d, f, tolerance_um, fine_deg",
+    [
+        (3.0, 0.0, 10.0, 40.0),
+        (3.0, 0.0, 2.0, 25.0),
+        (2.0, 0.0, 5.0, 60.0),
+        (4.0, 0.0, 3.0, 30.0),
+        (3.0, 0.5, 5.0, 40.0),
+        (2.975, 0.0, 1.0, 20.0),
+        (3.0, 0.0, 5.0, 90.0),
+    ],
+)
 def test_graded_cap_vertices_lie_on_the_sphere_and_facets_within_the_tolerance_where_the_stalk_touches(
-        d: float, f: float, tolerance_um: float, fine_deg: float) -> None:
+    d: float, f: float, tolerance_um: float, fine_deg: float
+) -> None:
     """Every cap vertex on the bump's sphere (facets inside it); within the fine zone (polar
     angle from the apex up to mesh_fine_angle_deg) no facet is farther than the tolerance from
     the sphere (exact distance, relative 1e-9), and the tolerance is used (worst facet above 70 %
     of it: the mesh is not needlessly fine)."""
-    geom = plate_geometry(plate(bump_diameter_mm=d, bump_flattening_mm=f, mesh_chord_tolerance_um=tolerance_um,
-                                mesh_fine_angle_deg=fine_deg), swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+    geom = plate_geometry(
+        plate(
+            bump_diameter_mm=d, bump_flattening_mm=f, mesh_chord_tolerance_um=tolerance_um, mesh_fine_angle_deg=fine_deg
+        ),
+        swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM),
+    )
     mesh = plate_mesh(geom, 16)
     centre = geom.sphere_centres_m()[0]
     tris = _bump_triangles(geom, mesh, 0)
@@ -216,7 +233,9 @@ def _fan_circumradius(r: float) -> float:
     a = np.array([0.0, 0.0, r])
     t = math.radians(22.5)
     b = np.array([r * math.sin(t), 0.0, r * math.cos(t)])
-    c = np.array([r * math.sin(t) * math.cos(2 * math.pi / 16), r * math.sin(t) * math.sin(2 * math.pi / 16), r * math.cos(t)])
+    c = np.array(
+        [r * math.sin(t) * math.cos(2 * math.pi / 16), r * math.sin(t) * math.sin(2 * math.pi / 16), r * math.cos(t)]
+    )
     ab, bc, ca = np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)
     return ab * bc * ca / (2 * np.linalg.norm(np.cross(b - a, c - a)))
 
@@ -238,8 +257,9 @@ def test_the_worst_facet_error_follows_the_tolerance_and_the_fine_triangles_its_
     and about 8 x the triangles in the fine zone (within 30 %: whole rings)."""
     errors, counts = [], []
     for tol in (4.0, 0.5):
-        geom = plate_geometry(plate(mesh_chord_tolerance_um=tol, mesh_fine_angle_deg=30),
-                              swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+        geom = plate_geometry(
+            plate(mesh_chord_tolerance_um=tol, mesh_fine_angle_deg=30), swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM)
+        )
         assert geom.tessellation == CapTessellation(tol * 1e-6, math.radians(30))
         tris = _bump_triangles(geom, plate_mesh(geom, 16), 0)
         centre = geom.sphere_centres_m()[0]
@@ -256,8 +276,10 @@ def test_tessellation_fields_are_validated_naming_the_field() -> None:
     with pytest.raises(StudyError, match=r"plate\.mesh_fine_angle_deg"):
         plate(mesh_fine_angle_deg=0)
     with pytest.raises(StudyError, match=r"plate\.mesh_chord_tolerance_um = 0\.2: \d+ triangles per bump"):
-        geom = plate_geometry(plate(mesh_chord_tolerance_um=0.2, mesh_fine_angle_deg=90, bump_diameter_mm=4.0),
-                              swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM))
+        geom = plate_geometry(
+            plate(mesh_chord_tolerance_um=0.2, mesh_fine_angle_deg=90, bump_diameter_mm=4.0),
+            swept=Region(-1 * MM, 1 * MM, -1 * MM, 1 * MM),
+        )
         plate_mesh(geom, 16)
     assert MAX_CAP_TRIANGLES >= 10000
 
@@ -294,15 +316,18 @@ def test_solid_plate_is_watertight_with_the_right_volume(kind: str) -> None:
 
 
 def test_finer_tessellation_converges_to_the_sphere_volume() -> None:
-    geom = plate_geometry(plate(bumps_in="swept", mesh_chord_tolerance_um=0),
-                          swept=Region(-3 * MM, 3 * MM, -3 * MM, 3 * MM), reach_m=0.0)
+    geom = plate_geometry(
+        plate(bumps_in="swept", mesh_chord_tolerance_um=0), swept=Region(-3 * MM, 3 * MM, -3 * MM, 3 * MM), reach_m=0.0
+    )
     errors = []
     for segments in (8, 16, 32):
         solid = plate_mesh(geom, segments, solid=True)
         t = solid.triangles_m
         volume = np.sum(np.einsum("ij,ij->i", t[:, 0], np.cross(t[:, 1], t[:, 2]))) / 6.0
         slab = geom.length_m * geom.width_m * geom.thickness_m
-        errors.append(abs(geom.n_bumps * geom.bump_volume_m3() - (volume - slab)) / (geom.n_bumps * geom.bump_volume_m3()))
+        errors.append(
+            abs(geom.n_bumps * geom.bump_volume_m3() - (volume - slab)) / (geom.n_bumps * geom.bump_volume_m3())
+        )
     # second-order convergence: halving the facet size cuts the volume error about four times
     assert errors[0] / errors[1] > 3.0 and errors[1] / errors[2] > 3.0
 

@@ -78,8 +78,13 @@ def test_indentation_reads_the_crosshead_stiffness(study: Study) -> None:
 
 
 def test_finnie_weight_adds_linearly_to_the_mass_loss(study: Study) -> None:
-    metrics = {"archard_mass_loss_mg": 2.0, "archard_volume_m3": 1e-17, "archard_K": study.wear.archard_K,
-               "hardness_Pa": study.wear.hardness_Pa, "finnie_integral_N_m": 4e-13}
+    metrics = {
+        "archard_mass_loss_mg": 2.0,
+        "archard_volume_m3": 1e-17,
+        "archard_K": study.wear.archard_K,
+        "hardness_Pa": study.wear.hardness_Pa,
+        "finnie_integral_N_m": 4e-13,
+    }
     assert predict_response("mass_loss_mg", metrics, study) == pytest.approx(2.0)
     w = 1e9
     k_h = study.wear.archard_K / study.wear.hardness_Pa
@@ -96,17 +101,25 @@ def test_row_conditions_set_the_study(study: Study) -> None:
 def test_applicable_effects_follow_the_measured_kinds_and_plates(study: Study) -> None:
     import pandas as pd
 
+    from bionic.reconcile.candidates import applicable
     from bionic.reconcile.effects import select_effects
     from bionic.reconcile.measured import parse_measured
-    from bionic.reconcile.candidates import applicable
 
     bending = parse_measured(pd.DataFrame({"kind": ["bending"], "bending_modulus_Pa": ["2e9"]}), u_rel=0.02)
     chosen, skipped = applicable(select_effects(None), study, bending)
     assert {e.name for e in chosen} == {"hollow_section", "hollow_modulus", "shear_compliance", "indentation"}
-    assert {s["effect"] for s in skipped} == {"free_rotation", "cohesion", "finnie_wear", "bump_flattening",
-                                             "wear_pressure_power", "wear_track_engagement", "wear_third_body_grit"}
-    smooth = parse_measured(pd.DataFrame({"kind": ["sliding"], "plate_kind": ["smooth"], "friction_coefficient": ["0.3"]}),
-                            u_rel=0.02)
+    assert {s["effect"] for s in skipped} == {
+        "free_rotation",
+        "cohesion",
+        "finnie_wear",
+        "bump_flattening",
+        "wear_pressure_power",
+        "wear_track_engagement",
+        "wear_third_body_grit",
+    }
+    smooth = parse_measured(
+        pd.DataFrame({"kind": ["sliding"], "plate_kind": ["smooth"], "friction_coefficient": ["0.3"]}), u_rel=0.02
+    )
     chosen, skipped = applicable(select_effects(None), study, smooth)
     assert {e.name for e in chosen} == {"free_rotation", "cohesion"}
     assert any(s["effect"] == "bump_flattening" and "smooth" in s["reason"] for s in skipped)
@@ -116,9 +129,15 @@ def _grit_metrics(study: Study, transit_work_N_m: float, archard_volume_m3: floa
     """Metrics of a sliding_grit run made at the study's K, H (archard_mass_loss_mg consistent)."""
     steady_s = 0.035
     to_mg = study.wear.test_duration_h * 3600.0 / steady_s * study.materials.steel_density_kg_per_m3 * 1e6
-    return {"archard_mass_loss_mg": archard_volume_m3 * to_mg, "archard_volume_m3": archard_volume_m3,
-            "archard_K": study.wear.archard_K, "hardness_Pa": study.wear.hardness_Pa, "finnie_integral_N_m": 0.0,
-            "steady_time_s": steady_s, "grit_transit_work_N_m": transit_work_N_m}
+    return {
+        "archard_mass_loss_mg": archard_volume_m3 * to_mg,
+        "archard_volume_m3": archard_volume_m3,
+        "archard_K": study.wear.archard_K,
+        "hardness_Pa": study.wear.hardness_Pa,
+        "finnie_integral_N_m": 0.0,
+        "steady_time_s": steady_s,
+        "grit_transit_work_N_m": transit_work_N_m,
+    }
 
 
 def test_third_body_grit_switches_the_run_kind_and_is_linear_in_its_ratio(study: Study) -> None:
@@ -133,19 +152,22 @@ def test_third_body_grit_switches_the_run_kind_and_is_linear_in_its_ratio(study:
     card = grit.card(study)
     assert card["run_kind"] == {"sliding": "sliding_grit"} and "sliding_grit run per condition" in card["engine_cost"]
     metrics = _grit_metrics(study, transit_work_N_m=1.5e-3, archard_volume_m3=2e-17)
-    two_body = predict_response("mass_loss_mg", {k: v for k, v in metrics.items() if k != "grit_transit_work_N_m"},
-                                study, "sliding")
+    two_body = predict_response(
+        "mass_loss_mg", {k: v for k, v in metrics.items() if k != "grit_transit_work_N_m"}, study, "sliding"
+    )
     assert two_body == pytest.approx(metrics["archard_mass_loss_mg"], rel=1e-12)
     steady_to_mg = metrics["archard_mass_loss_mg"] / metrics["archard_volume_m3"]
     k_h = study.wear.archard_K / study.wear.hardness_Pa
     for ratio in (0.0, 1.0, 6.4):
         expected = two_body + ratio * k_h * 1.5e-3 * steady_to_mg
         assert predict_response("mass_loss_mg", metrics, grit.apply(study, ratio), "sliding_grit") == pytest.approx(
-            expected, rel=1e-12)
+            expected, rel=1e-12
+        )
     # K is a scale: the whole prediction is proportional to it
     doubled = grit.apply(study, 6.4).with_values({"wear.archard_K": 2 * study.wear.archard_K})
     assert predict_response("mass_loss_mg", metrics, doubled, "sliding_grit") == pytest.approx(
-        2 * predict_response("mass_loss_mg", metrics, grit.apply(study, 6.4), "sliding_grit"), rel=1e-12)
+        2 * predict_response("mass_loss_mg", metrics, grit.apply(study, 6.4), "sliding_grit"), rel=1e-12
+    )
 
 
 def test_engine_study_keeps_only_engine_values_and_run_kinds_compose(study: Study) -> None:
@@ -167,6 +189,10 @@ def test_separating_condition_names_a_switch_off_measurement() -> None:
 
     from bionic.reconcile.stats import separating_condition
 
-    words = separating_condition(LIBRARY["wear_third_body_grit"], LIBRARY["wear_pressure_power"],
-                                 pd.DataFrame({"plate_kind": ["smooth", "bumped"]}), ["mass_loss_mg"])
+    words = separating_condition(
+        LIBRARY["wear_third_body_grit"],
+        LIBRARY["wear_pressure_power"],
+        pd.DataFrame({"plate_kind": ["smooth", "bumped"]}),
+        ["mass_loss_mg"],
+    )
     assert "grit-free (washed) stalks" in words and "switches wear_third_body_grit off" in words

@@ -20,9 +20,12 @@ def _csv(tmp_path: Path, text: str) -> Path:
 
 
 def test_stated_uncertainties_and_conditions(tmp_path: Path) -> None:
-    path = _csv(tmp_path, "kind,id,span_mm,stalk_diameter_mm,bending_modulus_Pa,u_bending_modulus_Pa\n"
-                          "bending,a,30,4,2.5e9,2.5e7\n"
-                          "bending,b,70,6,2.6e9,2.6e7\n")
+    path = _csv(
+        tmp_path,
+        "kind,id,span_mm,stalk_diameter_mm,bending_modulus_Pa,u_bending_modulus_Pa\n"
+        "bending,a,30,4,2.5e9,2.5e7\n"
+        "bending,b,70,6,2.6e9,2.6e7\n",
+    )
     data = read_measured(path)
     assert data.n == 2 and data.uncertainty == "stated"
     assert data.conditions == ["stalk_diameter_mm", "span_mm"]
@@ -32,8 +35,10 @@ def test_stated_uncertainties_and_conditions(tmp_path: Path) -> None:
 
 def test_replicates_are_pooled(tmp_path: Path) -> None:
     # two groups of replicates: pooled within-group sd = sqrt((2 + 8) / 2) = sqrt(5); u = sd / sqrt(n)
-    path = _csv(tmp_path, "kind,span_mm,bending_modulus_Pa\n"
-                          "bending,30,10e9\nbending,30,12e9\nbending,70,20e9\nbending,70,24e9\n")
+    path = _csv(
+        tmp_path,
+        "kind,span_mm,bending_modulus_Pa\nbending,30,10e9\nbending,30,12e9\nbending,70,20e9\nbending,70,24e9\n",
+    )
     data = read_measured(path)
     obs = data.observations
     assert data.uncertainty == "replicates" and data.n == 2
@@ -49,22 +54,43 @@ def test_relative_and_scatter_uncertainty(tmp_path: Path) -> None:
     assert scatter.uncertainty == "scatter" and scatter.notes
 
 
-@pytest.mark.parametrize("text, message", [
-    ("kind,span_mm,foo\nbending,30,1\n", "unknown column 'foo'"),
-    ("span_mm,bending_modulus_Pa\n30,2e9\n", "column 'kind' is required"),
-    ("kind,bending_modulus_Pa\ntorsion,2e9\n", "line 2: kind = 'torsion': allowed values are bending, sliding"),
-    ("kind,bending_modulus_Pa\nbending,-3\n", "line 2: bending_modulus_Pa = -3: allowed range is > 100000 and <= 1e+13"),
-    ("kind,bending_modulus_Pa\nbending,abc\n", "bending_modulus_Pa = 'abc': not a number"),
-    ("kind,span_mm,bending_modulus_Pa\nbending,0.1,2e9\n", "span_mm = 0.1: allowed range is > 1 and <= 1000"),
-    ("kind,load_N,bending_modulus_Pa\nbending,0.5,2e9\n", "load_N = '0.5': not a condition of a bending experiment"),
-    ("kind,friction_coefficient\nbending,0.3\n", "a sliding response in a bending row"),
-    ("kind,u_friction_coefficient\nsliding,0.1\n", "without its response column"),
-    ("kind,plate_kind,friction_coefficient\nsliding,wavy,0.3\n", "plate_kind = 'wavy': allowed values are smooth, bumped"),
-    ("kind,bending_modulus_Pa,u_bending_modulus_Pa\nbending,2e9,0\n", "u_bending_modulus_Pa = 0: allowed range is > 0"),
-    ("kind,span_mm,bending_modulus_Pa,u_bending_modulus_Pa\nbending,30,2e9,1e7\nbending,70,2.1e9,\n", "some values have an uncertainty"),
-    ("kind,bending_modulus_Pa,u_bending_modulus_Pa\nbending,2e9,1e7\nbending,2.1e9,\n", "give u_bending_modulus_Pa on all of them or on none"),
-    ("kind,bending_modulus_Pa\nbending,\n", "no response value"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("kind,span_mm,foo\nbending,30,1\n", "unknown column 'foo'"),
+        ("span_mm,bending_modulus_Pa\n30,2e9\n", "column 'kind' is required"),
+        ("kind,bending_modulus_Pa\ntorsion,2e9\n", "line 2: kind = 'torsion': allowed values are bending, sliding"),
+        (
+            "kind,bending_modulus_Pa\nbending,-3\n",
+            "line 2: bending_modulus_Pa = -3: allowed range is > 100000 and <= 1e+13",
+        ),
+        ("kind,bending_modulus_Pa\nbending,abc\n", "bending_modulus_Pa = 'abc': not a number"),
+        ("kind,span_mm,bending_modulus_Pa\nbending,0.1,2e9\n", "span_mm = 0.1: allowed range is > 1 and <= 1000"),
+        (
+            "kind,load_N,bending_modulus_Pa\nbending,0.5,2e9\n",
+            "load_N = '0.5': not a condition of a bending experiment",
+        ),
+        ("kind,friction_coefficient\nbending,0.3\n", "a sliding response in a bending row"),
+        ("kind,u_friction_coefficient\nsliding,0.1\n", "without its response column"),
+        (
+            "kind,plate_kind,friction_coefficient\nsliding,wavy,0.3\n",
+            "plate_kind = 'wavy': allowed values are smooth, bumped",
+        ),
+        (
+            "kind,bending_modulus_Pa,u_bending_modulus_Pa\nbending,2e9,0\n",
+            "u_bending_modulus_Pa = 0: allowed range is > 0",
+        ),
+        (
+            "kind,span_mm,bending_modulus_Pa,u_bending_modulus_Pa\nbending,30,2e9,1e7\nbending,70,2.1e9,\n",
+            "some values have an uncertainty",
+        ),
+        (
+            "kind,bending_modulus_Pa,u_bending_modulus_Pa\nbending,2e9,1e7\nbending,2.1e9,\n",
+            "give u_bending_modulus_Pa on all of them or on none",
+        ),
+        ("kind,bending_modulus_Pa\nbending,\n", "no response value"),
+    ],
+)
 def test_bad_rows_name_line_column_value(tmp_path: Path, text: str, message: str) -> None:
     with pytest.raises(DataError) as info:
         read_measured(_csv(tmp_path, text))
@@ -110,12 +136,15 @@ def test_line_numbers_count_the_skipped_comment_and_blank_lines(tmp_path: Path) 
     assert read_measured(EXAMPLES / "hidden_effect_bending.csv").rows_read == 6
 
 
-@pytest.mark.parametrize("data, message", [
-    (b"kind,id,kind,bending_modulus_Pa\nbending,a,bending,2e9\n", "line 1: column 'kind' appears twice"),
-    (b"# c\nkind,bending_modulus_Pa\nbending,2e9,7\n", "line 3: 3 cells, the header has 2 columns"),
-    (b"kind,id,bending_modulus_Pa\nbending,a,2e9\nbending,\xff,2e9\n", "line 3 column 2: not UTF-8"),
-    (b"# only a comment\n\n", "no header row"),
-])
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        (b"kind,id,kind,bending_modulus_Pa\nbending,a,bending,2e9\n", "line 1: column 'kind' appears twice"),
+        (b"# c\nkind,bending_modulus_Pa\nbending,2e9,7\n", "line 3: 3 cells, the header has 2 columns"),
+        (b"kind,id,bending_modulus_Pa\nbending,a,2e9\nbending,\xff,2e9\n", "line 3 column 2: not UTF-8"),
+        (b"# only a comment\n\n", "no header row"),
+    ],
+)
 def test_malformed_csv_is_one_line_naming_the_line(tmp_path: Path, data: bytes, message: str) -> None:
     path = tmp_path / "measured.csv"
     path.write_bytes(data)

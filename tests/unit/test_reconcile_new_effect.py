@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+
 from bionic.reconcile import selection
 from bionic.reconcile.candidates import simulate_candidates
 from bionic.reconcile.effects import LIBRARY, Effect, register
@@ -41,7 +42,11 @@ STEEL_FRICTION = Effect(
     name="steel_friction",
     title="stalk-steel sliding friction",
     description="The stalk slides on the steel with another friction coefficient than the study's.",
-    parameter="sliding friction coefficient", symbol="mu_s", unit="-", scale=1.0, display_unit="",
+    parameter="sliding friction coefficient",
+    symbol="mu_s",
+    unit="-",
+    scale=1.0,
+    display_unit="",
     kinds=("sliding",),
     responses=("friction_coefficient",),
     prior=lambda s: (0.1, 0.8),
@@ -105,8 +110,16 @@ def _setup(frame: pd.DataFrame) -> Setup:
 
 
 def _friction_rows(values: Sequence[float] | float, u: float = 0.002) -> pd.DataFrame:
-    return pd.DataFrame({"kind": "sliding", "id": [f"F{load:g}" for load in LOADS_N], "load_N": LOADS_N,
-                         "plate_kind": "smooth", "friction_coefficient": values, "u_friction_coefficient": u})
+    return pd.DataFrame(
+        {
+            "kind": "sliding",
+            "id": [f"F{load:g}" for load in LOADS_N],
+            "load_N": LOADS_N,
+            "plate_kind": "smooth",
+            "friction_coefficient": values,
+            "u_friction_coefficient": u,
+        }
+    )
 
 
 def test_a_new_effect_is_adopted_on_rows_made_with_it(library_with_the_new_effect: Effect) -> None:

@@ -6,9 +6,10 @@ parameter changes how a run is read, not the run)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -29,11 +30,18 @@ def _metrics(kind: str, study: Study) -> dict[str, float]:
     smooth = study.plate.kind == "smooth"
     volume = 2e-17 * (0.05 if kind == "sliding_grit" and smooth else 1.0)
     to_mg = study.wear.test_duration_h * 3600.0 / STEADY_S * study.materials.steel_density_kg_per_m3 * 1e6
-    out = {"archard_mass_loss_mg": volume * to_mg, "archard_volume_m3": volume, "archard_K": study.wear.archard_K,
-           "hardness_Pa": study.wear.hardness_Pa, "finnie_integral_N_m": 0.0, "steady_time_s": STEADY_S}
+    out = {
+        "archard_mass_loss_mg": volume * to_mg,
+        "archard_volume_m3": volume,
+        "archard_K": study.wear.archard_K,
+        "hardness_Pa": study.wear.hardness_Pa,
+        "finnie_integral_N_m": 0.0,
+        "steady_time_s": STEADY_S,
+    }
     for m in [round(0.1 * k, 1) for k in range(11)]:  # the stored pressure_power curve (bumps wear less at m < 1)
         out[f"wear_pressure_power_m{m:g}".replace(".", "p") + "_mass_loss_mg"] = out["archard_mass_loss_mg"] * (
-            1.0 if smooth else 0.3 + 0.7 * m)
+            1.0 if smooth else 0.3 + 0.7 * m
+        )
     for lam in (0.0, 0.03, 0.1, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0):
         out[f"wear_track_engagement_l{lam:g}".replace(".", "p") + "_mass_loss_mg"] = out["archard_mass_loss_mg"]
     if kind == "sliding_grit":
@@ -68,9 +76,17 @@ class FakeSimulator(Simulator):
 @pytest.fixture()
 def setting() -> Setup:
     study = load_study(None, profile="quick")
-    frame = pd.DataFrame({"kind": ["sliding", "sliding"], "id": ["smooth", "bumped"], "plate_kind": ["smooth", "bumped"],
-                          "bump_diameter_mm": [np.nan, 2.975], "bump_spacing_mm": [np.nan, 1.0],
-                          "mass_loss_mg": [142.5, 51.3], "u_mass_loss_mg": [8.2, 2.95]})
+    frame = pd.DataFrame(
+        {
+            "kind": ["sliding", "sliding"],
+            "id": ["smooth", "bumped"],
+            "plate_kind": ["smooth", "bumped"],
+            "bump_diameter_mm": [np.nan, 2.975],
+            "bump_spacing_mm": [np.nan, 1.0],
+            "mass_loss_mg": [142.5, 51.3],
+            "u_mass_loss_mg": [8.2, 2.95],
+        }
+    )
     data = parse_measured(frame, "fake")
     session = type("S", (), {"study": study})()
     return set_up(session, data, simulator=FakeSimulator(session))
@@ -103,11 +119,14 @@ def test_adopted_effects_run_only_their_engine_values(setting) -> None:
     for effect, theta in adopted:
         study = effect.apply(study, theta)
     rows_now = [row_study(study, data.condition_values(i), f"r{i}") for i in range(data.n)]
-    eng_now = [row_study(engine_study(sim.session.study, adopted), data.condition_values(i), f"r{i}")
-               for i in range(data.n)]
+    eng_now = [
+        row_study(engine_study(sim.session.study, adopted), data.condition_values(i), f"r{i}") for i in range(data.n)
+    ]
     raw, _ = sim.predict(data, Point(rows_now, eng_now, run_kind_of([e for e, _ in adopted]), "re-simulation"))
     assert len(sim.jobs) == before
     point = setting.point(adopted, "re-simulation")  # the set-up's point of the same model: the same studies
-    assert point.rows == rows_now and point.engine_rows == eng_now and point.run_kind("sliding") == "sliding_grit"  # the grit runs of step one: nothing new to run
+    assert (
+        point.rows == rows_now and point.engine_rows == eng_now and point.run_kind("sliding") == "sliding_grit"
+    )  # the grit runs of step one: nothing new to run
     assert rows_now[0].wear.mechanisms == ("pressure_power",) and eng_now[0].wear.mechanisms == ()
     assert np.all(np.isfinite(raw))

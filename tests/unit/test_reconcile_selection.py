@@ -14,7 +14,7 @@ from scipy import stats as sps
 from bionic.reconcile import selection, stats
 from bionic.reconcile.discrepancy import characterise
 from bionic.reconcile.effects import LIBRARY
-from bionic.reconcile.problem import Criteria, Problem, Verdict
+from bionic.reconcile.problem import Criteria, Problem
 from bionic.reconcile.scales import ARCHARD_K, Calibrator
 from bionic.study import load_study
 
@@ -30,15 +30,21 @@ def _models(base: np.ndarray) -> dict[str, selection.CandidateModel]:
         "shear_compliance": lambda t: base / (1 + t * (D / SPAN) ** 2 * 100),
         "indentation": lambda t: base / (1 + t * (D / 5) ** 3.7 * (30 / SPAN) ** 3),
     }
-    return {nm: selection.CandidateModel(replace(LIBRARY[nm], log_scale=False, neutral_side="low", scale=1.0), f, (0.0, 0.5))
-            for nm, f in shapes.items()}
+    return {
+        nm: selection.CandidateModel(
+            replace(LIBRARY[nm], log_scale=False, neutral_side="low", scale=1.0), f, (0.0, 0.5)
+        )
+        for nm, f in shapes.items()
+    }
 
 
 def _problem(y: np.ndarray, s: np.ndarray) -> Problem:
     return Problem(y, s, True, ("bending_modulus_Pa",) * len(y), CONDS, tuple(f"r{i}" for i in range(len(y))))
 
 
-def _run(y: np.ndarray, s: np.ndarray, base: np.ndarray, max_effects: int = 2) -> tuple[selection.Selection, selection.Judged]:
+def _run(
+    y: np.ndarray, s: np.ndarray, base: np.ndarray, max_effects: int = 2
+) -> tuple[selection.Selection, selection.Judged]:
     models = _models(base)
     problem = _problem(y, s)
     before = selection.base_model(problem, base, 0.01)
@@ -158,8 +164,12 @@ def test_power_law_exponent_and_its_standard_error() -> None:
     exps, ses = [], []
     for _ in range(300):
         q = (D / 5) ** 0.5 * (1 + 0.01 * rng.standard_normal(9))
-        (out,) = characterise(Problem(q, np.full(9, 0.01), True, ("x",) * 9, CONDS, ("",) * 9), np.full(9, 0.01),
-                              np.ones(9), Criteria(0.01, 6.0))
+        (out,) = characterise(
+            Problem(q, np.full(9, 0.01), True, ("x",) * 9, CONDS, ("",) * 9),
+            np.full(9, 0.01),
+            np.ones(9),
+            Criteria(0.01, 6.0),
+        )
         law = next(l for l in out["laws"] if l["law"] == "power" and l["condition"] == "stalk_diameter_mm")
         exps.append(law["exponent"])
         ses.append(law["exponent_se"])
@@ -181,8 +191,12 @@ def test_two_level_law_is_relative_to_the_level_the_model_matches() -> None:
     """The paper's wear numbers after K: smooth ratio 1, bumped 0.354: 'bumped is 0.354 of smooth'."""
     conds = pd.DataFrame({"plate_kind": ["smooth", "bumped"]})
     y, u = np.array([142.5, 51.3]), np.array([8.2, 8.85])
-    (out,) = characterise(Problem(y, u, True, ("mass_loss_mg",) * 2, conds, ("smooth", "bumped")), u,
-                          np.array([142.5, 144.9]), Criteria(0.01, 6.0))
+    (out,) = characterise(
+        Problem(y, u, True, ("mass_loss_mg",) * 2, conds, ("smooth", "bumped")),
+        u,
+        np.array([142.5, 144.9]),
+        Criteria(0.01, 6.0),
+    )
     law = out["chosen"]
     assert law["levels"] == ["smooth", "bumped"]
     assert law["ratio"] == pytest.approx(51.3 / 144.9, rel=1e-6)
@@ -197,6 +211,7 @@ def test_effects_that_set_the_same_value_are_not_combined() -> None:
 def test_a_non_finite_prediction_is_no_valid_fit(rows) -> None:
     """A candidate point whose prediction is not finite gets chi^2 = inf (the fit avoids it), no crash."""
     three = [rows[0], rows[1], rows[1]]
-    cal = Calibrator(np.array([10.0, 4.0, 5.0]), np.array([1.0, 0.5, 0.5]), ["mass_loss_mg"] * 3, three,
-                     [ARCHARD_K])(np.array([1.0, np.nan, 0.5]))
+    cal = Calibrator(np.array([10.0, 4.0, 5.0]), np.array([1.0, 0.5, 0.5]), ["mass_loss_mg"] * 3, three, [ARCHARD_K])(
+        np.array([1.0, np.nan, 0.5])
+    )
     assert cal.chi2 == math.inf

@@ -16,8 +16,14 @@ from bionic.reconcile.problem import Problem
 
 def _known(y: np.ndarray, s: np.ndarray) -> Problem:
     """Observations y with stated uncertainties s (no conditions, no scales)."""
-    return Problem(np.asarray(y, float), np.asarray(s, float), True, ("a",) * len(y), pd.DataFrame(index=range(len(y))),
-                   tuple(f"r{i}" for i in range(len(y))))
+    return Problem(
+        np.asarray(y, float),
+        np.asarray(s, float),
+        True,
+        ("a",) * len(y),
+        pd.DataFrame(index=range(len(y))),
+        tuple(f"r{i}" for i in range(len(y))),
+    )
 
 
 def test_gap_summary_by_hand() -> None:
@@ -113,11 +119,13 @@ def test_decide_rules() -> None:
 
 def test_separating_condition_names_span_for_shear_vs_indentation() -> None:
     conds = pd.DataFrame({"span_mm": [30.0, 50.0, 70.0]})
-    text = stats.separating_condition(LIBRARY["shear_compliance"], LIBRARY["indentation"], conds,
-                                      ["bending_modulus_Pa"])
+    text = stats.separating_condition(
+        LIBRARY["shear_compliance"], LIBRARY["indentation"], conds, ["bending_modulus_Pa"]
+    )
     assert "stalk_diameter_mm" in text or "span_mm" in text
-    hollow = stats.separating_condition(LIBRARY["hollow_section"], LIBRARY["shear_compliance"], conds,
-                                        ["bending_modulus_Pa"])
+    hollow = stats.separating_condition(
+        LIBRARY["hollow_section"], LIBRARY["shear_compliance"], conds, ["bending_modulus_Pa"]
+    )
     assert "span_mm" in hollow and "normal_force_N" in hollow
 
 

@@ -30,24 +30,27 @@ def _labels_have_units(fig, categorical_x: bool = False) -> None:
     for ax in fig.axes:
         if ax.get_label() == "<colorbar>":
             continue
-        for text in ((ax.get_ylabel(),) if categorical_x else (ax.get_xlabel(), ax.get_ylabel())):
+        for text in (ax.get_ylabel(),) if categorical_x else (ax.get_xlabel(), ax.get_ylabel()):
             if text:
                 assert UNIT.search(text), f"label without unit: {text!r}"
 
 
 def _series(amplitude_mm: float, freq_Hz: float, force_N: float) -> pd.DataFrame:
     t = np.arange(2000) / 1000.0  # 1 kHz for 2 s: 0.5 Hz bins
-    return pd.DataFrame({
-        "time_s": t,
-        "normal_force_N": force_N + 0.05 * np.sin(2 * np.pi * 7 * t),
-        "displacement_mm": amplitude_mm * np.sin(2 * np.pi * freq_Hz * t),
-    })
+    return pd.DataFrame(
+        {
+            "time_s": t,
+            "normal_force_N": force_N + 0.05 * np.sin(2 * np.pi * 7 * t),
+            "displacement_mm": amplitude_mm * np.sin(2 * np.pi * freq_Hz * t),
+        }
+    )
 
 
 def test_force_deflection(tmp_path: Path) -> None:
     d = np.linspace(0, 0.5, 11)
-    curves = pd.concat([pd.DataFrame({"run": f"run{i}", "deflection_mm": d, "force_N": k * d})
-                        for i, k in enumerate((2.0, 3.0, 4.0))])
+    curves = pd.concat(
+        [pd.DataFrame({"run": f"run{i}", "deflection_mm": d, "force_N": k * d}) for i, k in enumerate((2.0, 3.0, 4.0))]
+    )
     fig = fg.force_deflection_figure(curves)
     ax = fig.axes[0]
     assert len(ax.lines) == 3
@@ -60,8 +63,17 @@ def test_response_contour_with_points_optimum_and_target(tmp_path: Path) -> None
     x, y = np.linspace(1, 4, 9), np.linspace(1, 4, 7)
     z = 0.5 * x[None, :] + 0.3 * y[:, None]
     points = pd.DataFrame({"x": [1, 4, 1, 4, 2.5], "y": [1, 1, 4, 4, 2.5]})
-    fig = fg.response_contour_figure(x, y, z, x_label="normal stiffness [TN/m³]", y_label="shear stiffness [TN/m³]",
-                                     z_label="E [GPa]", points=points, optimum=(2.0, 3.0), target=2.0)
+    fig = fg.response_contour_figure(
+        x,
+        y,
+        z,
+        x_label="normal stiffness [TN/m³]",
+        y_label="shear stiffness [TN/m³]",
+        z_label="E [GPa]",
+        points=points,
+        optimum=(2.0, 3.0),
+        target=2.0,
+    )
     _labels_have_units(fig)
     offsets = [c.get_offsets() for c in fig.axes[0].collections if len(c.get_offsets()) in (1, 5)]
     assert any(np.allclose(o, points.to_numpy()) for o in offsets)
@@ -145,8 +157,9 @@ def test_spectrum_figure_and_bad_sampling(tmp_path: Path) -> None:
 
 
 def test_wear_bars_show_measured_values_next_to_simulated(tmp_path: Path) -> None:
-    simulated = pd.DataFrame({"case": ["smooth", "optimum"], "archard_volume_mm3": [0.02, 0.008],
-                              "mass_loss_mg": [150.0, 60.0]})
+    simulated = pd.DataFrame(
+        {"case": ["smooth", "optimum"], "archard_volume_mm3": [0.02, 0.008], "mass_loss_mg": [150.0, 60.0]}
+    )
     fig = fg.wear_bars_figure(simulated)
     vol_ax, mass_ax = fig.axes[:2]
     assert [p.get_height() for p in vol_ax.patches] == pytest.approx([0.02, 0.008])
@@ -205,9 +218,21 @@ def test_missing_column_is_named() -> None:
 def test_optimum_ramps_fig11(tmp_path: Path) -> None:
     """Factor rows at the optimum's value (d = 1 inside the range); the response row on its
     min-goal ramp d = (high - y) / (high - low), with interval and reference; the overall bar."""
-    ramps = [fg.Ramp("D", "mm", 2.0, 4.0, 2.975), fg.Ramp("S", "mm", 1.0, 3.0, 1.0),
-             fg.Ramp("normal_force_N", "N", 0.15, 0.35, 0.2, goal="min", interval=(0.18, 0.22), reference=0.5,
-                     reference_label="smooth plate")]
+    ramps = [
+        fg.Ramp("D", "mm", 2.0, 4.0, 2.975),
+        fg.Ramp("S", "mm", 1.0, 3.0, 1.0),
+        fg.Ramp(
+            "normal_force_N",
+            "N",
+            0.15,
+            0.35,
+            0.2,
+            goal="min",
+            interval=(0.18, 0.22),
+            reference=0.5,
+            reference_label="smooth plate",
+        ),
+    ]
     assert ramps[2].desirability(0.2)[0] == pytest.approx(0.75, rel=1e-12)
     assert ramps[0].desirability([1.9, 3.0])[0] == 0.0 and ramps[0].desirability(3.0)[0] == 1.0
     fig = fg.optimum_ramps_figure(ramps, desirability=0.75, title="optimum")
@@ -228,8 +253,9 @@ def test_wear_map_extent_and_labels(tmp_path: Path) -> None:
     tris = np.array([[0, 1, 3], [0, 3, 2]])
     fig = fg.wear_map_figure(pts, tris, np.array([1.0, 0.0]), extent_mm=(2, 8, 1, 9))
     assert fig.axes[0].get_xlim() == (2, 8) and fig.axes[0].get_ylim() == (1, 9)
-    bars = fg.wear_bars_figure(pd.DataFrame({"case": ["smooth"], "archard_volume_mm3": [1.0]}),
-                               volume_label="Archard volume over 240 h [mm³]")
+    bars = fg.wear_bars_figure(
+        pd.DataFrame({"case": ["smooth"], "archard_volume_mm3": [1.0]}), volume_label="Archard volume over 240 h [mm³]"
+    )
     assert bars.axes[0].get_ylabel() == "Archard volume over 240 h [mm³]"
     spec = fg.spectrum_figure({"bumped": _series(0.05, 120.0, 0.17)}, title="my spectrum")
     assert spec.axes[0].get_title() == "my spectrum"

@@ -53,15 +53,26 @@ def folder(tmp_path: Path) -> Path:
 
 
 def test_sections_embed_png_csv_json_and_text(folder: Path) -> None:
-    sections = [Section("hertz", "Hertz", "bionic hertz", "done",
-                        [Item("hertz.png", "Fig. 7"), Item("hertz.csv", "the curves"), Item("hertz.json", "numbers", False),
-                         Item("notes.md", "a text")])]
+    sections = [
+        Section(
+            "hertz",
+            "Hertz",
+            "bionic hertz",
+            "done",
+            [
+                Item("hertz.png", "Fig. 7"),
+                Item("hertz.csv", "the curves"),
+                Item("hertz.json", "numbers", False),
+                Item("notes.md", "a text"),
+            ],
+        )
+    ]
     page, embedded = render_page(folder, sections, title="t", meta="m")
     parsed = _parse(page)
     assert embedded == ["hertz.png", "hertz.csv", "hertz.json", "notes.md"]
     prefix = "data:image/png;base64,"
     assert len(parsed.images) == 1 and parsed.images[0].startswith(prefix)
-    assert base64.b64decode(parsed.images[0][len(prefix):]) == (folder / "hertz.png").read_bytes()
+    assert base64.b64decode(parsed.images[0][len(prefix) :]) == (folder / "hertz.png").read_bytes()
     csv_links = [u for u in parsed.urls if u.startswith("data:text/csv;base64,")]
     assert base64.b64decode(csv_links[0].split(",", 1)[1]) == (folder / "hertz.csv").read_bytes()
     # the page shows human labels with units, the embedded CSV keeps the variable names
@@ -75,9 +86,18 @@ def test_sections_embed_png_csv_json_and_text(folder: Path) -> None:
 
 
 def test_missing_files_todo_notes_and_problems_are_shown(folder: Path) -> None:
-    sections = [Section("a", "A <part>", "", "missing", [Item("absent.png")], notes=["n < 1"],
-                        todo=["Not run yet: x. Produce with bionic doe my.yaml."]),
-                Section("b", "B", "", "problem", problems=["file <x>: broken"])]
+    sections = [
+        Section(
+            "a",
+            "A <part>",
+            "",
+            "missing",
+            [Item("absent.png")],
+            notes=["n < 1"],
+            todo=["Not run yet: x. Produce with bionic doe my.yaml."],
+        ),
+        Section("b", "B", "", "problem", problems=["file <x>: broken"]),
+    ]
     page, embedded = render_page(folder, sections, title="T & t", meta="meta")
     assert embedded == [] and _parse(page).sections == ["a", "b"]
     assert "A &lt;part&gt;" in page and "n &lt; 1" in page and "Problem: file &lt;x&gt;: broken" in page
@@ -110,8 +130,9 @@ def test_large_and_binary_files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
     (tmp_path / "plate.vtk").write_text("# vtk DataFile Version 3.0\n")
     (tmp_path / "big.csv").write_text("a\n" + "1\n" * 100)
     monkeypatch.setattr(rh, "MAX_EMBED_BYTES", 100)
-    page, embedded = render_page(tmp_path, [Section("s", "S", "", "done", [Item("plate.vtk", "VTK"), Item("big.csv")])],
-                                 title="t", meta="m")
+    page, embedded = render_page(
+        tmp_path, [Section("s", "S", "", "done", [Item("plate.vtk", "VTK"), Item("big.csv")])], title="t", meta="m"
+    )
     assert 'download="plate.vtk"' in page and "too large to embed" in page
     assert embedded == ["plate.vtk", "big.csv"]
 
@@ -122,8 +143,9 @@ def test_unknown_status_is_refused(tmp_path: Path) -> None:
 
 
 def test_write_html_is_atomic_and_leaves_no_temp_files(tmp_path: Path) -> None:
-    fg.plot_force_deflection(pd.DataFrame({"run": ["a", "a"], "deflection_mm": [0, 1], "force_N": [0, 2]}),
-                             tmp_path / "fd.png")
+    fg.plot_force_deflection(
+        pd.DataFrame({"run": ["a", "a"], "deflection_mm": [0, 1], "force_N": [0, 2]}), tmp_path / "fd.png"
+    )
     target = tmp_path / "out" / "report.html"
     embedded = write_html(tmp_path, [Section("c", "C", "", "done", [Item("fd.png")])], target, title="t", source="s")
     assert embedded == ["fd.png"] and target.read_text().startswith("<!DOCTYPE html>")
@@ -132,7 +154,8 @@ def test_write_html_is_atomic_and_leaves_no_temp_files(tmp_path: Path) -> None:
 
 def test_numbers_in_text_columns_are_shortened(tmp_path: Path) -> None:
     pd.DataFrame({"quantity": ["modulus", "within", "runs"], "value": ["1813880754.2856", "True", "11"]}).to_csv(
-        tmp_path / "m.csv", index=False)
+        tmp_path / "m.csv", index=False
+    )
     page, _ = render_page(tmp_path, [Section("s", "S", "", "done", [Item("m.csv")])], title="t", meta="m")
     assert "<td>1.81388e+09</td>" in page and "<td>True</td>" in page and "<td>11</td>" in page
     visible = re.sub(r'href="data:[^"]*"', "", page)

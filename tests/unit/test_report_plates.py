@@ -15,13 +15,13 @@ import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.colors import to_hex
+from wear_study import FORCE, SMOOTH, WEAR, archard_of, force_of, make_folder, wear_of
 
 from bionic.report import figures as fg
 from bionic.report import plates as pl
 from bionic.report.output import FigureOptions
 from bionic.workflows import optimize as opt_flow
 from bionic.workflows.report import build_report
-from wear_study import FORCE, SMOOTH, WEAR, archard_of, force_of, make_folder, wear_of
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +31,9 @@ def confirmed(tmp_path_factory):
         folder = make_folder(tmp_path_factory.mktemp("plates"), 2, mp)
     finally:
         mp.undo()
-    folder.report = build_report(folder.study, folder.dir, command_args="--workspace ws",
-                                 options=FigureOptions.parse("png,svg", 120))
+    folder.report = build_report(
+        folder.study, folder.dir, command_args="--workspace ws", options=FigureOptions.parse("png,svg", 120)
+    )
     folder.table = pd.read_csv(folder.report.report_dir / "which_plate.csv", keep_default_na=False, na_values=[""])
     return folder
 
@@ -61,24 +62,31 @@ def test_the_three_plates_carry_the_stored_optima_and_their_confirmation_runs(co
     assert (t.loc["wear-optimal", "D_mm"], t.loc["wear-optimal", "S_mm"]) == pytest.approx((wx["D"], wx["S"]))
     assert np.isnan(t.loc["smooth", "D_mm"]) and t.loc["smooth", "force_confirmed_N"] == SMOOTH[FORCE]
     assert t.loc["smooth", "wear_confirmed_mg"] == SMOOTH[WEAR]
-    for plate, x, own, other in (("force-optimal", fx, confirmed.force, confirmed.wear),
-                                 ("wear-optimal", wx, confirmed.wear, confirmed.force)):
+    for plate, x, own, other in (
+        ("force-optimal", fx, confirmed.force, confirmed.wear),
+        ("wear-optimal", wx, confirmed.wear, confirmed.force),
+    ):
         own_role, other_role = ("force", "wear") if own is confirmed.force else ("wear", "force")
         unit = {"force": "N", "wear": "mg"}
-        assert t.loc[plate, f"{own_role}_predicted_{unit[own_role]}"] == pytest.approx(own.primary.optimum.predicted,
-                                                                                      rel=1e-9)
+        assert t.loc[plate, f"{own_role}_predicted_{unit[own_role]}"] == pytest.approx(
+            own.primary.optimum.predicted, rel=1e-9
+        )
         expected = float(other.primary.surface.predict(x)[0])
         assert t.loc[plate, f"{other_role}_predicted_{unit[other_role]}"] == pytest.approx(expected, rel=1e-9)
         for role in ("force", "wear"):
-            low, high = t.loc[plate, f"{role}_interval_low_{unit[role]}"], t.loc[plate, f"{role}_interval_high_{unit[role]}"]
+            low, high = (
+                t.loc[plate, f"{role}_interval_low_{unit[role]}"],
+                t.loc[plate, f"{role}_interval_high_{unit[role]}"],
+            )
             assert low < t.loc[plate, f"{role}_predicted_{unit[role]}"] < high
         known = {"force": force_of(x["D"], x["S"]), "wear": wear_of(x["D"], x["S"])}
         for role in ("force", "wear"):
             mean = t.loc[plate, f"{role}_confirmed_{unit[role]}"]
             assert mean == pytest.approx(known[role], rel=1e-9)
             smooth = SMOOTH[FORCE if role == "force" else WEAR]
-            assert t.loc[plate, f"{role}_change_confirmed_percent"] == pytest.approx(100 * (mean - smooth) / smooth,
-                                                                                    rel=1e-9)
+            assert t.loc[plate, f"{role}_change_confirmed_percent"] == pytest.approx(
+                100 * (mean - smooth) / smooth, rel=1e-9
+            )
         assert t.loc[plate, "confirmation_runs"] == 2 and t.loc[plate, "on_edge"].startswith("yes")
     # the wear-optimal plate wears less and the force-optimal one carries less force per patch
     assert t.loc["wear-optimal", "wear_confirmed_mg"] < t.loc["force-optimal", "wear_confirmed_mg"]
@@ -91,8 +99,13 @@ def test_which_plate_figure_shows_the_table(confirmed) -> None:
     """Bars = the confirmation means, diamonds = the predictions, Okabe-Ito colours, labels with units."""
     columns = pl.columns_for(FORCE, WEAR)
     table, runs = confirmed.table, pd.read_csv(confirmed.report.report_dir / "which_plate_runs.csv")
-    fig = fg.plates_figure(table, runs, columns=columns, labels_by_role={"force": "Force (N)", "wear": "Wear (mg)"},
-                           factor_columns=["D_mm", "S_mm"])
+    fig = fg.plates_figure(
+        table,
+        runs,
+        columns=columns,
+        labels_by_role={"force": "Force (N)", "wear": "Wear (mg)"},
+        factor_columns=["D_mm", "S_mm"],
+    )
     axes = fig.axes
     assert len(axes) == 2 and axes[0].get_ylabel() == "Force (N)" and axes[1].get_ylabel() == "Wear (mg)"
     for ax, role in zip(axes, ("force", "wear")):
@@ -101,7 +114,8 @@ def test_which_plate_figure_shows_the_table(confirmed) -> None:
         assert [to_hex(p.get_facecolor()) for p in ax.patches] == [c.lower() for c in fg.OKABE_ITO[:3]]
         diamonds = [line for line in ax.get_lines() if line.get_marker() == "D"]
         assert diamonds and list(diamonds[0].get_ydata()) == pytest.approx(
-            list(table[columns[f"{role}_predicted"]].dropna()), rel=1e-12)
+            list(table[columns[f"{role}_predicted"]].dropna()), rel=1e-12
+        )
     ticks = [t.get_text() for t in axes[0].get_xticklabels()]
     assert ticks[0] == "smooth" and ticks[2].startswith("wear-optimal\nD 2") and "S 3" in ticks[2]
 
@@ -123,15 +137,24 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     assert r.headline["archard_ratio_at_wear_optimum"] == pytest.approx(ratio, rel=1e-9)
     assert r.headline["wear_response"] == WEAR and r.headline["wear_optimum_on_edge"] is True
     files = r.payload()["files"]
-    for name in ("which_plate.png", "which_plate.svg", "which_plate.csv", "which_plate_summary.csv", "which_plate_runs.csv",
-                 "wear_confirmation.csv", "wear_fit_report.txt"):
+    for name in (
+        "which_plate.png",
+        "which_plate.svg",
+        "which_plate.csv",
+        "which_plate_summary.csv",
+        "which_plate_runs.csv",
+        "wear_confirmation.csv",
+        "wear_fit_report.txt",
+    ):
         assert name in files and Path(files[name]).is_file(), name
     page = r.html.read_text()
     assert 'id="plates"' in page and "Which plate" in page
-    front = page[:page.index('id="paper"')]
+    front = page[: page.index('id="paper"')]
     assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
-    caveat = (f"gives no such drop: its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate's confirmation runs, "
-              "so the wear-optimal plate is a prediction of the pressure power law")
+    caveat = (
+        f"gives no such drop: its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate's confirmation runs, "
+        "so the wear-optimal plate is a prediction of the pressure power law"
+    )
     assert html.escape(caveat) in front and caveat in notes  # one sentence, built once: front page and section
     assert "Wear response, predicted [95 % PI] (mg)" in page  # the table's human labels
     summary = pd.read_csv(r.report_dir / "which_plate_summary.csv", keep_default_na=False).set_index("plate")
@@ -144,9 +167,15 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
 def test_separation_says_when_the_wear_does_not_tell_the_plates_apart() -> None:
     """Measured in the quick study: 45.76 vs 46.13 mg at the two optima, interval +/- 1.17 mg."""
     cols = pl.columns_for(FORCE, WEAR)
-    table = pd.DataFrame({"plate": ["smooth", "force-optimal", "wear-optimal"],
-                          cols["wear_confirmed"]: [131.7, 45.76, 46.13], cols["wear_low"]: [np.nan, 45.29, 44.97],
-                          cols["wear_high"]: [np.nan, 47.62, 47.31], cols["wear_predicted"]: [np.nan, 46.46, 46.14]})
+    table = pd.DataFrame(
+        {
+            "plate": ["smooth", "force-optimal", "wear-optimal"],
+            cols["wear_confirmed"]: [131.7, 45.76, 46.13],
+            cols["wear_low"]: [np.nan, 45.29, 44.97],
+            cols["wear_high"]: [np.nan, 47.62, 47.31],
+            cols["wear_predicted"]: [np.nan, 46.46, 46.14],
+        }
+    )
     sep = pl.wear_separation(table, FORCE, WEAR)
     assert sep.difference == pytest.approx(-0.37) and sep.half_width == pytest.approx(1.17)
     assert not sep.separated and sep.basis == "confirmation runs"
@@ -176,8 +205,12 @@ def test_a_confirmation_mean_outside_the_prediction_interval_is_named(confirmed)
 def test_idle_factors_are_those_no_significant_term_involves() -> None:
     """The quick study's wear model: A p = 1e-8, B p = 0.40 -> S is idle; a factor that enters a
     significant interaction is not."""
-    anova = pd.DataFrame({"source": ["Model", "A", "B", "Residual", "Lack of Fit", "Pure Error", "Cor Total"],
-                          "p": [4e-8, 1e-8, 0.3990, np.nan, 0.18, np.nan, np.nan]})
+    anova = pd.DataFrame(
+        {
+            "source": ["Model", "A", "B", "Residual", "Lack of Fit", "Pure Error", "Cor Total"],
+            "p": [4e-8, 1e-8, 0.3990, np.nan, 0.18, np.nan, np.nan],
+        }
+    )
     assert pl.idle_factors(anova, {"A": "D", "B": "S"}) == {"S": pytest.approx(0.399)}
     with_ab = pd.concat([anova, pd.DataFrame({"source": ["AB"], "p": [0.01]})], ignore_index=True)
     assert pl.idle_factors(with_ab, {"A": "D", "B": "S"}) == {}
@@ -199,7 +232,7 @@ def test_without_the_wear_optimum_the_section_names_the_command(tmp_path: Path) 
     result = build_report(folder.study, folder.dir, command_args="--workspace ws")
     section = next(s for s in result.sections if s.key == "plates")
     assert section.status == "partial"
-    assert (f"bionic optimize --workspace ws --response {WEAR} --goal min --confirm 2" in section.todo[0])
+    assert f"bionic optimize --workspace ws --response {WEAR} --goal min --confirm 2" in section.todo[0]
     assert json.loads(json.dumps(result.payload()))["sections"]["plates"] == "partial"
 
 

@@ -59,8 +59,10 @@ def test_a_peak_is_named_only_above_the_noise() -> None:
     f, a = fg.amplitude_spectrum(t, tone, pad=8)
     peak = fg.spectral_peak(f, a, 400.0)
     assert peak is not None and peak[0] == pytest.approx(50.0, abs=0.5) and peak[1] == pytest.approx(0.05, rel=0.05)
-    series = {"smooth": pd.DataFrame({"time_s": t, "displacement_mm": noise}),
-              "bumped": pd.DataFrame({"time_s": t, "displacement_mm": tone})}
+    series = {
+        "smooth": pd.DataFrame({"time_s": t, "displacement_mm": noise}),
+        "bumped": pd.DataFrame({"time_s": t, "displacement_mm": tone}),
+    }
     names = [line.get_label() for line in fg.spectrum_figure(series, max_frequency_Hz=400).axes[0].lines]
     assert "no peak above the noise" in names[0] and "peak 0.05" in names[1] and len(names) == 3  # + marker
 
@@ -73,16 +75,17 @@ def _strip() -> np.ndarray:
 def test_raster_conserves_the_volume_and_shows_no_checkerboard() -> None:
     vol = np.array([2.0, 2.0])  # um mm^2 each: a uniform 4 um deep square
     xe, ye, depth = fg.rasterise_wear(_strip(), vol, (-1.0, 2.0, -1.0, 2.0), bin_mm=0.25)
-    assert (depth * 0.25 ** 2).sum() == pytest.approx(4.0, rel=1e-12)
+    assert (depth * 0.25**2).sum() == pytest.approx(4.0, rel=1e-12)
     inside = depth[4:8, 4:8]  # the 16 bins covering the square
     assert inside.min() == pytest.approx(4.0, rel=0.25) and inside.max() == pytest.approx(4.0, rel=0.25)
     assert depth[:3].sum() == 0 and depth[:, :3].sum() == 0
 
 
 def test_wear_maps_share_one_colour_scale_and_outline_bumps() -> None:
-    panels = [{"title": "smooth", "vectors_mm": _strip(), "volume": np.array([1.0, 1.0])},
-              {"title": "bumped", "vectors_mm": _strip(), "volume": np.array([10.0, 0.0]),
-               "bumps": [(0.5, 0.5, 1.0)]}]
+    panels = [
+        {"title": "smooth", "vectors_mm": _strip(), "volume": np.array([1.0, 1.0])},
+        {"title": "bumped", "vectors_mm": _strip(), "volume": np.array([10.0, 0.0]), "bumps": [(0.5, 0.5, 1.0)]},
+    ]
     fig = fg.wear_maps_figure(panels, label="depth (µm)", extent_mm=(-1, 2, -1, 2))
     maps = [ax for ax in fig.axes if ax.collections and ax.get_label() != "<colorbar>"]
     norms = {id(ax.collections[0].norm) for ax in maps}
@@ -93,12 +96,18 @@ def test_wear_maps_share_one_colour_scale_and_outline_bumps() -> None:
 
 def test_calibration_legend_groups_replicates_and_draws_the_target() -> None:
     d = np.linspace(0, 0.2, 20)
-    rows = [("run 1", "k_n 1, k_t 1: E_eq 1 GPa", 4.0), ("run 2", "centre (mean of 2)", 8.0),
-            ("run 3", "centre (mean of 2)", 8.1), ("verification", "verification", 7.8)]
-    curves = pd.concat([pd.DataFrame({"run": r, "label": lab, "deflection_mm": d, "force_N": k * d})
-                        for r, lab, k in rows])
-    fig = fg.force_deflection_figure(curves, target_stiffness_N_per_m=7800.0, target_label="target",
-                                     highlight="verification")
+    rows = [
+        ("run 1", "k_n 1, k_t 1: E_eq 1 GPa", 4.0),
+        ("run 2", "centre (mean of 2)", 8.0),
+        ("run 3", "centre (mean of 2)", 8.1),
+        ("verification", "verification", 7.8),
+    ]
+    curves = pd.concat(
+        [pd.DataFrame({"run": r, "label": lab, "deflection_mm": d, "force_N": k * d}) for r, lab, k in rows]
+    )
+    fig = fg.force_deflection_figure(
+        curves, target_stiffness_N_per_m=7800.0, target_label="target", highlight="verification"
+    )
     ax = fig.axes[0]
     assert len(ax.lines) == 5  # 4 runs + the target line
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
@@ -113,8 +122,9 @@ def test_flat_response_is_detected_against_the_replicates() -> None:
     kinds = ["factorial"] * 4 + ["axial"] * 4 + ["center"] * 6 + ["baseline"]
     flat = 0.51 + 0.001 * rng.standard_normal(len(kinds))
     moving = np.linspace(0.06, 0.13, len(kinds)) + 0.001 * rng.standard_normal(len(kinds))
-    results = pd.DataFrame({"point_type": kinds, "normal_force_total_mean_N": flat,
-                            "normal_force_per_patch_mean_N": moving})
+    results = pd.DataFrame(
+        {"point_type": kinds, "normal_force_total_mean_N": flat, "normal_force_per_patch_mean_N": moving}
+    )
     found = {name: span / sd for name, span, sd in response_movement(results)}
     assert found["normal_force_total_mean_N"] < MOVES_OVER_SCATTER < found["normal_force_per_patch_mean_N"]
 
@@ -137,8 +147,16 @@ def test_study_stamps_store_paths_relative_to_the_study_folder(tmp_path: Path) -
     (study / "report" / "report.html").write_text("x")
     outside = tmp_path / "elsewhere.txt"
     outside.write_text("y")
-    files = _files_of({"files": {"html": str(study / "report" / "report.html"), "other": str(outside),
-                                 "gone": str(study / "missing.csv")}}, study)
+    files = _files_of(
+        {
+            "files": {
+                "html": str(study / "report" / "report.html"),
+                "other": str(outside),
+                "gone": str(study / "missing.csv"),
+            }
+        },
+        study,
+    )
     assert files == {"html": "report/report.html", "other": str(outside.resolve())}
     stamp = {"inputs": "h", "files": {"html": files["html"]}}
     copy = tmp_path / "b" / "s"
@@ -153,10 +171,15 @@ def test_front_page_with_an_unverified_calibration() -> None:
     from bionic.study import load_study
 
     study = load_study(None, profile="quick")
-    calibration = {"verified_modulus_Pa": None, "target_modulus_Pa": 1.814e9, "relative_error": None,
-                   "normal_stiffness_N_per_m3": 1.8e12, "identifiable": {"k_n": True, "k_t": False}}
+    calibration = {
+        "verified_modulus_Pa": None,
+        "target_modulus_Pa": 1.814e9,
+        "relative_error": None,
+        "normal_stiffness_N_per_m3": 1.8e12,
+        "identifiable": {"k_n": True, "k_t": False},
+    }
     page = build_front(study, study_file=None, engine=None, findings=calibration_finding(calibration))
-    (text, caveat), = [(t, c) for name, t, c in page.findings if name == "Calibration"]
+    ((text, caveat),) = [(t, c) for name, t, c in page.findings if name == "Calibration"]
     assert "not verified" in text and "1.814 GPa" in text and "k_t is not identifiable" in caveat
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 from matplotlib.figure import Figure
+from test_report_workflow import fake_run, study_of
 
 from bionic.errors import DataError
 from bionic.files import write_csv
@@ -17,7 +18,6 @@ from bionic.report.context import Context, Facts, Finding, SectionSpec
 from bionic.report.html import Item, Section
 from bionic.report.sections import SECTIONS
 from bionic.workflows.report import build_report
-from test_report_workflow import fake_run, study_of
 
 EXTRA_CSV = "extra/loads.csv"
 
@@ -38,8 +38,10 @@ def _build_extra(ctx: Context) -> tuple[Section, Facts]:
     s.items.append(Item(ctx.csv(table, "extra_loads.csv"), "the loads"))
     s.status = "done"
     peak = float(table["load_N"].max())
-    return s, Facts({"extra_peak_load_N": peak},
-                    (Finding("Extra loads", f"peak load {peak:g} N (extra section)", "a made-up caveat"),))
+    return s, Facts(
+        {"extra_peak_load_N": peak},
+        (Finding("Extra loads", f"peak load {peak:g} N (extra section)", "a made-up caveat"),),
+    )
 
 
 EXTRA = SectionSpec("extra", "Extra", reads=(EXTRA_CSV,), uses=("optimum",), build=_build_extra)
@@ -59,14 +61,15 @@ def test_a_new_section_is_one_section_module(tmp_path: Path) -> None:
     assert {"extra_loads.png", "extra_loads.csv"} <= set(result.files)
     assert result.headline["extra_peak_load_N"] == 2.5
     page = result.html.read_text()
-    front = page[:page.index('id="paper"')]  # the front page comes before the first section
+    front = page[: page.index('id="paper"')]  # the front page comes before the first section
     assert "peak load 2.5 N (extra section)" in front and "a made-up caveat" in front
-    assert 'id="extra"' in page and "Extra: loads along the plate" in page[page.index('id="paper"'):]
+    assert 'id="extra"' in page and "Extra: loads along the plate" in page[page.index('id="paper"') :]
     # without its file the section says what makes it, with the report call's arguments
     (study_dir / EXTRA_CSV).unlink()
     missing = build_report(study, study_dir, command_args="--workspace ws", sections=(*SECTIONS, EXTRA)).sections[-1]
-    assert missing.status == "missing" and missing.todo == ["Not run yet: the loads. Produce with bionic extra "
-                                                            "--workspace ws."]
+    assert missing.status == "missing" and missing.todo == [
+        "Not run yet: the loads. Produce with bionic extra --workspace ws."
+    ]
 
 
 def test_a_failing_or_unreadable_extra_section_is_only_its_own_problem(tmp_path: Path) -> None:
@@ -79,7 +82,9 @@ def test_a_failing_or_unreadable_extra_section_is_only_its_own_problem(tmp_path:
         ctx.csv(pd.DataFrame({"a": [1]}), "half_written.csv")
         raise DataError("synthetic failure")
 
-    result = build_report(study, study_dir, sections=(*SECTIONS, SectionSpec("broken", "Broken", (), (), broken), EXTRA))
+    result = build_report(
+        study, study_dir, sections=(*SECTIONS, SectionSpec("broken", "Broken", (), (), broken), EXTRA)
+    )
     by_key = {s.key: s for s in result.sections}
     assert by_key["broken"].status == "problem" and by_key["broken"].title == "Broken"
     assert by_key["broken"].problems == ["DataError: synthetic failure"]
@@ -99,7 +104,13 @@ def test_the_sections_read_no_state_of_each_other(tmp_path: Path) -> None:
     backward = build_report(study_of(), study_dir, sections=tuple(reversed(SECTIONS)))
     assert [s.key for s in backward.sections] == [s.key for s in reversed(forward.sections)]
     for a, b in zip(forward.sections, reversed(backward.sections)):
-        assert (a.key, a.status, a.items, a.notes, a.todo, a.problems) == (b.key, b.status, b.items, b.notes, b.todo,
-                                                                           b.problems)
+        assert (a.key, a.status, a.items, a.notes, a.todo, a.problems) == (
+            b.key,
+            b.status,
+            b.items,
+            b.notes,
+            b.todo,
+            b.problems,
+        )
     assert forward.headline == backward.headline and forward.headline["bumped_run"].endswith("bbbbbbbbbbbb")
-    assert "Sliding, smooth vs bumped" in page[:page.index('id="paper"')]
+    assert "Sliding, smooth vs bumped" in page[: page.index('id="paper"')]

@@ -16,8 +16,10 @@ HEADER = "ITEM: ATOMS id type x y z radius c_ncont f_force_wbot[3]\n"
 
 def _frame(step: int, rows: list[tuple]) -> str:
     body = "".join(" ".join(str(v) for v in r) + "\n" for r in rows)
-    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS ff ff ff\n"
-            f"-0.01 0.01\n-0.01 0.01\n-0.001 0.01\n{HEADER}{body}")
+    return (
+        f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS ff ff ff\n"
+        f"-0.01 0.01\n-0.01 0.01\n-0.001 0.01\n{HEADER}{body}"
+    )
 
 
 def _dump(tmp_path: Path) -> Path:
@@ -25,8 +27,7 @@ def _dump(tmp_path: Path) -> Path:
     frames = [
         _frame(0, [(1, 1, 0.0, 0.0, 0.004, 0.001, 0, 0.0), (2, 1, 0.002, 0.0, 0.004, 0.001, 0, 0.0), bump]),
         _frame(100, [(2, 1, 0.002, 0.0, 0.001, 0.001, 0, 0.12), (1, 1, 0.0, 0.0, 0.0025, 0.001, 1, 0.0), bump]),
-        _frame(200, [(1, 1, 0.0, 0.0005, 0.003, 0.001, 0, 0.0), (2, 1, 0.002, 0.0005, 0.003, 0.001, 0, 0.0),
-                     bump]),
+        _frame(200, [(1, 1, 0.0, 0.0005, 0.003, 0.001, 0, 0.0), (2, 1, 0.002, 0.0005, 0.003, 0.001, 0, 0.0), bump]),
         _frame(300, [(1, 1, 0.0, 0.001, 0.0025, 0.001, 1, 0.0), (2, 1, 0.002, 0.001, 0.003, 0.001, 0, 0.0), bump]),
     ]
     path = tmp_path / traj.TRAJECTORY_DUMP

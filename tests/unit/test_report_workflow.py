@@ -25,15 +25,15 @@ from matplotlib.image import imread
 from bionic.app import main
 from bionic.commands.envelope import flatten
 from bionic.errors import DataError
-from bionic.report import figures as fg
 from bionic.files import write_csv, write_json
+from bionic.kinds import sliding as sl_flow
+from bionic.report import figures as fg
 from bionic.report.sources import choose_runs, collect_runs
 from bionic.report.vtk import read_vtk_polydata
 from bionic.study import load_study
 from bionic.workflows import calibrate as cal_flow
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
-from bionic.kinds import sliding as sl_flow
 from bionic.workflows.hertz import run_hertz
 from bionic.workflows.report import REPORT_DIR, build_report
 
@@ -75,22 +75,46 @@ def fake_run(study, folder: Path, seed: int, response: float | None) -> dict[str
     amp_m = 0.0 if smooth else VIB_MM * 1e-3
     z = 1.0e-3 + 2.0e-7 * t / t[-1] + amp_m * np.sin(2 * np.pi * VIB_HZ * t)
     force = 0.5039 + (0.0 if smooth else 0.03) * np.sin(2 * np.pi * 2 * VIB_HZ * t)
-    ts = pd.DataFrame({"step": steps, "t_s": np.round(t, 6), "y_m": 0.0, "vy_m_per_s": 0.1, "z_com_m": z,
-                       "z_track_m": z, "Fx_wall_N": 0.0, "Fy_wall_N": 0.0, "Fz_wall_N": force, "Fx_bumps_N": 0.0,
-                       "Fy_bumps_N": 0.0, "Fz_bumps_N": 0.0, "F_drive_N": 0.0, "F_load_N": 0.5, "z_load_m": 0.0,
-                       "F_normal_N": force, "F_friction_N": 0.15, "stroke": 0, "steady": steady})
+    ts = pd.DataFrame(
+        {
+            "step": steps,
+            "t_s": np.round(t, 6),
+            "y_m": 0.0,
+            "vy_m_per_s": 0.1,
+            "z_com_m": z,
+            "z_track_m": z,
+            "Fx_wall_N": 0.0,
+            "Fy_wall_N": 0.0,
+            "Fz_wall_N": force,
+            "Fx_bumps_N": 0.0,
+            "Fy_bumps_N": 0.0,
+            "Fz_bumps_N": 0.0,
+            "F_drive_N": 0.0,
+            "F_load_N": 0.5,
+            "z_load_m": 0.0,
+            "F_normal_N": force,
+            "F_friction_N": 0.15,
+            "stroke": 0,
+            "steady": steady,
+        }
+    )
     write_csv(ts, folder / sl_flow.TIMESERIES_CSV)
     tri = pd.read_csv(folder / "plate_triangles.csv")
     rng = np.random.default_rng(seed)
     touched = (np.abs(tri["y_m"]) < 3e-3) & (np.abs(tri["x_m"]) < 10e-3)
     volume = np.where(touched, rng.uniform(0, 1e-18, len(tri)), 0.0)
-    wear = tri.assign(archard_volume_m3=volume, archard_depth_m=volume / tri["area_m2"], contact_time_s=touched * 1e-3,
-                      finnie_integral_N_m=0.0)
+    wear = tri.assign(
+        archard_volume_m3=volume,
+        archard_depth_m=volume / tri["area_m2"],
+        contact_time_s=touched * 1e-3,
+        finnie_integral_N_m=0.0,
+    )
     write_csv(wear, folder / sl_flow.WEAR_TRIANGLES_CSV)
     setup = json.loads(spec.inputs[sl_flow.SETUP_FILE])
     centres = np.asarray(setup["bump_centres_m"], float).reshape(-1, 3)
-    bodies = pd.DataFrame({"body": np.arange(len(centres) + 1),
-                           "x_m": np.r_[np.nan, centres[:, 0]], "y_m": np.r_[np.nan, centres[:, 1]]})
+    bodies = pd.DataFrame(
+        {"body": np.arange(len(centres) + 1), "x_m": np.r_[np.nan, centres[:, 0]], "y_m": np.r_[np.nan, centres[:, 1]]}
+    )
     bodies["archard_volume_m3"] = [wear.loc[wear["body"] == b, "archard_volume_m3"].sum() for b in bodies["body"]]
     bodies["finnie_integral_N_m"] = 0.0
     bodies["contact_samples"] = 10
@@ -98,8 +122,11 @@ def fake_run(study, folder: Path, seed: int, response: float | None) -> dict[str
     write_csv(bodies, folder / sl_flow.WEAR_BODIES_CSV)
     (folder / "timeseries.txt").write_text("# synthetic\n")
     (folder / "params.json").write_text(json.dumps({"hash": f"synthetic-{folder.name}", "kind": "sliding"}))
-    done = {"hash": f"synthetic-{folder.name}", "finished": 1.7e9 + seed,
-            "outputs": {"timeseries.txt": (folder / "timeseries.txt").stat().st_size}}
+    done = {
+        "hash": f"synthetic-{folder.name}",
+        "finished": 1.7e9 + seed,
+        "outputs": {"timeseries.txt": (folder / "timeseries.txt").stat().st_size},
+    }
     (folder / "done.json").write_text(json.dumps(done))
     steady_time = float(steady.sum() * SAMPLE_EVERY * DT)
     archard = float(volume.sum())
@@ -107,23 +134,43 @@ def fake_run(study, folder: Path, seed: int, response: float | None) -> dict[str
     metrics = {
         "normal_force_total_mean_N": float(force[steady].mean()),
         "normal_force_per_contact_mean_N": 0.0126 if smooth else (response if response is not None else 0.17),
-        "normal_force_per_patch_mean_N": 0.5039 if smooth else 0.1, "contacts_mean": 40.0 if smooth else 3.0,
-        "contact_patches_mean": 1.0 if smooth else 5.0, "contact_time_fraction": 1.0 if smooth else 0.15,
-        "friction_force_mean_N": 0.159, "friction_coefficient": 0.3153, "sliding_distance_m": 0.004,
-        "vibration_amplitude_m": amp_m, "vibration_frequency_Hz": 0.0 if smooth else VIB_HZ,
-        "archard_volume_m3": archard, "archard_expected_m3": archard, "steady_time_s": steady_time,
-        "mass_loss_mg": archard / steady_time * 240 * 3600 * 7850 * 1e6, "archard_mass_loss_mg": 0.0,
-        "finnie_integral_N_m": 0.0, "load_N": 0.5, "stalk_weight_N": 0.0039, "sliding_friction": 0.3153,
-        "archard_K": 1e-5, "hardness_Pa": 1.618e9, "test_duration_h": 240.0, "timestep_s": DT,
-        "speed_m_per_s": 0.1, "stroke_m": 0.004, "strokes": 2.0, "n_bumps": float(plate["n_bumps"]),
+        "normal_force_per_patch_mean_N": 0.5039 if smooth else 0.1,
+        "contacts_mean": 40.0 if smooth else 3.0,
+        "contact_patches_mean": 1.0 if smooth else 5.0,
+        "contact_time_fraction": 1.0 if smooth else 0.15,
+        "friction_force_mean_N": 0.159,
+        "friction_coefficient": 0.3153,
+        "sliding_distance_m": 0.004,
+        "vibration_amplitude_m": amp_m,
+        "vibration_frequency_Hz": 0.0 if smooth else VIB_HZ,
+        "archard_volume_m3": archard,
+        "archard_expected_m3": archard,
+        "steady_time_s": steady_time,
+        "mass_loss_mg": archard / steady_time * 240 * 3600 * 7850 * 1e6,
+        "archard_mass_loss_mg": 0.0,
+        "finnie_integral_N_m": 0.0,
+        "load_N": 0.5,
+        "stalk_weight_N": 0.0039,
+        "sliding_friction": 0.3153,
+        "archard_K": 1e-5,
+        "hardness_Pa": 1.618e9,
+        "test_duration_h": 240.0,
+        "timestep_s": DT,
+        "speed_m_per_s": 0.1,
+        "stroke_m": 0.004,
+        "strokes": 2.0,
+        "n_bumps": float(plate["n_bumps"]),
         "bump_diameter_m": 0.0 if smooth else float(plate["bump_diameter_m"]),
-        "bump_pitch_m": 0.0 if smooth else float(plate["bump_pitch_m"]), "seed": float(seed),
-        "plate_smooth": 1.0 if smooth else 0.0, "slice_spacing_m": 5e-4,
+        "bump_pitch_m": 0.0 if smooth else float(plate["bump_pitch_m"]),
+        "seed": float(seed),
+        "plate_smooth": 1.0 if smooth else 0.0,
+        "slice_spacing_m": 5e-4,
     }
     if response is not None:
         metrics[study.design.response] = response
-    metrics[study.design.wear_response] = (WEAR_SMOOTH_MG if smooth else
-                                           wear_of(study.plate.bump_diameter_mm, study.plate.bump_spacing_mm))
+    metrics[study.design.wear_response] = (
+        WEAR_SMOOTH_MG if smooth else wear_of(study.plate.bump_diameter_mm, study.plate.bump_spacing_mm)
+    )
     sl_flow.KIND.store(folder, metrics)  # metrics.json current for this done.json
     return metrics
 
@@ -138,8 +185,7 @@ def make_design(study, study_dir: Path, response_name: str) -> pd.DataFrame:
         value = None if row["point_type"] == "baseline" else response_of(row["D"], row["S"])
         folder = study_dir / "sliding" / f"sliding-{i:012x}"
         metrics = fake_run(point, folder, int(row["seed"]), value)
-        rows.append({**metrics,
-                     "run_folder": str(folder), "status": "done"})
+        rows.append({**metrics, "run_folder": str(folder), "status": "done"})
     results = pd.concat([table, pd.DataFrame(rows).drop(columns=["seed"])], axis=1)
     write_csv(results, study_dir / doe_flow.RESULTS_CSV)
     return results
@@ -147,21 +193,51 @@ def make_design(study, study_dir: Path, response_name: str) -> pd.DataFrame:
 
 def make_calibration(study_dir: Path) -> None:
     d = np.linspace(0, 0.5, 11)
-    curves = pd.concat([pd.DataFrame({"run": f"run {i}", "deflection_mm": d, "force_N": k * d})
-                        for i, k in enumerate((2.0, 2.5, 3.0), start=1)])
+    curves = pd.concat(
+        [
+            pd.DataFrame({"run": f"run {i}", "deflection_mm": d, "force_N": k * d})
+            for i, k in enumerate((2.0, 2.5, 3.0), start=1)
+        ]
+    )
     fg.plot_force_deflection(curves, study_dir / cal_flow.CURVES_PNG)
     x, y = np.linspace(1, 4, 9), np.linspace(1, 4, 7)
-    fg.plot_response_contour(x, y, 0.7 * x[None, :] + 0.0 * y[:, None], study_dir / cal_flow.SURFACE_PNG,
-                             x_label="k_n [1e12 N/m^3]", y_label="k_t [1e12 N/m^3]", z_label="E_eq [GPa]")
-    write_csv(pd.DataFrame({"run": [1, 2], "k_n": [1e12, 4e12], "E_eq_Pa": [7e8, 2.8e9]}), study_dir / cal_flow.DESIGN_CSV)
+    fg.plot_response_contour(
+        x,
+        y,
+        0.7 * x[None, :] + 0.0 * y[:, None],
+        study_dir / cal_flow.SURFACE_PNG,
+        x_label="k_n [1e12 N/m^3]",
+        y_label="k_t [1e12 N/m^3]",
+        z_label="E_eq [GPa]",
+    )
+    write_csv(
+        pd.DataFrame({"run": [1, 2], "k_n": [1e12, 4e12], "E_eq_Pa": [7e8, 2.8e9]}), study_dir / cal_flow.DESIGN_CSV
+    )
     write_csv(pd.DataFrame({"Source": ["Model", "A"], "p": [1e-6, 1e-6]}), study_dir / cal_flow.ANOVA_CSV)
-    write_json({"target_modulus_Pa": 1.814e9, "predicted_modulus_Pa": 1.8139e9, "prediction_interval_Pa": [1.8e9, 1.83e9],
-                "verified_modulus_Pa": 1.8201e9, "relative_error": 0.0034, "tolerance": 0.01, "within_tolerance": True,
-                "normal_stiffness_N_per_m3": 1.82e12, "tangential_stiffness_N_per_m3": 2.5e12,
-                "identifiable": {"k_n": True, "k_t": False}, "identifiability": "k_t is not identifiable here",
-                "shear_deflection_share": 0.004, "EI_N_m2": 0.08, "GA_N": 1e4, "runs": 11,
-                "fit": {"r2": 0.9999, "adj_r2": 0.9998, "pred_r2": 0.9995}, "fit_warnings": [],
-                "engine_wall_time_s": 30.0, "stalk": {}}, study_dir / cal_flow.CALIBRATION_JSON)
+    write_json(
+        {
+            "target_modulus_Pa": 1.814e9,
+            "predicted_modulus_Pa": 1.8139e9,
+            "prediction_interval_Pa": [1.8e9, 1.83e9],
+            "verified_modulus_Pa": 1.8201e9,
+            "relative_error": 0.0034,
+            "tolerance": 0.01,
+            "within_tolerance": True,
+            "normal_stiffness_N_per_m3": 1.82e12,
+            "tangential_stiffness_N_per_m3": 2.5e12,
+            "identifiable": {"k_n": True, "k_t": False},
+            "identifiability": "k_t is not identifiable here",
+            "shear_deflection_share": 0.004,
+            "EI_N_m2": 0.08,
+            "GA_N": 1e4,
+            "runs": 11,
+            "fit": {"r2": 0.9999, "adj_r2": 0.9998, "pred_r2": 0.9995},
+            "fit_warnings": [],
+            "engine_wall_time_s": 30.0,
+            "stalk": {},
+        },
+        study_dir / cal_flow.CALIBRATION_JSON,
+    )
 
 
 def make_optimum(study, study_dir: Path) -> dict:
@@ -212,25 +288,59 @@ def parse(path: Path) -> _Page:
 def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) -> None:
     r = full_study.report
     status = {s.key: s.status for s in r.sections}
-    assert status == {"paper": "done", "calibration": "done", "sliding": "done", "response_surface": "done",
-                      "optimum": "done", "plates": "partial", "wear": "done", "hertz": "done", "reconcile": "missing",
-                      "definitions": "done"}  # plates: no confirmation runs without the engine
+    assert status == {
+        "paper": "done",
+        "calibration": "done",
+        "sliding": "done",
+        "response_surface": "done",
+        "optimum": "done",
+        "plates": "partial",
+        "wear": "done",
+        "hertz": "done",
+        "reconcile": "missing",
+        "definitions": "done",
+    }  # plates: no confirmation runs without the engine
     assert r.html == full_study.dir / REPORT_DIR / "report.html"
     pngs = sorted(p.name for p in r.report_dir.glob("*.png"))
-    assert pngs == sorted(["calibration_force_deflection.png", "calibration_surface.png", "sliding_time_series.png",
-                           "sliding_spectrum.png", "response_surface.png", "predicted_vs_actual.png", "residuals.png",
-                           "optimum.png", "which_plate.png", "wear_bars.png", "wear_map.png",
-                           "bump_wear_bumped.png", "hertz.png"])
+    assert pngs == sorted(
+        [
+            "calibration_force_deflection.png",
+            "calibration_surface.png",
+            "sliding_time_series.png",
+            "sliding_spectrum.png",
+            "response_surface.png",
+            "predicted_vs_actual.png",
+            "residuals.png",
+            "optimum.png",
+            "which_plate.png",
+            "wear_bars.png",
+            "wear_map.png",
+            "bump_wear_bumped.png",
+            "hertz.png",
+        ]
+    )
     for png in r.report_dir.glob("*.png"):
         image = imread(png)
         assert image.shape[0] > 200 and image.shape[1] > 300, png.name
     page = parse(r.html)
     assert len(page.images) == len(pngs)  # every figure is embedded, nothing else is an image
     assert all(u.startswith(("data:", "#")) for u in page.urls)  # self-contained: no external reference
-    assert page.sections == ["paper", "calibration", "sliding", "response_surface", "optimum", "plates", "wear",
-                             "hertz", "reconcile", "definitions"]
+    assert page.sections == [
+        "paper",
+        "calibration",
+        "sliding",
+        "response_surface",
+        "optimum",
+        "plates",
+        "wear",
+        "hertz",
+        "reconcile",
+        "definitions",
+    ]
     text = r.html.read_text()
-    assert "Not run yet (optional): compare with measurements. Produce with bionic reconcile s.yaml --workspace ws" in text
+    assert (
+        "Not run yet (optional): compare with measurements. Produce with bionic reconcile s.yaml --workspace ws" in text
+    )
     assert set(r.payload()["files"]) >= {"html", "wear.csv", "paper_vs_simulation.csv", "plate_wear_bumped.vtk"}
     assert not list(full_study.dir.glob(".report-*"))  # no staging folder left
 
@@ -284,13 +394,16 @@ def test_wear_table_vtk_and_maps_carry_the_run_values(full_study) -> None:
         np.testing.assert_array_equal(vtk.cell_data["archard_depth_m"], triangles["archard_depth_m"].to_numpy())
         np.testing.assert_array_equal(vtk.cell_data["body"], triangles["body"].to_numpy(dtype=float))
         scale = 240 * 3600 / metrics["steady_time_s"]
-        np.testing.assert_allclose(vtk.cell_data["archard_depth_test_m"], triangles["archard_depth_m"] * scale, rtol=1e-12)
+        np.testing.assert_allclose(
+            vtk.cell_data["archard_depth_test_m"], triangles["archard_depth_m"] * scale, rtol=1e-12
+        )
         # every VTK point is a corner of the plate STL (metres)
         assert vtk.points[:, 2].min() >= -1e-12 and vtk.points[:, 2].max() <= 1.5e-3 + 1e-9
     bumps = pd.read_csv(r.report_dir / "wear_bumps_bumped.csv")
     bodies = pd.read_csv(Path(r.headline["bumped_run"]) / "wear_bodies.csv")
-    assert bumps["archard_volume_m3"].sum() == pytest.approx(bodies.loc[bodies["body"] > 0, "archard_volume_m3"].sum(),
-                                                             rel=1e-12)
+    assert bumps["archard_volume_m3"].sum() == pytest.approx(
+        bodies.loc[bodies["body"] > 0, "archard_volume_m3"].sum(), rel=1e-12
+    )
     bump_vtk = read_vtk_polydata(r.report_dir / "plate_wear_bumped.vtk")
     first_bump = bump_vtk.cell_data["body"] == 1
     assert np.allclose(bump_vtk.cell_data["body_archard_volume_m3"][first_bump], bodies.loc[1, "archard_volume_m3"])
@@ -337,11 +450,18 @@ def test_empty_study_says_not_run_yet_with_commands(tmp_path: Path) -> None:
     result = build_report(study, study_dir, command_args="my.yaml")
     status = {s.key: s.status for s in result.sections}
     assert status["paper"] == "missing" and status["definitions"] == "done"
-    assert all(status[k] == "missing" for k in ("calibration", "sliding", "response_surface", "optimum", "wear",
-                                                "hertz", "reconcile"))
+    assert all(
+        status[k] == "missing"
+        for k in ("calibration", "sliding", "response_surface", "optimum", "wear", "hertz", "reconcile")
+    )
     text = result.html.read_text()
-    for command in ("bionic calibrate my.yaml", "bionic doe my.yaml", "bionic optimize my.yaml", "bionic hertz my.yaml",
-                    "bionic simulate my.yaml --plate smooth"):
+    for command in (
+        "bionic calibrate my.yaml",
+        "bionic doe my.yaml",
+        "bionic optimize my.yaml",
+        "bionic hertz my.yaml",
+        "bionic simulate my.yaml --plate smooth",
+    ):
         assert command in text, command
     table = pd.read_csv(result.report_dir / "paper_vs_simulation.csv", keep_default_na=False)
     assert (table["simulation"] == "").all()  # never an invented number
@@ -381,9 +501,16 @@ def test_only_done_runs_inside_the_study_folder_count(tmp_path: Path) -> None:
     fake_run(study, bumped, 0, 0.2)
     done = json.loads((bumped / "done.json").read_text())
     (bumped / "done.json").write_text(json.dumps({**done, "hash": "other"}))  # not done any more
-    results = pd.DataFrame({"run": [1, 2, 3], "point_type": ["center", "baseline", "center"], "D": [3.0, np.nan, 3.0],
-                            "S": [1.0, np.nan, 1.0], "seed": [1, 1, 2],
-                            "run_folder": [str(bumped), f"/elsewhere/{smooth.name}", "/elsewhere/sliding-0000000000ff"]})
+    results = pd.DataFrame(
+        {
+            "run": [1, 2, 3],
+            "point_type": ["center", "baseline", "center"],
+            "D": [3.0, np.nan, 3.0],
+            "S": [1.0, np.nan, 1.0],
+            "seed": [1, 1, 2],
+            "run_folder": [str(bumped), f"/elsewhere/{smooth.name}", "/elsewhere/sliding-0000000000ff"],
+        }
+    )
     notes: list[str] = []
     runs = collect_runs(study_dir, study, results, None, notes)
     assert [r.folder for r in runs] == [smooth.resolve()]
@@ -399,10 +526,19 @@ def test_confirmation_run_is_preferred_at_the_optimum(tmp_path: Path) -> None:
     confirm = study_dir / "sliding" / "sliding-000000000002"
     fake_run(study_of("plate.bump_diameter_mm=3.0"), design, 1, 0.2)
     fake_run(study_of("plate.bump_diameter_mm=3.2"), confirm, 10001, 0.19)
-    results = pd.DataFrame({"run": [1], "point_type": ["axial"], "D": [3.0], "S": [1.0], "seed": [1],
-                            "run_folder": [str(design)]})
-    confirmation = pd.DataFrame({"run": [1], "point_type": ["confirmation"], "D": [3.2], "S": [1.0],
-                                 "seed": [10001], "run_folder": [str(confirm)]})
+    results = pd.DataFrame(
+        {"run": [1], "point_type": ["axial"], "D": [3.0], "S": [1.0], "seed": [1], "run_folder": [str(design)]}
+    )
+    confirmation = pd.DataFrame(
+        {
+            "run": [1],
+            "point_type": ["confirmation"],
+            "D": [3.2],
+            "S": [1.0],
+            "seed": [10001],
+            "run_folder": [str(confirm)],
+        }
+    )
     runs = collect_runs(study_dir, study, results, confirmation)
     choice = choose_runs(runs, study, {"x": {"D": 3.2, "S": 1.0}})
     assert choice.bumped.folder == confirm.resolve() and choice.distance_coded == pytest.approx(0.0)
@@ -429,10 +565,16 @@ def test_failed_calibration_is_shown_as_a_problem(tmp_path: Path) -> None:
     study = study_of()
     study_dir = tmp_path / study.name
     study_dir.mkdir()
-    write_json({"target_modulus_Pa": 1.814e9, "verified_modulus_Pa": 1.9e9, "relative_error": 0.047, "fit": {}},
-               study_dir / cal_flow.FAILED_JSON)
+    write_json(
+        {"target_modulus_Pa": 1.814e9, "verified_modulus_Pa": 1.9e9, "relative_error": 0.047, "fit": {}},
+        study_dir / cal_flow.FAILED_JSON,
+    )
     section = next(s for s in build_report(study, study_dir).sections if s.key == "calibration")
-    assert section.status == "problem" and "+4.70 %" in section.problems[0] and "calibration.json was not written" in section.problems[0]
+    assert (
+        section.status == "problem"
+        and "+4.70 %" in section.problems[0]
+        and "calibration.json was not written" in section.problems[0]
+    )
 
 
 def test_a_failed_build_keeps_the_previous_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -509,10 +651,26 @@ def test_a_bumped_run_with_other_settings_than_the_smooth_run_comes_last(tmp_pat
     fake_run(study_of("plate.bump_diameter_mm=3.0"), design, 2, 0.2)
     metrics = fake_run(study_of("plate.bump_diameter_mm=3.2"), confirm, 10001, 0.19)
     sl_flow.KIND.store(confirm, {**metrics, "stroke_m": 0.008})
-    results = pd.DataFrame({"run": [1, 2], "point_type": ["axial", "baseline"], "D": [3.0, np.nan],
-                            "S": [1.0, np.nan], "seed": [2, 1], "run_folder": [str(design), str(smooth)]})
-    confirmation = pd.DataFrame({"run": [1], "point_type": ["confirmation"], "D": [3.2], "S": [1.0],
-                                 "seed": [10001], "run_folder": [str(confirm)]})
+    results = pd.DataFrame(
+        {
+            "run": [1, 2],
+            "point_type": ["axial", "baseline"],
+            "D": [3.0, np.nan],
+            "S": [1.0, np.nan],
+            "seed": [2, 1],
+            "run_folder": [str(design), str(smooth)],
+        }
+    )
+    confirmation = pd.DataFrame(
+        {
+            "run": [1],
+            "point_type": ["confirmation"],
+            "D": [3.2],
+            "S": [1.0],
+            "seed": [10001],
+            "run_folder": [str(confirm)],
+        }
+    )
     runs = collect_runs(study_dir, study, results, confirmation)
     choice = choose_runs(runs, study, {"x": {"D": 3.2, "S": 1.0}})
     assert choice.bumped.folder == design.resolve() and choice.differences == []
@@ -538,8 +696,9 @@ def test_source_names_are_the_producers_files(full_study) -> None:
             assert found, f"{spec.key}: {name}"
 
 
-def test_a_failing_section_leaves_none_of_its_files(full_study, tmp_path: Path,
-                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_failing_section_leaves_none_of_its_files(
+    full_study, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     import shutil
 
     from bionic.report import tables
@@ -565,18 +724,26 @@ def test_reconcile_section_when_present(tmp_path: Path) -> None:
     study = study_of()
     folder = tmp_path / study.name / "reconcile"
     folder.mkdir(parents=True)
-    write_json({"verdict": "effect", "words": "rolling friction 0.2 explains the gap", "files": {}},
-               folder / rec_flow.RECONCILE_JSON)
+    write_json(
+        {"verdict": "effect", "words": "rolling friction 0.2 explains the gap", "files": {}},
+        folder / rec_flow.RECONCILE_JSON,
+    )
     (folder / rec_flow.REPORT_MD).write_text("# Reconcile\n\nthe gap shrinks from 40 % to 3 %\n")
     write_csv(pd.DataFrame({"label": ["a"], "measured": [1.0], "predicted": [0.9]}), folder / rec_flow.ROWS_CSV)
     write_csv(pd.DataFrame({"effect": ["rolling"], "bic": [3.0]}), folder / rec_flow.CANDIDATES_CSV)
-    fg.plot_force_deflection(pd.DataFrame({"run": ["a", "a"], "deflection_mm": [0, 1], "force_N": [0, 1]}),
-                             folder / rec_flow.PLOT_PNG)
+    fg.plot_force_deflection(
+        pd.DataFrame({"run": ["a", "a"], "deflection_mm": [0, 1], "force_N": [0, 1]}), folder / rec_flow.PLOT_PNG
+    )
     result = build_report(study, tmp_path / study.name)
     section = next(s for s in result.sections if s.key == "reconcile")
     assert section.status == "done" and section.notes == ["verdict: effect: rolling friction 0.2 explains the gap"]
-    assert [i.name for i in section.items] == ["reconcile_measured_vs_predicted.png", "reconcile.md",
-                                               "reconcile_rows.csv", "reconcile_candidates.csv", "reconcile.json"]
+    assert [i.name for i in section.items] == [
+        "reconcile_measured_vs_predicted.png",
+        "reconcile.md",
+        "reconcile_rows.csv",
+        "reconcile_candidates.csv",
+        "reconcile.json",
+    ]
     assert "the gap shrinks from 40 % to 3 %" in result.html.read_text()
     assert result.headline["reconcile_verdict"] == "effect"
 
@@ -587,22 +754,36 @@ def make_real_calibration(study, study_dir: Path) -> dict:
     table = cal_flow.plan_calibration(study)
     rng = np.random.default_rng(7)
     kn, kt = table[cal_flow.KN].to_numpy(), table[cal_flow.KT].to_numpy()
-    table[cal_flow.RESPONSE] = 1.814e9 * (kn / 2.5e12) ** 0.9 * (1 + 0.01 * (kt / 2.5e12 - 1)) \
-        + 2e6 * rng.standard_normal(len(table))
+    table[cal_flow.RESPONSE] = 1.814e9 * (kn / 2.5e12) ** 0.9 * (
+        1 + 0.01 * (kt / 2.5e12 - 1)
+    ) + 2e6 * rng.standard_normal(len(table))
     write_csv(table, study_dir / cal_flow.DESIGN_CSV)
     region = cal_flow.design_region(table)
     surface = cal_flow._fit(table, study, region)
     solution = cal_flow._solve(surface, study, region, kt_identifiable=False)
     cal = study.calibration
-    summary = {"target_modulus_Pa": study.bending.target_modulus_Pa,
-               "normal_stiffness_N_per_m3": solution[cal_flow.KN], "tangential_stiffness_N_per_m3": solution[cal_flow.KT],
-               "predicted_modulus_Pa": float(surface.predict(solution)[0]), "fit": surface.statistics(),
-               "design": {"variant": cal.ccd_variant, "center_points": cal.center_points, "model": cal.model,
-                          "factorial_levels": {cal_flow.KN: list(cal.normal_stiffness_range_N_per_m3),
-                                               cal_flow.KT: list(cal.tangential_stiffness_range_N_per_m3)},
-                          "region": {k: list(v) for k, v in region.items()}},
-               "verified_modulus_Pa": 1.82e9, "relative_error": 0.0033, "tolerance": 0.01, "within_tolerance": True,
-               "runs": len(table)}
+    summary = {
+        "target_modulus_Pa": study.bending.target_modulus_Pa,
+        "normal_stiffness_N_per_m3": solution[cal_flow.KN],
+        "tangential_stiffness_N_per_m3": solution[cal_flow.KT],
+        "predicted_modulus_Pa": float(surface.predict(solution)[0]),
+        "fit": surface.statistics(),
+        "design": {
+            "variant": cal.ccd_variant,
+            "center_points": cal.center_points,
+            "model": cal.model,
+            "factorial_levels": {
+                cal_flow.KN: list(cal.normal_stiffness_range_N_per_m3),
+                cal_flow.KT: list(cal.tangential_stiffness_range_N_per_m3),
+            },
+            "region": {k: list(v) for k, v in region.items()},
+        },
+        "verified_modulus_Pa": 1.82e9,
+        "relative_error": 0.0033,
+        "tolerance": 0.01,
+        "within_tolerance": True,
+        "runs": len(table),
+    }
     write_json(summary, study_dir / cal_flow.CALIBRATION_JSON)
     return summary
 
@@ -621,8 +802,12 @@ def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study
     make_real_calibration(full_study.study, study_dir)
     dpi = 150
     result = build_report(full_study.study, study_dir, options=FigureOptions.parse("png,svg,pdf", dpi))
-    sizes_in = {"calibration_surface": (7.0, 5.2), "response_surface": (12.0, 5.0),
-                "predicted_vs_actual": (5.5, 5.0), "residuals": (13.0, 4.2)}  # the builders' figure sizes
+    sizes_in = {
+        "calibration_surface": (7.0, 5.2),
+        "response_surface": (12.0, 5.0),
+        "predicted_vs_actual": (5.5, 5.0),
+        "residuals": (13.0, 4.2),
+    }  # the builders' figure sizes
     for stem, (width_in, height_in) in sizes_in.items():
         png = result.report_dir / f"{stem}.png"
         assert imread(png).shape[:2] == (pytest.approx(height_in * dpi, abs=2), pytest.approx(width_in * dpi, abs=2))
@@ -648,10 +833,13 @@ def test_an_older_study_keeps_the_copied_figures_and_says_so(full_study) -> None
     """full_study's calibration.json records no design (as before calibrate wrote it): its
     surface is the producer's PNG, PNG only, and the page says why it is not redrawn."""
     section = next(s for s in full_study.report.sections if s.key == "calibration")
-    assert any(n.startswith("calibration_surface.png: copied as bionic calibrate drew it") and "older study" in n
-               for n in section.notes)
-    assert (full_study.report.report_dir / "calibration_surface.png").read_bytes() == \
-        (full_study.dir / cal_flow.SURFACE_PNG).read_bytes()
+    assert any(
+        n.startswith("calibration_surface.png: copied as bionic calibrate drew it") and "older study" in n
+        for n in section.notes
+    )
+    assert (full_study.report.report_dir / "calibration_surface.png").read_bytes() == (
+        full_study.dir / cal_flow.SURFACE_PNG
+    ).read_bytes()
     assert not (full_study.report.report_dir / "calibration_surface.svg").exists()
     assert (full_study.report.report_dir / "response_surface.svg").exists() is False  # default: PNG only
     assert imread(full_study.report.report_dir / "residuals.png").shape[1] == pytest.approx(13.0 * 200, abs=2)

@@ -24,13 +24,15 @@ from bionic.errors import DataError, DesignError
 # Table 11.6 prints the axial runs rounded (1.414, 92.07, 77.93); the published canonical
 # coefficients follow from the exact rotatable alpha sqrt(2), which is used here.
 A = math.sqrt(2.0)
-MONTGOMERY = pd.DataFrame({
-    "time_min": [80, 80, 90, 90, 85, 85, 85, 85, 85, 85 + 5 * A, 85 - 5 * A, 85, 85],
-    "temp_F": [170, 180, 170, 180, 175, 175, 175, 175, 175, 175, 175, 175 + 5 * A, 175 - 5 * A],
-    "x1": [-1, -1, 1, 1, 0, 0, 0, 0, 0, A, -A, 0, 0],
-    "x2": [-1, 1, -1, 1, 0, 0, 0, 0, 0, 0, 0, A, -A],
-    "yield_pct": [76.5, 77.0, 78.0, 79.5, 79.9, 80.3, 80.0, 79.7, 79.8, 78.4, 75.6, 78.5, 77.0],
-})
+MONTGOMERY = pd.DataFrame(
+    {
+        "time_min": [80, 80, 90, 90, 85, 85, 85, 85, 85, 85 + 5 * A, 85 - 5 * A, 85, 85],
+        "temp_F": [170, 180, 170, 180, 175, 175, 175, 175, 175, 175, 175, 175 + 5 * A, 175 - 5 * A],
+        "x1": [-1, -1, 1, 1, 0, 0, 0, 0, 0, A, -A, 0, 0],
+        "x2": [-1, 1, -1, 1, 0, 0, 0, 0, 0, 0, 0, A, -A],
+        "yield_pct": [76.5, 77.0, 78.0, 79.5, 79.9, 80.3, 80.0, 79.7, 79.8, 78.4, 75.6, 78.5, 77.0],
+    }
+)
 RANGES = {"time_min": (80.0, 90.0), "temp_F": (170.0, 180.0)}
 
 
@@ -43,8 +45,14 @@ def chem() -> rsm.ResponseSurface:
 def test_montgomery_example_11_2_coefficients(chem: rsm.ResponseSurface) -> None:
     """Published coefficients to the published precision (3 decimals, intercept 2)."""
     coef = chem.coefficients_coded
-    published = {"Intercept": (79.94, 2), "A": (0.995, 3), "B": (0.515, 3), "A^2": (-1.376, 3),
-                 "B^2": (-1.001, 3), "AB": (0.250, 3)}
+    published = {
+        "Intercept": (79.94, 2),
+        "A": (0.995, 3),
+        "B": (0.515, 3),
+        "A^2": (-1.376, 3),
+        "B^2": (-1.001, 3),
+        "AB": (0.250, 3),
+    }
     for term, (value, digits) in published.items():
         assert round(coef[term], digits) == pytest.approx(value, abs=1e-12), term
 
@@ -77,8 +85,9 @@ def test_montgomery_example_fit_summary_suggests_quadratic_and_flags_cubic() -> 
 # ------------------------------------------------------------- independent statsmodels check
 def _hand_made(data: pd.DataFrame) -> tuple:
     """The same analysis written directly with the statsmodels formula API on coded factors."""
-    coded = pd.DataFrame({"x1": (data["time_min"] - 85.0) / 5.0, "x2": (data["temp_F"] - 175.0) / 5.0,
-                          "y": data["yield_pct"]})
+    coded = pd.DataFrame(
+        {"x1": (data["time_min"] - 85.0) / 5.0, "x2": (data["temp_F"] - 175.0) / 5.0, "y": data["yield_pct"]}
+    )
     full = smf.ols("y ~ x1 + x2 + x1:x2 + I(x1**2) + I(x2**2)", data=coded).fit()
     linear = smf.ols("y ~ x1 + x2", data=coded).fit()
     twofi = smf.ols("y ~ x1 + x2 + x1:x2", data=coded).fit()
@@ -90,8 +99,7 @@ def _hand_made(data: pd.DataFrame) -> tuple:
 def test_cross_check_against_hand_made_statsmodels_1e9(chem: rsm.ResponseSurface) -> None:
     coded, full, linear, twofi, cells = _hand_made(MONTGOMERY)
     tol = dict(rel=1e-9, abs=1e-9)
-    mapping = {"Intercept": "Intercept", "A": "x1", "B": "x2", "AB": "x1:x2", "A^2": "I(x1 ** 2)",
-               "B^2": "I(x2 ** 2)"}
+    mapping = {"Intercept": "Intercept", "A": "x1", "B": "x2", "AB": "x1:x2", "A^2": "I(x1 ** 2)", "B^2": "I(x2 ** 2)"}
     for ours, theirs in mapping.items():
         assert chem.coefficients_coded[ours] == pytest.approx(full.params[theirs], **tol)
         assert chem.coefficient_table().loc[ours, "std_error"] == pytest.approx(full.bse[theirs], **tol)
@@ -120,10 +128,12 @@ def test_cross_check_against_hand_made_statsmodels_1e9(chem: rsm.ResponseSurface
     point = {"time_min": 87.3, "temp_F": 172.1}
     frame = full.get_prediction(pd.DataFrame({"x1": [(87.3 - 85) / 5], "x2": [(172.1 - 175) / 5]})).summary_frame(0.05)
     assert chem.predict(point)[0] == pytest.approx(frame["mean"].iloc[0], **tol)
-    np.testing.assert_allclose(chem.prediction_interval(point)[0], frame[["obs_ci_lower", "obs_ci_upper"]].iloc[0],
-                               rtol=1e-9)
-    np.testing.assert_allclose(chem.confidence_interval(point)[0],
-                               frame[["mean_ci_lower", "mean_ci_upper"]].iloc[0], rtol=1e-9)
+    np.testing.assert_allclose(
+        chem.prediction_interval(point)[0], frame[["obs_ci_lower", "obs_ci_upper"]].iloc[0], rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        chem.confidence_interval(point)[0], frame[["mean_ci_lower", "mean_ci_upper"]].iloc[0], rtol=1e-9
+    )
     # fit summary: sequential SS are the differences of residual SS of nested models
     summary = rsm.fit_summary(MONTGOMERY, ["time_min", "temp_F"], "yield_pct", RANGES)
     seq = summary.sequential
@@ -151,8 +161,14 @@ def test_natural_coefficients_reproduce_predictions(chem: rsm.ResponseSurface) -
     nat = chem.coefficients_natural
     rng = np.random.default_rng(3)
     t, T = rng.uniform(78, 92, 20), rng.uniform(168, 182, 20)
-    by_hand = (nat["Intercept"] + nat["time_min"] * t + nat["temp_F"] * T + nat["time_min*temp_F"] * t * T
-               + nat["time_min^2"] * t**2 + nat["temp_F^2"] * T**2)
+    by_hand = (
+        nat["Intercept"]
+        + nat["time_min"] * t
+        + nat["temp_F"] * T
+        + nat["time_min*temp_F"] * t * T
+        + nat["time_min^2"] * t**2
+        + nat["temp_F^2"] * T**2
+    )
     np.testing.assert_allclose(chem.predict({"time_min": t, "temp_F": T}), by_hand, rtol=1e-9)
     assert nat["time_min*temp_F"] == pytest.approx(0.25 / 25, rel=1e-12)  # b12 / (h1 h2)
 
@@ -252,11 +268,14 @@ def test_calibration_use_case_13_run_rotatable_ccd() -> None:
     assert anova.loc["A", "p"] < 1e-6 and anova.loc["B", "p"] < anova.loc["A", "p"] + 1
 
 
-@pytest.mark.parametrize("poly,kind", [
-    (lambda a, b: a * a + b * b + 0.2 * a, "minimum"),
-    (lambda a, b: -a * a - 2 * b * b + 0.1 * b, "maximum"),
-    (lambda a, b: a * a - b * b + 0.1 * a * b, "saddle"),
-])
+@pytest.mark.parametrize(
+    "poly,kind",
+    [
+        (lambda a, b: a * a + b * b + 0.2 * a, "minimum"),
+        (lambda a, b: -a * a - 2 * b * b + 0.1 * b, "maximum"),
+        (lambda a, b: a * a - b * b + 0.1 * a * b, "saddle"),
+    ],
+)
 def test_stationary_point_kind(poly, kind: str) -> None:
     data = _exact(poly, doe.central_composite(2, "rotatable", 3), 1e-4)
     assert rsm.fit_response_surface(data, ["D", "S"], "y").stationary_point().kind == kind
@@ -396,8 +415,11 @@ def test_leverage_one_warns_and_press_undefined() -> None:
 def test_fit_summary_suggests_reduced_cubic_when_estimable_cubic_terms_matter() -> None:
     """Design-Expert's rule stops at the aliased cubic; when its estimable terms (A^2B, AB^2 on a
     face CCD) are significant and 3+ residual df remain, bionic suggests the reduced cubic."""
-    data = _exact(lambda a, b: 1 + 0.2 * a + 0.1 * b + 0.5 * a * a * b - 0.4 * a * b * b,
-                  doe.central_composite(2, "face", 6), 0.005)
+    data = _exact(
+        lambda a, b: 1 + 0.2 * a + 0.1 * b + 0.5 * a * a * b - 0.4 * a * b * b,
+        doe.central_composite(2, "face", 6),
+        0.005,
+    )
     summary = rsm.fit_summary(data, ["D", "S"], "y")
     assert summary.suggested == "reduced-cubic"
     assert "Design-Expert's rule alone would give" in summary.reason

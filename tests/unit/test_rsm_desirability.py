@@ -32,8 +32,9 @@ def test_weight_bends_the_ramp_as_derringer_suich_define_it() -> None:
 
 def test_target_has_two_ramps_with_their_own_weights() -> None:
     # target 1 in [0, 4]: below ((y - 0) / 1)^s, above ((4 - y) / 3)^t, 0 outside the limits
-    d = rsm.desirability(np.array([-0.5, 0.5, 1.0, 2.5, 4.0, 5.0]), "target", 0.0, 4.0, target=1.0,
-                         weight=2.0, weight_high=0.5)
+    d = rsm.desirability(
+        np.array([-0.5, 0.5, 1.0, 2.5, 4.0, 5.0]), "target", 0.0, 4.0, target=1.0, weight=2.0, weight_high=0.5
+    )
     assert isinstance(d, np.ndarray) and d.shape == (6,)
     np.testing.assert_allclose(d, [0.0, 0.25, 1.0, math.sqrt(0.5), 0.0, 0.0], atol=1e-15)
 
@@ -60,12 +61,15 @@ def test_overall_desirability_is_the_weighted_geometric_mean() -> None:
     assert rsm.overall_desirability([0.9, 0.0, 1.0]) == 0.0  # one unacceptable response sinks the compromise
 
 
-@pytest.mark.parametrize(("kwargs", "words"), [
-    ({"goal": "max", "low": 2.0, "high": 2.0}, "low must be below high"),
-    ({"goal": "max", "low": 0.0, "high": 1.0, "weight": 0.0}, "must be above 0"),
-    ({"goal": "maximise", "low": 0.0, "high": 1.0}, "allowed are min, max, target"),
-    ({"goal": "target", "low": 0.0, "high": 1.0}, "needs a target value"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"goal": "max", "low": 2.0, "high": 2.0}, "low must be below high"),
+        ({"goal": "max", "low": 0.0, "high": 1.0, "weight": 0.0}, "must be above 0"),
+        ({"goal": "maximise", "low": 0.0, "high": 1.0}, "allowed are min, max, target"),
+        ({"goal": "target", "low": 0.0, "high": 1.0}, "needs a target value"),
+    ],
+)
 def test_bad_desirability_input_is_refused_with_the_field(kwargs: dict, words: str) -> None:
     with pytest.raises(DesignError, match=words):
         rsm.desirability(0.5, **kwargs)
@@ -80,8 +84,14 @@ def test_multi_response_optimum_reports_the_desirabilities_it_maximised() -> Non
     coded = doe.central_composite(2, "face", 3)
     x1, x2 = coded[:, 0], coded[:, 1]
     rng = np.random.default_rng(3)
-    data = pd.DataFrame({"A": x1, "B": x2, "y1": (x1 - 0.5) ** 2 + x2**2 + rng.normal(0, 0.01, len(x1)),
-                         "y2": 3 + x1 + 0.5 * x2 + rng.normal(0, 0.01, len(x1))})
+    data = pd.DataFrame(
+        {
+            "A": x1,
+            "B": x2,
+            "y1": (x1 - 0.5) ** 2 + x2**2 + rng.normal(0, 0.01, len(x1)),
+            "y2": 3 + x1 + 0.5 * x2 + rng.normal(0, 0.01, len(x1)),
+        }
+    )
     surfaces = [rsm.fit_response_surface(data, ["A", "B"], r, "quadratic") for r in ("y1", "y2")]
     best = rsm.optimize_desirability(surfaces, ["min", "max"])
     ds = [best.responses[r]["desirability"] for r in ("y1", "y2")]
@@ -89,11 +99,15 @@ def test_multi_response_optimum_reports_the_desirabilities_it_maximised() -> Non
     for s, goal in zip(surfaces, ("min", "max")):
         predicted = best.responses[s.response]["predicted"]
         assert best.responses[s.response]["desirability"] == pytest.approx(
-            rsm.desirability(predicted, goal, float(s.y.min()), float(s.y.max())), rel=1e-12)
+            rsm.desirability(predicted, goal, float(s.y.min()), float(s.y.max())), rel=1e-12
+        )
     # the compromise is strictly better than either single-response optimum
     for s in surfaces:
         single = s.optimize("min" if s.response == "y1" else "max").x
-        d_single = rsm.overall_desirability([rsm.desirability(float(t.predict(single)[0]), g, float(t.y.min()),
-                                                              float(t.y.max()))
-                                             for t, g in zip(surfaces, ("min", "max"))])
+        d_single = rsm.overall_desirability(
+            [
+                rsm.desirability(float(t.predict(single)[0]), g, float(t.y.min()), float(t.y.max()))
+                for t, g in zip(surfaces, ("min", "max"))
+            ]
+        )
         assert best.desirability > d_single

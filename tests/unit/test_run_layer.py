@@ -97,7 +97,9 @@ def test_timeout_kills_the_engine(tmp_path: Path, fake_binary: Path) -> None:
         execute_folder(folder, profile, timeout_s=0.5)
     assert json.loads((folder / FAILED).read_text())["failure"] == "EngineTimeout"
     assert not (folder / DONE).exists()
-    leftover = [p.pid for p in psutil.process_iter(["cmdline"]) if str(fake_binary) in " ".join(p.info["cmdline"] or [])]
+    leftover = [
+        p.pid for p in psutil.process_iter(["cmdline"]) if str(fake_binary) in " ".join(p.info["cmdline"] or [])
+    ]
     assert leftover == []
 
 
@@ -147,8 +149,9 @@ def test_two_invocations_on_one_folder_run_the_engine_once(tmp_path: Path, fake_
     profile = _profile(fake_binary, "slow")
     folder = prepare_run(probe_spec(), tmp_path, "s", profile)
     outcomes: list[str] = []
-    threads = [threading.Thread(target=lambda: outcomes.append(execute_folder(folder, profile).status))
-               for _ in range(2)]
+    threads = [
+        threading.Thread(target=lambda: outcomes.append(execute_folder(folder, profile).status)) for _ in range(2)
+    ]
     for thread in threads:
         thread.start()
         time.sleep(0.3)  # the second arrives while the first runs
@@ -226,16 +229,32 @@ def test_a_damaged_params_json_is_a_clear_error(tmp_path: Path, fake_binary: Pat
 def test_sigterm_of_the_client_marks_the_run_interrupted(tmp_path: Path, fake_binary: Path) -> None:
     env = {**os.environ, "FAKE_MODE": "hang", "BIONIC_PROGRESS": "0"}
     workspace = tmp_path / "runs"
-    proc = subprocess.Popen([sys.executable, "-c", "import sys; from bionic.app import main; sys.exit(main(sys.argv[1:]))",
-                             "bend", "--profile", "quick", "--liggghts", str(fake_binary), "--workspace", str(workspace)],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from bionic.app import main; sys.exit(main(sys.argv[1:]))",
+            "bend",
+            "--profile",
+            "quick",
+            "--liggghts",
+            str(fake_binary),
+            "--workspace",
+            str(workspace),
+        ],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 60
     while not list(workspace.glob("*/bending/*/invocations.txt")) and time.monotonic() < deadline:
         time.sleep(0.1)
     proc.terminate()
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and err.strip().splitlines() == [
-        "error: interrupted (runs in flight are marked failed: interrupted; rerun to resume)"]
+        "error: interrupted (runs in flight are marked failed: interrupted; rerun to resume)"
+    ]
     (folder,) = workspace.glob("*/bending/*")
     assert json.loads((folder / FAILED).read_text())["failure"] == "EngineInterrupted"
     assert run_status(folder) == "failed" and not (folder / RUNNING).exists()

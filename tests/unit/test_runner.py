@@ -41,8 +41,15 @@ class _Recorder:
             if any(abs(seed - s * 1e-4 - _X0) < 1e-12 for s in self.fail):
                 out.append(RunOutcome(folder, "x", "failed", message="boom"))
                 continue
-            (folder / DONE).write_text(json.dumps({"hash": json.loads((folder / PARAMS).read_text())["hash"],
-                                                   "finished": len(self.calls), "outputs": {}}))
+            (folder / DONE).write_text(
+                json.dumps(
+                    {
+                        "hash": json.loads((folder / PARAMS).read_text())["hash"],
+                        "finished": len(self.calls),
+                        "outputs": {},
+                    }
+                )
+            )
             out.append(RunOutcome(folder, "x", "done"))
         return out
 
@@ -117,10 +124,14 @@ def test_a_failed_run_stops_before_any_read(tmp_path: Path) -> None:
 
 def test_one_cache_rule_kind_version_and_done_json(runner: Runner) -> None:
     kind = _Counting()
-    (folder, metrics), = runner.run(kind, [(None, 5)])
+    ((folder, metrics),) = runner.run(kind, [(None, 5)])
     assert kind.parses == 1
     stored = json.loads((folder / METRICS_FILE).read_text())
-    assert stored[CACHE_KEY] == {"kind": "counting", "version": 1, "done_sha256": kind.cache_stamp(folder)["done_sha256"]}
+    assert stored[CACHE_KEY] == {
+        "kind": "counting",
+        "version": 1,
+        "done_sha256": kind.cache_stamp(folder)["done_sha256"],
+    }
     assert kind.read(folder) == metrics and kind.parses == 1  # current: not parsed again
     (folder / DONE).write_text((folder / DONE).read_text().replace('"finished": 1', '"finished": 2'))
     kind.read(folder, write=False)  # a rerun (new done.json): parsed again, but nothing written

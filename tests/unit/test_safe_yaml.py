@@ -32,17 +32,20 @@ def test_an_alias_bomb_is_refused_in_milliseconds() -> None:
 def test_small_anchors_and_merge_keys_still_work() -> None:
     data = load_yaml_text("base: &b {load_N: 0.5, strokes: 2}\nsliding:\n  <<: *b\n  strokes: 3\n", "s")
     assert data["sliding"] == {"load_N": 0.5, "strokes": 3}
-    width = int(MAX_EXPANDED_NODES ** 0.5) - 2  # a square expansion just below the bound
+    width = int(MAX_EXPANDED_NODES**0.5) - 2  # a square expansion just below the bound
     data = load_yaml_text(f"a: &a [{','.join(['1'] * width)}]\nb: [{','.join(['*a'] * width)}]\n", "s")
     assert len(data["b"]) == width
 
 
-@pytest.mark.parametrize("text, message", [
-    ("stalk:\n  strands: 3\n  strands: 4\n", "line 3: duplicate key 'strands'"),
-    ("a: " + "[" * 50_000 + "]" * 50_000 + "\n", "nested deeper than 64 levels"),
-    ("a: {b: {c: " + "{d: " * 100 + "1" + "}" * 103 + "\n", "nested deeper"),
-    ("a: [1, 2\n", "not valid YAML"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("stalk:\n  strands: 3\n  strands: 4\n", "line 3: duplicate key 'strands'"),
+        ("a: " + "[" * 50_000 + "]" * 50_000 + "\n", "nested deeper than 64 levels"),
+        ("a: {b: {c: " + "{d: " * 100 + "1" + "}" * 103 + "\n", "nested deeper"),
+        ("a: [1, 2\n", "not valid YAML"),
+    ],
+)
 def test_hostile_structure_is_one_line(text: str, message: str) -> None:
     with pytest.raises(StudyError, match=message.replace("[", r"\[")) as info:
         load_yaml_text(text, "study")
@@ -64,14 +67,17 @@ def test_files_are_read_bounded_and_as_utf8(tmp_path: Path) -> None:
         read_bounded_text(bad)
 
 
-@pytest.mark.parametrize("override, message", [
-    ('stalk.outer_diameter_mm="5"', "stalk.outer_diameter_mm = '5': must be a valid number"),
-    ('stalk.core_strand="yes"', "stalk.core_strand = 'yes': must be a valid boolean"),
-    ("stalk.core_strand=1", "stalk.core_strand = 1: must be a valid boolean"),
-    ('stalk.strands="4"', "stalk.strands = '4': must be a valid integer"),
-    ("stalk.outer_diameter_mm=1e308", "larger than 1e\\+30 in magnitude"),
-    ("stalk.outer_diameter_mm=1e309", "must be a finite number"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ('stalk.outer_diameter_mm="5"', "stalk.outer_diameter_mm = '5': must be a valid number"),
+        ('stalk.core_strand="yes"', "stalk.core_strand = 'yes': must be a valid boolean"),
+        ("stalk.core_strand=1", "stalk.core_strand = 1: must be a valid boolean"),
+        ('stalk.strands="4"', "stalk.strands = '4': must be a valid integer"),
+        ("stalk.outer_diameter_mm=1e308", "larger than 1e\\+30 in magnitude"),
+        ("stalk.outer_diameter_mm=1e309", "must be a finite number"),
+    ],
+)
 def test_no_silent_coercion(override: str, message: str) -> None:
     with pytest.raises(StudyError, match=message):
         load_study(None, overrides=[override])
@@ -89,7 +95,14 @@ def test_lossless_inputs_are_still_accepted() -> None:
 
 def test_error_messages_show_a_short_excerpt_of_a_huge_value() -> None:
     huge = [[["lol"] * 1000] * 1000] * 1000  # shared lists: cheap to hold, huge to print
-    line = _describe_error({"loc": ("stalk", "outer_diameter_mm"), "type": "float_type",
-                            "msg": "Input should be a valid number", "input": huge}, "study")
+    line = _describe_error(
+        {
+            "loc": ("stalk", "outer_diameter_mm"),
+            "type": "float_type",
+            "msg": "Input should be a valid number",
+            "input": huge,
+        },
+        "study",
+    )
     assert len(line) < 200 and line.startswith("study: stalk.outer_diameter_mm = [[['lol'")
     assert len(show_value("x" * 10_000_000)) <= 60 and len(excerpt("y\n" * 1000)) <= 60

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from bionic.decks import check_context, check_deck, render
+from bionic.decks import check_context, check_deck
 from bionic.engine.run import RunSpec, safe_folder
 from bionic.errors import SecurityError, StudyError
-from bionic.study import load_study
 from bionic.kinds.probe import probe_spec
+from bionic.study import load_study
 
 
 @pytest.mark.parametrize(
@@ -38,8 +38,10 @@ def test_render_refuses_an_evil_value_before_writing_anything() -> None:
         spec.render()
 
 
-@pytest.mark.parametrize("line", ["shell touch x", "  SHELL rm -rf /", "python source x.py", "include other.lmp",
-                                  "jump SELF loop", "label loop"])
+@pytest.mark.parametrize(
+    "line",
+    ["shell touch x", "  SHELL rm -rf /", "python source x.py", "include other.lmp", "jump SELF loop", "label loop"],
+)
 def test_a_rendered_deck_may_not_run_code(line: str) -> None:
     with pytest.raises(SecurityError, match="is not allowed"):
         check_deck(f"units si\n{line}\nrun 1\n")

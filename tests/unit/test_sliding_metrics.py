@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from bionic.errors import EngineError, ParseError
+from bionic.kinds.sliding import read_sliding_metrics
 from bionic.metrics.sliding import (
     Schedule,
     contact_metrics,
@@ -16,10 +17,16 @@ from bionic.metrics.sliding import (
     read_timeseries,
     vibration,
 )
-from bionic.kinds.sliding import read_sliding_metrics
 
-SCHEDULE = Schedule(timestep_s=1e-6, settle_steps=100, stroke_steps=1000, strokes=3, sample_every=100,
-                    contact_every=200, speed_m_per_s=0.1)
+SCHEDULE = Schedule(
+    timestep_s=1e-6,
+    settle_steps=100,
+    stroke_steps=1000,
+    strokes=3,
+    sample_every=100,
+    contact_every=200,
+    speed_m_per_s=0.1,
+)
 
 
 def test_transient_can_be_shorter_than_a_stroke() -> None:
@@ -57,12 +64,36 @@ def _timeseries_file(path: Path, normal: float, friction: float) -> None:
     for step in range(100, SCHEDULE.total_steps + 1, 100):
         stroke = SCHEDULE.stroke_of_step(np.array([step]))[0]
         v = 0.0 if stroke < 0 else (0.1 if stroke % 2 == 0 else -0.1)
-        rows.append([step, step * 1e-6, 0.0, v, 0.002, 0.001, 0.0, -friction * np.sign(v), normal * 0.25, 0.0,
-                     0.0, normal * 0.75, -friction * np.sign(v), 0.5, 0.0])
-    header = ("# TimeStep v_t v_ys v_vys v_zcom v_ztrack c_fwall[1] c_fwall[2] c_fwall[3] v_fxb v_fyb v_fzb "
-              "v_fdrive v_fload v_zload")
-    path.write_text("# Time-averaged data for fix series\n" + header + "\n"
-                    + "\n".join(" ".join(f"{x:.9g}" for x in r) for r in rows) + "\n")
+        rows.append(
+            [
+                step,
+                step * 1e-6,
+                0.0,
+                v,
+                0.002,
+                0.001,
+                0.0,
+                -friction * np.sign(v),
+                normal * 0.25,
+                0.0,
+                0.0,
+                normal * 0.75,
+                -friction * np.sign(v),
+                0.5,
+                0.0,
+            ]
+        )
+    header = (
+        "# TimeStep v_t v_ys v_vys v_zcom v_ztrack c_fwall[1] c_fwall[2] c_fwall[3] v_fxb v_fyb v_fzb "
+        "v_fdrive v_fload v_zload"
+    )
+    path.write_text(
+        "# Time-averaged data for fix series\n"
+        + header
+        + "\n"
+        + "\n".join(" ".join(f"{x:.9g}" for x in r) for r in rows)
+        + "\n"
+    )
 
 
 def test_force_metrics_average_the_steady_window(tmp_path: Path) -> None:
@@ -120,9 +151,10 @@ def test_contact_time_fraction_over_bump_columns_ignores_how_many_spheres_touch(
     """A column is engaged when any of its bumps touches, however many spheres touch it."""
     columns = np.array([-0.004, 0.0, 0.004])
     rows = [  # step, atom, body, triangle, fn, contact point x
-        (10, 1, 1, -1, 0.1, -0.0041), (10, 2, 1, -1, 0.1, -0.0039),  # column 0 by two spheres
-        (10, 3, 2, -1, 0.2, 0.0001),                                   # column 1
-        (20, 4, 3, -1, 0.3, 0.0039),                                   # column 2
+        (10, 1, 1, -1, 0.1, -0.0041),
+        (10, 2, 1, -1, 0.1, -0.0039),  # column 0 by two spheres
+        (10, 3, 2, -1, 0.2, 0.0001),  # column 1
+        (20, 4, 3, -1, 0.3, 0.0039),  # column 2
     ]
     contacts = pd.DataFrame(rows, columns=["step", "atom", "body", "triangle", "fn_N", "cx_m"])
     m, _ = contact_metrics(contacts, np.array([10, 20, 30]), np.arange(1, 5), None, columns)

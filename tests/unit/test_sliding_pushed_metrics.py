@@ -15,8 +15,16 @@ R = 1.0e-3  # sphere radius [m]
 
 
 def schedule(strokes: int = 3) -> sm.Schedule:
-    return sm.Schedule(timestep_s=1e-6, settle_steps=100, stroke_steps=1000, strokes=strokes, sample_every=10,
-                       contact_every=10, speed_m_per_s=0.2, transient_steps=200)
+    return sm.Schedule(
+        timestep_s=1e-6,
+        settle_steps=100,
+        stroke_steps=1000,
+        strokes=strokes,
+        sample_every=10,
+        contact_every=10,
+        speed_m_per_s=0.2,
+        transient_steps=200,
+    )
 
 
 def test_the_fork_moves_plus_minus_v_per_stroke_and_rests_while_settling() -> None:
@@ -34,8 +42,17 @@ def test_body_roll_is_recovered_from_a_rigid_rotation_plus_translation() -> None
     omega, v = -80.0, 0.15
     rel = yz - yz.mean(axis=0)
     vel = v * np.array([1.0, 0.0]) + omega * np.column_stack([-rel[:, 1], rel[:, 0]])  # omega x r in the yz plane
-    atoms = pd.DataFrame({"timestep": 7, "x": [0.0, 1e-3, 2e-3], "y": rel[:, 0] + centre[0],
-                          "z": rel[:, 1] + centre[1], "vx": 0.0, "vy": vel[:, 0], "vz": vel[:, 1]})
+    atoms = pd.DataFrame(
+        {
+            "timestep": 7,
+            "x": [0.0, 1e-3, 2e-3],
+            "y": rel[:, 0] + centre[0],
+            "z": rel[:, 1] + centre[1],
+            "vx": 0.0,
+            "vy": vel[:, 0],
+            "vz": vel[:, 1],
+        }
+    )
     body = pm.body_motion(atoms)
     assert body["omega_x_body_rad_per_s"].iloc[0] == pytest.approx(omega, rel=1e-12)
     assert body["vy_com_m_per_s"].iloc[0] == pytest.approx(v, rel=1e-12)
@@ -51,10 +68,24 @@ def test_slip_at_the_contact_point_includes_the_spheres_spin() -> None:
     a sphere rolling forward on the plate (omega_x = -v / R) does not slip, a locked one slips at
     v, a sphere spinning the other way slips at 2 v."""
     v = 0.2
-    atoms = pd.DataFrame({"timestep": [10, 10, 10], "id": [1, 2, 3], "x": 0.0, "y": 0.0, "z": R,
-                          "vx": 0.0, "vy": v, "vz": 0.0,
-                          "omegax": [-v / R, 0.0, v / R], "omegay": 0.0, "omegaz": 0.0,
-                          "f_force_wbot[1]": 0.0, "f_force_wbot[2]": 0.0, "f_force_wbot[3]": [0.1, 0.2, 0.3]})
+    atoms = pd.DataFrame(
+        {
+            "timestep": [10, 10, 10],
+            "id": [1, 2, 3],
+            "x": 0.0,
+            "y": 0.0,
+            "z": R,
+            "vx": 0.0,
+            "vy": v,
+            "vz": 0.0,
+            "omegax": [-v / R, 0.0, v / R],
+            "omegay": 0.0,
+            "omegaz": 0.0,
+            "f_force_wbot[1]": 0.0,
+            "f_force_wbot[2]": 0.0,
+            "f_force_wbot[3]": [0.1, 0.2, 0.3],
+        }
+    )
     contacts = sm.flat_contacts(atoms, R, sm._omega_lookup(atoms))
     assert contacts["slip_m_per_s"].tolist() == pytest.approx([0.0, v, 2 * v], abs=1e-15)
     body = pd.DataFrame({"step": [10], "vy_com_m_per_s": [v]})
@@ -76,10 +107,18 @@ def test_pusher_force_follows_the_forks_direction_and_the_steady_pushing_windows
     steps = np.arange(s.steady_start_step + 10, s.total_steps + 1, 10)
     push = pm.pusher_velocity(s, steps)
     lag = np.zeros(len(steps), dtype=bool)
-    lag[len(steps) // 2: len(steps) // 2 + 5] = True  # just after the reversal
-    ts = pd.DataFrame({"step": steps, "steady": True, "Fy_pusher_N": np.where(lag, 0.0, 0.1 * np.sign(push)),
-                       "Fz_pusher_N": 0.0, "Fx_pusher_N": 0.0, "vy_m_per_s": np.where(lag, 0.0, push),
-                       "F_normal_N": 0.5})
+    lag[len(steps) // 2 : len(steps) // 2 + 5] = True  # just after the reversal
+    ts = pd.DataFrame(
+        {
+            "step": steps,
+            "steady": True,
+            "Fy_pusher_N": np.where(lag, 0.0, 0.1 * np.sign(push)),
+            "Fz_pusher_N": 0.0,
+            "Fx_pusher_N": 0.0,
+            "vy_m_per_s": np.where(lag, 0.0, push),
+            "F_normal_N": 0.5,
+        }
+    )
     m = pm.pusher_force_metrics(ts, s, normal_force_N=0.5, load_N=0.49)
     assert m["pusher_force_sliding_mean_N"] == pytest.approx(0.1)
     assert m["pusher_force_mean_N"] == pytest.approx(0.1 * (1 - 5 / len(steps)))

@@ -16,8 +16,13 @@ from bionic.decks import check_context
 from bionic.errors import SecurityError, StudyError
 from bionic.kinds import registry
 from bionic.kinds.sliding import DATA_FILE, SETUP_FILE, sliding_spec
-from bionic.kinds.sliding_pushed import (FORK_CLEARANCE_M, FORK_FLOOR_CLEARANCE_M, FORK_START_GAP_M, PUSHED_FILES,
-                                         sliding_pushed_spec)
+from bionic.kinds.sliding_pushed import (
+    FORK_CLEARANCE_M,
+    FORK_FLOOR_CLEARANCE_M,
+    FORK_START_GAP_M,
+    PUSHED_FILES,
+    sliding_pushed_spec,
+)
 from bionic.study import load_study
 
 MM = 1e-3
@@ -74,8 +79,9 @@ def test_the_fork_pushes_from_the_first_step_and_clears_the_bumps() -> None:
     r = atoms[:, 3] / 2
     rear, front = sorted(set(np.round(tris[:, :, 1].ravel(), 12)))
     assert rear == pytest.approx(np.min(atoms[:, 1] - r) - FORK_START_GAP_M, abs=1e-9)
-    assert front - rear == pytest.approx(np.ptp(np.r_[atoms[:, 1] - r, atoms[:, 1] + r]) + FORK_CLEARANCE_M
-                                         + FORK_START_GAP_M, abs=1e-9)
+    assert front - rear == pytest.approx(
+        np.ptp(np.r_[atoms[:, 1] - r, atoms[:, 1] + r]) + FORK_CLEARANCE_M + FORK_START_GAP_M, abs=1e-9
+    )
     bump_top = setup["plate"]["bump_height_m"]
     assert tris[:, :, 2].min() == pytest.approx(bump_top + FORK_FLOOR_CLEARANCE_M, abs=1e-9)
     # the tines reach the lowest spheres' centres (they push the stalk, not pass under it)
@@ -96,8 +102,10 @@ def test_the_rest_of_the_run_is_the_sliding_kinds() -> None:
     assert a["run_kind"] == "sliding_pushed" and a["pusher_speed_m_per_s"] == pytest.approx(b["speed_m_per_s"])
 
 
-@pytest.mark.parametrize("override, field", [("plate.representation=mesh", "plate.representation"),
-                                             ("sliding.load_mode=displacement", "sliding.load_mode")])
+@pytest.mark.parametrize(
+    "override, field",
+    [("plate.representation=mesh", "plate.representation"), ("sliding.load_mode=displacement", "sliding.load_mode")],
+)
 def test_unsupported_set_ups_are_refused_in_one_line(override: str, field: str) -> None:
     with pytest.raises(StudyError, match=re.escape(field)) as info:
         sliding_pushed_spec(study(override))

@@ -7,10 +7,8 @@ import json
 import numpy as np
 import pytest
 
-
 from bionic.errors import StudyError
-from bionic.geometry.stalk import build_stalk, timestep_for
-from bionic.study import load_study
+from bionic.geometry.stalk import build_stalk, timestep_for, truss_springs
 from bionic.kinds.sliding import (
     ARCHARD_DECK,
     CONTACTS_PAIR,
@@ -23,7 +21,7 @@ from bionic.kinds.sliding import (
     sliding_spec,
     sliding_stalk_section,
 )
-from bionic.geometry.stalk import truss_springs
+from bionic.study import load_study
 
 MM = 1e-3
 
@@ -80,8 +78,11 @@ def test_strokes_alternate_and_are_whole_sample_windows() -> None:
 def test_stalk_starts_just_above_the_bump_tops_at_the_stroke_start() -> None:
     for kind, top in (("smooth", 0.0), ("bumped", 1.5 * MM)):
         spec = sliding_spec(study(f"plate.kind={kind}"))
-        rows = [line.split() for line in spec.inputs[DATA_FILE].splitlines()
-                if len(line.split()) == 8 and line.split()[1] == "1"]
+        rows = [
+            line.split()
+            for line in spec.inputs[DATA_FILE].splitlines()
+            if len(line.split()) == 8 and line.split()[1] == "1"
+        ]
         z = np.array([float(r[4]) for r in rows])
         d = np.array([float(r[5]) for r in rows])
         y = np.array([float(r[3]) for r in rows])
@@ -128,8 +129,9 @@ def test_hooks_switch_on_rotation_rolling_friction_and_cohesion() -> None:
 
 def test_neutral_hooks_change_nothing() -> None:
     base = sliding_spec(study())
-    same = sliding_spec(study("wear.finnie_weight=0", "sliding.cohesion_energy_density_J_per_m3=0",
-                              "plate.bump_flattening_mm=0"))
+    same = sliding_spec(
+        study("wear.finnie_weight=0", "sliding.cohesion_energy_density_J_per_m3=0", "plate.bump_flattening_mm=0")
+    )
     assert base.render() == same.render()
 
 
@@ -168,7 +170,9 @@ def test_setup_carries_the_support_bins_and_the_mechanisms_only_when_selected() 
     import math
 
     for kind in ("smooth", "bumped"):
-        setup = json.loads(sliding_spec(load_study(None, overrides=[f"plate.kind={kind}"])).inputs["sliding_setup.json"])
+        setup = json.loads(
+            sliding_spec(load_study(None, overrides=[f"plate.kind={kind}"])).inputs["sliding_setup.json"]
+        )
         assert setup["contact_bin_width_m"] == pytest.approx(4e-3 * math.sqrt(3) / 2, rel=1e-12)
         assert setup["stalk_contact_radius_m"] == pytest.approx(2.5e-3, rel=1e-12)
         assert "wear_mechanisms" not in setup

@@ -8,10 +8,11 @@ import json
 
 import numpy as np
 import pytest
+from sliding_variant_kind import MARKER_MOL, MARKER_TYPE, SlidingMarkers
+
 from bionic.kinds import registry
 from bionic.kinds.sliding import DATA_FILE, SETUP_FILE, sliding_spec
 from bionic.study import load_study
-from sliding_variant_kind import MARKER_MOL, MARKER_TYPE, SlidingMarkers
 
 
 @pytest.fixture
@@ -23,7 +24,7 @@ def markers():
 
 def _atoms(data: str) -> list[str]:
     lines = data.split("\n")
-    return lines[lines.index("Atoms") + 2: lines.index("Bonds") - 1]
+    return lines[lines.index("Atoms") + 2 : lines.index("Bonds") - 1]
 
 
 def test_a_variant_outside_the_package_adds_its_type_atoms_block_and_outputs(markers) -> None:
@@ -43,8 +44,16 @@ def test_a_variant_outside_the_package_adds_its_type_atoms_block_and_outputs(mar
     assert np.array_equal(friction[:4, :4], np.asarray(b["friction"]).reshape(4, 4))
     assert np.array_equal(friction[4], np.zeros(5)) and np.array_equal(friction[:, 4], np.zeros(5))
     # every other param is the base run's
-    grown = {"youngs_Pa", "poisson", "restitution", "friction", "rolling_friction", "cohesion_J_per_m3", "k_finnie",
-             "n_types"}
+    grown = {
+        "youngs_Pa",
+        "poisson",
+        "restitution",
+        "friction",
+        "rolling_friction",
+        "cohesion_J_per_m3",
+        "k_finnie",
+        "n_types",
+    }
     assert {k: v for k, v in p.items() if k not in grown} == {k: v for k, v in b.items() if k not in grown}
     # the deck: the sliding deck with the variant's block and five-type material tables
     deck, base_deck = spec.render(), base.render()
@@ -52,8 +61,10 @@ def test_a_variant_outside_the_package_adds_its_type_atoms_block_and_outputs(mar
     assert f"dump            dmarkers markers custom {p['settle_steps']} markers.dump id x y z\n" in deck
     assert "coefficientFriction peratomtypepair 5 " in deck and "coefficientFriction peratomtypepair 4 " in base_deck
     extra = [line for line in deck.splitlines() if line not in base_deck.splitlines()]
-    assert all(line.startswith(("#", "group           markers", "dump            dmarkers", "fix             m"))
-               or not line for line in extra), extra
+    assert all(
+        line.startswith(("#", "group           markers", "dump            dmarkers", "fix             m")) or not line
+        for line in extra
+    ), extra
     # set-up record and outputs: the base's plus the variant's
     setup, base_setup = json.loads(spec.inputs[SETUP_FILE]), json.loads(base.inputs[SETUP_FILE])
     assert setup == {**base_setup, "run_kind": "sliding_markers", "n_markers": 2}

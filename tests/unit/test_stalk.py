@@ -119,8 +119,9 @@ def test_axial_stiffness_reported_when_not_matchable():
 
 
 def test_axial_stiffness_matched_with_core_and_outer_strands_far_out():
-    springs = truss_springs(stalk_of("stalk.core_strand=true", "stalk.sphere_diameter_mm=1.0",
-                                     "stalk.slice_spacing_mm=0.5"))
+    springs = truss_springs(
+        stalk_of("stalk.core_strand=true", "stalk.sphere_diameter_mm=1.0", "stalk.slice_spacing_mm=0.5")
+    )
     assert springs.EA_matched
     assert springs.EA_ratio == pytest.approx(1.0, rel=1e-9)
     assert springs.k_core_N_per_m > 0 and not springs.notes
@@ -170,8 +171,16 @@ def test_geometry_layout():
     assert set(model.strand_of_atom) == {1, 2, 3}
 
 
-@pytest.mark.parametrize("overrides", [[], ["stalk.strands=4"], ["stalk.strands=5"], ["stalk.core_strand=true"],
-                                       ["stalk.strands=6", "stalk.core_strand=true"]])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        [],
+        ["stalk.strands=4"],
+        ["stalk.strands=5"],
+        ["stalk.core_strand=true"],
+        ["stalk.strands=6", "stalk.core_strand=true"],
+    ],
+)
 def test_truss_is_rigid(overrides):
     """Only the six rigid-body modes have zero stiffness (no mechanism)."""
     model = build_stalk(stalk_of(*overrides), 0.006)
@@ -206,7 +215,8 @@ def test_transformations_keep_the_shape():
     assert lengths(moved) == pytest.approx(lengths(model), rel=1e-12)
     assert moved.axis_origin_m == pytest.approx((0.01, 0.0, 0.002))
     assert np.hypot(moved.positions_m[:, 1], moved.positions_m[:, 2] - 0.002) == pytest.approx(
-        np.hypot(model.positions_m[:, 1], model.positions_m[:, 2]))
+        np.hypot(model.positions_m[:, 1], model.positions_m[:, 2])
+    )
     along_y = model.rotated_z(math.pi / 2)
     assert along_y.axis_direction == pytest.approx((0.0, 1.0, 0.0), abs=1e-15)
     assert np.ptp(along_y.positions_m[:, 1]) == pytest.approx(np.ptp(model.positions_m[:, 0]))
@@ -233,16 +243,16 @@ def test_data_file_round_trip():
     lines = text.splitlines()
     assert f"{model.n_atoms + 1} atoms" in lines and f"{len(model.bonds)} bonds" in lines
     assert f"{len(model.bond_coeffs)} bond types" in lines and "2 atom types" in lines
-    atoms = lines[lines.index("Atoms") + 2: lines.index("Bonds") - 1]
+    atoms = lines[lines.index("Atoms") + 2 : lines.index("Bonds") - 1]
     assert len(atoms) == model.n_atoms + 1 and all(len(line.split()) == 8 for line in atoms)
     first = atoms[0].split()
     assert int(first[1]) == 1 and int(first[7]) == 1
     assert float(first[5]) == model.diameters_m[0] and float(first[6]) == model.densities_kg_per_m3[0]
     assert atoms[-1].split()[1] == "2" and atoms[-1].split()[7] == "2"
-    bonds = np.array([line.split() for line in lines[lines.index("Bonds") + 2:]], dtype=int)
+    bonds = np.array([line.split() for line in lines[lines.index("Bonds") + 2 :]], dtype=int)
     assert len(bonds) == len(model.bonds)
     assert bonds[:, 2:].min() == 1 and bonds[:, 2:].max() <= model.n_atoms
-    coeffs = lines[lines.index("Bond Coeffs") + 2: lines.index("Atoms") - 1]
+    coeffs = lines[lines.index("Bond Coeffs") + 2 : lines.index("Atoms") - 1]
     assert [float(c.split()[1]) for c in coeffs] == [k for k, _ in model.bond_coeffs]
 
 

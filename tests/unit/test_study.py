@@ -66,8 +66,10 @@ def test_yaml_round_trip_of_the_commented_template(tmp_path: Path) -> None:
         (["stalk.outer_diameter_mm=-5"], "stalk.outer_diameter_mm = -5: must be greater than 0"),
         (["stalk.diamter_mm=3"], "unknown field 'stalk.diamter_mm' (allowed here: outer_diameter_mm"),
         (["stalk.strands=abc"], "stalk.strands = 'abc': must be a valid integer"),
-        (["plate.spacing_mode=pitch", "plate.bump_spacing_mm=1"],
-         "plate.bump_spacing_mm = 1.0: with spacing_mode 'pitch' it must be at least bump_diameter_mm"),
+        (
+            ["plate.spacing_mode=pitch", "plate.bump_spacing_mm=1"],
+            "plate.bump_spacing_mm = 1.0: with spacing_mode 'pitch' it must be at least bump_diameter_mm",
+        ),
         (["bending.span_mm=120"], "bending.span_mm = 120.0: must be shorter than sample_length_mm (100.0)"),
         (["name=../../etc"], "name = '../../etc': must match"),
         (["materials.stalk_steel_friction=.nan"], "materials.stalk_steel_friction = nan: must be a finite number"),

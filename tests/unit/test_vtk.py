@@ -22,8 +22,9 @@ FORCE = np.array([[0.0, 0.0, 0.25], [0.1, 0.0, 0.2], [0.0, -0.1, 1.0 / 3.0], [0.
 def test_header_and_meshio_reads_every_array(tmp_path: Path) -> None:
     import meshio
 
-    path = write_vtk_polydata(tmp_path / "plate.vtk", POINTS, TRIS,
-                              {"wear_depth_m": WEAR, "normal_force_N": FORCE}, title="plate D3 S1")
+    path = write_vtk_polydata(
+        tmp_path / "plate.vtk", POINTS, TRIS, {"wear_depth_m": WEAR, "normal_force_N": FORCE}, title="plate D3 S1"
+    )
     head = path.read_bytes().split(b"\n")[:4]
     assert head == [b"# vtk DataFile Version 4.2", b"plate D3 S1", b"BINARY", b"DATASET UNSTRUCTURED_GRID"]
     mesh = meshio.read(str(path))  # the library on its own, by the file's extension
@@ -36,8 +37,9 @@ def test_header_and_meshio_reads_every_array(tmp_path: Path) -> None:
 
 
 def test_read_back_is_exact(tmp_path: Path) -> None:
-    path = write_vtk_polydata(tmp_path / "plate.vtk", POINTS, TRIS,
-                              {"wear_depth_m": WEAR, "normal_force_N": FORCE}, title="plate D3 S1")
+    path = write_vtk_polydata(
+        tmp_path / "plate.vtk", POINTS, TRIS, {"wear_depth_m": WEAR, "normal_force_N": FORCE}, title="plate D3 S1"
+    )
     data = read_vtk_polydata(path)
     assert data.title == "plate D3 S1"
     np.testing.assert_array_equal(data.points, POINTS)

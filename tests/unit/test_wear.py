@@ -26,12 +26,16 @@ K, H = 1e-5, 165 * 9.80665e6
 
 def contacts(fn, slip, body=None, vn=None, vrel=None, f=None) -> pd.DataFrame:
     n = len(fn)
-    return pd.DataFrame({
-        "fn_N": fn, "slip_m_per_s": slip, "body": body if body is not None else np.zeros(n, int),
-        "vn_m_per_s": vn if vn is not None else np.zeros(n),
-        "vrel_m_per_s": vrel if vrel is not None else np.asarray(slip, float),
-        "f_N": f if f is not None else np.asarray(fn, float),
-    })
+    return pd.DataFrame(
+        {
+            "fn_N": fn,
+            "slip_m_per_s": slip,
+            "body": body if body is not None else np.zeros(n, int),
+            "vn_m_per_s": vn if vn is not None else np.zeros(n),
+            "vrel_m_per_s": vrel if vrel is not None else np.asarray(slip, float),
+            "f_N": f if f is not None else np.asarray(fn, float),
+        }
+    )
 
 
 def test_archard_volume_is_K_over_H_times_normal_force_times_slip_distance() -> None:

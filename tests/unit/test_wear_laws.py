@@ -18,16 +18,26 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
+from pydantic import ValidationError
+
 from bionic.metrics import mechanisms as mech
 from bionic.metrics.mechanisms import registry
 from bionic.metrics.mechanisms.contacts import RunContacts
 from bionic.report import labels
 from bionic.report import plates as pl
 from bionic.study.design import DesignSection, wear_responses
-from pydantic import ValidationError
 
-LOAD_EXPONENT = registry.Parameter(field="load_exponent", symbol="n", unit="", low=0.5, high=3.0, neutral=1.0,
-                                   grid=(0.5, 1.0, 1.5, 2.0), token="n", setup_key="load_exponent")
+LOAD_EXPONENT = registry.Parameter(
+    field="load_exponent",
+    symbol="n",
+    unit="",
+    low=0.5,
+    high=3.0,
+    neutral=1.0,
+    grid=(0.5, 1.0, 1.5, 2.0),
+    token="n",
+    setup_key="load_exponent",
+)
 
 
 def load_power_mg(run: RunContacts, n: float, K: float | None = None) -> float:
@@ -43,9 +53,16 @@ def load_power_metrics(run: RunContacts, values: Mapping[str, float]) -> dict[st
 
 
 LOAD_POWER = registry.WearLaw(
-    name="load_power", title="load power law dV = K/H F^n ds", label="Mass loss, load power law (study's n)",
-    spread_pct=5.0, parameter=LOAD_EXPONENT, study_column="wear_load_power_mass_loss_mg",
-    curve_label="Mass loss, load power law", curve=load_power_mg, study_metrics=load_power_metrics)
+    name="load_power",
+    title="load power law dV = K/H F^n ds",
+    label="Mass loss, load power law (study's n)",
+    spread_pct=5.0,
+    parameter=LOAD_EXPONENT,
+    study_column="wear_load_power_mass_loss_mg",
+    curve_label="Mass loss, load power law",
+    curve=load_power_mg,
+    study_metrics=load_power_metrics,
+)
 
 
 @pytest.fixture
@@ -65,11 +82,24 @@ def _run() -> tuple[pd.DataFrame, np.ndarray, dict, dict]:
         rows += [(step, atom, 0, 0.05 + 0.01 * atom, 0.2) for atom in (1, 2, 3, 4)]
         rows += [(step, 7, 3, 0.08 + 0.01 * k, 0.2)] + ([(step, 9, 4, 0.12, 0.15)] if step >= 10 else [])
     contacts = pd.DataFrame(rows, columns=["step", "atom", "body", "fn_N", "slip_m_per_s"])
-    setup = {"contact_every": 10, "timestep_s": 1e-4, "slice_of_atom": list(range(12)), "settle_steps": 5,
-             "archard_K": 1e-5, "hardness_Pa": 1.6e9, "steel_density_kg_per_m3": 7850.0, "test_duration_h": 240.0,
-             "stalk_contact_radius_m": 2.5e-3, "bump_radius_m": 1.4875e-3, "plate": {"bump_height_m": 1.4875e-3},
-             "slice_spacing_m": 0.5e-3, "wear_mechanisms": ["load_power"], "pressure_exponent": 0.5,
-             "engagement_length_m": 1e-3, "load_exponent": 2.0}
+    setup = {
+        "contact_every": 10,
+        "timestep_s": 1e-4,
+        "slice_of_atom": list(range(12)),
+        "settle_steps": 5,
+        "archard_K": 1e-5,
+        "hardness_Pa": 1.6e9,
+        "steel_density_kg_per_m3": 7850.0,
+        "test_duration_h": 240.0,
+        "stalk_contact_radius_m": 2.5e-3,
+        "bump_radius_m": 1.4875e-3,
+        "plate": {"bump_height_m": 1.4875e-3},
+        "slice_spacing_m": 0.5e-3,
+        "wear_mechanisms": ["load_power"],
+        "pressure_exponent": 0.5,
+        "engagement_length_m": 1e-3,
+        "load_exponent": 2.0,
+    }
     params = {"youngs_Pa": [1e8, 2e11, 2e11], "poisson": [0.3, 0.3, 0.3]}
     return contacts, np.arange(20, 80, 10), setup, params
 
@@ -81,8 +111,11 @@ def test_a_law_defined_outside_the_package_gets_its_columns_in_the_run_metrics(l
     metrics = mech.run_mechanism_metrics(contacts, steps, setup, params, steady_time_s=6e-3)
     curve = {n: metrics[f"wear_load_power_n{registry.token(n)}_mass_loss_mg"] for n in LOAD_EXPONENT.grid}
     assert set(load_power.curve_columns()) <= set(metrics) and "wear_load_power_n1p5_mass_loss_mg" in metrics
-    archard = mech.mechanism_metrics(mech.RunContacts.build(contacts, steps, setup, mech.ContactGeometry.from_run(
-        setup, params, 2.5e-3), 6e-3), {"pressure_exponent": 0.5}, names=["archard"])
+    archard = mech.mechanism_metrics(
+        mech.RunContacts.build(contacts, steps, setup, mech.ContactGeometry.from_run(setup, params, 2.5e-3), 6e-3),
+        {"pressure_exponent": 0.5},
+        names=["archard"],
+    )
     assert curve[1.0] == pytest.approx(archard["wear_archard_patch_mass_loss_mg"], rel=1e-12)
     steady = contacts[contacts["step"].isin(steps)]
     by_patch = steady.groupby(["step", "body"]).agg(f=("fn_N", "sum"), v=("slip_m_per_s", "mean"))
@@ -105,8 +138,12 @@ def test_a_registered_law_is_an_allowed_wear_response_with_labels_and_a_report_e
     assert labels.label(column) == "Mass loss, load power law n = 1.5 (mg)"
     assert labels.label("wear_load_power_mass_loss_mg") == "Mass loss, load power law (study's n) (mg)"
     curve = pl.mechanism_of(column)
-    assert (curve.key, curve.parameter, curve.name, curve.flagged) == ("load_power", "n = 1.5",
-                                                                       "load power law dV = K/H F^n ds", False)
+    assert (curve.key, curve.parameter, curve.name, curve.flagged) == (
+        "load_power",
+        "n = 1.5",
+        "load power law dV = K/H F^n ds",
+        False,
+    )
     assert pl.mechanism_of("wear_load_power_mass_loss_mg", load_exponent=2.0).parameter == "n = 2 (wear.load_exponent)"
     # the study-parameter mass loss is read back from the curve (log-linear), rescaled to the study's K
     stored = {f"wear_load_power_n{registry.token(n)}_mass_loss_mg": 3.0 * math.exp(n) for n in LOAD_EXPONENT.grid}
@@ -147,12 +184,17 @@ def test_the_built_in_laws_are_the_package_modules_and_their_columns() -> None:
     interpreter: the order must not depend on which module was imported first)."""
     names = [w.name for w in registry.laws()]
     assert names == ["archard", "pressure_power", "pressure_power_run_in", "track_engagement"]
-    first = ("from bionic.metrics.mechanisms.laws import track_engagement; "
-             "from bionic.metrics.mechanisms import registry; print(','.join(w.name for w in registry.laws()))")
+    first = (
+        "from bionic.metrics.mechanisms.laws import track_engagement; "
+        "from bionic.metrics.mechanisms import registry; print(','.join(w.name for w in registry.laws()))"
+    )
     assert _fresh(first) == ",".join(names)
     assert registry.curve_column("track_engagement", 0.03) == "wear_track_engagement_l0p03_mass_loss_mg"
-    assert registry.study_columns() == ("wear_pressure_power_mass_loss_mg", "wear_pressure_power_run_in_mass_loss_mg",
-                                        "wear_track_engagement_mass_loss_mg")
+    assert registry.study_columns() == (
+        "wear_pressure_power_mass_loss_mg",
+        "wear_pressure_power_run_in_mass_loss_mg",
+        "wear_track_engagement_mass_loss_mg",
+    )
     with pytest.raises(ValueError, match="unknown wear mechanism 'plain'; known: archard, pressure_power"):
         registry.law("plain")
 
@@ -160,6 +202,11 @@ def test_the_built_in_laws_are_the_package_modules_and_their_columns() -> None:
 def test_the_schema_side_of_the_registry_loads_no_numeric_library() -> None:
     """Loading a study (which validates design.wear_response against every law) imports neither
     numpy, pandas nor scipy: the laws' arithmetic imports them only when it runs."""
-    assert _fresh("import sys; from bionic.study import load_study; load_study(None); "
-                  "from bionic.metrics.mechanisms import registry; registry.laws(); "
-                  "print(','.join(x for x in ('numpy', 'pandas', 'scipy') if x in sys.modules))") == ""
+    assert (
+        _fresh(
+            "import sys; from bionic.study import load_study; load_study(None); "
+            "from bionic.metrics.mechanisms import registry; registry.laws(); "
+            "print(','.join(x for x in ('numpy', 'pandas', 'scipy') if x in sys.modules))"
+        )
+        == ""
+    )

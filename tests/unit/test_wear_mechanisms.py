@@ -12,22 +12,36 @@ from scipy import integrate
 
 from bionic.geometry import hertz
 from bionic.metrics import mechanisms as mech
+from bionic.metrics import sliding as sm
 from bionic.metrics.mechanisms import contacts
 from bionic.metrics.mechanisms.laws import pressure_power as pp
 from bionic.metrics.mechanisms.laws import pressure_power_run_in as ppr
 from bionic.metrics.mechanisms.laws import track_engagement as te
-from bionic.metrics import sliding as sm
 
 H = 165 * 9.80665e6
-GEOMETRY = contacts.ContactGeometry(stalk_radius_m=2.5e-3, bump_radius_m=1.4875e-3, bump_height_m=1.4875e-3,
-                                E_eq_plate_Pa=1.1e8, E_eq_bump_Pa=1.1e8, slice_spacing_m=0.5e-3)
+GEOMETRY = contacts.ContactGeometry(
+    stalk_radius_m=2.5e-3,
+    bump_radius_m=1.4875e-3,
+    bump_height_m=1.4875e-3,
+    E_eq_plate_Pa=1.1e8,
+    E_eq_bump_Pa=1.1e8,
+    slice_spacing_m=0.5e-3,
+)
 
 
 def contact_table(rows) -> pd.DataFrame:
     """rows of (step, atom, body, fn, slip, cx)."""
     a = np.array(rows, dtype=float)
-    return pd.DataFrame({"step": a[:, 0].astype(int), "atom": a[:, 1].astype(int), "body": a[:, 2].astype(int),
-                         "fn_N": a[:, 3], "slip_m_per_s": a[:, 4], "cx_m": a[:, 5]})
+    return pd.DataFrame(
+        {
+            "step": a[:, 0].astype(int),
+            "atom": a[:, 1].astype(int),
+            "body": a[:, 2].astype(int),
+            "fn_N": a[:, 3],
+            "slip_m_per_s": a[:, 4],
+            "cx_m": a[:, 5],
+        }
+    )
 
 
 # ---- Hertz pressure integrals ----------------------------------------------------------------
@@ -39,10 +53,17 @@ def test_line_pressure_integral_is_the_integral_of_the_hertz_strip(m):
     over the width (1e-6); at m = 1 it is the load (1e-12)."""
     P, L = 0.5, 0.05
     c = hertz.line_contact(P, L, GEOMETRY.stalk_radius_m, GEOMETRY.E_eq_plate_Pa)
-    numeric = L * integrate.quad(lambda x: (c.max_pressure_Pa * math.sqrt(max(0.0, 1 - (x / c.half_width_m) ** 2))) ** m,
-                                 -c.half_width_m, c.half_width_m)[0]
-    value = pp.line_pressure_integral(np.array([P]), np.array([L]), GEOMETRY.stalk_radius_m,
-                                        GEOMETRY.E_eq_plate_Pa, m)[0]
+    numeric = (
+        L
+        * integrate.quad(
+            lambda x: (c.max_pressure_Pa * math.sqrt(max(0.0, 1 - (x / c.half_width_m) ** 2))) ** m,
+            -c.half_width_m,
+            c.half_width_m,
+        )[0]
+    )
+    value = pp.line_pressure_integral(np.array([P]), np.array([L]), GEOMETRY.stalk_radius_m, GEOMETRY.E_eq_plate_Pa, m)[
+        0
+    ]
     assert value == pytest.approx(numeric, rel=1e-6)
     if m == 1.0:
         assert value == pytest.approx(P, rel=1e-12)
@@ -55,8 +76,9 @@ def test_bump_pressure_integral_scales_the_unit_ellipse_like_a_direct_hertz_solu
     P = 0.07
     c = hertz.cylinder_on_sphere(P, GEOMETRY.stalk_radius_m, GEOMETRY.bump_radius_m, GEOMETRY.E_eq_bump_Pa)
     direct = math.pi * c.semi_major_m * c.semi_minor_m * c.max_pressure_Pa**m * 2 / (m + 2)
-    value = pp.bump_pressure_integral(np.array([P]), GEOMETRY.stalk_radius_m, GEOMETRY.bump_radius_m,
-                                        GEOMETRY.E_eq_bump_Pa, m)[0]
+    value = pp.bump_pressure_integral(
+        np.array([P]), GEOMETRY.stalk_radius_m, GEOMETRY.bump_radius_m, GEOMETRY.E_eq_bump_Pa, m
+    )[0]
     assert value == pytest.approx(direct, rel=1e-9)
     if m == 1.0:
         assert value == pytest.approx(P, rel=1e-9)
@@ -67,17 +89,27 @@ def test_patches_do_not_depend_on_how_many_spheres_touch():
     bump touched by 1 or 3 spheres give the same patches, so the same pressure-law volume (1e-12);
     a gap in the stretch makes two patches."""
     slice_of_atom = np.repeat(np.arange(10), 2)  # atoms 1..20, two per slice
-    few = contact_table([(10, 1, 0, 0.4, 0.2, 0), (10, 3, 0, 0.4, 0.2, 0), (10, 5, 0, 0.4, 0.2, 0), (10, 7, 0, 0.4, 0.2, 0),
-                         (10, 9, 5, 0.3, 0.2, 0)])
-    many = contact_table([(10, a, 0, 0.2, 0.2, 0) for a in range(1, 9)]
-                         + [(10, 9, 5, 0.1, 0.2, 0), (10, 11, 5, 0.1, 0.2, 0), (10, 13, 5, 0.1, 0.2, 0)])
+    few = contact_table(
+        [
+            (10, 1, 0, 0.4, 0.2, 0),
+            (10, 3, 0, 0.4, 0.2, 0),
+            (10, 5, 0, 0.4, 0.2, 0),
+            (10, 7, 0, 0.4, 0.2, 0),
+            (10, 9, 5, 0.3, 0.2, 0),
+        ]
+    )
+    many = contact_table(
+        [(10, a, 0, 0.2, 0.2, 0) for a in range(1, 9)]
+        + [(10, 9, 5, 0.1, 0.2, 0), (10, 11, 5, 0.1, 0.2, 0), (10, 13, 5, 0.1, 0.2, 0)]
+    )
     p_few = contacts.contact_patches(few, slice_of_atom, 0.5e-3)
     p_many = contacts.contact_patches(many, slice_of_atom, 0.5e-3)
     assert len(p_few) == len(p_many) == 2
     assert p_few["length_m"].max() == pytest.approx(4 * 0.5e-3)
     for m in (0.0, 0.5, 1.0):
         assert pp.pressure_power_volume_m3(p_few, GEOMETRY, 1e-4, 1e-5, H, m) == pytest.approx(
-            pp.pressure_power_volume_m3(p_many, GEOMETRY, 1e-4, 1e-5, H, m), rel=1e-12)
+            pp.pressure_power_volume_m3(p_many, GEOMETRY, 1e-4, 1e-5, H, m), rel=1e-12
+        )
     gap = contact_table([(10, 1, 0, 0.4, 0.2, 0), (10, 7, 0, 0.4, 0.2, 0)])
     assert len(contacts.contact_patches(gap, slice_of_atom, 0.5e-3)) == 2
 
@@ -85,14 +117,16 @@ def test_patches_do_not_depend_on_how_many_spheres_touch():
 def test_pressure_power_at_m_1_is_archard_and_below_1_favours_large_contacts():
     """m = 1: K/H sum F v dt whatever the patch shapes; m < 1: the same force on a long line
     wears more than on a point (the line has the lower pressure)."""
-    line = pd.DataFrame({"step": [1], "body": [0], "patch": [-1], "force_N": [0.5], "slip_m_per_s": [0.2],
-                         "length_m": [0.05]})
+    line = pd.DataFrame(
+        {"step": [1], "body": [0], "patch": [-1], "force_N": [0.5], "slip_m_per_s": [0.2], "length_m": [0.05]}
+    )
     point = line.assign(body=[3], patch=[3], length_m=[0.0])
     v_line = pp.pressure_power_volume_m3(line, GEOMETRY, 1e-3, 1e-5, H, 1.0)
     assert v_line == pytest.approx(1e-5 / H * 0.5 * 0.2 * 1e-3, rel=1e-12)
     assert pp.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 1.0) == pytest.approx(v_line, rel=1e-9)
-    assert (pp.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 0.5)
-            < pp.pressure_power_volume_m3(line, GEOMETRY, 1e-3, 1e-5, H, 0.5))
+    assert pp.pressure_power_volume_m3(point, GEOMETRY, 1e-3, 1e-5, H, 0.5) < pp.pressure_power_volume_m3(
+        line, GEOMETRY, 1e-3, 1e-5, H, 0.5
+    )
 
 
 # ---- run-in of the caps ----------------------------------------------------------------------
@@ -111,8 +145,16 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
     """m = 1: the worn volume is rate x duration (geometry independent, 1e-9); m = 0: the rate of
     a flattened cap (larger contact) exceeds the initial one, so the run-in volume exceeds
     initial rate x duration; the worn cap stays below the bump height."""
-    patches = pd.DataFrame({"step": [1, 2], "body": [4, 4], "patch": [4, 4], "force_N": [0.07, 0.07],
-                            "slip_m_per_s": [0.2, 0.2], "length_m": [0.0, 0.0]})
+    patches = pd.DataFrame(
+        {
+            "step": [1, 2],
+            "body": [4, 4],
+            "patch": [4, 4],
+            "force_N": [0.07, 0.07],
+            "slip_m_per_s": [0.2, 0.2],
+            "length_m": [0.0, 0.0],
+        }
+    )
     dt, T, duration = 1e-4, 2e-4, 240 * 3600.0
     for m, K in ((1.0, 1e-5), (0.0, 1e-7)):  # K of the calibrated scale (K / H^m differs by m)
         initial = pp.pressure_power_volume_m3(patches, GEOMETRY, dt, K, H, m) / T * duration
@@ -127,8 +169,13 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
             volume, n = 0.0, 4000
             for _ in range(n):
                 hk = contacts.cap_height_m(np.array([volume]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
-                rate = K / H**m * dt / T * np.sum(0.2 * ppr.worn_bump_pressure_integral(
-                    np.array([0.07, 0.07]), hk, GEOMETRY, m))
+                rate = (
+                    K
+                    / H**m
+                    * dt
+                    / T
+                    * np.sum(0.2 * ppr.worn_bump_pressure_integral(np.array([0.07, 0.07]), hk, GEOMETRY, m))
+                )
                 volume += rate * duration / n
             assert run_in == pytest.approx(volume, rel=0.02)
 
@@ -141,8 +188,9 @@ def test_track_length_grows_while_in_contact_and_restarts_when_contact_is_lost()
     each sample is 0, 0.1, 0.2 mm, then 0, 0.1 mm after the interruption; a flat-plate contact
     that already touched while settling (step 0) is an established track (s = inf)."""
     slice_of_atom = np.arange(20)
-    c = contact_table([(s, 1, 7, 0.1, 0.1, 0) for s in (10, 20, 30, 50, 60)]
-                      + [(s, 5, 0, 0.1, 0.1, 0) for s in (0, 10, 20, 30)])
+    c = contact_table(
+        [(s, 1, 7, 0.1, 0.1, 0) for s in (10, 20, 30, 50, 60)] + [(s, 5, 0, 0.1, 0.1, 0) for s in (0, 10, 20, 30)]
+    )
     t = contacts.track_lengths(c, slice_of_atom, contact_every=10, sample_dt_s=1e-3, established_until_step=0)
     bump = t[t["body"] == 7].sort_values("step")
     assert bump["s_m"].to_numpy() == pytest.approx([0.0, 1e-4, 2e-4, 0.0, 1e-4], abs=1e-15)
@@ -154,15 +202,23 @@ def test_track_length_grows_while_in_contact_and_restarts_when_contact_is_lost()
     expected = 1e-5 / H * 0.1 * 0.1 * 1e-3 * (g.sum() + 3)
     assert v == pytest.approx(expected, rel=1e-12)
     assert te.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, 0.0) == pytest.approx(
-        1e-5 / H * 0.1 * 0.1 * 1e-3 * 8, rel=1e-12)
+        1e-5 / H * 0.1 * 0.1 * 1e-3 * 8, rel=1e-12
+    )
 
 
 # ---- support metrics ---------------------------------------------------------------------------
 
 
 def test_prescribed_axis_follows_the_strokes():
-    sched = sm.Schedule(timestep_s=1e-3, settle_steps=10, stroke_steps=100, strokes=3, sample_every=10,
-                        contact_every=10, speed_m_per_s=0.01)
+    sched = sm.Schedule(
+        timestep_s=1e-3,
+        settle_steps=10,
+        stroke_steps=100,
+        strokes=3,
+        sample_every=10,
+        contact_every=10,
+        speed_m_per_s=0.01,
+    )
     y = sm.prescribed_axis_y_m(sched, np.array([0, 10, 60, 110, 160, 210, 260, 310]), -0.5e-3)
     assert y == pytest.approx(np.array([-0.5, -0.5, 0.0, 0.5, 0.0, -0.5, 0.0, 0.5]) * 1e-3, abs=1e-15)
 
@@ -184,7 +240,9 @@ def test_support_metrics_mean_the_same_on_both_plates():
     bins = sm.support_bins_x_m(np.array([]), 10e-3, 5e-3)
     assert bins.tolist() == pytest.approx([-10e-3, -5e-3, 0.0, 5e-3, 10e-3])
     steps = np.array([10, 20, 30, 40])
-    line = contact_table([(s, a, 0, 0.1, 0.2, x) for s in (10, 20, 30) for a, x in enumerate(np.linspace(-10e-3, 10e-3, 21))])
+    line = contact_table(
+        [(s, a, 0, 0.1, 0.2, x) for s in (10, 20, 30) for a, x in enumerate(np.linspace(-10e-3, 10e-3, 21))]
+    )
     smooth = sm.support_metrics(line, steps, np.zeros(4), np.zeros((0, 3)), 0.0, 2.5e-3, 10e-3, bins)
     assert smooth["airborne_fraction"] == pytest.approx(0.25)
     assert smooth["contact_time_fraction"] == pytest.approx(0.75)
@@ -200,7 +258,9 @@ def test_support_metrics_mean_the_same_on_both_plates():
 def test_curves_interpolate_log_linearly_and_select_by_the_study():
     """A curve that is exactly exponential in m is interpolated exactly; outside the grid NaN;
     no contact-data mechanism selected -> None (Archard)."""
-    metrics = {mech.curve_column("pressure_power", m): 4.0 * math.exp(2.0 * (m - 1.0)) for m in pp.PRESSURE_EXPONENT.grid}
+    metrics = {
+        mech.curve_column("pressure_power", m): 4.0 * math.exp(2.0 * (m - 1.0)) for m in pp.PRESSURE_EXPONENT.grid
+    }
     metrics.update({mech.curve_column("track_engagement", lam): 4.0 / (1.0 + lam) for lam in te.ENGAGEMENT_LENGTH.grid})
     assert mech.mass_loss_from_curves(metrics, "pressure_power", 0.55) == pytest.approx(4.0 * math.exp(-0.9), rel=1e-12)
     assert math.isnan(mech.mass_loss_from_curves(metrics, "pressure_power", 1.5))
@@ -208,14 +268,18 @@ def test_curves_interpolate_log_linearly_and_select_by_the_study():
 
     metrics.update(archard_K=1e-5, hardness_Pa=H)
     wear = lambda names, m=1.0, lam=0.0, K=1e-5, Hs=H: SimpleNamespace(  # noqa: E731
-        mechanisms=names, pressure_exponent=m, engagement_length_mm=lam, archard_K=K, hardness_Pa=Hs)
+        mechanisms=names, pressure_exponent=m, engagement_length_mm=lam, archard_K=K, hardness_Pa=Hs
+    )
     assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power",), 0.55)) == pytest.approx(
-        4.0 * math.exp(-0.9), rel=1e-12)
+        4.0 * math.exp(-0.9), rel=1e-12
+    )
     # K x 3 and H x 2: pressure_power scales as K / H^m, track_engagement as K / H
-    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power",), 0.5, K=3e-5, Hs=2 * H)) == pytest.approx(
-        4.0 * math.exp(-1.0) * 3 / 2**0.5, rel=1e-12)
-    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("track_engagement",), lam=1.0, K=3e-5, Hs=2 * H)) == \
-        pytest.approx(2.0 * 1.5, rel=1e-12)
+    assert mech.study_mechanism_mass_loss_mg(
+        metrics, wear(("pressure_power",), 0.5, K=3e-5, Hs=2 * H)
+    ) == pytest.approx(4.0 * math.exp(-1.0) * 3 / 2**0.5, rel=1e-12)
+    assert mech.study_mechanism_mass_loss_mg(
+        metrics, wear(("track_engagement",), lam=1.0, K=3e-5, Hs=2 * H)
+    ) == pytest.approx(2.0 * 1.5, rel=1e-12)
     assert mech.study_mechanism_mass_loss_mg(metrics, wear(())) is None
     assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power_run_in",))) is None
 

@@ -15,8 +15,12 @@ ORDER = 20
 def bend(
     options: SessionOptions,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
-    calibrated: Annotated[bool, typer.Option("--calibrated", help="use the bond stiffness of the study's "
-                                             "calibration.json (from `bionic calibrate`)")] = False,
+    calibrated: Annotated[
+        bool,
+        typer.Option(
+            "--calibrated", help="use the bond stiffness of the study's calibration.json (from `bionic calibrate`)"
+        ),
+    ] = False,
 ) -> None:
     """Simulate the three-point bending test; print E_eq = F L^3 / (48 S I) and write metrics.json."""
     from bionic.workflows.bending import bend_study
@@ -32,15 +36,23 @@ def bend(
             f"{m['second_moment_m4']:.4g} m^4); ideal bonded chain {m['ideal_modulus_Pa'] / 1e9:.4g} GPa; "
             f"k_n = {m['normal_stiffness_N_per_m3']:.4g}, k_t = {m['tangential_stiffness_N_per_m3']:.4g} N/m^3"
         )
-        typer.echo(f"from the indenter travel (as a test machine sees it, with local indentation): "
-                   f"E_eq = {m['E_eq_crosshead_Pa'] / 1e9:.4g} GPa")
+        typer.echo(
+            f"from the indenter travel (as a test machine sees it, with local indentation): "
+            f"E_eq = {m['E_eq_crosshead_Pa'] / 1e9:.4g} GPa"
+        )
         for note in m.get("notes", []):
             typer.echo(f"warning: {note}")
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(options.json, result.payload(), human, command="bend", study=session.study.name,
-         headline_keys=("E_eq_Pa", "E_eq_stderr_Pa", "stiffness_N_per_m", "peak_force_N", "seed"))
+    emit(
+        options.json,
+        result.payload(),
+        human,
+        command="bend",
+        study=session.study.name,
+        headline_keys=("E_eq_Pa", "E_eq_stderr_Pa", "stiffness_N_per_m", "peak_force_N", "seed"),
+    )
 
 
 def register(app: typer.Typer) -> None:

@@ -22,17 +22,24 @@ def calibrate(
 
     def human() -> None:
         fit = s["fit"]
-        typer.echo(f"calibrated bond stiffness: k_n = {s['normal_stiffness_N_per_m3']:.5g} N/m^3, "
-                   f"k_t = {s['tangential_stiffness_N_per_m3']:.5g} N/m^3 (target E_eq "
-                   f"{s['target_modulus_Pa'] / 1e9:.5g} GPa, predicted {s['predicted_modulus_Pa'] / 1e9:.5g} GPa)")
+        typer.echo(
+            f"calibrated bond stiffness: k_n = {s['normal_stiffness_N_per_m3']:.5g} N/m^3, "
+            f"k_t = {s['tangential_stiffness_N_per_m3']:.5g} N/m^3 (target E_eq "
+            f"{s['target_modulus_Pa'] / 1e9:.5g} GPa, predicted {s['predicted_modulus_Pa'] / 1e9:.5g} GPa)"
+        )
         if s.get("verified_modulus_Pa") is not None:
-            typer.echo(f"verification run: E_eq = {s['verified_modulus_Pa'] / 1e9:.5g} GPa, error "
-                       f"{100 * s['relative_error']:+.3f} % (tolerance {100 * s['tolerance']:g} %)")
-        typer.echo(f"fit ({s['design']['model']}, {s['runs']} runs): R^2 {fit['r2']:.5f}, adj R^2 "
-                   f"{fit['adj_r2']:.5f}, pred R^2 {fit['pred_r2']:.5f}, lack of fit p {fit['lack_of_fit_p']:.3g}")
+            typer.echo(
+                f"verification run: E_eq = {s['verified_modulus_Pa'] / 1e9:.5g} GPa, error "
+                f"{100 * s['relative_error']:+.3f} % (tolerance {100 * s['tolerance']:g} %)"
+            )
+        typer.echo(
+            f"fit ({s['design']['model']}, {s['runs']} runs): R^2 {fit['r2']:.5f}, adj R^2 "
+            f"{fit['adj_r2']:.5f}, pred R^2 {fit['pred_r2']:.5f}, lack of fit p {fit['lack_of_fit_p']:.3g}"
+        )
         for name, e in s["effects"].items():
-            typer.echo(f"  {name}: ANOVA p {e['p_main_effect']:.3g}, moves E_eq by {e['effect_percent']:.3g} % "
-                       f"over its range")
+            typer.echo(
+                f"  {name}: ANOVA p {e['p_main_effect']:.3g}, moves E_eq by {e['effect_percent']:.3g} % over its range"
+            )
         typer.echo(s["identifiability"])
         for warning in s.get("fit_warnings", []):
             typer.echo(f"warning: {warning}")
@@ -40,9 +47,21 @@ def calibrate(
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(options.json, result.payload(), human, command="calibrate", study=session.study.name,
-         headline_keys=("normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3", "target_modulus_Pa",
-                        "verified_modulus_Pa", "relative_error", "within_tolerance"))
+    emit(
+        options.json,
+        result.payload(),
+        human,
+        command="calibrate",
+        study=session.study.name,
+        headline_keys=(
+            "normal_stiffness_N_per_m3",
+            "tangential_stiffness_N_per_m3",
+            "target_modulus_Pa",
+            "verified_modulus_Pa",
+            "relative_error",
+            "within_tolerance",
+        ),
+    )
 
 
 def register(app: typer.Typer) -> None:

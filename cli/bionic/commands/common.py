@@ -40,23 +40,41 @@ if TYPE_CHECKING:  # pragma: no cover - the heavy modules load when a command ru
 PROFILE_CHOICES = ("quick", "standard", "paper")
 DEFAULT_WORKSPACE = Path("runs")
 
-StudyArg = Annotated[Path | None, typer.Argument(metavar="STUDY.yaml",
-                                                     help="study YAML file (default: the built-in paper study)",
-                                                     show_default=False)]
-SetOpt = Annotated[list[str] | None, typer.Option("--set", metavar="KEY=VALUE",
-                                                     help="override one field: dotted.key=value (repeatable)")]
-ProfileOpt = Annotated[str | None, typer.Option("--profile", metavar="[quick|standard|paper]",
-                                                   help="resolution / simulated-time profile  [default: the study "
-                                                        "file's profile, else standard]")]
-JsonOpt = Annotated[bool, typer.Option("--json", help="print one JSON object (command, ok, study, headline, files, "
-                                                      "warnings, details)")]
-WorkspaceOpt = Annotated[Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE", metavar="DIR",
-                                            help="folder holding all run folders")]
+StudyArg = Annotated[
+    Path | None,
+    typer.Argument(
+        metavar="STUDY.yaml", help="study YAML file (default: the built-in paper study)", show_default=False
+    ),
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", metavar="KEY=VALUE", help="override one field: dotted.key=value (repeatable)"),
+]
+ProfileOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--profile",
+        metavar="[quick|standard|paper]",
+        help="resolution / simulated-time profile  [default: the study file's profile, else standard]",
+    ),
+]
+JsonOpt = Annotated[
+    bool, typer.Option("--json", help="print one JSON object (command, ok, study, headline, files, warnings, details)")
+]
+WorkspaceOpt = Annotated[
+    Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE", metavar="DIR", help="folder holding all run folders")
+]
 ForceOpt = Annotated[bool, typer.Option("--force", help="rerun runs that are already done")]
-WorkersOpt = Annotated[int, typer.Option("--workers", min=0, max=1024, metavar="N",
-                                          help="runs at once (0: study's engine.workers or cores)")]
-LiggghtsOpt = Annotated[str | None, typer.Option("--liggghts", envvar="BIONIC_LIGGGHTS", metavar="PATH",
-                                                    help="LIGGGHTS binary (default: liggghts on PATH)")]
+WorkersOpt = Annotated[
+    int,
+    typer.Option("--workers", min=0, max=1024, metavar="N", help="runs at once (0: study's engine.workers or cores)"),
+]
+LiggghtsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--liggghts", envvar="BIONIC_LIGGGHTS", metavar="PATH", help="LIGGGHTS binary (default: liggghts on PATH)"
+    ),
+]
 
 #: a session option by its `SessionOptions` field name
 SessionOptionName = Literal["study", "overrides", "profile", "workspace", "workers", "force", "liggghts", "json"]
@@ -76,8 +94,16 @@ _DECLARED: dict[SessionOptionName, tuple[object, object]] = {
 _ARGUMENTS: tuple[SessionOptionName, ...] = ("study",)
 
 #: a command that runs the engine: bend, calibrate, simulate, doe, optimize, reconcile, study
-RUN_OPTIONS: tuple[SessionOptionName, ...] = ("study", "overrides", "profile", "workspace", "workers", "force",
-                                              "liggghts", "json")
+RUN_OPTIONS: tuple[SessionOptionName, ...] = (
+    "study",
+    "overrides",
+    "profile",
+    "workspace",
+    "workers",
+    "force",
+    "liggghts",
+    "json",
+)
 #: a command that reads the study and writes files without the engine: hertz, report
 STUDY_OPTIONS: tuple[SessionOptionName, ...] = ("study", "overrides", "profile", "workspace", "json")
 
@@ -123,8 +149,9 @@ P = ParamSpec("P")
 R = TypeVar("R")
 
 
-def session_options(*names: SessionOptionName) -> Callable[[Callable[Concatenate[SessionOptions, P], R]],
-                                                           Callable[..., R]]:
+def session_options(
+    *names: SessionOptionName,
+) -> Callable[[Callable[Concatenate[SessionOptions, P], R]], Callable[..., R]]:
     """Give a command the named session options: typer sees them as the command's own parameters
     (so `bionic CMD -h` lists them), the command gets them as its first argument, a
     `SessionOptions`.  Order in `-h`: the STUDY argument, the command's own parameters, the rest."""
@@ -143,10 +170,14 @@ def session_options(*names: SessionOptionName) -> Callable[[Callable[Concatenate
         clash = sorted({p.name for p in own} & set(chosen))
         if clash:
             raise TypeError(f"{func.__name__}: parameter(s) {clash} are session options")
-        own_params = [p.replace(kind=inspect.Parameter.KEYWORD_ONLY, annotation=hints.get(p.name, p.annotation))
-                      for p in own]
-        params = ([declared(n) for n in chosen if n in _ARGUMENTS] + own_params
-                  + [declared(n) for n in chosen if n not in _ARGUMENTS])
+        own_params = [
+            p.replace(kind=inspect.Parameter.KEYWORD_ONLY, annotation=hints.get(p.name, p.annotation)) for p in own
+        ]
+        params = (
+            [declared(n) for n in chosen if n in _ARGUMENTS]
+            + own_params
+            + [declared(n) for n in chosen if n not in _ARGUMENTS]
+        )
 
         call: Callable[..., R] = func  # the command's own parameters arrive by name
 
@@ -261,29 +292,57 @@ def current_executor_choice() -> ExecutorChoice:
     return EXECUTOR_CHOICE.get()
 
 
-def build_executor(choice: ExecutorChoice, profile: EngineProfile, workers: int, timeout_s: float,
-                   progress: bool) -> Executor:
+def build_executor(
+    choice: ExecutorChoice, profile: EngineProfile, workers: int, timeout_s: float, progress: bool
+) -> Executor:
     """The executor the user chose on the command line: a local pool (default) or Dask workers."""
     from bionic.engine.executors import LocalExecutor
 
     if choice.kind == "dask":
         from bionic.engine.dask_executor import DaskExecutor
 
-        return DaskExecutor(profile, scheduler=choice.scheduler, workers=choice.dask_workers or workers,
-                            timeout_s=timeout_s, progress=progress, host=choice.host)
+        return DaskExecutor(
+            profile,
+            scheduler=choice.scheduler,
+            workers=choice.dask_workers or workers,
+            timeout_s=timeout_s,
+            progress=progress,
+            host=choice.host,
+        )
     return LocalExecutor(profile, workers=workers, timeout_s=timeout_s, progress=progress)
 
 
-def emit(json_mode: bool, payload: dict[str, Any], human: Callable[[], None], *, command: str,
-         study: str | None = None, headline_keys: tuple[str, ...] = (), headline: dict[str, Any] | None = None,
-         files: dict[str, Any] | None = None, warnings: list[str] | None = None,
-         error: dict[str, Any] | None = None) -> None:
+def emit(
+    json_mode: bool,
+    payload: dict[str, Any],
+    human: Callable[[], None],
+    *,
+    command: str,
+    study: str | None = None,
+    headline_keys: tuple[str, ...] = (),
+    headline: dict[str, Any] | None = None,
+    files: dict[str, Any] | None = None,
+    warnings: list[str] | None = None,
+    error: dict[str, Any] | None = None,
+) -> None:
     """Print the one JSON envelope (for scripts: command, ok, study, headline, files, warnings,
     details; `bionic.commands.envelope`) or the human-readable output."""
     if json_mode:
         from bionic.commands.envelope import dumps, to_envelope
 
-        typer.echo(dumps(to_envelope(command, payload, study=study, headline_keys=headline_keys, headline=headline,
-                                     files=files, warnings=warnings, error=error)))
+        typer.echo(
+            dumps(
+                to_envelope(
+                    command,
+                    payload,
+                    study=study,
+                    headline_keys=headline_keys,
+                    headline=headline,
+                    files=files,
+                    warnings=warnings,
+                    error=error,
+                )
+            )
+        )
     else:
         human()

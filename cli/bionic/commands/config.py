@@ -11,8 +11,9 @@ from bionic.commands.common import BionicCommand, BionicGroup, SessionOptions, c
 from bionic.errors import StudyError
 
 ORDER = 90
-config_app = typer.Typer(help="Show the resolved study or write a commented study template.", no_args_is_help=True,
-                         cls=BionicGroup)
+config_app = typer.Typer(
+    help="Show the resolved study or write a commented study template.", no_args_is_help=True, cls=BionicGroup
+)
 
 
 @config_app.command("show", cls=BionicCommand)
@@ -22,10 +23,15 @@ def show(options: SessionOptions) -> None:
     from bionic.study import study_to_yaml
 
     resolved = options.load_study()
-    emit(options.json, resolved.model_dump(mode="json"),
-         lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False), command="config show",
-         study=resolved.name, headline={"name": resolved.name, "profile": resolved.profile},
-         files={"study_file": str(options.study)} if options.study is not None else None)
+    emit(
+        options.json,
+        resolved.model_dump(mode="json"),
+        lambda: typer.echo(study_to_yaml(resolved, comments=False), nl=False),
+        command="config show",
+        study=resolved.name,
+        headline={"name": resolved.name, "profile": resolved.profile},
+        files={"study_file": str(options.study)} if options.study is not None else None,
+    )
 
 
 @config_app.command("init", cls=BionicCommand)

@@ -35,8 +35,11 @@ def doctor(
         report["liggghts"] = profile.resolve_binary()
         report["version"] = profile.version()
         styles = profile.styles()
-        missing = sorted(f"{cat.split()[0].lower()} {name}" for cat, names in REQUIRED_STYLES.items()
-                         for name in names - styles.get(cat, set()))
+        missing = sorted(
+            f"{cat.split()[0].lower()} {name}"
+            for cat, names in REQUIRED_STYLES.items()
+            for name in names - styles.get(cat, set())
+        )
         if missing:
             problems.append("missing styles: " + ", ".join(missing))
     except BionicError as exc:
@@ -44,8 +47,9 @@ def doctor(
         problems.append(str(exc))
     report["mpirun"] = shutil.which(profile.mpirun)
     if report["mpirun"] is None:
-        problems.append("mpirun not found (only needed for engine.np > 1): apt-get install -y "
-                        "--no-install-recommends openmpi-bin")
+        problems.append(
+            "mpirun not found (only needed for engine.np > 1): apt-get install -y --no-install-recommends openmpi-bin"
+        )
     report["stdbuf"] = shutil.which("stdbuf")
     if report["stdbuf"] is None:
         problems.append("stdbuf not found: error lines may be lost; apt-get install coreutils")
@@ -66,9 +70,16 @@ def doctor(
         console().print("[green]ready[/green]" if report["ok"] else "[red]not ready[/red]")
 
     tools = {name: report.get(name) for name in ("liggghts", "mpirun", "stdbuf") if report.get(name)}
-    emit(options.json, report, human, command="doctor", headline={"ready": report["ok"], "version": report.get("version")},
-         files=tools, warnings=[p for p in problems if p.startswith(("mpirun", "stdbuf"))],
-         error=None if report["ok"] else {"message": problems[0] if problems else "not ready", "exit_code": 1})
+    emit(
+        options.json,
+        report,
+        human,
+        command="doctor",
+        headline={"ready": report["ok"], "version": report.get("version")},
+        files=tools,
+        warnings=[p for p in problems if p.startswith(("mpirun", "stdbuf"))],
+        error=None if report["ok"] else {"message": problems[0] if problems else "not ready", "exit_code": 1},
+    )
     if not report["ok"]:
         raise typer.Exit(1)
 

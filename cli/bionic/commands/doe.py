@@ -45,8 +45,14 @@ def doe(
             study_arg = f" {options.study}" if options.study is not None else ""
             typer.echo(f"next: bionic optimize{study_arg} --workspace {options.workspace}")
 
-    emit(options.json, payload, human, command="doe", study=session.study.name,
-         headline_keys=("runs", "design_runs", "response", "response_min", "response_max", "baseline"))
+    emit(
+        options.json,
+        payload,
+        human,
+        command="doe",
+        study=session.study.name,
+        headline_keys=("runs", "design_runs", "response", "response_min", "response_max", "baseline"),
+    )
 
 
 def register(app: typer.Typer) -> None:

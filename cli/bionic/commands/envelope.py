@@ -27,17 +27,30 @@ def _plain(value: Any) -> Any:
     return json_plain(value)
 
 
-def envelope(command: str, *, study: str | None = None, headline: Mapping[str, Any] | None = None,
-             files: Mapping[str, Any] | None = None, warnings: list[str] | None = None,
-             error: Mapping[str, Any] | None = None, **details: Any) -> dict[str, Any]:
+def envelope(
+    command: str,
+    *,
+    study: str | None = None,
+    headline: Mapping[str, Any] | None = None,
+    files: Mapping[str, Any] | None = None,
+    warnings: list[str] | None = None,
+    error: Mapping[str, Any] | None = None,
+    **details: Any,
+) -> dict[str, Any]:
     """A success object: the envelope keys first, then the command's own details (which may not
     reuse an envelope key)."""
     clash = sorted(set(details) & set(ENVELOPE_KEYS + ("error",)))
     if clash:
         raise ValueError(f"envelope of {command}: detail keys {clash} are envelope keys")
     paths = {str(k): str(v) for k, v in (files or {}).items() if isinstance(v, (str, Path)) and str(v)}
-    out: dict[str, Any] = {"command": command, "ok": True, "study": study, "headline": dict(headline or {}),
-                           "files": paths, "warnings": [str(w) for w in (warnings or [])]}
+    out: dict[str, Any] = {
+        "command": command,
+        "ok": True,
+        "study": study,
+        "headline": dict(headline or {}),
+        "files": paths,
+        "warnings": [str(w) for w in (warnings or [])],
+    }
     if error is not None:  # a command that ran but reports failure (e.g. doctor: not ready)
         out["ok"] = False
         out["error"] = {"message": str(error.get("message", "")), "exit_code": int(error.get("exit_code", 1))}
@@ -45,10 +58,17 @@ def envelope(command: str, *, study: str | None = None, headline: Mapping[str, A
     return _plain(out)
 
 
-def to_envelope(command: str, payload: Mapping[str, Any], *, study: str | None,
-                headline_keys: tuple[str, ...] = (), headline: Mapping[str, Any] | None = None,
-                files: Mapping[str, Any] | None = None, warnings: list[str] | None = None,
-                error: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def to_envelope(
+    command: str,
+    payload: Mapping[str, Any],
+    *,
+    study: str | None,
+    headline_keys: tuple[str, ...] = (),
+    headline: Mapping[str, Any] | None = None,
+    files: Mapping[str, Any] | None = None,
+    warnings: list[str] | None = None,
+    error: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """The envelope of a workflow's payload: its `files` (name -> path) and `warnings` lifted
     to the top, the headline numbers picked by name (or given), the rest under `details`."""
     rest = dict(payload)
@@ -59,14 +79,22 @@ def to_envelope(command: str, payload: Mapping[str, Any], *, study: str | None,
     picked = dict(embedded) if isinstance(embedded, Mapping) else {}
     picked.update({k: rest[k] for k in headline_keys if k in rest})
     picked.update(headline or {})
-    return envelope(command, study=study, headline=picked, files=found_files, warnings=found_warnings,
-                    error=error, details=rest)
+    return envelope(
+        command, study=study, headline=picked, files=found_files, warnings=found_warnings, error=error, details=rest
+    )
 
 
 def error_envelope(command: str | None, message: str, exit_code: int, study: str | None = None) -> dict[str, Any]:
     """The object printed under --json when a command fails."""
-    return {"command": command, "ok": False, "study": study, "headline": {}, "files": {}, "warnings": [],
-            "error": {"message": message, "exit_code": int(exit_code)}}
+    return {
+        "command": command,
+        "ok": False,
+        "study": study,
+        "headline": {},
+        "files": {},
+        "warnings": [],
+        "error": {"message": message, "exit_code": int(exit_code)},
+    }
 
 
 def dumps(payload: Mapping[str, Any]) -> str:

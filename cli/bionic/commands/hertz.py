@@ -49,13 +49,21 @@ def hertz(options: SessionOptions) -> None:
             typer.echo(f"wrote {path}")
 
     stalk, grain = summary.get("stalk", {}), summary.get("grain", {})
-    emit(options.json, summary, human, command="hertz", study=resolved.name,
-         files={name: str(path) for name, path in result.files.items()},
-         headline={"stalk_flat_area_mm2": stalk.get("flat_area_mm2"),
-                   "stalk_bump_area_at_max_mm2": stalk.get("bump_area_at_max_mm2"),
-                   "grain_flat_area_mm2": grain.get("flat_area_mm2"),
-                   "grain_bump_area_at_max_mm2": grain.get("bump_area_at_max_mm2"),
-                   "stalk_bump_area_trend_with_radius": stalk.get("bump_area_trend_with_radius")})
+    emit(
+        options.json,
+        summary,
+        human,
+        command="hertz",
+        study=resolved.name,
+        files={name: str(path) for name, path in result.files.items()},
+        headline={
+            "stalk_flat_area_mm2": stalk.get("flat_area_mm2"),
+            "stalk_bump_area_at_max_mm2": stalk.get("bump_area_at_max_mm2"),
+            "grain_flat_area_mm2": grain.get("flat_area_mm2"),
+            "grain_bump_area_at_max_mm2": grain.get("bump_area_at_max_mm2"),
+            "stalk_bump_area_trend_with_radius": stalk.get("bump_area_trend_with_radius"),
+        },
+    )
 
 
 def register(app: typer.Typer) -> None:

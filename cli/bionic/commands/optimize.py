@@ -19,21 +19,36 @@ def optimize(
     data: Annotated[Path | None, typer.Option("--data", help="any CSV instead of the study's results.csv")] = None,
     factors: Annotated[str | None, typer.Option("--factors", help="factor columns, e.g. D,S (with --data)")] = None,
     response: Annotated[str | None, typer.Option("--response", help="response column(s), e.g. y or y,z")] = None,
-    range_: Annotated[list[str] | None, typer.Option("--range", help="coding range NAME=LOW:HIGH (repeatable; "
-                                                                         "default: the data's min/max)")] = None,
-    model: Annotated[str | None, typer.Option("--model", help="auto | linear | 2fi | quadratic | cubic | "
-                                                                  "reduced-cubic")] = None,
-    goal: Annotated[str | None, typer.Option("--goal", help="min | max | target[:VALUE] (one per response, "
-                                                                "comma-separated)")] = None,
+    range_: Annotated[
+        list[str] | None,
+        typer.Option("--range", help="coding range NAME=LOW:HIGH (repeatable; default: the data's min/max)"),
+    ] = None,
+    model: Annotated[
+        str | None, typer.Option("--model", help="auto | linear | 2fi | quadratic | cubic | reduced-cubic")
+    ] = None,
+    goal: Annotated[
+        str | None, typer.Option("--goal", help="min | max | target[:VALUE] (one per response, comma-separated)")
+    ] = None,
     target: Annotated[float | None, typer.Option("--target", help="target value for --goal target")] = None,
     backward: Annotated[bool, typer.Option("--backward", help="backward elimination of insignificant terms")] = False,
     alpha_out: Annotated[float, typer.Option("--alpha-out", help="p-value above which --backward drops a term")] = 0.1,
-    out: Annotated[Path | None, typer.Option("--out", help="output folder (default: the study's folder for "
-                                                              "the design response, <study>/responses/<name>/ "
-                                                              "for another single response)")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            help="output folder (default: the study's folder for "
+            "the design response, <study>/responses/<name>/ "
+            "for another single response)",
+        ),
+    ] = None,
     confirm: Annotated[int, typer.Option("--confirm", help="run N confirmation simulations at the optimum")] = 0,
-    allow_flat: Annotated[bool, typer.Option("--allow-flat", help="optimise a flat response (spread within its "
-                                                                   "replicate scatter or below 1 % of its mean)")] = False,
+    allow_flat: Annotated[
+        bool,
+        typer.Option(
+            "--allow-flat",
+            help="optimise a flat response (spread within its replicate scatter or below 1 % of its mean)",
+        ),
+    ] = False,
 ) -> None:
     """Fit candidate models, print the fit summary, ANOVA, coefficients and the optimum; write optimum.json and plots."""
     from bionic.workflows import optimize as flow
@@ -41,7 +56,11 @@ def optimize(
     session = options.open_session()
     responses = flow.parse_list(response, "--response")
     factor_list = flow.parse_list(factors, "--factors")
-    fit_options: dict[str, object] = {"backward": backward, "alpha_out": alpha_out, "on_flat": "report" if allow_flat else "refuse"}
+    fit_options: dict[str, object] = {
+        "backward": backward,
+        "alpha_out": alpha_out,
+        "on_flat": "report" if allow_flat else "refuse",
+    }
     if model is not None:
         fit_options["model"] = model
     if not 0 < alpha_out < 1:
@@ -68,9 +87,26 @@ def optimize(
     def human() -> None:
         typer.echo(flow.render_text(report), nl=False)
 
-    emit(options.json, payload, human, command="optimize", study=session.study.name,
-         headline_keys=("response", "model", "r2", "adj_r2", "pred_r2", "optimum", "predicted", "interval", "on_edge",
-                        "baseline", "change_vs_baseline_percent"))
+    emit(
+        options.json,
+        payload,
+        human,
+        command="optimize",
+        study=session.study.name,
+        headline_keys=(
+            "response",
+            "model",
+            "r2",
+            "adj_r2",
+            "pred_r2",
+            "optimum",
+            "predicted",
+            "interval",
+            "on_edge",
+            "baseline",
+            "change_vs_baseline_percent",
+        ),
+    )
 
 
 def register(app: typer.Typer) -> None:

@@ -17,19 +17,34 @@ ORDER = 70
 @session_options(*RUN_OPTIONS)
 def reconcile_command(
     options: SessionOptions,
-    measured: Annotated[Path | None, typer.Option("--measured", help="CSV of measured experiments "
-                                                     "(docs/reconcile.md)")] = None,
-    u_rel: Annotated[float | None, typer.Option("--u-rel", help="relative standard uncertainty of every "
-                                                   "value without u_ column or replicates")] = None,
-    effects: Annotated[str | None, typer.Option("--effects", help="comma-separated effect names to try "
-                                                   "(default: the whole library)")] = None,
+    measured: Annotated[
+        Path | None, typer.Option("--measured", help="CSV of measured experiments (docs/reconcile.md)")
+    ] = None,
+    u_rel: Annotated[
+        float | None,
+        typer.Option("--u-rel", help="relative standard uncertainty of every value without u_ column or replicates"),
+    ] = None,
+    effects: Annotated[
+        str | None, typer.Option("--effects", help="comma-separated effect names to try (default: the whole library)")
+    ] = None,
     alpha: Annotated[float, typer.Option("--alpha", help="significance level of the gap and nested tests")] = 0.01,
     bic_margin: Annotated[float, typer.Option("--bic-margin", help="delta BIC that counts as clearly better")] = 6.0,
-    max_effects: Annotated[int, typer.Option("--max-effects", min=1, max=3, help="forward selection: at most this many "
-                                             "effects are adopted (each on the reconciled model)")] = 2,
+    max_effects: Annotated[
+        int,
+        typer.Option(
+            "--max-effects",
+            min=1,
+            max=3,
+            help="forward selection: at most this many effects are adopted (each on the reconciled model)",
+        ),
+    ] = 2,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed of the model's runs")] = 0,
-    out: Annotated[Path | None, typer.Option("--out", help="output folder (default: <workspace>/<study>/reconcile)")] = None,
-    no_recheck: Annotated[bool, typer.Option("--no-recheck", help="skip the re-simulation with the fitted effect")] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="output folder (default: <workspace>/<study>/reconcile)")
+    ] = None,
+    no_recheck: Annotated[
+        bool, typer.Option("--no-recheck", help="skip the re-simulation with the fitted effect")
+    ] = False,
     list_effects: Annotated[bool, typer.Option("--list-effects", help="print the effect library and exit")] = False,
 ) -> None:
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
@@ -45,14 +60,35 @@ def reconcile_command(
         def show() -> None:
             for c in cards:
                 typer.echo(f"{c['name']}: {c['title']} -- {c['description']}")
-                typer.echo(f"    parameter {c['symbol']} = {c['parameter']} [{c['unit']}], prior {c['prior']}; "
-                           f"kinds {', '.join(c['kinds'])}; changes {c['changes_study']}; cost {c['engine_cost']}")
+                typer.echo(
+                    f"    parameter {c['symbol']} = {c['parameter']} [{c['unit']}], prior {c['prior']}; "
+                    f"kinds {', '.join(c['kinds'])}; changes {c['changes_study']}; cost {c['engine_cost']}"
+                )
             for sc in scales:
-                typer.echo(f"scale {sc.name}: {sc.title} ({sc.field}) calibrates {', '.join(sc.responses)} on "
-                           f"{sc.reference_words}; {sc.why}")
-        emit(options.json, {"effects": cards, "scales": [{"name": sc.name, "field": sc.field, "responses": list(sc.responses),
-                                                   "reference": sc.reference_words, "why": sc.why} for sc in scales]},
-             show, command="reconcile", headline={"effects": [c["name"] for c in cards]})
+                typer.echo(
+                    f"scale {sc.name}: {sc.title} ({sc.field}) calibrates {', '.join(sc.responses)} on "
+                    f"{sc.reference_words}; {sc.why}"
+                )
+
+        emit(
+            options.json,
+            {
+                "effects": cards,
+                "scales": [
+                    {
+                        "name": sc.name,
+                        "field": sc.field,
+                        "responses": list(sc.responses),
+                        "reference": sc.reference_words,
+                        "why": sc.why,
+                    }
+                    for sc in scales
+                ],
+            },
+            show,
+            command="reconcile",
+            headline={"effects": [c["name"] for c in cards]},
+        )
         return
     if measured is None:
         raise StudyError("--measured: a CSV of measured experiments is required (see docs/reconcile.md)")
@@ -62,8 +98,16 @@ def reconcile_command(
         raise StudyError(f"--bic-margin {bic_margin}: must be > 0")
     names = [e.strip() for e in effects.split(",") if e.strip()] if effects else None
     session = options.open_session()
-    settings = ReconcileOptions(alpha=alpha, bic_margin=bic_margin, seed=seed, effects=names, u_rel=u_rel,
-                                out_dir=out, recheck=not no_recheck, max_effects=max_effects)
+    settings = ReconcileOptions(
+        alpha=alpha,
+        bic_margin=bic_margin,
+        seed=seed,
+        effects=names,
+        u_rel=u_rel,
+        out_dir=out,
+        recheck=not no_recheck,
+        max_effects=max_effects,
+    )
     result = reconcile(session, measured, settings)
     p = result.payload()
 
@@ -76,16 +120,27 @@ def reconcile_command(
             if gap is None:
                 continue
             for name, g in gap["per_response"].items():
-                typer.echo(f"  {label:6s} {name}: RMSE {g['rmse']:.4g} ({100 * g['rmse_relative']:.3g} %), "
-                           f"bias {g['bias']:.4g}, max |z| {gap['max_abs_z']:.3g}, chi2/dof {gap['chi2_per_dof']:.3g}")
+                typer.echo(
+                    f"  {label:6s} {name}: RMSE {g['rmse']:.4g} ({100 * g['rmse_relative']:.3g} %), "
+                    f"bias {g['bias']:.4g}, max |z| {gap['max_abs_z']:.3g}, chi2/dof {gap['chi2_per_dof']:.3g}"
+                )
         runs = p["engine_runs"]
-        typer.echo(f"  engine runs: {runs['distinct_runs']} used, {runs['executed']} executed, "
-                   f"{runs['reused_from_cache']} cached")
+        typer.echo(
+            f"  engine runs: {runs['distinct_runs']} used, {runs['executed']} executed, "
+            f"{runs['reused_from_cache']} cached"
+        )
         for path in result.files.values():
             typer.echo(f"wrote {path}")
 
-    emit(options.json, p, human, command="reconcile", study=session.study.name,
-         files={name: str(path) for name, path in result.files.items()}, headline_keys=("verdict", "words"))
+    emit(
+        options.json,
+        p,
+        human,
+        command="reconcile",
+        study=session.study.name,
+        files={name: str(path) for name, path in result.files.items()},
+        headline_keys=("verdict", "words"),
+    )
 
 
 def register(app: typer.Typer) -> None:

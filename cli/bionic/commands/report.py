@@ -20,8 +20,9 @@ ORDER = 80
 def report(
     options: SessionOptions,
     out: Annotated[Path | None, typer.Option("--out", help="also write the HTML to this file")] = None,
-    formats: Annotated[str, typer.Option("--format", metavar="png,svg,pdf",
-                                         help="figure formats, comma-separated (PNG always)")] = "png",
+    formats: Annotated[
+        str, typer.Option("--format", metavar="png,svg,pdf", help="figure formats, comma-separated (PNG always)")
+    ] = "png",
     dpi: Annotated[int, typer.Option("--dpi", metavar="N", help="resolution of the PNGs (50-1200)")] = DEFAULT_DPI,
 ) -> None:
     """Gather the study folder into <study>/report/: report.html (self-contained), PNG, CSV, VTK."""
@@ -40,8 +41,14 @@ def report(
         args += ["--profile", options.profile]
     for item in options.overrides:
         args += ["--set", item]
-    result = build_report(resolved, study_dir, out=out, command_args=shlex.join(args), options=figures,
-                          study_file=str(options.study) if options.study is not None else None)
+    result = build_report(
+        resolved,
+        study_dir,
+        out=out,
+        command_args=shlex.join(args),
+        options=figures,
+        study_file=str(options.study) if options.study is not None else None,
+    )
 
     def human() -> None:
         for section in result.sections:

@@ -13,16 +13,31 @@ ORDER = 80
 
 
 #: the columns of the table, CSV and JSON rows (then the run's parameters, param.*)
-COLUMNS = ("study", "kind", "run", "status", "profile", "seed", "plate", "D_mm", "S_mm", "pitch_mm", "wall_time_s",
-           "folder")
+COLUMNS = (
+    "study",
+    "kind",
+    "run",
+    "status",
+    "profile",
+    "seed",
+    "plate",
+    "D_mm",
+    "S_mm",
+    "pitch_mm",
+    "wall_time_s",
+    "folder",
+)
 
 
 @session_options("workspace", "json")
 def runs(
     options: SessionOptions,
-    kind: Annotated[str | None, typer.Option("--kind", metavar="KIND", help="only runs of this kind "
-                                                "(bending, sliding, probe)")] = None,
-    csv: Annotated[str | None, typer.Option("--csv", metavar="FILE", help="also write the table to this CSV file")] = None,
+    kind: Annotated[
+        str | None, typer.Option("--kind", metavar="KIND", help="only runs of this kind (bending, sliding, probe)")
+    ] = None,
+    csv: Annotated[
+        str | None, typer.Option("--csv", metavar="FILE", help="also write the table to this CSV file")
+    ] = None,
 ) -> None:
     """List every run folder in the workspace: what it is (kind, design point D and S, plate,
     seed, profile), its status and wall time."""
@@ -48,8 +63,14 @@ def runs(
         typer.echo(table[shown].to_string(index=False, na_rep="-", float_format=lambda v: f"{v:.4g}"))
 
     by_status = table["status"].value_counts().to_dict() if len(table) else {}
-    emit(options.json, payload, human, command="runs", headline={"count": len(table), "by_status": by_status},
-         files={"csv": csv} if csv else None)
+    emit(
+        options.json,
+        payload,
+        human,
+        command="runs",
+        headline={"count": len(table), "by_status": by_status},
+        files={"csv": csv} if csv else None,
+    )
 
 
 def register(app: typer.Typer) -> None:

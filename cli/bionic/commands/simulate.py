@@ -21,11 +21,19 @@ def _fmt(value: float | None) -> str:
 @session_options(*RUN_OPTIONS)
 def simulate_command(
     options: SessionOptions,
-    plate: Annotated[str | None, typer.Option("--plate", help="smooth | bumped (default: the study's plate.kind)")] = None,
+    plate: Annotated[
+        str | None, typer.Option("--plate", help="smooth | bumped (default: the study's plate.kind)")
+    ] = None,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
-    run_kind: Annotated[str, typer.Option("--kind", help="a run kind of the sliding test: sliding, sliding_grit "
-                                      "(third-body grit grains between stalk and plate, wear.grit_*), or any "
-                                      "other registered one")] = "sliding",
+    run_kind: Annotated[
+        str,
+        typer.Option(
+            "--kind",
+            help="a run kind of the sliding test: sliding, sliding_grit "
+            "(third-body grit grains between stalk and plate, wear.grit_*), or any "
+            "other registered one",
+        ),
+    ] = "sliding",
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
@@ -45,23 +53,35 @@ def simulate_command(
     kind = plate or session.study.plate.kind
     shown = {k: metrics.get(k) for k in headline}
     payload = {
-        "study": session.study.name, "plate": kind, "representation": session.study.plate.representation,
-        "run_folder": str(folder), "run_kind": run_kind, "metrics": shown,
+        "study": session.study.name,
+        "plate": kind,
+        "representation": session.study.plate.representation,
+        "run_folder": str(folder),
+        "run_kind": run_kind,
+        "metrics": shown,
         "calibrated_stalk": bool(metrics.get("calibrated_stalk", 0.0)),
         "files": {name: str(path) for name, path in files.items()},
     }
 
     def human() -> None:
         typer.echo(f"run folder: {folder}")
-        typer.echo(f"plate: {kind} ({session.study.plate.representation}), stalk "
-                   f"{'calibrated' if payload['calibrated_stalk'] else 'from the study'}")
+        typer.echo(
+            f"plate: {kind} ({session.study.plate.representation}), stalk "
+            f"{'calibrated' if payload['calibrated_stalk'] else 'from the study'}"
+        )
         for key in headline:
             typer.echo(f"  {key:34s} {_fmt(metrics.get(key))}")
         metrics_file = FILES["metrics"]
         typer.echo(f"all metrics: {files.get(metrics_file, folder / metrics_file)}")
 
-    emit(options.json, payload, human, command="simulate", study=session.study.name,
-         headline={"run_folder": str(folder), "plate": kind, **shown})
+    emit(
+        options.json,
+        payload,
+        human,
+        command="simulate",
+        study=session.study.name,
+        headline={"run_folder": str(folder), "plate": kind, **shown},
+    )
 
 
 def register(app: typer.Typer) -> None:

@@ -16,9 +16,14 @@ ORDER = 5
 def study(
     options: SessionOptions,
     confirm: Annotated[int, typer.Option("--confirm", help="confirmation runs at the optimum")] = 2,
-    only: Annotated[list[str] | None, typer.Option("--only", metavar="STEP",
-                                                      help="run only this step (repeatable): calibrate, doe, "
-                                                           "optimize, optimize_wear, hertz, report")] = None,
+    only: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--only",
+            metavar="STEP",
+            help="run only this step (repeatable): calibrate, doe, optimize, optimize_wear, hertz, report",
+        ),
+    ] = None,
 ) -> None:
     """calibrate -> doe -> optimize (+confirm) -> optimize_wear (+confirm) -> hertz -> report; up-to-date steps
     are skipped."""

@@ -20,11 +20,25 @@ def runs_table(workspace: Path, kind: str | None = None) -> pd.DataFrame:
         except (OSError, ValueError):
             params = None
         if not isinstance(params, dict) or not isinstance(params.get("params", {}), dict):
-            rows.append({"study": folder.parent.parent.name, "kind": folder.parent.name, "run": folder.name,
-                         "hash": None, "status": "damaged", "folder": str(folder)})
+            rows.append(
+                {
+                    "study": folder.parent.parent.name,
+                    "kind": folder.parent.name,
+                    "run": folder.name,
+                    "hash": None,
+                    "status": "damaged",
+                    "folder": str(folder),
+                }
+            )
             continue  # a damaged params.json: shown, never trusted (the next run rewrites it)
-        row = {"study": folder.parent.parent.name, "kind": params.get("kind"), "run": folder.name,
-               "hash": params.get("hash"), "status": run_status(folder), "folder": str(folder)}
+        row = {
+            "study": folder.parent.parent.name,
+            "kind": params.get("kind"),
+            "run": folder.name,
+            "hash": params.get("hash"),
+            "status": run_status(folder),
+            "folder": str(folder),
+        }
         if row["status"] == "done":
             row["wall_time_s"] = (read_done(folder) or {}).get("wall_time_s")
         for key, value in params.get("params", {}).items():
@@ -49,8 +63,10 @@ def _study_profiles(study_dir: Path) -> dict[str, str]:
     import csv
 
     out: dict[str, str] = {}
-    for record, tables in (("doe.json", ("results.csv", "confirmation.csv")),
-                           ("calibration.json", ("calibration_design.csv",))):
+    for record, tables in (
+        ("doe.json", ("results.csv", "confirmation.csv")),
+        ("calibration.json", ("calibration_design.csv",)),
+    ):
         profile = _json(study_dir / record).get("profile")
         if not profile:
             continue
@@ -86,9 +102,14 @@ def describe_runs(workspace: Path, kind: str | None = None) -> pd.DataFrame:
         if setup.get("plate_kind") == "smooth":
             setup = {}  # a smooth plate has no design point (its bump fields are the study's unused values)
         d, gap, pitch = (setup.get(k) for k in ("bump_diameter_m", "bump_gap_m", "bump_pitch_m"))
-        extra.append({"profile": ",".join(names), "seed": row.get("param.seed"),
-                      "plate": row.get("param.plate_kind", ""),
-                      "D_mm": 1e3 * d if isinstance(d, (int, float)) and d else None,
-                      "S_mm": 1e3 * gap if isinstance(gap, (int, float)) and d else None,
-                      "pitch_mm": 1e3 * pitch if isinstance(pitch, (int, float)) and d else None})
+        extra.append(
+            {
+                "profile": ",".join(names),
+                "seed": row.get("param.seed"),
+                "plate": row.get("param.plate_kind", ""),
+                "D_mm": 1e3 * d if isinstance(d, (int, float)) and d else None,
+                "S_mm": 1e3 * gap if isinstance(gap, (int, float)) and d else None,
+                "pitch_mm": 1e3 * pitch if isinstance(pitch, (int, float)) and d else None,
+            }
+        )
     return pd.concat([table.reset_index(drop=True), pd.DataFrame(extra)], axis=1)

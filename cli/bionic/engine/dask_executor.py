@@ -23,8 +23,9 @@ if TYPE_CHECKING:  # dask is imported only when this executor runs (a slow impor
 LOOPBACK = "127.0.0.1"
 
 
-def run_on_worker(folder: str, profile: EngineProfile, timeout_s: float, force: bool,
-                  accept: AcceptHook | None = None) -> RunOutcome:
+def run_on_worker(
+    folder: str, profile: EngineProfile, timeout_s: float, force: bool, accept: AcceptHook | None = None
+) -> RunOutcome:
     """Task executed on a Dask worker: run one folder, never raise for an engine failure."""
     try:
         return execute_folder(Path(folder), profile, timeout_s, force, accept)
@@ -50,13 +51,20 @@ class DaskExecutor:
             if not self.scheduler.startswith(("tcp://", "tls://", "inproc://")):
                 raise StudyError(f"--scheduler {self.scheduler!r}: expected tcp://HOST:PORT or tls://HOST:PORT")
             return Client(self.scheduler, timeout="30s"), None
-        cluster = LocalCluster(n_workers=max(1, self.workers), threads_per_worker=1, processes=True,
-                               host=self.host, dashboard_address=f"{self.host}:0", scheduler_port=0,
-                               silence_logs=40)
+        cluster = LocalCluster(
+            n_workers=max(1, self.workers),
+            threads_per_worker=1,
+            processes=True,
+            host=self.host,
+            dashboard_address=f"{self.host}:0",
+            scheduler_port=0,
+            silence_logs=40,
+        )
         return Client(cluster), cluster
 
-    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs",
-            accept: AcceptHook | None = None) -> list[RunOutcome]:
+    def run(
+        self, folders: Sequence[Path], *, force: bool = False, label: str = "runs", accept: AcceptHook | None = None
+    ) -> list[RunOutcome]:
         from dask.distributed import as_completed
 
         folders = [Path(f).resolve() for f in folders]
@@ -66,8 +74,19 @@ class DaskExecutor:
         client, cluster = self._client() if todo else (None, None)
         try:
             if client is not None:  # set exactly when there is something to do
-                futures = {client.submit(run_on_worker, str(folders[i]), self.profile, self.timeout_s, force,
-                                         accept, pure=False, key=f"bionic-{folders[i].name}-{i}"): i for i in todo}
+                futures = {
+                    client.submit(
+                        run_on_worker,
+                        str(folders[i]),
+                        self.profile,
+                        self.timeout_s,
+                        force,
+                        accept,
+                        pure=False,
+                        key=f"bionic-{folders[i].name}-{i}",
+                    ): i
+                    for i in todo
+                }
                 for future in as_completed(futures):
                     index = futures[future]
                     try:

@@ -41,9 +41,9 @@ class Executor(Protocol):
     `accept` (the run kind's parse check) is passed to `execute_folder`: a run whose outputs do not
     parse is failed, not done."""
 
-    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs",
-            accept: AcceptHook | None = None) -> list[RunOutcome]:
-        ...
+    def run(
+        self, folders: Sequence[Path], *, force: bool = False, label: str = "runs", accept: AcceptHook | None = None
+    ) -> list[RunOutcome]: ...
 
 
 def default_workers(np: int = 1) -> int:
@@ -58,8 +58,12 @@ def split_cached(folders: Sequence[Path], force: bool) -> tuple[dict[int, RunOut
     for index, folder in enumerate(folders):
         done = None if force else read_done(folder)
         if done is not None:
-            outcomes[index] = RunOutcome(folder, str(done.get("hash", "")), "cached",
-                                         engine_loop_time_s=float(done.get("engine_loop_time_s", 0.0)))
+            outcomes[index] = RunOutcome(
+                folder,
+                str(done.get("hash", "")),
+                "cached",
+                engine_loop_time_s=float(done.get("engine_loop_time_s", 0.0)),
+            )
         else:
             todo.append(index)
     return outcomes, todo
@@ -79,8 +83,9 @@ class LocalExecutor:
     timeout_s: float = 3600.0
     progress: bool = True
 
-    def run(self, folders: Sequence[Path], *, force: bool = False, label: str = "runs",
-            accept: AcceptHook | None = None) -> list[RunOutcome]:
+    def run(
+        self, folders: Sequence[Path], *, force: bool = False, label: str = "runs", accept: AcceptHook | None = None
+    ) -> list[RunOutcome]:
         folders = [Path(f) for f in folders]
         outcomes, todo = split_cached(folders, force)
         tracker = ProgressTracker(label, len(folders), enabled=self.progress)
@@ -89,8 +94,7 @@ class LocalExecutor:
         pool = ThreadPoolExecutor(max_workers=max(1, min(workers, len(todo) or 1)))
         try:
             pending: dict[Future, int] = {
-                pool.submit(execute_folder, folders[i], self.profile, self.timeout_s, force, accept): i
-                for i in todo
+                pool.submit(execute_folder, folders[i], self.profile, self.timeout_s, force, accept): i for i in todo
             }
             while pending:
                 finished, _ = wait(list(pending), timeout=0.5, return_when=FIRST_COMPLETED)
@@ -140,9 +144,16 @@ class ProgressTracker:
         self._started = time.time()
         if not self.enabled:
             return
-        self._progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-                                  console=stderr_console, transient=False)
+        self._progress = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=stderr_console,
+            transient=False,
+        )
         self._progress.start()
         self._task = self._progress.add_task(self._text(), total=self.total, completed=cached)
 
@@ -171,9 +182,13 @@ class ProgressTracker:
             snap = watcher.poll()
             self._fractions[folder] = snap.fraction if snap is not None else 0.0
             if snap is not None:
-                self._progress.update(task, completed=snap.step, total=snap.total_steps,
-                                      description=f"  {Path(folder).name}: step {snap.step:,} of "
-                                                  f"{snap.total_steps:,}, {snap.simulated_s * 1e3:.3g} ms simulated")
+                self._progress.update(
+                    task,
+                    completed=snap.step,
+                    total=snap.total_steps,
+                    description=f"  {Path(folder).name}: step {snap.step:,} of "
+                    f"{snap.total_steps:,}, {snap.simulated_s * 1e3:.3g} ms simulated",
+                )
         # the batch bar moves with the runs in flight too, so its ETA is not blank during one long run
         finished = sum(self.counts.values())
         self._progress.update(self._task, completed=finished + sum(self._fractions.values()))
@@ -208,7 +223,6 @@ def raise_for_failures(outcomes: Sequence[RunOutcome]) -> None:
     """Stop a workflow when any run failed: nothing half-done is taken as a result."""
     failed = [o for o in outcomes if not o.ok]
     if failed:
-        raise EngineError(f"{len(failed)} of {len(outcomes)} runs failed; first: {failed[0].message}",
-                          str(failed[0].folder))
-
-
+        raise EngineError(
+            f"{len(failed)} of {len(outcomes)} runs failed; first: {failed[0].message}", str(failed[0].folder)
+        )

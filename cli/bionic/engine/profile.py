@@ -33,8 +33,12 @@ ROOT_MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM":
 MPI_INTERFACE_ENV = "BIONIC_MPI_INTERFACE"
 _INTERFACE = re.compile(r"^[A-Za-z0-9_.:-]{1,32}(/[0-9]{1,3})?$")
 #: single host: ranks talk over shared memory, a singleton starts no orted daemon
-SINGLE_HOST_MPI_ENV = {"OMPI_MCA_btl": "self,vader", "OMPI_MCA_ess_singleton_isolated": "1",
-                       "OMPI_MCA_oob_tcp_if_include": "lo", "PMIX_MCA_ptl_tcp_if_include": "lo"}
+SINGLE_HOST_MPI_ENV = {
+    "OMPI_MCA_btl": "self,vader",
+    "OMPI_MCA_ess_singleton_isolated": "1",
+    "OMPI_MCA_oob_tcp_if_include": "lo",
+    "PMIX_MCA_ptl_tcp_if_include": "lo",
+}
 #: run inside `unshare --net`: bring the namespace's loopback up, then exec the launcher (a
 #: constant program, argv passed through; no shell)
 LOOPBACK_UP_EXEC = (
@@ -60,11 +64,12 @@ class EngineProfile:
 
     def __post_init__(self) -> None:
         if self.mpi_interface and not _INTERFACE.match(self.mpi_interface):
-            raise StudyError(f"{MPI_INTERFACE_ENV}={self.mpi_interface[:40]!r}: an interface name or CIDR "
-                             f"(e.g. eth0 or 10.0.0.0/8)")
+            raise StudyError(
+                f"{MPI_INTERFACE_ENV}={self.mpi_interface[:40]!r}: an interface name or CIDR (e.g. eth0 or 10.0.0.0/8)"
+            )
 
     @classmethod
-    def from_environment(cls, np: int = 1, binary: str | None = None, mpirun: str | None = None) -> "EngineProfile":
+    def from_environment(cls, np: int = 1, binary: str | None = None, mpirun: str | None = None) -> EngineProfile:
         """Profile from explicit values, else BIONIC_LIGGGHTS / BIONIC_MPIRUN /
         BIONIC_MPI_INTERFACE, else PATH and no network."""
         return cls(
@@ -74,22 +79,26 @@ class EngineProfile:
             mpi_interface=os.environ.get(MPI_INTERFACE_ENV, ""),
         )
 
-    def with_np(self, np: int) -> "EngineProfile":
+    def with_np(self, np: int) -> EngineProfile:
         return EngineProfile(self.binary, self.mpirun, np, self.unbuffered, self.env, self.mpi_interface)
 
     def resolve_binary(self) -> str:
         """Absolute path of the engine binary, or EngineNotFound with how to install it."""
         found = shutil.which(self.binary)
         if not found:
-            raise EngineNotFound(f"LIGGGHTS binary '{self.binary}' not found on PATH; {INSTALL_HINT} "
-                                 f"or set BIONIC_LIGGGHTS=/path/to/liggghts")
+            raise EngineNotFound(
+                f"LIGGGHTS binary '{self.binary}' not found on PATH; {INSTALL_HINT} "
+                f"or set BIONIC_LIGGGHTS=/path/to/liggghts"
+            )
         return found
 
     def resolve_mpirun(self) -> str:
         found = shutil.which(self.mpirun)
         if not found:
-            raise EngineNotFound(f"MPI launcher '{self.mpirun}' not found (needed for engine.np > 1); "
-                                 f"install it with: apt-get install -y --no-install-recommends openmpi-bin")
+            raise EngineNotFound(
+                f"MPI launcher '{self.mpirun}' not found (needed for engine.np > 1); "
+                f"install it with: apt-get install -y --no-install-recommends openmpi-bin"
+            )
         return found
 
     def environment(self) -> dict[str, str]:
@@ -106,9 +115,12 @@ class EngineProfile:
         """Open MPI settings: off the network (default) or TCP on the chosen interface only."""
         if not self.mpi_interface:
             return dict(SINGLE_HOST_MPI_ENV)
-        return {"OMPI_MCA_btl": "self,vader,tcp", "OMPI_MCA_btl_tcp_if_include": self.mpi_interface,
-                "OMPI_MCA_oob_tcp_if_include": self.mpi_interface,
-                "PMIX_MCA_ptl_tcp_if_include": self.mpi_interface}
+        return {
+            "OMPI_MCA_btl": "self,vader,tcp",
+            "OMPI_MCA_btl_tcp_if_include": self.mpi_interface,
+            "OMPI_MCA_oob_tcp_if_include": self.mpi_interface,
+            "PMIX_MCA_ptl_tcp_if_include": self.mpi_interface,
+        }
 
     def network(self) -> str:
         """How the run reaches the network: none (singleton), isolated namespace, or an interface."""
@@ -116,8 +128,11 @@ class EngineProfile:
             return f"interface {self.mpi_interface}"
         if self.np == 1:
             return "none (isolated singleton)"
-        return "none (private network namespace)" if _netns_prefix() else \
-            "loopback advertised; mpirun's out-of-band listener on all interfaces (no network namespace here)"
+        return (
+            "none (private network namespace)"
+            if _netns_prefix()
+            else "loopback advertised; mpirun's out-of-band listener on all interfaces (no network namespace here)"
+        )
 
     def command(self, deck: str, log: str) -> list[str]:
         """argv of one run (never a shell string); stdout is redirected by the caller, so the
@@ -148,8 +163,13 @@ class EngineProfile:
 
     def describe(self) -> dict[str, object]:
         """Provenance recorded in each run: what ran it."""
-        return {"binary": self.resolve_binary(), "version": self.version(), "np": self.np,
-                "mpirun": self.resolve_mpirun() if self.np > 1 else None, "network": self.network()}
+        return {
+            "binary": self.resolve_binary(),
+            "version": self.version(),
+            "np": self.np,
+            "mpirun": self.resolve_mpirun() if self.np > 1 else None,
+            "network": self.network(),
+        }
 
 
 @lru_cache(maxsize=1)
@@ -174,9 +194,15 @@ def _probe(path: str, mtime: float) -> tuple[str, dict[str, set[str]]]:
     engine writes log.liggghts into its working folder) as an isolated singleton."""
     try:
         with tempfile.TemporaryDirectory(prefix="bionic-probe-") as scratch:
-            proc = subprocess.run([path, "-h"], capture_output=True, text=True, timeout=60, cwd=scratch,
-                                  env={**os.environ, **ROOT_MPI_ENV, **SINGLE_HOST_MPI_ENV},
-                                  stdin=subprocess.DEVNULL)
+            proc = subprocess.run(
+                [path, "-h"],
+                capture_output=True,
+                text=True,
+                timeout=60,
+                cwd=scratch,
+                env={**os.environ, **ROOT_MPI_ENV, **SINGLE_HOST_MPI_ENV},
+                stdin=subprocess.DEVNULL,
+            )
     except (OSError, subprocess.TimeoutExpired) as exc:
         raise EngineNotFound(f"LIGGGHTS binary '{path}' cannot be run: {exc}") from None
     text = proc.stdout + proc.stderr

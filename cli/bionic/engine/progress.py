@@ -58,7 +58,7 @@ def latest_step(text: str) -> int | None:
     if header is None:
         return None
     last = None
-    for line in lines[header + 1:]:
+    for line in lines[header + 1 :]:
         row = _ROW.match(line)
         if not row:
             break  # the block ended ("Loop time of ...")

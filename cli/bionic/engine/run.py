@@ -20,15 +20,15 @@ import socket
 import subprocess
 import threading
 import time
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any
 
 from bionic import __version__
 from bionic.decks import END_SENTINEL, SAFE_TOKEN, render
 from bionic.engine.profile import EngineProfile
-from bionic.files import atomic_write_bytes, atomic_write_text
 from bionic.errors import (
     EngineError,
     EngineInterrupted,
@@ -37,6 +37,7 @@ from bionic.errors import (
     EngineTimeout,
     SecurityError,
 )
+from bionic.files import atomic_write_bytes, atomic_write_text
 from bionic.outputs import read_log
 
 DECK = "deck.lmp"
@@ -197,17 +198,20 @@ def prepare_run(spec: RunSpec, workspace: Path, group: str, profile: EngineProfi
     for name, data in spec.inputs.items():
         _write_input(folder / name, data)
     atomic_write_text(folder / DECK, deck)
-    _write_json(folder / PARAMS, {
-        "hash": digest,
-        "kind": spec.kind,
-        "template": spec.template,
-        "params": spec.params,
-        "inputs": sorted(spec.inputs),
-        "outputs": list(spec.outputs),
-        "mesh_triangles": spec.mesh_triangles,
-        "engine_version": version,
-        "bionic_version": __version__,
-    })
+    _write_json(
+        folder / PARAMS,
+        {
+            "hash": digest,
+            "kind": spec.kind,
+            "template": spec.template,
+            "params": spec.params,
+            "inputs": sorted(spec.inputs),
+            "outputs": list(spec.outputs),
+            "mesh_triangles": spec.mesh_triangles,
+            "engine_version": version,
+            "bionic_version": __version__,
+        },
+    )
     return folder
 
 
@@ -261,8 +265,13 @@ def _clear(folder: Path, names: list[str]) -> None:
 AcceptHook = Callable[[Path], Any]
 
 
-def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600.0,
-                   force: bool = False, accept: AcceptHook | None = None) -> RunOutcome:
+def execute_folder(
+    folder: Path,
+    profile: EngineProfile,
+    timeout_s: float = 3600.0,
+    force: bool = False,
+    accept: AcceptHook | None = None,
+) -> RunOutcome:
     """Run a prepared folder unless it is done; check the post-conditions; record the result.
 
     Raises EngineError subclasses on failure (after writing `failed.json`).  Safe to call from a
@@ -273,17 +282,22 @@ def execute_folder(folder: Path, profile: EngineProfile, timeout_s: float = 3600
         return _execute_locked(folder, profile, timeout_s, force, accept)
 
 
-def _execute_locked(folder: Path, profile: EngineProfile, timeout_s: float, force: bool,
-                    accept: AcceptHook | None) -> RunOutcome:
+def _execute_locked(
+    folder: Path, profile: EngineProfile, timeout_s: float, force: bool, accept: AcceptHook | None
+) -> RunOutcome:
     """execute_folder's body, holding the folder's lock (so the done check is not racy)."""
     params = _read_json(folder / PARAMS)
     if not isinstance(params.get("hash"), str) or not isinstance(params.get("outputs", []), list):
-        raise EngineError(f"{folder}: not a prepared run folder (params.json missing or damaged; "
-                          f"rerun the command to prepare it again)", str(folder))
+        raise EngineError(
+            f"{folder}: not a prepared run folder (params.json missing or damaged; "
+            f"rerun the command to prepare it again)",
+            str(folder),
+        )
     digest = params["hash"]
     if not force and (done := read_done(folder)) is not None:
-        return RunOutcome(folder, digest, "cached", wall_time_s=0.0,
-                          engine_loop_time_s=float(done.get("engine_loop_time_s", 0.0)))
+        return RunOutcome(
+            folder, digest, "cached", wall_time_s=0.0, engine_loop_time_s=float(done.get("engine_loop_time_s", 0.0))
+        )
     outputs: list[str] = list(params.get("outputs", []))
     _clear(folder, [DONE, FAILED, LOG, STDOUT, *outputs])
     started = time.time()
@@ -292,9 +306,15 @@ def _execute_locked(folder: Path, profile: EngineProfile, timeout_s: float, forc
     timed_out = False
     try:
         with open(folder / STDOUT, "wb") as stdout:
-            proc = subprocess.Popen(argv, cwd=folder, stdout=stdout, stderr=subprocess.STDOUT,
-                                    stdin=subprocess.DEVNULL, env=profile.environment(),
-                                    start_new_session=True)
+            proc = subprocess.Popen(
+                argv,
+                cwd=folder,
+                stdout=stdout,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                env=profile.environment(),
+                start_new_session=True,
+            )
             with _LIVE_LOCK:
                 _LIVE.add(proc)
             try:
@@ -329,10 +349,19 @@ def _record_interrupted(folder: Path, digest: str, proc: subprocess.Popen, start
     _STOPPED.discard(proc.pid)
     for leftover in folder.glob("restart_forced_*"):  # LIGGGHTS dumps a restart on SIGTERM; never used
         leftover.unlink(missing_ok=True)
-    _write_json(folder / FAILED, {"hash": digest, "failure": EngineInterrupted.__name__, "message": INTERRUPTED,
-                                  "exit_code": proc.returncode, "error_line": None,
-                                  "wall_time_s": time.time() - started, "log_tail": _tail(folder / STDOUT),
-                                  "finished": time.time()})
+    _write_json(
+        folder / FAILED,
+        {
+            "hash": digest,
+            "failure": EngineInterrupted.__name__,
+            "message": INTERRUPTED,
+            "exit_code": proc.returncode,
+            "error_line": None,
+            "wall_time_s": time.time() - started,
+            "log_tail": _tail(folder / STDOUT),
+            "finished": time.time(),
+        },
+    )
     return True
 
 
@@ -357,7 +386,9 @@ def _folder_lock(folder: Path, wait_s: float) -> Iterator[None]:
                     holder = _read_json(folder / RUNNING)
                     raise EngineError(
                         f"run {folder.name} is being run by another bionic (pid {holder.get('pid', '?')} on "
-                        f"{holder.get('host', '?')}); waited {wait_s:g} s - wait for it or stop it", str(folder))
+                        f"{holder.get('host', '?')}); waited {wait_s:g} s - wait for it or stop it",
+                        str(folder),
+                    )
                 time.sleep(LOCK_POLL_S)
         yield
     finally:
@@ -422,9 +453,16 @@ def _group_gone(pgid: int, within_s: float) -> bool:
         time.sleep(0.02)
 
 
-def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall: float,
-                          timed_out: bool, timeout_s: float, profile: EngineProfile,
-                          accept: AcceptHook | None = None) -> RunOutcome:
+def _check_postconditions(
+    folder: Path,
+    params: dict[str, Any],
+    code: int,
+    wall: float,
+    timed_out: bool,
+    timeout_s: float,
+    profile: EngineProfile,
+    accept: AcceptHook | None = None,
+) -> RunOutcome:
     digest = params["hash"]
     stdout_log = read_log(folder / STDOUT) if (folder / STDOUT).exists() else None
     file_log = read_log(folder / LOG) if (folder / LOG).exists() else None
@@ -446,25 +484,45 @@ def _check_postconditions(folder: Path, params: dict[str, Any], code: int, wall:
     loop_time = stdout_log.loop_time_s if stdout_log else 0.0
     if problem is not None:
         kind, message = problem
-        _write_json(folder / FAILED, {
-            "hash": digest, "failure": kind.__name__, "message": message, "exit_code": code,
-            "error_line": errors[0] if errors else None, "wall_time_s": wall,
-            "log_tail": _tail(folder / STDOUT), "finished": time.time(),
-        })
+        _write_json(
+            folder / FAILED,
+            {
+                "hash": digest,
+                "failure": kind.__name__,
+                "message": message,
+                "exit_code": code,
+                "error_line": errors[0] if errors else None,
+                "wall_time_s": wall,
+                "log_tail": _tail(folder / STDOUT),
+                "finished": time.time(),
+            },
+        )
         raise kind(f"run {folder.name} failed: {message} (see {folder / FAILED})", str(folder))
-    _write_json(folder / DONE, {
-        "hash": digest, "exit_code": code, "wall_time_s": wall, "engine_loop_time_s": loop_time,
-        "engine": {"np": profile.np, "binary": profile.resolve_binary(), "version": params.get("engine_version"),
-                   "host": socket.gethostname(), "network": profile.network()},
-        "warnings": (stdout_log.warnings if stdout_log else [])[:20],
-        "outputs": {name: (folder / name).stat().st_size for name in params.get("outputs", [])},
-        "finished": time.time(),
-    })
+    _write_json(
+        folder / DONE,
+        {
+            "hash": digest,
+            "exit_code": code,
+            "wall_time_s": wall,
+            "engine_loop_time_s": loop_time,
+            "engine": {
+                "np": profile.np,
+                "binary": profile.resolve_binary(),
+                "version": params.get("engine_version"),
+                "host": socket.gethostname(),
+                "network": profile.network(),
+            },
+            "warnings": (stdout_log.warnings if stdout_log else [])[:20],
+            "outputs": {name: (folder / name).stat().st_size for name in params.get("outputs", [])},
+            "finished": time.time(),
+        },
+    )
     return RunOutcome(folder, digest, "done", wall_time_s=wall, engine_loop_time_s=loop_time)
 
 
-def _output_problem(folder: Path, params: dict[str, Any], mesh_seen: Mapping[str, int],
-                    accept: AcceptHook | None) -> tuple[type[EngineError], str] | None:
+def _output_problem(
+    folder: Path, params: dict[str, Any], mesh_seen: Mapping[str, int], accept: AcceptHook | None
+) -> tuple[type[EngineError], str] | None:
     """Of a run that ended cleanly: every expected output non-empty, every mesh read whole, and
     (parse before done) the outputs readable by the kind; else what is wrong."""
     for name in params.get("outputs", []):
@@ -473,8 +531,10 @@ def _output_problem(folder: Path, params: dict[str, Any], mesh_seen: Mapping[str
             return EngineOutputError, f"expected output {name} is missing or empty"
     for mesh_id, expected in params.get("mesh_triangles", {}).items():
         if mesh_seen.get(mesh_id) != expected:
-            return EngineOutputError, (f"mesh {mesh_id}: engine read {mesh_seen.get(mesh_id, 0)} "
-                                       f"triangles, {expected} were written (truncated mesh file?)")
+            return EngineOutputError, (
+                f"mesh {mesh_id}: engine read {mesh_seen.get(mesh_id, 0)} "
+                f"triangles, {expected} were written (truncated mesh file?)"
+            )
     if accept is not None:
         try:
             accept(folder)

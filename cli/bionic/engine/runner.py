@@ -10,9 +10,10 @@ any failure (nothing half-done becomes a result) and reads each folder's metrics
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple, Sequence
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from bionic.engine.executors import Executor, raise_for_failures
 from bionic.engine.profile import EngineProfile
@@ -77,7 +78,7 @@ class Runner:
     batches: list[Batch] = field(default_factory=list)
     _touched: set[Path] = field(default_factory=set)
 
-    def prepare(self, kind: "RunKind", jobs: Sequence[tuple["Study", int]]) -> list[Path]:
+    def prepare(self, kind: RunKind, jobs: Sequence[tuple[Study, int]]) -> list[Path]:
         """The run folder of every (study, seed) job, written if new (no engine run)."""
         folders = []
         for study, seed in jobs:
@@ -87,8 +88,15 @@ class Runner:
             folders.append(folder)
         return folders
 
-    def run(self, kind: "RunKind", jobs: Sequence[tuple["Study", int]], *, label: str = "",
-            order: Sequence[int] | None = None, distinct: bool = False) -> list[RunResult]:
+    def run(
+        self,
+        kind: RunKind,
+        jobs: Sequence[tuple[Study, int]],
+        *,
+        label: str = "",
+        order: Sequence[int] | None = None,
+        distinct: bool = False,
+    ) -> list[RunResult]:
         """(folder, metrics) of every job, in job order.
 
         `order`: job indices in the order runs are started (results keep the job order).
@@ -98,8 +106,10 @@ class Runner:
         label = label or kind.name
         folders = self.prepare(kind, jobs)
         if distinct and len(set(folders)) < len(folders):
-            raise DataError(f"{label}: {len(folders) - len(set(folders))} run(s) have exactly the same parameters "
-                            f"as another run (replicates must differ by seed)")
+            raise DataError(
+                f"{label}: {len(folders) - len(set(folders))} run(s) have exactly the same parameters "
+                f"as another run (replicates must differ by seed)"
+            )
         started = [folders[i] for i in order] if order is not None else folders
         unique = list(dict.fromkeys(started))
         outcome_of = self._execute(kind, unique, label)
@@ -111,7 +121,7 @@ class Runner:
         self.batches.append(Batch(label, outcomes, len(unique), executed, reused))
         return [RunResult(folder, kind.read(folder)) for folder in folders]
 
-    def run_one(self, kind: "RunKind", study: "Study", seed: int = 0, *, label: str = "") -> RunResult:
+    def run_one(self, kind: RunKind, study: Study, seed: int = 0, *, label: str = "") -> RunResult:
         """One job: its folder and metrics."""
         return self.run(kind, [(study, seed)], label=label)[0]
 
@@ -125,13 +135,12 @@ class Runner:
         """The most recent batch."""
         return self.batches[-1]
 
-    def _execute(self, kind: "RunKind", folders: list[Path], label: str) -> dict[Path, RunOutcome]:
+    def _execute(self, kind: RunKind, folders: list[Path], label: str) -> dict[Path, RunOutcome]:
         # --force reruns a folder once per Runner: not again when a later batch reuses it
         fresh = [f for f in folders if f not in self._touched]
         again = [f for f in folders if f in self._touched]
         outcome_of: dict[Path, RunOutcome] = {}
         for group, force in ((fresh, self.force), (again, False)):
             if group:
-                outcome_of.update(zip(group, self.executor.run(group, force=force, label=label,
-                                                               accept=kind.accept)))
+                outcome_of.update(zip(group, self.executor.run(group, force=force, label=label, accept=kind.accept)))
         return outcome_of

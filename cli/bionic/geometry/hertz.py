@@ -180,8 +180,7 @@ def axis_ratio_squared(A_per_m: float, B_per_m: float) -> float:
     low = math.log(_MIN_AXIS_RATIO_SQ)
     if _curvature_ratio(_MIN_AXIS_RATIO_SQ) < ratio:
         raise StudyError(f"B/A = {ratio:.6g}: curvatures too different (contact ellipse thinner than 1e-8)")
-    log_p = brentq(lambda q: _curvature_ratio(math.exp(q)) - ratio, low, 0.0, xtol=1e-15, rtol=1e-15,
-                   maxiter=500)
+    log_p = brentq(lambda q: _curvature_ratio(math.exp(q)) - ratio, low, 0.0, xtol=1e-15, rtol=1e-15, maxiter=500)
     return math.exp(log_p)
 
 
@@ -207,8 +206,9 @@ def elliptical_contact(load_N: float, A_per_m: float, B_per_m: float, E_eq_Pa: f
     return EllipticalContact(a, b, load_N, p0, p0 * b * K / E_eq_Pa)
 
 
-def elliptical_contact_hamrock_brewe(load_N: float, A_per_m: float, B_per_m: float,
-                                     E_eq_Pa: float) -> EllipticalContact:
+def elliptical_contact_hamrock_brewe(
+    load_N: float, A_per_m: float, B_per_m: float, E_eq_Pa: float
+) -> EllipticalContact:
     """Approximate elliptical contact, Hamrock & Brewe (1983): a cross-check of the exact solution.
 
     With Rx = 1/(2B) <= Ry = 1/(2A), alpha = Ry/Rx, 1/R' = 1/Rx + 1/Ry, E' = 2 E*:
@@ -248,8 +248,9 @@ def cylinder_on_flat(load_N: float, cylinder_radius_m: float, length_m: float, E
     return line_contact(load_N, length_m, cylinder_radius_m, E_eq_Pa)
 
 
-def cylinder_on_sphere(load_N: float, cylinder_radius_m: float, sphere_radius_m: float,
-                       E_eq_Pa: float) -> EllipticalContact:
+def cylinder_on_sphere(
+    load_N: float, cylinder_radius_m: float, sphere_radius_m: float, E_eq_Pa: float
+) -> EllipticalContact:
     """Stalk crossing a single spherical bump: curvatures (1/Rc, 0) + (1/R, 1/R) -> ellipse.
 
     A = 1/(2R) along the stalk's axis, B = (1/Rc + 1/R)/2 across it; the ellipse is long along the
@@ -268,8 +269,9 @@ def ellipsoid_on_flat(load_N: float, semi_axes_m: tuple[float, float, float], E_
     return elliptical_contact(load_N, A, B, E_eq_Pa)
 
 
-def ellipsoid_on_sphere(load_N: float, semi_axes_m: tuple[float, float, float], sphere_radius_m: float,
-                        E_eq_Pa: float) -> EllipticalContact:
+def ellipsoid_on_sphere(
+    load_N: float, semi_axes_m: tuple[float, float, float], sphere_radius_m: float, E_eq_Pa: float
+) -> EllipticalContact:
     """Grain on a single spherical bump: the principal curvatures add, (c/a^2 + 1/R, c/b^2 + 1/R)."""
     k1, k2 = ellipsoid_pole_curvatures(semi_axes_m)
     ks = 1.0 / _positive("sphere_radius_m", sphere_radius_m)

@@ -52,8 +52,12 @@ class Region:
 
     def contains(self, xy: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Mask of points (K, 2) within the rectangle grown by ``margin``."""
-        return ((xy[:, 0] >= self.x_min - margin) & (xy[:, 0] <= self.x_max + margin)
-                & (xy[:, 1] >= self.y_min - margin) & (xy[:, 1] <= self.y_max + margin))
+        return (
+            (xy[:, 0] >= self.x_min - margin)
+            & (xy[:, 0] <= self.x_max + margin)
+            & (xy[:, 1] >= self.y_min - margin)
+            & (xy[:, 1] <= self.y_max + margin)
+        )
 
 
 @dataclass(frozen=True)
@@ -109,10 +113,14 @@ class PlateGeometry:
     def describe(self) -> dict[str, float | int | str]:
         """Headline numbers of the layout (for metrics.json and reports)."""
         return {
-            "plate_kind": self.kind, "n_bumps": self.n_bumps, "bump_diameter_m": self.bump_diameter_m,
-            "bump_height_m": self.bump_height_m, "bump_pitch_m": self.pitch_m,
+            "plate_kind": self.kind,
+            "n_bumps": self.n_bumps,
+            "bump_diameter_m": self.bump_diameter_m,
+            "bump_height_m": self.bump_height_m,
+            "bump_pitch_m": self.pitch_m,
             "bump_gap_m": self.pitch_m - 2 * self.footprint_radius_m if self.n_bumps else 0.0,
-            "plate_length_m": self.length_m, "plate_width_m": self.width_m,
+            "plate_length_m": self.length_m,
+            "plate_width_m": self.width_m,
         }
 
 
@@ -152,9 +160,16 @@ def bump_pitch_m(plate: PlateSection) -> float:
     return d + s if plate.spacing_mode == "gap" else s
 
 
-def hex_centres(length_m: float, width_m: float, pitch_m: float, footprint_radius_m: float,
-                row_direction: Literal["x", "y"] = "y", region: Region | None = None,
-                reach_m: float = 0.0, edge_margin_m: float = 0.0) -> np.ndarray:
+def hex_centres(
+    length_m: float,
+    width_m: float,
+    pitch_m: float,
+    footprint_radius_m: float,
+    row_direction: Literal["x", "y"] = "y",
+    region: Region | None = None,
+    reach_m: float = 0.0,
+    edge_margin_m: float = 0.0,
+) -> np.ndarray:
     """Centres (K, 2) of a hexagonal lattice with one site at the origin, rows along
     ``row_direction`` (spacing ``pitch`` within a row, rows ``pitch * sqrt(3)/2`` apart, every
     other row shifted by half a pitch); kept when the footprint lies inside the plate at least
@@ -176,7 +191,7 @@ def hex_centres(length_m: float, width_m: float, pitch_m: float, footprint_radiu
         xy = xy[:, ::-1]  # (along, across) -> (x = across, y = along)
     eps = 1e-12
     reach = footprint_radius_m + edge_margin_m
-    inside = ((np.abs(xy[:, 0]) + reach <= length_m / 2 + eps) & (np.abs(xy[:, 1]) + reach <= width_m / 2 + eps))
+    inside = (np.abs(xy[:, 0]) + reach <= length_m / 2 + eps) & (np.abs(xy[:, 1]) + reach <= width_m / 2 + eps)
     if region is not None:
         inside &= region.contains(xy, margin=reach_m)
     xy = xy[inside]
@@ -184,8 +199,12 @@ def hex_centres(length_m: float, width_m: float, pitch_m: float, footprint_radiu
     return xy[order]
 
 
-def plate_geometry(plate: PlateSection, kind: Literal["smooth", "bumped"] | None = None,
-                   swept: Region | None = None, reach_m: float = 0.0) -> PlateGeometry:
+def plate_geometry(
+    plate: PlateSection,
+    kind: Literal["smooth", "bumped"] | None = None,
+    swept: Region | None = None,
+    reach_m: float = 0.0,
+) -> PlateGeometry:
     """The plate of a study section.  With ``plate.bumps_in == "swept"`` and a swept region,
     only bumps whose centre lies within ``reach_m`` of that region are kept (bumps the stalk
     can never touch change nothing but the cost of a mesh)."""
@@ -198,21 +217,34 @@ def plate_geometry(plate: PlateSection, kind: Literal["smooth", "bumped"] | None
         centres = np.zeros((0, 2))
     else:
         footprint = math.sqrt(max((d / 2) ** 2 - f * f, 0.0))
-        centres = hex_centres(length, width, pitch, footprint, plate.row_direction, region, reach_m,
-                              plate.edge_margin_mm * MM)
+        centres = hex_centres(
+            length, width, pitch, footprint, plate.row_direction, region, reach_m, plate.edge_margin_mm * MM
+        )
         if len(centres) == 0:
             raise StudyError(
                 f"plate.bump_diameter_mm = {plate.bump_diameter_mm}: no bump fits on the "
                 f"{plate.length_mm} x {plate.width_mm} mm plate"
                 + (" within the swept strip" if region is not None else "")
             )
-    return PlateGeometry(chosen, length, width, plate.thickness_mm * MM, d, pitch, f,
-                         plate.row_direction, centres, region, CapTessellation.of(plate))
+    return PlateGeometry(
+        chosen,
+        length,
+        width,
+        plate.thickness_mm * MM,
+        d,
+        pitch,
+        f,
+        plate.row_direction,
+        centres,
+        region,
+        CapTessellation.of(plate),
+    )
 
 
 # --------------------------------------------------------------------------------------------
 # triangulation
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class PlateMesh:
@@ -240,8 +272,14 @@ def rings_for(segments: int) -> int:
     return max(2, int(round(segments / 4)))
 
 
-def _cap(centre: np.ndarray, radius: float, flattening: float, segments: int, phase: float,
-         tessellation: CapTessellation | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _cap(
+    centre: np.ndarray,
+    radius: float,
+    flattening: float,
+    segments: int,
+    phase: float,
+    tessellation: CapTessellation | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Triangles of one spherical cap above z = 0 (every vertex on the sphere) and its base ring
     (segments, 3) at z = 0: uniform rings, or graded rings with a chordal tolerance."""
     if tessellation is not None and tessellation.chord_tolerance_m > 0:
@@ -256,8 +294,7 @@ def _cap(centre: np.ndarray, radius: float, flattening: float, segments: int, ph
         theta = theta_max * k / rings
         rho = radius * math.sin(theta)
         z = radius * math.cos(theta) - flattening if k < rings else 0.0
-        ring = np.column_stack([centre[0] + rho * np.cos(phis), centre[1] + rho * np.sin(phis),
-                                np.full(segments, z)])
+        ring = np.column_stack([centre[0] + rho * np.cos(phis), centre[1] + rho * np.sin(phis), np.full(segments, z)])
         levels.append(ring)
     tris = []
     first = levels[0]
@@ -279,8 +316,9 @@ MAX_CAP_TRIANGLES = 20000
 _EDGE_SAFETY = 0.9
 
 
-def cap_rings(radius: float, flattening: float, segments: int,
-              tessellation: CapTessellation) -> tuple[np.ndarray, np.ndarray]:
+def cap_rings(
+    radius: float, flattening: float, segments: int, tessellation: CapTessellation
+) -> tuple[np.ndarray, np.ndarray]:
     """Polar angles (from the apex) and vertex counts of the graded rings of a cap, apex
     excluded; the last ring is the footprint (polar angle acos(f / R), ``segments`` vertices).
 
@@ -328,8 +366,9 @@ def cap_rings(radius: float, flattening: float, segments: int,
 
 
 @lru_cache(maxsize=32)
-def _origin_cap(radius: float, flattening: float, segments: int,
-                tessellation: "CapTessellation") -> tuple[np.ndarray, np.ndarray]:
+def _origin_cap(
+    radius: float, flattening: float, segments: int, tessellation: CapTessellation
+) -> tuple[np.ndarray, np.ndarray]:
     """`_cap` at the origin, built once per cap shape (plates of one bump size share it; the
     graded cap is the costliest part of a plate mesh).  Read-only arrays: callers translate copies."""
     cap, ring = _cap(np.zeros(2), radius, flattening, segments, phase=0.0, tessellation=tessellation)
@@ -355,8 +394,9 @@ def _band(upper: np.ndarray, lower: np.ndarray) -> list:
     i = j = 0
     while i < nu or j < nl:
         if i < nu and j < nl:
-            advance_upper = (_circumradius(upper[i], lower[j], upper[(i + 1) % nu])
-                             < _circumradius(upper[i], lower[j], lower[(j + 1) % nl]))
+            advance_upper = _circumradius(upper[i], lower[j], upper[(i + 1) % nu]) < _circumradius(
+                upper[i], lower[j], lower[(j + 1) % nl]
+            )
         else:
             advance_upper = i < nu
         if advance_upper:
@@ -368,8 +408,9 @@ def _band(upper: np.ndarray, lower: np.ndarray) -> list:
     return tris
 
 
-def _graded_cap(centre: np.ndarray, radius: float, flattening: float, thetas: np.ndarray,
-                counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _graded_cap(
+    centre: np.ndarray, radius: float, flattening: float, thetas: np.ndarray, counts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The cap from its rings: apex fan, then bands between consecutive rings.  Ring k is turned
     by half its vertex spacing on every other ring (rows of near-equilateral triangles); the
     footprint ring starts at phi = 0 like the uniform one."""
@@ -417,18 +458,25 @@ def chordal_errors_m(triangles_m: np.ndarray, centre_m: np.ndarray, radius_m: fl
 
 def _outline(length: float, width: float, spacing: float) -> np.ndarray:
     """Boundary points of the plate rectangle, counter-clockwise from (-L/2, -W/2)."""
+
     def edge(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         n = 1 if math.isinf(spacing) else max(1, int(math.ceil(np.linalg.norm(b - a) / spacing)))
         t = np.arange(n) / n
         return a[None, :] + t[:, None] * (b - a)[None, :]
 
-    c = np.array([[-length / 2, -width / 2], [length / 2, -width / 2], [length / 2, width / 2],
-                  [-length / 2, width / 2]])
+    c = np.array(
+        [[-length / 2, -width / 2], [length / 2, -width / 2], [length / 2, width / 2], [-length / 2, width / 2]]
+    )
     return np.vstack([edge(c[i], c[(i + 1) % 4]) for i in range(4)])
 
 
-def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0,
-               solid: bool = False, max_triangles: int | None = None) -> PlateMesh:
+def plate_mesh(
+    geom: PlateGeometry,
+    segments: int = 16,
+    flat_cell_m: float = 0.0,
+    solid: bool = False,
+    max_triangles: int | None = None,
+) -> PlateMesh:
     """Triangulate the plate's top surface (flat part + bump caps); with ``solid`` add the sides
     and the bottom (thickness) so the mesh is closed (watertight) for CAD.
 
@@ -479,8 +527,9 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
         _check_rings(simplices, len(outline), len(geom.centres_xy_m), n_ring)
     flat = pts[simplices]
     # orient counter-clockwise seen from +z
-    cross = (flat[:, 1, 0] - flat[:, 0, 0]) * (flat[:, 2, 1] - flat[:, 0, 1]) - \
-            (flat[:, 1, 1] - flat[:, 0, 1]) * (flat[:, 2, 0] - flat[:, 0, 0])
+    cross = (flat[:, 1, 0] - flat[:, 0, 0]) * (flat[:, 2, 1] - flat[:, 0, 1]) - (flat[:, 1, 1] - flat[:, 0, 1]) * (
+        flat[:, 2, 0] - flat[:, 0, 0]
+    )
     flat = np.where((cross < 0)[:, None, None], flat[:, [0, 2, 1]], flat)
     flat3 = np.concatenate([flat, np.zeros(flat.shape[:2] + (1,))], axis=2)
     parts = [flat3] + caps
@@ -492,16 +541,22 @@ def plate_mesh(geom: PlateGeometry, segments: int = 16, flat_cell_m: float = 0.0
     return PlateMesh(np.concatenate(parts), np.concatenate(bodies).astype(int), closed=solid)
 
 
-def _check_triangles(geom: PlateGeometry, per_cap: int, n_ring: int, n_outline: int, flat_cell_m: float,
-                     max_triangles: int | None) -> None:
+def _check_triangles(
+    geom: PlateGeometry, per_cap: int, n_ring: int, n_outline: int, flat_cell_m: float, max_triangles: int | None
+) -> None:
     """Refuse a mesh whose caps + flat fill would exceed the triangle limit (before building)."""
     fill = (geom.length_m / flat_cell_m) * (geom.width_m / flat_cell_m) if flat_cell_m > 0 else 0.0
     # Delaunay of N points has < 2 N triangles; the caps add per_cap each
     count = geom.n_bumps * per_cap + 2 * (fill + n_outline + geom.n_bumps * n_ring)
     limit = max_triangles if max_triangles is not None else LimitsSection().max_triangles
-    check_count("mesh triangles", count, limit, "engine.limits.max_triangles",
-                f"{geom.n_bumps} bumps of {per_cap} triangles (plate.mesh_chord_tolerance_um, "
-                f"plate.mesh_segments) and the flat part")
+    check_count(
+        "mesh triangles",
+        count,
+        limit,
+        "engine.limits.max_triangles",
+        f"{geom.n_bumps} bumps of {per_cap} triangles (plate.mesh_chord_tolerance_um, "
+        f"plate.mesh_segments) and the flat part",
+    )
 
 
 def _check_rings(simplices: np.ndarray, offset: int, n_bumps: int, segments: int) -> None:
@@ -544,6 +599,7 @@ def _sides_and_bottom(outline: np.ndarray, thickness: float) -> tuple[np.ndarray
 # files
 # --------------------------------------------------------------------------------------------
 
+
 def stl_bytes(mesh: PlateMesh, name: str = "bionic_plate", binary: bool = False) -> bytes:
     """The mesh as an STL in millimetres (ASCII for the engine, binary for a compact CAD file)."""
     from stl import Mode
@@ -566,8 +622,16 @@ def triangle_table(mesh: PlateMesh):  # -> pandas.DataFrame
     import pandas as pd
 
     c = mesh.centroids_m()
-    return pd.DataFrame({"triangle": np.arange(mesh.n_triangles), "body": mesh.body,
-                         "x_m": c[:, 0], "y_m": c[:, 1], "z_m": c[:, 2], "area_m2": mesh.areas_m2()})
+    return pd.DataFrame(
+        {
+            "triangle": np.arange(mesh.n_triangles),
+            "body": mesh.body,
+            "x_m": c[:, 0],
+            "y_m": c[:, 1],
+            "z_m": c[:, 2],
+            "area_m2": mesh.areas_m2(),
+        }
+    )
 
 
 #: header of the triangle table's CSV text (`triangle_csv`)
@@ -578,8 +642,14 @@ def triangle_csv(mesh: PlateMesh) -> str:
     """`triangle_table(mesh)` as CSV text, the bytes of ``to_csv(index=False, float_format="%.9g")``
     written without pandas (~50x faster: the table is part of every sliding run's identity)."""
     c = mesh.centroids_m()
-    rows = zip(range(mesh.n_triangles), mesh.body.tolist(), c[:, 0].tolist(), c[:, 1].tolist(), c[:, 2].tolist(),
-               mesh.areas_m2().tolist())
+    rows = zip(
+        range(mesh.n_triangles),
+        mesh.body.tolist(),
+        c[:, 0].tolist(),
+        c[:, 1].tolist(),
+        c[:, 2].tolist(),
+        mesh.areas_m2().tolist(),
+    )
     lines = [",".join(TRIANGLE_COLUMNS)] + ["%d,%d,%.9g,%.9g,%.9g,%.9g" % row for row in rows]  # noqa: UP031 - as pandas
     return "\n".join(lines) + "\n"
 
@@ -601,8 +671,9 @@ def edge_use_counts(mesh: PlateMesh, decimals: int = 12) -> dict[tuple, int]:
     return {(tuple(k[:3]), tuple(k[3:])): int(n) for k, n in zip(keys.tolist(), counts)}
 
 
-def nearest_triangle(centroids_m: np.ndarray, triangle_body: np.ndarray, points_m: np.ndarray,
-                     bodies: Sequence[int] | np.ndarray) -> np.ndarray:
+def nearest_triangle(
+    centroids_m: np.ndarray, triangle_body: np.ndarray, points_m: np.ndarray, bodies: Sequence[int] | np.ndarray
+) -> np.ndarray:
     """Index of the triangle of the given body whose centroid is nearest to each point (N, 3);
     -1 where the body has no triangle.
 

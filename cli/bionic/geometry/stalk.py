@@ -69,6 +69,7 @@ BOND_KINDS = ("axial", "core_axial", "chord", "chord2", "spoke", "core_tie", "di
 # cross-section properties
 # --------------------------------------------------------------------------------------------
 
+
 def bond_section(stalk: StalkSection) -> tuple[float, float]:
     """(A_b [m^2], I_b [m^4]) of the bond: the disk of radius R_b, or for a hollow stalk the
     annulus of outer radius R_b and wall w."""
@@ -123,6 +124,7 @@ def equivalent_modulus_Pa(stalk: StalkSection, modulus_section: str = "solid") -
 # spring constants of the truss
 # --------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class TrussSprings:
     """Derived spring constants (N/m, spring constant = 2 K of LAMMPS harmonic), the stiffness
@@ -173,8 +175,12 @@ class TrussSprings:
     def as_dict(self) -> dict[str, Any]:
         out = asdict(self)
         out["notes"] = list(self.notes)
-        out.update(EI_ratio=self.EI_ratio, EA_ratio=self.EA_ratio, GA_ratio=self.GA_ratio,
-                   strand_radius_for_EA_m=self.strand_radius_for_EA_m)
+        out.update(
+            EI_ratio=self.EI_ratio,
+            EA_ratio=self.EA_ratio,
+            GA_ratio=self.GA_ratio,
+            strand_radius_for_EA_m=self.strand_radius_for_EA_m,
+        )
         return out
 
 
@@ -249,14 +255,14 @@ def cell_stiffness(topology: SectionTopology, a: float, k: dict[str, float]) -> 
         length = float(np.linalg.norm(d))
         e = d / length
         row = np.zeros(3 * p)
-        row[3 * j:3 * j + 3] += e
-        row[3 * i:3 * i + 3] -= e
+        row[3 * j : 3 * j + 3] += e
+        row[3 * i : 3 * i + 3] -= e
         rows.append(row)
         ks.append(k[kind])
         z_mid = (zi + zj) / 2
-        elong["EI"].append(-d[0] ** 2 * z_mid / length)  # unit curvature about y
-        elong["EA"].append(d[0] ** 2 / length)           # unit axial strain
-        elong["GA"].append(d[0] * d[2] / length)         # unit shear strain (transverse z)
+        elong["EI"].append(-(d[0] ** 2) * z_mid / length)  # unit curvature about y
+        elong["EA"].append(d[0] ** 2 / length)  # unit axial strain
+        elong["GA"].append(d[0] * d[2] / length)  # unit shear strain (transverse z)
     # The fluctuation may not turn the sections (a uniform section rotation is a macroscopic
     # shear strain, not a fluctuation): zero mean rotation about y and z of the outer nodes.
     constraint = np.zeros((2, 3 * p))
@@ -319,8 +325,15 @@ def truss_springs(stalk: StalkSection) -> TrussSprings:
 
     def constants() -> dict[str, float]:
         k_sec = SECTION_STIFFNESS_FACTOR * max(k_ax, k_d)
-        return {"axial": k_ax, "diagonal": k_d, "chord": k_sec, "chord2": k_sec, "spoke": k_sec,
-                "core_axial": k_core, "core_tie": CORE_FLOOR_FRACTION * k_ax}
+        return {
+            "axial": k_ax,
+            "diagonal": k_d,
+            "chord": k_sec,
+            "chord2": k_sec,
+            "spoke": k_sec,
+            "core_axial": k_core,
+            "core_tie": CORE_FLOOR_FRACTION * k_ax,
+        }
 
     matched = True
     for _ in range(30):
@@ -349,25 +362,45 @@ def truss_springs(stalk: StalkSection) -> TrussSprings:
             f"axial stiffness not matched: EA_truss / EA_target = {ea / ea_t:.3f}; bending and shear "
             f"are matched. The outer strands and diagonals alone are "
             f"{'stiffer' if ea > ea_t else 'softer'} axially than the bond"
-            + (f" (strand radius {r_c * 1e3:.3f} mm; about {needs * 1e3:.3f} mm or more, with the "
-               f"diagonals' share even more, would leave room for the core strand)" if ea > ea_t else
-               " (turn stalk.core_strand on to add axial stiffness)")
+            + (
+                f" (strand radius {r_c * 1e3:.3f} mm; about {needs * 1e3:.3f} mm or more, with the "
+                f"diagonals' share even more, would leave room for the core strand)"
+                if ea > ea_t
+                else " (turn stalk.core_strand on to add axial stiffness)"
+            )
         )
     k = constants()
     return TrussSprings(
-        strands=n, core=stalk.core_strand, slice_spacing_m=a, strand_radius_m=r_c, chord_m=chord,
-        diagonal_m=diag, k_axial_N_per_m=k_ax, k_core_N_per_m=k_core, k_chord_N_per_m=k["chord"],
+        strands=n,
+        core=stalk.core_strand,
+        slice_spacing_m=a,
+        strand_radius_m=r_c,
+        chord_m=chord,
+        diagonal_m=diag,
+        k_axial_N_per_m=k_ax,
+        k_core_N_per_m=k_core,
+        k_chord_N_per_m=k["chord"],
         k_spoke_N_per_m=k["spoke"] if stalk.core_strand else 0.0,
-        k_core_tie_N_per_m=k["core_tie"] if stalk.core_strand else 0.0, k_diagonal_N_per_m=k_d,
-        bond_area_m2=area, bond_second_moment_m4=i_b, EI_target_N_m2=ei_t, EA_target_N=ea_t,
-        GA_target_N=ga_t, EI_truss_N_m2=ei, EA_truss_N=ea, GA_truss_N=ga, EA_matched=matched,
-        rigid_section=rigid, notes=tuple(notes),
+        k_core_tie_N_per_m=k["core_tie"] if stalk.core_strand else 0.0,
+        k_diagonal_N_per_m=k_d,
+        bond_area_m2=area,
+        bond_second_moment_m4=i_b,
+        EI_target_N_m2=ei_t,
+        EA_target_N=ea_t,
+        GA_target_N=ga_t,
+        EI_truss_N_m2=ei,
+        EA_truss_N=ea,
+        GA_truss_N=ga,
+        EA_matched=matched,
+        rigid_section=rigid,
+        notes=tuple(notes),
     )
 
 
 # --------------------------------------------------------------------------------------------
 # the bonded-sphere model
 # --------------------------------------------------------------------------------------------
+
 
 def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rotation matrix about a unit axis (Rodrigues)."""
@@ -485,8 +518,9 @@ class StalkModel:
     def translated(self, offset_m: Sequence[float]) -> StalkModel:
         """The same stalk shifted by offset_m (3 components)."""
         offset = np.asarray(offset_m, dtype=float).reshape(3)
-        return self._moved(self.positions_m + offset, np.asarray(self.axis_origin_m) + offset,
-                           np.asarray(self.axis_direction))
+        return self._moved(
+            self.positions_m + offset, np.asarray(self.axis_origin_m) + offset, np.asarray(self.axis_direction)
+        )
 
     def rotated_about_axis(self, angle_rad: float) -> StalkModel:
         """The cross-section turned by angle_rad about the stalk's own axis."""
@@ -565,15 +599,22 @@ def build_stalk(stalk: StalkSection, length_m: float) -> StalkModel:
     topology = section_topology(springs.strands, springs.core, springs.strand_radius_m, a)
     per_slice = len(topology.nodes_yz)
     xs = (np.arange(n_slices) - (n_slices - 1) / 2) * a
-    positions = np.column_stack([
-        np.repeat(xs, per_slice),
-        np.tile(topology.nodes_yz[:, 0], n_slices),
-        np.tile(topology.nodes_yz[:, 1], n_slices),
-    ])
-    k_of = {"axial": springs.k_axial_N_per_m, "core_axial": springs.k_core_N_per_m,
-            "chord": springs.k_chord_N_per_m, "chord2": springs.k_chord_N_per_m,
-            "spoke": springs.k_spoke_N_per_m, "core_tie": springs.k_core_tie_N_per_m,
-            "diagonal": springs.k_diagonal_N_per_m}
+    positions = np.column_stack(
+        [
+            np.repeat(xs, per_slice),
+            np.tile(topology.nodes_yz[:, 0], n_slices),
+            np.tile(topology.nodes_yz[:, 1], n_slices),
+        ]
+    )
+    k_of = {
+        "axial": springs.k_axial_N_per_m,
+        "core_axial": springs.k_core_N_per_m,
+        "chord": springs.k_chord_N_per_m,
+        "chord2": springs.k_chord_N_per_m,
+        "spoke": springs.k_spoke_N_per_m,
+        "core_tie": springs.k_core_tie_N_per_m,
+        "diagonal": springs.k_diagonal_N_per_m,
+    }
     kinds = [kind for kind in BOND_KINDS if any(b[0] == kind for b in topology.bonds)]
     type_of = {kind: t for t, kind in enumerate(kinds, start=1)}
     bonds = [
@@ -618,6 +659,7 @@ def timestep_for(model: StalkModel, safety: float, explicit_s: float | None = No
 # LIGGGHTS data file
 # --------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class ExtraAtom:
     """A sphere that is not part of the stalk (bump of a plate, support, indenter)."""
@@ -655,16 +697,26 @@ def stalk_data_file(
     if min(types) < 1 or max(types) > n_atom_types:
         raise ValueError(f"atom types {sorted(set(types))}: must be within 1..{n_atom_types}")
     # one array of every atom's x y z diameter density (plain floats below: the same repr as _num)
-    values = np.vstack([
-        np.column_stack([model.positions_m, model.diameters_m, model.densities_kg_per_m3]).astype(float),
-        np.array([[*e.position_m, e.diameter_m, e.density_kg_per_m3] for e in extra_atoms], dtype=float).reshape(-1, 5),
-    ])
+    values = np.vstack(
+        [
+            np.column_stack([model.positions_m, model.diameters_m, model.densities_kg_per_m3]).astype(float),
+            np.array([[*e.position_m, e.diameter_m, e.density_kg_per_m3] for e in extra_atoms], dtype=float).reshape(
+                -1, 5
+            ),
+        ]
+    )
     type_mol = [(stalk_type, stalk_molecule)] * len(model.positions_m) + [(e.type, e.molecule) for e in extra_atoms]
     if not np.isfinite(values).all():
         raise ValueError(f"non-finite number {values[~np.isfinite(values)][0]} in a data file")
     pos = values[:, :3]
-    inside = ((pos[:, 0] > xlo) & (pos[:, 0] < xhi) & (pos[:, 1] > ylo) & (pos[:, 1] < yhi)
-              & (pos[:, 2] > zlo) & (pos[:, 2] < zhi))
+    inside = (
+        (pos[:, 0] > xlo)
+        & (pos[:, 0] < xhi)
+        & (pos[:, 1] > ylo)
+        & (pos[:, 1] < yhi)
+        & (pos[:, 2] > zlo)
+        & (pos[:, 2] < zhi)
+    )
     if not inside.all():
         first = int(np.flatnonzero(~inside)[0])
         raise ValueError(f"atom {first + 1} at {pos[first].tolist()} lies outside the box {box_m}")
@@ -685,9 +737,13 @@ def stalk_data_file(
     ]
     lines += [f"{t} {_num(k)} {_num(r0)}" for t, (k, r0) in enumerate(model.bond_coeffs, start=1)]
     lines += ["", "Atoms", ""]
-    lines += [f"{index} {atype} {x!r} {y!r} {z!r} {d!r} {rho!r} {mol}"
-              for index, ((atype, mol), (x, y, z, d, rho)) in enumerate(zip(type_mol, values.tolist()), start=1)]
+    lines += [
+        f"{index} {atype} {x!r} {y!r} {z!r} {d!r} {rho!r} {mol}"
+        for index, ((atype, mol), (x, y, z, d, rho)) in enumerate(zip(type_mol, values.tolist()), start=1)
+    ]
     lines += ["", "Bonds", ""]
-    lines += [f"{index} {int(btype)} {int(i) + 1} {int(j) + 1}"
-              for index, (btype, i, j) in enumerate(np.asarray(model.bonds).reshape(-1, 3).tolist(), start=1)]
+    lines += [
+        f"{index} {int(btype)} {int(i) + 1} {int(j) + 1}"
+        for index, (btype, i, j) in enumerate(np.asarray(model.bonds).reshape(-1, 3).tolist(), start=1)
+    ]
     return "\n".join(lines) + "\n"

@@ -16,9 +16,10 @@ from __future__ import annotations
 import hashlib
 import json
 import threading
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar, Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from bionic.engine.run import DONE, PARAMS, RunSpec, read_done
 from bionic.errors import EngineError
@@ -40,7 +41,7 @@ class Parsed:
     """A run folder's outputs parsed: the metrics and derived tables (file name -> frame)."""
 
     metrics: dict[str, Any]
-    tables: dict[str, "pd.DataFrame"] = field(default_factory=dict)
+    tables: dict[str, pd.DataFrame] = field(default_factory=dict)
 
 
 class RunKind:
@@ -65,7 +66,7 @@ class RunKind:
         self._lock = threading.Lock()
 
     # -------------------------------------------------------------- what a kind implements
-    def spec(self, study: "Study", seed: int = 0) -> RunSpec:
+    def spec(self, study: Study, seed: int = 0) -> RunSpec:
         raise NotImplementedError
 
     def parse(self, folder: Path) -> Parsed:
@@ -77,12 +78,24 @@ class RunKind:
         return stored
 
     # ------------------------------------------------------------------ shared machinery
-    def run_spec(self, params: dict[str, Any], inputs: Mapping[str, str | bytes] | None = None,
-                 outputs: tuple[str, ...] = (), mesh_triangles: Mapping[str, int] | None = None) -> RunSpec:
+    def run_spec(
+        self,
+        params: dict[str, Any],
+        inputs: Mapping[str, str | bytes] | None = None,
+        outputs: tuple[str, ...] = (),
+        mesh_triangles: Mapping[str, int] | None = None,
+    ) -> RunSpec:
         """A RunSpec of this kind: the file names reach the template as `files` (not params)."""
-        return RunSpec(kind=self.name, template=self.template, params=params, inputs=dict(inputs or {}),
-                       outputs=tuple(outputs), mesh_triangles=dict(mesh_triangles or {}),
-                       files=dict(self.files), template_dir=self.template_dir)
+        return RunSpec(
+            kind=self.name,
+            template=self.template,
+            params=params,
+            inputs=dict(inputs or {}),
+            outputs=tuple(outputs),
+            mesh_triangles=dict(mesh_triangles or {}),
+            files=dict(self.files),
+            template_dir=self.template_dir,
+        )
 
     def accept(self, folder: Path) -> None:
         """Post-condition hook of the engine layer: a run is done only if its outputs parse."""
@@ -119,8 +132,9 @@ class RunKind:
         (and, with `write`, stored with the derived tables)."""
         folder = Path(folder)
         if read_done(folder) is None:
-            raise EngineError(f"run {folder.name} is not done: its outputs are not a result (run it first)",
-                              str(folder))
+            raise EngineError(
+                f"run {folder.name} is not done: its outputs are not a result (run it first)", str(folder)
+            )
         cached = self.cached(folder)
         if cached is not None:
             return cached

@@ -36,8 +36,14 @@ from bionic.study.limits import check_count
 from bionic.units import MM
 
 #: every file of a bending run folder (inputs, the engine's output, derived files)
-FILES = {"data": "stalk.data", "geometry": "geometry.json", "output": "bending.txt",
-         "curve_csv": "force_deflection.csv", "plot": "force_deflection.png", "metrics": METRICS_FILE}
+FILES = {
+    "data": "stalk.data",
+    "geometry": "geometry.json",
+    "output": "bending.txt",
+    "curve_csv": "force_deflection.csv",
+    "plot": "force_deflection.png",
+    "metrics": METRICS_FILE,
+}
 STALK_TYPE, STEEL_TYPE = 1, 2
 STALK_MOL, SUPPORT_MOL, INDENTER_MOL = 1, 2, 3
 #: spacing of the tool spheres along y, as a fraction of the stalk's sphere diameter
@@ -55,8 +61,9 @@ def _bracketing_slices(model: StalkModel, x: float) -> tuple[int, int]:
     return k, k + 1
 
 
-def _tool_row(x: float, z: float, diameter: float, half_width: float, spacing: float, mol: int,
-              density: float) -> list[ExtraAtom]:
+def _tool_row(
+    x: float, z: float, diameter: float, half_width: float, spacing: float, mol: int, density: float
+) -> list[ExtraAtom]:
     count = int(math.ceil(half_width / spacing))
     return [ExtraAtom(STEEL_TYPE, mol, (x, i * spacing, z), diameter, density) for i in range(-count, count + 1)]
 
@@ -85,15 +92,23 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
     half_width = st.outer_diameter_mm * MM
     spacing = TOOL_SPACING_FRACTION * d_s
     rho_steel = study.materials.steel_density_kg_per_m3
-    supports = [a for x in (-span / 2, span / 2)
-                for a in _tool_row(x, -r_sup, 2 * r_sup, half_width, spacing, SUPPORT_MOL, rho_steel)]
+    supports = [
+        a
+        for x in (-span / 2, span / 2)
+        for a in _tool_row(x, -r_sup, 2 * r_sup, half_width, spacing, SUPPORT_MOL, rho_steel)
+    ]
     indenter = _tool_row(0.0, top + gap + r_ind, 2 * r_ind, half_width, spacing, INDENTER_MOL, rho_steel)
 
     dt_limit = model.stable_timestep_s()
     dt = timestep_for(model, study.engine.timestep_safety, study.engine.timestep_s)
     travel = gap + travel_contact
-    check_count("bending steps", travel / (bd.indenter_speed_mm_per_s * MM) / dt, study.engine.limits.max_steps,
-                "engine.limits.max_steps", f"a timestep of {dt:.3g} s over {travel / (bd.indenter_speed_mm_per_s * MM):.3g} s")
+    check_count(
+        "bending steps",
+        travel / (bd.indenter_speed_mm_per_s * MM) / dt,
+        study.engine.limits.max_steps,
+        "engine.limits.max_steps",
+        f"a timestep of {dt:.3g} s over {travel / (bd.indenter_speed_mm_per_s * MM):.3g} s",
+    )
     steps = int(math.ceil(travel / (bd.indenter_speed_mm_per_s * MM) / dt))
     sample_every = max(1, steps // bd.samples)
 
@@ -110,10 +125,10 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
     reach = max(r_sup, r_ind) * 2
     xlo = min(float(model.positions_m[:, 0].min()), -span / 2 - r_sup) - margin
     xhi = max(float(model.positions_m[:, 0].max()), span / 2 + r_sup) + margin
-    box = (xlo, xhi, -half_width - reach, half_width + reach, -2 * r_sup - margin,
-           top + gap + 2 * r_ind + margin)
-    data = stalk_data_file(model, box, n_atom_types=2, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL,
-                           extra_atoms=[*supports, *indenter])
+    box = (xlo, xhi, -half_width - reach, half_width + reach, -2 * r_sup - margin, top + gap + 2 * r_ind + margin)
+    data = stalk_data_file(
+        model, box, n_atom_types=2, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL, extra_atoms=[*supports, *indenter]
+    )
 
     springs = model.springs
     mu = float(model.mass_kg() / model.length_m)
@@ -148,20 +163,32 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
         "tangential_stiffness_N_per_m3": st.bond.tangential_stiffness_N_per_m3,
     }
     geometry = {
-        "span_m": span, "length_m": model.length_m, "support_x_m": [-span / 2, span / 2],
-        "midspan_x_m": 0.0, "slice_groups": groups, "second_moment_m4": second,
-        "modulus_section": bd.modulus_section, "timestep_s": dt, "stable_timestep_s": dt_limit,
-        "steps": steps, "sample_every": sample_every, "gap_m": gap, "seed": int(seed),
+        "span_m": span,
+        "length_m": model.length_m,
+        "support_x_m": [-span / 2, span / 2],
+        "midspan_x_m": 0.0,
+        "slice_groups": groups,
+        "second_moment_m4": second,
+        "modulus_section": bd.modulus_section,
+        "timestep_s": dt,
+        "stable_timestep_s": dt_limit,
+        "steps": steps,
+        "sample_every": sample_every,
+        "gap_m": gap,
+        "seed": int(seed),
         "fit_force_fraction": list(bd.fit_force_fraction),
-        "stalk_atoms": model.n_atoms, "bonds": int(len(model.bonds)),
-        "first_mode_rad_per_s": omega_1, "damping_N_s_per_m": damping,
+        "stalk_atoms": model.n_atoms,
+        "bonds": int(len(model.bonds)),
+        "first_mode_rad_per_s": omega_1,
+        "damping_N_s_per_m": damping,
         "support_offset_fraction": support_offset,
         "ideal_modulus_Pa": equivalent_modulus_Pa(st, bd.modulus_section),
         "predicted_stiffness_N_per_m": 1.0 / (span**3 / (48 * springs.EI_truss_N_m2) + span / (4 * springs.GA_truss_N)),
         "springs": springs.as_dict(),
     }
     return KIND.run_spec(
-        params, {FILES["data"]: data, FILES["geometry"]: json.dumps(geometry, indent=2, sort_keys=True) + "\n"},
+        params,
+        {FILES["data"]: data, FILES["geometry"]: json.dumps(geometry, indent=2, sort_keys=True) + "\n"},
         outputs=(FILES["output"],),
     )
 
@@ -202,8 +229,12 @@ def parse_bending(folder: Path) -> Parsed:
     folder = Path(folder)
     geometry = json.loads((folder / FILES["geometry"]).read_text(encoding="utf-8"))
     curve = read_curve(folder)
-    metrics = bending_metrics(curve, span_m=geometry["span_m"], second_moment_m4=geometry["second_moment_m4"],
-                              fit_force_fraction=tuple(geometry["fit_force_fraction"]))
+    metrics = bending_metrics(
+        curve,
+        span_m=geometry["span_m"],
+        second_moment_m4=geometry["second_moment_m4"],
+        fit_force_fraction=tuple(geometry["fit_force_fraction"]),
+    )
     params = json.loads((folder / PARAMS).read_text(encoding="utf-8"))["params"]
     springs = geometry["springs"]
     metrics.update(
@@ -224,9 +255,11 @@ def parse_bending(folder: Path) -> Parsed:
     )
     notes = []
     if geometry["support_offset_fraction"] > 0.1:
-        notes.append(f"a support sits {geometry['support_offset_fraction']:.2f} slice spacings off the nearest "
-                     f"slice (span / slice spacing is not an integer): the two straddling slices clamp "
-                     f"the stalk partly and shift E_eq by up to about 3 % (docs/stalk-model.md)")
+        notes.append(
+            f"a support sits {geometry['support_offset_fraction']:.2f} slice spacings off the nearest "
+            f"slice (span / slice spacing is not an integer): the two straddling slices clamp "
+            f"the stalk partly and shift E_eq by up to about 3 % (docs/stalk-model.md)"
+        )
     if metrics["stiffness_r2"] < CLEAN_FIT_R2:
         notes.append(f"the force-deflection fit has r^2 = {metrics['stiffness_r2']:.4f}: not a clean linear part")
     metrics["notes"] = notes

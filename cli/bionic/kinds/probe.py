@@ -26,7 +26,7 @@ class ProbeKind(RunKind):
     template = "probe.lmp.j2"
     files = {"force": "force.txt", "print": "print.txt", "mesh": "plate.stl"}
 
-    def spec(self, study: "Study | None" = None, seed: int = 0) -> RunSpec:
+    def spec(self, study: Study | None = None, seed: int = 0) -> RunSpec:
         """The default probe; `seed` shifts the spheres (distinct runs for batches)."""
         return probe_spec(seed_offset=seed * 1e-4)
 
@@ -37,7 +37,7 @@ class ProbeKind(RunKind):
         table = read_table_file(Path(folder) / self.files["force"])
         mass = len(params["positions"]) * params["density"] * math.pi / 6 * params["diameter"] ** 3
         # c_fz is the sum of forces on the atoms: gravity + wall; settled -> the wall force = weight
-        tail = table.iloc[int((1 - SETTLED_FRACTION) * len(table)):, 1]
+        tail = table.iloc[int((1 - SETTLED_FRACTION) * len(table)) :, 1]
         if tail.empty:
             raise ValueError(f"{self.files['force']}: no samples")
         weight = mass * GRAVITY
@@ -47,9 +47,17 @@ class ProbeKind(RunKind):
 KIND = ProbeKind()
 
 
-def probe_spec(spheres: int = 3, steps: int = 8000, diameter_m: float = 0.002, density: float = 1000.0,
-               seed_offset: float = 0.0, wall_model: str = "hertz", mesh_stl: str | None = None,
-               mesh_triangles: int | None = None, extra_outputs: tuple[str, ...] = ()) -> RunSpec:
+def probe_spec(
+    spheres: int = 3,
+    steps: int = 8000,
+    diameter_m: float = 0.002,
+    density: float = 1000.0,
+    seed_offset: float = 0.0,
+    wall_model: str = "hertz",
+    mesh_stl: str | None = None,
+    mesh_triangles: int | None = None,
+    extra_outputs: tuple[str, ...] = (),
+) -> RunSpec:
     """Spec of the probe deck; `seed_offset` shifts the spheres (distinct runs for batches).
 
     `mesh_stl` (STL text) puts the spheres on a mesh plate instead of a primitive plane; the
@@ -59,17 +67,29 @@ def probe_spec(spheres: int = 3, steps: int = 8000, diameter_m: float = 0.002, d
     spacing = 1.5 * diameter_m
     positions = [(i - (spheres - 1) / 2) * spacing + seed_offset for i in range(spheres)]
     params: dict[str, Any] = {
-        "half_box": spheres * spacing + 0.005, "box_height": 0.02, "skin": diameter_m / 2,
-        "youngs_modulus": 5.0e6, "poisson": 0.3, "restitution": 0.3, "friction": 0.5,
-        "timestep": 1.0e-5, "positions": positions, "drop_height": diameter_m,
-        "diameter": diameter_m, "density": density, "steps": int(steps),
-        "thermo_every": max(1, steps // 10), "sample_every": max(1, steps // 100),
-        "wall_model": wall_model, "mesh_file": files["mesh"] if mesh_stl is not None else None,
+        "half_box": spheres * spacing + 0.005,
+        "box_height": 0.02,
+        "skin": diameter_m / 2,
+        "youngs_modulus": 5.0e6,
+        "poisson": 0.3,
+        "restitution": 0.3,
+        "friction": 0.5,
+        "timestep": 1.0e-5,
+        "positions": positions,
+        "drop_height": diameter_m,
+        "diameter": diameter_m,
+        "density": density,
+        "steps": int(steps),
+        "thermo_every": max(1, steps // 10),
+        "sample_every": max(1, steps // 100),
+        "wall_model": wall_model,
+        "mesh_file": files["mesh"] if mesh_stl is not None else None,
     }
     inputs = {files["mesh"]: mesh_stl} if mesh_stl is not None else {}
     triangles = {"plate": mesh_triangles} if mesh_stl is not None and mesh_triangles is not None else {}
-    return KIND.run_spec(params, inputs, outputs=(files["force"], files["print"], *extra_outputs),
-                         mesh_triangles=triangles)
+    return KIND.run_spec(
+        params, inputs, outputs=(files["force"], files["print"], *extra_outputs), mesh_triangles=triangles
+    )
 
 
 def square_plate_stl(half_width_m: float, z_m: float = 0.0) -> str:

@@ -36,7 +36,6 @@ from bionic.geometry.plate import (
 from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
 from bionic.metrics.mechanisms import registry as mechanism_registry
-from bionic.metrics.mechanisms import registry as mechanism_registry
 from bionic.study import Study
 from bionic.study.limits import check_count
 from bionic.study.stalk import StalkSection
@@ -48,13 +47,24 @@ STALK_MOL, BUMP_MOL = 1, 2
 #: every file of a sliding run folder (docs/sliding.md): inputs, the engine's outputs, derived
 #: tables; role -> name (the template receives this as `files`)
 FILES = {
-    "data": "stalk.data", "plate_stl": PLATE_STL, "plate_triangles": PLATE_TRIANGLES_CSV,
-    "load_plate_stl": "load_plate.stl", "setup": "sliding_setup.json",
-    "timeseries": "timeseries.txt", "contacts_pair": "contacts_pair.dump", "contacts_wall": "contacts_wall.dump",
-    "contacts_atoms": "contacts_atoms.dump", "finnie_vtk": "wear_finnie.vtk", "archard_deck": "archard_deck.txt",
-    "timeseries_csv": "timeseries.csv", "contacts_csv": "contacts.csv", "spectrum_csv": "spectrum.csv",
-    "wear_triangles_csv": "wear_triangles.csv", "wear_bodies_csv": "wear_bodies.csv",
-    "metrics": METRICS_FILE, "trajectory": "trajectory.dump",
+    "data": "stalk.data",
+    "plate_stl": PLATE_STL,
+    "plate_triangles": PLATE_TRIANGLES_CSV,
+    "load_plate_stl": "load_plate.stl",
+    "setup": "sliding_setup.json",
+    "timeseries": "timeseries.txt",
+    "contacts_pair": "contacts_pair.dump",
+    "contacts_wall": "contacts_wall.dump",
+    "contacts_atoms": "contacts_atoms.dump",
+    "finnie_vtk": "wear_finnie.vtk",
+    "archard_deck": "archard_deck.txt",
+    "timeseries_csv": "timeseries.csv",
+    "contacts_csv": "contacts.csv",
+    "spectrum_csv": "spectrum.csv",
+    "wear_triangles_csv": "wear_triangles.csv",
+    "wear_bodies_csv": "wear_bodies.csv",
+    "metrics": METRICS_FILE,
+    "trajectory": "trajectory.dump",
 }
 DATA_FILE = FILES["data"]
 LOAD_PLATE_STL = FILES["load_plate_stl"]
@@ -105,8 +115,9 @@ def bump_reach_m(study: Study) -> float:
 
 def build_plate(study: Study, kind: Literal["smooth", "bumped"] | None = None) -> PlateGeometry:
     """The plate of a study for the sliding test (bumps restricted to the swept strip if asked)."""
-    return plate_geometry(study.plate, kind=kind or study.plate.kind, swept=swept_region(study),
-                          reach_m=bump_reach_m(study))
+    return plate_geometry(
+        study.plate, kind=kind or study.plate.kind, swept=swept_region(study), reach_m=bump_reach_m(study)
+    )
 
 
 def _check_fits(study: Study, model: StalkModel) -> None:
@@ -121,8 +132,7 @@ def _check_fits(study: Study, model: StalkModel) -> None:
         )
     if model.length_m > pl.length_mm * MM:
         raise StudyError(
-            f"sliding.stalk_length_mm = {sl.stalk_length_mm}: longer than the plate "
-            f"(plate.length_mm = {pl.length_mm})"
+            f"sliding.stalk_length_mm = {sl.stalk_length_mm}: longer than the plate (plate.length_mm = {pl.length_mm})"
         )
 
 
@@ -177,8 +187,9 @@ def _marked_atoms(model: StalkModel, d_s: float) -> tuple[np.ndarray, np.ndarray
     the tracked atom (bottom strand, middle slice)."""
     axis_z = float(model.axis_origin_m[2])
     lowside = np.flatnonzero(model.positions_m[:, 2] <= axis_z + 1e-9) + 1
-    bottom_strand = np.flatnonzero(model.positions_m[:, 2] - model.diameters_m / 2
-                                   <= model.lowest_point_m() + 0.25 * d_s)
+    bottom_strand = np.flatnonzero(
+        model.positions_m[:, 2] - model.diameters_m / 2 <= model.lowest_point_m() + 0.25 * d_s
+    )
     mid_slice = model.n_slices // 2
     candidates = bottom_strand[model.slice_of_atom[bottom_strand] == mid_slice]
     track_id = int(candidates[0] if len(candidates) else bottom_strand[0]) + 1
@@ -215,23 +226,31 @@ class StrokeSchedule:
     def strokes(self) -> list[dict[str, float | int]]:
         """The deck's strokes: +v, -v, ... one stroke each."""
         v = self.speed_m_per_s
-        return [{"velocity_m_per_s": v if k % 2 == 0 else -v, "steps": self.stroke_steps} for k in range(self.n_strokes)]
+        return [
+            {"velocity_m_per_s": v if k % 2 == 0 else -v, "steps": self.stroke_steps} for k in range(self.n_strokes)
+        ]
 
 
 def stroke_schedule(study: Study, dt: float) -> StrokeSchedule:
     """The schedule of the study's sliding run at timestep ``dt`` (checked against max_steps)."""
     sl = study.sliding
     slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
-    check_count("sliding steps", slide_time_s / dt, study.engine.limits.max_steps, "engine.limits.max_steps",
-                f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s")
+    check_count(
+        "sliding steps",
+        slide_time_s / dt,
+        study.engine.limits.max_steps,
+        "engine.limits.max_steps",
+        f"a timestep of {dt:.3g} s over {slide_time_s:.3g} s",
+    )
     sample_every = max(1, round(1.0 / (sl.sample_rate_Hz * dt * ARCHARD_EVERY))) * ARCHARD_EVERY
     contact_every = max(sample_every, int(round(1.0 / (sl.contact_sample_rate_Hz * dt)) // sample_every * sample_every))
     speed = sl.speed_mm_per_s * MM
     stroke_windows = max(1, round(sl.stroke_mm * MM / speed / (sample_every * dt)))
     settle_steps = max(1, round(sl.settle_time_s / (sample_every * dt))) * sample_every
     transient_steps = round(sl.transient_mm * MM / speed / (sample_every * dt)) * sample_every
-    return StrokeSchedule(dt, sample_every, contact_every, stroke_windows * sample_every, settle_steps,
-                          transient_steps, sl.strokes, speed)
+    return StrokeSchedule(
+        dt, sample_every, contact_every, stroke_windows * sample_every, settle_steps, transient_steps, sl.strokes, speed
+    )
 
 
 @dataclass(frozen=True)
@@ -270,8 +289,9 @@ def placed_stalk(study: Study, seed: int, plate_top_m: float) -> PlacedStalk:
         model = model.translated((shift_x, 0.0, 0.0))
     model = model.translated((0.0, y_start, plate_top_m + START_GAP_M - model.lowest_point_m()))
     lowside, bottom_strand, track_id = _marked_atoms(model, section.sphere_diameter_mm * MM)
-    return PlacedStalk(model, section, y_start, tuple(int(i) for i in lowside),
-                       tuple(int(i) + 1 for i in bottom_strand), track_id)
+    return PlacedStalk(
+        model, section, y_start, tuple(int(i) for i in lowside), tuple(int(i) + 1 for i in bottom_strand), track_id
+    )
 
 
 @dataclass(frozen=True)
@@ -319,15 +339,28 @@ class PairTables:
 
     def with_type(self, extra: AtomType) -> PairTables:
         return PairTables(
-            (*self.youngs_Pa, extra.youngs_Pa), (*self.poisson, extra.poisson),
-            _grown(self.restitution, extra.restitution), _grown(self.friction, extra.friction),
+            (*self.youngs_Pa, extra.youngs_Pa),
+            (*self.poisson, extra.poisson),
+            _grown(self.restitution, extra.restitution),
+            _grown(self.friction, extra.friction),
             _grown(self.rolling_friction, extra.rolling_friction),
             _grown(self.cohesion_J_per_m3, extra.cohesion_J_per_m3),
-            self.k_finnie if extra.k_finnie is None else _grown(self.k_finnie, extra.k_finnie))
+            self.k_finnie if extra.k_finnie is None else _grown(self.k_finnie, extra.k_finnie),
+        )
 
     def params(self) -> dict[str, JsonValue]:
-        out: dict[str, JsonValue] = {name: list(getattr(self, name)) for name in (
-            "youngs_Pa", "poisson", "restitution", "friction", "rolling_friction", "cohesion_J_per_m3", "k_finnie")}
+        out: dict[str, JsonValue] = {
+            name: list(getattr(self, name))
+            for name in (
+                "youngs_Pa",
+                "poisson",
+                "restitution",
+                "friction",
+                "rolling_friction",
+                "cohesion_J_per_m3",
+                "k_finnie",
+            )
+        }
         if self.n_types != len(BASE_TYPES):  # the template's default: 4 types (today's decks, same hash)
             out["n_types"] = self.n_types
         return out
@@ -353,9 +386,12 @@ def base_pair_tables(study: Study) -> PairTables:
     return PairTables(
         (mat.stalk_youngs_modulus_Pa, *[mat.steel_youngs_modulus_Pa] * 3),
         (mat.stalk_poisson_ratio, *[mat.steel_poisson_ratio] * 3),
-        _pair_table({}, e), _pair_table({(1, 2): mu, (1, 3): mu, (1, 4): mat.load_plate_friction}, mu),
+        _pair_table({}, e),
+        _pair_table({(1, 2): mu, (1, 3): mu, (1, 4): mat.load_plate_friction}, mu),
         _pair_table({(1, 2): mu_r, (1, 3): mu_r, (1, 4): 0.0}, 0.0),
-        _pair_table({(1, 2): w, (1, 3): w}, 0.0), _pair_table({}, 1.0))
+        _pair_table({(1, 2): w, (1, 3): w}, 0.0),
+        _pair_table({}, 1.0),
+    )
 
 
 @dataclass(frozen=True)
@@ -384,10 +420,16 @@ def plate_and_files(study: Study) -> tuple[PlateGeometry, PlateFiles]:
     if found is not None:
         return found
     plate = build_plate(study)
-    mesh = plate_mesh(plate, pl.mesh_segments, flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path else MAP_FLAT_CELL_M,
-                      max_triangles=study.engine.limits.max_triangles)
-    built = plate, PlateFiles(stl_bytes(mesh, "bionic_plate", binary=not mesh_path), triangle_csv(mesh),
-                              mesh.n_triangles)
+    mesh = plate_mesh(
+        plate,
+        pl.mesh_segments,
+        flat_cell_m=pl.mesh_flat_cell_mm * MM if mesh_path else MAP_FLAT_CELL_M,
+        max_triangles=study.engine.limits.max_triangles,
+    )
+    built = (
+        plate,
+        PlateFiles(stl_bytes(mesh, "bionic_plate", binary=not mesh_path), triangle_csv(mesh), mesh.n_triangles),
+    )
     while len(_PLATES) >= _PLATES_KEPT:
         _PLATES.pop(next(iter(_PLATES)))
     _PLATES[key] = built
@@ -427,9 +469,14 @@ class SlidingSetup:
 
     def box_m(self) -> tuple[float, float, float, float, float, float]:
         margin, plate = 5 * MM, self.plate
-        return (-plate.length_m / 2 - margin, plate.length_m / 2 + margin,
-                -plate.width_m / 2 - margin, plate.width_m / 2 + margin,
-                -plate.bump_diameter_m - margin, self.load_plate_z_m + margin)
+        return (
+            -plate.length_m / 2 - margin,
+            plate.length_m / 2 + margin,
+            -plate.width_m / 2 - margin,
+            plate.width_m / 2 + margin,
+            -plate.bump_diameter_m - margin,
+            self.load_plate_z_m + margin,
+        )
 
     def with_type(self, extra: AtomType) -> SlidingSetup:
         return replace(self, pairs=self.pairs.with_type(extra))
@@ -440,25 +487,40 @@ class SlidingSetup:
     def shared(self) -> dict[str, JsonValue]:
         """The entries both the params and sliding_setup.json hold (written once here)."""
         sl, sch = self.study.sliding, self.schedule
-        return {"seed": int(self.seed), "representation": self.study.plate.representation,
-                "timestep_s": sch.timestep_s, "sample_every": sch.sample_every, "contact_every": sch.contact_every,
-                "settle_steps": sch.settle_steps, "track_atom_id": self.stalk.track_atom_id, "load_N": sl.load_N,
-                "load_mode": sl.load_mode}
+        return {
+            "seed": int(self.seed),
+            "representation": self.study.plate.representation,
+            "timestep_s": sch.timestep_s,
+            "sample_every": sch.sample_every,
+            "contact_every": sch.contact_every,
+            "settle_steps": sch.settle_steps,
+            "track_atom_id": self.stalk.track_atom_id,
+            "load_N": sl.load_N,
+            "load_mode": sl.load_mode,
+        }
 
     def params(self) -> dict[str, JsonValue]:
         """The deck's params (SI numbers; the template's context besides `files`)."""
         sl, sch, model = self.study.sliding, self.schedule, self.stalk.model
         d_s, n_stalk = self.stalk.sphere_diameter_m, model.n_atoms
         params: dict[str, JsonValue] = {
-            **self.shared(), **self.pairs.params(),
-            "comm_cutoff_m": 1.2 * model.max_bond_length_m() + d_s, "skin_m": 0.25 * d_s,
-            "gravity_m_per_s2": GRAVITY, "cohesion": sl.cohesion_energy_density_J_per_m3 > 0,
-            "rotation_free": _rotation_free(self.study), "has_bump_spheres": self.sphere_bumps,
-            "load_per_atom_N": sl.load_N / n_stalk, "load_plate_z_m": self.load_plate_z_m,
-            "servo_vel_max_m_per_s": SERVO_VEL_MAX_M_PER_S, "servo_kp": SERVO_KP,
+            **self.shared(),
+            **self.pairs.params(),
+            "comm_cutoff_m": 1.2 * model.max_bond_length_m() + d_s,
+            "skin_m": 0.25 * d_s,
+            "gravity_m_per_s2": GRAVITY,
+            "cohesion": sl.cohesion_energy_density_J_per_m3 > 0,
+            "rotation_free": _rotation_free(self.study),
+            "has_bump_spheres": self.sphere_bumps,
+            "load_per_atom_N": sl.load_N / n_stalk,
+            "load_plate_z_m": self.load_plate_z_m,
+            "servo_vel_max_m_per_s": SERVO_VEL_MAX_M_PER_S,
+            "servo_kp": SERVO_KP,
             "lowside_ids": list(self.stalk.lowside_ids),
             "settle_damping_N_s_per_m": float(model.mass_kg() / SETTLE_TAU_S / n_stalk),
-            "strokes": sch.strokes(), "archard_every": ARCHARD_EVERY, "thermo_every": sch.thermo_every,
+            "strokes": sch.strokes(),
+            "archard_every": ARCHARD_EVERY,
+            "thermo_every": sch.thermo_every,
             "plate_kind": self.plate.kind,  # identity / provenance only (not used by the template)
         }
         if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
@@ -471,24 +533,41 @@ class SlidingSetup:
         model, plate, section = self.stalk.model, self.plate, self.stalk.section
         rot = _rotation_free(study)
         record: dict[str, JsonValue] = {
-            **self.shared(), "plate": plate.describe(), "bump_centres_m": plate.sphere_centres_m().tolist(),
-            "bump_radius_m": plate.bump_radius_m, "n_stalk_atoms": model.n_atoms, "n_bump_atoms": self.n_bump_atoms,
-            "stalk_sphere_radius_m": self.stalk.sphere_diameter_m / 2, "stalk_mass_kg": model.mass_kg(),
-            "stalk_weight_N": model.mass_kg() * GRAVITY, "stalk_length_m": model.length_m,
-            "slice_spacing_m": model.slice_spacing_m, "stalk_slice_spacing_m": study.stalk.slice_spacing_mm * MM,
+            **self.shared(),
+            "plate": plate.describe(),
+            "bump_centres_m": plate.sphere_centres_m().tolist(),
+            "bump_radius_m": plate.bump_radius_m,
+            "n_stalk_atoms": model.n_atoms,
+            "n_bump_atoms": self.n_bump_atoms,
+            "stalk_sphere_radius_m": self.stalk.sphere_diameter_m / 2,
+            "stalk_mass_kg": model.mass_kg(),
+            "stalk_weight_N": model.mass_kg() * GRAVITY,
+            "stalk_length_m": model.length_m,
+            "slice_spacing_m": model.slice_spacing_m,
+            "stalk_slice_spacing_m": study.stalk.slice_spacing_mm * MM,
             "bond_normal_stiffness_N_per_m3": section.bond.normal_stiffness_N_per_m3,
             "bond_tangential_stiffness_N_per_m3": section.bond.tangential_stiffness_N_per_m3,
             "EI_N_m2": model.springs.EI_truss_N_m2 if model.springs else math.nan,
-            "bottom_atom_ids": list(self.stalk.bottom_ids), "slice_of_atom": [int(i) for i in model.slice_of_atom],
-            "contact_columns_x_m": _columns(model, plate), "stable_timestep_s": model.stable_timestep_s(),
-            "stroke_steps": sch.stroke_steps, "strokes": sch.n_strokes, "transient_steps": sch.transient_steps,
-            "speed_m_per_s": sch.speed_m_per_s, "stroke_m": self.stroke_m, "y_start_m": self.stalk.y_start_m,
+            "bottom_atom_ids": list(self.stalk.bottom_ids),
+            "slice_of_atom": [int(i) for i in model.slice_of_atom],
+            "contact_columns_x_m": _columns(model, plate),
+            "stable_timestep_s": model.stable_timestep_s(),
+            "stroke_steps": sch.stroke_steps,
+            "strokes": sch.n_strokes,
+            "transient_steps": sch.transient_steps,
+            "speed_m_per_s": sch.speed_m_per_s,
+            "stroke_m": self.stroke_m,
+            "y_start_m": self.stalk.y_start_m,
             "sliding_friction": study.materials.stalk_steel_friction,
             "rolling_friction": study.materials.stalk_steel_rolling_friction if rot else 0.0,
-            "sphere_rotation": sl.sphere_rotation, "archard_K": wear.archard_K, "hardness_Pa": wear.hardness_Pa,
-            "test_duration_h": wear.test_duration_h, "finnie_weight": wear.finnie_weight,
+            "sphere_rotation": sl.sphere_rotation,
+            "archard_K": wear.archard_K,
+            "hardness_Pa": wear.hardness_Pa,
+            "test_duration_h": wear.test_duration_h,
+            "finnie_weight": wear.finnie_weight,
             "steel_density_kg_per_m3": study.materials.steel_density_kg_per_m3,
-            "mesh_triangles": self.plate_files.n_triangles, "engine_reads_plate_stl": self.mesh_path,
+            "mesh_triangles": self.plate_files.n_triangles,
+            "engine_reads_plate_stl": self.mesh_path,
             # support metrics and wear mechanisms (docs/wear-mechanisms.md)
             "stalk_contact_radius_m": (wear.stalk_contact_radius_mm or study.stalk.outer_diameter_mm / 2) * MM,
             "contact_bin_width_m": _column_spacing_m(study),
@@ -511,10 +590,13 @@ def sliding_setup(study: Study, seed: int = 0) -> SlidingSetup:
     bumps: tuple[ExtraAtom, ...] = ()
     if plate.n_bumps > 0 and study.plate.representation != "mesh":
         rho = study.materials.steel_density_kg_per_m3
-        bumps = tuple(ExtraAtom(BUMP_TYPE, BUMP_MOL, (float(x), float(y), float(z)), plate.bump_diameter_m, rho)
-                      for x, y, z in plate.sphere_centres_m())
-    return SlidingSetup(study, int(seed), plate, files, stalk, stroke_schedule(study, dt), base_pair_tables(study),
-                        bumps, len(bumps))
+        bumps = tuple(
+            ExtraAtom(BUMP_TYPE, BUMP_MOL, (float(x), float(y), float(z)), plate.bump_diameter_m, rho)
+            for x, y, z in plate.sphere_centres_m()
+        )
+    return SlidingSetup(
+        study, int(seed), plate, files, stalk, stroke_schedule(study, dt), base_pair_tables(study), bumps, len(bumps)
+    )
 
 
 @dataclass(frozen=True)
@@ -530,17 +612,28 @@ class Addition:
     drop_params: tuple[str, ...] = ()
 
     def __add__(self, other: Addition) -> Addition:
-        return Addition({**self.params, **other.params}, {**self.setup, **other.setup},
-                        {**self.inputs, **other.inputs}, (*self.outputs, *other.outputs),
-                        {**self.mesh_triangles, **other.mesh_triangles}, (*self.drop_params, *other.drop_params))
+        return Addition(
+            {**self.params, **other.params},
+            {**self.setup, **other.setup},
+            {**self.inputs, **other.inputs},
+            (*self.outputs, *other.outputs),
+            {**self.mesh_triangles, **other.mesh_triangles},
+            (*self.drop_params, *other.drop_params),
+        )
 
 
 def identity_inputs(setup: SlidingSetup, extra: Addition) -> dict[str, str | bytes]:
     """The run folder's input files of a set-up (the plate's files come built and cached)."""
     study = setup.study
     inputs: dict[str, str | bytes] = {
-        DATA_FILE: stalk_data_file(setup.stalk.model, setup.box_m(), n_atom_types=setup.pairs.n_types,
-                                   stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL, extra_atoms=setup.atoms),
+        DATA_FILE: stalk_data_file(
+            setup.stalk.model,
+            setup.box_m(),
+            n_atom_types=setup.pairs.n_types,
+            stalk_type=STALK_TYPE,
+            stalk_molecule=STALK_MOL,
+            extra_atoms=setup.atoms,
+        ),
         PLATE_STL: setup.plate_files.stl,
         PLATE_TRIANGLES_CSV: setup.plate_files.triangles_csv,
     }
@@ -566,8 +659,12 @@ def sliding_run_spec(kind: RunKind, setup: SlidingSetup, extra: Addition = Addit
     mesh_triangles: dict[str, int] = {"bot": setup.plate_files.n_triangles} if setup.mesh_path else {}
     if setup.study.sliding.load_mode != "addforce":
         mesh_triangles["top"] = 2
-    return kind.run_spec(params, identity_inputs(setup, extra), outputs=tuple(dict.fromkeys([*outputs, *extra.outputs])),
-                         mesh_triangles={**mesh_triangles, **extra.mesh_triangles})
+    return kind.run_spec(
+        params,
+        identity_inputs(setup, extra),
+        outputs=tuple(dict.fromkeys([*outputs, *extra.outputs])),
+        mesh_triangles={**mesh_triangles, **extra.mesh_triangles},
+    )
 
 
 def sliding_spec(study: Study, seed: int = 0) -> RunSpec:
@@ -586,7 +683,6 @@ def _load_plate_stl(study: Study, z_m: float, y_start_m: float) -> bytes:
     corners = np.array([[-half_x, y_lo, z_m], [half_x, y_lo, z_m], [half_x, y_hi, z_m], [-half_x, y_hi, z_m]])
     tris = np.array([[corners[0], corners[2], corners[1]], [corners[0], corners[3], corners[2]]])
     return stl_bytes(PlateMesh(tris, np.zeros(2, dtype=int), closed=False), "bionic_load_plate")
-
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -621,8 +717,12 @@ def parse_sliding(folder: Path) -> Parsed:
     vib, spectrum = sm.vibration_metrics(ts, schedule)
     metrics.update(vib)
     triangles = pd.read_csv(folder / PLATE_TRIANGLES_CSV)
-    contacts = sm.read_contacts(folder, setup, triangles["body"].to_numpy(),
-                                {"atoms": CONTACTS_ATOMS, "pair": CONTACTS_PAIR, "wall": CONTACTS_WALL})
+    contacts = sm.read_contacts(
+        folder,
+        setup,
+        triangles["body"].to_numpy(),
+        {"atoms": CONTACTS_ATOMS, "pair": CONTACTS_PAIR, "wall": CONTACTS_WALL},
+    )
     steps = schedule.contact_steps()
     sample_dt = schedule.contact_every * schedule.timestep_s
     # Finnie over the whole run (settling, transient and steady), as the engine accumulates it
@@ -630,9 +730,13 @@ def parse_sliding(folder: Path) -> Parsed:
     finnie_run = float(wm.finnie_rates(contacts[contacts["step"].isin(all_steps)]).sum() * sample_dt)
     contacts_all = contacts
     contacts = contacts[contacts["step"].isin(steps)].reset_index(drop=True)
-    cm, per_step = sm.contact_metrics(contacts, steps, np.asarray(setup["bottom_atom_ids"]),
-                                      np.asarray(setup["slice_of_atom"]) if "slice_of_atom" in setup else None,
-                                      np.asarray(setup["contact_columns_x_m"]) if "contact_columns_x_m" in setup else None)
+    cm, per_step = sm.contact_metrics(
+        contacts,
+        steps,
+        np.asarray(setup["bottom_atom_ids"]),
+        np.asarray(setup["slice_of_atom"]) if "slice_of_atom" in setup else None,
+        np.asarray(setup["contact_columns_x_m"]) if "contact_columns_x_m" in setup else None,
+    )
     metrics.update(cm)
     steady_time = metrics["steady_time_s"]
     metrics.update(wm.wear_summary(contacts, setup, steady_time, sample_dt))
@@ -648,7 +752,8 @@ def parse_sliding(folder: Path) -> Parsed:
         deck = _deck_archard(folder / ARCHARD_DECK, schedule, ts)
         metrics["archard_volume_deck_m3"] = K / H * deck
         metrics["finnie_integral_engine_N_m"] = wm.engine_finnie_integral_N_m(
-            folder / FINNIE_VTK, triangles["area_m2"].to_numpy())
+            folder / FINNIE_VTK, triangles["area_m2"].to_numpy()
+        )
         # the engine accumulates over the whole run (all strokes); as a rate per sliding second:
         sliding_time = schedule.strokes * schedule.stroke_steps * schedule.timestep_s
         metrics["finnie_rate_engine_N_m_per_s"] = metrics["finnie_integral_engine_N_m"] / sliding_time
@@ -664,8 +769,12 @@ def parse_sliding(folder: Path) -> Parsed:
         tri_of_contact = contacts["triangle"].to_numpy()
     else:
         centroids = triangles[["x_m", "y_m", "z_m"]].to_numpy()
-        tri_of_contact = nearest_triangle(centroids, triangles["body"].to_numpy(),
-                                          contacts[["cx_m", "cy_m", "cz_m"]].to_numpy(), contacts["body"].to_numpy())
+        tri_of_contact = nearest_triangle(
+            centroids,
+            triangles["body"].to_numpy(),
+            contacts[["cx_m", "cy_m", "cz_m"]].to_numpy(),
+            contacts["body"].to_numpy(),
+        )
     wear_tri = wm.per_element_wear(contacts, triangles, tri_of_contact, sample_dt, K, H)
     centres = np.asarray(setup["bump_centres_m"], dtype=float).reshape(-1, 3)[:, :2]
     wear_bodies = wm.per_body_wear(contacts, len(centres) + 1, sample_dt, K, H, centres)
@@ -676,21 +785,32 @@ def parse_sliding(folder: Path) -> Parsed:
 
     # inputs needed to check the numbers
     plate = setup["plate"]
-    metrics.update({
-        "load_N": float(setup["load_N"]), "stalk_weight_N": float(setup["stalk_weight_N"]),
-        "sliding_friction": float(setup["sliding_friction"]), "rolling_friction": float(setup["rolling_friction"]),
-        "archard_K": K, "hardness_Pa": H, "test_duration_h": float(setup["test_duration_h"]),
-        "finnie_weight": float(setup["finnie_weight"]), "timestep_s": schedule.timestep_s,
-        "speed_m_per_s": schedule.speed_m_per_s, "stroke_m": float(setup["stroke_m"]),
-        "strokes": float(schedule.strokes), "n_bumps": float(plate["n_bumps"]),
-        "bump_diameter_m": float(plate["bump_diameter_m"]) if plate["n_bumps"] else 0.0,
-        "bump_pitch_m": float(plate["bump_pitch_m"]) if plate["n_bumps"] else 0.0,
-        "bump_height_m": float(plate["bump_height_m"]),
-        "stalk_atoms": float(setup["n_stalk_atoms"]), "slice_spacing_m": float(setup["slice_spacing_m"]),
-        "seed": float(setup["seed"]), "mesh_triangles": float(setup["mesh_triangles"]),
-        "plate_smooth": 1.0 if plate["plate_kind"] == "smooth" else 0.0,
-        "representation_mesh": 1.0 if setup["representation"] == "mesh" else 0.0,
-    })
+    metrics.update(
+        {
+            "load_N": float(setup["load_N"]),
+            "stalk_weight_N": float(setup["stalk_weight_N"]),
+            "sliding_friction": float(setup["sliding_friction"]),
+            "rolling_friction": float(setup["rolling_friction"]),
+            "archard_K": K,
+            "hardness_Pa": H,
+            "test_duration_h": float(setup["test_duration_h"]),
+            "finnie_weight": float(setup["finnie_weight"]),
+            "timestep_s": schedule.timestep_s,
+            "speed_m_per_s": schedule.speed_m_per_s,
+            "stroke_m": float(setup["stroke_m"]),
+            "strokes": float(schedule.strokes),
+            "n_bumps": float(plate["n_bumps"]),
+            "bump_diameter_m": float(plate["bump_diameter_m"]) if plate["n_bumps"] else 0.0,
+            "bump_pitch_m": float(plate["bump_pitch_m"]) if plate["n_bumps"] else 0.0,
+            "bump_height_m": float(plate["bump_height_m"]),
+            "stalk_atoms": float(setup["n_stalk_atoms"]),
+            "slice_spacing_m": float(setup["slice_spacing_m"]),
+            "seed": float(setup["seed"]),
+            "mesh_triangles": float(setup["mesh_triangles"]),
+            "plate_smooth": 1.0 if plate["plate_kind"] == "smooth" else 0.0,
+            "representation_mesh": 1.0 if setup["representation"] == "mesh" else 0.0,
+        }
+    )
 
     tables = {
         TIMESERIES_CSV: ts.copy(),

@@ -39,8 +39,9 @@ GRIT_GAP_M = 0.5e-6
 MAX_GRAINS = 3000
 
 
-def place_grit(setup: Mapping[str, Any], diameter_m: float, coverage: float, seed: int,
-               stalk_radius_m: float) -> np.ndarray:
+def place_grit(
+    setup: Mapping[str, Any], diameter_m: float, coverage: float, seed: int, stalk_radius_m: float
+) -> np.ndarray:
     """Grain centres [m] on the flat plate (z = r + gap) of the strip the stalk sweeps (its length
     x the stroke widened by its radius on both sides), not touching a bump or each other; count
     = coverage x strip area / grain footprint, seeded placement.  ``setup``: the set-up record's
@@ -52,8 +53,10 @@ def place_grit(setup: Mapping[str, Any], diameter_m: float, coverage: float, see
     area = 2 * half_x * (y_hi - y_lo)
     n = round(coverage * area / (math.pi * r * r))
     if n > MAX_GRAINS:
-        raise StudyError(f"wear.grit_coverage = {coverage}: {n} grains of {diameter_m / MM:g} mm; at most "
-                         f"{MAX_GRAINS} (lower the coverage or use larger grains)")
+        raise StudyError(
+            f"wear.grit_coverage = {coverage}: {n} grains of {diameter_m / MM:g} mm; at most "
+            f"{MAX_GRAINS} (lower the coverage or use larger grains)"
+        )
     bumps = np.asarray(setup["bump_centres_m"], float).reshape(-1, 3)
     rb = float(setup.get("bump_radius_m") or 0.0)
     rng = np.random.default_rng(1000 + int(seed))
@@ -68,16 +71,21 @@ def place_grit(setup: Mapping[str, Any], diameter_m: float, coverage: float, see
             continue
         grains.append(p)
     if len(grains) < n:
-        raise StudyError(f"wear.grit_coverage = {coverage}: only {len(grains)} of {n} grains fit on the flat "
-                         f"part of the swept strip")
+        raise StudyError(
+            f"wear.grit_coverage = {coverage}: only {len(grains)} of {n} grains fit on the flat part of the swept strip"
+        )
     return np.asarray(grains).reshape(-1, 3)
 
 
 def _strip(setup: SlidingSetup) -> dict[str, Any]:
     """The swept strip and the bumps in it, as `place_grit` reads them (from the typed set-up)."""
-    return {"stalk_length_m": setup.stalk.model.length_m, "y_start_m": setup.stalk.y_start_m,
-            "stroke_m": setup.stroke_m, "bump_centres_m": setup.plate.sphere_centres_m(),
-            "bump_radius_m": setup.plate.bump_radius_m}
+    return {
+        "stalk_length_m": setup.stalk.model.length_m,
+        "y_start_m": setup.stalk.y_start_m,
+        "stroke_m": setup.stroke_m,
+        "bump_centres_m": setup.plate.sphere_centres_m(),
+        "bump_radius_m": setup.plate.bump_radius_m,
+    }
 
 
 def _lift_m(setup: SlidingSetup) -> float:
@@ -92,8 +100,13 @@ class SlidingGritKind(SlidingKind):
     template = "sliding_grit.lmp.j2"
     files = GRIT_FILES
     version = 1
-    headline = ("grit_grains", "grit_load_mean_N", "grit_engaged_fraction", "wear_third_body_mass_loss_mg",
-                "wear_grit_total_mass_loss_mg")
+    headline = (
+        "grit_grains",
+        "grit_load_mean_N",
+        "grit_engaged_fraction",
+        "wear_third_body_mass_loss_mg",
+        "wear_grit_total_mass_loss_mg",
+    )
 
     def check(self, study: Study) -> None:
         if study.plate.representation != "spheres":
@@ -104,17 +117,27 @@ class SlidingGritKind(SlidingKind):
     def extra_types(self, setup: SlidingSetup) -> tuple[AtomType, ...]:
         wear, e = setup.study.wear, setup.study.materials.stalk_steel_restitution
         mu, mu_r = wear.grit_friction, wear.grit_rolling_friction
-        return (AtomType(wear.grit_youngs_modulus_Pa, 0.25, restitution=(e, e, e, e, e),
-                         friction=(mu, mu, mu, 0.0, mu), rolling_friction=(mu_r, mu_r, mu_r, 0.0, mu_r),
-                         cohesion_J_per_m3=(0.0,) * 5),)
+        return (
+            AtomType(
+                wear.grit_youngs_modulus_Pa,
+                0.25,
+                restitution=(e, e, e, e, e),
+                friction=(mu, mu, mu, 0.0, mu),
+                rolling_friction=(mu_r, mu_r, mu_r, 0.0, mu_r),
+                cohesion_J_per_m3=(0.0,) * 5,
+            ),
+        )
 
     def extra_atoms(self, setup: SlidingSetup) -> tuple[ExtraAtom, ...]:
         wear = setup.study.wear
         d_g = wear.grit_diameter_mm * MM
-        grains = place_grit(_strip(setup), d_g, wear.grit_coverage, setup.seed,
-                            setup.study.stalk.outer_diameter_mm * MM / 2)
-        return tuple(ExtraAtom(GRIT_TYPE, GRIT_MOL, (float(x), float(y), float(z)), d_g, wear.grit_density_kg_per_m3)
-                     for x, y, z in grains)
+        grains = place_grit(
+            _strip(setup), d_g, wear.grit_coverage, setup.seed, setup.study.stalk.outer_diameter_mm * MM / 2
+        )
+        return tuple(
+            ExtraAtom(GRIT_TYPE, GRIT_MOL, (float(x), float(y), float(z)), d_g, wear.grit_density_kg_per_m3)
+            for x, y, z in grains
+        )
 
     def additions(self, setup: SlidingSetup) -> Addition:
         wear = setup.study.wear
@@ -122,11 +145,17 @@ class SlidingGritKind(SlidingKind):
         lift = _lift_m(setup)
         return Addition(
             params={"grit": True, "grit_lift_m": lift, "grit_end_step": setup.schedule.total_steps},
-            setup={"n_grit": n_grit, "grit_diameter_m": wear.grit_diameter_mm * MM,
-                   "grit_first_id": setup.stalk.model.n_atoms + setup.n_bump_atoms + 1, "grit_lift_m": lift,
-                   "grit_coverage": wear.grit_coverage, "third_body_K_ratio": wear.third_body_K_ratio,
-                   "run_kind": self.name},
-            outputs=(GRIT_FILES["contacts_pair"], GRIT_FILES["contacts_grit"], GRIT_FILES["grit_positions"]))
+            setup={
+                "n_grit": n_grit,
+                "grit_diameter_m": wear.grit_diameter_mm * MM,
+                "grit_first_id": setup.stalk.model.n_atoms + setup.n_bump_atoms + 1,
+                "grit_lift_m": lift,
+                "grit_coverage": wear.grit_coverage,
+                "third_body_K_ratio": wear.third_body_K_ratio,
+                "run_kind": self.name,
+            },
+            outputs=(GRIT_FILES["contacts_pair"], GRIT_FILES["contacts_grit"], GRIT_FILES["grit_positions"]),
+        )
 
     def parse(self, folder: Path) -> Parsed:
         return parse_sliding_grit(folder)
@@ -147,8 +176,17 @@ def parse_sliding_grit(folder: Path) -> Parsed:
     setup = read_setup(folder)
     schedule = sm.Schedule.from_setup(setup)
     m = parsed.metrics
-    m.update(gm.grit_metrics(folder, setup, schedule.contact_steps(), schedule.contact_every * schedule.timestep_s,
-                             m["steady_time_s"], m["archard_volume_m3"], GRIT_FILES))
+    m.update(
+        gm.grit_metrics(
+            folder,
+            setup,
+            schedule.contact_steps(),
+            schedule.contact_every * schedule.timestep_s,
+            m["steady_time_s"],
+            m["archard_volume_m3"],
+            GRIT_FILES,
+        )
+    )
     return parsed
 
 

@@ -75,24 +75,46 @@ class SlidingPushedKind(SlidingKind):
     template = "sliding_pushed.lmp.j2"
     files = PUSHED_FILES
     version = 1
-    headline = ("slip_ratio", "slip_speed_mean_m_per_s", "rolling_fraction", "dwell_fraction", "body_roll_ratio",
-                "stalk_speed_ratio", "pusher_force_mean_N", "pusher_force_per_load", "plate_friction_coefficient",
-                "normal_force_balance_error", "archard_mass_loss_mg")
+    headline = (
+        "slip_ratio",
+        "slip_speed_mean_m_per_s",
+        "rolling_fraction",
+        "dwell_fraction",
+        "body_roll_ratio",
+        "stalk_speed_ratio",
+        "pusher_force_mean_N",
+        "pusher_force_per_load",
+        "plate_friction_coefficient",
+        "normal_force_balance_error",
+        "archard_mass_loss_mg",
+    )
 
     def check(self, study: Study) -> None:
         if study.plate.representation != "spheres":
-            raise StudyError(f"plate.representation = {study.plate.representation!r}: the pushed kind needs "
-                             f"'spheres' (fixed-sphere bumps)")
+            raise StudyError(
+                f"plate.representation = {study.plate.representation!r}: the pushed kind needs "
+                f"'spheres' (fixed-sphere bumps)"
+            )
         if study.sliding.load_mode not in ("addforce", "servo"):
-            raise StudyError(f"sliding.load_mode = {study.sliding.load_mode!r}: the pushed kind needs 'addforce' "
-                             f"or 'servo' (a displacement-controlled plate does not hold the load)")
+            raise StudyError(
+                f"sliding.load_mode = {study.sliding.load_mode!r}: the pushed kind needs 'addforce' "
+                f"or 'servo' (a displacement-controlled plate does not hold the load)"
+            )
 
     def extra_types(self, setup: SlidingSetup) -> tuple[AtomType, ...]:
         mat = setup.study.materials
         e = mat.stalk_steel_restitution
-        return (AtomType(mat.steel_youngs_modulus_Pa, mat.steel_poisson_ratio, restitution=(e,) * 5,
-                         friction=(FORK_FRICTION, 0.0, 0.0, 0.0, 0.0), rolling_friction=(0.0,) * 5,
-                         cohesion_J_per_m3=(0.0,) * 5, k_finnie=(1.0,) * 5),)
+        return (
+            AtomType(
+                mat.steel_youngs_modulus_Pa,
+                mat.steel_poisson_ratio,
+                restitution=(e,) * 5,
+                friction=(FORK_FRICTION, 0.0, 0.0, 0.0, 0.0),
+                rolling_friction=(0.0,) * 5,
+                cohesion_J_per_m3=(0.0,) * 5,
+                k_finnie=(1.0,) * 5,
+            ),
+        )
 
     def drive(self, setup: SlidingSetup) -> Addition:
         """The fork around the placed stalk: its mesh, its place in the set-up record; the deck's
@@ -106,18 +128,29 @@ class SlidingPushedKind(SlidingKind):
         z_lo, z_hi = plate_top + FORK_FLOOR_CLEARANCE_M, setup.stalk.top_m + FORK_HEADROOM_M
         centre_z = float(np.min(model.positions_m[:, 2]))  # lowest sphere centres: the tines must reach them
         if z_lo >= centre_z:
-            raise StudyError(f"stalk.sphere_diameter_mm = {study.stalk.sphere_diameter_mm}: the fork's lower edge "
-                             f"({FORK_FLOOR_CLEARANCE_M / MM} mm above the plate) would pass under the stalk's "
-                             f"lowest spheres; spheres must be larger than {2 * FORK_FLOOR_CLEARANCE_M / MM} mm")
+            raise StudyError(
+                f"stalk.sphere_diameter_mm = {study.stalk.sphere_diameter_mm}: the fork's lower edge "
+                f"({FORK_FLOOR_CLEARANCE_M / MM} mm above the plate) would pass under the stalk's "
+                f"lowest spheres; spheres must be larger than {2 * FORK_FLOOR_CLEARANCE_M / MM} mm"
+            )
         fork = fork_geometry(rear, front, z_lo, z_hi, model.length_m / 2 + FORK_OVERHANG_M)
         return Addition(
-            setup={"run_kind": self.name, "drive": "pusher_fork", "fork_y_m": [rear, front], "fork_z_m": [z_lo, z_hi],
-                   "fork_clearance_m": FORK_CLEARANCE_M, "fork_friction": FORK_FRICTION, "stalk_width_m": y_hi - y_lo,
-                   "stalk_axis_height_m": float(model.axis_origin_m[2]) - plate_top,
-                   "stalk_outer_radius_m": study.stalk.outer_diameter_mm * MM / 2,
-                   "pusher_speed_m_per_s": study.sliding.speed_mm_per_s * MM},
+            setup={
+                "run_kind": self.name,
+                "drive": "pusher_fork",
+                "fork_y_m": [rear, front],
+                "fork_z_m": [z_lo, z_hi],
+                "fork_clearance_m": FORK_CLEARANCE_M,
+                "fork_friction": FORK_FRICTION,
+                "stalk_width_m": y_hi - y_lo,
+                "stalk_axis_height_m": float(model.axis_origin_m[2]) - plate_top,
+                "stalk_outer_radius_m": study.stalk.outer_diameter_mm * MM / 2,
+                "pusher_speed_m_per_s": study.sliding.speed_mm_per_s * MM,
+            },
             inputs={PUSHED_FILES["fork_stl"]: stl_bytes(fork, "bionic_fork")},
-            mesh_triangles={"push": fork.n_triangles}, drop_params=("lowside_ids",))
+            mesh_triangles={"push": fork.n_triangles},
+            drop_params=("lowside_ids",),
+        )
 
     def parse(self, folder: Path) -> Parsed:
         return parse_sliding_pushed(folder)

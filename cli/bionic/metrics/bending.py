@@ -22,18 +22,22 @@ class BendingCurve:
     """Samples of one bending run (SI units)."""
 
     step: np.ndarray
-    force_N: np.ndarray            # force on the indenter (upward, from the stalk)
-    support_force_N: np.ndarray    # force on both supports (negative: the stalk pushes down)
-    deflection_m: np.ndarray       # midspan deflection of the stalk's axis relative to the supports
+    force_N: np.ndarray  # force on the indenter (upward, from the stalk)
+    support_force_N: np.ndarray  # force on both supports (negative: the stalk pushes down)
+    deflection_m: np.ndarray  # midspan deflection of the stalk's axis relative to the supports
     indenter_travel_m: np.ndarray  # crosshead travel (includes contact compliance)
     timestep_s: float
 
     def to_frame(self) -> pd.DataFrame:
-        return pd.DataFrame({
-            "time_s": self.step * self.timestep_s, "force_N": self.force_N,
-            "support_force_N": self.support_force_N, "deflection_m": self.deflection_m,
-            "indenter_travel_m": self.indenter_travel_m,
-        })
+        return pd.DataFrame(
+            {
+                "time_s": self.step * self.timestep_s,
+                "force_N": self.force_N,
+                "support_force_N": self.support_force_N,
+                "deflection_m": self.deflection_m,
+                "indenter_travel_m": self.indenter_travel_m,
+            }
+        )
 
 
 def fit_window(force_N: np.ndarray, fraction: tuple[float, float]) -> np.ndarray:
@@ -46,8 +50,9 @@ def fit_window(force_N: np.ndarray, fraction: tuple[float, float]) -> np.ndarray
     return chosen
 
 
-def bending_metrics(curve: BendingCurve, span_m: float, second_moment_m4: float,
-                    fit_force_fraction: tuple[float, float] = (0.2, 0.9)) -> dict[str, float]:
+def bending_metrics(
+    curve: BendingCurve, span_m: float, second_moment_m4: float, fit_force_fraction: tuple[float, float] = (0.2, 0.9)
+) -> dict[str, float]:
     """Slope, E_eq (Eq. 2) and quality numbers of one force-deflection curve."""
     force, deflection = np.asarray(curve.force_N, float), np.asarray(curve.deflection_m, float)
     if len(force) < 10 or not np.isfinite(force).all() or not np.isfinite(deflection).all():

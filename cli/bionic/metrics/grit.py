@@ -14,8 +14,9 @@ Atom ids of such a run: stalk 1..n_stalk, bumps the next n_bumps, grains after t
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -37,12 +38,21 @@ def grit_flat_contacts(grit_dump: pd.DataFrame, radius_m: float) -> pd.DataFrame
     w = g[["omegax", "omegay", "omegaz"]].to_numpy()
     n = np.tile([0.0, 0.0, 1.0], (len(g), 1))
     slip = _tangential_speed(v + np.cross(w, -radius_m * n), n)
-    return pd.DataFrame({"step": g["timestep"].to_numpy().astype(int), "grain": g["id"].to_numpy().astype(int),
-                         "body": 0, "fn_N": np.clip(g["f_force_wgrit[3]"].to_numpy(), 0.0, None),
-                         "transit_m_per_s": _tangential_speed(v, n), "slip_m_per_s": slip})
+    return pd.DataFrame(
+        {
+            "step": g["timestep"].to_numpy().astype(int),
+            "grain": g["id"].to_numpy().astype(int),
+            "body": 0,
+            "fn_N": np.clip(g["f_force_wgrit[3]"].to_numpy(), 0.0, None),
+            "transit_m_per_s": _tangential_speed(v, n),
+            "slip_m_per_s": slip,
+        }
+    )
 
 
-def grit_pair_contacts(pairs: pd.DataFrame, n_stalk: int, n_bumps: int, grit_radius_m: float) -> dict[str, pd.DataFrame]:
+def grit_pair_contacts(
+    pairs: pd.DataFrame, n_stalk: int, n_bumps: int, grit_radius_m: float
+) -> dict[str, pd.DataFrame]:
     """From the pair/gran/local dump: grain-bump contacts (as `grit_flat_contacts`, body = bump
     id) and stalk-grain contacts (step, grain, fn_N: the load the grains carry)."""
     col = lambda k: pairs[f"c_cpair[{k}]"].to_numpy()  # noqa: E731
@@ -64,16 +74,30 @@ def grit_pair_contacts(pairs: pd.DataFrame, n_stalk: int, n_bumps: int, grit_rad
     xb = np.where(grain_first[:, None], xj, xi)[gb]
     vg = np.where(grain_first[:, None], vi, vj)[gb]
     n = (xg - xb) / np.linalg.norm(xg - xb, axis=1)[:, None]
-    out["bumps"] = pd.DataFrame({"step": steps[gb], "grain": np.where(grain_first, i, j)[gb],
-                                 "body": np.where(grain_first, j, i)[gb] - n_stalk, "fn_N": fn[gb],
-                                 "transit_m_per_s": _tangential_speed(vg, n), "slip_m_per_s": np.nan})
+    out["bumps"] = pd.DataFrame(
+        {
+            "step": steps[gb],
+            "grain": np.where(grain_first, i, j)[gb],
+            "body": np.where(grain_first, j, i)[gb] - n_stalk,
+            "fn_N": fn[gb],
+            "transit_m_per_s": _tangential_speed(vg, n),
+            "slip_m_per_s": np.nan,
+        }
+    )
     sg = ((ki == 0) & (kj == 2)) | ((ki == 2) & (kj == 0))
     out["stalk"] = pd.DataFrame({"step": steps[sg], "grain": np.where(ki == 2, i, j)[sg], "fn_N": fn[sg]})
     return out
 
 
-def grit_metrics(folder: Path, setup: Mapping[str, Any], steady_steps: np.ndarray, sample_dt_s: float,
-                 steady_time_s: float, archard_volume_m3: float, files: Mapping[str, str]) -> dict[str, float]:
+def grit_metrics(
+    folder: Path,
+    setup: Mapping[str, Any],
+    steady_steps: np.ndarray,
+    sample_dt_s: float,
+    steady_time_s: float,
+    archard_volume_m3: float,
+    files: Mapping[str, str],
+) -> dict[str, float]:
     """Grain load share, transit work and three-body wear volume / mass loss of a sliding_grit
     run (steady window), and the total with the stalk's own (two-body) Archard volume."""
     folder = Path(folder)
@@ -81,14 +105,24 @@ def grit_metrics(folder: Path, setup: Mapping[str, Any], steady_steps: np.ndarra
     n_samples = max(len(steps), 1)
     radius = float(setup["grit_diameter_m"]) / 2
     grit_dump = read_dump_custom(folder / files["contacts_grit"])
-    flat = grit_flat_contacts(grit_dump, radius) if len(grit_dump) else grit_flat_contacts(
-        pd.DataFrame(columns=["timestep", "id", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "f_force_wgrit[3]"]),
-        radius)
+    flat = (
+        grit_flat_contacts(grit_dump, radius)
+        if len(grit_dump)
+        else grit_flat_contacts(
+            pd.DataFrame(
+                columns=["timestep", "id", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "f_force_wgrit[3]"]
+            ),
+            radius,
+        )
+    )
     pair_file = folder / files["contacts_pair"]
     pairs = read_dump_local(pair_file) if pair_file.exists() else pd.DataFrame()
     parts = grit_pair_contacts(pairs, int(setup["n_stalk_atoms"]), int(setup["n_bump_atoms"]), radius)
-    steel = pd.concat([f for f in (flat, parts["bumps"]) if len(f)], ignore_index=True) if (len(flat) or len(parts["bumps"])) \
+    steel = (
+        pd.concat([f for f in (flat, parts["bumps"]) if len(f)], ignore_index=True)
+        if (len(flat) or len(parts["bumps"]))
         else flat
+    )
     steel = steel[steel["step"].isin(steps)]
     stalk = parts["stalk"][parts["stalk"]["step"].isin(steps)]
     K, H = float(setup["archard_K"]), float(setup["hardness_Pa"])
@@ -97,9 +131,12 @@ def grit_metrics(folder: Path, setup: Mapping[str, Any], steady_steps: np.ndarra
     slip = steel["slip_m_per_s"].to_numpy(dtype=float)
     slip_work = float(np.nansum(steel["fn_N"].to_numpy() * slip) * sample_dt_s)
     v3 = K3 / H * transit_work
+
     def to_mg(volume_m3: float) -> float:
-        return mass_loss_mg(volume_m3, steady_time_s, float(setup["test_duration_h"]),
-                            float(setup["steel_density_kg_per_m3"]))
+        return mass_loss_mg(
+            volume_m3, steady_time_s, float(setup["test_duration_h"]), float(setup["steel_density_kg_per_m3"])
+        )
+
     engaged = stalk.loc[stalk["fn_N"] > 0, "grain"].nunique()
     return {
         "grit_grains": float(setup["n_grit"]),

@@ -46,8 +46,9 @@ speed (the stroke speed), v_push(t) = +-v its velocity along y:
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -64,8 +65,12 @@ MOVING_FRACTION = 0.5
 #: a window is "pushing steadily" when the stalk's speed is within this fraction of the fork's
 WITH_FORK = 0.05
 #: extra time-series columns of the pushed deck -> metric column
-PUSHER_COLUMNS = {"v_fpx": "Fx_pusher_N", "v_fpy": "Fy_pusher_N", "v_fpz": "Fz_pusher_N",
-                  "v_wxs": "omega_x_body_deck_rad_per_s"}
+PUSHER_COLUMNS = {
+    "v_fpx": "Fx_pusher_N",
+    "v_fpy": "Fy_pusher_N",
+    "v_fpz": "Fz_pusher_N",
+    "v_wxs": "omega_x_body_deck_rad_per_s",
+}
 
 
 def pusher_velocity(schedule: sm.Schedule, steps: np.ndarray) -> np.ndarray:
@@ -81,8 +86,17 @@ def body_motion(atoms: pd.DataFrame) -> pd.DataFrame:
     angular velocity about x, omega_x = sum[dy dvz - dz dvy] / sum[dy^2 + dz^2] (relative to the
     centre of mass: the rigid-section rotation that best fits the spheres' velocities)."""
     if atoms.empty:
-        return pd.DataFrame(columns=["step", "x_com_m", "y_com_m", "z_com_m", "vy_com_m_per_s", "vz_com_m_per_s",
-                                     "omega_x_body_rad_per_s"])
+        return pd.DataFrame(
+            columns=[
+                "step",
+                "x_com_m",
+                "y_com_m",
+                "z_com_m",
+                "vy_com_m_per_s",
+                "vz_com_m_per_s",
+                "omega_x_body_rad_per_s",
+            ]
+        )
     a = atoms[["timestep", "x", "y", "z", "vx", "vy", "vz"]].copy()
     g = a.groupby("timestep")
     com = g[["x", "y", "z", "vy", "vz"]].transform("mean")
@@ -90,9 +104,19 @@ def body_motion(atoms: pd.DataFrame) -> pd.DataFrame:
     dvy, dvz = a["vy"] - com["vy"], a["vz"] - com["vz"]
     a["num"] = dy * dvz - dz * dvy
     a["den"] = dy * dy + dz * dz
-    out = a.groupby("timestep").agg(x_com_m=("x", "mean"), y_com_m=("y", "mean"), z_com_m=("z", "mean"),
-                                    vy_com_m_per_s=("vy", "mean"), vz_com_m_per_s=("vz", "mean"),
-                                    num=("num", "sum"), den=("den", "sum")).reset_index()
+    out = (
+        a.groupby("timestep")
+        .agg(
+            x_com_m=("x", "mean"),
+            y_com_m=("y", "mean"),
+            z_com_m=("z", "mean"),
+            vy_com_m_per_s=("vy", "mean"),
+            vz_com_m_per_s=("vz", "mean"),
+            num=("num", "sum"),
+            den=("den", "sum"),
+        )
+        .reset_index()
+    )
     out["omega_x_body_rad_per_s"] = np.where(out["den"] > 0, out["num"] / out["den"].where(out["den"] > 0, 1.0), 0.0)
     return out.rename(columns={"timestep": "step"}).drop(columns=["num", "den"]).astype({"step": int})
 
@@ -119,8 +143,16 @@ def slip_metrics(contacts: pd.DataFrame, body: pd.DataFrame, v_m_per_s: float) -
 def body_metrics(body: pd.DataFrame, v_push: np.ndarray, v_m_per_s: float, axis_height_m: float) -> dict[str, float]:
     """The stalk's own motion over the given samples: speed ratio, dwell, roll, lift."""
     if body.empty:
-        return {k: math.nan for k in ("stalk_speed_ratio", "dwell_fraction", "body_roll_ratio", "body_roll_rms_ratio",
-                                      "lift_amplitude_m")}
+        return {
+            k: math.nan
+            for k in (
+                "stalk_speed_ratio",
+                "dwell_fraction",
+                "body_roll_ratio",
+                "body_roll_rms_ratio",
+                "lift_amplitude_m",
+            )
+        }
     vy = body["vy_com_m_per_s"].to_numpy(float)
     push = np.asarray(v_push, float)
     sign = np.sign(push)
@@ -135,8 +167,9 @@ def body_metrics(body: pd.DataFrame, v_push: np.ndarray, v_m_per_s: float, axis_
     }
 
 
-def pusher_force_metrics(ts: pd.DataFrame, schedule: sm.Schedule, normal_force_N: float,
-                         load_N: float) -> dict[str, float]:
+def pusher_force_metrics(
+    ts: pd.DataFrame, schedule: sm.Schedule, normal_force_N: float, load_N: float
+) -> dict[str, float]:
     """The fork's force on the stalk along its motion, over the steady windows and over the
     windows in which the stalk moves with the fork."""
     st = ts[ts["steady"]]
@@ -186,8 +219,9 @@ def read_pushed_timeseries(path: Path, schedule: sm.Schedule) -> pd.DataFrame:
     return ts
 
 
-def pushed_metrics(folder: Path, setup: Mapping[str, Any],
-                   files: Mapping[str, str]) -> tuple[dict[str, float], dict[str, pd.DataFrame]]:
+def pushed_metrics(
+    folder: Path, setup: Mapping[str, Any], files: Mapping[str, str]
+) -> tuple[dict[str, float], dict[str, pd.DataFrame]]:
     """Every metric of a pushed run folder and its derived tables (file name -> frame; nothing
     written)."""
     folder = Path(folder)
@@ -201,9 +235,12 @@ def pushed_metrics(folder: Path, setup: Mapping[str, Any],
     vib, spectrum = sm.vibration_metrics(ts, schedule)
     metrics.update(vib)
     triangles = pd.read_csv(folder / files["plate_triangles"])
-    contacts = sm.read_contacts(folder, setup, triangles["body"].to_numpy(),
-                                {"atoms": files["contacts_atoms"], "pair": files["contacts_pair"],
-                                 "wall": files["contacts_wall"]})
+    contacts = sm.read_contacts(
+        folder,
+        setup,
+        triangles["body"].to_numpy(),
+        {"atoms": files["contacts_atoms"], "pair": files["contacts_pair"], "wall": files["contacts_wall"]},
+    )
     steps = schedule.contact_steps()
     sample_dt = schedule.contact_every * schedule.timestep_s
     contacts = contacts[contacts["step"].isin(steps)].reset_index(drop=True)
@@ -213,16 +250,30 @@ def pushed_metrics(folder: Path, setup: Mapping[str, Any],
         raise ParseError(f"{folder / files['contacts_atoms']}: {len(body)} of {len(steps)} steady samples")
     v = schedule.speed_m_per_s
     v_push = pusher_velocity(schedule, body["step"].to_numpy())
-    cm, per_step = sm.contact_metrics(contacts, steps, np.asarray(setup["bottom_atom_ids"]),
-                                      np.asarray(setup["slice_of_atom"]), np.asarray(setup["contact_columns_x_m"]))
+    cm, per_step = sm.contact_metrics(
+        contacts,
+        steps,
+        np.asarray(setup["bottom_atom_ids"]),
+        np.asarray(setup["slice_of_atom"]),
+        np.asarray(setup["contact_columns_x_m"]),
+    )
     metrics.update(cm)
     half_length = float(setup["stalk_length_m"]) / 2
-    bins = sm.support_bins_x_m(np.asarray(setup["contact_columns_x_m"], float), half_length,
-                               float(setup["contact_bin_width_m"]))
-    metrics.update(sm.support_metrics(contacts, steps, body["y_com_m"].to_numpy(float),
-                                      np.asarray(setup["bump_centres_m"], float),
-                                      float(setup.get("bump_radius_m") or 0.0),
-                                      float(setup["stalk_contact_radius_m"]), half_length, bins))
+    bins = sm.support_bins_x_m(
+        np.asarray(setup["contact_columns_x_m"], float), half_length, float(setup["contact_bin_width_m"])
+    )
+    metrics.update(
+        sm.support_metrics(
+            contacts,
+            steps,
+            body["y_com_m"].to_numpy(float),
+            np.asarray(setup["bump_centres_m"], float),
+            float(setup.get("bump_radius_m") or 0.0),
+            float(setup["stalk_contact_radius_m"]),
+            half_length,
+            bins,
+        )
+    )
     metrics.update(slip_metrics(contacts, body, v))
     metrics.update(body_metrics(body, v_push, v, float(setup["stalk_axis_height_m"])))
     load, weight = float(setup["load_N"]), float(setup["stalk_weight_N"])
@@ -242,24 +293,39 @@ def pushed_metrics(folder: Path, setup: Mapping[str, Any],
     away_time = float(np.count_nonzero(away_from_reversals(schedule, steps))) * sample_dt
     away_volume = wm.archard_volume_m3(contacts[away], sample_dt, K, H)
     metrics["archard_mass_loss_away_from_reversals_mg"] = wm.mass_loss_mg(
-        away_volume, away_time, float(setup["test_duration_h"]), float(setup["steel_density_kg_per_m3"]))
+        away_volume, away_time, float(setup["test_duration_h"]), float(setup["steel_density_kg_per_m3"])
+    )
     metrics["slip_ratio_away_from_reversals"] = slip_metrics(contacts[away], body, v)["slip_ratio"]
     plate = setup["plate"]
-    metrics.update({
-        "load_N": load, "stalk_weight_N": weight, "sliding_friction": float(setup["sliding_friction"]),
-        "rolling_friction": float(setup["rolling_friction"]), "archard_K": K, "hardness_Pa": H,
-        "test_duration_h": float(setup["test_duration_h"]), "timestep_s": schedule.timestep_s,
-        "speed_m_per_s": v, "stroke_m": float(setup["stroke_m"]), "strokes": float(schedule.strokes),
-        "n_bumps": float(plate["n_bumps"]),
-        "bump_diameter_m": float(plate["bump_diameter_m"]) if plate["n_bumps"] else 0.0,
-        "bump_pitch_m": float(plate["bump_pitch_m"]) if plate["n_bumps"] else 0.0,
-        "stalk_atoms": float(setup["n_stalk_atoms"]), "slice_spacing_m": float(setup["slice_spacing_m"]),
-        "seed": float(setup["seed"]), "plate_smooth": 1.0 if plate["plate_kind"] == "smooth" else 0.0,
-        "fork_clearance_m": float(setup["fork_clearance_m"]), "fork_friction": float(setup["fork_friction"]),
-        "sphere_rotation_free": 1.0 if setup.get("sphere_rotation") == "free" else 0.0,
-    })
-    body_table = body_all.assign(t_s=body_all["step"] * schedule.timestep_s,
-                                 v_pusher_m_per_s=pusher_velocity(schedule, body_all["step"].to_numpy()))
+    metrics.update(
+        {
+            "load_N": load,
+            "stalk_weight_N": weight,
+            "sliding_friction": float(setup["sliding_friction"]),
+            "rolling_friction": float(setup["rolling_friction"]),
+            "archard_K": K,
+            "hardness_Pa": H,
+            "test_duration_h": float(setup["test_duration_h"]),
+            "timestep_s": schedule.timestep_s,
+            "speed_m_per_s": v,
+            "stroke_m": float(setup["stroke_m"]),
+            "strokes": float(schedule.strokes),
+            "n_bumps": float(plate["n_bumps"]),
+            "bump_diameter_m": float(plate["bump_diameter_m"]) if plate["n_bumps"] else 0.0,
+            "bump_pitch_m": float(plate["bump_pitch_m"]) if plate["n_bumps"] else 0.0,
+            "stalk_atoms": float(setup["n_stalk_atoms"]),
+            "slice_spacing_m": float(setup["slice_spacing_m"]),
+            "seed": float(setup["seed"]),
+            "plate_smooth": 1.0 if plate["plate_kind"] == "smooth" else 0.0,
+            "fork_clearance_m": float(setup["fork_clearance_m"]),
+            "fork_friction": float(setup["fork_friction"]),
+            "sphere_rotation_free": 1.0 if setup.get("sphere_rotation") == "free" else 0.0,
+        }
+    )
+    body_table = body_all.assign(
+        t_s=body_all["step"] * schedule.timestep_s,
+        v_pusher_m_per_s=pusher_velocity(schedule, body_all["step"].to_numpy()),
+    )
     tables = {
         files["timeseries_csv"]: ts,
         files["contacts_csv"]: per_step.assign(t_s=per_step["step"] * schedule.timestep_s),

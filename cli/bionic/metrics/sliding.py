@@ -46,10 +46,21 @@ from bionic.outputs import read_dump_custom, read_dump_local, read_table_file
 NO_VIBRATION_M = 1.0e-9
 #: deck column -> metric column of the time series
 TIMESERIES_COLUMNS = {
-    "TimeStep": "step", "v_t": "t_s", "v_ys": "y_m", "v_vys": "vy_m_per_s", "v_zcom": "z_com_m",
-    "v_ztrack": "z_track_m", "c_fwall[1]": "Fx_wall_N", "c_fwall[2]": "Fy_wall_N", "c_fwall[3]": "Fz_wall_N",
-    "v_fxb": "Fx_bumps_N", "v_fyb": "Fy_bumps_N", "v_fzb": "Fz_bumps_N", "v_fdrive": "F_drive_N",
-    "v_fload": "F_load_N", "v_zload": "z_load_m",
+    "TimeStep": "step",
+    "v_t": "t_s",
+    "v_ys": "y_m",
+    "v_vys": "vy_m_per_s",
+    "v_zcom": "z_com_m",
+    "v_ztrack": "z_track_m",
+    "c_fwall[1]": "Fx_wall_N",
+    "c_fwall[2]": "Fy_wall_N",
+    "c_fwall[3]": "Fz_wall_N",
+    "v_fxb": "Fx_bumps_N",
+    "v_fyb": "Fy_bumps_N",
+    "v_fzb": "Fz_bumps_N",
+    "v_fdrive": "F_drive_N",
+    "v_fload": "F_load_N",
+    "v_zload": "z_load_m",
 }
 
 
@@ -68,9 +79,16 @@ class Schedule:
 
     @classmethod
     def from_setup(cls, setup: Mapping[str, Any]) -> Schedule:
-        return cls(float(setup["timestep_s"]), int(setup["settle_steps"]), int(setup["stroke_steps"]),
-                   int(setup["strokes"]), int(setup["sample_every"]), int(setup["contact_every"]),
-                   float(setup["speed_m_per_s"]), int(setup.get("transient_steps", -1)))
+        return cls(
+            float(setup["timestep_s"]),
+            int(setup["settle_steps"]),
+            int(setup["stroke_steps"]),
+            int(setup["strokes"]),
+            int(setup["sample_every"]),
+            int(setup["contact_every"]),
+            float(setup["speed_m_per_s"]),
+            int(setup.get("transient_steps", -1)),
+        )
 
     @property
     def steady_start_step(self) -> int:
@@ -156,8 +174,7 @@ def steady_duration(ts: pd.DataFrame) -> float:
 SPECTRUM_ZERO_PAD = 8
 
 
-def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float],
-                       pad: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float], pad: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Single-sided amplitude spectrum of a uniformly sampled signal (mean removed, Hann window):
     the one spectrum of the stalk's displacement (`vibration` finds its peak, the report plots it).
 
@@ -201,8 +218,8 @@ def _amplitude_to_psd(amplitude: np.ndarray, samples: int, n_fft: int, fs_Hz: fl
     scaling) of the amplitude spectrum `_hann_amplitude` gives for `samples` samples, `n_fft` long."""
     window = signal.get_window("hann", samples, fftbins=True)
     magnitude = amplitude * window.sum()  # |FFT|, x 2 in the bins with a mirror image
-    psd = magnitude ** 2 / (fs_Hz * float(np.sum(window ** 2)))
-    psd[1:-1 if n_fft % 2 == 0 else None] /= 2.0  # (2|X|)^2 / 2: the periodogram doubles |X|^2 there
+    psd = magnitude**2 / (fs_Hz * float(np.sum(window**2)))
+    psd[1 : -1 if n_fft % 2 == 0 else None] /= 2.0  # (2|X|)^2 / 2: the periodogram doubles |X|^2 there
     return psd
 
 
@@ -238,17 +255,39 @@ def vibration_metrics(ts: pd.DataFrame, schedule: Schedule) -> tuple[dict[str, f
     spectrum = spectrum.rename(columns={"psd_m2_per_Hz": "psd_track_m2_per_Hz"})
     if len(spec_com):
         spectrum["psd_com_m2_per_Hz"] = spec_com["psd_m2_per_Hz"].to_numpy()
-    return ({"vibration_amplitude_m": amp, "vibration_frequency_Hz": freq,
-             "vibration_com_amplitude_m": amp_com, "vibration_com_frequency_Hz": freq_com,
-             "stroke_frequency_Hz": stroke_frequency}, spectrum)
+    return (
+        {
+            "vibration_amplitude_m": amp,
+            "vibration_frequency_Hz": freq,
+            "vibration_com_amplitude_m": amp_com,
+            "vibration_com_frequency_Hz": freq_com,
+            "stroke_frequency_Hz": stroke_frequency,
+        },
+        spectrum,
+    )
 
 
 # --------------------------------------------------------------------------------------------
 # contacts
 # --------------------------------------------------------------------------------------------
 
-CONTACT_COLUMNS = ("step", "atom", "body", "triangle", "fn_N", "f_N", "nx", "ny", "nz", "cx_m", "cy_m", "cz_m",
-                   "slip_m_per_s", "vrel_m_per_s", "vn_m_per_s")
+CONTACT_COLUMNS = (
+    "step",
+    "atom",
+    "body",
+    "triangle",
+    "fn_N",
+    "f_N",
+    "nx",
+    "ny",
+    "nz",
+    "cx_m",
+    "cy_m",
+    "cz_m",
+    "slip_m_per_s",
+    "vrel_m_per_s",
+    "vn_m_per_s",
+)
 
 
 def _tangential(v: np.ndarray, n: np.ndarray) -> np.ndarray:
@@ -281,16 +320,35 @@ def flat_contacts(atoms: pd.DataFrame, radius_m: float, omega: dict | None) -> p
     n = np.tile([0.0, 0.0, 1.0], (len(a), 1))
     v_contact = v + np.cross(w, -radius_m * n)
     slip = np.linalg.norm(_tangential(v_contact, n), axis=1)
-    return pd.DataFrame({
-        "step": steps, "atom": ids, "body": 0, "triangle": -1, "fn_N": f[:, 2],
-        "f_N": np.linalg.norm(f, axis=1), "nx": n[:, 0], "ny": n[:, 1], "nz": n[:, 2],
-        "cx_m": a["x"].to_numpy(), "cy_m": a["y"].to_numpy(), "cz_m": np.zeros(len(a)),
-        "slip_m_per_s": slip, "vrel_m_per_s": np.linalg.norm(v_contact, axis=1), "vn_m_per_s": v[:, 2],
-    })
+    return pd.DataFrame(
+        {
+            "step": steps,
+            "atom": ids,
+            "body": 0,
+            "triangle": -1,
+            "fn_N": f[:, 2],
+            "f_N": np.linalg.norm(f, axis=1),
+            "nx": n[:, 0],
+            "ny": n[:, 1],
+            "nz": n[:, 2],
+            "cx_m": a["x"].to_numpy(),
+            "cy_m": a["y"].to_numpy(),
+            "cz_m": np.zeros(len(a)),
+            "slip_m_per_s": slip,
+            "vrel_m_per_s": np.linalg.norm(v_contact, axis=1),
+            "vn_m_per_s": v[:, 2],
+        }
+    )
 
 
-def bump_contacts(pairs: pd.DataFrame, n_stalk: int, radius_m: float, bump_radius_m: float,
-                  omega: dict | None, n_bumps: int | None = None) -> pd.DataFrame:
+def bump_contacts(
+    pairs: pd.DataFrame,
+    n_stalk: int,
+    radius_m: float,
+    bump_radius_m: float,
+    omega: dict | None,
+    n_bumps: int | None = None,
+) -> pd.DataFrame:
     """Contacts of stalk spheres with fixed bump spheres, from the pair/gran/local dump (atom ids:
     stalk 1..n_stalk, bumps the next n_bumps; pairs with other atoms, e.g. grit, are left out)."""
     c = pairs
@@ -318,17 +376,31 @@ def bump_contacts(pairs: pd.DataFrame, n_stalk: int, radius_m: float, bump_radiu
     v_contact = vs + np.cross(w, -radius_m * n)
     slip = np.linalg.norm(_tangential(v_contact, n), axis=1)
     point = xb + bump_radius_m * n
-    frame = pd.DataFrame({
-        "step": steps, "atom": s_id, "body": b_id - n_stalk, "triangle": -1, "fn_N": fn, "f_N": f,
-        "nx": n[:, 0], "ny": n[:, 1], "nz": n[:, 2], "cx_m": point[:, 0], "cy_m": point[:, 1],
-        "cz_m": point[:, 2], "slip_m_per_s": slip, "vrel_m_per_s": np.linalg.norm(v_contact, axis=1),
-        "vn_m_per_s": np.sum(v_contact * n, axis=1),
-    })
+    frame = pd.DataFrame(
+        {
+            "step": steps,
+            "atom": s_id,
+            "body": b_id - n_stalk,
+            "triangle": -1,
+            "fn_N": fn,
+            "f_N": f,
+            "nx": n[:, 0],
+            "ny": n[:, 1],
+            "nz": n[:, 2],
+            "cx_m": point[:, 0],
+            "cy_m": point[:, 1],
+            "cz_m": point[:, 2],
+            "slip_m_per_s": slip,
+            "vrel_m_per_s": np.linalg.norm(v_contact, axis=1),
+            "vn_m_per_s": np.sum(v_contact * n, axis=1),
+        }
+    )
     return frame[keep].reset_index(drop=True)
 
 
-def mesh_contacts(wall: pd.DataFrame, body_of_triangle: np.ndarray, radius_m: float,
-                  omega: dict | None) -> pd.DataFrame:
+def mesh_contacts(
+    wall: pd.DataFrame, body_of_triangle: np.ndarray, radius_m: float, omega: dict | None
+) -> pd.DataFrame:
     """Contacts of stalk spheres with the plate mesh, from the wall/gran/local dump (columns
     1-3 wall contact point, 4-6 particle, 7-9 wall velocity, 10-12 particle velocity, 13 mesh,
     14 triangle, 15 atom, 16-18 force, 19-21 normal force)."""
@@ -347,17 +419,30 @@ def mesh_contacts(wall: pd.DataFrame, body_of_triangle: np.ndarray, radius_m: fl
     xp = np.column_stack([col(4), col(5), col(6)])
     point = xp - radius_m * n
     body = np.asarray(body_of_triangle)[np.clip(tri, 0, len(body_of_triangle) - 1)]
-    return pd.DataFrame({
-        "step": steps, "atom": atom, "body": body, "triangle": tri, "fn_N": fn,
-        "f_N": np.linalg.norm(np.column_stack([col(16), col(17), col(18)]), axis=1),
-        "nx": n[:, 0], "ny": n[:, 1], "nz": n[:, 2], "cx_m": point[:, 0], "cy_m": point[:, 1], "cz_m": point[:, 2],
-        "slip_m_per_s": slip, "vrel_m_per_s": np.linalg.norm(v_contact, axis=1),
-        "vn_m_per_s": np.sum(v_contact * n, axis=1),
-    })
+    return pd.DataFrame(
+        {
+            "step": steps,
+            "atom": atom,
+            "body": body,
+            "triangle": tri,
+            "fn_N": fn,
+            "f_N": np.linalg.norm(np.column_stack([col(16), col(17), col(18)]), axis=1),
+            "nx": n[:, 0],
+            "ny": n[:, 1],
+            "nz": n[:, 2],
+            "cx_m": point[:, 0],
+            "cy_m": point[:, 1],
+            "cz_m": point[:, 2],
+            "slip_m_per_s": slip,
+            "vrel_m_per_s": np.linalg.norm(v_contact, axis=1),
+            "vn_m_per_s": np.sum(v_contact * n, axis=1),
+        }
+    )
 
 
-def read_contacts(folder: Path, setup: Mapping[str, Any], body_of_triangle: np.ndarray,
-                  files: Mapping[str, str]) -> pd.DataFrame:
+def read_contacts(
+    folder: Path, setup: Mapping[str, Any], body_of_triangle: np.ndarray, files: Mapping[str, str]
+) -> pd.DataFrame:
     """All sampled contacts of a run as one table (CONTACT_COLUMNS), from whichever dumps its
     representation writes (flat plane + bump spheres, or the plate mesh)."""
     radius = float(setup["stalk_sphere_radius_m"])
@@ -369,10 +454,21 @@ def read_contacts(folder: Path, setup: Mapping[str, Any], body_of_triangle: np.n
     else:
         parts.append(flat_contacts(atoms, radius, omega))
         if int(setup["n_bump_atoms"]) > 0:
-            parts.append(bump_contacts(read_dump_local(folder / files["pair"]), int(setup["n_stalk_atoms"]),
-                                       radius, float(setup["bump_radius_m"]), omega, int(setup["n_bump_atoms"])))
-    frame = pd.concat([p for p in parts if len(p)], ignore_index=True) if any(len(p) for p in parts) \
+            parts.append(
+                bump_contacts(
+                    read_dump_local(folder / files["pair"]),
+                    int(setup["n_stalk_atoms"]),
+                    radius,
+                    float(setup["bump_radius_m"]),
+                    omega,
+                    int(setup["n_bump_atoms"]),
+                )
+            )
+    frame = (
+        pd.concat([p for p in parts if len(p)], ignore_index=True)
+        if any(len(p) for p in parts)
         else pd.DataFrame(columns=list(CONTACT_COLUMNS))
+    )
     return frame.drop_duplicates(subset=["step", "atom", "body", "triangle"]).reset_index(drop=True)
 
 
@@ -381,8 +477,9 @@ def contact_pairs(contacts: pd.DataFrame) -> pd.DataFrame:
     added)."""
     if contacts.empty:
         return contacts.assign(n_elements=[])
-    grouped = contacts.groupby(["step", "atom", "body"], as_index=False).agg(fn_N=("fn_N", "sum"),
-                                                                           n_elements=("fn_N", "size"))
+    grouped = contacts.groupby(["step", "atom", "body"], as_index=False).agg(
+        fn_N=("fn_N", "sum"), n_elements=("fn_N", "size")
+    )
     return grouped
 
 
@@ -394,9 +491,13 @@ def _flat_patches(slices: np.ndarray) -> int:
     return int(1 + np.count_nonzero(np.diff(u) > 1))
 
 
-def contact_metrics(contacts: pd.DataFrame, steps: np.ndarray, bottom_ids: np.ndarray,
-                    slice_of_atom: np.ndarray | None = None,
-                    columns_x_m: np.ndarray | None = None) -> tuple[dict[str, float], pd.DataFrame]:
+def contact_metrics(
+    contacts: pd.DataFrame,
+    steps: np.ndarray,
+    bottom_ids: np.ndarray,
+    slice_of_atom: np.ndarray | None = None,
+    columns_x_m: np.ndarray | None = None,
+) -> tuple[dict[str, float], pd.DataFrame]:
     """Contact numbers, per-contact force and contact time fraction over the sampled steps;
     also a per-sample table (step, contacts, patches, flat, bumps, forces from the contacts).
 
@@ -414,23 +515,43 @@ def contact_metrics(contacts: pd.DataFrame, steps: np.ndarray, bottom_ids: np.nd
     per_step = pd.DataFrame({"step": steps})
     if len(pairs):
         agg = pairs.groupby("step").agg(contacts=("fn_N", "size"), normal_force_N=("fn_N", "sum"))
-        flat = pairs[pairs["body"] == 0].groupby("step").agg(contacts_flat=("fn_N", "size"),
-                                                           normal_force_flat_N=("fn_N", "sum"))
-        bump = pairs[pairs["body"] > 0].groupby("step").agg(contacts_bumps=("fn_N", "size"),
-                                                          normal_force_bumps_N=("fn_N", "sum"),
-                                                          patches_bumps=("body", "nunique"))
-        per_step = (per_step.merge(agg, on="step", how="left").merge(flat, on="step", how="left")
-                    .merge(bump, on="step", how="left"))
+        flat = (
+            pairs[pairs["body"] == 0]
+            .groupby("step")
+            .agg(contacts_flat=("fn_N", "size"), normal_force_flat_N=("fn_N", "sum"))
+        )
+        bump = (
+            pairs[pairs["body"] > 0]
+            .groupby("step")
+            .agg(
+                contacts_bumps=("fn_N", "size"), normal_force_bumps_N=("fn_N", "sum"), patches_bumps=("body", "nunique")
+            )
+        )
+        per_step = (
+            per_step.merge(agg, on="step", how="left")
+            .merge(flat, on="step", how="left")
+            .merge(bump, on="step", how="left")
+        )
         if slice_of_atom is not None:
             sl = np.asarray(slice_of_atom, dtype=int)
             flat_pairs = pairs[pairs["body"] == 0]
-            runs = {int(step): _flat_patches(sl[g["atom"].to_numpy().astype(int) - 1])
-                    for step, g in flat_pairs.groupby("step")}
+            runs = {
+                int(step): _flat_patches(sl[g["atom"].to_numpy().astype(int) - 1])
+                for step, g in flat_pairs.groupby("step")
+            }
             per_step["patches_flat"] = per_step["step"].map(runs)
         else:
             per_step["patches_flat"] = (per_step.get("contacts_flat", 0) > 0).astype(float)
-    for column in ("contacts", "normal_force_N", "contacts_flat", "normal_force_flat_N", "contacts_bumps",
-                   "normal_force_bumps_N", "patches_flat", "patches_bumps"):
+    for column in (
+        "contacts",
+        "normal_force_N",
+        "contacts_flat",
+        "normal_force_flat_N",
+        "contacts_bumps",
+        "normal_force_bumps_N",
+        "patches_flat",
+        "patches_bumps",
+    ):
         if column not in per_step:
             per_step[column] = 0.0
         per_step[column] = per_step[column].fillna(0.0)
@@ -484,8 +605,9 @@ def prescribed_axis_y_m(schedule: Schedule, steps: np.ndarray, y_start_m: float)
     return y_start_m + net_strokes * schedule.timestep_s * schedule.speed_m_per_s
 
 
-def rigid_ride_height_m(axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_radius_m: float,
-                        stalk_radius_m: float) -> np.ndarray:
+def rigid_ride_height_m(
+    axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_radius_m: float, stalk_radius_m: float
+) -> np.ndarray:
     """Axis height of a rigid straight horizontal cylinder (radius R_s, along x) resting on the
     highest support at each axis position y: the flat plate (R_s) or a bump."""
     y = np.asarray(axis_y_m, float)[:, None]
@@ -496,8 +618,13 @@ def rigid_ride_height_m(axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_r
     return np.maximum(stalk_radius_m, height.max(axis=1, initial=-np.inf))
 
 
-def rigid_stalk_contacts(axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_radius_m: float,
-                         stalk_radius_m: float, tolerance_m: float = 1.0e-9) -> np.ndarray:
+def rigid_stalk_contacts(
+    axis_y_m: np.ndarray,
+    bump_centres_m: np.ndarray,
+    bump_radius_m: float,
+    stalk_radius_m: float,
+    tolerance_m: float = 1.0e-9,
+) -> np.ndarray:
     """(samples x bumps) booleans: which bumps carry a rigid, straight, horizontal cylinder of
     radius R_s lying along x at each axis position y (the geometric baseline).  The cylinder
     resting on bump b (centre (y_b, z_b), radius R_b) has its axis at z_b + sqrt((R_s + R_b)^2 -
@@ -512,9 +639,16 @@ def rigid_stalk_contacts(axis_y_m: np.ndarray, bump_centres_m: np.ndarray, bump_
     return height >= rest[:, None] - tolerance_m
 
 
-def support_metrics(contacts: pd.DataFrame, steps: np.ndarray, axis_y_m: np.ndarray, bump_centres_m: np.ndarray,
-                    bump_radius_m: float, stalk_radius_m: float, stalk_half_length_m: float,
-                    bin_centres_x_m: np.ndarray) -> dict[str, float]:
+def support_metrics(
+    contacts: pd.DataFrame,
+    steps: np.ndarray,
+    axis_y_m: np.ndarray,
+    bump_centres_m: np.ndarray,
+    bump_radius_m: float,
+    stalk_radius_m: float,
+    stalk_half_length_m: float,
+    bin_centres_x_m: np.ndarray,
+) -> dict[str, float]:
     """Contact-time metrics with one definition on both plates.
 
     * ``airborne_fraction``: fraction of the steady contact samples in which the stalk touches
@@ -548,8 +682,12 @@ def support_metrics(contacts: pd.DataFrame, steps: np.ndarray, axis_y_m: np.ndar
     centres_in = centres[inside]
     ids_in = np.flatnonzero(inside) + 1  # body ids of the bumps within the stalk's length
     if not n or not len(centres_in):
-        out.update(bump_duty_cycle=math.nan, bump_duty_cycle_rigid=math.nan, vibration_rigid_amplitude_m=0.0,
-                   contact_time_fraction_rigid=1.0 if n and len(bins) else math.nan)
+        out.update(
+            bump_duty_cycle=math.nan,
+            bump_duty_cycle_rigid=math.nan,
+            vibration_rigid_amplitude_m=0.0,
+            contact_time_fraction_rigid=1.0 if n and len(bins) else math.nan,
+        )
         return out
     y = np.asarray(axis_y_m, float)
     in_reach = np.abs(y[:, None] - centres_in[None, :, 1]) < stalk_radius_m + bump_radius_m
@@ -566,8 +704,11 @@ def support_metrics(contacts: pd.DataFrame, steps: np.ndarray, axis_y_m: np.ndar
     reach = in_reach.sum()
     out["bump_duty_cycle"] = float((touched & in_reach).sum() / reach) if reach else math.nan
     out["bump_duty_cycle_rigid"] = float((rigid & in_reach).sum() / reach) if reach else math.nan
-    column = (np.argmin(np.abs(centres_in[:, 0][:, None] - bins[None, :]), axis=1) if len(bins)
-              else np.zeros(len(centres_in), int))
+    column = (
+        np.argmin(np.abs(centres_in[:, 0][:, None] - bins[None, :]), axis=1)
+        if len(bins)
+        else np.zeros(len(centres_in), int)
+    )
     rigid_bins = np.zeros((n, max(len(bins), 1)), dtype=bool)
     for j, c in enumerate(column):
         rigid_bins[:, c] |= rigid[:, j]
@@ -591,15 +732,24 @@ def support_bins_x_m(columns_x_m: np.ndarray, stalk_half_length_m: float, bin_wi
 VIBRATION_DISCRETISATION_DEPENDENT = True
 
 
-def run_support_metrics(contacts: pd.DataFrame, steps: np.ndarray, schedule: Schedule,
-                        setup: Mapping[str, Any]) -> dict[str, float]:
+def run_support_metrics(
+    contacts: pd.DataFrame, steps: np.ndarray, schedule: Schedule, setup: Mapping[str, Any]
+) -> dict[str, float]:
     """`support_metrics` of a sliding run from its set-up (the prescribed axis path, the bump
     centres, the stalk's contact radius and the support bins), plus the vibration flag."""
     half_length = float(setup["stalk_length_m"]) / 2
-    bins = support_bins_x_m(np.asarray(setup.get("contact_columns_x_m", []), dtype=float), half_length,
-                            float(setup["contact_bin_width_m"]))
-    out = support_metrics(contacts, steps, prescribed_axis_y_m(schedule, steps, float(setup["y_start_m"])),
-                          np.asarray(setup["bump_centres_m"], dtype=float), float(setup.get("bump_radius_m") or 0.0),
-                          float(setup["stalk_contact_radius_m"]), half_length, bins)
+    bins = support_bins_x_m(
+        np.asarray(setup.get("contact_columns_x_m", []), dtype=float), half_length, float(setup["contact_bin_width_m"])
+    )
+    out = support_metrics(
+        contacts,
+        steps,
+        prescribed_axis_y_m(schedule, steps, float(setup["y_start_m"])),
+        np.asarray(setup["bump_centres_m"], dtype=float),
+        float(setup.get("bump_radius_m") or 0.0),
+        float(setup["stalk_contact_radius_m"]),
+        half_length,
+        bins,
+    )
     out["vibration_discretisation_dependent"] = 1.0 if VIBRATION_DISCRETISATION_DEPENDENT else 0.0
     return out

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -59,8 +60,14 @@ def archard_volume_m3(contacts: pd.DataFrame, sample_dt_s: float, archard_K: flo
     return float(archard_K / hardness_Pa * archard_rates(contacts).sum() * sample_dt_s)
 
 
-def per_element_wear(contacts: pd.DataFrame, triangles: pd.DataFrame, triangle_of_contact: np.ndarray,
-                     sample_dt_s: float, archard_K: float, hardness_Pa: float) -> pd.DataFrame:
+def per_element_wear(
+    contacts: pd.DataFrame,
+    triangles: pd.DataFrame,
+    triangle_of_contact: np.ndarray,
+    sample_dt_s: float,
+    archard_K: float,
+    hardness_Pa: float,
+) -> pd.DataFrame:
     """Per-triangle Archard volume and depth (volume / area), plus contact time, Finnie integral."""
     vol = archard_K / hardness_Pa * archard_rates(contacts) * sample_dt_s
     fin = finnie_rates(contacts) * sample_dt_s
@@ -78,8 +85,14 @@ def per_element_wear(contacts: pd.DataFrame, triangles: pd.DataFrame, triangle_o
     return out
 
 
-def per_body_wear(contacts: pd.DataFrame, n_bodies: int, sample_dt_s: float, archard_K: float,
-                  hardness_Pa: float, centres_xy_m: np.ndarray) -> pd.DataFrame:
+def per_body_wear(
+    contacts: pd.DataFrame,
+    n_bodies: int,
+    sample_dt_s: float,
+    archard_K: float,
+    hardness_Pa: float,
+    centres_xy_m: np.ndarray,
+) -> pd.DataFrame:
     """Per-body (0 flat plate, k bump k-1) Archard volume, mean normal force while touched,
     contact time and Finnie integral."""
     body = contacts["body"].to_numpy().astype(int)
@@ -91,8 +104,9 @@ def per_body_wear(contacts: pd.DataFrame, n_bodies: int, sample_dt_s: float, arc
     frame["archard_volume_m3"] = np.bincount(body, weights=vol, minlength=n_bodies)[:n_bodies]
     frame["finnie_integral_N_m"] = np.bincount(body, weights=fin, minlength=n_bodies)[:n_bodies]
     frame["contact_samples"] = np.bincount(body, minlength=n_bodies)[:n_bodies]
-    frame["normal_impulse_N_s"] = np.bincount(body, weights=np.clip(contacts["fn_N"].to_numpy(), 0, None)
-                                              * sample_dt_s, minlength=n_bodies)[:n_bodies]
+    frame["normal_impulse_N_s"] = np.bincount(
+        body, weights=np.clip(contacts["fn_N"].to_numpy(), 0, None) * sample_dt_s, minlength=n_bodies
+    )[:n_bodies]
     return frame
 
 
@@ -115,7 +129,7 @@ def read_vtk_cell_data(path: Path) -> pd.DataFrame:
     if not match:
         raise ParseError(f"{path}: no CELL_DATA section")
     n = int(match.group(1))
-    tokens = text[match.end():].split()
+    tokens = text[match.end() :].split()
     out: dict[str, np.ndarray] = {}
     i = 0
     while i < len(tokens):
@@ -130,7 +144,7 @@ def read_vtk_cell_data(path: Path) -> pd.DataFrame:
                 i += 1
             if tokens[i].upper() == "LOOKUP_TABLE":
                 i += 2
-            values = np.array(tokens[i:i + n * ncomp], dtype=float)
+            values = np.array(tokens[i : i + n * ncomp], dtype=float)
             if len(values) != n * ncomp:
                 raise ParseError(f"{path}: field {name} has {len(values)} of {n * ncomp} values")
             out[name] = values if ncomp == 1 else values.reshape(n, ncomp)[:, 0]
@@ -138,7 +152,7 @@ def read_vtk_cell_data(path: Path) -> pd.DataFrame:
         elif word == "VECTORS":
             name = tokens[i + 1]
             i += 3
-            values = np.array(tokens[i:i + 3 * n], dtype=float).reshape(n, 3)
+            values = np.array(tokens[i : i + 3 * n], dtype=float).reshape(n, 3)
             for k, axis in enumerate("xyz"):
                 out[f"{name}_{axis}"] = values[:, k]
             i += 3 * n
@@ -148,7 +162,7 @@ def read_vtk_cell_data(path: Path) -> pd.DataFrame:
             for _ in range(count):
                 name, ncomp, ntup = tokens[i], int(tokens[i + 1]), int(tokens[i + 2])
                 i += 4
-                values = np.array(tokens[i:i + ncomp * ntup], dtype=float)
+                values = np.array(tokens[i : i + ncomp * ntup], dtype=float)
                 out[name] = values if ncomp == 1 else values.reshape(ntup, ncomp)[:, 0]
                 i += ncomp * ntup
         else:
@@ -169,8 +183,9 @@ def engine_finnie_integral_N_m(path: Path, areas_m2: np.ndarray | None = None) -
     return float(np.sum(cells["wear"].to_numpy() * area))
 
 
-def wear_summary(contacts: pd.DataFrame, setup: Mapping[str, Any], steady_time_s: float,
-                 sample_dt_s: float) -> dict[str, float]:
+def wear_summary(
+    contacts: pd.DataFrame, setup: Mapping[str, Any], steady_time_s: float, sample_dt_s: float
+) -> dict[str, float]:
     """Archard volume, Finnie integral (post-processed), combined volume and mass loss."""
     K, H = float(setup["archard_K"]), float(setup["hardness_Pa"])
     archard = archard_volume_m3(contacts, sample_dt_s, K, H)

@@ -32,8 +32,8 @@ class Candidates:
     base_raw: np.ndarray
     base_folders: list[Path]
     models: dict[str, CandidateModel]
-    skipped: list[dict[str, str]]          # reconcile.json skipped_effects
-    executed: int                          # engine runs the candidates' batch executed
+    skipped: list[dict[str, str]]  # reconcile.json skipped_effects
+    executed: int  # engine runs the candidates' batch executed
 
 
 def applicable(effects: list[Effect], base: Study, data: MeasuredData) -> tuple[list[Effect], list[dict[str, str]]]:
@@ -55,9 +55,9 @@ class _Curves:
 
     responses: list[str]
     rows: list[Study]
-    run_kinds: list[str]                       # run kind of each row's runs with the effect on
+    run_kinds: list[str]  # run kind of each row's runs with the effect on
     base_pred: np.ndarray
-    metrics: Sequence[Mapping[str, Any]]       # the runs an exact effect is evaluated on
+    metrics: Sequence[Mapping[str, Any]]  # the runs an exact effect is evaluated on
     grid: list[float]
     grid_pred: list[np.ndarray]
 
@@ -72,9 +72,14 @@ def _candidate_model(effect: Effect, c: _Curves) -> Model:
         def exact(theta: float) -> np.ndarray:
             key = float(theta)
             if key not in cache:
-                cache[key] = np.array([predict_response(c.responses[i], c.metrics[i], effect.apply(rows[i], theta),
-                                                        c.run_kinds[i]) for i in range(len(rows))])
+                cache[key] = np.array(
+                    [
+                        predict_response(c.responses[i], c.metrics[i], effect.apply(rows[i], theta), c.run_kinds[i])
+                        for i in range(len(rows))
+                    ]
+                )
             return cache[key]
+
         return exact
     curves = []
     for i, row in enumerate(rows):
@@ -88,6 +93,7 @@ def _candidate_model(effect: Effect, c: _Curves) -> Model:
 
     def interpolated(theta: float) -> np.ndarray:
         return np.array([curves[i](effect.coordinate(theta, rows[i])) for i in range(len(rows))])
+
     return interpolated
 
 
@@ -121,8 +127,10 @@ def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, poin
         else:
             thetas = list(effect.grid(setup.base))
         for theta in thetas:
-            eng = [engine_rows[i] if theta is None else engine_rows[i].with_values(effect.engine(theta, rows[i]))
-                   for i in range(n)]
+            eng = [
+                engine_rows[i] if theta is None else engine_rows[i].with_values(effect.engine(theta, rows[i]))
+                for i in range(n)
+            ]
             plan[effect.name].append((theta, eng))
             jobs += [(kind_with(effect, kinds[i]), eng[i]) for i in range(n)]
     before_exec = sim.executed
@@ -134,19 +142,25 @@ def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, poin
         own_metrics = None
         run_kinds = [kind_with(effect, kinds[i]) for i in range(n)]
         for theta, _ in plan[effect.name]:
-            fl = folders[cursor:cursor + n]
+            fl = folders[cursor : cursor + n]
             cursor += n
             used.update(fl)
             metrics = [sim.read(run_kinds[i], fl[i]) for i in range(n)]
             if theta is None:  # the exact effect's own runs (another run kind)
                 own_metrics = metrics
                 continue
-            values = [predict_response(responses[i], metrics[i], effect.apply(rows[i], theta), run_kinds[i])
-                      for i in range(n)]
+            values = [
+                predict_response(responses[i], metrics[i], effect.apply(rows[i], theta), run_kinds[i]) for i in range(n)
+            ]
             grid.append(float(theta))
             grid_pred.append(np.array(values))
         exact_kinds = run_kinds if own_metrics is not None else [kind_now(k) for k in kinds]
         curves = _Curves(responses, rows, exact_kinds, base_raw, own_metrics or base_metrics, grid, grid_pred)
-        models[effect.name] = CandidateModel(effect, _candidate_model(effect, curves), effect.bounds(setup.base, rows),
-                                             len(used - set(base_folders)), grid)
+        models[effect.name] = CandidateModel(
+            effect,
+            _candidate_model(effect, curves),
+            effect.bounds(setup.base, rows),
+            len(used - set(base_folders)),
+            grid,
+        )
     return Candidates(base_raw, base_folders, models, skipped, sim.executed - before_exec)

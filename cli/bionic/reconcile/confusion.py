@@ -110,10 +110,22 @@ def confusion_matrix(session: Session, design: Design, trial: Trial) -> tuple[pd
                 sel = selection.select(problem, criteria, base_raw, models, max_effects=trial.max_effects, loo=False)
                 judged = selection.judge(problem, criteria, sel, base, sel.raw if sel.adopted else None)
                 counts[outcome(truth, judged.verdict, [a.name for a in sel.adopted])] += 1
-            records.append({"truth": truth or "none (null)", "theta": trial.truths[truth], "noise_rel": noise,
-                            "replicates": trial.replicates, **{k: v / trial.replicates for k, v in counts.items()}})
+            records.append(
+                {
+                    "truth": truth or "none (null)",
+                    "theta": trial.truths[truth],
+                    "noise_rel": noise,
+                    "replicates": trial.replicates,
+                    **{k: v / trial.replicates for k, v in counts.items()},
+                }
+            )
     sim = setup.sim
-    costs = {"engine_runs_executed": sim.executed, "engine_runs_reused": sim.cached,
-             "distinct_runs": len(sim._seen), "wall_time_s": time.time() - started,
-             "statistics_time_s": time.time() - stats_started, "conditions": n}
+    costs = {
+        "engine_runs_executed": sim.executed,
+        "engine_runs_reused": sim.cached,
+        "distinct_runs": len(sim._seen),
+        "wall_time_s": time.time() - started,
+        "statistics_time_s": time.time() - stats_started,
+        "conditions": n,
+    }
     return pd.DataFrame.from_records(records), costs

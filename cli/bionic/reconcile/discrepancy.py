@@ -18,7 +18,7 @@ description of the residuals, not a model of the physics.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -51,8 +51,17 @@ def fit_laws(q: np.ndarray, u: np.ndarray, conditions: pd.DataFrame, sigma_known
     n = len(q)
     ones = np.ones((n, 1))
     const = _wls(q, u, ones, sigma_known)
-    laws = [{"law": "constant", "condition": None, "q0": float(const.params[0]), "q0_se": float(const.bse[0]),
-             "bic": _bic(const, q, u, const.fittedvalues, 1, sigma_known), "k": 1, "p_value": math.nan}]
+    laws = [
+        {
+            "law": "constant",
+            "condition": None,
+            "q0": float(const.params[0]),
+            "q0_se": float(const.bse[0]),
+            "bic": _bic(const, q, u, const.fittedvalues, 1, sigma_known),
+            "k": 1,
+            "p_value": math.nan,
+        }
+    ]
     if n < 2:
         return laws
     for name in conditions.columns:
@@ -68,32 +77,61 @@ def fit_laws(q: np.ndarray, u: np.ndarray, conditions: pd.DataFrame, sigma_known
             levels.sort(key=lambda lv: abs(float(np.mean(q[(col == lv).to_numpy()])) - 1.0))
             x = (col == levels[1]).to_numpy(dtype=float)
             res = _wls(q, u, np.column_stack([np.ones(n), x]), sigma_known)
-            laws.append({"law": "two levels", "condition": str(name), "levels": levels,
-                         "q0": float(res.params[0]), "q0_se": float(res.bse[0]),
-                         "slope": float(res.params[1]), "slope_se": float(res.bse[1]),
-                         "ratio": float((res.params[0] + res.params[1]) / res.params[0]),
-                         "p_value": float(res.pvalues[1]), "k": 2,
-                         "bic": _bic(res, q, u, res.fittedvalues, 2, sigma_known)})
+            laws.append(
+                {
+                    "law": "two levels",
+                    "condition": str(name),
+                    "levels": levels,
+                    "q0": float(res.params[0]),
+                    "q0_se": float(res.bse[0]),
+                    "slope": float(res.params[1]),
+                    "slope_se": float(res.bse[1]),
+                    "ratio": float((res.params[0] + res.params[1]) / res.params[0]),
+                    "p_value": float(res.pvalues[1]),
+                    "k": 2,
+                    "bic": _bic(res, q, u, res.fittedvalues, 2, sigma_known),
+                }
+            )
             continue
         x = col.to_numpy(dtype=float)
         if len(np.unique(x)) < 2:
             continue
         ref = float(np.median(np.unique(x)))  # the middle of the measured levels
         res = _wls(q, u, np.column_stack([np.ones(n), x - ref]), sigma_known)
-        laws.append({"law": "linear", "condition": str(name), "reference": ref,
-                     "q0": float(res.params[0]), "q0_se": float(res.bse[0]),
-                     "slope": float(res.params[1]), "slope_se": float(res.bse[1]),
-                     "p_value": float(res.pvalues[1]), "k": 2, "range": [float(x.min()), float(x.max())],
-                     "bic": _bic(res, q, u, res.fittedvalues, 2, sigma_known)})
+        laws.append(
+            {
+                "law": "linear",
+                "condition": str(name),
+                "reference": ref,
+                "q0": float(res.params[0]),
+                "q0_se": float(res.bse[0]),
+                "slope": float(res.params[1]),
+                "slope_se": float(res.bse[1]),
+                "p_value": float(res.pvalues[1]),
+                "k": 2,
+                "range": [float(x.min()), float(x.max())],
+                "bic": _bic(res, q, u, res.fittedvalues, 2, sigma_known),
+            }
+        )
         if (x > 0).all() and (q > 0).all():
             lq, lu = np.log(q), u / q
             pres = _wls(lq, lu, np.column_stack([np.ones(n), np.log(x / ref)]), sigma_known)
             fitted = np.exp(pres.fittedvalues)
-            laws.append({"law": "power", "condition": str(name), "reference": ref,
-                         "q0": float(np.exp(pres.params[0])), "q0_se": float(np.exp(pres.params[0]) * pres.bse[0]),
-                         "exponent": float(pres.params[1]), "exponent_se": float(pres.bse[1]),
-                         "p_value": float(pres.pvalues[1]), "k": 2, "range": [float(x.min()), float(x.max())],
-                         "bic": _bic(pres, q, u, fitted, 2, sigma_known)})
+            laws.append(
+                {
+                    "law": "power",
+                    "condition": str(name),
+                    "reference": ref,
+                    "q0": float(np.exp(pres.params[0])),
+                    "q0_se": float(np.exp(pres.params[0]) * pres.bse[0]),
+                    "exponent": float(pres.params[1]),
+                    "exponent_se": float(pres.bse[1]),
+                    "p_value": float(pres.pvalues[1]),
+                    "k": 2,
+                    "range": [float(x.min()), float(x.max())],
+                    "bic": _bic(pres, q, u, fitted, 2, sigma_known),
+                }
+            )
     return laws
 
 
@@ -101,17 +139,23 @@ def law_words(response: str, law: dict[str, Any]) -> str:
     """One sentence a user can test."""
     c = law["condition"]
     if law["law"] == "power":
-        return (f"{response} (measured / model) scales with {c} as ({c} / {law['reference']:g})^alpha, "
-                f"alpha = {law['exponent']:.3g} ± {law['exponent_se']:.2g}")
+        return (
+            f"{response} (measured / model) scales with {c} as ({c} / {law['reference']:g})^alpha, "
+            f"alpha = {law['exponent']:.3g} ± {law['exponent_se']:.2g}"
+        )
     if law["law"] == "linear":
         lo, hi = law["range"]
         change = 100 * law["slope"] * (hi - lo) / law["q0"] if law["q0"] else math.nan
-        return (f"{response} (measured / model) changes linearly with {c}: slope {law['slope']:.3g} ± "
-                f"{law['slope_se']:.2g} per unit ({change:+.3g} % from {lo:g} to {hi:g})")
+        return (
+            f"{response} (measured / model) changes linearly with {c}: slope {law['slope']:.3g} ± "
+            f"{law['slope_se']:.2g} per unit ({change:+.3g} % from {lo:g} to {hi:g})"
+        )
     if law["law"] == "two levels":
         a, b = law["levels"]
-        return (f"{response} (measured / model) at {c} = {b} is {law['ratio']:.3g} of that at {c} = {a} "
-                f"({100 * (law['ratio'] - 1):+.3g} %, slope {law['slope']:.3g} ± {law['slope_se']:.2g})")
+        return (
+            f"{response} (measured / model) at {c} = {b} is {law['ratio']:.3g} of that at {c} = {a} "
+            f"({100 * (law['ratio'] - 1):+.3g} %, slope {law['slope']:.3g} ± {law['slope_se']:.2g})"
+        )
     return f"{response} (measured / model) is a constant {law['q0']:.4g} ± {law['q0_se']:.2g}"
 
 
@@ -129,21 +173,38 @@ def characterise(problem: Problem, u: np.ndarray, pred: np.ndarray, criteria: Cr
             continue
         q = y[mask] / pred[mask]
         uq = u[mask] / np.abs(pred[mask])
-        conds = conditions[mask].reset_index(drop=True) if len(conditions.columns) else pd.DataFrame(index=range(mask.sum()))
+        conds = (
+            conditions[mask].reset_index(drop=True)
+            if len(conditions.columns)
+            else pd.DataFrame(index=range(mask.sum()))
+        )
         laws = fit_laws(q, uq, conds, sigma_known)
         const = laws[0]
-        qualifying = sorted((law for law in laws[1:] if law["p_value"] < alpha and const["bic"] - law["bic"] > bic_margin),
-                            key=lambda l: l["bic"])
+        qualifying = sorted(
+            (law for law in laws[1:] if law["p_value"] < alpha and const["bic"] - law["bic"] > bic_margin),
+            key=lambda l: l["bic"],
+        )
         chosen = None
         if qualifying:
             # laws within the BIC margin of the best are not told apart by the data: prefer the
             # scale-free power law, then the linear one, of the best law's condition
             best = qualifying[0]
-            close = [law for law in qualifying if law["condition"] == best["condition"]
-                     and law["bic"] - best["bic"] <= bic_margin]
+            close = [
+                law
+                for law in qualifying
+                if law["condition"] == best["condition"] and law["bic"] - best["bic"] <= bic_margin
+            ]
             chosen = min(close, key=lambda l: (PREFERENCE.index(l["law"]), l["bic"]))
-        out.append({"response": str(response), "n": int(mask.sum()), "laws": laws, "chosen": chosen,
-                    "words": law_words(str(response), chosen) if chosen else
-                    f"{response}: no simple law of one condition describes the remaining gap "
-                    f"(best: {law_words(str(response), min(laws, key=lambda l: l['bic']))})"})
+        out.append(
+            {
+                "response": str(response),
+                "n": int(mask.sum()),
+                "laws": laws,
+                "chosen": chosen,
+                "words": law_words(str(response), chosen)
+                if chosen
+                else f"{response}: no simple law of one condition describes the remaining gap "
+                f"(best: {law_words(str(response), min(laws, key=lambda l: l['bic']))})",
+            }
+        )
     return out

@@ -65,7 +65,7 @@ class Effect:
     parameter: str
     symbol: str
     unit: str
-    scale: float                          # display unit per SI-or-study unit of theta (e.g. 1e-12)
+    scale: float  # display unit per SI-or-study unit of theta (e.g. 1e-12)
     display_unit: str
     kinds: tuple[str, ...]
     responses: tuple[str, ...]
@@ -75,17 +75,17 @@ class Effect:
     post: Callable[[float, Study], dict[str, Any]]
     coordinate: Callable[[float, Study], float]
     neutral_coordinate: Callable[[Study], float | None]
-    neutral_side: str                     # "high" | "low": prior end where the effect vanishes
-    log_scale: bool = False               # fit in log(theta)
-    reciprocal: bool = False              # interpolate 1/y (compliance-like effects)
+    neutral_side: str  # "high" | "low": prior end where the effect vanishes
+    log_scale: bool = False  # fit in log(theta)
+    reciprocal: bool = False  # interpolate 1/y (compliance-like effects)
     scaling: dict[str, float] = field(default_factory=dict)
     available: Callable[[Study], str | None] = lambda study: None
-    how: str = ""                         # how it changes the study, in words
+    how: str = ""  # how it changes the study, in words
     notes: str = ""
-    run_kind: Callable[[str], str] = lambda kind: kind   # measured kind -> run kind with the effect on
-    switch_off: str = ""                  # a measurement in which the effect vanishes (separating words)
-    needs_rows: Callable[[Study, pd.DataFrame], str | None] = _no_need   # why the measured rows miss it
-    cap: Callable[[float, Sequence[Study]], float] = _no_cap   # upper fit bound given the rows' studies
+    run_kind: Callable[[str], str] = lambda kind: kind  # measured kind -> run kind with the effect on
+    switch_off: str = ""  # a measurement in which the effect vanishes (separating words)
+    needs_rows: Callable[[Study, pd.DataFrame], str | None] = _no_need  # why the measured rows miss it
+    cap: Callable[[float, Sequence[Study]], float] = _no_cap  # upper fit bound given the rows' studies
     adds: Callable[[str, Metrics, Study], float] = _adds_nothing  # added to a response of its own run kind
 
     @property
@@ -155,20 +155,31 @@ class Effect:
         """The library entry as plain data (reconcile.json, `bionic reconcile --list-effects`)."""
         lo, hi = self.prior(study)
         return {
-            "name": self.name, "title": self.title, "description": self.description,
-            "parameter": self.parameter, "symbol": self.symbol, "unit": self.unit,
-            "prior": [lo, hi], "grid": list(self.grid(study)), "kinds": list(self.kinds),
-            "responses": list(self.responses), "changes_study": self.how,
+            "name": self.name,
+            "title": self.title,
+            "description": self.description,
+            "parameter": self.parameter,
+            "symbol": self.symbol,
+            "unit": self.unit,
+            "prior": [lo, hi],
+            "grid": list(self.grid(study)),
+            "kinds": list(self.kinds),
+            "responses": list(self.responses),
+            "changes_study": self.how,
             "run_kind": {k: self.run_kind(k) for k in self.kinds if self.switches_kind(k)},
             "engine_cost": self._cost(study),
-            "scaling": dict(self.scaling), "available": self.available(study) or "yes", "notes": self.notes,
+            "scaling": dict(self.scaling),
+            "available": self.available(study) or "yes",
+            "notes": self.notes,
         }
 
     def _cost(self, study: Study) -> str:
         switched = [self.run_kind(k) for k in self.kinds if self.switches_kind(k)]
         if self.exact and switched:
-            return (f"one {', '.join(switched)} run per condition (the parameter is post-processing of it; the "
-                    f"re-simulation reuses it)")
+            return (
+                f"one {', '.join(switched)} run per condition (the parameter is post-processing of it; the "
+                f"re-simulation reuses it)"
+            )
         if self.exact:
             return "none (post-processing of the base runs)"
         return f"{len(self.grid(study))} extra runs per condition (fewer when a grid point is the base)"
@@ -205,9 +216,10 @@ def _wall_cap(hi: float, rows: Sequence[Study]) -> float:
 def _bumped_rows(base: Study, observations: pd.DataFrame) -> str | None:
     """Bump flattening acts only when a sliding row is on a bumped plate (a blank plate_kind: the study's)."""
     sliding = observations[observations["kind"] == "sliding"]
-    kinds_of_plate = [base.plate.kind if "plate_kind" not in sliding or v is None or (isinstance(v, float) and math.isnan(v))
-                      else v
-                      for v in (sliding["plate_kind"] if "plate_kind" in sliding else [None] * len(sliding))]
+    kinds_of_plate = [
+        base.plate.kind if "plate_kind" not in sliding or v is None or (isinstance(v, float) and math.isnan(v)) else v
+        for v in (sliding["plate_kind"] if "plate_kind" in sliding else [None] * len(sliding))
+    ]
     return None if "bumped" in kinds_of_plate else "acts on bumped plates; only smooth plates measured"
 
 
@@ -216,8 +228,12 @@ HOLLOW_SECTION = Effect(
     name="hollow_section",
     title="hollow cross-section",
     description="The real stalk is a hollow tube with wall thickness w, not a solid rod of the same wall "
-                "material: it bends more easily (I and shear area of the annulus) and weighs less.",
-    parameter="wall thickness", symbol="w", unit="mm", scale=1.0, display_unit="mm",
+    "material: it bends more easily (I and shear area of the annulus) and weighs less.",
+    parameter="wall thickness",
+    symbol="w",
+    unit="mm",
+    scale=1.0,
+    display_unit="mm",
     kinds=("bending", "sliding"),
     responses=("bending_modulus_Pa", "bending_stiffness_N_per_m", "normal_force_N"),
     prior=lambda s: (0.2, 2.0),
@@ -231,20 +247,24 @@ HOLLOW_SECTION = Effect(
     available=_solid_only,
     cap=_wall_cap,
     how="stalk.section: hollow, stalk.wall_thickness_mm: w (the bonds get the annulus' I and area; "
-        "the bond stiffness per area, i.e. the wall material, is unchanged)",
+    "the bond stiffness per area, i.e. the wall material, is unchanged)",
     notes="interpolated in the moment-of-inertia fraction 1 - (1 - 2w/d)^4, in which the bending stiffness "
-          "is linear (EI = k_n a I_annulus): one simulated wall plus the solid stalk (fraction 1) suffice. "
-          "The fit is capped below 0.45 d of the thinnest stalk.",
+    "is linear (EI = k_n a I_annulus): one simulated wall plus the solid stalk (fraction 1) suffice. "
+    "The fit is capped below 0.45 d of the thinnest stalk.",
 )
 
 HOLLOW_MODULUS = Effect(
     name="hollow_modulus",
     title="hollow cross-section (modulus on the tube's I)",
     description="The measured modulus was evaluated with the hollow tube's I = pi/64 [d^4 - (d-2w)^4] "
-                "(paper Eq. 2), the model's with the solid I of its flexurally equivalent chain: "
-                "referring the model to the tube multiplies its modulus by I_solid / I_hollow "
-                "(the paper's moment-of-inertia correction, 2.164 vs 1.814 GPa).",
-    parameter="wall thickness", symbol="w", unit="mm", scale=1.0, display_unit="mm",
+    "(paper Eq. 2), the model's with the solid I of its flexurally equivalent chain: "
+    "referring the model to the tube multiplies its modulus by I_solid / I_hollow "
+    "(the paper's moment-of-inertia correction, 2.164 vs 1.814 GPa).",
+    parameter="wall thickness",
+    symbol="w",
+    unit="mm",
+    scale=1.0,
+    display_unit="mm",
     kinds=("bending",),
     responses=("bending_modulus_Pa",),
     prior=lambda s: (0.2, 2.0),
@@ -255,7 +275,9 @@ HOLLOW_MODULUS = Effect(
     neutral_coordinate=lambda s: None,
     neutral_side="high",
     scaling={"span_mm": 0.0, "stalk_diameter_mm": 2.5},
-    available=lambda s: None if s.bending.modulus_section == "solid" else "the study's modulus is already on the hollow I",
+    available=lambda s: (
+        None if s.bending.modulus_section == "solid" else "the study's modulus is already on the hollow I"
+    ),
     cap=_wall_cap,
     how="bending.modulus_section: hollow, stalk.wall_thickness_mm: w (post-processing: the same runs)",
     notes="changes no physics: the bending stiffness is the model's; only the I in Eq. (2) changes.",
@@ -265,8 +287,12 @@ SHEAR_COMPLIANCE = Effect(
     name="shear_compliance",
     title="transverse shear compliance",
     description="The stalk is softer in shear than the bond assumes (Timoshenko beam): the extra "
-                "deflection L / (4 kappa G A) lowers the apparent modulus at short spans (~ d^2 / L^2).",
-    parameter="bond tangential stiffness", symbol="k_t", unit="N/m^3", scale=1e-12, display_unit="x 1e12 N/m^3",
+    "deflection L / (4 kappa G A) lowers the apparent modulus at short spans (~ d^2 / L^2).",
+    parameter="bond tangential stiffness",
+    symbol="k_t",
+    unit="N/m^3",
+    scale=1e-12,
+    display_unit="x 1e12 N/m^3",
     kinds=("bending",),
     responses=("bending_modulus_Pa", "bending_stiffness_N_per_m"),
     prior=lambda s: (0.12 * s.stalk.bond.tangential_stiffness_N_per_m3, s.stalk.bond.tangential_stiffness_N_per_m3),
@@ -281,7 +307,7 @@ SHEAR_COMPLIANCE = Effect(
     scaling={"span_mm": -2.0, "stalk_diameter_mm": 2.0},
     how="stalk.bond.tangential_stiffness_N_per_m3: k_t (the truss' face diagonals carry GA = k_t A_b a)",
     notes="interpolated as 1/E linear in 1/k_t (Timoshenko: shear compliance L / (4 kappa G A) adds to the "
-          "bending compliance): one simulated k_t plus the base suffice.",
+    "bending compliance): one simulated k_t plus the base suffice.",
 )
 
 
@@ -295,9 +321,13 @@ INDENTATION = Effect(
     name="indentation",
     title="local indentation at the loading points",
     description="The measured deflection is the crosshead travel, which includes the local (Hertzian) "
-                "indentation of the stalk at the indenter and the supports; its compliance does not grow "
-                "with the span, so it lowers the apparent modulus most at short spans (~ d^4 / L^3).",
-    parameter="stalk contact modulus", symbol="E_c", unit="Pa", scale=1e-6, display_unit="MPa",
+    "indentation of the stalk at the indenter and the supports; its compliance does not grow "
+    "with the span, so it lowers the apparent modulus most at short spans (~ d^4 / L^3).",
+    parameter="stalk contact modulus",
+    symbol="E_c",
+    unit="Pa",
+    scale=1e-6,
+    display_unit="MPa",
     kinds=("bending",),
     responses=("bending_modulus_Pa", "bending_stiffness_N_per_m"),
     prior=lambda s: (2.0e7, 1.0e9),
@@ -312,21 +342,25 @@ INDENTATION = Effect(
     scaling={"span_mm": -3.0, "stalk_diameter_mm": 3.7},
     available=_indentation_available,
     how="bending.deflection_basis: crosshead (deflection from the indenter travel), "
-        "materials.stalk_youngs_modulus_Pa: E_c (contact stiffness of the stalk)",
+    "materials.stalk_youngs_modulus_Pa: E_c (contact stiffness of the stalk)",
     notes="interpolated as 1/E in E_c^(-0.6) (the excess crosshead compliance measured on the model falls "
-          "as E_c^-0.6, near Hertz' E^(-2/3)) over three simulated E_c; the axis deflection of the base model is "
-          "not the E_c -> infinity limit of the crosshead (the steel tools' own contact compliance remains), so "
-          "the base is not on this curve and the fit stays within the simulated E_c. Hertz makes the effect "
-          "depend on the force level too (F^(-1/3)): the stiffness at two load levels separates it from shear.",
+    "as E_c^-0.6, near Hertz' E^(-2/3)) over three simulated E_c; the axis deflection of the base model is "
+    "not the E_c -> infinity limit of the crosshead (the steel tools' own contact compliance remains), so "
+    "the base is not on this curve and the fit stays within the simulated E_c. Hertz makes the effect "
+    "depend on the force level too (F^(-1/3)): the stiffness at two load levels separates it from shear.",
 )
 
 FREE_ROTATION = Effect(
     name="free_rotation",
     title="free sphere rotation with rolling resistance",
     description="The stalk's surface rolls as well as slides on the plate: with free rotation the "
-                "resistance is the rolling friction mu_r, not the sliding friction, so the friction "
-                "coefficient and the slip (Archard wear) drop.",
-    parameter="rolling friction coefficient", symbol="mu_r", unit="-", scale=1.0, display_unit="",
+    "resistance is the rolling friction mu_r, not the sliding friction, so the friction "
+    "coefficient and the slip (Archard wear) drop.",
+    parameter="rolling friction coefficient",
+    symbol="mu_r",
+    unit="-",
+    scale=1.0,
+    display_unit="",
     kinds=("sliding",),
     responses=("friction_coefficient", "mass_loss_mg"),
     prior=lambda s: (0.05, s.materials.stalk_steel_friction),
@@ -334,22 +368,28 @@ FREE_ROTATION = Effect(
     engine=lambda m, s: {"sliding.sphere_rotation": "free", "materials.stalk_steel_rolling_friction": float(m)},
     post=lambda m, s: {},
     coordinate=lambda m, s: m,
-    neutral_coordinate=lambda s: float(s.materials.stalk_steel_friction) if s.sliding.sphere_rotation == "locked" else None,
+    neutral_coordinate=lambda s: (
+        float(s.materials.stalk_steel_friction) if s.sliding.sphere_rotation == "locked" else None
+    ),
     neutral_side="high",
     scaling={"load_N": 0.0, "speed_mm_per_s": 0.0},
     available=lambda s: None if s.sliding.sphere_rotation == "locked" else "the study's spheres already rotate",
     how="sliding.sphere_rotation: free, materials.stalk_steel_rolling_friction: mu_r",
     notes="the locked model is taken as free rotation with mu_r = mu (rolling resistance at least the sliding "
-          "friction keeps the spheres from rolling); the friction coefficient is interpolated linearly in mu_r "
-          "between one simulated mu_r and that point (rolling: friction ~ mu_r).",
+    "friction keeps the spheres from rolling); the friction coefficient is interpolated linearly in mu_r "
+    "between one simulated mu_r and that point (rolling: friction ~ mu_r).",
 )
 
 COHESION = Effect(
     name="cohesion",
     title="wet-stalk adhesion (cohesion)",
     description="A wet stalk sticks to the steel (SJKR cohesion): the adhesion adds to the normal load in "
-                "the contacts, so friction and wear per unit applied load rise, most at small loads.",
-    parameter="cohesion energy density", symbol="c", unit="J/m^3", scale=1e-3, display_unit="kJ/m^3",
+    "the contacts, so friction and wear per unit applied load rise, most at small loads.",
+    parameter="cohesion energy density",
+    symbol="c",
+    unit="J/m^3",
+    scale=1e-3,
+    display_unit="kJ/m^3",
     kinds=("sliding",),
     responses=("friction_coefficient", "normal_force_N", "normal_force_per_contact_N", "mass_loss_mg"),
     prior=lambda s: (0.0, 3.0e5),
@@ -367,8 +407,12 @@ FINNIE_WEAR = Effect(
     name="finnie_wear",
     title="impact (Finnie) wear added to Archard wear",
     description="Besides sliding (Archard) wear the stalk's impacts on the bump flanks cut the steel "
-                "(Finnie erosion, angle-dependent): the mass loss rises where contacts are steep and fast.",
-    parameter="Finnie weight", symbol="w_F", unit="-", scale=1e-9, display_unit="x 1e9",
+    "(Finnie erosion, angle-dependent): the mass loss rises where contacts are steep and fast.",
+    parameter="Finnie weight",
+    symbol="w_F",
+    unit="-",
+    scale=1e-9,
+    display_unit="x 1e9",
     kinds=("sliding",),
     responses=("mass_loss_mg",),
     prior=lambda s: (0.0, 1.0e11),
@@ -380,15 +424,19 @@ FINNIE_WEAR = Effect(
     neutral_side="low",
     scaling={"speed_mm_per_s": 1.0},
     how="wear.finnie_weight: w_F (post-processing of the same runs' contact data: V = K/H (Archard "
-        "integral + w_F x Finnie integral))",
+    "integral + w_F x Finnie integral))",
 )
 
 BUMP_FLATTENING = Effect(
     name="bump_flattening",
     title="wear-driven flattening of the bump tops",
     description="After hours of wear the bump tops are flattened: a spherical cap of height D/2 - f "
-                "instead of a hemisphere, which changes the contact pressure and the friction on bumped plates.",
-    parameter="flattening", symbol="f", unit="mm", scale=1.0, display_unit="mm",
+    "instead of a hemisphere, which changes the contact pressure and the friction on bumped plates.",
+    parameter="flattening",
+    symbol="f",
+    unit="mm",
+    scale=1.0,
+    display_unit="mm",
     kinds=("sliding",),
     responses=("friction_coefficient", "normal_force_per_contact_N", "mass_loss_mg"),
     prior=lambda s: (0.0, 0.4 * s.plate.bump_diameter_mm),
@@ -416,8 +464,16 @@ def register(effect: Effect) -> Effect:
     return effect
 
 
-for _effect in (HOLLOW_SECTION, HOLLOW_MODULUS, SHEAR_COMPLIANCE, INDENTATION,
-                FREE_ROTATION, COHESION, FINNIE_WEAR, BUMP_FLATTENING):
+for _effect in (
+    HOLLOW_SECTION,
+    HOLLOW_MODULUS,
+    SHEAR_COMPLIANCE,
+    INDENTATION,
+    FREE_ROTATION,
+    COHESION,
+    FINNIE_WEAR,
+    BUMP_FLATTENING,
+):
     register(_effect)
 
 
@@ -425,53 +481,64 @@ for _effect in (HOLLOW_SECTION, HOLLOW_MODULUS, SHEAR_COMPLIANCE, INDENTATION,
 # Post-processing effects: every sliding run stores the mechanism's response curve
 # (bionic.metrics.mechanisms.mechanism_curves), so a parameter value costs no run;
 # predict_response reads the mass loss of the study's wear.mechanisms from it.
-WEAR_PRESSURE_POWER = register(Effect(
-    name="wear_pressure_power",
-    title="pressure-dependent wear law on the Hertz contact patches",
-    description="The local wear law is dh/ds = K (p/H)^m instead of Archard's m = 1, evaluated on the continuum "
-                "contact patches (the stalk's line contact on the flat plate, the stalk-on-cap ellipses) with "
-                "the patch force from the simulation: with m < 1 (soft-abrasive wear limited by the contact "
-                "area) the high-pressure bump contacts wear less per unit load than the line contact.",
-    parameter="pressure exponent", symbol="m", unit="-", scale=1.0, display_unit="",
-    kinds=("sliding",),
-    responses=("mass_loss_mg",),
-    prior=lambda s: (0.0, 1.0),
-    grid=lambda s: (),
-    engine=lambda m, s: {},
-    post=lambda m, s: {"wear.mechanisms": ("pressure_power",), "wear.pressure_exponent": float(m)},
-    coordinate=lambda m, s: m,
-    neutral_coordinate=lambda s: 1.0,
-    neutral_side="high",
-    scaling={"load_N": 0.12, "bump_spacing_mm": -0.02},  # bumped/smooth ratio, measured 0.5 -> 1 N, S 1 -> 3 mm
-    how="wear.mechanisms: [pressure_power], wear.pressure_exponent: m (post-processing of the same runs: "
+WEAR_PRESSURE_POWER = register(
+    Effect(
+        name="wear_pressure_power",
+        title="pressure-dependent wear law on the Hertz contact patches",
+        description="The local wear law is dh/ds = K (p/H)^m instead of Archard's m = 1, evaluated on the continuum "
+        "contact patches (the stalk's line contact on the flat plate, the stalk-on-cap ellipses) with "
+        "the patch force from the simulation: with m < 1 (soft-abrasive wear limited by the contact "
+        "area) the high-pressure bump contacts wear less per unit load than the line contact.",
+        parameter="pressure exponent",
+        symbol="m",
+        unit="-",
+        scale=1.0,
+        display_unit="",
+        kinds=("sliding",),
+        responses=("mass_loss_mg",),
+        prior=lambda s: (0.0, 1.0),
+        grid=lambda s: (),
+        engine=lambda m, s: {},
+        post=lambda m, s: {"wear.mechanisms": ("pressure_power",), "wear.pressure_exponent": float(m)},
+        coordinate=lambda m, s: m,
+        neutral_coordinate=lambda s: 1.0,
+        neutral_side="high",
+        scaling={"load_N": 0.12, "bump_spacing_mm": -0.02},  # bumped/smooth ratio, measured 0.5 -> 1 N, S 1 -> 3 mm
+        how="wear.mechanisms: [pressure_power], wear.pressure_exponent: m (post-processing of the same runs: "
         "the run's stored curve of the mass loss over m)",
-    notes="initial cap geometry (docs/wear-mechanisms.md: -64 % at m = 0.59; with the caps wearing flat over "
-          "the 240 h the same -64 % needs m -> 0, see pressure_power_run_in there, not a reconcile effect: "
-          "nonlinear in K, docs/reconcile.md says why).",
-))
+        notes="initial cap geometry (docs/wear-mechanisms.md: -64 % at m = 0.59; with the caps wearing flat over "
+        "the 240 h the same -64 % needs m -> 0, see pressure_power_run_in there, not a reconcile effect: "
+        "nonlinear in K, docs/reconcile.md says why).",
+    )
+)
 
-WEAR_TRACK_ENGAGEMENT = register(Effect(
-    name="wear_track_engagement",
-    title="abrasive engagement growing along uninterrupted contact tracks",
-    description="Ploughing grooves form along an uninterrupted contact track: the wear rate of a track rises "
-                "as 1 - exp(-s/lambda) with its continuous sliding length s and restarts when the stalk leaves "
-                "the surface; the bumps interrupt the tracks (median 60 um on a bump), the smooth plate's line "
-                "contact never breaks.",
-    parameter="engagement length", symbol="lambda", unit="mm", scale=1.0, display_unit="mm",
-    kinds=("sliding",),
-    responses=("mass_loss_mg",),
-    prior=lambda s: (0.0, 5.0),
-    grid=lambda s: (),
-    engine=lambda lam, s: {},
-    post=lambda lam, s: {"wear.mechanisms": ("track_engagement",), "wear.engagement_length_mm": float(lam)},
-    coordinate=lambda lam, s: lam,
-    neutral_coordinate=lambda s: 0.0,
-    neutral_side="low",
-    scaling={"load_N": 0.25, "bump_spacing_mm": -0.03},  # bumped/smooth ratio, measured 0.5 -> 1 N, S 1 -> 3 mm
-    how="wear.mechanisms: [track_engagement], wear.engagement_length_mm: lambda (post-processing of the same "
+WEAR_TRACK_ENGAGEMENT = register(
+    Effect(
+        name="wear_track_engagement",
+        title="abrasive engagement growing along uninterrupted contact tracks",
+        description="Ploughing grooves form along an uninterrupted contact track: the wear rate of a track rises "
+        "as 1 - exp(-s/lambda) with its continuous sliding length s and restarts when the stalk leaves "
+        "the surface; the bumps interrupt the tracks (median 60 um on a bump), the smooth plate's line "
+        "contact never breaks.",
+        parameter="engagement length",
+        symbol="lambda",
+        unit="mm",
+        scale=1.0,
+        display_unit="mm",
+        kinds=("sliding",),
+        responses=("mass_loss_mg",),
+        prior=lambda s: (0.0, 5.0),
+        grid=lambda s: (),
+        engine=lambda lam, s: {},
+        post=lambda lam, s: {"wear.mechanisms": ("track_engagement",), "wear.engagement_length_mm": float(lam)},
+        coordinate=lambda lam, s: lam,
+        neutral_coordinate=lambda s: 0.0,
+        neutral_side="low",
+        scaling={"load_N": 0.25, "bump_spacing_mm": -0.03},  # bumped/smooth ratio, measured 0.5 -> 1 N, S 1 -> 3 mm
+        how="wear.mechanisms: [track_engagement], wear.engagement_length_mm: lambda (post-processing of the same "
         "runs: the run's stored curve of the mass loss over lambda)",
-))
-
+    )
+)
 
 
 def _grit_available(study: Study) -> str | None:
@@ -490,14 +557,16 @@ def _grit_available(study: Study) -> str | None:
 #: paper's worn surfaces (soft-abrasive micro-cutting by the stalk) do not support.
 GRIT_K_RATIO_MAX = 30.0
 
+
 def third_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
     """Three-body (grit) mass loss [mg] of a sliding_grit run at the study's K_3 = third_body_K_ratio x
     archard_K and H: K_3/H x the grains' transit work on the steel, scaled from the steady window to the
     test duration (bionic.metrics.grit; linear in K_3, so one run serves every ratio)."""
     wear = study.wear
     volume = wear.third_body_K_ratio * wear.archard_K / wear.hardness_Pa * float(metrics["grit_transit_work_N_m"])
-    return mass_loss_mg(volume, float(metrics["steady_time_s"]), wear.test_duration_h,
-                        study.materials.steel_density_kg_per_m3)
+    return mass_loss_mg(
+        volume, float(metrics["steady_time_s"]), wear.test_duration_h, study.materials.steel_density_kg_per_m3
+    )
 
 
 def _grit_adds(response: str, metrics: Metrics, study: Study) -> float:
@@ -505,41 +574,48 @@ def _grit_adds(response: str, metrics: Metrics, study: Study) -> float:
     return third_body_mass_loss_mg(metrics, study) if response == "mass_loss_mg" else 0.0
 
 
-WEAR_THIRD_BODY_GRIT = register(Effect(
-    name="wear_third_body_grit",
-    title="third-body grit wear, grains trapped in the valleys",
-    description="Hard grains carried by field straw (soil grit, shed silica) lie on the plate and abrade it as "
-                "a third body under the stalk (three-body abrasion: dV = K_3/H x the grain's load x its transit "
-                "distance over the steel); on a bumped plate the valleys trap them below the bump tops that carry "
-                "the stalk, so there only the stalk's own two-body wear remains.",
-    parameter="three-body / two-body wear coefficient ratio", symbol="K_3/K", unit="-", scale=1.0, display_unit="",
-    kinds=("sliding",),
-    responses=("mass_loss_mg",),
-    prior=lambda s: (0.0, GRIT_K_RATIO_MAX),
-    grid=lambda s: (),
-    engine=lambda r, s: {},
-    post=lambda r, s: {"wear.third_body_K_ratio": float(r)},
-    run_kind=lambda kind: "sliding_grit" if kind == "sliding" else kind,
-    adds=_grit_adds,
-    coordinate=lambda r, s: r,
-    # with grit the smooth stalk rests on grains (0 N on the steel): at K_3/K = 0 the model is not the
-    # grit-free base model, whose runs have no grains at all
-    neutral_coordinate=lambda s: None,
-    neutral_side="low",
-    # both wear volumes are linear in the load (three-body: Rabinowicz; two-body: Archard), so the bumped /
-    # smooth ratio is to first order load-independent (not simulated at another load)
-    scaling={"load_N": 0.0},
-    available=_grit_available,
-    switch_off="measure the smooth plate with grit-free (washed) stalks (its loss falls to the bumped "
-               "plate's two-body level if the grit explains the gap)",
-    how="run kind sliding_grit (grains of wear.grit_* on the flat plate, at the study's settings: one run per "
+WEAR_THIRD_BODY_GRIT = register(
+    Effect(
+        name="wear_third_body_grit",
+        title="third-body grit wear, grains trapped in the valleys",
+        description="Hard grains carried by field straw (soil grit, shed silica) lie on the plate and abrade it as "
+        "a third body under the stalk (three-body abrasion: dV = K_3/H x the grain's load x its transit "
+        "distance over the steel); on a bumped plate the valleys trap them below the bump tops that carry "
+        "the stalk, so there only the stalk's own two-body wear remains.",
+        parameter="three-body / two-body wear coefficient ratio",
+        symbol="K_3/K",
+        unit="-",
+        scale=1.0,
+        display_unit="",
+        kinds=("sliding",),
+        responses=("mass_loss_mg",),
+        prior=lambda s: (0.0, GRIT_K_RATIO_MAX),
+        grid=lambda s: (),
+        engine=lambda r, s: {},
+        post=lambda r, s: {"wear.third_body_K_ratio": float(r)},
+        run_kind=lambda kind: "sliding_grit" if kind == "sliding" else kind,
+        adds=_grit_adds,
+        coordinate=lambda r, s: r,
+        # with grit the smooth stalk rests on grains (0 N on the steel): at K_3/K = 0 the model is not the
+        # grit-free base model, whose runs have no grains at all
+        neutral_coordinate=lambda s: None,
+        neutral_side="low",
+        # both wear volumes are linear in the load (three-body: Rabinowicz; two-body: Archard), so the bumped /
+        # smooth ratio is to first order load-independent (not simulated at another load)
+        scaling={"load_N": 0.0},
+        available=_grit_available,
+        switch_off="measure the smooth plate with grit-free (washed) stalks (its loss falls to the bumped "
+        "plate's two-body level if the grit explains the gap)",
+        how="run kind sliding_grit (grains of wear.grit_* on the flat plate, at the study's settings: one run per "
         "condition), wear.third_body_K_ratio: K_3/K (post-processing of that run: the three-body volume is "
         "linear in K_3)",
-    notes="the base model is not on this effect's curve (with grit the smooth stalk rests on the grains, at "
-          "K_3/K = 0 its wear is ~0, not Archard's), so the comparison with the base is not nested: the "
-          "likelihood-ratio p is indicative, BIC (one parameter more) decides. Prior [0, 30]: see "
-          "GRIT_K_RATIO_MAX. The grit runs use the study's wear.grit_* (coverage 2 %, 0.3 mm grains).",
-))
+        notes="the base model is not on this effect's curve (with grit the smooth stalk rests on the grains, at "
+        "K_3/K = 0 its wear is ~0, not Archard's), so the comparison with the base is not nested: the "
+        "likelihood-ratio p is indicative, BIC (one parameter more) decides. Prior [0, 30]: see "
+        "GRIT_K_RATIO_MAX. The grit runs use the study's wear.grit_* (coverage 2 %, 0.3 mm grains).",
+    )
+)
+
 
 def select_effects(names: list[str] | None) -> list[Effect]:
     """The named effects (all when None); unknown names are a StudyError naming the allowed ones."""

@@ -18,9 +18,10 @@ from ``--u-rel`` when the user states a relative uncertainty.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -42,7 +43,7 @@ class Condition:
     to_study: Callable[[Any], dict[str, Any]]
     low: float = 0.0
     high: float = math.inf
-    choices: tuple[str, ...] = ()   # a categorical condition
+    choices: tuple[str, ...] = ()  # a categorical condition
 
     @property
     def categorical(self) -> bool:
@@ -54,24 +55,82 @@ def _diameter(value: Any) -> dict[str, Any]:
     return {"stalk.outer_diameter_mm": float(value), "stalk.bond.radius_mm": float(value) / 2}
 
 
-CONDITIONS: dict[str, Condition] = {c.name: c for c in (
-    Condition("stalk_diameter_mm", KINDS, "mm", "stalk outer diameter d (sets stalk.outer_diameter_mm and the bond "
-              "radius d/2)", _diameter, 0.5, 50.0),
-    Condition("span_mm", ("bending",), "mm", "support span L of the bending test",
-              lambda v: {"bending.span_mm": float(v)}, 1.0, 1000.0),
-    Condition("sample_length_mm", ("bending",), "mm", "bending sample length",
-              lambda v: {"bending.sample_length_mm": float(v)}, 1.0, 1000.0),
-    Condition("load_N", ("sliding",), "N", "normal load of the sliding test",
-              lambda v: {"sliding.load_N": float(v)}, 1e-4, 1e3),
-    Condition("speed_mm_per_s", ("sliding",), "mm/s", "sliding speed",
-              lambda v: {"sliding.speed_mm_per_s": float(v)}, 1e-3, 1e4),
-    Condition("bump_diameter_mm", ("sliding",), "mm", "bump diameter D",
-              lambda v: {"plate.bump_diameter_mm": float(v)}, 0.01, 30.0),
-    Condition("bump_spacing_mm", ("sliding",), "mm", "bump spacing S",
-              lambda v: {"plate.bump_spacing_mm": float(v)}, 0.0, 30.0),
-    Condition("plate_kind", ("sliding",), "", "bottom plate: smooth or bumped",
-              lambda v: {"plate.kind": str(v)}, choices=("smooth", "bumped")),
-)}
+CONDITIONS: dict[str, Condition] = {
+    c.name: c
+    for c in (
+        Condition(
+            "stalk_diameter_mm",
+            KINDS,
+            "mm",
+            "stalk outer diameter d (sets stalk.outer_diameter_mm and the bond radius d/2)",
+            _diameter,
+            0.5,
+            50.0,
+        ),
+        Condition(
+            "span_mm",
+            ("bending",),
+            "mm",
+            "support span L of the bending test",
+            lambda v: {"bending.span_mm": float(v)},
+            1.0,
+            1000.0,
+        ),
+        Condition(
+            "sample_length_mm",
+            ("bending",),
+            "mm",
+            "bending sample length",
+            lambda v: {"bending.sample_length_mm": float(v)},
+            1.0,
+            1000.0,
+        ),
+        Condition(
+            "load_N",
+            ("sliding",),
+            "N",
+            "normal load of the sliding test",
+            lambda v: {"sliding.load_N": float(v)},
+            1e-4,
+            1e3,
+        ),
+        Condition(
+            "speed_mm_per_s",
+            ("sliding",),
+            "mm/s",
+            "sliding speed",
+            lambda v: {"sliding.speed_mm_per_s": float(v)},
+            1e-3,
+            1e4,
+        ),
+        Condition(
+            "bump_diameter_mm",
+            ("sliding",),
+            "mm",
+            "bump diameter D",
+            lambda v: {"plate.bump_diameter_mm": float(v)},
+            0.01,
+            30.0,
+        ),
+        Condition(
+            "bump_spacing_mm",
+            ("sliding",),
+            "mm",
+            "bump spacing S",
+            lambda v: {"plate.bump_spacing_mm": float(v)},
+            0.0,
+            30.0,
+        ),
+        Condition(
+            "plate_kind",
+            ("sliding",),
+            "",
+            "bottom plate: smooth or bumped",
+            lambda v: {"plate.kind": str(v)},
+            choices=("smooth", "bumped"),
+        ),
+    )
+}
 
 RESERVED = ("kind", "id")
 
@@ -83,7 +142,7 @@ class MeasuredData:
     source: str
     observations: pd.DataFrame  # obs, label, kind, response, value, u, n, + condition columns
     conditions: list[str]
-    uncertainty: str            # stated | replicates | mixed | relative | scatter
+    uncertainty: str  # stated | replicates | mixed | relative | scatter
     rows_read: int
     notes: list[str] = field(default_factory=list)
 
@@ -170,8 +229,9 @@ def read_measured_table(path: Path) -> pd.DataFrame:
             seen: dict[str, int] = {}
             for index, name in enumerate(header, start=1):
                 if name in seen:
-                    raise DataError(f"{where} line {number}: column {name[:40]!r} appears twice "
-                                    f"(columns {seen[name]} and {index})")
+                    raise DataError(
+                        f"{where} line {number}: column {name[:40]!r} appears twice (columns {seen[name]} and {index})"
+                    )
                 seen[name] = index
             continue
         if len(cells) > len(header):
@@ -196,7 +256,8 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
         if column not in allowed:
             raise DataError(
                 f"{source}: unknown column {column!r} (allowed: kind, id, conditions "
-                f"{', '.join(CONDITIONS)}; responses {', '.join(RESPONSES)}; u_<response>)")
+                f"{', '.join(CONDITIONS)}; responses {', '.join(RESPONSES)}; u_<response>)"
+            )
     if "kind" not in columns:
         raise DataError(f"{source}: column 'kind' is required (bending or sliding)")
     if len(set(columns)) != len(columns):
@@ -232,8 +293,10 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
                 cond[name] = None
                 continue
             if kind not in spec.kinds:
-                raise DataError(f"{where}: {name} = {value!r}: not a condition of a {kind} experiment "
-                                f"(only {', '.join(spec.kinds)})")
+                raise DataError(
+                    f"{where}: {name} = {value!r}: not a condition of a {kind} experiment "
+                    f"(only {', '.join(spec.kinds)})"
+                )
             if spec.categorical:
                 text = str(value).strip()
                 if text not in spec.choices:
@@ -257,18 +320,23 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
             records.append({"label": label, "kind": kind, "response": name, "value": y, "u_row": u, **cond})
             filled += 1
         if filled == 0:
-            raise DataError(f"{where}: no response value (fill one of {', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})")
+            raise DataError(
+                f"{where}: no response value (fill one of {', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})"
+            )
     long = pd.DataFrame.from_records(records)
     return _group_replicates(long, source, conditions, u_rel, rows_read=len(frame))
 
 
 def _group_key(frame: pd.DataFrame, conditions: list[str]) -> pd.Series:
-    parts = [frame["kind"], frame["response"]] + [frame[c].map(lambda v: "" if v is None else repr(v)) for c in conditions]
+    parts = [frame["kind"], frame["response"]] + [
+        frame[c].map(lambda v: "" if v is None else repr(v)) for c in conditions
+    ]
     return pd.Series(["|".join(str(p) for p in t) for t in zip(*parts)], index=frame.index)
 
 
-def _group_replicates(long: pd.DataFrame, source: str, conditions: list[str], u_rel: float | None,
-                      rows_read: int) -> MeasuredData:
+def _group_replicates(
+    long: pd.DataFrame, source: str, conditions: list[str], u_rel: float | None, rows_read: int
+) -> MeasuredData:
     long = long.copy()
     long["key"] = _group_key(long, conditions)
     notes: list[str] = []
@@ -296,8 +364,10 @@ def _group_replicates(long: pd.DataFrame, source: str, conditions: list[str], u_
         elif n >= 2 or first["response"] in pooled:
             sd = pooled.get(str(first["response"]), math.nan)
             if not math.isfinite(sd) or sd <= 0:
-                raise DataError(f"{source}: replicates of {first['response']} at {first['label']} are identical "
-                                f"(zero scatter): state u_{first['response']}")
+                raise DataError(
+                    f"{source}: replicates of {first['response']} at {first['label']} are identical "
+                    f"(zero scatter): state u_{first['response']}"
+                )
             u = sd / math.sqrt(n)
             modes.add("replicates")
         elif u_rel is not None:
@@ -307,23 +377,38 @@ def _group_replicates(long: pd.DataFrame, source: str, conditions: list[str], u_
             u = math.nan
             modes.add("scatter")
         if np.isfinite(stated).any() and not np.isfinite(stated).all():
-            raise DataError(f"{source}: replicates of {first['response']} at {first['label']}: give "
-                            f"u_{first['response']} on all of them or on none")
+            raise DataError(
+                f"{source}: replicates of {first['response']} at {first['label']}: give "
+                f"u_{first['response']} on all of them or on none"
+            )
         label = first["label"] if n == 1 else "+".join(dict.fromkeys(g["label"]))
-        rec = {"obs": obs, "label": label, "kind": first["kind"], "response": first["response"],
-               "value": mean, "u": u, "n": n}
+        rec = {
+            "obs": obs,
+            "label": label,
+            "kind": first["kind"],
+            "response": first["response"],
+            "value": mean,
+            "u": u,
+            "n": n,
+        }
         for c in conditions:
             rec[c] = first[c]
         out.append(rec)
     if "scatter" in modes and len(modes) > 1:
-        raise DataError(f"{source}: some values have an uncertainty (u_ column or replicates) and some have none; "
-                        f"give all an uncertainty, or none (then it comes from the residual scatter), or use --u-rel")
+        raise DataError(
+            f"{source}: some values have an uncertainty (u_ column or replicates) and some have none; "
+            f"give all an uncertainty, or none (then it comes from the residual scatter), or use --u-rel"
+        )
     mode = modes.pop() if len(modes) == 1 else "mixed"
     obs_frame = pd.DataFrame.from_records(out)
     if mode == "scatter":
-        notes.append("no stated uncertainty and no replicates: the uncertainty is estimated from the scatter of "
-                     "the residuals (chi^2 tests become F tests)")
+        notes.append(
+            "no stated uncertainty and no replicates: the uncertainty is estimated from the scatter of "
+            "the residuals (chi^2 tests become F tests)"
+        )
         if obs_frame["response"].nunique() > 1:
-            raise DataError(f"{source}: several responses without uncertainties: state u_<response> or --u-rel "
-                            f"(one scatter cannot serve quantities of different units)")
+            raise DataError(
+                f"{source}: several responses without uncertainties: state u_<response> or --u-rel "
+                f"(one scatter cannot serve quantities of different units)"
+            )
     return MeasuredData(source, obs_frame, conditions, mode, rows_read, notes)

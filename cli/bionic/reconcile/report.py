@@ -13,14 +13,18 @@ from bionic.files import atomic_write_text, save_figure
 
 #: display scale and unit per response
 DISPLAY = {
-    "bending_modulus_Pa": (1e-9, "GPa"), "bending_stiffness_N_per_m": (1e-3, "N/mm"),
-    "friction_coefficient": (1.0, "-"), "normal_force_N": (1.0, "N"), "normal_force_per_contact_N": (1.0, "N"),
+    "bending_modulus_Pa": (1e-9, "GPa"),
+    "bending_stiffness_N_per_m": (1e-3, "N/mm"),
+    "friction_coefficient": (1.0, "-"),
+    "normal_force_N": (1.0, "N"),
+    "normal_force_per_contact_N": (1.0, "N"),
     "mass_loss_mg": (1.0, "mg"),
 }
 
 
-def plot_measured_vs_predicted(rows: pd.DataFrame, path: Path, title: str = "",
-                               trends: list[dict[str, Any]] | None = None) -> Path:
+def plot_measured_vs_predicted(
+    rows: pd.DataFrame, path: Path, title: str = "", trends: list[dict[str, Any]] | None = None
+) -> Path:
     """Measured (x, +-2u) vs predicted (y): base model (open) and with the effect (filled), per response;
     a second row shows the relative residuals against the condition the base residuals trend with most."""
     from matplotlib.figure import Figure
@@ -40,13 +44,29 @@ def plot_measured_vs_predicted(rows: pd.DataFrame, path: Path, title: str = "",
         ax = axes[0][col]
         meas = part["measured"].to_numpy() * scale
         err = 2 * part["u"].to_numpy() * scale if part["u"].notna().all() else None
-        ax.errorbar(meas, part["base"].to_numpy() * scale, xerr=err, fmt="o", mfc="none", color="tab:red",
-                    label="base model", capsize=3)
+        ax.errorbar(
+            meas,
+            part["base"].to_numpy() * scale,
+            xerr=err,
+            fmt="o",
+            mfc="none",
+            color="tab:red",
+            label="base model",
+            capsize=3,
+        )
         if has_after:
-            ax.errorbar(meas, part["after"].to_numpy() * scale, xerr=err, fmt="o", color="tab:blue",
-                        label="with the effect (re-simulated)", capsize=3)
-        values = np.concatenate([meas, part["base"].to_numpy() * scale] +
-                                ([part["after"].to_numpy() * scale] if has_after else []))
+            ax.errorbar(
+                meas,
+                part["after"].to_numpy() * scale,
+                xerr=err,
+                fmt="o",
+                color="tab:blue",
+                label="with the effect (re-simulated)",
+                capsize=3,
+            )
+        values = np.concatenate(
+            [meas, part["base"].to_numpy() * scale] + ([part["after"].to_numpy() * scale] if has_after else [])
+        )
         lo, hi = float(np.min(values)), float(np.max(values))
         pad = 0.05 * (hi - lo if hi > lo else abs(hi) or 1.0)
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.4", lw=1, label="measured = predicted")
@@ -58,11 +78,22 @@ def plot_measured_vs_predicted(rows: pd.DataFrame, path: Path, title: str = "",
         xvar = trend_var if trend_var in part.columns and part[trend_var].notna().all() else None
         x = part[xvar].to_numpy(dtype=float) if xvar else np.arange(len(part))
         ref = np.where(part["measured"].to_numpy() != 0, part["measured"].to_numpy(), 1.0)
-        ax2.plot(x, 100 * (part["measured"] - part["base"]).to_numpy() / ref, "o", mfc="none", color="tab:red",
-                 label="base model")
+        ax2.plot(
+            x,
+            100 * (part["measured"] - part["base"]).to_numpy() / ref,
+            "o",
+            mfc="none",
+            color="tab:red",
+            label="base model",
+        )
         if has_after:
-            ax2.plot(x, 100 * (part["measured"] - part["after"]).to_numpy() / ref, "o", color="tab:blue",
-                     label="with the effect")
+            ax2.plot(
+                x,
+                100 * (part["measured"] - part["after"]).to_numpy() / ref,
+                "o",
+                color="tab:blue",
+                label="with the effect",
+            )
         if part["u"].notna().all():
             band = 200 * part["u"].to_numpy() / np.abs(ref)
             ax2.fill_between(np.sort(x), -np.sort(band), np.sort(band), color="0.85", label="+-2u", step="mid")
@@ -90,9 +121,11 @@ def _gap_lines(gap: dict[str, Any] | None, label: str) -> list[str]:
     out = []
     for name, g in gap["per_response"].items():
         scale, unit = DISPLAY.get(name, (1.0, ""))
-        out.append(f"| {label} | {name} | {_num(g['rmse'] * scale)} {unit} ({_num(100 * g['rmse_relative'], '.3g')} %) | "
-                   f"{_num(g['bias'] * scale)} {unit} | {_num(gap.get('max_abs_z'), '.3g')} | "
-                   f"{_num(gap.get('chi2_per_dof'), '.3g')} | {_num(gap.get('p_value'), '.3g')} |")
+        out.append(
+            f"| {label} | {name} | {_num(g['rmse'] * scale)} {unit} ({_num(100 * g['rmse_relative'], '.3g')} %) | "
+            f"{_num(g['bias'] * scale)} {unit} | {_num(gap.get('max_abs_z'), '.3g')} | "
+            f"{_num(gap.get('chi2_per_dof'), '.3g')} | {_num(gap.get('p_value'), '.3g')} |"
+        )
     return out
 
 
@@ -109,52 +142,86 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
     ]
     lines += [f"- note: {note}" for note in m["notes"]]
     if payload.get("scales"):
-        lines += ["", "## Scale parameters (calibrated by the measurements, not tested)", "",
-                  "| parameter | study value | fitted | se | dof used | calibrated on | why a scale |", "|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "## Scale parameters (calibrated by the measurements, not tested)",
+            "",
+            "| parameter | study value | fitted | se | dof used | calibrated on | why a scale |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for sc in payload["scales"]:
-            lines.append(f"| {sc['title']} {sc['symbol']} (`{sc['field']}`) | {_num(sc['study_value'])} | "
-                         f"{_num(sc['value'])} | {_num(sc['se'], '.2g')} | {sc['dof_used']} | "
-                         f"{', '.join(sc['calibrated_on'])} | {sc['why']} |")
-        lines += ["", "The gap below is judged after this calibration (z includes the scale's uncertainty; "
-                      "chi^2 has n - (number of scales) degrees of freedom)."]
+            lines.append(
+                f"| {sc['title']} {sc['symbol']} (`{sc['field']}`) | {_num(sc['study_value'])} | "
+                f"{_num(sc['value'])} | {_num(sc['se'], '.2g')} | {sc['dof_used']} | "
+                f"{', '.join(sc['calibrated_on'])} | {sc['why']} |"
+            )
+        lines += [
+            "",
+            "The gap below is judged after this calibration (z includes the scale's uncertainty; "
+            "chi^2 has n - (number of scales) degrees of freedom).",
+        ]
     sig = payload["significance"]
-    lines += ["", "## Where the model and the measurements disagree", "",
-              f"Gap test ({payload['gap_before']['test']}): p = {_num(sig['p_gap'], '.3g')}; "
-              f"significant at alpha = {sig['alpha']:g}: **{'yes' if sig['significant'] else 'no'}**."]
+    lines += [
+        "",
+        "## Where the model and the measurements disagree",
+        "",
+        f"Gap test ({payload['gap_before']['test']}): p = {_num(sig['p_gap'], '.3g')}; "
+        f"significant at alpha = {sig['alpha']:g}: **{'yes' if sig['significant'] else 'no'}**.",
+    ]
     if payload["trends"]:
         lines += ["", "| condition | slope of residual | z / t | p | trend? |", "|---|---|---|---|---|"]
         for t in payload["trends"]:
-            lines.append(f"| {t['condition']} | {_num(t['slope'])} {t['levels']} | {_num(t['statistic'], '.3g')} | "
-                         f"{_num(t['p_value'], '.3g')} | {'yes' if t['condition'] in sig['trending_with'] else 'no'} |")
+            lines.append(
+                f"| {t['condition']} | {_num(t['slope'])} {t['levels']} | {_num(t['statistic'], '.3g')} | "
+                f"{_num(t['p_value'], '.3g')} | {'yes' if t['condition'] in sig['trending_with'] else 'no'} |"
+            )
     lines += ["", "| model | response | RMSE | bias | max abs z | chi2/dof | p |", "|---|---|---|---|---|---|---|"]
     lines += _gap_lines(payload["gap_before"], "base")
     lines += _gap_lines(payload["gap_after"], "with the effect (re-simulated)")
     if payload["candidates"]:
-        lines += ["", "## Candidate effects", "",
-                  "| effect | fitted parameter | delta BIC vs base | LOO rms z | nested test p | runs |",
-                  "|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "## Candidate effects",
+            "",
+            "| effect | fitted parameter | delta BIC vs base | LOO rms z | nested test p | runs |",
+            "|---|---|---|---|---|---|",
+        ]
         for c in sorted(payload["candidates"].values(), key=lambda c: c["bic"]):
             bound = " (at bound)" if c["at_bound"] else ""
-            lines.append(f"| {c['effect']} | {c['words']}{bound} | {_num(c['delta_bic_vs_base'], '.3g')} | "
-                         f"{_num(c['loo_rmse_z'], '.3g')} | {_num(c['p_value'], '.3g')} | {c['engine_runs']} |")
-        lines += ["", f"Base model: BIC {_num(payload['base_model']['bic'])}, LOO rms z "
-                      f"{_num(payload['base_model']['loo_rmse_z'], '.3g')}."]
+            lines.append(
+                f"| {c['effect']} | {c['words']}{bound} | {_num(c['delta_bic_vs_base'], '.3g')} | "
+                f"{_num(c['loo_rmse_z'], '.3g')} | {_num(c['p_value'], '.3g')} | {c['engine_runs']} |"
+            )
+        lines += [
+            "",
+            f"Base model: BIC {_num(payload['base_model']['bic'])}, LOO rms z "
+            f"{_num(payload['base_model']['loo_rmse_z'], '.3g')}.",
+        ]
     for s in payload["skipped_effects"]:
         lines.append(f"- not tried: {s['effect']} ({s['reason']})")
     if payload.get("parameters"):
-        lines += ["", "## Adopted effects (forward selection)", "", "| effect | parameter | range | at edge |",
-                  "|---|---|---|---|"]
+        lines += [
+            "",
+            "## Adopted effects (forward selection)",
+            "",
+            "| effect | parameter | range | at edge |",
+            "|---|---|---|---|",
+        ]
         for prm in payload["parameters"]:
             lo, hi = prm["range"]
-            lines.append(f"| {prm['effect']} | {prm['words']} | {_num(lo)} - {_num(hi)} {prm['unit']} | "
-                         f"{'yes' if prm['at_bound'] else 'no'} |")
+            lines.append(
+                f"| {prm['effect']} | {prm['words']} | {_num(lo)} - {_num(hi)} {prm['unit']} | "
+                f"{'yes' if prm['at_bound'] else 'no'} |"
+            )
     steps = payload.get("steps") or []
     if len(steps) > 1:
         lines += ["", "| step | model chi2 | significant | decision |", "|---|---|---|---|"]
         for st in steps:
             d = st["decision"]
-            lines.append(f"| {st['step']} | {_num(st['model_chi2'], '.4g')} | "
-                         f"{'yes' if st['significance']['significant'] else 'no'} | {d['verdict']} {d['best'] or ''} |")
+            lines.append(
+                f"| {st['step']} | {_num(st['model_chi2'], '.4g')} | "
+                f"{'yes' if st['significance']['significant'] else 'no'} | {d['verdict']} {d['best'] or ''} |"
+            )
     lines += ["", "## Decision", ""] + [f"- {r}" for r in payload["decision"]["reasons"]]
     for st in steps[1:]:
         lines += [f"- step {st['step']} (on the reconciled model): {r}" for r in st["decision"]["reasons"]]
@@ -162,26 +229,42 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
     for where, laws in (payload.get("discrepancy") or {}).items():
         if not laws:
             continue
-        lines += ["", f"## What the library leaves ({'against the base model' if where == 'base' else 'against the reconciled model'})",
-                  "", "Hypotheses to test, not models of the physics: the ratio measured / predicted per condition.", ""]
+        lines += [
+            "",
+            f"## What the library leaves ({'against the base model' if where == 'base' else 'against the reconciled model'})",
+            "",
+            "Hypotheses to test, not models of the physics: the ratio measured / predicted per condition.",
+            "",
+        ]
         for d in laws:
             lines.append(f"- {d['words']}")
             for law in d["laws"]:
                 if law["law"] == "constant":
                     continue
-                lines.append(f"  - {law['law']} in {law['condition']}: BIC {law['bic']:.4g} "
-                             f"(constant {d['laws'][0]['bic']:.4g}), slope p = {_num(law['p_value'], '.3g')}")
+                lines.append(
+                    f"  - {law['law']} in {law['condition']}: BIC {law['bic']:.4g} "
+                    f"(constant {d['laws'][0]['bic']:.4g}), slope p = {_num(law['p_value'], '.3g')}"
+                )
     for name, text in payload["separating_conditions"].items():
         lines.append(f"- to separate {payload['best_candidate']} from {name}: {text}")
     check = payload.get("interpolation_vs_resimulation")
     if check:
-        lines.append(f"- the re-simulation differs from the interpolated fit by at most "
-                     f"{100 * check['max_relative_difference']:.3g} % ({check['max_abs_difference_z']:.3g} u)")
+        lines.append(
+            f"- the re-simulation differs from the interpolated fit by at most "
+            f"{100 * check['max_relative_difference']:.3g} % ({check['max_abs_difference_z']:.3g} u)"
+        )
     runs = payload["engine_runs"]
-    lines += ["", "## Cost", "",
-              f"{runs['distinct_runs']} distinct engine runs used: {runs['executed']} executed now, "
-              f"{runs['reused_from_cache']} were done before (cached run folders; seed {runs['seed']}); "
-              f"wall time {payload['wall_time_s']:.1f} s.", "", "## Files", ""]
+    lines += [
+        "",
+        "## Cost",
+        "",
+        f"{runs['distinct_runs']} distinct engine runs used: {runs['executed']} executed now, "
+        f"{runs['reused_from_cache']} were done before (cached run folders; seed {runs['seed']}); "
+        f"wall time {payload['wall_time_s']:.1f} s.",
+        "",
+        "## Files",
+        "",
+    ]
     lines += [f"- {k}: `{v}`" for k, v in files.items()]
     lines += [f"- json: `{path.with_name('reconcile.json')}`", ""]
     return atomic_write_text(path, "\n".join(lines))

@@ -36,6 +36,7 @@ def _modulus_Pa(metrics: Metrics, study: Study) -> float:
 def _metric(name: str) -> Callable[[Metrics, Study], float]:
     def read(metrics: Metrics, study: Study) -> float:
         return float(metrics[name])
+
     return read
 
 
@@ -50,7 +51,9 @@ def two_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
     # Archard scales with K/H of this study; Finnie is weighted by wear.finnie_weight (metrics.wear)
     ratio = (wear.archard_K / wear.hardness_Pa) / (float(metrics["archard_K"]) / float(metrics["hardness_Pa"]))
     archard_now = volume * ratio
-    combined = archard_now + wear.finnie_weight * wear.archard_K / wear.hardness_Pa * float(metrics["finnie_integral_N_m"])
+    combined = archard_now + wear.finnie_weight * wear.archard_K / wear.hardness_Pa * float(
+        metrics["finnie_integral_N_m"]
+    )
     if volume <= 0:
         return 0.0 if combined <= 0 else math.nan
     return archard_mg / volume * combined
@@ -64,24 +67,71 @@ class Response:
     kind: str
     unit: str
     description: str
-    low: float = 0.0          # allowed range of a measured value (exclusive low unless 0 allowed)
+    low: float = 0.0  # allowed range of a measured value (exclusive low unless 0 allowed)
     high: float = math.inf
     allow_zero: bool = False
-    predict: Callable[[Metrics, Study], float] | None = None   # the value from a done run's metrics
+    predict: Callable[[Metrics, Study], float] | None = None  # the value from a done run's metrics
 
 
-RESPONSES: dict[str, Response] = {r.name: r for r in (
-    Response("bending_modulus_Pa", "bending", "Pa",
-             "three-point bending modulus E = F L^3 / (48 S I), paper Eq. (2), with the I of the study's "
-             "bending.modulus_section (solid: pi d^4 / 64)", 1e5, 1e13, predict=_modulus_Pa),
-    Response("bending_stiffness_N_per_m", "bending", "N/m", "midspan bending stiffness F / S", 1e-3, 1e12,
-             predict=_stiffness_N_per_m),
-    Response("friction_coefficient", "sliding", "-", "mean friction force / mean normal force of the bottom plate",
-             0.0, 5.0, allow_zero=True, predict=_metric("friction_coefficient")),
-    Response("normal_force_N", "sliding", "N", "time-averaged total normal force on the stalk from the bottom plate",
-             0.0, 1e4, predict=_metric("normal_force_total_mean_N")),
-    Response("normal_force_per_contact_N", "sliding", "N", "mean normal force per stalk-plate contact", 0.0, 1e4,
-             predict=_metric("normal_force_per_contact_mean_N")),
-    Response("mass_loss_mg", "sliding", "mg", "plate mass loss scaled to the wear test duration", 0.0, 1e9,
-             allow_zero=True, predict=two_body_mass_loss_mg),
-)}
+RESPONSES: dict[str, Response] = {
+    r.name: r
+    for r in (
+        Response(
+            "bending_modulus_Pa",
+            "bending",
+            "Pa",
+            "three-point bending modulus E = F L^3 / (48 S I), paper Eq. (2), with the I of the study's "
+            "bending.modulus_section (solid: pi d^4 / 64)",
+            1e5,
+            1e13,
+            predict=_modulus_Pa,
+        ),
+        Response(
+            "bending_stiffness_N_per_m",
+            "bending",
+            "N/m",
+            "midspan bending stiffness F / S",
+            1e-3,
+            1e12,
+            predict=_stiffness_N_per_m,
+        ),
+        Response(
+            "friction_coefficient",
+            "sliding",
+            "-",
+            "mean friction force / mean normal force of the bottom plate",
+            0.0,
+            5.0,
+            allow_zero=True,
+            predict=_metric("friction_coefficient"),
+        ),
+        Response(
+            "normal_force_N",
+            "sliding",
+            "N",
+            "time-averaged total normal force on the stalk from the bottom plate",
+            0.0,
+            1e4,
+            predict=_metric("normal_force_total_mean_N"),
+        ),
+        Response(
+            "normal_force_per_contact_N",
+            "sliding",
+            "N",
+            "mean normal force per stalk-plate contact",
+            0.0,
+            1e4,
+            predict=_metric("normal_force_per_contact_mean_N"),
+        ),
+        Response(
+            "mass_loss_mg",
+            "sliding",
+            "mg",
+            "plate mass loss scaled to the wear test duration",
+            0.0,
+            1e9,
+            allow_zero=True,
+            predict=two_body_mass_loss_mg,
+        ),
+    )
+}

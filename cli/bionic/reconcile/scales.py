@@ -26,8 +26,9 @@ A new scale is one entry of :data:`SCALES`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -40,11 +41,11 @@ class Scale:
 
     name: str
     title: str
-    field: str                                   # dotted study path
+    field: str  # dotted study path
     symbol: str
     unit: str
-    responses: tuple[str, ...]                   # responses proportional to the value
-    reference: Callable[[Study], bool]           # is a row (its study) a reference row?
+    responses: tuple[str, ...]  # responses proportional to the value
+    reference: Callable[[Study], bool]  # is a row (its study) a reference row?
     reference_words: str
     why: str
 
@@ -56,12 +57,16 @@ class Scale:
 
 
 ARCHARD_K = Scale(
-    name="archard_K", title="Archard wear coefficient", field="wear.archard_K", symbol="K", unit="-",
+    name="archard_K",
+    title="Archard wear coefficient",
+    field="wear.archard_K",
+    symbol="K",
+    unit="-",
     responses=("mass_loss_mg",),
     reference=lambda row: row.plate.kind == "smooth",
     reference_words="smooth-plate rows (the plain plate is a wear coefficient's reference test)",
     why="K is not reported by the paper (the study assumes 1e-5); the predicted mass loss is exactly "
-        "proportional to it (Archard and Finnie volumes are both K/H x an integral of the same runs)",
+    "proportional to it (Archard and Finnie volumes are both K/H x an integral of the same runs)",
 )
 
 #: the scale parameters; a new one is one entry
@@ -71,8 +76,8 @@ SCALES: dict[str, Scale] = {s.name: s for s in (ARCHARD_K,)}
 @dataclass
 class ScaleFit:
     scale: Scale
-    acts: np.ndarray          # rows the scale multiplies
-    reference: np.ndarray     # rows it is calibrated on
+    acts: np.ndarray  # rows the scale multiplies
+    reference: np.ndarray  # rows it is calibrated on
     factor: float
     factor_var: float
 
@@ -95,14 +100,21 @@ class Calibrated:
 class Calibrator:
     """Fits the scales of the measured responses to any vector of raw predictions."""
 
-    def __init__(self, y: np.ndarray, s: np.ndarray, responses: Sequence[str], rows: Sequence[Study],
-                 scales: Sequence[Scale] | None = None, sigma_known: bool = True) -> None:
+    def __init__(
+        self,
+        y: np.ndarray,
+        s: np.ndarray,
+        responses: Sequence[str],
+        rows: Sequence[Study],
+        scales: Sequence[Scale] | None = None,
+        sigma_known: bool = True,
+    ) -> None:
         self.y = np.asarray(y, float)
         self.s = np.asarray(s, float) if sigma_known else np.ones(len(y))
         self.sigma_known = sigma_known
         responses = np.asarray(list(responses))
         self.plan: list[tuple[Scale, np.ndarray, np.ndarray]] = []
-        for scale in (SCALES.values() if scales is None else scales):
+        for scale in SCALES.values() if scales is None else scales:
             acts = np.isin(responses, scale.responses)
             if not acts.any():
                 continue
@@ -168,16 +180,27 @@ class Calibrator:
         for f in cal.fits:
             v0 = f.scale.value(base)
             se = math.sqrt(f.factor_var) if math.isfinite(f.factor_var) else math.nan
-            out.append({
-                "name": f.scale.name, "title": f.scale.title, "field": f.scale.field, "symbol": f.scale.symbol,
-                "unit": f.scale.unit, "study_value": v0, "value": f.factor * v0, "se": se * v0,
-                "factor": f.factor, "factor_se": se, "dof_used": 1,
-                "calibrated_on": [str(labels[i]) for i in np.flatnonzero(f.reference)],
-                "acts_on": [str(labels[i]) for i in np.flatnonzero(f.acts)],
-                "reference": f.scale.reference_words, "why": f.scale.why,
-                "words": f"{f.scale.title} {f.scale.symbol} = {f.factor * v0:.4g} ± {se * v0:.2g} "
-                         f"(study value {v0:.3g}; calibrated on {', '.join(str(labels[i]) for i in np.flatnonzero(f.reference))})",
-            })
+            out.append(
+                {
+                    "name": f.scale.name,
+                    "title": f.scale.title,
+                    "field": f.scale.field,
+                    "symbol": f.scale.symbol,
+                    "unit": f.scale.unit,
+                    "study_value": v0,
+                    "value": f.factor * v0,
+                    "se": se * v0,
+                    "factor": f.factor,
+                    "factor_se": se,
+                    "dof_used": 1,
+                    "calibrated_on": [str(labels[i]) for i in np.flatnonzero(f.reference)],
+                    "acts_on": [str(labels[i]) for i in np.flatnonzero(f.acts)],
+                    "reference": f.scale.reference_words,
+                    "why": f.scale.why,
+                    "words": f"{f.scale.title} {f.scale.symbol} = {f.factor * v0:.4g} ± {se * v0:.2g} "
+                    f"(study value {v0:.3g}; calibrated on {', '.join(str(labels[i]) for i in np.flatnonzero(f.reference))})",
+                }
+            )
         return out
 
     def apply_to_study(self, cal: Calibrated, study: Study) -> Study:

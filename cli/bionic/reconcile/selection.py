@@ -99,19 +99,33 @@ class Step:
     decision: stats.Decision
 
     def as_dict(self) -> dict[str, Any]:
-        return {"step": self.number, "model_chi2": self.model_chi2, "model_bic": self.model_bic,
-                "significance": self.significant, "decision": self.decision.as_dict(),
-                "candidates": {nm: {"theta": f.theta, "se": f.se, "chi2": f.chi2, "bic": f.bic,
-                                    "delta_bic": f.bic - self.model_bic, "at_bound": f.at_bound,
-                                    "p_value": self.nested[nm]["p_value"]} for nm, f in self.fits.items()}}
+        return {
+            "step": self.number,
+            "model_chi2": self.model_chi2,
+            "model_bic": self.model_bic,
+            "significance": self.significant,
+            "decision": self.decision.as_dict(),
+            "candidates": {
+                nm: {
+                    "theta": f.theta,
+                    "se": f.se,
+                    "chi2": f.chi2,
+                    "bic": f.bic,
+                    "delta_bic": f.bic - self.model_bic,
+                    "at_bound": f.at_bound,
+                    "p_value": self.nested[nm]["p_value"],
+                }
+                for nm, f in self.fits.items()
+            },
+        }
 
 
 @dataclass
 class Selection:
     steps: list[Step]
     adopted: list[Adopted]
-    predictions: np.ndarray            # the interpolated model with every adopted effect (scaled)
-    raw: np.ndarray                    # the final model's raw predictions (re-simulated on the real-run path)
+    predictions: np.ndarray  # the interpolated model with every adopted effect (scaled)
+    raw: np.ndarray  # the final model's raw predictions (re-simulated on the real-run path)
 
     @property
     def first(self) -> Step:
@@ -159,9 +173,12 @@ def model_gap(problem: Problem, raw: np.ndarray, k_effects: int = 0, alpha: floa
     gap = stats.gap_summary(y, pred, s, problem.responses, problem.sigma_known, k_params=k)
     if cal is not None and problem.sigma_known:
         dof = max(len(y) - k, 0)
-        gap.update(chi2=cal.chi2, max_abs_z=float(np.max(np.abs(cal.z))) if len(y) else math.nan,
-                   chi2_per_dof=cal.chi2 / dof if dof else math.nan,
-                   p_value=float(sps.chi2.sf(cal.chi2, dof)) if dof else math.nan)
+        gap.update(
+            chi2=cal.chi2,
+            max_abs_z=float(np.max(np.abs(cal.z))) if len(y) else math.nan,
+            chi2_per_dof=cal.chi2 / dof if dof else math.nan,
+            p_value=float(sps.chi2.sf(cal.chi2, dof)) if dof else math.nan,
+        )
     u_eff = cal.u_total if cal is not None else (s if problem.sigma_known else np.ones(len(y)))
     trends = stats.trend_tests(y - pred, u_eff, problem.conditions, problem.sigma_known)
     return ModelGap(gap, trends, stats.significance(gap, trends, alpha), cal, pred)
@@ -174,8 +191,9 @@ def model_criteria(problem: Problem, raw: np.ndarray, k: int = 0) -> dict[str, f
 
 def fit(problem: Problem, model: Model, candidate: CandidateModel, *, loo: bool, k_base: int) -> stats.Fit:
     """One parameter of `candidate` fitted with `model` (stats.fit_candidate, scales profiled out)."""
-    return stats.fit_candidate(problem, model, candidate.bounds, log_scale=candidate.effect.log_scale, loo=loo,
-                               k_base=k_base)
+    return stats.fit_candidate(
+        problem, model, candidate.bounds, log_scale=candidate.effect.log_scale, loo=loo, k_base=k_base
+    )
 
 
 # ------------------------------------------------------------------------------ stages
@@ -221,11 +239,13 @@ class CurveStage:
 
         def model(theta: float) -> np.ndarray:
             return combined(self.base_raw, self.models, {**current, name: theta})
+
         return model
 
     def joint(self, fitted_on: dict[str, CandidateModel], new: str) -> JointModel:
         def model(thetas: dict[str, float]) -> np.ndarray:
             return combined(self.base_raw, self.models, thetas)
+
         return model
 
     def next(self, adopted: Sequence[Adopted], thetas: dict[str, float]) -> CurveStage:
@@ -262,6 +282,7 @@ class RunStage:
                 m = fitted_on[name]
                 out = out * (m.model(th[name]) / m.model(hats[name]))
             return out
+
         return model
 
 
@@ -274,11 +295,11 @@ class Plan:
     """How the forward selection proceeds (`forward`); `curve` and `real_runs` are the two uses."""
 
     max_effects: int = 2
-    loo_first: bool = True               # leave-one-out errors of the first step's candidates
-    loo_later: bool = True               # ... and of later steps'
-    stop_when_closed: bool = False       # before a later step: stop when the current model's gap is closed
-    stop_when_exhausted: bool = False    # stop when no candidate is left (no empty step)
-    from_refits: bool = False            # later steps start from the adopted effects' conditional refits
+    loo_first: bool = True  # leave-one-out errors of the first step's candidates
+    loo_later: bool = True  # ... and of later steps'
+    stop_when_closed: bool = False  # before a later step: stop when the current model's gap is closed
+    stop_when_exhausted: bool = False  # stop when no candidate is left (no empty step)
+    from_refits: bool = False  # later steps start from the adopted effects' conditional refits
 
     @classmethod
     def curve(cls, max_effects: int = 2, loo: bool = True) -> Plan:
@@ -288,8 +309,14 @@ class Plan:
     @classmethod
     def real_runs(cls, max_effects: int = 2) -> Plan:
         """Every later step on the real runs of the reconciled model (each costs runs: stop early)."""
-        return cls(max_effects=max_effects, loo_first=True, loo_later=False, stop_when_closed=True,
-                   stop_when_exhausted=True, from_refits=True)
+        return cls(
+            max_effects=max_effects,
+            loo_first=True,
+            loo_later=False,
+            stop_when_closed=True,
+            stop_when_exhausted=True,
+            from_refits=True,
+        )
 
 
 def _step(problem: Problem, criteria: Criteria, stage: Stage, names: list[str], *, free: int, loo: bool) -> Step:
@@ -300,17 +327,21 @@ def _step(problem: Problem, criteria: Criteria, stage: Stage, names: list[str], 
     for name, cm in stage.candidates(names).items():
         f = fit(problem, stage.on_top(name), cm, loo=loo, k_base=free)
         fits[name] = f
-        nested[name] = stats.nested_test(crit["chi2"], f.chi2, problem.n, problem.sigma_known,
-                                         k_base=free + problem.k_scales)
+        nested[name] = stats.nested_test(
+            crit["chi2"], f.chi2, problem.n, problem.sigma_known, k_base=free + problem.k_scales
+        )
         signatures[name] = (f.predictions - now.predictions) / problem.s_eff
-    decision = stats.decide(now.significant, crit,
-                            {nm: {"bic": f.bic, "p_value": nested[nm]["p_value"]} for nm, f in fits.items()},
-                            signatures, criteria)
+    decision = stats.decide(
+        now.significant,
+        crit,
+        {nm: {"bic": f.bic, "p_value": nested[nm]["p_value"]} for nm, f in fits.items()},
+        signatures,
+        criteria,
+    )
     return Step(0, crit["chi2"], crit["bic"], now.significance, fits, nested, signatures, decision)
 
 
-def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate: Resimulate,
-            plan: Plan) -> Selection:
+def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate: Resimulate, plan: Plan) -> Selection:
     """Forward selection (module docstring): decide on the current stage; adopt the named effect
     (on the first step an ambiguous best too, never later), refit the adopted parameters jointly,
     re-simulate the adopted set (`resimulate`: the curves again, or real runs) and go on with the
@@ -319,19 +350,24 @@ def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate:
     steps: list[Step] = []
     adopted: list[Adopted] = []
     thetas: dict[str, float] = {}
-    fitted_on: dict[str, CandidateModel] = {}     # the model each adopted parameter was fitted on
-    free = 0                                      # adopted parameters not stopped at a bound (dof they use)
+    fitted_on: dict[str, CandidateModel] = {}  # the model each adopted parameter was fitted on
+    free = 0  # adopted parameters not stopped at a bound (dof they use)
     stage: Stage = start
     interpolated = start.raw
     for number in range(1, max(plan.max_effects, 1) + 1):
-        remaining = [nm for nm in effects if nm not in thetas
-                     and not any(conflict(effects[nm], effects[a]) for a in thetas)]
+        remaining = [
+            nm for nm in effects if nm not in thetas and not any(conflict(effects[nm], effects[a]) for a in thetas)
+        ]
         if number > 1 and plan.stop_when_exhausted and not remaining:
             break
         if number > 1 and plan.stop_when_closed and not model_gap(problem, stage.raw, free, criteria.alpha).significant:
             break
-        step = replace(_step(problem, criteria, stage, remaining, free=free,
-                             loo=plan.loo_first if number == 1 else plan.loo_later), number=number)
+        step = replace(
+            _step(
+                problem, criteria, stage, remaining, free=free, loo=plan.loo_first if number == 1 else plan.loo_later
+            ),
+            number=number,
+        )
         steps.append(step)
         decision = step.decision
         if decision.best is None or (decision.verdict == Verdict.AMBIGUOUS and number > 1):
@@ -354,15 +390,23 @@ def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate:
     return Selection(steps, adopted, problem.scaled(interpolated), np.asarray(stage.raw, float))
 
 
-def select(problem: Problem, criteria: Criteria, base_raw: np.ndarray, models: dict[str, CandidateModel], *,
-           max_effects: int = 2, loo: bool = True) -> Selection:
+def select(
+    problem: Problem,
+    criteria: Criteria,
+    base_raw: np.ndarray,
+    models: dict[str, CandidateModel],
+    *,
+    max_effects: int = 2,
+    loo: bool = True,
+) -> Selection:
     """Forward selection on the interpolated curves only (`forward` with Plan.curve)."""
     start = CurveStage(np.asarray(base_raw, float), models)
     return forward(problem, criteria, start, start.next, Plan.curve(max_effects, loo))
 
 
-def joint_fit(problem: Problem, models: dict[str, CandidateModel], model_of: JointModel,
-              start: dict[str, float]) -> dict[str, float]:
+def joint_fit(
+    problem: Problem, models: dict[str, CandidateModel], model_of: JointModel, start: dict[str, float]
+) -> dict[str, float]:
     """Parameters {name: theta} minimising the chi^2 of model_of(thetas) (scales profiled out):
     bounded quasi-Newton and Powell in the unit box of each parameter's fit coordinate, from
     `start` and from the box centre; the best of them (never worse than `start`)."""
@@ -391,15 +435,21 @@ def joint_fit(problem: Problem, models: dict[str, CandidateModel], model_of: Joi
         return float(np.sum(((y - raw) / s_eff) ** 2))
 
     x0 = np.array([to_unit(nm, start[nm]) for nm in names])
-    best = min((optimize.minimize(cost, x, method=method, bounds=[(0.0, 1.0)] * len(names),
-                                  options={"maxiter": 400}) for x in (x0, np.full(len(names), 0.5))
-                for method in ("L-BFGS-B", "Powell")), key=lambda r: r.fun)
+    best = min(
+        (
+            optimize.minimize(cost, x, method=method, bounds=[(0.0, 1.0)] * len(names), options={"maxiter": 400})
+            for x in (x0, np.full(len(names), 0.5))
+            for method in ("L-BFGS-B", "Powell")
+        ),
+        key=lambda r: r.fun,
+    )
     us = best.x if best.fun <= cost(x0) else x0
     return {nm: from_unit(nm, float(u)) for nm, u in zip(names, us)}
 
 
-def conditional_fits(problem: Problem, models: dict[str, CandidateModel], model_of: JointModel,
-                     thetas: dict[str, float]) -> list[Adopted]:
+def conditional_fits(
+    problem: Problem, models: dict[str, CandidateModel], model_of: JointModel, thetas: dict[str, float]
+) -> list[Adopted]:
     """Each parameter with its standard error given the others (conditional) and its bound flag."""
     out = []
     for name in thetas:
@@ -407,6 +457,7 @@ def conditional_fits(problem: Problem, models: dict[str, CandidateModel], model_
 
         def model(t: float, name: str = name, others: dict[str, float] = others) -> np.ndarray:
             return model_of({**others, name: t})
+
         f = fit(problem, model, models[name], loo=False, k_base=len(thetas) - 1)
         out.append(Adopted(name, models[name].effect, f.theta, f.se, f.at_bound, models[name].bounds))
     return out
@@ -422,13 +473,17 @@ def edge_words(a: Adopted) -> str:
     neutral_end = (e.neutral_side == "low") == at_low
     value = f"{edge * e.scale:.4g} {e.display_unit}".rstrip()
     if neutral_end:
-        return (f"{e.name}: {e.symbol} sits at {value}, the end where the effect vanishes: the data want less "
-                f"of it than the library can express (the opposite sign)")
+        return (
+            f"{e.name}: {e.symbol} sits at {value}, the end where the effect vanishes: the data want less "
+            f"of it than the library can express (the opposite sign)"
+        )
     beyond = "below" if at_low else "above"
-    return (f"{e.name}: {e.symbol} sits at the {'lower' if at_low else 'upper'} edge of its range ({value}): the "
-            f"truth lies {beyond} it (a stronger effect than the prior allows); extending the range means one more "
-            f"simulated {e.symbol} {beyond} {value} at every condition (one run per condition) and checking that "
-            f"such a value is physical")
+    return (
+        f"{e.name}: {e.symbol} sits at the {'lower' if at_low else 'upper'} edge of its range ({value}): the "
+        f"truth lies {beyond} it (a stronger effect than the prior allows); extending the range means one more "
+        f"simulated {e.symbol} {beyond} {value} at every condition (one run per condition) and checking that "
+        f"such a value is physical"
+    )
 
 
 @dataclass
@@ -455,7 +510,7 @@ class After:
 
     gap: ModelGap
     bic: float
-    rows: list[str]                    # the worst rows in words (|z| > 2)
+    rows: list[str]  # the worst rows in words (|z| > 2)
 
     @property
     def significant(self) -> bool:
@@ -473,13 +528,18 @@ def after_model(problem: Problem, sel: Selection, raw: np.ndarray, alpha: float)
     bic = stats.criteria(n2ll, len(y), k)[0]
     z = (y - pred) / (cal.u_total if cal is not None else s_eff)
     labels = problem.labels
-    rows = [f"{labels[i]}: predicted {pred[i]:.4g} vs measured {y[i]:.4g} ({100 * (pred[i] - y[i]) / y[i]:+.3g} %, "
-            f"z {z[i]:+.2g})" for i in np.argsort(-np.abs(z)) if abs(z[i]) > 2][:5]
+    rows = [
+        f"{labels[i]}: predicted {pred[i]:.4g} vs measured {y[i]:.4g} ({100 * (pred[i] - y[i]) / y[i]:+.3g} %, "
+        f"z {z[i]:+.2g})"
+        for i in np.argsort(-np.abs(z))
+        if abs(z[i]) > 2
+    ][:5]
     return After(gap, bic, rows)
 
 
-def final_verdict(base: BaseModel, sel: Selection, after: After | None,
-                  criteria: Criteria) -> tuple[Verdict, list[str]]:
+def final_verdict(
+    base: BaseModel, sel: Selection, after: After | None, criteria: Criteria
+) -> tuple[Verdict, list[str]]:
     """The verdict on the re-simulated (or interpolated) model, with the reasons (module docstring)."""
     reasons: list[str] = []
     if not base.significant:
@@ -494,8 +554,10 @@ def final_verdict(base: BaseModel, sel: Selection, after: After | None,
         return first.decision.verdict, reasons
     gap = after.gap.summary
     if tie:  # a tie that does not close the gap: judged as the best tied candidate (below), tie said
-        reasons.append(f"{first.decision.best} tied with {', '.join(first.decision.tied)}; even the best tied "
-                       f"candidate leaves a significant gap (p = {gap['p_value']:.3g})")
+        reasons.append(
+            f"{first.decision.best} tied with {', '.join(first.decision.tied)}; even the best tied "
+            f"candidate leaves a significant gap (p = {gap['p_value']:.3g})"
+        )
     base_chi2, base_bic = base.criteria["chi2"], base.criteria["bic"]
     drop = max(base_chi2 - gap["chi2"], 0.0) if math.isfinite(gap.get("chi2", math.nan)) else math.nan
     p_help = float(sps.chi2.sf(drop, max(free_parameters(sel.adopted), 1))) if math.isfinite(drop) else math.nan
@@ -511,11 +573,15 @@ def final_verdict(base: BaseModel, sel: Selection, after: After | None,
             where.append(f"trending with {', '.join(after.gap.significance['trending_with'])}")
         tail = f" ({'; '.join(where)})" if where else ""
         if helps:
-            reasons.append(f"{names} helps (re-simulated chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}, LR p = "
-                           f"{p_help:.3g}) but a significant gap remains: p = {gap['p_value']:.3g}{tail}")
+            reasons.append(
+                f"{names} helps (re-simulated chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}, LR p = "
+                f"{p_help:.3g}) but a significant gap remains: p = {gap['p_value']:.3g}{tail}"
+            )
             return Verdict.PARTLY_EXPLAINED, reasons
-        reasons.append(f"re-simulated with {names}, the model does not fit significantly better "
-                       f"(chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}) and the gap remains (p = {gap['p_value']:.3g}){tail}")
+        reasons.append(
+            f"re-simulated with {names}, the model does not fit significantly better "
+            f"(chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}) and the gap remains (p = {gap['p_value']:.3g}){tail}"
+        )
         return Verdict.UNEXPLAINED, reasons
     edges = [a for a in sel.adopted if a.at_bound]
     if edges:
@@ -542,8 +608,9 @@ class Judged:
         return self.after.gap.predictions if self.after is not None else None
 
 
-def judge(problem: Problem, criteria: Criteria, sel: Selection, base: BaseModel,
-          after_raw: np.ndarray | None) -> Judged:
+def judge(
+    problem: Problem, criteria: Criteria, sel: Selection, base: BaseModel, after_raw: np.ndarray | None
+) -> Judged:
     """Gap of the model with the adopted effects (`after_raw`: its real re-simulation, or the
     interpolated fit; None: nothing to judge) and the verdict (final_verdict)."""
     after = after_model(problem, sel, after_raw, criteria.alpha) if sel.adopted and after_raw is not None else None

@@ -49,23 +49,35 @@ class Setup:
         study = self.base
         for effect, theta in effects:
             study = effect.apply(study, theta)
-        return Point(self.rows_of(study), self.rows_of(engine_study(self.base, effects)),
-                     run_kind_of([e for e, _ in effects]), label)
+        return Point(
+            self.rows_of(study),
+            self.rows_of(engine_study(self.base, effects)),
+            run_kind_of([e for e, _ in effects]),
+            label,
+        )
 
     def predict(self, point: Point) -> np.ndarray:
         """Real predictions of every observation at `point` (cached runs)."""
         return np.array(self.sim.predict(self.data, point)[0])
 
-    def problem(self, y: np.ndarray, s: np.ndarray, *, sigma_known: bool = True,
-                scales: Sequence[str] | None = None) -> Problem:
+    def problem(
+        self, y: np.ndarray, s: np.ndarray, *, sigma_known: bool = True, scales: Sequence[str] | None = None
+    ) -> Problem:
         """The observations y +- s at these rows, with the named scales calibrated (default: all)."""
         obs = self.data.observations
         responses = tuple(str(r) for r in obs["response"])
         chosen = [SCALES[nm] for nm in (scales if scales is not None else list(SCALES))]
         cal = Calibrator(y, s, responses, self.rows, chosen, sigma_known)
         conditions = obs[self.data.conditions].copy() if self.data.conditions else pd.DataFrame(index=obs.index)
-        return Problem(np.asarray(y, float), np.asarray(s, float), sigma_known, responses, conditions,
-                       tuple(self.labels), cal if cal.k else None)
+        return Problem(
+            np.asarray(y, float),
+            np.asarray(s, float),
+            sigma_known,
+            responses,
+            conditions,
+            tuple(self.labels),
+            cal if cal.k else None,
+        )
 
 
 def set_up(session: Session, data: MeasuredData, *, seed: int = 0, simulator: Simulator | None = None) -> Setup:

@@ -53,10 +53,12 @@ def engine_study(study: Study, effects: Sequence[tuple[Effect, float]]) -> Study
 
 def run_kind_of(effects: Sequence[Effect]) -> Callable[[str], str]:
     """The measured kind -> run kind map of several effects (their run_kind hooks composed)."""
+
     def kind_of(kind: str) -> str:
         for effect in effects:
             kind = effect.run_kind(kind)
         return kind
+
     return kind_of
 
 
@@ -85,8 +87,9 @@ def predict_response(response: str, metrics: Mapping[str, Any], study: Study, ru
         raise DataError(f"response {response!r}: no model prediction for it")
     value = spec.predict(metrics, study)
     if run_kind is not None:
-        value += sum(effect.adds(response, metrics, study) for effect in LIBRARY.values()
-                     if effect.own_run_kind(run_kind))
+        value += sum(
+            effect.adds(response, metrics, study) for effect in LIBRARY.values() if effect.own_run_kind(run_kind)
+        )
     return value
 
 
@@ -149,6 +152,8 @@ class Simulator:
         obs = data.observations
         jobs = [(point.run_kind(str(obs.iloc[i]["kind"])), point.engine_rows[i]) for i in range(len(obs))]
         folders = self.run(jobs, point.label)
-        values = [predict_response(str(obs.iloc[i]["response"]), self.read(jobs[i][0], folders[i]), point.rows[i],
-                                   jobs[i][0]) for i in range(len(obs))]
+        values = [
+            predict_response(str(obs.iloc[i]["response"]), self.read(jobs[i][0], folders[i]), point.rows[i], jobs[i][0])
+            for i in range(len(obs))
+        ]
         return values, folders

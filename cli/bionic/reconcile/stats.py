@@ -32,8 +32,9 @@ Calibrate = Any
 
 
 # ------------------------------------------------------------------------------ the gap
-def gap_summary(y: np.ndarray, pred: np.ndarray, s: np.ndarray, responses: Sequence[str],
-                sigma_known: bool, k_params: int = 0) -> dict[str, Any]:
+def gap_summary(
+    y: np.ndarray, pred: np.ndarray, s: np.ndarray, responses: Sequence[str], sigma_known: bool, k_params: int = 0
+) -> dict[str, Any]:
     """RMSE and bias per response, max |z|, chi^2 and chi^2/dof, and the chi^2 (or bias t) test."""
     y, pred, s = (np.asarray(a, dtype=float) for a in (y, pred, s))
     r = y - pred
@@ -43,22 +44,38 @@ def gap_summary(y: np.ndarray, pred: np.ndarray, s: np.ndarray, responses: Seque
         mask = np.asarray(responses) == name
         rr = r[mask]
         scale = float(np.mean(np.abs(y[mask]))) or 1.0
-        per[name] = {"n": int(mask.sum()), "rmse": float(np.sqrt(np.mean(rr**2))), "bias": float(np.mean(rr)),
-                     "rmse_relative": float(np.sqrt(np.mean(rr**2)) / scale),
-                     "bias_relative": float(np.mean(rr) / scale)}
+        per[name] = {
+            "n": int(mask.sum()),
+            "rmse": float(np.sqrt(np.mean(rr**2))),
+            "bias": float(np.mean(rr)),
+            "rmse_relative": float(np.sqrt(np.mean(rr**2)) / scale),
+            "bias_relative": float(np.mean(rr) / scale),
+        }
     out: dict[str, Any] = {"n": n, "per_response": per}
     dof = max(n - k_params, 0)
     if sigma_known:
         z = r / s
         chi2 = float(np.sum(z**2))
-        out.update(max_abs_z=float(np.max(np.abs(z))) if n else math.nan, chi2=chi2, dof=dof,
-                   chi2_per_dof=chi2 / dof if dof else math.nan,
-                   p_value=float(sps.chi2.sf(chi2, dof)) if dof else math.nan, test="chi2")
+        out.update(
+            max_abs_z=float(np.max(np.abs(z))) if n else math.nan,
+            chi2=chi2,
+            dof=dof,
+            chi2_per_dof=chi2 / dof if dof else math.nan,
+            p_value=float(sps.chi2.sf(chi2, dof)) if dof else math.nan,
+            test="chi2",
+        )
     else:
         sse = float(np.sum(r**2))
         sd = math.sqrt(sse / dof) if dof else math.nan
-        out.update(sse=sse, residual_sd=sd, dof=dof, max_abs_z=float(np.max(np.abs(r)) / sd) if dof and sd > 0 else math.nan,
-                   chi2=math.nan, chi2_per_dof=math.nan, test="t (bias)")
+        out.update(
+            sse=sse,
+            residual_sd=sd,
+            dof=dof,
+            max_abs_z=float(np.max(np.abs(r)) / sd) if dof and sd > 0 else math.nan,
+            chi2=math.nan,
+            chi2_per_dof=math.nan,
+            test="t (bias)",
+        )
         if n >= 2:
             t = float(np.mean(r) / (np.std(r, ddof=1) / math.sqrt(n))) if np.std(r, ddof=1) > 0 else math.inf
             out["p_value"] = float(2 * sps.t.sf(abs(t), n - 1))
@@ -110,8 +127,17 @@ def trend_tests(r: np.ndarray, s: np.ndarray, conditions: pd.DataFrame, sigma_kn
             se = sd / math.sqrt(sxx) if sd > 0 else math.inf
             stat = slope / se if se > 0 else math.inf
             p = float(2 * sps.t.sf(abs(stat), n - 2))
-        out.append({"condition": str(name), "slope": slope, "slope_se": se, "statistic": stat, "p_value": p,
-                    "levels": label, "range": [float(np.min(x)), float(np.max(x))] if label == "per unit" else None})
+        out.append(
+            {
+                "condition": str(name),
+                "slope": slope,
+                "slope_se": se,
+                "statistic": stat,
+                "p_value": p,
+                "levels": label,
+                "range": [float(np.min(x)), float(np.max(x))] if label == "per unit" else None,
+            }
+        )
     return out
 
 
@@ -149,8 +175,9 @@ class RowCurve:
         keep = np.concatenate([[True], np.diff(c) > 1e-15 * max(1.0, float(np.max(np.abs(c))))])
         self.coords, self.values = c[keep], v[keep]
         target = 1.0 / self.values if self.reciprocal else self.values
-        self._interp = (interpolate.PchipInterpolator(self.coords, target, extrapolate=True)
-                        if len(self.coords) >= 2 else None)
+        self._interp = (
+            interpolate.PchipInterpolator(self.coords, target, extrapolate=True) if len(self.coords) >= 2 else None
+        )
 
     def __call__(self, coord: float) -> float:
         if self._interp is None:
@@ -166,7 +193,7 @@ class Fit:
 
     theta: float
     se: float
-    chi2: float               # sum z^2 (sigma known) or SSE (sigma unknown)
+    chi2: float  # sum z^2 (sigma known) or SSE (sigma unknown)
     neg2loglik: float
     bic: float
     aicc: float
@@ -206,8 +233,15 @@ def _cost(y: np.ndarray, s: np.ndarray, pred: np.ndarray, mask: np.ndarray, cali
     return float(np.sum(((y[mask] - pred[mask]) / s[mask]) ** 2))
 
 
-def fit_parameter(problem: Problem, model: Callable[[float], np.ndarray], bounds: tuple[float, float], *,
-                  log_scale: bool = False, scan: int = 41, mask: np.ndarray | None = None) -> tuple[float, float]:
+def fit_parameter(
+    problem: Problem,
+    model: Callable[[float], np.ndarray],
+    bounds: tuple[float, float],
+    *,
+    log_scale: bool = False,
+    scan: int = 41,
+    mask: np.ndarray | None = None,
+) -> tuple[float, float]:
     """theta minimising the weighted SSE over `bounds` (grid scan + bounded Brent); returns (theta, chi2).
 
     With the problem's scales the cost is the chi^2 after fitting them (profiled out); `mask`: the
@@ -227,20 +261,34 @@ def fit_parameter(problem: Problem, model: Callable[[float], np.ndarray], bounds
     best = int(np.argmin(costs))
     a, b = grid[max(best - 1, 0)], grid[min(best + 1, scan - 1)]
     if b > a:
-        res = optimize.minimize_scalar(cost, bounds=(a, b), method="bounded", options={"xatol": 1e-10 * max(1.0, abs(b))})
+        res = optimize.minimize_scalar(
+            cost, bounds=(a, b), method="bounded", options={"xatol": 1e-10 * max(1.0, abs(b))}
+        )
         u = float(res.x) if res.fun <= costs[best] else float(grid[best])
     else:
         u = float(grid[best])
     return back(u), cost(u)
 
 
-def fit_candidate(problem: Problem, model: Callable[[float], np.ndarray], bounds: tuple[float, float], *,
-                  log_scale: bool = False, loo: bool = True, k_base: int = 0) -> Fit:
+def fit_candidate(
+    problem: Problem,
+    model: Callable[[float], np.ndarray],
+    bounds: tuple[float, float],
+    *,
+    log_scale: bool = False,
+    loo: bool = True,
+    k_base: int = 0,
+) -> Fit:
     """Fit, standard error (Gauss-Newton), information criteria and leave-one-out predictions.
 
     The problem's scales are fitted at every theta (their dof count in k); `k_base` counts
     parameters already in the model (effects adopted before this one)."""
-    y, s_eff, sigma_known, calibrate = np.asarray(problem.y, float), problem.s_eff, problem.sigma_known, problem.calibrate
+    y, s_eff, sigma_known, calibrate = (
+        np.asarray(problem.y, float),
+        problem.s_eff,
+        problem.sigma_known,
+        problem.calibrate,
+    )
     n = len(y)
     k_scales = calibrate.k if calibrate is not None else 0
 
@@ -256,7 +304,7 @@ def fit_candidate(problem: Problem, model: Callable[[float], np.ndarray], bounds
     bic, aicc = criteria(n2ll, n, 1 + k_scales + k_base)
     # standard error from the local slope of the predictions (central difference, inside the bounds)
     lo, hi = bounds
-    h = (max(theta * 1e-3, 1e-12) if log_scale else max((hi - lo) * 1e-3, 1e-12))
+    h = max(theta * 1e-3, 1e-12) if log_scale else max((hi - lo) * 1e-3, 1e-12)
     t1, t2 = max(lo, theta - h), min(hi, theta + h)
     jac = (scaled(t2) - scaled(t1)) / (t2 - t1) if t2 > t1 else np.zeros(n)
     info = float(np.sum((jac / s_eff) ** 2))
@@ -277,12 +325,24 @@ def fit_candidate(problem: Problem, model: Callable[[float], np.ndarray], bounds
             raw = model(ti)
             loo_pred[i] = (calibrate(raw, keep).predictions if calibrate is not None else raw)[i]
         loo_rmse = float(np.sqrt(np.mean(((y - loo_pred) / s_eff) ** 2)))
-    return Fit(theta, se, float(chi2 if sigma_known else np.sum((r / s_eff) ** 2)), n2ll, bic, aicc, at_bound,
-               (lo, hi), pred, loo_rmse, loo_pred)
+    return Fit(
+        theta,
+        se,
+        float(chi2 if sigma_known else np.sum((r / s_eff) ** 2)),
+        n2ll,
+        bic,
+        aicc,
+        at_bound,
+        (lo, hi),
+        pred,
+        loo_rmse,
+        loo_pred,
+    )
 
 
-def base_criteria(y: np.ndarray, s: np.ndarray, pred: np.ndarray, sigma_known: bool,
-                  calibrate: Calibrate | None = None, k: int = 0) -> dict[str, float]:
+def base_criteria(
+    y: np.ndarray, s: np.ndarray, pred: np.ndarray, sigma_known: bool, calibrate: Calibrate | None = None, k: int = 0
+) -> dict[str, float]:
     """BIC, AICc and LOO error of the base model (its only fitted parameters are the scales, or
     `k` already adopted ones; without any, LOO = the residuals)."""
     y, pred = np.asarray(y, float), np.asarray(pred, float)
@@ -299,8 +359,14 @@ def base_criteria(y: np.ndarray, s: np.ndarray, pred: np.ndarray, sigma_known: b
     r = y - scaled
     n2ll = chi2 if sigma_known else neg2loglik(r, s_eff, sigma_known)
     bic, aicc = criteria(n2ll, n, k_all)
-    return {"chi2": chi2, "neg2loglik": n2ll, "bic": bic, "aicc": aicc, "k": k_all,
-            "loo_rmse_z": float(np.sqrt(np.mean(((y - loo) / s_eff) ** 2)))}
+    return {
+        "chi2": chi2,
+        "neg2loglik": n2ll,
+        "bic": bic,
+        "aicc": aicc,
+        "k": k_all,
+        "loo_rmse_z": float(np.sqrt(np.mean(((y - loo) / s_eff) ** 2))),
+    }
 
 
 def nested_test(base_chi2: float, cand_chi2: float, n: int, sigma_known: bool, k_base: int = 0) -> dict[str, float]:
@@ -311,8 +377,11 @@ def nested_test(base_chi2: float, cand_chi2: float, n: int, sigma_known: bool, k
         return {"test": "LR chi2(1)", "statistic": drop, "p_value": float(sps.chi2.sf(drop, 1))}
     dof = n - k_base - 1
     if dof <= 0 or cand_chi2 <= 0:
-        return {"test": f"F(1, {dof})", "statistic": math.inf if drop > 0 else 0.0,
-                "p_value": 0.0 if drop > 0 and dof > 0 else math.nan}
+        return {
+            "test": f"F(1, {dof})",
+            "statistic": math.inf if drop > 0 else 0.0,
+            "p_value": 0.0 if drop > 0 and dof > 0 else math.nan,
+        }
     f = drop / (cand_chi2 / dof)
     return {"test": f"F(1, {dof})", "statistic": float(f), "p_value": float(sps.f.sf(f, 1, dof))}
 
@@ -327,19 +396,24 @@ def cosine(a: np.ndarray, b: np.ndarray) -> float:
 # ------------------------------------------------------------------------------ the decision
 @dataclass
 class Decision:
-    verdict: Verdict                  # effect | no missing effect | ambiguous | unexplained
+    verdict: Verdict  # effect | no missing effect | ambiguous | unexplained
     best: str | None
     tied: list[str]
     helping: list[str]
     reasons: list[str]
-    similarity: dict[str, float]      # best vs each tied candidate
+    similarity: dict[str, float]  # best vs each tied candidate
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
-def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict[str, Any]],
-           signatures: dict[str, np.ndarray], criteria: Criteria | None = None) -> Decision:
+def decide(
+    significant: bool,
+    base: dict[str, float],
+    candidates: dict[str, dict[str, Any]],
+    signatures: dict[str, np.ndarray],
+    criteria: Criteria | None = None,
+) -> Decision:
     """Name the effect, say 'no missing effect', 'ambiguous' (tied candidates) or 'unexplained'.
 
     `candidates[name]` holds 'bic' and 'p_value' (nested test) of each fitted candidate;
@@ -351,12 +425,12 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
     if not significant:
         reasons.append(f"the gap is not significant at alpha = {alpha:g} (chi^2 and trend tests)")
         return Decision(Verdict.NO_MISSING_EFFECT, None, [], [], reasons, {})
-    helping = [name for name, c in candidates.items()
-               if c["p_value"] < alpha and base["bic"] - c["bic"] > bic_margin]
+    helping = [name for name, c in candidates.items() if c["p_value"] < alpha and base["bic"] - c["bic"] > bic_margin]
     for name, c in candidates.items():
         if name not in helping:
-            reasons.append(f"{name}: does not help (nested test p = {c['p_value']:.3g}, "
-                           f"BIC {c['bic'] - base['bic']:+.3g} vs base)")
+            reasons.append(
+                f"{name}: does not help (nested test p = {c['p_value']:.3g}, BIC {c['bic'] - base['bic']:+.3g} vs base)"
+            )
     if not helping:
         reasons.append("the gap is significant but no effect of the library explains it")
         return Decision(Verdict.UNEXPLAINED, None, [], [], reasons, {})
@@ -366,15 +440,25 @@ def decide(significant: bool, base: dict[str, float], candidates: dict[str, dict
     sim = {nm: cosine(signatures[best], signatures[nm]) for nm in helping[1:]}
     if tied:
         for nm in tied:
-            kind = "nearly collinear signatures" if abs(sim[nm]) > collinear else "signatures differ but the data do not separate them"
-            reasons.append(f"{best} and {nm} tie: delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
-                           f"<= {bic_margin:g}, cosine similarity {sim[nm]:.3f} ({kind})")
+            kind = (
+                "nearly collinear signatures"
+                if abs(sim[nm]) > collinear
+                else "signatures differ but the data do not separate them"
+            )
+            reasons.append(
+                f"{best} and {nm} tie: delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
+                f"<= {bic_margin:g}, cosine similarity {sim[nm]:.3f} ({kind})"
+            )
         return Decision(Verdict.AMBIGUOUS, best, tied, helping, reasons, sim)
     for nm in helping[1:]:
-        reasons.append(f"{best} beats {nm} by delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
-                       f"> {bic_margin:g} (cosine similarity {sim[nm]:.3f})")
-    reasons.append(f"{best} beats the base model by delta BIC {base['bic'] - candidates[best]['bic']:.3g} and its "
-                   f"nested test has p = {candidates[best]['p_value']:.3g} < {alpha:g}")
+        reasons.append(
+            f"{best} beats {nm} by delta BIC {candidates[nm]['bic'] - candidates[best]['bic']:.3g} "
+            f"> {bic_margin:g} (cosine similarity {sim[nm]:.3f})"
+        )
+    reasons.append(
+        f"{best} beats the base model by delta BIC {base['bic'] - candidates[best]['bic']:.3g} and its "
+        f"nested test has p = {candidates[best]['p_value']:.3g} < {alpha:g}"
+    )
     return Decision(Verdict.EFFECT, best, [], helping, reasons, sim)
 
 
@@ -397,12 +481,19 @@ def separating_condition(a: Any, b: Any, conditions: pd.DataFrame, measured_resp
         grow = "lower" if min(pa, pb) < 0 and max(pa, pb) <= 0 else "higher" if min(pa, pb) >= 0 else "wider"
         if best_var in conditions.columns and conditions[best_var].notna().any():
             vals = pd.to_numeric(conditions[best_var], errors="coerce").dropna()
-            where = (f"measured {vals.min():g} to {vals.max():g}" if len(vals) and vals.max() > vals.min()
-                     else f"measured only at {vals.iloc[0]:g}" if len(vals) else "not measured")
+            where = (
+                f"measured {vals.min():g} to {vals.max():g}"
+                if len(vals) and vals.max() > vals.min()
+                else f"measured only at {vals.iloc[0]:g}"
+                if len(vals)
+                else "not measured"
+            )
         else:
             where = "not varied"
-        hints.append(f"vary {best_var} ({where}; {grow} values): the relative effect of {a.name} scales as "
-                     f"{best_var}^{pa:g}, of {b.name} as {best_var}^{pb:g}")
+        hints.append(
+            f"vary {best_var} ({where}; {grow} values): the relative effect of {a.name} scales as "
+            f"{best_var}^{pa:g}, of {b.name} as {best_var}^{pb:g}"
+        )
     if only_a:
         hints.append(f"measure {only_a[0]}: {a.name} changes it, {b.name} does not")
     elif only_b:

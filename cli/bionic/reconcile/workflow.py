@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from bionic.files import atomic_write_text, write_csv, write_json
 from bionic import study_files as sf
+from bionic.files import atomic_write_text, write_csv, write_json
 from bionic.reconcile import selection, stats
 from bionic.reconcile.candidates import Candidates, applicable, simulate_candidates
 from bionic.reconcile.discrepancy import characterise
@@ -66,8 +66,8 @@ class ReconcileOptions:
     u_rel: float | None = None
     out_dir: Path | None = None
     recheck: bool = True
-    max_effects: int = 2                   # forward selection cap
-    scales: list[str] | None = None        # scale parameters to calibrate (default: all of SCALES)
+    max_effects: int = 2  # forward selection cap
+    scales: list[str] | None = None  # scale parameters to calibrate (default: all of SCALES)
 
     @property
     def criteria(self) -> Criteria:
@@ -89,13 +89,29 @@ class Candidate:
     def summary(self, base_bic: float) -> dict[str, Any]:
         e, f = self.effect, self.fit
         return {
-            "effect": e.name, "title": e.title, "parameter": e.parameter, "unit": e.unit,
-            "theta": f.theta, "theta_se": f.se, "theta_display": f.theta * e.scale, "se_display": f.se * e.scale,
-            "display_unit": e.display_unit, "words": e.describe(f.theta, f.se),
-            "fit_range": list(self.bounds), "grid": self.grid, "at_bound": f.at_bound,
-            "chi2": f.chi2, "bic": f.bic, "aicc": f.aicc, "delta_bic_vs_base": f.bic - base_bic,
-            "loo_rmse_z": f.loo_rmse_z, "nested_test": self.nested["test"], "nested_statistic": self.nested["statistic"],
-            "p_value": self.nested["p_value"], "engine_runs": self.runs, "exact": e.exact,
+            "effect": e.name,
+            "title": e.title,
+            "parameter": e.parameter,
+            "unit": e.unit,
+            "theta": f.theta,
+            "theta_se": f.se,
+            "theta_display": f.theta * e.scale,
+            "se_display": f.se * e.scale,
+            "display_unit": e.display_unit,
+            "words": e.describe(f.theta, f.se),
+            "fit_range": list(self.bounds),
+            "grid": self.grid,
+            "at_bound": f.at_bound,
+            "chi2": f.chi2,
+            "bic": f.bic,
+            "aicc": f.aicc,
+            "delta_bic_vs_base": f.bic - base_bic,
+            "loo_rmse_z": f.loo_rmse_z,
+            "nested_test": self.nested["test"],
+            "nested_statistic": self.nested["statistic"],
+            "p_value": self.nested["p_value"],
+            "engine_runs": self.runs,
+            "exact": e.exact,
         }
 
 
@@ -129,20 +145,24 @@ class RealRuns:
 
         def simulate(names: Sequence[str]) -> dict[str, selection.CandidateModel]:
             return simulate_candidates(self.setup, names, point).models
+
         return selection.RunStage(raw, dict(thetas), simulate)
 
 
-def choose(setup: Setup, problem: Problem, cands: Candidates, options: ReconcileOptions
-           ) -> tuple[selection.Selection, np.ndarray | None]:
+def choose(
+    setup: Setup, problem: Problem, cands: Candidates, options: ReconcileOptions
+) -> tuple[selection.Selection, np.ndarray | None]:
     """Forward selection with the same criteria, capped: with re-simulation every further step
     starts from the real runs of the reconciled model.  Returns the selection and the real
     predictions of its final model (None: not re-simulated here)."""
     start = selection.CurveStage(cands.base_raw, cands.models)
     if not (options.recheck and options.max_effects > 1):
-        return selection.forward(problem, options.criteria, start, start.next,
-                                 selection.Plan.curve(options.max_effects)), None
-    sel = selection.forward(problem, options.criteria, start, RealRuns(setup),
-                            selection.Plan.real_runs(options.max_effects))
+        return selection.forward(
+            problem, options.criteria, start, start.next, selection.Plan.curve(options.max_effects)
+        ), None
+    sel = selection.forward(
+        problem, options.criteria, start, RealRuns(setup), selection.Plan.real_runs(options.max_effects)
+    )
     return sel, (sel.raw if sel.adopted else None)
 
 
@@ -163,8 +183,9 @@ def _problem(setup: Setup, options: ReconcileOptions) -> Problem:
     return setup.problem(y, u if sigma_known else np.ones(len(u)), sigma_known=sigma_known, scales=options.scales)
 
 
-def reconcile(session: Session, measured: str | Path | MeasuredData,
-              options: ReconcileOptions | None = None) -> ReconcileResult:
+def reconcile(
+    session: Session, measured: str | Path | MeasuredData, options: ReconcileOptions | None = None
+) -> ReconcileResult:
     """Run the whole reconcile (module docstring) and write its outputs."""
     options = options or ReconcileOptions()
     started = time.time()
@@ -180,9 +201,18 @@ def reconcile(session: Session, measured: str | Path | MeasuredData,
     # 3. decide: forward selection (selection.forward)
     sel, resimulated = choose(setup, problem, cands, options)
     first = sel.first
-    candidates = {nm: Candidate(cands.models[nm].effect, f, first.nested[nm], cands.models[nm].bounds,
-                                cands.models[nm].runs, (f.predictions - base.gap.predictions) / problem.s_eff,
-                                cands.models[nm].grid) for nm, f in first.fits.items()}
+    candidates = {
+        nm: Candidate(
+            cands.models[nm].effect,
+            f,
+            first.nested[nm],
+            cands.models[nm].bounds,
+            cands.models[nm].runs,
+            (f.predictions - base.gap.predictions) / problem.s_eff,
+            cands.models[nm].grid,
+        )
+        for nm, f in first.fits.items()
+    }
 
     # 4. the new study and the real re-simulation, judged
     out = _Outputs(Path(options.out_dir) if options.out_dir else session.study_dir / "reconcile")
@@ -196,14 +226,31 @@ def reconcile(session: Session, measured: str | Path | MeasuredData,
     rows_frame = _rows_frame(problem, setup.data, base.gap, candidates, judged.gap)
     out.files["rows"] = write_csv(rows_frame, out.folder / ROWS_CSV)
     cand_frame = pd.DataFrame([c.summary(base.criteria["bic"]) for c in candidates.values()])
-    out.files["candidates"] = write_csv(cand_frame if len(cand_frame) else pd.DataFrame({"effect": []}),
-                                        out.folder / CANDIDATES_CSV)
+    out.files["candidates"] = write_csv(
+        cand_frame if len(cand_frame) else pd.DataFrame({"effect": []}), out.folder / CANDIDATES_CSV
+    )
     from bionic.reconcile.report import plot_measured_vs_predicted, write_report
 
-    out.files["plot"] = plot_measured_vs_predicted(rows_frame, out.folder / PLOT_PNG, title=words,
-                                                   trends=base.gap.trends)
-    payload = _payload(_Findings(setup, problem, options, cands, base, sel, candidates, judged, discrepancy, words,
-                                 after_source, new_study is not None), out)
+    out.files["plot"] = plot_measured_vs_predicted(
+        rows_frame, out.folder / PLOT_PNG, title=words, trends=base.gap.trends
+    )
+    payload = _payload(
+        _Findings(
+            setup,
+            problem,
+            options,
+            cands,
+            base,
+            sel,
+            candidates,
+            judged,
+            discrepancy,
+            words,
+            after_source,
+            new_study is not None,
+        ),
+        out,
+    )
     payload["wall_time_s"] = time.time() - started
     out.files["report"] = write_report(payload, out.folder / REPORT_MD, out.files)
     out.files["json"] = out.folder / RECONCILE_JSON
@@ -240,15 +287,24 @@ def _payload(f: _Findings, out: _Outputs) -> dict[str, Any]:
     gap1 = after.gap if after is not None else None
     cal0, cal1 = f.base.gap.calibrated, gap1.calibrated if gap1 is not None else None
     calibrate = problem.calibrate
-    separation = {nm: stats.separating_condition(f.cands.models[decision.best].effect, f.cands.models[nm].effect,
-                                                 problem.conditions, problem.responses)
-                  for nm in decision.tied} if decision.best else {}
+    separation = (
+        {
+            nm: stats.separating_condition(
+                f.cands.models[decision.best].effect, f.cands.models[nm].effect, problem.conditions, problem.responses
+            )
+            for nm in decision.tied
+        }
+        if decision.best
+        else {}
+    )
     interp_check = None
     if adopted and gap1 is not None and f.after_source == "re-simulation":
         after_pred = gap1.predictions
         rel = np.abs(after_pred - sel.predictions) / np.maximum(np.abs(after_pred), 1e-300)
-        interp_check = {"max_relative_difference": float(np.max(rel)),
-                        "max_abs_difference_z": float(np.max(np.abs(after_pred - sel.predictions) / problem.s_eff))}
+        interp_check = {
+            "max_relative_difference": float(np.max(rel)),
+            "max_abs_difference_z": float(np.max(np.abs(after_pred - sel.predictions) / problem.s_eff)),
+        }
     first_adopted = adopted[0] if adopted else None
     sim = setup.sim
     return {
@@ -261,17 +317,30 @@ def _payload(f: _Findings, out: _Outputs) -> dict[str, Any]:
         "verdict_reasons": judged.reasons,
         "parameter": None if first_adopted is None else _parameter(first_adopted),
         "parameters": [_parameter(a) for a in adopted],
-        "scales": calibrate.describe(cal0, base_study, setup.labels) if calibrate is not None and cal0 is not None else [],
-        "scales_reconciled": (calibrate.describe(cal1, base_study, setup.labels)
-                              if calibrate is not None and cal1 is not None else []),
-        "measured": {"file": data.source, "rows": data.rows_read, "observations": data.n,
-                     "uncertainty": data.uncertainty, "sigma_known": problem.sigma_known, "notes": data.notes,
-                     "responses": sorted(set(problem.responses)), "conditions": data.conditions},
-        "gap_before": f.base.gap.summary, "gap_after": gap1.summary if gap1 else None,
+        "scales": calibrate.describe(cal0, base_study, setup.labels)
+        if calibrate is not None and cal0 is not None
+        else [],
+        "scales_reconciled": (
+            calibrate.describe(cal1, base_study, setup.labels) if calibrate is not None and cal1 is not None else []
+        ),
+        "measured": {
+            "file": data.source,
+            "rows": data.rows_read,
+            "observations": data.n,
+            "uncertainty": data.uncertainty,
+            "sigma_known": problem.sigma_known,
+            "notes": data.notes,
+            "responses": sorted(set(problem.responses)),
+            "conditions": data.conditions,
+        },
+        "gap_before": f.base.gap.summary,
+        "gap_after": gap1.summary if gap1 else None,
         "gap_after_source": f.after_source,
-        "significance_after": gap1.significance if gap1 else None, "trends_after": gap1.trends if gap1 else None,
+        "significance_after": gap1.significance if gap1 else None,
+        "trends_after": gap1.trends if gap1 else None,
         "rmse_ratio": _rmse_ratio(f.base.gap.summary, gap1.summary if gap1 else None),
-        "significance": f.base.gap.significance, "trends": f.base.gap.trends,
+        "significance": f.base.gap.significance,
+        "trends": f.base.gap.trends,
         "base_model": f.base.criteria,
         "candidates": {nm: c.summary(f.base.criteria["bic"]) for nm, c in f.candidates.items()},
         "skipped_effects": f.cands.skipped,
@@ -280,24 +349,38 @@ def _payload(f: _Findings, out: _Outputs) -> dict[str, Any]:
         "separating_conditions": separation,
         "discrepancy": f.discrepancy,
         "interpolation_vs_resimulation": interp_check,
-        "criteria": {"alpha": options.alpha, "bic_margin": options.bic_margin, "collinear_cosine": options.collinear,
-                     "max_effects": options.max_effects,
-                     "rule": "gap significant (chi^2 or Bonferroni trend test, p < alpha, scales fitted first); a "
-                             "candidate helps when its nested test has p < alpha and it lowers BIC by > bic_margin; "
-                             "the best is named when it beats every other helping candidate by > bic_margin, else "
-                             "'ambiguous'; then forward selection on the reconciled model; the verdict is judged on "
-                             "the re-simulated model: 'effect' only when its gap is no longer significant"},
-        "engine_runs": {"executed": sim.executed, "reused_from_cache": sim.cached,
-                        "distinct_runs": len(sim._seen), "candidate_runs_executed": f.cands.executed,
-                        "batches": sim.batches, "seed": options.seed},
+        "criteria": {
+            "alpha": options.alpha,
+            "bic_margin": options.bic_margin,
+            "collinear_cosine": options.collinear,
+            "max_effects": options.max_effects,
+            "rule": "gap significant (chi^2 or Bonferroni trend test, p < alpha, scales fitted first); a "
+            "candidate helps when its nested test has p < alpha and it lowers BIC by > bic_margin; "
+            "the best is named when it beats every other helping candidate by > bic_margin, else "
+            "'ambiguous'; then forward selection on the reconciled model; the verdict is judged on "
+            "the re-simulated model: 'effect' only when its gap is no longer significant",
+        },
+        "engine_runs": {
+            "executed": sim.executed,
+            "reused_from_cache": sim.cached,
+            "distinct_runs": len(sim._seen),
+            "candidate_runs_executed": f.cands.executed,
+            "batches": sim.batches,
+            "seed": options.seed,
+        },
         "study": {"name": base_study.name, "profile": base_study.profile},
         "new_study": str(out.files.get("study")) if f.new_study else None,
     }
 
 
-def _reconciled_model(setup: Setup, problem: Problem, sel: selection.Selection, options: ReconcileOptions,
-                      resimulated: np.ndarray | None, out: _Outputs
-                      ) -> tuple[Study | None, np.ndarray | None, str | None]:
+def _reconciled_model(
+    setup: Setup,
+    problem: Problem,
+    sel: selection.Selection,
+    options: ReconcileOptions,
+    resimulated: np.ndarray | None,
+    out: _Outputs,
+) -> tuple[Study | None, np.ndarray | None, str | None]:
     """The study with every adopted effect and the calibrated scales (written to
     reconciled_study.yaml) and its predictions: the real re-simulation, or with --no-recheck the
     interpolated fit.  (None, None, None) when nothing was adopted."""
@@ -312,35 +395,50 @@ def _reconciled_model(setup: Setup, problem: Problem, sel: selection.Selection, 
     sel_cal = problem.calibrated(sel.raw)
     if calibrate is not None and sel_cal is not None:
         new_study = calibrate.apply_to_study(sel_cal, new_study)
-    header = (f"# written by `bionic reconcile` from {base.name}: "
-              f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
-              + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
-              + "".join(f"# run kind: {k} rows are simulated as {a.effect.run_kind(k)} (`bionic simulate --kind "
-                        f"{a.effect.run_kind(k)}`)\n" for a in adopted for k in a.effect.kinds
-                        if a.effect.switches_kind(k))
-              + "".join(f"# calibrated: {sc['words']}\n" for sc in (calibrate.describe(sel_cal, base, setup.labels)
-                                                                     if calibrate is not None and sel_cal is not None else [])))
+    header = (
+        f"# written by `bionic reconcile` from {base.name}: "
+        f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
+        + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
+        + "".join(
+            f"# run kind: {k} rows are simulated as {a.effect.run_kind(k)} (`bionic simulate --kind "
+            f"{a.effect.run_kind(k)}`)\n"
+            for a in adopted
+            for k in a.effect.kinds
+            if a.effect.switches_kind(k)
+        )
+        + "".join(
+            f"# calibrated: {sc['words']}\n"
+            for sc in (
+                calibrate.describe(sel_cal, base, setup.labels) if calibrate is not None and sel_cal is not None else []
+            )
+        )
+    )
     out.files["study"] = atomic_write_text(out.folder / STUDY_YAML, header + study_to_yaml(new_study))
     if resimulated is not None:
         return new_study, resimulated, "re-simulation"
     if options.recheck:
-        point = replace(setup.point([(a.effect, a.theta) for a in adopted], RESIMULATION),
-                        rows=setup.rows_of(new_study))
+        point = replace(
+            setup.point([(a.effect, a.theta) for a in adopted], RESIMULATION), rows=setup.rows_of(new_study)
+        )
         return new_study, setup.predict(point), "re-simulation"
     return new_study, sel.raw, "interpolation (--no-recheck)"
 
 
-def _what_is_left(problem: Problem, criteria: Criteria, judged: selection.Judged,
-                  base: selection.BaseModel) -> dict[str, Any]:
+def _what_is_left(
+    problem: Problem, criteria: Criteria, judged: selection.Judged, base: selection.BaseModel
+) -> dict[str, Any]:
     """Discrepancy laws against the base and the reconciled model when a significant gap remains."""
     after = judged.after
-    if not (judged.verdict in (Verdict.UNEXPLAINED, Verdict.PARTLY_EXPLAINED)
-            or (judged.verdict == Verdict.AMBIGUOUS and after is not None and after.significant)):
+    if not (
+        judged.verdict in (Verdict.UNEXPLAINED, Verdict.PARTLY_EXPLAINED)
+        or (judged.verdict == Verdict.AMBIGUOUS and after is not None and after.significant)
+    ):
         return {}
 
     def laws(gap: selection.ModelGap) -> list[dict[str, Any]]:
         u = gap.u_total if gap.u_total is not None else problem.s_eff
         return characterise(problem, u, gap.predictions, criteria)
+
     out = {"base": laws(base.gap)}
     if after is not None:
         out["reconciled"] = laws(after.gap)
@@ -349,35 +447,54 @@ def _what_is_left(problem: Problem, criteria: Criteria, judged: selection.Judged
 
 def _parameter(a: selection.Adopted) -> dict[str, Any]:
     e = a.effect
-    return {"effect": a.name, "name": e.parameter, "symbol": e.symbol, "unit": e.unit, "value": a.theta, "se": a.se,
-            "at_bound": a.at_bound, "range": list(a.bounds), "words": e.describe(a.theta, a.se)}
+    return {
+        "effect": a.name,
+        "name": e.parameter,
+        "symbol": e.symbol,
+        "unit": e.unit,
+        "value": a.theta,
+        "se": a.se,
+        "at_bound": a.at_bound,
+        "range": list(a.bounds),
+        "words": e.describe(a.theta, a.se),
+    }
 
 
 def _rmse_ratio(gap0: dict[str, Any], gap1: dict[str, Any] | None) -> dict[str, float] | None:
     if gap1 is None:
         return None
-    return {r: (gap1["per_response"][r]["rmse"] / v["rmse"] if v["rmse"] > 0 else math.nan)
-            for r, v in gap0["per_response"].items()}
+    return {
+        r: (gap1["per_response"][r]["rmse"] / v["rmse"] if v["rmse"] > 0 else math.nan)
+        for r, v in gap0["per_response"].items()
+    }
 
 
-def _headline(judged: selection.Judged, decision: stats.Decision, adopted: list[selection.Adopted],
-              candidates: dict[str, Candidate], discrepancy: dict[str, Any]) -> str:
+def _headline(
+    judged: selection.Judged,
+    decision: stats.Decision,
+    adopted: list[selection.Adopted],
+    candidates: dict[str, Candidate],
+    discrepancy: dict[str, Any],
+) -> str:
     verdict, reasons = judged.verdict, judged.reasons
     laws = [d["words"] for d in discrepancy.get("base", []) if d.get("chosen")]
     law_text = ("; the gap follows: " + "; ".join(laws) + " (a hypothesis to test, not a model)") if laws else ""
     if verdict == Verdict.NO_MISSING_EFFECT:
         return "no missing effect: the model agrees with the measurements within their uncertainty"
-    text = "; ".join(a.effect.describe(a.theta, a.se) + (" (at the edge of its range)" if a.at_bound else "")
-                     for a in adopted)
+    text = "; ".join(
+        a.effect.describe(a.theta, a.se) + (" (at the edge of its range)" if a.at_bound else "") for a in adopted
+    )
     if verdict == Verdict.UNEXPLAINED:
         tried = f" ({text} was tried and does not close it)" if adopted else ""
         return f"unexplained: significant gap, but no effect of the library explains it{tried}{law_text}" + (
-            "; no library effect has this signature" if laws else "")
+            "; no library effect has this signature" if laws else ""
+        )
     if verdict == Verdict.AMBIGUOUS:
         best = candidates.get(decision.best) if decision.best else None
         head = best.effect.describe(best.fit.theta, best.fit.se) if best else text
-        others = ", ".join(candidates[nm].effect.describe(candidates[nm].fit.theta, candidates[nm].fit.se)
-                           for nm in decision.tied)
+        others = ", ".join(
+            candidates[nm].effect.describe(candidates[nm].fit.theta, candidates[nm].fit.se) for nm in decision.tied
+        )
         return f"ambiguous: {head}; tied with {others}"
     if verdict == Verdict.PARTLY_EXPLAINED:
         remain = next((r for r in reasons if "remains" in r), "a significant gap remains")
@@ -387,8 +504,13 @@ def _headline(judged: selection.Judged, decision: stats.Decision, adopted: list[
     return text
 
 
-def _rows_frame(problem: Problem, data: MeasuredData, base: selection.ModelGap, candidates: dict[str, Candidate],
-                after: selection.ModelGap | None) -> pd.DataFrame:
+def _rows_frame(
+    problem: Problem,
+    data: MeasuredData,
+    base: selection.ModelGap,
+    candidates: dict[str, Candidate],
+    after: selection.ModelGap | None,
+) -> pd.DataFrame:
     """Per row: conditions, measured, u, base prediction (scales fitted) and z, each candidate's fit,
     the re-simulated prediction and z (z includes the fitted scales' uncertainty)."""
     y, s, sigma_known = problem.y, problem.s, problem.sigma_known

@@ -11,9 +11,10 @@ they are built in does not matter. `Facts` is all a section hands on: headline n
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, NamedTuple
+from typing import Any, NamedTuple
 
 import pandas as pd
 

@@ -9,21 +9,22 @@ plus the paper's *measured* values where a figure compares with them (labelled a
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
-from matplotlib.patches import Patch
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from bionic.errors import DataError
 from bionic.files import save_figure
-from bionic.report import labels
 from bionic.metrics.sliding import SPECTRUM_ZERO_PAD, amplitude_spectrum
+from bionic.report import labels
 from bionic.rsm import desirability as _rsm_desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
@@ -38,8 +39,13 @@ OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "
 TOL_MUTED = ("#332288", "#88CCEE", "#44AA99", "#117733", "#999933", "#DDCC77", "#CC6677", "#882255", "#AA4499")
 #: perceptually uniform colour map of the maps (light = more wear reads on paper and screen)
 MAP_CMAP = "viridis"
-_COLORS = {"smooth": OKABE_ITO[0], "bumped": OKABE_ITO[1], "optimum": OKABE_ITO[1], "measured": OKABE_ITO[2],
-           "simulated": "#7f7f7f"}
+_COLORS = {
+    "smooth": OKABE_ITO[0],
+    "bumped": OKABE_ITO[1],
+    "optimum": OKABE_ITO[1],
+    "measured": OKABE_ITO[2],
+    "simulated": "#7f7f7f",
+}
 
 
 def _require(frame: pd.DataFrame, columns: Iterable[str], what: str) -> None:
@@ -59,8 +65,16 @@ def _color(label: str, index: int) -> str:
 def panel_letters(axes: Sequence[Any], start: int = 0) -> None:
     """Bold "(a)", "(b)" ... at the top left of each panel, outside the plot area, like the paper's."""
     for i, ax in enumerate(axes):
-        ax.text(-0.02, 1.02, f"({chr(ord('a') + start + i)})", transform=ax.transAxes, ha="right", va="bottom",
-                fontsize=11, fontweight="bold")
+        ax.text(
+            -0.02,
+            1.02,
+            f"({chr(ord('a') + start + i)})",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=11,
+            fontweight="bold",
+        )
 
 
 def _new(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.5)) -> tuple[Figure, Any]:
@@ -74,9 +88,15 @@ def _new(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.5))
 # --- stalk calibration ----------------------------------------------------------------------------
 
 
-def force_deflection_figure(curves: pd.DataFrame, title: str = "Three-point bending", *,
-                            target_stiffness_N_per_m: float | None = None, target_label: str = "target",
-                            highlight: str | None = None, legend_title: str | None = None) -> Figure:
+def force_deflection_figure(
+    curves: pd.DataFrame,
+    title: str = "Three-point bending",
+    *,
+    target_stiffness_N_per_m: float | None = None,
+    target_label: str = "target",
+    highlight: str | None = None,
+    legend_title: str | None = None,
+) -> Figure:
     """Force-deflection curves, one line per run. Columns: run, deflection_mm, force_N and
     optionally label (the legend text; runs with the same label, e.g. centre replicates, share
     one colour and one legend entry).
@@ -86,8 +106,9 @@ def force_deflection_figure(curves: pd.DataFrame, title: str = "Three-point bend
     adds the line F = k x deflection of the target modulus, dashed.
     """
     _require(curves, ("run", "deflection_mm", "force_N"), "force-deflection figure")
-    curves = curves.assign(label=curves["label"].astype(str) if "label" in curves.columns
-                           else curves["run"].astype(str))
+    curves = curves.assign(
+        label=curves["label"].astype(str) if "label" in curves.columns else curves["run"].astype(str)
+    )
     fig, axes = _new(size=(7.5, 6.0))
     ax = axes[0, 0]
     others = [lab for lab in dict.fromkeys(curves["label"]) if lab != highlight]
@@ -102,19 +123,33 @@ def force_deflection_figure(curves: pd.DataFrame, title: str = "Three-point bend
     for _run, group in curves.groupby(curves["run"].astype(str), sort=False):
         name = str(group["label"].iloc[0])
         top = name == highlight
-        line, = ax.plot(group["deflection_mm"], group["force_N"], color="k" if top else palette[name],
-                        lw=2.0 if top else 1.3, zorder=3 if top else 2)
+        (line,) = ax.plot(
+            group["deflection_mm"],
+            group["force_N"],
+            color="k" if top else palette[name],
+            lw=2.0 if top else 1.3,
+            zorder=3 if top else 2,
+        )
         legend.setdefault(name, line)
     if target_stiffness_N_per_m is not None and np.isfinite(target_stiffness_N_per_m):
         xs = np.array([0.0, float(curves["deflection_mm"].max())])
-        legend[target_label], = ax.plot(xs, target_stiffness_N_per_m * xs * 1e-3, color="k", ls="--", lw=1.2,
-                                        zorder=4)
+        (legend[target_label],) = ax.plot(
+            xs, target_stiffness_N_per_m * xs * 1e-3, color="k", ls="--", lw=1.2, zorder=4
+        )
     ax.set_xlabel("Midpoint deflection (mm)")
     ax.set_ylabel("Indenter force (N)")
     ax.set_title(title)
     if len(legend) <= 16:
-        fig.legend(list(legend.values()), list(legend), fontsize=7, loc="outside lower center",
-                   ncol=1 if len(legend) <= 4 else 2, frameon=False, title=legend_title, title_fontsize=7)
+        fig.legend(
+            list(legend.values()),
+            list(legend),
+            fontsize=7,
+            loc="outside lower center",
+            ncol=1 if len(legend) <= 4 else 2,
+            frameon=False,
+            title=legend_title,
+            title_fontsize=7,
+        )
     return fig
 
 
@@ -123,9 +158,17 @@ def plot_force_deflection(curves: pd.DataFrame, path: Path, title: str = "Three-
 
 
 def response_contour_figure(
-    x: np.ndarray, y: np.ndarray, z: np.ndarray, *, x_label: str, y_label: str, z_label: str,
-    points: pd.DataFrame | None = None, optimum: tuple[float, float] | None = None,
-    target: float | None = None, title: str = "",
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    *,
+    x_label: str,
+    y_label: str,
+    z_label: str,
+    points: pd.DataFrame | None = None,
+    optimum: tuple[float, float] | None = None,
+    target: float | None = None,
+    title: str = "",
 ) -> Figure:
     """Filled contour of a fitted response z(x, y) on a grid, with design points and optimum.
 
@@ -179,8 +222,9 @@ def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
         _require(frame, ("time_s", "normal_force_N", "displacement_mm"), f"sliding time series '{label}'")
         color = _color(label, i)
         mean = float(frame["normal_force_N"].mean())
-        axes[0, 0].plot(frame["time_s"], frame["normal_force_N"], color=color, lw=0.8,
-                        label=f"{label} (mean {mean:.4g} N)")
+        axes[0, 0].plot(
+            frame["time_s"], frame["normal_force_N"], color=color, lw=0.8, label=f"{label} (mean {mean:.4g} N)"
+        )
         axes[1, 0].plot(frame["time_s"], frame["displacement_mm"], color=color, lw=0.8, label=str(label))
     axes[0, 0].set_ylabel("Normal force (N)")
     axes[0, 0].set_title("Normal contact force of the plate on the stalk", fontsize=10)
@@ -209,8 +253,9 @@ PEAK_OVER_NOISE = 10.0
 PEAK_FLOOR_MM = 1e-6
 
 
-def spectral_peak(freq: np.ndarray, amp: np.ndarray, max_frequency_Hz: float | None = None,
-                  floor: float = PEAK_FLOOR_MM) -> tuple[float, float] | None:
+def spectral_peak(
+    freq: np.ndarray, amp: np.ndarray, max_frequency_Hz: float | None = None, floor: float = PEAK_FLOOR_MM
+) -> tuple[float, float] | None:
     """(frequency, amplitude) of the highest maximum above 0 Hz within the plotted band, if it
     stands out of the noise: amplitude >= PEAK_OVER_NOISE x the median amplitude of the whole
     spectrum (0 < f <= Nyquist) and >= `floor`; None for a spectrum of noise (nothing is
@@ -227,8 +272,13 @@ def spectral_peak(freq: np.ndarray, amp: np.ndarray, max_frequency_Hz: float | N
     return float(f[i]), float(a[i])
 
 
-def spectrum_figure(series: Mapping[str, pd.DataFrame], column: str = "displacement_mm",
-                    unit: str = "mm", max_frequency_Hz: float | None = None, title: str | None = None) -> Figure:
+def spectrum_figure(
+    series: Mapping[str, pd.DataFrame],
+    column: str = "displacement_mm",
+    unit: str = "mm",
+    max_frequency_Hz: float | None = None,
+    title: str | None = None,
+) -> Figure:
     """Amplitude spectrum of one column (default: the stalk's normal displacement) per case,
     zero-padded like the metric so the labelled peak is the metric's frequency. A case's legend
     names its peak only if `spectral_peak` finds one (else "no peak above the noise")."""
@@ -241,8 +291,11 @@ def spectrum_figure(series: Mapping[str, pd.DataFrame], column: str = "displacem
         freq, amp = amplitude_spectrum(frame["time_s"].to_numpy(), frame[column].to_numpy(), pad=SPECTRUM_PAD)
         peak = spectral_peak(freq, amp, max_frequency_Hz)
         color = _color(label, i)
-        text = (f"{label}: peak {peak[1]:.3g} {unit} at {peak[0]:.4g} Hz" if peak
-                else f"{label}: no peak above the noise (max {amp[1:].max():.2g} {unit})")
+        text = (
+            f"{label}: peak {peak[1]:.3g} {unit} at {peak[0]:.4g} Hz"
+            if peak
+            else f"{label}: no peak above the noise (max {amp[1:].max():.2g} {unit})"
+        )
         ax.plot(freq, amp, color=color, lw=1.0, label=text)
         if peak:
             ax.plot([peak[0]], [peak[1]], "v", color=color, ms=6)
@@ -265,13 +318,16 @@ def plot_spectrum(series: Mapping[str, pd.DataFrame], path: Path, **kwargs: Any)
 def measured_mass_loss_table() -> pd.DataFrame:
     """The paper's measured mass loss (section 3.3) as a table: case, mass_loss_mg, mass_loss_std_mg."""
     return pd.DataFrame(
-        [{"case": case, "mass_loss_mg": mean, "mass_loss_std_mg": np.nan if std is None else std}
-         for case, (mean, std) in PAPER_MEASURED_MASS_LOSS_MG.items()]
+        [
+            {"case": case, "mass_loss_mg": mean, "mass_loss_std_mg": np.nan if std is None else std}
+            for case, (mean, std) in PAPER_MEASURED_MASS_LOSS_MG.items()
+        ]
     )
 
 
-def wear_bars_figure(simulated: pd.DataFrame, measured: pd.DataFrame | None = None, *,
-                     volume_label: str = "Archard wear volume (mm³)") -> Figure:
+def wear_bars_figure(
+    simulated: pd.DataFrame, measured: pd.DataFrame | None = None, *, volume_label: str = "Archard wear volume (mm³)"
+) -> Figure:
     """Paper Fig. 12: Archard wear volume (simulated) and mass loss (simulated next to measured).
 
     `simulated`: columns case, archard_volume_mm3 and optionally mass_loss_mg. `measured`:
@@ -298,11 +354,15 @@ def wear_bars_figure(simulated: pd.DataFrame, measured: pd.DataFrame | None = No
         ax.bar_label(b1, fmt="%.3g", fontsize=8)
     meas = measured.set_index("case")
     mean = [float(meas["mass_loss_mg"].get(c, np.nan)) for c in cases]
-    std = ([float(meas["mass_loss_std_mg"].get(c, np.nan)) for c in cases]
-           if "mass_loss_std_mg" in meas.columns else [np.nan] * len(cases))
+    std = (
+        [float(meas["mass_loss_std_mg"].get(c, np.nan)) for c in cases]
+        if "mass_loss_std_mg" in meas.columns
+        else [np.nan] * len(cases)
+    )
     err = np.nan_to_num(np.asarray(std, float), nan=0.0)
-    b2 = ax.bar(xs + width / 2, mean, width, yerr=err, capsize=4, color=_COLORS["measured"],
-                label="measured (paper 3.3)")
+    b2 = ax.bar(
+        xs + width / 2, mean, width, yerr=err, capsize=4, color=_COLORS["measured"], label="measured (paper 3.3)"
+    )
     ax.bar_label(b2, labels=[_measured_label(m, s) for m, s in zip(mean, std)], fontsize=8, padding=2)
     ax.set_ylabel("Mass loss (mg)")
     ax.set_title("Mass loss: simulated vs measured", fontsize=10)
@@ -325,9 +385,15 @@ def plot_wear_bars(simulated: pd.DataFrame, path: Path, measured: pd.DataFrame |
     return save_figure(wear_bars_figure(simulated, measured, **kwargs), path)
 
 
-def wear_map_figure(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarray, *,
-                    label: str = "Archard wear depth [µm]", title: str = "Wear per triangle",
-                    extent_mm: tuple[float, float, float, float] | None = None) -> Figure:
+def wear_map_figure(
+    points_mm: np.ndarray,
+    triangles: np.ndarray,
+    values: np.ndarray,
+    *,
+    label: str = "Archard wear depth [µm]",
+    title: str = "Wear per triangle",
+    extent_mm: tuple[float, float, float, float] | None = None,
+) -> Figure:
     """Top view of the plate, each triangle coloured by its value (x-y plane, coordinates in mm).
 
     `extent_mm` = (x_min, x_max, y_min, y_max) zooms onto a part of the plate (e.g. the worn strip).
@@ -352,8 +418,9 @@ def wear_map_figure(points_mm: np.ndarray, triangles: np.ndarray, values: np.nda
     return fig
 
 
-def _finish_top_view(fig: Figure, ax: Any, mappable: Any, label: str, title: str,
-                     extent_mm: tuple[float, float, float, float] | None) -> None:
+def _finish_top_view(
+    fig: Figure, ax: Any, mappable: Any, label: str, title: str, extent_mm: tuple[float, float, float, float] | None
+) -> None:
     """Common frame of the plate's top views: shown region, equal axes in mm, colour bar."""
     if extent_mm is not None:
         ax.set_xlim(extent_mm[0], extent_mm[1])
@@ -373,8 +440,7 @@ def _map_size(box: Sequence[float], width: float = 9.0) -> tuple[float, float]:
     return width, float(min(6.0, max(3.6, 0.8 * width * aspect + 1.0)))
 
 
-def plot_wear_map(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarray, path: Path,
-                  **kwargs: Any) -> Path:
+def plot_wear_map(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarray, path: Path, **kwargs: Any) -> Path:
     return save_figure(wear_map_figure(points_mm, triangles, values, **kwargs), path)
 
 
@@ -387,8 +453,9 @@ WEAR_BIN_MM = 0.25
 WEAR_SMOOTH_MM = 0.35
 
 
-def rasterise_wear(vectors_mm: np.ndarray, volume: np.ndarray, extent_mm: Sequence[float],
-                   bin_mm: float = WEAR_BIN_MM) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def rasterise_wear(
+    vectors_mm: np.ndarray, volume: np.ndarray, extent_mm: Sequence[float], bin_mm: float = WEAR_BIN_MM
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-triangle wear volumes spread evenly over their triangles (top view) and summed on a
     square grid: returns (x edges, y edges, volume per bin area (ny, nx)), the wear depth
     averaged over each bin. The total is conserved (every triangle's volume lands in the grid
@@ -422,8 +489,14 @@ def rasterise_wear(vectors_mm: np.ndarray, volume: np.ndarray, extent_mm: Sequen
     return xe, ye, total / (bin_mm * bin_mm)
 
 
-def wear_maps_figure(panels: Sequence[Mapping[str, Any]], *, label: str, extent_mm: Sequence[float],
-                     bin_mm: float = WEAR_BIN_MM, smooth_mm: float = WEAR_SMOOTH_MM) -> Figure:
+def wear_maps_figure(
+    panels: Sequence[Mapping[str, Any]],
+    *,
+    label: str,
+    extent_mm: Sequence[float],
+    bin_mm: float = WEAR_BIN_MM,
+    smooth_mm: float = WEAR_SMOOTH_MM,
+) -> Figure:
     """The plates' top views side by side on one colour scale: each panel a mapping with
     title, vectors_mm (triangle corners), volume (per triangle, in the unit of `label` x mm^2,
     e.g. um mm^2 for a depth in um) and optionally bumps (x_mm, y_mm, diameter_mm: drawn as
@@ -474,8 +547,15 @@ def wear_maps_figure(panels: Sequence[Mapping[str, Any]], *, label: str, extent_
     return fig
 
 
-def bump_map_figure(bumps: pd.DataFrame, value: str, *, label: str, diameter_mm: float | None = None,
-                    title: str = "Wear per bump", extent_mm: tuple[float, float, float, float] | None = None) -> Figure:
+def bump_map_figure(
+    bumps: pd.DataFrame,
+    value: str,
+    *,
+    label: str,
+    diameter_mm: float | None = None,
+    title: str = "Wear per bump",
+    extent_mm: tuple[float, float, float, float] | None = None,
+) -> Figure:
     """Top view of the bump centres (columns x_mm, y_mm) coloured by one per-bump column; with a
     diameter the bumps are true-size discs, every bump outlined and unworn ones (value 0) left
     white, so a reader sees which bumps the stalk touched."""
@@ -484,14 +564,20 @@ def bump_map_figure(bumps: pd.DataFrame, value: str, *, label: str, diameter_mm:
 
     _require(bumps, ("x_mm", "y_mm", value), "bump map")
     r = (diameter_mm or 0.0) / 2
-    box = extent_mm or (bumps["x_mm"].min() - r, bumps["x_mm"].max() + r, bumps["y_mm"].min() - r, bumps["y_mm"].max() + r)
+    box = extent_mm or (
+        bumps["x_mm"].min() - r,
+        bumps["x_mm"].max() + r,
+        bumps["y_mm"].min() - r,
+        bumps["y_mm"].max() + r,
+    )
     fig, axes = _new(size=_map_size(box))
     ax = axes[0, 0]
     vals = bumps[value].to_numpy(dtype=float)
     worn = vals > 0
     norm = Normalize(vmin=0.0, vmax=float(vals.max()) if worn.any() else 1.0)
-    scatter = ax.scatter(bumps["x_mm"], bumps["y_mm"], c=vals, cmap=MAP_CMAP, norm=norm, s=30.0,
-                         edgecolors="0.3", linewidths=0.5)
+    scatter = ax.scatter(
+        bumps["x_mm"], bumps["y_mm"], c=vals, cmap=MAP_CMAP, norm=norm, s=30.0, edgecolors="0.3", linewidths=0.5
+    )
     if diameter_mm is not None:  # draw true-size discs
         scatter.set_visible(False)
         for x, y, v, w in zip(bumps["x_mm"], bumps["y_mm"], vals, worn):
@@ -531,9 +617,20 @@ class Ramp:
         if self.goal == "in range":
             return ((ys >= self.low - 1e-12) & (ys <= self.high + 1e-12)).astype(float)
         target = self.target
-        return np.array([float(_rsm_desirability(float(v), self.goal, self.low, self.high,
-                                                 target=(float(v) if self.goal == "target" and target is None
-                                                         else target))) for v in ys])
+        return np.array(
+            [
+                float(
+                    _rsm_desirability(
+                        float(v),
+                        self.goal,
+                        self.low,
+                        self.high,
+                        target=(float(v) if self.goal == "target" and target is None else target),
+                    )
+                )
+                for v in ys
+            ]
+        )
 
 
 def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = None, title: str = "") -> Figure:
@@ -544,29 +641,57 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
         raise DataError("optimisation figure: no factors or responses given")
     for r in ramps:
         if not (np.isfinite([r.low, r.high, r.value]).all() and r.low < r.high):
-            raise DataError(f"optimisation figure: '{r.name}' needs finite low < high and a value "
-                            f"(got {r.low:g}, {r.high:g}, {r.value:g})")
+            raise DataError(
+                f"optimisation figure: '{r.name}' needs finite low < high and a value "
+                f"(got {r.low:g}, {r.high:g}, {r.value:g})"
+            )
     rows = len(ramps) + (desirability is not None)
     fig, axes = _new(rows, 1, size=(7.5, 1.55 * rows + 0.9))
     for ax, r in zip(axes[:, 0], ramps):
         xs = np.linspace(r.low, r.high, 101)
         color = "C0" if r.goal == "in range" else "C2"
-        ax.plot(xs, r.desirability(xs), color=color, lw=2.0, label="desirability ramp" if r.goal != "in range"
-                else "design range")
+        ax.plot(
+            xs,
+            r.desirability(xs),
+            color=color,
+            lw=2.0,
+            label="desirability ramp" if r.goal != "in range" else "design range",
+        )
         d = float(r.desirability(r.value)[0])
         if r.interval is not None and np.isfinite(r.interval).all():
-            ax.errorbar([r.value], [d], xerr=[[r.value - r.interval[0]], [r.interval[1] - r.value]], fmt="none",
-                        ecolor="C3", capsize=4, lw=1.2, label="95 % prediction interval")
+            ax.errorbar(
+                [r.value],
+                [d],
+                xerr=[[r.value - r.interval[0]], [r.interval[1] - r.value]],
+                fmt="none",
+                ecolor="C3",
+                capsize=4,
+                lw=1.2,
+                label="95 % prediction interval",
+            )
         ax.plot([r.value], [d], "o", color="C3", ms=8, zorder=4, label="optimum")
         right = r.value > (r.low + r.high) / 2
-        ax.annotate(f"{r.value:.4g} {r.unit}".strip(), (r.value, d), textcoords="offset points",
-                    xytext=(-8 if right else 8, -14), ha="right" if right else "left", fontsize=9, color="C3")
+        ax.annotate(
+            f"{r.value:.4g} {r.unit}".strip(),
+            (r.value, d),
+            textcoords="offset points",
+            xytext=(-8 if right else 8, -14),
+            ha="right" if right else "left",
+            fontsize=9,
+            color="C3",
+        )
         if r.reference is not None and np.isfinite(r.reference):
             ax.axvline(r.reference, color="k", ls="--", lw=1.0, label=r.reference_label or "reference")
-        lo = min([r.low, r.value] + ([r.interval[0]] if r.interval is not None else [])
-                 + ([r.reference] if r.reference is not None else []))
-        hi = max([r.high, r.value] + ([r.interval[1]] if r.interval is not None else [])
-                 + ([r.reference] if r.reference is not None else []))
+        lo = min(
+            [r.low, r.value]
+            + ([r.interval[0]] if r.interval is not None else [])
+            + ([r.reference] if r.reference is not None else [])
+        )
+        hi = max(
+            [r.high, r.value]
+            + ([r.interval[1]] if r.interval is not None else [])
+            + ([r.reference] if r.reference is not None else [])
+        )
         pad = 0.05 * (hi - lo)
         ax.set_xlim(lo - pad, hi + pad)
         ax.set_ylim(-0.15, 1.25)
@@ -596,13 +721,19 @@ def plot_optimum_ramps(ramps: Sequence[Ramp], path: Path, desirability: float | 
 # --- Hertz: Fig. 7 ------------------------------------------------------------------------------
 
 
-
 #: colours of the three plates of "Which plate" (Okabe-Ito: smooth blue as elsewhere)
 PLATE_COLORS = {"smooth": OKABE_ITO[0], "force-optimal": OKABE_ITO[1], "wear-optimal": OKABE_ITO[2]}
 
 
-def plates_figure(table: pd.DataFrame, runs: pd.DataFrame | None = None, *, columns: Mapping[str, str],
-                  labels_by_role: Mapping[str, str], factor_columns: Sequence[str] = (), title: str = "") -> Figure:
+def plates_figure(
+    table: pd.DataFrame,
+    runs: pd.DataFrame | None = None,
+    *,
+    columns: Mapping[str, str],
+    labels_by_role: Mapping[str, str],
+    factor_columns: Sequence[str] = (),
+    title: str = "",
+) -> Figure:
     """The smooth, the force-optimal and the wear-optimal plate side by side: (a) the design
     (force) response, (b) the wear response. Bar = mean of the runs at the plate (confirmation
     runs; smooth: its baseline run), dots = the single runs, diamond with whiskers = the surface's
@@ -625,11 +756,13 @@ def plates_figure(table: pd.DataFrame, runs: pd.DataFrame | None = None, *, colu
         low = table[columns[f"{role}_low"]].astype(float).to_numpy()
         high = table[columns[f"{role}_high"]].astype(float).to_numpy()
         shown = np.where(np.isfinite(confirmed), confirmed, predicted)
-        change = np.where(np.isfinite(confirmed), table[columns[f"{role}_change_confirmed"]].astype(float),
-                          table[columns[f"{role}_change_predicted"]].astype(float))
+        change = np.where(
+            np.isfinite(confirmed),
+            table[columns[f"{role}_change_confirmed"]].astype(float),
+            table[columns[f"{role}_change_predicted"]].astype(float),
+        )
         colors = [PLATE_COLORS.get(p, OKABE_ITO[(i + 3) % len(OKABE_ITO)]) for i, p in enumerate(plates)]
-        bars = ax.bar(xs, np.nan_to_num(shown), width=0.55, color=colors, alpha=0.85, edgecolor="black",
-                      linewidth=0.6)
+        bars = ax.bar(xs, np.nan_to_num(shown), width=0.55, color=colors, alpha=0.85, edgecolor="black", linewidth=0.6)
         for bar, ok in zip(bars, np.isfinite(confirmed)):
             if not ok:
                 bar.set_hatch("//")
@@ -640,20 +773,44 @@ def plates_figure(table: pd.DataFrame, runs: pd.DataFrame | None = None, *, colu
             for i, plate in enumerate(plates):
                 values = mine.loc[mine["plate"] == plate, "value"].to_numpy(dtype=float)
                 if len(values):
-                    ax.plot(np.full(len(values), xs[i] - 0.1), values, "o", color="black", markersize=3.5,
-                            label="single runs" if i == 0 else None, zorder=3)
+                    ax.plot(
+                        np.full(len(values), xs[i] - 0.1),
+                        values,
+                        "o",
+                        color="black",
+                        markersize=3.5,
+                        label="single runs" if i == 0 else None,
+                        zorder=3,
+                    )
                     tops[i] = max(tops[i], float(np.nanmax(values)))
         ok = np.isfinite(predicted)
         if ok.any():
             err = np.vstack([predicted - low, high - predicted])[:, ok]
-            ax.errorbar(xs[ok] + 0.12, predicted[ok], yerr=np.nan_to_num(err), fmt="D", color="black",
-                        markerfacecolor="white", markersize=5, capsize=3, linewidth=0.9,
-                        label="predicted, 95 % PI", zorder=4)
+            ax.errorbar(
+                xs[ok] + 0.12,
+                predicted[ok],
+                yerr=np.nan_to_num(err),
+                fmt="D",
+                color="black",
+                markerfacecolor="white",
+                markersize=5,
+                capsize=3,
+                linewidth=0.9,
+                label="predicted, 95 % PI",
+                zorder=4,
+            )
             tops = np.where(ok & np.isfinite(high), np.fmax(tops, high), tops)
         for i, (c, p) in enumerate(zip(change, plates)):
             if np.isfinite(c) and p != "smooth":
-                ax.annotate(f"{c:+.0f} %", (xs[i], tops[i]), xytext=(0, 4), textcoords="offset points",
-                            ha="center", va="bottom", fontsize=8)
+                ax.annotate(
+                    f"{c:+.0f} %",
+                    (xs[i], tops[i]),
+                    xytext=(0, 4),
+                    textcoords="offset points",
+                    ha="center",
+                    va="bottom",
+                    fontsize=8,
+                )
         handles, names = ax.get_legend_handles_labels()
         handles.insert(0, Patch(facecolor="#d9d9d9", edgecolor="black", linewidth=0.6))
         names.insert(0, "mean of the runs")
@@ -677,9 +834,17 @@ def _log_axis_125(axis: Any) -> None:
     axis.set_minor_formatter(NullFormatter())
 
 
-HERTZ_COLUMNS = ("bump_radius_mm", "stalk_flat_area_mm2", "stalk_bump_area_mm2", "stalk_bump_p0_MPa",
-                 "stalk_flat_p0_MPa", "grain_flat_area_mm2", "grain_bump_area_mm2", "grain_bump_p0_MPa",
-                 "grain_flat_p0_MPa")
+HERTZ_COLUMNS = (
+    "bump_radius_mm",
+    "stalk_flat_area_mm2",
+    "stalk_bump_area_mm2",
+    "stalk_bump_p0_MPa",
+    "stalk_flat_p0_MPa",
+    "grain_flat_area_mm2",
+    "grain_bump_area_mm2",
+    "grain_bump_p0_MPa",
+    "grain_flat_p0_MPa",
+)
 
 
 def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] | None = None) -> Figure:
@@ -691,18 +856,28 @@ def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] |
     _require(table, HERTZ_COLUMNS, "Hertz figure")
     fig, axes = _new(1, 2, size=(11.0, 4.6))
     r = table["bump_radius_mm"]
-    for ax, body, name in ((axes[0, 0], "grain", "(a) grain (ellipsoid)"), (axes[0, 1], "stalk", "(b) stalk (cylinder)")):
+    for ax, body, name in (
+        (axes[0, 0], "grain", "(a) grain (ellipsoid)"),
+        (axes[0, 1], "stalk", "(b) stalk (cylinder)"),
+    ):
         ax.plot(r, table[f"{body}_bump_area_mm2"], color="C0", lw=1.8, label="area, single bump")
-        ax.axhline(float(table[f"{body}_flat_area_mm2"].iloc[0]), color="C0", ls="--", lw=1.2,
-                   label="area, flat plate")
+        ax.axhline(float(table[f"{body}_flat_area_mm2"].iloc[0]), color="C0", ls="--", lw=1.2, label="area, flat plate")
         if f"{body}_bump_a_over_R" in table.columns:
             large = table[table[f"{body}_bump_a_over_R"] > 0.1]["bump_radius_mm"]
             if len(large):
                 ax.axvspan(0, float(large.max()), color="0.85", zorder=0, label="contact not small vs R (a/R > 0.1)")
         if paper and body in paper:
             ref = paper[body]
-            ax.plot([0.0, 10.0], [ref["area_at_0_mm2"], ref["area_at_10_mm2"]], ls="none", marker="o",
-                    mfc="none", mec="k", ms=7, label="paper 2.3, reported (R = 0 and 10 mm)")
+            ax.plot(
+                [0.0, 10.0],
+                [ref["area_at_0_mm2"], ref["area_at_10_mm2"]],
+                ls="none",
+                marker="o",
+                mfc="none",
+                mec="k",
+                ms=7,
+                label="paper 2.3, reported (R = 0 and 10 mm)",
+            )
         ax.set_yscale("log")
         ax.set_xlabel("Bump radius R (mm)")
         ax.set_ylabel("Contact area A (mm²)")
@@ -711,8 +886,7 @@ def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] |
         _log_axis_125(ax.yaxis)
         twin = ax.twinx()
         twin.plot(r, table[f"{body}_bump_p0_MPa"], color="C3", lw=1.2, ls=":", label="p0, single bump")
-        twin.axhline(float(table[f"{body}_flat_p0_MPa"].iloc[0]), color="C3", ls="-.", lw=1.0,
-                     label="p0, flat plate")
+        twin.axhline(float(table[f"{body}_flat_p0_MPa"].iloc[0]), color="C3", ls="-.", lw=1.0, label="p0, flat plate")
         twin.set_yscale("log")
         _log_axis_125(twin.yaxis)
         twin.set_ylabel("Maximum contact pressure p0 (MPa)", color="C3")

@@ -9,8 +9,9 @@ whose basis is weak carries its caveat in the same line, not in a footnote.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import pandas as pd
 
@@ -25,13 +26,19 @@ from bionic.study import Study
 #: pure scatter ~3.5 SD)
 MOVES_OVER_SCATTER = 6.0
 #: responses the front page checks for movement, in this order
-CANDIDATE_RESPONSES = ("normal_force_total_mean_N", "normal_force_per_patch_mean_N", "normal_force_per_contact_mean_N",
-                       "contacts_mean", "contact_time_fraction", "vibration_amplitude_m", "friction_coefficient",
-                       "mass_loss_mg")
+CANDIDATE_RESPONSES = (
+    "normal_force_total_mean_N",
+    "normal_force_per_patch_mean_N",
+    "normal_force_per_contact_mean_N",
+    "contacts_mean",
+    "contact_time_fraction",
+    "vibration_amplitude_m",
+    "friction_coefficient",
+    "mass_loss_mg",
+)
 
 _PROFILE_WORDS = {
-    "quick": "quick profile: coarse stalk, short strokes; numbers show trends and run in minutes, not "
-             "converged values",
+    "quick": "quick profile: coarse stalk, short strokes; numbers show trends and run in minutes, not converged values",
     "standard": "standard profile: the default resolution",
     "paper": "paper profile: the paper's resolution and durations",
 }
@@ -72,8 +79,9 @@ def _mm(value_m: Any) -> str:
     return "0 (< 1 nm)" if abs(v) < 1e-9 else f"{v * 1e3:.3g} mm"
 
 
-def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CANDIDATE_RESPONSES
-                      ) -> list[tuple[str, float, float]]:
+def response_movement(
+    results: pd.DataFrame | None, names: tuple[str, ...] = CANDIDATE_RESPONSES
+) -> list[tuple[str, float, float]]:
     """(response, range over the design runs, centre replicates' SD) for each response present;
     the baseline (smooth) run is left out, as in the fit."""
     if results is None or "point_type" not in results.columns:
@@ -90,28 +98,46 @@ def response_movement(results: pd.DataFrame | None, names: tuple[str, ...] = CAN
     return out
 
 
-def build_front(study: Study, *, study_file: str | None, engine: str | None,
-                findings: Sequence[Finding] = ()) -> FrontPage:
+def build_front(
+    study: Study, *, study_file: str | None, engine: str | None, findings: Sequence[Finding] = ()
+) -> FrontPage:
     """The front page of one study folder's report: the study's settings and the sections'
     findings (in the order given: the sections' page order)."""
     page = FrontPage(title=f"{study.name}: {study.description}")
     sl, plate = study.sliding, study.plate
-    factors = ", ".join(f"{labels.describe(f.name)} {f.low:g}-{f.high:g} {labels.unit(f.name) or ''}".strip()
-                        for f in study.design.factors)
+    factors = ", ".join(
+        f"{labels.describe(f.name)} {f.low:g}-{f.high:g} {labels.unit(f.name) or ''}".strip()
+        for f in study.design.factors
+    )
     page.settings = [
         ("Study file", study_file or "(built-in defaults: the paper's setup)"),
         ("Profile", _PROFILE_WORDS.get(study.profile, study.profile)),
-        ("Stalk", f"{study.stalk.outer_diameter_mm:g} mm diameter, {sl.stalk_length_mm:g} mm long "
-                  f"(sliding), bonded spheres of {study.stalk.sphere_diameter_mm:g} mm, {study.stalk.strands} strands"),
-        ("Sliding", f"load {sl.load_N:g} N ({sl.load_mode}), {sl.speed_mm_per_s:g} mm/s, {sl.strokes} strokes of "
-                    f"{sl.stroke_mm:g} mm"),
+        (
+            "Stalk",
+            f"{study.stalk.outer_diameter_mm:g} mm diameter, {sl.stalk_length_mm:g} mm long "
+            f"(sliding), bonded spheres of {study.stalk.sphere_diameter_mm:g} mm, {study.stalk.strands} strands",
+        ),
+        (
+            "Sliding",
+            f"load {sl.load_N:g} N ({sl.load_mode}), {sl.speed_mm_per_s:g} mm/s, {sl.strokes} strokes of "
+            f"{sl.stroke_mm:g} mm",
+        ),
         ("Plate", f"{plate.kind}; bumps {plate.representation}, spacing as {plate.spacing_mode}"),
-        ("Design", f"{study.design.kind} ({study.design.ccd_variant}) over {factors}; response "
-                   f"{labels.label(study.design.response)}, goal {study.design.goal}; wear response "
-                   + (f"{labels.label(study.design.wear_response)}, goal min" if study.design.wear_response != "none"
-                      else "none (off)")),
-        ("Wear model", f"Archard K = {study.wear.archard_K:g}, H = {study.wear.hardness_Pa / 1e9:.3g} GPa, "
-                       f"scaled to {study.wear.test_duration_h:g} h"),
+        (
+            "Design",
+            f"{study.design.kind} ({study.design.ccd_variant}) over {factors}; response "
+            f"{labels.label(study.design.response)}, goal {study.design.goal}; wear response "
+            + (
+                f"{labels.label(study.design.wear_response)}, goal min"
+                if study.design.wear_response != "none"
+                else "none (off)"
+            ),
+        ),
+        (
+            "Wear model",
+            f"Archard K = {study.wear.archard_K:g}, H = {study.wear.hardness_Pa / 1e9:.3g} GPa, "
+            f"scaled to {study.wear.test_duration_h:g} h",
+        ),
         ("Engine", engine or "unknown (no finished run found)"),
     ]
     page.findings = list(findings)
@@ -123,17 +149,22 @@ def calibration_finding(calibration: Mapping[str, Any] | None) -> tuple[Finding,
     if not calibration:
         return ()
     ident = calibration.get("identifiable") or {}
-    caveat = ("k_n belongs to the discretisation (E_eq = k_n a (2R/d)^4), not to the material"
-              + ("; k_t is not identifiable from three-point bending, kept at the study's value"
-                 if ident and not all(ident.values()) else ""))
+    caveat = "k_n belongs to the discretisation (E_eq = k_n a (2R/d)^4), not to the material" + (
+        "; k_t is not identifiable from three-point bending, kept at the study's value"
+        if ident and not all(ident.values())
+        else ""
+    )
     verified = _number(calibration.get("verified_modulus_Pa"))
     target = _number(calibration.get("target_modulus_Pa"))
-    check = (f"E_eq {_g(verified / 1e9)} GPa verified against the target {_g(target / 1e9)} GPa "
-             f"(error {_g(100 * _number(calibration.get('relative_error')), 2)} %)"
-             if math.isfinite(verified) else
-             f"target E_eq {_g(target / 1e9)} GPa (not verified by a bending run: verification off)")
-    return (Finding("Calibration", f"{check}, k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³",
-                    caveat),)
+    check = (
+        f"E_eq {_g(verified / 1e9)} GPa verified against the target {_g(target / 1e9)} GPa "
+        f"(error {_g(100 * _number(calibration.get('relative_error')), 2)} %)"
+        if math.isfinite(verified)
+        else f"target E_eq {_g(target / 1e9)} GPa (not verified by a bending run: verification off)"
+    )
+    return (
+        Finding("Calibration", f"{check}, k_n = {_g(calibration.get('normal_stiffness_N_per_m3'), 3)} N/m³", caveat),
+    )
 
 
 def sliding_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
@@ -141,18 +172,21 @@ def sliding_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
     if not (choice and choice.smooth and choice.bumped):
         return ()
     a, b = choice.smooth.metrics, choice.bumped.metrics
-    return (Finding("Sliding, smooth vs bumped",
-                    f"force per contact patch {_g(a.get('normal_force_per_patch_mean_N'), 3)} -> "
-                    f"{_g(b.get('normal_force_per_patch_mean_N'), 3)} N "
-                    f"({_pct(b.get('normal_force_per_patch_mean_N'), a.get('normal_force_per_patch_mean_N'))}), "
-                    f"time in contact {_g(a.get('contact_time_fraction'), 3)} -> "
-                    f"{_g(b.get('contact_time_fraction'), 3)}, "
-                    f"vibration amplitude {_mm(a.get('vibration_amplitude_m'))} -> "
-                    f"{_mm(b.get('vibration_amplitude_m'))}",
-                    f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
-                    f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
-                    "any plate, so the paper's -65.6 % cannot appear in it"
-                    + _vibration_caveat(b)),)
+    return (
+        Finding(
+            "Sliding, smooth vs bumped",
+            f"force per contact patch {_g(a.get('normal_force_per_patch_mean_N'), 3)} -> "
+            f"{_g(b.get('normal_force_per_patch_mean_N'), 3)} N "
+            f"({_pct(b.get('normal_force_per_patch_mean_N'), a.get('normal_force_per_patch_mean_N'))}), "
+            f"time in contact {_g(a.get('contact_time_fraction'), 3)} -> "
+            f"{_g(b.get('contact_time_fraction'), 3)}, "
+            f"vibration amplitude {_mm(a.get('vibration_amplitude_m'))} -> "
+            f"{_mm(b.get('vibration_amplitude_m'))}",
+            f"the mean total normal force stays {_g(a.get('normal_force_total_mean_N'))} vs "
+            f"{_g(b.get('normal_force_total_mean_N'))} N: under a constant load it is load + stalk weight on "
+            "any plate, so the paper's -65.6 % cannot appear in it" + _vibration_caveat(b),
+        ),
+    )
 
 
 def optimum_finding(optimum: Mapping[str, Any] | None, results: pd.DataFrame | None) -> tuple[Finding, ...]:
@@ -166,29 +200,47 @@ def optimum_finding(optimum: Mapping[str, Any] | None, results: pd.DataFrame | N
     movers = [m[0] for m in moving if m[2] > 0 and m[1] >= MOVES_OVER_SCATTER * m[2]]
     x = ", ".join(f"{k} {_g(v, 3)}" for k, v in (optimum.get("x") or {}).items())
     caveat = []
-    signal = next((a.get("signal") for a in optimum.get("analyses", []) or []
-                   if isinstance(a, dict) and a.get("response") == response and a.get("signal")), None)
+    signal = next(
+        (
+            a.get("signal")
+            for a in optimum.get("analyses", []) or []
+            if isinstance(a, dict) and a.get("response") == response and a.get("signal")
+        ),
+        None,
+    )
     if signal:  # bionic optimize's own test of the response against its replicate scatter
         flat = []
-        words = (f"signal/noise {_g(signal.get('signal_to_noise'), 3)}, design points differ with "
-                 f"p = {_g(signal.get('p'), 2)}, spread {_g(100 * float(signal.get('relative_spread') or 0), 2)} % "
-                 "of the mean")
-        caveat.append(("FLAT: within its numerical scatter, this optimum is noise (" + words + ")")
-                      if signal.get("flat") else f"the response moves ({words})")
+        words = (
+            f"signal/noise {_g(signal.get('signal_to_noise'), 3)}, design points differ with "
+            f"p = {_g(signal.get('p'), 2)}, spread {_g(100 * float(signal.get('relative_spread') or 0), 2)} % "
+            "of the mean"
+        )
+        caveat.append(
+            ("FLAT: within its numerical scatter, this optimum is noise (" + words + ")")
+            if signal.get("flat")
+            else f"the response moves ({words})"
+        )
     if flat:
-        caveat.append(f"the response's range over the design ({_g(flat[0][1], 2)}) is only "
-                      f"{flat[0][1] / flat[0][2]:.1f} x the centre replicates' SD ({_g(flat[0][2], 2)}): within its "
-                      f"numerical scatter (criterion: > {MOVES_OVER_SCATTER:g} x), so this optimum is not meaningful"
-                      + (f"; responses that do move: {', '.join(labels.describe(m) for m in movers)}"
-                         if movers else ""))
+        caveat.append(
+            f"the response's range over the design ({_g(flat[0][1], 2)}) is only "
+            f"{flat[0][1] / flat[0][2]:.1f} x the centre replicates' SD ({_g(flat[0][2], 2)}): within its "
+            f"numerical scatter (criterion: > {MOVES_OVER_SCATTER:g} x), so this optimum is not meaningful"
+            + (f"; responses that do move: {', '.join(labels.describe(m) for m in movers)}" if movers else "")
+        )
     if optimum.get("on_edge"):
         caveat.append("on the edge of the design region")
-    caveat.append(f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² "
-                  f"{_g(stats.get('pred_r2'), 3)}")
-    return (Finding("Optimum", f"{labels.describe(response)} {optimum.get('goal')} at {x}: "
-                               f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
-                               f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)",
-                    "; ".join(caveat)),)
+    caveat.append(
+        f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² {_g(stats.get('pred_r2'), 3)}"
+    )
+    return (
+        Finding(
+            "Optimum",
+            f"{labels.describe(response)} {optimum.get('goal')} at {x}: "
+            f"{_g(optimum.get('predicted'))} {labels.unit(response)} "
+            f"({_g(optimum.get('change_vs_baseline_percent'), 2)} % vs smooth)",
+            "; ".join(caveat),
+        ),
+    )
 
 
 def wear_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
@@ -196,12 +248,17 @@ def wear_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
     if not (choice and choice.smooth and choice.bumped):
         return ()
     a, b = choice.smooth.metrics, choice.bumped.metrics
-    return (Finding("Wear", f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
-                            f"{_g(b.get('mass_loss_mg'), 3)} mg "
-                            f"({_pct(b.get('mass_loss_mg'), a.get('mass_loss_mg'))}); "
-                            "measured in the paper 142.5 -> 51.3 mg (-64 %)",
-                    "the absolute value scales with K x speed (neither reported); Archard at the same load and "
-                    "distance barely depends on the plate"),)
+    return (
+        Finding(
+            "Wear",
+            f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
+            f"{_g(b.get('mass_loss_mg'), 3)} mg "
+            f"({_pct(b.get('mass_loss_mg'), a.get('mass_loss_mg'))}); "
+            "measured in the paper 142.5 -> 51.3 mg (-64 %)",
+            "the absolute value scales with K x speed (neither reported); Archard at the same load and "
+            "distance barely depends on the plate",
+        ),
+    )
 
 
 def hertz_finding(hertz: Mapping[str, Any] | None) -> tuple[Finding, ...]:
@@ -209,22 +266,33 @@ def hertz_finding(hertz: Mapping[str, Any] | None) -> tuple[Finding, ...]:
     if not hertz:
         return ()
     stalk = hertz.get("stalk") or {}
-    return (Finding("Hertz (one bump)", f"stalk contact area {_g(stalk.get('flat_area_mm2'), 3)} mm² flat -> "
-                                        f"{_g(stalk.get('bump_area_at_max_mm2'), 3)} mm² on a bump of R "
-                                        f"{_g(stalk.get('bump_radius_max_mm'), 3)} mm",
-                    "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
-                    "(docs/hertz.md)"),)
+    return (
+        Finding(
+            "Hertz (one bump)",
+            f"stalk contact area {_g(stalk.get('flat_area_mm2'), 3)} mm² flat -> "
+            f"{_g(stalk.get('bump_area_at_max_mm2'), 3)} mm² on a bump of R "
+            f"{_g(stalk.get('bump_radius_max_mm'), 3)} mm",
+            "on one bump the area grows with the bump radius; the paper's decrease needs another reading "
+            "(docs/hertz.md)",
+        ),
+    )
 
 
-def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, archard_ratio: float | None = None,
-                        separation: Separation | None = None, idle: dict[str, dict[str, float]] | None = None
-                        ) -> Finding:
+def which_plate_finding(
+    plates: pd.DataFrame,
+    force: str,
+    mechanism: Mechanism,
+    archard_ratio: float | None = None,
+    separation: Separation | None = None,
+    idle: dict[str, dict[str, float]] | None = None,
+) -> Finding:
     """The front page's "Which plate" line: each optimum's factors and both changes vs smooth
     (of its confirmation runs, else predicted), with the mechanism's caveat, plain Archard's ratio
     and whether the wear tells the two plates apart."""
     cols = columns_for(force, mechanism.column)
-    factor_cols = [c for c in plates.columns if c not in cols.values() and c not in ("plate", "confirmation_runs",
-                                                                                      "on_edge")]
+    factor_cols = [
+        c for c in plates.columns if c not in cols.values() and c not in ("plate", "confirmation_runs", "on_edge")
+    ]
     parts, edges = [], []
     for _, row in plates[plates["plate"] != "smooth"].iterrows():
         where = ", ".join(f"{c.split('_')[0]} {_g(row[c], 3)}" for c in factor_cols)
@@ -235,21 +303,33 @@ def which_plate_finding(plates: pd.DataFrame, force: str, mechanism: Mechanism, 
             basis = "" if math.isfinite(confirmed) else " predicted"
             changes.append(f"{what} {value:+.0f} %{basis}" if math.isfinite(value) else f"{what} ?")
         runs = int(_number(row["confirmation_runs"])) if math.isfinite(_number(row["confirmation_runs"])) else 0
-        parts.append(f"{row['plate']} at {where} mm: " + ", ".join(changes)
-                     + (f" ({runs} confirmation run{'s' if runs != 1 else ''})" if runs else " (not confirmed)"))
+        parts.append(
+            f"{row['plate']} at {where} mm: "
+            + ", ".join(changes)
+            + (f" ({runs} confirmation run{'s' if runs != 1 else ''})" if runs else " (not confirmed)")
+        )
         if str(row["on_edge"]).startswith("yes"):
             edges.append(str(row["plate"]))
-    converged = ("FLAGGED: not converged over the discretisation" if mechanism.flagged
-                 else "converged over the discretisation")
-    caveat = (f"wear = {mechanism.describe()} ({converged}); "
-              + plain_archard_caveat(archard_ratio, mechanism.name)
-              + ("" if separation is None else
-                 f"; the two optima's wear differs by {separation.difference:+.2g} {labels.unit(mechanism.column)}, "
-                 + ("beyond" if separation.separated else "within")
-                 + f" the prediction's +/- {separation.half_width:.2g}")
-              + "".join(f"; {plate}: {factor} does not affect its response (p = {p:.2g}), its value is arbitrary"
-                        for plate, factors in (idle or {}).items() for factor, p in factors.items())
-              + (f"; on the edge of the design region: {', '.join(edges)}" if edges else ""))
+    converged = (
+        "FLAGGED: not converged over the discretisation" if mechanism.flagged else "converged over the discretisation"
+    )
+    caveat = (
+        f"wear = {mechanism.describe()} ({converged}); "
+        + plain_archard_caveat(archard_ratio, mechanism.name)
+        + (
+            ""
+            if separation is None
+            else f"; the two optima's wear differs by {separation.difference:+.2g} {labels.unit(mechanism.column)}, "
+            + ("beyond" if separation.separated else "within")
+            + f" the prediction's +/- {separation.half_width:.2g}"
+        )
+        + "".join(
+            f"; {plate}: {factor} does not affect its response (p = {p:.2g}), its value is arbitrary"
+            for plate, factors in (idle or {}).items()
+            for factor, p in factors.items()
+        )
+        + (f"; on the edge of the design region: {', '.join(edges)}" if edges else "")
+    )
     return Finding("Which plate", "; ".join(parts) + " vs the smooth plate", caveat)
 
 
@@ -257,10 +337,12 @@ def plain_archard_caveat(archard_ratio: float | None, mechanism_name: str) -> st
     """The caveat of a wear-optimal plate (the section's note and the front page say the same):
     plain Archard predicts no drop, so the plate is the wear mechanism's prediction."""
     ratio = _number(archard_ratio)
-    return ("plain Archard (mass_loss_mg: dV = K/H Fn ds, the same load and sliding distance on every plate) "
-            "gives no such drop: its bumped/smooth ratio is"
-            + (f" {ratio:.3g} at the wear-optimal plate's confirmation runs" if math.isfinite(ratio) else " ~1")
-            + f", so the wear-optimal plate is a prediction of the {mechanism_name}, not of Archard")
+    return (
+        "plain Archard (mass_loss_mg: dV = K/H Fn ds, the same load and sliding distance on every plate) "
+        "gives no such drop: its bumped/smooth ratio is"
+        + (f" {ratio:.3g} at the wear-optimal plate's confirmation runs" if math.isfinite(ratio) else " ~1")
+        + f", so the wear-optimal plate is a prediction of the {mechanism_name}, not of Archard"
+    )
 
 
 def _number(value: object) -> float:
@@ -275,6 +357,8 @@ def _vibration_caveat(metrics: dict[str, Any]) -> str:
     """The vibration metrics move with the stalk's discretisation (3/6/12 strands measured in
     docs/sliding.md); a run whose metrics carry that flag says so on the front page."""
     if float(metrics.get("vibration_discretisation_dependent") or 0) > 0:
-        return ("; the vibration amplitude and frequency depend on the stalk's discretisation "
-                "(not converged over 3/6/12 strands, docs/sliding.md): read them as trends")
+        return (
+            "; the vibration amplitude and frequency depend on the stalk's discretisation "
+            "(not converged over 3/6/12 strands, docs/sliding.md): read them as trends"
+        )
     return ""

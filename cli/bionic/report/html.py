@@ -20,9 +20,9 @@ from pathlib import Path
 import pandas as pd
 
 from bionic import __version__
-from bionic.report import labels
 from bionic.errors import DataError
 from bionic.files import atomic_write_text
+from bionic.report import labels
 
 #: Files larger than this are listed but not embedded (keeps the report openable).
 MAX_EMBED_BYTES = 20 * 1024 * 1024
@@ -34,8 +34,15 @@ MAX_TABLE_ROWS = 40
 FOLD_ROWS = 12
 _PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 _TEXT_SUFFIXES = {".md", ".txt"}
-_MIME = {".csv": "text/csv", ".json": "application/json", ".md": "text/markdown", ".txt": "text/plain",
-         ".vtk": "application/octet-stream", ".stl": "model/stl", ".png": "image/png"}
+_MIME = {
+    ".csv": "text/csv",
+    ".json": "application/json",
+    ".md": "text/markdown",
+    ".txt": "text/plain",
+    ".vtk": "application/octet-stream",
+    ".stl": "model/stl",
+    ".png": "image/png",
+}
 STATUS_LABELS = {"done": "complete", "partial": "partly run", "missing": "not run yet", "problem": "problem"}
 
 _CSS = """
@@ -102,15 +109,17 @@ def _download_link(data: bytes, relative: str, mime: str) -> str:
 
 def _caption(item: Item) -> str:
     name = html.escape(item.name)
-    return f"{html.escape(item.caption)} <span class=\"file\">({name})</span>" if item.caption else name
+    return f'{html.escape(item.caption)} <span class="file">({name})</span>' if item.caption else name
 
 
 def _render_png(data: bytes, item: Item) -> str:
     if not data.startswith(_PNG_MAGIC):
         return f'<p class="todo">{html.escape(item.name)}: not a PNG file; not shown.</p>'
     encoded = base64.b64encode(data).decode("ascii")
-    return (f'<figure><img alt="{html.escape(item.caption or item.name)}" src="data:image/png;base64,{encoded}">'
-            f"<figcaption>{_caption(item)}</figcaption></figure>")
+    return (
+        f'<figure><img alt="{html.escape(item.caption or item.name)}" src="data:image/png;base64,{encoded}">'
+        f"<figcaption>{_caption(item)}</figcaption></figure>"
+    )
 
 
 def _render_csv(data: bytes, item: Item) -> str:
@@ -132,7 +141,6 @@ def _render_csv(data: bytes, item: Item) -> str:
     if item.folded or (len(frame) > FOLD_ROWS and not item.full):
         box = f"<details><summary>show the table</summary>{box}</details>"
     return f'<p class="file">{_caption(item)} — {len(frame)} rows{more} · {link}</p>{box}'
-
 
 
 def _short_number(value: object) -> object:
@@ -171,8 +179,9 @@ def _render_item(root: Path, item: Item) -> str | None:
         return None
     size = path.stat().st_size
     if size > MAX_EMBED_BYTES:
-        return (f'<p class="file">{_caption(item)}: {size / 2**20:.1f} MiB, too large to embed; see the report '
-                "folder.</p>")
+        return (
+            f'<p class="file">{_caption(item)}: {size / 2**20:.1f} MiB, too large to embed; see the report folder.</p>'
+        )
     suffix = path.suffix.lower()
     data = path.read_bytes()
     if suffix == ".png":
@@ -199,22 +208,28 @@ def render_front(front: object | None) -> str:
     rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in front.settings)
     findings = "".join(
         f'<li class="finding"><b>{html.escape(topic)}:</b> {html.escape(result)}'
-        + (f'<span class="caveat">caveat: {html.escape(caveat)}</span>' if caveat else "") + "</li>"
-        for topic, result, caveat in front.findings)
-    return (f'<div class="front"><h2>What was studied</h2><table>{rows}</table>'
-            f"<h2>Headline results</h2><ul>{findings or '<li>nothing run yet</li>'}</ul></div>")
+        + (f'<span class="caveat">caveat: {html.escape(caveat)}</span>' if caveat else "")
+        + "</li>"
+        for topic, result, caveat in front.findings
+    )
+    return (
+        f'<div class="front"><h2>What was studied</h2><table>{rows}</table>'
+        f"<h2>Headline results</h2><ul>{findings or '<li>nothing run yet</li>'}</ul></div>"
+    )
 
 
-def render_page(root: Path, sections: list[Section], *, title: str, meta: str,
-                front: object | None = None) -> tuple[str, list[str]]:
+def render_page(
+    root: Path, sections: list[Section], *, title: str, meta: str, front: object | None = None
+) -> tuple[str, list[str]]:
     """The HTML text and the names of the files it embeds (files missing from `root` are skipped)."""
     embedded: list[str] = []
     toc: list[str] = []
     blocks: list[str] = []
     for section in sections:
         if section.status not in STATUS_LABELS:
-            raise DataError(f"report section {section.key}: status {section.status!r} is not one of "
-                            f"{', '.join(STATUS_LABELS)}")
+            raise DataError(
+                f"report section {section.key}: status {section.status!r} is not one of {', '.join(STATUS_LABELS)}"
+            )
         body: list[str] = []
         for problem in section.problems:
             body.append(f'<p class="todo">Problem: {html.escape(problem)}</p>')
@@ -231,21 +246,25 @@ def render_page(root: Path, sections: list[Section], *, title: str, meta: str,
         heading = html.escape(section.title)
         toc.append(f'<li><a href="#{anchor}">{heading}</a>{_badge(section.status)}</li>')
         blocks.append(f'<section id="{anchor}"><h2>{heading}{_badge(section.status)}</h2>{"".join(body)}</section>')
-    counts = ", ".join(f"{sum(s.status == k for s in sections)} {label}" for k, label in STATUS_LABELS.items()
-                       if any(s.status == k for s in sections))
+    counts = ", ".join(
+        f"{sum(s.status == k for s in sections)} {label}"
+        for k, label in STATUS_LABELS.items()
+        if any(s.status == k for s in sections)
+    )
     page = (
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
-        f"<h1>{html.escape(title)}</h1><p class=\"meta\">{html.escape(meta)} · {counts}</p>"
+        f'<h1>{html.escape(title)}</h1><p class="meta">{html.escape(meta)} · {counts}</p>'
         f"{render_front(front)}<h2>Sections</h2>"
         f"<nav><ul>{''.join(toc)}</ul></nav>{''.join(blocks)}</body></html>\n"
     )
     return page, embedded
 
 
-def write_html(root: Path, sections: list[Section], path: Path, *, title: str, source: str,
-               front: object | None = None) -> list[str]:
+def write_html(
+    root: Path, sections: list[Section], path: Path, *, title: str, source: str, front: object | None = None
+) -> list[str]:
     """Render the sections from the files in `root` and write the page to `path` atomically;
     returns the embedded file names."""
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")

@@ -96,9 +96,17 @@ for _role, _what in _ROLES.items():
     LABELS[f"{_role}_change_predicted_percent"] = (f"{_what}, predicted change vs smooth", "%")
     LABELS[f"{_role}_change_confirmed_percent"] = (f"{_what}, confirmed change vs smooth", "%")
     LABELS[f"{_role}_change_vs_smooth_percent"] = (f"{_what}, change vs smooth: runs (predicted)", "%")
-LABELS.update({"D_mm": ("Bump diameter D", "mm"), "S_mm": ("Bump spacing S", "mm"),
-               "confirmation_runs": ("Confirmation runs", ""), "on_edge": ("On the edge of the design region", None),
-               "plate": ("Plate", None), "role": ("Response", None), "value": ("Value", None)})
+LABELS.update(
+    {
+        "D_mm": ("Bump diameter D", "mm"),
+        "S_mm": ("Bump spacing S", "mm"),
+        "confirmation_runs": ("Confirmation runs", ""),
+        "on_edge": ("On the edge of the design region", None),
+        "plate": ("Plate", None),
+        "role": ("Response", None),
+        "value": ("Value", None),
+    }
+)
 _IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_.]*$")
 
 
@@ -146,6 +154,8 @@ def display_frame(frame: pd.DataFrame, value_columns: tuple[str, ...] = ("metric
     for column in value_columns:
         if column in shown.columns:
             shown[column] = shown[column].map(lambda v: label(v) if is_variable(v) else v)
-    shown.columns = [label(str(c)) if "_" in str(c) or _entry(str(c)) is not None else str(c)[:1].upper() + str(c)[1:]
-                     for c in shown.columns]
+    shown.columns = [
+        label(str(c)) if "_" in str(c) or _entry(str(c)) is not None else str(c)[:1].upper() + str(c)[1:]
+        for c in shown.columns
+    ]
     return shown

@@ -28,13 +28,15 @@ class FigureOptions:
     dpi: int = DEFAULT_DPI
 
     @classmethod
-    def parse(cls, formats: str | None, dpi: int | None) -> "FigureOptions":
+    def parse(cls, formats: str | None, dpi: int | None) -> FigureOptions:
         """From the command line: "png,svg,pdf" and a dpi; one-line StudyError on bad values."""
         chosen = [f.strip().lower() for f in (formats or "png").split(",") if f.strip()]
         bad = [f for f in chosen if f not in FORMATS]
         if bad or not chosen:
-            raise StudyError(f"--format {formats!r}: each of {', '.join(FORMATS)} (comma-separated), "
-                             f"got {', '.join(bad) or 'nothing'}")
+            raise StudyError(
+                f"--format {formats!r}: each of {', '.join(FORMATS)} (comma-separated), "
+                f"got {', '.join(bad) or 'nothing'}"
+            )
         value = DEFAULT_DPI if dpi is None else dpi
         if not (isinstance(value, int) and DPI_RANGE[0] <= value <= DPI_RANGE[1]):
             raise StudyError(f"--dpi {dpi!r}: an integer in [{DPI_RANGE[0]}, {DPI_RANGE[1]}]")

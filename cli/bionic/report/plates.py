@@ -11,8 +11,9 @@ bumped/smooth ratio is converged over the stalk's discretisation are named by `m
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -50,23 +51,30 @@ class Mechanism:
 
     def discretisation(self) -> str:
         verdict = "FLAGGED: not converged" if self.flagged else "converged"
-        return (f"{verdict} over the stalk's discretisation (bumped/smooth ratio spread {self.spread_pct:g} % over "
-                f"3/6/12 strands and 0.25 mm slices; flag above {FLAG_ABOVE_PCT:g} %)")
+        return (
+            f"{verdict} over the stalk's discretisation (bumped/smooth ratio spread {self.spread_pct:g} % over "
+            f"3/6/12 strands and 0.25 mm slices; flag above {FLAG_ABOVE_PCT:g} %)"
+        )
 
     def describe(self) -> str:
         return f"{self.name}" + (f", {self.parameter}" if self.parameter else "")
 
 
-def mechanism_of(column: str, pressure_exponent: float | None = None,
-                 engagement_length_mm: float | None = None, **parameters: float | None) -> Mechanism:
+def mechanism_of(
+    column: str,
+    pressure_exponent: float | None = None,
+    engagement_length_mm: float | None = None,
+    **parameters: float | None,
+) -> Mechanism:
     """The mechanism of a wear column: `wear_pressure_power_m0p6_mass_loss_mg` -> pressure power,
     m = 0.6; the study-parameter columns take their parameter from the study's wear section
     (``parameters``: its values by field name; the two built-in ones may be given by position)."""
     values = {"pressure_exponent": pressure_exponent, "engagement_length_mm": engagement_length_mm, **parameters}
     curve = mechanisms.parse_curve_column(column)
     if curve is not None and (curve_parameter := curve[0].parameter) is not None:
-        return Mechanism(column, curve[0].name, curve_parameter.text(mechanisms.token_value(curve[1])),
-                         curve[0].spread_pct)
+        return Mechanism(
+            column, curve[0].name, curve_parameter.text(mechanisms.token_value(curve[1])), curve[0].spread_pct
+        )
     law_of = mechanisms.law_of_column(column)
     if law_of is None:
         return Mechanism(column, column, "", math.nan)
@@ -82,10 +90,16 @@ def columns_for(force: str, wear: str) -> dict[str, str]:
     for role, response in (("force", force), ("wear", wear)):
         u = unit_suffix(response)  # normal_force_per_patch_mean_N -> N
         unit = f"_{u}" if u else ""
-        out.update({f"{role}_predicted": f"{role}_predicted{unit}", f"{role}_low": f"{role}_interval_low{unit}",
-                    f"{role}_high": f"{role}_interval_high{unit}", f"{role}_confirmed": f"{role}_confirmed{unit}",
-                    f"{role}_change_predicted": f"{role}_change_predicted_percent",
-                    f"{role}_change_confirmed": f"{role}_change_confirmed_percent"})
+        out.update(
+            {
+                f"{role}_predicted": f"{role}_predicted{unit}",
+                f"{role}_low": f"{role}_interval_low{unit}",
+                f"{role}_high": f"{role}_interval_high{unit}",
+                f"{role}_confirmed": f"{role}_confirmed{unit}",
+                f"{role}_change_predicted": f"{role}_change_predicted_percent",
+                f"{role}_change_confirmed": f"{role}_change_confirmed_percent",
+            }
+        )
     return out
 
 
@@ -98,7 +112,11 @@ def _number(value: Any) -> float:
 
 
 def _pct(value: float, smooth: float) -> float:
-    return 100.0 * (value - smooth) / abs(smooth) if math.isfinite(value) and math.isfinite(smooth) and smooth else math.nan
+    return (
+        100.0 * (value - smooth) / abs(smooth)
+        if math.isfinite(value) and math.isfinite(smooth) and smooth
+        else math.nan
+    )
 
 
 def _column_values(frame: pd.DataFrame | None, column: str, point_type: str) -> np.ndarray:
@@ -146,10 +164,16 @@ class Optimum:
         return {str(k): float(v) for k, v in (self.payload.get("x") or {}).items()}
 
 
-def which_plate_table(force: str, wear: str, factors: Sequence[tuple[str, str]], *,
-                      force_optimum: Optimum | None, wear_optimum: Optimum | None,
-                      surfaces: Mapping[str, rsm.ResponseSurface | None],
-                      results: pd.DataFrame | None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def which_plate_table(
+    force: str,
+    wear: str,
+    factors: Sequence[tuple[str, str]],
+    *,
+    force_optimum: Optimum | None,
+    wear_optimum: Optimum | None,
+    surfaces: Mapping[str, rsm.ResponseSurface | None],
+    results: pd.DataFrame | None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(table, runs): one row per plate (smooth, force-optimal, wear-optimal) with the factor
     values, both responses predicted (95 % prediction interval of one run) and confirmed (mean of
     the confirmation runs; smooth: its baseline run), their change vs smooth (%) and whether the
@@ -163,12 +187,18 @@ def which_plate_table(force: str, wear: str, factors: Sequence[tuple[str, str]],
     factor_cols = {name: f"{name}_{unit}" if unit else name for name, unit in factors}
     rows: list[dict[str, Any]] = []
     runs: list[dict[str, Any]] = []
-    base = {"plate": "smooth", **{c: math.nan for c in factor_cols.values()}, "on_edge": "",
-            "confirmation_runs": 0}
+    base = {"plate": "smooth", **{c: math.nan for c in factor_cols.values()}, "on_edge": "", "confirmation_runs": 0}
     for role in responses:
-        base.update({cols[f"{role}_predicted"]: math.nan, cols[f"{role}_low"]: math.nan,
-                     cols[f"{role}_high"]: math.nan, cols[f"{role}_confirmed"]: smooth[role],
-                     cols[f"{role}_change_predicted"]: math.nan, cols[f"{role}_change_confirmed"]: math.nan})
+        base.update(
+            {
+                cols[f"{role}_predicted"]: math.nan,
+                cols[f"{role}_low"]: math.nan,
+                cols[f"{role}_high"]: math.nan,
+                cols[f"{role}_confirmed"]: smooth[role],
+                cols[f"{role}_change_predicted"]: math.nan,
+                cols[f"{role}_change_confirmed"]: math.nan,
+            }
+        )
         if math.isfinite(smooth[role]):
             runs.append({"plate": "smooth", "role": role, "value": smooth[role]})
     rows.append(base)
@@ -176,30 +206,50 @@ def which_plate_table(force: str, wear: str, factors: Sequence[tuple[str, str]],
         if optimum is None:
             continue
         x = optimum.x
-        row: dict[str, Any] = {"plate": plate, **{c: x.get(n, math.nan) for n, c in factor_cols.items()},
-                               "on_edge": _edge_text(optimum.payload)}
+        row: dict[str, Any] = {
+            "plate": plate,
+            **{c: x.get(n, math.nan) for n, c in factor_cols.items()},
+            "on_edge": _edge_text(optimum.payload),
+        }
         count = 0
         for role, response in responses.items():
             if role == own:  # its own response: exactly what optimum.json recorded
                 interval = optimum.payload.get("interval") or [math.nan, math.nan]
-                pred, low, high = (_number(optimum.payload.get("predicted")), _number(interval[0]),
-                                   _number(interval[1]))
+                pred, low, high = (
+                    _number(optimum.payload.get("predicted")),
+                    _number(interval[0]),
+                    _number(interval[1]),
+                )
             else:
                 pred, low, high = _predict(surfaces.get(role), x)
             values = _column_values(optimum.confirmation, response, "confirmation")
             count = max(count, len(values))
             confirmed = float(values.mean()) if len(values) else math.nan
             runs += [{"plate": plate, "role": role, "value": float(v)} for v in values]
-            row.update({cols[f"{role}_predicted"]: pred, cols[f"{role}_low"]: low, cols[f"{role}_high"]: high,
-                        cols[f"{role}_confirmed"]: confirmed,
-                        cols[f"{role}_change_predicted"]: _pct(pred, smooth[role]),
-                        cols[f"{role}_change_confirmed"]: _pct(confirmed, smooth[role])})
+            row.update(
+                {
+                    cols[f"{role}_predicted"]: pred,
+                    cols[f"{role}_low"]: low,
+                    cols[f"{role}_high"]: high,
+                    cols[f"{role}_confirmed"]: confirmed,
+                    cols[f"{role}_change_predicted"]: _pct(pred, smooth[role]),
+                    cols[f"{role}_change_confirmed"]: _pct(confirmed, smooth[role]),
+                }
+            )
         row["confirmation_runs"] = count
         rows.append(row)
     table = pd.DataFrame(rows)
-    order = ["plate", *factor_cols.values(), *(cols[f"{r}_{k}"] for r in responses for k in
-                                               ("predicted", "low", "high", "confirmed", "change_predicted",
-                                                "change_confirmed")), "confirmation_runs", "on_edge"]
+    order = [
+        "plate",
+        *factor_cols.values(),
+        *(
+            cols[f"{r}_{k}"]
+            for r in responses
+            for k in ("predicted", "low", "high", "confirmed", "change_predicted", "change_confirmed")
+        ),
+        "confirmation_runs",
+        "on_edge",
+    ]
     return table[order], pd.DataFrame(runs, columns=["plate", "role", "value"])
 
 
@@ -220,13 +270,15 @@ def summary_table(table: pd.DataFrame, force: str, wear: str) -> pd.DataFrame:
     for role in ("force", "wear"):
         unit = cols[f"{role}_predicted"].removeprefix(f"{role}_predicted")
         pred, low, high = (table[cols[f"{role}_{k}"]] for k in ("predicted", "low", "high"))
-        out[f"{role}_predicted_interval{unit}"] = [f"{_g(p)} [{_g(lo)}, {_g(hi)}]" if _g(p) else ""
-                                                  for p, lo, hi in zip(pred, low, high)]
+        out[f"{role}_predicted_interval{unit}"] = [
+            f"{_g(p)} [{_g(lo)}, {_g(hi)}]" if _g(p) else "" for p, lo, hi in zip(pred, low, high)
+        ]
         out[f"{role}_confirmed{unit}"] = [_g(v) for v in table[cols[f"{role}_confirmed"]]]
         out[f"{role}_change_vs_smooth_percent"] = [
             (f"{_number(c):+.1f}" if math.isfinite(_number(c)) else "")
             + (f" (predicted {_number(p):+.1f})" if math.isfinite(_number(p)) else "")
-            for c, p in zip(table[cols[f"{role}_change_confirmed"]], table[cols[f"{role}_change_predicted"]])]
+            for c, p in zip(table[cols[f"{role}_change_confirmed"]], table[cols[f"{role}_change_predicted"]])
+        ]
     out["confirmation_runs"] = table["confirmation_runs"]
     out["on_edge"] = table["on_edge"].fillna("")
     return out
@@ -264,8 +316,10 @@ def wear_separation(table: pd.DataFrame, force: str, wear: str) -> Separation | 
 def separation_text(sep: Separation, unit: str) -> str:
     """One sentence on whether the wear response separates the two plates."""
     more = "more" if sep.difference >= 0 else "less"
-    words = (f"the force-optimal plate wears {abs(sep.difference):.3g} {unit} {more} than the wear-optimal one "
-             f"({sep.basis}); the wear prediction's 95 % interval is +/- {sep.half_width:.3g} {unit}")
+    words = (
+        f"the force-optimal plate wears {abs(sep.difference):.3g} {unit} {more} than the wear-optimal one "
+        f"({sep.basis}); the wear prediction's 95 % interval is +/- {sep.half_width:.3g} {unit}"
+    )
     if sep.separated:
         return words + ": the wear response separates them"
     return words + ": within it, so the wear response does not tell the two plates apart"
@@ -298,8 +352,9 @@ def idle_factors(anova: pd.DataFrame | None, letters: Mapping[str, str], alpha: 
     terms = anova[~anova["source"].astype(str).isin(_NOT_TERMS)]
     out = {}
     for letter, factor in letters.items():
-        mine = pd.to_numeric(terms.loc[terms["source"].astype(str).str.contains(str(letter), regex=False), "p"],
-                             errors="coerce").dropna()
+        mine = pd.to_numeric(
+            terms.loc[terms["source"].astype(str).str.contains(str(letter), regex=False), "p"], errors="coerce"
+        ).dropna()
         if len(mine) and float(mine.min()) > alpha:
             out[str(factor)] = float(mine.min())
     return out
@@ -313,4 +368,3 @@ def archard_ratio(optimum: Optimum | None, results: pd.DataFrame | None, column:
     values = _column_values(optimum.confirmation, column, "confirmation")
     smooth = smooth_value(column, optimum.confirmation, results)
     return float(values.mean() / smooth) if len(values) and math.isfinite(smooth) and smooth else math.nan
-

@@ -19,8 +19,10 @@ from bionic.study import Study
 def check_close(refit: float, recorded: Any, what: str) -> None:
     """Refuse a refit that does not reproduce a number the producer recorded (1e-6 relative)."""
     if not math.isclose(float(refit), float(recorded), rel_tol=1e-6, abs_tol=1e-12):
-        raise DataError(f"refitting gives {what} {float(refit):.6g}, the file says {float(recorded):.6g} "
-                        "(the data or model changed since)")
+        raise DataError(
+            f"refitting gives {what} {float(refit):.6g}, the file says {float(recorded):.6g} "
+            "(the data or model changed since)"
+        )
 
 
 def refit_calibration(summary: JsonDoc | None, design: pd.DataFrame | None) -> rsm.ResponseSurface:
@@ -31,18 +33,26 @@ def refit_calibration(summary: JsonDoc | None, design: pd.DataFrame | None) -> r
         raise DataError(f"{sf.CALIBRATION_JSON} or {sf.CALIBRATION_DESIGN_CSV} lacks the design (an older study)")
     spec = summary["design"]
     factors = [sf.CALIBRATION_KN, sf.CALIBRATION_KT]
-    surface = rsm.fit_response_surface(design, factors, sf.CALIBRATION_RESPONSE, model=str(spec["model"]),
-                                       ranges={f: tuple(spec["factorial_levels"][f]) for f in factors},
-                                       region={f: tuple(spec["region"][f]) for f in factors})
+    surface = rsm.fit_response_surface(
+        design,
+        factors,
+        sf.CALIBRATION_RESPONSE,
+        model=str(spec["model"]),
+        ranges={f: tuple(spec["factorial_levels"][f]) for f in factors},
+        region={f: tuple(spec["region"][f]) for f in factors},
+    )
     check_close(surface.r2, summary["fit"]["r2"], "R^2")
-    solution = {sf.CALIBRATION_KN: [float(summary["normal_stiffness_N_per_m3"])],
-                sf.CALIBRATION_KT: [float(summary["tangential_stiffness_N_per_m3"])]}
+    solution = {
+        sf.CALIBRATION_KN: [float(summary["normal_stiffness_N_per_m3"])],
+        sf.CALIBRATION_KT: [float(summary["tangential_stiffness_N_per_m3"])],
+    }
     check_close(surface.predict(pd.DataFrame(solution))[0], summary["predicted_modulus_Pa"], "E_eq at the solution")
     return surface
 
 
-def refit_design(optimum: JsonDoc | None, results: pd.DataFrame | None, study: Study,
-                  response: str) -> tuple[rsm.ResponseSurface, rsm.Optimum]:
+def refit_design(
+    optimum: JsonDoc | None, results: pd.DataFrame | None, study: Study, response: str
+) -> tuple[rsm.ResponseSurface, rsm.Optimum]:
     """The surface `bionic optimize` chose for `response`, refitted from results.csv (baseline rows
     left out, as optimize does) with optimum.json's terms and the study's coding ranges, checked
     against the recorded coded coefficients; and the recorded optimum. DataError if not possible."""
@@ -55,22 +65,33 @@ def refit_design(optimum: JsonDoc | None, results: pd.DataFrame | None, study: S
     factors = [str(letters[k]) for k in sorted(letters)]
     ranges = {f.name: (float(f.low), float(f.high)) for f in study.design.factors}
     data, _ = sf.split_baseline(results)
-    surface = rsm.fit_response_surface(data, factors, response, ranges=ranges if set(factors) <= set(ranges) else None,
-                                       terms=[t for t in analysis["terms"] if t != "Intercept"],
-                                       _label=str(analysis.get("model") or "custom"))
+    surface = rsm.fit_response_surface(
+        data,
+        factors,
+        response,
+        ranges=ranges if set(factors) <= set(ranges) else None,
+        terms=[t for t in analysis["terms"] if t != "Intercept"],
+        _label=str(analysis.get("model") or "custom"),
+    )
     recorded = analysis.get("coefficients_coded") or {}
     refit = surface.coefficients_coded
     if set(recorded) != set(refit.index):
-        raise DataError(f"refitting gives the terms {', '.join(refit.index)}, {sf.OPTIMUM_JSON} has "
-                        f"{', '.join(recorded)}")
+        raise DataError(
+            f"refitting gives the terms {', '.join(refit.index)}, {sf.OPTIMUM_JSON} has {', '.join(recorded)}"
+        )
     for term, value in recorded.items():
         check_close(refit[term], value, f"the coded coefficient {term}")
     o = analysis["optimum"]
-    chosen = rsm.Optimum(goal=str(o["goal"]), x={k: float(v) for k, v in o["x"].items()},
-                         x_coded={k: float(v) for k, v in (o.get("x_coded") or {}).items()},
-                         predicted=float(o["predicted"]), interval=tuple(o["interval"]),
-                         confidence=tuple(o.get("confidence_interval") or o["interval"]),
-                         on_edge=bool(o.get("on_edge")), edge=dict(o.get("edge") or {}))
+    chosen = rsm.Optimum(
+        goal=str(o["goal"]),
+        x={k: float(v) for k, v in o["x"].items()},
+        x_coded={k: float(v) for k, v in (o.get("x_coded") or {}).items()},
+        predicted=float(o["predicted"]),
+        interval=tuple(o["interval"]),
+        confidence=tuple(o.get("confidence_interval") or o["interval"]),
+        on_edge=bool(o.get("on_edge")),
+        edge=dict(o.get("edge") or {}),
+    )
     return surface, chosen
 
 

@@ -7,8 +7,9 @@ inspect them; `plot_*` writers save a PNG atomically through `bionic.files`.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -32,8 +33,9 @@ def _pair(surface: ResponseSurface, pair: Sequence[str] | None) -> tuple[str, st
             raise DesignError("response-surface figure: needs two factors (use the 1-factor line plot)")
         return surface.factors[0], surface.factors[1]
     if len(pair) != 2 or any(p not in surface.factors for p in pair) or pair[0] == pair[1]:
-        raise DesignError(f"response-surface figure: pair {list(pair)} must name two different factors "
-                          f"of {surface.factors}")
+        raise DesignError(
+            f"response-surface figure: pair {list(pair)} must name two different factors of {surface.factors}"
+        )
     return pair[0], pair[1]
 
 
@@ -56,8 +58,13 @@ def _held_values(surface: ResponseSurface, optimum: Any | None) -> dict[str, flo
     return held
 
 
-def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: Sequence[str] | None = None,
-                   units: Mapping[str, str] | None = None, title: str | None = None) -> Figure:
+def surface_figure(
+    surface: ResponseSurface,
+    optimum: Any | None = None,
+    pair: Sequence[str] | None = None,
+    units: Mapping[str, str] | None = None,
+    title: str | None = None,
+) -> Figure:
     """3D surface and contour plot over two factors (others held at the optimum or the centre),
     with the design points (size = number of replicates) and the optimum marked."""
     fx, fy = _pair(surface, pair)
@@ -74,8 +81,9 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     ax3.set_xlabel(label(fx))
     ax3.set_ylabel(label(fy))
     ax3.set_zlabel(_label(surface.response), fontsize=8)
-    ax3.text2D(-0.02, 1.02, "(a)", transform=ax3.transAxes, ha="right", va="bottom", fontsize=11,
-               fontweight="bold")  # a 3D axes' text() takes x, y, z: the panel letter goes in 2D
+    ax3.text2D(
+        -0.02, 1.02, "(a)", transform=ax3.transAxes, ha="right", va="bottom", fontsize=11, fontweight="bold"
+    )  # a 3D axes' text() takes x, y, z: the panel letter goes in 2D
     panel_letters([ax2], start=1)
     levels = 14
     filled = ax2.contourf(gx, gy, z, levels=levels, cmap="viridis")
@@ -83,15 +91,32 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     ax2.clabel(lines, inline=True, fontsize=7, fmt="%.4g")
     fig.colorbar(filled, ax=ax2, label=_label(surface.response))
     unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
-    ax2.scatter(unique[:, 0], unique[:, 1], s=30 + 25 * (counts - 1), facecolor="white", edgecolor="k",
-                zorder=3, clip_on=False, label="design points (size: replicates)")
+    ax2.scatter(
+        unique[:, 0],
+        unique[:, 1],
+        s=30 + 25 * (counts - 1),
+        facecolor="white",
+        edgecolor="k",
+        zorder=3,
+        clip_on=False,
+        label="design points (size: replicates)",
+    )
     for (px, py), n in zip(unique, counts):
         if n > 1:
             ax2.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8)
     if optimum is not None:
         ox, oy = optimum.x[fx], optimum.x[fy]
-        ax2.scatter([ox], [oy], marker="*", s=260, color=_OPTIMUM, edgecolor="k", zorder=4, clip_on=False,
-                    label=f"optimum ({optimum.goal}): {optimum.predicted:.4g}")
+        ax2.scatter(
+            [ox],
+            [oy],
+            marker="*",
+            s=260,
+            color=_OPTIMUM,
+            edgecolor="k",
+            zorder=4,
+            clip_on=False,
+            label=f"optimum ({optimum.goal}): {optimum.predicted:.4g}",
+        )
         ax3.scatter([ox], [oy], [optimum.predicted], marker="*", s=200, color=_OPTIMUM, depthshade=False)
     ax2.set_xlabel(label(fx))
     ax2.set_ylabel(label(fy))
@@ -102,8 +127,14 @@ def surface_figure(surface: ResponseSurface, optimum: Any | None = None, pair: S
     return fig
 
 
-def target_contour_figure(surface: ResponseSurface, target: float, solution: Mapping[str, float] | None = None, *,
-                          scale: Mapping[str, tuple[float, str]] | None = None, title: str | None = None) -> Figure:
+def target_contour_figure(
+    surface: ResponseSurface,
+    target: float,
+    solution: Mapping[str, float] | None = None,
+    *,
+    scale: Mapping[str, tuple[float, str]] | None = None,
+    title: str | None = None,
+) -> Figure:
     """Filled contour of a two-factor surface over its design region with the design points (size:
     replicates), the response = `target` iso-line and the solution on it (the calibration's E_eq
     surface). `scale` {name: (divisor, unit)} shows a variable in other units, e.g.
@@ -127,19 +158,41 @@ def target_contour_figure(surface: ResponseSurface, target: float, solution: Map
     if np.nanmin(z) < target < np.nanmax(z):
         iso = ax.contour(gx / div[fx], gy / div[fy], z / zs, levels=[target / zs], colors="white", linewidths=2.0)
         iso.set(path_effects=outlined)
-        handles.append(Line2D([], [], color="white", lw=2.0, path_effects=outlined,
-                              label=f"target {target / zs:.4g}{unit}"))
+        handles.append(
+            Line2D([], [], color="white", lw=2.0, path_effects=outlined, label=f"target {target / zs:.4g}{unit}")
+        )
     pts = surface.data[[fx, fy]].to_numpy() / np.array([div[fx], div[fy]])
     unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
-    handles.append(ax.scatter(unique[:, 0], unique[:, 1], s=30 + 25 * (counts - 1), facecolor="white", edgecolor="k",
-                              zorder=3, clip_on=False, label="design points (size: replicates)"))
+    handles.append(
+        ax.scatter(
+            unique[:, 0],
+            unique[:, 1],
+            s=30 + 25 * (counts - 1),
+            facecolor="white",
+            edgecolor="k",
+            zorder=3,
+            clip_on=False,
+            label="design points (size: replicates)",
+        )
+    )
     for (px, py), n in zip(unique, counts):
         if n > 1:
             ax.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8, color="white")
     if solution is not None:
         text = ", ".join(f"{f} {solution[f] / div[f]:.4g}" for f in (fx, fy))
-        handles.append(ax.scatter([solution[fx] / div[fx]], [solution[fy] / div[fy]], marker="*", s=260,
-                                  color=_OPTIMUM, edgecolor="k", zorder=4, clip_on=False, label=f"solution: {text}"))
+        handles.append(
+            ax.scatter(
+                [solution[fx] / div[fx]],
+                [solution[fy] / div[fy]],
+                marker="*",
+                s=260,
+                color=_OPTIMUM,
+                edgecolor="k",
+                zorder=4,
+                clip_on=False,
+                label=f"solution: {text}",
+            )
+        )
     ax.set_xlabel(label(fx))
     ax.set_ylabel(label(fy))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
@@ -159,8 +212,16 @@ def line_figure(surface: ResponseSurface, optimum: Any | None = None, units: Map
     ax.plot(xs, y, color=_POINTS, label=f"{surface.model} model")
     ax.scatter(surface.data[f], surface.y, color="k", s=18, label="runs")
     if optimum is not None:
-        ax.scatter([optimum.x[f]], [optimum.predicted], marker="*", s=220, color=_OPTIMUM, edgecolor="k",
-                   zorder=4, label="optimum")
+        ax.scatter(
+            [optimum.x[f]],
+            [optimum.predicted],
+            marker="*",
+            s=220,
+            color=_OPTIMUM,
+            edgecolor="k",
+            zorder=4,
+            label="optimum",
+        )
     ax.set_xlabel(f"{f} [{units[f]}]" if units and f in units else _label(f))
     ax.set_ylabel(_label(surface.response))
     ax.grid(True, alpha=0.3)
@@ -221,11 +282,19 @@ def residuals_figure(surface: ResponseSurface) -> Figure:
     return fig
 
 
-def plot_surface(surface: ResponseSurface, path: Path, optimum: Any | None = None,
-                 units: Mapping[str, str] | None = None, pair: Sequence[str] | None = None) -> Path:
+def plot_surface(
+    surface: ResponseSurface,
+    path: Path,
+    optimum: Any | None = None,
+    units: Mapping[str, str] | None = None,
+    pair: Sequence[str] | None = None,
+) -> Path:
     """Write the response-surface PNG (3D + contour; a line plot for one factor)."""
-    fig = line_figure(surface, optimum, units) if len(surface.factors) == 1 else surface_figure(
-        surface, optimum, pair, units)
+    fig = (
+        line_figure(surface, optimum, units)
+        if len(surface.factors) == 1
+        else surface_figure(surface, optimum, pair, units)
+    )
     return save_figure(fig, Path(path))
 
 

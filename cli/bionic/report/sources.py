@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -34,8 +35,19 @@ SLIDING_KIND = "sliding"
 #: the paper's representative bumped plate (section 3.2), by study field
 PAPER_REPRESENTATIVE: dict[str, float] = {"plate.bump_diameter_mm": 3.0, "plate.bump_spacing_mm": 1.0}
 #: settings two compared runs should share (else the report says which differ)
-SHARED_SETTINGS = ("load_N", "stalk_weight_N", "speed_m_per_s", "stroke_m", "strokes", "timestep_s",
-                   "slice_spacing_m", "sliding_friction", "archard_K", "hardness_Pa", "test_duration_h")
+SHARED_SETTINGS = (
+    "load_N",
+    "stalk_weight_N",
+    "speed_m_per_s",
+    "stroke_m",
+    "strokes",
+    "timestep_s",
+    "slice_spacing_m",
+    "sliding_friction",
+    "archard_K",
+    "hardness_Pa",
+    "test_duration_h",
+)
 _ORIGIN_RANK = {"confirmation": 0, "design": 1, "simulate": 2}  # bumped: confirmation sits on the optimum
 _SMOOTH_RANK = {"design": 0, "confirmation": 1, "simulate": 2}  # smooth: the design's own reference first
 
@@ -152,8 +164,9 @@ def factors_from_setup(folder: Path, study: Study) -> dict[str, float]:
     return {f.name: known.get(f.path, math.nan) for f in study.design.factors}
 
 
-def _rows_to_runs(study_dir: Path, table: pd.DataFrame, study: Study, origin: str,
-                  notes: list[str]) -> list[SlidingRun]:
+def _rows_to_runs(
+    study_dir: Path, table: pd.DataFrame, study: Study, origin: str, notes: list[str]
+) -> list[SlidingRun]:
     runs = []
     if "run_folder" not in table.columns:
         return runs
@@ -161,8 +174,10 @@ def _rows_to_runs(study_dir: Path, table: pd.DataFrame, study: Study, origin: st
     for _, row in table.iterrows():
         folder = locate_run_folder(study_dir, row["run_folder"])
         if folder is None:
-            notes.append(f"{origin} run {row.get('run', '?')}: folder {Path(str(row['run_folder'])).name} is not "
-                         f"in the study folder; not shown")
+            notes.append(
+                f"{origin} run {row.get('run', '?')}: folder {Path(str(row['run_folder'])).name} is not "
+                f"in the study folder; not shown"
+            )
             continue
         metrics = run_metrics(folder)
         if metrics is None:
@@ -170,8 +185,11 @@ def _rows_to_runs(study_dir: Path, table: pd.DataFrame, study: Study, origin: st
             continue
         kind = "smooth" if str(row.get("point_type", "")) == "baseline" else _case(metrics)
         factors = {} if kind == "smooth" else {n: float(row[n]) for n in names if n in row and _finite(row[n])}
-        label = (f"design baseline (run {int(row['run'])})" if kind == "smooth" and origin == "design" else
-                 f"{origin} run {int(row['run'])}" + (f" ({row['point_type']})" if "point_type" in row else ""))
+        label = (
+            f"design baseline (run {int(row['run'])})"
+            if kind == "smooth" and origin == "design"
+            else f"{origin} run {int(row['run'])}" + (f" ({row['point_type']})" if "point_type" in row else "")
+        )
         runs.append(SlidingRun(folder, kind, metrics, factors, origin, label))
     return runs
 
@@ -183,8 +201,13 @@ def _finite(value: Any) -> bool:
         return False
 
 
-def collect_runs(study_dir: Path, study: Study, results: pd.DataFrame | None,
-                 confirmation: pd.DataFrame | None, notes: list[str] | None = None) -> list[SlidingRun]:
+def collect_runs(
+    study_dir: Path,
+    study: Study,
+    results: pd.DataFrame | None,
+    confirmation: pd.DataFrame | None,
+    notes: list[str] | None = None,
+) -> list[SlidingRun]:
     """Every done sliding run of the study: design rows, confirmation rows, then the remaining
     folders under sliding/ (each folder once, with its first origin)."""
     notes = notes if notes is not None else []
@@ -246,24 +269,33 @@ def choose_runs(runs: list[SlidingRun], study: Study, optimum: Mapping[str, Any]
     if smooth:
         smooth.sort(key=lambda r: (_SMOOTH_RANK.get(r.origin, 9), -r.finished))
         choice.smooth = smooth[0]
-        choice.reason_smooth = {"design": "the design's smooth-plate baseline",
-                                "confirmation": "the smooth baseline of the confirmation runs"}.get(
-            smooth[0].origin, "the newest smooth-plate run of `bionic simulate`")
+        choice.reason_smooth = {
+            "design": "the design's smooth-plate baseline",
+            "confirmation": "the smooth baseline of the confirmation runs",
+        }.get(smooth[0].origin, "the newest smooth-plate run of `bionic simulate`")
     bumped = [r for r in runs if r.case == "bumped"]
     if bumped:
         # a bumped run made with other settings than the smooth one (another stroke, speed, code
         # version ...) is not a fair comparison: runs with the smooth run's settings come first
-        scored = sorted(bumped, key=lambda r: (bool(setting_differences(choice.smooth, r)),
-                                               round(coded_distance(r.factors, target, study), 9),
-                                               _ORIGIN_RANK.get(r.origin, 9), r.metrics.get("seed", 0.0),
-                                               -r.finished))
+        scored = sorted(
+            bumped,
+            key=lambda r: (
+                bool(setting_differences(choice.smooth, r)),
+                round(coded_distance(r.factors, target, study), 9),
+                _ORIGIN_RANK.get(r.origin, 9),
+                r.metrics.get("seed", 0.0),
+                -r.finished,
+            ),
+        )
         best = scored[0]
         choice.bumped = best
         choice.distance_coded = coded_distance(best.factors, target, study)
         where = ", ".join(f"{k} = {v:.4g}" for k, v in target.items())
         if math.isfinite(choice.distance_coded):
-            choice.reason_bumped = (f"{best.describe()}: nearest bumped run to the {kind} ({where}); "
-                                    f"distance {choice.distance_coded:.3g} in coded units")
+            choice.reason_bumped = (
+                f"{best.describe()}: nearest bumped run to the {kind} ({where}); "
+                f"distance {choice.distance_coded:.3g} in coded units"
+            )
         else:
             choice.reason_bumped = f"{best.describe()}: the only kind of bumped run available ({kind}: {where})"
     choice.differences = setting_differences(choice.smooth, choice.bumped)

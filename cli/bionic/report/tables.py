@@ -16,11 +16,11 @@ import pandas as pd
 from scipy.signal import detrend
 
 from bionic.errors import DataError
+from bionic.kinds.sliding import FILES as SLIDING_FILES
 from bionic.report import figures as fg
 from bionic.report import labels
 from bionic.report import sources as src
 from bionic.study import Study
-from bionic.kinds.sliding import FILES as SLIDING_FILES
 from bionic.study_files import split_baseline
 from bionic.units import SECONDS_PER_HOUR, unit_of
 
@@ -28,36 +28,75 @@ from bionic.units import SECONDS_PER_HOUR, unit_of
 _NO_CHANGE = frozenset({"seed", "n_bumps", "bump_diameter_m", "bump_pitch_m"})
 
 #: headline sliding metrics compared side by side (sliding_runs.csv)
-COMPARED_METRICS = ("normal_force_total_mean_N", "normal_force_per_contact_mean_N", "normal_force_per_patch_mean_N",
-                    "contacts_mean", "contact_patches_mean", "contact_time_fraction", "normal_force_std_N",
-                    "normal_force_max_N", "friction_force_mean_N", "friction_coefficient", "sliding_distance_m",
-                    "vibration_amplitude_m", "vibration_frequency_Hz", "archard_volume_m3", "archard_expected_m3",
-                    "mass_loss_mg", "load_N", "stalk_weight_N", "n_bumps", "bump_diameter_m", "bump_pitch_m",
-                    "steady_time_s", "seed")
+COMPARED_METRICS = (
+    "normal_force_total_mean_N",
+    "normal_force_per_contact_mean_N",
+    "normal_force_per_patch_mean_N",
+    "contacts_mean",
+    "contact_patches_mean",
+    "contact_time_fraction",
+    "normal_force_std_N",
+    "normal_force_max_N",
+    "friction_force_mean_N",
+    "friction_coefficient",
+    "sliding_distance_m",
+    "vibration_amplitude_m",
+    "vibration_frequency_Hz",
+    "archard_volume_m3",
+    "archard_expected_m3",
+    "mass_loss_mg",
+    "load_N",
+    "stalk_weight_N",
+    "n_bumps",
+    "bump_diameter_m",
+    "bump_pitch_m",
+    "steady_time_s",
+    "seed",
+)
 
 
 def calibration_summary(summary: dict[str, Any]) -> pd.DataFrame:
     fit = summary.get("fit") or {}
     interval = summary.get("prediction_interval_Pa") or [None, None]
-    rows = [("target modulus", summary.get("target_modulus_Pa"), "Pa"),
-            ("predicted modulus at the solution", summary.get("predicted_modulus_Pa"), "Pa"),
-            ("95 % prediction interval, low", interval[0], "Pa"), ("95 % prediction interval, high", interval[1], "Pa"),
-            ("verification run modulus", summary.get("verified_modulus_Pa"), "Pa"),
-            ("verification error", None if summary.get("relative_error") is None else 100 * summary["relative_error"], "%"),
-            ("tolerance", None if summary.get("tolerance") is None else 100 * summary["tolerance"], "%"),
-            ("bond normal stiffness k_n", summary.get("normal_stiffness_N_per_m3"), "N/m^3"),
-            ("bond tangential stiffness k_t", summary.get("tangential_stiffness_N_per_m3"), "N/m^3"),
-            ("bending stiffness EI", summary.get("EI_N_m2"), "N m^2"), ("shear stiffness GA", summary.get("GA_N"), "N"),
-            ("shear deflection share", None if summary.get("shear_deflection_share") is None
-             else 100 * summary["shear_deflection_share"], "%"),
-            ("design runs", summary.get("runs"), ""), ("R^2", fit.get("r2"), ""), ("adj. R^2", fit.get("adj_r2"), ""),
-            ("pred. R^2", fit.get("pred_r2"), ""), ("engine wall time (summed)", summary.get("engine_wall_time_s"), "s")]
+    rows = [
+        ("target modulus", summary.get("target_modulus_Pa"), "Pa"),
+        ("predicted modulus at the solution", summary.get("predicted_modulus_Pa"), "Pa"),
+        ("95 % prediction interval, low", interval[0], "Pa"),
+        ("95 % prediction interval, high", interval[1], "Pa"),
+        ("verification run modulus", summary.get("verified_modulus_Pa"), "Pa"),
+        ("verification error", None if summary.get("relative_error") is None else 100 * summary["relative_error"], "%"),
+        ("tolerance", None if summary.get("tolerance") is None else 100 * summary["tolerance"], "%"),
+        ("bond normal stiffness k_n", summary.get("normal_stiffness_N_per_m3"), "N/m^3"),
+        ("bond tangential stiffness k_t", summary.get("tangential_stiffness_N_per_m3"), "N/m^3"),
+        ("bending stiffness EI", summary.get("EI_N_m2"), "N m^2"),
+        ("shear stiffness GA", summary.get("GA_N"), "N"),
+        (
+            "shear deflection share",
+            None if summary.get("shear_deflection_share") is None else 100 * summary["shear_deflection_share"],
+            "%",
+        ),
+        ("design runs", summary.get("runs"), ""),
+        ("R^2", fit.get("r2"), ""),
+        ("adj. R^2", fit.get("adj_r2"), ""),
+        ("pred. R^2", fit.get("pred_r2"), ""),
+        ("engine wall time (summed)", summary.get("engine_wall_time_s"), "s"),
+    ]
     within = summary.get("within_tolerance")
-    notes = {"verification error": "" if within is None else ("within the tolerance" if within else
-                                                               "OUTSIDE the tolerance")}
+    notes = {
+        "verification error": "" if within is None else ("within the tolerance" if within else "OUTSIDE the tolerance")
+    }
     # numbers only in `value` (a boolean goes to the note), so a spreadsheet reads one type
-    return pd.DataFrame([{"quantity": q, "value": math.nan if v is None or isinstance(v, bool) else float(v),
-                          "unit": u, "note": notes.get(q, "")} for q, v, u in rows])
+    return pd.DataFrame(
+        [
+            {
+                "quantity": q,
+                "value": math.nan if v is None or isinstance(v, bool) else float(v),
+                "unit": u,
+                "note": notes.get(q, ""),
+            }
+            for q, v, u in rows
+        ]
+    )
 
 
 def fig9_frame(run: src.SlidingRun) -> pd.DataFrame:
@@ -79,8 +118,13 @@ def fig9_frame(run: src.SlidingRun) -> pd.DataFrame:
         raise DataError(f"{run.folder / SLIDING_FILES['metrics']}: timestep_s missing")
     t = steady["step"].to_numpy(dtype=float) * dt
     z = steady["z_track_m"].to_numpy(dtype=float)
-    return pd.DataFrame({"time_s": t - t[0], "normal_force_N": steady["F_normal_N"].to_numpy(dtype=float),
-                         "displacement_mm": detrend(z, type="linear") * 1e3})
+    return pd.DataFrame(
+        {
+            "time_s": t - t[0],
+            "normal_force_N": steady["F_normal_N"].to_numpy(dtype=float),
+            "displacement_mm": detrend(z, type="linear") * 1e3,
+        }
+    )
 
 
 def spectrum_limit(runs: list[src.SlidingRun], series: dict[str, pd.DataFrame]) -> float:
@@ -98,45 +142,104 @@ def compare_runs(choice: src.RunChoice) -> pd.DataFrame:
         a = choice.smooth.metrics.get(key) if choice.smooth else None
         b = choice.bumped.metrics.get(key) if choice.bumped else None
         # no percentage against a numerical zero (e.g. the smooth plate's 1e-19 m vibration)
-        change = (100.0 * (b - a) / abs(a) if key not in _NO_CHANGE and a is not None and b is not None and math.isfinite(a)
-                  and math.isfinite(b) and abs(a) > 1e-9 * max(abs(a), abs(b)) else None)
+        change = (
+            100.0 * (b - a) / abs(a)
+            if key not in _NO_CHANGE
+            and a is not None
+            and b is not None
+            and math.isfinite(a)
+            and math.isfinite(b)
+            and abs(a) > 1e-9 * max(abs(a), abs(b))
+            else None
+        )
         rows.append({"metric": key, "smooth": a, "bumped": b, "change_percent": change})
     return pd.DataFrame(rows)
 
 
 def design_points(results: pd.DataFrame, study: Study, response: str) -> pd.DataFrame:
-    columns = [c for c in ("run", "std_order", "point_type", "seed", *[f.name for f in study.design.factors],
-                           response, "status") if c in results.columns]
+    columns = [
+        c
+        for c in ("run", "std_order", "point_type", "seed", *[f.name for f in study.design.factors], response, "status")
+        if c in results.columns
+    ]
     return results[columns]
 
 
 def optimum_table(opt: dict[str, Any]) -> pd.DataFrame:
     """Quantity, value, low, high, note: the optimum's numbers from optimum.json."""
-    rows = [{"quantity": f"factor {k}", "value": v, "low": "", "high": "",
-             "note": f"at its {opt['edge'][k]} limit" if k in (opt.get("edge") or {}) else ""}
-            for k, v in (opt.get("x") or {}).items()]
+    rows = [
+        {
+            "quantity": f"factor {k}",
+            "value": v,
+            "low": "",
+            "high": "",
+            "note": f"at its {opt['edge'][k]} limit" if k in (opt.get("edge") or {}) else "",
+        }
+        for k, v in (opt.get("x") or {}).items()
+    ]
     interval = opt.get("interval") or ["", ""]
     ci = opt.get("confidence_interval") or ["", ""]
-    rows.append({"quantity": f"predicted {labels.label(str(opt.get('response')))}", "value": opt.get("predicted"), "low": interval[0],
-                 "high": interval[1], "note": "95 % prediction interval of one run"})
-    rows.append({"quantity": "mean response at the optimum", "value": opt.get("predicted"), "low": ci[0], "high": ci[1],
-                 "note": "95 % confidence interval of the mean"})
-    rows.append({"quantity": "smooth plate (baseline)", "value": opt.get("baseline"), "low": "", "high": "",
-                 "note": "design baseline"})
-    rows.append({"quantity": "change vs smooth [%]", "value": opt.get("change_vs_baseline_percent"), "low": "",
-                 "high": "", "note": ""})
+    rows.append(
+        {
+            "quantity": f"predicted {labels.label(str(opt.get('response')))}",
+            "value": opt.get("predicted"),
+            "low": interval[0],
+            "high": interval[1],
+            "note": "95 % prediction interval of one run",
+        }
+    )
+    rows.append(
+        {
+            "quantity": "mean response at the optimum",
+            "value": opt.get("predicted"),
+            "low": ci[0],
+            "high": ci[1],
+            "note": "95 % confidence interval of the mean",
+        }
+    )
+    rows.append(
+        {
+            "quantity": "smooth plate (baseline)",
+            "value": opt.get("baseline"),
+            "low": "",
+            "high": "",
+            "note": "design baseline",
+        }
+    )
+    rows.append(
+        {
+            "quantity": "change vs smooth [%]",
+            "value": opt.get("change_vs_baseline_percent"),
+            "low": "",
+            "high": "",
+            "note": "",
+        }
+    )
     sp = opt.get("stationary_point") or {}
     if sp:
-        rows.append({"quantity": "stationary point", "value": sp.get("predicted"), "low": "", "high": "",
-                     "note": f"{sp.get('kind')} at " + ", ".join(f"{k} = {float(v):.4g}" for k, v in (sp.get("x") or {}).items())
-                     + ("" if sp.get("inside_region") else " (outside the design region)")})
+        rows.append(
+            {
+                "quantity": "stationary point",
+                "value": sp.get("predicted"),
+                "low": "",
+                "high": "",
+                "note": f"{sp.get('kind')} at "
+                + ", ".join(f"{k} = {float(v):.4g}" for k, v in (sp.get("x") or {}).items())
+                + ("" if sp.get("inside_region") else " (outside the design region)"),
+            }
+        )
     conf = opt.get("confirmation") or {}
     if conf:
-        rows.append({"quantity": "confirmation mean", "value": conf.get("mean"),
-                     "low": (conf.get("interval_mean_of_runs") or ["", ""])[0],
-                     "high": (conf.get("interval_mean_of_runs") or ["", ""])[1],
-                     "note": f"{conf.get('runs')} runs; mean {'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} "
-                             "the 95 % prediction interval of their mean"})
+        rows.append(
+            {
+                "quantity": "confirmation mean",
+                "value": conf.get("mean"),
+                "low": (conf.get("interval_mean_of_runs") or ["", ""])[0],
+                "high": (conf.get("interval_mean_of_runs") or ["", ""])[1],
+                "note": f"{conf.get('runs')} runs; mean {'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} "
+                "the 95 % prediction interval of their mean",
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -155,12 +258,21 @@ def wear_table(runs: list[tuple[str, src.SlidingRun]]) -> pd.DataFrame:
     for case, run in runs:
         m = run.metrics
         scale = duration_scale(m)
-        rows.append({"case": case, "run_folder": run.folder.name, "archard_volume_m3": m.get("archard_volume_m3"),
-                     "steady_time_s": m.get("steady_time_s"), "test_duration_h": m.get("test_duration_h"),
-                     "archard_volume_mm3": float(m["archard_volume_m3"]) * scale * 1e9,
-                     "mass_loss_mg": m.get("mass_loss_mg"), "archard_mass_loss_mg": m.get("archard_mass_loss_mg"),
-                     "finnie_integral_N_m": m.get("finnie_integral_N_m"),
-                     "archard_K": m.get("archard_K"), "hardness_Pa": m.get("hardness_Pa")})
+        rows.append(
+            {
+                "case": case,
+                "run_folder": run.folder.name,
+                "archard_volume_m3": m.get("archard_volume_m3"),
+                "steady_time_s": m.get("steady_time_s"),
+                "test_duration_h": m.get("test_duration_h"),
+                "archard_volume_mm3": float(m["archard_volume_m3"]) * scale * 1e9,
+                "mass_loss_mg": m.get("mass_loss_mg"),
+                "archard_mass_loss_mg": m.get("archard_mass_loss_mg"),
+                "finnie_integral_N_m": m.get("finnie_integral_N_m"),
+                "archard_K": m.get("archard_K"),
+                "hardness_Pa": m.get("hardness_Pa"),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -184,8 +296,17 @@ def plate_wear(run: src.SlidingRun) -> tuple[np.ndarray, pd.DataFrame] | None:
     except (OSError, ValueError, AssertionError, RuntimeError) as exc:
         raise DataError(f"{stl_path}: not a readable STL ({exc.__class__.__name__})") from None
     wear = src.read_csv_file(wear_path)
-    need = ("triangle", "body", "x_m", "y_m", "z_m", "archard_volume_m3", "archard_depth_m", "contact_time_s",
-            "finnie_integral_N_m")
+    need = (
+        "triangle",
+        "body",
+        "x_m",
+        "y_m",
+        "z_m",
+        "archard_volume_m3",
+        "archard_depth_m",
+        "contact_time_s",
+        "finnie_integral_N_m",
+    )
     missing = [c for c in need if c not in wear.columns]
     if missing:
         raise DataError(f"{wear_path}: column '{missing[0]}' missing")
@@ -198,8 +319,9 @@ def plate_wear(run: src.SlidingRun) -> tuple[np.ndarray, pd.DataFrame] | None:
     return vectors_m, wear
 
 
-def worn_extent(wear: pd.DataFrame, values: np.ndarray, vectors_m: np.ndarray,
-                 margin_mm: float = 3.0) -> tuple[float, float, float, float] | None:
+def worn_extent(
+    wear: pd.DataFrame, values: np.ndarray, vectors_m: np.ndarray, margin_mm: float = 3.0
+) -> tuple[float, float, float, float] | None:
     """The bounding box of the worn triangles (+ margin) within the plate [mm]; None if nothing wore."""
     worn = values > 0
     if not worn.any():
@@ -218,16 +340,23 @@ def hertz_summary(h: dict[str, Any]) -> pd.DataFrame:
     for body in ("stalk", "grain"):
         b = h.get(body) or {}
         ref = paper.get(body) or {}
-        rows.append({"body": body, "flat_area_mm2": b.get("flat_area_mm2"), "flat_p0_MPa": b.get("flat_p0_MPa"),
-                     "bump_radius_min_mm": b.get("bump_radius_min_mm"), "bump_area_at_min_mm2": b.get("bump_area_at_min_mm2"),
-                     "bump_radius_max_mm": b.get("bump_radius_max_mm"), "bump_area_at_max_mm2": b.get("bump_area_at_max_mm2"),
-                     "trend_with_radius": b.get("bump_area_trend_with_radius"),
-                     "change_flat_to_bump_at_max_pct": b.get("change_flat_to_bump_at_max_pct"),
-                     "paper_area_at_0_mm2": ref.get("area_at_0_mm2"), "paper_area_at_10_mm2": ref.get("area_at_10_mm2"),
-                     "paper_change_pct": ref.get("change_pct")})
+        rows.append(
+            {
+                "body": body,
+                "flat_area_mm2": b.get("flat_area_mm2"),
+                "flat_p0_MPa": b.get("flat_p0_MPa"),
+                "bump_radius_min_mm": b.get("bump_radius_min_mm"),
+                "bump_area_at_min_mm2": b.get("bump_area_at_min_mm2"),
+                "bump_radius_max_mm": b.get("bump_radius_max_mm"),
+                "bump_area_at_max_mm2": b.get("bump_area_at_max_mm2"),
+                "trend_with_radius": b.get("bump_area_trend_with_radius"),
+                "change_flat_to_bump_at_max_pct": b.get("change_flat_to_bump_at_max_pct"),
+                "paper_area_at_0_mm2": ref.get("area_at_0_mm2"),
+                "paper_area_at_10_mm2": ref.get("area_at_10_mm2"),
+                "paper_change_pct": ref.get("change_pct"),
+            }
+        )
     return pd.DataFrame(rows)
-
-
 
 
 def _run_folder(study_dir: Any, kind: str, recorded: Any) -> Any:
@@ -241,8 +370,9 @@ def _run_folder(study_dir: Any, kind: str, recorded: Any) -> Any:
     return folder if folder.is_dir() else None
 
 
-def calibration_curves(study_dir: Any, design: pd.DataFrame | None,
-                       calibration: dict[str, Any] | None) -> tuple[pd.DataFrame, float | None, str]:
+def calibration_curves(
+    study_dir: Any, design: pd.DataFrame | None, calibration: dict[str, Any] | None
+) -> tuple[pd.DataFrame, float | None, str]:
     """Force-deflection curves of the calibration's design runs and its verification run, each
     labelled with its bond stiffnesses and measured E_eq (centre replicates share a label),
     plus the target line's stiffness F/deflection = 48 E_target I / L^3 (the definition E_eq
@@ -262,26 +392,47 @@ def calibration_curves(study_dir: Any, design: pd.DataFrame | None,
             text = f"run {row.get('run')}"
             if named:
                 mean, n = point.loc[(row["k_n"], row["k_t"])]
-                text = (f"k_n {float(row['k_n']) / 1e12:.3g}, k_t {float(row['k_t']) / 1e12:.3g}: "
-                        f"E_eq {float(mean) / 1e9:.3g} GPa" + (f" (mean of {int(n)})" if n > 1 else ""))
-            frames.append(pd.DataFrame({"run": f"run {row.get('run')}", "label": text,
-                                        "deflection_mm": curve["deflection_m"] * 1e3, "force_N": curve["force_N"]}))
+                text = (
+                    f"k_n {float(row['k_n']) / 1e12:.3g}, k_t {float(row['k_t']) / 1e12:.3g}: "
+                    f"E_eq {float(mean) / 1e9:.3g} GPa" + (f" (mean of {int(n)})" if n > 1 else "")
+                )
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "run": f"run {row.get('run')}",
+                        "label": text,
+                        "deflection_mm": curve["deflection_m"] * 1e3,
+                        "force_N": curve["force_N"],
+                    }
+                )
+            )
     target, target_text = None, "target"
     cal = calibration or {}
     verification = _run_folder(study_dir, "bending", cal.get("verification_folder"))
     if verification is not None:
         curve = read_curve(verification).to_frame()
         verified = cal.get("verified_modulus_Pa")
-        frames.append(pd.DataFrame({"run": "verification", "label": "verification run at the solution" + (
-            f": E_eq {float(verified) / 1e9:.4g} GPa" if verified is not None else ""),
-            "deflection_mm": curve["deflection_m"] * 1e3, "force_N": curve["force_N"]}))
+        frames.append(
+            pd.DataFrame(
+                {
+                    "run": "verification",
+                    "label": "verification run at the solution"
+                    + (f": E_eq {float(verified) / 1e9:.4g} GPa" if verified is not None else ""),
+                    "deflection_mm": curve["deflection_m"] * 1e3,
+                    "force_N": curve["force_N"],
+                }
+            )
+        )
     if design is not None and {"span_m", "second_moment_m4"} <= set(design.columns) and cal.get("target_modulus_Pa"):
         span, inertia = float(design["span_m"].iloc[0]), float(design["second_moment_m4"].iloc[0])
         e_target = float(cal["target_modulus_Pa"])
-        target = 48.0 * e_target * inertia / span ** 3
+        target = 48.0 * e_target * inertia / span**3
         target_text = f"target E_eq {e_target / 1e9:.4g} GPa (F = 48 E I δ / L³)"
-    frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
-        columns=["run", "label", "deflection_mm", "force_N"])
+    frame = (
+        pd.concat(frames, ignore_index=True)
+        if frames
+        else pd.DataFrame(columns=["run", "label", "deflection_mm", "force_N"])
+    )
     return frame, target, target_text
 
 
@@ -315,13 +466,16 @@ def engine_version(folders: list[Any]) -> str | None:
             continue
         engine = done.get("engine") or {}
         if engine.get("version"):
-            return f"{engine['version']} ({Path(str(engine.get('binary', ''))).name or 'liggghts'}, " \
-                   f"{engine.get('np', 1)} MPI rank{'s' if engine.get('np', 1) != 1 else ''})"
+            return (
+                f"{engine['version']} ({Path(str(engine.get('binary', ''))).name or 'liggghts'}, "
+                f"{engine.get('np', 1)} MPI rank{'s' if engine.get('np', 1) != 1 else ''})"
+            )
     return None
 
 
-def optimum_ramps(opt: dict[str, Any], results: pd.DataFrame | None,
-                  study: Study) -> tuple[list[fg.Ramp], float | None]:
+def optimum_ramps(
+    opt: dict[str, Any], results: pd.DataFrame | None, study: Study
+) -> tuple[list[fg.Ramp], float | None]:
     """The Fig. 11 rows from optimum.json: each factor over its design region (results.csv, else
     the study's levels), the response over its observed range with its goal and interval."""
     x = opt.get("x") or {}
@@ -346,24 +500,39 @@ def optimum_ramps(opt: dict[str, Any], results: pd.DataFrame | None,
         low, high = min(interval[0], predicted), max(interval[1], predicted)
     goal = str(opt.get("goal") if opt.get("goal") in ("min", "max", "target") else study.design.goal)
     baseline = opt.get("baseline")
-    ramps.append(fg.Ramp(response, unit_of(response), low, high, predicted, goal=goal,
-                         target=study.design.target, interval=interval if all(map(math.isfinite, interval)) else None,
-                         reference=float(baseline) if baseline is not None else None,
-                         reference_label="smooth plate"))
+    ramps.append(
+        fg.Ramp(
+            response,
+            unit_of(response),
+            low,
+            high,
+            predicted,
+            goal=goal,
+            target=study.design.target,
+            interval=interval if all(map(math.isfinite, interval)) else None,
+            reference=float(baseline) if baseline is not None else None,
+            reference_label="smooth plate",
+        )
+    )
     desirability = opt.get("desirability")
     if desirability is None:
         desirability = float(ramps[-1].desirability(predicted)[0])
     return ramps, float(desirability)
 
 
-def plate_cell_data(wear: pd.DataFrame, bodies: pd.DataFrame | None, depth_test_um: np.ndarray) -> dict[str, np.ndarray]:
+def plate_cell_data(
+    wear: pd.DataFrame, bodies: pd.DataFrame | None, depth_test_um: np.ndarray
+) -> dict[str, np.ndarray]:
     """The VTK cell arrays of a plate: per-triangle wear (simulated window and test duration),
     contact time, Finnie integral, body index and the whole body's Archard volume."""
-    cell = {"archard_depth_m": wear["archard_depth_m"].to_numpy(), "archard_depth_test_m": depth_test_um * 1e-6,
-            "archard_volume_m3": wear["archard_volume_m3"].to_numpy(),
-            "contact_time_s": wear["contact_time_s"].to_numpy(),
-            "finnie_integral_N_m": wear["finnie_integral_N_m"].to_numpy(),
-            "body": wear["body"].to_numpy(dtype=float)}
+    cell = {
+        "archard_depth_m": wear["archard_depth_m"].to_numpy(),
+        "archard_depth_test_m": depth_test_um * 1e-6,
+        "archard_volume_m3": wear["archard_volume_m3"].to_numpy(),
+        "contact_time_s": wear["contact_time_s"].to_numpy(),
+        "finnie_integral_N_m": wear["finnie_integral_N_m"].to_numpy(),
+        "body": wear["body"].to_numpy(dtype=float),
+    }
     if bodies is not None and len(bodies):
         per_body = bodies.set_index("body")["archard_volume_m3"]
         cell["body_archard_volume_m3"] = wear["body"].map(per_body).fillna(0.0).to_numpy(dtype=float)
@@ -378,9 +547,14 @@ def bump_wear(bodies: pd.DataFrame | None, scale: float) -> pd.DataFrame | None:
     bumps = bodies[bodies["body"] > 0]
     if not len(bumps):
         return None
-    return pd.DataFrame({"bump": bumps["body"].to_numpy() - 1, "x_mm": bumps["x_m"].to_numpy() * 1e3,
-                         "y_mm": bumps["y_m"].to_numpy() * 1e3,
-                         "archard_volume_m3": bumps["archard_volume_m3"].to_numpy(),
-                         "archard_volume_test_mm3": bumps["archard_volume_m3"].to_numpy() * scale * 1e9,
-                         "contact_samples": bumps["contact_samples"].to_numpy(),
-                         "normal_impulse_N_s": bumps["normal_impulse_N_s"].to_numpy()})
+    return pd.DataFrame(
+        {
+            "bump": bumps["body"].to_numpy() - 1,
+            "x_mm": bumps["x_m"].to_numpy() * 1e3,
+            "y_mm": bumps["y_m"].to_numpy() * 1e3,
+            "archard_volume_m3": bumps["archard_volume_m3"].to_numpy(),
+            "archard_volume_test_mm3": bumps["archard_volume_m3"].to_numpy() * scale * 1e9,
+            "contact_samples": bumps["contact_samples"].to_numpy(),
+            "normal_impulse_N_s": bumps["normal_impulse_N_s"].to_numpy(),
+        }
+    )

@@ -11,9 +11,9 @@ sphere is *in contact with the plate* if either is non-zero. The parser is
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -69,8 +69,10 @@ def pick_frames(frames: Sequence[Frame], count: int = 4) -> list[Frame]:
     if landed is None:
         return list(frames[:: max(1, len(frames) // count)][:count])
     frames = frames[landed:]  # before the stalk lands (settling from above) nothing is in contact
-    chosen = {max(range(len(frames)), key=lambda i: frames[i].contacts),
-              min(range(len(frames)), key=lambda i: frames[i].contacts)}
+    chosen = {
+        max(range(len(frames)), key=lambda i: frames[i].contacts),
+        min(range(len(frames)), key=lambda i: frames[i].contacts),
+    }
     for i in np.linspace(0, len(frames) - 1, count).round().astype(int):
         if len(chosen) >= count:
             break
@@ -82,8 +84,15 @@ def _circles(ax, frame_atoms: pd.DataFrame, u: str, v: str, **style) -> None:
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
-    ax.add_collection(PatchCollection([Circle((a * 1e3, b * 1e3), r * 1e3) for a, b, r in
-                                       zip(frame_atoms[u], frame_atoms[v], frame_atoms["radius"])], **style))
+    ax.add_collection(
+        PatchCollection(
+            [
+                Circle((a * 1e3, b * 1e3), r * 1e3)
+                for a, b, r in zip(frame_atoms[u], frame_atoms[v], frame_atoms["radius"])
+            ],
+            **style,
+        )
+    )
 
 
 def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = "") -> Figure:
@@ -119,8 +128,12 @@ def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = ""
             ax.set_ylabel("z (mm)")
         end_ax.set_xlim(y0 * 1e3, y1 * 1e3)
         side_ax.set_xlim(x0 * 1e3, x1 * 1e3)
-        side_ax.set_title(f"t = {frame.timestep * timestep_s * 1e3:.2f} ms: {frame.contacts} of {len(stalk)} "
-                          "stalk spheres touch the plate", fontsize=9, loc="left")
+        side_ax.set_title(
+            f"t = {frame.timestep * timestep_s * 1e3:.2f} ms: {frame.contacts} of {len(stalk)} "
+            "stalk spheres touch the plate",
+            fontsize=9,
+            loc="left",
+        )
     axes[-1, 0].set_xlabel("y (mm): sliding direction")
     axes[-1, 1].set_xlabel("x (mm): along the stalk")
     panel_letters(axes[:, 0])
@@ -139,9 +152,13 @@ def write_vtk_frames(frames: Sequence[Frame], folder: Path, stem: str) -> list[P
         atoms = frame.atoms
         points = atoms[["x", "y", "z"]].to_numpy(dtype=float)
         cells = [("vertex", np.arange(len(points), dtype=np.int64).reshape(-1, 1))]
-        data = {"radius": atoms["radius"].to_numpy(float), "type": atoms["type"].to_numpy(float),
-                "contacts": atoms["c_ncont"].to_numpy(float), "in_contact": atoms["in_contact"].to_numpy(float),
-                "plate_force_N": atoms["f_force_wbot[3]"].to_numpy(float)}
+        data = {
+            "radius": atoms["radius"].to_numpy(float),
+            "type": atoms["type"].to_numpy(float),
+            "contacts": atoms["c_ncont"].to_numpy(float),
+            "in_contact": atoms["in_contact"].to_numpy(float),
+            "plate_force_N": atoms["f_force_wbot[3]"].to_numpy(float),
+        }
         path = Path(folder) / f"{stem}_{frame.timestep:09d}.vtk"
         meshio.vtk.write(str(path), meshio.Mesh(points, cells, point_data=data), binary=True, fmt_version="4.2")
         written.append(path)

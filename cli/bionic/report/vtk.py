@@ -8,9 +8,9 @@ Binary float64, so a read-back gives the same values exactly (tested). The title
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
@@ -69,8 +69,13 @@ def _check(points: np.ndarray, triangles: np.ndarray, cell_data: Mapping[str, np
     return arrays
 
 
-def write_vtk_polydata(path: Path, points_m: np.ndarray, triangles: np.ndarray,
-                       cell_data: Mapping[str, np.ndarray] | None = None, title: str = "bionic plate") -> Path:
+def write_vtk_polydata(
+    path: Path,
+    points_m: np.ndarray,
+    triangles: np.ndarray,
+    cell_data: Mapping[str, np.ndarray] | None = None,
+    title: str = "bionic plate",
+) -> Path:
     """Write triangles + per-triangle arrays (scalars (m,) or vectors (m, 3)) as legacy VTK 4.2
     (meshio), atomically (a temp file in the same folder, then renamed)."""
     import os
@@ -84,8 +89,9 @@ def write_vtk_polydata(path: Path, points_m: np.ndarray, triangles: np.ndarray,
     arrays = _check(points, tris, dict(cell_data or {}))
     if not _TITLE.match(title):
         raise DataError("VTK title: printable ASCII on one line, at most 200 characters")
-    mesh = meshio.Mesh(points, [("triangle", tris.astype(np.int64))],
-                       cell_data={name: [arr] for name, arr in arrays.items()})
+    mesh = meshio.Mesh(
+        points, [("triangle", tris.astype(np.int64))], cell_data={name: [arr] for name, arr in arrays.items()}
+    )
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
@@ -98,8 +104,9 @@ def write_vtk_polydata(path: Path, points_m: np.ndarray, triangles: np.ndarray,
     return path
 
 
-def write_plate_vtk(path: Path, vectors_m: np.ndarray, cell_data: Mapping[str, np.ndarray] | None = None,
-                    title: str = "bionic plate") -> Path:
+def write_plate_vtk(
+    path: Path, vectors_m: np.ndarray, cell_data: Mapping[str, np.ndarray] | None = None, title: str = "bionic plate"
+) -> Path:
     """The plate from triangle corners (numpy-stl `Mesh.vectors`, metres) with per-triangle arrays."""
     points, tris = mesh_from_triangles(vectors_m)
     return write_vtk_polydata(path, points, tris, cell_data, title)
@@ -117,8 +124,10 @@ def read_vtk_polydata(path: Path) -> PolyData:
         raise DataError(f"VTK file {path}: cannot read ({exc.__class__.__name__}: {exc})") from None
     blocks = [i for i, block in enumerate(mesh.cells) if block.type == "triangle"]
     if len(blocks) != 1 or len(mesh.cells) != 1:
-        raise DataError(f"VTK file {path}: expected one block of triangles, got "
-                        f"{', '.join(b.type for b in mesh.cells) or 'no cells'}")
+        raise DataError(
+            f"VTK file {path}: expected one block of triangles, got "
+            f"{', '.join(b.type for b in mesh.cells) or 'no cells'}"
+        )
     cell = {name: np.asarray(values[0], dtype=float) for name, values in mesh.cell_data.items()}
     cell = {name: (arr[:, 0] if arr.ndim == 2 and arr.shape[1] == 1 else arr) for name, arr in cell.items()}
     return PolyData(np.asarray(mesh.points, dtype=float), np.asarray(mesh.cells[0].data, dtype=np.int64), cell, title)

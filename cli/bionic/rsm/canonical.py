@@ -26,8 +26,14 @@ class StationaryPoint:
     inside_region: bool
 
     def to_dict(self) -> dict[str, Any]:
-        return {"x": self.x, "x_coded": self.x_coded, "predicted": self.predicted, "kind": self.kind,
-                "eigenvalues": list(self.eigenvalues), "inside_region": self.inside_region}
+        return {
+            "x": self.x,
+            "x_coded": self.x_coded,
+            "predicted": self.predicted,
+            "kind": self.kind,
+            "eigenvalues": list(self.eigenvalues),
+            "inside_region": self.inside_region,
+        }
 
 
 def second_order_part(surface: FittedSurface) -> tuple[np.ndarray, np.ndarray]:
@@ -69,8 +75,9 @@ def stationary_point(surface: FittedSurface) -> StationaryPoint:
     b, B = second_order_part(surface)
     eig = np.linalg.eigvalsh(B)
     if np.min(np.abs(eig)) <= 1e-12 * max(1.0, np.max(np.abs(eig))):
-        raise DesignError(f"model {surface.model}: the second-order part is singular (a ridge): "
-                          f"no unique stationary point")
+        raise DesignError(
+            f"model {surface.model}: the second-order part is singular (a ridge): no unique stationary point"
+        )
     xs = -0.5 * np.linalg.solve(B, b)
     if max(t.order for t in surface.terms) > 2:
         xs, eig = _cubic_root(surface, xs)
@@ -78,16 +85,24 @@ def stationary_point(surface: FittedSurface) -> StationaryPoint:
     chi = np.asarray(to_coded(surface.region_high, surface.low, surface.high))
     inside = bool(np.all(xs >= clo - 1e-12) and np.all(xs <= chi + 1e-12))
     natural = np.atleast_1d(to_natural(xs, surface.low, surface.high))
-    return StationaryPoint({f: float(v) for f, v in zip(surface.factors, natural)},
-                           {f: float(v) for f, v in zip(surface.factors, xs)},
-                           float(surface.predict_coded(xs)[0]), kind_of(eig), tuple(float(e) for e in eig), inside)
+    return StationaryPoint(
+        {f: float(v) for f, v in zip(surface.factors, natural)},
+        {f: float(v) for f, v in zip(surface.factors, xs)},
+        float(surface.predict_coded(xs)[0]),
+        kind_of(eig),
+        tuple(float(e) for e in eig),
+        inside,
+    )
 
 
 def _cubic_root(surface: FittedSurface, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The gradient root of a cubic surface nearest `start` and the eigenvalues of half its Hessian."""
     coef = np.asarray(surface.result.params)
-    sol = sopt.root(lambda x: coef @ gradient_matrix(x, surface.terms), start,
-                    jac=lambda x: np.einsum("p,pij->ij", coef, hessian_tensor(x, surface.terms)))
+    sol = sopt.root(
+        lambda x: coef @ gradient_matrix(x, surface.terms),
+        start,
+        jac=lambda x: np.einsum("p,pij->ij", coef, hessian_tensor(x, surface.terms)),
+    )
     if not sol.success:
         raise DesignError(f"model {surface.model}: no stationary point found near x = {start.round(3).tolist()}")
     B = 0.5 * np.einsum("p,pij->ij", coef, hessian_tensor(sol.x, surface.terms))

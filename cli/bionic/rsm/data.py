@@ -35,8 +35,9 @@ def clean_data(data: pd.DataFrame, columns: Sequence[str]) -> pd.DataFrame:
         raise DataError(f"data must be a table (pandas DataFrame), got {type(data).__name__}")
     missing = [c for c in columns if c not in data.columns]
     if missing:
-        raise DataError(f"column {missing[0]!r} is missing from the data (columns: "
-                        f"{', '.join(map(str, data.columns))})")
+        raise DataError(
+            f"column {missing[0]!r} is missing from the data (columns: {', '.join(map(str, data.columns))})"
+        )
     out = pd.DataFrame(index=range(len(data)))
     for name in columns:
         raw = data[name].reset_index(drop=True)
@@ -60,16 +61,18 @@ def checked_data(data: pd.DataFrame, factors: Sequence[str], response: str) -> p
     for name in factors:
         levels = np.unique(clean[name])
         if len(levels) < 2:
-            raise DesignError(f"factor {name!r} has one level ({levels[0]:g}) in the data: it cannot "
-                              f"be fitted; vary it or remove it from the factors")
+            raise DesignError(
+                f"factor {name!r} has one level ({levels[0]:g}) in the data: it cannot "
+                f"be fitted; vary it or remove it from the factors"
+            )
     if np.ptp(clean[response].to_numpy()) == 0:
-        raise DataError(f"response {response!r} is constant ({clean[response].iloc[0]:g}) in every run: "
-                        f"nothing to fit")
+        raise DataError(f"response {response!r} is constant ({clean[response].iloc[0]:g}) in every run: nothing to fit")
     return clean
 
 
-def ranges_for(data: pd.DataFrame, factors: Sequence[str],
-               ranges: Mapping[str, tuple[float, float]] | None, what: str) -> tuple[np.ndarray, np.ndarray]:
+def ranges_for(
+    data: pd.DataFrame, factors: Sequence[str], ranges: Mapping[str, tuple[float, float]] | None, what: str
+) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) per factor from `ranges`, or the data's min/max when `ranges` is None."""
     low, high = [], []
     for name in factors:

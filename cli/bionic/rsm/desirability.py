@@ -25,8 +25,15 @@ from bionic.rsm.surface import FittedSurface
 GOALS = ("min", "max", "target")
 
 
-def desirability(y: float | np.ndarray, goal: str, low: float, high: float, target: float | None = None,
-                 weight: float = 1.0, weight_high: float | None = None) -> float | np.ndarray:
+def desirability(
+    y: float | np.ndarray,
+    goal: str,
+    low: float,
+    high: float,
+    target: float | None = None,
+    weight: float = 1.0,
+    weight_high: float | None = None,
+) -> float | np.ndarray:
     """Derringer-Suich individual desirability of response value(s) `y` (a float for a float).
 
     - ``max``: 0 at or below `low`, ((y - low) / (high - low))^weight between, 1 at or above `high`;
@@ -76,9 +83,10 @@ def overall_desirability(ds: Sequence[float], importance: Sequence[float] | None
     d = np.asarray(ds, dtype=float)
     r = np.ones_like(d) if importance is None else np.asarray(importance, dtype=float)
     if d.size == 0 or r.shape != d.shape or np.any(r <= 0):
-        raise DesignError(f"overall desirability: {d.size} desirabilities and {r.size} importances "
-                          f"(each above 0) needed")
-    return float(np.prod(d ** r) ** (1.0 / r.sum()))
+        raise DesignError(
+            f"overall desirability: {d.size} desirabilities and {r.size} importances (each above 0) needed"
+        )
+    return float(np.prod(d**r) ** (1.0 / r.sum()))
 
 
 def _desirability(y: float, kind: str, value: float | None, lo: float, hi: float) -> float:
@@ -97,8 +105,13 @@ class DesirabilityOptimum:
     edge: dict[str, str]
 
     def to_dict(self) -> dict[str, Any]:
-        return {"x": self.x, "desirability": self.desirability, "responses": self.responses,
-                "on_edge": self.on_edge, "edge": self.edge}
+        return {
+            "x": self.x,
+            "desirability": self.desirability,
+            "responses": self.responses,
+            "on_edge": self.on_edge,
+            "edge": self.edge,
+        }
 
 
 def _common_box(surfaces: Sequence[FittedSurface]) -> Box:
@@ -109,8 +122,9 @@ def _common_box(surfaces: Sequence[FittedSurface]) -> Box:
     return Box(np.asarray(clo, float), np.asarray(chi, float), {})
 
 
-def optimize_desirability(surfaces: Sequence[FittedSurface], goals: Sequence[Goal],
-                          alpha: float = 0.05) -> DesirabilityOptimum:
+def optimize_desirability(
+    surfaces: Sequence[FittedSurface], goals: Sequence[Goal], alpha: float = 0.05
+) -> DesirabilityOptimum:
     """Maximise the geometric mean of the individual desirabilities (limits: each response's
     observed min and max, Design-Expert's default) within the common design region."""
     if len(surfaces) != len(goals) or not surfaces:
@@ -124,14 +138,21 @@ def optimize_desirability(surfaces: Sequence[FittedSurface], goals: Sequence[Goa
 
     def overall(x: np.ndarray) -> float:
         natural = to_natural(x, first.low, first.high)
-        ds = [_desirability(float(s.predict_coded(to_coded(natural, s.low, s.high))[0]), k, v, lo, hi)
-              for s, (k, v), (lo, hi) in zip(surfaces, parsed, limits)]
+        ds = [
+            _desirability(float(s.predict_coded(to_coded(natural, s.low, s.high))[0]), k, v, lo, hi)
+            for s, (k, v), (lo, hi) in zip(surfaces, parsed, limits)
+        ]
         return overall_desirability(ds)
 
     best_x, best_d = None, -1.0
     for start in start_points(first.coded, box.low, box.high, list(range(len(first.factors))), count=8):
-        res = sopt.minimize(lambda x: -overall(x), start, method="Powell", bounds=list(zip(box.low, box.high)),
-                            options={"xtol": 1e-8, "ftol": 1e-12})
+        res = sopt.minimize(
+            lambda x: -overall(x),
+            start,
+            method="Powell",
+            bounds=list(zip(box.low, box.high)),
+            options={"xtol": 1e-8, "ftol": 1e-12},
+        )
         x = np.clip(res.x, box.low, box.high)
         d = overall(x)
         if d > best_d + 1e-12:
@@ -139,15 +160,21 @@ def optimize_desirability(surfaces: Sequence[FittedSurface], goals: Sequence[Goa
     if best_x is None:  # every start gave a NaN desirability
         raise DesignError("desirability: no start point gave a finite overall desirability")
     point = {f: float(v) for f, v in zip(first.factors, np.atleast_1d(to_natural(best_x, first.low, first.high)))}
-    responses = {s.response: _response_at(s, point, k, v, lo, hi, alpha)
-                 for s, (k, v), (lo, hi) in zip(surfaces, parsed, limits)}
+    responses = {
+        s.response: _response_at(s, point, k, v, lo, hi, alpha) for s, (k, v), (lo, hi) in zip(surfaces, parsed, limits)
+    }
     edge = box.edges(best_x, first.factors)
     return DesirabilityOptimum(point, best_d, responses, bool(edge), edge)
 
 
-def _response_at(surface: FittedSurface, point: dict[str, float], kind: str, value: float | None,
-                 lo: float, hi: float, alpha: float) -> dict[str, Any]:
+def _response_at(
+    surface: FittedSurface, point: dict[str, float], kind: str, value: float | None, lo: float, hi: float, alpha: float
+) -> dict[str, Any]:
     y = float(surface.predict(point)[0])
     pi = surface.prediction_interval(point, alpha)[0]
-    return {"goal": goal_label(kind, value), "predicted": y, "interval": [float(pi[0]), float(pi[1])],
-            "desirability": _desirability(y, kind, value, lo, hi)}
+    return {
+        "goal": goal_label(kind, value),
+        "predicted": y,
+        "interval": [float(pi[0]), float(pi[1])],
+        "desirability": _desirability(y, kind, value, lo, hi),
+    }

@@ -20,8 +20,9 @@ echoed from the factors).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -78,25 +79,47 @@ class ResponseSignal:
 
     def describe(self) -> str:
         """The numbers behind the verdict, in one clause."""
-        text = (f"across the {self.runs} design runs it spans {self.low:.6g} to {self.high:.6g} "
-                f"(s.d. {self.spread_sd:.3g}, {100 * self.relative_spread:.2g} % of the mean)")
+        text = (
+            f"across the {self.runs} design runs it spans {self.low:.6g} to {self.high:.6g} "
+            f"(s.d. {self.spread_sd:.3g}, {100 * self.relative_spread:.2g} % of the mean)"
+        )
         if self.has_scatter:
-            differ = (f"do not differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} >= {FLAT_P:g})"
-                      if self.within_scatter else f"differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} < {FLAT_P:g})")
-            text += (f" against a replicate scatter of s.d. {self.scatter_sd:.3g} ({self.scatter_df} pure-error "
-                     f"df): signal/noise {self.signal_to_noise:.3g}; the {self.points} design points {differ}")
+            differ = (
+                f"do not differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} >= {FLAT_P:g})"
+                if self.within_scatter
+                else f"differ beyond it (F = {self.F:.3g}, p = {self.p:.2g} < {FLAT_P:g})"
+            )
+            text += (
+                f" against a replicate scatter of s.d. {self.scatter_sd:.3g} ({self.scatter_df} pure-error "
+                f"df): signal/noise {self.signal_to_noise:.3g}; the {self.points} design points {differ}"
+            )
         else:
             text += "; no replicate scatter" if self.scatter_df == 0 else "; the replicates agree exactly"
         floor = f"{100 * FLAT_RELATIVE_SPREAD:g} %"
-        return text + (f"; it moves by less than {floor} of its mean" if self.below_floor
-                       else f"; it moves by more than {floor} of its mean")
+        return text + (
+            f"; it moves by less than {floor} of its mean"
+            if self.below_floor
+            else f"; it moves by more than {floor} of its mean"
+        )
 
     def to_dict(self) -> dict[str, Any]:
-        return {"response": self.response, "flat": self.flat, "runs": self.runs, "points": self.points,
-                "low": self.low, "high": self.high, "mean": self.mean, "spread_sd": self.spread_sd,
-                "relative_spread": self.relative_spread, "scatter_sd": self.scatter_sd,
-                "scatter_df": self.scatter_df, "signal_to_noise": self.signal_to_noise, "F": self.F, "p": self.p,
-                "rule": {"p_below": FLAT_P, "relative_spread_below": FLAT_RELATIVE_SPREAD}}
+        return {
+            "response": self.response,
+            "flat": self.flat,
+            "runs": self.runs,
+            "points": self.points,
+            "low": self.low,
+            "high": self.high,
+            "mean": self.mean,
+            "spread_sd": self.spread_sd,
+            "relative_spread": self.relative_spread,
+            "scatter_sd": self.scatter_sd,
+            "scatter_df": self.scatter_df,
+            "signal_to_noise": self.signal_to_noise,
+            "F": self.F,
+            "p": self.p,
+            "rule": {"p_below": FLAT_P, "relative_spread_below": FLAT_RELATIVE_SPREAD},
+        }
 
 
 def response_signal(data: pd.DataFrame, factors: Sequence[str], response: str) -> ResponseSignal:
@@ -114,8 +137,19 @@ def response_signal(data: pd.DataFrame, factors: Sequence[str], response: str) -
     else:
         F = p = float("nan")
     scatter = math.sqrt(ss_pe / df_pe) if df_pe > 0 else float("nan")
-    return ResponseSignal(response, len(y), points, float(y.min()), float(y.max()), float(y.mean()),
-                          float(np.std(y, ddof=1)), scatter, df_pe, float(F), p)
+    return ResponseSignal(
+        response,
+        len(y),
+        points,
+        float(y.min()),
+        float(y.max()),
+        float(y.mean()),
+        float(np.std(y, ddof=1)),
+        scatter,
+        df_pe,
+        float(F),
+        p,
+    )
 
 
 def candidate_columns(data: pd.DataFrame, factors: Sequence[str], exclude: Sequence[str] = ()) -> list[str]:

@@ -5,7 +5,7 @@ elimination (`bionic.rsm.reduction`) as methods."""
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -26,18 +26,29 @@ class ResponseSurface(FittedSurface):
     units unless the name says coded.
     """
 
-    def optimize(self, goal: search.Goal = "min", fixed: Mapping[str, float] | None = None,
-                 bounds: Ranges | None = None, alpha: float = 0.05) -> search.Optimum:
+    def optimize(
+        self,
+        goal: search.Goal = "min",
+        fixed: Mapping[str, float] | None = None,
+        bounds: Ranges | None = None,
+        alpha: float = 0.05,
+    ) -> search.Optimum:
         """Minimise, maximise or reach a target within the design region (see `search.optimize`)."""
         return search.optimize(self, goal, fixed, bounds, alpha)
 
-    def solve_target(self, target: float, fixed: Mapping[str, float] | None = None,
-                     bounds: Ranges | None = None, prefer: Mapping[str, float] | None = None) -> dict[str, float]:
+    def solve_target(
+        self,
+        target: float,
+        fixed: Mapping[str, float] | None = None,
+        bounds: Ranges | None = None,
+        prefer: Mapping[str, float] | None = None,
+    ) -> dict[str, float]:
         """Natural factor values where the prediction equals `target` (see `search.solve_target`)."""
         return search.solve_target(self, target, fixed, bounds, prefer)
 
-    def reachable_range(self, fixed: Mapping[str, float] | None = None,
-                        bounds: Ranges | None = None) -> tuple[float, float]:
+    def reachable_range(
+        self, fixed: Mapping[str, float] | None = None, bounds: Ranges | None = None
+    ) -> tuple[float, float]:
         """Lowest and highest predicted response within the design region."""
         return search.reachable_range(self, fixed, bounds)
 
@@ -45,26 +56,38 @@ class ResponseSurface(FittedSurface):
         """Where the gradient vanishes, and its kind (see `canonical.stationary_point`)."""
         return canonical.stationary_point(self)
 
-    def backward(self, alpha_out: float = 0.1, hierarchical: bool = True) -> "ResponseSurface":
+    def backward(self, alpha_out: float = 0.1, hierarchical: bool = True) -> ResponseSurface:
         """Backward elimination: drop the least significant term (p > alpha_out) until all
         remaining terms are significant; with `hierarchical`, a term stays while a higher-order
         term contains it (Design-Expert's default)."""
         reduction.check_alpha_out(alpha_out)
         current: ResponseSurface = self
         label = f"{self.model.split(' ')[0]} (backward, alpha_out {alpha_out:g})"
-        while (drop := reduction.term_to_drop(current.terms, current.result.pvalues, alpha_out, hierarchical)):
+        while drop := reduction.term_to_drop(current.terms, current.result.pvalues, alpha_out, hierarchical):
             keep = [n for n in current.term_names[1:] if n != drop]
-            current = fit_response_surface(current.data, current.factors, current.response, terms=keep,
-                                           ranges=dict(zip(current.factors, zip(current.low, current.high))),
-                                           region=dict(zip(current.factors, zip(current.region_low,
-                                                                                current.region_high))),
-                                           _label=label)
+            current = fit_response_surface(
+                current.data,
+                current.factors,
+                current.response,
+                terms=keep,
+                ranges=dict(zip(current.factors, zip(current.low, current.high))),
+                region=dict(zip(current.factors, zip(current.region_low, current.region_high))),
+                _label=label,
+            )
         return current
 
 
-def fit_response_surface(data: pd.DataFrame, factors: Sequence[str], response: str, model: str = "quadratic",
-                         ranges: Ranges | None = None, *, terms: Sequence[str] | None = None,
-                         region: Ranges | None = None, _label: str | None = None) -> ResponseSurface:
+def fit_response_surface(
+    data: pd.DataFrame,
+    factors: Sequence[str],
+    response: str,
+    model: str = "quadratic",
+    ranges: Ranges | None = None,
+    *,
+    terms: Sequence[str] | None = None,
+    region: Ranges | None = None,
+    _label: str | None = None,
+) -> ResponseSurface:
     """Fit a polynomial response surface with statsmodels OLS on coded factors.
 
     `ranges` {factor: (low, high)} define the coding (low -> -1, high -> +1; default the data's
@@ -82,8 +105,9 @@ def fit_response_surface(data: pd.DataFrame, factors: Sequence[str], response: s
         term_list, label = parse_terms(terms, len(factors)), _label or "custom"
     else:
         term_list, label = model_terms(model, len(factors)), model
-    term_list = _estimable_terms(coded_factors(clean, factors, low, high), term_list, label,
-                                 reduce=model == "reduced-cubic" and terms is None)
+    term_list = _estimable_terms(
+        coded_factors(clean, factors, low, high), term_list, label, reduce=model == "reduced-cubic" and terms is None
+    )
     surface = ResponseSurface(clean, factors, response, label, term_list, low, high, region_low, region_high)
     surface.warnings.extend(fit_warnings(surface))
     return surface
@@ -98,12 +122,16 @@ def _estimable_terms(coded: np.ndarray, terms: list[Term], label: str, reduce: b
         aliases = {}
     n, p = len(coded), len(terms)
     if n < p + 1:
-        raise DesignError(f"model {label} has {p} terms but the data have {n} runs: a fit needs at least "
-                          f"{p + 1} runs (one residual degree of freedom); use a smaller model or more runs")
+        raise DesignError(
+            f"model {label} has {p} terms but the data have {n} runs: a fit needs at least "
+            f"{p + 1} runs (one residual degree of freedom); use a smaller model or more runs"
+        )
     if aliases:
         listed = "; ".join(aliases.values())
-        raise DesignError(f"model {label} is aliased in this design ({listed}): its coefficients cannot be "
-                          f"estimated separately; use a smaller model or model='reduced-cubic'")
+        raise DesignError(
+            f"model {label} is aliased in this design ({listed}): its coefficients cannot be "
+            f"estimated separately; use a smaller model or model='reduced-cubic'"
+        )
     return terms
 
 
@@ -112,18 +140,24 @@ def fit_warnings(surface: FittedSurface) -> list[str]:
     warnings = []
     df = surface.df_resid
     if df < 3:
-        warnings.append(f"only {df} residual degree(s) of freedom ({surface.n_runs} runs, "
-                        f"{len(surface.terms)} terms): R^2 says little about this fit")
+        warnings.append(
+            f"only {df} residual degree(s) of freedom ({surface.n_runs} runs, "
+            f"{len(surface.terms)} terms): R^2 says little about this fit"
+        )
     lof = surface.lack_of_fit
     if lof.df_pe > 0 and lof.ss_pe == 0:
-        warnings.append(f"pure error is zero: the {lof.df_pe + len(np.unique(replicate_groups(surface.coded)))} "
-                        f"runs include replicates with identical responses (a deterministic simulation "
-                        f"repeated without a different seed?): no lack-of-fit test")
+        warnings.append(
+            f"pure error is zero: the {lof.df_pe + len(np.unique(replicate_groups(surface.coded)))} "
+            f"runs include replicates with identical responses (a deterministic simulation "
+            f"repeated without a different seed?): no lack-of-fit test"
+        )
     elif lof.df_pe == 0:
         warnings.append("no replicated runs: pure error and the lack-of-fit test are not available")
     high = np.flatnonzero(surface.leverage > 1 - 1e-10)
     if len(high):
         runs = ", ".join(str(i + 1) for i in high)
-        warnings.append(f"run(s) {runs} have leverage 1 (the model passes through them exactly): "
-                        f"PRESS and predicted R^2 are not defined")
+        warnings.append(
+            f"run(s) {runs} have leverage 1 (the model passes through them exactly): "
+            f"PRESS and predicted R^2 are not defined"
+        )
     return warnings

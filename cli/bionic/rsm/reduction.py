@@ -7,7 +7,7 @@ stays while a higher-order term of the model contains it (A stays while AB or A^
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 from bionic.errors import DesignError
 from bionic.rsm.terms import LETTERS, Term
@@ -26,8 +26,9 @@ def removable(terms: Sequence[Term], hierarchical: bool = True) -> list[Term]:
     return [t for t in body if not any(other.contains(t) for other in body)]
 
 
-def term_to_drop(terms: Sequence[Term], pvalues: Mapping[str, float], alpha_out: float,
-                 hierarchical: bool = True) -> str | None:
+def term_to_drop(
+    terms: Sequence[Term], pvalues: Mapping[str, float], alpha_out: float, hierarchical: bool = True
+) -> str | None:
     """The name of the removable term with the largest p > alpha_out, or None when elimination
     stops (all removable terms significant, or only one term left besides the intercept)."""
     if len(terms) <= 2:

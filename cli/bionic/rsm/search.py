@@ -43,10 +43,18 @@ class Optimum:
     alpha: float = 0.05
 
     def to_dict(self) -> dict[str, Any]:
-        return {"goal": self.goal, "x": self.x, "x_coded": self.x_coded, "predicted": self.predicted,
-                "interval": list(self.interval), "confidence_interval": list(self.confidence),
-                "interval_level": 1 - self.alpha, "on_edge": self.on_edge, "edge": self.edge,
-                "notes": self.notes}
+        return {
+            "goal": self.goal,
+            "x": self.x,
+            "x_coded": self.x_coded,
+            "predicted": self.predicted,
+            "interval": list(self.interval),
+            "confidence_interval": list(self.confidence),
+            "interval_level": 1 - self.alpha,
+            "on_edge": self.on_edge,
+            "edge": self.edge,
+            "notes": self.notes,
+        }
 
 
 def parse_goal(goal: Goal) -> tuple[str, float | None]:
@@ -129,16 +137,14 @@ def search_box(surface: FittedSurface, bounds: Bounds | None, fixed: Mapping[str
         value = float(value)
         slack = 1e-12 * abs(hi_nat[i] - lo_nat[i])
         if not lo_nat[i] - slack <= value <= hi_nat[i] + slack:
-            raise DesignError(f"fixed {name} = {value:g}: outside the design region "
-                              f"[{lo_nat[i]:g}, {hi_nat[i]:g}]")
+            raise DesignError(f"fixed {name} = {value:g}: outside the design region [{lo_nat[i]:g}, {hi_nat[i]:g}]")
         fixed_coded[i] = float(to_coded(value, surface.low[i], surface.high[i]))
     clo = np.asarray(to_coded(lo_nat, surface.low, surface.high), dtype=float)
     chi = np.asarray(to_coded(hi_nat, surface.low, surface.high), dtype=float)
     return Box(clo, chi, fixed_coded)
 
 
-def start_points(coded: np.ndarray, clo: np.ndarray, chi: np.ndarray, free: list[int],
-                 count: int = 32) -> np.ndarray:
+def start_points(coded: np.ndarray, clo: np.ndarray, chi: np.ndarray, free: list[int], count: int = 32) -> np.ndarray:
     """Deterministic multi-start points: design points, centre, corners, a Sobol sample."""
     pts = [np.clip(coded[:, free], clo[free], chi[free])]
     pts.append(((clo[free] + chi[free]) / 2)[None, :])
@@ -181,16 +187,22 @@ def _extremes(surface: FittedSurface, box: Box) -> tuple[np.ndarray, np.ndarray,
     return xmin, xmax, float(surface.predict_coded(xmin)[0]), float(surface.predict_coded(xmax)[0])
 
 
-def reachable_range(surface: FittedSurface, fixed: Mapping[str, float] | None = None,
-                    bounds: Bounds | None = None) -> tuple[float, float]:
+def reachable_range(
+    surface: FittedSurface, fixed: Mapping[str, float] | None = None, bounds: Bounds | None = None
+) -> tuple[float, float]:
     """Lowest and highest predicted response within the design region."""
     _, _, ymin, ymax = _extremes(surface, search_box(surface, bounds, fixed))
     return ymin, ymax
 
 
 # ------------------------------------------------------------------------------ the optimum
-def optimize(surface: FittedSurface, goal: Goal = "min", fixed: Mapping[str, float] | None = None,
-             bounds: Bounds | None = None, alpha: float = 0.05) -> Optimum:
+def optimize(
+    surface: FittedSurface,
+    goal: Goal = "min",
+    fixed: Mapping[str, float] | None = None,
+    bounds: Bounds | None = None,
+    alpha: float = 0.05,
+) -> Optimum:
     """Minimise, maximise or reach a target within the design region (multi-start scipy).
 
     A target outside the reachable range gives the nearest reachable extreme, with a note.
@@ -209,13 +221,14 @@ def optimize(surface: FittedSurface, goal: Goal = "min", fixed: Mapping[str, flo
         else:
             x, nearest = (xmin, ymin) if value <= ymin else (xmax, ymax)
             if not math.isclose(value, nearest, rel_tol=1e-9, abs_tol=1e-12):
-                notes.append(f"target {value:.6g} is outside the reachable range [{ymin:.6g}, {ymax:.6g}]"
-                             f" of {surface.response} in the design region: the nearest extreme is given")
+                notes.append(
+                    f"target {value:.6g} is outside the reachable range [{ymin:.6g}, {ymax:.6g}]"
+                    f" of {surface.response} in the design region: the nearest extreme is given"
+                )
     return optimum_at(surface, x, goal_label(kind, value), box, alpha, notes)
 
 
-def optimum_at(surface: FittedSurface, x: np.ndarray, goal: str, box: Box, alpha: float,
-               notes: list[str]) -> Optimum:
+def optimum_at(surface: FittedSurface, x: np.ndarray, goal: str, box: Box, alpha: float, notes: list[str]) -> Optimum:
     """The Optimum record of a coded point: prediction, intervals, edge flags and notes."""
     natural = np.atleast_1d(to_natural(x, surface.low, surface.high))
     point = {f: float(v) for f, v in zip(surface.factors, natural)}
@@ -224,16 +237,32 @@ def optimum_at(surface: FittedSurface, x: np.ndarray, goal: str, box: Box, alpha
     edge = box.edges(x, surface.factors)
     if edge:
         where = ", ".join(f"{k} at its {v} limit ({point[k]:.6g})" for k, v in edge.items())
-        notes = notes + [f"the optimum lies on the edge of the design region ({where}): the true "
-                         f"optimum may lie outside the studied range"]
-    return Optimum(goal, point, {f: float(v) for f, v in zip(surface.factors, x)},
-                   float(surface.predict_coded(x)[0]), (float(pi[0]), float(pi[1])),
-                   (float(ci[0]), float(ci[1])), bool(edge), edge, notes, alpha)
+        notes = notes + [
+            f"the optimum lies on the edge of the design region ({where}): the true "
+            f"optimum may lie outside the studied range"
+        ]
+    return Optimum(
+        goal,
+        point,
+        {f: float(v) for f, v in zip(surface.factors, x)},
+        float(surface.predict_coded(x)[0]),
+        (float(pi[0]), float(pi[1])),
+        (float(ci[0]), float(ci[1])),
+        bool(edge),
+        edge,
+        notes,
+        alpha,
+    )
 
 
 # ------------------------------------------------------------------------------ targets
-def solve_target(surface: FittedSurface, target: float, fixed: Mapping[str, float] | None = None,
-                 bounds: Bounds | None = None, prefer: Mapping[str, float] | None = None) -> dict[str, float]:
+def solve_target(
+    surface: FittedSurface,
+    target: float,
+    fixed: Mapping[str, float] | None = None,
+    bounds: Bounds | None = None,
+    prefer: Mapping[str, float] | None = None,
+) -> dict[str, float]:
     """Natural factor values inside the design region where the prediction equals `target`.
 
     Of all such points the one closest (in coded units) to `prefer` (default: the region's
@@ -246,11 +275,16 @@ def solve_target(surface: FittedSurface, target: float, fixed: Mapping[str, floa
     xmin, xmax, ymin, ymax = _extremes(surface, box)
     tol = 1e-9 * max(abs(ymin), abs(ymax), 1e-300)
     if not ymin - tol <= target <= ymax + tol:
-        ranges = ", ".join(f"{f} {to_natural(box.low[i], surface.low[i], surface.high[i]):.6g}.."
-                           f"{to_natural(box.high[i], surface.low[i], surface.high[i]):.6g}"
-                           for i, f in enumerate(surface.factors) if i not in box.fixed)
-        raise DesignError(f"target {surface.response} = {target:.6g} is outside the range the design region "
-                          f"can reach, [{ymin:.6g}, {ymax:.6g}] ({ranges}): widen the factor ranges")
+        ranges = ", ".join(
+            f"{f} {to_natural(box.low[i], surface.low[i], surface.high[i]):.6g}.."
+            f"{to_natural(box.high[i], surface.low[i], surface.high[i]):.6g}"
+            for i, f in enumerate(surface.factors)
+            if i not in box.fixed
+        )
+        raise DesignError(
+            f"target {surface.response} = {target:.6g} is outside the range the design region "
+            f"can reach, [{ymin:.6g}, {ymax:.6g}] ({ranges}): widen the factor ranges"
+        )
     pref = None
     if prefer is not None:
         centre = {f: prefer.get(f, (surface.low[i] + surface.high[i]) / 2) for i, f in enumerate(surface.factors)}
@@ -260,8 +294,9 @@ def solve_target(surface: FittedSurface, target: float, fixed: Mapping[str, floa
     return {f: float(v) for f, v in zip(surface.factors, natural)}
 
 
-def solve_coded(surface: FittedSurface, target: float, box: Box, pref: np.ndarray | None,
-                xmin: np.ndarray, xmax: np.ndarray) -> np.ndarray:
+def solve_coded(
+    surface: FittedSurface, target: float, box: Box, pref: np.ndarray | None, xmin: np.ndarray, xmax: np.ndarray
+) -> np.ndarray:
     """A coded point with prediction = target, closest to `pref` (default: box centre).
 
     A root always exists on the segment from the minimiser to the maximiser (the box is
@@ -286,8 +321,9 @@ def solve_coded(surface: FittedSurface, target: float, box: Box, pref: np.ndarra
     return _closest_on_contour(surface, g, scale, box, root, centre)
 
 
-def _closest_on_contour(surface: FittedSurface, g: Any, scale: float, box: Box, root: np.ndarray,
-                        centre: np.ndarray) -> np.ndarray:
+def _closest_on_contour(
+    surface: FittedSurface, g: Any, scale: float, box: Box, root: np.ndarray, centre: np.ndarray
+) -> np.ndarray:
     """From `root` (on the contour g = 0), the contour point nearest `centre` (SLSQP, multi-start)."""
     k = len(surface.factors)
     free = box.free(k)
@@ -306,9 +342,15 @@ def _closest_on_contour(surface: FittedSurface, g: Any, scale: float, box: Box, 
 
     best, best_d = root, dist(root[free])[0]
     for start in [root[free]] + list(start_points(surface.coded, box.low, box.high, free, count=8)):
-        res = sopt.minimize(dist, start, jac=True, method="SLSQP", bounds=list(zip(box.low[free], box.high[free])),
-                            constraints=[{"type": "eq", "fun": con, "jac": con_jac}],
-                            options={"ftol": 1e-14, "maxiter": 300})
+        res = sopt.minimize(
+            dist,
+            start,
+            jac=True,
+            method="SLSQP",
+            bounds=list(zip(box.low[free], box.high[free])),
+            constraints=[{"type": "eq", "fun": con, "jac": con_jac}],
+            options={"ftol": 1e-14, "maxiter": 300},
+        )
         z = np.clip(res.x, box.low[free], box.high[free])
         if abs(con(z)) < 1e-9 and dist(z)[0] < best_d - 1e-12:
             best, best_d = box.full(z, k), dist(z)[0]

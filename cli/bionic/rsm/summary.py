@@ -4,8 +4,9 @@ lack of fit and model statistics, and the model the data suggest."""
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -17,8 +18,7 @@ from bionic.rsm.surface import LackOfFit, adequate_precision, press_of, sums_of_
 from bionic.rsm.terms import CANDIDATES, LETTERS, MODEL_LABELS, Term, find_aliases, model_matrix, model_terms
 
 NAN = float("nan")
-STAT_COLUMNS = ["model", "std_dev", "r2", "adj_r2", "pred_r2", "press", "adeq_precision", "df_resid", "aliased",
-                "note"]
+STAT_COLUMNS = ["model", "std_dev", "r2", "adj_r2", "pred_r2", "press", "adeq_precision", "df_resid", "aliased", "note"]
 
 
 @dataclass
@@ -34,10 +34,15 @@ class FitSummary:
     warnings: list[str]
 
     def to_dict(self) -> dict[str, Any]:
-        return {"suggested": self.suggested, "reason": self.reason, "aliases": self.aliases,
-                "warnings": self.warnings,
-                "statistics": records(self.statistics), "sequential": records(self.sequential),
-                "lack_of_fit": records(self.lack_of_fit)}
+        return {
+            "suggested": self.suggested,
+            "reason": self.reason,
+            "aliases": self.aliases,
+            "warnings": self.warnings,
+            "statistics": records(self.statistics),
+            "sequential": records(self.sequential),
+            "lack_of_fit": records(self.lack_of_fit),
+        }
 
 
 def records(frame: pd.DataFrame) -> list[dict[str, Any]]:
@@ -73,9 +78,14 @@ class _Tables:
     aliases: dict[str, dict[str, str]] = field(default_factory=dict)
 
 
-def fit_summary(data: pd.DataFrame, factors: Sequence[str], response: str,
-                ranges: Mapping[str, tuple[float, float]] | None = None,
-                models: Sequence[str] = CANDIDATES, significance: float = 0.05) -> FitSummary:
+def fit_summary(
+    data: pd.DataFrame,
+    factors: Sequence[str],
+    response: str,
+    ranges: Mapping[str, tuple[float, float]] | None = None,
+    models: Sequence[str] = CANDIDATES,
+    significance: float = 0.05,
+) -> FitSummary:
     """Compare the candidate models as Design-Expert's fit summary does.
 
     Sequential SS: each model against the previous one, F against the larger model's residual
@@ -101,8 +111,7 @@ def fit_summary(data: pd.DataFrame, factors: Sequence[str], response: str,
     return FitSummary(sequential, lack, statistics, suggested, reason, tables.aliases, warnings)
 
 
-def _compare_models(coded: np.ndarray, y: np.ndarray, models: Sequence[str], ss_pe: float,
-                    df_pe: int) -> _Tables:
+def _compare_models(coded: np.ndarray, y: np.ndarray, models: Sequence[str], ss_pe: float, df_pe: int) -> _Tables:
     """Fit each candidate in turn and fill the sequential, lack-of-fit and statistics rows."""
     n, k = len(y), coded.shape[1]
     tables = _Tables(sequential=[("Mean vs Total", float(n * y.mean() ** 2), 1, NAN, NAN, "")])
@@ -127,8 +136,9 @@ def _compare_models(coded: np.ndarray, y: np.ndarray, models: Sequence[str], ss_
     return tables
 
 
-def _add_unfittable(tables: _Tables, m: str, label: str, previous: Any, res: Any, new_df: int,
-                    df_resid: int, aliased: bool) -> None:
+def _add_unfittable(
+    tables: _Tables, m: str, label: str, previous: Any, res: Any, new_df: int, df_resid: int, aliased: bool
+) -> None:
     """Rows of a model that adds no estimable term or leaves no residual df."""
     note = "Aliased" if aliased else "no residual df"
     ss = float(previous.ssr - res.ssr) if new_df >= 1 else 0.0
@@ -137,8 +147,18 @@ def _add_unfittable(tables: _Tables, m: str, label: str, previous: Any, res: Any
     tables.fits[m] = {"ok": False, "aliased": aliased}
 
 
-def _add_model(tables: _Tables, m: str, label: str, previous: Any, res: Any, n_terms: int, new_df: int,
-               ss_pe: float, df_pe: int, aliased: bool) -> None:
+def _add_model(
+    tables: _Tables,
+    m: str,
+    label: str,
+    previous: Any,
+    res: Any,
+    n_terms: int,
+    new_df: int,
+    ss_pe: float,
+    df_pe: int,
+    aliased: bool,
+) -> None:
     """Rows of a fitted model: its sequential F test, lack of fit and statistics."""
     note = "Aliased" if aliased else ""
     table = anova_lm(previous, res)
@@ -149,11 +169,28 @@ def _add_model(tables: _Tables, m: str, label: str, previous: Any, res: Any, n_t
     tables.lack.append((MODEL_LABELS[m], lof.ss_lof, lof.df_lof, lof.F, lof.p, note))
     press = press_of(res)
     pred_r2 = 1 - press / float(res.centered_tss) if math.isfinite(press) else NAN
-    tables.stats.append((MODEL_LABELS[m], float(math.sqrt(res.mse_resid)), float(res.rsquared),
-                         float(res.rsquared_adj), pred_r2, press, adequate_precision(res, n_terms), df_resid,
-                         aliased, note))
-    tables.fits[m] = {"ok": True, "aliased": aliased, "p_seq": p_seq, "adj_r2": float(res.rsquared_adj),
-                      "p_lof": lof.p, "df_resid": df_resid}
+    tables.stats.append(
+        (
+            MODEL_LABELS[m],
+            float(math.sqrt(res.mse_resid)),
+            float(res.rsquared),
+            float(res.rsquared_adj),
+            pred_r2,
+            press,
+            adequate_precision(res, n_terms),
+            df_resid,
+            aliased,
+            note,
+        )
+    )
+    tables.fits[m] = {
+        "ok": True,
+        "aliased": aliased,
+        "p_seq": p_seq,
+        "adj_r2": float(res.rsquared_adj),
+        "p_lof": lof.p,
+        "df_resid": df_resid,
+    }
 
 
 def _mark_suggested(suggested: str, frames: Sequence[pd.DataFrame]) -> None:
@@ -165,14 +202,15 @@ def _mark_suggested(suggested: str, frames: Sequence[pd.DataFrame]) -> None:
                 frame.loc[idx, "note"] = (f"{flag}; " + frame.loc[idx, "note"]).rstrip("; ")
 
 
-def _summary_warnings(models: Sequence[str], aliases: dict[str, dict[str, str]], ss_pe: float,
-                      df_pe: int) -> list[str]:
+def _summary_warnings(models: Sequence[str], aliases: dict[str, dict[str, str]], ss_pe: float, df_pe: int) -> list[str]:
     warnings: list[str] = []
     if df_pe == 0:
         warnings.append("no replicated runs: pure error and the lack-of-fit tests are not available")
     elif ss_pe == 0:
-        warnings.append("pure error is zero (replicates gave identical responses): lack-of-fit tests are "
-                        "meaningless; replicates of a simulation must differ by seed")
+        warnings.append(
+            "pure error is zero (replicates gave identical responses): lack-of-fit tests are "
+            "meaningless; replicates of a simulation must differ by seed"
+        )
     for m in models:
         if aliases.get(m):
             warnings.append(f"{MODEL_LABELS[m]} model is aliased: " + "; ".join(aliases[m].values()))
@@ -188,20 +226,29 @@ def suggest(models: Sequence[str], fits: dict[str, dict[str, Any]], significance
     significant = [m for m in usable if fits[m]["p_seq"] < significance]
     if significant:
         best = significant[-1]
-        reason = (f"highest-order model whose added terms are significant (sequential p = "
-                  f"{fits[best]['p_seq']:.4g} < {significance:g}) and that is not aliased")
+        reason = (
+            f"highest-order model whose added terms are significant (sequential p = "
+            f"{fits[best]['p_seq']:.4g} < {significance:g}) and that is not aliased"
+        )
     else:
         best = max(usable, key=lambda m: fits[m]["adj_r2"])
         reason = f"no model adds significant terms; highest adjusted R^2 ({fits[best]['adj_r2']:.4f})"
     cubic = fits.get("cubic", {})
-    if (cubic.get("ok") and cubic.get("aliased") and cubic.get("p_seq", 1.0) < significance
-            and cubic.get("df_resid", 0) >= 3 and best != "cubic"):
+    if (
+        cubic.get("ok")
+        and cubic.get("aliased")
+        and cubic.get("p_seq", 1.0) < significance
+        and cubic.get("df_resid", 0) >= 3
+        and best != "cubic"
+    ):
         # Design-Expert stops at the aliased cubic; its estimable terms are significant, so the
         # reduced cubic (aliased terms dropped) is the model the data ask for
-        return "reduced-cubic", (f"the cubic is aliased but its estimable terms are significant (sequential "
-                                 f"p = {cubic['p_seq']:.4g} < {significance:g}), with "
-                                 f"{cubic['df_resid']} residual df: the reduced cubic (aliased terms "
-                                 f"dropped); Design-Expert's rule alone would give {best}")
+        return "reduced-cubic", (
+            f"the cubic is aliased but its estimable terms are significant (sequential "
+            f"p = {cubic['p_seq']:.4g} < {significance:g}), with "
+            f"{cubic['df_resid']} residual df: the reduced cubic (aliased terms "
+            f"dropped); Design-Expert's rule alone would give {best}"
+        )
     p_lof = fits[best].get("p_lof", float("nan"))
     if math.isfinite(p_lof) and p_lof < 0.10:
         reason += f"; but its lack of fit is significant (p = {p_lof:.4g})"

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence, Union
+from typing import Any, Union
 
 import numpy as np
 import pandas as pd
@@ -43,7 +44,7 @@ class LackOfFit:
         return self.df_pe > 0 and self.df_lof > 0 and self.ss_pe > 0
 
     @classmethod
-    def test(cls, ss_resid: float, df_resid: int, ss_pe: float, df_pe: int) -> "LackOfFit":
+    def test(cls, ss_resid: float, df_resid: int, ss_pe: float, df_pe: int) -> LackOfFit:
         """F = MS_lack-of-fit / MS_pure-error (nan when there is no pure error to test against)."""
         ss_lof, df_lof = ss_resid - ss_pe, df_resid - df_pe
         if df_pe > 0 and df_lof > 0 and ss_pe > 0:
@@ -76,9 +77,18 @@ class FittedSurface:
     All inputs and outputs of the public methods are in natural units unless the name says coded.
     """
 
-    def __init__(self, data: pd.DataFrame, factors: Sequence[str], response: str, model: str,
-                 terms: Sequence[Term], low: np.ndarray, high: np.ndarray,
-                 region_low: np.ndarray, region_high: np.ndarray) -> None:
+    def __init__(
+        self,
+        data: pd.DataFrame,
+        factors: Sequence[str],
+        response: str,
+        model: str,
+        terms: Sequence[Term],
+        low: np.ndarray,
+        high: np.ndarray,
+        region_low: np.ndarray,
+        region_high: np.ndarray,
+    ) -> None:
         self.data = data
         self.factors = list(factors)
         self.response = response
@@ -167,12 +177,24 @@ class FittedSurface:
     def statistics(self) -> dict[str, float]:
         """Headline statistics of the fit as plain numbers."""
         lof = self.lack_of_fit
-        return {"n_runs": self.n_runs, "terms": len(self.terms), "df_resid": self.df_resid,
-                "std_dev": self.std_dev, "mean": self.mean, "cv_percent": self.cv_percent,
-                "r2": self.r2, "adj_r2": self.adj_r2, "pred_r2": self.pred_r2, "press": self.press,
-                "adeq_precision": self.adeq_precision, "model_F": float(self.result.fvalue),
-                "model_p": float(self.result.f_pvalue), "lack_of_fit_F": lof.F, "lack_of_fit_p": lof.p,
-                "pure_error_df": lof.df_pe}
+        return {
+            "n_runs": self.n_runs,
+            "terms": len(self.terms),
+            "df_resid": self.df_resid,
+            "std_dev": self.std_dev,
+            "mean": self.mean,
+            "cv_percent": self.cv_percent,
+            "r2": self.r2,
+            "adj_r2": self.adj_r2,
+            "pred_r2": self.pred_r2,
+            "press": self.press,
+            "adeq_precision": self.adeq_precision,
+            "model_F": float(self.result.fvalue),
+            "model_p": float(self.result.f_pvalue),
+            "lack_of_fit_F": lof.F,
+            "lack_of_fit_p": lof.p,
+            "pure_error_df": lof.df_pe,
+        }
 
     # ------------------------------------------------------------------ tables
     def anova(self) -> pd.DataFrame:
@@ -182,7 +204,8 @@ class FittedSurface:
         mse = float(res.mse_resid)
         nan = float("nan")
         rows: list[tuple[str, float, int, float, float]] = [
-            ("Model", float(res.ess), int(round(res.df_model)), float(res.fvalue), float(res.f_pvalue))]
+            ("Model", float(res.ess), int(round(res.df_model)), float(res.fvalue), float(res.f_pvalue))
+        ]
         for name in self.term_names[1:]:
             t_value = float(res.tvalues[name])
             rows.append((name, t_value**2 * mse, 1, t_value**2, float(res.pvalues[name])))
@@ -203,10 +226,17 @@ class FittedSurface:
         """Coded coefficients with standard errors, confidence limits, t, p and VIF."""
         res = self.result
         ci = np.asarray(res.conf_int(alpha))
-        table = pd.DataFrame({
-            "estimate": np.asarray(res.params), "std_error": np.asarray(res.bse),
-            "ci_low": ci[:, 0], "ci_high": ci[:, 1], "t": np.asarray(res.tvalues), "p": np.asarray(res.pvalues),
-        }, index=self.term_names)
+        table = pd.DataFrame(
+            {
+                "estimate": np.asarray(res.params),
+                "std_error": np.asarray(res.bse),
+                "ci_low": ci[:, 0],
+                "ci_high": ci[:, 1],
+                "t": np.asarray(res.tvalues),
+                "p": np.asarray(res.pvalues),
+            },
+            index=self.term_names,
+        )
         table["vif"] = variance_inflation(self.X)
         return table
 
@@ -300,8 +330,9 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     return np.asarray(vif)
 
 
-def natural_polynomial(coefficients: np.ndarray, terms: Sequence[Term], low: np.ndarray,
-                       high: np.ndarray) -> dict[tuple[int, ...], float]:
+def natural_polynomial(
+    coefficients: np.ndarray, terms: Sequence[Term], low: np.ndarray, high: np.ndarray
+) -> dict[tuple[int, ...], float]:
     """The coded polynomial expanded in natural units: {powers: coefficient}.
 
     Each coded factor is (X_i - c_i) / h_i; its power is expanded binomially.
@@ -309,8 +340,10 @@ def natural_polynomial(coefficients: np.ndarray, terms: Sequence[Term], low: np.
     centre, half = (low + high) / 2.0, (high - low) / 2.0
     poly: dict[tuple[int, ...], float] = {}
     for coef, term in zip(coefficients, terms):
-        expanded = [[(m, math.comb(e, m) * (-centre[i]) ** (e - m) / half[i] ** e) for m in range(e + 1)]
-                    for i, e in enumerate(term.powers)]
+        expanded = [
+            [(m, math.comb(e, m) * (-centre[i]) ** (e - m) / half[i] ** e) for m in range(e + 1)]
+            for i, e in enumerate(term.powers)
+        ]
         for combo in itertools.product(*expanded):
             powers = tuple(m for m, _ in combo)
             poly[powers] = poly.get(powers, 0.0) + coef * float(np.prod([c for _, c in combo]))

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -18,8 +18,13 @@ from bionic.errors import DesignError
 
 MODELS: tuple[str, ...] = ("linear", "2fi", "quadratic", "cubic", "reduced-cubic")
 CANDIDATES: tuple[str, ...] = ("linear", "2fi", "quadratic", "cubic")
-MODEL_LABELS = {"linear": "Linear", "2fi": "2FI", "quadratic": "Quadratic", "cubic": "Cubic",
-                "reduced-cubic": "Reduced cubic"}
+MODEL_LABELS = {
+    "linear": "Linear",
+    "2fi": "2FI",
+    "quadratic": "Quadratic",
+    "cubic": "Cubic",
+    "reduced-cubic": "Reduced cubic",
+}
 LETTERS = "ABCDEFGHJK"  # Design-Expert skips I
 ALIAS_TOL = 1e-8
 
@@ -41,7 +46,7 @@ class Term:
         parts = [f"{symbols[i]}" + (f"^{p}" if p > 1 else "") for i, p in enumerate(self.powers) if p]
         return joiner.join(parts)
 
-    def contains(self, other: "Term") -> bool:
+    def contains(self, other: Term) -> bool:
         """True if `other` divides this term (A^2B contains A, B, AB, A^2)."""
         return other != self and all(s >= o for s, o in zip(self.powers, other.powers))
 
@@ -94,8 +99,9 @@ def parse_term(name: str, n_factors: int) -> Term:
     while i < len(text):
         letter = text[i]
         if letter not in LETTERS[:n_factors]:
-            raise DesignError(f"model term {name!r}: {letter!r} is not a factor letter "
-                              f"({', '.join(LETTERS[:n_factors])})")
+            raise DesignError(
+                f"model term {name!r}: {letter!r} is not a factor letter ({', '.join(LETTERS[:n_factors])})"
+            )
         i += 1
         power = 1
         if i < len(text) and text[i] == "^":
@@ -104,7 +110,7 @@ def parse_term(name: str, n_factors: int) -> Term:
                 j += 1
             if j == i + 1:
                 raise DesignError(f"model term {name!r}: '^' needs a power")
-            power = int(text[i + 1:j])
+            power = int(text[i + 1 : j])
             i = j
         powers[LETTERS.index(letter)] += power
     return Term(tuple(powers))

@@ -70,6 +70,8 @@ class Section(BaseModel):
         numbers = value if isinstance(value, tuple) else (value,)
         for number in numbers:
             if isinstance(number, float) and abs(number) > MAX_MAGNITUDE:
-                raise PydanticCustomError("magnitude", f"larger than {MAX_MAGNITUDE:g} in magnitude "
-                                          "(no physical value of a study is; overflow)")
+                raise PydanticCustomError(
+                    "magnitude",
+                    f"larger than {MAX_MAGNITUDE:g} in magnitude (no physical value of a study is; overflow)",
+                )
         return value

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import ClassVar, Literal, Optional
+from typing import ClassVar, Literal
 
 from pydantic import model_validator
 
@@ -24,13 +24,14 @@ class FactorSpec(Section):
     """
 
     name: Identifier = field("D", "short factor name used in tables")
-    path: str = field("plate.bump_diameter_mm", "dotted study field this factor sets",
-                      pattern=r"^[a-z_]+\.[a-z_A-Z0-9]+$")
+    path: str = field(
+        "plate.bump_diameter_mm", "dotted study field this factor sets", pattern=r"^[a-z_]+\.[a-z_A-Z0-9]+$"
+    )
     low: float = field(2.0, "low level (coded -1) in natural units")
     high: float = field(4.0, "high level (coded +1) in natural units")
 
     @model_validator(mode="after")
-    def _ordered(self) -> "FactorSpec":
+    def _ordered(self) -> FactorSpec:
         if not self.low < self.high:
             raise ValueError(f"low = {self.low}: must be below high ({self.high}) for factor {self.name}")
         return self
@@ -43,8 +44,9 @@ class DesignSection(Section):
     ccd_variant: Literal["face", "rotatable", "orthogonal", "inscribed"] = field(
         "face", "CCD alpha: face-centred gives the paper's 3 levels", source="paper 2.3"
     )
-    center_points: int = field(6, "centre replicates (4 + 4 + 6 = 14 runs); each has its own seed",
-                               source="paper 2.3", ge=0, le=20)
+    center_points: int = field(
+        6, "centre replicates (4 + 4 + 6 = 14 runs); each has its own seed", source="paper 2.3", ge=0, le=20
+    )
     levels: int = field(3, "levels per factor of a full-factorial design", ge=2, le=9)
     factors: list[FactorSpec] = field(
         [
@@ -56,15 +58,18 @@ class DesignSection(Section):
     response: Identifier = field(
         "normal_force_per_patch_mean_N",
         "metric used as the design response: the paper's mean normal force per contact patch (the "
-        "total is fixed by the constant load and flat across the design)", source="assumption"
+        "total is fixed by the constant load and flat across the design)",
+        source="assumption",
     )
     wear_response: str = field(
         "wear_pressure_power_m0p6_mass_loss_mg",
         "wear column optimised (goal min) beside the design response, or none: pressure-power wear at m = 0.6, "
         "the mechanism whose bumped/smooth ratio converges over the stalk's discretisation (3.7 %; "
-        "docs/wear-mechanisms.md); plain Archard (mass_loss_mg) gives a ratio of ~1", source="assumption")
+        "docs/wear-mechanisms.md); plain Archard (mass_loss_mg) gives a ratio of ~1",
+        source="assumption",
+    )
     goal: Literal["min", "max", "target"] = field("min", "optimisation goal", source="paper 3.2")
-    target: Optional[float] = field(None, "response value sought when goal is 'target'")
+    target: float | None = field(None, "response value sought when goal is 'target'")
     model: Literal["auto", "linear", "2fi", "quadratic", "cubic", "reduced-cubic"] = field(
         "auto", "response-surface model; auto = the fit summary's suggestion", source="setting"
     )
@@ -74,7 +79,7 @@ class DesignSection(Section):
     PROFILE_PRESETS: ClassVar[dict] = {}
 
     @model_validator(mode="after")
-    def _consistent(self) -> "DesignSection":
+    def _consistent(self) -> DesignSection:
         names = [f.name for f in self.factors]
         paths = [f.path for f in self.factors]
         if not names:
@@ -90,7 +95,9 @@ class DesignSection(Section):
         if self.kind == "box-behnken" and not 3 <= len(self.factors) <= 10:
             raise ValueError(f"factors: a Box-Behnken design needs 3 to 10 factors, got {len(names)}")
         if self.wear_response not in wear_responses():
-            raise ValueError(f"wear_response = {self.wear_response[:40]!r}: allowed are {registry.wear_responses_text()}")
+            raise ValueError(
+                f"wear_response = {self.wear_response[:40]!r}: allowed are {registry.wear_responses_text()}"
+            )
         if self.goal == "target" and self.target is None:
             raise ValueError("target: goal 'target' needs a target value")
         return self

@@ -3,8 +3,6 @@ untrusted, so which program runs comes only from the command line or the environ
 
 from __future__ import annotations
 
-from typing import Optional
-
 from bionic.study.base import Section, field
 from bionic.study.limits import LimitsSection
 
@@ -15,11 +13,10 @@ class EngineSection(Section):
     np: int = field(1, "MPI processes per run (1: no mpirun)", source="setting", ge=1, le=256)
     workers: int = field(0, "runs at once; 0 = number of cores / np", source="setting", ge=0, le=1024)
     timeout_s: float = field(3600.0, "per-run wall-clock limit [s]", source="setting", gt=0)
-    timestep_safety: float = field(
-        0.5, "timestep as a fraction of the bonds' stable limit sqrt(m / k)", gt=0, le=0.7
-    )
-    timestep_s: Optional[float] = field(
-        None, "explicit timestep [s]; unset: timestep_safety times the bonds' stable limit "
-        "(refused above that limit)", gt=0
+    timestep_safety: float = field(0.5, "timestep as a fraction of the bonds' stable limit sqrt(m / k)", gt=0, le=0.7)
+    timestep_s: float | None = field(
+        None,
+        "explicit timestep [s]; unset: timestep_safety times the bonds' stable limit (refused above that limit)",
+        gt=0,
     )
     limits: LimitsSection = LimitsSection()

@@ -32,7 +32,7 @@ class HertzSection(Section):
     bump_radius_points: int = field(100, "number of bump radii in the sweep (evenly spaced)", ge=2, le=5000)
 
     @model_validator(mode="after")
-    def _consistent(self) -> "HertzSection":
+    def _consistent(self) -> HertzSection:
         a, b, c = self.grain_semi_axes_mm
         if not (a > 0 and b > 0 and c > 0):
             raise ValueError(f"grain_semi_axes_mm = [{a}, {b}, {c}]: every semi-axis must be > 0")

@@ -31,8 +31,9 @@ class LimitsSection(Section):
     max_triangles: int = field(1_000_000, "most triangles of a plate mesh", source="setting", ge=1)
     max_steps: int = field(500_000_000, "most timesteps of one run", source="setting", ge=1)
     max_samples: int = field(2_000_000, "most samples of a recorded time series", source="setting", ge=1)
-    max_rows: int = field(50_000_000, "most rows of a per-contact output (samples x stalk spheres)",
-                          source="setting", ge=1)
+    max_rows: int = field(
+        50_000_000, "most rows of a per-contact output (samples x stalk spheres)", source="setting", ge=1
+    )
     max_runs: int = field(5_000, "most runs of a design", source="setting", ge=1)
 
 
@@ -82,43 +83,86 @@ def study_sizes(study: StudyLike) -> list[Size]:
     bend_slices = _slices(bd.sample_length_mm, st.slice_spacing_mm)
     slide_spacing_field = "sliding.slice_spacing_mm" if sl.slice_spacing_mm is not None else "stalk.slice_spacing_mm"
     slide_slices = _slices(sl.stalk_length_mm, sl.slice_spacing_mm or st.slice_spacing_mm)
-    for slices, length_field, spacing_field in ((bend_slices, "bending.sample_length_mm", "stalk.slice_spacing_mm"),
-                                                (slide_slices, "sliding.stalk_length_mm", slide_spacing_field)):
+    for slices, length_field, spacing_field in (
+        (bend_slices, "bending.sample_length_mm", "stalk.slice_spacing_mm"),
+        (slide_slices, "sliding.stalk_length_mm", slide_spacing_field),
+    ):
         cause = f"{_cause(study, spacing_field)} over {_cause(study, length_field)}"
         sizes.append(Size("stalk spheres", slices * per_slice, cause, lim + "max_spheres"))
         sizes.append(Size("bonds", slices * _bonds_per_slice(study), cause, lim + "max_bonds"))
     pitch = pl.bump_diameter_mm + pl.bump_spacing_mm if pl.spacing_mode == "gap" else pl.bump_spacing_mm
-    sizes.append(Size("bump sites", _hex_sites(pl.length_mm, pl.width_mm, pitch, pl.row_direction),
-                      f"{_cause(study, 'plate.length_mm')} x {_cause(study, 'plate.width_mm')} at a pitch of "
-                      f"{pitch:g} mm", lim + "max_bumps"))
+    sizes.append(
+        Size(
+            "bump sites",
+            _hex_sites(pl.length_mm, pl.width_mm, pitch, pl.row_direction),
+            f"{_cause(study, 'plate.length_mm')} x {_cause(study, 'plate.width_mm')} at a pitch of {pitch:g} mm",
+            lim + "max_bumps",
+        )
+    )
     if pl.mesh_flat_cell_mm > 0:
         fill = 2 * (pl.length_mm / pl.mesh_flat_cell_mm) * (pl.width_mm / pl.mesh_flat_cell_mm)
-        sizes.append(Size("flat-mesh triangles", fill, f"{_cause(study, 'plate.mesh_flat_cell_mm')} over "
-                          f"{pl.length_mm:g} x {pl.width_mm:g} mm", lim + "max_triangles"))
+        sizes.append(
+            Size(
+                "flat-mesh triangles",
+                fill,
+                f"{_cause(study, 'plate.mesh_flat_cell_mm')} over {pl.length_mm:g} x {pl.width_mm:g} mm",
+                lim + "max_triangles",
+            )
+        )
     # the engine-side map of a sphere-bump plate is filled every 2 mm (workflows.sliding)
-    sizes.append(Size("flat-mesh triangles", 2 * (pl.length_mm / 2.0 + 1) * (pl.width_mm / 2.0 + 1),
-                      f"{_cause(study, 'plate.length_mm')} x {_cause(study, 'plate.width_mm')}",
-                      lim + "max_triangles"))
+    sizes.append(
+        Size(
+            "flat-mesh triangles",
+            2 * (pl.length_mm / 2.0 + 1) * (pl.width_mm / 2.0 + 1),
+            f"{_cause(study, 'plate.length_mm')} x {_cause(study, 'plate.width_mm')}",
+            lim + "max_triangles",
+        )
+    )
     slide_time_s = sl.settle_time_s + sl.strokes * sl.stroke_mm / sl.speed_mm_per_s
-    slide_cause = (f"{slide_time_s:.3g} s of sliding ({_cause(study, 'sliding.strokes')} x "
-                   f"{_cause(study, 'sliding.stroke_mm')} at {_cause(study, 'sliding.speed_mm_per_s')})")
-    sizes.append(Size("force samples", slide_time_s * sl.sample_rate_Hz,
-                      f"{_cause(study, 'sliding.sample_rate_Hz')} over {slide_cause}", lim + "max_samples"))
+    slide_cause = (
+        f"{slide_time_s:.3g} s of sliding ({_cause(study, 'sliding.strokes')} x "
+        f"{_cause(study, 'sliding.stroke_mm')} at {_cause(study, 'sliding.speed_mm_per_s')})"
+    )
+    sizes.append(
+        Size(
+            "force samples",
+            slide_time_s * sl.sample_rate_Hz,
+            f"{_cause(study, 'sliding.sample_rate_Hz')} over {slide_cause}",
+            lim + "max_samples",
+        )
+    )
     contact_samples = slide_time_s * sl.contact_sample_rate_Hz
-    sizes.append(Size("contact samples", contact_samples,
-                      f"{_cause(study, 'sliding.contact_sample_rate_Hz')} over {slide_cause}", lim + "max_samples"))
-    sizes.append(Size("per-contact rows", contact_samples * slide_slices * per_slice,
-                      f"{contact_samples:.3g} contact samples x {slide_slices * per_slice:.3g} stalk spheres",
-                      lim + "max_rows"))
+    sizes.append(
+        Size(
+            "contact samples",
+            contact_samples,
+            f"{_cause(study, 'sliding.contact_sample_rate_Hz')} over {slide_cause}",
+            lim + "max_samples",
+        )
+    )
+    sizes.append(
+        Size(
+            "per-contact rows",
+            contact_samples * slide_slices * per_slice,
+            f"{contact_samples:.3g} contact samples x {slide_slices * per_slice:.3g} stalk spheres",
+            lim + "max_rows",
+        )
+    )
     dt = study.engine.timestep_s
     if dt is not None:
         bend_time_s = 1.1 * bd.max_deflection_mm / bd.indenter_speed_mm_per_s
-        for what, time_s, field_name in (("bending steps", bend_time_s, "bending.indenter_speed_mm_per_s"),
-                                         ("sliding steps", slide_time_s, "sliding.speed_mm_per_s")):
-            sizes.append(Size(what, time_s / dt, f"engine.timestep_s = {dt:g} over {time_s:g} s "
-                              f"({field_name})", lim + "max_steps"))
-    sizes.append(Size("design runs", _design_runs(study), "design.kind / factors / levels / center_points",
-                      lim + "max_runs"))
+        for what, time_s, field_name in (
+            ("bending steps", bend_time_s, "bending.indenter_speed_mm_per_s"),
+            ("sliding steps", slide_time_s, "sliding.speed_mm_per_s"),
+        ):
+            sizes.append(
+                Size(
+                    what, time_s / dt, f"engine.timestep_s = {dt:g} over {time_s:g} s ({field_name})", lim + "max_steps"
+                )
+            )
+    sizes.append(
+        Size("design runs", _design_runs(study), "design.kind / factors / levels / center_points", lim + "max_runs")
+    )
     return sizes
 
 
@@ -143,5 +187,7 @@ def check_count(what: str, count: float, limit: int, limit_field: str, cause: st
     """One size against its limit; a non-finite count (float overflow) is refused as well."""
     if not math.isfinite(count) or count > limit:
         shown = "more than 1e308" if not math.isfinite(count) else f"{count:.3g}"
-        raise StudyError(f"{cause} gives {shown} {what}, above the limit {limit_field} = {limit} "
-                         f"(raise it on purpose for a bigger model)")
+        raise StudyError(
+            f"{cause} gives {shown} {what}, above the limit {limit_field} = {limit} "
+            f"(raise it on purpose for a bigger model)"
+        )

@@ -26,5 +26,6 @@ class MaterialsSection(Section):
         0.0,
         "stalk-load plate friction (load_mode servo / displacement); 0: the load plate rides with the "
         "slider and only presses",
-        ge=0, le=2,
+        ge=0,
+        le=2,
     )

@@ -28,9 +28,7 @@ _KEY_PART = re.compile(r"^(?:[A-Za-z_][A-Za-z0-9_]*|[0-9]+)$")
 class Study(Section):
     """A whole study. Built-in defaults reproduce the paper's setup; see `bionic config init`."""
 
-    name: Identifier = field(
-        "paper-default", "study name; names its folder in the workspace", source="setting"
-    )
+    name: Identifier = field("paper-default", "study name; names its folder in the workspace", source="setting")
     description: str = field(
         "Zhang et al., Lubricants 2025, 13(11), 490", "free text, never used in a deck", source="setting"
     )
@@ -49,7 +47,7 @@ class Study(Section):
     engine: EngineSection = EngineSection()
 
     @model_validator(mode="after")
-    def _sizes_within_limits(self) -> "Study":
+    def _sizes_within_limits(self) -> Study:
         try:
             check_study_sizes(self)
         except StudyError as exc:
@@ -63,7 +61,7 @@ class Study(Section):
             node = node[int(part)] if isinstance(node, list) else getattr(node, part)
         return node
 
-    def with_values(self, values: dict[str, Any]) -> "Study":
+    def with_values(self, values: dict[str, Any]) -> Study:
         """A validated copy with dotted fields replaced (e.g. one design point)."""
         data = self.model_dump(mode="python")
         for dotted, value in values.items():

@@ -79,16 +79,19 @@ def _check_graph(root: Node, label: str) -> None:
             continue
         total = 1 + sum(sizes.get(id(c), 1) for c in children)
         if total > MAX_EXPANDED_NODES:
-            raise StudyError(f"{label} line {node.start_mark.line + 1}: aliases expand to more than "
-                             f"{MAX_EXPANDED_NODES} values (refused: an alias bomb?)")
+            raise StudyError(
+                f"{label} line {node.start_mark.line + 1}: aliases expand to more than "
+                f"{MAX_EXPANDED_NODES} values (refused: an alias bomb?)"
+            )
         sizes[id(node)] = total
         if isinstance(node, MappingNode):
             seen: set[str] = set()
             for key, _ in node.value:
                 if isinstance(key, ScalarNode) and key.tag != MERGE_TAG:
                     if key.value in seen:
-                        raise StudyError(f"{label} line {key.start_mark.line + 1}: duplicate key "
-                                         f"'{excerpt(key.value)}'")
+                        raise StudyError(
+                            f"{label} line {key.start_mark.line + 1}: duplicate key '{excerpt(key.value)}'"
+                        )
                     seen.add(key.value)
 
 
@@ -148,8 +151,9 @@ def _bounded_repr(value: Any, limit: int, depth: int = 0) -> str:
         return "..."
     if isinstance(value, dict):
         items = list(zip(value.items(), range(4)))
-        body = ", ".join(f"{_bounded_repr(k, limit, depth + 1)}: {_bounded_repr(v, limit, depth + 1)}"
-                         for (k, v), _ in items)
+        body = ", ".join(
+            f"{_bounded_repr(k, limit, depth + 1)}: {_bounded_repr(v, limit, depth + 1)}" for (k, v), _ in items
+        )
         return "{" + body + (", ..." if len(value) > 4 else "") + "}"
     if isinstance(value, (list, tuple)):
         body = ", ".join(_bounded_repr(v, limit, depth + 1) for v, _ in zip(value, range(4)))

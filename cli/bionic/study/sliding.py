@@ -6,7 +6,7 @@ the plate width = the sliding direction, z the plate normal (plate surface at z 
 
 from __future__ import annotations
 
-from typing import ClassVar, Literal, Optional
+from typing import ClassVar, Literal
 
 from pydantic import model_validator
 
@@ -32,8 +32,10 @@ class PlateSection(Section):
         "gap", "S is the edge-to-edge gap (pitch = D + S) or the centre-to-centre pitch"
     )
     edge_margin_mm: float = field(
-        0.5, "smallest distance of a bump's footprint from the plate edge [mm] (a footprint touching "
-        "the edge makes sliver triangles the engine refuses)", ge=0
+        0.5,
+        "smallest distance of a bump's footprint from the plate edge [mm] (a footprint touching "
+        "the edge makes sliver triangles the engine refuses)",
+        ge=0,
     )
     row_direction: Literal["x", "y"] = field(
         "y", "direction of the hexagonal rows: y (along the sliding direction) or x (along the stalk)"
@@ -48,25 +50,33 @@ class PlateSection(Section):
         "spheres", "engine representation of bumps: fixed spheres (exact, fast) or an STL mesh"
     )
     mesh_segments: int = field(
-        16, "tessellation: vertices around a bump's footprint in the STL mesh (all rings with "
-        "mesh_chord_tolerance_um = 0)", ge=6, le=128
+        16,
+        "tessellation: vertices around a bump's footprint in the STL mesh (all rings with mesh_chord_tolerance_um = 0)",
+        ge=6,
+        le=128,
     )
     mesh_chord_tolerance_um: float = field(
-        10.0, "tessellation: largest distance between a cap facet and the bump's sphere [um] up to "
+        10.0,
+        "tessellation: largest distance between a cap facet and the bump's sphere [um] up to "
         "mesh_fine_angle_deg from the apex (graded rings, vertices on the sphere); 0 = uniform rings "
         "of mesh_segments (facets up to ~50 um inside the sphere at 16); measured best per-contact "
-        "agreement with the spheres at 10 (docs/sliding.md)", ge=0, le=100
+        "agreement with the spheres at 10 (docs/sliding.md)",
+        ge=0,
+        le=100,
     )
     mesh_fine_angle_deg: float = field(
-        25.0, "tessellation: polar angle from a bump's apex [deg] within which the chordal tolerance "
-        "holds (where the stalk touches: up to 18 deg at D 3 / S 1; coarser below it)", gt=0, le=90
+        25.0,
+        "tessellation: polar angle from a bump's apex [deg] within which the chordal tolerance "
+        "holds (where the stalk touches: up to 18 deg at D 3 / S 1; coarser below it)",
+        gt=0,
+        le=90,
     )
     mesh_flat_cell_mm: float = field(
         0.0, "spacing of fill points of the flat part of the engine mesh [mm]; 0 = as few triangles as possible", ge=0
     )
 
     @model_validator(mode="after")
-    def _bumps_do_not_overlap(self) -> "PlateSection":
+    def _bumps_do_not_overlap(self) -> PlateSection:
         if self.spacing_mode == "pitch" and self.bump_spacing_mm < self.bump_diameter_mm:
             raise ValueError(
                 f"bump_spacing_mm = {self.bump_spacing_mm}: with spacing_mode 'pitch' it must "
@@ -98,7 +108,7 @@ class SlidingSection(Section):
     """
 
     stalk_length_mm: float = field(50.0, "stalk segment length [mm]", source="paper 2.4", gt=0)
-    slice_spacing_mm: Optional[float] = field(
+    slice_spacing_mm: float | None = field(
         0.5,
         "slice spacing of the stalk in the sliding runs [mm]; the bond stiffnesses are rescaled "
         "(k_n a and k_t a kept) so the stalk has the calibrated EI, EA, GA. 0.5 mm: contact "
@@ -117,22 +127,26 @@ class SlidingSection(Section):
         "load plate, or a load plate held at the height it reached under the load (displacement control)",
     )
     stroke_mm: float = field(
-        4.0, "stroke length of the reciprocating motion [mm] (Table 2 missing; at least half the "
-        "largest bump pitch, so every stroke crosses a full period of the lattice)", gt=0
+        4.0,
+        "stroke length of the reciprocating motion [mm] (Table 2 missing; at least half the "
+        "largest bump pitch, so every stroke crosses a full period of the lattice)",
+        gt=0,
     )
     speed_mm_per_s: float = field(
-        200.0, "sliding speed [mm/s] (Table 2 missing; the mean metrics are quasi-static: 50, 100 and "
-        "200 mm/s agree within 3 %, docs/sliding.md)", gt=0
+        200.0,
+        "sliding speed [mm/s] (Table 2 missing; the mean metrics are quasi-static: 50, 100 and "
+        "200 mm/s agree within 3 %, docs/sliding.md)",
+        gt=0,
     )
     strokes: int = field(4, "number of strokes simulated", ge=1, le=1000)
-    transient_mm: float = field(
-        1.0, "sliding distance at the start that is discarded as transient [mm]", ge=0
-    )
+    transient_mm: float = field(1.0, "sliding distance at the start that is discarded as transient [mm]", ge=0)
     settle_time_s: float = field(0.004, "time under load before sliding starts [s]", gt=0, le=1)
     sample_rate_Hz: float = field(10000.0, "sampling rate of the force / displacement time series [Hz]", gt=0)
     contact_sample_rate_Hz: float = field(
-        10000.0, "sampling rate of the per-contact dumps used for Archard wear and contact counts [Hz] "
-        "(at 2 kHz the per-contact statistics of a bumped run scatter by ~5 %)", gt=0
+        10000.0,
+        "sampling rate of the per-contact dumps used for Archard wear and contact counts [Hz] "
+        "(at 2 kHz the per-contact statistics of a bumped run scatter by ~5 %)",
+        gt=0,
     )
     sphere_rotation: Literal["locked", "free"] = field(
         "locked",
@@ -146,9 +160,12 @@ class SlidingSection(Section):
         0.0, "y offset of the stroke centre from the plate centre [mm] (phase against the bump rows)"
     )
     trajectory_rate_Hz: float = field(
-        0.0, "frames per simulated second of the trajectory dump (every atom: id, type, x, y, z, radius, "
+        0.0,
+        "frames per simulated second of the trajectory dump (every atom: id, type, x, y, z, radius, "
         "contacts; OVITO opens it, the report draws snapshots, Fig. 9a); 0 = no dump (the deck is then "
-        "unchanged, so existing runs stay cached)", ge=0, le=1e6
+        "unchanged, so existing runs stay cached)",
+        ge=0,
+        le=1e6,
     )
 
     PROFILE_PRESETS: ClassVar[dict] = {
@@ -157,7 +174,7 @@ class SlidingSection(Section):
     }
 
     @model_validator(mode="after")
-    def _sampling_fits(self) -> "SlidingSection":
+    def _sampling_fits(self) -> SlidingSection:
         if self.transient_mm >= self.strokes * self.stroke_mm:
             raise ValueError(
                 f"transient_mm = {self.transient_mm}: must be shorter than the whole sliding "
@@ -186,9 +203,7 @@ class WearSection(Section):
     """Archard wear V = K Fn s / H of the bottom plate, and the wear mechanisms reported beside it."""
 
     archard_K: float = field(1.0e-5, "dimensionless Archard wear coefficient K (not reported)", gt=0)
-    hardness_Pa: float = field(
-        165 * HB_TO_PA, "plate hardness H [Pa]; Q235, 165 HB", source="paper 2.4", gt=0
-    )
+    hardness_Pa: float = field(165 * HB_TO_PA, "plate hardness H [Pa]; Q235, 165 HB", source="paper 2.4", gt=0)
     test_duration_h: float = field(240.0, "wear test duration the mass loss is scaled to [h]", source="paper 2.4", gt=0)
     finnie_weight: float = field(
         0.0,
@@ -205,43 +220,58 @@ class WearSection(Section):
         "gives wear_<name>_mass_loss_mg in the run's metrics",
     )
     pressure_exponent: float = field(
-        1.0, "pressure exponent m of pressure_power: dh/ds = K (p/H)^m (1 = Archard; 0 = wear per "
-        "contact area, independent of pressure)", ge=PRESSURE_EXPONENT.low, le=PRESSURE_EXPONENT.high
+        1.0,
+        "pressure exponent m of pressure_power: dh/ds = K (p/H)^m (1 = Archard; 0 = wear per "
+        "contact area, independent of pressure)",
+        ge=PRESSURE_EXPONENT.low,
+        le=PRESSURE_EXPONENT.high,
     )
     engagement_length_mm: float = field(
-        0.0, "engagement length lambda of track_engagement [mm]: a contact track abrades at "
+        0.0,
+        "engagement length lambda of track_engagement [mm]: a contact track abrades at "
         "1 - exp(-s/lambda) of the Archard rate after sliding s without interruption (0 = Archard)",
-        ge=ENGAGEMENT_LENGTH.low, le=ENGAGEMENT_LENGTH.high
+        ge=ENGAGEMENT_LENGTH.low,
+        le=ENGAGEMENT_LENGTH.high,
     )
-    stalk_contact_radius_mm: Optional[float] = field(
-        None, "radius of the stalk's continuum contact for the mechanisms [mm]; null = half the stalk's "
-        "outer diameter", gt=0
+    stalk_contact_radius_mm: float | None = field(
+        None,
+        "radius of the stalk's continuum contact for the mechanisms [mm]; null = half the stalk's outer diameter",
+        gt=0,
     )
 
     grit_coverage: float = field(
-        0.02, "third-body grit (run kind sliding_grit): fraction of the swept strip's flat area covered "
-        "by grains at the start", ge=0, le=0.3
+        0.02,
+        "third-body grit (run kind sliding_grit): fraction of the swept strip's flat area covered "
+        "by grains at the start",
+        ge=0,
+        le=0.3,
     )
     grit_diameter_mm: float = field(
         0.3, "third-body grit: grain diameter [mm] (fine sand / soil grit carried by field straw)", ge=0.05, le=1.0
     )
     grit_density_kg_per_m3: float = field(2650.0, "third-body grit: grain density [kg/m^3] (quartz)", gt=0)
     grit_youngs_modulus_Pa: float = field(
-        1.0e9, "third-body grit: contact modulus of the grains [Pa] (reduced from quartz's ~70 GPa so the "
-        "stalk's timestep resolves their contacts; the force each grain transmits is set by the load)", gt=0, le=1e11
+        1.0e9,
+        "third-body grit: contact modulus of the grains [Pa] (reduced from quartz's ~70 GPa so the "
+        "stalk's timestep resolves their contacts; the force each grain transmits is set by the load)",
+        gt=0,
+        le=1e11,
     )
-    grit_friction: float = field(0.5, "third-body grit: sliding friction of grains on steel, stalk and each other", ge=0, le=2)
+    grit_friction: float = field(
+        0.5, "third-body grit: sliding friction of grains on steel, stalk and each other", ge=0, le=2
+    )
     grit_rolling_friction: float = field(
         0.3, "third-body grit: rolling friction of the (angular) grains (epsd2 model)", ge=0, le=1
     )
     third_body_K_ratio: float = field(
-        1.0, "third-body grit: wear coefficient of grain-steel contacts / archard_K (three-body abrasion; the "
-        "volume is K_3/H x normal force x the grain's transit distance over the steel)", ge=0
+        1.0,
+        "third-body grit: wear coefficient of grain-steel contacts / archard_K (three-body abrasion; the "
+        "volume is K_3/H x normal force x the grain's transit distance over the steel)",
+        ge=0,
     )
 
     @model_validator(mode="after")
-    def _mechanisms_unique(self) -> "WearSection":
+    def _mechanisms_unique(self) -> WearSection:
         if len(set(self.mechanisms)) != len(self.mechanisms):
             raise ValueError(f"mechanisms = {list(self.mechanisms)}: each mechanism at most once")
         return self
-

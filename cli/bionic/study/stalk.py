@@ -18,9 +18,7 @@ class BondSection(Section):
     tangential_stiffness_N_per_m3: float = field(
         2.5e12, "bond tangential (shear) stiffness per unit area [N/m^3]", source="paper 3.1", gt=0
     )
-    radius_mm: float = field(
-        2.5, "bond (cemented disk) radius [mm]; default: the stalk's outer radius", gt=0
-    )
+    radius_mm: float = field(2.5, "bond (cemented disk) radius [mm]; default: the stalk's outer radius", gt=0)
 
 
 class StalkSection(Section):
@@ -50,7 +48,7 @@ class StalkSection(Section):
     bond: BondSection = BondSection()
 
     @model_validator(mode="after")
-    def _geometry_fits(self) -> "StalkSection":
+    def _geometry_fits(self) -> StalkSection:
         if self.section == "hollow" and 2 * self.wall_thickness_mm >= self.outer_diameter_mm:
             raise ValueError(
                 f"wall_thickness_mm = {self.wall_thickness_mm}: must be below half the outer "
@@ -82,13 +80,15 @@ class BendingSection(Section):
         0.0,
         "friction between the stalk and the supports/indenter; 0 = rollers, the simple supports "
         "Eq. (2) assumes (friction at the supports restrains the beam and stiffens it)",
-        ge=0, le=2,
+        ge=0,
+        le=2,
     )
     damping_ratio: float = field(
         0.2,
         "viscous damping of the stalk's spheres as a fraction of critical for its first bending "
         "mode; damps the ringing, adds only a constant drag offset to the force (not to the slope)",
-        ge=0, le=1,
+        ge=0,
+        le=1,
     )
     fit_force_fraction: tuple[float, float] = field(
         (0.2, 0.9), "the linear part: samples with force between these fractions of the peak force"
@@ -97,7 +97,8 @@ class BendingSection(Section):
         0.05,
         "replicates: seeded shift of the stalk along its axis, as a fraction of the slice spacing "
         "(a slice sits over each support at 0; seeds also flip the section flat/vertex down)",
-        ge=0, le=0.5,
+        ge=0,
+        le=0.5,
     )
     samples: int = field(400, "force/deflection samples recorded over the test", ge=50, le=100000)
     measured_modulus_Pa: float = field(
@@ -117,11 +118,10 @@ class BendingSection(Section):
     )
 
     @model_validator(mode="after")
-    def _span_fits(self) -> "BendingSection":
+    def _span_fits(self) -> BendingSection:
         if self.span_mm >= self.sample_length_mm:
             raise ValueError(
-                f"span_mm = {self.span_mm}: must be shorter than sample_length_mm "
-                f"({self.sample_length_mm})"
+                f"span_mm = {self.span_mm}: must be shorter than sample_length_mm ({self.sample_length_mm})"
             )
         low, high = self.fit_force_fraction
         if not 0 <= low < high <= 1:
@@ -149,7 +149,7 @@ class CalibrationSection(Section):
     PROFILE_PRESETS: ClassVar[dict] = {"quick": {"center_points": 3}}
 
     @model_validator(mode="after")
-    def _ranges_ordered(self) -> "CalibrationSection":
+    def _ranges_ordered(self) -> CalibrationSection:
         for name in ("normal_stiffness_range_N_per_m3", "tangential_stiffness_range_N_per_m3"):
             low, high = getattr(self, name)
             if not 0 < low < high:

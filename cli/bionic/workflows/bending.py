@@ -3,16 +3,18 @@ its E_eq and its force-deflection plot; the curves of several runs for the calib
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
 from bionic.calibration import calibrated_study
 from bionic.engine.runner import Runner, RunResult
 from bionic.errors import StudyError
-from bionic.kinds.bending import FILES, KIND as BENDING, read_curve
+from bionic.kinds.bending import FILES, read_curve
+from bionic.kinds.bending import KIND as BENDING
 from bionic.study import Study
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -29,12 +31,28 @@ class BendResult:
     calibrated: bool = False
 
     def payload(self) -> dict[str, Any]:
-        keys = ("E_eq_Pa", "E_eq_stderr_Pa", "E_eq_crosshead_Pa", "span_m", "stiffness_N_per_m", "stiffness_r2", "second_moment_m4",
-                "modulus_section", "ideal_modulus_Pa", "predicted_stiffness_N_per_m", "peak_force_N",
-                "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3", "timestep_s", "seed", "notes")
+        keys = (
+            "E_eq_Pa",
+            "E_eq_stderr_Pa",
+            "E_eq_crosshead_Pa",
+            "span_m",
+            "stiffness_N_per_m",
+            "stiffness_r2",
+            "second_moment_m4",
+            "modulus_section",
+            "ideal_modulus_Pa",
+            "predicted_stiffness_N_per_m",
+            "peak_force_N",
+            "normal_stiffness_N_per_m3",
+            "tangential_stiffness_N_per_m3",
+            "timestep_s",
+            "seed",
+            "notes",
+        )
         out = {k: self.metrics[k] for k in keys if k in self.metrics}
-        out.update(run_folder=str(self.folder), calibrated=self.calibrated,
-                   files={k: str(v) for k, v in self.files.items()})
+        out.update(
+            run_folder=str(self.folder), calibrated=self.calibrated, files={k: str(v) for k, v in self.files.items()}
+        )
         return out
 
 
@@ -43,8 +61,9 @@ def curves_frame(folders: Sequence[Path], labels: Sequence[str]) -> pd.DataFrame
     frames = []
     for folder, label in zip(folders, labels):
         curve = read_curve(Path(folder)).to_frame()
-        frames.append(pd.DataFrame({"run": label, "deflection_mm": curve["deflection_m"] * 1e3,
-                                    "force_N": curve["force_N"]}))
+        frames.append(
+            pd.DataFrame({"run": label, "deflection_mm": curve["deflection_m"] * 1e3, "force_N": curve["force_N"]})
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -53,7 +72,7 @@ def bend_run(runner: Runner, study: Study, seed: int = 0) -> RunResult:
     return runner.run_one(BENDING, study, seed, label="bending")
 
 
-def bend_study(session: "Session", seed: int = 0, calibrated: bool = False) -> BendResult:
+def bend_study(session: Session, seed: int = 0, calibrated: bool = False) -> BendResult:
     """`bionic bend`: one bending run of the session's study (optionally with the calibrated
     stiffness); writes metrics.json, force_deflection.csv and force_deflection.png in the run folder."""
     from bionic.report.figures import plot_force_deflection
@@ -64,8 +83,10 @@ def bend_study(session: "Session", seed: int = 0, calibrated: bool = False) -> B
         if not found:
             raise StudyError(f"--calibrated: no calibration.json in {session.study_dir}; run `bionic calibrate` first")
     folder, metrics = bend_run(session.runner, study, seed)
-    png = plot_force_deflection(curves_frame([folder], [f"seed {seed}"]), folder / FILES["plot"],
-                                title=f"Three-point bending, span {metrics['span_m'] * 1e3:g} mm: "
-                                      f"E_eq = {metrics['E_eq_Pa'] / 1e9:.4g} GPa")
+    png = plot_force_deflection(
+        curves_frame([folder], [f"seed {seed}"]),
+        folder / FILES["plot"],
+        title=f"Three-point bending, span {metrics['span_m'] * 1e3:g} mm: E_eq = {metrics['E_eq_Pa'] / 1e9:.4g} GPa",
+    )
     files = {"metrics": folder / FILES["metrics"], "curve_csv": folder / FILES["curve_csv"], "plot": png}
     return BendResult(folder, metrics, files, calibrated)

@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from bionic import doe, rsm
+from bionic import study_files as sf
 from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibration: this flow's file
     CALIBRATION_JSON,
     KN_PATH,
@@ -40,10 +41,10 @@ from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibrat
 )
 from bionic.engine.run import DONE
 from bionic.errors import DesignError, StudyError
-from bionic.geometry.stalk import equivalent_modulus_Pa
 from bionic.files import write_csv, write_json
-from bionic.kinds.bending import KIND as BENDING, bending_spec
-from bionic import study_files as sf
+from bionic.geometry.stalk import equivalent_modulus_Pa
+from bionic.kinds.bending import KIND as BENDING
+from bionic.kinds.bending import bending_spec
 from bionic.study import Study
 from bionic.units import MM
 from bionic.workflows.bending import bend_run, curves_frame
@@ -68,19 +69,24 @@ IDENTIFIABLE_P = 0.05
 # ------------------------------------------------------------------------------ the design
 def calibration_factors(study: Study) -> list[doe.Factor]:
     cal = study.calibration
-    return [doe.Factor(KN, *cal.normal_stiffness_range_N_per_m3, path=KN_PATH),
-            doe.Factor(KT, *cal.tangential_stiffness_range_N_per_m3, path=KT_PATH)]
+    return [
+        doe.Factor(KN, *cal.normal_stiffness_range_N_per_m3, path=KN_PATH),
+        doe.Factor(KT, *cal.tangential_stiffness_range_N_per_m3, path=KT_PATH),
+    ]
 
 
 def plan_calibration(study: Study) -> pd.DataFrame:
     """The CCD in standard order with run numbers and seeds (run i -> seed i)."""
     cal = study.calibration
-    table = doe.design_table(calibration_factors(study), "ccd", variant=cal.ccd_variant,
-                             center_points=cal.center_points)
+    table = doe.design_table(
+        calibration_factors(study), "ccd", variant=cal.ccd_variant, center_points=cal.center_points
+    )
     table.insert(0, "run", np.arange(1, len(table) + 1))
     table.insert(1, "seed", table["run"].astype(int))
-    for name, path in ((KN, "calibration.normal_stiffness_range_N_per_m3"),
-                       (KT, "calibration.tangential_stiffness_range_N_per_m3")):
+    for name, path in (
+        (KN, "calibration.normal_stiffness_range_N_per_m3"),
+        (KT, "calibration.tangential_stiffness_range_N_per_m3"),
+    ):
         if table[name].min() <= 0:
             raise StudyError(
                 f"{path}: with the {cal.ccd_variant} CCD the axial points reach {table[name].min():.4g} "
@@ -116,8 +122,9 @@ def check_target_reachable(study: Study, table: pd.DataFrame) -> tuple[float, fl
 
 
 # ------------------------------------------------------------------------- identifiability
-def factor_effects(surface: rsm.ResponseSurface, region: dict[str, tuple[float, float]],
-                   centre: dict[str, float]) -> dict[str, dict[str, float]]:
+def factor_effects(
+    surface: rsm.ResponseSurface, region: dict[str, tuple[float, float]], centre: dict[str, float]
+) -> dict[str, dict[str, float]]:
     """Per factor: ANOVA p of its main effect, the change of the prediction over the factor's
     design range with the other factor at the centre (in Pa and percent of the centre value)."""
     anova = surface.anova()
@@ -130,8 +137,11 @@ def factor_effects(surface: rsm.ResponseSurface, region: dict[str, tuple[float, 
         predicted = surface.predict(points)
         span = float(predicted.max() - predicted.min())
         letter = letters[name]
-        out[name] = {"p_main_effect": float(anova.loc[letter, "p"]) if letter in anova.index else float("nan"),
-                     "effect_Pa": span, "effect_percent": 100.0 * span / abs(at_centre)}
+        out[name] = {
+            "p_main_effect": float(anova.loc[letter, "p"]) if letter in anova.index else float("nan"),
+            "effect_Pa": span,
+            "effect_percent": 100.0 * span / abs(at_centre),
+        }
     return out
 
 
@@ -158,21 +168,27 @@ def identifiability(effects: dict[str, dict[str, float]], share: float) -> dict[
         verdict[name] = bool(ok)
     kt, kn = effects[KT], effects[KN]
     if verdict[KT]:
-        text = (f"both stiffnesses move E_eq: k_n by {kn['effect_percent']:.3g} %, k_t by "
-                f"{kt['effect_percent']:.3g} % over their ranges (ANOVA p {kn['p_main_effect']:.3g}, "
-                f"{kt['p_main_effect']:.3g}); shear deflection share {100 * share:.2g} %")
+        text = (
+            f"both stiffnesses move E_eq: k_n by {kn['effect_percent']:.3g} %, k_t by "
+            f"{kt['effect_percent']:.3g} % over their ranges (ANOVA p {kn['p_main_effect']:.3g}, "
+            f"{kt['p_main_effect']:.3g}); shear deflection share {100 * share:.2g} %"
+        )
     else:
-        significance = ("is statistically detectable (p = {p:.3g}) because the simulations are nearly "
-                        "noise-free, but" if kt["p_main_effect"] < IDENTIFIABLE_P else
-                        "is not significant (p = {p:.3g}):").format(p=kt["p_main_effect"])
-        text = (f"the bending test cannot identify the tangential stiffness: k_t {significance} it moves "
-                f"E_eq by only {kt['effect_percent']:.3g} % over its design range against "
-                f"{kn['effect_percent']:.3g} % for k_n. E_eq = F L^3/(48 S I) sees k_t only through the "
-                f"shear deflection L/(4 GA), {100 * share:.2g} % of the deflection at this span; a 0.5 % "
-                f"scatter of E_eq would leave k_t undetermined. k_t was therefore kept at the study's "
-                f"value and k_n solved alone. Fix: calibrate k_t on a shear-dominated test - three-point "
-                f"bending at span/depth 2-4 (shear deflection comparable to bending), a torsion test or "
-                f"a direct shear test - or fix it from a material ratio (e.g. k_t/k_n = G/E)")
+        significance = (
+            "is statistically detectable (p = {p:.3g}) because the simulations are nearly noise-free, but"
+            if kt["p_main_effect"] < IDENTIFIABLE_P
+            else "is not significant (p = {p:.3g}):"
+        ).format(p=kt["p_main_effect"])
+        text = (
+            f"the bending test cannot identify the tangential stiffness: k_t {significance} it moves "
+            f"E_eq by only {kt['effect_percent']:.3g} % over its design range against "
+            f"{kn['effect_percent']:.3g} % for k_n. E_eq = F L^3/(48 S I) sees k_t only through the "
+            f"shear deflection L/(4 GA), {100 * share:.2g} % of the deflection at this span; a 0.5 % "
+            f"scatter of E_eq would leave k_t undetermined. k_t was therefore kept at the study's "
+            f"value and k_n solved alone. Fix: calibrate k_t on a shear-dominated test - three-point "
+            f"bending at span/depth 2-4 (shear deflection comparable to bending), a torsion test or "
+            f"a direct shear test - or fix it from a material ratio (e.g. k_t/k_n = G/E)"
+        )
     verdict["statement"] = text
     return verdict
 
@@ -188,10 +204,22 @@ class CalibrationResult:
 
     def payload(self) -> dict[str, Any]:
         s = self.summary
-        keys = ("target_modulus_Pa", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3",
-                "predicted_modulus_Pa", "verified_modulus_Pa", "relative_error", "within_tolerance",
-                "identifiable", "identifiability", "shear_deflection_share", "fit", "runs",
-                "engine_wall_time_s", "verification_folder")
+        keys = (
+            "target_modulus_Pa",
+            "normal_stiffness_N_per_m3",
+            "tangential_stiffness_N_per_m3",
+            "predicted_modulus_Pa",
+            "verified_modulus_Pa",
+            "relative_error",
+            "within_tolerance",
+            "identifiable",
+            "identifiability",
+            "shear_deflection_share",
+            "fit",
+            "runs",
+            "engine_wall_time_s",
+            "verification_folder",
+        )
         out = {k: s[k] for k in keys if k in s}
         out["files"] = {k: str(v) for k, v in self.files.items()}
         return out
@@ -200,12 +228,14 @@ class CalibrationResult:
 def _fit(results: pd.DataFrame, study: Study, region: dict[str, tuple[float, float]]) -> rsm.ResponseSurface:
     factors = calibration_factors(study)
     ranges = {f.name: (f.low, f.high) for f in factors}
-    return rsm.fit_response_surface(results, [KN, KT], RESPONSE, model=study.calibration.model,
-                                    ranges=ranges, region=region)
+    return rsm.fit_response_surface(
+        results, [KN, KT], RESPONSE, model=study.calibration.model, ranges=ranges, region=region
+    )
 
 
-def _solve(surface: rsm.ResponseSurface, study: Study, region: dict[str, tuple[float, float]],
-           kt_identifiable: bool) -> dict[str, float]:
+def _solve(
+    surface: rsm.ResponseSurface, study: Study, region: dict[str, tuple[float, float]], kt_identifiable: bool
+) -> dict[str, float]:
     target = study.bending.target_modulus_Pa
     kt_study = study.stalk.bond.tangential_stiffness_N_per_m3
     if not kt_identifiable:
@@ -214,27 +244,44 @@ def _solve(surface: rsm.ResponseSurface, study: Study, region: dict[str, tuple[f
     return surface.solve_target(target, prefer={KN: study.stalk.bond.normal_stiffness_N_per_m3, KT: kt_study})
 
 
-def _plots(surface: rsm.ResponseSurface, results: pd.DataFrame, region: dict[str, tuple[float, float]],
-           solution: dict[str, float], target: float, folders: list[Path], labels: list[str],
-           out_dir: Path) -> dict[str, Path]:
+def _plots(
+    surface: rsm.ResponseSurface,
+    results: pd.DataFrame,
+    region: dict[str, tuple[float, float]],
+    solution: dict[str, float],
+    target: float,
+    folders: list[Path],
+    labels: list[str],
+    out_dir: Path,
+) -> dict[str, Path]:
     from bionic.report.figures import plot_force_deflection, plot_response_contour
 
-    files = {"curves_png": plot_force_deflection(curves_frame(folders, labels), out_dir / CURVES_PNG,
-                                                 title="Three-point bending: calibration runs")}
+    files = {
+        "curves_png": plot_force_deflection(
+            curves_frame(folders, labels), out_dir / CURVES_PNG, title="Three-point bending: calibration runs"
+        )
+    }
     x = np.linspace(*region[KN], 41)
     y = np.linspace(*region[KT], 41)
     grid_x, grid_y = np.meshgrid(x, y)
     z = surface.predict(pd.DataFrame({KN: grid_x.ravel(), KT: grid_y.ravel()})).reshape(grid_x.shape)
     files["surface_png"] = plot_response_contour(
-        x / 1e12, y / 1e12, z / 1e9, out_dir / SURFACE_PNG,
-        x_label="bond normal stiffness k_n [1e12 N/m^3]", y_label="bond tangential stiffness k_t [1e12 N/m^3]",
-        z_label="E_eq [GPa]", points=pd.DataFrame({"x": results[KN] / 1e12, "y": results[KT] / 1e12}),
-        optimum=(solution[KN] / 1e12, solution[KT] / 1e12), target=target / 1e9,
-        title="E_eq response surface (white: target)")
+        x / 1e12,
+        y / 1e12,
+        z / 1e9,
+        out_dir / SURFACE_PNG,
+        x_label="bond normal stiffness k_n [1e12 N/m^3]",
+        y_label="bond tangential stiffness k_t [1e12 N/m^3]",
+        z_label="E_eq [GPa]",
+        points=pd.DataFrame({"x": results[KN] / 1e12, "y": results[KT] / 1e12}),
+        optimum=(solution[KN] / 1e12, solution[KT] / 1e12),
+        target=target / 1e9,
+        title="E_eq response surface (white: target)",
+    )
     return files
 
 
-def run_calibration(session: "Session") -> CalibrationResult:
+def run_calibration(session: Session) -> CalibrationResult:
     """The whole calibration; writes calibration.json (only if verified within tolerance or
     verification is off), the design table, the ANOVA table and the plots."""
     study = session.study
@@ -249,19 +296,24 @@ def run_calibration(session: "Session") -> CalibrationResult:
             bending_spec(point, seed=run)
         except StudyError as exc:
             bond = point.stalk.bond
-            raise StudyError(f"calibration design run {run} (k_n = {bond.normal_stiffness_N_per_m3:.4g}, "
-                             f"k_t = {bond.tangential_stiffness_N_per_m3:.4g} N/m^3): {exc}") from None
+            raise StudyError(
+                f"calibration design run {run} (k_n = {bond.normal_stiffness_N_per_m3:.4g}, "
+                f"k_t = {bond.tangential_stiffness_N_per_m3:.4g} N/m^3): {exc}"
+            ) from None
 
-    results = run_design(session.runner, table, BENDING, lambda row: studies[int(row["run"])],
-                         label=f"calibrate {study.name}")
+    results = run_design(
+        session.runner, table, BENDING, lambda row: studies[int(row["run"])], label=f"calibrate {study.name}"
+    )
     files: dict[str, Path] = {"design_csv": write_csv(results, out_dir / DESIGN_CSV)}
     surface = _fit(results, study, region)
     anova = surface.anova().reset_index()
     files["anova_csv"] = write_csv(anova, out_dir / ANOVA_CSV)
     centre = {KN: float(np.mean(region[KN])), KT: float(np.mean(region[KT]))}
     effects = factor_effects(surface, region, centre)
-    solution_guess = {KN: study.stalk.bond.normal_stiffness_N_per_m3,
-                      KT: study.stalk.bond.tangential_stiffness_N_per_m3}
+    solution_guess = {
+        KN: study.stalk.bond.normal_stiffness_N_per_m3,
+        KT: study.stalk.bond.tangential_stiffness_N_per_m3,
+    }
     verdict = identifiability(effects, shear_share(point_study(study, solution_guess[KN], solution_guess[KT])))
     solution = _solve(surface, study, region, verdict[KT])
     predicted = float(surface.predict(solution)[0])
@@ -270,19 +322,32 @@ def run_calibration(session: "Session") -> CalibrationResult:
     labels = [f"run {int(r)}" for r in results["run"]]
 
     summary: dict[str, Any] = {
-        "study": study.name, "profile": study.profile,
-        "target_modulus_Pa": bd.target_modulus_Pa, "modulus_section": bd.modulus_section,
-        "normal_stiffness_N_per_m3": solution[KN], "tangential_stiffness_N_per_m3": solution[KT],
+        "study": study.name,
+        "profile": study.profile,
+        "target_modulus_Pa": bd.target_modulus_Pa,
+        "modulus_section": bd.modulus_section,
+        "normal_stiffness_N_per_m3": solution[KN],
+        "tangential_stiffness_N_per_m3": solution[KT],
         "predicted_modulus_Pa": predicted,
         "prediction_interval_Pa": [float(v) for v in np.ravel(interval)[-2:]],
-        "identifiable": {k: verdict[k] for k in (KN, KT)}, "identifiability": verdict["statement"],
+        "identifiable": {k: verdict[k] for k in (KN, KT)},
+        "identifiability": verdict["statement"],
         "shear_deflection_share": shear_share(point_study(study, solution[KN], solution[KT])),
-        "effects": effects, "fit": surface.statistics(), "fit_warnings": list(surface.warnings),
-        "equation_coded": surface.equation(), "anova": _anova_records(anova),
-        "design": {"variant": cal.ccd_variant, "center_points": cal.center_points, "model": cal.model,
-                   "factorial_levels": {KN: list(cal.normal_stiffness_range_N_per_m3),
-                                        KT: list(cal.tangential_stiffness_range_N_per_m3)},
-                   "region": {k: list(v) for k, v in region.items()}},
+        "effects": effects,
+        "fit": surface.statistics(),
+        "fit_warnings": list(surface.warnings),
+        "equation_coded": surface.equation(),
+        "anova": _anova_records(anova),
+        "design": {
+            "variant": cal.ccd_variant,
+            "center_points": cal.center_points,
+            "model": cal.model,
+            "factorial_levels": {
+                KN: list(cal.normal_stiffness_range_N_per_m3),
+                KT: list(cal.tangential_stiffness_range_N_per_m3),
+            },
+            "region": {k: list(v) for k, v in region.items()},
+        },
         "bending": bd.model_dump(mode="json"),
         "stalk": study.stalk.model_dump(mode="json"),
         "runs": int(len(results)),
@@ -294,9 +359,14 @@ def run_calibration(session: "Session") -> CalibrationResult:
         folder, metrics = bend_run(session.runner, point_study(study, solution[KN], solution[KT]), seed=verify_seed)
         verified = float(metrics[RESPONSE])
         error = (verified - bd.target_modulus_Pa) / bd.target_modulus_Pa
-        summary.update(verified_modulus_Pa=verified, relative_error=error, verification_seed=verify_seed,
-                       verification_folder=str(folder), tolerance=cal.tolerance,
-                       within_tolerance=bool(abs(error) <= cal.tolerance))
+        summary.update(
+            verified_modulus_Pa=verified,
+            relative_error=error,
+            verification_seed=verify_seed,
+            verification_folder=str(folder),
+            tolerance=cal.tolerance,
+            within_tolerance=bool(abs(error) <= cal.tolerance),
+        )
         summary["engine_wall_time_s"] += _wall_time([folder])
         folders.append(folder)
         labels.append("verification")

@@ -53,8 +53,7 @@ def design_factors(study: Study) -> list[doe.Factor]:
         except (AttributeError, IndexError, ValueError, KeyError):
             raise StudyError(f"design.factors.{i}.path = {spec.path!r}: not a field of the study") from None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise StudyError(f"design.factors.{i}.path = {spec.path!r}: not a numeric field "
-                             f"(it holds {value!r})")
+            raise StudyError(f"design.factors.{i}.path = {spec.path!r}: not a numeric field (it holds {value!r})")
         factors.append(doe.Factor(spec.name, float(spec.low), float(spec.high), spec.path))
     return factors
 
@@ -64,14 +63,20 @@ def plan_design(study: Study) -> pd.DataFrame:
     natural factor columns; the smooth-plate baseline (if asked for) is the last row."""
     section = study.design
     factors = design_factors(study)
-    table = doe.design_table(factors, section.kind, variant=section.ccd_variant,
-                             center_points=section.center_points, levels=section.levels)
+    table = doe.design_table(
+        factors, section.kind, variant=section.ccd_variant, center_points=section.center_points, levels=section.levels
+    )
     table.insert(0, "run", np.arange(1, len(table) + 1))
     table.insert(3, "plate_kind", "bumped")
     table.insert(4, "seed", section.seed + table["std_order"].to_numpy() - 1)
     if section.baseline:
-        base: dict[str, Any] = {"run": len(table) + 1, "std_order": 0, "point_type": BASELINE,
-                                "plate_kind": "smooth", "seed": section.seed}
+        base: dict[str, Any] = {
+            "run": len(table) + 1,
+            "std_order": 0,
+            "point_type": BASELINE,
+            "plate_kind": "smooth",
+            "seed": section.seed,
+        }
         for f in factors:
             base[f"coded_{f.name}"] = np.nan
             base[f.name] = np.nan
@@ -103,8 +108,9 @@ def execution_order(table: pd.DataFrame) -> list[int]:
     return sorted(range(len(table)), key=lambda i: kinds[i] != BASELINE)
 
 
-def run_design(runner: Runner, table: pd.DataFrame, kind: RunKind,
-               study_of: Callable[[pd.Series], Study], *, label: str = "design") -> pd.DataFrame:
+def run_design(
+    runner: Runner, table: pd.DataFrame, kind: RunKind, study_of: Callable[[pd.Series], Study], *, label: str = "design"
+) -> pd.DataFrame:
     """Run every row of a design table (row -> `study_of(row)`, seed `row["seed"]`) as a run of
     `kind` and return the table with the metrics of each run.
 
@@ -118,9 +124,14 @@ def run_design(runner: Runner, table: pd.DataFrame, kind: RunKind,
     jobs = [(study_of(row), int(row["seed"])) for _, row in table.iterrows()]
     results = runner.run(kind, jobs, label=label, order=execution_order(table), distinct=True)
     outcomes = runner.last.outcomes
-    rows = [{k: float(v) for k, v in metrics.items()
-             if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)}
-            for _, metrics in results]
+    rows = [
+        {
+            k: float(v)
+            for k, v in metrics.items()
+            if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        }
+        for _, metrics in results
+    ]
     metrics_frame = pd.DataFrame(rows)
     out = table.reset_index(drop=True).copy()
     for name in [c for c in metrics_frame.columns if c in out.columns]:
@@ -161,12 +172,19 @@ class DoeResult:
     def payload(self) -> dict[str, Any]:
         design = self.table[self.table["point_type"] != BASELINE]
         values = design[self.response] if self.response in design else pd.Series(dtype=float)
-        return {"runs": int(len(self.table)), "design_runs": int(len(design)), "status": self.counts,
-                "response": self.response, "factors": self.factors,
-                "response_min": float(values.min()) if len(values) else None,
-                "response_max": float(values.max()) if len(values) else None,
-                "baseline": self.baseline_value(), "calibrated_stalk": self.calibrated,
-                "files": {k: str(v) for k, v in self.files.items()}, "notes": self.notes}
+        return {
+            "runs": int(len(self.table)),
+            "design_runs": int(len(design)),
+            "status": self.counts,
+            "response": self.response,
+            "factors": self.factors,
+            "response_min": float(values.min()) if len(values) else None,
+            "response_max": float(values.max()) if len(values) else None,
+            "baseline": self.baseline_value(),
+            "calibrated_stalk": self.calibrated,
+            "files": {k: str(v) for k, v in self.files.items()},
+            "notes": self.notes,
+        }
 
 
 def design_kind(kind: RunKind | None = None) -> RunKind:
@@ -187,17 +205,23 @@ def run_doe(session: Session, kind: RunKind | None = None, *, dry_run: bool = Fa
     base, calibrated = calibrated_study(study, out_dir)
     if calibrated:
         notes.append("the stalk uses the calibrated bond stiffness (calibration.json)")
-    results = run_design(session.runner, table, design_kind(kind), lambda row: point_study(base, row, factors),
-                         label=f"doe {study.name}")
+    results = run_design(
+        session.runner, table, design_kind(kind), lambda row: point_study(base, row, factors), label=f"doe {study.name}"
+    )
     response = study.design.response
     if response not in results.columns:
         metric_names = [c for c in results.columns if c not in table.columns and c not in ("run_folder", "status")]
-        raise DataError(f"design.response = {response!r}: not a metric of the runs (metrics: "
-                        f"{', '.join(metric_names)})")
+        raise DataError(
+            f"design.response = {response!r}: not a metric of the runs (metrics: {', '.join(metric_names)})"
+        )
     files["results"] = write_csv(results, out_dir / RESULTS_CSV)
     result = DoeResult(results, files, response, [f.name for f in factors], calibrated, notes)
-    summary = {"study": study.name, "profile": study.profile, "design": study.design.model_dump(mode="json"),
-               **result.payload()}
+    summary = {
+        "study": study.name,
+        "profile": study.profile,
+        "design": study.design.model_dump(mode="json"),
+        **result.payload(),
+    }
     files["summary"] = out_dir / DOE_JSON
     summary["files"]["summary"] = str(files["summary"])
     write_json(summary, files["summary"])
@@ -213,8 +237,9 @@ def read_results(path: Path) -> pd.DataFrame:
         # only a blank cell is missing; 'n/a' and the like stay text and are reported as such
         frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise DataError(f"{path}: not a readable CSV table "
-                        f"({exc.__class__.__name__}: {str(exc).splitlines()[0]})") from None
+        raise DataError(
+            f"{path}: not a readable CSV table ({exc.__class__.__name__}: {str(exc).splitlines()[0]})"
+        ) from None
     if frame.empty:
         raise DataError(f"{path}: the table has no rows")
     return frame

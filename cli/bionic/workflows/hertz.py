@@ -20,9 +20,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from bionic.geometry.hertz import PAPER_FIG7  # noqa: F401 - re-exported
 from bionic.files import write_csv, write_json
 from bionic.geometry import hertz as hz
+from bionic.geometry.hertz import PAPER_FIG7  # noqa: F401 - re-exported
 from bionic.study import Study
 from bionic.study_files import HERTZ_CSV, HERTZ_JSON, HERTZ_PNG
 from bionic.units import MM
@@ -58,11 +58,13 @@ class HertzInputs:
             load_N=h.load_N,
             stalk_radius_m=study.stalk.outer_diameter_mm / 2 * MM,
             stalk_length_m=h.stalk_contact_length_mm * MM,
-            stalk_E_eq_Pa=hz.effective_modulus_Pa(m.stalk_youngs_modulus_Pa, m.stalk_poisson_ratio,
-                                                  m.steel_youngs_modulus_Pa, m.steel_poisson_ratio),
+            stalk_E_eq_Pa=hz.effective_modulus_Pa(
+                m.stalk_youngs_modulus_Pa, m.stalk_poisson_ratio, m.steel_youngs_modulus_Pa, m.steel_poisson_ratio
+            ),
             grain_semi_axes_m=(a_mm * MM, b_mm * MM, c_mm * MM),
-            grain_E_eq_Pa=hz.effective_modulus_Pa(h.grain_youngs_modulus_Pa, h.grain_poisson_ratio,
-                                                  m.steel_youngs_modulus_Pa, m.steel_poisson_ratio),
+            grain_E_eq_Pa=hz.effective_modulus_Pa(
+                h.grain_youngs_modulus_Pa, h.grain_poisson_ratio, m.steel_youngs_modulus_Pa, m.steel_poisson_ratio
+            ),
             bump_radii_m=tuple(float(r) for r in radii),
         )
 
@@ -78,29 +80,31 @@ def hertz_table(inputs: HertzInputs) -> pd.DataFrame:
         grain = hz.ellipsoid_on_sphere(q, inputs.grain_semi_axes_m, radius, inputs.grain_E_eq_Pa)
         stalk_hb = _hamrock_brewe_stalk(q, inputs, radius)
         grain_hb = _hamrock_brewe_grain(q, inputs, radius)
-        rows.append({
-            "bump_radius_mm": radius / MM,
-            "bump_curvature_per_mm": MM / radius,
-            "stalk_flat_area_mm2": stalk_flat.area_m2 / MM2,
-            "stalk_flat_p0_MPa": stalk_flat.max_pressure_Pa / MPA,
-            "stalk_bump_area_mm2": stalk.area_m2 / MM2,
-            "stalk_bump_p0_MPa": stalk.max_pressure_Pa / MPA,
-            "stalk_bump_semi_major_mm": stalk.semi_major_m / MM,
-            "stalk_bump_semi_minor_mm": stalk.semi_minor_m / MM,
-            "stalk_bump_area_ratio": stalk.area_m2 / stalk_flat.area_m2,
-            "stalk_bump_a_over_R": stalk.semi_major_m / radius,
-            "stalk_bump_fits_length": bool(2 * stalk.semi_major_m <= inputs.stalk_length_m),
-            "stalk_bump_area_hamrock_brewe_mm2": stalk_hb.area_m2 / MM2,
-            "grain_flat_area_mm2": grain_flat.area_m2 / MM2,
-            "grain_flat_p0_MPa": grain_flat.max_pressure_Pa / MPA,
-            "grain_bump_area_mm2": grain.area_m2 / MM2,
-            "grain_bump_p0_MPa": grain.max_pressure_Pa / MPA,
-            "grain_bump_semi_major_mm": grain.semi_major_m / MM,
-            "grain_bump_semi_minor_mm": grain.semi_minor_m / MM,
-            "grain_bump_area_ratio": grain.area_m2 / grain_flat.area_m2,
-            "grain_bump_a_over_R": grain.semi_major_m / radius,
-            "grain_bump_area_hamrock_brewe_mm2": grain_hb.area_m2 / MM2,
-        })
+        rows.append(
+            {
+                "bump_radius_mm": radius / MM,
+                "bump_curvature_per_mm": MM / radius,
+                "stalk_flat_area_mm2": stalk_flat.area_m2 / MM2,
+                "stalk_flat_p0_MPa": stalk_flat.max_pressure_Pa / MPA,
+                "stalk_bump_area_mm2": stalk.area_m2 / MM2,
+                "stalk_bump_p0_MPa": stalk.max_pressure_Pa / MPA,
+                "stalk_bump_semi_major_mm": stalk.semi_major_m / MM,
+                "stalk_bump_semi_minor_mm": stalk.semi_minor_m / MM,
+                "stalk_bump_area_ratio": stalk.area_m2 / stalk_flat.area_m2,
+                "stalk_bump_a_over_R": stalk.semi_major_m / radius,
+                "stalk_bump_fits_length": bool(2 * stalk.semi_major_m <= inputs.stalk_length_m),
+                "stalk_bump_area_hamrock_brewe_mm2": stalk_hb.area_m2 / MM2,
+                "grain_flat_area_mm2": grain_flat.area_m2 / MM2,
+                "grain_flat_p0_MPa": grain_flat.max_pressure_Pa / MPA,
+                "grain_bump_area_mm2": grain.area_m2 / MM2,
+                "grain_bump_p0_MPa": grain.max_pressure_Pa / MPA,
+                "grain_bump_semi_major_mm": grain.semi_major_m / MM,
+                "grain_bump_semi_minor_mm": grain.semi_minor_m / MM,
+                "grain_bump_area_ratio": grain.area_m2 / grain_flat.area_m2,
+                "grain_bump_a_over_R": grain.semi_major_m / radius,
+                "grain_bump_area_hamrock_brewe_mm2": grain_hb.area_m2 / MM2,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -156,30 +160,35 @@ def summarize(table: pd.DataFrame, inputs: HertzInputs) -> dict[str, Any]:
         {
             "reading": "literal",
             "statement": "Fig. 7 plots the area on a bump of radius R against R",
-            "physics": (f"area grows with R (stalk {stalk['bump_area_at_min_mm2']:.4g} -> "
-                        f"{stalk['bump_area_at_max_mm2']:.4g} mm^2, grain {grain['bump_area_at_min_mm2']:.4g} -> "
-                        f"{grain['bump_area_at_max_mm2']:.4g} mm^2) toward the flat-plate value; "
-                        "cannot produce the reported decrease"),
+            "physics": (
+                f"area grows with R (stalk {stalk['bump_area_at_min_mm2']:.4g} -> "
+                f"{stalk['bump_area_at_max_mm2']:.4g} mm^2, grain {grain['bump_area_at_min_mm2']:.4g} -> "
+                f"{grain['bump_area_at_max_mm2']:.4g} mm^2) toward the flat-plate value; "
+                "cannot produce the reported decrease"
+            ),
             "gives_decrease": stalk["bump_area_trend_with_radius"] == "decreasing",
         },
         {
             "reading": "endpoints",
             "statement": f"'R = 0' stands for the flat plate, compared with one bump of R = {r_max:g} mm",
-            "physics": (f"decrease flat -> bump: stalk {stalk['change_flat_to_bump_at_max_pct']:+.1f} %, grain "
-                        f"{grain['change_flat_to_bump_at_max_pct']:+.1f} % (paper -50.0 %, -20.3 %)"),
+            "physics": (
+                f"decrease flat -> bump: stalk {stalk['change_flat_to_bump_at_max_pct']:+.1f} %, grain "
+                f"{grain['change_flat_to_bump_at_max_pct']:+.1f} % (paper -50.0 %, -20.3 %)"
+            ),
             "gives_decrease": stalk["ratio_bump_at_max_to_flat"] < 1 and grain["ratio_bump_at_max_to_flat"] < 1,
         },
         {
             "reading": "curvature",
             "statement": "the abscissa is the bump curvature 1/R (0 = flat plate), not the radius",
             "physics": "area falls monotonically from the flat-plate value as the curvature grows "
-                       "(CSV column bump_curvature_per_mm)",
+            "(CSV column bump_curvature_per_mm)",
             "gives_decrease": stalk["bump_area_trend_with_radius"] == "increasing",
         },
     ]
     return {
-        "inputs": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(inputs).items()
-                   if k != "bump_radii_m"},
+        "inputs": {
+            k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(inputs).items() if k != "bump_radii_m"
+        },
         "bump_radius_points": len(inputs.bump_radii_m),
         "stalk": stalk,
         "grain": grain,
@@ -187,7 +196,7 @@ def summarize(table: pd.DataFrame, inputs: HertzInputs) -> dict[str, Any]:
         "readings": readings,
         "paper_implied_inputs": paper_implied_inputs(inputs),
         "limit_radius_to_zero": "R -> 0: area -> 0 as R^(2/3) and p0 -> infinity as R^(-2/3); Hertz needs "
-                                "a << R, so the smallest radii overstate p0 (a real bump yields)",
+        "a << R, so the smallest radii overstate p0 (a real bump yields)",
     }
 
 
@@ -206,8 +215,10 @@ def paper_implied_inputs(inputs: HertzInputs) -> dict[str, Any]:
 
     def grain_ratio(scale: float) -> float:
         scaled = (scale * axes[0], scale * axes[1], scale * axes[2])
-        return (hz.ellipsoid_on_sphere(q, scaled, radius, e_grain).area_m2
-                / hz.ellipsoid_on_flat(q, scaled, e_grain).area_m2)
+        return (
+            hz.ellipsoid_on_sphere(q, scaled, radius, e_grain).area_m2
+            / hz.ellipsoid_on_flat(q, scaled, e_grain).area_m2
+        )
 
     try:
         scale: float | None = float(brentq(lambda s: grain_ratio(s) - target, 1e-3, 1e3, xtol=1e-14, rtol=1e-13))

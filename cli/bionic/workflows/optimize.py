@@ -27,8 +27,8 @@ from bionic.files import atomic_write_text, json_plain, write_csv, write_json
 from bionic.metrics.mechanisms.registry import curve_columns, study_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
-from bionic.study_files import (  # noqa: F401 - this flow's file names, re-exported
-    CONFIRMATION_CSV, FIT_REPORT_TXT, OPTIMUM_JSON, RESPONSES_DIR, response_dir, safe_name as _safe_name)
+from bionic.study_files import CONFIRMATION_CSV, FIT_REPORT_TXT, OPTIMUM_JSON, RESPONSES_DIR, response_dir  # noqa: F401 - this flow's file names, re-exported
+from bionic.study_files import safe_name as _safe_name
 from bionic.units import unit_of  # noqa: F401 - re-exported: callers use optimize.unit_of
 from bionic.workflows import doe as doe_flow
 
@@ -112,8 +112,14 @@ def parse_ranges(items: Sequence[str] | None) -> dict[str, tuple[float, float]] 
     return out
 
 
-def csv_request(path: Path, factors: list[str], responses: list[str], goals: list[rsm.Goal],
-                ranges: dict[str, tuple[float, float]] | None = None, **options: Any) -> OptimizeRequest:
+def csv_request(
+    path: Path,
+    factors: list[str],
+    responses: list[str],
+    goals: list[rsm.Goal],
+    ranges: dict[str, tuple[float, float]] | None = None,
+    **options: Any,
+) -> OptimizeRequest:
     """An analysis of any CSV: rows with point_type 'baseline' are the reference, not data."""
     if not factors:
         raise StudyError("--factors: give the factor columns, e.g. --factors D,S")
@@ -125,8 +131,13 @@ def csv_request(path: Path, factors: list[str], responses: list[str], goals: lis
     return OptimizeRequest(data, factors, responses, goals, ranges, baseline=baseline, source=str(path), **options)
 
 
-def study_request(session: Session, responses: list[str] | None = None, goals: list[rsm.Goal] | None = None,
-                  data_path: Path | None = None, **options: Any) -> OptimizeRequest:
+def study_request(
+    session: Session,
+    responses: list[str] | None = None,
+    goals: list[rsm.Goal] | None = None,
+    data_path: Path | None = None,
+    **options: Any,
+) -> OptimizeRequest:
     """An analysis of a study's results.csv: factors, coding ranges, response and goal from the
     study's design section (the coded -1/+1 levels are the factors' low/high)."""
     design = session.study.design
@@ -145,8 +156,17 @@ def study_request(session: Session, responses: list[str] | None = None, goals: l
     ranges = {f.name: (f.low, f.high) for f in factors}
     units = {f.name: unit_of(f.path) for f in factors}
     options.setdefault("model", design.model)
-    return OptimizeRequest(data, [f.name for f in factors], responses, goals, ranges,
-                           baseline=_baseline_values(base_rows, responses), units=units, source=str(path), **options)
+    return OptimizeRequest(
+        data,
+        [f.name for f in factors],
+        responses,
+        goals,
+        ranges,
+        baseline=_baseline_values(base_rows, responses),
+        units=units,
+        source=str(path),
+        **options,
+    )
 
 
 def study_out_dir(session: Session, responses: Sequence[str]) -> Path:
@@ -165,9 +185,14 @@ def wear_analysis(session: Session, confirm_runs: int = 0) -> OptimizeReport | N
         return None
     request = study_request(session, [response], ["min"])
     if response not in request.data.columns:
-        raise DataError(f"design.wear_response = {response!r}: not a column of {request.source} "
-                        + ("(it needs its mechanism in wear.mechanisms)" if response in study_columns()
-                           else "(results of an older bionic: rerun bionic doe)"))
+        raise DataError(
+            f"design.wear_response = {response!r}: not a column of {request.source} "
+            + (
+                "(it needs its mechanism in wear.mechanisms)"
+                if response in study_columns()
+                else "(results of an older bionic: rerun bionic doe)"
+            )
+        )
     report = analyze(request, response_dir(session.study_dir, response))
     if confirm_runs:
         confirm(session, report, confirm_runs)
@@ -208,18 +233,26 @@ class ResponseAnalysis:
         return 100.0 * (self.optimum.predicted - self.baseline) / abs(self.baseline)
 
     def payload(self) -> dict[str, Any]:
-        return {"response": self.response, "model": self.surface.model, "model_note": self.model_note,
-                "terms": self.surface.term_names, "statistics": self.surface.statistics(),
-                "suggested_model": self.summary.suggested, "suggestion_reason": self.summary.reason,
-                "optimum": self.optimum.to_dict(),
-                "stationary_point": self.stationary.to_dict() if self.stationary else None,
-                "stationary_note": self.stationary_note, "baseline": self.baseline,
-                "change_vs_baseline_percent": self.change_vs_baseline_percent,
-                "coefficients_coded": self.surface.coefficients_coded.to_dict(),
-                "coefficients_natural": self.surface.coefficients_natural.to_dict(),
-                "letters": self.surface.letters, "warnings": self.warnings,
-                "signal": self.signal.to_dict() if self.signal else None,
-                "files": {k: str(v) for k, v in self.files.items()}}
+        return {
+            "response": self.response,
+            "model": self.surface.model,
+            "model_note": self.model_note,
+            "terms": self.surface.term_names,
+            "statistics": self.surface.statistics(),
+            "suggested_model": self.summary.suggested,
+            "suggestion_reason": self.summary.reason,
+            "optimum": self.optimum.to_dict(),
+            "stationary_point": self.stationary.to_dict() if self.stationary else None,
+            "stationary_note": self.stationary_note,
+            "baseline": self.baseline,
+            "change_vs_baseline_percent": self.change_vs_baseline_percent,
+            "coefficients_coded": self.surface.coefficients_coded.to_dict(),
+            "coefficients_natural": self.surface.coefficients_natural.to_dict(),
+            "letters": self.surface.letters,
+            "warnings": self.warnings,
+            "signal": self.signal.to_dict() if self.signal else None,
+            "files": {k: str(v) for k, v in self.files.items()},
+        }
 
 
 @dataclass
@@ -245,16 +278,23 @@ class Confirmation:
     def payload(self) -> dict[str, Any]:
         values = self.values
         inside = [bool(self.interval_single[0] <= v <= self.interval_single[1]) for v in values]
-        change = (100.0 * (self.mean - self.baseline) / abs(self.baseline)
-                  if self.baseline not in (None, 0) else None)
-        return {"response": self.response, "runs": len(values), "values": values.tolist(),
-                "mean": self.mean, "std": float(np.std(values, ddof=1)) if len(values) > 1 else None,
-                "predicted": self.predicted, "interval_single_run": list(self.interval_single),
-                "interval_mean_of_runs": list(self.interval_mean), "inside_single_interval": inside,
-                "mean_inside_interval": bool(self.interval_mean[0] <= self.mean <= self.interval_mean[1]),
-                "baseline": self.baseline, "change_vs_baseline_percent": change,
-                "run_folders": self.table.loc[self.table["point_type"] == "confirmation", "run_folder"].tolist(),
-                "file": str(self.file)}
+        change = 100.0 * (self.mean - self.baseline) / abs(self.baseline) if self.baseline not in (None, 0) else None
+        return {
+            "response": self.response,
+            "runs": len(values),
+            "values": values.tolist(),
+            "mean": self.mean,
+            "std": float(np.std(values, ddof=1)) if len(values) > 1 else None,
+            "predicted": self.predicted,
+            "interval_single_run": list(self.interval_single),
+            "interval_mean_of_runs": list(self.interval_mean),
+            "inside_single_interval": inside,
+            "mean_inside_interval": bool(self.interval_mean[0] <= self.mean <= self.interval_mean[1]),
+            "baseline": self.baseline,
+            "change_vs_baseline_percent": change,
+            "run_folders": self.table.loc[self.table["point_type"] == "confirmation", "run_folder"].tolist(),
+            "file": str(self.file),
+        }
 
 
 @dataclass
@@ -282,21 +322,44 @@ class OptimizeReport:
         first = self.primary
         if self.desirability is not None:
             d = self.desirability
-            head = {"goal": "desirability", "x": d.x, "predicted": d.responses[first.response]["predicted"],
-                    "interval": d.responses[first.response]["interval"], "on_edge": d.on_edge,
-                    "desirability": d.desirability, "responses": d.responses, "edge": d.edge}
+            head = {
+                "goal": "desirability",
+                "x": d.x,
+                "predicted": d.responses[first.response]["predicted"],
+                "interval": d.responses[first.response]["interval"],
+                "on_edge": d.on_edge,
+                "desirability": d.desirability,
+                "responses": d.responses,
+                "edge": d.edge,
+            }
         else:
             opt = first.optimum
-            head = {"goal": opt.goal, "x": opt.x, "predicted": opt.predicted, "interval": list(opt.interval),
-                    "on_edge": opt.on_edge, "edge": opt.edge, "x_coded": opt.x_coded,
-                    "confidence_interval": list(opt.confidence), "notes": opt.notes}
-        head.update({"response": first.response, "model": first.surface.model, "source": self.request.source,
-                     "baseline": first.baseline, "change_vs_baseline_percent": first.change_vs_baseline_percent,
-                     "stationary_point": first.stationary.to_dict() if first.stationary else None,
-                     "statistics": first.surface.statistics(), "warnings": first.warnings,
-                     "flat_responses": self.flat_responses,
-                     "analyses": [a.payload() for a in self.analyses],
-                     "files": {k: str(v) for k, v in self.files.items()}})
+            head = {
+                "goal": opt.goal,
+                "x": opt.x,
+                "predicted": opt.predicted,
+                "interval": list(opt.interval),
+                "on_edge": opt.on_edge,
+                "edge": opt.edge,
+                "x_coded": opt.x_coded,
+                "confidence_interval": list(opt.confidence),
+                "notes": opt.notes,
+            }
+        head.update(
+            {
+                "response": first.response,
+                "model": first.surface.model,
+                "source": self.request.source,
+                "baseline": first.baseline,
+                "change_vs_baseline_percent": first.change_vs_baseline_percent,
+                "stationary_point": first.stationary.to_dict() if first.stationary else None,
+                "statistics": first.surface.statistics(),
+                "warnings": first.warnings,
+                "flat_responses": self.flat_responses,
+                "analyses": [a.payload() for a in self.analyses],
+                "files": {k: str(v) for k, v in self.files.items()},
+            }
+        )
         if self.confirmation is not None:
             head["confirmation"] = self.confirmation.payload()
         return head
@@ -305,19 +368,34 @@ class OptimizeReport:
         """The --json object: headline numbers and the path of every output file."""
         first = self.primary
         stats = first.surface.statistics()
-        out = {"response": first.response, "model": first.surface.model, "suggested_model": first.summary.suggested,
-               "r2": stats["r2"], "adj_r2": stats["adj_r2"], "pred_r2": stats["pred_r2"],
-               "adeq_precision": stats["adeq_precision"], "df_resid": stats["df_resid"],
-               "optimum": self.optimum_payload()["x"], "predicted": first.optimum.predicted,
-               "interval": list(first.optimum.interval), "on_edge": first.optimum.on_edge,
-               "stationary_point": first.stationary.to_dict() if first.stationary else None,
-               "baseline": first.baseline, "change_vs_baseline_percent": first.change_vs_baseline_percent,
-               "warnings": first.warnings, "flat_responses": self.flat_responses,
-               "signal": first.signal.to_dict() if first.signal else None, "out_dir": str(self.out_dir),
-               "files": {k: str(v) for k, v in self.files.items()}}
+        out = {
+            "response": first.response,
+            "model": first.surface.model,
+            "suggested_model": first.summary.suggested,
+            "r2": stats["r2"],
+            "adj_r2": stats["adj_r2"],
+            "pred_r2": stats["pred_r2"],
+            "adeq_precision": stats["adeq_precision"],
+            "df_resid": stats["df_resid"],
+            "optimum": self.optimum_payload()["x"],
+            "predicted": first.optimum.predicted,
+            "interval": list(first.optimum.interval),
+            "on_edge": first.optimum.on_edge,
+            "stationary_point": first.stationary.to_dict() if first.stationary else None,
+            "baseline": first.baseline,
+            "change_vs_baseline_percent": first.change_vs_baseline_percent,
+            "warnings": first.warnings,
+            "flat_responses": self.flat_responses,
+            "signal": first.signal.to_dict() if first.signal else None,
+            "out_dir": str(self.out_dir),
+            "files": {k: str(v) for k, v in self.files.items()},
+        }
         for a in self.analyses[1:]:
-            out.setdefault("other_responses", {})[a.response] = {"model": a.surface.model, "r2": a.surface.r2,
-                                                                  "optimum": a.optimum.to_dict()}
+            out.setdefault("other_responses", {})[a.response] = {
+                "model": a.surface.model,
+                "r2": a.surface.r2,
+                "optimum": a.optimum.to_dict(),
+            }
         if self.desirability is not None:
             out["desirability"] = self.desirability.to_dict()
         if self.confirmation is not None:
@@ -340,19 +418,24 @@ def _analysis_warnings(surface: rsm.ResponseSurface, summary: rsm.FitSummary) ->
     warnings = list(dict.fromkeys([*summary.warnings, *surface.warnings]))
     model_p = float(surface.result.f_pvalue)
     if math.isfinite(model_p) and model_p > 0.05:
-        warnings.append(f"the model is not significant (p = {model_p:.3g}): the factors do not explain "
-                        f"{surface.response} beyond noise, so its optimum means little")
+        warnings.append(
+            f"the model is not significant (p = {model_p:.3g}): the factors do not explain "
+            f"{surface.response} beyond noise, so its optimum means little"
+        )
     if surface.r2 > 0.99 and surface.df_resid < 5:
-        warnings.append(f"R^2 = {surface.r2:.4f} with only {surface.df_resid} residual df: a near-perfect "
-                        f"fit of few points says little; judge the model by predicted R^2 "
-                        f"({surface.pred_r2:.4f}) and the lack-of-fit test")
+        warnings.append(
+            f"R^2 = {surface.r2:.4f} with only {surface.df_resid} residual df: a near-perfect "
+            f"fit of few points says little; judge the model by predicted R^2 "
+            f"({surface.pred_r2:.4f}) and the lack-of-fit test"
+        )
     if math.isfinite(surface.pred_r2) and surface.adj_r2 - surface.pred_r2 > 0.2:
-        warnings.append(f"predicted R^2 ({surface.pred_r2:.4f}) is more than 0.2 below adjusted R^2 "
-                        f"({surface.adj_r2:.4f}): the model may be over-fitted")
+        warnings.append(
+            f"predicted R^2 ({surface.pred_r2:.4f}) is more than 0.2 below adjusted R^2 "
+            f"({surface.adj_r2:.4f}): the model may be over-fitted"
+        )
     lof = surface.lack_of_fit
     if lof.available and lof.p < 0.05:
-        warnings.append(f"lack of fit is significant (p = {lof.p:.4g}): the model misses structure the "
-                        f"replicates show")
+        warnings.append(f"lack of fit is significant (p = {lof.p:.4g}): the model misses structure the replicates show")
     return warnings
 
 
@@ -422,25 +505,44 @@ def _optimise(request: OptimizeRequest, fit: Fitted, goal: rsm.Goal, out_dir: Pa
         stationary, stationary_note = None, str(exc)
     if stationary is not None and not stationary.inside_region:
         stationary_note = "the stationary point lies outside the design region"
-    own = {name: write_csv(frame, out_dir / f"{prefix}{name}.csv")
-           for name, frame in optimize_tables.fit_tables(summary, surface).items()}
-    own["response_surface_png"] = rsm_plots.plot_surface(surface, out_dir / f"{prefix}response_surface.png",
-                                                         optimum, units=request.units)
+    own = {
+        name: write_csv(frame, out_dir / f"{prefix}{name}.csv")
+        for name, frame in optimize_tables.fit_tables(summary, surface).items()
+    }
+    own["response_surface_png"] = rsm_plots.plot_surface(
+        surface, out_dir / f"{prefix}response_surface.png", optimum, units=request.units
+    )
     own["predicted_vs_actual_png"] = rsm_plots.plot_predicted_vs_actual(
-        surface, out_dir / f"{prefix}predicted_vs_actual.png")
+        surface, out_dir / f"{prefix}predicted_vs_actual.png"
+    )
     own["residuals_png"] = rsm_plots.plot_residuals(surface, out_dir / f"{prefix}residuals.png")
     warnings = _analysis_warnings(surface, summary)
     if signal.flat:
         warnings.insert(0, flat_warning(signal, moving_responses(request)))
-    return ResponseAnalysis(surface.response, summary, surface, optimum, stationary, stationary_note, note,
-                            warnings, own, request.baseline.get(surface.response), signal)
+    return ResponseAnalysis(
+        surface.response,
+        summary,
+        surface,
+        optimum,
+        stationary,
+        stationary_note,
+        note,
+        warnings,
+        own,
+        request.baseline.get(surface.response),
+        signal,
+    )
 
 
 # ------------------------------------------------------------------------- flat responses
 def moving_responses(request: OptimizeRequest) -> list[rsm.ResponseSignal]:
     """The other columns of the results that move beyond their replicate scatter, best first."""
-    exclude = [*doe_flow.META_COLUMNS, *request.responses, *(f"coded_{f}" for f in request.factors),
-               *curve_columns()]  # a mechanism's parameter scan is not a response of its own
+    exclude = [
+        *doe_flow.META_COLUMNS,
+        *request.responses,
+        *(f"coded_{f}" for f in request.factors),
+        *curve_columns(),
+    ]  # a mechanism's parameter scan is not a response of its own
     return rsm.moving_responses(request.data, request.factors, exclude)
 
 
@@ -448,8 +550,12 @@ def _moving_text(moving: Sequence[rsm.ResponseSignal], count: int = 5) -> str:
     if not moving:
         return "no other column of the results moves beyond its scatter"
     measure = "signal/noise" if moving[0].has_scatter else "relative spread"
-    items = [f"{s.response} ({s.signal_to_noise:.3g})" if s.has_scatter else
-             f"{s.response} ({100 * s.relative_spread:.2g} %)" for s in moving[:count]]
+    items = [
+        f"{s.response} ({s.signal_to_noise:.3g})"
+        if s.has_scatter
+        else f"{s.response} ({100 * s.relative_spread:.2g} %)"
+        for s in moving[:count]
+    ]
     return f"responses that move ({measure}): " + ", ".join(items)
 
 
@@ -457,15 +563,19 @@ def flat_refusal(flat: Sequence[rsm.ResponseSignal], moving: Sequence[rsm.Respon
     """The one-line refusal: which response is flat, the numbers, what moves, how to go on."""
     first = flat[0]
     also = f" (also flat: {', '.join(s.response for s in flat[1:])})" if len(flat) > 1 else ""
-    return (f"response {first.response} is flat{also}: {first.describe()}, so its optimum would be noise; "
-            f"{_moving_text(moving)}; choose one with --response NAME, or give --allow-flat to optimise "
-            f"{first.response} anyway")
+    return (
+        f"response {first.response} is flat{also}: {first.describe()}, so its optimum would be noise; "
+        f"{_moving_text(moving)}; choose one with --response NAME, or give --allow-flat to optimise "
+        f"{first.response} anyway"
+    )
 
 
 def flat_warning(signal: rsm.ResponseSignal, moving: Sequence[rsm.ResponseSignal]) -> str:
     """The warning an analysis of a flat response carries at the top of its warnings."""
-    return (f"{signal.response} is flat: {signal.describe()}; the optimum below is noise, not an effect of "
-            f"the factors; {_moving_text(moving)}")
+    return (
+        f"{signal.response} is flat: {signal.describe()}; the optimum below is noise, not an effect of "
+        f"the factors; {_moving_text(moving)}"
+    )
 
 
 def write_outputs(report: OptimizeReport) -> None:
@@ -487,21 +597,41 @@ def confirm(session: Session, report: OptimizeReport, runs: int, kind: RunKind |
     x = report.desirability.x if report.desirability is not None else analysis.optimum.x
     missing = [k for k in x if k not in names]
     if missing:
-        raise StudyError(f"--confirm: factor {missing[0]!r} is not a factor of the study's design "
-                         f"({', '.join(sorted(names))}); confirmation runs need study fields")
+        raise StudyError(
+            f"--confirm: factor {missing[0]!r} is not a factor of the study's design "
+            f"({', '.join(sorted(names))}); confirmation runs need study fields"
+        )
     rows = []
     for i in range(1, runs + 1):
-        row = {"run": i, "std_order": 0, "point_type": "confirmation", "plate_kind": "bumped",
-               "seed": study.design.seed + CONFIRM_SEED_OFFSET + i}
+        row = {
+            "run": i,
+            "std_order": 0,
+            "point_type": "confirmation",
+            "plate_kind": "bumped",
+            "seed": study.design.seed + CONFIRM_SEED_OFFSET + i,
+        }
         for f in factors:
             row[f.name] = float(x.get(f.name, (f.low + f.high) / 2))
         rows.append(row)
-    rows.append({"run": runs + 1, "std_order": 0, "point_type": doe_flow.BASELINE, "plate_kind": "smooth",
-                 "seed": study.design.seed, **{f.name: np.nan for f in factors}})
+    rows.append(
+        {
+            "run": runs + 1,
+            "std_order": 0,
+            "point_type": doe_flow.BASELINE,
+            "plate_kind": "smooth",
+            "seed": study.design.seed,
+            **{f.name: np.nan for f in factors},
+        }
+    )
     table = pd.DataFrame(rows)
     base, _ = calibrated_study(study, session.study_dir)
-    results = doe_flow.run_design(session.runner, table, doe_flow.design_kind(kind),
-                                  lambda r: doe_flow.point_study(base, r, factors), label=f"confirm {study.name}")
+    results = doe_flow.run_design(
+        session.runner,
+        table,
+        doe_flow.design_kind(kind),
+        lambda r: doe_flow.point_study(base, r, factors),
+        label=f"confirm {study.name}",
+    )
     response = analysis.response
     if response not in results.columns:
         raise DataError(f"--confirm: the runs have no metric {response!r}")
@@ -511,8 +641,15 @@ def confirm(session: Session, report: OptimizeReport, runs: int, kind: RunKind |
     base_rows = results[results["point_type"] == doe_flow.BASELINE]
     baseline = float(base_rows[response].iloc[0]) if len(base_rows) else analysis.baseline
     path = write_csv(results, report.out_dir / CONFIRMATION_CSV)
-    confirmation = Confirmation(results, response, float(surface.predict(x)[0]), (float(single[0]), float(single[1])),
-                                (float(mean_pi[0]), float(mean_pi[1])), baseline, path)
+    confirmation = Confirmation(
+        results,
+        response,
+        float(surface.predict(x)[0]),
+        (float(single[0]), float(single[1])),
+        (float(mean_pi[0]), float(mean_pi[1])),
+        baseline,
+        path,
+    )
     report.confirmation = confirmation
     report.files["confirmation_csv"] = path
     write_outputs(report)

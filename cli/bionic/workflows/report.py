@@ -19,9 +19,10 @@ from __future__ import annotations
 import os
 import shutil
 import uuid
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 from bionic.errors import BionicError, DataError
 from bionic.files import atomic_write_bytes, json_plain
@@ -56,12 +57,17 @@ class ReportResult:
         files["html"] = str(self.html)
         if self.out is not None:
             files["out"] = str(self.out)
-        return json_plain({
-            "html": str(self.html), "report_dir": str(self.report_dir),
-            "sections": {s.key: s.status for s in self.sections},
-            "not_run_yet": {s.key: s.todo for s in self.sections if s.todo},
-            "problems": {s.key: s.problems for s in self.sections if s.problems},
-            "headline": self.headline, "files": files})
+        return json_plain(
+            {
+                "html": str(self.html),
+                "report_dir": str(self.report_dir),
+                "sections": {s.key: s.status for s in self.sections},
+                "not_run_yet": {s.key: s.todo for s in self.sections if s.todo},
+                "problems": {s.key: s.problems for s in self.sections if s.problems},
+                "headline": self.headline,
+                "files": files,
+            }
+        )
 
 
 def _build_section(spec: SectionSpec, ctx: Context) -> tuple[Section, Facts]:
@@ -74,8 +80,10 @@ def _build_section(spec: SectionSpec, ctx: Context) -> tuple[Section, Facts]:
         for name in ctx.files[written:]:
             (ctx.staging / name).unlink(missing_ok=True)
         del ctx.files[written:]
-        section, facts = Section(spec.key, spec.title, "", status="problem",
-                                 problems=[f"{exc.__class__.__name__}: {exc}"]), Facts()
+        section, facts = (
+            Section(spec.key, spec.title, "", status="problem", problems=[f"{exc.__class__.__name__}: {exc}"]),
+            Facts(),
+        )
     problems = ctx.inputs.problems_of(spec.uses)
     if problems:
         section.problems += problems
@@ -101,16 +109,25 @@ def _stale_staging(study_dir: Path) -> None:
             shutil.rmtree(folder, ignore_errors=True)
 
 
-def build_report(study: Study, study_dir: Path, *, out: Path | None = None, command_args: str = "",
-                 options: FigureOptions | None = None, study_file: str | None = None,
-                 sections: Sequence[SectionSpec] = SECTIONS) -> ReportResult:
+def build_report(
+    study: Study,
+    study_dir: Path,
+    *,
+    out: Path | None = None,
+    command_args: str = "",
+    options: FigureOptions | None = None,
+    study_file: str | None = None,
+    sections: Sequence[SectionSpec] = SECTIONS,
+) -> ReportResult:
     """Write `<study_dir>/report/` (HTML + PNG + CSV + VTK) from the files in the study folder;
     `out` also gets a copy of the HTML. `command_args` is appended to the commands a missing part
     names (e.g. the study file and --workspace). `sections`: the page's sections in order."""
     study_dir = Path(study_dir)
     if not study_dir.is_dir():
-        raise DataError(f"study folder {study_dir}: does not exist (run a bionic command for study "
-                        f"{study.name!r} first, or pass the --workspace it used)")
+        raise DataError(
+            f"study folder {study_dir}: does not exist (run a bionic command for study "
+            f"{study.name!r} first, or pass the --workspace it used)"
+        )
     _stale_staging(study_dir)
     tag = f"{os.getpid()}-{uuid.uuid4().hex[:8]}"
     staging = study_dir / f".report-new-{tag}"
@@ -123,10 +140,20 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
         findings: list[Finding] = [f for spec, _, facts in built for f in (*spec.front(inputs), *facts.findings)]
         headline: dict[str, Any] = {k: v for _, _, facts in built for k, v in facts.headline.items()}
         choice = inputs.choice
-        front = build_front(study, study_file=study_file, findings=findings,
-                            engine=tb.engine_version([r.folder for r in (choice.smooth, choice.bumped) if r]))
-        write_html(staging, ordered, staging / REPORT_HTML, title=f"bionic report — {study.name}",
-                   source=str(study_dir), front=front)
+        front = build_front(
+            study,
+            study_file=study_file,
+            findings=findings,
+            engine=tb.engine_version([r.folder for r in (choice.smooth, choice.bumped) if r]),
+        )
+        write_html(
+            staging,
+            ordered,
+            staging / REPORT_HTML,
+            title=f"bionic report — {study.name}",
+            source=str(study_dir),
+            front=front,
+        )
         final = study_dir / REPORT_DIR
         old = study_dir / f".report-old-{tag}"
         if final.exists():
@@ -143,7 +170,8 @@ def build_report(study: Study, study_dir: Path, *, out: Path | None = None, comm
     return result
 
 
-def run_report(session: "Session", out: Path | None = None, command_args: str = "",
-               options: FigureOptions | None = None) -> ReportResult:
+def run_report(
+    session: Session, out: Path | None = None, command_args: str = "", options: FigureOptions | None = None
+) -> ReportResult:
     """`bionic report` for a session (also the last step of `bionic study`)."""
     return build_report(session.study, session.study_dir, out=out, command_args=command_args, options=options)

@@ -18,11 +18,24 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: metrics printed by `bionic simulate` (in this order)
 HEADLINE = (
-    "normal_force_total_mean_N", "normal_force_per_contact_mean_N", "contacts_mean",
-    "normal_force_per_patch_mean_N", "contact_patches_mean", "contact_time_fraction",
-    "contact_time_fraction_rigid", "airborne_fraction", "bump_duty_cycle", "bump_duty_cycle_rigid",
-    "friction_force_mean_N", "friction_coefficient", "sliding_distance_m", "vibration_amplitude_m",
-    "vibration_frequency_Hz", "vibration_rigid_amplitude_m", "archard_volume_m3", "archard_expected_m3",
+    "normal_force_total_mean_N",
+    "normal_force_per_contact_mean_N",
+    "contacts_mean",
+    "normal_force_per_patch_mean_N",
+    "contact_patches_mean",
+    "contact_time_fraction",
+    "contact_time_fraction_rigid",
+    "airborne_fraction",
+    "bump_duty_cycle",
+    "bump_duty_cycle_rigid",
+    "friction_force_mean_N",
+    "friction_coefficient",
+    "sliding_distance_m",
+    "vibration_amplitude_m",
+    "vibration_frequency_Hz",
+    "vibration_rigid_amplitude_m",
+    "archard_volume_m3",
+    "archard_expected_m3",
     "mass_loss_mg",
 )
 
@@ -51,8 +64,9 @@ def cad_path(session: Session, folder: Path) -> Path:
     return session.study_dir / CAD_DIR / f"{folder.name}_{CAD_FILE}"
 
 
-def simulate(session: Session, plate_kind: Literal["smooth", "bumped"] | None = None,
-             seed: int = 0, kind: str = "sliding") -> tuple[Path, dict[str, float]]:
+def simulate(
+    session: Session, plate_kind: Literal["smooth", "bumped"] | None = None, seed: int = 0, kind: str = "sliding"
+) -> tuple[Path, dict[str, float]]:
     """One sliding run of the session's study (optionally another plate kind, or the
     ``sliding_grit`` kind: third-body grit in the deck): prepare, run (cached), read the metrics;
     also writes the plate as a closed CAD STL beside the run folders (`cad_path`)."""

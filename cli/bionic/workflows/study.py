@@ -51,9 +51,13 @@ class StudyResult:
     study_dir: Path
 
     def payload(self) -> dict[str, Any]:
-        return {"study_dir": str(self.study_dir),
-                "steps": {s.name: {"status": s.status, "seconds": round(s.seconds, 2), "files": s.files,
-                                   "headline": s.headline} for s in self.steps}}
+        return {
+            "study_dir": str(self.study_dir),
+            "steps": {
+                s.name: {"status": s.status, "seconds": round(s.seconds, 2), "files": s.files, "headline": s.headline}
+                for s in self.steps
+            },
+        }
 
 
 def _code_fingerprint() -> str:
@@ -158,20 +162,25 @@ def plan_steps(confirm_runs: int) -> list[tuple[str, Callable[[Session], dict[st
         ("calibrate", _calibrate, ("normal_stiffness_N_per_m3", "verified_modulus_Pa", "relative_error")),
         ("doe", _doe, ("response", "runs", "baseline")),
         ("optimize", lambda s: _optimize(s, confirm_runs), ("response",)),
-        ("optimize_wear", lambda s: _optimize_wear(s, confirm_runs),
-         ("response", "predicted", "on_edge", "change_vs_baseline_percent")),
+        (
+            "optimize_wear",
+            lambda s: _optimize_wear(s, confirm_runs),
+            ("response", "predicted", "on_edge", "change_vs_baseline_percent"),
+        ),
         ("hertz", _hertz, ()),
         ("report", _report, ()),
     ]
 
 
-def run_study(session: Session, confirm_runs: int = 2, only: tuple[str, ...] = (),
-              progress: Callable[[str], None] | None = None) -> StudyResult:
+def run_study(
+    session: Session, confirm_runs: int = 2, only: tuple[str, ...] = (), progress: Callable[[str], None] | None = None
+) -> StudyResult:
     """Run every step whose inputs changed or whose files are missing; skip the rest."""
     study_dir = session.study_dir
     (study_dir / STEPS_DIR).mkdir(parents=True, exist_ok=True)
-    base = canonical_json({"study": session.study.model_dump(mode="json"), "code": _code_fingerprint(),
-                           "confirm": confirm_runs})
+    base = canonical_json(
+        {"study": session.study.model_dump(mode="json"), "code": _code_fingerprint(), "confirm": confirm_runs}
+    )
     upstream = ""
     outcomes: list[StepOutcome] = []
     for name, action, keys in plan_steps(confirm_runs):
@@ -192,8 +201,14 @@ def run_study(session: Session, confirm_runs: int = 2, only: tuple[str, ...] = (
             files = _files_of(payload, study_dir)
             headline = _headline(payload, keys)
             seconds = time.perf_counter() - started
-            stamp = {"step": name, "inputs": inputs, "files": files, "headline": headline,
-                     "seconds": seconds, "finished": time.time()}
+            stamp = {
+                "step": name,
+                "inputs": inputs,
+                "files": files,
+                "headline": headline,
+                "seconds": seconds,
+                "finished": time.time(),
+            }
             atomic_write_text(_stamp_path(study_dir, name), json.dumps(stamp, indent=2, sort_keys=True) + "\n")
             outcomes.append(StepOutcome(name, "ran", seconds, files, headline))
     return StudyResult(outcomes, study_dir)

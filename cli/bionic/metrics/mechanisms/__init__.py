@@ -33,13 +33,47 @@ from bionic.metrics.mechanisms.registry import (
 )
 
 #: numeric names of this package -> the module that defines them (imported on first use)
-_LAZY = {**dict.fromkeys(("ContactGeometry", "RunContacts", "cap_height_m", "cap_volume_m3", "contact_patches",
-                          "track_lengths", "track_statistics"), "contacts"),
-         **dict.fromkeys(("PAPER_BUMPED_MG", "PAPER_SMOOTH_MG", "MechanismParameters", "calibrated_ratio",
-                          "mass_loss_from_curves", "mechanism_curves", "mechanism_metrics", "run_mechanism_metrics",
-                          "study_mechanism_mass_loss_mg"), "evaluate")}
-__all__ = ["ARCHARD_COLUMN", "Parameter", "WearLaw", "curve_column", "curve_columns", "curve_laws", "law", "register",
-           "study_columns", "unregister", "wear_responses"]
+_LAZY = {
+    **dict.fromkeys(
+        (
+            "ContactGeometry",
+            "RunContacts",
+            "cap_height_m",
+            "cap_volume_m3",
+            "contact_patches",
+            "track_lengths",
+            "track_statistics",
+        ),
+        "contacts",
+    ),
+    **dict.fromkeys(
+        (
+            "PAPER_BUMPED_MG",
+            "PAPER_SMOOTH_MG",
+            "MechanismParameters",
+            "calibrated_ratio",
+            "mass_loss_from_curves",
+            "mechanism_curves",
+            "mechanism_metrics",
+            "run_mechanism_metrics",
+            "study_mechanism_mass_loss_mg",
+        ),
+        "evaluate",
+    ),
+}
+__all__ = [
+    "ARCHARD_COLUMN",
+    "Parameter",
+    "WearLaw",
+    "curve_column",
+    "curve_columns",
+    "curve_laws",
+    "law",
+    "register",
+    "study_columns",
+    "unregister",
+    "wear_responses",
+]
 
 
 def __getattr__(name: str) -> Any:

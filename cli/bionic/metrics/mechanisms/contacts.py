@@ -42,10 +42,14 @@ class ContactGeometry:
         """From a run's sliding_setup.json and params.json (types 1 stalk, 2 bumps, 3 plate)."""
         E, nu = params["youngs_Pa"], params["poisson"]
         plate = setup["plate"]
-        return cls(float(stalk_radius_m), float(setup.get("bump_radius_m") or 0.0),
-                   float(plate.get("bump_height_m") or 0.0),
-                   hertz.effective_modulus_Pa(E[0], nu[0], E[2], nu[2]),
-                   hertz.effective_modulus_Pa(E[0], nu[0], E[1], nu[1]), float(setup["slice_spacing_m"]))
+        return cls(
+            float(stalk_radius_m),
+            float(setup.get("bump_radius_m") or 0.0),
+            float(plate.get("bump_height_m") or 0.0),
+            hertz.effective_modulus_Pa(E[0], nu[0], E[2], nu[2]),
+            hertz.effective_modulus_Pa(E[0], nu[0], E[1], nu[1]),
+            float(setup["slice_spacing_m"]),
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -68,9 +72,16 @@ def contact_patches(contacts: pd.DataFrame, slice_of_atom: np.ndarray, slice_spa
     patch, force_N (sum of contact normal forces), slip_m_per_s (force-weighted mean slip),
     length_m (flat: touching slices x spacing; bumps: 0)."""
     if contacts.empty:
-        return pd.DataFrame({"step": pd.Series(dtype=int), "body": pd.Series(dtype=int), "patch": pd.Series(dtype=int),
-                             "force_N": pd.Series(dtype=float), "slip_m_per_s": pd.Series(dtype=float),
-                             "length_m": pd.Series(dtype=float)})
+        return pd.DataFrame(
+            {
+                "step": pd.Series(dtype=int),
+                "body": pd.Series(dtype=int),
+                "patch": pd.Series(dtype=int),
+                "force_N": pd.Series(dtype=float),
+                "slip_m_per_s": pd.Series(dtype=float),
+                "length_m": pd.Series(dtype=float),
+            }
+        )
     c = _numeric(contacts)
     c["fv"] = c["fn_N"] * c["slip_m_per_s"]
     sl = np.asarray(slice_of_atom, dtype=int)
@@ -82,20 +93,44 @@ def contact_patches(contacts: pd.DataFrame, slice_of_atom: np.ndarray, slice_spa
         per_slice = per_slice.sort_values(["step", "slice"])
         new = (per_slice["step"].diff().fillna(1) != 0) | (per_slice["slice"].diff().fillna(2) > 1)
         per_slice["run"] = np.cumsum(new.to_numpy())
-        g = per_slice.groupby("run").agg(step=("step", "first"), first=("slice", "first"), n=("slice", "size"),
-                                         force_N=("fn", "sum"), fv=("fv", "sum"))
-        rows.append(pd.DataFrame({"step": g["step"], "body": 0, "patch": -(g["first"] + 1),
-                                  "force_N": g["force_N"], "fv": g["fv"], "length_m": g["n"] * slice_spacing_m}))
+        g = per_slice.groupby("run").agg(
+            step=("step", "first"),
+            first=("slice", "first"),
+            n=("slice", "size"),
+            force_N=("fn", "sum"),
+            fv=("fv", "sum"),
+        )
+        rows.append(
+            pd.DataFrame(
+                {
+                    "step": g["step"],
+                    "body": 0,
+                    "patch": -(g["first"] + 1),
+                    "force_N": g["force_N"],
+                    "fv": g["fv"],
+                    "length_m": g["n"] * slice_spacing_m,
+                }
+            )
+        )
     bumps = c[c["body"] > 0]
     if len(bumps):
         g = bumps.groupby(["step", "body"], as_index=False).agg(force_N=("fn_N", "sum"), fv=("fv", "sum"))
-        rows.append(pd.DataFrame({"step": g["step"], "body": g["body"], "patch": g["body"], "force_N": g["force_N"],
-                                  "fv": g["fv"], "length_m": 0.0}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "step": g["step"],
+                    "body": g["body"],
+                    "patch": g["body"],
+                    "force_N": g["force_N"],
+                    "fv": g["fv"],
+                    "length_m": 0.0,
+                }
+            )
+        )
     out = pd.concat(rows, ignore_index=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         out["slip_m_per_s"] = np.where(out["force_N"] > 0, out["fv"] / out["force_N"], 0.0)
     return out.drop(columns="fv").sort_values(["step", "patch"]).reset_index(drop=True)
-
 
 
 # --------------------------------------------------------------------------------------------
@@ -103,8 +138,13 @@ def contact_patches(contacts: pd.DataFrame, slice_of_atom: np.ndarray, slice_spa
 # --------------------------------------------------------------------------------------------
 
 
-def track_lengths(contacts: pd.DataFrame, slice_of_atom: np.ndarray, contact_every: int,
-                  sample_dt_s: float, established_until_step: int = 0) -> pd.DataFrame:
+def track_lengths(
+    contacts: pd.DataFrame,
+    slice_of_atom: np.ndarray,
+    contact_every: int,
+    sample_dt_s: float,
+    established_until_step: int = 0,
+) -> pd.DataFrame:
     """Per contact sample: the continuous sliding length s [m] of its track at that sample.
 
     A track is a bump touched without interruption (by any stalk sphere; keyed by the bump), or
@@ -119,8 +159,9 @@ def track_lengths(contacts: pd.DataFrame, slice_of_atom: np.ndarray, contact_eve
     c = _numeric(contacts)
     sl = np.asarray(slice_of_atom, dtype=int)
     if c.empty:
-        return c.assign(key=pd.Series(dtype=int), fv=pd.Series(dtype=float), s_m=pd.Series(dtype=float),
-                        track=pd.Series(dtype=int))
+        return c.assign(
+            key=pd.Series(dtype=int), fv=pd.Series(dtype=float), s_m=pd.Series(dtype=float), track=pd.Series(dtype=int)
+        )
     c["key"] = np.where(c["body"] > 0, c["body"], -(sl[c["atom"].to_numpy().astype(int) - 1] + 1))
     c["fv"] = c["fn_N"] * c["slip_m_per_s"]
     per_key = c.groupby(["key", "step"], as_index=False).agg(fn=("fn_N", "sum"), fv=("fv", "sum"))
@@ -146,14 +187,14 @@ def track_statistics(tracks: pd.DataFrame, steps: np.ndarray) -> dict[str, float
         w = t.loc[sel, "fn_N"].to_numpy() * t.loc[sel, "slip_m_per_s"].to_numpy()
         s = t.loc[sel, "s_m"].to_numpy()
         finite = np.isfinite(s)
-        out[f"track_length_{name}_mean_m"] = (float(np.sum(w[finite] * s[finite]) / w[finite].sum())
-                                              if w[finite].sum() > 0 else math.nan)
+        out[f"track_length_{name}_mean_m"] = (
+            float(np.sum(w[finite] * s[finite]) / w[finite].sum()) if w[finite].sum() > 0 else math.nan
+        )
         out[f"track_established_{name}_fraction"] = float(w[~finite].sum() / w.sum()) if w.sum() > 0 else math.nan
     ended = tracks.groupby("track").agg(body=("body", "first"), s=("s_m", "max"))
     ended = ended[(ended["body"] > 0) & np.isfinite(ended["s"])]
     out["bump_track_length_median_m"] = float(ended["s"].median()) if len(ended) else math.nan
     return out
-
 
 
 # ---- the bump caps ---------------------------------------------------------------------------
@@ -192,18 +233,30 @@ class RunContacts:
     duration_s: float
 
     @classmethod
-    def build(cls, contacts_all: pd.DataFrame, steady_steps: np.ndarray, setup: Mapping[str, Any],
-              geometry: ContactGeometry, steady_time_s: float) -> RunContacts:
+    def build(
+        cls,
+        contacts_all: pd.DataFrame,
+        steady_steps: np.ndarray,
+        setup: Mapping[str, Any],
+        geometry: ContactGeometry,
+        steady_time_s: float,
+    ) -> RunContacts:
         """From all contact samples of a run (transient included: tracks start there) and its set-up."""
         sample_dt = int(setup["contact_every"]) * float(setup["timestep_s"])
         sl = np.asarray(setup["slice_of_atom"], dtype=int)
         steady = contacts_all[contacts_all["step"].isin(steady_steps)]
-        return cls(contact_patches(steady, sl, geometry.slice_spacing_m),
-                   track_lengths(contacts_all, sl, int(setup["contact_every"]), sample_dt,
-                                 int(setup["settle_steps"])),
-                   np.asarray(steady_steps), sample_dt, float(steady_time_s), geometry,
-                   float(setup["archard_K"]), float(setup["hardness_Pa"]), float(setup["steel_density_kg_per_m3"]),
-                   float(setup["test_duration_h"]) * SECONDS_PER_HOUR)
+        return cls(
+            contact_patches(steady, sl, geometry.slice_spacing_m),
+            track_lengths(contacts_all, sl, int(setup["contact_every"]), sample_dt, int(setup["settle_steps"])),
+            np.asarray(steady_steps),
+            sample_dt,
+            float(steady_time_s),
+            geometry,
+            float(setup["archard_K"]),
+            float(setup["hardness_Pa"]),
+            float(setup["steel_density_kg_per_m3"]),
+            float(setup["test_duration_h"]) * SECONDS_PER_HOUR,
+        )
 
     def to_mg(self, volume_m3: float, over_test: bool = False) -> float:
         """Mass loss [mg] of a simulated volume (scaled to the test) or of a test volume."""

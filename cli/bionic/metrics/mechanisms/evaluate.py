@@ -58,8 +58,9 @@ def mechanism_curves(run: RunContacts) -> dict[str, float]:
     return out
 
 
-def mechanism_metrics(run: RunContacts, parameters: Mapping[str, float] | MechanismParameters,
-                      names: Sequence[str] | None = None) -> dict[str, float]:
+def mechanism_metrics(
+    run: RunContacts, parameters: Mapping[str, float] | MechanismParameters, names: Sequence[str] | None = None
+) -> dict[str, float]:
     """Mass loss of the named laws (default: every law) at the study's K (uncalibrated scale) and
     parameters (SI, by setup key), the parameters' values and the track statistics."""
     values = _values(parameters)
@@ -73,8 +74,9 @@ def mechanism_metrics(run: RunContacts, parameters: Mapping[str, float] | Mechan
     return out
 
 
-def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, mechanism: str, value: float,
-                     smooth_mg: float = PAPER_SMOOTH_MG) -> dict[str, float]:
+def calibrated_ratio(
+    smooth: RunContacts, bumped: RunContacts, mechanism: str, value: float, smooth_mg: float = PAPER_SMOOTH_MG
+) -> dict[str, float]:
     """Bumped / smooth mass loss of a mechanism at parameter ``value`` (SI) with K calibrated so the
     smooth plate loses ``smooth_mg`` (the smooth plate's rate does not depend on the cap geometry,
     so K is found on it in closed form; a law nonlinear in K integrates with the calibrated K)."""
@@ -84,8 +86,13 @@ def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, mechanism: str, v
     return law.calibrated_ratio(smooth, bumped, value, smooth_mg)
 
 
-def run_mechanism_metrics(contacts_all: pd.DataFrame, steady_steps: np.ndarray, setup: Mapping[str, Any],
-                          params: Mapping[str, Any], steady_time_s: float) -> dict[str, float]:
+def run_mechanism_metrics(
+    contacts_all: pd.DataFrame,
+    steady_steps: np.ndarray,
+    setup: Mapping[str, Any],
+    params: Mapping[str, Any],
+    steady_time_s: float,
+) -> dict[str, float]:
     """Every sliding run's wear-mechanism columns: the response curves (`mechanism_curves`) and,
     for the mechanisms the run's set-up names (``wear_mechanisms``), their study columns at the
     study's parameters (at the study's K, uncalibrated) with the parameters and track statistics.
@@ -129,12 +136,15 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
     if not chosen:
         return None
     if len(chosen) > 1:
-        raise ValueError(f"wear.mechanisms = {list(wear.mechanisms)}: at most one of {', '.join(with_curves)} "
-                         "defines the mass loss")
+        raise ValueError(
+            f"wear.mechanisms = {list(wear.mechanisms)}: at most one of {', '.join(with_curves)} defines the mass loss"
+        )
     law = registry.law(chosen[0])
     if law.parameter is None:
         return None
     value = float(getattr(wear, law.parameter.field))
     exponent = law.hardness_exponent(value)
-    scale = (wear.archard_K / float(metrics["archard_K"])) * (float(metrics["hardness_Pa"]) / wear.hardness_Pa) ** exponent
+    scale = (wear.archard_K / float(metrics["archard_K"])) * (
+        float(metrics["hardness_Pa"]) / wear.hardness_Pa
+    ) ** exponent
     return mass_loss_from_curves(metrics, law.name, value) * scale

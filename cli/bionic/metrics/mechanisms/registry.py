@@ -108,8 +108,9 @@ class WearLaw:
         """The value token of one of its curve columns ('0p6'), None if ``column`` is not one."""
         if self.parameter is None or self.curve is None:
             return None
-        match = re.fullmatch(rf"wear_{re.escape(self.name)}_{re.escape(self.parameter.token)}([0-9p]+)_mass_loss_mg",
-                             column)
+        match = re.fullmatch(
+            rf"wear_{re.escape(self.name)}_{re.escape(self.parameter.token)}([0-9p]+)_mass_loss_mg", column
+        )
         return match.group(1) if match else None
 
 
@@ -231,8 +232,11 @@ def _braces(tokens: Sequence[str]) -> str:
 def wear_responses_text() -> str:
     """The allowed wear responses in one line (for an error message)."""
     archard = [w.study_column for w in laws() if not w.selectable and w.study_column]
-    curves = [f"wear_{w.name}_{w.parameter.token}{_braces([token(v) for v in w.parameter.grid])}_mass_loss_mg"
-              for w in curve_laws() if w.parameter is not None]
+    curves = [
+        f"wear_{w.name}_{w.parameter.token}{_braces([token(v) for v in w.parameter.grid])}_mass_loss_mg"
+        for w in curve_laws()
+        if w.parameter is not None
+    ]
     studied = [w.name for w in laws() if w.selectable and w.study_column]
     parts = [NO_WEAR_RESPONSE, *archard, *curves]
     if studied:

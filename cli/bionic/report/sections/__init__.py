@@ -9,20 +9,28 @@ from __future__ import annotations
 
 from bionic.report.context import SectionSpec
 from bionic.report.sections import (
-                                    calibration,
-                                    definitions,
-                                    hertz,
-                                    optimum,
-                                    paper,
-                                    plates,
-                                    reconcile,
-                                    response_surface,
-                                    sliding,
-                                    wear,
+    calibration,
+    definitions,
+    hertz,
+    optimum,
+    paper,
+    plates,
+    reconcile,
+    response_surface,
+    sliding,
+    wear,
 )
 
 #: every section, in page order (also the order their front-page findings are listed in)
 SECTIONS: tuple[SectionSpec, ...] = (
-    paper.SECTION, calibration.SECTION, sliding.SECTION, response_surface.SECTION, optimum.SECTION,
-    plates.SECTION, wear.SECTION, hertz.SECTION, reconcile.SECTION, definitions.SECTION,
+    paper.SECTION,
+    calibration.SECTION,
+    sliding.SECTION,
+    response_surface.SECTION,
+    optimum.SECTION,
+    plates.SECTION,
+    wear.SECTION,
+    hertz.SECTION,
+    reconcile.SECTION,
+    definitions.SECTION,
 )

@@ -20,17 +20,21 @@ def build(ctx: Context) -> tuple[Section, Facts]:
     table = src.read_csv_file(ctx.study_dir / sf.HERTZ_DIR / sf.HERTZ_CSV)
     if table is not None:  # redrawn from the table: every format and dpi of the report
         ctx.figure(fg.hertz_figure, "hertz.png", table, PAPER_FIG7)
-    shown = [table is not None or ctx.copy(f"{sf.HERTZ_DIR}/{sf.HERTZ_PNG}", "hertz.png"),
-             ctx.copy(f"{sf.HERTZ_DIR}/{sf.HERTZ_CSV}", "hertz.csv"),
-             ctx.copy(f"{sf.HERTZ_DIR}/{sf.HERTZ_JSON}", "hertz.json")]
+    shown = [
+        table is not None or ctx.copy(f"{sf.HERTZ_DIR}/{sf.HERTZ_PNG}", "hertz.png"),
+        ctx.copy(f"{sf.HERTZ_DIR}/{sf.HERTZ_CSV}", "hertz.csv"),
+        ctx.copy(f"{sf.HERTZ_DIR}/{sf.HERTZ_JSON}", "hertz.json"),
+    ]
     if shown[0]:
         s.items.append(Item("hertz.png", "Fig. 7: contact area and peak pressure vs bump radius, grain and stalk"))
     if inp.hertz:
         s.items.append(Item(ctx.csv(tb.hertz_summary(inp.hertz), "hertz_summary.csv"), "headline numbers"))
         for r in inp.hertz.get("readings", []) or []:
             if isinstance(r, dict):
-                s.notes.append(f"reading '{r.get('reading')}': {r.get('statement')} -> "
-                               f"{'a decrease' if r.get('gives_decrease') else 'no decrease'}: {r.get('physics')}")
+                s.notes.append(
+                    f"reading '{r.get('reading')}': {r.get('statement')} -> "
+                    f"{'a decrease' if r.get('gives_decrease') else 'no decrease'}: {r.get('physics')}"
+                )
         if inp.hertz.get("limit_radius_to_zero"):
             s.notes.append(str(inp.hertz["limit_radius_to_zero"]))
     if shown[1]:
@@ -41,8 +45,7 @@ def build(ctx: Context) -> tuple[Section, Facts]:
     set_status(s, shown, "")
     if s.status != "done":
         absent = ", ".join(n for n, ok in zip(("hertz.png", "hertz.csv", "hertz.json"), shown) if not ok)
-        s.todo.append(f"Not run yet: {absent}. "
-                      f"Produce with {ctx.cmd('bionic hertz')}.")
+        s.todo.append(f"Not run yet: {absent}. Produce with {ctx.cmd('bionic hertz')}.")
     return s, Facts()
 
 
@@ -50,6 +53,11 @@ def _front(inputs: Inputs) -> tuple[front.Finding, ...]:
     return front.hertz_finding(inputs.hertz)
 
 
-SECTION = SectionSpec(KEY, "Hertz contact analysis (Fig. 7)",
-                      reads=tuple(f"{sf.HERTZ_DIR}/{name}" for name in (sf.HERTZ_PNG, sf.HERTZ_CSV, sf.HERTZ_JSON)),
-                      uses=("hertz",), build=build, front=_front)
+SECTION = SectionSpec(
+    KEY,
+    "Hertz contact analysis (Fig. 7)",
+    reads=tuple(f"{sf.HERTZ_DIR}/{name}" for name in (sf.HERTZ_PNG, sf.HERTZ_CSV, sf.HERTZ_JSON)),
+    uses=("hertz",),
+    build=build,
+    front=_front,
+)

@@ -4,8 +4,8 @@ Archard's caveat (bionic study, or bionic optimize for each response with --conf
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import pandas as pd
 
@@ -37,20 +37,28 @@ def build(ctx: Context) -> tuple[Section, Facts]:
     wear_optimum = inp.wear_optimum
     s = Section(KEY, "Which plate: smooth, force-optimal and wear-optimal", ctx.cmd("bionic study"))
     if wear == "none":
-        s.todo.append("Switched off: design.wear_response is none, so only the design response is optimised. "
-                      f"Produce with {ctx.cmd('bionic study')} --set design.wear_response=COLUMN.")
+        s.todo.append(
+            "Switched off: design.wear_response is none, so only the design response is optimised. "
+            f"Produce with {ctx.cmd('bionic study')} --set design.wear_response=COLUMN."
+        )
         return s, Facts()
     force = inp.response
     if not inp.optimum:
-        s.todo.append(f"Not run yet: the design response's optimum. Produce with {ctx.cmd('bionic optimize')} "
-                      "--confirm 2 (or bionic study).")
+        s.todo.append(
+            f"Not run yet: the design response's optimum. Produce with {ctx.cmd('bionic optimize')} "
+            "--confirm 2 (or bionic study)."
+        )
     if wear_optimum and wear_optimum.get("goal") != "min":
-        s.notes.append(f"{folder_note(wear)} holds an optimum for goal {wear_optimum.get('goal')!r}, "
-                       "not the least wear: not shown as the wear-optimal plate.")
+        s.notes.append(
+            f"{folder_note(wear)} holds an optimum for goal {wear_optimum.get('goal')!r}, "
+            "not the least wear: not shown as the wear-optimal plate."
+        )
         wear_optimum = None
     if not wear_optimum:
-        s.todo.append(f"Not run yet: the wear optimum ({wear}). Produce with {ctx.cmd('bionic optimize')} "
-                      f"--response {wear} --goal min --confirm 2 (or bionic study).")
+        s.todo.append(
+            f"Not run yet: the wear optimum ({wear}). Produce with {ctx.cmd('bionic optimize')} "
+            f"--response {wear} --goal min --confirm 2 (or bionic study)."
+        )
     if not inp.optimum or not wear_optimum:
         s.status = "partial" if inp.optimum or wear_optimum else "missing"
         return s, Facts()
@@ -63,34 +71,58 @@ def build(ctx: Context) -> tuple[Section, Facts]:
             s.notes.append(f"{labels.describe(response)}: not predicted at the other optimum ({exc})")
     factors = [(f.name, unit_of(f.path)) for f in ctx.study.design.factors]
     table, runs = pl.which_plate_table(
-        force, wear, factors, force_optimum=pl.Optimum(inp.optimum, inp.confirmation),
-        wear_optimum=pl.Optimum(wear_optimum, inp.wear_confirmation), surfaces=surfaces,
-        results=inp.results)
+        force,
+        wear,
+        factors,
+        force_optimum=pl.Optimum(inp.optimum, inp.confirmation),
+        wear_optimum=pl.Optimum(wear_optimum, inp.wear_confirmation),
+        surfaces=surfaces,
+        results=inp.results,
+    )
     columns = pl.columns_for(force, wear)
     factor_columns = [f"{n}_{u}" if u else n for n, u in factors]
-    ctx.figure(fg.plates_figure, "which_plate.png", table, runs, columns=columns,
-                labels_by_role={"force": labels.label(force), "wear": labels.label(wear)},
-                factor_columns=factor_columns)
-    s.items.append(Item("which_plate.png", "The smooth, the force-optimal and the wear-optimal plate: (a) "
-                        f"{labels.describe(force)}, (b) {labels.describe(wear)}; bars: mean of the runs at the "
-                        "plate (confirmation runs; smooth: its baseline run), dots: single runs, diamonds: the "
-                        "response surface's prediction with its 95 % prediction interval of one run, text: "
-                        "change vs smooth (of the runs; hatched bar: no run, the prediction's)"))
-    s.items.append(Item(ctx.csv(pl.summary_table(table, force, wear), "which_plate_summary.csv"),
-                        "the three plates: factors, both responses predicted [95 % prediction interval of one "
-                        "run], the mean of the confirmation runs (smooth: its baseline run), change vs smooth "
-                        "(of the runs; of the prediction in brackets), edge of the design region", full=True))
+    ctx.figure(
+        fg.plates_figure,
+        "which_plate.png",
+        table,
+        runs,
+        columns=columns,
+        labels_by_role={"force": labels.label(force), "wear": labels.label(wear)},
+        factor_columns=factor_columns,
+    )
+    s.items.append(
+        Item(
+            "which_plate.png",
+            "The smooth, the force-optimal and the wear-optimal plate: (a) "
+            f"{labels.describe(force)}, (b) {labels.describe(wear)}; bars: mean of the runs at the "
+            "plate (confirmation runs; smooth: its baseline run), dots: single runs, diamonds: the "
+            "response surface's prediction with its 95 % prediction interval of one run, text: "
+            "change vs smooth (of the runs; hatched bar: no run, the prediction's)",
+        )
+    )
+    s.items.append(
+        Item(
+            ctx.csv(pl.summary_table(table, force, wear), "which_plate_summary.csv"),
+            "the three plates: factors, both responses predicted [95 % prediction interval of one "
+            "run], the mean of the confirmation runs (smooth: its baseline run), change vs smooth "
+            "(of the runs; of the prediction in brackets), edge of the design region",
+            full=True,
+        )
+    )
     s.items.append(Item(ctx.csv(table, "which_plate.csv"), "the same as numbers, one column each", inline=False))
-    s.items.append(Item(ctx.csv(runs, "which_plate_runs.csv"), "every run shown (plate, response, value)",
-                        inline=False))
+    s.items.append(
+        Item(ctx.csv(runs, "which_plate_runs.csv"), "every run shown (plate, response, value)", inline=False)
+    )
     folder = sf.response_dir(Path("."), wear).as_posix()
     if ctx.copy(f"{folder}/{sf.CONFIRMATION_CSV}", "wear_confirmation.csv"):
         s.items.append(Item("wear_confirmation.csv", "confirmation runs at the wear optimum", inline=False))
     if ctx.copy(f"{folder}/{sf.FIT_REPORT_TXT}", "wear_fit_report.txt"):
         s.items.append(Item("wear_fit_report.txt", f"the whole analysis of {wear} (bionic optimize)", inline=False))
     mech = pl.mechanism_of(wear, ctx.study.wear.pressure_exponent, ctx.study.wear.engagement_length_mm)
-    s.notes.append(f"force response: {labels.label(force)}; wear response: {labels.label(wear)} = {mech.describe()} "
-                   f"at the study's K (a scale: only its ratio to the smooth plate is a prediction)")
+    s.notes.append(
+        f"force response: {labels.label(force)}; wear response: {labels.label(wear)} = {mech.describe()} "
+        f"at the study's K (a scale: only its ratio to the smooth plate is a prediction)"
+    )
     s.notes.append(f"{mech.key}: {mech.discretisation()} (docs/wear-mechanisms.md)")
     ratio = pl.archard_ratio(pl.Optimum(wear_optimum, inp.wear_confirmation), inp.results)
     s.notes.append("caveat: " + front.plain_archard_caveat(ratio, mech.name))
@@ -99,68 +131,91 @@ def build(ctx: Context) -> tuple[Section, Facts]:
         s.notes.append(pl.separation_text(separation, labels.unit(wear)))
     for plate, role, mean, low, high in pl.outside_interval(table, force, wear):
         response = force if role == "force" else wear
-        s.notes.append(f"{plate}: the confirmation runs' mean of {labels.describe(response)} ({g(mean)} "
-                       f"{labels.unit(response)}) lies outside the 95 % prediction interval of one run "
-                       f"[{g(low)}, {g(high)}]: the surface mispredicts this plate")
-    idle_by_plate = {plate: _optimum_notes(ctx, s, plate, opt, folder_rel) for plate, opt, folder_rel in
-                     (("force-optimal", inp.optimum, "."), ("wear-optimal", wear_optimum, folder))}
+        s.notes.append(
+            f"{plate}: the confirmation runs' mean of {labels.describe(response)} ({g(mean)} "
+            f"{labels.unit(response)}) lies outside the 95 % prediction interval of one run "
+            f"[{g(low)}, {g(high)}]: the surface mispredicts this plate"
+        )
+    idle_by_plate = {
+        plate: _optimum_notes(ctx, s, plate, opt, folder_rel)
+        for plate, opt, folder_rel in (("force-optimal", inp.optimum, "."), ("wear-optimal", wear_optimum, folder))
+    }
     headline = _headline(wear, mech, wear_optimum, ratio, separation, table, columns)
     s.status = "done" if inp.wear_confirmation is not None and inp.confirmation is not None else "partial"
     if s.status == "partial":
-        s.todo.append("Partly missing: confirmation runs at an optimum. Produce with "
-                      f"{ctx.cmd('bionic study')} (or bionic optimize ... --confirm 2).")
-    finding = front.which_plate_finding(table, str(inp.optimum.get("response")), mech, ratio, separation,
-                                        idle_by_plate)
+        s.todo.append(
+            "Partly missing: confirmation runs at an optimum. Produce with "
+            f"{ctx.cmd('bionic study')} (or bionic optimize ... --confirm 2)."
+        )
+    finding = front.which_plate_finding(table, str(inp.optimum.get("response")), mech, ratio, separation, idle_by_plate)
     return s, Facts(headline, (finding,))
 
-def _headline(wear: str, mech: pl.Mechanism, wear_optimum: JsonDoc, ratio: float, separation: pl.Separation | None,
-              table: pd.DataFrame, columns: Mapping[str, str]) -> dict[str, object]:
+
+def _headline(
+    wear: str,
+    mech: pl.Mechanism,
+    wear_optimum: JsonDoc,
+    ratio: float,
+    separation: pl.Separation | None,
+    table: pd.DataFrame,
+    columns: Mapping[str, str],
+) -> dict[str, object]:
     """The section's numbers for --json: the wear optimum, its mechanism, and both changes vs smooth
     (confirmed and predicted) at each optimum."""
     rows = table.set_index("plate")
-    headline: dict[str, object] = {"wear_response": wear, "wear_mechanism": mech.describe(),
-                             "wear_discretisation_flagged": mech.flagged,
-                             "wear_optimum": wear_optimum.get("x"),
-                             "wear_optimum_predicted": wear_optimum.get("predicted"),
-                             "wear_optimum_interval": wear_optimum.get("interval"),
-                             "wear_optimum_on_edge": wear_optimum.get("on_edge"),
-                             "archard_ratio_at_wear_optimum": ratio,
-                             "wear_optima_separated": separation.separated if separation else None}
+    headline: dict[str, object] = {
+        "wear_response": wear,
+        "wear_mechanism": mech.describe(),
+        "wear_discretisation_flagged": mech.flagged,
+        "wear_optimum": wear_optimum.get("x"),
+        "wear_optimum_predicted": wear_optimum.get("predicted"),
+        "wear_optimum_interval": wear_optimum.get("interval"),
+        "wear_optimum_on_edge": wear_optimum.get("on_edge"),
+        "archard_ratio_at_wear_optimum": ratio,
+        "wear_optima_separated": separation.separated if separation else None,
+    }
     for plate in ("force-optimal", "wear-optimal"):
         if plate in rows.index:
             key = plate.replace("-", "_")
             for role in ("force", "wear"):
-                headline[f"{key}_{role}_change_confirmed_percent"] = \
-                    rows.loc[plate, columns[f"{role}_change_confirmed"]]
-                headline[f"{key}_{role}_change_predicted_percent"] = \
-                    rows.loc[plate, columns[f"{role}_change_predicted"]]
+                headline[f"{key}_{role}_change_confirmed_percent"] = rows.loc[
+                    plate, columns[f"{role}_change_confirmed"]
+                ]
+                headline[f"{key}_{role}_change_predicted_percent"] = rows.loc[
+                    plate, columns[f"{role}_change_predicted"]
+                ]
     return headline
 
 
 def _optimum_notes(ctx: Context, s: Section, plate: str, opt: JsonDoc, folder_rel: str) -> dict[str, float]:
     """The notes of one optimum (factors without effect, edge, confirmation runs, warnings); returns
     its factors without effect (factor -> smallest p)."""
-    analysis: JsonDoc = next((a for a in opt.get("analyses", []) or [] if a.get("response") == opt.get("response")),
-                             {})
+    analysis: JsonDoc = next((a for a in opt.get("analyses", []) or [] if a.get("response") == opt.get("response")), {})
     anova = src.read_csv_file(ctx.study_dir / folder_rel / f"{file_prefix(opt)}anova.csv")
     idle = pl.idle_factors(anova, analysis.get("letters") or {})
     for factor, p in idle.items():
-        s.notes.append(f"{plate}: no term with {factor} is significant in the model of "
-                       f"{labels.describe(str(opt.get('response')))} (smallest p = {p:.2g}): {factor} = "
-                       f"{g((opt.get('x') or {}).get(factor))} at the optimum is not an effect of {factor}; "
-                       "any value in the design range predicts the same within the noise")
+        s.notes.append(
+            f"{plate}: no term with {factor} is significant in the model of "
+            f"{labels.describe(str(opt.get('response')))} (smallest p = {p:.2g}): {factor} = "
+            f"{g((opt.get('x') or {}).get(factor))} at the optimum is not an effect of {factor}; "
+            "any value in the design range predicts the same within the noise"
+        )
     if opt.get("on_edge"):
-        s.notes.append(f"{plate}: on the edge of the design region ("
-                       + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
-                       + "): the best plate may lie outside the studied range")
+        s.notes.append(
+            f"{plate}: on the edge of the design region ("
+            + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
+            + "): the best plate may lie outside the studied range"
+        )
     conf = opt.get("confirmation") or {}
     if conf:
-        s.notes.append(f"{plate}: {conf.get('runs')} confirmation run(s) of "
-                       f"{labels.describe(str(opt.get('response')))}, "
-                       f"mean {g(conf.get('mean'))} "
-                       f"{'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} the 95 % prediction "
-                       f"interval of their mean [{g((conf.get('interval_mean_of_runs') or ['?', '?'])[0])}, "
-                       f"{g((conf.get('interval_mean_of_runs') or ['?', '?'])[1])}]")
+        s.notes.append(
+            f"{plate}: {conf.get('runs')} confirmation run(s) of "
+            f"{labels.describe(str(opt.get('response')))}, "
+            f"mean {g(conf.get('mean'))} "
+            f"{'inside' if conf.get('mean_inside_interval') else 'OUTSIDE'} the 95 % prediction "
+            f"interval of their mean [{g((conf.get('interval_mean_of_runs') or ['?', '?'])[0])}, "
+            f"{g((conf.get('interval_mean_of_runs') or ['?', '?'])[1])}]"
+        )
     else:
         s.notes.append(f"{plate}: no confirmation runs (bionic optimize --confirm N, or bionic study)")
     s.notes += [f"{plate}: warning: {w}" for w in opt.get("warnings", []) or []]
@@ -168,7 +223,15 @@ def _optimum_notes(ctx: Context, s: Section, plate: str, opt: JsonDoc, folder_re
 
 
 SECTION = SectionSpec(
-    KEY, "Which plate",
-    reads=(sf.OPTIMUM_JSON, sf.CONFIRMATION_CSV, sf.RESULTS_CSV, f"{sf.RESPONSES_DIR}/*/{sf.OPTIMUM_JSON}",
-           f"{sf.RESPONSES_DIR}/*/{sf.CONFIRMATION_CSV}"),
-    uses=("wear_optimum", "wear_confirmation"), build=build)
+    KEY,
+    "Which plate",
+    reads=(
+        sf.OPTIMUM_JSON,
+        sf.CONFIRMATION_CSV,
+        sf.RESULTS_CSV,
+        f"{sf.RESPONSES_DIR}/*/{sf.OPTIMUM_JSON}",
+        f"{sf.RESPONSES_DIR}/*/{sf.CONFIRMATION_CSV}",
+    ),
+    uses=("wear_optimum", "wear_confirmation"),
+    build=build,
+)

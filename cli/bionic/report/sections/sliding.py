@@ -26,8 +26,11 @@ KEY = "sliding"
 def build(ctx: Context) -> tuple[Section, Facts]:
     inp = ctx.inputs
     headline: dict[str, object] = {}
-    s = Section(KEY, "Sliding: normal force smooth vs bumped, the stalk's normal displacement (Fig. 9) "
-                "and its spectrum", ctx.cmd("bionic doe"))
+    s = Section(
+        KEY,
+        "Sliding: normal force smooth vs bumped, the stalk's normal displacement (Fig. 9) and its spectrum",
+        ctx.cmd("bionic doe"),
+    )
     choice = inp.choice
     s.notes += inp.run_notes
     runs = [(case, run) for case, run in (("smooth", choice.smooth), ("bumped", choice.bumped)) if run]
@@ -40,45 +43,83 @@ def build(ctx: Context) -> tuple[Section, Facts]:
     series = {case: tb.fig9_frame(run) for case, run in runs}
     if series:
         ctx.figure(fg.sliding_time_series_figure, "sliding_time_series.png", series)
-        s.items.append(Item("sliding_time_series.png", "Fig. 9: (a) normal force of the bottom on the stalk, "
-                            "(b) the tracked sphere's height about its linear trend, steady window"))
+        s.items.append(
+            Item(
+                "sliding_time_series.png",
+                "Fig. 9: (a) normal force of the bottom on the stalk, "
+                "(b) the tracked sphere's height about its linear trend, steady window",
+            )
+        )
         limit = tb.spectrum_limit([run for _, run in runs], series)
-        ctx.figure(fg.spectrum_figure, "sliding_spectrum.png", series, max_frequency_Hz=limit,
-                    title="Amplitude spectrum of the stalk's normal displacement (Hann window)")
-        s.items.append(Item("sliding_spectrum.png", "single-sided amplitude spectrum of the displacement in "
-                            f"Fig. 9b, zero-padded {fg.SPECTRUM_PAD} x (interpolated between bins, as for the "
-                            "dominant vibration frequency). A maximum is called a peak (triangle) only if it is "
-                            f"at least {fg.PEAK_OVER_NOISE:g} x the median amplitude of the whole spectrum (up to "
-                            "Nyquist: the noise floor) and at "
-                            f"least {fg.PEAK_FLOOR_MM * 1e6:g} nm; otherwise the legend says 'no peak above the "
-                            "noise'"))
+        ctx.figure(
+            fg.spectrum_figure,
+            "sliding_spectrum.png",
+            series,
+            max_frequency_Hz=limit,
+            title="Amplitude spectrum of the stalk's normal displacement (Hann window)",
+        )
+        s.items.append(
+            Item(
+                "sliding_spectrum.png",
+                "single-sided amplitude spectrum of the displacement in "
+                f"Fig. 9b, zero-padded {fg.SPECTRUM_PAD} x (interpolated between bins, as for the "
+                "dominant vibration frequency). A maximum is called a peak (triangle) only if it is "
+                f"at least {fg.PEAK_OVER_NOISE:g} x the median amplitude of the whole spectrum (up to "
+                "Nyquist: the noise floor) and at "
+                f"least {fg.PEAK_FLOOR_MM * 1e6:g} nm; otherwise the legend says 'no peak above the "
+                "noise'",
+            )
+        )
         table = pd.concat([f.assign(case=c) for c, f in series.items()], ignore_index=True)
-        s.items.append(Item(ctx.csv(table[["case", "time_s", "normal_force_N", "displacement_mm"]],
-                                     "sliding_time_series.csv"), "the plotted time series", inline=False))
+        s.items.append(
+            Item(
+                ctx.csv(table[["case", "time_s", "normal_force_N", "displacement_mm"]], "sliding_time_series.csv"),
+                "the plotted time series",
+                inline=False,
+            )
+        )
         spectra = []
         for c, f in series.items():
-            freq, amp = amplitude_spectrum(f["time_s"].to_numpy(), f["displacement_mm"].to_numpy(),
-                                              pad=fg.SPECTRUM_PAD)
+            freq, amp = amplitude_spectrum(f["time_s"].to_numpy(), f["displacement_mm"].to_numpy(), pad=fg.SPECTRUM_PAD)
             spectra.append(pd.DataFrame({"case": c, "frequency_Hz": freq, "amplitude_mm": amp}))
-        s.items.append(Item(ctx.csv(pd.concat(spectra, ignore_index=True), "sliding_spectrum.csv"),
-                            "the plotted spectra", inline=False))
-        s.items.append(Item(ctx.csv(tb.compare_runs(choice), "sliding_runs.csv"),
-                            "metrics of the runs shown (steady-window averages, metrics.json)", full=True))
+        s.items.append(
+            Item(
+                ctx.csv(pd.concat(spectra, ignore_index=True), "sliding_spectrum.csv"),
+                "the plotted spectra",
+                inline=False,
+            )
+        )
+        s.items.append(
+            Item(
+                ctx.csv(tb.compare_runs(choice), "sliding_runs.csv"),
+                "metrics of the runs shown (steady-window averages, metrics.json)",
+                full=True,
+            )
+        )
     for case, run in runs:
         s.items += _snapshots(ctx, case, run, s)
     for case, run in runs:
         headline[f"{case}_run"] = str(run.folder)
-        for key in ("normal_force_total_mean_N", "normal_force_per_contact_mean_N", "contact_time_fraction",
-                    "vibration_amplitude_m", "mass_loss_mg"):
+        for key in (
+            "normal_force_total_mean_N",
+            "normal_force_per_contact_mean_N",
+            "contact_time_fraction",
+            "vibration_amplitude_m",
+            "mass_loss_mg",
+        ):
             headline[f"{case}_{key}"] = run.metrics.get(key)
     if inp.results is not None:
         s.notes.append(f"{len(inp.results)} runs in {sf.RESULTS_CSV} (bionic doe)")
     if not choice.smooth:
-        s.todo.append(f"Not run yet: the smooth plate. Produce with {ctx.cmd('bionic doe')} "
-                      f"(or {ctx.cmd('bionic simulate')} --plate smooth).")
+        s.todo.append(
+            f"Not run yet: the smooth plate. Produce with {ctx.cmd('bionic doe')} "
+            f"(or {ctx.cmd('bionic simulate')} --plate smooth)."
+        )
     if not choice.bumped:
-        s.todo.append(f"Not run yet: a bumped plate. Produce with {ctx.cmd('bionic doe')} "
-                      f"(or {ctx.cmd('bionic simulate')} --plate bumped).")
+        s.todo.append(
+            f"Not run yet: a bumped plate. Produce with {ctx.cmd('bionic doe')} "
+            f"(or {ctx.cmd('bionic simulate')} --plate bumped)."
+        )
     s.status = "done" if len(runs) == 2 else "partial" if runs else "missing"
     return s, Facts(headline)
 
@@ -94,16 +135,28 @@ def _snapshots(ctx: Context, case: str, run: src.SlidingRun, s: Section) -> list
         return []
     dt = float(run.metrics.get("timestep_s", math.nan))
     name = f"sliding_snapshots_{case}.png"
-    ctx.figure(traj.snapshots_figure, name, chosen, dt,
-                title=f"{case}: the stalk seen along its axis, contact and disengagement")
+    ctx.figure(
+        traj.snapshots_figure,
+        name,
+        chosen,
+        dt,
+        title=f"{case}: the stalk seen along its axis, contact and disengagement",
+    )
     for written in traj.write_vtk_frames(chosen, ctx.staging, f"trajectory_{case}"):
         ctx.written(written.name)
-    s.notes.append(f"{case}: {len(frames)} trajectory frames in {run.folder.name}/{traj.TRAJECTORY_DUMP} "
-                   "(LAMMPS dump custom: OVITO opens it as is); the snapshots are also trajectory_"
-                   f"{case}_<step>.vtk point clouds for ParaView (Glyph filter, scale by radius)")
-    return [Item(name, f"Fig. 9a ({case}): the frames with the most and the fewest stalk spheres touching "
-                       "the plate and two more evenly in time; stalk spheres blue, touching vermilion, "
-                       "bump spheres grey")]
+    s.notes.append(
+        f"{case}: {len(frames)} trajectory frames in {run.folder.name}/{traj.TRAJECTORY_DUMP} "
+        "(LAMMPS dump custom: OVITO opens it as is); the snapshots are also trajectory_"
+        f"{case}_<step>.vtk point clouds for ParaView (Glyph filter, scale by radius)"
+    )
+    return [
+        Item(
+            name,
+            f"Fig. 9a ({case}): the frames with the most and the fewest stalk spheres touching "
+            "the plate and two more evenly in time; stalk spheres blue, touching vermilion, "
+            "bump spheres grey",
+        )
+    ]
 
 
 def _front(inputs: Inputs) -> tuple[front.Finding, ...]:
@@ -111,7 +164,15 @@ def _front(inputs: Inputs) -> tuple[front.Finding, ...]:
 
 
 SECTION = SectionSpec(
-    KEY, "Sliding (Fig. 9)",
-    reads=(sf.RESULTS_CSV, sf.CONFIRMATION_CSV, f"{SLIDING.name}/*/{SLIDING_FILES['timeseries_csv']}",
-           f"{SLIDING.name}/*/{SLIDING_FILES['metrics']}"),
-    uses=("results", "confirmation", "runs"), build=build, front=_front)
+    KEY,
+    "Sliding (Fig. 9)",
+    reads=(
+        sf.RESULTS_CSV,
+        sf.CONFIRMATION_CSV,
+        f"{SLIDING.name}/*/{SLIDING_FILES['timeseries_csv']}",
+        f"{SLIDING.name}/*/{SLIDING_FILES['metrics']}",
+    ),
+    uses=("results", "confirmation", "runs"),
+    build=build,
+    front=_front,
+)

@@ -34,6 +34,15 @@ def study_metrics(run: RunContacts, values: Mapping[str, float]) -> dict[str, fl
     return {"wear_archard_patch_mass_loss_mg": mass_loss_mg(run)}
 
 
-LAW = register(WearLaw(name="archard", title="plain Archard", label="Mass loss over the test duration", spread_pct=1.3,
-                       study_column=ARCHARD_COLUMN, selectable=False, study_metrics=study_metrics,
-                       calibrated_ratio=calibrated_ratio))
+LAW = register(
+    WearLaw(
+        name="archard",
+        title="plain Archard",
+        label="Mass loss over the test duration",
+        spread_pct=1.3,
+        study_column=ARCHARD_COLUMN,
+        selectable=False,
+        study_metrics=study_metrics,
+        calibrated_ratio=calibrated_ratio,
+    )
+)

@@ -27,9 +27,17 @@ if TYPE_CHECKING:  # pragma: no cover
     from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
 
 #: the exponent m (study wear.pressure_exponent); shared with pressure_power_run_in
-PRESSURE_EXPONENT = Parameter(field="pressure_exponent", symbol="m", unit="", low=0.0, high=3.0, neutral=1.0,
-                              grid=tuple(round(0.1 * k, 1) for k in range(11)), token="m",
-                              setup_key="pressure_exponent")
+PRESSURE_EXPONENT = Parameter(
+    field="pressure_exponent",
+    symbol="m",
+    unit="",
+    low=0.0,
+    high=3.0,
+    neutral=1.0,
+    grid=tuple(round(0.1 * k, 1) for k in range(11)),
+    token="m",
+    setup_key="pressure_exponent",
+)
 
 
 def line_pressure_factor(m: float) -> float:
@@ -44,8 +52,9 @@ def ellipse_pressure_factor(m: float) -> float:
     return 2.0 / (m + 2.0)
 
 
-def line_pressure_integral(force_N: np.ndarray, length_m: np.ndarray, radius_m: float, E_eq_Pa: float,
-                           m: float) -> np.ndarray:
+def line_pressure_integral(
+    force_N: np.ndarray, length_m: np.ndarray, radius_m: float, E_eq_Pa: float, m: float
+) -> np.ndarray:
     """int p^m dA [Pa^m m^2] of a cylinder of radius R on a flat over a length L (Johnson 1985,
     2-D Hertz: b = sqrt(4 P' R / pi E*), p0 = 2 P' / pi b)."""
     import numpy as np
@@ -59,8 +68,9 @@ def line_pressure_integral(force_N: np.ndarray, length_m: np.ndarray, radius_m: 
     return 2.0 * b * L * p0**m * line_pressure_factor(m)
 
 
-def bump_pressure_integral(force_N: np.ndarray, stalk_radius_m: float, bump_radius_m: float, E_eq_Pa: float,
-                           m: float) -> np.ndarray:
+def bump_pressure_integral(
+    force_N: np.ndarray, stalk_radius_m: float, bump_radius_m: float, E_eq_Pa: float, m: float
+) -> np.ndarray:
     """int p^m dA of the stalk (cylinder) crossing a spherical bump: the Hertz ellipse of
     `hertz.cylinder_on_sphere`, solved once at 1 N and scaled (a, b, p0 ~ P^(1/3))."""
     import numpy as np
@@ -70,8 +80,14 @@ def bump_pressure_integral(force_N: np.ndarray, stalk_radius_m: float, bump_radi
     unit = hertz.cylinder_on_sphere(1.0, stalk_radius_m, bump_radius_m, E_eq_Pa)
     P = np.clip(np.asarray(force_N, float), 0.0, None)
     scale = P ** (1.0 / 3.0)
-    return (math.pi * unit.semi_major_m * unit.semi_minor_m * scale**2 * (unit.max_pressure_Pa * scale) ** m
-            * ellipse_pressure_factor(m))
+    return (
+        math.pi
+        * unit.semi_major_m
+        * unit.semi_minor_m
+        * scale**2
+        * (unit.max_pressure_Pa * scale) ** m
+        * ellipse_pressure_factor(m)
+    )
 
 
 def patch_pressure_integral(patches: pd.DataFrame, geometry: ContactGeometry, m: float) -> np.ndarray:
@@ -81,16 +97,27 @@ def patch_pressure_integral(patches: pd.DataFrame, geometry: ContactGeometry, m:
     out = np.zeros(len(patches))
     flat = (patches["body"] == 0).to_numpy()
     if flat.any():
-        out[flat] = line_pressure_integral(patches.loc[flat, "force_N"].to_numpy(), patches.loc[flat, "length_m"].to_numpy(),
-                                           geometry.stalk_radius_m, geometry.E_eq_plate_Pa, m)
+        out[flat] = line_pressure_integral(
+            patches.loc[flat, "force_N"].to_numpy(),
+            patches.loc[flat, "length_m"].to_numpy(),
+            geometry.stalk_radius_m,
+            geometry.E_eq_plate_Pa,
+            m,
+        )
     if (~flat).any():
-        out[~flat] = bump_pressure_integral(patches.loc[~flat, "force_N"].to_numpy(), geometry.stalk_radius_m,
-                                            geometry.bump_radius_m, geometry.E_eq_bump_Pa, m)
+        out[~flat] = bump_pressure_integral(
+            patches.loc[~flat, "force_N"].to_numpy(),
+            geometry.stalk_radius_m,
+            geometry.bump_radius_m,
+            geometry.E_eq_bump_Pa,
+            m,
+        )
     return out
 
 
-def pressure_power_volume_m3(patches: pd.DataFrame, geometry: ContactGeometry, sample_dt_s: float, K: float,
-                             H_Pa: float, m: float) -> float:
+def pressure_power_volume_m3(
+    patches: pd.DataFrame, geometry: ContactGeometry, sample_dt_s: float, K: float, H_Pa: float, m: float
+) -> float:
     """Volume of dh/ds = K (p/H)^m over the patches: K / H^m sum v_slip int p^m dA dt.  At m = 1
     it is the Archard volume K/H sum F v dt (int p dA = F) whatever the patch shapes."""
     import numpy as np
@@ -99,8 +126,9 @@ def pressure_power_volume_m3(patches: pd.DataFrame, geometry: ContactGeometry, s
     return float(K / H_Pa**m * np.sum(patches["slip_m_per_s"].to_numpy() * integral) * sample_dt_s)
 
 
-def pressure_power_per_body(patches: pd.DataFrame, geometry: ContactGeometry, sample_dt_s: float, K: float,
-                            H_Pa: float, m: float) -> pd.Series:
+def pressure_power_per_body(
+    patches: pd.DataFrame, geometry: ContactGeometry, sample_dt_s: float, K: float, H_Pa: float, m: float
+) -> pd.Series:
     """The same volume per body (0 flat, k bump)."""
     import pandas as pd
 
@@ -113,8 +141,9 @@ def pressure_power_per_body(patches: pd.DataFrame, geometry: ContactGeometry, sa
 
 def mass_loss_mg(run: RunContacts, m: float, K: float | None = None) -> float:
     """Mass loss [mg] over the test at exponent m (the run's K unless a calibrated one is given)."""
-    return run.to_mg(pressure_power_volume_m3(run.patches, run.geometry, run.sample_dt_s, run.coefficient(K),
-                                              run.H_Pa, m))
+    return run.to_mg(
+        pressure_power_volume_m3(run.patches, run.geometry, run.sample_dt_s, run.coefficient(K), run.H_Pa, m)
+    )
 
 
 def initial_cap_height_m(run: RunContacts, m: float, K: float) -> float:
@@ -136,7 +165,12 @@ def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, m: float, smooth_
     s = mass_loss_mg(smooth, m)
     K_cal = smooth.K * smooth_mg / s
     b = mass_loss_mg(bumped, m, K_cal)
-    return {"ratio": b / smooth_mg, "K": K_cal, "bumped_mg": b, "cap_height_max_m": initial_cap_height_m(bumped, m, K_cal)}
+    return {
+        "ratio": b / smooth_mg,
+        "K": K_cal,
+        "bumped_mg": b,
+        "cap_height_max_m": initial_cap_height_m(bumped, m, K_cal),
+    }
 
 
 def study_metrics(run: RunContacts, values: Mapping[str, float]) -> dict[str, float]:
@@ -148,9 +182,18 @@ def _hardness_exponent(m: float) -> float:
     return m  # K / H^m
 
 
-LAW = register(WearLaw(
-    name="pressure_power", title="pressure power law dh/ds = K (p/H)^m",
-    label="Mass loss, pressure power law (study's m)", spread_pct=3.7, parameter=PRESSURE_EXPONENT,
-    study_column="wear_pressure_power_mass_loss_mg", curve_label="Mass loss, pressure power law",
-    curve=mass_loss_mg, study_metrics=study_metrics, calibrated_ratio=calibrated_ratio,
-    hardness_exponent=_hardness_exponent))
+LAW = register(
+    WearLaw(
+        name="pressure_power",
+        title="pressure power law dh/ds = K (p/H)^m",
+        label="Mass loss, pressure power law (study's m)",
+        spread_pct=3.7,
+        parameter=PRESSURE_EXPONENT,
+        study_column="wear_pressure_power_mass_loss_mg",
+        curve_label="Mass loss, pressure power law",
+        curve=mass_loss_mg,
+        study_metrics=study_metrics,
+        calibrated_ratio=calibrated_ratio,
+        hardness_exponent=_hardness_exponent,
+    )
+)

@@ -33,8 +33,9 @@ if TYPE_CHECKING:  # pragma: no cover
     from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
 
 
-def worn_bump_pressure_integral(force_N: np.ndarray, h_m: float, geometry: ContactGeometry, m: float,
-                                unit: hertz.EllipticalContact | None = None) -> np.ndarray:
+def worn_bump_pressure_integral(
+    force_N: np.ndarray, h_m: float, geometry: ContactGeometry, m: float, unit: hertz.EllipticalContact | None = None
+) -> np.ndarray:
     """int p^m dA of the stalk on a bump whose top is worn flat by h: the plateau of radius
     r = sqrt(2 R h - h^2) carries a line contact over its mean chord pi r / 2 once that is longer
     than the initial Hertz ellipse (2a); below that the spherical Hertz contact holds.  ``unit``:
@@ -47,8 +48,14 @@ def worn_bump_pressure_integral(force_N: np.ndarray, h_m: float, geometry: Conta
     if unit is None:
         unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, geometry.bump_radius_m, geometry.E_eq_bump_Pa)
     scale = F ** (1.0 / 3.0)
-    sphere = (math.pi * unit.semi_major_m * unit.semi_minor_m * scale**2 * (unit.max_pressure_Pa * scale) ** m
-              * ellipse_pressure_factor(m))
+    sphere = (
+        math.pi
+        * unit.semi_major_m
+        * unit.semi_minor_m
+        * scale**2
+        * (unit.max_pressure_Pa * scale) ** m
+        * ellipse_pressure_factor(m)
+    )
     if h_m <= 0:
         return sphere
     R = geometry.bump_radius_m
@@ -57,8 +64,16 @@ def worn_bump_pressure_integral(force_N: np.ndarray, h_m: float, geometry: Conta
     return np.where(chord > 2.0 * unit.semi_major_m * scale, line, sphere)
 
 
-def run_in_bump_volumes_m3(patches: pd.DataFrame, geometry: ContactGeometry, steady_time_s: float,
-                           sample_dt_s: float, K: float, H_Pa: float, m: float, duration_s: float) -> pd.Series:
+def run_in_bump_volumes_m3(
+    patches: pd.DataFrame,
+    geometry: ContactGeometry,
+    steady_time_s: float,
+    sample_dt_s: float,
+    K: float,
+    H_Pa: float,
+    m: float,
+    duration_s: float,
+) -> pd.Series:
     """Per-bump worn volume after ``duration_s`` of the test with the caps wearing flat.
 
     The simulated samples of a bump (force, slip, how often it is touched) are taken as its
@@ -82,8 +97,14 @@ def run_in_bump_volumes_m3(patches: pd.DataFrame, geometry: ContactGeometry, ste
     scale = K / H_Pa**m * sample_dt_s / steady_time_s
     unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, R, geometry.E_eq_bump_Pa)
     cube = F ** (1.0 / 3.0)
-    sphere = v * (math.pi * unit.semi_major_m * unit.semi_minor_m * cube**2 * (unit.max_pressure_Pa * cube) ** m
-                  * ellipse_pressure_factor(m))
+    sphere = v * (
+        math.pi
+        * unit.semi_major_m
+        * unit.semi_minor_m
+        * cube**2
+        * (unit.max_pressure_Pa * cube) ** m
+        * ellipse_pressure_factor(m)
+    )
     E, Rs = geometry.E_eq_bump_Pa, geometry.stalk_radius_m
     half_length = 2.0 * unit.semi_major_m * cube  # the initial ellipse's length 2a
 
@@ -97,8 +118,9 @@ def run_in_bump_volumes_m3(patches: pd.DataFrame, geometry: ContactGeometry, ste
 
     if abs(m - 1.0) < 1e-12:
         return pd.Series(rates(np.zeros(len(ids))) * duration_s, index=ids)
-    sol = integrate.solve_ivp(lambda t, v: rates(v), (0.0, duration_s), np.zeros(len(ids)), method="LSODA",
-                              rtol=1e-4, atol=1e-18)
+    sol = integrate.solve_ivp(
+        lambda t, v: rates(v), (0.0, duration_s), np.zeros(len(ids)), method="LSODA", rtol=1e-4, atol=1e-18
+    )
     return pd.Series(sol.y[:, -1], index=ids)
 
 
@@ -113,10 +135,14 @@ def mass_loss_mg(run: RunContacts, m: float, K: float | None = None) -> tuple[fl
 
     K = run.coefficient(K)
     flat = run.patches[run.patches["body"] == 0]
-    v_flat = pressure_power_volume_m3(flat, run.geometry, run.sample_dt_s, K, run.H_Pa, m) \
-        / run.steady_time_s * run.duration_s
-    bumps = run_in_bump_volumes_m3(run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, K,
-                                   run.H_Pa, m, run.duration_s)
+    v_flat = (
+        pressure_power_volume_m3(flat, run.geometry, run.sample_dt_s, K, run.H_Pa, m)
+        / run.steady_time_s
+        * run.duration_s
+    )
+    bumps = run_in_bump_volumes_m3(
+        run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, K, run.H_Pa, m, run.duration_s
+    )
     h = cap_height_m(bumps.to_numpy(), run.geometry.bump_radius_m, run.geometry.bump_height_m) if len(bumps) else [0.0]
     return run.to_mg(v_flat + float(bumps.sum()), over_test=True), float(np.max(h))
 
@@ -139,8 +165,16 @@ def _hardness_exponent(m: float) -> float:
     return m
 
 
-LAW = register(WearLaw(
-    name="pressure_power_run_in", title="pressure power law with the caps wearing flat (run-in)",
-    label="Mass loss, pressure power law with run-in", spread_pct=10.9, parameter=PRESSURE_EXPONENT,
-    study_column="wear_pressure_power_run_in_mass_loss_mg", study_metrics=study_metrics,
-    calibrated_ratio=calibrated_ratio, hardness_exponent=_hardness_exponent))
+LAW = register(
+    WearLaw(
+        name="pressure_power_run_in",
+        title="pressure power law with the caps wearing flat (run-in)",
+        label="Mass loss, pressure power law with run-in",
+        spread_pct=10.9,
+        parameter=PRESSURE_EXPONENT,
+        study_column="wear_pressure_power_run_in_mass_loss_mg",
+        study_metrics=study_metrics,
+        calibrated_ratio=calibrated_ratio,
+        hardness_exponent=_hardness_exponent,
+    )
+)

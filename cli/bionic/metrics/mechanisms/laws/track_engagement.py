@@ -24,9 +24,18 @@ if TYPE_CHECKING:  # pragma: no cover
     from bionic.metrics.mechanisms.contacts import RunContacts
 
 #: the engagement length lambda (study wear.engagement_length_mm; curve grid in mm, 0 = Archard)
-ENGAGEMENT_LENGTH = Parameter(field="engagement_length_mm", symbol="lambda", unit="mm", low=0.0, high=100.0,
-                              neutral=0.0, grid=(0.0, 0.03, 0.1, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0), token="l",
-                              setup_key="engagement_length_m", si_scale=MM)
+ENGAGEMENT_LENGTH = Parameter(
+    field="engagement_length_mm",
+    symbol="lambda",
+    unit="mm",
+    low=0.0,
+    high=100.0,
+    neutral=0.0,
+    grid=(0.0, 0.03, 0.1, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0),
+    token="l",
+    setup_key="engagement_length_m",
+    si_scale=MM,
+)
 
 
 def engagement(s_m: np.ndarray, engagement_length_m: float) -> np.ndarray:
@@ -40,8 +49,9 @@ def engagement(s_m: np.ndarray, engagement_length_m: float) -> np.ndarray:
     return 1.0 - np.exp(-np.asarray(s_m, float) / engagement_length_m)
 
 
-def track_engagement_volume_m3(tracks: pd.DataFrame, steps: np.ndarray, sample_dt_s: float, K: float,
-                               H_Pa: float, engagement_length_m: float) -> float:
+def track_engagement_volume_m3(
+    tracks: pd.DataFrame, steps: np.ndarray, sample_dt_s: float, K: float, H_Pa: float, engagement_length_m: float
+) -> float:
     """K/H sum Fn v_slip (1 - exp(-s/lambda)) dt over the contact samples at ``steps``."""
     import numpy as np
 
@@ -55,12 +65,16 @@ def track_engagement_volume_m3(tracks: pd.DataFrame, steps: np.ndarray, sample_d
 
 def mass_loss_mg(run: RunContacts, engagement_length_m: float, K: float | None = None) -> float:
     """Mass loss [mg] over the test at engagement length lambda [m] (the run's K unless given)."""
-    return run.to_mg(track_engagement_volume_m3(run.tracks, run.steady_steps, run.sample_dt_s, run.coefficient(K),
-                                                run.H_Pa, engagement_length_m))
+    return run.to_mg(
+        track_engagement_volume_m3(
+            run.tracks, run.steady_steps, run.sample_dt_s, run.coefficient(K), run.H_Pa, engagement_length_m
+        )
+    )
 
 
-def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, engagement_length_m: float,
-                     smooth_mg: float) -> dict[str, float]:
+def calibrated_ratio(
+    smooth: RunContacts, bumped: RunContacts, engagement_length_m: float, smooth_mg: float
+) -> dict[str, float]:
     """Bumped / smooth at lambda [m] with K calibrated on the smooth run (linear in K)."""
     s = mass_loss_mg(smooth, engagement_length_m)
     K_cal = smooth.K * smooth_mg / s
@@ -73,8 +87,17 @@ def study_metrics(run: RunContacts, values: Mapping[str, float]) -> dict[str, fl
     return {LAW.study_column: mass_loss_mg(run, values[ENGAGEMENT_LENGTH.setup_key])}
 
 
-LAW = register(WearLaw(
-    name="track_engagement", title="abrasive engagement growing with the track length",
-    label="Mass loss, track engagement (study's lambda)", spread_pct=32.0, parameter=ENGAGEMENT_LENGTH,
-    study_column="wear_track_engagement_mass_loss_mg", curve_label="Mass loss, track engagement",
-    curve=mass_loss_mg, study_metrics=study_metrics, calibrated_ratio=calibrated_ratio))
+LAW = register(
+    WearLaw(
+        name="track_engagement",
+        title="abrasive engagement growing with the track length",
+        label="Mass loss, track engagement (study's lambda)",
+        spread_pct=32.0,
+        parameter=ENGAGEMENT_LENGTH,
+        study_column="wear_track_engagement_mass_loss_mg",
+        curve_label="Mass loss, track engagement",
+        curve=mass_loss_mg,
+        study_metrics=study_metrics,
+        calibrated_ratio=calibrated_ratio,
+    )
+)
