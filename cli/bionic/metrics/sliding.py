@@ -37,7 +37,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from bionic.errors import DataError, ParseError
 from bionic.outputs import read_dump_custom, read_dump_local, read_table_file
@@ -204,6 +203,8 @@ def amplitude_spectrum(time_s: Sequence[float], values: Sequence[float], pad: in
 def _hann_amplitude(x: np.ndarray, step_s: float, pad: int) -> tuple[np.ndarray, np.ndarray]:
     """The amplitude spectrum of an already centred signal (no checks): periodic Hann window,
     coherent gain divided out, single-sided."""
+    from scipy import signal  # here, not at import: scipy.signal costs seconds a rerun never needs
+
     window = signal.get_window("hann", x.size, fftbins=True)  # periodic Hann: exact for on-bin tones
     n = pad * x.size
     spectrum = np.abs(np.fft.rfft(x * window, n=n)) / window.sum()
@@ -216,6 +217,8 @@ def _hann_amplitude(x: np.ndarray, step_s: float, pad: int) -> tuple[np.ndarray,
 def _amplitude_to_psd(amplitude: np.ndarray, samples: int, n_fft: int, fs_Hz: float) -> np.ndarray:
     """The single-sided power spectral density (scipy.signal.periodogram's: Hann window, density
     scaling) of the amplitude spectrum `_hann_amplitude` gives for `samples` samples, `n_fft` long."""
+    from scipy import signal
+
     window = signal.get_window("hann", samples, fftbins=True)
     magnitude = amplitude * window.sum()  # |FFT|, x 2 in the bins with a mirror image
     psd = magnitude**2 / (fs_Hz * float(np.sum(window**2)))
@@ -233,6 +236,8 @@ def vibration(t_s: np.ndarray, z_m: np.ndarray, min_frequency_Hz: float = 0.0) -
     t_s, z_m = np.asarray(t_s, float), np.asarray(z_m, float)
     if len(z_m) < 8:
         return math.nan, math.nan, pd.DataFrame({"frequency_Hz": [], "psd_m2_per_Hz": []})
+    from scipy import signal
+
     detrended = signal.detrend(z_m, type="linear")
     amplitude = float(math.sqrt(2.0) * np.std(detrended))
     fs = 1.0 / float(np.median(np.diff(t_s)))
