@@ -46,9 +46,9 @@ test: install
 	@$(MAKE) --no-print-directory test-unit
 	@$(MAKE) --no-print-directory test-engine
 
-# the developer loop: unit tests plus a few engine smoke runs (under 3 minutes on 2 cores)
+# the developer loop: the unit tests not marked slow plus a few engine smoke runs (under 3 minutes on 2 cores)
 test-fast: install
-	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "not engine or smoke" $(PYTEST_ARGS)
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "(not engine and not slow) or smoke" $(PYTEST_ARGS)
 
 test-unit: install
 	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "not engine" $(PYTEST_ARGS)

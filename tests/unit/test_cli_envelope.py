@@ -74,6 +74,7 @@ def _envelope(capsys: pytest.CaptureFixture[str], *args: str) -> dict:
     return payload
 
 
+@pytest.mark.slow
 def test_every_cheap_command_prints_the_envelope(capsys: pytest.CaptureFixture[str], tmp_path) -> None:
     """config show, doctor, hertz, report, runs and reconcile --list-effects without the engine
     (the engine commands are checked in their integration tests: bend, calibrate, simulate, doe,

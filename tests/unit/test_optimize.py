@@ -169,6 +169,7 @@ def test_study_style_results_with_baseline_edge_optimum_and_warnings(tmp_path: P
     assert saved["change_vs_baseline_percent"] == pytest.approx(a.change_vs_baseline_percent)
 
 
+@pytest.mark.slow
 def test_target_goal_and_backward_elimination(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     path = _paper_like_results(tmp_path)
     code, out, err = run_cli(
@@ -212,6 +213,7 @@ def test_target_goal_and_backward_elimination(capsys: pytest.CaptureFixture[str]
     assert flatten(json.loads(out))["predicted"] == pytest.approx(0.25, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_two_responses_desirability(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     path = _paper_like_results(tmp_path)
     code, out, err = run_cli(
@@ -308,6 +310,7 @@ def test_json_plain_has_no_nan() -> None:
     json.dumps(cleaned, allow_nan=False)
 
 
+@pytest.mark.slow
 def test_insignificant_model_is_flagged(tmp_path: Path) -> None:
     """Constant load, total normal force: the factors explain nothing and the report says so."""
     table = doe.design_table([doe.Factor("D", 2.0, 4.0), doe.Factor("S", 1.0, 3.0)], "ccd", center_points=6)
@@ -359,6 +362,7 @@ def test_flat_response_of_the_quick_study_is_refused_with_its_numbers(
     assert not (tmp_path / "o" / "optimum.json").exists()
 
 
+@pytest.mark.slow
 def test_allow_flat_analyses_it_and_says_so_first(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     code, out, err = run_cli(
         capsys,
@@ -382,6 +386,7 @@ def test_allow_flat_analyses_it_and_says_so_first(capsys: pytest.CaptureFixture[
     assert "Signal vs scatter: FLAT" in (tmp_path / "o" / "fit_report.txt").read_text()
 
 
+@pytest.mark.slow
 def test_moving_response_of_the_quick_study_is_optimised(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     code, out, err = run_cli(
         capsys,
@@ -466,6 +471,7 @@ def test_columns_set_by_the_factors_are_not_offered_as_responses() -> None:
     assert "normal_force_total_mean_N" not in moving and "friction_coefficient" not in moving
 
 
+@pytest.mark.slow
 def test_a_study_analysis_reports_a_flat_response_instead_of_failing(tmp_path: Path) -> None:
     data = _quick_design()
     request = flow.OptimizeRequest(

@@ -67,6 +67,7 @@ def test_a_bad_wear_response_is_one_line_naming_the_field_and_the_allowed_column
     assert "none, mass_loss_mg, wear_pressure_power_m{0,0p1,...,0p9,1}_mass_loss_mg" in lines[0]
 
 
+@pytest.mark.slow
 def test_standalone_optimize_of_the_wear_column_does_not_touch_the_force_optimum(capsys, ws: Path) -> None:
     study_dir = ws / "paper-default"
     code, force, err = cli(capsys, "optimize", "--profile", "quick", "--workspace", str(ws), "--confirm", "2", "--json")
@@ -102,6 +103,7 @@ def test_standalone_optimize_of_the_wear_column_does_not_touch_the_force_optimum
     assert report["wear_optimum"]["S"] == pytest.approx(3.0, abs=0.05)
 
 
+@pytest.mark.slow
 def test_study_optimises_both_keeps_both_and_resumes(capsys, ws: Path) -> None:
     study_dir = ws / "paper-default"
     args = [

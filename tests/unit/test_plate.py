@@ -294,6 +294,7 @@ def test_top_surface_is_open_only_along_the_plate_outline() -> None:
             assert z == 0.0 and (abs(abs(x) - 0.05) < 1e-12 or abs(abs(y) - 0.01665) < 1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["smooth", "bumped"])
 def test_solid_plate_is_watertight_with_the_right_volume(kind: str) -> None:
     from stl import mesh as stl_mesh

@@ -151,6 +151,7 @@ def _null_run(rng: np.random.Generator, x: np.ndarray, d: np.ndarray, s: np.ndar
     return stats.decide(sig["significant"], bc, cands, sigs).verdict
 
 
+@pytest.mark.slow
 def test_false_positive_rate_on_null_data() -> None:
     """The decision names an effect in at most ~alpha of null data sets (400 sets, alpha = 0.01)."""
     rng = np.random.default_rng(2024)

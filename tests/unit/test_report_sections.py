@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from matplotlib.figure import Figure
 from test_report_workflow import fake_run, study_of
 
@@ -94,6 +95,7 @@ def test_a_failing_or_unreadable_extra_section_is_only_its_own_problem(tmp_path:
     assert by_key["calibration"].status == "missing" and not by_key["calibration"].problems
 
 
+@pytest.mark.slow
 def test_the_sections_read_no_state_of_each_other(tmp_path: Path) -> None:
     """Built in reverse order, every section (and the front page's findings) is the same."""
     study_dir = tmp_path / "paper-default"

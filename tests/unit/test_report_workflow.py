@@ -285,6 +285,7 @@ def parse(path: Path) -> _Page:
     return page
 
 
+@pytest.mark.slow
 def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) -> None:
     r = full_study.report
     status = {s.key: s.status for s in r.sections}
@@ -696,6 +697,7 @@ def test_source_names_are_the_producers_files(full_study) -> None:
             assert found, f"{spec.key}: {name}"
 
 
+@pytest.mark.slow
 def test_a_failing_section_leaves_none_of_its_files(
     full_study, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -788,6 +790,7 @@ def make_real_calibration(study, study_dir: Path) -> dict:
     return summary
 
 
+@pytest.mark.slow
 def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study, tmp_path: Path) -> None:
     """The calibration surface and the design's Fig. 10, predicted-vs-actual and residuals are
     refitted from the study folder and drawn as PNG, SVG and PDF at --dpi (PNG pixels = inches x

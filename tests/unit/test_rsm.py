@@ -297,6 +297,7 @@ def test_backward_elimination_drops_insignificant_terms_keeping_hierarchy() -> N
     assert all(p <= 0.1 for p in reduced.result.pvalues[1:])
 
 
+@pytest.mark.slow
 def test_desirability_balances_two_responses() -> None:
     design = doe.central_composite(2, "face", 5)
     y1 = rsm.fit_response_surface(_exact(lambda a, b: 1 + a + 0.1 * a * a, design, 1e-3), ["D", "S"], "y")

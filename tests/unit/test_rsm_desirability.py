@@ -80,6 +80,7 @@ def test_overall_desirability_refuses_mismatched_importances() -> None:
         rsm.overall_desirability([0.5, 0.5], importance=[1])
 
 
+@pytest.mark.slow
 def test_multi_response_optimum_reports_the_desirabilities_it_maximised() -> None:
     coded = doe.central_composite(2, "face", 3)
     x1, x2 = coded[:, 0], coded[:, 1]

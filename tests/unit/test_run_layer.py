@@ -226,6 +226,7 @@ def test_a_damaged_params_json_is_a_clear_error(tmp_path: Path, fake_binary: Pat
     assert execute_folder(folder, profile).status == "done"
 
 
+@pytest.mark.slow
 def test_sigterm_of_the_client_marks_the_run_interrupted(tmp_path: Path, fake_binary: Path) -> None:
     env = {**os.environ, "FAKE_MODE": "hang", "BIONIC_PROGRESS": "0"}
     workspace = tmp_path / "runs"

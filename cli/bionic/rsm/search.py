@@ -160,7 +160,7 @@ def extreme(surface: FittedSurface, sign: float, box: Box) -> np.ndarray:
     """Coded point minimising sign * y in the box (multi-start L-BFGS-B, analytic gradient)."""
     k = len(surface.factors)
     free = box.free(k)
-    params = np.asarray(surface.result.params)
+    params = surface.params_coded
     if not free:
         return box.full(np.zeros(0), k)
 
@@ -327,7 +327,7 @@ def _closest_on_contour(
     """From `root` (on the contour g = 0), the contour point nearest `centre` (SLSQP, multi-start)."""
     k = len(surface.factors)
     free = box.free(k)
-    params = np.asarray(surface.result.params)
+    params = surface.params_coded
     width = np.maximum(box.high[free] - box.low[free], 1e-300)
 
     def dist(z: np.ndarray) -> tuple[float, np.ndarray]:

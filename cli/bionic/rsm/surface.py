@@ -101,6 +101,9 @@ class FittedSurface:
         self.term_names = [t.name(LETTERS) for t in self.terms]
         self.X = model_matrix(self.coded, self.terms)
         self.result = sm.OLS(self.y, pd.DataFrame(self.X, columns=self.term_names)).fit()
+        #: the coded coefficients as a plain array: `result.params` builds a pandas Series on every
+        #: access (milliseconds), and an optimiser predicts tens of thousands of times
+        self.params_coded = np.asarray(self.result.params, dtype=float)
         self.warnings: list[str] = []
         self._leverage = self.result.get_influence().hat_matrix_diag
         ss_pe, df_pe = pure_error(self.coded, self.y)
@@ -278,7 +281,7 @@ class FittedSurface:
         return np.atleast_2d(to_coded(values, self.low, self.high))
 
     def predict_coded(self, coded: np.ndarray) -> np.ndarray:
-        return model_matrix(np.atleast_2d(coded), self.terms) @ np.asarray(self.result.params)
+        return model_matrix(np.atleast_2d(coded), self.terms) @ self.params_coded
 
     def predict(self, natural: Points) -> np.ndarray:
         """Predicted response at natural factor values (DataFrame rows or a mapping)."""
