@@ -101,7 +101,8 @@ def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
             continue
         if calibrated.get(name) != getattr(study.stalk, name):
             raise StudyError(
-                f"stalk.{name} = {getattr(study.stalk, name)!r}: the calibration in {Path(study_dir) / CALIBRATION_JSON} "
+                f"stalk.{name} = {getattr(study.stalk, name)!r}: the calibration in "
+                f"{Path(study_dir) / CALIBRATION_JSON} "
                 f"was made for {calibrated.get(name)!r}; rerun `bionic calibrate` for this stalk"
             )
     return study.with_values(bond_stiffness_for(study, data["EI_N_m2"], data["GA_N"])), True

@@ -9,9 +9,10 @@ factor 2, ...), then the centre points.  Scaling to natural units is a separate 
 pyDOE3 builds the Box-Behnken and general-factorial blocks, imported where they are built: its
 package import loads all its designs and scipy.stats (~2 s), so the CCD's two blocks (the 2-level
 factorial and the star points, a few lines each) are built here, equal to pyDOE3's `ff2n` and
-`star` (tested), and planning the default design never imports pyDOE3.  Its rotatable alpha is the textbook one; its "orthogonal" alpha is the alpha for *orthogonal
-blocking* (two blocks), not the alpha that makes the quadratic terms orthogonal, so the
-orthogonal alpha is computed here from Myers & Montgomery's formula (see `ccd_alpha`).
+`star` (tested), and planning the default design never imports pyDOE3.  Its rotatable alpha is
+the textbook one; its "orthogonal" alpha is the alpha for *orthogonal blocking* (two blocks), not
+the alpha that makes the quadratic terms orthogonal, so the orthogonal alpha is computed here
+from Myers & Montgomery's formula (see `ccd_alpha`).
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ def test_two_concurrent_invocations_give_one_result(tmp_path: Path) -> None:
     time.sleep(0.3)
     second = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     results = [proc.communicate(timeout=600) for proc in (first, second)]
-    for proc, (out, err) in zip((first, second), results):
+    for proc, (_out, err) in zip((first, second), results):
         assert proc.returncode == 0, err[-2000:]
     payloads = [flatten(json.loads(out)) for out, _ in results]
     assert payloads[0]["run_folder"] == payloads[1]["run_folder"]

@@ -76,7 +76,7 @@ def test_the_stalk_follows_the_stroke_it_is_driven_on(smooth_and_bumped) -> None
     from bionic.metrics import sliding as sm
 
     (smooth, bumped), folders = smooth_and_bumped
-    for metrics, folder in zip((smooth, bumped), folders):
+    for _metrics, folder in zip((smooth, bumped), folders):
         setup = read_setup(folder)
         schedule = sm.Schedule.from_setup(setup)
         ts = pd.read_csv(folder / "timeseries.csv")

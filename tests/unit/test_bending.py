@@ -84,7 +84,7 @@ def test_spec_geometry_and_deck():
     lines = data.splitlines()
     atoms = lines[lines.index("Atoms") + 2 : lines.index("Bonds") - 1]
     rows = np.array([line.split() for line in atoms], dtype=float)
-    stalk, tools = rows[rows[:, 7] == 1], rows[rows[:, 7] > 1]
+    stalk = rows[rows[:, 7] == 1]
     assert len(stalk) == model.n_atoms
     assert (stalk[:, 4] - stalk[:, 5] / 2).min() == pytest.approx(0.0, abs=1e-15)  # resting on the supports
     supports = rows[rows[:, 7] == 2]

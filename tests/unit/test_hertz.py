@@ -160,7 +160,8 @@ def test_grain_on_flat_and_on_bump_mpmath_values() -> None:
     assert close(c.approach_m, 6.039093090668028e-6)
     # on a bump R = 10 mm the curvatures add: A = (81.63265306122449 + 100)/2 = 90.81632653061224,
     # B = (444.4444444444444 + 100)/2 = 272.2222222222222 1/m. mpmath: e^2 = 0.7668156882644351,
-    # a = 2.174545297208312e-4 m, b = 1.050069690230493e-4 m, area = 7.173588398424005e-8 m^2, p0 = 10 455 018.58128312 Pa
+    # a = 2.174545297208312e-4 m, b = 1.050069690230493e-4 m, area = 7.173588398424005e-8 m^2,
+    # p0 = 10 455 018.58128312 Pa
     bump = hz.ellipsoid_on_sphere(0.5, (3.5e-3, 1.5e-3, 1.0e-3), 10e-3, 329_200_043.8933392)
     assert close(bump.eccentricity**2, 0.7668156882644351)
     assert close(bump.semi_major_m, 2.174545297208312e-4)
@@ -197,8 +198,10 @@ def test_hamrock_brewe_hand_value() -> None:
     # A = 30, B = 120 1/m (alpha = 4), P = 1 N, E* = 2 GPa (E' = 4 GPa), R' = 1/(2 (A + B)) = 1/300 m
     # k = 4^(2/pi) = 2.417036977698201, E = 1 + (pi/2 - 1)/4 = 1.142699081698724,
     # F = pi/2 + (pi/2 - 1) ln 4 = 2.362088055978608
-    # a = (6 k^2 E P R' / (pi E'))^(1/3) = 2.198397389925008e-4 m, b = (6 E P R' / (pi k E'))^(1/3) = 9.095423074654787e-5 m
-    # p0 = 3 P / (2 pi a b) = 23 878 788.09126274 Pa; delta = F (9/(2 E R') (P/(pi k E'))^2)^(1/3) = 2.565082126531353e-6 m
+    # a = (6 k^2 E P R' / (pi E'))^(1/3) = 2.198397389925008e-4 m,
+    # b = (6 E P R' / (pi k E'))^(1/3) = 9.095423074654787e-5 m
+    # p0 = 3 P / (2 pi a b) = 23 878 788.09126274 Pa;
+    # delta = F (9/(2 E R') (P/(pi k E'))^2)^(1/3) = 2.565082126531353e-6 m
     c = hz.elliptical_contact_hamrock_brewe(1.0, 30.0, 120.0, 2.0e9)
     assert close(c.semi_major_m, 2.198397389925008e-4)
     assert close(c.semi_minor_m, 9.095423074654787e-5)

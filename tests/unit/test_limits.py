@@ -51,13 +51,15 @@ def test_the_sphere_estimate_is_the_built_count() -> None:
 )
 def test_each_size_class_is_refused_before_building(override: str, names: tuple[str, ...]) -> None:
     extra = ["design.kind=full-factorial"] if override.startswith("design") else []
-    factors = (
-        [
-            f"design.factors=[{', '.join(f'{{name: f{i}, path: {p}, low: 1, high: 2}}' for i, p in enumerate(('plate.bump_diameter_mm', 'plate.bump_spacing_mm', 'sliding.load_N', 'sliding.stroke_mm', 'stalk.density_kg_per_m3')))}]"
-        ]
-        if override.startswith("design")
-        else []
+    paths = (
+        "plate.bump_diameter_mm",
+        "plate.bump_spacing_mm",
+        "sliding.load_N",
+        "sliding.stroke_mm",
+        "stalk.density_kg_per_m3",
     )
+    entries = ", ".join(f"{{name: f{i}, path: {p}, low: 1, high: 2}}" for i, p in enumerate(paths))
+    factors = [f"design.factors=[{entries}]"] if override.startswith("design") else []
     started = time.perf_counter()
     with pytest.raises(StudyError) as info:
         load_study(None, overrides=[*extra, *factors, override])

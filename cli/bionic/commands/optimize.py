@@ -50,7 +50,9 @@ def optimize(
         ),
     ] = False,
 ) -> None:
-    """Fit candidate models, print the fit summary, ANOVA, coefficients and the optimum; write optimum.json and plots."""
+    """Fit candidate models, print the fit summary, ANOVA, coefficients and the optimum.
+
+    Writes optimum.json and the plots."""
     from bionic.workflows import optimize as flow
 
     session = options.open_session()

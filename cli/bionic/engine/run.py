@@ -388,7 +388,7 @@ def _folder_lock(folder: Path, wait_s: float) -> Iterator[None]:
                         f"run {folder.name} is being run by another bionic (pid {holder.get('pid', '?')} on "
                         f"{holder.get('host', '?')}); waited {wait_s:g} s - wait for it or stop it",
                         str(folder),
-                    )
+                    ) from None
                 time.sleep(LOCK_POLL_S)
         yield
     finally:

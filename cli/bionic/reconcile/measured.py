@@ -321,7 +321,8 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
             filled += 1
         if filled == 0:
             raise DataError(
-                f"{where}: no response value (fill one of {', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})"
+                f"{where}: no response value (fill one of "
+                f"{', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})"
             )
     long = pd.DataFrame.from_records(records)
     return _group_replicates(long, source, conditions, u_rel, rows_read=len(frame))

@@ -231,7 +231,8 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
             continue
         lines += [
             "",
-            f"## What the library leaves ({'against the base model' if where == 'base' else 'against the reconciled model'})",
+            "## What the library leaves "
+            f"({'against the base model' if where == 'base' else 'against the reconciled model'})",
             "",
             "Hypotheses to test, not models of the physics: the ratio measured / predicted per condition.",
             "",

@@ -198,7 +198,8 @@ class Calibrator:
                     "reference": f.scale.reference_words,
                     "why": f.scale.why,
                     "words": f"{f.scale.title} {f.scale.symbol} = {f.factor * v0:.4g} ± {se * v0:.2g} "
-                    f"(study value {v0:.3g}; calibrated on {', '.join(str(labels[i]) for i in np.flatnonzero(f.reference))})",
+                    f"(study value {v0:.3g}; calibrated on "
+                    f"{', '.join(str(labels[i]) for i in np.flatnonzero(f.reference))})",
                 }
             )
         return out

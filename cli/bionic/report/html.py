@@ -16,6 +16,7 @@ import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
@@ -23,6 +24,9 @@ from bionic import __version__
 from bionic.errors import DataError
 from bionic.files import atomic_write_text
 from bionic.report import labels
+
+if TYPE_CHECKING:  # the type only: html stays free of the front page's imports
+    from bionic.report.front import FrontPage
 
 #: Files larger than this are listed but not embedded (keeps the report openable).
 MAX_EMBED_BYTES = 20 * 1024 * 1024
@@ -46,17 +50,21 @@ _MIME = {
 STATUS_LABELS = {"done": "complete", "partial": "partly run", "missing": "not run yet", "problem": "problem"}
 
 _CSS = """
-body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2rem auto;max-width:1150px;color:#222;padding:0 1rem}
+body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:2rem auto;max-width:1150px;color:#222;\
+padding:0 1rem}
 h1{margin-bottom:.2rem} .meta{color:#666;font-size:.9rem}
 section{border-top:1px solid #ddd;margin-top:1.5rem;padding-top:.5rem}
-.status{display:inline-block;font-size:.8rem;padding:.1rem .5rem;border-radius:.6rem;margin-left:.5rem;vertical-align:middle}
-.done{background:#d9f2d9;color:#185c18} .partial{background:#fff1cc;color:#7a5500} .missing{background:#f6d5d5;color:#7a1c1c}
+.status{display:inline-block;font-size:.8rem;padding:.1rem .5rem;border-radius:.6rem;margin-left:.5rem;\
+vertical-align:middle}
+.done{background:#d9f2d9;color:#185c18} .partial{background:#fff1cc;color:#7a5500} \
+.missing{background:#f6d5d5;color:#7a1c1c}
 .problem{background:#f3c6f0;color:#5c0f57}
 figure{margin:1rem 0} img{max-width:min(100%,940px);height:auto;border:1px solid #eee}
 figcaption,.file{color:#555;font-size:.85rem}
 .tablebox{overflow:auto;margin:.5rem 0;border:1px solid #eee} .tablebox.long{max-height:24rem}
 table{border-collapse:collapse;font-size:.8rem}
-th,td{border:1px solid #ccc;padding:.2rem .45rem;text-align:left;vertical-align:top;max-width:40rem} th{background:#f3f3f3}
+th,td{border:1px solid #ccc;padding:.2rem .45rem;text-align:left;vertical-align:top;max-width:40rem} \
+th{background:#f3f3f3}
 pre{background:#f7f7f7;padding:.6rem;overflow-x:auto;font-size:.8rem;max-height:28rem;white-space:pre-wrap}
 code{background:#f3f3f3;padding:0 .25rem} .todo{color:#7a1c1c} .note{font-size:.9rem}
 nav li{margin:.1rem 0}
@@ -129,7 +137,10 @@ def _render_csv(data: bytes, item: Item) -> str:
     try:
         frame = pd.read_csv(io.BytesIO(data), keep_default_na=False, na_values=[""])
     except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        return f'<p class="todo">{html.escape(item.name)}: cannot be read as CSV ({html.escape(exc.__class__.__name__)}).</p>'
+        return (
+            f'<p class="todo">{html.escape(item.name)}: cannot be read as CSV '
+            f"({html.escape(exc.__class__.__name__)}).</p>"
+        )
     shown = labels.display_frame(frame.head(MAX_TABLE_ROWS))  # human labels; the CSV keeps the names
     for column in shown.columns:  # numbers inside text columns (mixed tables) get 6 digits too
         if shown[column].dtype == object or pd.api.types.is_string_dtype(shown[column]):
@@ -193,7 +204,8 @@ def _render_item(root: Path, item: Item) -> str | None:
     if suffix in _TEXT_SUFFIXES:
         return _render_text(data, item)
     if size <= MAX_DOWNLOAD_BYTES:
-        return f'<p class="file">{_caption(item)} ({size / 1024:.0f} KiB) · {_download_link(data, item.name, _MIME.get(suffix, "application/octet-stream"))}</p>'
+        link = _download_link(data, item.name, _MIME.get(suffix, "application/octet-stream"))
+        return f'<p class="file">{_caption(item)} ({size / 1024:.0f} KiB) · {link}</p>'
     return f'<p class="file">{_caption(item)} ({size / 2**20:.1f} MiB) — in the report folder</p>'
 
 
@@ -201,7 +213,7 @@ def _badge(status: str) -> str:
     return f'<span class="status {status}">{STATUS_LABELS[status]}</span>'
 
 
-def render_front(front: object | None) -> str:
+def render_front(front: FrontPage | None) -> str:
     """The front page block (a `bionic.report.front.FrontPage`): settings table and findings."""
     if front is None:
         return ""
@@ -219,7 +231,7 @@ def render_front(front: object | None) -> str:
 
 
 def render_page(
-    root: Path, sections: list[Section], *, title: str, meta: str, front: object | None = None
+    root: Path, sections: list[Section], *, title: str, meta: str, front: FrontPage | None = None
 ) -> tuple[str, list[str]]:
     """The HTML text and the names of the files it embeds (files missing from `root` are skipped)."""
     embedded: list[str] = []
@@ -263,7 +275,7 @@ def render_page(
 
 
 def write_html(
-    root: Path, sections: list[Section], path: Path, *, title: str, source: str, front: object | None = None
+    root: Path, sections: list[Section], path: Path, *, title: str, source: str, front: FrontPage | None = None
 ) -> list[str]:
     """Render the sections from the files in `root` and write the page to `path` atomically;
     returns the embedded file names."""

@@ -398,7 +398,6 @@ def _optimum_rows(optimum: Mapping[str, Any] | None, response: str, todo: Any) -
 
 def _hertz_rows(hertz: Mapping[str, Any] | None, todo: Any) -> list[dict[str, str]]:
     """The Hertz contact areas flat vs one bump (paper 2.3, Fig. 7)."""
-    p = PAPER
     rows: list[dict[str, str]] = []
     # Hertz (paper 2.3, Fig. 7)
     for body in ("stalk", "grain"):

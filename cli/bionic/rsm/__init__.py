@@ -34,7 +34,6 @@ from bionic.rsm.canonical import StationaryPoint
 from bionic.rsm.data import clean_data, pure_error, replicate_groups
 from bionic.rsm.desirability import (
     DesirabilityOptimum,
-    _desirability,
     desirability,
     optimize_desirability,
     overall_desirability,
