@@ -51,7 +51,7 @@ def fit_laws(q: np.ndarray, u: np.ndarray, conditions: pd.DataFrame, sigma_known
     n = len(q)
     ones = np.ones((n, 1))
     const = _wls(q, u, ones, sigma_known)
-    laws = [
+    laws: list[dict[str, Any]] = [  # the JSON records of reconcile.json: the keys differ per law
         {
             "law": "constant",
             "condition": None,

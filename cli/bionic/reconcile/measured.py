@@ -306,13 +306,13 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
                 cond[name] = _number(value, f"{where}: {name}", spec.low, spec.high, allow_zero=spec.low == 0)
         filled = 0
         for name in responses:
-            spec = RESPONSES[name]
+            response = RESPONSES[name]
             value = row[name]
             if _blank(value):
                 continue
-            if spec.kind != kind:
-                raise DataError(f"{where}: {name} = {value!r}: a {spec.kind} response in a {kind} row")
-            y = _number(value, f"{where}: {name}", spec.low, spec.high, allow_zero=spec.allow_zero)
+            if response.kind != kind:
+                raise DataError(f"{where}: {name} = {value!r}: a {response.kind} response in a {kind} row")
+            y = _number(value, f"{where}: {name}", response.low, response.high, allow_zero=response.allow_zero)
             u = math.nan
             ucol = f"u_{name}"
             if ucol in columns and not _blank(row[ucol]):

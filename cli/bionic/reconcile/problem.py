@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from enum import StrEnum
+from enum import Enum
 
 import numpy as np
 import pandas as pd
@@ -21,8 +21,17 @@ BIC_MARGIN = 6.0
 COLLINEAR = 0.95
 
 
-class Verdict(StrEnum):
-    """The verdict words (selection.py's module docstring says when each is given)."""
+class Verdict(str, Enum):
+    """The verdict words (selection.py's module docstring says when each is given).
+
+    A `str` enum written out by hand (enum.StrEnum is Python 3.11+; the project supports 3.10):
+    str() and format() give the word, as StrEnum's do."""
+
+    def __str__(self) -> str:
+        return str.__str__(self)
+
+    def __format__(self, format_spec: str) -> str:
+        return str.__format__(self, format_spec)
 
     EFFECT = "effect"
     NO_MISSING_EFFECT = "no missing effect"

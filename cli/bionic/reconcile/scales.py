@@ -112,10 +112,10 @@ class Calibrator:
         self.y = np.asarray(y, float)
         self.s = np.asarray(s, float) if sigma_known else np.ones(len(y))
         self.sigma_known = sigma_known
-        responses = np.asarray(list(responses))
+        response_of_row = np.asarray(list(responses))
         self.plan: list[tuple[Scale, np.ndarray, np.ndarray]] = []
         for scale in SCALES.values() if scales is None else scales:
-            acts = np.isin(responses, scale.responses)
+            acts = np.isin(response_of_row, scale.responses)
             if not acts.any():
                 continue
             ref = acts & np.array([scale.reference(r) for r in rows], bool)
@@ -193,13 +193,13 @@ class Calibrator:
                     "factor": f.factor,
                     "factor_se": se,
                     "dof_used": 1,
-                    "calibrated_on": [str(labels[i]) for i in np.flatnonzero(f.reference)],
-                    "acts_on": [str(labels[i]) for i in np.flatnonzero(f.acts)],
+                    "calibrated_on": [str(labels[int(i)]) for i in np.flatnonzero(f.reference)],
+                    "acts_on": [str(labels[int(i)]) for i in np.flatnonzero(f.acts)],
                     "reference": f.scale.reference_words,
                     "why": f.scale.why,
                     "words": f"{f.scale.title} {f.scale.symbol} = {f.factor * v0:.4g} ± {se * v0:.2g} "
                     f"(study value {v0:.3g}; calibrated on "
-                    f"{', '.join(str(labels[i]) for i in np.flatnonzero(f.reference))})",
+                    f"{', '.join(str(labels[int(i)]) for i in np.flatnonzero(f.reference))})",
                 }
             )
         return out

@@ -94,7 +94,7 @@ class Step:
     model_bic: float
     significant: dict[str, Any]
     fits: dict[str, stats.Fit]
-    nested: dict[str, dict[str, float]]
+    nested: dict[str, stats.NestedTest]
     signatures: dict[str, np.ndarray]
     decision: stats.Decision
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import pandas as pd
@@ -369,7 +369,15 @@ def base_criteria(
     }
 
 
-def nested_test(base_chi2: float, cand_chi2: float, n: int, sigma_known: bool, k_base: int = 0) -> dict[str, float]:
+class NestedTest(TypedDict):
+    """A nested test's name (e.g. "F(1, 7)"), its statistic and p-value."""
+
+    test: str
+    statistic: float
+    p_value: float
+
+
+def nested_test(base_chi2: float, cand_chi2: float, n: int, sigma_known: bool, k_base: int = 0) -> NestedTest:
     """Does one extra parameter help?  LR test (chi^2(1) of the chi^2 drop, sigma known) or
     F(1, n - k_base - 1) (k_base: parameters the smaller model fits)."""
     drop = max(base_chi2 - cand_chi2, 0.0)

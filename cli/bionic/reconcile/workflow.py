@@ -80,7 +80,7 @@ class Candidate:
 
     effect: Effect
     fit: stats.Fit
-    nested: dict[str, float]
+    nested: stats.NestedTest
     bounds: tuple[float, float]
     runs: int
     signature: np.ndarray
