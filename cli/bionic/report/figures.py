@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.patches import Patch
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
@@ -62,7 +63,7 @@ def _color(label: str, index: int) -> str:
     return _COLORS.get(str(label).lower(), OKABE_ITO[(index + 2) % len(OKABE_ITO)])
 
 
-def panel_letters(axes: Sequence[Any], start: int = 0) -> None:
+def panel_letters(axes: Iterable[Any], start: int = 0) -> None:
     """Bold "(a)", "(b)" ... at the top left of each panel, outside the plot area, like the paper's."""
     for i, ax in enumerate(axes):
         ax.text(
@@ -426,7 +427,10 @@ def _finish_top_view(
         ax.set_xlim(extent_mm[0], extent_mm[1])
         ax.set_ylim(extent_mm[2], extent_mm[3])
     ax.set_aspect("equal")
-    fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # room for the rotated y label of a flat map
+    engine = fig.get_layout_engine()
+    if not isinstance(engine, ConstrainedLayoutEngine):  # a programming error: top views are made by _new
+        raise TypeError("a top view needs a figure with the constrained layout (made by _new)")
+    engine.set(w_pad=0.12, h_pad=0.08)  # room for the rotated y label of a flat map
     fig.colorbar(mappable, ax=ax, label=label, shrink=0.9)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
@@ -524,13 +528,15 @@ def wear_maps_figure(
     fig = Figure(figsize=(width, height), layout="constrained")
     axes = fig.subplots(len(panels), 1, squeeze=False, sharex=True, sharey=True)[:, 0]
     norm = None
+    blank_below = 0.0
     if worn.size:
         top = float(worn.max())
         norm = PowerNorm(gamma=0.5, vmin=0.0, vmax=top)
+        blank_below = 5e-3 * top
     mesh = None
     for ax, panel, (xe, ye, depth) in zip(axes, panels, rasters):
         if norm is not None:  # white below 0.5 % of the deepest bin (the blur's far tail)
-            shown = np.ma.masked_where(depth < 5e-3 * norm.vmax, depth)
+            shown = np.ma.masked_where(depth < blank_below, depth)
             mesh = ax.pcolormesh(xe, ye, shown, cmap=MAP_CMAP, norm=norm, shading="flat", rasterized=True)
         for x, y, d in panel.get("bumps", ()) or ():
             ax.add_patch(Circle((x, y), d / 2, fill=False, ec="0.35", lw=0.6))

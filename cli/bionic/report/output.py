@@ -10,10 +10,13 @@ from __future__ import annotations
 import io
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bionic.errors import StudyError
 from bionic.files import atomic_write_bytes
+
+if TYPE_CHECKING:  # matplotlib is imported where a figure is saved; its rc key names, for the type only
+    from matplotlib.typing import RcKeyType
 
 FORMATS = ("png", "svg", "pdf")
 DPI_RANGE = (50, 1200)
@@ -59,4 +62,4 @@ class FigureOptions:
 
 
 #: vector text stays text (editable in Illustrator/Inkscape, searchable in a PDF)
-VECTOR_RC = {"svg.fonttype": "none", "pdf.fonttype": 42}
+VECTOR_RC: dict[RcKeyType, Any] = {"svg.fonttype": "none", "pdf.fonttype": 42}

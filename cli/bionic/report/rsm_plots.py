@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 from scipy import stats
 
@@ -152,7 +153,7 @@ def target_contour_figure(
     ax = fig.subplots()
     filled = ax.contourf(gx / div[fx], gy / div[fy], z / zs, levels=15, cmap="viridis")
     fig.colorbar(filled, ax=ax, label=label(surface.response))
-    handles = []
+    handles: list[Artist] = []  # legend entries: the target line and the point markers
     outlined = [patheffects.withStroke(linewidth=3.5, foreground="k")]
     unit = f" {scale[surface.response][1]}" if surface.response in scale else ""
     if np.nanmin(z) < target < np.nanmax(z):

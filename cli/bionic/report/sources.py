@@ -167,7 +167,7 @@ def factors_from_setup(folder: Path, study: Study) -> dict[str, float]:
 def _rows_to_runs(
     study_dir: Path, table: pd.DataFrame, study: Study, origin: str, notes: list[str]
 ) -> list[SlidingRun]:
-    runs = []
+    runs: list[SlidingRun] = []
     if "run_folder" not in table.columns:
         return runs
     names = [f.name for f in study.design.factors]

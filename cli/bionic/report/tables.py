@@ -21,7 +21,7 @@ from bionic.report import figures as fg
 from bionic.report import labels
 from bionic.report import sources as src
 from bionic.study import Study
-from bionic.study_files import split_baseline
+from bionic.study_files import OPTIMUM_JSON, split_baseline
 from bionic.units import SECONDS_PER_HOUR, unit_of
 
 #: identifiers and counts for which a percentage change means nothing
@@ -296,6 +296,8 @@ def plate_wear(run: src.SlidingRun) -> tuple[np.ndarray, pd.DataFrame] | None:
     except (OSError, ValueError, AssertionError, RuntimeError) as exc:
         raise DataError(f"{stl_path}: not a readable STL ({exc.__class__.__name__})") from None
     wear = src.read_csv_file(wear_path)
+    if wear is None:  # removed since the check above: absent, as when it was never written
+        return None
     need = (
         "triangle",
         "body",
@@ -492,8 +494,11 @@ def optimum_ramps(
             low, high = levels.get(name, (low - 0.5, high + 0.5))
         ramps.append(fg.Ramp(name, units.get(name, ""), low, high, float(value)))
     response = str(opt.get("response"))
-    predicted = float(opt.get("predicted"))
-    interval = tuple(float(v) for v in (opt.get("interval") or [math.nan, math.nan]))
+    if opt.get("predicted") is None:
+        raise DataError(f"{OPTIMUM_JSON}: no predicted value of {response} at the optimum")
+    predicted = float(opt["predicted"])
+    lo_hi = opt.get("interval") or [math.nan, math.nan]
+    interval = (float(lo_hi[0]), float(lo_hi[1]))
     if design is not None and response in design.columns and design[response].nunique() > 1:
         low, high = float(design[response].min()), float(design[response].max())
     else:

@@ -13,7 +13,7 @@ import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeAlias
 
 import numpy as np
 import pandas as pd
@@ -25,7 +25,7 @@ from bionic.errors import DataError, DesignError
 from bionic.rsm.data import coded_factors, pure_error
 from bionic.rsm.terms import LETTERS, Term, model_matrix, model_terms
 
-Points = pd.DataFrame | Mapping[str, Any]
+Points: TypeAlias = pd.DataFrame | Mapping[str, Any]
 
 
 @dataclass

@@ -56,7 +56,7 @@ class Section(BaseModel):
         out = dict(data)
         for name, info in cls.model_fields.items():
             value = out.get(name)
-            if type(value).__module__ == "numpy" and hasattr(value, "item"):
+            if value is not None and type(value).__module__ == "numpy" and hasattr(value, "item"):
                 value = out[name] = value.item()
             if isinstance(value, list) and getattr(info.annotation, "__origin__", None) is tuple:
                 out[name] = tuple(value)

@@ -9,6 +9,7 @@ from typing import Any, Literal
 
 import yaml
 from pydantic import BaseModel, ValidationError, model_validator
+from pydantic_core import ErrorDetails
 
 from bionic.errors import StudyError
 from bionic.study.base import Identifier, Section, field
@@ -128,7 +129,7 @@ def _profile_presets(profile: str) -> dict[str, Any]:
     return presets
 
 
-def _describe_error(err: dict[str, Any], source: str) -> str:
+def _describe_error(err: ErrorDetails, source: str) -> str:
     loc = ".".join(str(p) for p in err.get("loc", ()))
     kind = err.get("type", "")
     msg = str(err.get("msg", ""))

@@ -38,7 +38,7 @@ class _BoundedLoader(yaml.SafeLoader):
         self._depth = 0
         self._label = label
 
-    def compose_node(self, parent: Node | None, index: Any) -> Node:  # type: ignore[override]
+    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
