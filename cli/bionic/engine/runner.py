@@ -78,7 +78,7 @@ class Runner:
     batches: list[Batch] = field(default_factory=list)
     _touched: set[Path] = field(default_factory=set)
 
-    def prepare(self, kind: RunKind, jobs: Sequence[tuple[Study, int]]) -> list[Path]:
+    def prepare(self, kind: RunKind, jobs: Sequence[tuple[Study | None, int]]) -> list[Path]:
         """The run folder of every (study, seed) job, written if new (no engine run)."""
         folders = []
         for study, seed in jobs:
@@ -91,7 +91,7 @@ class Runner:
     def run(
         self,
         kind: RunKind,
-        jobs: Sequence[tuple[Study, int]],
+        jobs: Sequence[tuple[Study | None, int]],
         *,
         label: str = "",
         order: Sequence[int] | None = None,
@@ -121,7 +121,7 @@ class Runner:
         self.batches.append(Batch(label, outcomes, len(unique), executed, reused))
         return [RunResult(folder, kind.read(folder)) for folder in folders]
 
-    def run_one(self, kind: RunKind, study: Study, seed: int = 0, *, label: str = "") -> RunResult:
+    def run_one(self, kind: RunKind, study: Study | None, seed: int = 0, *, label: str = "") -> RunResult:
         """One job: its folder and metrics."""
         return self.run(kind, [(study, seed)], label=label)[0]
 

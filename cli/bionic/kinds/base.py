@@ -66,7 +66,8 @@ class RunKind:
         self._lock = threading.Lock()
 
     # -------------------------------------------------------------- what a kind implements
-    def spec(self, study: Study, seed: int = 0) -> RunSpec:
+    def spec(self, study: Study | None, seed: int = 0) -> RunSpec:
+        """The RunSpec of one run; `study` None only for a kind that needs none (the probe)."""
         raise NotImplementedError
 
     def parse(self, folder: Path) -> Parsed:

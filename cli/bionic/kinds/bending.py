@@ -131,6 +131,8 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
     )
 
     springs = model.springs
+    if springs is None:  # a programming error: build_stalk always sets them, translated/placed keep them
+        raise RuntimeError("the stalk model has no truss springs (build_stalk sets them)")
     mu = float(model.mass_kg() / model.length_m)
     omega_1 = (math.pi / span) ** 2 * math.sqrt(springs.EI_target_N_m2 / mu)
     sphere_mass = float(model.masses_kg().mean())
@@ -229,7 +231,7 @@ def parse_bending(folder: Path) -> Parsed:
     folder = Path(folder)
     geometry = json.loads((folder / FILES["geometry"]).read_text(encoding="utf-8"))
     curve = read_curve(folder)
-    metrics = bending_metrics(
+    metrics: dict[str, Any] = bending_metrics(  # E_eq and friends, then the run's records and notes
         curve,
         span_m=geometry["span_m"],
         second_moment_m4=geometry["second_moment_m4"],
@@ -273,7 +275,9 @@ class BendingKind(RunKind):
     files = FILES
     experiment = "bending"
 
-    def spec(self, study: Study, seed: int = 0) -> RunSpec:
+    def spec(self, study: Study | None, seed: int = 0) -> RunSpec:
+        if study is None:
+            raise StudyError("a bending run needs a study")
         return bending_spec(study, seed)
 
     def parse(self, folder: Path) -> Parsed:

@@ -876,7 +876,9 @@ class SlidingKind(RunKind):
             setup = setup.with_type(extra)
         return setup.with_atoms(self.extra_atoms(setup))
 
-    def spec(self, study: Study, seed: int = 0) -> RunSpec:
+    def spec(self, study: Study | None, seed: int = 0) -> RunSpec:
+        if study is None:
+            raise StudyError(f"a {self.name} run needs a study")
         setup = self.set_up(study, seed)
         return sliding_run_spec(self, setup, self.drive(setup) + self.additions(setup))
 

@@ -66,10 +66,20 @@ class Confirmed(Protocol):
 
 
 class Report(Protocol):
-    analyses: Sequence[Analysis]
-    desirability: DesirabilityOptimum | None
-    confirmation: Confirmed | None
-    files: Mapping[str, Path]
+    """The optimize workflow's report, as the text rendering reads it (read-only properties, so a
+    dataclass with narrower field types, e.g. a list of its own analyses, conforms)."""
+
+    @property
+    def analyses(self) -> Sequence[Analysis]: ...
+
+    @property
+    def desirability(self) -> DesirabilityOptimum | None: ...
+
+    @property
+    def confirmation(self) -> Confirmed | None: ...
+
+    @property
+    def files(self) -> Mapping[str, Path]: ...
 
 
 # ------------------------------------------------------------------------------- tables
