@@ -14,9 +14,10 @@ import datetime as _dt
 import html
 import io
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import pandas as pd
 
@@ -24,9 +25,6 @@ from bionic import __version__
 from bionic.errors import DataError
 from bionic.files import atomic_write_text
 from bionic.report import labels
-
-if TYPE_CHECKING:  # the type only: html stays free of the front page's imports
-    from bionic.report.front import FrontPage
 
 #: Files larger than this are listed but not embedded (keeps the report openable).
 MAX_EMBED_BYTES = 20 * 1024 * 1024
@@ -213,7 +211,18 @@ def _badge(status: str) -> str:
     return f'<span class="status {status}">{STATUS_LABELS[status]}</span>'
 
 
-def render_front(front: FrontPage | None) -> str:
+class FrontBlock(Protocol):
+    """What the page reads of a `bionic.report.front.FrontPage` (a protocol: front imports
+    context, which imports this module)."""
+
+    @property
+    def settings(self) -> Sequence[tuple[str, str]]: ...
+
+    @property
+    def findings(self) -> Sequence[tuple[str, str, str]]: ...
+
+
+def render_front(front: FrontBlock | None) -> str:
     """The front page block (a `bionic.report.front.FrontPage`): settings table and findings."""
     if front is None:
         return ""
@@ -231,7 +240,7 @@ def render_front(front: FrontPage | None) -> str:
 
 
 def render_page(
-    root: Path, sections: list[Section], *, title: str, meta: str, front: FrontPage | None = None
+    root: Path, sections: list[Section], *, title: str, meta: str, front: FrontBlock | None = None
 ) -> tuple[str, list[str]]:
     """The HTML text and the names of the files it embeds (files missing from `root` are skipped)."""
     embedded: list[str] = []
@@ -275,7 +284,7 @@ def render_page(
 
 
 def write_html(
-    root: Path, sections: list[Section], path: Path, *, title: str, source: str, front: FrontPage | None = None
+    root: Path, sections: list[Section], path: Path, *, title: str, source: str, front: FrontBlock | None = None
 ) -> list[str]:
     """Render the sections from the files in `root` and write the page to `path` atomically;
     returns the embedded file names."""
