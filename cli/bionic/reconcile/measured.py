@@ -306,13 +306,13 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
                 cond[name] = _number(value, f"{where}: {name}", spec.low, spec.high, allow_zero=spec.low == 0)
         filled = 0
         for name in responses:
-            spec = RESPONSES[name]
+            response = RESPONSES[name]
             value = row[name]
             if _blank(value):
                 continue
-            if spec.kind != kind:
-                raise DataError(f"{where}: {name} = {value!r}: a {spec.kind} response in a {kind} row")
-            y = _number(value, f"{where}: {name}", spec.low, spec.high, allow_zero=spec.allow_zero)
+            if response.kind != kind:
+                raise DataError(f"{where}: {name} = {value!r}: a {response.kind} response in a {kind} row")
+            y = _number(value, f"{where}: {name}", response.low, response.high, allow_zero=response.allow_zero)
             u = math.nan
             ucol = f"u_{name}"
             if ucol in columns and not _blank(row[ucol]):
@@ -321,7 +321,8 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
             filled += 1
         if filled == 0:
             raise DataError(
-                f"{where}: no response value (fill one of {', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})"
+                f"{where}: no response value (fill one of "
+                f"{', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})"
             )
     long = pd.DataFrame.from_records(records)
     return _group_replicates(long, source, conditions, u_rel, rows_read=len(frame))
