@@ -15,6 +15,7 @@ from adversarial import CASES, MAX_LINE, TIMEOUT_S, Answer, run_all
 #: one costly module fixture (many CLI processes / a whole study report): not in `make test-fast`
 pytestmark = pytest.mark.slow
 
+
 @pytest.fixture(scope="module")
 def answers(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Answer]:
     scratch: Path = tmp_path_factory.mktemp("adversarial")

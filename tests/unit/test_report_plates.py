@@ -26,6 +26,7 @@ from bionic.workflows.report import build_report
 #: one costly module fixture (many CLI processes / a whole study report): not in `make test-fast`
 pytestmark = pytest.mark.slow
 
+
 @pytest.fixture(scope="module")
 def confirmed(tmp_path_factory):
     mp = pytest.MonkeyPatch()
