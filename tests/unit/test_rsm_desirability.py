@@ -11,6 +11,7 @@ import pytest
 
 from bionic import doe, rsm
 from bionic.errors import DesignError
+from bionic.rsm.desirability import _desirability
 
 
 @pytest.mark.parametrize(("y", "expected"), [(-1.0, 0.0), (0.0, 0.0), (0.5, 0.25), (1.5, 0.75), (2.0, 1.0), (9.0, 1.0)])
@@ -52,7 +53,7 @@ def test_a_float_gives_a_float_and_the_old_positional_form_agrees() -> None:
     for y in np.linspace(-1.0, 3.0, 17):
         for kind, target in (("min", None), ("max", None), ("target", 0.5), ("target", 2.0)):
             expected = rsm.desirability(float(y), kind, 0.0, 2.0, target=target)
-            assert rsm._desirability(float(y), kind, target, 0.0, 2.0) == expected
+            assert _desirability(float(y), kind, target, 0.0, 2.0) == expected
 
 
 def test_overall_desirability_is_the_weighted_geometric_mean() -> None:
