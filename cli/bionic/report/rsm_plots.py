@@ -59,6 +59,26 @@ def _held_values(surface: ResponseSurface, optimum: Any | None) -> dict[str, flo
     return held
 
 
+def _design_points(ax: Any, pts: np.ndarray, count_color: str | None = None) -> Artist:
+    """The design points on a contour plot: one open circle per distinct point, larger with
+    replicates, the replicate count beside it; returns the circles (for a legend)."""
+    unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
+    circles = ax.scatter(
+        unique[:, 0],
+        unique[:, 1],
+        s=30 + 25 * (counts - 1),
+        facecolor="white",
+        edgecolor="k",
+        zorder=3,
+        clip_on=False,
+        label="design points (size: replicates)",
+    )
+    for (px, py), n in zip(unique, counts):
+        if n > 1:
+            ax.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8, color=count_color)
+    return circles
+
+
 def surface_figure(
     surface: ResponseSurface,
     optimum: Any | None = None,
@@ -91,20 +111,7 @@ def surface_figure(
     lines = ax2.contour(gx, gy, z, levels=levels, colors="k", linewidths=0.5)
     ax2.clabel(lines, inline=True, fontsize=7, fmt="%.4g")
     fig.colorbar(filled, ax=ax2, label=_label(surface.response))
-    unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
-    ax2.scatter(
-        unique[:, 0],
-        unique[:, 1],
-        s=30 + 25 * (counts - 1),
-        facecolor="white",
-        edgecolor="k",
-        zorder=3,
-        clip_on=False,
-        label="design points (size: replicates)",
-    )
-    for (px, py), n in zip(unique, counts):
-        if n > 1:
-            ax2.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    _design_points(ax2, pts)
     if optimum is not None:
         ox, oy = optimum.x[fx], optimum.x[fy]
         ax2.scatter(
@@ -163,22 +170,7 @@ def target_contour_figure(
             Line2D([], [], color="white", lw=2.0, path_effects=outlined, label=f"target {target / zs:.4g}{unit}")
         )
     pts = surface.data[[fx, fy]].to_numpy() / np.array([div[fx], div[fy]])
-    unique, counts = np.unique(np.round(pts, 12), axis=0, return_counts=True)
-    handles.append(
-        ax.scatter(
-            unique[:, 0],
-            unique[:, 1],
-            s=30 + 25 * (counts - 1),
-            facecolor="white",
-            edgecolor="k",
-            zorder=3,
-            clip_on=False,
-            label="design points (size: replicates)",
-        )
-    )
-    for (px, py), n in zip(unique, counts):
-        if n > 1:
-            ax.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8, color="white")
+    handles.append(_design_points(ax, pts, count_color="white"))
     if solution is not None:
         text = ", ".join(f"{f} {solution[f] / div[f]:.4g}" for f in (fx, fy))
         handles.append(
