@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import os
+import resource
+import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -22,6 +25,25 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if INTEGRATION in Path(str(item.fspath)).parents:
             item.add_marker(pytest.mark.engine)
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its finished children (the engine runs it waited for)."""
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None) -> Iterator[None]:
+    """`BIONIC_TEST_CPU=FILE` appends each test's CPU seconds (setup + call + teardown, engine runs
+    included) and wall seconds to FILE: a test's cost that does not depend on how busy the machine
+    is (wall time does), so the next test to make cheaper is found on a shared machine."""
+    record = os.environ.get("BIONIC_TEST_CPU")
+    cpu0, wall0 = _cpu_s(), time.perf_counter()
+    yield
+    if record:
+        with open(record, "a", encoding="utf-8") as out:
+            out.write(f"{item.nodeid}\t{_cpu_s() - cpu0:.1f}\t{time.perf_counter() - wall0:.1f}\n")
 
 
 @pytest.fixture(scope="session")

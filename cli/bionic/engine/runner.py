@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 from bionic.engine.executors import Executor, raise_for_failures
+from bionic.engine.job_index import job_key, lookup, remember
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import RunOutcome, prepare_run
 from bionic.errors import DataError
@@ -81,8 +82,16 @@ class Runner:
     def prepare(self, kind: RunKind, jobs: Sequence[tuple[Study | None, int]]) -> list[Path]:
         """The run folder of every (study, seed) job, written if new (no engine run)."""
         folders = []
+        engine_version = self.profile.version()
         for study, seed in jobs:
-            folder = prepare_run(kind.spec(study, int(seed)), self.workspace, self.group, self.profile)
+            key = job_key(kind, study, int(seed), engine_version)
+            known = lookup(self.workspace, self.group, kind, key) if key else None
+            if known is not None:
+                folder = known  # prepared before from the same job and code: no set-up is built
+            else:
+                folder = prepare_run(kind.spec(study, int(seed)), self.workspace, self.group, self.profile)
+                if key:
+                    remember(self.workspace, self.group, kind, key, folder)
             if study is not None and hasattr(study, "profile"):  # test kinds may pass no study
                 record_origin(folder, study.name, str(study.profile), int(seed))
             folders.append(folder)

@@ -28,7 +28,6 @@ from functools import lru_cache
 from typing import Literal
 
 import numpy as np
-from scipy.spatial import Delaunay
 
 from bionic.errors import StudyError
 from bionic.study.limits import LimitsSection, check_count
@@ -518,6 +517,8 @@ def plate_mesh(
             grid = grid[dist > r_foot + 0.5 * flat_cell_m]
         points.append(grid)
     pts = np.vstack(points)
+    from scipy.spatial import Delaunay  # here, not at import (a rerun that builds no plate never pays for it)
+
     tri = Delaunay(pts, qhull_options="Qbb Qc Qz Q12")
     simplices = tri.simplices
     centroids = pts[simplices].mean(axis=1)

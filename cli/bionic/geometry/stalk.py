@@ -49,7 +49,6 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
-from scipy.linalg import null_space
 
 from bionic.errors import StudyError
 from bionic.study.stalk import StalkSection
@@ -269,6 +268,8 @@ def cell_stiffness(topology: SectionTopology, a: float, k: dict[str, float]) -> 
     for node, (y, z) in enumerate(topology.nodes_yz):
         constraint[0, 3 * node] = z
         constraint[1, 3 * node] = y
+    from scipy.linalg import null_space  # here, not at import: a rerun that builds no stalk never pays for it
+
     basis = null_space(constraint)
     b = np.array(rows) @ basis
     kd = np.diag(ks)

@@ -96,6 +96,11 @@ SERVO_KP = 0.25
 #: the in-deck Archard integrand (mesh path) is evaluated every this many steps (it costs as much
 #: as the rest of a step when evaluated every step; the integrand is smooth over 10 steps)
 ARCHARD_EVERY = 10
+#: the time series' window means (forces, centre of mass) average every this many steps of a window,
+#: not every step: evaluating its 14 quantities each step was ~20 % of a quick run's engine time, and
+#: the signals are smooth over 10 steps (a stalk-bump contact lasts ~800 steps; metrics of the smooth
+#: quick run equal to 5 digits).  Sample windows are whole multiples of ARCHARD_EVERY, so of this.
+SERIES_EVERY = ARCHARD_EVERY
 
 
 def swept_region(study: Study, margin_m: float = 0.0) -> Region:
@@ -520,6 +525,7 @@ class SlidingSetup:
             "settle_damping_N_s_per_m": float(model.mass_kg() / SETTLE_TAU_S / n_stalk),
             "strokes": sch.strokes(),
             "archard_every": ARCHARD_EVERY,
+            "series_every": SERIES_EVERY,
             "thermo_every": sch.thermo_every,
             "plate_kind": self.plate.kind,  # identity / provenance only (not used by the template)
         }
