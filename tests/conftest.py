@@ -15,6 +15,20 @@ from bionic.engine.profile import EngineProfile
 
 os.environ.setdefault("BIONIC_PROGRESS", "0")
 FIXTURES = Path(__file__).parent / "fixtures"
+#: CPU seconds of the heaviest engine test modules (engine runs included), measured with
+#: `BIONIC_TEST_CPU=FILE make test-engine` on 2 cores; only their order matters (see below)
+ENGINE_CPU_S = {
+    "test_reconcile_wear_hidden.py": 530.0,
+    "test_reconcile.py": 410.0,
+    "test_reconcile_honesty.py": 410.0,
+    "test_doe_sliding.py": 250.0,
+    "test_dask.py": 180.0,
+    "test_sliding_physics.py": 130.0,
+    "test_sliding_pushed.py": 85.0,
+    "test_calibrate.py": 80.0,
+    "test_resume.py": 75.0,
+    "test_sliding_cli.py": 75.0,
+}
 INTEGRATION = Path(__file__).parent / "integration"
 
 
@@ -25,6 +39,10 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if INTEGRATION in Path(str(item.fspath)).parents:
             item.add_marker(pytest.mark.engine)
+    # the heaviest engine modules first: xdist hands whole modules (--dist loadfile) to the worker
+    # that is free, in this order, so the longest go first and no module is left running alone
+    position = {id(item): index for index, item in enumerate(items)}
+    items.sort(key=lambda item: (-ENGINE_CPU_S.get(Path(str(item.fspath)).name, 0.0), position[id(item)]))
 
 
 def _cpu_s() -> float:

@@ -121,7 +121,7 @@ TINY_DOE = [
     "--set",
     "sliding.stroke_mm=4",
     "--set",
-    "sliding.stalk_length_mm=20",
+    "sliding.stalk_length_mm=12",
     "--json",
 ]
 
