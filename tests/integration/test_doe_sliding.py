@@ -112,7 +112,19 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     )
     assert code == 2 and len(err.strip().splitlines()) == 1, (out, err)
     assert "normal_force_total_mean_N is flat" in err and "less than 1 % of its mean" in err
-    assert "normal_force_per_patch_mean_N (" in err  # pointed to a response that moves
+    # pointed to responses that move: each named one is a results column whose design rows vary
+    # far more (relative range) than the flat total's, ranked by the printed signal/noise
+    import re
+
+    named = re.findall(r"(\w+) \(([0-9.e+-]+)\)", err.split("responses that move", 1)[1].split(";", 1)[0])
+    assert len(named) >= 3, err
+    design = results[results["point_type"] != "baseline"]
+    flat_range = float(design["normal_force_total_mean_N"].pipe(lambda s: (s.max() - s.min()) / s.abs().mean()))
+    for name, _ in named:
+        column = design[name]
+        assert (column.max() - column.min()) / column.abs().mean() > 5 * flat_range, (name, err)
+    ratios = [float(value) for _, value in named]
+    assert ratios == sorted(ratios, reverse=True) and ratios[-1] > 1, err
 
     # the wear response beside the force (bionic study's optimize_wear step, one confirmation run
     # at the wear optimum; the smooth baseline is the cached design run), then the report's three
