@@ -6,15 +6,16 @@ from the root options) or by a test with any Executor; the workflows below never
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 from bionic.engine.executors import Executor
 from bionic.engine.profile import EngineProfile
-from bionic.engine.run import safe_folder
 from bionic.engine.runner import Runner
 from bionic.study import Study
+from bionic.study.folder import FolderChoice, StudyOrigin, choose_folder
 
 
 @dataclass
@@ -27,13 +28,26 @@ class Session:
     executor: Executor
     force: bool = False
     progress: bool = True
+    #: the command-line inputs the study was resolved from (recorded in the folder's study.json)
+    origin: StudyOrigin = StudyOrigin()
+    #: where the one line goes that says the study writes to its own `<name>-<key8>/` folder
+    notify: Callable[[str], None] | None = None
+
+    @cached_property
+    def folder(self) -> FolderChoice:
+        """The study folder of this resolved study (`bionic.study.folder`), chosen and claimed
+        once per session; its note, if any, is passed to `notify`."""
+        choice = choose_folder(self.workspace, self.study, self.origin)
+        if choice.note and self.notify is not None:
+            self.notify(choice.note)
+        return choice
 
     @property
     def study_dir(self) -> Path:
-        """The study's own folder in the workspace (results, plots, reports)."""
-        folder = safe_folder(self.workspace, self.study.name)
-        folder.mkdir(parents=True, exist_ok=True)
-        return folder
+        """The study's own folder in the workspace (results, plots, reports):
+        `<name>/`, or `<name>-<key8>/` when `<name>/` holds another resolved study. Run folders
+        stay under `<workspace>/<name>/<kind>/` for both (content-addressed, so shared)."""
+        return self.folder.folder
 
     @cached_property
     def runner(self) -> Runner:

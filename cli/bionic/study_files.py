@@ -14,6 +14,11 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
+# ------------------------------------------------------------------ every command that writes a study folder
+#: the folder's self-description: the key and the resolved study its outputs are made from
+#: (`bionic.study.folder`); a study with other inputs writes to its own `<name>-<key8>/`
+STUDY_JSON = "study.json"
+
 # ------------------------------------------------------------------ bionic calibrate
 CALIBRATION_JSON = "calibration.json"
 CALIBRATION_FAILED_JSON = "calibration_failed.json"

@@ -50,10 +50,53 @@ def test_config_init_writes_a_loadable_commented_template(capsys: pytest.Capture
     assert code == 0
     text = target.read_text()
     assert "# bump diameter D [mm]" in text
-    assert load_study(target) == load_study()
-    assert validate_study(yaml.safe_load(text)) == load_study()
+    named = load_study(None, overrides=["name=study"])  # the study is named after its file
+    assert load_study(target) == named
+    assert validate_study(yaml.safe_load(text)) == named
     code, _, err = run_cli(capsys, "config", "init", str(target))
     assert code == 2 and "exists; use --force" in err
+
+
+def test_config_init_leaves_the_profile_fields_to_the_profile(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    """A template names its study after the file and does not pin strokes or centre points, so
+    `--profile quick` on it gives the quick study (2 strokes, 3 centre points), not 4 and 5."""
+    target = tmp_path / "my wear study.yaml"
+    code, _, _ = run_cli(capsys, "config", "init", str(target))
+    assert code == 0
+    text = target.read_text()
+    assert "# strokes: 4  # set by the profile (quick 2, standard 4, paper 8)" in text
+    assert "# center_points: 5  # set by the profile (quick 3, standard 5, paper 5)" in text
+    quick = load_study(target, profile="quick")
+    assert quick.name == "my-wear-study"
+    assert quick == load_study(None, profile="quick", overrides=["name=my-wear-study"])
+    assert (quick.sliding.strokes, quick.calibration.center_points) == (2, 3)
+
+
+def test_every_profile_description_names_exactly_what_it_changes() -> None:
+    """The words shown for a profile (front page, the `profile` field, --profile help) name every
+    field the profile changes from standard, with its value, and no other field."""
+    from bionic.commands.common import ProfileOpt
+    from bionic.study.model import PROFILES, Study, describe_profile, profile_fields
+
+    fields = profile_fields()
+    assert set(fields) == {"sliding.strokes", "calibration.center_points"}
+    help_text = ProfileOpt.__metadata__[0].help
+    field_text = Study.model_fields["profile"].description or ""
+    for profile in PROFILES:
+        line = describe_profile(profile)
+        resolved = load_study(None, profile=profile)
+        for dotted, values in fields.items():
+            assert resolved.get(dotted) == values[profile]
+            if profile == "standard" or values[profile] != values["standard"]:
+                assert f"{dotted} {values[profile]!r}" in line, line
+            else:
+                assert dotted not in line, line
+        assert f"{profile}: " in help_text and f"{profile} = " in field_text
+    assert "not converged" in describe_profile("quick") and "coarse" not in describe_profile("quick")
+    for text in (help_text, field_text):
+        assert "2 sliding strokes, 3 calibration centre points" in text and "8 strokes" in text
 
 
 def test_bad_input_is_one_line_on_stderr_with_exit_2(capsys: pytest.CaptureFixture[str]) -> None:

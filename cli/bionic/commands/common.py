@@ -35,6 +35,7 @@ if TYPE_CHECKING:  # pragma: no cover - the heavy modules load when a command ru
     from bionic.engine.profile import EngineProfile
     from bionic.session import Session
     from bionic.study import Study
+    from bionic.study.folder import StudyOrigin
 
 #: the profiles `--profile` accepts (= bionic.study.PROFILES; not imported: the app's import stays light)
 PROFILE_CHOICES = ("quick", "standard", "paper")
@@ -55,7 +56,8 @@ ProfileOpt = Annotated[
     typer.Option(
         "--profile",
         metavar="[quick|standard|paper]",
-        help="resolution / simulated-time profile  [default: the study file's profile, else standard]",
+        help="quick: 2 sliding strokes, 3 calibration centre points; standard: 4 and 5; paper: 8 strokes  "
+        "[default: the study file's profile, else standard]",
     ),
 ]
 JsonOpt = Annotated[
@@ -128,6 +130,12 @@ class SessionOptions:
 
         return load_study(self.study, profile=self.profile, overrides=list(self.overrides))
 
+    def origin(self) -> StudyOrigin:
+        """The inputs the study is resolved from, as the study folder's study.json records them."""
+        from bionic.study.folder import StudyOrigin
+
+        return StudyOrigin(str(self.study) if self.study is not None else None, self.profile, self.overrides)
+
     def open_session(self) -> Session:
         """Load and validate the study, set up the engine profile and the executor the user chose."""
         from bionic.engine.executors import default_workers
@@ -142,7 +150,22 @@ class SessionOptions:
         chosen = self.workers or resolved.engine.workers or default_workers(resolved.engine.np)
         progress = os.environ.get("BIONIC_PROGRESS", "1") != "0"
         executor = build_executor(current_executor_choice(), engine, chosen, resolved.engine.timeout_s, progress)
-        return Session(resolved, workspace, engine, executor, force=self.force, progress=progress)
+        return Session(
+            resolved,
+            workspace,
+            engine,
+            executor,
+            force=self.force,
+            progress=progress,
+            origin=self.origin(),
+            notify=notice,
+        )
+
+
+def notice(line: str) -> None:
+    """A one-line notice (e.g. which study folder a command writes to) on stderr, so `--json`
+    output on stdout stays one object."""
+    typer.echo(line, err=True)
 
 
 P = ParamSpec("P")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Annotated
 
@@ -34,6 +35,13 @@ def show(options: SessionOptions) -> None:
     )
 
 
+def name_from_file(path: Path) -> str:
+    """The study name a new file gets: its file name without the suffix, as an identifier
+    (letters, digits, '_' and '-'; `my study.yaml` -> `my-study`), so two files never share a folder."""
+    name = re.sub(r"[^A-Za-z0-9_-]+", "-", path.stem).strip("-_")[:64]
+    return name or "study"
+
+
 @config_app.command("init", cls=BionicCommand)
 @session_options("profile")
 def init(
@@ -41,7 +49,8 @@ def init(
     path: Annotated[Path, typer.Argument(help="file to write")] = Path("study.yaml"),
     force: Annotated[bool, typer.Option("--force", help="overwrite an existing file")] = False,
 ) -> None:
-    """Write a commented study template with every field, its unit and its source."""
+    """Write a commented study template with every field, its unit and its source; the study's
+    name is the file's name, the fields a profile sets are left to the profile (commented)."""
     if path.is_dir():
         raise StudyError(f"{path}: is a folder; give the file to write, e.g. {path / 'study.yaml'}")
     from bionic.files import atomic_write_text
@@ -51,8 +60,9 @@ def init(
         raise StudyError(f"{path} exists; use --force to overwrite it")
     if not path.parent.is_dir():
         raise StudyError(f"{path}: folder {path.parent} does not exist (create it first)")
+    study = load_study(None, profile=options.profile, overrides=[f"name={name_from_file(path)}"])
     try:
-        atomic_write_text(path, study_to_yaml(load_study(None, profile=options.profile), comments=True))
+        atomic_write_text(path, study_to_yaml(study, comments=True, leave_to_profile=True))
     except OSError as exc:
         raise StudyError(f"{path}: cannot write ({exc.strerror})") from None
     console().print(f"wrote {path}")

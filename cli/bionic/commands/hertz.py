@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from bionic.commands.common import STUDY_OPTIONS, SessionOptions, add_command, emit, session_options
+from bionic.commands.common import STUDY_OPTIONS, SessionOptions, add_command, emit, notice, session_options
 
 ORDER = 60
 
@@ -12,12 +12,15 @@ ORDER = 60
 @session_options(*STUDY_OPTIONS)
 def hertz(options: SessionOptions) -> None:
     """Contact area and peak pressure of stalk and grain on a flat plate and on one bump vs bump radius."""
-    from bionic.engine.run import safe_folder
+    from bionic.study.folder import choose_folder
+    from bionic.study_files import HERTZ_DIR
     from bionic.workflows.hertz import run_hertz
 
     resolved = options.load_study()
-    out_dir = safe_folder(options.workspace, resolved.name, "hertz")
-    result = run_hertz(resolved, out_dir)
+    folder = choose_folder(options.workspace, resolved, options.origin())  # this resolved study's own folder
+    if folder.note:
+        notice(folder.note)
+    result = run_hertz(resolved, folder.folder / HERTZ_DIR)
     summary = result.summary
 
     def human() -> None:
@@ -56,6 +59,7 @@ def hertz(options: SessionOptions) -> None:
         command="hertz",
         study=resolved.name,
         files={name: str(path) for name, path in result.files.items()},
+        warnings=[folder.note] if folder.note else None,
         headline={
             "stalk_flat_area_mm2": stalk.get("flat_area_mm2"),
             "stalk_bump_area_at_max_mm2": stalk.get("bump_area_at_max_mm2"),

@@ -8,7 +8,15 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import DEFAULT_WORKSPACE, STUDY_OPTIONS, SessionOptions, add_command, emit, session_options
+from bionic.commands.common import (
+    DEFAULT_WORKSPACE,
+    STUDY_OPTIONS,
+    SessionOptions,
+    add_command,
+    emit,
+    notice,
+    session_options,
+)
 
 #: = bionic.report.output.DEFAULT_DPI (not imported here: the app's import stays light; a test checks)
 DEFAULT_DPI = 200
@@ -26,28 +34,27 @@ def report(
     dpi: Annotated[int, typer.Option("--dpi", metavar="N", help="resolution of the PNGs (50-1200)")] = DEFAULT_DPI,
 ) -> None:
     """Gather the study folder into <study>/report/: report.html (self-contained), PNG, CSV, VTK."""
-    from bionic.engine.run import safe_folder
     from bionic.report.html import STATUS_LABELS
     from bionic.report.output import FigureOptions
-    from bionic.workflows.report import build_report
+    from bionic.workflows.report import build_report, report_folder
 
     figures = FigureOptions.parse(formats, dpi)
-    resolved = options.load_study()
-    study_dir = safe_folder(options.workspace, resolved.name)
-    args = [str(options.study)] if options.study is not None else []
-    if Path(options.workspace) != DEFAULT_WORKSPACE:
-        args += ["--workspace", str(options.workspace)]
-    if options.profile:
-        args += ["--profile", options.profile]
-    for item in options.overrides:
-        args += ["--set", item]
+    # the folder's own study (its study.json), not this command's defaults
+    chosen = report_folder(options.workspace, options.load_study(), options.origin())
+    for line in chosen.notes:
+        notice(line)
+    resolved = chosen.study
+    # the inputs that made the folder: the command a missing part names writes into it
+    workspace = str(options.workspace) if Path(options.workspace) != DEFAULT_WORKSPACE else None
+    args = chosen.origin.args(workspace)
     result = build_report(
         resolved,
-        study_dir,
+        chosen.study_dir,
         out=out,
         command_args=shlex.join(args),
         options=figures,
-        study_file=str(options.study) if options.study is not None else None,
+        study_file=chosen.origin.file,
+        warnings=chosen.notes,
     )
 
     def human() -> None:

@@ -20,6 +20,7 @@ from bionic.report.context import Finding
 from bionic.report.plates import Mechanism, Separation, columns_for
 from bionic.report.sources import RunChoice
 from bionic.study import Study
+from bionic.study.model import describe_profile
 
 #: a design response "moves" if its range over the design runs exceeds this many standard
 #: deviations of the centre-point replicates (6 normal replicates alone span ~2.5 SD; 15 runs of
@@ -36,12 +37,6 @@ CANDIDATE_RESPONSES = (
     "friction_coefficient",
     "mass_loss_mg",
 )
-
-_PROFILE_WORDS = {
-    "quick": "quick profile: coarse stalk, short strokes; numbers show trends and run in minutes, not converged values",
-    "standard": "standard profile: the default resolution",
-    "paper": "paper profile: the paper's resolution and durations",
-}
 
 
 @dataclass
@@ -111,7 +106,7 @@ def build_front(
     )
     page.settings = [
         ("Study file", study_file or "(built-in defaults: the paper's setup)"),
-        ("Profile", _PROFILE_WORDS.get(study.profile, study.profile)),
+        ("Profile", describe_profile(study.profile)),
         (
             "Stalk",
             f"{study.stalk.outer_diameter_mm:g} mm diameter, {sl.stalk_length_mm:g} mm long "

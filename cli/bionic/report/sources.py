@@ -30,6 +30,7 @@ from bionic.engine.run import read_done
 from bionic.errors import BionicError, DataError
 from bionic.kinds import registry
 from bionic.study import Study
+from bionic.study.folder import runs_dir
 
 SLIDING_KIND = "sliding"
 #: the paper's representative bumped plate (section 3.2), by study field
@@ -125,10 +126,11 @@ def locate_run_folder(study_dir: Path, recorded: str | Path) -> Path | None:
     """A run folder named in a results table: as recorded if inside the study folder, else the
     folder of that name under the study's sliding/ folder (a moved workspace)."""
     recorded = Path(str(recorded))
-    direct = inside(study_dir, recorded)
+    root = runs_dir(study_dir)  # `<name>-<key8>/` study folders share `<name>/`'s run folders
+    direct = inside(root, recorded)
     if direct is not None and direct.is_dir():
         return direct
-    local = Path(study_dir) / SLIDING_KIND / recorded.name
+    local = root / SLIDING_KIND / recorded.name
     if recorded.name and local.is_dir():
         return local.resolve()
     return None
@@ -217,7 +219,7 @@ def collect_runs(
     if confirmation is not None:
         runs += _rows_to_runs(study_dir, confirmation, study, "confirmation", notes)
     seen = {r.folder for r in runs}
-    root = Path(study_dir) / SLIDING_KIND
+    root = runs_dir(study_dir) / SLIDING_KIND
     for folder in sorted(root.glob(f"{SLIDING_KIND}-*")) if root.is_dir() else []:
         folder = folder.resolve()
         if folder in seen or not folder.is_dir():

@@ -368,7 +368,9 @@ def _run_folder(study_dir: Any, kind: str, recorded: Any) -> Any:
 
     if recorded is None or (isinstance(recorded, float) and math.isnan(recorded)) or not str(recorded):
         return None
-    folder = Path(study_dir) / kind / Path(str(recorded)).name
+    from bionic.study.folder import runs_dir
+
+    folder = runs_dir(Path(study_dir)) / kind / Path(str(recorded)).name
     return folder if folder.is_dir() else None
 
 

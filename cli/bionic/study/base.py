@@ -41,8 +41,9 @@ class Section(BaseModel):
         frozen=False,
     )
 
-    #: Resolution presets per profile name: {profile: {field: value}}. Profiles change resolution
-    #: and simulated time only, never physics.
+    #: Presets per profile name: {profile: {field: value}}. Profiles change simulated time and
+    #: replicates only (today sliding.strokes, calibration.center_points), never physics;
+    #: `bionic.study.model.describe_profile` says what each changes, from these presets.
     PROFILE_PRESETS: ClassVar[dict[str, dict[str, Any]]] = {}
 
     @model_validator(mode="before")

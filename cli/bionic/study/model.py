@@ -34,7 +34,10 @@ class Study(Section):
         "Zhang et al., Lubricants 2025, 13(11), 490", "free text, never used in a deck", source="setting"
     )
     profile: Literal["quick", "standard", "paper"] = field(
-        "standard", "resolution / simulated-time profile (quick, standard, paper)", source="setting"
+        "standard",
+        "profile: quick = 2 sliding strokes and 3 calibration centre points; standard = the defaults "
+        "(4 strokes, 5 centre points); paper = 8 strokes. Nothing else changes",
+        source="setting",
     )
     stalk: StalkSection = StalkSection()
     materials: MaterialsSection = MaterialsSection()
@@ -129,6 +132,58 @@ def _profile_presets(profile: str) -> dict[str, Any]:
     return presets
 
 
+#: what each profile is for (what it changes comes from the sections' PROFILE_PRESETS)
+PROFILE_PURPOSE: dict[str, str] = {
+    "quick": "for trying the pipeline in minutes: numbers show trends, not converged values",
+    "standard": "the defaults, which the other profiles change",
+    "paper": "the paper's sliding duration",
+}
+
+
+def profile_changes(profile: str) -> dict[str, tuple[Any, Any]]:
+    """What a profile changes: dotted field -> (its value, the standard profile's value)."""
+    ours, standard = _flatten_presets(_profile_presets(profile)), _flatten_presets(_profile_presets("standard"))
+    defaults = Study.model_construct().model_dump(mode="python")
+    out: dict[str, tuple[Any, Any]] = {}
+    for dotted in sorted(set(ours) | set(standard)):
+        section, name = dotted.split(".", 1)
+        base = standard.get(dotted, defaults[section][name])
+        value = ours.get(dotted, base)
+        if value != base:
+            out[dotted] = (value, base)
+    return out
+
+
+def _flatten_presets(presets: dict[str, Any]) -> dict[str, Any]:
+    return {f"{section}.{name}": value for section, fields in presets.items() for name, value in fields.items()}
+
+
+def describe_profile(profile: str) -> str:
+    """One line saying exactly what a profile changes, from the presets themselves:
+    `quick: sliding.strokes 2 (standard 4), calibration.center_points 3 (standard 5); for ...`."""
+    changes = profile_changes(profile)
+    what = ", ".join(f"{k} {v!r} (standard {b!r})" for k, (v, b) in changes.items())
+    if not changes:
+        what = ", ".join(f"{k} {v[profile]!r}" for k, v in profile_fields().items())
+    purpose = PROFILE_PURPOSE.get(profile, "")
+    return f"{profile}: {what}" + (f"; {purpose}" if purpose else "")
+
+
+def profile_fields() -> dict[str, dict[str, Any]]:
+    """Every field some profile sets: dotted field -> {profile: value} (the standard value for
+    the profiles that leave it)."""
+    defaults = Study.model_construct().model_dump(mode="python")
+    fields: dict[str, dict[str, Any]] = {}
+    for profile in PROFILES:
+        for dotted in _flatten_presets(_profile_presets(profile)):
+            fields.setdefault(dotted, {})
+    for dotted, values in fields.items():
+        section, name = dotted.split(".", 1)
+        for profile in PROFILES:
+            values[profile] = _flatten_presets(_profile_presets(profile)).get(dotted, defaults[section][name])
+    return fields
+
+
 def _describe_error(err: ErrorDetails, source: str) -> str:
     loc = ".".join(str(p) for p in err.get("loc", ()))
     kind = err.get("type", "")
@@ -203,8 +258,10 @@ def load_study(
     return validate_study(merged, source=source)
 
 
-def study_to_yaml(study: Study, comments: bool = True) -> str:
-    """The resolved study as YAML; with comments, each field says what it is and its source."""
+def study_to_yaml(study: Study, comments: bool = True, leave_to_profile: bool = False) -> str:
+    """The resolved study as YAML; with comments, each field says what it is and its source.
+    `leave_to_profile` (`bionic config init`): the fields a profile sets are written commented
+    out with every profile's value, so `--profile` still chooses them."""
     lines: list[str] = []
     if comments:
         lines += [
@@ -212,7 +269,12 @@ def study_to_yaml(study: Study, comments: bool = True) -> str:
             "# 'paper' marks values from Zhang et al. 2025; 'assumption' marks values the paper does not",
             "# report (its Tables 1-4 are missing). Remove a line to use its default.",
         ]
-    _emit(study, lines, indent=0, comments=comments)
+        if leave_to_profile:
+            lines += [
+                "# The profile (quick, standard, paper; --profile beats this file's 'profile') sets the",
+                "# lines commented out as '# <field>: <value>  # set by the profile'; uncomment one to pin it.",
+            ]
+    _emit(study, lines, indent=0, comments=comments, profiled=profile_fields() if leave_to_profile else {})
     return "\n".join(lines) + "\n"
 
 
@@ -228,9 +290,21 @@ def _scalar(value: Any) -> str:
     return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
 
 
-def _emit(model: BaseModel, lines: list[str], indent: int, comments: bool) -> None:
+def _emit(
+    model: BaseModel,
+    lines: list[str],
+    indent: int,
+    comments: bool,
+    profiled: dict[str, dict[str, Any]] | None = None,
+    prefix: str = "",
+) -> None:
     pad = " " * indent
     for name, info in type(model).model_fields.items():
+        per_profile = (profiled or {}).get(prefix + name)
+        if per_profile is not None:
+            shown = ", ".join(f"{p} {_scalar(v)}" for p, v in per_profile.items())
+            lines.append(f"{pad}# {name}: {_scalar(getattr(model, name))}  # set by the profile ({shown})")
+            continue
         value = getattr(model, name)
         extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
         source = extra.get("source", "assumption")
@@ -238,7 +312,7 @@ def _emit(model: BaseModel, lines: list[str], indent: int, comments: bool) -> No
         note = f"  # {info.description}{label}" if comments and info.description else ""
         if isinstance(value, BaseModel):
             lines.append(f"{pad}{name}:{note}")
-            _emit(value, lines, indent + 2, comments)
+            _emit(value, lines, indent + 2, comments, profiled, f"{prefix}{name}.")
         elif isinstance(value, list) and value and isinstance(value[0], BaseModel):
             lines.append(f"{pad}{name}:{note}")
             for item in value:

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from bionic.engine.run import safe_folder
 from bionic.errors import BionicError, DataError
 from bionic.files import atomic_write_bytes, json_plain
 from bionic.report import tables as tb
@@ -32,13 +33,23 @@ from bionic.report.front import build_front
 from bionic.report.html import Section, write_html
 from bionic.report.output import FigureOptions
 from bionic.report.sections import SECTIONS
-from bionic.study import Study
-from bionic.study_files import REPORT_DIR, REPORT_HTML
+from bionic.study import Study, load_study
+from bionic.study.folder import (
+    StudyOrigin,
+    differences,
+    find_folder,
+    folders_of,
+    list_folders,
+    read_stored,
+    study_key,
+)
+from bionic.study.model import PROFILE_PURPOSE
+from bionic.study_files import REPORT_DIR, REPORT_HTML, STUDY_JSON
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-__all__ = ["REPORT_DIR", "REPORT_HTML", "ReportResult", "build_report", "run_report"]
+__all__ = ["REPORT_DIR", "REPORT_HTML", "ReportFolder", "ReportResult", "build_report", "report_folder", "run_report"]
 
 
 @dataclass
@@ -51,6 +62,10 @@ class ReportResult:
     files: dict[str, Path]
     headline: dict[str, Any] = field(default_factory=dict)
     out: Path | None = None
+    #: the profile of the study reported (the folder's, from its study.json)
+    profile: str = ""
+    #: what a reader must know: the profile's caveat, which folder was reported and why
+    warnings: list[str] = field(default_factory=list)
 
     def payload(self) -> dict[str, Any]:
         files = {name: str(path) for name, path in self.files.items()}
@@ -65,6 +80,8 @@ class ReportResult:
                 "not_run_yet": {s.key: s.todo for s in self.sections if s.todo},
                 "problems": {s.key: s.problems for s in self.sections if s.problems},
                 "headline": self.headline,
+                "profile": self.profile,
+                "warnings": self.warnings,
                 "files": files,
             }
         )
@@ -118,6 +135,7 @@ def build_report(
     options: FigureOptions | None = None,
     study_file: str | None = None,
     sections: Sequence[SectionSpec] = SECTIONS,
+    warnings: Sequence[str] = (),
 ) -> ReportResult:
     """Write `<study_dir>/report/` (HTML + PNG + CSV + VTK) from the files in the study folder;
     `out` also gets a copy of the HTML. `command_args` is appended to the commands a missing part
@@ -164,7 +182,12 @@ def build_report(
         shutil.rmtree(staging, ignore_errors=True)
         raise
     files = {name: final / name for name in dict.fromkeys(ctx.files)}
-    result = ReportResult(final / REPORT_HTML, final, ordered, files, headline)
+    caveat = PROFILE_PURPOSE.get(study.profile, "") if study.profile == "quick" else ""
+    notes = [f"{study.profile} profile: {caveat}"] if caveat else []
+    headline = {"profile": study.profile, **headline}
+    result = ReportResult(
+        final / REPORT_HTML, final, ordered, files, headline, profile=study.profile, warnings=[*notes, *warnings]
+    )
     if out is not None:
         result.out = atomic_write_bytes(Path(out), (final / REPORT_HTML).read_bytes())
     return result
@@ -175,3 +198,60 @@ def run_report(
 ) -> ReportResult:
     """`bionic report` for a session (also the last step of `bionic study`)."""
     return build_report(session.study, session.study_dir, out=out, command_args=command_args, options=options)
+
+
+@dataclass(frozen=True)
+class ReportFolder:
+    """The study folder `bionic report` reads, the study it was made from (its study.json's,
+    not the command line's defaults), the inputs that reproduce it, and why this folder."""
+
+    study_dir: Path
+    study: Study
+    origin: StudyOrigin
+    notes: tuple[str, ...] = ()
+
+
+def report_folder(workspace: Path, resolved: Study, origin: StudyOrigin) -> ReportFolder:
+    """Which folder a `bionic report` call reports, and with which settings.
+
+    The folder made from exactly the command's resolved study, if there is one. Otherwise, when
+    the command chose no profile and no `--set`, `<name>/` with the study stored in it (so a plain
+    `bionic report` after `bionic study --profile quick` reports the quick study as quick); a
+    folder from before study.json with the profile its records name. Otherwise a one-line error
+    listing the folders of that name."""
+    exact = find_folder(workspace, resolved)
+    if exact is not None:
+        return ReportFolder(exact.folder, exact.study or resolved, exact.origin)
+    base = safe_folder(workspace, resolved.name)
+    stored = read_stored(base)
+    if stored is None:  # nothing made yet (or only runs): today's report of this study (it says "not run yet")
+        return ReportFolder(base, resolved, origin)
+    if origin.profile is None and not origin.overrides:
+        if stored.legacy:
+            profile = stored.profile or resolved.profile
+            study = load_study(origin.file, profile=profile) if profile != resolved.profile else resolved
+            return ReportFolder(
+                base,
+                study,
+                StudyOrigin(origin.file, profile if profile != resolved.profile else None),
+                (
+                    f"study folder {base} predates study.json: reported with this command's study at the profile "
+                    f"its records name ({profile}); its outputs' other settings are not recorded",
+                ),
+            )
+        if stored.study is not None:
+            return ReportFolder(
+                base,
+                stored.study,
+                stored.origin,
+                (
+                    f"reported with the settings stored in {base / STUDY_JSON} (profile {stored.profile}), "
+                    f"not this command's (they differ in {differences(stored.study, resolved)})",
+                ),
+            )
+        return ReportFolder(base, resolved, origin, (f"{stored.problem}; reported with this command's study",))
+    raise DataError(
+        f"no study folder was made from these inputs (profile {resolved.profile}, key {study_key(resolved)[:8]}); "
+        f"folders of study {resolved.name}: {list_folders(folders_of(workspace, resolved.name))}; report one "
+        "with the inputs its study.json records, or make this one first (e.g. `bionic study` with these inputs)"
+    )

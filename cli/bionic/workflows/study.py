@@ -9,9 +9,12 @@ Each step leaves a stamp `<study_dir>/steps/<step>.json` written atomically afte
 the hash of its inputs (the resolved study, the stamps of the steps before it, the bionic
 version and the deck templates) and the files it produced.  A step whose stamp matches and whose
 files exist is skipped; any other step runs, and its engine runs come from the run-folder cache
-when they are done.  So a study interrupted at any point (Ctrl-C or SIGKILL) continues where it
-stopped: finished runs are reused, unfinished ones redone, and no step is taken as done before
-its stamp is written.
+when they are done.  "Up to date" means the same inputs and the same file contents (sha256
+recorded in the stamp): a step's file rewritten by a standalone command since makes that step
+run again.  The study folder is the resolved study's own (`bionic.study.folder`), so a stamp is
+never compared with another study's outputs.  So a study interrupted at any point (Ctrl-C or
+SIGKILL) continues where it stopped: finished runs are reused, unfinished ones redone, and no
+step is taken as done before its stamp is written.
 """
 
 from __future__ import annotations
@@ -78,6 +81,7 @@ class StepStamp(TypedDict):
     step: str
     inputs: str  # hash of everything the step read
     files: dict[str, str]  # name -> path, relative to the study folder when inside it
+    digests: dict[str, str]  # name -> sha256 of the file as the step wrote it
     headline: dict[str, Any]
     seconds: float
     finished: float  # time.time() when the step finished
@@ -90,10 +94,27 @@ def _read_stamp(study_dir: Path, name: str) -> StepStamp | None:
         return None
 
 
+def _digest(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _digests(files: dict[str, str], study_dir: Path) -> dict[str, str]:
+    return {name: _digest(Path(study_dir) / p) or "" for name, p in files.items()}
+
+
 def _up_to_date(stamp: StepStamp | None, inputs: str, study_dir: Path) -> bool:
+    """The stamp's inputs match and every file it names is there with the content the step
+    wrote (a file another command rewrote since, e.g. a standalone `bionic hertz`, makes the
+    step run again; a stamp without digests, from before they were recorded, is not trusted)."""
     if not stamp or stamp.get("inputs") != inputs:
         return False
-    return all((Path(study_dir) / p).is_file() for p in stamp.get("files", {}).values())
+    files, digests = stamp.get("files", {}), stamp.get("digests")
+    if not isinstance(digests, dict) or set(digests) != set(files):
+        return False
+    return all(_digest(Path(study_dir) / p) == digests[name] for name, p in files.items())
 
 
 def _files_of(payload: dict[str, Any], study_dir: Path) -> dict[str, str]:
@@ -205,6 +226,7 @@ def run_study(
                 "step": name,
                 "inputs": inputs,
                 "files": files,
+                "digests": _digests(files, study_dir),
                 "headline": headline,
                 "seconds": seconds,
                 "finished": time.time(),
