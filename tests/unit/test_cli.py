@@ -93,7 +93,7 @@ def test_every_profile_description_names_exactly_what_it_changes() -> None:
                 assert f"{dotted} {values[profile]!r}" in line, line
             else:
                 assert dotted not in line, line
-        assert f"{profile}: " in help_text and f"{profile} = " in field_text
+        assert f"{profile}: " in help_text and f"{profile}: " in field_text
     assert "not converged" in describe_profile("quick") and "coarse" not in describe_profile("quick")
     for text in (help_text, field_text):
         assert "2 sliding strokes, 3 calibration centre points" in text and "8 strokes" in text

@@ -14,6 +14,7 @@ from bionic.app import main
 from bionic.commands.envelope import flatten
 from bionic.metrics.mechanisms import curve_columns, study_columns
 from bionic.study.design import wear_responses
+from bionic.study.folder import choose_folder
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
 
@@ -137,9 +138,16 @@ def test_study_optimises_both_keeps_both_and_resumes(capsys, ws: Path) -> None:
     (opt_flow.response_dir(study_dir, WEAR) / opt_flow.OPTIMUM_JSON).unlink()  # a lost file: only that step reruns
     code, third, err = cli(capsys, *args)
     assert (third["steps"]["optimize"]["status"], third["steps"]["optimize_wear"]["status"]) == ("skipped", "ran")
+    # switched off it is another resolved study: its own folder (bionic.study.folder), with its own doe results
+    off_study = study("design.wear_response=none")
+    off_dir = choose_folder(ws, off_study).folder
+    assert off_dir != study_dir.resolve()
+    make_results(off_study, off_dir)
     code, off, err = cli(capsys, *args[:-1], "--set", "design.wear_response=none", "--json")
     assert code == 0, err
     assert (
         off["steps"]["optimize_wear"]["headline"] == {"response": "none"}
         and off["steps"]["optimize_wear"]["files"] == {}
     )
+    assert Path(off["study_dir"]) == off_dir  # the wear-on folder keeps its wear optimum
+    assert (opt_flow.response_dir(study_dir, WEAR) / opt_flow.OPTIMUM_JSON).is_file()

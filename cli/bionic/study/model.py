@@ -35,8 +35,8 @@ class Study(Section):
     )
     profile: Literal["quick", "standard", "paper"] = field(
         "standard",
-        "profile: quick = 2 sliding strokes and 3 calibration centre points; standard = the defaults "
-        "(4 strokes, 5 centre points); paper = 8 strokes. Nothing else changes",
+        "quick: 2 sliding strokes, 3 calibration centre points; standard: 4 and 5; paper: 8 strokes "
+        "(nothing else changes)",
         source="setting",
     )
     stalk: StalkSection = StalkSection()
