@@ -13,9 +13,10 @@ from pathlib import Path
 
 from bionic.engine.executors import Executor
 from bionic.engine.profile import EngineProfile
+from bionic.engine.run import safe_folder
 from bionic.engine.runner import Runner
 from bionic.study import Study
-from bionic.study.folder import FolderChoice, StudyOrigin, choose_folder
+from bionic.study.folder import FolderChoice, StudyOrigin, choose_folder, find_folder
 
 
 @dataclass
@@ -48,6 +49,19 @@ class Session:
         `<name>/`, or `<name>-<key8>/` when `<name>/` holds another resolved study. Run folders
         stay under `<workspace>/<name>/<kind>/` for both (content-addressed, so shared)."""
         return self.folder.folder
+
+    @property
+    def runs_study_dir(self) -> Path:
+        """The folder a run-level command (`bionic simulate`, `bionic bend`) reads the calibration
+        from and puts its CAD files in, without claiming a study folder (it writes no study-level
+        output; its run folder records the stiffness it used): this study's own folder if one was
+        made, else `<name>/`."""
+        found = find_folder(self.workspace, self.study)
+        if found is not None:
+            return found.folder
+        folder = safe_folder(self.workspace, self.study.name)
+        folder.mkdir(parents=True, exist_ok=True)
+        return folder
 
     @cached_property
     def runner(self) -> Runner:

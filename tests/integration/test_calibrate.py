@@ -81,11 +81,18 @@ def test_failed_verification_writes_no_calibration(calibrated, tmp_path):
     (the earlier one is removed: an outdated calibration never feeds the sliding runs)."""
     import shutil
 
+    from bionic.study.folder import choose_folder
+
     workspace = tmp_path / "copy"
     shutil.copytree(calibrated[0], workspace)
     assert (workspace / "paper-default" / "calibration.json").exists()
+    # another tolerance is another resolved study: its own folder (bionic.study.folder); an earlier
+    # calibration.json there must go
+    strict = choose_folder(workspace, load_study(None, overrides=["calibration.tolerance=1e-7"])).folder
+    shutil.copy(workspace / "paper-default" / "calibration.json", strict / "calibration.json")
     code, out, err = run_cli(["calibrate", "--workspace", str(workspace), "--set", "calibration.tolerance=1e-7"])
     assert code == 2
     assert "verification run gave E_eq" in err and "calibration.json was not written" in err
-    assert not (workspace / "paper-default" / "calibration.json").exists()
-    assert (workspace / "paper-default" / "calibration_failed.json").is_file()
+    assert not (strict / "calibration.json").exists()
+    assert (strict / "calibration_failed.json").is_file()
+    assert (workspace / "paper-default" / "calibration.json").exists()  # the other inputs' folder is left alone

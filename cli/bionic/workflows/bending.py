@@ -79,9 +79,10 @@ def bend_study(session: Session, seed: int = 0, calibrated: bool = False) -> Ben
 
     study = session.study
     if calibrated:
-        study, found = calibrated_study(study, session.study_dir)
+        study, found = calibrated_study(study, session.runs_study_dir)
         if not found:
-            raise StudyError(f"--calibrated: no calibration.json in {session.study_dir}; run `bionic calibrate` first")
+            where = session.runs_study_dir
+            raise StudyError(f"--calibrated: no calibration.json in {where}; run `bionic calibrate` first")
     folder, metrics = bend_run(session.runner, study, seed)
     png = plot_force_deflection(
         curves_frame([folder], [f"seed {seed}"]),

@@ -61,7 +61,7 @@ def sliding_kinds() -> list[str]:
 
 def cad_path(session: Session, folder: Path) -> Path:
     """The CAD STL of a run folder's plate, in the study's folder (named after the run)."""
-    return session.study_dir / CAD_DIR / f"{folder.name}_{CAD_FILE}"
+    return session.runs_study_dir / CAD_DIR / f"{folder.name}_{CAD_FILE}"
 
 
 def simulate(
@@ -78,7 +78,7 @@ def simulate(
     study = session.study
     if plate_kind is not None:
         study = study.with_values({"plate.kind": plate_kind})
-    study, calibrated = calibrated_study(study, session.study_dir)
+    study, calibrated = calibrated_study(study, session.runs_study_dir)
     folder, metrics = session.runner.run_one(registry.get(kind), study, seed, label=f"simulate {study.plate.kind}")
     metrics = dict(metrics)
     metrics["calibrated_stalk"] = 1.0 if calibrated else 0.0
