@@ -140,7 +140,7 @@ def test_study_stamps_store_paths_relative_to_the_study_folder(tmp_path: Path) -
     study folder is still up to date; a file outside it keeps its absolute path."""
     import shutil
 
-    from bionic.workflows.study import _files_of, _up_to_date
+    from bionic.workflows.study import _digests, _files_of, _up_to_date
 
     study = tmp_path / "a" / "s"
     (study / "report").mkdir(parents=True)
@@ -158,7 +158,7 @@ def test_study_stamps_store_paths_relative_to_the_study_folder(tmp_path: Path) -
         study,
     )
     assert files == {"html": "report/report.html", "other": str(outside.resolve())}
-    stamp = {"inputs": "h", "files": {"html": files["html"]}}
+    stamp = {"inputs": "h", "files": {"html": files["html"]}, "digests": _digests({"html": files["html"]}, study)}
     copy = tmp_path / "b" / "s"
     shutil.copytree(study, copy)
     shutil.rmtree(study)
