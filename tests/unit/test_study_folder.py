@@ -70,20 +70,31 @@ def test_a_study_with_other_inputs_writes_to_its_own_folder(tmp_path: Path) -> N
     assert runs_dir(first.folder) == first.folder
 
 
-def test_a_legacy_folder_is_adopted_only_by_its_own_profile(tmp_path: Path) -> None:
-    """A folder from before study.json: adopted (with a note) by a study of the profile its
-    doe.json records; a study of another profile gets its own folder."""
+def test_a_legacy_folder_is_never_written_into_but_still_read(tmp_path: Path) -> None:
+    """A folder from before study.json (inputs unknown): every writer, even one of the profile it
+    records, goes to its own folder (runs shared); `bionic report` still finds and reads it at the
+    profile its doe.json records."""
+    from bionic.study.folder import StudyOrigin
+    from bionic.workflows.report import report_folder
+
     ws = tmp_path / "ws"
     legacy = ws / "paper-default"
     legacy.mkdir(parents=True)
     (legacy / RESULTS_CSV).write_text("run\n1\n")
     (legacy / "doe.json").write_text(json.dumps({"profile": "quick"}))
-    assert _stored(legacy).legacy
-    standard = choose_folder(ws, load_study(None))
-    assert standard.folder != legacy.resolve() and not (legacy / STUDY_JSON).exists()
-    adopted = choose_folder(ws, load_study(None, profile="quick"))
-    assert adopted.folder == legacy.resolve() and adopted.note and "predates study.json" in adopted.note
-    assert _stored(legacy).profile == "quick" and not _stored(legacy).legacy
+    (legacy / "sliding").mkdir()
+    assert _stored(legacy).legacy and _stored(legacy).profile == "quick"
+    reading = report_folder(ws, load_study(None), StudyOrigin())  # a plain `bionic report`
+    assert reading.study_dir == legacy.resolve() and reading.study.profile == "quick"
+    assert reading.study.sliding.strokes == 2 and "predates study.json" in reading.notes[0]
+    quick = load_study(None, profile="quick")
+    written = choose_folder(ws, quick)
+    assert written.folder == (ws / variant_name(quick)).resolve() and not (legacy / STUDY_JSON).exists()
+    assert written.note is not None and "predates study.json" in written.note
+    assert runs_dir(written.folder) == legacy.resolve()  # its runs are the legacy folder's
+    # the plain report now reads the described folder, with its stored (quick) study
+    again = report_folder(ws, load_study(None), StudyOrigin())
+    assert again.study_dir == written.folder and again.study == quick
 
 
 @pytest.mark.slow  # three reports (~10-20 s)

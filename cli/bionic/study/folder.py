@@ -9,8 +9,10 @@ so in one line, so study-level outputs (calibration, doe results, optimum, respo
 reconcile/, report/) of two sets of inputs are never mixed. Readers (`bionic report`) take the
 profile and settings from the folder's `study.json`, not from the command line's defaults.
 
-A folder written before `study.json` existed (legacy) is adopted by the first command whose
-profile agrees with what the folder records (doe.json / calibration.json), else left alone.
+A folder written before `study.json` existed (legacy) is never written into again (its inputs
+are unknown, so nothing could be added to it without risking a mix): a writer goes to
+`<name>-<key8>/`; `bionic report` still reads it, at the profile its doe.json / calibration.json
+record.
 """
 
 from __future__ import annotations
@@ -233,12 +235,6 @@ def choose_folder(workspace: Path, study: Study, origin: StudyOrigin = StudyOrig
         return FolderChoice(base, write_stored(base, study, origin))
     if stored.key == key:
         return FolderChoice(base, stored)
-    if stored.legacy and stored.profile in (None, study.profile):
-        note = (
-            f"study folder {base} predates study.json: adopted for this study (profile {study.profile}); "
-            "outputs made before are redone by `bionic study` (runs reused)"
-        )
-        return FolderChoice(base, write_stored(base, study, origin), note)
     variant = safe_folder(workspace, variant_name(study))
     there = read_stored(variant)
     if there is not None and there.key != key:
@@ -248,10 +244,16 @@ def choose_folder(workspace: Path, study: Study, origin: StudyOrigin = StudyOrig
     if there is None:
         variant.mkdir(parents=True, exist_ok=True)
         there = write_stored(variant, study, origin)
-    note = (
-        f"study folder {base} holds other inputs (profile {stored.profile or '?'}); this study differs in "
-        f"{_other(stored, study)}, so it writes to {variant}"
-    )
+    if stored.legacy:
+        note = (
+            f"study folder {base} predates study.json (its inputs are not recorded), so this study writes to "
+            f"{variant} (its runs are reused)"
+        )
+    else:
+        note = (
+            f"study folder {base} holds other inputs (profile {stored.profile or '?'}); this study differs in "
+            f"{_other(stored, study)}, so it writes to {variant}"
+        )
     return FolderChoice(variant, there, note)
 
 

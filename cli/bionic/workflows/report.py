@@ -215,43 +215,50 @@ def report_folder(workspace: Path, resolved: Study, origin: StudyOrigin) -> Repo
     """Which folder a `bionic report` call reports, and with which settings.
 
     The folder made from exactly the command's resolved study, if there is one. Otherwise, when
-    the command chose no profile and no `--set`, `<name>/` with the study stored in it (so a plain
-    `bionic report` after `bionic study --profile quick` reports the quick study as quick); a
-    folder from before study.json with the profile its records name. Otherwise a one-line error
-    listing the folders of that name."""
+    the command chose no profile and no `--set`, the folder of that name with a study.json
+    (`<name>/`, else the newest `<name>-<key8>/`) with the study stored in it, so a plain `bionic
+    report` after `bionic study --profile quick` reports the quick study as quick. A folder from
+    before study.json is reported at the profile its records name (if the command's profile, when
+    given, agrees). Otherwise a one-line error listing the folders of that name."""
     exact = find_folder(workspace, resolved)
     if exact is not None:
         return ReportFolder(exact.folder, exact.study or resolved, exact.origin)
     base = safe_folder(workspace, resolved.name)
     stored = read_stored(base)
-    if stored is None:  # nothing made yet (or only runs): today's report of this study (it says "not run yet")
-        return ReportFolder(base, resolved, origin)
-    if origin.profile is None and not origin.overrides:
-        if stored.legacy:
-            profile = stored.profile or resolved.profile
-            study = load_study(origin.file, profile=profile) if profile != resolved.profile else resolved
-            return ReportFolder(
-                base,
-                study,
-                StudyOrigin(origin.file, profile if profile != resolved.profile else None),
-                (
-                    f"study folder {base} predates study.json: reported with this command's study at the profile "
-                    f"its records name ({profile}); its outputs' other settings are not recorded",
-                ),
-            )
-        if stored.study is not None:
-            return ReportFolder(
-                base,
-                stored.study,
-                stored.origin,
-                (
-                    f"reported with the settings stored in {base / STUDY_JSON} (profile {stored.profile}), "
-                    f"not this command's (they differ in {differences(stored.study, resolved)})",
-                ),
-            )
+    found = folders_of(workspace, resolved.name)
+    described = [(s, s.study) for s in found if not s.legacy and s.study is not None]
+    explicit = origin.profile is not None or bool(origin.overrides)
+    if not explicit and described:
+        chosen, study = next(((s, st) for s, st in described if s.folder == base), None) or max(
+            described, key=lambda pair: (pair[0].folder / STUDY_JSON).stat().st_mtime
+        )
+        return ReportFolder(
+            chosen.folder,
+            study,
+            chosen.origin,
+            (
+                f"reported {chosen.folder} with the settings stored in its {STUDY_JSON} (profile {chosen.profile}), "
+                f"not this command's (they differ in {differences(study, resolved)})",
+            ),
+        )
+    if stored is not None and stored.legacy and (not explicit or stored.profile in (None, resolved.profile)):
+        profile = stored.profile or resolved.profile
+        study = resolved if profile == resolved.profile else load_study(origin.file, profile=profile)
+        return ReportFolder(
+            base,
+            study,
+            StudyOrigin(origin.file, profile, origin.overrides),
+            (
+                f"study folder {base} predates study.json: reported at the profile its records name ({profile}) "
+                "with this command's other settings (the folder does not record them)",
+            ),
+        )
+    if stored is not None and stored.study is None and stored.problem and not explicit:
         return ReportFolder(base, resolved, origin, (f"{stored.problem}; reported with this command's study",))
+    if not found:  # nothing made yet (or only runs): the report of this study says "not run yet"
+        return ReportFolder(base, resolved, origin)
     raise DataError(
         f"no study folder was made from these inputs (profile {resolved.profile}, key {study_key(resolved)[:8]}); "
-        f"folders of study {resolved.name}: {list_folders(folders_of(workspace, resolved.name))}; report one "
+        f"folders of study {resolved.name}: {list_folders(found)}; report one "
         "with the inputs its study.json records, or make this one first (e.g. `bionic study` with these inputs)"
     )
