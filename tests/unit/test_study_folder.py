@@ -11,6 +11,7 @@ import pytest
 
 from bionic.app import main
 from bionic.commands.envelope import flatten
+from bionic.errors import DataError
 from bionic.study import load_study
 from bionic.study.folder import (
     StoredStudy,
@@ -87,7 +88,15 @@ def test_a_legacy_folder_is_never_written_into_but_still_read(tmp_path: Path) ->
     reading = report_folder(ws, load_study(None), StudyOrigin())  # a plain `bionic report`
     assert reading.study_dir == legacy.resolve() and reading.study.profile == "quick"
     assert reading.study.sliding.strokes == 2 and "predates study.json" in reading.notes[0]
-    quick = load_study(None, profile="quick")
+    assert report_folder(ws, quick := load_study(None, profile="quick"), StudyOrigin(None, "quick")).study == quick
+    with pytest.raises(DataError, match="no study folder was made from these inputs"):  # its settings are unknown
+        report_folder(
+            ws,
+            load_study(None, profile="quick", overrides=["hertz.load_N=2.0"]),
+            StudyOrigin(None, "quick", ("hertz.load_N=2.0",)),
+        )
+    with pytest.raises(DataError):  # another profile than its records name
+        report_folder(ws, load_study(None, profile="paper"), StudyOrigin(None, "paper"))
     written = choose_folder(ws, quick)
     assert written.folder == (ws / variant_name(quick)).resolve() and not (legacy / STUDY_JSON).exists()
     assert written.note is not None and "predates study.json" in written.note

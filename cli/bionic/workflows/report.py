@@ -218,8 +218,9 @@ def report_folder(workspace: Path, resolved: Study, origin: StudyOrigin) -> Repo
     the command chose no profile and no `--set`, the folder of that name with a study.json
     (`<name>/`, else the newest `<name>-<key8>/`) with the study stored in it, so a plain `bionic
     report` after `bionic study --profile quick` reports the quick study as quick. A folder from
-    before study.json is reported at the profile its records name (if the command's profile, when
-    given, agrees). Otherwise a one-line error listing the folders of that name."""
+    before study.json is reported at the profile its records name (no `--set`: its settings are
+    not recorded, so none can be claimed; a `--profile` must agree). Otherwise a one-line error
+    listing the folders of that name."""
     exact = find_folder(workspace, resolved)
     if exact is not None:
         return ReportFolder(exact.folder, exact.study or resolved, exact.origin)
@@ -241,7 +242,12 @@ def report_folder(workspace: Path, resolved: Study, origin: StudyOrigin) -> Repo
                 f"not this command's (they differ in {differences(study, resolved)})",
             ),
         )
-    if stored is not None and stored.legacy and (not explicit or stored.profile in (None, resolved.profile)):
+    if (
+        stored is not None
+        and stored.legacy
+        and not origin.overrides
+        and (origin.profile is None or stored.profile in (None, origin.profile))
+    ):
         profile = stored.profile or resolved.profile
         study = resolved if profile == resolved.profile else load_study(origin.file, profile=profile)
         return ReportFolder(
