@@ -6,6 +6,7 @@ from the root options) or by a test with any Executor; the workflows below never
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -15,6 +16,7 @@ from bionic.engine.profile import EngineProfile
 from bionic.engine.run import safe_folder
 from bionic.engine.runner import Runner
 from bionic.study import Study
+from bionic.study.folder import FolderChoice, StudyOrigin, choose_folder, find_folder
 
 
 @dataclass
@@ -27,10 +29,36 @@ class Session:
     executor: Executor
     force: bool = False
     progress: bool = True
+    #: the command-line inputs the study was resolved from (recorded in the folder's study.json)
+    origin: StudyOrigin = StudyOrigin()
+    #: where the one line goes that says the study writes to its own `<name>-<key8>/` folder
+    notify: Callable[[str], None] | None = None
+
+    @cached_property
+    def folder(self) -> FolderChoice:
+        """The study folder of this resolved study (`bionic.study.folder`), chosen and claimed
+        once per session; its note, if any, is passed to `notify`."""
+        choice = choose_folder(self.workspace, self.study, self.origin)
+        if choice.note and self.notify is not None:
+            self.notify(choice.note)
+        return choice
 
     @property
     def study_dir(self) -> Path:
-        """The study's own folder in the workspace (results, plots, reports)."""
+        """The study's own folder in the workspace (results, plots, reports):
+        `<name>/`, or `<name>-<key8>/` when `<name>/` holds another resolved study. Run folders
+        stay under `<workspace>/<name>/<kind>/` for both (content-addressed, so shared)."""
+        return self.folder.folder
+
+    @property
+    def runs_study_dir(self) -> Path:
+        """The folder a run-level command (`bionic simulate`, `bionic bend`) reads the calibration
+        from and puts its CAD files in, without claiming a study folder (it writes no study-level
+        output; its run folder records the stiffness it used): this study's own folder if one was
+        made, else `<name>/`."""
+        found = find_folder(self.workspace, self.study)
+        if found is not None:
+            return found.folder
         folder = safe_folder(self.workspace, self.study.name)
         folder.mkdir(parents=True, exist_ok=True)
         return folder

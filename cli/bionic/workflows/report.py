@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from bionic.engine.run import safe_folder
 from bionic.errors import BionicError, DataError
 from bionic.files import atomic_write_bytes, json_plain
 from bionic.report import tables as tb
@@ -32,13 +33,23 @@ from bionic.report.front import build_front
 from bionic.report.html import Section, write_html
 from bionic.report.output import FigureOptions
 from bionic.report.sections import SECTIONS
-from bionic.study import Study
-from bionic.study_files import REPORT_DIR, REPORT_HTML
+from bionic.study import Study, load_study
+from bionic.study.folder import (
+    StudyOrigin,
+    differences,
+    find_folder,
+    folders_of,
+    list_folders,
+    read_stored,
+    study_key,
+)
+from bionic.study.model import PROFILE_PURPOSE
+from bionic.study_files import REPORT_DIR, REPORT_HTML, STUDY_JSON
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.session import Session
 
-__all__ = ["REPORT_DIR", "REPORT_HTML", "ReportResult", "build_report", "run_report"]
+__all__ = ["REPORT_DIR", "REPORT_HTML", "ReportFolder", "ReportResult", "build_report", "report_folder", "run_report"]
 
 
 @dataclass
@@ -51,6 +62,10 @@ class ReportResult:
     files: dict[str, Path]
     headline: dict[str, Any] = field(default_factory=dict)
     out: Path | None = None
+    #: the profile of the study reported (the folder's, from its study.json)
+    profile: str = ""
+    #: what a reader must know: the profile's caveat, which folder was reported and why
+    warnings: list[str] = field(default_factory=list)
 
     def payload(self) -> dict[str, Any]:
         files = {name: str(path) for name, path in self.files.items()}
@@ -65,6 +80,8 @@ class ReportResult:
                 "not_run_yet": {s.key: s.todo for s in self.sections if s.todo},
                 "problems": {s.key: s.problems for s in self.sections if s.problems},
                 "headline": self.headline,
+                "profile": self.profile,
+                "warnings": self.warnings,
                 "files": files,
             }
         )
@@ -118,6 +135,7 @@ def build_report(
     options: FigureOptions | None = None,
     study_file: str | None = None,
     sections: Sequence[SectionSpec] = SECTIONS,
+    warnings: Sequence[str] = (),
 ) -> ReportResult:
     """Write `<study_dir>/report/` (HTML + PNG + CSV + VTK) from the files in the study folder;
     `out` also gets a copy of the HTML. `command_args` is appended to the commands a missing part
@@ -164,7 +182,12 @@ def build_report(
         shutil.rmtree(staging, ignore_errors=True)
         raise
     files = {name: final / name for name in dict.fromkeys(ctx.files)}
-    result = ReportResult(final / REPORT_HTML, final, ordered, files, headline)
+    caveat = PROFILE_PURPOSE.get(study.profile, "") if study.profile == "quick" else ""
+    notes = [f"{study.profile} profile: {caveat}"] if caveat else []
+    headline = {"profile": study.profile, **headline}
+    result = ReportResult(
+        final / REPORT_HTML, final, ordered, files, headline, profile=study.profile, warnings=[*notes, *warnings]
+    )
     if out is not None:
         result.out = atomic_write_bytes(Path(out), (final / REPORT_HTML).read_bytes())
     return result
@@ -175,3 +198,73 @@ def run_report(
 ) -> ReportResult:
     """`bionic report` for a session (also the last step of `bionic study`)."""
     return build_report(session.study, session.study_dir, out=out, command_args=command_args, options=options)
+
+
+@dataclass(frozen=True)
+class ReportFolder:
+    """The study folder `bionic report` reads, the study it was made from (its study.json's,
+    not the command line's defaults), the inputs that reproduce it, and why this folder."""
+
+    study_dir: Path
+    study: Study
+    origin: StudyOrigin
+    notes: tuple[str, ...] = ()
+
+
+def report_folder(workspace: Path, resolved: Study, origin: StudyOrigin) -> ReportFolder:
+    """Which folder a `bionic report` call reports, and with which settings.
+
+    The folder made from exactly the command's resolved study, if there is one. Otherwise, when
+    the command chose no profile and no `--set`, the folder of that name with a study.json
+    (`<name>/`, else the newest `<name>-<key8>/`) with the study stored in it, so a plain `bionic
+    report` after `bionic study --profile quick` reports the quick study as quick. A folder from
+    before study.json is reported at the profile its records name (no `--set`: its settings are
+    not recorded, so none can be claimed; a `--profile` must agree). Otherwise a one-line error
+    listing the folders of that name."""
+    exact = find_folder(workspace, resolved)
+    if exact is not None:
+        return ReportFolder(exact.folder, exact.study or resolved, exact.origin)
+    base = safe_folder(workspace, resolved.name)
+    stored = read_stored(base)
+    found = folders_of(workspace, resolved.name)
+    described = [(s, s.study) for s in found if not s.legacy and s.study is not None]
+    explicit = origin.profile is not None or bool(origin.overrides)
+    if not explicit and described:
+        chosen, study = next(((s, st) for s, st in described if s.folder == base), None) or max(
+            described, key=lambda pair: (pair[0].folder / STUDY_JSON).stat().st_mtime
+        )
+        return ReportFolder(
+            chosen.folder,
+            study,
+            chosen.origin,
+            (
+                f"reported {chosen.folder} with the settings stored in its {STUDY_JSON} (profile {chosen.profile}), "
+                f"not this command's (they differ in {differences(study, resolved)})",
+            ),
+        )
+    if (
+        stored is not None
+        and stored.legacy
+        and not origin.overrides
+        and (origin.profile is None or stored.profile in (None, origin.profile))
+    ):
+        profile = stored.profile or resolved.profile
+        study = resolved if profile == resolved.profile else load_study(origin.file, profile=profile)
+        return ReportFolder(
+            base,
+            study,
+            StudyOrigin(origin.file, profile, origin.overrides),
+            (
+                f"study folder {base} predates study.json: reported at the profile its records name ({profile}) "
+                "with this command's other settings (the folder does not record them)",
+            ),
+        )
+    if stored is not None and stored.study is None and stored.problem and not explicit:
+        return ReportFolder(base, resolved, origin, (f"{stored.problem}; reported with this command's study",))
+    if not found:  # nothing made yet (or only runs): the report of this study says "not run yet"
+        return ReportFolder(base, resolved, origin)
+    raise DataError(
+        f"no study folder was made from these inputs (profile {resolved.profile}, key {study_key(resolved)[:8]}); "
+        f"folders of study {resolved.name}: {list_folders(found)}; report one "
+        "with the inputs its study.json records, or make this one first (e.g. `bionic study` with these inputs)"
+    )
