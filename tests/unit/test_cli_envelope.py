@@ -43,7 +43,7 @@ def test_dash_h_and_plain_help(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_envelope_shape_and_command_of() -> None:
     e = envelope("hertz", study="s", headline={"a": 1.0}, files={"png": "/x.png", "none": None}, extra=2)
-    assert list(e)[:6] == list(ENVELOPE_KEYS) and e["files"] == {"png": "/x.png"} and e["extra"] == 2
+    assert list(e)[: len(ENVELOPE_KEYS)] == list(ENVELOPE_KEYS) and e["files"] == {"png": "/x.png"} and e["extra"] == 2
     with pytest.raises(ValueError):
         envelope("hertz", ok=False)
     assert command_of(["--executor", "dask", "doe", "--json"]) == "doe" and command_of(["-h"]) is None

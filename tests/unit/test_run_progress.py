@@ -75,7 +75,8 @@ def test_tracker_shows_the_run_in_flight_and_moves_the_batch_bar(tmp_path: Path)
         progress = tracker._progress
         tasks = {t.description.split(":")[0].strip(): t for t in progress.tasks}
         run = tasks["sliding-abc"]
-        assert run.completed == 309760 and run.total == 563200 and "24.1 ms simulated" in run.description
+        assert run.completed == 309760 and run.total == 563200 and run.fields["detail"] == "24.1 ms sim."
+        assert run.fields["count"] == "55 %"
         assert progress.tasks[0].completed == pytest.approx(309760 / 563200)  # batch bar: a fraction of one run
         tracker.advance(RunOutcome(folder, "h", "done"))
         assert len(progress.tasks) == 1 and progress.tasks[0].completed == 1.0

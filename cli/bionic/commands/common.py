@@ -254,9 +254,11 @@ class BionicGroup(TyperGroup):
         return super().parse_args(ctx, args)
 
 
-def add_command(app: typer.Typer, name: str, command: Callable[..., object]) -> None:
-    """Register a command under `name` with Click's plain help (`BionicCommand`)."""
-    app.command(name, cls=BionicCommand)(command)
+def add_command(
+    app: typer.Typer, name: str, command: Callable[..., object], cls: type[BionicCommand] = BionicCommand
+) -> None:
+    """Register a command under `name` with Click's plain help (`BionicCommand`, or a subclass)."""
+    app.command(name, cls=cls)(command)
 
 
 _console: Console | None = None

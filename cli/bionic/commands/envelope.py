@@ -6,6 +6,10 @@
      "warnings": ["..."],
      "details": {...everything else the command reports...}}
 
+Every command, `study` and `runs` included, prints exactly these keys (plus `error` when not ok).
+The paths under `files` are absolute (a script may run from anywhere); files a command stores on
+disk keep paths relative to their study folder, so a copied folder still works.
+
 Under `--json` an error is the same object with `"ok": false` and
 `"error": {"message": "...", "exit_code": N}` (printed on stdout, the exit code as usual), so a
 script reads one shape and checks `ok`.
@@ -14,11 +18,12 @@ script reads one shape and checks `ok`.
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-ENVELOPE_KEYS = ("command", "ok", "study", "headline", "files", "warnings")
+ENVELOPE_KEYS = ("command", "ok", "study", "headline", "files", "warnings", "details")
 
 
 def _plain(value: Any) -> Any:
@@ -35,14 +40,15 @@ def envelope(
     files: Mapping[str, Any] | None = None,
     warnings: list[str] | None = None,
     error: Mapping[str, Any] | None = None,
-    **details: Any,
+    details: Mapping[str, Any] | None = None,
+    **extra: Any,
 ) -> dict[str, Any]:
-    """A success object: the envelope keys first, then the command's own details (which may not
-    reuse an envelope key)."""
-    clash = sorted(set(details) & set(ENVELOPE_KEYS + ("error",)))
+    """A success object: the envelope keys first (`files` as absolute paths), then any extra
+    top-level keys (which may not reuse an envelope key)."""
+    clash = sorted(set(extra) & set(ENVELOPE_KEYS + ("error",)))
     if clash:
-        raise ValueError(f"envelope of {command}: detail keys {clash} are envelope keys")
-    paths = {str(k): str(v) for k, v in (files or {}).items() if isinstance(v, (str, Path)) and str(v)}
+        raise ValueError(f"envelope of {command}: extra keys {clash} are envelope keys")
+    paths = {str(k): os.path.abspath(str(v)) for k, v in (files or {}).items() if isinstance(v, (str, Path)) and str(v)}
     out: dict[str, Any] = {
         "command": command,
         "ok": True,
@@ -50,11 +56,12 @@ def envelope(
         "headline": dict(headline or {}),
         "files": paths,
         "warnings": [str(w) for w in (warnings or [])],
+        "details": dict(details or {}),
     }
     if error is not None:  # a command that ran but reports failure (e.g. doctor: not ready)
         out["ok"] = False
         out["error"] = {"message": str(error.get("message", "")), "exit_code": int(error.get("exit_code", 1))}
-    out.update(details)
+    out.update(extra)
     return _plain(out)
 
 
@@ -93,6 +100,7 @@ def error_envelope(command: str | None, message: str, exit_code: int, study: str
         "headline": {},
         "files": {},
         "warnings": [],
+        "details": {},
         "error": {"message": message, "exit_code": int(exit_code)},
     }
 

@@ -26,8 +26,12 @@ def study(
     ] = None,
 ) -> None:
     """calibrate -> doe -> optimize (+confirm) -> optimize_wear (+confirm) -> hertz -> report; up-to-date steps
-    are skipped."""
+    are skipped. Ends with the calibrated stalk, the force and wear optimum and the report's path."""
+    from rich.markup import escape
+
+    from bionic.commands.text import summary_lines
     from bionic.workflows.study import plan_steps, run_study
+    from bionic.workflows.study_summary import summarize_study
 
     names = [name for name, _, _ in plan_steps(confirm)]
     for step in only or []:
@@ -36,15 +40,33 @@ def study(
     if not 0 <= confirm <= 50:
         raise StudyError(f"--confirm {confirm}: allowed 0 to 50")
     session = options.open_session()
-    say = None if options.json else (lambda text: console().print(f"[bold]study[/bold] {text}"))
+    say = None if options.json else (lambda text: console().print(f"[bold]study[/bold] {escape(text)}"))
     result = run_study(session, confirm_runs=confirm, only=tuple(only or ()), progress=say)
+    summary = summarize_study(session.study, result.study_dir)
 
     def human() -> None:
-        for step in result.steps:
-            console().print(f"{step.name:13s} {step.status:8s} {step.seconds:7.1f} s  {step.headline}")
-        console().print(f"study folder: {result.study_dir}")
+        from rich import box
+        from rich.table import Table
 
-    emit(options.json, result.payload(), human, command="study", study=session.study.name)
+        table = Table(box=box.SIMPLE_HEAD, pad_edge=False)
+        table.add_column("step", no_wrap=True)
+        table.add_column("status", no_wrap=True)
+        table.add_column(escape("time [s]"), justify="right", no_wrap=True)  # escaped: [s] is rich markup
+        for step in result.steps:
+            table.add_row(step.name, "up to date" if step.status == "skipped" else step.status, f"{step.seconds:.1f}")
+        console().print(table)
+        for line in summary_lines(summary):
+            console().print(escape(line), highlight=False, soft_wrap=True)  # a path is never broken
+
+    emit(
+        options.json,
+        result.payload(),
+        human,
+        command="study",
+        study=session.study.name,
+        headline=summary.headline(),
+        files={name: str(path) for name, path in summary.files().items()},
+    )
 
 
 def register(app: typer.Typer) -> None:

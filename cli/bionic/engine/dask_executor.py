@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from bionic.engine.executors import ProgressTracker, print_summary, split_cached
+from bionic.engine.executors import ProgressTracker, split_cached
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import AcceptHook, RunOutcome, execute_folder
 from bionic.errors import EngineError, StudyError
@@ -101,6 +101,5 @@ class DaskExecutor:
             if cluster is not None:
                 cluster.close()
         ordered = [outcomes[i] for i in range(len(folders))]
-        if self.progress:
-            print_summary(ordered, label)
+        tracker.summarize(ordered)
         return ordered

@@ -35,6 +35,7 @@ from bionic.workflows import doe as doe_flow
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
     from bionic.session import Session
+    from bionic.study import Study
 
 #: this flow's files (names in bionic.study_files; the wear response's analysis under RESPONSES_DIR)
 REPORT_TXT = FIT_REPORT_TXT
@@ -578,6 +579,14 @@ def flat_warning(signal: rsm.ResponseSignal, moving: Sequence[rsm.ResponseSignal
     )
 
 
+def _role(study: Study, response: str) -> str:
+    """What an optimum is of, in a word for the progress line: force (design.response), wear
+    (design.wear_response), else the response's name."""
+    if response == study.design.response:
+        return "force"
+    return "wear" if response == study.design.wear_response else response
+
+
 def write_outputs(report: OptimizeReport) -> None:
     """(Re)write optimum.json and the text report."""
     write_json(report.optimum_payload(), report.files["optimum_json"])
@@ -630,7 +639,7 @@ def confirm(session: Session, report: OptimizeReport, runs: int, kind: RunKind |
         table,
         doe_flow.design_kind(kind),
         lambda r: doe_flow.point_study(base, r, factors),
-        label=f"confirm {study.name}",
+        label=f"confirm {_role(study, analysis.response)} optimum",
     )
     response = analysis.response
     if response not in results.columns:

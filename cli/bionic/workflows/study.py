@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -50,13 +51,25 @@ class StudyResult:
     steps: list[StepOutcome]
     study_dir: Path
 
+    def absolute(self, path: str) -> str:
+        """A step's file as an absolute path (the stamps keep them relative to the study folder)."""
+        return os.path.abspath(self.study_dir / path)
+
     def payload(self) -> dict[str, Any]:
+        """The study's --json details: each step's status, time and files (absolute paths); every
+        step's files also under `files` as `<step>.<name>`."""
         return {
-            "study_dir": str(self.study_dir),
+            "study_dir": os.path.abspath(self.study_dir),
             "steps": {
-                s.name: {"status": s.status, "seconds": round(s.seconds, 2), "files": s.files, "headline": s.headline}
+                s.name: {
+                    "status": s.status,
+                    "seconds": round(s.seconds, 2),
+                    "files": {k: self.absolute(v) for k, v in s.files.items()},
+                    "headline": s.headline,
+                }
                 for s in self.steps
             },
+            "files": {f"{s.name}.{k}": self.absolute(v) for s in self.steps for k, v in s.files.items()},
         }
 
 
@@ -211,4 +224,6 @@ def run_study(
             }
             atomic_write_text(_stamp_path(study_dir, name), json.dumps(stamp, indent=2, sort_keys=True) + "\n")
             outcomes.append(StepOutcome(name, "ran", seconds, files, headline))
+            if progress:
+                progress(f"{name}: done in {seconds:.1f} s")
     return StudyResult(outcomes, study_dir)
