@@ -125,8 +125,13 @@ def test_study_optimises_both_keeps_both_and_resumes(capsys, ws: Path) -> None:
     steps = first["steps"]
     assert steps["optimize"]["status"] == steps["optimize_wear"]["status"] == "ran"
     assert steps["optimize_wear"]["headline"]["response"] == WEAR
-    assert steps["optimize_wear"]["files"]["confirmation_csv"] == f"responses/{WEAR}/{opt_flow.CONFIRMATION_CSV}"
-    assert steps["optimize"]["files"]["confirmation_csv"] == opt_flow.CONFIRMATION_CSV
+    # printed absolute; the step's stamp on disk keeps them relative to the study folder (portable)
+    wear_csv = f"responses/{WEAR}/{opt_flow.CONFIRMATION_CSV}"
+    assert steps["optimize_wear"]["files"]["confirmation_csv"] == str(study_dir.absolute() / wear_csv)
+    assert steps["optimize"]["files"]["confirmation_csv"] == str(study_dir.absolute() / opt_flow.CONFIRMATION_CSV)
+    stamps = {name: json.loads((study_dir / "steps" / f"{name}.json").read_text()) for name in steps}
+    assert stamps["optimize_wear"]["files"]["confirmation_csv"] == wear_csv
+    assert stamps["optimize"]["files"]["confirmation_csv"] == opt_flow.CONFIRMATION_CSV
     force = json.loads((study_dir / opt_flow.OPTIMUM_JSON).read_text())
     wear = json.loads((opt_flow.response_dir(study_dir, WEAR) / opt_flow.OPTIMUM_JSON).read_text())
     assert (force["response"], wear["response"]) == (FORCE, WEAR)

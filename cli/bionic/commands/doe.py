@@ -17,6 +17,7 @@ def doe(
     dry_run: Annotated[bool, typer.Option("--dry-run", help="only write design.csv (no engine runs)")] = False,
 ) -> None:
     """Run the design (default: 14-run face-centred CCD over D and S + the smooth plate); write results.csv."""
+    from bionic.units import unit_of
     from bionic.workflows.doe import BASELINE, run_doe
 
     session = options.open_session()
@@ -33,10 +34,12 @@ def doe(
         view = table[shown].copy()
         if "run_folder" in table.columns:
             view["folder"] = [p.rsplit("/", 1)[-1] for p in table["run_folder"]]
-        typer.echo(view.to_string(index=False, na_rep="-", float_format=lambda v: f"{v:.6g}"))
+        units = {spec.name: unit_of(spec.path) for spec in session.study.design.factors}
+        view = view.rename(columns={name: f"{name} [{unit}]" for name, unit in units.items() if unit})
+        typer.echo(view.to_string(index=False, na_rep="-", float_format=lambda v: f"{v:.4g}"))
         base = result.baseline_value()
         if base is not None:
-            typer.echo(f"{BASELINE} (smooth plate) {result.response} = {base:.6g}")
+            typer.echo(f"{BASELINE} (smooth plate) {result.response} = {base:.4g}")
         for note in result.notes:
             typer.echo(f"note: {note}")
         for path in result.files.values():
