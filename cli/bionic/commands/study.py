@@ -53,7 +53,10 @@ def study(
         table.add_column("status", no_wrap=True)
         table.add_column(escape("time [s]"), justify="right", no_wrap=True)  # escaped: [s] is rich markup
         for step in result.steps:
-            table.add_row(step.name, "up to date" if step.status == "skipped" else step.status, f"{step.seconds:.1f}")
+            skipped = step.status == "skipped"
+            table.add_row(
+                step.name, "up to date" if skipped else step.status, "-" if skipped else f"{step.seconds:.1f}"
+            )
         console().print(table)
         for line in summary_lines(summary):
             console().print(escape(line), highlight=False, soft_wrap=True)  # a path is never broken
