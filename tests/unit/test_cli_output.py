@@ -43,11 +43,12 @@ def _frame(tracker: executors.ProgressTracker) -> list[str]:
     return [line.rstrip() for line in console.export_text().splitlines() if line.strip()]
 
 
-def _batch(console: Console, folder: Path, lines: list[str], cut: int) -> list[list[str]]:
+def _batch(console: Console, folder: Path, lines: list[str], cut: int, every_s: float = 0.0) -> list[list[str]]:
     """One batch of 11 runs (2 cached) with one run in flight at 55 %, then done; the live
     display's frames on a terminal (none elsewhere)."""
     frames = []
     tracker = executors.ProgressTracker("confirm wear optimum", 11, console=console)
+    tracker.plain_every_s = every_s  # 0: a long run's quarter lines without waiting 30 s
     tracker.start(cached=2)
     (folder / "stdout.txt").write_text("\n".join(lines[:cut]) + "\n")
     tracker.poll([folder])
@@ -90,6 +91,12 @@ def test_progress_to_a_file_is_one_line_per_milestone(tmp_path: Path) -> None:
         "confirm wear optimum: sliding-70a0fcd9d9fa done in 4.2 s (3 of 11)",
         "confirm wear optimum: finished 3 of 11 runs (1 done, 0 failed, 2 cached) in 0 s",
     ]
+    short = StringIO()  # a run shorter than 30 s: started and done only, no quarter lines
+    (folder / "stdout.txt").unlink()
+    _batch(Console(file=short, width=80, force_terminal=False), folder, lines, cut, every_s=30.0)
+    said = short.getvalue().splitlines()
+    assert len(said) == 4 and "% (step" not in short.getvalue()
+    assert said[1].endswith("sliding-70a0fcd9d9fa started") and " done in 4.2 s (3 of 11)" in said[2]
 
 
 def test_summary_table_has_a_message_column_only_for_a_failure(tmp_path: Path) -> None:

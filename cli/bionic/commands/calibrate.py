@@ -14,6 +14,7 @@ def calibrate(
     options: SessionOptions,
 ) -> None:
     """CCD over the bond normal/tangential stiffness, fit E_eq, solve for the target, verify."""
+    from bionic.commands.text import sig
     from bionic.workflows.calibrate import run_calibration
 
     session = options.open_session()
@@ -23,8 +24,8 @@ def calibrate(
     def human() -> None:
         fit = s["fit"]
         typer.echo(
-            f"calibrated bond stiffness: k_n = {s['normal_stiffness_N_per_m3']:.5g} N/m^3, "
-            f"k_t = {s['tangential_stiffness_N_per_m3']:.5g} N/m^3 (target E_eq "
+            f"calibrated bond stiffness: k_n = {sig(s['normal_stiffness_N_per_m3'], 4, 'N/m^3')}, "
+            f"k_t = {sig(s['tangential_stiffness_N_per_m3'], 4, 'N/m^3')} (target E_eq "
             f"{s['target_modulus_Pa'] / 1e9:.5g} GPa, predicted {s['predicted_modulus_Pa'] / 1e9:.5g} GPa)"
         )
         if s.get("verified_modulus_Pa") is not None:

@@ -129,8 +129,11 @@ class ProgressTracker:
     line per run in flight with its fraction and simulated time, read from the run's growing
     screen output (`bionic.engine.progress`), laid out to fit 80 columns. Anywhere else (a file,
     a pipe, a CI log): one plain line per milestone (batch started, run started, a quarter of a
-    run done, run finished n of N, batch finished), since bars redrawn in place leave only their
-    last frame in a file."""
+    long run done, run finished n of N, batch finished), since bars redrawn in place leave only
+    their last frame in a file."""
+
+    #: plain lines: a run's progress (each quarter) at most this often, so short runs give only started/done
+    plain_every_s = 30.0
 
     def __init__(self, label: str, total: int, enabled: bool = True, console: Console | None = None) -> None:
         self.label, self.total, self.enabled = label, total, enabled and total > 0
@@ -142,6 +145,7 @@ class ProgressTracker:
         self._runs: dict[Path, tuple[RunProgress, TaskID | None]] = {}  # folder -> (watcher, rich task id)
         self._fractions: dict[Path, float] = {}  # folder in flight -> fraction of its steps done
         self._quarters: dict[Path, int] = {}  # plain lines: quarters of a run already reported
+        self._said: dict[Path, float] = {}  # plain lines: when a run's last line was printed
 
     @property
     def plain(self) -> bool:
@@ -212,6 +216,7 @@ class ProgressTracker:
                     )
                 else:
                     self._say(f"{self.label}: {Path(folder).name} started")
+                    self._said[folder] = time.monotonic()
                 self._runs[folder] = (watcher, task)
             watcher, task = self._runs[folder]
             snap = watcher.poll()
@@ -229,8 +234,10 @@ class ProgressTracker:
                 )
             elif self._progress is None:
                 quarter = int(4 * snap.fraction)
-                if 0 < quarter < 4 and quarter > self._quarters.get(folder, 0):
+                quiet = time.monotonic() - self._said.get(folder, 0.0) < self.plain_every_s
+                if 0 < quarter < 4 and quarter > self._quarters.get(folder, 0) and not quiet:
                     self._quarters[folder] = quarter
+                    self._said[folder] = time.monotonic()
                     self._say(
                         f"{self.label}: {Path(folder).name} {25 * quarter} % (step {snap.step:,} of "
                         f"{snap.total_steps:,}, {snap.simulated_s * 1e3:.3g} ms simulated)"
@@ -243,6 +250,7 @@ class ProgressTracker:
         self.counts[outcome.status if outcome.status in self.counts else "failed"] += 1
         self._fractions.pop(Path(outcome.folder), None)
         self._quarters.pop(Path(outcome.folder), None)
+        self._said.pop(Path(outcome.folder), None)
         entry = self._runs.pop(Path(outcome.folder), None)
         if not self.enabled:
             return
