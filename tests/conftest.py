@@ -21,13 +21,18 @@ ENGINE_CPU_S = {
     "test_reconcile_wear_hidden.py": 530.0,
     "test_reconcile.py": 410.0,
     "test_reconcile_honesty.py": 410.0,
-    "test_doe_sliding.py": 250.0,
+    "test_sliding_modes.py": 290.0,
     "test_dask.py": 180.0,
+    "test_reconcile_sliding.py": 150.0,
     "test_sliding_physics.py": 130.0,
+    "test_reconcile_wear.py": 100.0,
+    "test_doe_sliding.py": 95.0,
     "test_sliding_pushed.py": 85.0,
     "test_calibrate.py": 80.0,
     "test_resume.py": 75.0,
     "test_sliding_cli.py": 75.0,
+    "test_report_study.py": 75.0,
+    "test_bending_physics.py": 55.0,
 }
 INTEGRATION = Path(__file__).parent / "integration"
 
