@@ -26,6 +26,7 @@ from bionic.errors import DataError
 from bionic.files import save_figure
 from bionic.metrics.sliding import SPECTRUM_ZERO_PAD, amplitude_spectrum
 from bionic.report import labels
+from bionic.report.printsize import DOUBLE_COLUMN_IN, Width, new_figure, printable
 from bionic.rsm import desirability as _rsm_desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
@@ -73,13 +74,14 @@ def panel_letters(axes: Iterable[Any], start: int = 0) -> None:
             transform=ax.transAxes,
             ha="right",
             va="bottom",
-            fontsize=11,
+            fontsize=9,
             fontweight="bold",
         )
 
 
-def _new(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.5)) -> tuple[Figure, Any]:
-    fig = Figure(figsize=size, layout="constrained")
+def _new(nrows: int = 1, ncols: int = 1, width: Width = "double", height_in: float = 3.2) -> tuple[Figure, Any]:
+    """A print-size figure (`printsize.new_figure`) with a grid of axes, light grid lines."""
+    fig = new_figure(width, height_in)
     axes = fig.subplots(nrows, ncols, squeeze=False)
     for ax in axes.ravel():
         ax.grid(True, alpha=0.3)
@@ -89,6 +91,7 @@ def _new(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.5))
 # --- stalk calibration ----------------------------------------------------------------------------
 
 
+@printable
 def force_deflection_figure(
     curves: pd.DataFrame,
     title: str = "Three-point bending",
@@ -110,7 +113,7 @@ def force_deflection_figure(
     curves = curves.assign(
         label=curves["label"].astype(str) if "label" in curves.columns else curves["run"].astype(str)
     )
-    fig, axes = _new(size=(7.5, 6.0))
+    fig, axes = _new(height_in=4.2)
     ax = axes[0, 0]
     others = [lab for lab in dict.fromkeys(curves["label"]) if lab != highlight]
     if len(others) <= len(TOL_MUTED):
@@ -158,6 +161,7 @@ def plot_force_deflection(curves: pd.DataFrame, path: Path, title: str = "Three-
     return save_figure(force_deflection_figure(curves, title, **kwargs), path)
 
 
+@printable
 def response_contour_figure(
     x: np.ndarray,
     y: np.ndarray,
@@ -181,7 +185,7 @@ def response_contour_figure(
         raise DataError(f"response contour: z must have shape (len(y), len(x)) = ({y.size}, {x.size}), got {z.shape}")
     if x.size < 2 or y.size < 2 or not np.isfinite(z).all():
         raise DataError("response contour: need a grid of at least 2 x 2 finite values")
-    fig, axes = _new()
+    fig, axes = _new(width="single", height_in=3.0)
     ax = axes[0, 0]
     filled = ax.contourf(x, y, z, levels=15, cmap="viridis")
     fig.colorbar(filled, ax=ax, label=z_label)
@@ -210,6 +214,7 @@ def plot_response_contour(x: np.ndarray, y: np.ndarray, z: np.ndarray, path: Pat
 # --- sliding: Fig. 9 and the vibration spectrum --------------------------------------------------
 
 
+@printable
 def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
     """Paper Fig. 9: normal force on the plate and the stalk's normal displacement vs time.
 
@@ -218,7 +223,7 @@ def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
     """
     if not series:
         raise DataError("sliding time-series figure: no series given")
-    fig, axes = _new(2, 1, size=(8.0, 6.0))
+    fig, axes = _new(2, 1, height_in=4.4)
     for i, (label, frame) in enumerate(series.items()):
         _require(frame, ("time_s", "normal_force_N", "displacement_mm"), f"sliding time series '{label}'")
         color = _color(label, i)
@@ -228,10 +233,10 @@ def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
         )
         axes[1, 0].plot(frame["time_s"], frame["displacement_mm"], color=color, lw=0.8, label=str(label))
     axes[0, 0].set_ylabel("Normal force (N)")
-    axes[0, 0].set_title("Normal contact force of the plate on the stalk", fontsize=10)
+    axes[0, 0].set_title("Normal contact force of the plate on the stalk")
     axes[1, 0].set_ylabel("Normal displacement (mm)")
     axes[1, 0].set_xlabel("Time from the start of the steady window (s)")
-    axes[1, 0].set_title("Stalk vibration normal to the plate", fontsize=10)
+    axes[1, 0].set_title("Stalk vibration normal to the plate")
     for ax in axes[:, 0]:
         ax.legend(fontsize=8, loc="upper right", frameon=False)
     panel_letters(axes[:, 0])
@@ -273,6 +278,7 @@ def spectral_peak(
     return float(f[i]), float(a[i])
 
 
+@printable
 def spectrum_figure(
     series: Mapping[str, pd.DataFrame],
     column: str = "displacement_mm",
@@ -285,7 +291,7 @@ def spectrum_figure(
     names its peak only if `spectral_peak` finds one (else "no peak above the noise")."""
     if not series:
         raise DataError("spectrum figure: no series given")
-    fig, axes = _new()
+    fig, axes = _new(height_in=3.0)
     ax = axes[0, 0]
     for i, (label, frame) in enumerate(series.items()):
         _require(frame, ("time_s", column), f"spectrum '{label}'")
@@ -304,7 +310,7 @@ def spectrum_figure(
         ax.set_xlim(0, max_frequency_Hz)
     ax.set_xlabel("Frequency (Hz)")
     ax.set_ylabel(f"Amplitude ({unit})")
-    ax.set_title(title or f"Amplitude spectrum of {column}", fontsize=10)
+    ax.set_title(title or f"Amplitude spectrum of {column}")
     ax.legend(fontsize=8, frameon=False)
     return fig
 
@@ -326,6 +332,7 @@ def measured_mass_loss_table() -> pd.DataFrame:
     )
 
 
+@printable
 def wear_bars_figure(
     simulated: pd.DataFrame, measured: pd.DataFrame | None = None, *, volume_label: str = "Archard wear volume (mm³)"
 ) -> Figure:
@@ -338,7 +345,7 @@ def wear_bars_figure(
     _require(simulated, ("case", "archard_volume_mm3"), "wear bars (simulated)")
     measured = measured_mass_loss_table() if measured is None else measured
     _require(measured, ("case", "mass_loss_mg"), "wear bars (measured)")
-    fig, axes = _new(1, 2, size=(9.0, 4.2))
+    fig, axes = _new(1, 2, height_in=3.0)
     cases = list(dict.fromkeys(list(simulated["case"]) + list(measured["case"])))
     xs = np.arange(len(cases))
     sim = simulated.set_index("case")
@@ -346,7 +353,7 @@ def wear_bars_figure(
     bars = axes[0, 0].bar(xs, vol, color=[_color(c, i) for i, c in enumerate(cases)], width=0.6)
     axes[0, 0].bar_label(bars, fmt="%.3g", fontsize=8)
     axes[0, 0].set_ylabel(volume_label)
-    axes[0, 0].set_title("Simulated wear volume (Archard)", fontsize=10)
+    axes[0, 0].set_title("Simulated wear volume (Archard)")
     width = 0.38
     ax = axes[0, 1]
     if "mass_loss_mg" in sim.columns:
@@ -366,7 +373,7 @@ def wear_bars_figure(
     )
     ax.bar_label(b2, labels=[_measured_label(m, s) for m, s in zip(mean, std)], fontsize=8, padding=2)
     ax.set_ylabel("Mass loss (mg)")
-    ax.set_title("Mass loss: simulated vs measured", fontsize=10)
+    ax.set_title("Mass loss: simulated vs measured")
     ax.legend(fontsize=8, frameon=False)
     for a in axes[0]:
         a.set_xticks(xs, cases)
@@ -386,6 +393,7 @@ def plot_wear_bars(simulated: pd.DataFrame, path: Path, measured: pd.DataFrame |
     return save_figure(wear_bars_figure(simulated, measured, **kwargs), path)
 
 
+@printable
 def wear_map_figure(
     points_mm: np.ndarray,
     triangles: np.ndarray,
@@ -409,7 +417,7 @@ def wear_map_figure(
     if tri.size and (tri.min() < 0 or tri.max() >= pts.shape[0]):
         raise DataError(f"wear map: triangle vertex index outside 0..{pts.shape[0] - 1}")
     box = extent_mm or (pts[:, 0].min(), pts[:, 0].max(), pts[:, 1].min(), pts[:, 1].max())
-    fig, axes = _new(size=_map_size(box))
+    fig, axes = _new(height_in=_map_height_in(box))
     ax = axes[0, 0]
     polys = PolyCollection(pts[tri][:, :, :2], array=vals, cmap=MAP_CMAP, edgecolors="face", linewidths=0.3)
     ax.add_collection(polys)
@@ -431,17 +439,18 @@ def _finish_top_view(
     if not isinstance(engine, ConstrainedLayoutEngine):  # a programming error: top views are made by _new
         raise TypeError("a top view needs a figure with the constrained layout (made by _new)")
     engine.set(w_pad=0.12, h_pad=0.08)  # room for the rotated y label of a flat map
-    fig.colorbar(mappable, ax=ax, label=label, shrink=0.9)
+    fig.colorbar(mappable, ax=ax, label=label, orientation="horizontal", location="bottom", shrink=0.6, aspect=30)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title(title)
 
 
-def _map_size(box: Sequence[float], width: float = 9.0) -> tuple[float, float]:
-    """Figure size of a top view: the plot's aspect follows the shown region (2.8 to 6 in high)."""
+def _map_height_in(box: Sequence[float], width_in: float = DOUBLE_COLUMN_IN) -> float:
+    """Height of a double-column top view with its colour bar below: the plot's aspect follows
+    the shown region (2 to 6 in high)."""
     dx, dy = float(box[1] - box[0]), float(box[3] - box[2])
     aspect = dy / dx if dx > 0 and dy > 0 else 0.5
-    return width, float(min(6.0, max(3.6, 0.8 * width * aspect + 1.0)))
+    return float(min(6.0, max(2.0, 0.85 * width_in * aspect + 1.2)))
 
 
 def plot_wear_map(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarray, path: Path, **kwargs: Any) -> Path:
@@ -493,6 +502,7 @@ def rasterise_wear(
     return xe, ye, total / (bin_mm * bin_mm)
 
 
+@printable
 def wear_maps_figure(
     panels: Sequence[Mapping[str, Any]],
     *,
@@ -522,10 +532,8 @@ def wear_maps_figure(
         rasters.append((xe, ye, depth))
     worn = np.concatenate([r[2][r[2] > 0] for r in rasters])
     box = tuple(float(v) for v in extent_mm)
-    width = 9.0
     aspect = (box[3] - box[2]) / (box[1] - box[0])
-    height = min(9.0, len(panels) * (0.72 * width * aspect + 0.45) + 0.7)
-    fig = Figure(figsize=(width, height), layout="constrained")
+    fig = new_figure("double", len(panels) * (0.8 * DOUBLE_COLUMN_IN * aspect + 0.35) + 0.9)
     axes = fig.subplots(len(panels), 1, squeeze=False, sharex=True, sharey=True)[:, 0]
     norm = None
     blank_below = 0.0
@@ -543,16 +551,19 @@ def wear_maps_figure(
         ax.set_xlim(box[0], box[1])
         ax.set_ylim(box[2], box[3])
         ax.set_aspect("equal")
-        ax.set_title(str(panel.get("title", "")), fontsize=10, loc="left", x=0.04)
+        ax.set_title(str(panel.get("title", "")), loc="left", x=0.04)
         ax.set_ylabel("y (mm)")
         ax.set_facecolor("white")
     axes[-1].set_xlabel("x (mm): sliding direction")
     if mesh is not None:
-        fig.colorbar(mesh, ax=list(axes), label=label, shrink=0.9)
+        fig.colorbar(
+            mesh, ax=list(axes), label=label, orientation="horizontal", location="bottom", shrink=0.6, aspect=30
+        )
     panel_letters(axes)
     return fig
 
 
+@printable
 def bump_map_figure(
     bumps: pd.DataFrame,
     value: str,
@@ -564,19 +575,25 @@ def bump_map_figure(
 ) -> Figure:
     """Top view of the bump centres (columns x_mm, y_mm) coloured by one per-bump column; with a
     diameter the bumps are true-size discs, every bump outlined and unworn ones (value 0) left
-    white, so a reader sees which bumps the stalk touched."""
+    white, so a reader sees which bumps the stalk touched. Only bumps whose centre lies in
+    `extent_mm` are drawn and the view is widened to hold their whole discs (none is cut); the
+    colour bar lies below the map (a flat strip of bumps is not squashed by a tall bar)."""
     from matplotlib.colors import Normalize
     from matplotlib.patches import Circle
 
     _require(bumps, ("x_mm", "y_mm", value), "bump map")
     r = (diameter_mm or 0.0) / 2
-    box = extent_mm or (
-        bumps["x_mm"].min() - r,
-        bumps["x_mm"].max() + r,
-        bumps["y_mm"].min() - r,
-        bumps["y_mm"].max() + r,
+    if extent_mm is not None:
+        inside = bumps["x_mm"].between(extent_mm[0], extent_mm[1]) & bumps["y_mm"].between(extent_mm[2], extent_mm[3])
+        bumps = bumps[inside] if inside.any() else bumps
+    pad = max(r, 0.2) * 0.25
+    box = (
+        float(bumps["x_mm"].min()) - r - pad,
+        float(bumps["x_mm"].max()) + r + pad,
+        float(bumps["y_mm"].min()) - r - pad,
+        float(bumps["y_mm"].max()) + r + pad,
     )
-    fig, axes = _new(size=_map_size(box))
+    fig, axes = _new(height_in=_map_height_in(box))
     ax = axes[0, 0]
     vals = bumps[value].to_numpy(dtype=float)
     worn = vals > 0
@@ -587,9 +604,9 @@ def bump_map_figure(
     if diameter_mm is not None:  # draw true-size discs
         scatter.set_visible(False)
         for x, y, v, w in zip(bumps["x_mm"], bumps["y_mm"], vals, worn):
-            ax.add_patch(Circle((x, y), diameter_mm / 2, fc=scatter.cmap(norm(v)) if w else "white", ec="0.3", lw=0.6))
-        ax.autoscale_view()
-    _finish_top_view(fig, ax, scatter, label, title, extent_mm)
+            ax.add_patch(Circle((x, y), r, fc=scatter.cmap(norm(v)) if w else "white", ec="0.3", lw=0.6))
+    title = f"{title} ({int(worn.sum())} of {len(vals)} bumps shown touched)"
+    _finish_top_view(fig, ax, scatter, label, title, box)
     ax.grid(False)
     return fig
 
@@ -639,10 +656,12 @@ class Ramp:
         )
 
 
+@printable
 def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = None, title: str = "") -> Figure:
-    """Paper Fig. 11: each factor's range with the optimum's value, the response's desirability ramp
-    with the predicted value, its prediction interval and a reference (the smooth plate), and
-    the overall desirability as a bar."""
+    """Paper Fig. 11, one compact row per quantity: a factor's design range (grey band) with the
+    optimum's value; a response's desirability ramp (0 at the unwanted end, 1 at the goal) with
+    the predicted value, its 95 % prediction interval and a reference (the smooth plate, dashed);
+    the overall desirability as a bar. Each row says its name and unit at the left; one legend."""
     if not ramps:
         raise DataError("optimisation figure: no factors or responses given")
     for r in ramps:
@@ -652,71 +671,79 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
                 f"(got {r.low:g}, {r.high:g}, {r.value:g})"
             )
     rows = len(ramps) + (desirability is not None)
-    fig, axes = _new(rows, 1, size=(7.5, 1.55 * rows + 0.9))
-    for ax, r in zip(axes[:, 0], ramps):
-        xs = np.linspace(r.low, r.high, 101)
-        color = "C0" if r.goal == "in range" else "C2"
-        ax.plot(
-            xs,
-            r.desirability(xs),
-            color=color,
-            lw=2.0,
-            label="desirability ramp" if r.goal != "in range" else "design range",
-        )
+    fig = new_figure("double", 0.78 * rows + 0.75 + (0.25 if title else 0.0))
+    axes = fig.subplots(rows, 1, squeeze=False)[:, 0]
+    handles: dict[str, Any] = {}
+    for ax, r in zip(axes, ramps):
+        unit = f" ({r.unit})" if r.unit else ""
         d = float(r.desirability(r.value)[0])
+        if r.goal == "in range":
+            ax.axvspan(r.low, r.high, ymin=0.3, ymax=0.7, color="0.85", lw=0)
+            handles.setdefault("design range of a factor", Patch(facecolor="0.85"))
+            y = 0.5
+        else:
+            xs = np.linspace(r.low, r.high, 101)
+            (line,) = ax.plot(xs, r.desirability(xs), color=OKABE_ITO[2], lw=1.5)
+            handles.setdefault(f"desirability ramp (goal {r.goal})", line)
+            y = d
         if r.interval is not None and np.isfinite(r.interval).all():
-            ax.errorbar(
+            bar = ax.errorbar(
                 [r.value],
-                [d],
+                [y],
                 xerr=[[r.value - r.interval[0]], [r.interval[1] - r.value]],
                 fmt="none",
-                ecolor="C3",
-                capsize=4,
-                lw=1.2,
-                label="95 % prediction interval",
+                ecolor=OKABE_ITO[1],
+                capsize=3,
+                lw=1.0,
             )
-        ax.plot([r.value], [d], "o", color="C3", ms=8, zorder=4, label="optimum")
-        right = r.value > (r.low + r.high) / 2
+            handles.setdefault("95 % prediction interval of one run", bar)
+        (dot,) = ax.plot([r.value], [y], "o", color=OKABE_ITO[1], ms=5, zorder=4, label="optimum")
+        handles.setdefault("optimum", dot)
         ax.annotate(
-            f"{r.value:.4g} {r.unit}".strip(),
-            (r.value, d),
+            f"{r.value:.3g}{unit.replace('(', '').replace(')', '')}"
+            + ("" if r.goal == "in range" else f"  (d = {d:.2f})"),
+            (r.value, y),
             textcoords="offset points",
-            xytext=(-8 if right else 8, -14),
-            ha="right" if right else "left",
-            fontsize=9,
-            color="C3",
+            xytext=(0, 6),
+            ha="center",
+            va="bottom",
+            color=OKABE_ITO[1],
         )
         if r.reference is not None and np.isfinite(r.reference):
-            ax.axvline(r.reference, color="k", ls="--", lw=1.0, label=r.reference_label or "reference")
-        lo = min(
-            [r.low, r.value]
-            + ([r.interval[0]] if r.interval is not None else [])
-            + ([r.reference] if r.reference is not None else [])
-        )
-        hi = max(
-            [r.high, r.value]
-            + ([r.interval[1]] if r.interval is not None else [])
-            + ([r.reference] if r.reference is not None else [])
-        )
-        pad = 0.05 * (hi - lo)
+            ref = ax.axvline(r.reference, color="k", ls="--", lw=0.9)
+            handles.setdefault(r.reference_label or "reference", ref)
+        spans = [r.low, r.high, r.value]
+        spans += list(r.interval) if r.interval is not None and np.isfinite(r.interval).all() else []
+        spans += [r.reference] if r.reference is not None and np.isfinite(r.reference) else []
+        lo, hi = min(spans), max(spans)
+        pad = 0.06 * (hi - lo)
         ax.set_xlim(lo - pad, hi + pad)
-        ax.set_ylim(-0.15, 1.25)
-        ax.set_yticks([0, 1])
-        ax.set_xlabel(f"{labels.describe(r.name)} ({r.unit or '-'})")
-        ax.set_ylabel("d (-)")
-        goal = "factor: in the design range" if r.goal == "in range" else f"response: goal {r.goal}"
-        ax.set_title(f"{labels.describe(r.name)} ({goal})", fontsize=9, loc="left", x=0.03)
-        ax.legend(fontsize=7, loc="best", ncol=2)
+        ax.set_ylim(-0.1, 1.45)
+        ax.set_yticks([0, 1] if r.goal != "in range" else [])
+        ax.set_ylabel(f"{labels.describe(r.name)}{unit}", rotation=0, ha="right", va="center", wrap=True)
+        ax.grid(True, axis="x", alpha=0.3)
+        ax.grid(False, axis="y")
+        for side in ("top", "right"):
+            ax.spines[side].set_visible(False)
     if desirability is not None:
-        ax = axes[-1, 0]
-        ax.barh([0], [desirability], color="C2", height=0.5)
-        ax.text(min(desirability, 0.85) + 0.01, 0, f"{desirability:.3f}", va="center", fontsize=9)
+        ax = axes[-1]
+        ax.barh([0.5], [desirability], color=OKABE_ITO[2], height=0.45)
+        ax.text(min(desirability, 0.88) + 0.01, 0.5, f"{desirability:.2f}", va="center")
         ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
         ax.set_yticks([])
-        ax.set_xlabel("Overall desirability (-)")
-    panel_letters(axes[:, 0])
+        ax.set_ylabel("Overall desirability (0-1)", rotation=0, ha="right", va="center")
+        for side in ("top", "right"):
+            ax.spines[side].set_visible(False)
+    fig.legend(
+        list(handles.values()),
+        list(handles),
+        loc="outside lower center",
+        ncol=min(3, len(handles)),
+        frameon=False,
+    )
     if title:
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(title)
     return fig
 
 
@@ -731,6 +758,7 @@ def plot_optimum_ramps(ramps: Sequence[Ramp], path: Path, desirability: float | 
 PLATE_COLORS = {"smooth": OKABE_ITO[0], "force-optimal": OKABE_ITO[1], "wear-optimal": OKABE_ITO[2]}
 
 
+@printable
 def plates_figure(
     table: pd.DataFrame,
     runs: pd.DataFrame | None = None,
@@ -749,7 +777,7 @@ def plates_figure(
     `table`: plates.which_plate_table's; `columns`: its columns_for(); `labels_by_role`: axis
     labels with units for "force" and "wear"."""
     _require(table, ("plate", *columns.values()), "which-plate figure")
-    fig, axes = _new(1, 2, size=(9.0, 4.4))
+    fig, axes = _new(1, 2, height_in=3.3)
     plates = list(table["plate"])
     xs = np.arange(len(plates))
     ticks = []
@@ -825,10 +853,10 @@ def plates_figure(
         ax.set_ylim(bottom=0)
         ax.margins(y=0.15)
         ax.legend(handles, names, fontsize=7, frameon=False, loc="upper right")
-    axes[0, 0].set_title("Design (force) response", fontsize=10)
-    axes[0, 1].set_title("Wear response", fontsize=10)
+    axes[0, 0].set_title("Design (force) response")
+    axes[0, 1].set_title("Wear response")
     if title:
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(title)
     panel_letters(axes[0])
     return fig
 
@@ -853,6 +881,7 @@ HERTZ_COLUMNS = (
 )
 
 
+@printable
 def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] | None = None) -> Figure:
     """Paper Fig. 7: contact area vs bump radius, (a) grain, (b) stalk; flat plate as a dashed line.
 
@@ -860,7 +889,7 @@ def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] |
     at R = 0 and R = 10 mm as open markers, labelled as reported (not computed) values.
     """
     _require(table, HERTZ_COLUMNS, "Hertz figure")
-    fig, axes = _new(1, 2, size=(11.0, 4.6))
+    fig, axes = _new(1, 2, height_in=3.6)
     r = table["bump_radius_mm"]
     for ax, body, name in (
         (axes[0, 0], "grain", "(a) grain (ellipsoid)"),

@@ -14,6 +14,7 @@ import datetime as _dt
 import html
 import io
 import json
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,7 +25,7 @@ import pandas as pd
 from bionic import __version__
 from bionic.errors import DataError
 from bionic.files import atomic_write_text
-from bionic.report import labels
+from bionic.report import markdown, numbers
 
 #: Files larger than this are listed but not embedded (keeps the report openable).
 MAX_EMBED_BYTES = 20 * 1024 * 1024
@@ -57,7 +58,8 @@ vertical-align:middle}
 .done{background:#d9f2d9;color:#185c18} .partial{background:#fff1cc;color:#7a5500} \
 .missing{background:#f6d5d5;color:#7a1c1c}
 .problem{background:#f3c6f0;color:#5c0f57}
-figure{margin:1rem 0} img{max-width:min(100%,940px);height:auto;border:1px solid #eee}
+figure{margin:1rem 0} img{max-width:min(100%,940px);height:auto;border:1px solid #eee}\
+img.fig{width:calc(var(--w) * 1.3);max-width:100%}
 figcaption,.file{color:#555;font-size:.85rem}
 .tablebox{overflow:auto;margin:.5rem 0;border:1px solid #eee} .tablebox.long{max-height:24rem}
 table{border-collapse:collapse;font-size:.8rem}
@@ -70,6 +72,27 @@ nav li{margin:.1rem 0}
 .front table{font-size:.85rem;margin:.3rem 0} .front th{width:9rem;background:#eef2f8}
 .finding{margin:.35rem 0} .caveat{color:#7a5500;font-size:.85rem;display:block}
 details summary{cursor:pointer;color:#245;font-size:.85rem}
+.conclusion{font-size:1.05rem;margin:.4rem 0 .8rem}
+table.models td,table.models th{font-size:.8rem}
+td.num{text-align:right;white-space:nowrap}
+@page{size:A4;margin:14mm 13mm 16mm 13mm}
+@media print{
+body{margin:0;max-width:none;padding:0;font-size:9.5pt;color:#000}
+nav,.noprint{display:none}
+h1{font-size:15pt} h2{font-size:12pt;break-after:avoid} h3{font-size:10.5pt;break-after:avoid}
+section{break-before:page;border-top:none;margin-top:0}
+.tablebox,.tablebox.long{overflow:visible;max-height:none;border:none}
+table{font-size:7.5pt;width:auto;max-width:100%;table-layout:auto;break-inside:auto}
+th,td{padding:.05rem .25rem;max-width:none;overflow-wrap:anywhere;word-break:normal}
+tr{break-inside:avoid} thead{display:table-header-group}
+pre{max-height:none;overflow:visible;white-space:pre-wrap;font-size:7pt;border:none}
+figure{break-inside:avoid;margin:.4rem 0}
+img,img.fig{max-width:100%;border:none} img.fig{width:var(--w)}
+figcaption{font-size:8pt}
+details{display:none}
+a[download]{color:#555;text-decoration:none}
+.front{break-after:page;border:none;background:none;padding:0}
+}
 """
 
 
@@ -118,12 +141,33 @@ def _caption(item: Item) -> str:
     return f'{html.escape(item.caption)} <span class="file">({name})</span>' if item.caption else name
 
 
+def png_width_in(data: bytes) -> float | None:
+    """The printed width of a PNG [in]: its pixel width over the resolution in its pHYs chunk
+    (matplotlib writes the dpi there); None without one."""
+    if not data.startswith(_PNG_MAGIC) or len(data) < 33:
+        return None
+    width_px = struct.unpack(">I", data[16:20])[0]
+    at = 8
+    while at + 8 <= len(data):
+        length, kind = struct.unpack(">I4s", data[at : at + 8])
+        if kind == b"pHYs" and length == 9:
+            per_metre, _, unit = struct.unpack(">IIB", data[at + 8 : at + 17])
+            return width_px / (per_metre * 0.0254) if unit == 1 and per_metre > 0 else None
+        if kind in (b"IDAT", b"IEND"):
+            return None
+        at += 12 + length
+    return None
+
+
 def _render_png(data: bytes, item: Item) -> str:
     if not data.startswith(_PNG_MAGIC):
         return f'<p class="todo">{html.escape(item.name)}: not a PNG file; not shown.</p>'
     encoded = base64.b64encode(data).decode("ascii")
+    width = png_width_in(data)
+    # shown at the size it was drawn for (fonts in points are points on paper); screen: 1.3 x
+    size = f' class="fig" style="--w:{width:.2f}in"' if width and width <= 7.5 else ""
     return (
-        f'<figure><img alt="{html.escape(item.caption or item.name)}" src="data:image/png;base64,{encoded}">'
+        f'<figure><img{size} alt="{html.escape(item.caption or item.name)}" src="data:image/png;base64,{encoded}">'
         f"<figcaption>{_caption(item)}</figcaption></figure>"
     )
 
@@ -139,12 +183,10 @@ def _render_csv(data: bytes, item: Item) -> str:
             f'<p class="todo">{html.escape(item.name)}: cannot be read as CSV '
             f"({html.escape(exc.__class__.__name__)}).</p>"
         )
-    shown = labels.display_frame(frame.head(MAX_TABLE_ROWS))  # human labels; the CSV keeps the names
-    for column in shown.columns:  # numbers inside text columns (mixed tables) get 6 digits too
-        if shown[column].dtype == object or pd.api.types.is_string_dtype(shown[column]):
-            shown[column] = shown[column].map(_short_number)
+    # human labels, display units (mm, mg, MPa) and significant digits; the CSV keeps SI and the names
+    shown = numbers.display_table(frame.head(MAX_TABLE_ROWS)).map(markdown.plain)  # no literal backticks
     more = f", first {MAX_TABLE_ROWS} shown" if len(frame) > MAX_TABLE_ROWS else ""
-    table = shown.to_html(index=False, escape=True, border=0, float_format=lambda v: f"{v:.6g}", na_rep="")
+    table = shown.to_html(index=False, escape=True, border=0, na_rep="")
     scroll = " long" if len(shown) > 20 and not item.full else ""
     box = f'<div class="tablebox{scroll}">{table}</div>'
     if item.folded or (len(frame) > FOLD_ROWS and not item.full):
@@ -152,22 +194,13 @@ def _render_csv(data: bytes, item: Item) -> str:
     return f'<p class="file">{_caption(item)} — {len(frame)} rows{more} · {link}</p>{box}'
 
 
-def _short_number(value: object) -> object:
-    """'1811354168.249724' -> '1.81135e+09'; other text (and integers) unchanged."""
-    if not isinstance(value, str) or not value or value.lstrip("-").isdigit():
-        return value
-    try:
-        number = float(value)
-    except ValueError:
-        return value
-    return f"{number:.6g}" if number == number else value
-
-
 def _render_text(data: bytes, item: Item) -> str:
     link = _download_link(data, item.name, _MIME.get(Path(item.name).suffix.lower(), "text/plain"))
     if not item.inline:
         return f'<p class="file">{_caption(item)} · {link}</p>'
     text = data.decode("utf-8", errors="replace")
+    if Path(item.name).suffix.lower() == ".md":  # Markdown (reconcile.md): its tables as HTML tables
+        return f'<p class="file">{_caption(item)} · {link}</p><div class="markdown">{markdown.to_html(text)}</div>'
     return f'<p class="file">{_caption(item)} · {link}</p><pre>{html.escape(text)}</pre>'
 
 
@@ -257,7 +290,7 @@ def render_page(
         for todo in section.todo:
             body.append(f'<p class="todo">{html.escape(todo)}</p>')
         for note in section.notes:
-            body.append(f'<p class="note">{html.escape(note)}</p>')
+            body.append(f'<p class="note">{markdown.inline(note)}</p>')
         for item in section.items:
             rendered = _render_item(root, item)
             if rendered is not None:

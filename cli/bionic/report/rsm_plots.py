@@ -22,6 +22,8 @@ from bionic.files import save_figure
 from bionic.report.figures import OKABE_ITO, panel_letters
 from bionic.report.labels import describe as _describe
 from bionic.report.labels import label as _label
+from bionic.report.labels import unit as _unit
+from bionic.report.printsize import new_figure, printable
 from bionic.rsm import ResponseSurface
 
 GRID = 61
@@ -75,10 +77,11 @@ def _design_points(ax: Any, pts: np.ndarray, count_color: str | None = None) -> 
     )
     for (px, py), n in zip(unique, counts):
         if n > 1:
-            ax.annotate(str(n), (px, py), textcoords="offset points", xytext=(6, 6), fontsize=8, color=count_color)
+            ax.annotate(str(n), (px, py), textcoords="offset points", xytext=(5, 5), fontsize=7, color=count_color)
     return circles
 
 
+@printable
 def surface_figure(
     surface: ResponseSurface,
     optimum: Any | None = None,
@@ -92,7 +95,7 @@ def surface_figure(
     units = dict(units or {})
     held = _held_values(surface, optimum)
     gx, gy, z = _grid(surface, fx, fy, held)
-    fig = Figure(figsize=(12.0, 5.0), layout="constrained")
+    fig = new_figure("double", 3.6)
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
     label = lambda f: f"{f} [{units[f]}]" if f in units else _label(f)  # noqa: E731
@@ -101,9 +104,9 @@ def surface_figure(
     ax3.scatter(pts[:, 0], pts[:, 1], surface.y, color="k", s=18, depthshade=False, label="runs")
     ax3.set_xlabel(label(fx))
     ax3.set_ylabel(label(fy))
-    ax3.set_zlabel(_label(surface.response), fontsize=8)
+    ax3.set_zlabel(_label(surface.response))
     ax3.text2D(
-        -0.02, 1.02, "(a)", transform=ax3.transAxes, ha="right", va="bottom", fontsize=11, fontweight="bold"
+        -0.02, 1.02, "(a)", transform=ax3.transAxes, ha="right", va="bottom", fontsize=9, fontweight="bold"
     )  # a 3D axes' text() takes x, y, z: the panel letter goes in 2D
     panel_letters([ax2], start=1)
     levels = 14
@@ -123,18 +126,19 @@ def surface_figure(
             edgecolor="k",
             zorder=4,
             clip_on=False,
-            label=f"optimum ({optimum.goal}): {optimum.predicted:.4g}",
+            label=f"optimum ({optimum.goal}): {optimum.predicted:.3g} {_unit(surface.response) or ''}".rstrip(),
         )
         ax3.scatter([ox], [oy], [optimum.predicted], marker="*", s=200, color=_OPTIMUM, depthshade=False)
     ax2.set_xlabel(label(fx))
     ax2.set_ylabel(label(fy))
-    ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8, frameon=False)
+    ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1, frameon=False)
     others = [f"{f} = {held[f]:.4g}" for f in surface.factors if f not in (fx, fy)]
     heading = title or f"{_label(surface.response)}: {surface.model} model"
     fig.suptitle(heading + (f" ({', '.join(others)})" if others else ""))
     return fig
 
 
+@printable
 def target_contour_figure(
     surface: ResponseSurface,
     target: float,
@@ -156,7 +160,7 @@ def target_contour_figure(
     label = lambda n: f"{_describe(n)} ({scale[n][1]})" if n in scale else _label(n)  # noqa: E731
     gx, gy, z = _grid(surface, fx, fy, _held_values(surface, None))
     zs = div[surface.response]
-    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
+    fig = new_figure("single", 4.4)
     ax = fig.subplots()
     filled = ax.contourf(gx / div[fx], gy / div[fy], z / zs, levels=15, cmap="viridis")
     fig.colorbar(filled, ax=ax, label=label(surface.response))
@@ -188,18 +192,19 @@ def target_contour_figure(
         )
     ax.set_xlabel(label(fx))
     ax.set_ylabel(label(fy))
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=1, frameon=False)
     ax.set_title(title or f"{_label(surface.response)}: {surface.model} model")
     return fig
 
 
+@printable
 def line_figure(surface: ResponseSurface, optimum: Any | None = None, units: Mapping[str, str] | None = None) -> Figure:
     """One-factor response curve with its 95 % confidence band, the runs and the optimum."""
     f = surface.factors[0]
     xs = np.linspace(surface.region_low[0], surface.region_high[0], 200)
     y = surface.predict({f: xs})
     ci = surface.confidence_interval({f: xs})
-    fig = Figure(figsize=(7.0, 4.5), layout="constrained")
+    fig = new_figure("single", 2.9)
     ax = fig.subplots()
     ax.fill_between(xs, ci[:, 0], ci[:, 1], color=_POINTS, alpha=0.25, label="95 % confidence band")
     ax.plot(xs, y, color=_POINTS, label=f"{surface.model} model")
@@ -222,9 +227,10 @@ def line_figure(surface: ResponseSurface, optimum: Any | None = None, units: Map
     return fig
 
 
+@printable
 def predicted_vs_actual_figure(surface: ResponseSurface) -> Figure:
     """Predicted against actual responses with the 1:1 line (Design-Expert's diagnostic)."""
-    fig = Figure(figsize=(5.5, 5.0), layout="constrained")
+    fig = new_figure("single", 3.5)
     ax = fig.subplots()
     actual, predicted = surface.y, surface.fitted
     lo, hi = float(min(actual.min(), predicted.min())), float(max(actual.max(), predicted.max()))
@@ -239,9 +245,10 @@ def predicted_vs_actual_figure(surface: ResponseSurface) -> Figure:
     return fig
 
 
+@printable
 def residuals_figure(surface: ResponseSurface) -> Figure:
     """Externally studentized residuals: normal probability plot, vs predicted, vs run order."""
-    fig = Figure(figsize=(13.0, 4.2), layout="constrained")
+    fig = new_figure("double", 2.7)
     axes = fig.subplots(1, 3)
     with np.errstate(all="ignore"):
         resid = surface.studentized_residuals

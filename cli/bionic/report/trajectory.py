@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 
 from bionic.errors import DataError
 from bionic.outputs import read_dump_custom
+from bionic.report.printsize import new_figure, printable
 
 TRAJECTORY_DUMP = "trajectory.dump"
 STALK_TYPE, BUMP_TYPE = 1, 2
@@ -95,6 +96,7 @@ def _circles(ax, frame_atoms: pd.DataFrame, u: str, v: str, **style) -> None:
     )
 
 
+@printable
 def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = "") -> Figure:
     """One row per frame: (left) seen along the stalk's axis (y-z: the stalk slides along y over
     the bump rows), (right) seen from the side (x-z: which stalk spheres sit on which bumps).
@@ -105,7 +107,7 @@ def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = ""
     if not frames:
         raise DataError("trajectory snapshots: no frames")
     n = len(frames)
-    fig = Figure(figsize=(10.0, 1.9 * n + 0.7), layout="constrained")
+    fig = new_figure("double", 1.5 * n + 0.6)
     axes = fig.subplots(n, 2, squeeze=False, width_ratios=[1.0, 3.2])
     stalk_all = pd.concat([f.stalk for f in frames])
     r_max = float(stalk_all["radius"].max())
@@ -131,14 +133,13 @@ def snapshots_figure(frames: Sequence[Frame], timestep_s: float, title: str = ""
         side_ax.set_title(
             f"t = {frame.timestep * timestep_s * 1e3:.2f} ms: {frame.contacts} of {len(stalk)} "
             "stalk spheres touch the plate",
-            fontsize=9,
             loc="left",
         )
     axes[-1, 0].set_xlabel("y (mm): sliding direction")
     axes[-1, 1].set_xlabel("x (mm): along the stalk")
     panel_letters(axes[:, 0])
     if title:
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(title)
     return fig
 
 
