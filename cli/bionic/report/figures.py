@@ -259,6 +259,16 @@ PEAK_OVER_NOISE = 10.0
 PEAK_FLOOR_MM = 1e-6
 
 
+def frequency_resolution_Hz(time_s: np.ndarray) -> float:
+    """The frequency resolution of a spectrum of a window of samples: 1 / its duration [Hz]
+    (zero padding interpolates between bins, it does not resolve finer); NaN for < 2 samples."""
+    t = np.asarray(time_s, float)
+    if t.size < 2:
+        return float("nan")
+    span = float(t[-1] - t[0]) * t.size / (t.size - 1)  # n samples cover n sample intervals
+    return 1.0 / span if span > 0 else float("nan")
+
+
 def spectral_peak(
     freq: np.ndarray, amp: np.ndarray, max_frequency_Hz: float | None = None, floor: float = PEAK_FLOOR_MM
 ) -> tuple[float, float] | None:
@@ -298,8 +308,9 @@ def spectrum_figure(
         freq, amp = amplitude_spectrum(frame["time_s"].to_numpy(), frame[column].to_numpy(), pad=SPECTRUM_PAD)
         peak = spectral_peak(freq, amp, max_frequency_Hz)
         color = _color(label, i)
+        resolution = frequency_resolution_Hz(frame["time_s"].to_numpy())
         text = (
-            f"{label}: peak {peak[1]:.3g} {unit} at {peak[0]:.4g} Hz"
+            f"{label}: peak {peak[1]:.3g} {unit} at {peak[0]:.0f} Hz (resolution 1/window = {resolution:.2g} Hz)"
             if peak
             else f"{label}: no peak above the noise (max {amp[1:].max():.2g} {unit})"
         )
@@ -373,12 +384,30 @@ def wear_bars_figure(
     )
     ax.bar_label(b2, labels=[_measured_label(m, s) for m, s in zip(mean, std)], fontsize=8, padding=2)
     ax.set_ylabel("Mass loss (mg)")
-    ax.set_title("Mass loss: simulated vs measured")
-    ax.legend(fontsize=8, frameon=False)
+    ax.set_title("Mass loss: simulated (assumed K × speed) vs measured")
+    if "mass_loss_mg" in sim.columns and "smooth" in sim.index and "smooth" in meas.index:
+        simulated, measured_smooth = float(sim["mass_loss_mg"]["smooth"]), float(meas["mass_loss_mg"]["smooth"])
+        if simulated > 0 and np.isfinite(measured_smooth):
+            ax.text(
+                0.02,
+                0.97,
+                "simulated = Archard at the study's assumed\nK and speed (neither reported): a scale;\n"
+                f"measured / simulated, smooth plate = {measured_smooth / simulated:.3g}",
+                transform=ax.transAxes,
+                ha="left",
+                va="top",
+                fontsize=7,
+            )
+    ax.legend(fontsize=7, frameon=False, loc="center right")
+    tops = [v + e for v, e in zip(mean, err) if np.isfinite(v)]
+    tops += [float(v) for v in (sim["mass_loss_mg"] if "mass_loss_mg" in sim.columns else []) if np.isfinite(v)]
+    if tops:
+        ax.set_ylim(0, 1.6 * max(tops))  # room for the note above the bars
     for a in axes[0]:
         a.set_xticks(xs, cases)
         a.set_xlabel("Plate")
-        a.margins(y=0.15)
+        if a is axes[0, 0]:
+            a.margins(y=0.15)
     panel_letters(axes[0])
     return fig
 

@@ -17,7 +17,8 @@ import pandas as pd
 
 from bionic.report import labels
 from bionic.report.context import Finding
-from bionic.report.plates import Mechanism, Separation, columns_for
+from bionic.report.model_check import ModelCheck
+from bionic.report.plates import Mechanism, Separation, columns_for, mechanism_of
 from bionic.report.sources import RunChoice
 from bionic.study import Study
 
@@ -51,6 +52,11 @@ class FrontPage:
     title: str
     settings: list[tuple[str, str]] = field(default_factory=list)
     findings: list[Finding] = field(default_factory=list)
+    conclusion: str = ""
+
+
+#: the topic of the finding that is the front page's one-sentence conclusion (shown first, alone)
+CONCLUSION = "Conclusion"
 
 
 def _g(value: Any, digits: int = 4) -> str:
@@ -140,7 +146,8 @@ def build_front(
         ),
         ("Engine", engine or "unknown (no finished run found)"),
     ]
-    page.findings = list(findings)
+    page.findings = [f for f in findings if f.topic != CONCLUSION]
+    page.conclusion = next((f.result for f in findings if f.topic == CONCLUSION), "")
     return page
 
 
@@ -189,8 +196,11 @@ def sliding_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
     )
 
 
-def optimum_finding(optimum: Mapping[str, Any] | None, results: pd.DataFrame | None) -> tuple[Finding, ...]:
-    """optimum.json's optimum, flagged flat if the response does not move beyond its scatter."""
+def optimum_finding(
+    optimum: Mapping[str, Any] | None, results: pd.DataFrame | None, check: ModelCheck | None = None
+) -> tuple[Finding, ...]:
+    """optimum.json's optimum, flagged flat if the response does not move beyond its scatter; its
+    fit statistics those of `check` (a nearly saturated model is flagged, not headlined by R²)."""
     if not optimum:
         return ()
     moving = response_movement(results)
@@ -230,7 +240,9 @@ def optimum_finding(optimum: Mapping[str, Any] | None, results: pd.DataFrame | N
     if optimum.get("on_edge"):
         caveat.append("on the edge of the design region")
     caveat.append(
-        f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² {_g(stats.get('pred_r2'), 3)}"
+        check.headline()
+        if check is not None
+        else f"model {optimum.get('model')}, R² {_g(stats.get('r2'), 3)}, predicted R² {_g(stats.get('pred_r2'), 3)}"
     )
     return (
         Finding(
@@ -243,20 +255,71 @@ def optimum_finding(optimum: Mapping[str, Any] | None, results: pd.DataFrame | N
     )
 
 
-def wear_finding(choice: RunChoice | None) -> tuple[Finding, ...]:
-    """The chosen runs' mass loss over the test duration next to the paper's measurement."""
+def _change(metrics: Mapping[str, Any], other: Mapping[str, Any], column: str) -> float:
+    """Percent change of `column` from `other` (smooth) to `metrics` (bumped); NaN if not known."""
+    old, new = _number(other.get(column)), _number(metrics.get(column))
+    return 100.0 * (new - old) / abs(old) if math.isfinite(old) and math.isfinite(new) and old != 0 else math.nan
+
+
+def wear_finding(choice: RunChoice | None, wear_response: str = "none") -> tuple[Finding, ...]:
+    """The chosen runs' wear by each wear model side by side (plain Archard and the study's wear
+    mechanism, each named as the model it is) next to the paper's measurement."""
     if not (choice and choice.smooth and choice.bumped):
         return ()
     a, b = choice.smooth.metrics, choice.bumped.metrics
+    models = [("plain Archard (same load x sliding distance on every plate)", "mass_loss_mg")]
+    if wear_response not in ("none", "mass_loss_mg") and wear_response in a and wear_response in b:
+        mech = mechanism_of(wear_response)
+        models.append((f"{mech.describe()} (a wear law of contact pressure)", wear_response))
+    parts = [
+        f"{name}: {_g(a.get(column), 3)} -> {_g(b.get(column), 3)} mg ({_signed(_change(b, a, column))})"
+        for name, column in models
+    ]
     return (
         Finding(
-            "Wear",
-            f"mass loss over {_g(a.get('test_duration_h'))} h {_g(a.get('mass_loss_mg'), 3)} -> "
-            f"{_g(b.get('mass_loss_mg'), 3)} mg "
-            f"({_pct(b.get('mass_loss_mg'), a.get('mass_loss_mg'))}); "
-            "measured in the paper 142.5 -> 51.3 mg (-64 %)",
-            "the absolute value scales with K x speed (neither reported); Archard at the same load and "
-            "distance barely depends on the plate",
+            "Wear, model by model",
+            f"mass loss over {_g(a.get('test_duration_h'))} h, smooth -> bumped run shown, by competing wear "
+            "models: " + "; ".join(parts) + "; measured in the paper (optimised plate): 142.5 -> 51.3 mg (-64 %)",
+            "these are different models, not one result and its contradiction: Archard at the same load and "
+            "distance barely depends on the plate, the pressure law rewards the bumps' contact pattern; the "
+            "absolute values scale with the assumed K x speed (neither reported), only ratios to the smooth "
+            "plate are predictions",
+        ),
+    )
+
+
+def _signed(percent: float) -> str:
+    return f"{percent:+.1f} %" if math.isfinite(percent) else "?"
+
+
+def conclusion_finding(study: Study, choice: RunChoice | None, wear_response: str = "none") -> tuple[Finding, ...]:
+    """The front page's opening sentence in plain words: what the bumps did to the contact force and,
+    model by model, to the wear, and how far the numbers can be trusted (the profile)."""
+    if not (choice and choice.smooth and choice.bumped):
+        return ()
+    a, b = choice.smooth.metrics, choice.bumped.metrics
+    force = _change(b, a, "normal_force_per_patch_mean_N")
+    archard = _change(b, a, "mass_loss_mg")
+    law = _change(b, a, wear_response) if wear_response not in ("none", "mass_loss_mg") else math.nan
+    where = choice.bumped.plate_words().removeprefix("bumped plate")
+    where = f" ({where.lstrip(', ')})" if where else ""
+    wear = f"plain Archard wear changes by {_signed(archard)}"
+    if math.isfinite(law):
+        name = mechanism_of(wear_response).name
+        wear = (
+            f"whether it wears less depends on the wear model: {_signed(law)} by the {name}, "
+            f"{_signed(archard)} by plain Archard"
+        )
+    trust = {
+        "quick": "quick-profile numbers show trends, not converged values",
+        "paper": "at the paper's resolution",
+    }.get(study.profile, f"{study.profile} profile")
+    return (
+        Finding(
+            CONCLUSION,
+            f"The bumped plate{where} changes the force per contact patch by {_signed(force)} against the smooth "
+            f"plate, and {wear} (the paper measured -64 %); {trust}.",
+            "",
         ),
     )
 

@@ -25,7 +25,7 @@ import pandas as pd
 from bionic import __version__
 from bionic.errors import DataError
 from bionic.files import atomic_write_text
-from bionic.report import markdown, numbers
+from bionic.report import markdown, numbers, wording
 
 #: Files larger than this are listed but not embedded (keeps the report openable).
 MAX_EMBED_BYTES = 20 * 1024 * 1024
@@ -254,6 +254,9 @@ class FrontBlock(Protocol):
     @property
     def findings(self) -> Sequence[tuple[str, str, str]]: ...
 
+    @property
+    def conclusion(self) -> str: ...
+
 
 def render_front(front: FrontBlock | None) -> str:
     """The front page block (a `bionic.report.front.FrontPage`): settings table and findings."""
@@ -266,8 +269,9 @@ def render_front(front: FrontBlock | None) -> str:
         + "</li>"
         for topic, result, caveat in front.findings
     )
+    conclusion = f'<p class="conclusion">{html.escape(front.conclusion)}</p>' if front.conclusion else ""
     return (
-        f'<div class="front"><h2>What was studied</h2><table>{rows}</table>'
+        f'<div class="front">{conclusion}<h2>What was studied</h2><table>{rows}</table>'
         f"<h2>Headline results</h2><ul>{findings or '<li>nothing run yet</li>'}</ul></div>"
     )
 
@@ -279,6 +283,7 @@ def render_page(
     embedded: list[str] = []
     toc: list[str] = []
     blocks: list[str] = []
+    wording.explain_aliases_once(section.notes for section in sections)
     for section in sections:
         if section.status not in STATUS_LABELS:
             raise DataError(

@@ -69,6 +69,14 @@ class SlidingRun:
         done = read_done(self.folder) or {}
         return float(done.get("finished", 0.0) or 0.0)
 
+    def plate_words(self) -> str:
+        """The plate in words for a title or sentence, without the run folder's hash:
+        "bumped plate, D = 2.98 mm, S = 1 mm" (units from the factor's label)."""
+        from bionic.report.labels import unit
+
+        where = ", ".join(f"{k} = {v:.3g} {unit(k)}".rstrip() for k, v in self.factors.items() if np.isfinite(v))
+        return f"{self.case} plate" + (f", {where}" if where else "")
+
     def describe(self) -> str:
         where = ", ".join(f"{k} = {v:.4g}" for k, v in self.factors.items() if np.isfinite(v))
         return f"{self.label or self.origin} ({self.folder.name}{'; ' + where if where else ''})"

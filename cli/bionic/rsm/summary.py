@@ -13,8 +13,8 @@ import pandas as pd
 import statsmodels.api as sm
 from statsmodels.stats.anova import anova_lm
 
-from bionic.rsm.data import checked_data, coded_factors, pure_error, ranges_for
-from bionic.rsm.surface import LackOfFit, adequate_precision, press_of, sums_of_squares_table
+from bionic.rsm.data import checked_data, coded_factors, pure_error, ranges_for, replicate_groups
+from bionic.rsm.surface import FittedSurface, LackOfFit, adequate_precision, press_of, sums_of_squares_table
 from bionic.rsm.terms import CANDIDATES, LETTERS, MODEL_LABELS, Term, find_aliases, model_matrix, model_terms
 
 NAN = float("nan")
@@ -43,6 +43,72 @@ class FitSummary:
             "sequential": records(self.sequential),
             "lack_of_fit": records(self.lack_of_fit),
         }
+
+
+#: a model is nearly saturated when its lack of fit has at most this many degrees of freedom ...
+SATURATED_LOF_DF = 1
+#: ... or when the studentized residuals of its unreplicated runs are all this close in magnitude
+#: (max/min - 1): with one residual degree of freedom per distinct point left, the fit forces them equal
+EQUAL_RESIDUALS = 0.02
+
+#: what "aliased" means, said once where the report or fit summary first names an alias
+ALIASING_WORDS = (
+    "aliased terms cannot be estimated apart in this design: their columns of the model matrix "
+    "are identical (e.g. with every factor at the coded levels -1, 0, +1 only, A^3 = A because "
+    "x^3 = x there), so each listed term is dropped and its effect is carried by the term it equals"
+)
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """How much a fitted model leaves the data to test it with: terms, distinct design points,
+    lack-of-fit degrees of freedom, and the spread of the unreplicated runs' studentized residuals
+    (max/min of |r|; 1 = all equal). `saturated`: too little left to test the model, so its R^2
+    says little (it follows the points by construction)."""
+
+    model: str
+    terms: int
+    distinct_points: int
+    lack_of_fit_df: int
+    residual_ratio: float
+    equal_residual: float
+
+    @property
+    def saturated(self) -> bool:
+        equal = math.isfinite(self.residual_ratio) and self.residual_ratio - 1 <= EQUAL_RESIDUALS
+        return self.lack_of_fit_df <= SATURATED_LOF_DF or equal
+
+    def describe(self) -> str:
+        """One line a reader understands without the fit summary."""
+        equal = (
+            f"; the studentized residuals of the unreplicated runs are all +/- {self.equal_residual:.2g}"
+            if math.isfinite(self.residual_ratio) and self.residual_ratio - 1 <= EQUAL_RESIDUALS
+            else ""
+        )
+        return (
+            f"the {self.model} model has {self.terms} terms on {self.distinct_points} distinct design points "
+            f"(lack-of-fit df {self.lack_of_fit_df}){equal}: it is nearly saturated, so its R^2 follows "
+            "the points by construction and does not test the model"
+        )
+
+
+def saturation(surface: FittedSurface) -> Saturation:
+    """The saturation of a fitted surface (`Saturation`)."""
+    groups = replicate_groups(surface.coded)
+    distinct = int(len(np.unique(groups)))
+    single = np.array([np.sum(groups == g) == 1 for g in groups])
+    with np.errstate(all="ignore"):
+        resid = np.abs(np.asarray(surface.studentized_residuals, float))
+    shown = resid[single & np.isfinite(resid)]
+    ratio = float(shown.max() / shown.min()) if shown.size >= 3 and shown.min() > 0 else math.nan
+    return Saturation(
+        model=str(surface.model),
+        terms=len(surface.terms),
+        distinct_points=distinct,
+        lack_of_fit_df=distinct - len(surface.terms),
+        residual_ratio=ratio,
+        equal_residual=float(np.median(shown)) if shown.size else math.nan,
+    )
 
 
 def records(frame: pd.DataFrame) -> list[dict[str, Any]]:
@@ -211,9 +277,12 @@ def _summary_warnings(models: Sequence[str], aliases: dict[str, dict[str, str]],
             "pure error is zero (replicates gave identical responses): lack-of-fit tests are "
             "meaningless; replicates of a simulation must differ by seed"
         )
+    explained = False
     for m in models:
         if aliases.get(m):
-            warnings.append(f"{MODEL_LABELS[m]} model is aliased: " + "; ".join(aliases[m].values()))
+            words = "" if explained else f" ({ALIASING_WORDS})"
+            warnings.append(f"{MODEL_LABELS[m]} model is aliased: " + "; ".join(aliases[m].values()) + words)
+            explained = True
     return warnings
 
 

@@ -9,6 +9,7 @@ from bionic.report import front, labels
 from bionic.report import tables as tb
 from bionic.report.context import Context, Facts, Inputs, SectionSpec
 from bionic.report.html import Item, Section
+from bionic.report.model_check import check_model
 
 KEY = "optimum"
 
@@ -66,7 +67,8 @@ def build(ctx: Context) -> tuple[Section, Facts]:
 
 
 def _front(inputs: Inputs) -> tuple[front.Finding, ...]:
-    return front.optimum_finding(inputs.optimum, inputs.results)
+    check = check_model(inputs.optimum, inputs.results, inputs.study, inputs.response)
+    return front.optimum_finding(inputs.optimum, inputs.results, check)
 
 
 SECTION = SectionSpec(

@@ -9,6 +9,7 @@ from bionic.report import labels, rsm_plots
 from bionic.report import tables as tb
 from bionic.report.context import Context, Facts, SectionSpec, file_prefix, g, set_status
 from bionic.report.html import Item, Section
+from bionic.report.model_check import check_model
 from bionic.report.refit import refit_design, surface_or_line
 
 KEY = "response_surface"
@@ -56,12 +57,16 @@ def build(ctx: Context) -> tuple[Section, Facts]:
         )
     if inp.optimum:
         stats = inp.optimum.get("statistics") or {}
-        s.notes.append(
-            f"response: {labels.label(inp.response)}, model {inp.optimum.get('model')}: "
-            f"R^2 {g(stats.get('r2'))}, "
-            f"adj. R^2 {g(stats.get('adj_r2'))}, pred. R^2 {g(stats.get('pred_r2'))}, "
-            f"{stats.get('df_resid', '?')} residual df"
-        )
+        check = check_model(inp.optimum, inp.results, ctx.study, inp.response)
+        if check is not None and check.flagged:
+            s.notes.append(f"response: {labels.label(inp.response)}: {check.headline()}")
+        else:
+            s.notes.append(
+                f"response: {labels.label(inp.response)}, model {inp.optimum.get('model')}: "
+                f"R^2 {g(stats.get('r2'))}, "
+                f"adj. R^2 {g(stats.get('adj_r2'))}, pred. R^2 {g(stats.get('pred_r2'))}, "
+                f"{stats.get('df_resid', '?')} residual df"
+            )
         s.notes += [f"warning: {w}" for w in inp.optimum.get("warnings", [])]
     for name, caption, inline in (
         ("anova.csv", "ANOVA of the chosen model", True),

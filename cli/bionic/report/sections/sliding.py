@@ -70,6 +70,7 @@ def build(ctx: Context) -> tuple[Section, Facts]:
                 "noise'",
             )
         )
+        s.notes += _peak_notes(inp, runs, series)
         table = pd.concat([f.assign(case=c) for c, f in series.items()], ignore_index=True)
         s.items.append(
             Item(
@@ -122,6 +123,45 @@ def build(ctx: Context) -> tuple[Section, Facts]:
         )
     s.status = "done" if len(runs) == 2 else "partial" if runs else "missing"
     return s, Facts(headline)
+
+
+def _peak_notes(inp: Inputs, runs: list[tuple[str, src.SlidingRun]], series: dict[str, pd.DataFrame]) -> list[str]:
+    """Each run's dominant vibration frequency with the spectrum's resolution (1 / window) and the
+    spread of the same plate's replicates (design or confirmation runs at its factor values)."""
+    notes = []
+    for case, run in runs:
+        peak = float(run.metrics.get("vibration_frequency_Hz", math.nan))
+        if not (math.isfinite(peak) and peak > 0):
+            continue
+        resolution = fg.frequency_resolution_Hz(series[case]["time_s"].to_numpy())
+        window = 1.0 / resolution if math.isfinite(resolution) and resolution > 0 else math.nan
+        replicates = _replicate_values(inp, run, "vibration_frequency_Hz")
+        spread = (
+            f"; runs of the same plate: {', '.join(f'{v:.0f}' for v in replicates)} Hz"
+            f" (range {max(replicates) - min(replicates):.0f} Hz)"
+            if len(replicates) >= 2
+            else ""
+        )
+        notes.append(
+            f"{case}: dominant vibration frequency {peak:.0f} Hz, resolved to no better than 1/window = "
+            f"{resolution:.2g} Hz (steady window {window:.3g} s; zero padding interpolates, it does not "
+            f"resolve){spread}: read it as a band, not a precise frequency"
+        )
+    return notes
+
+
+def _replicate_values(inp: Inputs, run: src.SlidingRun, column: str) -> list[float]:
+    """`column` of every design or confirmation run at `run`'s factor values (its replicates)."""
+    values: list[float] = []
+    factors = {k: v for k, v in run.factors.items() if math.isfinite(v)}
+    for frame in (inp.results, inp.confirmation):
+        if frame is None or column not in frame.columns or not factors or not set(factors) <= set(frame.columns):
+            continue
+        same = pd.Series(True, index=frame.index)
+        for name, value in factors.items():
+            same &= (pd.to_numeric(frame[name], errors="coerce") - value).abs() <= 1e-9 * max(1.0, abs(value))
+        values += [float(v) for v in pd.to_numeric(frame.loc[same, column], errors="coerce").dropna()]
+    return values
 
 
 def _snapshots(ctx: Context, case: str, run: src.SlidingRun, s: Section) -> list[Item]:

@@ -61,7 +61,7 @@ def build(ctx: Context) -> tuple[Section, Facts]:
             "wear_map.png",
             panels,
             extent_mm=extent,
-            label=f"Archard depth over {duration:g} h (µm), square-root scale",
+            label=f"Archard depth over {duration:g} h (µm), binned and smoothed, square-root scale",
         )
         s.items.insert(
             1,
@@ -107,7 +107,7 @@ def _wear_maps(ctx: Context, case: str, run: src.SlidingRun, s: Section, panels:
     depth_um = wear["archard_depth_m"].to_numpy() * scale * 1e6
     extent = tb.worn_extent(wear, depth_um, vectors_m)
     panel: dict[str, Any] = {
-        "title": f"{case}: {run.describe()}",
+        "title": run.plate_words(),
         "vectors_mm": vectors_m * 1e3,
         "volume": depth_um * wear["area_m2"].to_numpy() * 1e6
         if "area_m2" in wear.columns
@@ -116,6 +116,15 @@ def _wear_maps(ctx: Context, case: str, run: src.SlidingRun, s: Section, panels:
         "bumps": [],
     }
     panels.append(panel)
+    if depth_um.size and float(depth_um.max()) > 0:
+        bump_mm = float(run.metrics.get("bump_diameter_m", 0.0)) * 1e3
+        s.notes.append(
+            f"{case}: deepest triangle {depth_um.max() / 1e3:.3g} mm over the test duration"
+            + (f" (bumps {bump_mm:.3g} mm across)" if bump_mm > 0 else "")
+            + ": a per-triangle depth is the triangle's volume over its area, so it is MESH-DEPENDENT "
+            "(it follows the plate's triangle sizes and the engine's one-facet-per-contact attribution); "
+            "the volumes, mass losses and the binned map are not"
+        )
     bodies = src.read_csv_file(run.folder / SLIDING_FILES["wear_bodies_csv"])
     cell = tb.plate_cell_data(wear, bodies, depth_um)
     frame = tb.bump_wear(bodies, scale) if run.metrics.get("bump_diameter_m", 0.0) > 0 else None
@@ -138,7 +147,7 @@ def _wear_maps(ctx: Context, case: str, run: src.SlidingRun, s: Section, panels:
             "archard_volume_test_mm3",
             label=f"Archard volume, {run.metrics.get('test_duration_h', 0):g} h (mm³)",
             diameter_mm=d_mm,
-            title=f"{case}: wear per bump",
+            title=f"{run.plate_words()}: wear per bump",
             extent_mm=extent_b,
         )
         items.append(
@@ -158,7 +167,10 @@ def _wear_maps(ctx: Context, case: str, run: src.SlidingRun, s: Section, panels:
 
 
 def _front(inputs: Inputs) -> tuple[front.Finding, ...]:
-    return front.wear_finding(inputs.choice)
+    return (
+        *front.conclusion_finding(inputs.study, inputs.choice, inputs.wear_response),
+        *front.wear_finding(inputs.choice, inputs.wear_response),
+    )
 
 
 SECTION = SectionSpec(
