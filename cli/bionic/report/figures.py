@@ -26,7 +26,7 @@ from bionic.errors import DataError
 from bionic.files import save_figure
 from bionic.metrics.sliding import SPECTRUM_ZERO_PAD, amplitude_spectrum
 from bionic.report import labels
-from bionic.report.printsize import DOUBLE_COLUMN_IN, Width, new_figure, printable
+from bionic.report.printsize import DOUBLE_COLUMN_IN, Width, fit_line, new_figure, printable
 from bionic.rsm import desirability as _rsm_desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
@@ -317,6 +317,8 @@ def spectrum_figure(
         ax.plot(freq, amp, color=color, lw=1.0, label=text)
         if peak:
             ax.plot([peak[0]], [peak[1]], "v", color=color, ms=6)
+            if np.isfinite(resolution):  # the band the peak frequency is known to
+                ax.axvspan(peak[0] - resolution / 2, peak[0] + resolution / 2, color=color, alpha=0.12, lw=0)
     if max_frequency_Hz:
         ax.set_xlim(0, max_frequency_Hz)
     ax.set_xlabel("Frequency (Hz)")
@@ -384,7 +386,7 @@ def wear_bars_figure(
     )
     ax.bar_label(b2, labels=[_measured_label(m, s) for m, s in zip(mean, std)], fontsize=8, padding=2)
     ax.set_ylabel("Mass loss (mg)")
-    ax.set_title("Mass loss: simulated (assumed K × speed) vs measured")
+    ax.set_title("Mass loss: simulated vs measured")
     if "mass_loss_mg" in sim.columns and "smooth" in sim.index and "smooth" in meas.index:
         simulated, measured_smooth = float(sim["mass_loss_mg"]["smooth"]), float(meas["mass_loss_mg"]["smooth"])
         if simulated > 0 and np.isfinite(measured_smooth):
@@ -772,7 +774,7 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
         frameon=False,
     )
     if title:
-        fig.suptitle(title)
+        fig.suptitle(fit_line(title, fig.get_figwidth(), 9.0))
     return fig
 
 

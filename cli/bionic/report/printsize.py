@@ -86,3 +86,12 @@ def texts(fig: Figure) -> Iterator[Text]:
 def smallest_font_pt(fig: Figure) -> float:
     """The smallest font size among the figure's visible texts [pt]; inf if it has none."""
     return min((float(t.get_fontsize()) for t in texts(fig)), default=float("inf"))
+
+
+def fit_line(text: str, width_in: float, size_pt: float = 8.5) -> str:
+    """`text` broken into lines that fit `width_in` at `size_pt` (an average glyph is ~0.55 em
+    wide), so a title never runs past a single-column figure's edge."""
+    import textwrap
+
+    chars = max(20, int(0.92 * width_in * 72 / (0.55 * size_pt)))
+    return textwrap.fill(text, width=chars, break_on_hyphens=False)

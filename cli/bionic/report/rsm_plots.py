@@ -23,7 +23,7 @@ from bionic.report.figures import OKABE_ITO, panel_letters
 from bionic.report.labels import describe as _describe
 from bionic.report.labels import label as _label
 from bionic.report.labels import unit as _unit
-from bionic.report.printsize import new_figure, printable
+from bionic.report.printsize import fit_line, new_figure, printable
 from bionic.rsm import ResponseSurface
 
 GRID = 61
@@ -134,7 +134,7 @@ def surface_figure(
     ax2.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1, frameon=False)
     others = [f"{f} = {held[f]:.4g}" for f in surface.factors if f not in (fx, fy)]
     heading = title or f"{_label(surface.response)}: {surface.model} model"
-    fig.suptitle(heading + (f" ({', '.join(others)})" if others else ""))
+    fig.suptitle(fit_line(heading + (f" ({', '.join(others)})" if others else ""), fig.get_figwidth(), 9.0))
     return fig
 
 
@@ -193,7 +193,7 @@ def target_contour_figure(
     ax.set_xlabel(label(fx))
     ax.set_ylabel(label(fy))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=1, frameon=False)
-    ax.set_title(title or f"{_label(surface.response)}: {surface.model} model")
+    ax.set_title(fit_line(title or f"{_label(surface.response)}: {surface.model} model", fig.get_figwidth()))
     return fig
 
 
