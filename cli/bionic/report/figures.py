@@ -238,7 +238,7 @@ def sliding_time_series_figure(series: Mapping[str, pd.DataFrame]) -> Figure:
     axes[1, 0].set_xlabel("Time from the start of the steady window (s)")
     axes[1, 0].set_title("Stalk vibration normal to the plate")
     for ax in axes[:, 0]:
-        ax.legend(fontsize=8, loc="upper right", frameon=False)
+        ax.legend(fontsize=7, loc="best", frameon=True, framealpha=0.85, edgecolor="none")
     panel_letters(axes[:, 0])
     return fig
 

@@ -305,11 +305,16 @@ def conclusion_finding(study: Study, choice: RunChoice | None, wear_response: st
     where = f" ({where.lstrip(', ')})" if where else ""
     wear = f"plain Archard wear changes by {_signed(archard)}"
     if math.isfinite(law):
-        name = mechanism_of(wear_response).name
+        name = mechanism_of(wear_response).key.replace("_", "-")
         wear = (
-            f"whether it wears less depends on the wear model: {_signed(law)} by the {name}, "
+            f"whether it wears less depends on the wear model: {_signed(law)} by the {name} wear law, "
             f"{_signed(archard)} by plain Archard"
         )
+    moved = (
+        f"{'lowers' if force < 0 else 'raises'} the force per contact patch by {abs(force):.1f} %"
+        if math.isfinite(force)
+        else "changes the force per contact patch by an unknown amount"
+    )
     trust = {
         "quick": "quick-profile numbers show trends, not converged values",
         "paper": "at the paper's resolution",
@@ -317,8 +322,8 @@ def conclusion_finding(study: Study, choice: RunChoice | None, wear_response: st
     return (
         Finding(
             CONCLUSION,
-            f"The bumped plate{where} changes the force per contact patch by {_signed(force)} against the smooth "
-            f"plate, and {wear} (the paper measured -64 %); {trust}.",
+            f"The bumped plate{where} {moved} against the smooth plate, and {wear} (the paper measured "
+            f"-64 %); {trust}.",
             "",
         ),
     )

@@ -315,7 +315,7 @@ def render_page(
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
         f'<h1>{html.escape(title)}</h1><p class="meta">{html.escape(meta)} · {counts}</p>'
-        f"{render_front(front)}<h2>Sections</h2>"
+        f'{render_front(front)}<h2 class="noprint">Sections</h2>'
         f"<nav><ul>{''.join(toc)}</ul></nav>{''.join(blocks)}</body></html>\n"
     )
     return page, embedded

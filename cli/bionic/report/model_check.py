@@ -25,6 +25,8 @@ from bionic.study import Study
 
 #: the standard models tried, largest first, for the one the data can test
 TESTABLE_MODELS = ("quadratic", "2fi", "linear")
+#: a lack of fit below this p rejects the testable model too
+LACK_OF_FIT_ALPHA = 0.05
 
 
 @dataclass(frozen=True)
@@ -71,9 +73,16 @@ class ModelCheck:
             return f"model {self.chosen.words()}"
         if self.testable is None:
             return f"FLAGGED: {self.saturation.describe()}; no smaller standard model fits these data"
+        verdict = (
+            "; its lack of fit is significant, so these data confirm neither model's shape: read the "
+            "optimum as a trend to be checked by the confirmation runs"
+            if math.isfinite(self.testable.lack_of_fit_p) and self.testable.lack_of_fit_p < LACK_OF_FIT_ALPHA
+            else ""
+        )
         return (
             f"FLAGGED: {self.saturation.describe()}. Headlined instead, the largest model the data can "
-            f"test: {self.testable.words()} (the optimum is the {self.chosen.model} model's, as bionic optimize chose)"
+            f"test: {self.testable.words()}{verdict} (the optimum is the {self.chosen.model} model's, as "
+            "bionic optimize chose)"
         )
 
 

@@ -87,7 +87,7 @@ class Saturation:
         )
         return (
             f"the {self.model} model has {self.terms} terms on {self.distinct_points} distinct design points "
-            f"(lack-of-fit df {self.lack_of_fit_df}){equal}: it is nearly saturated, so its R^2 follows "
+            f"(lack-of-fit df {self.lack_of_fit_df}){equal}: it is nearly saturated, so its R² follows "
             "the points by construction and does not test the model"
         )
 
