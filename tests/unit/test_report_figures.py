@@ -240,7 +240,10 @@ def test_optimum_ramps_fig11(tmp_path: Path) -> None:
     assert len(axes) == 4
     marker = [ln for ln in axes[2].lines if ln.get_label() == "optimum"][0]
     assert list(marker.get_xdata()) == [0.2] and list(marker.get_ydata()) == pytest.approx([0.75])
-    assert axes[2].get_xlim()[1] > 0.5  # the smooth plate's reference line is inside the view
+    # the smooth plate (0.5, far right of the 0.15-0.35 ramp) is named with its value at the edge,
+    # and the ramp keeps the row's width instead of being squashed beside it
+    assert "smooth plate: 0.5 N →" in [t.get_text() for t in axes[2].texts]
+    assert axes[2].get_xlim()[1] < 0.5
     assert axes[3].patches[0].get_width() == pytest.approx(0.75)
     _labels_have_units(fig)
     _png_ok(fg.plot_optimum_ramps(ramps, tmp_path / "fig11.png", desirability=0.75))

@@ -157,6 +157,6 @@ def test_numbers_in_text_columns_are_shortened(tmp_path: Path) -> None:
         tmp_path / "m.csv", index=False
     )
     page, _ = render_page(tmp_path, [Section("s", "S", "", "done", [Item("m.csv")])], title="t", meta="m")
-    assert "<td>1.814 × 10⁹</td>" in page and "<td>True</td>" in page and "<td>11</td>" in page
+    assert '<td class="num">1.814 × 10⁹</td>' in page and "<td>True</td>" in page and '<td class="num">11</td>' in page
     visible = re.sub(r'href="data:[^"]*"', "", page)
     assert "1813880754.2856" not in visible  # shown with 4 significant digits; the embedded download keeps all

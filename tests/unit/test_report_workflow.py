@@ -806,11 +806,11 @@ def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study
     dpi = 150
     result = build_report(full_study.study, study_dir, options=FigureOptions.parse("png,svg,pdf", dpi))
     sizes_in = {
-        "calibration_surface": (7.0, 5.2),
-        "response_surface": (12.0, 5.0),
-        "predicted_vs_actual": (5.5, 5.0),
-        "residuals": (13.0, 4.2),
-    }  # the builders' figure sizes
+        "calibration_surface": (3.5, 4.4),
+        "response_surface": (7.0, 3.6),
+        "predicted_vs_actual": (3.5, 3.5),
+        "residuals": (7.0, 2.7),
+    }  # the builders' print sizes (one or two columns wide, bionic.report.printsize)
     for stem, (width_in, height_in) in sizes_in.items():
         png = result.report_dir / f"{stem}.png"
         assert imread(png).shape[:2] == (pytest.approx(height_in * dpi, abs=2), pytest.approx(width_in * dpi, abs=2))
@@ -845,4 +845,4 @@ def test_an_older_study_keeps_the_copied_figures_and_says_so(full_study) -> None
     ).read_bytes()
     assert not (full_study.report.report_dir / "calibration_surface.svg").exists()
     assert (full_study.report.report_dir / "response_surface.svg").exists() is False  # default: PNG only
-    assert imread(full_study.report.report_dir / "residuals.png").shape[1] == pytest.approx(13.0 * 200, abs=2)
+    assert imread(full_study.report.report_dir / "residuals.png").shape[1] == pytest.approx(7.0 * 200, abs=2)

@@ -730,25 +730,37 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
             handles.setdefault("95 % prediction interval of one run", bar)
         (dot,) = ax.plot([r.value], [y], "o", color=OKABE_ITO[1], ms=5, zorder=4, label="optimum")
         handles.setdefault("optimum", dot)
+        spans = [r.low, r.high, r.value]
+        spans += list(r.interval) if r.interval is not None and np.isfinite(r.interval).all() else []
+        lo, hi = min(spans), max(spans)
+        pad = 0.06 * (hi - lo)
+        ax.set_xlim(lo - pad, hi + pad)
+        where = (r.value - lo) / (hi - lo) if hi > lo else 0.5
         ax.annotate(
-            f"{r.value:.3g}{unit.replace('(', '').replace(')', '')}"
-            + ("" if r.goal == "in range" else f"  (d = {d:.2f})"),
+            f"{r.value:.3g} {r.unit}".rstrip() + ("" if r.goal == "in range" else f"  (d = {d:.2f})"),
             (r.value, y),
             textcoords="offset points",
-            xytext=(0, 6),
-            ha="center",
+            xytext=(6 if where < 0.2 else -6 if where > 0.8 else 0, 6),
+            ha="left" if where < 0.2 else "right" if where > 0.8 else "center",
             va="bottom",
             color=OKABE_ITO[1],
         )
         if r.reference is not None and np.isfinite(r.reference):
+            name = r.reference_label or "reference"
             ref = ax.axvline(r.reference, color="k", ls="--", lw=0.9)
-            handles.setdefault(r.reference_label or "reference", ref)
-        spans = [r.low, r.high, r.value]
-        spans += list(r.interval) if r.interval is not None and np.isfinite(r.interval).all() else []
-        spans += [r.reference] if r.reference is not None and np.isfinite(r.reference) else []
-        lo, hi = min(spans), max(spans)
-        pad = 0.06 * (hi - lo)
-        ax.set_xlim(lo - pad, hi + pad)
+            handles.setdefault(name, ref)
+            if (
+                not lo - pad <= r.reference <= hi + pad
+            ):  # far outside the ramp: an arrow at the edge, not a squashed ramp
+                ref.set_visible(False)
+                right = r.reference > hi
+                ax.annotate(
+                    f"{name}: {r.reference:.3g} {r.unit} ".replace("  ", " ") + ("→" if right else "←"),
+                    (1.0 if right else 0.0, 0.5),
+                    xycoords="axes fraction",
+                    ha="right" if right else "left",
+                    va="center",
+                )
         ax.set_ylim(-0.1, 1.45)
         ax.set_yticks([0, 1] if r.goal != "in range" else [])
         ax.set_ylabel(f"{labels.describe(r.name)}{unit}", rotation=0, ha="right", va="center", wrap=True)

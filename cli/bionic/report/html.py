@@ -14,6 +14,7 @@ import datetime as _dt
 import html
 import io
 import json
+import re
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -36,6 +37,8 @@ MAX_TABLE_ROWS = 40
 #: longer tables (and those marked `folded`) are shown behind a "show the table" fold
 FOLD_ROWS = 12
 _PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+#: a table cell holding one number as `numbers.sig` writes it (kept on one line, right-aligned)
+_NUMBER_CELL = re.compile(r"<td>(-?[0-9][0-9.]*(?: × 10[⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)?)</td>")
 _TEXT_SUFFIXES = {".md", ".txt"}
 _MIME = {
     ".csv": "text/csv",
@@ -83,7 +86,7 @@ h1{font-size:15pt} h2{font-size:12pt;break-after:avoid} h3{font-size:10.5pt;brea
 section{break-before:page;border-top:none;margin-top:0}
 .tablebox,.tablebox.long{overflow:visible;max-height:none;border:none}
 table{font-size:7.5pt;width:auto;max-width:100%;table-layout:auto;break-inside:auto}
-th,td{padding:.05rem .25rem;max-width:none;overflow-wrap:anywhere;word-break:normal}
+th,td{padding:.05rem .25rem;max-width:none;overflow-wrap:break-word;word-break:normal;hyphens:auto}
 tr{break-inside:avoid} thead{display:table-header-group}
 pre{max-height:none;overflow:visible;white-space:pre-wrap;font-size:7pt;border:none}
 figure{break-inside:avoid;margin:.4rem 0}
@@ -186,7 +189,7 @@ def _render_csv(data: bytes, item: Item) -> str:
     # human labels, display units (mm, mg, MPa) and significant digits; the CSV keeps SI and the names
     shown = numbers.display_table(frame.head(MAX_TABLE_ROWS)).map(markdown.plain)  # no literal backticks
     more = f", first {MAX_TABLE_ROWS} shown" if len(frame) > MAX_TABLE_ROWS else ""
-    table = shown.to_html(index=False, escape=True, border=0, na_rep="")
+    table = _NUMBER_CELL.sub(r'<td class="num">\1</td>', shown.to_html(index=False, escape=True, border=0, na_rep=""))
     scroll = " long" if len(shown) > 20 and not item.full else ""
     box = f'<div class="tablebox{scroll}">{table}</div>'
     if item.folded or (len(frame) > FOLD_ROWS and not item.full):

@@ -25,6 +25,7 @@ from bionic.report.labels import label as _label
 from bionic.report.labels import unit as _unit
 from bionic.report.printsize import fit_line, new_figure, printable
 from bionic.rsm import ResponseSurface
+from bionic.rsm.summary import saturation
 
 GRID = 61
 _POINTS, _OPTIMUM, _LIMIT = OKABE_ITO[0], OKABE_ITO[1], OKABE_ITO[1]  # colour-blind safe (Okabe & Ito)
@@ -96,15 +97,16 @@ def surface_figure(
     held = _held_values(surface, optimum)
     gx, gy, z = _grid(surface, fx, fy, held)
     fig = new_figure("double", 3.6)
-    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    ax2 = fig.add_subplot(1, 2, 2)
+    grid = fig.add_gridspec(1, 2, width_ratios=[1.0, 1.3])
+    ax3 = fig.add_subplot(grid[0, 0], projection="3d")
+    ax2 = fig.add_subplot(grid[0, 1])
     label = lambda f: f"{f} [{units[f]}]" if f in units else _label(f)  # noqa: E731
     ax3.plot_surface(gx, gy, z, cmap="viridis", linewidth=0, antialiased=True, alpha=0.85, rcount=30, ccount=30)
     pts = surface.data[[fx, fy]].to_numpy()
     ax3.scatter(pts[:, 0], pts[:, 1], surface.y, color="k", s=18, depthshade=False, label="runs")
     ax3.set_xlabel(label(fx))
     ax3.set_ylabel(label(fy))
-    ax3.set_zlabel(_label(surface.response))
+    ax3.set_zlabel("")  # the response is the title's and the colour bar's: a 3D z label would run into (b)
     ax3.text2D(
         -0.02, 1.02, "(a)", transform=ax3.transAxes, ha="right", va="bottom", fontsize=9, fontweight="bold"
     )  # a 3D axes' text() takes x, y, z: the panel letter goes in 2D
@@ -239,9 +241,13 @@ def predicted_vs_actual_figure(surface: ResponseSurface) -> Figure:
     ax.scatter(actual, predicted, color=_POINTS, edgecolor="k", zorder=3, label="runs")
     ax.set_xlabel(f"Actual: {_label(surface.response)}")
     ax.set_ylabel(f"Predicted: {_label(surface.response)}")
-    ax.set_title(f"{surface.model}: R² {surface.r2:.4f}, adj. {surface.adj_r2:.4f}, pred. {surface.pred_r2:.4f}")
+    flag = saturation(surface)
+    ax.set_title(
+        f"{surface.model}: R² {surface.r2:.4f}, adj. {surface.adj_r2:.4f}, pred. {surface.pred_r2:.4f}"
+        + (f"\nnearly saturated (lack-of-fit df {flag.lack_of_fit_df}): R² no test" if flag.saturated else "")
+    )
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left")
+    ax.legend(loc="lower right")
     return fig
 
 
