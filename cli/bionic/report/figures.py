@@ -753,6 +753,8 @@ def optimum_ramps_figure(ramps: Sequence[Ramp], desirability: float | None = Non
                 not lo - pad <= r.reference <= hi + pad
             ):  # far outside the ramp: an arrow at the edge, not a squashed ramp
                 ref.set_visible(False)
+                if handles.get(name) is ref:  # named in the row itself: no empty legend entry
+                    del handles[name]
                 right = r.reference > hi
                 ax.annotate(
                     f"{name}: {r.reference:.3g} {r.unit} ".replace("  ", " ") + ("→" if right else "←"),

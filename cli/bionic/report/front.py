@@ -365,7 +365,8 @@ def which_plate_finding(
     for _, row in plates[plates["plate"] != "smooth"].iterrows():
         where = ", ".join(f"{c.split('_')[0]} {_g(row[c], 3)}" for c in factor_cols)
         changes = []
-        for role, what in (("force", labels.describe(force).lower()), ("wear", "wear")):
+        wear_words = f"wear by the {mechanism.key.replace('_', '-')} law"  # a model's, named as such
+        for role, what in (("force", labels.describe(force).lower()), ("wear", wear_words)):
             confirmed = _number(row[cols[f"{role}_change_confirmed"]])
             value = confirmed if math.isfinite(confirmed) else _number(row[cols[f"{role}_change_predicted"]])
             basis = "" if math.isfinite(confirmed) else " predicted"
