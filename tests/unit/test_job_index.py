@@ -91,7 +91,8 @@ def test_a_tampered_or_stale_entry_is_ignored(tmp_path: Path, study) -> None:
     (folder,) = runner.prepare(kind, [(study, 0)])
     key = job_index.job_key(kind, study, 0, runner.profile.version())
     assert key is not None
-    entry = folder.parent / job_index.INDEX_DIR / key
+    entry = runner.workspace / job_index.INDEX_DIR / "s" / "sliding" / key
+    assert entry.is_file() and sorted(p.name for p in folder.parent.iterdir()) == [folder.name]
     for bad in ("../../../etc", "sliding-000000000000", "bending-" + folder.name.split("-")[1], ""):
         entry.write_text(bad + "\n")
         assert job_index.lookup(runner.workspace, "s", kind, key) is None, bad

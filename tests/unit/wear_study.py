@@ -18,6 +18,7 @@ import pandas as pd
 
 from bionic.files import write_csv
 from bionic.study import load_study
+from bionic.study.folder import StudyOrigin, write_stored
 from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
 
@@ -69,6 +70,7 @@ def make_results(study_obj, study_dir: Path, noise: float = 1.0, seed: int = 3) 
         rows.append(values)
     results = pd.concat([table, pd.DataFrame(rows)], axis=1).assign(status="done")
     study_dir.mkdir(parents=True, exist_ok=True)
+    write_stored(study_dir, study_obj, StudyOrigin(profile=study_obj.profile))  # the folder is this study's
     write_csv(results, study_dir / doe_flow.RESULTS_CSV)
     return results
 

@@ -6,7 +6,8 @@ deck — which is most of what a rerun of a finished study costs.  The set-up is
 of the job (the kind, the resolved study, the seed), of the code that builds it and of the
 engine, so the folder found once for a job key (those four, hashed) is the folder found again.
 The index stores that mapping in the workspace, one small file per key
-(``<workspace>/<group>/<kind>/.jobs/<key>``, written atomically); it is only a shortcut: the
+(``<workspace>/.jobs/<group>/<kind>/<key>``, written atomically, beside the study folders so a
+kind's folder holds only run folders); it is only a shortcut: the
 folder it names must still hold a prepared run of the same hash, otherwise the job is built
 the normal way.  The run identity itself (``bionic.engine.run.run_hash``) is unchanged.
 
@@ -79,7 +80,8 @@ def job_key(kind: RunKind, study: Study | None, seed: int, engine_version: str) 
 def _entry(workspace: Path, group: str, kind: RunKind, key: str) -> Path:
     if not _KEY.match(key):
         raise ValueError(f"job key {key!r}: not a sha256 digest")
-    return safe_folder(workspace, group, kind.name) / INDEX_DIR / key
+    safe_folder(workspace, group, kind.name)  # the same checks as the run folders' parts
+    return Path(workspace).resolve() / INDEX_DIR / group / kind.name / key
 
 
 def lookup(workspace: Path, group: str, kind: RunKind, key: str) -> Path | None:
