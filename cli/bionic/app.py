@@ -97,17 +97,29 @@ SignalHandler = Callable[[int, FrameType | None], Any] | int | signal.Handlers |
 INTERRUPTED_MESSAGE = "interrupted (runs in flight are marked failed: interrupted; rerun to resume)"
 
 
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    """Ctrl-C / SIGTERM: flag it (bionic.interrupts: the run loops check the flag, so an
+    interrupt raised inside a finaliser and swallowed there still stops the study) and raise."""
+    from bionic.interrupts import INTERRUPTED
+
+    INTERRUPTED.set()
+    raise KeyboardInterrupt
+
+
 def _sigterm_as_interrupt() -> SignalHandler:
     """SIGTERM (kill, a scheduler's stop) takes the Ctrl-C path: engines are stopped, their run
-    folders say "interrupted". Returns the previous handler (None off the main thread)."""
+    folders say "interrupted"; Ctrl-C sets the same flag. Returns the previous SIGTERM handler
+    (None off the main thread)."""
+    from bionic.interrupts import INTERRUPTED
 
-    def interrupt(signum: int, frame: FrameType | None) -> None:
-        raise KeyboardInterrupt
-
+    INTERRUPTED.clear()
     try:
-        return signal.signal(signal.SIGTERM, interrupt)
+        previous = signal.signal(signal.SIGTERM, _interrupt)
     except ValueError:  # not the main thread
         return None
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when the caller ignores Ctrl-C
+        signal.signal(signal.SIGINT, _interrupt)
+    return previous
 
 
 def _given(args: list[str], opts: list[str]) -> str | None:
@@ -164,6 +176,11 @@ def main(argv: list[str] | None = None) -> int:
         EXECUTOR_CHOICE.reset(token)
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+            if signal.getsignal(signal.SIGINT) is _interrupt:
+                signal.signal(signal.SIGINT, signal.default_int_handler)
+        from bionic.interrupts import INTERRUPTED
+
+        INTERRUPTED.clear()  # in-process callers (tests, notebooks) start the next command clean
     if message:
         typer.echo(f"error: {message}", err=True)
         if json_mode:

@@ -29,6 +29,7 @@ from rich.table import Column, Table
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import AcceptHook, RunOutcome, execute_folder, read_done, stop_all_engines
 from bionic.errors import EngineError
+from bionic.interrupts import raise_if_interrupted
 
 if TYPE_CHECKING:  # imported lazily at run time (only when a bar is shown)
     from bionic.engine.progress import RunProgress
@@ -101,6 +102,7 @@ class LocalExecutor:
                 pool.submit(execute_folder, folders[i], self.profile, self.timeout_s, force, accept): i for i in todo
             }
             while pending:
+                raise_if_interrupted()  # an interrupt swallowed elsewhere still stops the batch
                 finished, _ = wait(list(pending), timeout=0.5, return_when=FIRST_COMPLETED)
                 tracker.poll(folders[i] for f, i in pending.items() if f not in finished)
                 for future in finished:

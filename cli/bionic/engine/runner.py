@@ -20,6 +20,7 @@ from bionic.engine.job_index import job_key, lookup, remember
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import RunOutcome, prepare_run
 from bionic.errors import DataError
+from bionic.interrupts import raise_if_interrupted
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
@@ -113,6 +114,7 @@ class Runner:
         by seed); otherwise the folder is run once and read for both.
         """
         label = label or kind.name
+        raise_if_interrupted()  # no new batch after a Ctrl-C, even one swallowed elsewhere
         folders = self.prepare(kind, jobs)
         if distinct and len(set(folders)) < len(folders):
             raise DataError(

@@ -1,0 +1,64 @@
+"""An interrupt is a flag as well as an exception: one swallowed by a finaliser still stops the
+study at the run loop's next turn (bionic.interrupts)."""
+
+from __future__ import annotations
+
+import signal
+import stat
+import sys
+from pathlib import Path
+
+import pytest
+
+from bionic import app
+from bionic.engine.executors import LocalExecutor
+from bionic.engine.profile import EngineProfile
+from bionic.engine.runner import Runner
+from bionic.interrupts import INTERRUPTED
+from bionic.kinds.probe import KIND as PROBE
+
+
+def _profile(tmp_path: Path) -> EngineProfile:
+    path = tmp_path / "liggghts"
+    path.write_text(f"#!{sys.executable}\nprint('LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, stand-in)')\n")
+    path.chmod(path.stat().st_mode | stat.S_IEXEC)
+    return EngineProfile(binary=str(path))
+
+
+@pytest.fixture
+def interrupted():
+    INTERRUPTED.set()
+    yield
+    INTERRUPTED.clear()
+
+
+def test_the_handler_flags_and_raises() -> None:
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            app._interrupt(signal.SIGINT, None)
+        assert INTERRUPTED.is_set()
+    finally:
+        INTERRUPTED.clear()
+
+
+def test_a_swallowed_interrupt_stops_the_next_batch_before_any_folder(tmp_path: Path, interrupted) -> None:
+    profile = _profile(tmp_path)
+    runner = Runner(tmp_path / "runs", "s", profile, LocalExecutor(profile, workers=1, progress=False))
+    with pytest.raises(KeyboardInterrupt):
+        runner.run(PROBE, [(None, 0)])
+    assert not list((tmp_path / "runs").rglob("params.json"))
+
+
+def test_a_swallowed_interrupt_stops_a_batch_in_progress(tmp_path: Path, interrupted) -> None:
+    from bionic.engine.run import prepare_run
+
+    profile = _profile(tmp_path)
+    folder = prepare_run(PROBE.spec(None), tmp_path / "runs", "s", profile)
+    with pytest.raises(KeyboardInterrupt):
+        LocalExecutor(profile, workers=1, progress=False).run([folder])
+
+
+def test_main_starts_clean_and_leaves_the_flag_clear(capsys: pytest.CaptureFixture[str], interrupted) -> None:
+    assert app.main(["--version"]) == 0
+    assert not INTERRUPTED.is_set()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
