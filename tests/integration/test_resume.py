@@ -49,6 +49,12 @@ def _engines_in(workspace: Path) -> list[int]:
     return found
 
 
+def _ctrl_c_as_in_a_terminal() -> None:
+    """The child's SIGINT as a foreground command's: a suite started in the background (`make
+    test &`, a CI runner) passes SIGINT down ignored, and a program rightly keeps ignoring it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(workspace: Path) -> subprocess.Popen:
     env = {**os.environ, "BIONIC_PROGRESS": "0"}
     return subprocess.Popen(
@@ -57,6 +63,7 @@ def _start(workspace: Path) -> subprocess.Popen:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_ctrl_c_as_in_a_terminal,
     )
 
 

@@ -58,7 +58,37 @@ def test_a_swallowed_interrupt_stops_a_batch_in_progress(tmp_path: Path, interru
         LocalExecutor(profile, workers=1, progress=False).run([folder])
 
 
-def test_main_starts_clean_and_leaves_the_flag_clear(capsys: pytest.CaptureFixture[str], interrupted) -> None:
+def test_main_starts_clean_and_leaves_the_flag_and_the_handlers_as_found(
+    capsys: pytest.CaptureFixture[str], interrupted
+) -> None:
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     assert app.main(["--version"]) == 0
     assert not INTERRUPTED.is_set()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+@pytest.mark.parametrize(
+    ("at_start", "while_running"),
+    [(signal.SIG_IGN, signal.SIG_IGN), (signal.default_int_handler, app._interrupt)],
+    ids=["ignored-stays-ignored", "default-flags"],
+)
+def test_the_ctrl_c_handler_while_a_command_runs(
+    capsys: pytest.CaptureFixture[str], at_start: object, while_running: object
+) -> None:
+    """Started with SIGINT ignored (nohup, a background job) a command keeps ignoring it; started
+    with Python's default, Ctrl-C takes the flagging handler."""
+    previous = signal.signal(signal.SIGINT, at_start)  # type: ignore[arg-type]
+    seen: list[object] = []
+    original = app.app
+
+    def spy(*args: object, **kwargs: object) -> object:
+        seen.append(signal.getsignal(signal.SIGINT))
+        return original(*args, **kwargs)
+
+    try:
+        app.app = spy  # type: ignore[assignment]  # observe the handler while the command runs
+        assert app.main(["--version"]) == 0
+    finally:
+        app.app = original
+        signal.signal(signal.SIGINT, previous)
+    assert seen == [while_running]
