@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from engine_stand_in import version_only_binary
 from pyDOE3 import ccdesign
 
 from bionic import doe
@@ -252,20 +253,9 @@ class _MarkDone:
         return [RunOutcome(Path(f), "x", "done") for f in folders]
 
 
-def _version_only_binary(tmp_path: Path) -> str:
-    """Answers `-h` like LIGGGHTS (prepare_run records the engine version); never runs a deck."""
-    import stat
-    import sys
-
-    path = tmp_path / "liggghts-version-only"
-    path.write_text(f"#!{sys.executable}\nprint('LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, stand-in)')\n")
-    path.chmod(path.stat().st_mode | stat.S_IEXEC)
-    return str(path)
-
-
 def _session(tmp_path: Path, overrides: list[str] | None = None) -> Session:
     study = load_study(profile="quick", overrides=overrides or [])
-    profile = EngineProfile(binary=_version_only_binary(tmp_path))
+    profile = EngineProfile(binary=version_only_binary(tmp_path))
     return Session(study, tmp_path / "runs", profile, _MarkDone(), progress=False)
 
 

@@ -4,11 +4,10 @@ study at the run loop's next turn (bionic.interrupts)."""
 from __future__ import annotations
 
 import signal
-import stat
-import sys
 from pathlib import Path
 
 import pytest
+from engine_stand_in import version_only_binary
 
 from bionic import app
 from bionic.engine.executors import LocalExecutor
@@ -19,10 +18,7 @@ from bionic.kinds.probe import KIND as PROBE
 
 
 def _profile(tmp_path: Path) -> EngineProfile:
-    path = tmp_path / "liggghts"
-    path.write_text(f"#!{sys.executable}\nprint('LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, stand-in)')\n")
-    path.chmod(path.stat().st_mode | stat.S_IEXEC)
-    return EngineProfile(binary=str(path))
+    return EngineProfile(binary=version_only_binary(tmp_path))
 
 
 @pytest.fixture

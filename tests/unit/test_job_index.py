@@ -3,11 +3,10 @@ set-up, and never a wrong one (another study, seed, code or engine; a tampered e
 
 from __future__ import annotations
 
-import stat
-import sys
 from pathlib import Path
 
 import pytest
+from engine_stand_in import version_only_binary
 
 from bionic.engine import job_index
 from bionic.engine.profile import EngineProfile
@@ -16,13 +15,6 @@ from bionic.engine.runner import Runner
 from bionic.kinds import registry
 from bionic.kinds.sliding import SlidingKind
 from bionic.study import load_study
-
-
-def _version_only_binary(tmp_path: Path, version: str = "3.8.0") -> str:
-    path = tmp_path / f"liggghts-{version}"
-    path.write_text(f"#!{sys.executable}\nprint('LIGGGHTS (Version LIGGGHTS-PUBLIC {version}, stand-in)')\n")
-    path.chmod(path.stat().st_mode | stat.S_IEXEC)
-    return str(path)
 
 
 class _CountingSliding(SlidingKind):
@@ -48,7 +40,7 @@ def study():
 
 
 def _runner(tmp_path: Path, version: str = "3.8.0") -> Runner:
-    profile = EngineProfile(binary=_version_only_binary(tmp_path, version))
+    profile = EngineProfile(binary=version_only_binary(tmp_path, version))
     return Runner(tmp_path / "runs", "s", profile, executor=None)  # type: ignore[arg-type]  # prepare only
 
 

@@ -4,11 +4,10 @@ with a recording executor (no engine) and hand-made done folders."""
 from __future__ import annotations
 
 import json
-import stat
-import sys
 from pathlib import Path
 
 import pytest
+from engine_stand_in import version_only_binary
 
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import DONE, PARAMS, RunOutcome
@@ -17,13 +16,6 @@ from bionic.errors import DataError, EngineError
 from bionic.kinds import registry
 from bionic.kinds.base import CACHE_KEY, METRICS_FILE, Parsed, RunKind
 from bionic.kinds.probe import probe_spec
-
-
-def _version_only_binary(tmp_path: Path) -> str:
-    path = tmp_path / "liggghts-version-only"
-    path.write_text(f"#!{sys.executable}\nprint('LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, stand-in)')\n")
-    path.chmod(path.stat().st_mode | stat.S_IEXEC)
-    return str(path)
 
 
 class _Recorder:
@@ -80,7 +72,7 @@ class _Counting(RunKind):
 
 @pytest.fixture
 def runner(tmp_path: Path) -> Runner:
-    profile = EngineProfile(binary=_version_only_binary(tmp_path))
+    profile = EngineProfile(binary=version_only_binary(tmp_path))
     return Runner(tmp_path / "runs", "s", profile, _Recorder(), force=True)
 
 
@@ -114,7 +106,7 @@ def test_duplicate_jobs_run_once_or_are_refused(runner: Runner) -> None:
 
 
 def test_a_failed_run_stops_before_any_read(tmp_path: Path) -> None:
-    profile = EngineProfile(binary=_version_only_binary(tmp_path))
+    profile = EngineProfile(binary=version_only_binary(tmp_path))
     kind = _Counting()
     runner = Runner(tmp_path / "runs", "s", profile, _Recorder(fail={1}))
     with pytest.raises(EngineError, match="1 of 2 runs failed; first: boom"):
