@@ -31,6 +31,7 @@ CASES = {
     "hollow": ["stalk.section=hollow"],
     "slow": ["bending.indenter_speed_mm_per_s=10"],
     "seed2": ["seed=2"],
+    "quick": ["profile=quick"],  # the quick profile's indenter: twice as fast (40 mm/s)
 }
 
 
@@ -40,7 +41,9 @@ def runs(engine, shared_runs) -> dict[str, dict]:
     folders = {}
     for name, overrides in CASES.items():
         seed = next((int(o[5:]) for o in overrides if o.startswith("seed=")), 0)
-        study = load_study(None, overrides=[o for o in overrides if not o.startswith("seed=")])
+        profile = next((o[8:] for o in overrides if o.startswith("profile=")), None)
+        rest = [o for o in overrides if not o.startswith(("seed=", "profile="))]
+        study = load_study(None, profile=profile, overrides=rest)
         folders[name] = prepare_run(bending_spec(study, seed=seed), workspace, "physics", engine)
     outcomes = LocalExecutor(engine, workers=2, timeout_s=300, progress=False).run(list(folders.values()))
     raise_for_failures(outcomes)
@@ -79,8 +82,13 @@ def test_hollow_stalk_is_less_stiff_by_the_second_moment_ratio(runs):
 
 
 def test_result_is_quasi_static(runs):
-    """Halving the indenter speed changes E_eq by less than 1 %."""
+    """Halving the indenter speed changes E_eq by less than 1 %: 10 vs the standard 20 mm/s, and
+    the quick profile's 40 mm/s vs 20 (measured -0.01..+0.2 % over spans 30-70 mm and d 4-6 mm;
+    at 80 mm/s the ringing shows: -3.3 %, r^2 0.964 at span 70 mm, d 6 mm)."""
     assert runs["slow"]["E_eq_Pa"] == pytest.approx(runs["span70"]["E_eq_Pa"], rel=0.01)
+    assert runs["quick"]["steps"] == pytest.approx(runs["span70"]["steps"] / 2, rel=0.01)
+    assert runs["quick"]["E_eq_Pa"] == pytest.approx(runs["span70"]["E_eq_Pa"], rel=0.01)
+    assert runs["quick"]["stiffness_r2"] > 0.999
 
 
 def test_replicates_differ_but_agree(runs):

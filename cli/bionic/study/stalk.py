@@ -65,6 +65,11 @@ class StalkSection(Section):
 class BendingSection(Section):
     """Three-point bending test (paper 2.2, Eq. 2)."""
 
+    #: quick: the indenter twice as fast, half the engine steps; still quasi-static (40 vs 20 mm/s
+    #: moves E_eq by -0.01..+0.2 % over spans 30-70 mm, d 4-6 mm; 80 mm/s by up to -3.3 %:
+    #: tests/integration/test_bending_physics.py::test_result_is_quasi_static)
+    PROFILE_PRESETS: ClassVar[dict] = {"quick": {"indenter_speed_mm_per_s": 40.0}}
+
     sample_length_mm: float = field(100.0, "sample length [mm]", source="paper 2.2", gt=0)
     span_mm: float = field(70.0, "support span L [mm] (not reported)", gt=0)
     indenter_speed_mm_per_s: float = field(
