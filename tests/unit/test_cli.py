@@ -81,7 +81,7 @@ def test_every_profile_description_names_exactly_what_it_changes() -> None:
     from bionic.study.model import PROFILES, Study, describe_profile, profile_fields
 
     fields = profile_fields()
-    assert set(fields) == {"sliding.strokes", "calibration.center_points"}
+    assert set(fields) == {"sliding.strokes", "calibration.center_points", "bending.indenter_speed_mm_per_s"}
     help_text = ProfileOpt.__metadata__[0].help
     field_text = Study.model_fields["profile"].description or ""
     for profile in PROFILES:
@@ -96,7 +96,8 @@ def test_every_profile_description_names_exactly_what_it_changes() -> None:
         assert f"{profile}: " in help_text and f"{profile}: " in field_text
     assert "not converged" in describe_profile("quick") and "coarse" not in describe_profile("quick")
     for text in (help_text, field_text):
-        assert "2 sliding strokes, 3 calibration centre points" in text and "8 strokes" in text
+        assert "2 sliding strokes, 3 calibration centre points, the bending indenter at 40 mm/s" in text
+        assert "8 strokes" in text
 
 
 def test_bad_input_is_one_line_on_stderr_with_exit_2(capsys: pytest.CaptureFixture[str]) -> None:

@@ -56,8 +56,8 @@ ProfileOpt = Annotated[
     typer.Option(
         "--profile",
         metavar="[quick|standard|paper]",
-        help="quick: 2 sliding strokes, 3 calibration centre points; standard: 4 and 5; paper: 8 strokes  "
-        "[default: the study file's profile, else standard]",
+        help="quick: 2 sliding strokes, 3 calibration centre points, the bending indenter at 40 mm/s; "
+        "standard: 4, 5 and 20 mm/s; paper: 8 strokes  [default: the study file's profile, else standard]",
     ),
 ]
 JsonOpt = Annotated[

@@ -35,8 +35,8 @@ class Study(Section):
     )
     profile: Literal["quick", "standard", "paper"] = field(
         "standard",
-        "quick: 2 sliding strokes, 3 calibration centre points; standard: 4 and 5; paper: 8 strokes "
-        "(nothing else changes)",
+        "quick: 2 sliding strokes, 3 calibration centre points, the bending indenter at 40 mm/s; "
+        "standard: 4, 5 and 20 mm/s; paper: 8 strokes (nothing else changes)",
         source="setting",
     )
     stalk: StalkSection = StalkSection()
