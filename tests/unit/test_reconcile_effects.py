@@ -148,7 +148,7 @@ def test_third_body_grit_switches_the_run_kind_and_is_linear_in_its_ratio(study:
     assert grit.run_kind("sliding") == "sliding_grit" and grit.run_kind("bending") == "bending"
     assert grit.switches_kind("sliding") and not LIBRARY["wear_pressure_power"].switches_kind("sliding")
     assert grit.exact and grit.neutral_coordinate(study) is None  # the grit-free base is not on its curve
-    assert grit.fit_range(study) == (0.0, 30.0)
+    assert grit.fit_range(study) == (1.0, 30.0)  # K_3 >= K: a hard grain cuts at least as the stalk (prior)
     card = grit.card(study)
     assert card["run_kind"] == {"sliding": "sliding_grit"} and "sliding_grit run per condition" in card["engine_cost"]
     metrics = _grit_metrics(study, transit_work_N_m=1.5e-3, archard_volume_m3=2e-17)

@@ -50,6 +50,7 @@ def reconcile_command(
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
     from bionic.reconcile.effects import LIBRARY
     from bionic.reconcile.scales import SCALES
+    from bionic.reconcile.words import number, verdict_line
     from bionic.reconcile.workflow import ReconcileOptions, reconcile
 
     if list_effects:
@@ -112,17 +113,24 @@ def reconcile_command(
     p = result.payload()
 
     def human() -> None:
-        words = p["words"]
-        typer.echo(words if words.startswith(p["verdict"]) else f"{p['verdict']}: {words}")
+        if p["measured"].get("synthetic"):
+            typer.echo("SYNTHETIC data (data_origin = synthetic: made by a model, not measured)")
+        typer.echo(verdict_line(p["verdict"], p["words"]))
+        for s in p.get("adapted_effects", []):
+            typer.echo(f"  range adapted: {s['effect']}: {s['reason']}")
+        for s in p.get("skipped_effects", []):
+            typer.echo(f"  not tried: {s['effect']} ({s['reason']})")
         for sc in p["scales"]:
             typer.echo(f"  calibrated {sc['words']}")
         for label, gap in (("before", p["gap_before"]), ("after", p["gap_after"])):
             if gap is None:
                 continue
             for name, g in gap["per_response"].items():
+                dof = " (no degree of freedom left)" if gap.get("dof") == 0 else ""
                 typer.echo(
-                    f"  {label:6s} {name}: RMSE {g['rmse']:.4g} ({100 * g['rmse_relative']:.3g} %), "
-                    f"bias {g['bias']:.4g}, max |z| {gap['max_abs_z']:.3g}, chi2/dof {gap['chi2_per_dof']:.3g}"
+                    f"  {label:6s} {name}: RMSE {number(g['rmse'], '.4g')} ({number(100 * g['rmse_relative'])} %), "
+                    f"bias {number(g['bias'], '.4g')}, max |z| {number(gap['max_abs_z'])}, "
+                    f"chi2/dof {number(gap['chi2_per_dof'])}{dof}"
                 )
         runs = p["engine_runs"]
         typer.echo(

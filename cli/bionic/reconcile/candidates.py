@@ -5,19 +5,24 @@ and, per applicable effect, its signature runs on top of it (real runs, all in o
 engines stay busy): a post-processing effect is exact from the same runs (or from one run per
 condition of the kind it switches to), an engine effect is interpolated per row between its
 simulated grid and the base model (the effect's neutral coordinate).
+
+Every effect gets its range on the measured rows (`Effect.on_rows`): an effect whose range or grid
+adapted is listed in `adapted`, one left out in `skipped` (both with one line saying why).  An
+effect with `floor_at_base` has its lower bound raised, on its runs, to where it no longer lowers
+the model's prediction on any row it acts on (`floor`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from bionic.reconcile import stats
-from bionic.reconcile.effects import Effect, select_effects
+from bionic.reconcile.effects import Effect, RowRange, select_effects
 from bionic.reconcile.measured import MeasuredData
 from bionic.reconcile.selection import CandidateModel, Model
 from bionic.reconcile.setup import Setup
@@ -34,6 +39,7 @@ class Candidates:
     models: dict[str, CandidateModel]
     skipped: list[dict[str, str]]  # reconcile.json skipped_effects
     executed: int  # engine runs the candidates' batch executed
+    adapted: list[dict[str, str]] = field(default_factory=list)  # reconcile.json adapted_effects
 
 
 def applicable(effects: list[Effect], base: Study, data: MeasuredData) -> tuple[list[Effect], list[dict[str, str]]]:
@@ -47,6 +53,54 @@ def applicable(effects: list[Effect], base: Study, data: MeasuredData) -> tuple[
         else:
             skipped.append({"effect": effect.name, "reason": why})
     return chosen, skipped
+
+
+def ranges_on_rows(
+    effects: Sequence[Effect], base: Study, rows: Sequence[Study]
+) -> tuple[dict[str, RowRange], list[dict[str, str]], list[dict[str, str]]]:
+    """Each effect's range on the rows (Effect.on_rows): the ones that keep a range, the left out
+    (reconcile.json skipped_effects records) and the adapted (adapted_effects records)."""
+    kept: dict[str, RowRange] = {}
+    skipped, adapted = [], []
+    for effect in effects:
+        got = effect.on_rows(base, rows)
+        if got.left_out is not None:
+            skipped.append({"effect": effect.name, "reason": got.left_out})
+            continue
+        kept[effect.name] = got
+        if got.adapted is not None:
+            adapted.append({"effect": effect.name, "reason": got.adapted})
+    return kept, skipped, adapted
+
+
+#: rows on which an effect changes the prediction by less than this fraction act as untouched (floor)
+_ACTS = 1e-6
+
+
+def floor(effect: Effect, model: Model, base_pred: np.ndarray, bounds: tuple[float, float]) -> float | None:
+    """The smallest theta in `bounds` at which `model` is nowhere below `base_pred` on the rows the
+    effect acts on (its predictions grow with theta there); None: not even at the upper bound."""
+    lo, hi = bounds
+    base = np.asarray(base_pred, float)
+    scale = np.maximum(np.abs(base), 1e-300)
+    acts = np.abs(model(hi) - model(lo)) > _ACTS * scale
+    if not acts.any():
+        return lo
+
+    def short(theta: float) -> float:  # the largest relative shortfall below the base on the rows it acts on
+        return float(np.max(((base - model(theta)) / scale)[acts]))
+
+    if short(lo) <= 0:
+        return lo
+    if short(hi) > 0:
+        return None
+    a, b = lo, hi
+    for _ in range(60):
+        mid = 0.5 * (a + b)
+        a, b = (a, mid) if short(mid) <= 0 else (mid, b)
+        if b - a <= 1e-9 * max(abs(b), 1.0):
+            break
+    return b
 
 
 @dataclass(frozen=True)
@@ -113,6 +167,8 @@ def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, poin
     base_raw = np.array(base_list)
     base_metrics = [sim.read(kind_now(kinds[i]), base_folders[i]) for i in range(n)]
     chosen, skipped = applicable(select_effects(list(effects) if effects else None), setup.base, data)
+    on_rows, left_out, adapted = ranges_on_rows(chosen, setup.base, rows)
+    chosen, skipped = [e for e in chosen if e.name in on_rows], skipped + left_out
     jobs: list[tuple[str, Study]] = []
     plan: dict[str, list[tuple[float | None, list[Study]]]] = {}
 
@@ -125,7 +181,7 @@ def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, poin
             switched = any(kind_with(effect, k) != kind_now(k) for k in kinds)
             thetas: list[float | None] = [None] if switched else []
         else:
-            thetas = list(effect.grid(setup.base))
+            thetas = list(on_rows[effect.name].grid)
         for theta in thetas:
             eng = [
                 engine_rows[i] if theta is None else engine_rows[i].with_values(effect.engine(theta, rows[i]))
@@ -156,11 +212,27 @@ def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, poin
             grid_pred.append(np.array(values))
         exact_kinds = run_kinds if own_metrics is not None else [kind_now(k) for k in kinds]
         curves = _Curves(responses, rows, exact_kinds, base_raw, own_metrics or base_metrics, grid, grid_pred)
-        models[effect.name] = CandidateModel(
-            effect,
-            _candidate_model(effect, curves),
-            effect.bounds(setup.base, rows),
-            len(used - set(base_folders)),
-            grid,
-        )
-    return Candidates(base_raw, base_folders, models, skipped, sim.executed - before_exec)
+        model = _candidate_model(effect, curves)
+        bounds = on_rows[effect.name].bounds
+        if effect.floor_at_base:
+            lowest = floor(effect, model, base_raw, bounds)
+            if lowest is None or lowest >= bounds[1]:
+                skipped.append(
+                    {
+                        "effect": effect.name,
+                        "reason": f"even at {effect.symbol} = {bounds[1] * effect.scale:.3g} it lowers the model's "
+                        f"prediction of a row it acts on ({effect.floor_words})",
+                    }
+                )
+                continue
+            if lowest > bounds[0]:
+                adapted.append(
+                    {
+                        "effect": effect.name,
+                        "reason": f"{effect.symbol} from {lowest * effect.scale:.3g} (prior from "
+                        f"{bounds[0] * effect.scale:.3g}): {effect.floor_words}",
+                    }
+                )
+                bounds = (lowest, bounds[1])
+        models[effect.name] = CandidateModel(effect, model, bounds, len(used - set(base_folders)), grid)
+    return Candidates(base_raw, base_folders, models, skipped, sim.executed - before_exec, adapted)

@@ -23,7 +23,13 @@ three-body wear).
 
 An effect's own limits live in it too: ``available`` (the study), ``needs_rows`` (the measured
 rows, e.g. bumped plates), ``cap`` (an upper bound from the rows' studies, e.g. a wall below half
-the thinnest diameter).  The workflow names no effect: a new effect is one ``register``.
+the thinnest diameter).  ``on_rows`` is the range an effect gets on the measured rows: its prior
+evaluated on every row's study and intersected (a bump flattening below 0.4 of the *smallest*
+bump diameter measured), capped, its grid taken from the most limiting row and kept only where
+it makes a valid study of every row; when nothing is left the effect is left out with one line
+saying why (never an error).  ``floor_at_base``: the effect only adds to the response it models,
+so its range starts where it stops lowering the model (candidates.py applies it on the runs).
+The workflow names no effect: a new effect is one ``register``.
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from bionic.errors import DataError
+from bionic.errors import DataError, StudyError
 from bionic.metrics.wear import mass_loss_mg
 from bionic.study import Study
 
@@ -53,6 +59,17 @@ def _no_cap(hi: float, rows: Sequence[Study]) -> float:
 
 def _adds_nothing(response: str, metrics: Metrics, study: Study) -> float:
     return 0.0
+
+
+@dataclass(frozen=True)
+class RowRange:
+    """An effect's range on the measured rows (`Effect.on_rows`): fit bounds, simulated grid, one
+    line when they differ from the study's own (`adapted`), or why the effect is left out."""
+
+    bounds: tuple[float, float]
+    grid: tuple[float, ...]
+    adapted: str | None = None
+    left_out: str | None = None
 
 
 @dataclass(frozen=True)
@@ -87,6 +104,9 @@ class Effect:
     needs_rows: Callable[[Study, pd.DataFrame], str | None] = _no_need  # why the measured rows miss it
     cap: Callable[[float, Sequence[Study]], float] = _no_cap  # upper fit bound given the rows' studies
     adds: Callable[[str, Metrics, Study], float] = _adds_nothing  # added to a response of its own run kind
+    range_words: str = ""  # why the prior depends on a row's study (shown when the range adapts)
+    floor_at_base: bool = False  # its mechanism only adds: the range starts where it stops lowering the model
+    floor_words: str = ""  # the floor's argument, in words
 
     @property
     def exact(self) -> bool:
@@ -112,34 +132,111 @@ class Effect:
         return why if why is not None else self.needs_rows(base, observations)
 
     def bounds(self, base: Study, rows: Sequence[Study]) -> tuple[float, float]:
-        """The fit range on these rows: `fit_range`, capped by `cap` (an empty range is a DataError)."""
-        lo, hi = self.fit_range(base)
-        hi = self.cap(hi, rows)
-        if not hi > lo:
-            raise DataError(f"effect {self.name}: empty parameter range [{lo:g}, {hi:g}] for these data")
-        return lo, hi
+        """The fit range on these rows (`on_rows`; an effect left out is a DataError)."""
+        got = self.on_rows(base, rows)
+        if got.left_out is not None:
+            raise DataError(f"effect {self.name}: {got.left_out}")
+        return got.bounds
 
-    def apply(self, study: Study, theta: float) -> Study:
-        """The study with this effect switched on at parameter theta (validated)."""
-        return study.with_values({**self.engine(theta, study), **self.post(theta, study)})
+    def _valid_on(self, theta: float, rows: Sequence[Study], values: Callable[[float, Study], dict[str, Any]]) -> bool:
+        """True when `values(theta, row)` makes a valid study of every row."""
+        for row in rows:
+            try:
+                row.with_values(values(theta, row))
+            except StudyError:
+                return False
+        return True
 
-    def fit_range(self, study: Study) -> tuple[float, float]:
-        """Parameter range a fit may use: the prior, cut to where simulated points bracket it."""
-        lo, hi = self.prior(study)
+    def _bracket(self, study: Study, lo: float, hi: float, grid: Sequence[float]) -> tuple[float, float]:
+        """The prior [lo, hi] cut to where the simulated points (and the base model) bracket it."""
         if self.exact:
             return lo, hi
-        grid = self.grid(study)
+        if not grid:
+            return lo, lo
         if self.neutral_coordinate(study) is None:  # the base model is not on this effect's curve
             return max(lo, min(grid)), min(hi, max(grid))
         if self.neutral_side == "high":
             return max(lo, min(grid)), hi
         return lo, min(hi, max(grid))
 
-    def describe(self, theta: float, se: float | None = None) -> str:
-        """Words a user understands, e.g. 'hollow cross-section: wall thickness 0.45 +/- 0.05 mm'."""
+    def _range_text(self, lo: float, hi: float) -> str:
+        return f"{lo * self.scale:.3g}-{hi * self.scale:.3g} {self.display_unit}".rstrip()
+
+    def on_rows(self, base: Study, rows: Sequence[Study]) -> RowRange:
+        """The range on these rows (module docstring): the prior of every row intersected and
+        capped, the grid of the most limiting row where it makes valid studies of every row, the
+        fit range those points bracket; `left_out` (one line) when nothing is left."""
+        studies = [base, *rows]
+        priors = [self.prior(s) for s in studies]
+        lo, hi = max(p[0] for p in priors), min(p[1] for p in priors)
+        hi = self.cap(hi, rows)
+        own = self.fit_range(base)
+        limiting = studies[min(range(len(studies)), key=lambda i: priors[i][1])]
+        simulated = tuple(float(t) for t in self.grid(limiting))
+        grid = tuple(t for t in simulated if lo <= t <= hi and self._valid_on(t, rows, self.engine))
+        why = f" ({self.range_words})" if self.range_words else ""
+        if not hi > lo:
+            return RowRange(
+                (lo, hi),
+                grid,
+                left_out=f"no {self.parameter} is possible on these rows: range {self._range_text(lo, hi)}{why}",
+            )
+        flo, fhi = self._bracket(base, lo, hi, grid)
+        if not fhi > flo:
+            return RowRange(
+                (flo, fhi),
+                grid,
+                left_out=f"none of its simulated {self.symbol} "
+                f"({', '.join(f'{t * self.scale:.3g}' for t in simulated)} {self.display_unit}) fits these rows "
+                f"(range {self._range_text(lo, hi)}{why})",
+            )
+        for end in (flo, fhi):
+            if not self._valid_on(end, rows, lambda t, r: {**self.engine(t, r), **self.post(t, r)}):
+                return RowRange(
+                    (flo, fhi),
+                    grid,
+                    left_out=f"{self.symbol} = {end * self.scale:.3g} {self.display_unit} makes an "
+                    f"invalid study of a measured row (range {self._range_text(flo, fhi)})",
+                )
+        adapted = None
+        if (flo, fhi) != own or (not self.exact and grid != tuple(float(t) for t in self.grid(base))):
+            grid_words = (
+                f", simulated at {', '.join(f'{t * self.scale:.3g}' for t in grid)} {self.display_unit}".rstrip()
+                if not self.exact
+                else ""
+            )
+            adapted = (
+                f"{self.parameter} range {self._range_text(flo, fhi)} on these rows{grid_words} (the study's own: "
+                f"{self._range_text(*own)}){why}"
+            )
+        return RowRange((flo, fhi), grid, adapted)
+
+    def apply(self, study: Study, theta: float) -> Study:
+        """The study with this effect switched on at parameter theta (validated)."""
+        return study.with_values({**self.engine(theta, study), **self.post(theta, study)})
+
+    def fit_range(self, study: Study) -> tuple[float, float]:
+        """Parameter range a fit may use on the study's own plate and stalk: the prior, cut to where
+        simulated points bracket it (`on_rows`: the same on measured rows)."""
+        lo, hi = self.prior(study)
+        return self._bracket(study, lo, hi, tuple(self.grid(study)))
+
+    def describe(self, theta: float, se: float | None = None, span: tuple[float, float] | None = None) -> str:
+        """Words a user understands, e.g. 'hollow cross-section: wall thickness 0.45 ± 0.05 mm'.
+
+        An infinite se, or one wider than the fit range `span`, is 'not identifiable' (the data do not
+        pin the parameter inside its range); a se that is not defined (nan) is said so."""
         value = theta * self.scale
+        head = f"{self.title}: {self.parameter}"
+        if se is not None and (math.isinf(se) or (span is not None and se > abs(span[1] - span[0]) > 0)):
+            where = f" within {self._range_text(*span)}" if span is not None else ""
+            return (
+                f"{head} not identifiable (fit at {value:.3g} {self.display_unit}".rstrip()
+                + f"; the data do not pin it{where})"
+            )
         if se is None or not math.isfinite(se):
-            return f"{self.title}: {self.parameter} {value:.4g} {self.display_unit}".rstrip()
+            tail = "" if se is None else " (uncertainty not defined)"
+            return f"{head} {value:.4g} {self.display_unit}".rstrip() + tail
         err = se * self.scale
         if err > 0:
             exponent = int(math.floor(math.log10(err)))
@@ -148,8 +245,8 @@ class Effect:
         else:
             digits = 3
         if abs(value) >= 1e4 or (0 < abs(value) < 1e-3):
-            return f"{self.title}: {self.parameter} {value:.3g} ± {err:.2g} {self.display_unit}".rstrip()
-        return f"{self.title}: {self.parameter} {value:.{digits}f} ± {err:.{digits}f} {self.display_unit}".rstrip()
+            return f"{head} {value:.3g} ± {err:.2g} {self.display_unit}".rstrip()
+        return f"{head} {value:.{digits}f} ± {err:.{digits}f} {self.display_unit}".rstrip()
 
     def card(self, study: Study) -> dict[str, Any]:
         """The library entry as plain data (reconcile.json, `bionic reconcile --list-effects`)."""
@@ -246,6 +343,7 @@ HOLLOW_SECTION = Effect(
     scaling={"span_mm": 0.0, "stalk_diameter_mm": 2.0},
     available=_solid_only,
     cap=_wall_cap,
+    range_words="w below 0.45 of the thinnest stalk diameter measured (a tube needs 2w < d)",
     how="stalk.section: hollow, stalk.wall_thickness_mm: w (the bonds get the annulus' I and area; "
     "the bond stiffness per area, i.e. the wall material, is unchanged)",
     notes="interpolated in the moment-of-inertia fraction 1 - (1 - 2w/d)^4, in which the bending stiffness "
@@ -279,6 +377,7 @@ HOLLOW_MODULUS = Effect(
         None if s.bending.modulus_section == "solid" else "the study's modulus is already on the hollow I"
     ),
     cap=_wall_cap,
+    range_words="w below 0.45 of the thinnest stalk diameter measured (a tube needs 2w < d)",
     how="bending.modulus_section: hollow, stalk.wall_thickness_mm: w (post-processing: the same runs)",
     notes="changes no physics: the bending stiffness is the model's; only the I in Eq. (2) changes.",
 )
@@ -448,7 +547,11 @@ BUMP_FLATTENING = Effect(
     neutral_side="low",
     scaling={"plate_kind": 0.0},
     needs_rows=_bumped_rows,
+    range_words="f up to 0.4 D of the smallest bump diameter measured: a cap of height D/2 - f needs f < D/2, "
+    "kept 20 % below it",
     how="plate.bump_flattening_mm: f (bumped plates only; a smooth plate is unchanged)",
+    notes="prior [0, 0.4 D] on the smallest D of the measured rows (f < D/2 is a cap at all; 0.4 D leaves a "
+    "cap of height 0.1 D, a bump worn nearly flat); simulated at 0.2 D and 0.4 D of that row.",
 )
 
 #: the library: a registry of effects, name -> Effect.  A new effect is one additive entry:
@@ -550,11 +653,17 @@ def _grit_available(study: Study) -> str | None:
     return None
 
 
-#: prior of K_3/K (docs/wear-mechanisms.md, "third-body grit"): three-body abrasion by loose hard
-#: grains has K_3 ~ 1e-4 - 1e-3 (Rabinowicz 1995, ch. 8); K_3/K = 30 at K_3 = 1e-3 means a stalk
-#: whose own two-body K is 3.3e-5, ten times below the Archard K the smooth plate's loss calibrates
-#: without grit (3.3e-4): beyond that the grains would do practically all the wear, a claim the
-#: paper's worn surfaces (soft-abrasive micro-cutting by the stalk) do not support.
+#: prior of K_3/K (docs/wear-mechanisms.md, "third-body grit", argues both ends).
+#: Lower end 1: a hard grain (silica, HV ~1000) cuts the steel at least as readily per unit of its
+#: load x transit distance as the stalk's soft-abrasive contact does per unit of its own (K_3 >= K);
+#: the decisive physical floor is stronger and is applied on the runs (Effect.floor_at_base): the
+#: grains' wear of the plate they carry the stalk on is at least the stalk's own wear they replace.
+#: Upper end 30: three-body abrasion by loose hard grains has K_3 ~ 1e-4 - 1e-3 (Rabinowicz 1995,
+#: ch. 8); K_3/K = 30 at K_3 = 1e-3 means a stalk whose own two-body K is 3.3e-5, ten times below the
+#: Archard K the smooth plate's loss calibrates without grit (3.3e-4): beyond that the grains would do
+#: practically all the wear, a claim the paper's worn surfaces (soft-abrasive micro-cutting by the
+#: stalk) do not support.
+GRIT_K_RATIO_MIN = 1.0
 GRIT_K_RATIO_MAX = 30.0
 
 
@@ -589,7 +698,7 @@ WEAR_THIRD_BODY_GRIT = register(
         display_unit="",
         kinds=("sliding",),
         responses=("mass_loss_mg",),
-        prior=lambda s: (0.0, GRIT_K_RATIO_MAX),
+        prior=lambda s: (GRIT_K_RATIO_MIN, GRIT_K_RATIO_MAX),
         grid=lambda s: (),
         engine=lambda r, s: {},
         post=lambda r, s: {"wear.third_body_K_ratio": float(r)},
@@ -609,10 +718,16 @@ WEAR_THIRD_BODY_GRIT = register(
         how="run kind sliding_grit (grains of wear.grit_* on the flat plate, at the study's settings: one run per "
         "condition), wear.third_body_K_ratio: K_3/K (post-processing of that run: the three-body volume is "
         "linear in K_3)",
+        floor_at_base=True,
+        floor_words="below it the grains would wear the plate they carry the stalk on less than the stalk's own "
+        "contact they replace: grit that abrades less than the contact it replaces is not an abrasive third "
+        "body (it would be a protective third-body layer, another hypothesis)",
         notes="the base model is not on this effect's curve (with grit the smooth stalk rests on the grains, at "
         "K_3/K = 0 its wear is ~0, not Archard's), so the comparison with the base is not nested: the "
-        "likelihood-ratio p is indicative, BIC (one parameter more) decides. Prior [0, 30]: see "
-        "GRIT_K_RATIO_MAX. The grit runs use the study's wear.grit_* (coverage 2 %, 0.3 mm grains).",
+        "likelihood-ratio p is indicative, BIC (one parameter more) decides. Prior [1, 30] (GRIT_K_RATIO_MIN, "
+        "GRIT_K_RATIO_MAX), raised on the runs to where the grains' wear reaches the stalk's own wear on every "
+        "row they carry the stalk (floor_at_base): grit can lower the bumped/smooth ratio, never raise it. "
+        "The grit runs use the study's wear.grit_* (coverage 2 %, 0.3 mm grains).",
     )
 )
 

@@ -6,7 +6,10 @@ Columns (docs/reconcile.md):
 * ``id`` (optional): a label for the row (default ``row<N>``);
 * condition columns (optional; a missing one takes the study's value): see :data:`CONDITIONS`;
 * response columns: see :data:`RESPONSES`; a row fills one or more responses of its kind;
-* ``u_<response>`` (optional): the standard uncertainty of that value, same unit.
+* ``u_<response>`` (optional): the standard uncertainty of that value, same unit;
+* ``data_origin`` (optional): ``measured`` (blank: the same) or ``synthetic`` -- values made by a
+  model, not a lab (`synthetic.py` writes it); a file with a synthetic row is marked synthetic in
+  reconcile.json, reconcile.md and the study report.
 
 Rows of the same kind with identical conditions are replicates: their mean is compared with the
 model, its uncertainty is the pooled within-group standard deviation / sqrt(n) (or, when
@@ -132,7 +135,9 @@ CONDITIONS: dict[str, Condition] = {
     )
 }
 
-RESERVED = ("kind", "id")
+RESERVED = ("kind", "id", "data_origin")
+#: the values of the data_origin column (blank = measured)
+ORIGINS = ("measured", "synthetic")
 
 
 @dataclass
@@ -145,6 +150,7 @@ class MeasuredData:
     uncertainty: str  # stated | replicates | mixed | relative | scatter
     rows_read: int
     notes: list[str] = field(default_factory=list)
+    synthetic: bool = False  # a row says data_origin = synthetic (made by a model, not measured)
 
     @property
     def n(self) -> int:
@@ -255,7 +261,7 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
     for column in columns:
         if column not in allowed:
             raise DataError(
-                f"{source}: unknown column {column!r} (allowed: kind, id, conditions "
+                f"{source}: unknown column {column!r} (allowed: kind, id, data_origin, conditions "
                 f"{', '.join(CONDITIONS)}; responses {', '.join(RESPONSES)}; u_<response>)"
             )
     if "kind" not in columns:
@@ -274,6 +280,7 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
 
     records: list[dict[str, Any]] = []
     labels: set[str] = set()
+    synthetic_rows: list[str] = []
     file_lines = frame.attrs.get("lines")
     for position, (i, row) in enumerate(frame.iterrows()):
         line = file_lines[position] if file_lines else int(i) + 2  # header is line 1
@@ -285,6 +292,12 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
         if not label.replace("_", "").replace("-", "").replace(".", "").isalnum() or len(label) > 64:
             raise DataError(f"{where}: id = {label!r}: letters, digits, '_', '-', '.' only (at most 64)")
         labels.add(label)
+        if "data_origin" in columns and not _blank(row["data_origin"]):
+            origin = str(row["data_origin"]).strip()
+            if origin not in ORIGINS:
+                raise DataError(f"{where}: data_origin = {origin!r}: allowed values are {', '.join(ORIGINS)}")
+            if origin == "synthetic":
+                synthetic_rows.append(label)
         cond: dict[str, Any] = {}
         for name in conditions:
             spec = CONDITIONS[name]
@@ -325,7 +338,12 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
                 f"{', '.join(r for r in responses if RESPONSES[r].kind == kind) or 'the ' + kind + ' responses'})"
             )
     long = pd.DataFrame.from_records(records)
-    return _group_replicates(long, source, conditions, u_rel, rows_read=len(frame))
+    data = _group_replicates(long, source, conditions, u_rel, rows_read=len(frame))
+    if synthetic_rows:
+        data.synthetic = True
+        share = "every row" if len(synthetic_rows) == len(frame) else f"rows {', '.join(synthetic_rows)}"
+        data.notes.append(f"synthetic data: {share} made by a model (data_origin = synthetic), not measured")
+    return data
 
 
 def _group_key(frame: pd.DataFrame, conditions: list[str]) -> pd.Series:

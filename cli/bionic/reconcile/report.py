@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +9,10 @@ import numpy as np
 import pandas as pd
 
 from bionic.files import atomic_write_text, save_figure
+from bionic.reconcile.words import EXACTLY_DETERMINED, number, verdict_line
+
+#: rows labelled by name in the plot up to this many (more would overlap)
+LABELLED_ROWS = 16
 
 #: display scale and unit per response
 DISPLAY = {
@@ -25,8 +28,9 @@ DISPLAY = {
 def plot_measured_vs_predicted(
     rows: pd.DataFrame, path: Path, title: str = "", trends: list[dict[str, Any]] | None = None
 ) -> Path:
-    """Measured (x, +-2u) vs predicted (y): base model (open) and with the effect (filled), per response;
-    a second row shows the relative residuals against the condition the base residuals trend with most."""
+    """Measured (x, +-2u) vs predicted (y): base model (open) and with the effect (filled), per response,
+    each point labelled with its row (up to LABELLED_ROWS); a second row shows the relative residuals
+    against the condition the base residuals trend with most, or per row (named ticks) without one."""
     from matplotlib.figure import Figure
 
     names = list(dict.fromkeys(rows["response"]))
@@ -70,21 +74,28 @@ def plot_measured_vs_predicted(
         lo, hi = float(np.min(values)), float(np.max(values))
         pad = 0.05 * (hi - lo if hi > lo else abs(hi) or 1.0)
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.4", lw=1, label="measured = predicted")
+        labels = [str(v) for v in part["label"]] if "label" in part.columns else [str(i) for i in range(len(part))]
+        if len(labels) <= LABELLED_ROWS:
+            for xm, ym, text in zip(meas, part["base"].to_numpy() * scale, labels):
+                ax.annotate(text, (xm, ym), textcoords="offset points", xytext=(5, 4), fontsize=8)
         ax.set_xlabel(f"measured {name} [{unit}] (bars: +-2u)")
         ax.set_ylabel(f"predicted [{unit}]")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         ax2 = axes[1][col]
         xvar = trend_var if trend_var in part.columns and part[trend_var].notna().all() else None
-        x = part[xvar].to_numpy(dtype=float) if xvar else np.arange(len(part))
+        x = part[xvar].to_numpy(dtype=float) if xvar else np.arange(len(part), dtype=float)
         ref = np.where(part["measured"].to_numpy() != 0, part["measured"].to_numpy(), 1.0)
-        ax2.plot(
+        band = 200 * part["u"].to_numpy() / np.abs(ref) if part["u"].notna().all() else None
+        ax2.errorbar(
             x,
             100 * (part["measured"] - part["base"]).to_numpy() / ref,
-            "o",
+            yerr=band if xvar is None else None,
+            fmt="o",
             mfc="none",
             color="tab:red",
-            label="base model",
+            label="base model" + (" (bars: +-2u)" if band is not None and xvar is None else ""),
+            capsize=3,
         )
         if has_after:
             ax2.plot(
@@ -94,14 +105,21 @@ def plot_measured_vs_predicted(
                 color="tab:blue",
                 label="with the effect",
             )
-        if part["u"].notna().all():
-            band = 200 * part["u"].to_numpy() / np.abs(ref)
-            ax2.fill_between(np.sort(x), -np.sort(band), np.sort(band), color="0.85", label="+-2u", step="mid")
+        if band is not None and xvar is not None:
+            order = np.argsort(x)
+            ax2.fill_between(x[order], -band[order], band[order], color="0.85", label="+-2u", step="mid")
         ax2.axhline(0.0, color="0.4", lw=1)
-        ax2.set_xlabel(xvar or "observation")
+        if xvar is None:  # one named tick per row: a reader sees which row is which
+            ax2.set_xticks(x, labels, rotation=30 if len(labels) > 4 else 0, fontsize=8)
+            ax2.set_xlim(-0.5, len(labels) - 0.5)
+            ax2.set_xlabel("measured row")
+        else:
+            ax2.set_xlabel(xvar)
         ax2.set_ylabel("(measured - predicted) / measured [%]")
         ax2.legend(fontsize=8)
         ax2.grid(alpha=0.3)
+    if rows.attrs.get("synthetic"):
+        title = f"SYNTHETIC DATA (made by a model) - {title}" if title else "SYNTHETIC DATA (made by a model)"
     if title:
         import textwrap
 
@@ -110,9 +128,8 @@ def plot_measured_vs_predicted(
 
 
 def _num(value: Any, fmt: str = ".4g") -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "-"
-    return format(value, fmt)
+    """A number as a reader sees it: nan or missing is "not defined" (words.number)."""
+    return number(value, fmt)
 
 
 def _gap_lines(gap: dict[str, Any] | None, label: str) -> list[str]:
@@ -124,18 +141,31 @@ def _gap_lines(gap: dict[str, Any] | None, label: str) -> list[str]:
         out.append(
             f"| {label} | {name} | {_num(g['rmse'] * scale)} {unit} ({_num(100 * g['rmse_relative'], '.3g')} %) | "
             f"{_num(g['bias'] * scale)} {unit} | {_num(gap.get('max_abs_z'), '.3g')} | "
-            f"{_num(gap.get('chi2_per_dof'), '.3g')} | {_num(gap.get('p_value'), '.3g')} |"
+            f"{_dof_num(gap, 'chi2_per_dof')} | {_dof_num(gap, 'p_value')} |"
         )
     return out
+
+
+def _dof_num(gap: dict[str, Any], key: str) -> str:
+    """chi2/dof or p of a gap; with no degree of freedom left, 'not defined (no dof left)'."""
+    text = _num(gap.get(key), ".3g")
+    return f"{text} (no degree of freedom left)" if gap.get("dof") == 0 and text == "not defined" else text
+
+
+def _loo(candidate: dict[str, Any]) -> str:
+    if candidate.get("exactly_determined"):
+        return f"not defined ({EXACTLY_DETERMINED})"
+    return _num(candidate["loo_rmse_z"], ".3g")
 
 
 def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) -> Path:
     """reconcile.md: the verdict in words, the gap before/after, the candidates, the costs."""
     m = payload["measured"]
+    synthetic = " (SYNTHETIC data: made by a model, not measured)" if m.get("synthetic") else ""
     lines = [
-        f"# Reconcile: {payload['study']['name']} vs {Path(m['file']).name}",
+        f"# Reconcile: {payload['study']['name']} vs {Path(m['file']).name}{synthetic}",
         "",
-        f"**Verdict: {payload['verdict']}** — {payload['words']}",
+        f"**Verdict:** {verdict_line(payload['verdict'], payload['words'])}",
         "",
         f"{m['observations']} observations from {m['rows']} rows ({', '.join(m['responses'])}); "
         f"uncertainty: {m['uncertainty']}.",
@@ -190,13 +220,24 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
             bound = " (at bound)" if c["at_bound"] else ""
             lines.append(
                 f"| {c['effect']} | {c['words']}{bound} | {_num(c['delta_bic_vs_base'], '.3g')} | "
-                f"{_num(c['loo_rmse_z'], '.3g')} | {_num(c['p_value'], '.3g')} | {c['engine_runs']} |"
+                f"{_loo(c)} | {_num(c['p_value'], '.3g')} | {c['engine_runs']} |"
             )
         lines += [
             "",
             f"Base model: BIC {_num(payload['base_model']['bic'])}, LOO rms z "
             f"{_num(payload['base_model']['loo_rmse_z'], '.3g')}.",
         ]
+        exact = payload.get("exactly_determined") or []
+        if exact:
+            n = m["observations"]
+            lines += [
+                "",
+                f"{EXACTLY_DETERMINED.capitalize()}: {', '.join(exact)} ({n} observations, as many fitted parameters "
+                "with the scales): each fit passes through the data by construction, so its agreement is no "
+                "evidence, chi^2/dof and leave-one-out errors are not defined.",
+            ]
+    for s in payload.get("adapted_effects", []):
+        lines.append(f"- range adapted to these rows: {s['effect']}: {s['reason']}")
     for s in payload["skipped_effects"]:
         lines.append(f"- not tried: {s['effect']} ({s['reason']})")
     if payload.get("parameters"):

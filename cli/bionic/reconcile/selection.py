@@ -33,7 +33,7 @@ import numpy as np
 from scipy import optimize
 from scipy import stats as sps
 
-from bionic.reconcile import stats
+from bionic.reconcile import stats, words
 from bionic.reconcile.effects import Effect
 from bionic.reconcile.problem import Criteria, Problem, Verdict
 from bionic.reconcile.scales import Calibrated
@@ -556,7 +556,7 @@ def final_verdict(
     if tie:  # a tie that does not close the gap: judged as the best tied candidate (below), tie said
         reasons.append(
             f"{first.decision.best} tied with {', '.join(first.decision.tied)}; even the best tied "
-            f"candidate leaves a significant gap (p = {gap['p_value']:.3g})"
+            f"candidate leaves a significant gap (p = {words.number(gap['p_value'])})"
         )
     base_chi2, base_bic = base.criteria["chi2"], base.criteria["bic"]
     drop = max(base_chi2 - gap["chi2"], 0.0) if math.isfinite(gap.get("chi2", math.nan)) else math.nan
@@ -574,20 +574,21 @@ def final_verdict(
         tail = f" ({'; '.join(where)})" if where else ""
         if helps:
             reasons.append(
-                f"{names} helps (re-simulated chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}, LR p = "
-                f"{p_help:.3g}) but a significant gap remains: p = {gap['p_value']:.3g}{tail}"
+                f"{names} helps (re-simulated chi^2 {words.number(base_chi2)} -> {words.number(gap['chi2'])}, LR p = "
+                f"{words.number(p_help)}) but a significant gap remains: p = {words.number(gap['p_value'])}{tail}"
             )
             return Verdict.PARTLY_EXPLAINED, reasons
         reasons.append(
             f"re-simulated with {names}, the model does not fit significantly better "
-            f"(chi^2 {base_chi2:.3g} -> {gap['chi2']:.3g}) and the gap remains (p = {gap['p_value']:.3g}){tail}"
+            f"(chi^2 {words.number(base_chi2)} -> {words.number(gap['chi2'])}) and the gap remains "
+            f"(p = {words.number(gap['p_value'])}){tail}"
         )
         return Verdict.UNEXPLAINED, reasons
     edges = [a for a in sel.adopted if a.at_bound]
     if edges:
         reasons += [edge_words(a) for a in edges]
         return Verdict.PRIOR_EDGE, reasons
-    reasons.append(f"re-simulated with {names}, the gap is no longer significant (p = {gap['p_value']:.3g})")
+    reasons.append(f"re-simulated with {names}, the gap is no longer significant (p = {words.number(gap['p_value'])})")
     return Verdict.EFFECT, reasons
 
 

@@ -26,6 +26,7 @@ from scipy import interpolate, optimize
 from scipy import stats as sps
 
 from bionic.reconcile.problem import ALPHA, BIC_MARGIN, COLLINEAR, Criteria, Problem, Verdict  # noqa: F401
+from bionic.reconcile.words import number
 
 #: fits the scale parameters to raw predictions: calibrate(pred, keep=None) -> .predictions, .chi2, .k
 Calibrate = Any
@@ -202,6 +203,14 @@ class Fit:
     predictions: np.ndarray = field(repr=False)
     loo_rmse_z: float = math.nan
     loo_predictions: np.ndarray | None = field(default=None, repr=False)
+    k: int = 1  # parameters fitted: this one, the scales and the effects adopted before it
+    n: int = 0  # observations
+
+    @property
+    def exactly_determined(self) -> bool:
+        """As many fitted parameters as observations: the fit passes through the data by construction
+        (no chi^2/dof, no leave-one-out prediction; agreement is no evidence)."""
+        return self.n <= self.k
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -316,7 +325,8 @@ def fit_candidate(
     at_bound = bool(min(theta - lo, hi - theta) <= 1e-3 * span)
     loo_pred = None
     loo_rmse = math.nan
-    if loo and n >= 2:
+    k_all = 1 + k_scales + k_base
+    if loo and n >= 2 and n - 1 >= k_all:  # each left-out fit must still be determined by its rows
         loo_pred = np.empty(n)
         for i in range(n):
             keep = np.ones(n, bool)
@@ -337,6 +347,8 @@ def fit_candidate(
         pred,
         loo_rmse,
         loo_pred,
+        k_all,
+        n,
     )
 
 
@@ -365,7 +377,9 @@ def base_criteria(
         "bic": bic,
         "aicc": aicc,
         "k": k_all,
-        "loo_rmse_z": float(np.sqrt(np.mean(((y - loo) / s_eff) ** 2))),
+        # a left-out fit with fewer rows than parameters predicts nothing: not defined
+        "loo_rmse_z": float(np.sqrt(np.mean(((y - loo) / s_eff) ** 2))) if n - 1 >= k_all or not k_all else math.nan,
+        "exactly_determined": bool(k_all and n <= k_all),
     }
 
 
@@ -437,7 +451,8 @@ def decide(
     for name, c in candidates.items():
         if name not in helping:
             reasons.append(
-                f"{name}: does not help (nested test p = {c['p_value']:.3g}, BIC {c['bic'] - base['bic']:+.3g} vs base)"
+                f"{name}: does not help (nested test p = {number(c['p_value'])}, "
+                f"BIC {number(c['bic'] - base['bic'], '+.3g')} vs base)"
             )
     if not helping:
         reasons.append("the gap is significant but no effect of the library explains it")
@@ -465,7 +480,7 @@ def decide(
         )
     reasons.append(
         f"{best} beats the base model by delta BIC {base['bic'] - candidates[best]['bic']:.3g} and its "
-        f"nested test has p = {candidates[best]['p_value']:.3g} < {alpha:g}"
+        f"nested test has p = {number(candidates[best]['p_value'])} < {alpha:g}"
     )
     return Decision(Verdict.EFFECT, best, [], helping, reasons, sim)
 

@@ -3,6 +3,8 @@
 `synthetic_measurements` simulates given conditions with one effect switched on (or none: a
 null data set), adds Gaussian noise of a known relative size and returns a measured-data table
 (with the stated uncertainty u = noise size) that `bionic reconcile` reads like a lab's CSV.
+Every row carries ``data_origin = synthetic`` (measured.py): the reconcile and the report mark the
+data as made by a model; the truth itself is not written (the hidden-effect tests keep it).
 """
 
 from __future__ import annotations
@@ -54,4 +56,5 @@ def synthetic_measurements(session: Session, spec: Synthetic) -> tuple[pd.DataFr
     noisy = clean * (1.0 + spec.noise_rel * rng.standard_normal(len(clean)))
     frame[spec.response] = noisy
     frame[f"u_{spec.response}"] = spec.noise_rel * np.abs(clean)
+    frame["data_origin"] = "synthetic"
     return frame, clean

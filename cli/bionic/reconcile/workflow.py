@@ -14,12 +14,18 @@ the gap shrink.
    measured condition (real runs, not the interpolation) and judge the verdict on those numbers
    (effect / partly explained / prior edge / ambiguous / unexplained / no missing effect);
 5. when a significant gap remains: discrepancy laws per condition (discrepancy.py).
-Everything goes to reconcile.json, reconcile.md, rows.csv, candidates.csv in the output folder.
+Everything goes to reconcile.json, reconcile.md, rows.csv, candidates.csv in the output folder,
+one per measured file: `<study>/reconcile/<file stem>/` (`output_folder`: a safe identifier; a
+second file with the same stem gets the stem and a hash of its path, so two files never overwrite
+each other; `--out` chooses another folder).
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -38,6 +44,7 @@ from bionic.reconcile.effects import Effect
 from bionic.reconcile.measured import MeasuredData, read_measured
 from bionic.reconcile.problem import Criteria, Problem, Verdict
 from bionic.reconcile.setup import Setup, set_up
+from bionic.reconcile.words import EXACTLY_DETERMINED
 from bionic.study import Study, study_to_yaml
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -98,7 +105,8 @@ class Candidate:
             "theta_display": f.theta * e.scale,
             "se_display": f.se * e.scale,
             "display_unit": e.display_unit,
-            "words": e.describe(f.theta, f.se),
+            "words": e.describe(f.theta, f.se, self.bounds),
+            "exactly_determined": f.exactly_determined,
             "fit_range": list(self.bounds),
             "grid": self.grid,
             "at_bound": f.at_bound,
@@ -175,6 +183,36 @@ class _Outputs:
     files: dict[str, Path] = field(default_factory=dict)
 
 
+#: longest folder name made from a measured file's stem
+_STEM_CHARS = 64
+
+
+def _origin(source: str) -> str:
+    """What identifies a measured file (its resolved path; the source words of data given as a table)."""
+    path = Path(source)
+    return str(path.resolve()) if path.is_file() else source
+
+
+def output_folder(study_dir: Path, source: str) -> Path:
+    """`<study>/reconcile/<file stem>/` for the measured file `source` (module docstring): the stem as a
+    safe identifier; when that folder holds another file's reconcile, the stem and 8 hex of its path."""
+    stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(source).stem).strip("._-")[:_STEM_CHARS] or "measured"
+    root = study_dir / sf.RECONCILE_DIR
+    folder = root / stem
+    if folder.exists() and not folder.is_dir():
+        folder = root / f"{stem}-{hashlib.sha1(_origin(source).encode()).hexdigest()[:8]}"
+    done = folder / RECONCILE_JSON
+    if done.is_file():
+        try:
+            earlier = json.loads(done.read_text(encoding="utf-8")).get("measured", {})
+        except (OSError, ValueError, AttributeError):
+            earlier = {}
+        theirs = earlier.get("origin") if isinstance(earlier, dict) else None
+        if theirs is not None and theirs != _origin(source):
+            folder = root / f"{stem}-{hashlib.sha1(_origin(source).encode()).hexdigest()[:8]}"
+    return folder
+
+
 def _problem(setup: Setup, options: ReconcileOptions) -> Problem:
     data = setup.data
     u = data.observations["u"].to_numpy(dtype=float)
@@ -215,7 +253,7 @@ def reconcile(
     }
 
     # 4. the new study and the real re-simulation, judged
-    out = _Outputs(Path(options.out_dir) if options.out_dir else session.study_dir / "reconcile")
+    out = _Outputs(Path(options.out_dir) if options.out_dir else output_folder(session.study_dir, data.source))
     out.folder.mkdir(parents=True, exist_ok=True)
     new_study, after_raw, after_source = _reconciled_model(setup, problem, sel, options, resimulated, out)
     judged = selection.judge(problem, criteria, sel, base, after_raw)
@@ -224,6 +262,7 @@ def reconcile(
     discrepancy = _what_is_left(problem, criteria, judged, base)
     words = _headline(judged, first.decision, sel.adopted, candidates, discrepancy)
     rows_frame = _rows_frame(problem, setup.data, base.gap, candidates, judged.gap)
+    rows_frame.attrs["synthetic"] = setup.data.synthetic
     out.files["rows"] = write_csv(rows_frame, out.folder / ROWS_CSV)
     cand_frame = pd.DataFrame([c.summary(base.criteria["bic"]) for c in candidates.values()])
     out.files["candidates"] = write_csv(
@@ -325,6 +364,8 @@ def _payload(f: _Findings, out: _Outputs) -> dict[str, Any]:
         ),
         "measured": {
             "file": data.source,
+            "origin": _origin(data.source),
+            "synthetic": data.synthetic,
             "rows": data.rows_read,
             "observations": data.n,
             "uncertainty": data.uncertainty,
@@ -344,6 +385,8 @@ def _payload(f: _Findings, out: _Outputs) -> dict[str, Any]:
         "base_model": f.base.criteria,
         "candidates": {nm: c.summary(f.base.criteria["bic"]) for nm, c in f.candidates.items()},
         "skipped_effects": f.cands.skipped,
+        "adapted_effects": f.cands.adapted,
+        "exactly_determined": _exactly_determined(f.candidates),
         "decision": decision.as_dict(),
         "steps": [st.as_dict() for st in sel.steps],
         "separating_conditions": separation,
@@ -397,7 +440,7 @@ def _reconciled_model(
         new_study = calibrate.apply_to_study(sel_cal, new_study)
     header = (
         f"# written by `bionic reconcile` from {base.name}: "
-        f"{'; '.join(a.effect.describe(a.theta, a.se) for a in adopted)}\n"
+        f"{'; '.join(a.effect.describe(a.theta, a.se, a.bounds) for a in adopted)}\n"
         + "".join(f"# the effect changes: {a.effect.how}\n" for a in adopted)
         + "".join(
             f"# run kind: {k} rows are simulated as {a.effect.run_kind(k)} (`bionic simulate --kind "
@@ -456,8 +499,13 @@ def _parameter(a: selection.Adopted) -> dict[str, Any]:
         "se": a.se,
         "at_bound": a.at_bound,
         "range": list(a.bounds),
-        "words": e.describe(a.theta, a.se),
+        "words": e.describe(a.theta, a.se, a.bounds),
     }
+
+
+def _exactly_determined(candidates: dict[str, Candidate]) -> list[str]:
+    """The candidates whose fit has as many parameters as observations."""
+    return [nm for nm, c in candidates.items() if c.fit.exactly_determined]
 
 
 def _rmse_ratio(gap0: dict[str, Any], gap1: dict[str, Any] | None) -> dict[str, float] | None:
@@ -482,7 +530,8 @@ def _headline(
     if verdict == Verdict.NO_MISSING_EFFECT:
         return "no missing effect: the model agrees with the measurements within their uncertainty"
     text = "; ".join(
-        a.effect.describe(a.theta, a.se) + (" (at the edge of its range)" if a.at_bound else "") for a in adopted
+        a.effect.describe(a.theta, a.se, a.bounds) + (" (at the edge of its range)" if a.at_bound else "")
+        for a in adopted
     )
     if verdict == Verdict.UNEXPLAINED:
         tried = f" ({text} was tried and does not close it)" if adopted else ""
@@ -491,11 +540,21 @@ def _headline(
         )
     if verdict == Verdict.AMBIGUOUS:
         best = candidates.get(decision.best) if decision.best else None
-        head = best.effect.describe(best.fit.theta, best.fit.se) if best else text
+        head = best.effect.describe(best.fit.theta, best.fit.se, best.bounds) if best else text
+        named = [decision.best, *decision.tied] if decision.best else []
         others = ", ".join(
-            candidates[nm].effect.describe(candidates[nm].fit.theta, candidates[nm].fit.se) for nm in decision.tied
+            candidates[nm].effect.describe(candidates[nm].fit.theta, candidates[nm].fit.se, candidates[nm].bounds)
+            for nm in decision.tied
         )
-        return f"ambiguous: {head}; tied with {others}"
+        exact = [candidates[nm].fit for nm in named if nm in candidates and candidates[nm].fit.exactly_determined]
+        note = (
+            f"; {'each fit is' if len(exact) == len(named) else 'some fits are'} {EXACTLY_DETERMINED} "
+            f"({exact[0].n} observations, {exact[0].k} parameters with the scales): it passes through the data by "
+            "construction, so the data cannot tell them apart"
+            if exact
+            else ""
+        )
+        return f"ambiguous: {head}; tied with {others}{note}"
     if verdict == Verdict.PARTLY_EXPLAINED:
         remain = next((r for r in reasons if "remains" in r), "a significant gap remains")
         return f"partly explained: {text}; {remain}{law_text}"
