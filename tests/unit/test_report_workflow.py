@@ -720,7 +720,8 @@ def test_a_failing_section_leaves_none_of_its_files(
 
 
 def test_reconcile_section_when_present(tmp_path: Path) -> None:
-    """reconcile/ as `bionic reconcile` names its files: verdict shown, the Markdown report inline."""
+    """reconcile/ as `bionic reconcile` named its files before one folder per measured file (the older
+    layout): verdict shown, the Markdown report inline (the per-file layout: test_reconcile_edges.py)."""
     from bionic.reconcile import workflow as rec_flow
 
     study = study_of()
@@ -738,7 +739,11 @@ def test_reconcile_section_when_present(tmp_path: Path) -> None:
     )
     result = build_report(study, tmp_path / study.name)
     section = next(s for s in result.sections if s.key == "reconcile")
-    assert section.status == "done" and section.notes == ["verdict: effect: rolling friction 0.2 explains the gap"]
+    from bionic.report.sections.reconcile import OLDER_LAYOUT
+
+    assert section.status == "done" and section.notes == [
+        f"reconcile/: verdict effect: rolling friction 0.2 explains the gap ({OLDER_LAYOUT})"
+    ]  # the older one-folder layout: still shown, and said to be that layout
     assert [i.name for i in section.items] == [
         "reconcile_measured_vs_predicted.png",
         "reconcile.md",

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
 from bionic.files import atomic_write_text, save_figure
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
 from bionic.reconcile.words import EXACTLY_DETERMINED, number, verdict_line
 
 #: rows labelled by name in the plot up to this many (more would overlap)
@@ -28,6 +31,13 @@ DISPLAY = {
 def plot_measured_vs_predicted(
     rows: pd.DataFrame, path: Path, title: str = "", trends: list[dict[str, Any]] | None = None
 ) -> Path:
+    """measured_vs_predicted.png (`measured_vs_predicted_figure`)."""
+    return save_figure(measured_vs_predicted_figure(rows, title, trends), path)
+
+
+def measured_vs_predicted_figure(
+    rows: pd.DataFrame, title: str = "", trends: list[dict[str, Any]] | None = None
+) -> Figure:
     """Measured (x, +-2u) vs predicted (y): base model (open) and with the effect (filled), per response,
     each point labelled with its row (up to LABELLED_ROWS); a second row shows the relative residuals
     against the condition the base residuals trend with most, or per row (named ticks) without one."""
@@ -124,7 +134,7 @@ def plot_measured_vs_predicted(
         import textwrap
 
         fig.suptitle("\n".join(textwrap.wrap(title, 90)[:3]), fontsize=10)
-    return save_figure(fig, path)
+    return fig
 
 
 def _num(value: Any, fmt: str = ".4g") -> str:
