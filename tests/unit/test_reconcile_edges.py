@@ -236,6 +236,17 @@ def test_words_write_nan_as_not_defined_and_the_verdict_once() -> None:
     )
 
 
+def test_a_leave_one_out_error_is_not_claimed_where_it_means_nothing() -> None:
+    """'LOO rms z 5.14e+09': an exactly determined fit has none, an unidentifiable parameter's is said so."""
+    from bionic.reconcile.report import _loo
+
+    assert _loo({"exactly_determined": True, "identifiable": True, "loo_rmse_z": math.nan}) == (
+        "not defined (exactly determined)"
+    )
+    assert _loo({"exactly_determined": False, "identifiable": False, "loo_rmse_z": 5.14e9}) == "not identifiable"
+    assert _loo({"exactly_determined": False, "identifiable": True, "loo_rmse_z": 1.234}) == "1.23"
+
+
 def test_a_parameter_the_data_cannot_pin_is_not_identifiable() -> None:
     """'flattening 1 ± 124552677194 mm' (se far beyond its 0-1.2 mm range) and an infinite se read
     'not identifiable'; a se that is not defined says so; an ordinary se keeps its digits."""

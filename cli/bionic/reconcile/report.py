@@ -163,8 +163,12 @@ def _dof_num(gap: dict[str, Any], key: str) -> str:
 
 
 def _loo(candidate: dict[str, Any]) -> str:
+    """The leave-one-out error of a candidate: not defined for an exactly determined fit, 'not
+    identifiable' when its parameter is not (a huge number there says nothing but that)."""
     if candidate.get("exactly_determined"):
         return f"not defined ({EXACTLY_DETERMINED})"
+    if candidate.get("identifiable") is False:
+        return "not identifiable"
     return _num(candidate["loo_rmse_z"], ".3g")
 
 

@@ -44,7 +44,7 @@ from bionic.reconcile.effects import Effect
 from bionic.reconcile.measured import MeasuredData, read_measured
 from bionic.reconcile.problem import Criteria, Problem, Verdict
 from bionic.reconcile.setup import Setup, set_up
-from bionic.reconcile.words import EXACTLY_DETERMINED
+from bionic.reconcile.words import EXACTLY_DETERMINED, verdict_line
 from bionic.study import Study, study_to_yaml
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -107,6 +107,8 @@ class Candidate:
             "display_unit": e.display_unit,
             "words": e.describe(f.theta, f.se, self.bounds),
             "exactly_determined": f.exactly_determined,
+            # the data pin the parameter inside its range (Effect.describe's "not identifiable" otherwise)
+            "identifiable": math.isfinite(f.se) and f.se <= abs(self.bounds[1] - self.bounds[0]),
             "fit_range": list(self.bounds),
             "grid": self.grid,
             "at_bound": f.at_bound,
@@ -271,7 +273,7 @@ def reconcile(
     from bionic.reconcile.report import plot_measured_vs_predicted, write_report
 
     out.files["plot"] = plot_measured_vs_predicted(
-        rows_frame, out.folder / PLOT_PNG, title=words, trends=base.gap.trends
+        rows_frame, out.folder / PLOT_PNG, title=verdict_line(judged.verdict, words), trends=base.gap.trends
     )
     payload = _payload(
         _Findings(
@@ -549,7 +551,7 @@ def _headline(
         exact = [candidates[nm].fit for nm in named if nm in candidates and candidates[nm].fit.exactly_determined]
         note = (
             f"; {'each fit is' if len(exact) == len(named) else 'some fits are'} {EXACTLY_DETERMINED} "
-            f"({exact[0].n} observations, {exact[0].k} parameters with the scales): it passes through the data by "
+            f"({exact[0].n} observations, {exact[0].k} parameters with the scales): each passes through the data by "
             "construction, so the data cannot tell them apart"
             if exact
             else ""
