@@ -259,6 +259,8 @@ def test_a_parameter_the_data_cannot_pin_is_not_identifiable() -> None:
         flattening.describe(0.5, 0.05, (0.0, 1.2))
         == "wear-driven flattening of the bump tops: flattening 0.50 ± 0.05 mm"
     )
+    # a se far below the display unit: significant digits, not "0.000000 ± 0.000000"
+    assert LIBRARY["finnie_wear"].describe(0.0, 12.0, (0.0, 1e11)).endswith("Finnie weight 0 ± 1.2e-08 x 1e9")
 
 
 def test_the_paper_rows_are_exactly_determined_and_read_so(study: Study, tmp_path: Path, fake_engine) -> None:

@@ -241,10 +241,10 @@ class Effect:
         if err > 0:
             exponent = int(math.floor(math.log10(err)))
             leading = err / 10.0**exponent
-            digits = min(max(0, -exponent + (1 if leading < 2.95 else 0)), 6)
+            digits = max(0, -exponent + (1 if leading < 2.95 else 0))
         else:
             digits = 3
-        if abs(value) >= 1e4 or (0 < abs(value) < 1e-3):
+        if digits > 6 or abs(value) >= 1e4 or (0 < abs(value) < 1e-3):  # not "0.000000 ± 0.000000"
             return f"{head} {value:.3g} ± {err:.2g} {self.display_unit}".rstrip()
         return f"{head} {value:.{digits}f} ± {err:.{digits}f} {self.display_unit}".rstrip()
 
