@@ -122,6 +122,15 @@ CONDITIONS: dict[str, Condition] = {
             30.0,
         ),
         Condition(
+            "test_duration_h",
+            ("sliding",),
+            "h",
+            "hours of the wear test at which the plate was weighed (interrupted weighing; bionic plan)",
+            lambda v: {"wear.test_duration_h": float(v)},
+            1e-2,
+            1e5,
+        ),
+        Condition(
             "plate_kind",
             ("sliding",),
             "",

@@ -43,7 +43,7 @@ from bionic.study_files import (
 )
 
 #: fields that never change a result: free text and how runs are scheduled
-NOT_IN_KEY: tuple[str, ...] = ("description", "engine.workers", "engine.timeout_s")
+NOT_IN_KEY: tuple[str, ...] = ("description", "engine.workers", "engine.timeout_s", "plan")
 #: what marks a folder as holding study-level outputs (a folder with only run folders holds none)
 STUDY_OUTPUTS: tuple[str, ...] = (
     CALIBRATION_JSON,

@@ -18,6 +18,7 @@ from bionic.study.engine import EngineSection
 from bionic.study.hertz import HertzSection
 from bionic.study.limits import check_study_sizes
 from bionic.study.materials import MaterialsSection
+from bionic.study.plan import PlanSection
 from bionic.study.safe_yaml import excerpt, load_yaml_text, read_bounded_text, show_value
 from bionic.study.sliding import PlateSection, SlidingSection, WearSection
 from bionic.study.stalk import BendingSection, CalibrationSection, StalkSection
@@ -48,6 +49,7 @@ class Study(Section):
     wear: WearSection = WearSection()
     design: DesignSection = DesignSection()
     hertz: HertzSection = HertzSection()
+    plan: PlanSection = PlanSection()  # the menu of `bionic plan` (not in the study key)
     engine: EngineSection = EngineSection()
 
     @model_validator(mode="after")
