@@ -14,13 +14,24 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from bionic.errors import DataError, StudyError
+from bionic.files import write_json
 from bionic.geometry.stalk import bond_section
 from bionic.study import Study
-from bionic.study_files import CALIBRATION_JSON
+from bionic.study_files import (
+    CALIBRATION_ANOVA_CSV,
+    CALIBRATION_CURVES_PNG,
+    CALIBRATION_DESIGN_CSV,
+    CALIBRATION_JSON,
+    CALIBRATION_KN,
+    CALIBRATION_KT,
+    CALIBRATION_SURFACE_PNG,
+)
 from bionic.units import MM
 
 KN_PATH = "stalk.bond.normal_stiffness_N_per_m3"
@@ -29,6 +40,14 @@ KT_PATH = "stalk.bond.tangential_stiffness_N_per_m3"
 PHYSICAL_FIELDS = ("outer_diameter_mm", "wall_thickness_mm", "section")
 #: fields calibration.json must hold to be used
 REQUIRED_FIELDS = ("EI_N_m2", "GA_N", "stalk", "normal_stiffness_N_per_m3", "tangential_stiffness_N_per_m3")
+#: the files of one calibration (copied together when a legacy folder's calibration is adopted)
+CALIBRATION_FILES = (
+    CALIBRATION_JSON,
+    CALIBRATION_DESIGN_CSV,
+    CALIBRATION_ANOVA_CSV,
+    CALIBRATION_CURVES_PNG,
+    CALIBRATION_SURFACE_PNG,
+)
 
 
 def carried_stiffness(study: Study) -> dict[str, float]:
@@ -111,3 +130,95 @@ def calibrated_study(study: Study, study_dir: Path) -> tuple[Study, bool]:
 def apply_calibration(study: Study, study_dir: Path) -> Study:
     """The study with the calibrated bond stiffness (unchanged if there is no calibration)."""
     return calibrated_study(study, study_dir)[0]
+
+
+def calibration_inputs(study: Study) -> dict[str, Any]:
+    """What a calibration is made from, as calibration.json records it: the study's name and
+    profile, the stalk (before calibration), the bending test and the calibration design (its
+    seeds follow from the design: run i gets seed i)."""
+    cal = study.calibration
+    inputs: dict[str, Any] = {
+        "study": study.name,
+        "profile": study.profile,
+        "bending": study.bending.model_dump(mode="json"),
+        "stalk": study.stalk.model_dump(mode="json"),
+        "design": {
+            "variant": cal.ccd_variant,
+            "center_points": cal.center_points,
+            "model": cal.model,
+            "factorial_levels": {
+                CALIBRATION_KN: list(cal.normal_stiffness_range_N_per_m3),
+                CALIBRATION_KT: list(cal.tangential_stiffness_range_N_per_m3),
+            },
+        },
+    }
+    if cal.verify:
+        inputs["tolerance"] = cal.tolerance
+    return inputs
+
+
+def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    if isinstance(data, Mapping):
+        out: dict[str, Any] = {}
+        for key, value in data.items():
+            out.update(_flat(value, f"{prefix}{key}."))
+        return out
+    if isinstance(data, tuple):
+        data = list(data)
+    return {prefix.rstrip("."): data}
+
+
+def calibration_differences(recorded: Mapping[str, Any], study: Study, limit: int = 2) -> list[str]:
+    """The inputs (`calibration_inputs`) in which a recorded calibration differs from `study`'s,
+    as `field recorded -> study` (a field it does not record counts as different); empty if it
+    was made from exactly this study's inputs. At most `limit` (+ "n more")."""
+    want = _flat(calibration_inputs(study))
+    have = _flat({k: recorded.get(k) for k in calibration_inputs(study)})
+    changed = [k for k in want if have.get(k, "not recorded") != want[k]]
+    out = [f"{k} {have.get(k, 'not recorded')} -> {want[k]}" for k in changed[:limit]]
+    if len(changed) > limit:
+        out.append(f"{len(changed) - limit} more")
+    return out
+
+
+def adopt_legacy_calibration(legacy_dir: Path, study_dir: Path, study: Study) -> str | None:
+    """Carry a legacy study folder's calibration (from before study.json) over into this study's
+    own folder if it was made from this study's inputs (`calibration_differences` empty): its
+    files are copied and calibration.json names where it came from. Returns the one line that
+    says what happened (adopted, or why not and that calibration is needed); None if the study
+    folder already has its own calibration."""
+    legacy_dir, study_dir = Path(legacy_dir), Path(study_dir)
+    if (study_dir / CALIBRATION_JSON).is_file():
+        return None
+    needed = (
+        "this study's runs use the stalk's uncalibrated bond stiffness until `bionic calibrate` "
+        "(or `bionic study`) calibrates it"
+    )
+    source = legacy_dir / CALIBRATION_JSON
+    try:
+        data = load_calibration(legacy_dir)
+    except DataError as exc:
+        return f"calibration not adopted from {source} ({exc}); {needed}"
+    if data is None:
+        return f"calibration needed: the legacy folder {legacy_dir} has no {CALIBRATION_JSON}; {needed}"
+    if data.get("within_tolerance") is False:
+        return f"calibration not adopted from {source}: its verification run missed the tolerance; {needed}"
+    differs = calibration_differences(data, study)
+    if differs:
+        return f"calibration not adopted from {source}: it was made for other inputs ({', '.join(differs)}); {needed}"
+    study_dir.mkdir(parents=True, exist_ok=True)
+    for name in CALIBRATION_FILES[1:]:
+        if (legacy_dir / name).is_file():
+            shutil.copy2(legacy_dir / name, study_dir / name)
+    adopted = dict(data)
+    adopted["adopted_from"] = str(source)
+    files = adopted.get("files")
+    if isinstance(files, dict):  # the copies beside it, named relative to the study folder
+        adopted["files"] = {k: Path(str(v)).name for k, v in files.items() if (study_dir / Path(str(v)).name).is_file()}
+        adopted["files"]["calibration_json"] = CALIBRATION_JSON
+    write_json(adopted, study_dir / CALIBRATION_JSON)
+    k_n = float(data["normal_stiffness_N_per_m3"])
+    return (
+        f"calibration adopted from {source} (legacy folder; k_n {k_n:.4g} N/m^3): it records this "
+        "study's stalk, bending test and calibration design"
+    )

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
+from bionic.calibration import adopt_legacy_calibration
 from bionic.engine.executors import Executor
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import safe_folder
@@ -31,7 +32,8 @@ class Session:
     progress: bool = True
     #: the command-line inputs the study was resolved from (recorded in the folder's study.json)
     origin: StudyOrigin = StudyOrigin()
-    #: where the one line goes that says the study writes to its own `<name>-<key8>/` folder
+    #: where the one line goes that says the study writes to its own `<name>-<key8>/` folder (and
+    #: the one line saying whether a legacy folder's calibration was adopted)
     notify: Callable[[str], None] | None = None
 
     @cached_property
@@ -39,8 +41,13 @@ class Session:
         """The study folder of this resolved study (`bionic.study.folder`), chosen and claimed
         once per session; its note, if any, is passed to `notify`."""
         choice = choose_folder(self.workspace, self.study, self.origin)
-        if choice.note and self.notify is not None:
-            self.notify(choice.note)
+        lines = [choice.note] if choice.note else []
+        if choice.legacy is not None:  # its calibration carries over if made from these inputs
+            adopted = adopt_legacy_calibration(choice.legacy, choice.folder, self.study)
+            lines += [adopted] if adopted else []
+        if self.notify is not None:
+            for line in lines:
+                self.notify(line)
         return choice
 
     @property

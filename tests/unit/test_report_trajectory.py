@@ -71,3 +71,30 @@ def test_snapshot_figure_and_vtk_frames(tmp_path: Path) -> None:
     assert set(mesh.point_data) == {"radius", "type", "contacts", "in_contact", "plate_force_N"}
     np.testing.assert_array_equal(np.ravel(mesh.point_data["in_contact"]), [1.0, 1.0, 1.0])
     np.testing.assert_allclose(np.ravel(mesh.point_data["plate_force_N"]), [0.0, 0.12, 0.0])
+
+
+def test_snapshots_come_from_another_run_of_the_plate_when_the_chosen_one_has_no_dump(tmp_path: Path) -> None:
+    """The report's Fig. 9 run (nearest the optimum) has no dump in a study run without a
+    trajectory rate; a `bionic simulate --set sliding.trajectory_rate_Hz=...` run of the same plate
+    kind is drawn instead (the newest such run), and none is drawn for a kind without a dump."""
+    from bionic.report.context import Inputs
+    from bionic.report.sections.sliding import _snapshot_run
+    from bionic.report.sources import SlidingRun
+    from bionic.study import load_study
+
+    def run(name: str, case: str, dump: bool, finished: float) -> SlidingRun:
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / "params.json").write_text('{"hash": "h"}')  # done as read_done checks it: hashes agree
+        (folder / "done.json").write_text(f'{{"hash": "h", "finished": {finished}, "outputs": {{}}}}')
+        if dump:
+            _dump(folder)
+        return SlidingRun(folder, case, {}, {}, "simulate")
+
+    chosen = run("confirmation", "bumped", False, 3.0)
+    older, newer = run("old", "bumped", True, 1.0), run("new", "bumped", True, 2.0)
+    smooth = run("smooth", "smooth", False, 1.0)
+    inputs = Inputs(load_study(None, profile="quick"), runs=[chosen, older, newer, smooth])
+    assert _snapshot_run(inputs, "bumped", chosen) is newer
+    assert _snapshot_run(inputs, "smooth", smooth) is None
+    assert _snapshot_run(inputs, "bumped", older) is older  # the chosen run's own dump first

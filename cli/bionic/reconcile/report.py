@@ -8,8 +8,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from bionic.files import atomic_write_text, save_figure
+from bionic.report.printsize import DOUBLE_COLUMN_IN, fit_line, new_figure, printable
 
 #: display scale and unit per response
 DISPLAY = {
@@ -27,11 +29,18 @@ def plot_measured_vs_predicted(
 ) -> Path:
     """Measured (x, +-2u) vs predicted (y): base model (open) and with the effect (filled), per response;
     a second row shows the relative residuals against the condition the base residuals trend with most."""
-    from matplotlib.figure import Figure
-
     names = list(dict.fromkeys(rows["response"]))
+    return save_figure(_measured_vs_predicted_figure(rows, names, title, trends), path)
+
+
+@printable
+def _measured_vs_predicted_figure(
+    rows: pd.DataFrame, names: list[str], title: str, trends: list[dict[str, Any]] | None
+) -> Figure:
+    """The figure of `plot_measured_vs_predicted` at print size (7 in wide, the report's type
+    scale: every text >= 7 pt), one column per response."""
     has_after = "after" in rows.columns
-    fig = Figure(figsize=(max(7.5, 5.2 * len(names)), 8.8), constrained_layout=True)
+    fig = new_figure("double", 6.0)
     axes = fig.subplots(2, len(names), squeeze=False)
     trend_var = None
     if trends:
@@ -70,9 +79,10 @@ def plot_measured_vs_predicted(
         lo, hi = float(np.min(values)), float(np.max(values))
         pad = 0.05 * (hi - lo if hi > lo else abs(hi) or 1.0)
         ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.4", lw=1, label="measured = predicted")
-        ax.set_xlabel(f"measured {name} [{unit}] (bars: +-2u)")
+        column_in = DOUBLE_COLUMN_IN / len(names)
+        ax.set_xlabel(fit_line(f"measured {name} [{unit}] (bars: +-2u)", column_in, 8.0))
         ax.set_ylabel(f"predicted [{unit}]")
-        ax.legend(fontsize=8)
+        ax.legend()
         ax.grid(alpha=0.3)
         ax2 = axes[1][col]
         xvar = trend_var if trend_var in part.columns and part[trend_var].notna().all() else None
@@ -99,14 +109,12 @@ def plot_measured_vs_predicted(
             ax2.fill_between(np.sort(x), -np.sort(band), np.sort(band), color="0.85", label="+-2u", step="mid")
         ax2.axhline(0.0, color="0.4", lw=1)
         ax2.set_xlabel(xvar or "observation")
-        ax2.set_ylabel("(measured - predicted) / measured [%]")
-        ax2.legend(fontsize=8)
+        ax2.set_ylabel(fit_line("(measured - predicted) / measured [%]", 2.2, 8.0))
+        ax2.legend()
         ax2.grid(alpha=0.3)
     if title:
-        import textwrap
-
-        fig.suptitle("\n".join(textwrap.wrap(title, 90)[:3]), fontsize=10)
-    return save_figure(fig, path)
+        fig.suptitle("\n".join(fit_line(title, DOUBLE_COLUMN_IN, 9.0).splitlines()[:3]))
+    return fig
 
 
 def _num(value: Any, fmt: str = ".4g") -> str:

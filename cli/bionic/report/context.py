@@ -62,6 +62,8 @@ class Inputs:
     wear_optimum: JsonDoc | None = None
     wear_confirmation: pd.DataFrame | None = None
     choice: src.RunChoice = field(default_factory=lambda: src.RunChoice(None, None, {}, ""))
+    #: every done sliding run of the study (design, confirmation, `bionic simulate`), the choice's candidates
+    runs: list[src.SlidingRun] = field(default_factory=list)
     run_notes: list[str] = field(default_factory=list)
     problems: dict[str, list[str]] = field(default_factory=dict)
 
@@ -108,6 +110,7 @@ def load_inputs(study: Study, study_dir: Path) -> Inputs:
     except (BionicError, OSError) as exc:
         runs = []
         inputs.problems.setdefault("runs", []).append(f"sliding runs: {exc}")
+    inputs.runs = runs
     inputs.choice = src.choose_runs(runs, study, inputs.optimum)
     return inputs
 

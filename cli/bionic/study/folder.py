@@ -211,6 +211,8 @@ class FolderChoice:
     folder: Path
     stored: StoredStudy
     note: str | None = None
+    #: the legacy `<name>/` folder (no study.json) this study's own folder stands beside, if any
+    legacy: Path | None = None
 
 
 def variant_name(study: Study) -> str:
@@ -254,7 +256,7 @@ def choose_folder(workspace: Path, study: Study, origin: StudyOrigin = StudyOrig
             f"study folder {base} holds other inputs (profile {stored.profile or '?'}); this study differs in "
             f"{_other(stored, study)}, so it writes to {variant}"
         )
-    return FolderChoice(variant, there, note)
+    return FolderChoice(variant, there, note, legacy=base if stored.legacy else None)
 
 
 def folders_of(workspace: Path, name: str) -> list[StoredStudy]:

@@ -36,6 +36,7 @@ from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibrat
     KT_PATH,
     apply_calibration,
     calibrated_study,
+    calibration_inputs,
     carried_stiffness,
     load_calibration,
 )
@@ -321,9 +322,9 @@ def run_calibration(session: Session) -> CalibrationResult:
     folders = [Path(f) for f in results["run_folder"]]
     labels = [f"run {int(r)}" for r in results["run"]]
 
+    inputs = calibration_inputs(study)  # what an adopting folder compares (bionic.calibration)
     summary: dict[str, Any] = {
-        "study": study.name,
-        "profile": study.profile,
+        **inputs,
         "target_modulus_Pa": bd.target_modulus_Pa,
         "modulus_section": bd.modulus_section,
         "normal_stiffness_N_per_m3": solution[KN],
@@ -338,18 +339,7 @@ def run_calibration(session: Session) -> CalibrationResult:
         "fit_warnings": list(surface.warnings),
         "equation_coded": surface.equation(),
         "anova": _anova_records(anova),
-        "design": {
-            "variant": cal.ccd_variant,
-            "center_points": cal.center_points,
-            "model": cal.model,
-            "factorial_levels": {
-                KN: list(cal.normal_stiffness_range_N_per_m3),
-                KT: list(cal.tangential_stiffness_range_N_per_m3),
-            },
-            "region": {k: list(v) for k, v in region.items()},
-        },
-        "bending": bd.model_dump(mode="json"),
-        "stalk": study.stalk.model_dump(mode="json"),
+        "design": {**inputs["design"], "region": {k: list(v) for k, v in region.items()}},
         "runs": int(len(results)),
         "engine_wall_time_s": _wall_time(folders),
     }

@@ -97,8 +97,20 @@ def build(ctx: Context) -> tuple[Section, Facts]:
                 full=True,
             )
         )
+    dumped = 0
     for case, run in runs:
-        s.items += _snapshots(ctx, case, run, s)
+        shown = _snapshot_run(inp, case, run)
+        if shown is not None:
+            items = _snapshots(ctx, case, shown, s, run)
+            s.items += items
+            dumped += bool(items)
+    if runs and not dumped:
+        s.notes.append(
+            "no snapshots (Fig. 9a): no sliding run of this study has a trajectory dump "
+            f"(sliding.trajectory_rate_Hz = {inp.study.sliding.trajectory_rate_Hz:g}); "
+            f"{ctx.cmd('bionic simulate')} --plate bumped --set sliding.trajectory_rate_Hz=500 makes one, "
+            "and the next report draws it"
+        )
     for case, run in runs:
         headline[f"{case}_run"] = str(run.folder)
         for key in (
@@ -164,8 +176,21 @@ def _replicate_values(inp: Inputs, run: src.SlidingRun, column: str) -> list[flo
     return values
 
 
-def _snapshots(ctx: Context, case: str, run: src.SlidingRun, s: Section) -> list[Item]:
-    """Fig. 9a: snapshot frames of the run's trajectory dump (if the study asked for one)."""
+def _snapshot_run(inp: Inputs, case: str, chosen: src.SlidingRun) -> src.SlidingRun | None:
+    """The run whose trajectory dump Fig. 9a draws for this case: the run of Fig. 9 if it has a
+    dump (the study asked for one), else the newest done run of the same plate kind that has one
+    (e.g. `bionic simulate --set sliding.trajectory_rate_Hz=500`); None if no run has a dump."""
+    if (chosen.folder / traj.TRAJECTORY_DUMP).is_file():
+        return chosen
+    dumped = [r for r in inp.runs if r.case == case and (r.folder / traj.TRAJECTORY_DUMP).is_file()]
+    return max(dumped, key=lambda r: r.finished) if dumped else None
+
+
+def _snapshots(
+    ctx: Context, case: str, run: src.SlidingRun, s: Section, shown_in_fig9: src.SlidingRun | None = None
+) -> list[Item]:
+    """Fig. 9a: snapshot frames of the run's trajectory dump (`run`: the run of Fig. 9 or, if that
+    one has no dump, another run of the same plate kind, named as such)."""
     path = run.folder / traj.TRAJECTORY_DUMP
     if not path.is_file():
         return []
@@ -180,10 +205,15 @@ def _snapshots(ctx: Context, case: str, run: src.SlidingRun, s: Section) -> list
         name,
         chosen,
         dt,
-        title=f"{case}: the stalk seen along its axis, contact and disengagement",
+        title=f"{run.plate_words()}: the stalk seen along its axis, contact and disengagement",
     )
     for written in traj.write_vtk_frames(chosen, ctx.staging, f"trajectory_{case}"):
         ctx.written(written.name)
+    if shown_in_fig9 is not None and run.folder != shown_in_fig9.folder:
+        s.notes.append(
+            f"{case}: the snapshots (Fig. 9a) are of {run.describe()}, {run.plate_words()}: the run of Fig. 9 "
+            "has no trajectory dump"
+        )
     s.notes.append(
         f"{case}: {len(frames)} trajectory frames in {run.folder.name}/{traj.TRAJECTORY_DUMP} "
         "(LAMMPS dump custom: OVITO opens it as is); the snapshots are also trajectory_"
