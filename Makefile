@@ -11,7 +11,7 @@ DURATIONS ?= --durations=15
 APT_PACKAGES := liggghts openmpi-bin coreutils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: install system-deps lint format test test-fast test-unit test-engine demo paper bench clean
+.PHONY: install system-deps lint format test test-fast test-unit test-engine test-walkthrough demo paper bench clean
 
 # System packages (LIGGGHTS + MPI) only when missing; --no-install-recommends keeps ParaView out.
 system-deps:
@@ -48,13 +48,19 @@ test: install
 
 # the developer loop: the unit tests not marked slow plus a few engine smoke runs (under 3 minutes on 2 cores)
 test-fast: install
-	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "(not engine and not slow) or smoke" $(PYTEST_ARGS)
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "((not engine and not slow) or smoke) and not walkthrough" $(PYTEST_ARGS)
 
 test-unit: install
-	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "not engine" $(PYTEST_ARGS)
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "not engine and not walkthrough" $(PYTEST_ARGS)
 
 test-engine: install
-	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m engine $(PYTEST_ARGS)
+	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "engine and not walkthrough" $(PYTEST_ARGS)
+
+# docs/first-study.md followed as written: its marked commands run in order in a fresh copy of the
+# repository (a whole quick study, ~10-40 min on 2 cores), then every number the doc quotes is
+# checked against the study folder; not part of `make test` (one process: the study uses both cores)
+test-walkthrough: install
+	$(PY) -m pytest -q $(DURATIONS) -m walkthrough tests/walkthrough $(PYTEST_ARGS)
 
 demo: install
 	$(BIONIC) study --profile quick

@@ -211,8 +211,7 @@ def _snapshots(
         ctx.written(written.name)
     if shown_in_fig9 is not None and run.folder != shown_in_fig9.folder:
         s.notes.append(
-            f"{case}: the snapshots (Fig. 9a) are of {run.describe()}, {run.plate_words()}: the run of Fig. 9 "
-            "has no trajectory dump"
+            f"{case}: the snapshots (Fig. 9a) are of {run.describe()}: the run of Fig. 9 has no trajectory dump"
         )
     s.notes.append(
         f"{case}: {len(frames)} trajectory frames in {run.folder.name}/{traj.TRAJECTORY_DUMP} "
