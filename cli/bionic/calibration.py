@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from bionic.errors import DataError, StudyError
-from bionic.files import write_json
+from bionic.files import stored_paths, write_json
 from bionic.geometry.stalk import bond_section
 from bionic.study import Study
 from bionic.study_files import (
@@ -216,7 +216,7 @@ def adopt_legacy_calibration(legacy_dir: Path, study_dir: Path, study: Study) ->
     if isinstance(files, dict):  # the copies beside it, named relative to the study folder
         adopted["files"] = {k: Path(str(v)).name for k, v in files.items() if (study_dir / Path(str(v)).name).is_file()}
         adopted["files"]["calibration_json"] = CALIBRATION_JSON
-    write_json(adopted, study_dir / CALIBRATION_JSON)
+    write_json(stored_paths(adopted, study_dir), study_dir / CALIBRATION_JSON)
     k_n = float(data["normal_stiffness_N_per_m3"])
     return (
         f"calibration adopted from {source} (legacy folder; k_n {k_n:.4g} N/m^3): it records this "

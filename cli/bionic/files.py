@@ -69,6 +69,29 @@ def write_json(payload: dict[str, Any], path: Path) -> Path:
     return atomic_write_text(path, json.dumps(json_plain(payload), indent=2, sort_keys=True, allow_nan=False) + "\n")
 
 
+def stored_paths(payload: Any, folder: Path) -> Any:
+    """`payload` as a file in `folder` stores it: every absolute path string that points into the
+    workspace (the parent of the study folder `folder` is or lies in; `folder` itself when no
+    study.json is above it) written relative to `folder`, so a copied or moved workspace still
+    reads; anything else (other values, paths outside) unchanged. Readers resolve such a path
+    against the file's folder, or find a run folder by its name."""
+    folder = Path(folder).resolve()
+    root = next((p.parent for p in (folder, *folder.parents) if (p / "study.json").is_file()), folder)
+
+    def convert(value: Any) -> Any:
+        if isinstance(value, Mapping):
+            return {k: convert(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [convert(v) for v in value]
+        if isinstance(value, (str, Path)) and os.path.isabs(str(value)):
+            path = Path(value).resolve()
+            if path.is_relative_to(root):
+                return os.path.relpath(path, folder)
+        return value
+
+    return convert(payload)
+
+
 def save_figure(fig: Any, path: Path, dpi: int = 120) -> Path:
     """Save a matplotlib Figure as PNG atomically (Agg canvas; no pyplot state involved)."""
     import io

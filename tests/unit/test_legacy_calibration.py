@@ -68,7 +68,8 @@ def test_doe_adopts_a_legacy_calibration_made_from_this_study(capsys, tmp_path: 
     calibrated, used = calibrated_study(quick, variant)
     assert used and calibrated.stalk.bond.normal_stiffness_N_per_m3 == pytest.approx(K_N, rel=1e-12)
     adopted = json.loads((variant / CALIBRATION_JSON).read_text())
-    assert adopted["adopted_from"] == str(legacy / CALIBRATION_JSON)
+    assert adopted["adopted_from"] == f"../paper-default/{CALIBRATION_JSON}"  # stored relative to the folder
+    assert (variant / adopted["adopted_from"]).resolve() == (legacy / CALIBRATION_JSON).resolve()
     assert adopted["files"] == {"calibration_json": CALIBRATION_JSON, "design_csv": CALIBRATION_DESIGN_CSV}
     assert (variant / CALIBRATION_DESIGN_CSV).read_text() == (legacy / CALIBRATION_DESIGN_CSV).read_text()
     assert not (legacy / STUDY_JSON).exists()  # the legacy folder is still never written into

@@ -42,7 +42,7 @@ from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibrat
 )
 from bionic.engine.run import DONE
 from bionic.errors import DesignError, StudyError
-from bionic.files import write_csv, write_json
+from bionic.files import stored_paths, write_csv, write_json
 from bionic.geometry.stalk import equivalent_modulus_Pa
 from bionic.kinds.bending import KIND as BENDING
 from bionic.kinds.bending import bending_spec
@@ -365,7 +365,7 @@ def run_calibration(session: Session) -> CalibrationResult:
     files.update(_plots(surface, results, region, solution, bd.target_modulus_Pa, folders, labels, out_dir))
     summary["files"] = {k: str(v) for k, v in files.items()}
     if cal.verify and not summary["within_tolerance"]:
-        files["failed_json"] = write_json(summary, out_dir / FAILED_JSON)
+        files["failed_json"] = write_json(stored_paths(summary, out_dir), out_dir / FAILED_JSON)
         stale = out_dir / CALIBRATION_JSON
         removed = " (an earlier calibration.json was removed)" if stale.exists() else ""
         stale.unlink(missing_ok=True)  # an unverified or outdated calibration never feeds other runs
@@ -378,7 +378,7 @@ def run_calibration(session: Session) -> CalibrationResult:
     (out_dir / FAILED_JSON).unlink(missing_ok=True)
     files["calibration_json"] = out_dir / CALIBRATION_JSON
     summary["files"]["calibration_json"] = str(files["calibration_json"])
-    write_json(summary, files["calibration_json"])
+    write_json(stored_paths(summary, out_dir), files["calibration_json"])  # paths relative to the folder
     return CalibrationResult(summary, results, files)
 
 

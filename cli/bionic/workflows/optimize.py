@@ -23,7 +23,7 @@ import pandas as pd
 from bionic import rsm
 from bionic.calibration import calibrated_study
 from bionic.errors import DataError, DesignError, StudyError
-from bionic.files import atomic_write_text, json_plain, write_csv, write_json
+from bionic.files import atomic_write_text, json_plain, stored_paths, write_csv, write_json
 from bionic.metrics.mechanisms.registry import curve_columns, study_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
@@ -589,7 +589,7 @@ def _role(study: Study, response: str) -> str:
 
 def write_outputs(report: OptimizeReport) -> None:
     """(Re)write optimum.json and the text report."""
-    write_json(report.optimum_payload(), report.files["optimum_json"])
+    write_json(stored_paths(report.optimum_payload(), report.out_dir), report.files["optimum_json"])
     atomic_write_text(report.files["report_txt"], render_text(report))
 
 
