@@ -82,9 +82,10 @@ def _study_profiles(study_dir: Path) -> dict[str, str]:
 
 
 def describe_runs(workspace: Path, kind: str | None = None) -> pd.DataFrame:
-    """`runs_table` plus what each run is: profile (origin.json, else the study's records), seed,
-    plate kind and the design point (bump diameter D, gap S and pitch [mm], from the run's setup
-    file) for sliding runs."""
+    """`runs_table` plus what each run is: the study it was made for (origin.json, else the
+    study.json of its folder, not the folder's name alone), profile (origin.json, else the
+    study's records), seed, plate kind and the design point (bump diameter D, gap S and pitch
+    [mm], from the run's setup file) for sliding runs."""
     table = runs_table(workspace, kind=kind)
     if table.empty:
         return table
@@ -94,6 +95,7 @@ def describe_runs(workspace: Path, kind: str | None = None) -> pd.DataFrame:
         folder = Path(row["folder"])
         origin = _json(folder / "origin.json").get("requested_by") or []
         names = sorted({str(e.get("profile")) for e in origin if isinstance(e, dict) and e.get("profile")})
+        studies = sorted({str(e.get("study")) for e in origin if isinstance(e, dict) and e.get("study")})
         if not names:
             study_dir = folder.parent.parent
             known = profiles.setdefault(str(study_dir), _study_profiles(study_dir))
@@ -102,8 +104,12 @@ def describe_runs(workspace: Path, kind: str | None = None) -> pd.DataFrame:
         if setup.get("plate_kind") == "smooth":
             setup = {}  # a smooth plate has no design point (its bump fields are the study's unused values)
         d, gap, pitch = (setup.get(k) for k in ("bump_diameter_m", "bump_gap_m", "bump_pitch_m"))
+        group = folder.parent.parent
         extra.append(
             {
+                # the study the run was made for, from its own record (origin.json), else the
+                # study.json of the folder it lives in; the folder's name only when neither says
+                "study": ",".join(studies) or str(_json(group / "study.json").get("name") or group.name),
                 "profile": ",".join(names),
                 "seed": row.get("param.seed"),
                 "plate": row.get("param.plate_kind", ""),
@@ -112,4 +118,5 @@ def describe_runs(workspace: Path, kind: str | None = None) -> pd.DataFrame:
                 "pitch_mm": 1e3 * pitch if isinstance(pitch, (int, float)) and d else None,
             }
         )
-    return pd.concat([table.reset_index(drop=True), pd.DataFrame(extra)], axis=1)
+    described = pd.DataFrame(extra)
+    return pd.concat([table.drop(columns="study").reset_index(drop=True), described], axis=1)
