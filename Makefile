@@ -57,7 +57,7 @@ test-engine: install
 	$(PY) -m pytest -q $(XDIST) $(DURATIONS) -m "engine and not walkthrough" $(PYTEST_ARGS)
 
 # docs/first-study.md followed as written: its marked commands run in order in a fresh copy of the
-# repository (a whole quick study, ~10-40 min on 2 cores), then every number the doc quotes is
+# repository (a whole quick study: 42.5 min on 2 loaded cores), then every number the doc quotes is
 # checked against the study folder; not part of `make test` (one process: the study uses both cores)
 test-walkthrough: install
 	$(PY) -m pytest -q $(DURATIONS) -m walkthrough tests/walkthrough $(PYTEST_ARGS)

@@ -12,7 +12,7 @@ The doc marks what this test reads (HTML comments, invisible when the Markdown i
 
 `make install` runs for real: in the copy, `.venv` is a stand-in for the venv this test runs in
 (its `bionic` runs the copy's `cli/`), stamped as installed, so the target checks the system
-packages (LIGGGHTS, MPI) and finds the venv up to date. A whole quick study: ~10-40 min on 2
+packages (LIGGGHTS, MPI) and finds the venv up to date. A whole quick study: 42.5 min on 2 loaded
 cores, so it is marked `walkthrough` and run only by `make test-walkthrough`.
 """
 
