@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from bionic.files import atomic_write_text, save_figure
-
-if TYPE_CHECKING:  # pragma: no cover
-    from matplotlib.figure import Figure
 from bionic.reconcile.words import EXACTLY_DETERMINED, number, verdict_line
+from bionic.report.printsize import DOUBLE_COLUMN_IN, fit_line, new_figure, printable
 
 #: rows labelled by name in the plot up to this many (more would overlap)
 LABELLED_ROWS = 16
@@ -41,11 +40,18 @@ def measured_vs_predicted_figure(
     """Measured (x, +-2u) vs predicted (y): base model (open) and with the effect (filled), per response,
     each point labelled with its row (up to LABELLED_ROWS); a second row shows the relative residuals
     against the condition the base residuals trend with most, or per row (named ticks) without one."""
-    from matplotlib.figure import Figure
-
     names = list(dict.fromkeys(rows["response"]))
+    return _measured_vs_predicted_figure(rows, names, title, trends)
+
+
+@printable
+def _measured_vs_predicted_figure(
+    rows: pd.DataFrame, names: list[str], title: str, trends: list[dict[str, Any]] | None
+) -> Figure:
+    """The figure of `plot_measured_vs_predicted` at print size (7 in wide, the report's type
+    scale: every text >= 7 pt), one column per response."""
     has_after = "after" in rows.columns
-    fig = Figure(figsize=(max(7.5, 5.2 * len(names)), 8.8), constrained_layout=True)
+    fig = new_figure("double", 6.0)
     axes = fig.subplots(2, len(names), squeeze=False)
     trend_var = None
     if trends:
@@ -88,9 +94,10 @@ def measured_vs_predicted_figure(
         if len(labels) <= LABELLED_ROWS:
             for xm, ym, text in zip(meas, part["base"].to_numpy() * scale, labels):
                 ax.annotate(text, (xm, ym), textcoords="offset points", xytext=(5, 4), fontsize=8)
-        ax.set_xlabel(f"measured {name} [{unit}] (bars: +-2u)")
+        column_in = DOUBLE_COLUMN_IN / len(names)
+        ax.set_xlabel(fit_line(f"measured {name} [{unit}] (bars: +-2u)", column_in, 8.0))
         ax.set_ylabel(f"predicted [{unit}]")
-        ax.legend(fontsize=8)
+        ax.legend()
         ax.grid(alpha=0.3)
         ax2 = axes[1][col]
         xvar = trend_var if trend_var in part.columns and part[trend_var].notna().all() else None
@@ -125,15 +132,13 @@ def measured_vs_predicted_figure(
             ax2.set_xlabel("measured row")
         else:
             ax2.set_xlabel(xvar)
-        ax2.set_ylabel("(measured - predicted) / measured [%]")
+        ax2.set_ylabel(fit_line("(measured - predicted) / measured [%]", 2.2, 8.0))
         ax2.legend(fontsize=8)
         ax2.grid(alpha=0.3)
     if rows.attrs.get("synthetic"):
         title = f"SYNTHETIC DATA (made by a model) - {title}" if title else "SYNTHETIC DATA (made by a model)"
     if title:
-        import textwrap
-
-        fig.suptitle("\n".join(textwrap.wrap(title, 90)[:3]), fontsize=10)
+        fig.suptitle("\n".join(fit_line(title, DOUBLE_COLUMN_IN, 9.0).splitlines()[:3]))
     return fig
 
 

@@ -36,12 +36,13 @@ from bionic.calibration import (  # noqa: F401 - CALIBRATION_JSON, load_calibrat
     KT_PATH,
     apply_calibration,
     calibrated_study,
+    calibration_inputs,
     carried_stiffness,
     load_calibration,
 )
 from bionic.engine.run import DONE
 from bionic.errors import DesignError, StudyError
-from bionic.files import write_csv, write_json
+from bionic.files import stored_paths, write_csv, write_json
 from bionic.geometry.stalk import equivalent_modulus_Pa
 from bionic.kinds.bending import KIND as BENDING
 from bionic.kinds.bending import bending_spec
@@ -321,9 +322,9 @@ def run_calibration(session: Session) -> CalibrationResult:
     folders = [Path(f) for f in results["run_folder"]]
     labels = [f"run {int(r)}" for r in results["run"]]
 
+    inputs = calibration_inputs(study)  # what an adopting folder compares (bionic.calibration)
     summary: dict[str, Any] = {
-        "study": study.name,
-        "profile": study.profile,
+        **inputs,
         "target_modulus_Pa": bd.target_modulus_Pa,
         "modulus_section": bd.modulus_section,
         "normal_stiffness_N_per_m3": solution[KN],
@@ -338,18 +339,7 @@ def run_calibration(session: Session) -> CalibrationResult:
         "fit_warnings": list(surface.warnings),
         "equation_coded": surface.equation(),
         "anova": _anova_records(anova),
-        "design": {
-            "variant": cal.ccd_variant,
-            "center_points": cal.center_points,
-            "model": cal.model,
-            "factorial_levels": {
-                KN: list(cal.normal_stiffness_range_N_per_m3),
-                KT: list(cal.tangential_stiffness_range_N_per_m3),
-            },
-            "region": {k: list(v) for k, v in region.items()},
-        },
-        "bending": bd.model_dump(mode="json"),
-        "stalk": study.stalk.model_dump(mode="json"),
+        "design": {**inputs["design"], "region": {k: list(v) for k, v in region.items()}},
         "runs": int(len(results)),
         "engine_wall_time_s": _wall_time(folders),
     }
@@ -375,7 +365,7 @@ def run_calibration(session: Session) -> CalibrationResult:
     files.update(_plots(surface, results, region, solution, bd.target_modulus_Pa, folders, labels, out_dir))
     summary["files"] = {k: str(v) for k, v in files.items()}
     if cal.verify and not summary["within_tolerance"]:
-        files["failed_json"] = write_json(summary, out_dir / FAILED_JSON)
+        files["failed_json"] = write_json(stored_paths(summary, out_dir), out_dir / FAILED_JSON)
         stale = out_dir / CALIBRATION_JSON
         removed = " (an earlier calibration.json was removed)" if stale.exists() else ""
         stale.unlink(missing_ok=True)  # an unverified or outdated calibration never feeds other runs
@@ -388,7 +378,7 @@ def run_calibration(session: Session) -> CalibrationResult:
     (out_dir / FAILED_JSON).unlink(missing_ok=True)
     files["calibration_json"] = out_dir / CALIBRATION_JSON
     summary["files"]["calibration_json"] = str(files["calibration_json"])
-    write_json(summary, files["calibration_json"])
+    write_json(stored_paths(summary, out_dir), files["calibration_json"])  # paths relative to the folder
     return CalibrationResult(summary, results, files)
 
 
