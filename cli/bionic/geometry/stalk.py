@@ -398,6 +398,61 @@ def truss_springs(stalk: StalkSection) -> TrussSprings:
     )
 
 
+def rigid_slice_springs(stalk: StalkSection) -> TrussSprings:
+    """Spring constants between the anchors of rigid slices: the rigid-section closed form.
+
+    The anchors sit on the truss's strand circle (r_c = (d - d_s) / 2) and only the axial springs
+    and the crossed face diagonals join neighbouring slices; a slice does not deform, so the
+    rigid-section formulas of the module docstring are exact (no homogenisation step):
+    GA = a k_d n c^2 / l^2 and EI = a [k_ax n r_c^2 / 2 + k_d (a/l)^2 n r_m^2].  EA follows
+    (it is not matched, as for the coreless truss; ``EA_ratio`` reports it).
+    """
+    n, a, r_c, chord, diag, r_m = _layout(stalk)
+    area, i_b = bond_section(stalk)
+    k_t = stalk.bond.tangential_stiffness_N_per_m3
+    ei_t = stalk.bond.normal_stiffness_N_per_m3 * i_b * a
+    ea_t = stalk.bond.normal_stiffness_N_per_m3 * area * a
+    ga_t = k_t * area * a
+    cos2 = (a / diag) ** 2
+    k_d = ga_t * diag**2 / (a * n * chord**2)
+    ei_diag = a * k_d * cos2 * n * r_m**2
+    k_ax = (ei_t - ei_diag) / (a * n * r_c**2 / 2)
+    if k_ax <= 0:
+        raise StudyError(
+            f"stalk.bond.tangential_stiffness_N_per_m3 = {k_t:g}: the shear diagonals alone are stiffer in "
+            f"bending than the bond; it must be below {k_t * ei_t / ei_diag:g} N/m^3 for this geometry"
+        )
+    ea = a * (n * k_ax + 2 * n * k_d * cos2)
+    ga = a * k_d * n * chord**2 / diag**2
+    ei = a * (k_ax * n * r_c**2 / 2 + k_d * cos2 * n * r_m**2)
+    notes = (f"axial stiffness not matched: EA_truss / EA_target = {ea / ea_t:.3f}; bending and shear are matched",)
+    return TrussSprings(
+        strands=n,
+        core=False,
+        slice_spacing_m=a,
+        strand_radius_m=r_c,
+        chord_m=chord,
+        diagonal_m=diag,
+        k_axial_N_per_m=k_ax,
+        k_core_N_per_m=0.0,
+        k_chord_N_per_m=0.0,
+        k_spoke_N_per_m=0.0,
+        k_core_tie_N_per_m=0.0,
+        k_diagonal_N_per_m=k_d,
+        bond_area_m2=area,
+        bond_second_moment_m4=i_b,
+        EI_target_N_m2=ei_t,
+        EA_target_N=ea_t,
+        GA_target_N=ga_t,
+        EI_truss_N_m2=ei,
+        EA_truss_N=ea,
+        GA_truss_N=ga,
+        EA_matched=abs(ea - ea_t) <= 1e-6 * ea_t,
+        rigid_section={"k_axial_N_per_m": k_ax, "k_diagonal_N_per_m": k_d},
+        notes=notes,
+    )
+
+
 # --------------------------------------------------------------------------------------------
 # the bonded-sphere model
 # --------------------------------------------------------------------------------------------
@@ -416,6 +471,33 @@ def _xyz(values: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
     """A 3-vector as a tuple of three floats (ValueError if it has another length)."""
     x, y, z = (float(v) for v in values)
     return x, y, z
+
+
+#: anchor atoms' diameter as a fraction of the truss's sphere diameter: small, inside the core
+#: bead, excluded from every contact; they only carry the springs
+ANCHOR_DIAMETER_FRACTION = 0.1
+
+
+@dataclass(frozen=True)
+class RigidSlices:
+    """What makes a model of rigid slices: which atoms are anchors (the rest are the core beads,
+    one per slice) and each slice's exact mass and moments of inertia (a cylinder slice of the
+    stalk's section, given to `fix rigid` through its ``infile``, docs/round-stalk.md)."""
+
+    anchor_of_atom: np.ndarray
+    slice_mass_kg: float
+    #: about the stalk's axis, and about a transverse axis through the slice's centre
+    axial_inertia_kg_m2: float
+    transverse_inertia_kg_m2: float
+    #: the contact radius (the core bead's): I / (m r^2) of the rolling law uses it
+    contact_radius_m: float
+
+    def inertia_tensor_kg_m2(self, axis: Sequence[float]) -> np.ndarray:
+        """The slice's inertia tensor in the global frame for a stalk axis along ``axis``."""
+        e = np.asarray(axis, dtype=float)
+        e = e / np.linalg.norm(e)
+        outer = np.outer(e, e)
+        return self.transverse_inertia_kg_m2 * (np.eye(3) - outer) + self.axial_inertia_kg_m2 * outer
 
 
 @dataclass(frozen=True, eq=False)
@@ -439,6 +521,8 @@ class StalkModel:
     slice_spacing_m: float = 0.0
     length_m: float = 0.0
     springs: TrussSprings | None = field(default=None, compare=False)
+    #: None for the truss; the slices' rigid-body data for ``representation: rigid_slices``
+    rigid: RigidSlices | None = field(default=None, compare=False)
 
     @property
     def n_atoms(self) -> int:
@@ -468,6 +552,8 @@ class StalkModel:
         The bonds set the limit (contacts are orders of magnitude softer); the real limit
         (:meth:`max_frequency_rad_per_s`) is at most ~1.4x larger.
         """
+        if self.rigid is not None:
+            return self._rigid_stable_timestep_s()
         k = self.spring_constants_N_per_m()
         k_sum = np.zeros(self.n_atoms)
         np.add.at(k_sum, self.bonds[:, 1], k)
@@ -476,6 +562,70 @@ class StalkModel:
         if not bonded.any():
             return math.inf
         return float(np.sqrt(2.0 * np.min(self.masses_kg()[bonded] / k_sum[bonded])))
+
+    def slice_centres_m(self) -> np.ndarray:
+        """Mass centre of every slice, (n_slices, 3)."""
+        m = self.masses_kg()
+        out = np.zeros((self.n_slices, 3))
+        np.add.at(out, self.slice_of_atom, self.positions_m * m[:, None])
+        return out / np.bincount(self.slice_of_atom, weights=m, minlength=self.n_slices)[:, None]
+
+    def _rigid_bond_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """For every bond, the elongation per unit generalised velocity of its two bodies:
+        rows (M, 2, 6) = [[-e, -(r_i x e)], [e, r_j x e]] (r from the slice's mass centre)."""
+        i, j = self.bonds[:, 1], self.bonds[:, 2]
+        e = self.positions_m[j] - self.positions_m[i]
+        e /= np.linalg.norm(e, axis=1)[:, None]
+        centres = self.slice_centres_m()
+        r_i = self.positions_m[i] - centres[self.slice_of_atom[i]]
+        r_j = self.positions_m[j] - centres[self.slice_of_atom[j]]
+        rows = np.stack([np.hstack([-e, -np.cross(r_i, e)]), np.hstack([e, np.cross(r_j, e)])], axis=1)
+        bodies = np.column_stack([self.slice_of_atom[i], self.slice_of_atom[j]])
+        return rows, bodies
+
+    def _rigid_inverse_mass(self) -> np.ndarray:
+        """The 6x6 inverse mass matrix of one slice (translation, rotation about the mass centre)."""
+        if self.rigid is None:
+            raise RuntimeError("not a model of rigid slices")
+        inv = np.zeros((6, 6))
+        inv[:3, :3] = np.eye(3) / self.rigid.slice_mass_kg
+        inv[3:, 3:] = np.linalg.inv(self.rigid.inertia_tensor_kg_m2(self.axis_direction))
+        return inv
+
+    def _rigid_stable_timestep_s(self) -> float:
+        """Conservative Verlet limit of springs between rigid bodies: sqrt(2 / max_p sum_b k_b c_bp).
+
+        c_bp = g^T M_p^-1 g (g the bond's row for body p) is the inverse effective mass of body p
+        along the bond at its anchor (translation and turning).  From (g_p.u_p + g_q.u_q)^2 <=
+        2 (g_p.u_p)^2 + 2 (g_q.u_q)^2 and (g_p.u_p)^2 <= c_bp u_p^T M_p u_p one gets
+        omega_max^2 <= 2 max_p sum_b k_b c_bp, the rigid-body form of the truss's bound.
+        """
+        rows, bodies = self._rigid_bond_rows()
+        inv = self._rigid_inverse_mass()
+        c = np.einsum("bsi,ij,bsj->bs", rows, inv, rows)
+        k = self.spring_constants_N_per_m()
+        load = np.zeros(self.n_slices)
+        np.add.at(load, bodies[:, 0], k * c[:, 0])
+        np.add.at(load, bodies[:, 1], k * c[:, 1])
+        if not (load > 0).any():
+            return math.inf
+        return float(math.sqrt(2.0 / load.max()))
+
+    def _rigid_max_frequency_rad_per_s(self) -> float:
+        """Highest eigenfrequency of the springs between rigid slices (6 degrees of freedom each)."""
+        from scipy.linalg import eigh
+
+        rows, bodies = self._rigid_bond_rows()
+        k = self.spring_constants_N_per_m()
+        n = 6 * self.n_slices
+        g = np.zeros((len(k), n))
+        for side in (0, 1):
+            for d in range(6):
+                np.add.at(g, (np.arange(len(k)), 6 * bodies[:, side] + d), rows[:, side, d])
+        stiff = g.T @ (k[:, None] * g)
+        mass = np.kron(np.eye(self.n_slices), np.linalg.inv(self._rigid_inverse_mass()))
+        values = eigh(stiff, mass, eigvals_only=True)
+        return float(math.sqrt(max(values[-1], 0.0)))
 
     def stiffness_matrix(self):  # -> scipy.sparse.csr_matrix
         """Linear stiffness matrix (3N x 3N) of the spring network about its rest state."""
@@ -497,7 +647,10 @@ class StalkModel:
         return sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
 
     def max_frequency_rad_per_s(self) -> float:
-        """Highest angular eigenfrequency of the bond network (exact; sparse eigen-solver)."""
+        """Highest angular eigenfrequency of the bond network (exact; sparse eigen-solver; for
+        rigid slices the dense generalised problem of the slices' 6 degrees of freedom)."""
+        if self.rigid is not None:
+            return self._rigid_max_frequency_rad_per_s()
         from scipy import sparse
         from scipy.sparse.linalg import eigsh
 
@@ -583,6 +736,8 @@ def build_stalk(stalk: StalkSection, length_m: float) -> StalkModel:
     """
     if not math.isfinite(length_m) or length_m <= 0:
         raise StudyError(f"stalk length = {length_m} m: must be a positive length")
+    if stalk.representation == "rigid_slices":
+        return build_rigid_slices(stalk, length_m)
     a = stalk.slice_spacing_mm * MM
     d_s = stalk.sphere_diameter_mm * MM
     if a >= d_s:
@@ -642,6 +797,75 @@ def build_stalk(stalk: StalkSection, length_m: float) -> StalkModel:
     )
 
 
+def build_rigid_slices(stalk: StalkSection, length_m: float) -> StalkModel:
+    """The stalk as rigid slices (``representation: rigid_slices``): per slice one core bead of
+    the stalk's outer diameter on the axis (the only contact sphere: a round cross-section) and
+    ``strands`` small anchor atoms on the truss's strand circle; the slice is one rigid body
+    (`fix rigid molecule`, one molecule per slice) and springs join the anchors of neighbouring
+    slices only (axial springs and crossed face diagonals, :func:`rigid_slice_springs`).
+
+    Atoms are ordered slice by slice (bead first, strand 0, then the anchors counter-clockwise,
+    strands 1..n, flat side down as in the truss).  The atoms' masses sum to the real mass of a
+    slice; its moments of inertia are those of a cylinder slice (:class:`RigidSlices`).
+    """
+    a = stalk.slice_spacing_mm * MM
+    n_slices = int(round(length_m / a))
+    if n_slices < 3:
+        raise StudyError(
+            f"stalk.slice_spacing_mm = {stalk.slice_spacing_mm}: a {length_m * 1e3:g} mm stalk needs "
+            f"at least 3 slices (slice spacing at most {length_m / 3 * 1e3:g} mm)"
+        )
+    springs = rigid_slice_springs(stalk)
+    topology = section_topology(springs.strands, True, springs.strand_radius_m, a)
+    inter = tuple(b for b in topology.bonds if b[3] == 1 and b[0] in ("axial", "diagonal"))
+    per_slice = len(topology.nodes_yz)  # bead (node 0, the "core") + n anchors
+    xs = (np.arange(n_slices) - (n_slices - 1) / 2) * a
+    positions = np.column_stack(
+        [
+            np.repeat(xs, per_slice),
+            np.tile(topology.nodes_yz[:, 0], n_slices),
+            np.tile(topology.nodes_yz[:, 1], n_slices),
+        ]
+    )
+    d = stalk.outer_diameter_mm * MM
+    d_anchor = ANCHOR_DIAMETER_FRACTION * stalk.sphere_diameter_mm * MM
+    diameters = np.tile(np.r_[d, np.full(per_slice - 1, d_anchor)], n_slices)
+    slice_mass = mass_per_length_kg_per_m(stalk) * a
+    density = slice_mass / (math.pi / 6.0 * (d**3 + (per_slice - 1) * d_anchor**3))
+    r_out = d / 2
+    r_in = r_out - stalk.wall_thickness_mm * MM if stalk.section == "hollow" else 0.0
+    radial = (r_out**2 + r_in**2) / 2
+    kinds = ("axial", "diagonal")
+    type_of = {kind: t for t, kind in enumerate(kinds, start=1)}
+    k_of = {"axial": springs.k_axial_N_per_m, "diagonal": springs.k_diagonal_N_per_m}
+    bonds = [
+        (type_of[kind], s * per_slice + i, (s + 1) * per_slice + j)
+        for s in range(n_slices - 1)
+        for kind, i, j, _ in inter
+    ]
+    anchor = np.tile(np.r_[False, np.ones(per_slice - 1, dtype=bool)], n_slices)
+    return StalkModel(
+        positions_m=positions,
+        diameters_m=diameters,
+        densities_kg_per_m3=np.full(len(positions), density),
+        bonds=np.array(bonds, dtype=int),
+        bond_coeffs=[(k_of[kind] / 2.0, topology.rest_lengths_m[kind]) for kind in kinds],
+        slice_of_atom=np.repeat(np.arange(n_slices), per_slice),
+        strand_of_atom=np.tile(topology.strands, n_slices),
+        bond_kinds=kinds,
+        slice_spacing_m=a,
+        length_m=n_slices * a,
+        springs=springs,
+        rigid=RigidSlices(
+            anchor_of_atom=anchor,
+            slice_mass_kg=slice_mass,
+            axial_inertia_kg_m2=slice_mass * radial,
+            transverse_inertia_kg_m2=slice_mass * (radial / 2 + a**2 / 12),
+            contact_radius_m=r_out,
+        ),
+    )
+
+
 def timestep_for(model: StalkModel, safety: float, explicit_s: float | None = None) -> float:
     """The run's timestep: ``engine.timestep_s`` if given (refused above the stable limit),
     else ``engine.timestep_safety`` times the bond network's stable limit."""
@@ -686,15 +910,27 @@ def stalk_data_file(
     stalk_type: int = 1,
     stalk_molecule: int = 1,
     extra_atoms: Sequence[ExtraAtom] = (),
+    anchor_type: int | None = None,
 ) -> str:
     """A `read_data` file for ``atom_style hybrid granular molecular`` (Atoms: id type x y z
     diameter density molID) with Bonds and Bond Coeffs (``bond_style harmonic`` must be set
     before `read_data`).  Stalk atoms get ids 1..N in model order, extra atoms follow.
-    Every atom must lie inside the box (the engine silently drops atoms outside it)."""
+    Every atom must lie inside the box (the engine silently drops atoms outside it).
+
+    Rigid slices: slice s is molecule ``stalk_molecule + s`` (one rigid body each; the caller
+    keeps the other molecules' ids clear of them) and the anchors are of ``anchor_type``."""
     xlo, xhi, ylo, yhi, zlo, zhi = (float(v) for v in box_m)
     if not (xlo < xhi and ylo < yhi and zlo < zhi):
         raise ValueError(f"box {box_m}: each lower bound must be below the upper bound")
-    types = [stalk_type, *(e.type for e in extra_atoms)]
+    if model.rigid is not None:
+        if anchor_type is None:
+            raise ValueError("a model of rigid slices needs an anchor_type")
+        stalk_types = np.where(model.rigid.anchor_of_atom, anchor_type, stalk_type).tolist()
+        stalk_mols = (stalk_molecule + model.slice_of_atom).tolist()
+    else:
+        stalk_types = [stalk_type] * model.n_atoms
+        stalk_mols = [stalk_molecule] * model.n_atoms
+    types = [*stalk_types, *(e.type for e in extra_atoms)]
     if min(types) < 1 or max(types) > n_atom_types:
         raise ValueError(f"atom types {sorted(set(types))}: must be within 1..{n_atom_types}")
     # one array of every atom's x y z diameter density (plain floats below: the same repr as _num)
@@ -706,7 +942,7 @@ def stalk_data_file(
             ),
         ]
     )
-    type_mol = [(stalk_type, stalk_molecule)] * len(model.positions_m) + [(e.type, e.molecule) for e in extra_atoms]
+    type_mol = list(zip(stalk_types, stalk_mols)) + [(e.type, e.molecule) for e in extra_atoms]
     if not np.isfinite(values).all():
         raise ValueError(f"non-finite number {values[~np.isfinite(values)][0]} in a data file")
     pos = values[:, :3]
@@ -747,4 +983,22 @@ def stalk_data_file(
         f"{index} {int(btype)} {int(i) + 1} {int(j) + 1}"
         for index, (btype, i, j) in enumerate(np.asarray(model.bonds).reshape(-1, 3).tolist(), start=1)
     ]
+    return "\n".join(lines) + "\n"
+
+
+def rigid_body_file(model: StalkModel, first_molecule: int) -> str:
+    """The ``infile`` of `fix rigid molecule` for rigid slices: per body (molecule
+    ``first_molecule + s``) its mass, mass centre and the 6 moments of inertia in the global
+    frame (ixx iyy izz ixy ixz iyz), so every slice has a cylinder slice's inertia rather than
+    the sum of its overlapping spheres' (fix_rigid.txt: overlaps are ignored otherwise)."""
+    if model.rigid is None:
+        raise ValueError("a rigid-body file needs a model of rigid slices")
+    tensor = model.rigid.inertia_tensor_kg_m2(model.axis_direction)
+    inertia = [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
+    mass = float(model.masses_kg().sum()) / model.n_slices
+    lines = ["# rigid slices of the stalk: ID mass xcm ycm zcm ixx iyy izz ixy ixz iyz (written by bionic)"]
+    lines.append(str(model.n_slices))
+    for s, centre in enumerate(model.slice_centres_m()):
+        values = " ".join(_num(v) for v in (mass, *centre, *inertia))
+        lines.append(f"{first_molecule + s} {values}")
     return "\n".join(lines) + "\n"

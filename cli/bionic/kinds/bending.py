@@ -25,6 +25,7 @@ from bionic.geometry.stalk import (
     StalkModel,
     build_stalk,
     equivalent_modulus_Pa,
+    rigid_body_file,
     second_moment_m4,
     stalk_data_file,
     timestep_for,
@@ -38,6 +39,7 @@ from bionic.units import MM
 #: every file of a bending run folder (inputs, the engine's output, derived files)
 FILES = {
     "data": "stalk.data",
+    "bodies": "rigid_bodies.txt",
     "geometry": "geometry.json",
     "output": "bending.txt",
     "curve_csv": "force_deflection.csv",
@@ -46,6 +48,8 @@ FILES = {
 }
 STALK_TYPE, STEEL_TYPE = 1, 2
 STALK_MOL, SUPPORT_MOL, INDENTER_MOL = 1, 2, 3
+#: rigid slices: the anchors' atom type, and slice s is molecule FIRST_SLICE_MOL + s (above the tools')
+ANCHOR_TYPE, FIRST_SLICE_MOL = 3, 4
 #: spacing of the tool spheres along y, as a fraction of the stalk's sphere diameter
 TOOL_SPACING_FRACTION = 0.25
 #: initial gap between the indenter and the stalk's top, as a fraction of the max deflection
@@ -126,8 +130,15 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
     xlo = min(float(model.positions_m[:, 0].min()), -span / 2 - r_sup) - margin
     xhi = max(float(model.positions_m[:, 0].max()), span / 2 + r_sup) + margin
     box = (xlo, xhi, -half_width - reach, half_width + reach, -2 * r_sup - margin, top + gap + 2 * r_ind + margin)
+    rigid = model.rigid is not None
     data = stalk_data_file(
-        model, box, n_atom_types=2, stalk_type=STALK_TYPE, stalk_molecule=STALK_MOL, extra_atoms=[*supports, *indenter]
+        model,
+        box,
+        n_atom_types=3 if rigid else 2,
+        stalk_type=STALK_TYPE,
+        stalk_molecule=FIRST_SLICE_MOL if rigid else STALK_MOL,
+        extra_atoms=[*supports, *indenter],
+        anchor_type=ANCHOR_TYPE if rigid else None,
     )
 
     springs = model.springs
@@ -135,8 +146,9 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
         raise RuntimeError("the stalk model has no truss springs (build_stalk sets them)")
     mu = float(model.mass_kg() / model.length_m)
     omega_1 = (math.pi / span) ** 2 * math.sqrt(springs.EI_target_N_m2 / mu)
-    sphere_mass = float(model.masses_kg().mean())
-    damping = 2.0 * bd.damping_ratio * sphere_mass * omega_1
+    # per damped atom: every sphere of the truss, the one core bead of a rigid slice
+    damped_mass = model.rigid.slice_mass_kg if model.rigid is not None else float(model.masses_kg().mean())
+    damping = 2.0 * bd.damping_ratio * damped_mass * omega_1
 
     mat = study.materials
     second = second_moment_m4(st, bd.modulus_section)
@@ -164,6 +176,10 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
         "normal_stiffness_N_per_m3": st.bond.normal_stiffness_N_per_m3,
         "tangential_stiffness_N_per_m3": st.bond.tangential_stiffness_N_per_m3,
     }
+    inputs = {FILES["data"]: data}
+    if rigid:  # only then: a truss run's params and deck stay those of before the choice existed
+        params.update(rigid_slices=True, anchor_type=ANCHOR_TYPE)
+        inputs[FILES["bodies"]] = rigid_body_file(model, FIRST_SLICE_MOL)
     geometry = {
         "span_m": span,
         "length_m": model.length_m,
@@ -188,11 +204,10 @@ def bending_spec(study: Study, seed: int = 0) -> RunSpec:
         "predicted_stiffness_N_per_m": 1.0 / (span**3 / (48 * springs.EI_truss_N_m2) + span / (4 * springs.GA_truss_N)),
         "springs": springs.as_dict(),
     }
-    return KIND.run_spec(
-        params,
-        {FILES["data"]: data, FILES["geometry"]: json.dumps(geometry, indent=2, sort_keys=True) + "\n"},
-        outputs=(FILES["output"],),
-    )
+    if rigid:
+        geometry["representation"] = "rigid_slices"
+    inputs[FILES["geometry"]] = json.dumps(geometry, indent=2, sort_keys=True) + "\n"
+    return KIND.run_spec(params, inputs, outputs=(FILES["output"],))
 
 
 def read_curve(folder: Path) -> BendingCurve:

@@ -44,6 +44,9 @@ from bionic.study_files import (
 
 #: fields that never change a result: free text and how runs are scheduled
 NOT_IN_KEY: tuple[str, ...] = ("description", "engine.workers", "engine.timeout_s")
+#: fields added after studies existed: left out of the key while at this value (the behaviour
+#: before the field), so the folders of earlier studies keep their key
+KEY_OMITTED_AT: dict[str, object] = {"stalk.representation": "truss"}
 #: what marks a folder as holding study-level outputs (a folder with only run folders holds none)
 STUDY_OUTPUTS: tuple[str, ...] = (
     CALIBRATION_JSON,
@@ -90,6 +93,13 @@ def _identity(study: Study) -> dict[str, Any]:
         for part in parents:
             node = node.get(part, {})
         node.pop(last, None)
+    for dotted, value in KEY_OMITTED_AT.items():
+        *parents, last = dotted.split(".")
+        node = data
+        for part in parents:
+            node = node.get(part, {})
+        if node.get(last) == value:
+            node.pop(last)
     return data
 
 

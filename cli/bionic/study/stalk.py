@@ -45,10 +45,21 @@ class StalkSection(Section):
     slice_spacing_mm: float = field(
         1.0, "axial spacing of sphere slices [mm]; below the sphere diameter (overlapping spheres)", gt=0
     )
+    representation: Literal["truss", "rigid_slices"] = field(
+        "truss",
+        "how the stalk is discretised: a truss of bonded spheres (strands on a circle), or rigid "
+        "slices (one core bead of the stalk's diameter per slice, turning with the slice, joined by "
+        "the calibrated springs between anchor atoms on the strand circle; docs/round-stalk.md)",
+    )
     bond: BondSection = BondSection()
 
     @model_validator(mode="after")
     def _geometry_fits(self) -> StalkSection:
+        if self.representation == "rigid_slices" and self.core_strand:
+            raise ValueError(
+                "core_strand = true: rigid slices have no core strand (the core bead is the slice); "
+                "use representation truss or core_strand false"
+            )
         if self.section == "hollow" and 2 * self.wall_thickness_mm >= self.outer_diameter_mm:
             raise ValueError(
                 f"wall_thickness_mm = {self.wall_thickness_mm}: must be below half the outer "
