@@ -611,18 +611,22 @@ class StalkModel:
             return math.inf
         return float(math.sqrt(2.0 / load.max()))
 
+    def rigid_stiffness_matrix(self) -> np.ndarray:
+        """Linear stiffness matrix (6 n_slices square, dense) of the springs between rigid slices;
+        per slice the degrees of freedom are (ux, uy, uz, rx, ry, rz) about its mass centre."""
+        rows, bodies = self._rigid_bond_rows()
+        k = self.spring_constants_N_per_m()
+        g = np.zeros((len(k), 6 * self.n_slices))
+        for side in (0, 1):
+            for d in range(6):
+                np.add.at(g, (np.arange(len(k)), 6 * bodies[:, side] + d), rows[:, side, d])
+        return g.T @ (k[:, None] * g)
+
     def _rigid_max_frequency_rad_per_s(self) -> float:
         """Highest eigenfrequency of the springs between rigid slices (6 degrees of freedom each)."""
         from scipy.linalg import eigh
 
-        rows, bodies = self._rigid_bond_rows()
-        k = self.spring_constants_N_per_m()
-        n = 6 * self.n_slices
-        g = np.zeros((len(k), n))
-        for side in (0, 1):
-            for d in range(6):
-                np.add.at(g, (np.arange(len(k)), 6 * bodies[:, side] + d), rows[:, side, d])
-        stiff = g.T @ (k[:, None] * g)
+        stiff = self.rigid_stiffness_matrix()
         mass = np.kron(np.eye(self.n_slices), np.linalg.inv(self._rigid_inverse_mass()))
         values = eigh(stiff, mass, eigvals_only=True)
         return float(math.sqrt(max(values[-1], 0.0)))
