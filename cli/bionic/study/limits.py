@@ -56,7 +56,9 @@ def _slices(length_mm: float, spacing_mm: float) -> float:
 
 
 def _spheres_per_slice(study: StudyLike) -> int:
-    return study.stalk.strands + (1 if study.stalk.core_strand else 0)
+    """Core strand or (rigid slices) core bead, plus the outer strands or anchors."""
+    core = study.stalk.core_strand or getattr(study.stalk, "representation", "truss") == "rigid_slices"
+    return study.stalk.strands + (1 if core else 0)
 
 
 def _bonds_per_slice(study: StudyLike) -> int:
