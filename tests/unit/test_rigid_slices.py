@@ -111,12 +111,13 @@ def test_rigid_body_file_is_in_the_global_frame():
 
 
 def test_stable_timestep_is_conservative_but_not_too_much():
-    """The rigid-body bound lies below the exact limit 2 / omega_max (6 degrees of freedom per
-    slice) and above 0.4 of it (tests/integration/test_rolling.py: the engine fails just above the exact one)."""
+    """The block-Gershgorin bound lies below the exact limit 2 / omega_max (6 degrees of freedom
+    per slice) and within 2 % of it (tests/integration/test_rolling.py: the engine fails just
+    above the exact one)."""
     for overrides in ([], ["stalk.strands=6"], ["stalk.section=hollow"]):
         model = build_stalk(stalk_of(*overrides), 0.02)
         exact = 2.0 / model.max_frequency_rad_per_s()
-        assert 0.4 * exact < model.stable_timestep_s() <= exact
+        assert 0.98 * exact < model.stable_timestep_s() <= exact
 
 
 def test_data_file_has_a_molecule_per_slice_and_anchor_type():
