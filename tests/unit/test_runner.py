@@ -142,5 +142,5 @@ def test_a_folder_that_is_not_done_is_not_read(tmp_path: Path) -> None:
 def test_registry_finds_the_built_in_kinds_and_names_the_known_ones() -> None:
     assert {"probe", "bending", "sliding"} <= set(registry.names())
     assert registry.get("bending").template == "bending.lmp.j2"
-    with pytest.raises(Exception, match=r"run kind 'grit': not a known kind \(known: bending, probe, sliding"):
+    with pytest.raises(Exception, match=r"run kind 'grit': not a known kind \(known: bending, probe, rolling, sliding"):
         registry.get("grit")
