@@ -18,21 +18,20 @@ FIXTURES = Path(__file__).parent / "fixtures"
 #: CPU seconds of the heaviest engine test modules (engine runs included), measured with
 #: `BIONIC_TEST_CPU=FILE make test-engine` on 2 cores; only their order matters (see below)
 ENGINE_CPU_S = {
-    "test_reconcile_wear_hidden.py": 530.0,
-    "test_reconcile.py": 410.0,
-    "test_reconcile_honesty.py": 410.0,
-    "test_sliding_modes.py": 290.0,
-    "test_dask.py": 180.0,
-    "test_reconcile_sliding.py": 150.0,
-    "test_sliding_physics.py": 130.0,
-    "test_reconcile_wear.py": 100.0,
-    "test_doe_sliding.py": 95.0,
-    "test_sliding_pushed.py": 85.0,
-    "test_calibrate.py": 80.0,
-    "test_resume.py": 75.0,
-    "test_sliding_cli.py": 75.0,
-    "test_report_study.py": 75.0,
-    "test_bending_physics.py": 55.0,
+    "test_reconcile_wear_hidden.py": 300.0,
+    "test_sliding_modes.py": 230.0,
+    "test_reconcile_honesty.py": 180.0,
+    "test_reconcile.py": 170.0,
+    "test_resume.py": 110.0,
+    "test_reconcile_sliding.py": 105.0,
+    "test_sliding_physics.py": 85.0,
+    "test_dask.py": 80.0,
+    "test_report_study.py": 70.0,
+    "test_calibrate.py": 65.0,
+    "test_doe_sliding.py": 57.0,
+    "test_bending_physics.py": 50.0,
+    "test_reconcile_wear.py": 50.0,
+    "test_sliding_pushed.py": 40.0,
 }
 INTEGRATION = Path(__file__).parent / "integration"
 
