@@ -195,10 +195,11 @@ def test_track_length_grows_while_in_contact_and_restarts_when_contact_is_lost()
     bump = t[t["body"] == 7].sort_values("step")
     assert bump["s_m"].to_numpy() == pytest.approx([0.0, 1e-4, 2e-4, 0.0, 1e-4], abs=1e-15)
     assert np.isinf(t.loc[t["body"] == 0, "s_m"]).all()
-    # engagement: long lambda -> only the established flat track wears fully
+    # engagement: long lambda -> only the established flat track wears fully; each bump sample
+    # slides 0.1 mm and is weighted at the middle of that sliding (s + 0.05 mm)
     lam = 1e-3
     v = te.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, lam)
-    g = 1 - np.exp(-np.array([0.0, 1e-4, 2e-4, 0.0, 1e-4]) / lam)
+    g = 1 - np.exp(-(np.array([0.0, 1e-4, 2e-4, 0.0, 1e-4]) + 0.5e-4) / lam)
     expected = 1e-5 / H * 0.1 * 0.1 * 1e-3 * (g.sum() + 3)
     assert v == pytest.approx(expected, rel=1e-12)
     assert te.track_engagement_volume_m3(t, np.array([10, 20, 30, 50, 60]), 1e-3, 1e-5, H, 0.0) == pytest.approx(

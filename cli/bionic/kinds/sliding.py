@@ -850,8 +850,9 @@ class SlidingKind(RunKind):
     template = "sliding.lmp.j2"
     files = FILES
     experiment = "sliding"
-    #: 2: one contact-time definition on both plates, rigid baselines, wear-mechanism columns
-    version = 2
+    #: 2: one contact-time definition on both plates, rigid baselines, wear-mechanism columns;
+    #: 3: track engagement at the middle of each sample's sliding (was its start)
+    version = 3
 
     # ------------------------------------------------------------------- variant hooks
     def check(self, study: Study) -> None:

@@ -38,25 +38,54 @@ ENGAGEMENT_LENGTH = Parameter(
 )
 
 
-def engagement(s_m: np.ndarray, engagement_length_m: float) -> np.ndarray:
-    """Abrasive engagement of a track slid s: 1 - exp(-s / lambda) (lambda <= 0: 1, Archard).
-    Evaluated at the middle of the sample's sliding (s + ds/2 is approximated by s; the sample
-    interval is ~20 um at 200 mm/s)."""
+def engagement(s_m: np.ndarray, engagement_length_m: float, ds_m: np.ndarray | float = 0.0) -> np.ndarray:
+    """Abrasive engagement of a sample that slides from s to s + ds on its track, evaluated at
+    the middle of that sliding: 1 - exp(-(s + ds/2) / lambda) (lambda <= 0: 1, Archard).
+
+    The midpoint (not the start s: that gave the first sample of every track zero weight, and
+    the median bump track is 3 samples) makes the sum over samples a second-order quadrature of
+    the track's integral: the error falls 4x per doubling of the contact sampling rate
+    (tests/unit/test_wear_evolving.py)."""
     import numpy as np
 
+    s = np.asarray(s_m, float)
     if engagement_length_m <= 0:
-        return np.ones_like(np.asarray(s_m, float))
-    return 1.0 - np.exp(-np.asarray(s_m, float) / engagement_length_m)
+        return np.ones_like(s)
+    return 1.0 - np.exp(-(s + 0.5 * np.asarray(ds_m, float)) / engagement_length_m)
+
+
+def sample_slide_m(tracks: pd.DataFrame, sample_dt_s: float) -> np.ndarray:
+    """Per row of a track table: how far its track slides during that sample, ds = the track's
+    force-weighted slip x the sample interval (the increment `contacts.track_lengths` adds to s)."""
+    import numpy as np
+
+    if tracks.empty:
+        return np.zeros(0)
+    fn = tracks["fn_N"].to_numpy(float)
+    fv = fn * tracks["slip_m_per_s"].to_numpy(float)
+    keys = [tracks["track"], tracks["step"]]
+    fn_sum = _group_sum(fn, tracks.index, keys)
+    fv_sum = _group_sum(fv, tracks.index, keys)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(fn_sum > 0, fv_sum / fn_sum, 0.0) * sample_dt_s
+
+
+def _group_sum(values: np.ndarray, index: pd.Index, keys: list[pd.Series]) -> np.ndarray:
+    """Sum of ``values`` over the rows sharing ``keys``, broadcast back to every row."""
+    import pandas as pd
+
+    return pd.Series(values, index=index).groupby(keys).transform("sum").to_numpy(float)
 
 
 def track_engagement_volume_m3(
     tracks: pd.DataFrame, steps: np.ndarray, sample_dt_s: float, K: float, H_Pa: float, engagement_length_m: float
 ) -> float:
-    """K/H sum Fn v_slip (1 - exp(-s/lambda)) dt over the contact samples at ``steps``."""
+    """K/H sum Fn v_slip (1 - exp(-s_mid/lambda)) dt over the contact samples at ``steps``
+    (s_mid: the track length at the middle of the sample's sliding, `engagement`)."""
     import numpy as np
 
     t = tracks[tracks["step"].isin(np.asarray(steps))]
-    g = engagement(t["s_m"].to_numpy(), engagement_length_m)
+    g = engagement(t["s_m"].to_numpy(), engagement_length_m, sample_slide_m(t, sample_dt_s))
     return float(K / H_Pa * np.sum(t["fn_N"].to_numpy() * t["slip_m_per_s"].to_numpy() * g) * sample_dt_s)
 
 
