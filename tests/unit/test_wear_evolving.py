@@ -62,3 +62,150 @@ def test_track_engagement_converges_at_second_order_in_the_sampling_rate(lam):
         assert 3.5 < coarse / fine < 4.5
     # a track touched for a single sample still wears (the start rule gave it zero weight)
     assert _engagement_error(1, lam) > -1.0 + 0.1
+
+
+# ---- the worn cap -----------------------------------------------------------------------------
+
+R_PAPER = 2.975e-3 / 2  # the paper plate's bump (D 2.975 mm)
+
+
+def _projected_volume_m3(triangles: np.ndarray) -> float:
+    """Volume between a height-field surface and z = 0 (projected area x mean height per facet)."""
+    a = triangles[:, 1, :2] - triangles[:, 0, :2]
+    b = triangles[:, 2, :2] - triangles[:, 0, :2]
+    return float(np.sum(0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) * triangles[:, :, 2].mean(axis=1)))
+
+
+@pytest.mark.parametrize("worn_mm", [0.0032, 0.05, 0.25, 0.3])
+def test_a_worn_cap_is_the_sphere_cut_flat_at_the_height_left(worn_mm):
+    """The worn cap's triangles: the plateau at exactly z = h (coplanar, no interior vertex), every
+    other vertex on the sphere; the mesh's volume against the analytic flat-topped cap
+    (V(R) - pi c^2 (3R - c)/3) is off by no more than the unworn mesh's own tessellation error
+    (-3.5 %) + 0.3 %; the footprint ring is the unworn one."""
+    from bionic.geometry import plate as pl
+    from bionic.geometry.worn import worn_cap_volume_m3
+
+    tess = pl.CapTessellation(10e-6)
+    c = worn_mm * 1e-3
+    h = R_PAPER - c
+    unworn, ring0 = pl.worn_cap(R_PAPER, 0.0, R_PAPER, 16, tess)
+    cap, ring = pl.worn_cap(R_PAPER, 0.0, h, 16, tess)
+    assert np.array_equal(ring, ring0)
+    top = np.all(cap[:, :, 2] == h, axis=1)
+    assert top.sum() >= 4
+    rest = cap[~top].reshape(-1, 3)
+    off_plateau = rest[rest[:, 2] < h]
+    assert np.linalg.norm(off_plateau, axis=1) == pytest.approx(R_PAPER, rel=1e-12)
+    plateau_vertices = np.unique(cap[top].reshape(-1, 3), axis=0)
+    r_p = pl.plateau_radius_m(R_PAPER, 0.0, h)
+    assert np.hypot(plateau_vertices[:, 0], plateau_vertices[:, 1]) == pytest.approx(r_p, rel=1e-12)
+    full = float(worn_cap_volume_m3(R_PAPER, R_PAPER))
+    unworn_error = _projected_volume_m3(unworn) / full - 1.0  # the tessellation's own (-3.5 %)
+    worn_error = _projected_volume_m3(cap) / (full - float(worn_cap_volume_m3(c, R_PAPER))) - 1.0
+    assert abs(worn_error) <= abs(unworn_error) + 0.003
+    # all facets face up (a height field, counter-clockwise seen from +z)
+    a, b = cap[:, 1, :2] - cap[:, 0, :2], cap[:, 2, :2] - cap[:, 0, :2]
+    assert np.all(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] > 0)
+
+
+def test_an_unworn_state_leaves_the_plate_mesh_byte_identical():
+    """K = 0 (no stage has worn anything): the plate mesh built with the unworn state's heights is
+    the mesh of an ordinary run, byte for byte (STL and triangle table), for the spheres' map mesh
+    and the mesh path; a worn bump changes only its own cap."""
+    from bionic.geometry import plate as pl
+    from bionic.geometry.worn import PlateState
+    from bionic.kinds.sliding import build_plate
+    from bionic.study import load_study
+
+    for rep in ("spheres", "mesh"):
+        study = load_study(
+            None, overrides=["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0", f"plate.representation={rep}"]
+        )
+        plate = build_plate(study)
+        state = PlateState.unworn(plate)
+        state.check(plate)
+        plain = pl.plate_mesh(plate, study.plate.mesh_segments)
+        same = pl.plate_mesh(plate, study.plate.mesh_segments, heights_left_m=state.height_left_m)
+        assert pl.stl_bytes(same) == pl.stl_bytes(plain)
+        assert pl.triangle_csv(same) == pl.triangle_csv(plain)
+        # no wear over a stage: the state after it is the same state
+        after = state.after(plate, np.zeros(plate.n_bumps), 3600.0)
+        assert after.height_left_m == state.height_left_m
+        worn = list(state.height_left_m)
+        worn[3] -= 0.25e-3
+        changed = pl.plate_mesh(plate, study.plate.mesh_segments, heights_left_m=worn)
+        assert np.array_equal(changed.triangles_m[changed.body != 4], plain.triangles_m[plain.body != 4])
+        assert changed.triangles_m[changed.body == 4].max(axis=(0, 1))[2] == pytest.approx(
+            plate.bump_height_m - 0.25e-3
+        )
+
+
+# ---- the plate state and the stages -------------------------------------------------------------
+
+
+def _paper_plate():
+    from bionic.kinds.sliding import build_plate
+    from bionic.study import load_study
+
+    return build_plate(load_study(None, overrides=["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]))
+
+
+def test_worn_depth_inverts_the_worn_cap_volume():
+    """c -> V -> c to 1e-12 over [0, H0]; beyond the whole bump: H0."""
+    from bionic.geometry.worn import worn_cap_volume_m3, worn_depth_m
+
+    c = np.array([0.0, 3.2e-6, 1e-4, 0.25e-3, 1.0e-3, R_PAPER])
+    back = worn_depth_m(worn_cap_volume_m3(c, R_PAPER), R_PAPER, R_PAPER)
+    assert back == pytest.approx(c, rel=1e-12, abs=1e-18)
+    assert worn_depth_m(2 * worn_cap_volume_m3(R_PAPER, R_PAPER), R_PAPER, R_PAPER) == pytest.approx(R_PAPER)
+    # the issue's numbers: 5e-5 mm^3 is 3.2 um of height; 0.2-0.3 mm worn leaves plateaus of 0.74-0.89 mm
+    assert worn_depth_m(5e-14, R_PAPER, R_PAPER) == pytest.approx(3.27e-6, rel=0.01)
+    from bionic.geometry.plate import plateau_radius_m
+
+    assert plateau_radius_m(R_PAPER, 0.0, R_PAPER - 0.2e-3) == pytest.approx(0.745e-3, rel=0.005)
+    assert plateau_radius_m(R_PAPER, 0.0, R_PAPER - 0.3e-3) == pytest.approx(0.896e-3, rel=0.005)
+
+
+def test_stage_times_are_log_spaced_from_the_first_stage_to_the_end_of_the_test():
+    from bionic.errors import StudyError
+    from bionic.geometry.worn import stage_times_s
+
+    t = stage_times_s(240 * 3600.0, 5, 60.0)
+    assert t[0] == 0.0 and t[1] == 60.0 and t[-1] == 240 * 3600.0
+    ratios = t[2:] / t[1:-1]
+    assert ratios == pytest.approx(np.full(4, (240 * 60.0) ** 0.25), rel=1e-12)
+    assert stage_times_s(10.0, 1, 1.0).tolist() == [0.0, 10.0]
+    with pytest.raises(StudyError):
+        stage_times_s(10.0, 0, 1.0)
+    with pytest.raises(StudyError):
+        stage_times_s(10.0, 3, 20.0)
+
+
+@pytest.mark.parametrize("n_stages", [1, 2, 7])
+def test_the_summed_stage_volumes_equal_the_total_worn_volume(n_stages):
+    """Stages of any number with per-bump volumes (rate x each stage's duration, the rate
+    changing from stage to stage as the caps flatten): the state after the last stage has lost,
+    per bump, the sum of its stage volumes (1e-9); a bump worn flat stays at h = 0 and the excess
+    is booked by `worn_beyond_m3`, so bump + excess volume is conserved too."""
+    from bionic.geometry.worn import PlateState, stage_times_s, worn_cap_volume_m3
+
+    plate = _paper_plate()
+    rng = np.random.default_rng(3)
+    base_rate = rng.uniform(0.0, 2e-16, plate.n_bumps)  # m^3/s, some bumps untouched
+    base_rate[::4] = 0.0
+    base_rate[1] = 2e-12  # wears this bump flat within the test
+    full = float(worn_cap_volume_m3(plate.bump_height_m, plate.bump_radius_m))
+    times = stage_times_s(240 * 3600.0, n_stages, 120.0)
+    state, booked, beyond = PlateState.unworn(plate), np.zeros(plate.n_bumps), np.zeros(plate.n_bumps)
+    for k, (t0, t1) in enumerate(zip(times[:-1], times[1:])):
+        rate = base_rate * (1.0 + 0.3 * math.sin(k))  # the stage's own rate (any law's)
+        dv = rate * (t1 - t0)
+        beyond += state.worn_beyond_m3(plate, dv)
+        state = state.after(plate, dv, t1 - t0)
+        booked += dv
+    assert state.time_s == pytest.approx(240 * 3600.0, rel=1e-12)
+    assert state.worn_volume_m3(plate) + beyond == pytest.approx(booked, rel=1e-9, abs=1e-24)
+    assert state.height_left_m[1] == 0.0 and beyond[1] == pytest.approx(booked[1] - full, rel=1e-9)
+    assert all(state.height_left_m[i] == plate.bump_height_m for i in range(0, plate.n_bumps, 4))
+    # the state round-trips through its run-input file
+    assert PlateState.from_json(state.to_json()) == state

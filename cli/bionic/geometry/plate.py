@@ -430,6 +430,92 @@ def _graded_cap(
     return np.array(tris, dtype=float), rings[-1]
 
 
+def plateau_radius_m(radius: float, flattening: float, height_left_m: float) -> float:
+    """Radius of the flat top of a bump cap worn down to ``height_left_m`` above the plate (the
+    sphere of radius R centred at z = -f cut at z = h): sqrt(R^2 - (h + f)^2); 0 when unworn."""
+    return math.sqrt(max(radius * radius - (height_left_m + flattening) ** 2, 0.0))
+
+
+def _worn_rings(
+    radius: float, flattening: float, height_left_m: float, segments: int, tessellation: CapTessellation | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Polar angles and vertex counts of a worn cap's rings: the unworn cap's rings below the
+    plateau's edge (polar angle acos((h + f) / R)), with the edge itself as the first ring (the
+    unworn ring nearest it dropped when closer than 0.4 of the next ring spacing, so no sliver band).
+    The footprint ring is the unworn one (same vertex count: the flat part meets it unchanged)."""
+    if tessellation is not None and tessellation.chord_tolerance_m > 0:
+        thetas, counts = cap_rings(radius, flattening, segments, tessellation)
+    else:
+        rings = rings_for(segments)
+        theta_max = math.acos(min(1.0, flattening / radius))
+        thetas = theta_max * np.arange(1, rings + 1) / rings
+        counts = np.full(rings, segments)
+    theta_p = math.acos(min(1.0, (height_left_m + flattening) / radius))
+    below = np.flatnonzero(thetas > theta_p + 1e-12)
+    below = below[below < len(thetas) - 1]  # the footprint ring is always kept (appended below)
+    if len(below) and len(below) + 1 < len(thetas):
+        gap = thetas[below[0]] - theta_p
+        next_gap = (thetas[below[1]] if len(below) > 1 else thetas[-1]) - thetas[below[0]]
+        if gap < 0.4 * next_gap:
+            below = below[1:]
+    edge_count = int(counts[below[0]]) if len(below) else int(counts[-1])
+    kept_t = np.concatenate([[theta_p], thetas[below], [thetas[-1]]])
+    kept_n = np.concatenate([[max(6, edge_count)], counts[below], [counts[-1]]]).astype(int)
+    return kept_t, kept_n
+
+
+def _flat_polygon(ring: np.ndarray) -> list:
+    """Triangles of a convex planar polygon (its vertices counter-clockwise) with no interior
+    vertex: a zigzag strip between the two ends of the ring.  Why not a fan from the centre: the
+    engine counts a sphere centred exactly above a vertex shared by coplanar triangles twice for
+    some fans (measured: 6, 18, 20 triangles double the force, 5, 7, 21, 24 do not; 0.1 um off the
+    vertex every fan is right), and a stalk sphere sliding over a bump's axis passes there."""
+    n = len(ring)
+    tris = []
+    lo, hi = 0, n - 1
+    while hi - lo >= 2:
+        tris.append((ring[lo], ring[lo + 1], ring[hi]))
+        lo += 1
+        if hi - lo >= 2:
+            tris.append((ring[lo], ring[hi - 1], ring[hi]))
+            hi -= 1
+    return tris
+
+
+def worn_cap(
+    radius: float,
+    flattening: float,
+    height_left_m: float,
+    segments: int,
+    tessellation: CapTessellation | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles of a bump cap worn flat at ``height_left_m`` above the plate, at the origin, and
+    its footprint ring (the unworn cap's): a flat plateau (coplanar triangles at z = h spanning
+    the edge ring, `_flat_polygon`, so a stalk sphere on it has the engine's exact sphere-on-plane
+    Hertz contact) and the unworn cap's spherical rim below it.  h >= R - f is the unworn cap
+    (`_origin_cap`, byte for byte); h <= 0 a bump worn away (a flat disc in the footprint)."""
+    full = radius - flattening
+    if height_left_m >= full:
+        return _origin_cap(radius, flattening, segments, tessellation or CapTessellation())
+    h = max(float(height_left_m), 0.0)
+    thetas, counts = _worn_rings(radius, flattening, h, segments, tessellation)
+    if h <= 0.0:
+        thetas, counts = thetas[-1:], counts[-1:]
+    rings = []
+    n_rings = len(thetas)
+    for k, (theta, n) in enumerate(zip(thetas, counts)):
+        last = k == n_rings - 1
+        phase = 0.0 if last or (n_rings - 1 - k) % 2 == 0 else math.pi / n
+        phi = phase + 2 * math.pi * np.arange(n) / n
+        rho = radius * math.sin(theta)
+        z = 0.0 if last else (h if k == 0 else radius * math.cos(theta) - flattening)
+        rings.append(np.column_stack([rho * np.cos(phi), rho * np.sin(phi), np.full(n, z)]))
+    tris = _flat_polygon(rings[0])
+    for k in range(n_rings - 1):
+        tris += _band(rings[k], rings[k + 1])
+    return np.array(tris, dtype=float), rings[-1]
+
+
 def chordal_errors_m(triangles_m: np.ndarray, centre_m: np.ndarray, radius_m: float) -> np.ndarray:
     """Per triangle, the largest depth of the facet inside the sphere (centre, radius): R minus
     the distance from the centre to the nearest point of the triangle (0 for a triangle whose
@@ -475,9 +561,12 @@ def plate_mesh(
     flat_cell_m: float = 0.0,
     solid: bool = False,
     max_triangles: int | None = None,
+    heights_left_m: Sequence[float] | np.ndarray | None = None,
 ) -> PlateMesh:
     """Triangulate the plate's top surface (flat part + bump caps); with ``solid`` add the sides
-    and the bottom (thickness) so the mesh is closed (watertight) for CAD.
+    and the bottom (thickness) so the mesh is closed (watertight) for CAD.  ``heights_left_m``
+    (one per bump, `geometry.worn.PlateState`) gives worn bumps a flat-topped cap (`worn_cap`);
+    a bump at its full height keeps the unworn cap, so an unworn state gives the same mesh.
 
     The flat part is a Delaunay triangulation of the outline, the bumps' footprint rings and
     optional fill points every ``flat_cell_m`` away from the bumps; triangles inside a footprint
@@ -502,8 +591,15 @@ def plate_mesh(
         cap, ring = _origin_cap(geom.bump_radius_m, geom.flattening_m, segments, geom.tessellation)
         n_ring = len(ring)
         _check_triangles(geom, len(cap), n_ring, len(outline), flat_cell_m, max_triangles)
-        for cx, cy in geom.centres_xy_m:
-            caps.append(cap + np.array([cx, cy, 0.0]))
+        if heights_left_m is not None and len(heights_left_m) != geom.n_bumps:
+            raise StudyError(f"plate state: {len(heights_left_m)} bump heights for a plate of {geom.n_bumps} bumps")
+        for k, (cx, cy) in enumerate(geom.centres_xy_m):
+            own = cap
+            if heights_left_m is not None and heights_left_m[k] < geom.bump_height_m:
+                own, _ = worn_cap(
+                    geom.bump_radius_m, geom.flattening_m, float(heights_left_m[k]), segments, geom.tessellation
+                )
+            caps.append(own + np.array([cx, cy, 0.0]))
             rings.append(ring[:, :2] + np.array([cx, cy]))
     points = [outline] + rings
     if flat_cell_m > 0:
