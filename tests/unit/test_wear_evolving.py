@@ -4,6 +4,7 @@ analytic result with a stated tolerance."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -209,3 +210,122 @@ def test_the_summed_stage_volumes_equal_the_total_worn_volume(n_stages):
     assert all(state.height_left_m[i] == plate.bump_height_m for i in range(0, plate.n_bumps, 4))
     # the state round-trips through its run-input file
     assert PlateState.from_json(state.to_json()) == state
+
+
+# ---- any law's volume per bump from a stage's contact data ------------------------------------
+
+
+def _contacts_run():
+    """4 slices of flat contact and bumps 3 and 4 (bodies) over 8 samples, forces varying."""
+    from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
+
+    rows = []
+    for k, step in enumerate(range(0, 80, 10)):
+        rows += [(step, atom, 0, 0.05 + 0.01 * atom, 0.2) for atom in (1, 2, 3, 4)]
+        rows += [(step, 7, 3, 0.08 + 0.01 * k, 0.2)] + ([(step, 9, 4, 0.12, 0.15)] if step >= 10 else [])
+    contacts_all = pd.DataFrame(rows, columns=["step", "atom", "body", "fn_N", "slip_m_per_s"])
+    setup = {
+        "contact_every": 10,
+        "timestep_s": 1e-4,
+        "slice_of_atom": list(range(12)),
+        "settle_steps": 5,
+        "archard_K": 1e-5,
+        "hardness_Pa": 1.6e9,
+        "steel_density_kg_per_m3": 7850.0,
+        "test_duration_h": 240.0,
+        "bump_radius_m": 1.4875e-3,
+        "plate": {"bump_height_m": 1.4875e-3},
+        "slice_spacing_m": 0.5e-3,
+    }
+    params = {"youngs_Pa": [1e8, 2e11, 2e11], "poisson": [0.3, 0.3, 0.3]}
+    geometry = ContactGeometry.from_run(setup, params, 2.5e-3)
+    return RunContacts.build(contacts_all, np.arange(20, 80, 10), setup, geometry, 6e-3)
+
+
+@pytest.mark.parametrize(("law", "value"), [("archard", None), ("pressure_power", 0.586), ("track_engagement", 0.1e-3)])
+def test_per_bump_stage_volumes_add_up_to_the_laws_total(law, value):
+    """Each law on each body's own contacts: the bodies' volumes over a stage sum to the law's
+    volume of the whole run over that stage (1e-12); an untouched bump gets 0; a stage twice as
+    long takes twice the volume."""
+    from bionic.kinds.wear_stage import stage_volumes_m3
+    from bionic.metrics.mechanisms import registry
+
+    run = _contacts_run()
+    spec = registry.law(law)
+    if value is None:
+        from bionic.metrics.mechanisms.laws import archard
+
+        def mass_loss(r):
+            return archard.mass_loss_mg(r)
+    else:
+        assert spec.curve is not None
+
+        def mass_loss(r):
+            return spec.curve(r, value)
+
+    duration = 3600.0
+    volumes = stage_volumes_m3(run, mass_loss, n_bumps=6, duration_s=duration)
+    total_m3 = mass_loss(run) / (run.density_kg_per_m3 * 1e6) / run.duration_s * duration
+    assert volumes.sum() == pytest.approx(total_m3, rel=1e-12)
+    assert volumes[3] > 0 and volumes[4] > 0 and volumes[0] > 0
+    assert volumes[[1, 2, 5, 6]].tolist() == [0.0, 0.0, 0.0, 0.0]
+    assert stage_volumes_m3(run, mass_loss, 6, 2 * duration) == pytest.approx(2 * volumes, rel=1e-12)
+
+
+# ---- a stage run on a worn plate ------------------------------------------------------------------
+
+
+def _mesh_study():
+    from bionic.study import load_study
+
+    return load_study(
+        None,
+        profile="quick",
+        overrides=["plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0", "plate.representation=mesh"],
+    )
+
+
+def test_k_zero_stages_are_the_ordinary_sliding_run_byte_for_byte():
+    """K = 0: a stage takes nothing off (its volumes are rate x duration = 0), the state stays
+    unworn and the next stage's spec is the ordinary sliding run's: same deck params, the same
+    input files byte for byte (plate STL, triangle table, set-up), the same kind (one run folder)."""
+    from bionic.geometry.worn import PlateState
+    from bionic.kinds import sliding
+    from bionic.kinds.wear_stage import next_state, stage_spec
+
+    study = _mesh_study()
+    plate = sliding.build_plate(study)
+    state = PlateState.unworn(plate)
+    after = next_state(plate, state, np.zeros(plate.n_bumps + 1), 3600.0)
+    assert after.is_unworn(plate) and after.time_s == 3600.0
+    plain = sliding.sliding_spec(study, 0)
+    staged = stage_spec(study, after, 0)
+    assert staged.kind == plain.kind and staged.params == plain.params
+    assert staged.inputs.keys() == plain.inputs.keys()
+    assert all(staged.inputs[name] == plain.inputs[name] for name in plain.inputs)
+
+
+def test_a_worn_stage_changes_only_the_plate_and_records_its_state():
+    """One bump worn 0.25 mm: the stage's deck params are the sliding run's; the inputs differ in
+    the plate mesh (only that bump's triangles), the set-up (the state) and the state file."""
+    from bionic.geometry.worn import PlateState
+    from bionic.kinds import sliding
+    from bionic.kinds.wear_stage import PLATE_STATE, stage_spec
+
+    study = _mesh_study()
+    plate = sliding.build_plate(study)
+    heights = list(PlateState.unworn(plate).height_left_m)
+    heights[2] -= 0.25e-3
+    state = PlateState(tuple(heights), 60.0)
+    plain, staged = sliding.sliding_spec(study, 0), stage_spec(study, state, 0)
+    assert staged.kind == "wear_stage" and staged.params == plain.params
+    changed = {name for name in plain.inputs if staged.inputs[name] != plain.inputs[name]}
+    assert changed == {"plate.stl", "plate_triangles.csv", "sliding_setup.json"}
+    assert PlateState.from_json(str(staged.inputs[PLATE_STATE])) == state
+    setup = json.loads(str(staged.inputs["sliding_setup.json"]))
+    assert setup["plate_state_height_left_m"][2] == pytest.approx(plate.bump_height_m - 0.25e-3)
+    from bionic.errors import StudyError
+    from bionic.study import load_study
+
+    with pytest.raises(StudyError, match="representation"):
+        stage_spec(load_study(None, profile="quick"), PlateState(tuple(heights), 60.0), 0)
