@@ -1,5 +1,5 @@
 """A stalk sphere pressed on one bump cap, unworn or worn flat, with the real engine
-(kinds/cap_press.py): its force against indentation vs Hertz (docs/wear-evolving.md)."""
+(kinds/wear_press.py): its force against indentation vs Hertz (docs/wear-evolving.md)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 
 from bionic.engine.profile import EngineProfile
 from bionic.engine.run import execute_folder, prepare_run
-from bionic.kinds.cap_press import KIND, CapPress, press_spec
+from bionic.kinds.wear_press import KIND, CapPress, press_spec
 from bionic.study import load_study
 
 R = 2.975e-3 / 2

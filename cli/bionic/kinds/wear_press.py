@@ -1,4 +1,4 @@
-"""The cap_press kind: one stalk sphere pressed at constant (quasi-static) speed onto one bump
+"""The wear_press kind: one stalk sphere pressed at constant (quasi-static) speed onto one bump
 cap, unworn or worn flat (`geometry.plate.worn_cap`), as a mesh or as a fixed sphere.  Its
 metrics compare the engine's force against indentation with Hertz (docs/wear-evolving.md):
 
@@ -126,8 +126,8 @@ class CapPress:
 
 
 class CapPressKind(RunKind):
-    name = "cap_press"
-    template = "cap_press.lmp.j2"
+    name = "wear_press"
+    template = "wear_press.lmp.j2"
     files = {"press": "press.txt", "cap_stl": "cap.stl"}
     version = 1
 
