@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import replace
 from io import StringIO
 from pathlib import Path
 
@@ -136,6 +137,16 @@ def test_numbers_are_rounded_with_units() -> None:
         f"  {FORCE} = 0.0628 N (95 % PI 0.0512 to 0.0743 N)",
         "  -87.7 % vs the smooth plate; 2 confirmation runs: mean 0.0611 N",
     ]
+    # confirmation runs inside their interval say nothing more; outside it, one line says so
+    inside = replace(optimum, confirmed_inside_interval=True, confirmation_interval=(0.055, 0.070))
+    assert optimum_lines(inside, "force") == optimum_lines(optimum, "force")
+    outside = replace(
+        optimum, confirmed_mean=0.0522, confirmed_inside_interval=False, confirmation_interval=(0.0577, 0.0666)
+    )
+    assert (
+        optimum_lines(outside, "force")[-1] == "  not confirmed: their mean is outside its 95 % PI 0.0577 to 0.0666 N"
+    )
+    assert outside.headline()["force_confirmed_inside_interval"] is False
 
 
 @pytest.fixture

@@ -44,6 +44,12 @@ def optimum_lines(optimum: OptimumSummary | None, role: str) -> list[str]:
         )
     if more:
         lines.append("  " + "; ".join(more))
+    if optimum.confirmed_inside_interval is False:
+        where = ""
+        if optimum.confirmation_interval is not None:
+            lo, hi = optimum.confirmation_interval
+            where = f" {sig(lo)} to {sig(hi, 3, optimum.unit)}"
+        lines.append(f"  not confirmed: their mean is outside its 95 % PI{where}")
     return lines
 
 

@@ -49,6 +49,10 @@ class OptimumSummary:
     confirmation_runs: int
     change_vs_baseline_percent: float | None
     file: Path
+    #: the confirmation runs' mean inside the 95 % prediction interval of a mean of that many runs
+    #: (None: no confirmation, or an optimum.json from before it was recorded)
+    confirmed_inside_interval: bool | None = None
+    confirmation_interval: tuple[float, float] | None = None
 
     def headline(self) -> dict[str, HeadlineValue]:
         """The optimum's numbers under `<role>_...` keys (factor keys carry their unit: force_optimum_D_mm)."""
@@ -60,6 +64,7 @@ class OptimumSummary:
         out[f"{r}_interval"] = list(self.interval) if self.interval is not None else None
         out[f"{r}_on_edge"] = self.on_edge
         out[f"{r}_confirmed_mean"] = self.confirmed_mean
+        out[f"{r}_confirmed_inside_interval"] = self.confirmed_inside_interval
         out[f"{r}_change_vs_baseline_percent"] = self.change_vs_baseline_percent
         return out
 
@@ -167,6 +172,8 @@ def read_optimum(path: Path, role: str, factor_units: dict[str, str]) -> Optimum
         confirmation_runs=int(runs) if isinstance(runs, int) else 0,
         change_vs_baseline_percent=_number(data.get("change_vs_baseline_percent")),
         file=path.resolve(),
+        confirmed_inside_interval=inside if isinstance(inside := confirmed.get("mean_inside_interval"), bool) else None,
+        confirmation_interval=_interval(confirmed.get("interval_mean_of_runs")),
     )
 
 
