@@ -12,14 +12,15 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 import pytest
+from reconcile_fake import FakeSimulator
 
 from bionic.reconcile import workflow
 from bionic.reconcile.effects import LIBRARY
@@ -77,34 +78,6 @@ def _metrics(kind: str, study: Study) -> dict[str, float]:
 
 
 @dataclass
-class FakeSimulator(Simulator):
-    """One invented run per distinct (kind, study); records every job."""
-
-    jobs: list[tuple[str, Study]] = field(default_factory=list)
-    _folders: dict[tuple[str, str], Path] = field(default_factory=dict)
-    _by_folder: dict[Path, dict[str, Any]] = field(default_factory=dict)
-
-    def run(self, jobs: Sequence[tuple[str, Study]], label: str) -> list[Path]:
-        out = []
-        for kind, study in jobs:
-            key = (kind, study.model_dump_json())
-            if key not in self._folders:
-                self._folders[key] = Path(f"/fake/{kind}-{len(self._folders)}")
-                self._by_folder[self._folders[key]] = _metrics(kind, study)
-                self.jobs.append((kind, study))
-                self.executed += 1
-            out.append(self._folders[key])
-        return out
-
-    def read(self, kind: str, folder: Path) -> dict[str, Any]:
-        return self._by_folder[folder]
-
-    @property
-    def _seen(self) -> frozenset[Path]:
-        return frozenset(self._folders.values())
-
-
-@dataclass
 class FakeSession:
     """What reconcile reads of a session: the study and its folder."""
 
@@ -118,7 +91,7 @@ def fake_engine(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[FakeSimulator]
     made: list[FakeSimulator] = []
 
     def fake_set_up(session: Any, data: Any, *, seed: int = 0, simulator: Simulator | None = None) -> Any:
-        sim = FakeSimulator(session)
+        sim = FakeSimulator(session, metrics=_metrics)
         made.append(sim)
         return set_up(session, data, seed=seed, simulator=sim)
 

@@ -8,13 +8,11 @@ forward selection on the real-run path (RealRuns) and the verdict after re-simul
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
 import pytest
+from reconcile_fake import FakeSimulator
 
 from bionic.reconcile import selection
 from bionic.reconcile.candidates import simulate_candidates
@@ -22,7 +20,6 @@ from bionic.reconcile.effects import LIBRARY, Effect, register
 from bionic.reconcile.measured import parse_measured
 from bionic.reconcile.problem import Verdict
 from bionic.reconcile.setup import Setup, set_up
-from bionic.reconcile.simulate import Simulator
 from bionic.reconcile.workflow import ReconcileOptions, choose
 from bionic.study import Study, load_study
 
@@ -61,36 +58,16 @@ STEEL_FRICTION = Effect(
 )
 
 
+def _metrics(kind: str, study: Study) -> dict[str, float]:
+    return {"friction_coefficient": _friction(study)}
+
+
 def _friction(study: Study) -> float:
     """Invented friction of a run: ~ the sliding friction (locked spheres) or the rolling friction
     (free spheres), plus adhesion that matters at small loads."""
     m = study.materials
     mu = m.stalk_steel_friction if study.sliding.sphere_rotation == "locked" else m.stalk_steel_rolling_friction
     return 0.8 * mu + 2e-7 * study.sliding.cohesion_energy_density_J_per_m3 / study.sliding.load_N
-
-
-@dataclass
-class FakeSimulator(Simulator):
-    """One invented run per distinct (kind, study); counts them as executed."""
-
-    jobs: list[tuple[str, Study]] = field(default_factory=list)
-    _folders: dict[tuple[str, str], Path] = field(default_factory=dict)
-    _by_folder: dict[Path, dict[str, Any]] = field(default_factory=dict)
-
-    def run(self, jobs: Sequence[tuple[str, Study]], label: str) -> list[Path]:
-        out = []
-        for kind, study in jobs:
-            key = (kind, study.model_dump_json())
-            if key not in self._folders:
-                self._folders[key] = Path(f"/fake/{kind}-{len(self._folders)}")
-                self._by_folder[self._folders[key]] = {"friction_coefficient": _friction(study)}
-                self.jobs.append((kind, study))
-                self.executed += 1
-            out.append(self._folders[key])
-        return out
-
-    def read(self, kind: str, folder: Path) -> dict[str, Any]:
-        return self._by_folder[folder]
 
 
 @pytest.fixture()
@@ -106,7 +83,7 @@ def library_with_the_new_effect() -> Iterator[Effect]:
 def _setup(frame: pd.DataFrame) -> Setup:
     study = load_study(None, profile="quick")
     session = type("Session", (), {"study": study})()
-    return set_up(session, parse_measured(frame, "new effect"), simulator=FakeSimulator(session))
+    return set_up(session, parse_measured(frame, "new effect"), simulator=FakeSimulator(session, metrics=_metrics))
 
 
 def _friction_rows(values: Sequence[float] | float, u: float = 0.002) -> pd.DataFrame:

@@ -6,19 +6,15 @@ parameter changes how a run is read, not the run)."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
-
 import numpy as np
 import pandas as pd
 import pytest
+from reconcile_fake import FakeSimulator
 
 from bionic.reconcile.candidates import simulate_candidates
 from bionic.reconcile.measured import parse_measured
 from bionic.reconcile.setup import Setup, set_up
-from bionic.reconcile.simulate import Point, Simulator, row_study
+from bionic.reconcile.simulate import Point, row_study
 from bionic.study import Study, load_study
 
 STEADY_S = 0.035
@@ -49,30 +45,6 @@ def _metrics(kind: str, study: Study) -> dict[str, float]:
     return out
 
 
-@dataclass
-class FakeSimulator(Simulator):
-    """Records (kind, study) per distinct folder instead of running the engine."""
-
-    jobs: list[tuple[str, Study]] = field(default_factory=list)
-    _folders: dict[tuple[str, str], Path] = field(default_factory=dict)
-    _by_folder: dict[Path, dict[str, Any]] = field(default_factory=dict)
-
-    def run(self, jobs: Sequence[tuple[str, Study]], label: str) -> list[Path]:
-        out = []
-        for kind, study in jobs:
-            key = (kind, study.model_dump_json())
-            if key not in self._folders:
-                self._folders[key] = Path(f"/fake/{kind}-{len(self._folders)}")
-                self._by_folder[self._folders[key]] = _metrics(kind, study)
-                self.jobs.append((kind, study))
-                self.executed += 1
-            out.append(self._folders[key])
-        return out
-
-    def read(self, kind: str, folder: Path) -> dict[str, Any]:
-        return self._by_folder[folder]
-
-
 @pytest.fixture()
 def setting() -> Setup:
     study = load_study(None, profile="quick")
@@ -89,7 +61,7 @@ def setting() -> Setup:
     )
     data = parse_measured(frame, "fake")
     session = type("S", (), {"study": study})()
-    return set_up(session, data, simulator=FakeSimulator(session))
+    return set_up(session, data, simulator=FakeSimulator(session, metrics=_metrics))
 
 
 def test_grit_candidate_runs_once_per_condition_as_sliding_grit(setting) -> None:
