@@ -407,13 +407,18 @@ def _band(upper: np.ndarray, lower: np.ndarray) -> list:
     return tris
 
 
-def _graded_cap(
-    centre: np.ndarray, radius: float, flattening: float, thetas: np.ndarray, counts: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """The cap from its rings: apex fan, then bands between consecutive rings.  Ring k is turned
-    by half its vertex spacing on every other ring (rows of near-equilateral triangles); the
-    footprint ring starts at phi = 0 like the uniform one."""
-    top = np.array([centre[0], centre[1], radius - flattening])
+def _cap_rings(
+    radius: float,
+    flattening: float,
+    thetas: np.ndarray,
+    counts: np.ndarray,
+    centre_xy: tuple[float, float] | None = None,
+    first_z: float | None = None,
+) -> list[np.ndarray]:
+    """A cap's vertex rings from the pole down (ring k at polar angle thetas[k], counts[k]
+    vertices): every other ring turned by half its vertex spacing (rows of near-equilateral
+    triangles), the last (footprint) ring at phi = 0 and z = 0; `first_z` puts the first ring at
+    that height exactly (a worn cap's plateau edge), `centre_xy` shifts the rings in x, y."""
     rings = []
     n_rings = len(thetas)
     for k, (theta, n) in enumerate(zip(thetas, counts)):
@@ -421,12 +426,31 @@ def _graded_cap(
         phase = 0.0 if last or (n_rings - 1 - k) % 2 == 0 else math.pi / n
         phi = phase + 2 * math.pi * np.arange(n) / n
         rho = radius * math.sin(theta)
-        z = 0.0 if last else radius * math.cos(theta) - flattening
-        rings.append(np.column_stack([centre[0] + rho * np.cos(phi), centre[1] + rho * np.sin(phi), np.full(n, z)]))
+        if last:
+            z = 0.0
+        elif k == 0 and first_z is not None:
+            z = first_z
+        else:
+            z = radius * math.cos(theta) - flattening
+        x, y = rho * np.cos(phi), rho * np.sin(phi)
+        if centre_xy is not None:
+            x, y = centre_xy[0] + x, centre_xy[1] + y
+        rings.append(np.column_stack([x, y, np.full(n, z)]))
+    return rings
+
+
+def _graded_cap(
+    centre: np.ndarray, radius: float, flattening: float, thetas: np.ndarray, counts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The cap from its rings: apex fan, then bands between consecutive rings.  Ring k is turned
+    by half its vertex spacing on every other ring (rows of near-equilateral triangles); the
+    footprint ring starts at phi = 0 like the uniform one."""
+    top = np.array([centre[0], centre[1], radius - flattening])
+    rings = _cap_rings(radius, flattening, thetas, counts, centre_xy=(centre[0], centre[1]))
     first, n0 = rings[0], len(rings[0])
     tris = [(top, first[j], first[(j + 1) % n0]) for j in range(n0)]
-    for k in range(n_rings - 1):
-        tris += _band(rings[k], rings[k + 1])
+    for upper, lower in zip(rings, rings[1:]):
+        tris += _band(upper, lower)
     return np.array(tris, dtype=float), rings[-1]
 
 
@@ -501,18 +525,10 @@ def worn_cap(
     thetas, counts = _worn_rings(radius, flattening, h, segments, tessellation)
     if h <= 0.0:
         thetas, counts = thetas[-1:], counts[-1:]
-    rings = []
-    n_rings = len(thetas)
-    for k, (theta, n) in enumerate(zip(thetas, counts)):
-        last = k == n_rings - 1
-        phase = 0.0 if last or (n_rings - 1 - k) % 2 == 0 else math.pi / n
-        phi = phase + 2 * math.pi * np.arange(n) / n
-        rho = radius * math.sin(theta)
-        z = 0.0 if last else (h if k == 0 else radius * math.cos(theta) - flattening)
-        rings.append(np.column_stack([rho * np.cos(phi), rho * np.sin(phi), np.full(n, z)]))
+    rings = _cap_rings(radius, flattening, thetas, counts, first_z=h)
     tris = _flat_polygon(rings[0])
-    for k in range(n_rings - 1):
-        tris += _band(rings[k], rings[k + 1])
+    for upper, lower in zip(rings, rings[1:]):
+        tris += _band(upper, lower)
     return np.array(tris, dtype=float), rings[-1]
 
 
