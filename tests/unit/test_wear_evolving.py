@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from synthetic_contacts import small_bumped_run
 
 from bionic.metrics.mechanisms import contacts
 from bionic.metrics.mechanisms.laws import track_engagement as te
@@ -216,30 +217,12 @@ def test_the_summed_stage_volumes_equal_the_total_worn_volume(n_stages):
 
 
 def _contacts_run():
-    """4 slices of flat contact and bumps 3 and 4 (bodies) over 8 samples, forces varying."""
+    """The hand-made bumped run of the wear-law tests as the laws read it (`RunContacts`)."""
     from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
 
-    rows = []
-    for k, step in enumerate(range(0, 80, 10)):
-        rows += [(step, atom, 0, 0.05 + 0.01 * atom, 0.2) for atom in (1, 2, 3, 4)]
-        rows += [(step, 7, 3, 0.08 + 0.01 * k, 0.2)] + ([(step, 9, 4, 0.12, 0.15)] if step >= 10 else [])
-    contacts_all = pd.DataFrame(rows, columns=["step", "atom", "body", "fn_N", "slip_m_per_s"])
-    setup = {
-        "contact_every": 10,
-        "timestep_s": 1e-4,
-        "slice_of_atom": list(range(12)),
-        "settle_steps": 5,
-        "archard_K": 1e-5,
-        "hardness_Pa": 1.6e9,
-        "steel_density_kg_per_m3": 7850.0,
-        "test_duration_h": 240.0,
-        "bump_radius_m": 1.4875e-3,
-        "plate": {"bump_height_m": 1.4875e-3},
-        "slice_spacing_m": 0.5e-3,
-    }
-    params = {"youngs_Pa": [1e8, 2e11, 2e11], "poisson": [0.3, 0.3, 0.3]}
+    contacts, steps, setup, params = small_bumped_run()
     geometry = ContactGeometry.from_run(setup, params, 2.5e-3)
-    return RunContacts.build(contacts_all, np.arange(20, 80, 10), setup, geometry, 6e-3)
+    return RunContacts.build(contacts, steps, setup, geometry, 6e-3)
 
 
 @pytest.mark.parametrize(("law", "value"), [("archard", None), ("pressure_power", 0.586), ("track_engagement", 0.1e-3)])

@@ -16,9 +16,9 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-import pandas as pd
 import pytest
 from pydantic import ValidationError
+from synthetic_contacts import small_bumped_run
 
 from bionic.metrics import mechanisms as mech
 from bionic.metrics.mechanisms import registry
@@ -74,40 +74,10 @@ def load_power() -> Iterator[registry.WearLaw]:
         registry.unregister(LOAD_POWER.name)
 
 
-def _run() -> tuple[pd.DataFrame, np.ndarray, dict, dict]:
-    """A small bumped run: 4 slices of flat contact and two bumps over 8 samples (forces vary); bump 4
-    is first touched after settling (a fresh track)."""
-    rows = []
-    for k, step in enumerate(range(0, 80, 10)):
-        rows += [(step, atom, 0, 0.05 + 0.01 * atom, 0.2) for atom in (1, 2, 3, 4)]
-        rows += [(step, 7, 3, 0.08 + 0.01 * k, 0.2)] + ([(step, 9, 4, 0.12, 0.15)] if step >= 10 else [])
-    contacts = pd.DataFrame(rows, columns=["step", "atom", "body", "fn_N", "slip_m_per_s"])
-    setup = {
-        "contact_every": 10,
-        "timestep_s": 1e-4,
-        "slice_of_atom": list(range(12)),
-        "settle_steps": 5,
-        "archard_K": 1e-5,
-        "hardness_Pa": 1.6e9,
-        "steel_density_kg_per_m3": 7850.0,
-        "test_duration_h": 240.0,
-        "stalk_contact_radius_m": 2.5e-3,
-        "bump_radius_m": 1.4875e-3,
-        "plate": {"bump_height_m": 1.4875e-3},
-        "slice_spacing_m": 0.5e-3,
-        "wear_mechanisms": ["load_power"],
-        "pressure_exponent": 0.5,
-        "engagement_length_m": 1e-3,
-        "load_exponent": 2.0,
-    }
-    params = {"youngs_Pa": [1e8, 2e11, 2e11], "poisson": [0.3, 0.3, 0.3]}
-    return contacts, np.arange(20, 80, 10), setup, params
-
-
 def test_a_law_defined_outside_the_package_gets_its_columns_in_the_run_metrics(load_power) -> None:
     """Its curve at every grid value and its study column are metrics of the run; at n = 1 it is
     the built-in Archard patch wear (1e-12), at n = 2 the hand sum K/H sum F^2 v dt (1e-12)."""
-    contacts, steps, setup, params = _run()
+    contacts, steps, setup, params = small_bumped_run()
     metrics = mech.run_mechanism_metrics(contacts, steps, setup, params, steady_time_s=6e-3)
     curve = {n: metrics[f"wear_load_power_n{registry.token(n)}_mass_loss_mg"] for n in LOAD_EXPONENT.grid}
     assert set(load_power.curve_columns()) <= set(metrics) and "wear_load_power_n1p5_mass_loss_mg" in metrics
@@ -161,7 +131,7 @@ def test_unregistered_the_law_is_gone_again() -> None:
 def test_every_curve_law_is_archard_at_its_neutral_parameter() -> None:
     """The registry's `neutral` is where each law reduces to plain Archard (the same mass loss as the
     archard law's patch sum, 1e-9): what keeps a K calibrated with Archard meaningful."""
-    contacts, steps, setup, params = _run()
+    contacts, steps, setup, params = small_bumped_run()
     run = RunContacts.build(contacts, steps, setup, mech.ContactGeometry.from_run(setup, params, 2.5e-3), 6e-3)
     archard = mech.mechanism_metrics(run, {}, names=["archard"])["wear_archard_patch_mass_loss_mg"]
     curve_laws = registry.curve_laws()
