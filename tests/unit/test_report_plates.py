@@ -249,3 +249,18 @@ def test_a_wear_optimum_for_the_most_wear_is_not_called_wear_optimal(tmp_path: P
     assert section.status == "partial"
     assert any("goal 'max'" in note and "not shown as the wear-optimal plate" in note for note in section.notes)
     assert "--goal min" in section.todo[0]
+
+
+def test_the_plates_are_ranked_under_each_mechanism_from_the_same_runs(confirmed) -> None:
+    """which_plate_mechanisms.csv: every plate under Archard (the fake runs' mass_loss_mg) and
+    each value equal to the runs' own column mean (Archard needs no parameter), ranks 1..3."""
+    path = confirmed.report.report_dir / "which_plate_mechanisms.csv"
+    table = pd.read_csv(path)
+    archard = table[table["mechanism"] == "Archard"].set_index("plate")
+    assert set(archard.index) == {"smooth", "force-optimal", "wear-optimal"}
+    confirmation = pd.read_csv(confirmed.dir / "confirmation.csv")
+    runs = confirmation[confirmation["point_type"] == "confirmation"]["mass_loss_mg"]
+    assert archard.loc["force-optimal", "mass_loss_mg"] == pytest.approx(runs.mean(), rel=1e-9)
+    by_wear = archard.sort_values("mass_loss_mg")
+    assert by_wear["rank"].is_monotonic_increasing and by_wear["rank"].iloc[0] == 1  # 1 = least wear
+    assert (confirmed.report.report_dir / "which_plate_mechanisms.png").is_file()

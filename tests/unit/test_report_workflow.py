@@ -314,6 +314,7 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
             "residuals.png",
             "optimum.png",
             "which_plate.png",
+            "which_plate_mechanisms.png",
             "wear_bars.png",
             "wear_map.png",
             "bump_wear_bumped.png",

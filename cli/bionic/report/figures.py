@@ -979,3 +979,48 @@ def hertz_figure(table: pd.DataFrame, paper: Mapping[str, Mapping[str, float]] |
 
 def plot_hertz(table: pd.DataFrame, path: Path, paper: Mapping[str, Mapping[str, float]] | None = None) -> Path:
     return save_figure(hertz_figure(table, paper), path)
+
+
+@printable
+def mechanism_ranking_figure(table: pd.DataFrame) -> Figure:
+    """The plates under each wear mechanism side by side: per mechanism (group), each plate's mean
+    mass loss over the smooth plate's under the same law (bar; smooth = 1), rank 1 marked. The
+    ratio, not the level, is each law's prediction (K is not calibrated per law).
+
+    `table`: mechanism_ranking.rank_plates(...).table."""
+    _require(table, ("mechanism", "plate", "mass_loss_mg", "rank"), "mechanism-ranking figure")
+    fig, axes = _new(1, 1, width="double", height_in=2.9)
+    ax = axes[0, 0]
+    mechanisms = list(dict.fromkeys(table["mechanism"]))
+    plates = list(dict.fromkeys(table["plate"]))
+    width = 0.8 / max(len(plates), 1)
+    for j, plate in enumerate(plates):
+        xs, ratios, ranks = [], [], []
+        for i, mechanism in enumerate(mechanisms):
+            rows = table[table["mechanism"] == mechanism]
+            mine = rows[rows["plate"] == plate]
+            smooth = rows[rows["plate"] == "smooth"]["mass_loss_mg"]
+            if mine.empty or smooth.empty or not float(smooth.iloc[0]):
+                continue
+            xs.append(i - 0.4 + width * (j + 0.5))
+            ratios.append(float(mine["mass_loss_mg"].iloc[0]) / float(smooth.iloc[0]))
+            ranks.append(int(mine["rank"].iloc[0]))
+        color = PLATE_COLORS.get(plate, OKABE_ITO[(j + 3) % len(OKABE_ITO)])
+        ax.bar(xs, ratios, width=width * 0.95, color=color, edgecolor="black", linewidth=0.6, label=plate)
+        for x, r, k in zip(xs, ratios, ranks):
+            ax.annotate(
+                f"{r:.2f}" + (" *" if k == 1 else ""),
+                (x, r),
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+                fontsize=7,
+            )
+    ax.axhline(1.0, color="black", linewidth=0.6, linestyle=":")
+    ax.set_xticks(range(len(mechanisms)), [m.replace(", ", "\n") for m in mechanisms], fontsize=8)
+    ax.set_ylabel("mass loss / smooth plate's\n(same law)")
+    ax.set_ylim(bottom=0)
+    ax.margins(y=0.18)
+    ax.legend(fontsize=7, frameon=False, loc="upper right", title="* least wear", title_fontsize=7)
+    return fig

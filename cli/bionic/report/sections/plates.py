@@ -14,9 +14,10 @@ from bionic import study_files as sf
 from bionic.errors import BionicError
 from bionic.report import figures as fg
 from bionic.report import front, labels
+from bionic.report import mechanism_ranking as mr
 from bionic.report import plates as pl
 from bionic.report import sources as src
-from bionic.report.context import Context, Facts, JsonDoc, SectionSpec, file_prefix, g
+from bionic.report.context import Context, Facts, Finding, JsonDoc, SectionSpec, file_prefix, g
 from bionic.report.html import Item, Section
 from bionic.report.refit import refit_design
 from bionic.units import unit_of
@@ -113,6 +114,30 @@ def build(ctx: Context) -> tuple[Section, Facts]:
     s.items.append(
         Item(ctx.csv(runs, "which_plate_runs.csv"), "every run shown (plate, response, value)", inline=False)
     )
+    ranking = mr.rank_plates(
+        inp.results, (("force-optimal", inp.confirmation), ("wear-optimal", inp.wear_confirmation))
+    )
+    if not ranking.table.empty:
+        ctx.figure(fg.mechanism_ranking_figure, "which_plate_mechanisms.png", ranking.table)
+        s.items.append(
+            Item(
+                "which_plate_mechanisms.png",
+                "The same plates under each wear mechanism side by side: mass loss over the smooth "
+                "plate's under the same law (bars; the ratio is each law's prediction, the level is "
+                "not), * = least wear (tied within the runs' scatter share it). Each law at the "
+                "parameter that gives the paper's -64 % on the design run nearest the paper's plate",
+            )
+        )
+        s.items.append(
+            Item(
+                ctx.csv(ranking.table, "which_plate_mechanisms.csv"),
+                "each plate under each mechanism: parameter and where it comes from, runs, mean "
+                "mass loss, change vs smooth, rank (1 = least wear), tied plates",
+                inline=False,
+            )
+        )
+        s.notes.append(ranking.sentence())
+    s.notes += ranking.left_out
     folder = sf.response_dir(Path("."), wear).as_posix()
     if ctx.copy(f"{folder}/{sf.CONFIRMATION_CSV}", "wear_confirmation.csv"):
         s.items.append(Item("wear_confirmation.csv", "confirmation runs at the wear optimum", inline=False))
@@ -148,7 +173,19 @@ def build(ctx: Context) -> tuple[Section, Facts]:
             f"{ctx.cmd('bionic study')} (or bionic optimize ... --confirm 2)."
         )
     finding = front.which_plate_finding(table, str(inp.optimum.get("response")), mech, ratio, separation, idle_by_plate)
-    return s, Facts(headline, (finding,))
+    headline["wear_ranking_flips_between_mechanisms"] = ranking.flips if ranking.best_by_mechanism else None
+    headline["least_wear_plate_by_mechanism"] = dict(ranking.best_by_mechanism)
+    findings = [finding]
+    if ranking.best_by_mechanism:
+        findings.append(
+            Finding(
+                "Which plate, by mechanism",
+                ranking.sentence(),
+                "the mechanisms' parameters are set by the paper's -64 % on one plate; which mechanism "
+                "acts is not known (bionic reconcile: ambiguous on the paper's rows; bionic plan)",
+            )
+        )
+    return s, Facts(headline, tuple(findings))
 
 
 def _headline(
