@@ -82,6 +82,8 @@ def optimize(
         out_dir = out or flow.study_out_dir(session, request.responses)
     out_dir = Path(out_dir)
     report = flow.analyze(request, out_dir)
+    if not (data is not None and factor_list):  # a study's own design: its region can be shifted and run
+        flow.propose_next_region(session.study, report)
     if confirm:
         flow.confirm(session, report, confirm)
     payload = report.payload()

@@ -81,6 +81,9 @@ class Report(Protocol):
     @property
     def files(self) -> Mapping[str, Path]: ...
 
+    @property
+    def next_region_lines(self) -> Sequence[str]: ...
+
 
 # ------------------------------------------------------------------------------- tables
 def fit_tables(summary: FitSummary, surface: ResponseSurface) -> dict[str, pd.DataFrame]:
@@ -252,5 +255,7 @@ def render_text(report: Report) -> str:
         parts.append(render_desirability(report.desirability))
     if report.confirmation is not None:
         parts.append(render_confirmation(report.confirmation.payload()))
+    if report.next_region_lines:
+        parts.append("\n".join(report.next_region_lines))
     parts.append("Files:\n" + "\n".join(f"  {k}: {v}" for k, v in report.files.items()))
     return "\n\n".join(parts) + "\n"

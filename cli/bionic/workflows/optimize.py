@@ -31,6 +31,7 @@ from bionic.study_files import CONFIRMATION_CSV, FIT_REPORT_TXT, OPTIMUM_JSON, R
 from bionic.study_files import safe_name as _safe_name
 from bionic.units import unit_of  # noqa: F401 - re-exported: callers use optimize.unit_of
 from bionic.workflows import doe as doe_flow
+from bionic.workflows.next_region import NextRegionFile, write_next_region
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.kinds.base import RunKind
@@ -195,6 +196,7 @@ def wear_analysis(session: Session, confirm_runs: int = 0) -> OptimizeReport | N
             )
         )
     report = analyze(request, response_dir(session.study_dir, response))
+    propose_next_region(session.study, report)
     if confirm_runs:
         confirm(session, report, confirm_runs)
     return report
@@ -308,10 +310,22 @@ class OptimizeReport:
     files: dict[str, Path]
     out_dir: Path
     confirmation: Confirmation | None = None
+    next_region: NextRegionFile | None = None
 
     @property
     def primary(self) -> ResponseAnalysis:
         return self.analyses[0]
+
+    @property
+    def next_region_lines(self) -> list[str]:
+        """The printed lines of the next design region (an optimum on the edge), none otherwise."""
+        if self.next_region is None:
+            return []
+        return [
+            "Next design region (the optimum is on the edge of this one):",
+            *(f"  {m.describe()}" for m in self.next_region.region.moves),
+            f"  run it with: bionic study {self.next_region.path}",
+        ]
 
     @property
     def flat_responses(self) -> list[str]:
@@ -591,6 +605,18 @@ def write_outputs(report: OptimizeReport) -> None:
     """(Re)write optimum.json and the text report."""
     write_json(stored_paths(report.optimum_payload(), report.out_dir), report.files["optimum_json"])
     atomic_write_text(report.files["report_txt"], render_text(report))
+
+
+def propose_next_region(study: Study, report: OptimizeReport) -> None:
+    """An optimum on the edge of the design region: write the shifted region as a study file
+    beside optimum.json (workflows/next_region.py), name it in the report and rewrite the outputs
+    so optimum.json and the text report list it."""
+    found = write_next_region(study, report.optimum_payload(), report.out_dir)
+    if found is None:
+        return
+    report.next_region = found
+    report.files["next_region_yaml"] = found.path
+    write_outputs(report)
 
 
 # --------------------------------------------------------------------------- confirmation

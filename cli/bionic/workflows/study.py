@@ -163,6 +163,7 @@ def _optimize(session: Session, confirm_runs: int) -> dict[str, Any]:
     from bionic.workflows import optimize as flow
 
     report = flow.analyze(flow.study_request(session), session.study_dir)
+    flow.propose_next_region(session.study, report)
     if confirm_runs:
         flow.confirm(session, report, confirm_runs)
     return report.payload()

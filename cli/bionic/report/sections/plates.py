@@ -238,10 +238,16 @@ def _optimum_notes(ctx: Context, s: Section, plate: str, opt: JsonDoc, folder_re
             "any value in the design range predicts the same within the noise"
         )
     if opt.get("on_edge"):
+        follow_up = (opt.get("files") or {}).get("next_region_yaml")
         s.notes.append(
             f"{plate}: on the edge of the design region ("
             + ", ".join(f"{k} at its {v} limit" for k, v in (opt.get("edge") or {}).items())
             + "): the best plate may lie outside the studied range"
+            + (
+                f"; the next region, shifted towards that edge, is a study file: bionic study {follow_up}"
+                if follow_up
+                else ""
+            )
         )
     conf = opt.get("confirmation") or {}
     if conf:
