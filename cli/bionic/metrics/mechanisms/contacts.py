@@ -14,7 +14,7 @@ shared by all laws (`laws/`); the laws only integrate their own wear rate over t
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,7 +28,9 @@ from bionic.units import SECONDS_PER_HOUR
 @dataclass(frozen=True)
 class ContactGeometry:
     """What the continuum contact needs: stalk outer radius, bump radius and cap height, the
-    effective moduli of stalk-plate and stalk-bump contact, slice spacing."""
+    effective moduli of stalk-plate and stalk-bump contact, slice spacing; on a worn plate (a
+    wear stage, `kinds/wear_stage.py`) the plateau radius of each bump's worn top (plate bump
+    order, 0 = unworn; empty = every bump unworn)."""
 
     stalk_radius_m: float
     bump_radius_m: float
@@ -36,20 +38,48 @@ class ContactGeometry:
     E_eq_plate_Pa: float
     E_eq_bump_Pa: float
     slice_spacing_m: float
+    bump_plateau_radius_m: tuple[float, ...] = ()
+
+    @property
+    def worn(self) -> bool:
+        """True if any bump has a worn (flat) top."""
+        return any(r > 0 for r in self.bump_plateau_radius_m)
+
+    def plateau_radius_of_bodies_m(self, body: np.ndarray) -> np.ndarray:
+        """The plateau radius of each body id (k = bump k-1; 0 for the flat plate, unworn bumps
+        and ids beyond the state)."""
+        radii = np.concatenate([[0.0], np.asarray(self.bump_plateau_radius_m, float)])
+        b = np.asarray(body, dtype=int)
+        inside = (b > 0) & (b < len(radii))
+        return np.where(inside, radii[np.where(inside, b, 0)], 0.0)
 
     @classmethod
     def from_run(cls, setup: Mapping[str, Any], params: Mapping[str, Any], stalk_radius_m: float) -> ContactGeometry:
         """From a run's sliding_setup.json and params.json (types 1 stalk, 2 bumps, 3 plate)."""
         E, nu = params["youngs_Pa"], params["poisson"]
         plate = setup["plate"]
+        radius = float(setup.get("bump_radius_m") or 0.0)
+        full = float(plate.get("bump_height_m") or 0.0)
         return cls(
             float(stalk_radius_m),
-            float(setup.get("bump_radius_m") or 0.0),
-            float(plate.get("bump_height_m") or 0.0),
+            radius,
+            full,
             hertz.effective_modulus_Pa(E[0], nu[0], E[2], nu[2]),
             hertz.effective_modulus_Pa(E[0], nu[0], E[1], nu[1]),
             float(setup["slice_spacing_m"]),
+            worn_plateau_radii_m(setup.get("plate_state_height_left_m") or (), radius, full),
         )
+
+
+def worn_plateau_radii_m(height_left_m: Sequence[float], radius_m: float, full_height_m: float) -> tuple[float, ...]:
+    """Plateau radius of each bump of a worn state (its sphere, centred at z = -(R - H0), cut at
+    the height h left; 0 for a bump at full height)."""
+    from bionic.geometry.plate import plateau_radius_m
+
+    flattening = radius_m - full_height_m
+    return tuple(
+        plateau_radius_m(radius_m, flattening, float(h)) if float(h) < full_height_m else 0.0 for h in height_left_m
+    )
 
 
 # --------------------------------------------------------------------------------------------

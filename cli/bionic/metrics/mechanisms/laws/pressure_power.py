@@ -18,6 +18,7 @@ import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
+from bionic.errors import StudyError
 from bionic.metrics.mechanisms.registry import Parameter, WearLaw, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -90,8 +91,62 @@ def bump_pressure_integral(
     )
 
 
+def punch_pressure_integral(force_N: np.ndarray, radius_m: np.ndarray, m: float) -> np.ndarray:
+    """int p^m dA of a rigid circular flat punch of radius a on an elastic half-space (Boussinesq:
+    p = F / (2 pi a sqrt(a^2 - r^2))): 2 pi a^2 / (2 - m) (F / (2 pi a^2))^m; finite for m < 2
+    only (the edge pressure is singular)."""
+    import numpy as np
+
+    if m >= 2.0:
+        raise StudyError(
+            f"pressure_exponent = {m}: a worn cap wider than its contact is a flat punch, whose edge-singular "
+            "pressure has no finite integral of p^m for m >= 2; use m < 2"
+        )
+    F = np.clip(np.asarray(force_N, float), 0.0, None)
+    a2 = np.asarray(radius_m, float) ** 2
+    return 2.0 * math.pi * a2 / (2.0 - m) * (F / (2.0 * math.pi * a2)) ** m
+
+
+def worn_bump_pressure_integral(
+    force_N: np.ndarray,
+    plateau_radius_m: np.ndarray,
+    stalk_radius_m: float,
+    bump_radius_m: float,
+    E_eq_Pa: float,
+    m: float,
+) -> np.ndarray:
+    """int p^m dA of the stalk (cylinder of radius Rc) crossing a bump worn to a plateau of
+    radius r_p > 0.
+
+    On the plateau: a 2-D Hertz strip of chord 2 r_p (P' = F / (2 r_p), b = sqrt(4 P' Rc / pi E*))
+    while b < r_p, then the plateau is a flat punch of radius r_p (`punch_pressure_integral`).
+    The worn cap's gap is nowhere larger than the unworn sphere's, nor than the bare plateau's,
+    so its contact is at least as large as either: where the unworn cap's Hertz ellipse is the
+    larger contact (a plateau still small against it: the first ~µm of wear) the ellipse holds,
+    so h -> full height gives the unworn law.  At m = 1 every branch gives F."""
+    import numpy as np
+
+    F = np.clip(np.asarray(force_N, float), 0.0, None)
+    r = np.asarray(plateau_radius_m, float)
+    ellipse = bump_pressure_integral(F, stalk_radius_m, bump_radius_m, E_eq_Pa, m)
+    ellipse_area = bump_pressure_integral(F, stalk_radius_m, bump_radius_m, E_eq_Pa, 0.0)
+    chord = 2.0 * r
+    strip = line_pressure_integral(F, chord, stalk_radius_m, E_eq_Pa, m)
+    strip_area = line_pressure_integral(F, chord, stalk_radius_m, E_eq_Pa, 0.0)  # 2 b chord
+    with np.errstate(invalid="ignore", divide="ignore"):
+        half_width = strip_area / np.where(chord > 0, 2.0 * chord, 1.0)
+    is_strip = (r > 0) & (half_width < r)
+    is_punch = (r > 0) & ~is_strip & (math.pi * r**2 >= ellipse_area)
+    is_strip &= strip_area >= ellipse_area
+    out = np.where(is_strip, strip, ellipse)
+    if is_punch.any():
+        out[is_punch] = punch_pressure_integral(F[is_punch], r[is_punch], m)
+    return out
+
+
 def patch_pressure_integral(patches: pd.DataFrame, geometry: ContactGeometry, m: float) -> np.ndarray:
-    """int p^m dA of every patch (flat strips and bump ellipses)."""
+    """int p^m dA of every patch (flat strips and bump ellipses; on a worn plate, the worn caps'
+    plateau contacts: `worn_bump_pressure_integral`)."""
     import numpy as np
 
     out = np.zeros(len(patches))
@@ -104,7 +159,16 @@ def patch_pressure_integral(patches: pd.DataFrame, geometry: ContactGeometry, m:
             geometry.E_eq_plate_Pa,
             m,
         )
-    if (~flat).any():
+    if (~flat).any() and geometry.worn:
+        out[~flat] = worn_bump_pressure_integral(
+            patches.loc[~flat, "force_N"].to_numpy(),
+            geometry.plateau_radius_of_bodies_m(patches.loc[~flat, "body"].to_numpy()),
+            geometry.stalk_radius_m,
+            geometry.bump_radius_m,
+            geometry.E_eq_bump_Pa,
+            m,
+        )
+    elif (~flat).any():
         out[~flat] = bump_pressure_integral(
             patches.loc[~flat, "force_N"].to_numpy(),
             geometry.stalk_radius_m,
@@ -113,6 +177,11 @@ def patch_pressure_integral(patches: pd.DataFrame, geometry: ContactGeometry, m:
             m,
         )
     return out
+
+
+def patch_area_m2(patches: pd.DataFrame, geometry: ContactGeometry) -> np.ndarray:
+    """Contact area of every patch (int p^0 dA: strip 2 b L, ellipse pi a b, punch pi r_p^2)."""
+    return patch_pressure_integral(patches, geometry, 0.0)
 
 
 def pressure_power_volume_m3(
