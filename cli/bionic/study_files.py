@@ -42,6 +42,12 @@ FIT_REPORT_TXT = "fit_report.txt"
 #: so they never overwrite the design response's optimum.json / confirmation.csv in the study folder
 RESPONSES_DIR = "responses"
 
+# ------------------------------------------------------------------ bionic wear-stages
+#: mass loss against time per plate and mechanism, one row per stage end (docs/wear-evolving.md)
+WEAR_STAGES_CSV = "wear_stages.csv"
+#: the height left of every bump of the bumped plate at the end of the test
+BUMP_HEIGHTS_CSV = "bump_heights.csv"
+
 # ------------------------------------------------------------------ bionic hertz
 HERTZ_DIR = "hertz"
 HERTZ_CSV, HERTZ_PNG, HERTZ_JSON = "hertz.csv", "hertz.png", "hertz.json"

@@ -8,9 +8,10 @@ same deck, same files, same run folder), so K = 0 changes nothing.  docs/wear-ev
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -85,8 +86,9 @@ def stage_spec(study: Study, state: PlateState, seed: int = 0) -> RunSpec:
     return sliding_run_spec(KIND, setup, extra)
 
 
-def run_contacts(folder: Path) -> RunContacts:
-    """The contact data of a done sliding or stage run, as the wear laws read it."""
+def run_contacts(folder: Path, metrics: Mapping[str, Any] | None = None) -> RunContacts:
+    """The contact data of a done sliding or stage run, as the wear laws read it (``metrics``: the
+    run's metrics if already read, e.g. by the Runner through the run's own kind)."""
     import pandas as pd
 
     from bionic.metrics import sliding as sm
@@ -102,7 +104,7 @@ def run_contacts(folder: Path) -> RunContacts:
         triangles["body"].to_numpy(),
         {"atoms": FILES["contacts_atoms"], "pair": FILES["contacts_pair"], "wall": FILES["contacts_wall"]},
     )
-    steady_time = sliding.read_sliding_metrics(folder)["steady_time_s"]
+    steady_time = float((metrics if metrics is not None else sliding.read_sliding_metrics(folder))["steady_time_s"])
     params = json.loads((folder / PARAMS).read_text(encoding="utf-8"))["params"]
     geometry = ContactGeometry.from_run(setup, params, float(setup["stalk_contact_radius_m"]))
     return RunContacts.build(contacts, schedule.contact_steps(), setup, geometry, steady_time)

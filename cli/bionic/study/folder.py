@@ -46,7 +46,12 @@ from bionic.study_files import (
 NOT_IN_KEY: tuple[str, ...] = ("description", "engine.workers", "engine.timeout_s", "plan")
 #: fields added after studies existed: left out of the key while at this value (the behaviour
 #: before the field), so the folders of earlier studies keep their key
-KEY_OMITTED_AT: dict[str, object] = {"stalk.representation": "truss"}
+KEY_OMITTED_AT: dict[str, object] = {
+    "stalk.representation": "truss",
+    "wear.stages": 0,
+    "wear.stage_first_s": 600.0,
+    "wear.stage_law": "archard",
+}
 #: what marks a folder as holding study-level outputs (a folder with only run folders holds none)
 STUDY_OUTPUTS: tuple[str, ...] = (
     CALIBRATION_JSON,

@@ -197,6 +197,8 @@ class SlidingSection(Section):
 #: wear mechanisms beyond Archard computed from a run's contact data (metrics/mechanisms/laws/,
 #: docs/wear-mechanisms.md)
 WearMechanism = Literal["pressure_power", "pressure_power_run_in", "track_engagement"]
+#: laws that can wear the caps between the stages of an evolving-wear test (a per-bump rate)
+StageLaw = Literal["archard", "pressure_power", "track_engagement"]
 
 
 class WearSection(Section):
@@ -268,6 +270,23 @@ class WearSection(Section):
         "third-body grit: wear coefficient of grain-steel contacts / archard_K (three-body abrasion; the "
         "volume is K_3/H x normal force x the grain's transit distance over the steel)",
         ge=0,
+    )
+
+    stages: int = field(
+        0,
+        "evolving wear (`bionic wear-stages`, docs/wear-evolving.md): the test in this many stages, each a "
+        "sliding run on the plate the earlier stages wore (needs plate.representation=mesh); 0 = off, the "
+        "single run on the initial caps",
+        ge=0,
+        le=64,
+    )
+    stage_first_s: float = field(
+        600.0, "evolving wear: end of the first stage [s]; later stages are log-spaced to the end of the test", gt=0
+    )
+    stage_law: StageLaw = field(
+        "archard",
+        "evolving wear: the law whose per-bump volumes wear the caps between stages (the others are "
+        "evaluated on the same worn plates)",
     )
 
     @model_validator(mode="after")

@@ -73,12 +73,12 @@ class ContactGeometry:
 
 def worn_plateau_radii_m(height_left_m: Sequence[float], radius_m: float, full_height_m: float) -> tuple[float, ...]:
     """Plateau radius of each bump of a worn state (its sphere, centred at z = -(R - H0), cut at
-    the height h left; 0 for a bump at full height)."""
-    from bionic.geometry.plate import plateau_radius_m
-
+    the height h left: sqrt(R^2 - (h + f)^2), as `geometry.plate.plateau_radius_m` (not imported: that
+    closes a cycle through the study schema, which reads the laws); 0 for a bump at full height)."""
     flattening = radius_m - full_height_m
     return tuple(
-        plateau_radius_m(radius_m, flattening, float(h)) if float(h) < full_height_m else 0.0 for h in height_left_m
+        math.sqrt(max(radius_m**2 - (float(h) + flattening) ** 2, 0.0)) if float(h) < full_height_m else 0.0
+        for h in height_left_m
     )
 
 

@@ -1,0 +1,156 @@
+"""`bionic wear-stages` (workflows/wear_stages.py) without an engine: a stand-in executor marks
+folders done and the hand-made bumped run (tests/unit/synthetic_contacts.py) stands for every
+stage's contact data, read with the stage folder's own set-up (so a worn stage's pressure law
+reads the heights the loop wrote).  What can fail: the stage folders and their states, the
+bookkeeping of the driving law's volumes, the CSV columns, resuming a stopped loop."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from engine_stand_in import version_only_binary
+from synthetic_contacts import small_bumped_run
+
+from bionic.engine.profile import EngineProfile
+from bionic.engine.run import DONE, PARAMS, RunOutcome
+from bionic.errors import EngineError
+from bionic.kinds.base import CACHE_KEY, METRICS_FILE
+from bionic.kinds.registry import get as kind_of
+from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
+from bionic.session import Session
+from bionic.study import load_study
+from bionic.study_files import BUMP_HEIGHTS_CSV, WEAR_STAGES_CSV
+from bionic.workflows.wear_stages import STAGE_COLUMNS, run_wear_stages
+
+STEADY_S = 6e-3
+
+
+class _Executor:
+    """Marks each new folder done with a current metrics.json (steady time only); a done folder is
+    'cached'.  ``fail_at``: the n-th new folder fails once (a killed run)."""
+
+    def __init__(self, fail_at: int | None = None) -> None:
+        self.ran: list[Path] = []
+        self.fail_at = fail_at
+
+    def run(self, folders, *, force=False, label="runs", accept=None):
+        out = []
+        for folder in folders:
+            if (folder / DONE).exists():
+                out.append(RunOutcome(folder, "x", "cached"))
+                continue
+            if self.fail_at is not None and len(self.ran) + 1 == self.fail_at:
+                self.fail_at = None
+                out.append(RunOutcome(folder, "x", "failed", message="interrupted"))
+                continue
+            params = json.loads((folder / PARAMS).read_text())
+            (folder / DONE).write_text(json.dumps({"hash": params["hash"], "outputs": {}, "wall_time_s": 1.0}))
+            kind = kind_of(params["kind"])
+            stamp = {
+                "kind": kind.name,
+                "version": kind.version,
+                "done_sha256": hashlib.sha256((folder / DONE).read_bytes()).hexdigest(),
+            }
+            (folder / METRICS_FILE).write_text(json.dumps({"steady_time_s": STEADY_S, CACHE_KEY: stamp}))
+            self.ran.append(folder)
+            out.append(RunOutcome(folder, "x", "done"))
+        return out
+
+
+def _synthetic_contacts(folder: Path, metrics) -> RunContacts:
+    """The hand-made run with the folder's plate state (none on an unworn plate); only its flat
+    contacts on a smooth plate."""
+    contacts, steps, setup, params = small_bumped_run()
+    real = json.loads((folder / "sliding_setup.json").read_text())
+    if "plate_state_height_left_m" in real:
+        setup = {**setup, "plate_state_height_left_m": real["plate_state_height_left_m"]}
+    if real["plate"]["plate_kind"] == "smooth":
+        contacts = contacts[contacts["body"] == 0]
+    geometry = ContactGeometry.from_run(setup, params, 2.5e-3)
+    return RunContacts.build(contacts, steps, setup, geometry, float(metrics["steady_time_s"]))
+
+
+def _session(tmp_path: Path, executor: _Executor, stages: int) -> Session:
+    study = load_study(
+        None,
+        profile="quick",
+        overrides=[
+            "plate.bump_diameter_mm=2.975",
+            "plate.bump_spacing_mm=1.0",
+            "plate.representation=mesh",
+            "plate.mesh_chord_tolerance_um=0",
+            "plate.mesh_segments=8",
+            f"wear.stages={stages}",
+            "wear.stage_law=pressure_power",
+            "wear.pressure_exponent=0.586",
+            "wear.engagement_length_mm=0.1",
+        ],
+    )
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    profile = EngineProfile(binary=version_only_binary(tmp_path))
+    return Session(study, tmp_path / "ws", profile, executor, progress=False)
+
+
+def test_three_stages_wear_the_touched_caps_and_book_every_volume(tmp_path: Path) -> None:
+    """3 stages under the pressure law (m = 0.586): a smooth run + the ordinary bumped run + two
+    wear_stage runs whose set-ups hold the state the previous stage left; only the touched bumps
+    (2, 3) are worn; the driving law's summed stage volumes equal the worn volume (1e-9: the CSV
+    keeps 10 digits) and its mass loss (1e-12); Archard (not pressure dependent) ends where one
+    stage ends (1e-12) while the pressure law, on the flatter caps, ends higher; both CSVs have
+    their columns and one row per bump."""
+    from bionic.geometry.worn import PlateState
+
+    executor = _Executor()
+    result = run_wear_stages(_session(tmp_path, executor, 3), read_contacts=_synthetic_contacts)
+    kinds = [json.loads((f / PARAMS).read_text())["kind"] for f in executor.ran]
+    assert kinds == ["sliding", "sliding", "wear_stage", "wear_stage"]
+    states = [PlateState.from_json((f / "plate_state.json").read_text()) for f in executor.ran[2:]]
+    assert states[0].time_s == 600.0 and states[1].time_s > states[0].time_s
+    assert all(h < states[0].height_left_m[2] for h in states[1].height_left_m[2:4])
+
+    written = pd.read_csv(result.stages_csv)
+    assert tuple(written.columns) == STAGE_COLUMNS and len(written) == 3 * 2 * 3
+    assert np.allclose(written["mass_loss_mg"], result.table["mass_loss_mg"], rtol=1e-9, atol=0)
+    table = result.table
+    assert result.stages_csv.name == WEAR_STAGES_CSV and result.heights_csv.name == BUMP_HEIGHTS_CSV
+    heights = pd.read_csv(result.heights_csv)
+    assert len(heights) == 59 and heights.loc[heights["worn_depth_mm"] > 0, "bump"].tolist() == [2, 3]
+    assert result.volume_gap < 1e-12
+
+    bumped = table[(table["plate"] == "bumped") & (table["mechanism"] == "pressure_power")]
+    assert bumped["drives_geometry"].all()
+    worn_mm3 = float(np.pi / 3 * np.sum(heights["worn_depth_mm"] ** 2 * (3 * 1.4875 - heights["worn_depth_mm"])))
+    assert bumped["bump_volume_mm3"].iloc[-1] == pytest.approx(worn_mm3, rel=1e-9)
+    assert bumped["stage_volume_mm3"].sum() * 7850 * 1e-3 == pytest.approx(bumped["mass_loss_mg"].iloc[-1], rel=1e-12)
+
+    single = run_wear_stages(_session(tmp_path / "one", _Executor(), 0), read_contacts=_synthetic_contacts).table
+    assert single["stage"].max() == 1
+
+    def end(t: pd.DataFrame, plate: str, mechanism: str) -> float:
+        last = t[(t["plate"] == plate) & (t["mechanism"] == mechanism)]
+        return float(last["mass_loss_mg"].iloc[-1])
+
+    assert end(table, "bumped", "archard") == pytest.approx(end(single, "bumped", "archard"), rel=1e-12)
+    assert end(table, "smooth", "pressure_power") == pytest.approx(end(single, "smooth", "pressure_power"), rel=1e-12)
+    assert end(table, "bumped", "pressure_power") > 1.01 * end(single, "bumped", "pressure_power")
+
+
+def test_a_stopped_loop_resumes_at_the_stage_it_stopped_in(tmp_path: Path) -> None:
+    """The third new run (stage 2) fails: the loop stops, no CSV is written; the next invocation
+    runs only stages 2 and 3 (the smooth run and stage 1 are cached) and writes the same table as
+    an uninterrupted loop."""
+    executor = _Executor(fail_at=3)
+    with pytest.raises(EngineError):
+        run_wear_stages(_session(tmp_path, executor, 3), read_contacts=_synthetic_contacts)
+    assert len(executor.ran) == 2 and not list((tmp_path / "ws").rglob(WEAR_STAGES_CSV))
+    again = _Executor()
+    resumed = run_wear_stages(_session(tmp_path, again, 3), read_contacts=_synthetic_contacts)
+    assert [json.loads((f / PARAMS).read_text())["kind"] for f in again.ran] == ["wear_stage", "wear_stage"]
+    clean = run_wear_stages(_session(tmp_path / "clean", _Executor(), 3), read_contacts=_synthetic_contacts)
+    assert resumed.table.drop(columns="run_folder").equals(clean.table.drop(columns="run_folder"))
+    assert resumed.table["run_folder"].tolist() == clean.table["run_folder"].tolist()
