@@ -297,6 +297,7 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
         "optimum": "done",
         "plates": "partial",
         "wear": "done",
+        "wear_stages": "missing",
         "hertz": "done",
         "reconcile": "missing",
         "definitions": "done",
@@ -334,6 +335,7 @@ def test_full_study_fills_every_section_and_every_png_is_an_image(full_study) ->
         "optimum",
         "plates",
         "wear",
+        "wear_stages",
         "hertz",
         "reconcile",
         "definitions",
@@ -683,15 +685,15 @@ def test_a_bumped_run_with_other_settings_than_the_smooth_run_comes_last(tmp_pat
 
 def test_source_names_are_the_producers_files(full_study) -> None:
     """Every file name a section reads (its SECTION.reads) is one the producers wrote into the synthetic
-    study (made with their own code and constants); only reconcile and the failed calibration
-    are absent here."""
+    study (made with their own code and constants); only reconcile, the optional wear stages
+    (`bionic wear-stages`) and the failed calibration are absent here."""
     from bionic.report.sections import SECTIONS
 
     absent = {"calibration_failed.json", "confirmation.csv", "responses/*/confirmation.csv"}
     assert sum(len(spec.reads) for spec in SECTIONS) > 30
     for spec in SECTIONS:
         for name in spec.reads:
-            if spec.key == "reconcile" or name in absent:
+            if spec.key in ("reconcile", "wear_stages") or name in absent:
                 continue
             found = list(full_study.dir.glob(name))
             assert found, f"{spec.key}: {name}"

@@ -154,3 +154,34 @@ def test_a_stopped_loop_resumes_at_the_stage_it_stopped_in(tmp_path: Path) -> No
     clean = run_wear_stages(_session(tmp_path / "clean", _Executor(), 3), read_contacts=_synthetic_contacts)
     assert resumed.table.drop(columns="run_folder").equals(clean.table.drop(columns="run_folder"))
     assert resumed.table["run_folder"].tolist() == clean.table["run_folder"].tolist()
+
+
+def test_the_report_section_draws_mass_loss_against_time_from_the_csvs(tmp_path: Path) -> None:
+    """The wear_stages section (report/sections/wear_stages.py) on the loop's two CSVs: done, the
+    figure is a PNG, both tables are copied and the end-of-test bumped/smooth ratio of every
+    mechanism is its headline (the table's numbers, 1e-12); without the CSVs it is 'missing' and
+    names the command."""
+    from test_report_workflow import study_of
+
+    from bionic.report.sections import wear_stages as section
+    from bionic.workflows.report import build_report
+
+    result = run_wear_stages(_session(tmp_path, _Executor(), 3), read_contacts=_synthetic_contacts)
+    study = study_of()
+    study_dir = tmp_path / study.name
+    study_dir.mkdir()
+    for path in (result.stages_csv, result.heights_csv):
+        (study_dir / path.name).write_bytes(path.read_bytes())
+    report = build_report(study, study_dir, command_args="s.yaml", sections=(section.SECTION,))
+    (built,) = report.sections
+    assert built.status == "done"
+    assert [i.name for i in built.items] == [section.PLOT, WEAR_STAGES_CSV, BUMP_HEIGHTS_CSV]
+    assert (report.report_dir / section.PLOT).read_bytes().startswith(b"\x89PNG")
+    end = result.table[result.table["stage"] == 3].set_index(["mechanism", "plate"])["mass_loss_mg"]
+    for mechanism in ("archard", "pressure_power", "track_engagement"):
+        expected = end[(mechanism, "bumped")] / end[(mechanism, "smooth")]
+        assert report.headline[f"wear_stages_{mechanism}_ratio"] == pytest.approx(expected, rel=1e-9)
+    empty = tmp_path / "empty" / study.name
+    empty.mkdir(parents=True)
+    (missing,) = build_report(study, empty, command_args="s.yaml", sections=(section.SECTION,)).sections
+    assert missing.status == "missing" and "bionic wear-stages s.yaml" in missing.todo[0]

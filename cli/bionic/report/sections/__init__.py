@@ -19,6 +19,7 @@ from bionic.report.sections import (
     response_surface,
     sliding,
     wear,
+    wear_stages,
 )
 
 #: every section, in page order (also the order their front-page findings are listed in)
@@ -30,6 +31,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     optimum.SECTION,
     plates.SECTION,
     wear.SECTION,
+    wear_stages.SECTION,
     hertz.SECTION,
     reconcile.SECTION,
     definitions.SECTION,

@@ -1,0 +1,99 @@
+"""Wear that changes the plate (optional, `bionic wear-stages`, docs/wear-evolving.md): mass loss
+against time for the smooth and the bumped plate per mechanism, from wear_stages.csv, and the
+bumps' height left from bump_heights.csv."""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+from bionic import study_files as sf
+from bionic.report import sources as src
+from bionic.report.context import Context, Facts, SectionSpec, g
+from bionic.report.html import Item, Section
+from bionic.report.printsize import new_figure, printable
+
+KEY = "wear_stages"
+TITLE = "Wear that changes the plate: mass loss against time"
+PLOT = "wear_stages.png"
+
+
+@printable
+def mass_loss_time_figure(table: pd.DataFrame) -> Figure:
+    """(a) mass loss [mg] against time [h], one colour per mechanism, bumped solid, smooth
+    dashed, a marker at every stage end; (b) bumped / smooth against time."""
+    fig = new_figure("double", 3.0)
+    axes = fig.subplots(1, 2, squeeze=False)[0]
+    for index, mechanism in enumerate(dict.fromkeys(table["mechanism"])):
+        rows = table[table["mechanism"] == mechanism]
+        bumped = rows[rows["plate"] == "bumped"].sort_values("time_h")
+        smooth = rows[rows["plate"] == "smooth"].sort_values("time_h")
+        colour = f"C{index}"
+        driving = bool(bumped["drives_geometry"].any())
+        name = f"{mechanism}{' (wears the caps)' if driving else ''}"
+        axes[0].plot(bumped["time_h"], bumped["mass_loss_mg"], "-o", color=colour, ms=3, label=f"{name}, bumped")
+        axes[0].plot(smooth["time_h"], smooth["mass_loss_mg"], "--", color=colour, lw=1.0, label=f"{name}, smooth")
+        ratio = bumped["mass_loss_mg"].to_numpy() / smooth["mass_loss_mg"].to_numpy()
+        axes[1].plot(bumped["time_h"], ratio, "-o", color=colour, ms=3, label=mechanism)
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xlabel("Test time (h)")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("Mass loss (mg)")
+    axes[0].set_title("(a) mass loss against time")
+    axes[0].legend(fontsize="x-small")
+    axes[1].set_ylabel("Bumped / smooth")
+    axes[1].set_title("(b) bumped / smooth")
+    axes[1].legend(fontsize="x-small")
+    return fig
+
+
+def build(ctx: Context) -> tuple[Section, Facts]:
+    s = Section(KEY, TITLE, f"{ctx.cmd('bionic wear-stages')} --set wear.stages=4")
+    table = src.read_csv_file(ctx.study_dir / sf.WEAR_STAGES_CSV)
+    heights = src.read_csv_file(ctx.study_dir / sf.BUMP_HEIGHTS_CSV)
+    if table is None:
+        s.status = "missing"
+        s.todo.append(f"Not run yet (optional): wear in stages on a plate that wears. Produce with {s.command}.")
+        return s, Facts()
+    s.items.append(Item(ctx.figure(mass_loss_time_figure, PLOT, table), "mass loss against time, both plates"))
+    s.items.append(Item(ctx.csv(table, sf.WEAR_STAGES_CSV), "every stage, plate and mechanism", folded=True))
+    end = table[table["stage"] == table["stage"].max()]
+    headline: dict[str, object] = {"wear_stages": int(table["stage"].max())}
+    for mechanism in dict.fromkeys(end["mechanism"]):
+        rows = end[end["mechanism"] == mechanism].set_index("plate")["mass_loss_mg"]
+        ratio = float(rows["bumped"] / rows["smooth"]) if float(rows["smooth"]) > 0 else math.nan
+        headline[f"wear_stages_{mechanism}_ratio"] = ratio
+        s.notes.append(
+            f"{mechanism}: bumped {g(rows['bumped'])} mg, smooth {g(rows['smooth'])} mg at "
+            f"{g(end['time_h'].iloc[0])} h; bumped/smooth {g(ratio)}"
+        )
+    driver = table.loc[table["drives_geometry"].astype(bool) & (table["plate"] == "bumped"), "mechanism"]
+    s.notes.append(
+        f"{int(table['stage'].max())} stage(s); the caps are worn by {driver.iloc[0] if len(driver) else '?'}, "
+        "the other mechanisms are evaluated on the same worn plates (docs/wear-evolving.md)"
+    )
+    if heights is not None:
+        s.items.append(Item(ctx.csv(heights, sf.BUMP_HEIGHTS_CSV), "height left per bump", folded=True))
+        worn = heights[heights["worn_depth_mm"] > 0]
+        if len(worn):
+            full_mm = float((heights["height_left_mm"] + heights["worn_depth_mm"]).max())
+            flat = int((worn["height_left_mm"] <= 0).sum())
+            s.notes.append(
+                f"{len(worn)} bumps worn: height left {g(worn['height_left_mm'].min())}-"
+                f"{g(worn['height_left_mm'].max())} mm of {g(full_mm)} mm" + (f"; {flat} worn flat" if flat else "")
+            )
+    s.status = "done" if heights is not None else "partial"
+    return s, Facts(headline)
+
+
+SECTION = SectionSpec(
+    KEY,
+    TITLE,
+    reads=(sf.WEAR_STAGES_CSV, sf.BUMP_HEIGHTS_CSV),
+    uses=(),
+    build=build,
+)
