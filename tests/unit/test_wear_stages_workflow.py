@@ -185,3 +185,15 @@ def test_the_report_section_draws_mass_loss_against_time_from_the_csvs(tmp_path:
     empty.mkdir(parents=True)
     (missing,) = build_report(study, empty, command_args="s.yaml", sections=(section.SECTION,)).sections
     assert missing.status == "missing" and "bionic wear-stages s.yaml" in missing.todo[0]
+
+
+def test_the_stage_settings_are_off_by_default_and_out_of_the_study_key():
+    """wear.stages 0 (one stage), first stage 600 s, Archard: the three fields are not in the
+    study's identity at these values (the key of every earlier study stands); 4 stages change it."""
+    from bionic.study.folder import _identity, study_key
+
+    plain = load_study(None, profile="quick")
+    assert (plain.wear.stages, plain.wear.stage_first_s, plain.wear.stage_law) == (0, 600.0, "archard")
+    assert not {"stages", "stage_first_s", "stage_law"} & set(_identity(plain)["wear"])
+    assert study_key(load_study(None, profile="quick", overrides=["wear.stages=4"])) != study_key(plain)
+    assert study_key(load_study(None, profile="quick", overrides=["wear.stage_law=pressure_power"])) != study_key(plain)
