@@ -36,6 +36,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from bionic.study import load_study
+
 pytestmark = [pytest.mark.walkthrough, pytest.mark.timeout(4 * 3600)]
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -371,6 +373,9 @@ def test_the_files_the_doc_promises_are_there(walked: tuple[Run, list[Step]]) ->
     assert list(report.glob("trajectory_bumped_*.vtk"))
     html = (report / "report.html").read_text(encoding="utf-8")
     assert "sliding_snapshots_bumped.png" in html and "has no trajectory dump" in html
+    follow_up = load_study(run.study / "next_region.yaml")  # the doc: D shifted to 1-3 mm, its own name
+    assert follow_up.name == "paper-default-next"
+    assert [(f.name, f.low, f.high) for f in follow_up.design.factors][0] == ("D", 1.0, 3.0)
     config = (run.home / "my-study.yaml").read_text(encoding="utf-8")
     assert re.search(r"^name: my-study\b", config, re.M)
     assert re.search(r"^\s*# strokes: ", config, re.M) and re.search(r"^\s*# center_points: ", config, re.M)
