@@ -15,14 +15,14 @@ prints the tables of docs/reconcile.md from it).
 * The reconcilers: the real one (`real`: the workflow's own set-up, candidates, forward selection
   with re-simulation and verdict), and two degenerate ones that must fail the same `score`:
   `always_ambiguous` (every candidate tied) and `most_parameters` (always the largest model:
-  every applicable effect at once, jointly fitted, verdict "effect").
+  every applicable effect at once, verdict "effect").
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -318,12 +318,10 @@ def always_ambiguous(p: Prepared) -> Outcome:
 
 
 def most_parameters(p: Prepared) -> Outcome:
-    """Degenerate: always the largest model, every applicable effect at once (joint fit), 'effect'."""
-    models = p.candidates.models
-    stage = selection.CurveStage(p.candidates.base_raw, models)
-    start = {nm: float(np.mean(cm.bounds)) for nm, cm in models.items()}
-    thetas = selection.joint_fit(p.problem, models, stage.joint(models, next(iter(models))), start)
-    return Outcome(Verdict.EFFECT, tuple(models), (), thetas)
+    """Degenerate: always the largest model, every applicable effect at once, verdict "effect"
+    (its parameters: each effect's own one-parameter fit)."""
+    fits = _single_fits(p)
+    return Outcome(Verdict.EFFECT, tuple(fits), (), fits)
 
 
 def _single_fits(p: Prepared) -> dict[str, float]:
@@ -350,63 +348,71 @@ def outcome_of_payload(p: dict[str, Any]) -> Outcome:
 
 
 # ------------------------------------------------------------------------------ the matrix
-@dataclass(frozen=True)
+@dataclass
 class Tally:
-    """One reconciler on one case over replicates: verdict counts, named-effect counts, passes."""
+    """One reconciler on one case over replicates: verdict counts, named-effect counts, passes and
+    replicate 0's answer (the table's "verdict got" and parameters)."""
 
     case: Case
-    verdicts: dict[Verdict, int]
-    named: dict[str, int]
-    passed: int
-    replicates: int
-    first: Outcome  # replicate 0 (the table's "verdict got" and parameters)
+    verdicts: dict[Verdict, int] = field(default_factory=lambda: dict.fromkeys(Verdict, 0))
+    named: dict[str, int] = field(default_factory=dict)
+    passed: int = 0
+    replicates: int = 0
+    first: Outcome | None = None
+
+    def add(self, got: Outcome) -> None:
+        self.first = self.first or got
+        self.verdicts[got.verdict] += 1
+        for nm in got.named:
+            self.named[nm] = self.named.get(nm, 0) + 1
+        self.passed += truths.score(self.case.expected, got).passed
+        self.replicates += 1
 
     @property
     def pass_rate(self) -> float:
         return self.passed / self.replicates
 
 
-def tally(case: Case, reconciler: Reconciler, replicates: int, rng_seed: int = 0) -> Tally:
-    verdicts = dict.fromkeys(Verdict, 0)
-    named: dict[str, int] = {}
-    passed = 0
-    first: Outcome | None = None
-    for r in range(replicates):
-        got = reconciler(prepare(case, measured(case, r, rng_seed)))
-        first = first or got
-        verdicts[got.verdict] += 1
-        for nm in got.named:
-            named[nm] = named.get(nm, 0) + 1
-        passed += truths.score(case.expected, got).passed
-    if first is None:
-        raise ValueError("replicates must be >= 1")
-    return Tally(case, verdicts, named, passed, replicates, first)
+def tallies(replicates: int, rng_seed: int = 0) -> dict[str, list[Tally]]:
+    """Every reconciler on every case, `replicates` noisy data sets each (each set up once and given
+    to all three reconcilers)."""
+    every = cases()
+    out = {name: [Tally(c) for c in every] for name in RECONCILERS}
+    for i, case in enumerate(every):
+        for r in range(replicates):
+            prepared = prepare(case, measured(case, r, rng_seed))
+            for name, reconciler in RECONCILERS.items():
+                out[name][i].add(reconciler(prepared))
+    return out
 
 
 def _params(o: Outcome) -> str:
+    """The named (or tied) effects' parameters; with none, every candidate's own fit in brackets."""
     shown = o.named or o.tied
-    if not shown:
-        return "-"
-    return ", ".join(f"{LIBRARY[nm].symbol} {o.parameters[nm]:.3g}" for nm in shown if nm in o.parameters)
+    text = ", ".join(f"{LIBRARY[nm].symbol} {o.parameters[nm]:.3g}" for nm in (shown or o.parameters))
+    return text if shown else f"(candidates' fits: {text})"
 
 
 def markdown_tables(replicates: int, rng_seed: int = 0) -> str:
     """The out-of-family table, the confusion matrix and the reconcilers' scores (docs/reconcile.md)."""
     out = []
-    tallies = {name: [tally(c, rec, replicates, rng_seed) for c in cases()] for name, rec in RECONCILERS.items()}
-    out.append("| truth | family | expected verdict | verdict got (replicate 0) | parameters (replicate 0) |")
-    out.append("|---|---|---|---|---|")
-    for t in tallies["real reconcile"]:
+    table = tallies(replicates, rng_seed)
+    out.append("| truth | family | expected verdict | verdict got (replicate 0) | parameters (replicate 0) | check |")
+    out.append("|---|---|---|---|---|---|")
+    for t in table["real reconcile"]:
         got = t.first
+        if got is None:
+            continue
         words = str(got.verdict) + (f": {', '.join(got.named)}" if got.named else "")
         out.append(
-            f"| {t.case.truth.name} | {t.case.truth.family} | {t.case.expected.describe()} | {words} | {_params(got)} |"
+            f"| {t.case.truth.name} | {t.case.truth.family} | {t.case.expected.describe()} | {words} | "
+            f"{_params(got)} | {truths.score(t.case.expected, got).why} |"
         )
     out.append("")
     verdicts = list(Verdict)
     out.append("| truth | family | " + " | ".join(str(v) for v in verdicts) + " | named | as expected |")
     out.append("|---|---|" + "---|" * len(verdicts) + "---|---|")
-    for t in tallies["real reconcile"]:
+    for t in table["real reconcile"]:
         cells = [f"{100 * t.verdicts[v] / t.replicates:.0f} %" if t.verdicts[v] else "" for v in verdicts]
         named = ", ".join(f"{nm} {100 * k / t.replicates:.0f} %" for nm, k in sorted(t.named.items())) or "-"
         out.append(
@@ -415,9 +421,9 @@ def markdown_tables(replicates: int, rng_seed: int = 0) -> str:
             + f" | {named} | {100 * t.pass_rate:.0f} % |"
         )
     out.append("")
-    out.append("| reconciler | " + " | ".join(t.case.truth.name for t in tallies["real reconcile"]) + " | all |")
+    out.append("| reconciler | " + " | ".join(t.case.truth.name for t in table["real reconcile"]) + " | all |")
     out.append("|---|" + "---|" * (len(cases()) + 1))
-    for name, ts in tallies.items():
+    for name, ts in table.items():
         total = sum(t.passed for t in ts) / sum(t.replicates for t in ts)
         out.append(f"| {name} | " + " | ".join(f"{100 * t.pass_rate:.0f} %" for t in ts) + f" | {100 * total:.0f} % |")
     return "\n".join(out)

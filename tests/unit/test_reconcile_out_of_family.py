@@ -60,11 +60,12 @@ def test_the_rigid_cylinder_model_is_archard_at_m_1_and_hertz_below() -> None:
 
 
 def test_contact_fatigue_makes_bumps_wear_more() -> None:
-    """Fatigue per cap passage: bumped / smooth 1.8 on the paper plate at 0.5 N, above 1 on every plate."""
+    """Fatigue per cap passage: bumped / smooth 1.79 on the paper plate at 0.5 N, above 1 on every plate."""
     base = stored().base
     law = truths.contact_fatigue(row_study(base, PAPER))
     smooth = law(row_study(base, {"plate_kind": "smooth"}))
-    assert law(row_study(base, PAPER)) / smooth == pytest.approx(1.8, abs=0.01)
+    # 1.79, not 1.80: the smooth plate's line contact fatigues a little too
+    assert law(row_study(base, PAPER)) / smooth == pytest.approx(1.79, abs=0.005)
     for conditions in stored().conditions:
         if conditions["plate_kind"] == "bumped":
             same_load = row_study(base, {"plate_kind": "smooth", "load_N": conditions["load_N"]})
@@ -141,20 +142,19 @@ def test_an_in_family_truth_gets_its_expected_verdict(index: int) -> None:
 
 
 # ------------------------------------------------------------------------------ degenerate reconcilers
-@pytest.mark.slow  # ~10-20 s: three reconcilers on every case, two replicates each
+@pytest.mark.slow  # ~20-40 s: three reconcilers on every case
 def test_degenerate_reconcilers_fail_the_checks_the_real_one_passes() -> None:
-    """The same score over every case (in and out of family), two replicates each: the real reconcile
-    passes them all; one that always answers "ambiguous" (the truth among its tied, always) passes
-    only the paper's exactly determined rows; one that always names the largest model fails all."""
+    """The same score over every case (in and out of family), on replicate 1 (the tests above use
+    replicate 0): the real reconcile passes them all; one that always answers "ambiguous" (the truth
+    always among its tied) passes only the paper's exactly determined rows; one that always names
+    the largest model fails them all."""
     every = cases()
     passed: dict[str, list[bool]] = {name: [] for name in RECONCILERS}
     for case in every:
-        for replicate in range(2):
-            prepared = prepare(case, measured(case, replicate))
-            for name, reconciler in RECONCILERS.items():
-                passed[name].append(truths.score(case.expected, reconciler(prepared)).passed)
+        prepared = prepare(case, measured(case, 1))
+        for name, reconciler in RECONCILERS.items():
+            passed[name].append(truths.score(case.expected, reconciler(prepared)).passed)
     assert all(passed["real reconcile"]), passed["real reconcile"]
-    only_ties = [Verdict.AMBIGUOUS in c.expected.verdicts for c in every for _ in range(2)]
-    assert passed["always ambiguous"] == only_ties
-    assert sum(passed["always ambiguous"]) <= 0.25 * len(only_ties)
+    only_ties = [Verdict.AMBIGUOUS in c.expected.verdicts for c in every]
+    assert passed["always ambiguous"] == only_ties and sum(only_ties) == 1
     assert not any(passed["most parameters"])

@@ -14,7 +14,7 @@ the model's prediction on any row it acts on (`floor`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -116,19 +116,51 @@ class _Curves:
     grid_pred: list[np.ndarray]
 
 
+def _applier(effect: Effect, row: Study) -> Callable[[float], Study]:
+    """theta -> `row` with the effect at theta, without re-validating the whole study each time: the
+    effect's section.field values are set on copies of the sections they name, checked once (the
+    first theta) against the validated study of Effect.apply, whose path is taken for good when
+    they differ or a value is not a section.field.  Why: a fit evaluates an exact effect at
+    thousands of thetas, and validating a whole study per row and theta was 80 % of a reconcile's
+    statistics; the thetas stay inside the fit range, whose ends Effect.on_rows validated."""
+    agrees: list[bool] = []  # [] not checked yet; [True] the copy equals the validated study
+
+    def copied(theta: float) -> Study | None:
+        sections: dict[str, dict[str, Any]] = {}
+        for dotted, value in {**effect.engine(theta, row), **effect.post(theta, row)}.items():
+            parts = dotted.split(".")
+            if len(parts) != 2 or not hasattr(row, parts[0]):
+                return None
+            sections.setdefault(parts[0], {})[parts[1]] = value
+        return row.model_copy(update={nm: getattr(row, nm).model_copy(update=v) for nm, v in sections.items()})
+
+    def apply(theta: float) -> Study:
+        if agrees == [False]:
+            return effect.apply(row, theta)
+        fast = copied(theta)
+        if not agrees:
+            checked = effect.apply(row, theta)
+            agrees.append(fast is not None and fast == checked)
+            return checked
+        return fast if fast is not None else effect.apply(row, theta)
+
+    return apply
+
+
 def _candidate_model(effect: Effect, c: _Curves) -> Model:
     """theta -> predictions of every observation (exact for post-processing effects, else the
     per-row interpolation between the simulated grid and the base model)."""
     rows = c.rows
     if effect.exact:
         cache: dict[float, np.ndarray] = {}
+        appliers = [_applier(effect, row) for row in rows]
 
         def exact(theta: float) -> np.ndarray:
             key = float(theta)
             if key not in cache:
                 cache[key] = np.array(
                     [
-                        predict_response(c.responses[i], c.metrics[i], effect.apply(rows[i], theta), c.run_kinds[i])
+                        predict_response(c.responses[i], c.metrics[i], appliers[i](theta), c.run_kinds[i])
                         for i in range(len(rows))
                     ]
                 )
