@@ -111,6 +111,7 @@ def _csv(case: Case, values: np.ndarray, path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow  # ~5-12 s each: the whole command (its outputs, the discrepancy laws, the plot)
 @pytest.mark.parametrize("index", range(len(out_of_family())), ids=[c.truth.name for c in out_of_family()])
 def test_an_out_of_family_truth_gets_its_expected_verdict(index: int, tmp_path: Path, stored_engine) -> None:
     """`bionic reconcile` (the workflow, reconcile.json) on replicate 0 of a truth that is not the

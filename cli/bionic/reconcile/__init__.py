@@ -13,6 +13,7 @@ scales.py    scale (nuisance) parameters the measurement calibrates (the wear co
 selection.py the one forward-selection loop (re-simulation callback), joint refits, the verdict
 discrepancy.py  laws of what the library leaves (power / linear / two levels per condition)
 confusion.py the measured confusion matrix (noisy replicates on cached runs)
+truths.py    hidden truths that are not the simulator (analytic wear models) and the one score of an answer
 workflow.py  the command: simulate, compare, decide, write the study, re-simulate, report
 report.py    reconcile.md and the measured-vs-predicted PNG
 """
