@@ -111,7 +111,7 @@ def _csv(case: Case, values: np.ndarray, path: Path) -> Path:
     return path
 
 
-@pytest.mark.slow  # ~5-12 s each: the whole command (its outputs, the discrepancy laws, the plot)
+@pytest.mark.slow  # 3-4 CPU-s each, 13-17 s wall at load 8: the whole command (outputs, discrepancy laws, plot)
 @pytest.mark.parametrize("index", range(len(out_of_family())), ids=[c.truth.name for c in out_of_family()])
 def test_an_out_of_family_truth_gets_its_expected_verdict(index: int, tmp_path: Path, stored_engine) -> None:
     """`bionic reconcile` (the workflow, reconcile.json) on replicate 0 of a truth that is not the
@@ -143,7 +143,7 @@ def test_an_in_family_truth_gets_its_expected_verdict(index: int) -> None:
 
 
 # ------------------------------------------------------------------------------ degenerate reconcilers
-@pytest.mark.slow  # ~20-40 s: three reconcilers on every case
+@pytest.mark.slow  # 7.7 CPU-s, 23 s wall at load 8: three reconcilers on every case
 def test_degenerate_reconcilers_fail_the_checks_the_real_one_passes() -> None:
     """The same score over every case (in and out of family), on replicate 1 (the tests above use
     replicate 0): the real reconcile passes them all; one that always answers "ambiguous" (the truth
