@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import brentq
 
 from bionic.engine.executors import LocalExecutor, raise_for_failures
 from bionic.engine.profile import EngineProfile
@@ -34,6 +33,7 @@ from bionic.kinds.sliding import (
 )
 from bionic.metrics import mechanisms as mech
 from bionic.metrics import sliding as sm
+from bionic.metrics.mechanisms.paper import paper_parameter
 from bionic.study import load_study
 
 #: the paper's optimum plate (section 3.2)
@@ -97,21 +97,6 @@ def support(setup: dict, contacts: pd.DataFrame, schedule: sm.Schedule, column_w
         setup["stalk_length_m"] / 2,
         bins,
     )
-
-
-def paper_parameter(smooth: mech.RunContacts, bumped: mech.RunContacts, mechanism: str) -> float:
-    """The mechanism parameter at which the calibrated bumped / smooth ratio is the paper's
-    51.3 / 142.5 (NaN if it is not reached inside the searched range)."""
-    target = mech.PAPER_BUMPED_MG / mech.PAPER_SMOOTH_MG
-    lo, hi = {"pressure_power": (0.0, 1.0), "pressure_power_run_in": (0.0, 1.0), "track_engagement": (1e-6, 1e-1)}[
-        mechanism
-    ]
-    f = lambda v: mech.calibrated_ratio(smooth, bumped, mechanism, v)["ratio"] - target  # noqa: E731
-    if mechanism == "track_engagement":
-        g = lambda q: f(math.exp(q))  # noqa: E731
-        a, b = math.log(lo), math.log(hi)
-        return math.exp(brentq(g, a, b, xtol=1e-4)) if g(a) * g(b) < 0 else math.nan
-    return brentq(f, lo, hi, xtol=1e-4) if f(lo) * f(hi) < 0 else math.nan
 
 
 def discretisation_table(folders: dict[tuple[str, str], Path]) -> pd.DataFrame:

@@ -60,6 +60,7 @@ _LAZY = {
         ),
         "evaluate",
     ),
+    **dict.fromkeys(("PAPER_SEARCH", "paper_parameter"), "paper"),
 }
 __all__ = [
     "ARCHARD_COLUMN",
