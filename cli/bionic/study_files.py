@@ -49,6 +49,9 @@ HERTZ_CSV, HERTZ_PNG, HERTZ_JSON = "hertz.csv", "hertz.png", "hertz.json"
 # ------------------------------------------------------------------ bionic reconcile
 RECONCILE_DIR = "reconcile"
 RECONCILE_JSON = "reconcile.json"
+#: `bionic sensitivity` (reconcile/uncertainty.py): the input-uncertainty result and its Morris indices
+SENSITIVITY_JSON = "sensitivity.json"
+SENSITIVITY_CSV = "sensitivity.csv"
 RECONCILE_MD = "reconcile.md"
 RECONCILE_ROWS_CSV = "rows.csv"
 RECONCILE_CANDIDATES_CSV = "candidates.csv"

@@ -24,6 +24,13 @@ def plan_command(
     out: Annotated[
         Path | None, typer.Option("--out", help="output folder (default: <workspace>/<study>/plan/<file stem>)")
     ] = None,
+    input_uncertainty: Annotated[
+        Path | None,
+        typer.Option(
+            "--input-uncertainty",
+            help="sensitivity.json of `bionic sensitivity` (default: the study folder's, if there is one)",
+        ),
+    ] = None,
 ) -> None:
     """Predict each menu test under every surviving wear mechanism and pick the fewest that separate them."""
     from bionic.workflows.plan import plan_measured
@@ -31,13 +38,17 @@ def plan_command(
     if measured is None:
         raise StudyError("--measured: a CSV of measured wear rows is required (see docs/plan.md)")
     session = options.open_session()
-    run = plan_measured(session, measured, out_dir=out, seed=seed)
+    run = plan_measured(session, measured, out_dir=out, seed=seed, input_uncertainty_file=input_uncertainty)
     result = run.result
-    p = result.payload()
+    p = {**result.payload(), "input_uncertainty": run.uncertainty}
 
     def human() -> None:
         for f in result.fits:
             typer.echo(f"  {f.words}")
+        found = run.uncertainty
+        parameters = found["parameters"] if found else []
+        for prm in parameters if isinstance(parameters, list) else []:
+            typer.echo(f"  with the unknown inputs: {prm['effect']}: {prm['words']}")
         c = result.criterion
         typer.echo(
             f"criterion: every pair separated at alpha {c.alpha:g} with power >= {c.power:g} (delta >= {c.delta:.2f})"

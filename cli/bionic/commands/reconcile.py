@@ -46,6 +46,13 @@ def reconcile_command(
         bool, typer.Option("--no-recheck", help="skip the re-simulation with the fitted effect")
     ] = False,
     list_effects: Annotated[bool, typer.Option("--list-effects", help="print the effect library and exit")] = False,
+    input_uncertainty: Annotated[
+        Path | None,
+        typer.Option(
+            "--input-uncertainty",
+            help="sensitivity.json of `bionic sensitivity` (default: the study folder's, if there is one)",
+        ),
+    ] = None,
 ) -> None:
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
     from bionic.reconcile.effects import LIBRARY
@@ -108,6 +115,7 @@ def reconcile_command(
         out_dir=out,
         recheck=not no_recheck,
         max_effects=max_effects,
+        input_uncertainty=input_uncertainty,
     )
     result = reconcile(session, measured, settings)
     p = result.payload()
@@ -132,6 +140,10 @@ def reconcile_command(
                     f"bias {number(g['bias'], '.4g')}, max |z| {number(gap['max_abs_z'])}, "
                     f"chi2/dof {number(gap['chi2_per_dof'])}{dof}"
                 )
+        found = p.get("input_uncertainty")
+        if found:
+            for prm in found["parameters"]:
+                typer.echo(f"  {prm['effect']}: {prm['words']}")
         runs = p["engine_runs"]
         typer.echo(
             f"  engine runs: {runs['distinct_runs']} used, {runs['executed']} executed, "

@@ -177,6 +177,30 @@ def _loo(candidate: dict[str, Any]) -> str:
     return _num(candidate["loo_rmse_z"], ".3g")
 
 
+def _input_uncertainty_lines(found: dict[str, Any] | None) -> list[str]:
+    """The candidates' se fit-only and with the unknown inputs (`bionic sensitivity`), if measured."""
+    if not found:
+        return []
+    lines = [
+        "",
+        "## Uncertainty from the unknown inputs",
+        "",
+        f"From {found['source']} (docs/sensitivity.md): total se = sqrt(se_fit^2 + sd_inputs^2 + sd_seed^2 + "
+        "sd_disc^2).",
+        "",
+        "| effect | parameter | se fit only | sd inputs | sd seed | sd discretisation | se total |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for p in found["parameters"]:
+        total = _num(p["se_total"], ".2g") + ("" if p["identifiable"] else " (not identifiable)")
+        lines.append(
+            f"| {p['effect']} | {p['symbol']} = {_num(p['theta'])} | {_num(p['se_fit'], '.2g')} | "
+            f"{_num(p['sd_inputs'], '.2g')} | {_num(p['sd_seed'], '.2g')} | {_num(p['sd_disc'], '.2g')} | {total} |"
+        )
+    lines += [f"- no input-uncertainty measurement for {name}" for name in found["not_measured"]]
+    return lines
+
+
 def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) -> Path:
     """reconcile.md: the verdict in words, the gap before/after, the candidates, the costs."""
     m = payload["measured"]
@@ -255,6 +279,7 @@ def write_report(payload: dict[str, Any], path: Path, files: dict[str, Path]) ->
                 "with the scales): each fit passes through the data by construction, so its agreement is no "
                 "evidence, chi^2/dof and leave-one-out errors are not defined.",
             ]
+    lines += _input_uncertainty_lines(payload.get("input_uncertainty"))
     for s in payload.get("adapted_effects", []):
         lines.append(f"- range adapted to these rows: {s['effect']}: {s['reason']}")
     for s in payload["skipped_effects"]:

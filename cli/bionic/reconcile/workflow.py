@@ -44,10 +44,12 @@ from bionic.reconcile.effects import Effect
 from bionic.reconcile.measured import MeasuredData, read_measured
 from bionic.reconcile.problem import Criteria, Problem, Verdict
 from bionic.reconcile.setup import Setup, set_up
+from bionic.reconcile.uncertainty import find_sensitivity
 from bionic.reconcile.words import EXACTLY_DETERMINED, verdict_line
 from bionic.study import Study, study_to_yaml
 
 if TYPE_CHECKING:  # pragma: no cover
+    from bionic.reconcile.uncertainty import SensitivityResult
     from bionic.session import Session
 
 __all__ = ["ReconcileOptions", "ReconcileResult", "applicable", "reconcile", "simulate_candidates"]
@@ -75,6 +77,8 @@ class ReconcileOptions:
     recheck: bool = True
     max_effects: int = 2  # forward selection cap
     scales: list[str] | None = None  # scale parameters to calibrate (default: all of SCALES)
+    #: `bionic sensitivity`'s sensitivity.json (default: the study folder's, if there is one)
+    input_uncertainty: Path | None = None
 
     @property
     def criteria(self) -> Criteria:
@@ -230,6 +234,7 @@ def reconcile(
     options = options or ReconcileOptions()
     started = time.time()
     data = measured if isinstance(measured, MeasuredData) else read_measured(measured, u_rel=options.u_rel)
+    inputs = find_sensitivity(session.study_dir, options.input_uncertainty)
     setup = set_up(session, data, seed=options.seed)
     problem = _problem(setup, options)
     criteria = options.criteria
@@ -292,12 +297,33 @@ def reconcile(
         ),
         out,
     )
+    payload["input_uncertainty"] = _input_uncertainty(inputs, candidates)
     payload["wall_time_s"] = time.time() - started
     out.files["report"] = write_report(payload, out.folder / REPORT_MD, out.files)
     out.files["json"] = out.folder / RECONCILE_JSON
     payload["files"] = {k: str(v) for k, v in out.files.items()}
     write_json(payload, out.files["json"])
     return ReconcileResult(judged.verdict, words, payload, out.files)
+
+
+def _input_uncertainty(
+    found: tuple[Path, SensitivityResult] | None, candidates: dict[str, Candidate]
+) -> dict[str, Any] | None:
+    """Each fitted parameter's se fit-only and with the spreads of `bionic sensitivity`."""
+    from bionic.reconcile.uncertainty import Fitted, carried
+
+    fitted = [
+        Fitted(
+            name,
+            c.effect.symbol,
+            c.effect.display_unit,
+            c.fit.theta * c.effect.scale,
+            c.fit.se * c.effect.scale,
+            (c.bounds[0] * c.effect.scale, c.bounds[1] * c.effect.scale),
+        )
+        for name, c in candidates.items()
+    ]
+    return carried(found, fitted)
 
 
 @dataclass

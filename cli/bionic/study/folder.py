@@ -43,7 +43,7 @@ from bionic.study_files import (
 )
 
 #: fields that never change a result: free text and how runs are scheduled
-NOT_IN_KEY: tuple[str, ...] = ("description", "engine.workers", "engine.timeout_s", "plan")
+NOT_IN_KEY: tuple[str, ...] = ("description", "engine.workers", "engine.timeout_s", "plan", "sensitivity")
 #: fields added after studies existed: left out of the key while at this value (the behaviour
 #: before the field), so the folders of earlier studies keep their key
 KEY_OMITTED_AT: dict[str, object] = {"stalk.representation": "truss"}

@@ -20,6 +20,7 @@ from bionic.study.limits import check_study_sizes
 from bionic.study.materials import MaterialsSection
 from bionic.study.plan import PlanSection
 from bionic.study.safe_yaml import excerpt, load_yaml_text, read_bounded_text, show_value
+from bionic.study.sensitivity import SensitivitySection
 from bionic.study.sliding import PlateSection, SlidingSection, WearSection
 from bionic.study.stalk import BendingSection, CalibrationSection, StalkSection
 
@@ -50,6 +51,7 @@ class Study(Section):
     design: DesignSection = DesignSection()
     hertz: HertzSection = HertzSection()
     plan: PlanSection = PlanSection()  # the menu of `bionic plan` (not in the study key)
+    sensitivity: SensitivitySection = SensitivitySection()  # `bionic sensitivity` (not in the study key)
     engine: EngineSection = EngineSection()
 
     @model_validator(mode="after")

@@ -15,9 +15,12 @@ from typing import TYPE_CHECKING
 from bionic.files import atomic_write_text, write_json
 from bionic.reconcile.measured import read_measured, read_measured_table
 from bionic.reconcile.plan import NOT_IN_MENU, PlanResult, plan, template_frame
+from bionic.reconcile.uncertainty import Fitted, carried, find_sensitivity
 
 if TYPE_CHECKING:  # pragma: no cover
+    from bionic.reconcile.uncertainty import SensitivityResult
     from bionic.session import Session
+    from bionic.study import Study
 
 PLAN_DIR = "plan"
 PLAN_JSON = "plan.json"
@@ -31,6 +34,8 @@ class PlanRun:
 
     result: PlanResult
     files: dict[str, Path] = field(default_factory=dict)
+    #: the fits' se fit-only and total (reconcile.uncertainty.carried), None without `bionic sensitivity`
+    uncertainty: dict[str, object] | None = None
 
 
 def markdown(result: PlanResult) -> str:
@@ -67,6 +72,17 @@ def markdown(result: PlanResult) -> str:
     return "\n".join(lines)
 
 
+def _uncertainty_md(found: dict[str, object] | None) -> str:
+    """plan.md's section on the fits' se with the unknown inputs (empty without a result)."""
+    if not found:
+        return ""
+    parameters = found["parameters"]
+    lines = ["", "## Uncertainty from the unknown inputs", "", f"From {found['source']} (docs/sensitivity.md):", ""]
+    if isinstance(parameters, list):
+        lines += [f"- {p['effect']}: {p['words']}" for p in parameters if isinstance(p, dict)]
+    return "\n".join(lines) + "\n"
+
+
 def template_text(result: PlanResult, measured: Path) -> str:
     """template.csv with its comment header."""
     frame = template_frame(result, read_measured_table(measured))
@@ -79,17 +95,46 @@ def template_text(result: PlanResult, measured: Path) -> str:
     return "\n".join(head) + "\n" + frame.to_csv(index=False)
 
 
-def plan_measured(session: Session, measured: Path, *, out_dir: Path | None = None, seed: int = 0) -> PlanRun:
+def input_uncertainty(
+    found: tuple[Path, SensitivityResult] | None, result: PlanResult, study: Study
+) -> dict[str, object] | None:
+    """The fits' se fit-only and with the unknown inputs (`bionic sensitivity`; None without a result)."""
+    from bionic.reconcile.effects import LIBRARY
+    from bionic.reconcile.plan_models import EFFECT_MECHANISMS
+
+    if found is None:
+        return None
+    effect_of = {name: effect for effect, name in EFFECT_MECHANISMS.items()}
+    fitted = []
+    for f in result.fits:
+        effect = effect_of.get(f.name)
+        if effect is None or effect not in LIBRARY:
+            continue
+        e = LIBRARY[effect]
+        lo, hi = e.prior(study)
+        fitted.append(Fitted(effect, f.symbol, f.unit, f.theta, f.theta_se, (lo * e.scale, hi * e.scale)))
+    return carried(found, fitted)
+
+
+def plan_measured(
+    session: Session,
+    measured: Path,
+    *,
+    out_dir: Path | None = None,
+    seed: int = 0,
+    input_uncertainty_file: Path | None = None,
+) -> PlanRun:
     """Read the measured file, plan, write plan.json / plan.md / template.csv."""
+    found = find_sensitivity(session.study_dir, input_uncertainty_file)
     data = read_measured(measured)
     result = plan(session, data, seed=seed)
     folder = out_dir or session.study_dir / PLAN_DIR / measured.stem
     folder.mkdir(parents=True, exist_ok=True)
-    run = PlanRun(result)
+    run = PlanRun(result, uncertainty=input_uncertainty(found, result, session.study))
     run.files["plan_json"] = folder / PLAN_JSON
-    write_json(result.payload(), run.files["plan_json"])
+    write_json({**result.payload(), "input_uncertainty": run.uncertainty}, run.files["plan_json"])
     run.files["plan_md"] = folder / PLAN_MD
-    atomic_write_text(run.files["plan_md"], markdown(result))
+    atomic_write_text(run.files["plan_md"], markdown(result) + _uncertainty_md(run.uncertainty))
     run.files["template_csv"] = folder / TEMPLATE_CSV
     atomic_write_text(run.files["template_csv"], template_text(result, measured))
     return run

@@ -1,0 +1,242 @@
+"""`bionic sensitivity` without the engine: the se combination with numbers, the Morris sample and
+analysis (real SALib) on invented responses whose elementary effects are known, the workflow's
+wiring (samples, base, seeds, variant in the right places) on a fake runner, the file round trip,
+what the reconcile and the plan carry, and one-line errors on bad settings."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bionic.app import main
+from bionic.engine.runner import RunResult
+from bionic.errors import StudyError
+from bionic.files import write_json
+from bionic.reconcile.uncertainty import (
+    Fitted,
+    InputRange,
+    ParameterSpread,
+    Responses,
+    carried,
+    combine,
+    find_sensitivity,
+    morris_indices,
+    morris_sample,
+    parameter_spreads,
+    read_sensitivity,
+    total_se,
+)
+from bionic.study import load_study
+from bionic.workflows import sensitivity as ws
+
+INPUTS = [
+    InputRange("modulus", "materials.stalk_youngs_modulus_Pa", 1e8, 2e9, log=True),
+    InputRange("friction", "materials.stalk_steel_friction", 0.25, 0.45),
+    InputRange("load", "sliding.load_N", 0.4, 0.6),
+]
+
+
+def test_total_se_adds_the_spreads_in_quadrature() -> None:
+    # 0.023 (the paper's m fit) with inputs 0.03, seed 0.01, discretisation 0.02: sqrt(0.001929)
+    assert total_se(0.023, 0.03, 0.01, 0.02) == pytest.approx(0.0439204, rel=1e-6)
+    assert total_se(0.3, 0.4, 0.0, 0.0) == pytest.approx(0.5)
+    assert total_se(0.1, 0.0, 0.0, 0.0) == pytest.approx(0.1)  # no spread: the fit's se unchanged
+    assert math.isinf(total_se(math.inf, 0.1, 0.1, 0.1))
+    assert math.isnan(total_se(0.1, math.nan, 0.1, 0.1))
+
+
+def test_combine_says_not_identifiable_when_the_total_spans_the_prior() -> None:
+    spread = ParameterSpread("wear_pressure_power", "m", "-", 0.57, 0.05, 0.01, 0.02, 28, 28)
+    ok = combine("wear_pressure_power", "m", "-", 0.57, 0.023, (0.0, 1.0), spread)
+    assert ok.se_total == pytest.approx(math.sqrt(0.023**2 + 0.05**2 + 0.01**2 + 0.02**2))
+    assert ok.identifiable and "not identifiable" not in ok.words and "se fit only 0.023" in ok.words
+    wide = ParameterSpread("wear_track_engagement", "lambda", "mm", 1.0, 6.0, 0.1, 0.1, 20, 28)
+    lam = combine("wear_track_engagement", "lambda", "mm", 1.0, 0.04, (0.0, 5.0), wide)
+    assert not lam.identifiable and "not identifiable" in lam.words
+
+
+def test_input_range_log_scale() -> None:
+    modulus = INPUTS[0]
+    assert modulus.value(0.0) == pytest.approx(1e8)
+    assert modulus.value(1.0) == pytest.approx(2e9)
+    assert modulus.value(0.5) == pytest.approx(math.sqrt(1e8 * 2e9))
+    assert INPUTS[1].value(0.5) == pytest.approx(0.35)
+
+
+def test_morris_sample_moves_one_input_per_step() -> None:
+    unit, values = morris_sample(INPUTS, trajectories=5, levels=4, seed=3)
+    k = len(INPUTS)
+    assert unit.shape == (5 * (k + 1), k) and len(values) == len(unit)
+    for t in range(5):
+        steps = np.diff(unit[t * (k + 1) : (t + 1) * (k + 1)], axis=0)
+        moved = np.count_nonzero(np.abs(steps) > 1e-12, axis=1)
+        assert np.all(moved == 1)  # one input per step
+        assert np.allclose(np.abs(steps[np.abs(steps) > 1e-12]), 4 / (2 * 3))  # delta = p / (2 (p - 1))
+    for row, v in zip(unit, values):
+        assert v["materials.stalk_youngs_modulus_Pa"] == pytest.approx(INPUTS[0].value(row[0]))
+        assert 0.25 <= v["materials.stalk_steel_friction"] <= 0.45
+
+
+def _invented(u: np.ndarray) -> Responses:
+    """Responses with known effects per unit of each input's range: m = 0.57 + 0.07 u_modulus (linear:
+    mu* = 0.07), the Archard ratio depends on friction only (mu* 0.1), the force on load (mu* 0.2)."""
+    return Responses(
+        normal_force_per_patch_N=0.1 + 0.2 * u[2],
+        archard_ratio=1.0 + 0.1 * u[1],
+        pressure_exponent=0.57 + 0.07 * u[0],
+        engagement_length_mm=1.0 + 0.5 * u[0] - 0.3 * u[2],
+    )
+
+
+def test_morris_indices_recover_known_elementary_effects() -> None:
+    unit, _ = morris_sample(INPUTS, trajectories=6, levels=4, seed=1)
+    found = morris_indices(INPUTS, unit, [_invented(u) for u in unit], levels=4, seed=1)
+    mu_star = {(i.response, i.input): i.mu_star for i in found}
+    assert len(found) == len(INPUTS) * len(Responses.names())
+    assert mu_star[("pressure_exponent", "modulus")] == pytest.approx(0.07)
+    assert mu_star[("pressure_exponent", "friction")] == pytest.approx(0.0, abs=1e-12)
+    assert mu_star[("archard_ratio", "friction")] == pytest.approx(0.1)
+    assert mu_star[("normal_force_per_patch_N", "load")] == pytest.approx(0.2)
+    assert mu_star[("engagement_length_mm", "load")] == pytest.approx(0.3)
+    sigma = {(i.response, i.input): i.sigma for i in found}
+    assert sigma[("pressure_exponent", "modulus")] == pytest.approx(0.0, abs=1e-12)  # linear: no interaction
+
+
+def test_a_response_with_an_undefined_sample_gets_no_index() -> None:
+    unit, _ = morris_sample(INPUTS, trajectories=3, levels=4, seed=0)
+    outs = [_invented(u) for u in unit]
+    outs[2] = Responses(0.1, 1.0, math.nan, 1.0)
+    found = morris_indices(INPUTS, unit, outs, levels=4, seed=0)
+    assert all(math.isnan(i.mu_star) for i in found if i.response == "pressure_exponent")
+    assert all(math.isfinite(i.mu_star) for i in found if i.response == "archard_ratio")
+
+
+def test_parameter_spreads() -> None:
+    outs = [Responses(0.1, 1.0, m, lam) for m, lam in ((0.55, 1.0), (0.60, math.nan), (0.65, 2.0))]
+    base = Responses(0.1, 1.0, 0.57, 1.2)
+    seeds = [Responses(0.1, 1.0, 0.59, 1.0), Responses(0.1, 1.0, 0.58, 1.1)]
+    variant = Responses(0.1, 1.0, 0.56, 1.5)
+    m, lam = parameter_spreads(outs, base, seeds, variant)
+    assert (m.effect, lam.effect) == ("wear_pressure_power", "wear_track_engagement")
+    assert m.sd_inputs == pytest.approx(0.05)
+    assert m.sd_seed == pytest.approx(0.01)  # 0.57, 0.59, 0.58
+    assert m.sd_disc == pytest.approx(0.01)
+    assert lam.sd_inputs == pytest.approx(np.std([1.0, 2.0], ddof=1))  # the undefined sample is left out
+    assert (lam.defined_samples, lam.samples) == (2, 3)
+    assert lam.sd_disc == pytest.approx(0.3)
+
+
+@dataclass
+class _Batch:
+    folders: int
+    executed: int
+    reused: int
+
+
+@dataclass
+class _FakeRunner:
+    """Records the jobs; a 'folder' is the job's index, its study kept for the fake responses."""
+
+    studies: dict[Path, tuple[object, int]] = field(default_factory=dict)
+    batches: list[_Batch] = field(default_factory=list)
+
+    def run(self, kind: object, jobs: list[tuple[object, int]], *, label: str = "") -> list[RunResult]:
+        out = []
+        for i, (study, seed) in enumerate(jobs):
+            folder = Path(f"/fake/{i}")
+            self.studies[folder] = (study, seed)
+            out.append(RunResult(folder, {}))
+        self.batches.append(_Batch(len(jobs), len(jobs), 0))
+        return out
+
+    @property
+    def last(self) -> _Batch:
+        return self.batches[-1]
+
+
+@dataclass
+class _FakeSession:
+    study: object
+    runner: _FakeRunner
+    study_dir: Path
+
+
+def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """m depends on the modulus (log-linear), on the seed (+0.01 per seed) and on the slice spacing;
+    the workflow must put samples, base, seeds and the variant where they belong."""
+    study = load_study(None, profile="quick")
+    runner = _FakeRunner()
+    session = _FakeSession(study, runner, tmp_path)
+
+    def fake_pair(smooth: Path, bumped: Path, metrics: dict[str, float]) -> Responses:
+        s_smooth, seed = runner.studies[smooth]
+        s_bumped, seed_b = runner.studies[bumped]
+        assert s_smooth.plate.kind == "smooth" and s_bumped.plate.kind == "bumped" and seed == seed_b
+        assert s_bumped.plate.bump_diameter_mm == 2.975 and s_bumped.plate.bump_spacing_mm == 1.0
+        assert s_bumped.sliding.stalk_length_mm == 20 and s_bumped.sliding.strokes == 1
+        u = math.log(s_bumped.materials.stalk_youngs_modulus_Pa / 1e8) / math.log(20)
+        m = 0.57 + 0.07 * u + 0.01 * seed + (0.02 if s_bumped.sliding.slice_spacing_mm == 0.25 else 0.0)
+        return Responses(0.1, 1.0, m, 1.0 + seed)
+
+    monkeypatch.setattr(ws, "pair_responses", fake_pair)
+    run = ws.run_sensitivity(session)  # type: ignore[arg-type]  # the fake has what the workflow uses
+    r = run.result
+    sec = study.sensitivity
+    n = sec.trajectories * (len(sec.inputs) + 1)
+    assert len(r.outputs) == n and r.runs["jobs"] == 2 * (n + 1 + len(sec.seed_replicates) + 1)
+    m_index = {i.input: i.mu_star for i in r.indices if i.response == "pressure_exponent"}
+    assert m_index["stalk_modulus"] == pytest.approx(0.07)
+    assert all(v == pytest.approx(0.0, abs=1e-12) for k, v in m_index.items() if k != "stalk_modulus")
+    m = r.parameter("wear_pressure_power")
+    assert m is not None and m.base == pytest.approx(0.57)
+    assert m.sd_seed == pytest.approx(np.std([0.57, 0.58, 0.59], ddof=1))
+    assert m.sd_disc == pytest.approx(0.02)
+    # the file round trip and what the reconcile / plan carry from it
+    assert run.files["json"] == tmp_path / "sensitivity.json" and run.files["csv"].is_file()
+    back = read_sensitivity(run.files["json"])
+    assert back.parameters == r.parameters and back.indices == r.indices and back.outputs == r.outputs
+    found = find_sensitivity(tmp_path, None)
+    assert found is not None
+    fits = [
+        Fitted("wear_pressure_power", "m", "", 0.57, 0.023, (0.0, 1.0)),
+        Fitted("wear_third_body_grit", "K_3/K", "", 6.0, 0.2, (1.0, 30.0)),
+    ]
+    out = carried(found, fits)
+    assert out is not None and out["not_measured"] == ["wear_third_body_grit"]
+    (p,) = out["parameters"]  # type: ignore[misc]  # a list of one dict
+    assert p["se_total"] == pytest.approx(total_se(0.023, m.sd_inputs, m.sd_seed, m.sd_disc))
+
+
+def test_no_sensitivity_file_means_nothing_carried_and_a_bad_one_is_one_line(tmp_path: Path) -> None:
+    assert find_sensitivity(tmp_path, None) is None
+    bad = tmp_path / "bad.json"
+    write_json({"format_version": 99}, bad)
+    with pytest.raises(Exception, match="not a sensitivity.json"):
+        find_sensitivity(tmp_path, bad)
+    with pytest.raises(Exception, match="cannot read a sensitivity result"):
+        find_sensitivity(tmp_path, tmp_path / "missing.json")
+
+
+@pytest.mark.parametrize(
+    "override, words",
+    [
+        ("sensitivity.trajectories=1", "sensitivity.trajectories"),
+        ("sensitivity.inputs.0.study_field=plate.bump_diameter_mm", "allowed are"),
+        ("sensitivity.inputs.1.low=0.9", "must be below high"),
+        ("sensitivity.seed_replicates=[0, 1]", "seed_replicates"),
+    ],
+)
+def test_bad_settings_are_refused(override: str, words: str) -> None:
+    with pytest.raises(StudyError, match=words):
+        load_study(None, profile="quick", overrides=[override])
+
+
+def test_cli_bad_setting_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["sensitivity", "--profile", "quick", "--workspace", str(tmp_path), "--set", "sensitivity.levels=1"])
+    assert code == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and "sensitivity.levels" in err[0]
