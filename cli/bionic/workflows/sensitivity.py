@@ -78,7 +78,8 @@ def pair_responses(smooth: Path, bumped: Path, bumped_metrics: dict[str, float])
     )
 
 
-def _pair_jobs(study: Study, values: dict[str, object], seed: int) -> list[tuple[Study, int]]:
+def pair_jobs(study: Study, values: dict[str, object], seed: int) -> list[tuple[Study, int]]:
+    """The smooth and the paper-optimum bumped job of one sample (study fields `values`, placement `seed`)."""
     return [(study.with_values({**values, **SMOOTH}), seed), (study.with_values({**values, **OPTIMUM}), seed)]
 
 
@@ -95,10 +96,10 @@ def run_sensitivity(
     inputs = input_ranges(session.study)
     unit, values = morris_sample(inputs, sec.trajectories, sec.levels, sec.sample_seed)
     variant_label = f"sliding.slice_spacing_mm = {sec.slice_spacing_mm:g}"
-    groups: list[Sequence[tuple[Study, int]]] = [_pair_jobs(base, dict(v), 0) for v in values]
-    groups.append(_pair_jobs(base, {}, 0))
-    groups += [_pair_jobs(base, {}, s) for s in sec.seed_replicates]
-    groups.append(_pair_jobs(base, {"sliding.slice_spacing_mm": sec.slice_spacing_mm}, 0))
+    groups: list[Sequence[tuple[Study, int]]] = [pair_jobs(base, dict(v), 0) for v in values]
+    groups.append(pair_jobs(base, {}, 0))
+    groups += [pair_jobs(base, {}, s) for s in sec.seed_replicates]
+    groups.append(pair_jobs(base, {"sliding.slice_spacing_mm": sec.slice_spacing_mm}, 0))
     jobs = [job for g in groups for job in g]
     say(
         f"sensitivity: {len(values)} Morris samples ({sec.trajectories} trajectories x {len(inputs) + 1}), "
@@ -120,7 +121,8 @@ def run_sensitivity(
         if any(not math.isfinite(getattr(o, r)) for o in outputs)
     ]
     notes.append(
-        "K_3/K (grit) is not in the analysis: it needs a sliding_grit run per sample (~3x the cost of the pair)"
+        "K_3/K (grit) is not in the analysis: it needs a smooth and a bumped sliding_grit run per sample "
+        "(each ~1.6 x a sliding run, docs/reconcile.md), more than the short-run budget"
     )
     batch = runner.last
     result = SensitivityResult(
