@@ -21,6 +21,7 @@ from bionic.reconcile.uncertainty import (
     InputRange,
     ParameterSpread,
     Responses,
+    SensitivityResult,
     carried,
     combine,
     find_sensitivity,
@@ -240,3 +241,25 @@ def test_cli_bad_setting_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert code == 2
     err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert len(err) == 1 and "sensitivity.levels" in err[0]
+
+
+def test_reconcile_md_section_lists_fit_only_and_total() -> None:
+    from bionic.reconcile.report import _input_uncertainty_lines
+
+    spread = ParameterSpread("wear_track_engagement", "lambda", "mm", 1.0, 6.0, 0.1, 0.1, 20, 28)
+    found = carried(
+        (Path("s.json"), _result_with([spread])),
+        [
+            Fitted("wear_track_engagement", "lambda", "mm", 1.08, 0.12, (0.0, 5.0)),
+            Fitted("wear_third_body_grit", "K_3/K", "", 6.4, 0.4, (1.0, 30.0)),
+        ],
+    )
+    text = "\n".join(_input_uncertainty_lines(found))
+    assert "| wear_track_engagement | lambda = 1.08 | 0.12 | 6 | 0.1 | 0.1 | 6 (not identifiable) |" in text
+    assert "Not in the sensitivity result (se fit only): wear_third_body_grit." in text
+    assert _input_uncertainty_lines(None) == []
+
+
+def _result_with(spreads: list[ParameterSpread]) -> SensitivityResult:
+    base = Responses(0.1, 1.0, 0.57, 1.0)
+    return SensitivityResult(INPUTS, 2, 4, 0, [], [], base, {}, "variant", base, [], spreads)

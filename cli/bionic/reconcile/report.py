@@ -197,7 +197,8 @@ def _input_uncertainty_lines(found: dict[str, Any] | None) -> list[str]:
             f"| {p['effect']} | {p['symbol']} = {_num(p['theta'])} | {_num(p['se_fit'], '.2g')} | "
             f"{_num(p['sd_inputs'], '.2g')} | {_num(p['sd_seed'], '.2g')} | {_num(p['sd_disc'], '.2g')} | {total} |"
         )
-    lines += [f"- no input-uncertainty measurement for {name}" for name in found["not_measured"]]
+    if found["not_measured"]:
+        lines += ["", f"Not in the sensitivity result (se fit only): {', '.join(found['not_measured'])}."]
     return lines
 
 
