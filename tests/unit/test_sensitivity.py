@@ -263,3 +263,14 @@ def test_reconcile_md_section_lists_fit_only_and_total() -> None:
 def _result_with(spreads: list[ParameterSpread]) -> SensitivityResult:
     base = Responses(0.1, 1.0, 0.57, 1.0)
     return SensitivityResult(INPUTS, 2, 4, 0, [], [], base, {}, "variant", base, [], spreads)
+
+
+def test_reconcile_with_a_missing_input_uncertainty_file_stops_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    measured = Path(__file__).parents[2] / "examples" / "measured" / "paper_wear_test.csv"
+    argv = ["reconcile", "--measured", str(measured), "--profile", "quick", "--workspace", str(tmp_path)]
+    assert main([*argv, "--input-uncertainty", str(tmp_path / "missing.json")]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and "cannot read a sensitivity result" in err[0]
+    assert not list(tmp_path.glob("*/sliding*"))  # no run folder was prepared
