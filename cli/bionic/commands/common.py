@@ -67,6 +67,14 @@ WorkspaceOpt = Annotated[
     Path, typer.Option("--workspace", envvar="BIONIC_WORKSPACE", metavar="DIR", help="folder holding all run folders")
 ]
 ForceOpt = Annotated[bool, typer.Option("--force", help="rerun runs that are already done")]
+#: `bionic reconcile` and `bionic plan`: the input uncertainty carried into their standard errors
+InputUncertaintyOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--input-uncertainty",
+        help="sensitivity.json of `bionic sensitivity` (default: the study folder's, if there is one)",
+    ),
+]
 WorkersOpt = Annotated[
     int,
     typer.Option("--workers", min=0, max=1024, metavar="N", help="runs at once (0: study's engine.workers or cores)"),

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
+from bionic.commands.common import RUN_OPTIONS, InputUncertaintyOpt, SessionOptions, add_command, emit, session_options
 from bionic.errors import StudyError
 
 ORDER = 71
@@ -24,13 +24,7 @@ def plan_command(
     out: Annotated[
         Path | None, typer.Option("--out", help="output folder (default: <workspace>/<study>/plan/<file stem>)")
     ] = None,
-    input_uncertainty: Annotated[
-        Path | None,
-        typer.Option(
-            "--input-uncertainty",
-            help="sensitivity.json of `bionic sensitivity` (default: the study folder's, if there is one)",
-        ),
-    ] = None,
+    input_uncertainty: InputUncertaintyOpt = None,
 ) -> None:
     """Predict each menu test under every surviving wear mechanism and pick the fewest that separate them."""
     from bionic.workflows.plan import plan_measured

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from bionic.commands.common import RUN_OPTIONS, SessionOptions, add_command, emit, session_options
+from bionic.commands.common import RUN_OPTIONS, InputUncertaintyOpt, SessionOptions, add_command, emit, session_options
 from bionic.errors import StudyError
 
 ORDER = 70
@@ -46,13 +46,7 @@ def reconcile_command(
         bool, typer.Option("--no-recheck", help="skip the re-simulation with the fitted effect")
     ] = False,
     list_effects: Annotated[bool, typer.Option("--list-effects", help="print the effect library and exit")] = False,
-    input_uncertainty: Annotated[
-        Path | None,
-        typer.Option(
-            "--input-uncertainty",
-            help="sensitivity.json of `bionic sensitivity` (default: the study folder's, if there is one)",
-        ),
-    ] = None,
+    input_uncertainty: InputUncertaintyOpt = None,
 ) -> None:
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
     from bionic.reconcile.effects import LIBRARY
