@@ -53,14 +53,14 @@ def _default_inputs() -> list[SensitivityInput]:
             low=1.0e8,
             high=2.0e9,
             log=True,
-            why="model 1e8 Pa (softened); a dry maize rind 1-2 GPa",
+            why="model 1e8 Pa (softened); stalk rind of order 1-2 GPa",
         ),
         SensitivityInput(
             name="restitution",
             study_field="materials.stalk_steel_restitution",
             low=0.3,
             high=0.7,
-            why="not reported; DEM maize-steel calibrations 0.3-0.6",
+            why="not reported; a setting around the model 0.5",
         ),
         SensitivityInput(
             name="friction",
