@@ -189,3 +189,19 @@ def test_the_menu_is_not_part_of_the_study_key() -> None:
     base = load_study(None, profile="quick")
     other = load_study(None, profile="quick", overrides=["plan.replicates_max=2"])
     assert study_key(base) == study_key(other)
+
+
+def test_input_variance_moves_theta_and_refits_the_scale_along_the_fit() -> None:
+    """theta's variance grows by exactly the extra; ln f's variance given theta (what the rows fix)
+    does not change; without a fitted correlation only theta's variance grows."""
+    cov = np.array([[0.03**2, -0.6 * 0.03 * 0.2], [-0.6 * 0.03 * 0.2, 0.2**2]])
+    out = pm.with_parameter_variance(cov, 0.04**2)
+    assert out[0, 0] == pytest.approx(0.03**2 + 0.04**2)
+
+    def conditional(c: np.ndarray) -> float:
+        return float(c[1, 1] - c[1, 0] ** 2 / c[0, 0])
+
+    assert conditional(out) == pytest.approx(conditional(cov), rel=1e-12)
+    assert out[1, 1] > cov[1, 1]  # the scale's own variance grows with theta's
+    diagonal = pm.with_parameter_variance(np.diag([0.01, 0.04]), 0.02)
+    assert np.allclose(diagonal, np.diag([0.03, 0.04]))

@@ -16,6 +16,7 @@ from bionic.app import main
 from bionic.engine.runner import RunResult
 from bionic.errors import StudyError
 from bionic.files import write_json
+from bionic.reconcile.plan_models import EFFECT_MECHANISMS
 from bionic.reconcile.uncertainty import (
     Fitted,
     InputRange,
@@ -33,6 +34,7 @@ from bionic.reconcile.uncertainty import (
 )
 from bionic.study import load_study
 from bionic.workflows import sensitivity as ws
+from bionic.workflows.plan import input_variances
 
 INPUTS = [
     InputRange("modulus", "materials.stalk_youngs_modulus_Pa", 1e8, 2e9, log=True),
@@ -210,6 +212,14 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
     assert out is not None and out["not_measured"] == ["wear_third_body_grit"]
     (p,) = out["parameters"]  # type: ignore[misc]  # a list of one dict
     assert p["se_total"] == pytest.approx(total_se(0.023, m.sd_inputs, m.sd_seed, m.sd_disc))
+    # the plan adds the same spreads to each mechanism's parameter variance before it propagates
+    # the predictions (its power then counts the unknown inputs); grit has no spread: nothing added
+    variances = input_variances(found)
+    assert variances[EFFECT_MECHANISMS["wear_pressure_power"]] == pytest.approx(
+        total_se(0.0, m.sd_inputs, m.sd_seed, m.sd_disc) ** 2
+    )
+    assert EFFECT_MECHANISMS["wear_third_body_grit"] not in variances
+    assert input_variances(None) == {}
 
 
 def test_no_sensitivity_file_means_nothing_carried_and_a_bad_one_is_one_line(tmp_path: Path) -> None:

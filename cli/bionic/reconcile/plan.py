@@ -15,8 +15,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -286,9 +286,19 @@ def _wear_rows(data: MeasuredData) -> None:
 
 
 def plan(
-    session: Session, data: MeasuredData, section: PlanSection | None = None, *, seed: int = 0, run_in: bool = True
+    session: Session,
+    data: MeasuredData,
+    section: PlanSection | None = None,
+    *,
+    seed: int = 0,
+    run_in: bool = True,
+    theta_variance_extra: Mapping[str, float] | None = None,
 ) -> PlanResult:
-    """The whole plan (module docstring) for the measured rows `data` and the menu `section`."""
+    """The whole plan (module docstring) for the measured rows `data` and the menu `section`.
+    `theta_variance_extra` (mechanism name -> variance in its parameter's unit; `bionic
+    sensitivity`'s spreads over the unknown inputs, seeds and discretisation) is added to each
+    surviving fit's parameter variance before its predictions are propagated, so the plan's
+    power counts the inputs the paper does not give."""
     _wear_rows(data)
     base = session.study
     section = section or base.plan
@@ -327,6 +337,9 @@ def plan(
     same_run = np.equal.outer(condition, condition)
     predictions = []
     for f in alive:
+        extra = (theta_variance_extra or {}).get(f.mechanism.name, 0.0)
+        if extra > 0 and f.mechanism.has_parameter:
+            f = replace(f, cov=pm.with_parameter_variance(f.cov, extra))
         mean, cov = pm.menu_prediction(f, same_run, section.model_u_rel)
         predictions.append(pd_.Prediction(f.mechanism.name, mean, cov))
     measurement = pd_.Measurement(section.u_rel, section.balance_u_mg, section.weighing_correlation)

@@ -205,6 +205,17 @@ def mechanisms(
     return out
 
 
+def with_parameter_variance(cov: np.ndarray, extra: float) -> np.ndarray:
+    """(theta, ln f) covariance with `extra` added to theta's variance as the fit would carry it:
+    theta moved by an input the rows do not see, the scale refitted to the same rows, so ln f follows
+    theta along the fit's own regression (slope cov[1,0] / cov[0,0]); ln f's variance given theta is
+    unchanged and a measured row stays as well determined as the fit made it. A theta the fit fixed
+    (variance 0) gets the extra variance alone."""
+    slope = float(cov[1, 0] / cov[0, 0]) if cov[0, 0] > 0 else 0.0
+    direction = np.array([1.0, slope])
+    return cov + extra * np.outer(direction, direction)
+
+
 def _jacobian(
     fun: Callable[[np.ndarray], np.ndarray], x: np.ndarray, bounds: tuple[float, float], free_theta: bool
 ) -> np.ndarray:

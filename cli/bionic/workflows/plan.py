@@ -116,6 +116,21 @@ def input_uncertainty(
     return carried(found, fitted)
 
 
+def input_variances(found: tuple[Path, SensitivityResult] | None) -> dict[str, float]:
+    """Each plan mechanism's parameter variance from the unknown inputs, seeds and discretisation
+    (sd_inputs^2 + sd_seed^2 + sd_disc^2 of `bionic sensitivity`); empty without a result."""
+    from bionic.reconcile.plan_models import EFFECT_MECHANISMS
+
+    if found is None:
+        return {}
+    out: dict[str, float] = {}
+    for effect, name in EFFECT_MECHANISMS.items():
+        spread = found[1].parameter(effect)
+        if spread is not None:
+            out[name] = spread.sd_total**2
+    return out
+
+
 def plan_measured(
     session: Session,
     measured: Path,
@@ -127,7 +142,7 @@ def plan_measured(
     """Read the measured file, plan, write plan.json / plan.md / template.csv."""
     found = find_sensitivity(session.study_dir, input_uncertainty_file)
     data = read_measured(measured)
-    result = plan(session, data, seed=seed)
+    result = plan(session, data, seed=seed, theta_variance_extra=input_variances(found))
     folder = out_dir or session.study_dir / PLAN_DIR / measured.stem
     folder.mkdir(parents=True, exist_ok=True)
     run = PlanRun(result, uncertainty=input_uncertainty(found, result, session.study))
