@@ -186,11 +186,22 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
         return Responses(0.1, 1.0, m, 1.0 + seed)
 
     monkeypatch.setattr(ws, "pair_responses", fake_pair)
+    # the grit pair of every sample: K_3/K 6 at seed 0, +0.5 per seed (read from the study the job ran)
+    monkeypatch.setattr(ws, "grit_ratio_for_paper", lambda smooth, bumped, s: 6.0 + 0.5 * grit_seeds.pop(0))
+    grit_seeds: list[int] = []
+    real_run = runner.run
+
+    def run_and_note_seeds(kind: object, jobs: list[tuple[object, int]], *, label: str = "") -> list[RunResult]:
+        if label == "sensitivity grit":
+            grit_seeds.extend(seed for _, seed in jobs[::2])
+        return real_run(kind, jobs, label=label)
+
+    runner.run = run_and_note_seeds  # type: ignore[method-assign]  # a spy on the fake
     run = ws.run_sensitivity(session)  # type: ignore[arg-type]  # the fake has what the workflow uses
     r = run.result
     sec = study.sensitivity
     n = sec.trajectories * (len(sec.inputs) + 1)
-    assert len(r.outputs) == n and r.runs["jobs"] == 2 * (n + 1 + len(sec.seed_replicates) + 1)
+    assert len(r.outputs) == n and r.runs["jobs"] == 2 * 2 * (n + 1 + len(sec.seed_replicates) + 1)  # x2: grit
     m_index = {i.input: i.mu_star for i in r.indices if i.response == "pressure_exponent"}
     assert m_index["stalk_modulus"] == pytest.approx(0.07)
     assert all(v == pytest.approx(0.0, abs=1e-12) for k, v in m_index.items() if k != "stalk_modulus")
@@ -198,6 +209,9 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
     assert m is not None and m.base == pytest.approx(0.57)
     assert m.sd_seed == pytest.approx(np.std([0.57, 0.58, 0.59], ddof=1))
     assert m.sd_disc == pytest.approx(0.02)
+    grit = r.parameter("wear_third_body_grit")  # the same jobs again with grit: the seeds' spread only
+    assert grit is not None and grit.base == pytest.approx(6.0) and grit.sd_inputs == pytest.approx(0.0)
+    assert grit.sd_seed == pytest.approx(np.std([6.0, 6.5, 7.0], ddof=1))
     # the file round trip and what the reconcile / plan carry from it
     assert run.files["json"] == tmp_path / "sensitivity.json" and run.files["csv"].is_file()
     back = read_sensitivity(run.files["json"])
@@ -209,16 +223,17 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
         Fitted("wear_third_body_grit", "K_3/K", "", 6.0, 0.2, (1.0, 30.0)),
     ]
     out = carried(found, fits)
-    assert out is not None and out["not_measured"] == ["wear_third_body_grit"]
-    (p,) = out["parameters"]  # type: ignore[misc]  # a list of one dict
+    assert out is not None and out["not_measured"] == []
+    p, g = out["parameters"]  # type: ignore[misc]  # a list of two dicts
     assert p["se_total"] == pytest.approx(total_se(0.023, m.sd_inputs, m.sd_seed, m.sd_disc))
+    assert g["se_total"] == pytest.approx(total_se(0.2, grit.sd_inputs, grit.sd_seed, grit.sd_disc))
     # the plan adds the same spreads to each mechanism's parameter variance before it propagates
-    # the predictions (its power then counts the unknown inputs); grit has no spread: nothing added
+    # the predictions (its power then counts the unknown inputs)
     variances = input_variances(found)
     assert variances[EFFECT_MECHANISMS["wear_pressure_power"]] == pytest.approx(
         total_se(0.0, m.sd_inputs, m.sd_seed, m.sd_disc) ** 2
     )
-    assert EFFECT_MECHANISMS["wear_third_body_grit"] not in variances
+    assert variances[EFFECT_MECHANISMS["wear_third_body_grit"]] == pytest.approx(grit.sd_total**2)
     assert input_variances(None) == {}
 
 
@@ -284,3 +299,21 @@ def test_reconcile_with_a_missing_input_uncertainty_file_stops_before_any_run(
     err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert len(err) == 1 and "cannot read a sensitivity result" in err[0]
     assert not list(tmp_path.glob("*/sliding*"))  # no run folder was prepared
+
+
+def test_grit_ratio_for_paper_is_the_closed_form_the_reconcile_would_fit() -> None:
+    """At the returned K_3/K, the two plates' losses (own + K_3/K x three-body, the reconcile's
+    third_body_mass_loss_mg) are in the paper's ratio 51.3 / 142.5; grains that cannot lower the
+    bumped plate enough give NaN."""
+    from bionic.metrics.mechanisms.evaluate import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
+    from bionic.reconcile.effects import third_body_mass_loss_mg
+
+    study = load_study(None, profile="quick")
+    smooth = {"mass_loss_mg": 0.5, "grit_transit_work_N_m": 4e-3, "steady_time_s": 0.02}
+    bumped = {"mass_loss_mg": 4.3, "grit_transit_work_N_m": 1e-5, "steady_time_s": 0.02}
+    r = ws.grit_ratio_for_paper(smooth, bumped, study)
+    at_r = study.with_values({"wear.third_body_K_ratio": r})
+    total = {name: m["mass_loss_mg"] + third_body_mass_loss_mg(m, at_r) for name, m in (("s", smooth), ("b", bumped))}
+    assert r > 1 and total["b"] / total["s"] == pytest.approx(PAPER_BUMPED_MG / PAPER_SMOOTH_MG, rel=1e-9)
+    no_grains_on_smooth = {**smooth, "grit_transit_work_N_m": 0.0}
+    assert math.isnan(ws.grit_ratio_for_paper(no_grains_on_smooth, bumped, study))

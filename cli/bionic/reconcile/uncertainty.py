@@ -54,6 +54,7 @@ class Responses:
     archard_ratio: float  # bumped / smooth mass loss under linear Archard
     pressure_exponent: float  # m of the pressure law for -64 %
     engagement_length_mm: float  # lambda of track engagement for -64 %
+    grit_K_ratio: float = math.nan  # K_3/K of third-body grit for -64 % (sliding_grit runs; NaN: not run)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -67,6 +68,7 @@ class Responses:
 PARAMETERS: dict[str, tuple[str, str, str]] = {
     "pressure_exponent": ("wear_pressure_power", "m", "-"),
     "engagement_length_mm": ("wear_track_engagement", "lambda", "mm"),
+    "grit_K_ratio": ("wear_third_body_grit", "K_3/K", "-"),
 }
 
 
@@ -172,11 +174,14 @@ def parameter_spreads(
 ) -> list[ParameterSpread]:
     """Per fitted parameter: sd over the Morris sample, sd over the base point's seeds (base included),
     and |variant - base| for the one discretisation variant (a single difference is the spread's
-    estimate).  A sample where the law does not reach -64 % is left out and counted."""
+    estimate).  A sample where the law does not reach -64 % is left out and counted; a parameter no
+    run measured (grit without its sliding_grit runs) is left out."""
     spreads = []
     for response, (effect, symbol, unit) in PARAMETERS.items():
         sample = [float(getattr(o, response)) for o in outputs]
         at_base = float(getattr(base, response))
+        if not math.isfinite(at_base) and not any(math.isfinite(v) for v in sample):
+            continue  # not measured (e.g. grit without its runs): reported as not measured, not as nan
         spreads.append(
             ParameterSpread(
                 effect,

@@ -110,6 +110,11 @@ class SensitivitySection(Section):
         20.0, "stalk length of the short runs [mm] (sliding.stalk_length_mm)", source="setting", gt=0
     )
     strokes: int = field(1, "strokes of the short runs (sliding.strokes)", source="setting", ge=1, le=8)
+    grit: bool = field(
+        True,
+        "also run every sample with grit (sliding_grit, ~1.6x a sliding run) for the spread of K_3/K",
+        source="setting",
+    )
 
     @model_validator(mode="after")
     def _inputs(self) -> SensitivitySection:

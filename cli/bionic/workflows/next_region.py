@@ -42,23 +42,12 @@ class NextRegionFile:
         }
 
 
-def _with_values(study: Study, values: Mapping[str, float]) -> dict[str, Any]:
-    """The study as a mapping with some dotted fields replaced (validated by the caller)."""
-    data = study.model_dump(mode="python")
-    for path, value in values.items():
-        section, _, key = path.partition(".")
-        data[section][key] = value
-    return data
-
-
 def corner_problem(study: Study, corners: Sequence[Mapping[str, float]]) -> str:
     """ "" if the study accepts every corner of a region (the bumped plate at each), else the
     validator's one line for the first corner it refuses."""
     for corner in corners:
-        data = _with_values(study, corner)
-        data["plate"]["kind"] = "bumped"
         try:
-            validate_study(data, source="next region")
+            study.with_values({**corner, "plate.kind": "bumped"})
         except StudyError as exc:
             return str(exc)
     return ""

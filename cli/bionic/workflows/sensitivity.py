@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -78,6 +78,27 @@ def pair_responses(smooth: Path, bumped: Path, bumped_metrics: dict[str, float])
     )
 
 
+def grit_ratio_for_paper(smooth: Mapping[str, float], bumped: Mapping[str, float], study: Study) -> float:
+    """K_3/K at which a smooth + bumped pair of sliding_grit runs gives the paper's bumped / smooth
+    mass loss (51.3 / 142.5), with K calibrated on the smooth plate (it cancels in the ratio), as
+    the reconcile's grit effect fits the paper's two rows.  Each plate's loss is its stalk's own
+    two-body loss A plus K_3/K x its grains' three-body loss G at K_3/K = 1 (linear in K_3), so
+    (A_b + r G_b) / (A_s + r G_s) = t has the closed form r = (A_b - t A_s) / (t G_s - G_b).
+    NaN when no positive r gives t (the grains cannot make the bumped plate wear that much less)."""
+    from bionic.metrics.mechanisms.evaluate import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
+    from bionic.reconcile.effects import third_body_mass_loss_mg
+
+    unit = study.with_values({"wear.third_body_K_ratio": 1.0})
+    t = PAPER_BUMPED_MG / PAPER_SMOOTH_MG
+    a_s, a_b = float(smooth["mass_loss_mg"]), float(bumped["mass_loss_mg"])
+    g_s, g_b = third_body_mass_loss_mg(smooth, unit), third_body_mass_loss_mg(bumped, unit)
+    denominator = t * g_s - g_b
+    if not denominator or not all(math.isfinite(v) for v in (a_s, a_b, g_s, g_b)):
+        return math.nan
+    r = (a_b - t * a_s) / denominator
+    return float(r) if r > 0 else math.nan
+
+
 def pair_jobs(study: Study, values: dict[str, object], seed: int) -> list[tuple[Study, int]]:
     """The smooth and the paper-optimum bumped job of one sample (study fields `values`, placement `seed`)."""
     return [(study.with_values({**values, **SMOOTH}), seed), (study.with_values({**values, **OPTIMUM}), seed)]
@@ -111,20 +132,36 @@ def run_sensitivity(
         pair_responses(results[k].folder, results[k + 1].folder, results[k + 1].metrics)
         for k in range(0, len(results), 2)
     ]
+    executed, reused, folders = runner.last.executed, runner.last.reused, runner.last.folders
+    if sec.grit:
+        from bionic.kinds.sliding_grit import KIND as GRIT_KIND
+
+        say(f"sensitivity: the same {len(jobs)} runs with grit (sliding_grit) for K_3/K")
+        grit = runner.run(GRIT_KIND, jobs, label="sensitivity grit")
+        executed, reused, folders = (
+            executed + runner.last.executed,
+            reused + runner.last.reused,
+            folders + runner.last.folders,
+        )
+        pairs = [
+            replace(p, grit_K_ratio=grit_ratio_for_paper(grit[2 * i].metrics, grit[2 * i + 1].metrics, jobs[2 * i][0]))
+            for i, p in enumerate(pairs)
+        ]
     n = len(values)
     outputs, at_base = pairs[:n], pairs[n]
     seeds = dict(zip(sec.seed_replicates, pairs[n + 1 : n + 1 + len(sec.seed_replicates)]))
     variant = pairs[-1]
+    measured = ("pressure_exponent", "engagement_length_mm", *(("grit_K_ratio",) if sec.grit else ()))
     notes = [
         f"{sum(1 for o in outputs if not math.isfinite(getattr(o, r)))} of {n} samples do not reach -64 % with {r}"
-        for r in ("pressure_exponent", "engagement_length_mm")
+        for r in measured
         if any(not math.isfinite(getattr(o, r)) for o in outputs)
     ]
-    notes.append(
-        "K_3/K (grit) is not in the analysis: it needs a smooth and a bumped sliding_grit run per sample "
-        "(each ~1.6 x a sliding run, docs/reconcile.md), more than the short-run budget"
-    )
-    batch = runner.last
+    if not sec.grit:
+        notes.append(
+            "K_3/K (grit) is not in the analysis (sensitivity.grit = false): it needs a smooth and a bumped "
+            "sliding_grit run per sample (each ~1.6 x a sliding run)"
+        )
     result = SensitivityResult(
         inputs=inputs,
         trajectories=sec.trajectories,
@@ -138,7 +175,12 @@ def run_sensitivity(
         variant=variant,
         indices=morris_indices(inputs, unit, outputs, sec.levels, sec.sample_seed),
         parameters=parameter_spreads(outputs, at_base, list(seeds.values()), variant),
-        runs={"jobs": len(jobs), "distinct_runs": batch.folders, "executed": batch.executed, "cached": batch.reused},
+        runs={
+            "jobs": len(jobs) * (2 if sec.grit else 1),
+            "distinct_runs": folders,
+            "executed": executed,
+            "cached": reused,
+        },
         notes=notes,
     )
     folder = out_dir or session.study_dir
