@@ -59,10 +59,12 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
         "optimum": "missing",
         "plates": "missing",
         "wear": "done",
+        "wear_stages": "missing",
         "hertz": "done",
         "reconcile": "missing",
         "definitions": "done",
     }
+    assert any("bionic wear-stages" in t for t in payload["not_run_yet"]["wear_stages"])
     assert any("bionic calibrate" in t for t in payload["not_run_yet"]["calibration"])
     assert any("bionic optimize" in t for t in payload["not_run_yet"]["optimum"])
     assert any(
