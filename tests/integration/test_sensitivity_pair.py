@@ -31,3 +31,19 @@ def test_the_base_pair_gives_the_documented_parameters(engine, shared_runs: Path
     assert 0.5 < r.engagement_length_mm < 2.0
     # the load is shared by the patches: the mean per patch is positive and below the whole load
     assert 0 < r.normal_force_per_patch_N < study.sliding.load_N + 0.05
+
+
+def test_the_base_grit_pair_gives_k3_over_k_for_the_paper_change(engine, shared_runs: Path) -> None:
+    """The same pair run with grit (the wear hidden-effect tests' model grit runs, shared): K_3/K for
+    the paper's -64 % above the reconcile's physical floor (grains abrade at least what the stalk
+    contact they replace did: 2.25 on these runs, docs/reconcile.md) and within 25 % of the full
+    quick runs' 6.37 (the short runs' 3 mm window moves m by 5 %; the slice spacing moves K_3/K by
+    11-19 %, docs/sensitivity.md)."""
+    from bionic.kinds.sliding_grit import KIND as GRIT
+
+    study = ws.short_base(load_study(None, profile="quick"))
+    session = Session(study, shared_runs, engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
+    smooth, bumped = session.runner.run(GRIT, ws.pair_jobs(study, {}, 0), label="sensitivity grit test")
+    ratio = ws.grit_ratio_for_paper(smooth.metrics, bumped.metrics, study)
+    assert 2.25 < ratio < 30.0
+    assert ratio == pytest.approx(6.37, rel=0.25)
