@@ -24,13 +24,15 @@ import numpy as np
 import pandas as pd
 
 from bionic.metrics.mechanisms import registry
+from bionic.report.paper import PAPER
+from bionic.study_files import BASELINE
 
 #: the paper's plate and its measured bumped/smooth change (paper 3.2-3.3)
-PAPER_PLATE = {"D": 2.975, "S": 1.0}
-PAPER_CHANGE_PCT = -64.0
+PAPER_PLATE = {"D": PAPER["optimum_D_mm"], "S": PAPER["optimum_S_mm"]}
+PAPER_CHANGE_PCT = PAPER["mass_loss_change_pct"]
 #: smallest relative difference that ranks two plates (below: tied)
 TIE_FLOOR = 0.01
-BASELINE, CONFIRMATION = "baseline", "confirmation"
+CONFIRMATION = "confirmation"  # point_type of a confirmation run (workflows/optimize.py)
 COLUMNS = (
     "mechanism",
     "parameter",

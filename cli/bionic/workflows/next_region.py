@@ -18,7 +18,6 @@ from bionic.errors import StudyError
 from bionic.files import atomic_write_text
 from bionic.rsm.next_region import FactorRange, NextRegion, next_region
 from bionic.study import Study, study_to_yaml
-from bionic.study.model import validate_study
 
 NEXT_REGION_YAML = "next_region.yaml"
 #: the study name suffix of the next region's study (its own folder)
@@ -69,12 +68,8 @@ def write_next_region(study: Study, optimum: Mapping[str, Any], out_dir: Path) -
     if not region.moved:
         return None
     name = (study.name + NEXT_SUFFIX)[:64]
-    design = study.design.model_dump(mode="python")
-    design["factors"] = [{"name": f.name, "path": f.path, "low": f.low, "high": f.high} for f in region.factors]
-    data = study.model_dump(mode="python")
-    data["design"] = design
-    data["name"] = name
-    follow_up = validate_study(data, source="next region")
+    factors = [{"name": f.name, "path": f.path, "low": f.low, "high": f.high} for f in region.factors]
+    follow_up = study.with_values({"design.factors": factors, "name": name})
     header = (
         f"# The next design region after {study.name}'s optimum on the edge of its region:\n"
         + "".join(f"#   {m.describe()}\n" for m in region.moves)
