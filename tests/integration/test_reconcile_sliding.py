@@ -1,6 +1,6 @@
 """The sliding path of `bionic reconcile` against the real simulator: a smooth-plate friction
 measurement made with free sphere rotation (rolling friction 0.1) hidden in it, one short run
-per model (20 mm stalk, 2 strokes of 4 mm)."""
+per model (20 mm stalk, one stroke of 4 mm: its 3 mm steady window gives the friction coefficient)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
-SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=2", "sliding.stroke_mm=4", "plate.kind=smooth"]
+SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1", "sliding.stroke_mm=4", "plate.kind=smooth"]
 
 
 def test_hidden_free_rotation_lowers_friction(engine, tmp_path: Path) -> None:

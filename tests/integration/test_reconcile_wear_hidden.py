@@ -1,7 +1,7 @@
 """Hidden-effect tests of the wear mechanisms through `bionic reconcile` (the CLI, real engine).
 
 Per mechanism the "measured" CSV is made here by the simulator with the mechanism switched on at
-another discretisation and placement seed than the model the reconcile uses (truth: 0.25 mm
+another discretisation and placement seed than the model the reconcile uses (truth: 0.35 mm
 slices, seed 7, K = 3e-4; model: the study's 0.5 mm slices, seed 0, K = 1e-5), at four design
 points (smooth and three bumped plates differing in D and S), plus 3 % seeded Gaussian noise
 (u = 3 % given).  The reconcile is told nothing about the truth: it must name the mechanism and
@@ -37,7 +37,7 @@ pytestmark = pytest.mark.engine
 SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1"]
 #: the truth's discretisation and scale: not the model's
 TRUTH_K = 3e-4
-TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.25", f"wear.archard_K={TRUTH_K:g}"]
+TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.35", f"wear.archard_K={TRUTH_K:g}"]
 TRUTH_SEED = 7
 NOISE = 0.03
 CONDITIONS = [

@@ -158,9 +158,9 @@ def test_a_stopped_loop_resumes_at_the_stage_it_stopped_in(tmp_path: Path) -> No
 
 def test_the_report_section_draws_mass_loss_against_time_from_the_csvs(tmp_path: Path) -> None:
     """The wear_stages section (report/sections/wear_stages.py) on the loop's two CSVs: done, the
-    figure is a PNG, both tables are copied and the end-of-test bumped/smooth ratio of every
-    mechanism is its headline (the table's numbers, 1e-12); without the CSVs it is 'missing' and
-    names the command."""
+    three figures are PNGs (mass loss, contact, bump map), both tables are copied and the
+    end-of-test bumped/smooth ratio of every mechanism is its headline (the table's numbers,
+    1e-12); without the CSVs it is 'missing' and names the command."""
     from test_report_workflow import study_of
 
     from bionic.report.sections import wear_stages as section
@@ -175,8 +175,15 @@ def test_the_report_section_draws_mass_loss_against_time_from_the_csvs(tmp_path:
     report = build_report(study, study_dir, command_args="s.yaml", sections=(section.SECTION,))
     (built,) = report.sections
     assert built.status == "done"
-    assert [i.name for i in built.items] == [section.PLOT, WEAR_STAGES_CSV, BUMP_HEIGHTS_CSV]
-    assert (report.report_dir / section.PLOT).read_bytes().startswith(b"\x89PNG")
+    assert [i.name for i in built.items] == [
+        section.PLOT,
+        section.CONTACT_PLOT,
+        WEAR_STAGES_CSV,
+        section.MAP_PLOT,
+        BUMP_HEIGHTS_CSV,
+    ]
+    for plot in (section.PLOT, section.CONTACT_PLOT, section.MAP_PLOT):
+        assert (report.report_dir / plot).read_bytes().startswith(b"\x89PNG")
     end = result.table[result.table["stage"] == 3].set_index(["mechanism", "plate"])["mass_loss_mg"]
     for mechanism in ("archard", "pressure_power", "track_engagement"):
         expected = end[(mechanism, "bumped")] / end[(mechanism, "smooth")]

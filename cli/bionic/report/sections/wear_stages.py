@@ -18,6 +18,8 @@ from bionic.report.printsize import new_figure, printable
 KEY = "wear_stages"
 TITLE = "Wear that changes the plate: mass loss against time"
 PLOT = "wear_stages.png"
+CONTACT_PLOT = "wear_stages_contact.png"
+MAP_PLOT = "bump_heights.png"
 
 
 @printable
@@ -51,6 +53,67 @@ def mass_loss_time_figure(table: pd.DataFrame) -> Figure:
     return fig
 
 
+@printable
+def contact_time_figure(table: pd.DataFrame) -> Figure:
+    """(a) mean contact pressure [MPa] and (b) mean contact-patch area [mm^2] of each stage's run
+    against time [h], bumped and smooth plate: how the caps' flattening spreads the load.  The
+    columns belong to the stage's run (one per plate and stage), not to a mechanism."""
+    fig = new_figure("double", 2.8)
+    axes = fig.subplots(1, 2, squeeze=False)[0]
+    runs = table.drop_duplicates(["stage", "plate"]).sort_values("time_h")
+    for plate, style in (("bumped", "-o"), ("smooth", "--s")):
+        rows = runs[runs["plate"] == plate]
+        axes[0].plot(rows["time_h"], rows["contact_pressure_mean_MPa"], style, ms=3, label=plate)
+        axes[1].plot(rows["time_h"], rows["patch_area_mean_mm2"], style, ms=3, label=plate)
+    for ax, label, title in (
+        (axes[0], "Mean contact pressure (MPa)", "(a) pressure, each stage's run (at its end)"),
+        (axes[1], "Mean contact-patch area (mm$^2$)", "(b) patch area"),
+    ):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("Test time (h)")
+        ax.set_ylabel(label)
+        ax.set_title(title)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    return fig
+
+
+@printable
+def bump_height_map_figure(heights: pd.DataFrame, bump_diameter_mm: float) -> Figure:
+    """Map of the bumped plate at the end of the test: every bump a disc of the bump diameter at
+    its centre, coloured by the depth worn off its cap [um] (white: unworn); worn bumps outlined.
+    The title gives the height left of the worn bumps against the full height.  The stalk lies
+    along x and slides along y."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    fig = new_figure("double", 2.6)
+    ax = fig.subplots()
+    worn_um = heights["worn_depth_mm"].to_numpy(float) * 1e3
+    worn = worn_um > 0
+    full_mm = float((heights["height_left_mm"] + heights["worn_depth_mm"]).max())
+    discs = PatchCollection(
+        [Circle((x, y), bump_diameter_mm / 2) for x, y in zip(heights["x_mm"], heights["y_mm"])],
+        cmap="magma_r",
+        edgecolors=["black" if w else "0.6" for w in worn],
+        linewidths=0.6,
+    )
+    discs.set_array(worn_um)
+    discs.set_clim(0.0, max(float(worn_um.max()), 1e-3))
+    ax.add_collection(discs)
+    ax.set_xlim(heights["x_mm"].min() - bump_diameter_mm, heights["x_mm"].max() + bump_diameter_mm)
+    ax.set_ylim(heights["y_mm"].min() - bump_diameter_mm, heights["y_mm"].max() + bump_diameter_mm)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x, along the stalk (mm)")
+    ax.set_ylabel("y, sliding (mm)")
+    left = heights.loc[worn, "height_left_mm"]
+    span = f"; height left {left.min():.3g}-{left.max():.3g} of {full_mm:.3g} mm" if worn.any() else ""
+    ax.set_title(f"Depth worn per bump: {int(worn.sum())} of {len(heights)} bumps worn (outlined){span}")
+    fig.colorbar(discs, ax=ax, label="Worn depth (µm)", location="bottom", shrink=0.5, aspect=30)
+    return fig
+
+
 def build(ctx: Context) -> tuple[Section, Facts]:
     s = Section(KEY, TITLE, f"{ctx.cmd('bionic wear-stages')} --set wear.stages=4")
     table = src.read_csv_file(ctx.study_dir / sf.WEAR_STAGES_CSV)
@@ -60,6 +123,9 @@ def build(ctx: Context) -> tuple[Section, Facts]:
         s.todo.append(f"Not run yet (optional): wear in stages on a plate that wears. Produce with {s.command}.")
         return s, Facts()
     s.items.append(Item(ctx.figure(mass_loss_time_figure, PLOT, table), "mass loss against time, both plates"))
+    s.items.append(
+        Item(ctx.figure(contact_time_figure, CONTACT_PLOT, table), "contact pressure and patch area against time")
+    )
     s.items.append(Item(ctx.csv(table, sf.WEAR_STAGES_CSV), "every stage, plate and mechanism", folded=True))
     end = table[table["stage"] == table["stage"].max()]
     headline: dict[str, object] = {"wear_stages": int(table["stage"].max())}
@@ -77,6 +143,12 @@ def build(ctx: Context) -> tuple[Section, Facts]:
         "the other mechanisms are evaluated on the same worn plates (docs/wear-evolving.md)"
     )
     if heights is not None:
+        s.items.append(
+            Item(
+                ctx.figure(bump_height_map_figure, MAP_PLOT, heights, float(ctx.study.plate.bump_diameter_mm)),
+                "height left per bump at the end of the test (a map of the plate)",
+            )
+        )
         s.items.append(Item(ctx.csv(heights, sf.BUMP_HEIGHTS_CSV), "height left per bump", folded=True))
         worn = heights[heights["worn_depth_mm"] > 0]
         if len(worn):
