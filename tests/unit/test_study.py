@@ -60,6 +60,16 @@ def test_yaml_round_trip_of_the_commented_template(tmp_path: Path) -> None:
     assert validate_study(yaml.safe_load(text)) == study
 
 
+def test_yaml_round_trip_keeps_a_long_string_inside_a_list_of_sections() -> None:
+    """A string longer than YAML's default 80-column wrap, in a list item (`sensitivity.inputs`),
+    comes back whole: the writer puts every scalar on one line."""
+    long_why = "a range argued at length, " + " ".join(f"reason-{i}" for i in range(40))
+    study = load_study(overrides=[f"sensitivity.inputs.0.why={long_why}"])
+    assert len(long_why) > 200 and study.sensitivity.inputs[0].why == long_why
+    text = study_to_yaml(study, comments=True)
+    assert validate_study(yaml.safe_load(text)) == study
+
+
 @pytest.mark.parametrize(
     ("overrides", "expected"),
     [

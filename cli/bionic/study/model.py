@@ -291,7 +291,9 @@ def _scalar(value: Any) -> str:
             mantissa, exponent = text.split("e")
             text = f"{mantissa}.0e{exponent}"
         return text if any(c in text for c in ".e") else text + ".0"
-    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+    # one line whatever its length: a wrapped scalar's continuation lines would lose the list
+    # item's indentation (a long `why` in `sensitivity.inputs` came back garbled)
+    return yaml.safe_dump(value, default_flow_style=True, width=1_000_000).strip().removesuffix("...").strip()
 
 
 def _emit(
