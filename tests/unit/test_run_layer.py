@@ -43,6 +43,9 @@ if "-h" in sys.argv:
 mode = os.environ.get("FAKE_MODE", "ok")
 with open("invocations.txt", "a") as f:
     f.write(mode + "\\n")
+session = os.environ.get("OMPI_MCA_orte_tmpdir_base", "")
+with open("mpi_session.txt", "w") as f:
+    f.write(session + " " + str(os.path.isdir(session)))
 if mode == "segfault":
     print("Setting up run ...", flush=True)
     os.kill(os.getpid(), signal.SIGSEGV)
@@ -131,6 +134,26 @@ def test_executor_collects_failures_and_raise_for_failures_names_them(tmp_path: 
     assert [o.status for o in outcomes] == ["cached", "failed", "failed"]
     with pytest.raises(EngineError, match="2 of 3 runs failed"):
         raise_for_failures(outcomes)
+
+
+def test_every_run_gets_its_own_mpi_session_directory_removed_afterwards(tmp_path: Path, fake_binary: Path) -> None:
+    """Concurrent Open MPI singletons must not share a session directory (one finishing removed it
+    under another starting: "orte_session_dir failed"): each run sees its own, existing while it
+    runs and gone after; a caller's explicit OMPI_MCA_orte_tmpdir_base is kept."""
+    ok = _profile(fake_binary, "ok")
+    folders = [prepare_run(probe_spec(steps=10 + i), tmp_path / "ws", "t", ok) for i in range(3)]
+    outcomes = LocalExecutor(ok, workers=2, progress=False).run(folders)
+    assert [o.status for o in outcomes] == ["done"] * 3
+    seen = [(f / "mpi_session.txt").read_text().split() for f in folders]
+    assert all(existed == "True" for _, existed in seen)
+    dirs = [d for d, _ in seen]
+    assert len(set(dirs)) == 3 and not any(Path(d).exists() for d in dirs)
+    own = tmp_path / "mine"
+    own.mkdir()
+    profile = EngineProfile(binary=str(fake_binary), env=(("FAKE_MODE", "ok"), ("OMPI_MCA_orte_tmpdir_base", str(own))))
+    folder = prepare_run(probe_spec(steps=99), tmp_path / "ws", "t", profile)
+    assert execute_folder(folder, profile).status == "done"
+    assert (folder / "mpi_session.txt").read_text() == f"{own} True"
 
 
 def test_run_folder_identity(tmp_path: Path, fake_binary: Path) -> None:

@@ -29,6 +29,8 @@ from bionic.errors import EngineNotFound, StudyError
 
 INSTALL_HINT = "install it with: apt-get install -y --no-install-recommends liggghts"
 ROOT_MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
+#: Open MPI's session-directory root; each run gets its own (engine/run.py)
+MPI_SESSION_DIR_ENV = "OMPI_MCA_orte_tmpdir_base"
 #: the environment variable naming the network MPI may use (unset: none, single host)
 MPI_INTERFACE_ENV = "BIONIC_MPI_INTERFACE"
 _INTERFACE = re.compile(r"^[A-Za-z0-9_.:-]{1,32}(/[0-9]{1,3})?$")

@@ -18,6 +18,7 @@ import os
 import signal
 import socket
 import subprocess
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping
@@ -28,7 +29,7 @@ from typing import Any
 
 from bionic import __version__
 from bionic.decks import END_SENTINEL, SAFE_TOKEN, render
-from bionic.engine.profile import EngineProfile
+from bionic.engine.profile import MPI_SESSION_DIR_ENV, EngineProfile
 from bionic.errors import (
     EngineError,
     EngineInterrupted,
@@ -304,6 +305,12 @@ def _execute_locked(
     _write_json(folder / RUNNING, {"pid": os.getpid(), "host": socket.gethostname(), "started": started})
     argv = profile.command(DECK, LOG)
     timed_out = False
+    env = profile.environment()
+    # Open MPI's session directory, private to this run: singletons started at the same moment
+    # share /tmp/ompi.<host>.<uid> by default, and one finishing can remove it under another
+    # starting ("orte_session_dir failed", exit 1 before MPI_Init: seen with 4 engines at once)
+    session_dir = tempfile.TemporaryDirectory(prefix="bionic-mpi-")
+    env.setdefault(MPI_SESSION_DIR_ENV, session_dir.name)  # a caller's own choice is kept
     try:
         with open(folder / STDOUT, "wb") as stdout:
             proc = subprocess.Popen(
@@ -312,7 +319,7 @@ def _execute_locked(
                 stdout=stdout,
                 stderr=subprocess.STDOUT,
                 stdin=subprocess.DEVNULL,
-                env=profile.environment(),
+                env=env,
                 start_new_session=True,
             )
             with _LIVE_LOCK:
@@ -333,6 +340,7 @@ def _execute_locked(
                     _LIVE.discard(proc)
     finally:
         _clear(folder, [RUNNING])
+        session_dir.cleanup()
     wall = time.time() - started
     if _record_interrupted(folder, digest, proc, started):
         raise EngineInterrupted(f"run {folder.name} {INTERRUPTED}", str(folder))
