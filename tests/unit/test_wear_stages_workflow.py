@@ -204,3 +204,41 @@ def test_the_stage_settings_are_off_by_default_and_out_of_the_study_key():
     assert not {"stages", "stage_first_s", "stage_law"} & set(_identity(plain)["wear"])
     assert study_key(load_study(None, profile="quick", overrides=["wear.stages=4"])) != study_key(plain)
     assert study_key(load_study(None, profile="quick", overrides=["wear.stage_law=pressure_power"])) != study_key(plain)
+
+
+def _end_mass_mg(tmp_path: Path, rule: str, stages: int, executor: _Executor | None = None) -> float:
+    session = _session(tmp_path / f"{rule}-{stages}", executor or _Executor(), stages)
+    session.study = session.study.with_values({"wear.stage_rule": rule})
+    table = run_wear_stages(session, read_contacts=_synthetic_contacts).table
+    rows = table[(table["plate"] == "bumped") & (table["mechanism"] == "pressure_power")]
+    return float(rows["mass_loss_mg"].iloc[-1])
+
+
+@pytest.mark.slow
+def test_the_trapezoid_rule_converges_at_second_order_and_beats_the_start_rule(tmp_path: Path) -> None:
+    """Under the pressure law (m = 0.586), whose rate grows as the caps flatten, the stage rule is an
+    ODE integrator.  Against the 16-stage trapezoid as reference (measured: start 91.15 / 93.50,
+    trapezoid 93.65 / 94.55, reference 94.74 mg at 4 / 8 stages): the trapezoid's error falls at
+    least 3x per doubling (second order; ~5.8x measured), and at 4 and 8 stages it is under 40 % /
+    30 % of the start rule's.  The trapezoid costs one run more: N stages = the unworn run + N
+    end-plate runs (the next stage starts from the predicted plate's run)."""
+    executor = _Executor()
+    reference = _end_mass_mg(tmp_path, "trapezoid", 16)
+    start4, start8 = (_end_mass_mg(tmp_path, "start", n) for n in (4, 8))
+    trap4 = _end_mass_mg(tmp_path, "trapezoid", 4, executor)
+    trap8 = _end_mass_mg(tmp_path, "trapezoid", 8)
+    kinds = [json.loads((f / PARAMS).read_text())["kind"] for f in executor.ran]
+    assert kinds == ["sliding", "sliding"] + ["wear_stage"] * 4  # smooth, unworn, 4 end plates
+    error = {n: (abs(t - reference), abs(s - reference)) for n, t, s in ((4, trap4, start4), (8, trap8, start8))}
+    assert error[4][0] >= 3 * error[8][0] > 0
+    assert error[4][0] < 0.4 * error[4][1] and error[8][0] < 0.3 * error[8][1]
+    assert start4 < start8 < reference and trap4 < trap8 < reference  # both approach from below
+
+
+def test_the_stage_rule_stays_out_of_the_study_key() -> None:
+    """`wear.stage_rule` at its default (start) changes no study key; trapezoid does."""
+    from bionic.study.folder import study_key
+
+    base = load_study(None, profile="quick")
+    assert study_key(base.with_values({"wear.stage_rule": "start"})) == study_key(base)
+    assert study_key(base.with_values({"wear.stage_rule": "trapezoid"})) != study_key(base)

@@ -51,6 +51,7 @@ KEY_OMITTED_AT: dict[str, object] = {
     "wear.stages": 0,
     "wear.stage_first_s": 600.0,
     "wear.stage_law": "archard",
+    "wear.stage_rule": "start",
 }
 #: what marks a folder as holding study-level outputs (a folder with only run folders holds none)
 STUDY_OUTPUTS: tuple[str, ...] = (

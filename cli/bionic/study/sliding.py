@@ -199,6 +199,9 @@ class SlidingSection(Section):
 WearMechanism = Literal["pressure_power", "pressure_power_run_in", "track_engagement"]
 #: laws that can wear the caps between the stages of an evolving-wear test (a per-bump rate)
 StageLaw = Literal["archard", "pressure_power", "track_engagement"]
+#: how a stage's rate is taken: at its start plate (explicit Euler) or the mean of its start and
+#: end plates (Heun's trapezoid, predictor-corrector: one run more per loop, second order)
+StageRule = Literal["start", "trapezoid"]
 
 
 class WearSection(Section):
@@ -287,6 +290,12 @@ class WearSection(Section):
         "archard",
         "evolving wear: the law whose per-bump volumes wear the caps between stages (the others are "
         "evaluated on the same worn plates)",
+    )
+    stage_rule: StageRule = field(
+        "start",
+        "evolving wear: each stage's rate from the plate at its start (start: explicit Euler, N runs) or the "
+        "mean of the rates on its start plate and on its predicted end plate (trapezoid: Heun, N + 1 runs, "
+        "second order in the stage length)",
     )
 
     @model_validator(mode="after")

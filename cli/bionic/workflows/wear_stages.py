@@ -13,6 +13,14 @@ follow the driving law's geometry (only the driving law's rows are self-consiste
 plate does not change shape (a flat plate worn evenly stays flat): its one ordinary run gives its
 rate at every stage.
 
+`wear.stage_rule` says which plate a stage's rate is read on.  `start` (default): the plate at the
+stage's start (explicit Euler; N runs); under a law whose rate grows as the caps flatten it lags,
+and log-spaced stages leave most of the test to the last one.  `trapezoid` (Heun's method,
+predictor-corrector): the stage's start rate predicts its end plate, a run on that plate gives the
+end rate, the stage takes their mean (the driving law's mean per-bump volumes cut the caps), and
+the next stage starts from the run on the predicted plate (PEC: not rerun on the corrected one);
+N + 1 runs, second order in the stage length.
+
 Writes `wear_stages.csv` (one row per plate, mechanism and stage end) and `bump_heights.csv`
 (every bump's height left at the end of the test) in the study folder.
 """
@@ -62,6 +70,8 @@ STAGE_COLUMNS = (
     "contact_pressure_mean_MPa",
     "patch_area_mean_mm2",
     "run_folder",
+    "contact_time_h",
+    "end_run_folder",
 )
 
 
@@ -143,6 +153,8 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
     times = stage_times_s(duration_s, n_stages, min(study.wear.stage_first_s, duration_s))
     laws = stage_mechanisms(study)
     driver = study.wear.stage_law
+    if driver not in laws:  # pragma: no cover - the study schema allows only laws of stage_mechanisms
+        raise ValueError(f"wear.stage_law {driver!r} has no per-run rate")
 
     smooth_study = study.with_values({"plate.kind": "smooth"})
     smooth_folder, smooth_metrics = runner.run_one(sliding.KIND, smooth_study, seed, label="wear stages: smooth plate")
@@ -158,25 +170,43 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
     booked, beyond = np.zeros(plate.n_bumps), np.zeros(plate.n_bumps)
     rows: list[dict[str, Any]] = []
     folders = [smooth_folder]
-    for k, (t0, t1) in enumerate(zip(times[:-1], times[1:], strict=True), start=1):
-        span = float(t1 - t0)
-        label = f"wear stage {k}/{len(times) - 1}"
-        if state.is_unworn(plate):
+    trapezoid = study.wear.stage_rule == "trapezoid"
+
+    def run_on(plate_state: PlateState, label: str) -> tuple[Path, RunContacts]:
+        if plate_state.is_unworn(plate):
             folder, metrics = runner.run_one(sliding.KIND, bumped, seed, label=label)
         else:
-            folder, metrics = runner.run_one(_StageOnState(bumped, state), None, seed, label=label)
+            folder, metrics = runner.run_one(_StageOnState(bumped, plate_state), None, seed, label=label)
         folders.append(folder)
-        run = read_contacts(folder, metrics)
-        touched, pressure, area = contact_summary(run, "bumped")
-        driving: np.ndarray | None = None
-        for name, law in laws.items():
-            volumes = stage_volumes_m3(run, law, plate.n_bumps, span)
+        return folder, read_contacts(folder, metrics)
+
+    n = len(times) - 1
+    start_folder, start_run = run_on(state, f"wear stage 1/{n}")
+    for k, (t0, t1) in enumerate(zip(times[:-1], times[1:], strict=True), start=1):
+        span = float(t1 - t0)
+        at_start = {name: stage_volumes_m3(start_run, law, plate.n_bumps, span) for name, law in laws.items()}
+        end_folder: Path | None = None
+        if trapezoid:  # Heun: the rate on the predicted end plate, then the mean of both
+            predicted = next_state(plate, state, at_start[driver], span)
+            end_folder, end_run = run_on(predicted, f"wear stage {k}/{n}: end plate")
+            at_end = {name: stage_volumes_m3(end_run, law, plate.n_bumps, span) for name, law in laws.items()}
+            stage = {name: 0.5 * (at_start[name] + at_end[name]) for name in laws}
+            summary_run, contact_time_s = end_run, t1
+        else:
+            stage, summary_run, contact_time_s = at_start, start_run, t0
+        touched, pressure, area = contact_summary(summary_run, "bumped")
+        for name, volumes in stage.items():
             cumulative[name] += float(volumes.sum())
             bump_cumulative[name] += float(volumes[1:].sum())
             smooth_cumulative[name] += smooth_rate[name] * span
-            if name == driver:
-                driving = volumes
-            common = {"stage": k, "time_h": t1 / SECONDS_PER_HOUR, "mechanism": name, "drives_geometry": name == driver}
+            common = {
+                "stage": k,
+                "time_h": t1 / SECONDS_PER_HOUR,
+                "mechanism": name,
+                "drives_geometry": name == driver,
+                "contact_time_h": contact_time_s / SECONDS_PER_HOUR,
+                "end_run_folder": end_folder.name if end_folder is not None else "",
+            }
             rows.append(
                 {
                     **common,
@@ -187,7 +217,7 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
                     "bumps_touched": touched,
                     "contact_pressure_mean_MPa": pressure / 1e6,
                     "patch_area_mean_mm2": area * 1e6,
-                    "run_folder": folder.name,
+                    "run_folder": start_folder.name,
                 }
             )
             rows.append(
@@ -201,13 +231,20 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
                     "contact_pressure_mean_MPa": smooth_summary[1] / 1e6,
                     "patch_area_mean_mm2": smooth_summary[2] * 1e6,
                     "run_folder": smooth_folder.name,
+                    "end_run_folder": "",
                 }
             )
-        if driving is None:  # pragma: no cover - the study schema allows only laws of stage_mechanisms
-            raise ValueError(f"wear.stage_law {driver!r} has no per-run rate")
+        driving = stage[driver]
         beyond += state.worn_beyond_m3(plate, driving[1:])
         booked += driving[1:]
         state = next_state(plate, state, driving, span)
+        if k < n:
+            # the next stage starts from a run on this stage's end plate: with the trapezoid, the
+            # predicted one (PEC: not rerun on the corrected plate; the difference is second order)
+            if trapezoid and end_folder is not None:
+                start_folder, start_run = end_folder, end_run
+            else:
+                start_folder, start_run = run_on(state, f"wear stage {k + 1}/{n}")
 
     table = pd.DataFrame(rows, columns=list(STAGE_COLUMNS))
     heights = bump_heights(plate, state)

@@ -56,8 +56,10 @@ def mass_loss_time_figure(table: pd.DataFrame) -> Figure:
 @printable
 def contact_time_figure(table: pd.DataFrame) -> Figure:
     """(a) mean contact pressure [MPa] and (b) mean contact-patch area [mm^2] of each stage's run
-    against time [h], bumped and smooth plate: how the caps' flattening spreads the load.  The
-    columns belong to the stage's run (one per plate and stage), not to a mechanism."""
+    against the stage's end time [h], bumped and smooth plate: how the caps' flattening spreads the
+    load.  The run is the one on the stage's start plate (`wear.stage_rule` start; its plate's time
+    is the CSV's contact_time_h) or on its end plate (trapezoid).  The columns belong to the
+    stage's run (one per plate and stage), not to a mechanism."""
     fig = new_figure("double", 2.8)
     axes = fig.subplots(1, 2, squeeze=False)[0]
     runs = table.drop_duplicates(["stage", "plate"]).sort_values("time_h")
@@ -66,7 +68,7 @@ def contact_time_figure(table: pd.DataFrame) -> Figure:
         axes[0].plot(rows["time_h"], rows["contact_pressure_mean_MPa"], style, ms=3, label=plate)
         axes[1].plot(rows["time_h"], rows["patch_area_mean_mm2"], style, ms=3, label=plate)
     for ax, label, title in (
-        (axes[0], "Mean contact pressure (MPa)", "(a) pressure, each stage's run (at its end)"),
+        (axes[0], "Mean contact pressure (MPa)", "(a) pressure of each stage's run"),
         (axes[1], "Mean contact-patch area (mm$^2$)", "(b) patch area"),
     ):
         ax.set_xscale("log")
