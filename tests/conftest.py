@@ -16,22 +16,22 @@ from bionic.engine.profile import EngineProfile
 os.environ.setdefault("BIONIC_PROGRESS", "0")
 FIXTURES = Path(__file__).parent / "fixtures"
 #: CPU seconds of the heaviest engine test modules (engine runs included), measured with
-#: `BIONIC_TEST_CPU=FILE make test-engine` on 2 cores; only their order matters (see below)
+#: `BIONIC_TEST_CPU=FILE make test-engine` on 2 cores (2026-12-21); only their order matters (see below)
 ENGINE_CPU_S = {
-    "test_reconcile_wear_hidden.py": 300.0,
-    "test_sliding_modes.py": 230.0,
-    "test_reconcile_honesty.py": 180.0,
-    "test_reconcile.py": 170.0,
-    "test_resume.py": 110.0,
-    "test_reconcile_sliding.py": 105.0,
-    "test_sliding_physics.py": 85.0,
-    "test_dask.py": 80.0,
-    "test_report_study.py": 70.0,
-    "test_calibrate.py": 65.0,
-    "test_doe_sliding.py": 57.0,
-    "test_bending_physics.py": 50.0,
-    "test_reconcile_wear.py": 50.0,
-    "test_sliding_pushed.py": 40.0,
+    "test_reconcile_wear_hidden.py": 310.0,
+    "test_sliding_modes.py": 285.0,
+    "test_reconcile_honesty.py": 228.0,
+    "test_reconcile.py": 217.0,
+    "test_doe_sliding.py": 131.0,
+    "test_dask.py": 122.0,
+    "test_calibrate.py": 108.0,
+    "test_reconcile_wear.py": 94.0,
+    "test_sliding_physics.py": 92.0,
+    "test_reconcile_sliding.py": 86.0,
+    "test_sliding_pushed.py": 76.0,
+    "test_report_study.py": 74.0,
+    "test_resume.py": 59.0,
+    "test_bending_physics.py": 58.0,
 }
 INTEGRATION = Path(__file__).parent / "integration"
 
