@@ -1,6 +1,6 @@
 """`bionic sensitivity` without the engine: the se combination with numbers, the Morris sample and
 analysis (real SALib) on invented responses whose elementary effects are known, the workflow's
-wiring (samples, base, seeds, variant in the right places) on a fake runner, the file round trip,
+wiring (samples, base, seeds, variants in the right places) on a fake runner, the file round trip,
 what the reconcile and the plan carry, and one-line errors on bad settings."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 
 from bionic.app import main
 from bionic.engine.runner import RunResult
-from bionic.errors import StudyError
+from bionic.errors import DataError, StudyError
 from bionic.files import write_json
 from bionic.reconcile.plan_models import EFFECT_MECHANISMS
 from bionic.reconcile.uncertainty import (
@@ -25,6 +25,7 @@ from bionic.reconcile.uncertainty import (
     SensitivityResult,
     carried,
     combine,
+    discretisation_sd,
     find_sensitivity,
     morris_indices,
     morris_sample,
@@ -123,7 +124,7 @@ def test_parameter_spreads() -> None:
     base = Responses(0.1, 1.0, 0.57, 1.2)
     seeds = [Responses(0.1, 1.0, 0.59, 1.0), Responses(0.1, 1.0, 0.58, 1.1)]
     variant = Responses(0.1, 1.0, 0.56, 1.5)
-    m, lam = parameter_spreads(outs, base, seeds, variant)
+    m, lam = parameter_spreads(outs, base, seeds, [variant])
     assert (m.effect, lam.effect) == ("wear_pressure_power", "wear_track_engagement")
     assert m.sd_inputs == pytest.approx(0.05)
     assert m.sd_seed == pytest.approx(0.01)  # 0.57, 0.59, 0.58
@@ -131,6 +132,28 @@ def test_parameter_spreads() -> None:
     assert lam.sd_inputs == pytest.approx(np.std([1.0, 2.0], ddof=1))  # the undefined sample is left out
     assert (lam.defined_samples, lam.samples) == (2, 3)
     assert lam.sd_disc == pytest.approx(0.3)
+
+
+def test_two_discretisation_variants_combine_as_the_rms_of_their_differences_from_the_base() -> None:
+    # K_3/K: base 6.31, the 0.25 mm variant 5.60 (-0.71), a 0.35 mm variant 5.91 (-0.40):
+    # sqrt((0.71^2 + 0.40^2) / 2) = 0.5762; about the base, not the set's mean (sd of the three
+    # values 0.355 would halve it although both variants move the same way)
+    assert discretisation_sd(6.31, [5.60, 5.91]) == pytest.approx(math.sqrt((0.71**2 + 0.40**2) / 2), rel=1e-9)
+    assert discretisation_sd(6.31, [5.60, 5.91]) == pytest.approx(0.57624, rel=1e-4)
+    assert discretisation_sd(6.31, [5.60]) == pytest.approx(0.71)  # one variant: |v - base| as before
+    assert discretisation_sd(6.31, [5.60, math.nan]) == pytest.approx(0.71)  # nan variant left out
+    assert math.isnan(discretisation_sd(6.31, [math.nan])) and math.isnan(discretisation_sd(math.nan, [5.6]))
+    # in parameter_spreads: m moves +0.02 and -0.01 at the two variants, lambda +0.3 and +0.4
+    base = Responses(0.1, 1.0, 0.57, 1.2)
+    variants = [Responses(0.1, 1.0, 0.59, 1.5), Responses(0.1, 1.0, 0.56, 1.6)]
+    outs = [Responses(0.1, 1.0, 0.55, 1.0), Responses(0.1, 1.0, 0.60, 2.0)]
+    m, lam = parameter_spreads(outs, base, [Responses(0.1, 1.0, 0.59, 1.0)], variants)
+    assert m.sd_disc == pytest.approx(0.015811, rel=1e-4)  # sqrt((0.02^2 + 0.01^2) / 2)
+    assert m.disc_differences == pytest.approx((0.02, -0.01))
+    assert lam.sd_disc == pytest.approx(math.sqrt((0.3**2 + 0.4**2) / 2))
+    assert lam.disc_differences == pytest.approx((0.3, 0.4))
+    # the total carries it: sd inputs 0.035355 (0.55, 0.60), seed 0.014142 (0.57, 0.59)
+    assert m.sd_total == pytest.approx(math.sqrt(0.035355**2 + 0.014142**2 + 0.015811**2), rel=1e-4)
 
 
 @dataclass
@@ -182,7 +205,8 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
         assert s_bumped.plate.bump_diameter_mm == 2.975 and s_bumped.plate.bump_spacing_mm == 1.0
         assert s_bumped.sliding.stalk_length_mm == 20 and s_bumped.sliding.strokes == 1
         u = math.log(s_bumped.materials.stalk_youngs_modulus_Pa / 1e8) / math.log(20)
-        m = 0.57 + 0.07 * u + 0.01 * seed + (0.02 if s_bumped.sliding.slice_spacing_mm == 0.25 else 0.0)
+        disc = {0.25: 0.02, 0.35: 0.01}.get(float(s_bumped.sliding.slice_spacing_mm), 0.0)
+        m = 0.57 + 0.07 * u + 0.01 * seed + disc
         return Responses(0.1, 1.0, m, 1.0 + seed)
 
     monkeypatch.setattr(ws, "pair_responses", fake_pair)
@@ -201,14 +225,21 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
     r = run.result
     sec = study.sensitivity
     n = sec.trajectories * (len(sec.inputs) + 1)
-    assert len(r.outputs) == n and r.runs["jobs"] == 2 * 2 * (n + 1 + len(sec.seed_replicates) + 1)  # x2: grit
+    assert [(v.study_field, v.value) for v in sec.discretisation] == [
+        ("sliding.slice_spacing_mm", 0.25),
+        ("sliding.slice_spacing_mm", 0.35),
+    ]
+    variants = len(sec.discretisation)
+    assert len(r.outputs) == n and r.runs["jobs"] == 2 * 2 * (n + 1 + len(sec.seed_replicates) + variants)  # x2: grit
+    assert r.variant_labels == ["sliding.slice_spacing_mm = 0.25", "sliding.slice_spacing_mm = 0.35"]
     m_index = {i.input: i.mu_star for i in r.indices if i.response == "pressure_exponent"}
     assert m_index["stalk_modulus"] == pytest.approx(0.07)
     assert all(v == pytest.approx(0.0, abs=1e-12) for k, v in m_index.items() if k != "stalk_modulus")
     m = r.parameter("wear_pressure_power")
     assert m is not None and m.base == pytest.approx(0.57)
     assert m.sd_seed == pytest.approx(np.std([0.57, 0.58, 0.59], ddof=1))
-    assert m.sd_disc == pytest.approx(0.02)
+    assert m.disc_differences == pytest.approx((0.02, 0.01))
+    assert m.sd_disc == pytest.approx(math.sqrt((0.02**2 + 0.01**2) / 2))
     grit = r.parameter("wear_third_body_grit")  # the same jobs again with grit: the seeds' spread only
     assert grit is not None and grit.base == pytest.approx(6.0) and grit.sd_inputs == pytest.approx(0.0)
     assert grit.sd_seed == pytest.approx(np.std([6.0, 6.5, 7.0], ddof=1))
@@ -216,6 +247,7 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
     assert run.files["json"] == tmp_path / "sensitivity.json" and run.files["csv"].is_file()
     back = read_sensitivity(run.files["json"])
     assert back.parameters == r.parameters and back.indices == r.indices and back.outputs == r.outputs
+    assert back.variants == r.variants and back.variant_labels == r.variant_labels
     found = find_sensitivity(tmp_path, None)
     assert found is not None
     fits = [
@@ -237,6 +269,28 @@ def test_workflow_wiring_on_invented_runs(tmp_path: Path, monkeypatch: pytest.Mo
     assert input_variances(None) == {}
 
 
+def test_a_format_1_file_reads_its_one_variant_as_a_list_of_one(tmp_path: Path) -> None:
+    """sensitivity.json written before the variants became a list (format 1) still reads."""
+    spread = ParameterSpread("wear_third_body_grit", "K_3/K", "-", 6.31, 0.17, 0.19, 0.71, 28, 28)
+    payload = _result_with([spread]).payload()
+    old = {k: v for k, v in payload.items() if k not in ("variant_labels", "variants")}
+    old |= {"format_version": 1, "variant_label": "sliding.slice_spacing_mm = 0.25", "variant": payload["variants"][0]}
+    old["parameters"] = [{k: v for k, v in q.items() if k != "disc_differences"} for q in payload["parameters"]]
+    write_json(old, tmp_path / "old.json")
+    back = read_sensitivity(tmp_path / "old.json")
+    assert back.variant_labels == ["sliding.slice_spacing_mm = 0.25"] and len(back.variants) == 1
+    (grit,) = back.parameters
+    assert grit.sd_disc == pytest.approx(0.71) and grit.disc_differences == ()
+
+
+def test_a_variant_at_the_base_points_own_value_is_refused_before_any_run(tmp_path: Path) -> None:
+    study = load_study(None, profile="quick", overrides=["sensitivity.discretisation.1.value=0.5"])
+    runner = _FakeRunner()
+    with pytest.raises(DataError, match="sliding.slice_spacing_mm = 0.5 is the base point's own value"):
+        ws.run_sensitivity(_FakeSession(study, runner, tmp_path))  # type: ignore[arg-type]  # a fake session
+    assert runner.batches == []
+
+
 def test_no_sensitivity_file_means_nothing_carried_and_a_bad_one_is_one_line(tmp_path: Path) -> None:
     assert find_sensitivity(tmp_path, None) is None
     bad = tmp_path / "bad.json"
@@ -254,6 +308,8 @@ def test_no_sensitivity_file_means_nothing_carried_and_a_bad_one_is_one_line(tmp
         ("sensitivity.inputs.0.study_field=plate.bump_diameter_mm", "allowed are"),
         ("sensitivity.inputs.1.low=0.9", "must be below high"),
         ("sensitivity.seed_replicates=[0, 1]", "seed_replicates"),
+        ("sensitivity.discretisation=[]", "at least one variant"),
+        ("sensitivity.discretisation.0.study_field=sliding.load_N", "allowed are"),
     ],
 )
 def test_bad_settings_are_refused(override: str, words: str) -> None:
@@ -287,7 +343,7 @@ def test_reconcile_md_section_lists_fit_only_and_total() -> None:
 
 def _result_with(spreads: list[ParameterSpread]) -> SensitivityResult:
     base = Responses(0.1, 1.0, 0.57, 1.0)
-    return SensitivityResult(INPUTS, 2, 4, 0, [], [], base, {}, "variant", base, [], spreads)
+    return SensitivityResult(INPUTS, 2, 4, 0, [], [], base, {}, ["variant"], [base], [], spreads)
 
 
 def test_reconcile_with_a_missing_input_uncertainty_file_stops_before_any_run(

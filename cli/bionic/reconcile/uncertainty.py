@@ -23,8 +23,10 @@ import pandas as pd
 from bionic.errors import DataError
 from bionic.study_files import SENSITIVITY_JSON
 
-#: version of sensitivity.json's layout (a reader refuses another)
-FORMAT_VERSION = 1
+#: version of sensitivity.json's layout (2: a list of discretisation variants); a reader refuses
+#: another, except format 1 (one variant), read as a list of one
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 
 
 @dataclass(frozen=True)
@@ -87,7 +89,8 @@ class MorrisIndex:
 @dataclass(frozen=True)
 class ParameterSpread:
     """How far a fitted parameter moves: its value at the base point and its sd over the Morris sample
-    (the unknown inputs), the seed replicates and the discretisation variant (effect's unit)."""
+    (the unknown inputs), the seed replicates and the discretisation variants (effect's unit;
+    `disc_differences`: each variant minus the base, in the section's order)."""
 
     effect: str
     symbol: str
@@ -98,6 +101,7 @@ class ParameterSpread:
     sd_disc: float
     defined_samples: int
     samples: int
+    disc_differences: tuple[float, ...] = ()
 
     @property
     def sd_total(self) -> float:
@@ -169,19 +173,32 @@ def _sd(values: Sequence[float]) -> float:
     return float(np.std(finite, ddof=1)) if len(finite) >= 2 else math.nan
 
 
+def discretisation_sd(base: float, variants: Sequence[float]) -> float:
+    """The discretisation spread of a parameter: the sd over {base, variants} taken about the base,
+    sqrt(mean((v_i - base)^2)) (the rms of the differences; one variant: |v - base|).  About the base,
+    not about the set's mean: the reconcile fits the base discretisation, so its error is its distance
+    from the others, and two variants that move the same way (a convergence trend) must not shrink it
+    by the mean they share.  A variant where the law does not reach -64 % (nan) is left out; none: nan."""
+    differences = [v - base for v in variants if math.isfinite(v)]
+    if not differences or not math.isfinite(base):
+        return math.nan
+    return float(math.sqrt(sum(d * d for d in differences) / len(differences)))
+
+
 def parameter_spreads(
-    outputs: Sequence[Responses], base: Responses, seeds: Sequence[Responses], variant: Responses
+    outputs: Sequence[Responses], base: Responses, seeds: Sequence[Responses], variants: Sequence[Responses]
 ) -> list[ParameterSpread]:
     """Per fitted parameter: sd over the Morris sample, sd over the base point's seeds (base included),
-    and |variant - base| for the one discretisation variant (a single difference is the spread's
-    estimate).  A sample where the law does not reach -64 % is left out and counted; a parameter no
-    run measured (grit without its sliding_grit runs) is left out."""
+    and the discretisation spread over the variants (`discretisation_sd`).  A sample where the law
+    does not reach -64 % is left out and counted; a parameter no run measured (grit without its
+    sliding_grit runs) is left out."""
     spreads = []
     for response, (effect, symbol, unit) in PARAMETERS.items():
         sample = [float(getattr(o, response)) for o in outputs]
         at_base = float(getattr(base, response))
         if not math.isfinite(at_base) and not any(math.isfinite(v) for v in sample):
             continue  # not measured (e.g. grit without its runs): reported as not measured, not as nan
+        at_variants = [float(getattr(v, response)) for v in variants]
         spreads.append(
             ParameterSpread(
                 effect,
@@ -190,9 +207,10 @@ def parameter_spreads(
                 at_base,
                 _sd(sample),
                 _sd([at_base, *(float(getattr(s, response)) for s in seeds)]),
-                abs(float(getattr(variant, response)) - at_base),
+                discretisation_sd(at_base, at_variants),
                 sum(1 for v in sample if math.isfinite(v)),
                 len(sample),
+                tuple(v - at_base for v in at_variants),
             )
         )
     return spreads
@@ -210,8 +228,8 @@ class SensitivityResult:
     outputs: list[Responses]
     base: Responses
     seeds: dict[int, Responses]
-    variant_label: str
-    variant: Responses
+    variant_labels: list[str]
+    variants: list[Responses]
     indices: list[MorrisIndex]
     parameters: list[ParameterSpread]
     runs: dict[str, int] = field(default_factory=dict)
@@ -242,8 +260,8 @@ class SensitivityResult:
             "outputs": [asdict(o) for o in self.outputs],
             "base": asdict(self.base),
             "seeds": {str(k): asdict(v) for k, v in self.seeds.items()},
-            "variant_label": self.variant_label,
-            "variant": asdict(self.variant),
+            "variant_labels": self.variant_labels,
+            "variants": [asdict(v) for v in self.variants],
             "indices": [asdict(i) for i in self.indices],
             "parameters": [{**asdict(p), "sd_total": p.sd_total} for p in self.parameters],
             "runs": self.runs,
@@ -270,11 +288,16 @@ def _responses(data: Mapping[str, object]) -> Responses:
 
 
 def read_sensitivity(path: Path) -> SensitivityResult:
-    """A sensitivity.json back as its typed result (DataError with one line if it is not one)."""
+    """A sensitivity.json back as its typed result (DataError with one line if it is not one; a
+    format-1 file's one variant is read as a list of one)."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
-        if data.get("format_version") != FORMAT_VERSION:
+        if data.get("format_version") not in READABLE_VERSIONS:
             raise DataError(f"{path}: not a sensitivity.json of format {FORMAT_VERSION} (bionic sensitivity writes it)")
+        if data["format_version"] == 1:
+            labels, variants = [data["variant_label"]], [data["variant"]]
+        else:
+            labels, variants = data["variant_labels"], data["variants"]
         return SensitivityResult(
             inputs=[InputRange(**i) for i in data["inputs"]],
             trajectories=int(data["trajectories"]),
@@ -284,8 +307,8 @@ def read_sensitivity(path: Path) -> SensitivityResult:
             outputs=[_responses(o) for o in data["outputs"]],
             base=_responses(data["base"]),
             seeds={int(k): _responses(v) for k, v in data["seeds"].items()},
-            variant_label=str(data["variant_label"]),
-            variant=_responses(data["variant"]),
+            variant_labels=[str(label) for label in labels],
+            variants=[_responses(v) for v in variants],
             indices=[
                 MorrisIndex(
                     str(i["response"]),
@@ -308,6 +331,7 @@ def read_sensitivity(path: Path) -> SensitivityResult:
                     _number(p["sd_disc"]),
                     int(p["defined_samples"]),
                     int(p["samples"]),
+                    tuple(_number(d) for d in p.get("disc_differences", [])),
                 )
                 for p in data["parameters"]
             ],

@@ -1,6 +1,6 @@
 """The settings of `bionic sensitivity` (docs/sensitivity.md): which inputs the paper never reports are
 varied, over which ranges (each with its argument), how many Morris trajectories, the seed replicates
-and the discretisation variant at the base point, and the short sliding runs that make it affordable.
+and the discretisation variants at the base point, and the short sliding runs that make it affordable.
 
 Every input is an existing numeric study field: a sample is the study with those fields replaced
 (`Study.with_values`, validated like any study), so only validated numbers reach a deck.
@@ -21,6 +21,9 @@ VARIABLE_FIELDS: tuple[str, ...] = (
     "sliding.speed_mm_per_s",
     "sliding.load_N",
 )
+
+#: the study fields a discretisation variant may set (how finely the same stalk is resolved)
+DISCRETISATION_FIELDS: tuple[str, ...] = ("sliding.slice_spacing_mm", "stalk.strands")
 
 
 class SensitivityInput(Section):
@@ -93,6 +96,32 @@ def _default_inputs() -> list[SensitivityInput]:
     ]
 
 
+class DiscretisationVariant(Section):
+    """One discretisation variant of the base point: a study field and its value there."""
+
+    study_field: str = field("sliding.slice_spacing_mm", "dotted study field the variant sets", source="setting")
+    value: float = field(0.25, "its value at the variant (the field's unit)", source="setting", gt=0)
+
+    @model_validator(mode="after")
+    def _known(self) -> DiscretisationVariant:
+        if self.study_field not in DISCRETISATION_FIELDS:
+            raise ValueError(f"study_field = {self.study_field!r}: allowed are {', '.join(DISCRETISATION_FIELDS)}")
+        return self
+
+    @property
+    def label(self) -> str:
+        return f"{self.study_field} = {self.value:g}"
+
+
+def _default_variants() -> list[DiscretisationVariant]:
+    # two finer slice spacings (the study's 0.5 mm): the same stalk, only resolved more finely; a
+    # strand-count variant changes the uncalibrated stalk's bending stiffness too (a model change)
+    return [
+        DiscretisationVariant(study_field="sliding.slice_spacing_mm", value=0.25),
+        DiscretisationVariant(study_field="sliding.slice_spacing_mm", value=0.35),
+    ]
+
+
 class SensitivitySection(Section):
     """The global sensitivity analysis of the wear headline to the unreported inputs."""
 
@@ -103,8 +132,10 @@ class SensitivitySection(Section):
     seed_replicates: tuple[int, ...] = field(
         (1, 2), "placement seeds of the extra runs at the base point (seed scatter; the base is seed 0)"
     )
-    slice_spacing_mm: float = field(
-        0.25, "the discretisation variant at the base point: sliding.slice_spacing_mm (base 0.5 mm)", gt=0, le=2
+    discretisation: list[DiscretisationVariant] = field(
+        _default_variants(),
+        "the discretisation variants at the base point (each one study field; the spread is the rms of "
+        "their differences from the base)",
     )
     stalk_length_mm: float = field(
         20.0, "stalk length of the short runs [mm] (sliding.stalk_length_mm)", source="setting", gt=0
@@ -126,4 +157,9 @@ class SensitivitySection(Section):
             raise ValueError("inputs: every input needs its own name and study field")
         if len(self.seed_replicates) != len(set(self.seed_replicates)) or 0 in self.seed_replicates:
             raise ValueError("seed_replicates: distinct seeds other than 0 (the base point's seed)")
+        if not self.discretisation:
+            raise ValueError("discretisation: give at least one variant (the discretisation spread needs one)")
+        labels = [v.label for v in self.discretisation]
+        if len(set(labels)) < len(labels):
+            raise ValueError("discretisation: every variant must differ")
         return self

@@ -2,8 +2,8 @@
 
 Per sample of the study's `sensitivity` section (SALib's Morris design over the inputs' ranges) one
 smooth and one paper-optimum bumped plate (D 2.975 / S 1.0) sliding run on short runs (the section's
-stalk length and strokes), plus the base point at seed 0, its seed replicates and one discretisation
-variant; all through the session's Runner in one batch (cached by run hash, so a rerun is free).
+stalk length and strokes), plus the base point at seed 0, its seed replicates and the section's
+discretisation variants; all through the session's Runner in one batch (cached by run hash, so a rerun is free).
 Per pair: the bumped plate's normal force per patch, the Archard bumped / smooth ratio and each
 mechanism's parameter for the paper's -64 % (`metrics.mechanisms.paper_parameter`).  Writes
 `sensitivity.json` (reconcile and plan read it: reconcile/uncertainty.py) and `sensitivity.csv`
@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bionic import study_files as sf
+from bionic.errors import DataError
 from bionic.files import write_csv, write_json
 from bionic.reconcile.uncertainty import (
     InputRange,
@@ -116,15 +117,19 @@ def run_sensitivity(
     base = short_base(session.study)
     inputs = input_ranges(session.study)
     unit, values = morris_sample(inputs, sec.trajectories, sec.levels, sec.sample_seed)
-    variant_label = f"sliding.slice_spacing_mm = {sec.slice_spacing_mm:g}"
+    variants = sec.discretisation
+    for v in variants:
+        if base.with_values({v.study_field: v.value}) == base:
+            raise DataError(f"sensitivity.discretisation: {v.label} is the base point's own value (no variant)")
     groups: list[Sequence[tuple[Study, int]]] = [pair_jobs(base, dict(v), 0) for v in values]
     groups.append(pair_jobs(base, {}, 0))
     groups += [pair_jobs(base, {}, s) for s in sec.seed_replicates]
-    groups.append(pair_jobs(base, {"sliding.slice_spacing_mm": sec.slice_spacing_mm}, 0))
+    groups += [pair_jobs(base, {v.study_field: v.value}, 0) for v in variants]
     jobs = [job for g in groups for job in g]
     say(
         f"sensitivity: {len(values)} Morris samples ({sec.trajectories} trajectories x {len(inputs) + 1}), "
-        f"base, {len(sec.seed_replicates)} seed replicate(s), 1 discretisation variant: {len(jobs)} sliding runs"
+        f"base, {len(sec.seed_replicates)} seed replicate(s), {len(variants)} discretisation variant(s): "
+        f"{len(jobs)} sliding runs"
     )
     runner = session.runner
     results = runner.run(KIND, jobs, label="sensitivity")
@@ -150,7 +155,7 @@ def run_sensitivity(
     n = len(values)
     outputs, at_base = pairs[:n], pairs[n]
     seeds = dict(zip(sec.seed_replicates, pairs[n + 1 : n + 1 + len(sec.seed_replicates)]))
-    variant = pairs[-1]
+    at_variants = pairs[n + 1 + len(sec.seed_replicates) :]
     measured = ("pressure_exponent", "engagement_length_mm", *(("grit_K_ratio",) if sec.grit else ()))
     notes = [
         f"{sum(1 for o in outputs if not math.isfinite(getattr(o, r)))} of {n} samples do not reach -64 % with {r}"
@@ -171,10 +176,10 @@ def run_sensitivity(
         outputs=outputs,
         base=at_base,
         seeds=seeds,
-        variant_label=variant_label,
-        variant=variant,
+        variant_labels=[v.label for v in variants],
+        variants=at_variants,
         indices=morris_indices(inputs, unit, outputs, sec.levels, sec.sample_seed),
-        parameters=parameter_spreads(outputs, at_base, list(seeds.values()), variant),
+        parameters=parameter_spreads(outputs, at_base, list(seeds.values()), at_variants),
         runs={
             "jobs": len(jobs) * (2 if sec.grit else 1),
             "distinct_runs": folders,
