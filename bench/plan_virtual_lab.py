@@ -21,10 +21,13 @@ and the same at the truth's discretisation and seed (one sliding and one grit ru
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import yaml
@@ -61,6 +64,7 @@ class Outcome:
     value: float
     se_fit: float
     se_total: float | None  # None: no input uncertainty given
+    se_lab: float | None  # the fit's se with the seed and discretisation spreads only (see main)
     chi2_before: float
     chi2_after: float | None
 
@@ -73,12 +77,42 @@ class Outcome:
         dev = (self.value - self.truth) / self.truth
         fit_ok = "yes" if self.within(self.se_fit) else "no"
         tot_ok = ("yes" if self.within(self.se_total) else "**no**") if self.se_total is not None else "-"
+        lab_ok = "-"
+        if self.se_lab is not None:
+            lab_ok = f"{'yes' if self.within(self.se_lab) else '**no**'} (se {self.se_lab:.2g})"
         after = f"{self.chi2_after:.3g}" if self.chi2_after is not None else "-"
         return (
             f"| {self.effect} = {self.truth:g} | {self.verdict} | {self.named} | {self.value:.3g} ± {self.se_fit:.2g} "
-            f"fit{total} ({dev:+.0%}) | {fit_ok} | {tot_ok} | {TOLERANCE[self.effect]:.0%} | "
+            f"fit{total} ({dev:+.0%}) | {fit_ok} | {tot_ok} | {lab_ok} | {TOLERANCE[self.effect]:.0%} | "
             f"{self.chi2_before:.3g} -> {after} |"
         )
+
+
+def outcome_of(p: dict[str, Any], effect: str, theta: float) -> Outcome:
+    """What a reconcile.json says about the truth `effect` = `theta`.  se_lab leaves the unknown
+    inputs' spread out: truth and model share every input here (they differ in seed and
+    discretisation only), so the inputs' spread is no error source of this lab."""
+    fits = {prm["effect"]: (prm["value"], prm["se"]) for prm in p["parameters"]}
+    cand = p["candidates"][effect]
+    value, se = fits.get(effect, (cand["theta"], cand["theta_se"]))
+    carried = p.get("input_uncertainty") or {}
+    spread = {q["effect"]: q for q in carried.get("parameters", [])}.get(effect)
+    se_lab = None
+    if spread is not None:
+        se_lab = math.sqrt(float(se) ** 2 + float(spread["sd_seed"]) ** 2 + float(spread["sd_disc"]) ** 2)
+    g0, g1 = p["gap_before"], p["gap_after"]
+    return Outcome(
+        effect,
+        theta,
+        str(p["verdict"]),
+        ", ".join(fits) or "-",
+        float(value),
+        float(se),
+        float(spread["se_total"]) if spread is not None else None,
+        se_lab,
+        float(g0["chi2"]),
+        float(g1["chi2"]) if g1 else None,
+    )
 
 
 def overrides(pairs: list[str]) -> dict[str, object]:
@@ -104,6 +138,16 @@ def commit() -> str:
         return "unknown"
 
 
+def reread(workspace: Path) -> None:
+    """The table again from the reconcile.json files a run wrote (no engine, no reconcile)."""
+    for effect, theta in CASES:
+        path = workspace / f"lab_{effect}" / "reconcile.json"
+        if path.is_file():
+            print(outcome_of(json.loads(path.read_text(encoding="utf-8")), effect, theta).row())
+        else:
+            print(f"| {effect} = {theta:g} | not run ({path} missing) |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--workspace", type=Path, required=True)
@@ -119,7 +163,11 @@ def main() -> None:
     parser.add_argument("--noise", type=float, default=0.0575)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--table", type=Path, default=None, help="also write the table (markdown) here")
+    parser.add_argument("--reread", action="store_true", help="only print the table from a run's reconcile.json files")
     args = parser.parse_args()
+    if args.reread:
+        reread(args.workspace)
+        return
     truth_values = overrides(list(args.truth_set or DEFAULT_TRUTH_SET))
     engine = EngineProfile.from_environment()
     model_study = load_study(None, profile="quick")
@@ -137,8 +185,8 @@ def main() -> None:
         f"truth: seed {args.truth_seed}, {', '.join(f'{k} = {v}' for k, v in truth_values.items())}; "
         f"model: seed 0, the quick profile; input uncertainty: {args.input_uncertainty or 'none (fit-only se)'}",
         "| truth | verdict | named | recovered (± se) | within max(3 se_fit, tol) | within max(3 se_total, tol) "
-        "| tol | chi^2 before -> after |",
-        "|---|---|---|---|---|---|---|---|",
+        "| within max(3 se_lab, tol) (fit + seed + disc) | tol | chi^2 before -> after |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for line in lines:
         print(line, flush=True)
@@ -164,25 +212,7 @@ def main() -> None:
             out_dir=args.workspace / f"lab_{effect}", effects=EFFECTS, input_uncertainty=args.input_uncertainty
         )
         p = reconcile(session, path, options).payload()
-        fits = {prm["effect"]: (prm["value"], prm["se"]) for prm in p["parameters"]}
-        named = ", ".join(fits) or "-"
-        cand = p["candidates"][effect]
-        value, se = fits.get(effect, (cand["theta"], cand["theta_se"]))
-        carried = p.get("input_uncertainty") or {}
-        totals = {q["effect"]: q["se_total"] for q in carried.get("parameters", [])}
-        g0, g1 = p["gap_before"], p["gap_after"]
-        outcome = Outcome(
-            effect,
-            theta,
-            str(p["verdict"]),
-            named,
-            float(value),
-            float(se),
-            float(totals[effect]) if effect in totals else None,
-            float(g0["chi2"]),
-            float(g1["chi2"]) if g1 else None,
-        )
-        lines.append(outcome.row())
+        lines.append(outcome_of(p, effect, theta).row())
         print(lines[-1], flush=True)
     stamp = time.strftime("%d %b %Y %H:%M UTC", time.gmtime())
     lines.append(f"wall {time.time() - started:.0f} s; commit {commit()}; {stamp}")
