@@ -173,7 +173,7 @@ def main() -> None:
     model_study = load_study(None, profile="quick")
     session = session_of(model_study, args.workspace, engine, args.workers)
     truth_session = session_of(model_study.with_values(truth_values), args.workspace, engine, args.workers)
-    started = time.time()
+    started, at_commit = time.time(), commit()  # the commit the run started from
     result = plan(session, read_measured(PAPER))
     paper = [{"plate_kind": "smooth"}, {"plate_kind": "bumped", "bump_diameter_mm": 2.975, "bump_spacing_mm": 1.0}]
     conditions = list(paper)
@@ -215,7 +215,7 @@ def main() -> None:
         lines.append(outcome_of(p, effect, theta).row())
         print(lines[-1], flush=True)
     stamp = time.strftime("%d %b %Y %H:%M UTC", time.gmtime())
-    lines.append(f"wall {time.time() - started:.0f} s; commit {commit()}; {stamp}")
+    lines.append(f"wall {time.time() - started:.0f} s; commit {at_commit}; {stamp}")
     print(lines[-1])
     if args.table:
         args.table.write_text("\n".join(lines) + "\n", encoding="utf-8")
