@@ -60,6 +60,8 @@ def contact_time_figure(table: pd.DataFrame) -> Figure:
     load.  The run is the one on the stage's start plate (`wear.stage_rule` start; its plate's time
     is the CSV's contact_time_h) or on its end plate (trapezoid).  The columns belong to the
     stage's run (one per plate and stage), not to a mechanism."""
+    from matplotlib.ticker import FormatStrFormatter, LogLocator
+
     fig = new_figure("double", 2.8)
     axes = fig.subplots(1, 2, squeeze=False)[0]
     runs = table.drop_duplicates(["stage", "plate"]).sort_values("time_h")
@@ -73,6 +75,9 @@ def contact_time_figure(table: pd.DataFrame) -> Figure:
     ):
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))  # 4, not 4 x 10^0
+        ax.yaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))  # labelled 2 and 5 between decades
+        ax.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
         ax.set_xlabel("Test time (h)")
         ax.set_ylabel(label)
         ax.set_title(title)
