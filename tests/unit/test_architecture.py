@@ -12,6 +12,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import bionic
 
 PACKAGE_DIR = Path(bionic.__file__).resolve().parent
@@ -57,6 +59,12 @@ def _graph() -> dict[str, set[str]]:
     return {name: _imports(name, path, modules) for name, path in modules.items()}
 
 
+@pytest.fixture(scope="module")
+def graph() -> dict[str, set[str]]:
+    """The import graph, parsed once for the module's tests (~2 s; they only read it)."""
+    return _graph()
+
+
 def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
     state: dict[str, int] = {}
     stack: list[str] = []
@@ -79,8 +87,7 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
-def test_the_graph_sees_imports_inside_functions() -> None:
-    graph = _graph()
+def test_the_graph_sees_imports_inside_functions(graph: dict[str, set[str]]) -> None:
     assert "bionic.workflows.calibrate" in graph["bionic.commands.calibrate"]  # imported in the command body
     assert "bionic.kinds.bending" in graph["bionic.workflows.bending"]
 
@@ -90,15 +97,15 @@ def test_cycle_finder_finds_a_cycle() -> None:
     assert _cycle({"a": {"b"}, "b": set()}) is None
 
 
-def test_no_import_cycle_among_bionic_modules() -> None:
-    cycle = _cycle(_graph())
+def test_no_import_cycle_among_bionic_modules(graph: dict[str, set[str]]) -> None:
+    cycle = _cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
 
 
-def test_nothing_below_the_cli_imports_it() -> None:
+def test_nothing_below_the_cli_imports_it(graph: dict[str, set[str]]) -> None:
     offenders = sorted(
         f"{name} imports {target}"
-        for name, targets in _graph().items()
+        for name, targets in graph.items()
         if not name.startswith(CLI_ROOTS)
         for target in targets
         if target.startswith("bionic.commands")
@@ -106,10 +113,9 @@ def test_nothing_below_the_cli_imports_it() -> None:
     assert offenders == []
 
 
-def test_the_report_does_not_import_the_workflows() -> None:
+def test_the_report_does_not_import_the_workflows(graph: dict[str, set[str]]) -> None:
     """The report is built from the study folder's files; only the thin workflow
     `bionic.workflows.report` (a workflow) imports the report, never the other way."""
-    graph = _graph()
     report = [name for name in graph if name == "bionic.report" or name.startswith("bionic.report.")]
     assert len(report) > 20 and "bionic.report.sections.plates" in report
     offenders = sorted(

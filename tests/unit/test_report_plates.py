@@ -20,11 +20,15 @@ from wear_study import FORCE, SMOOTH, WEAR, archard_of, force_of, make_folder, w
 from bionic.report import figures as fg
 from bionic.report import plates as pl
 from bionic.report.output import FigureOptions
+from bionic.report.sections import SECTIONS
 from bionic.workflows import optimize as opt_flow
 from bionic.workflows.report import build_report
 
 #: one costly module fixture (many CLI processes / a whole study report): not in `make test-fast`
 pytestmark = pytest.mark.slow
+#: only the section under test, for the tests that read no other (`build_report(sections=...)`:
+#: the sections share no state, test_report_sections.py)
+PLATES_ONLY = tuple(spec for spec in SECTIONS if spec.key == "plates")
 
 
 @pytest.fixture(scope="module")
@@ -223,7 +227,8 @@ def test_idle_factors_are_those_no_significant_term_involves() -> None:
 def test_wear_response_none_switches_the_section_off(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     folder = make_folder(tmp_path, 0, None, "design.wear_response=none")
     assert folder.wear is None and not (folder.dir / opt_flow.RESPONSES_DIR).exists()
-    section = next(s for s in build_report(folder.study, folder.dir).sections if s.key == "plates")
+    result = build_report(folder.study, folder.dir, sections=PLATES_ONLY)
+    section = next(s for s in result.sections if s.key == "plates")
     assert section.status == "missing" and "design.wear_response is none" in section.todo[0]
 
 
@@ -232,7 +237,7 @@ def test_without_the_wear_optimum_the_section_names_the_command(tmp_path: Path) 
     for path in (folder.dir / opt_flow.RESPONSES_DIR).rglob("*"):
         if path.is_file():
             path.unlink()
-    result = build_report(folder.study, folder.dir, command_args="--workspace ws")
+    result = build_report(folder.study, folder.dir, command_args="--workspace ws", sections=PLATES_ONLY)
     section = next(s for s in result.sections if s.key == "plates")
     assert section.status == "partial"
     assert f"bionic optimize --workspace ws --response {WEAR} --goal min --confirm 2" in section.todo[0]
@@ -245,7 +250,8 @@ def test_a_wear_optimum_for_the_most_wear_is_not_called_wear_optimal(tmp_path: P
     payload = json.loads(path.read_text())
     payload["goal"] = "max"  # what `bionic optimize --response WEAR --goal max` records
     path.write_text(json.dumps(payload))
-    section = next(s for s in build_report(folder.study, folder.dir).sections if s.key == "plates")
+    result = build_report(folder.study, folder.dir, sections=PLATES_ONLY)
+    section = next(s for s in result.sections if s.key == "plates")
     assert section.status == "partial"
     assert any("goal 'max'" in note and "not shown as the wear-optimal plate" in note for note in section.notes)
     assert "--goal min" in section.todo[0]

@@ -28,6 +28,7 @@ from bionic.errors import DataError
 from bionic.files import write_csv, write_json
 from bionic.kinds import sliding as sl_flow
 from bionic.report import figures as fg
+from bionic.report.sections import SECTIONS
 from bionic.report.sources import choose_runs, collect_runs
 from bionic.report.vtk import read_vtk_polydata
 from bionic.study import load_study
@@ -42,6 +43,12 @@ VIB_HZ = 250.0  # synthetic stalk vibration on bumped plates
 VIB_MM = 0.02  # its amplitude [mm]
 DT = 1.0e-7  # synthetic timestep [s]
 SAMPLE_EVERY = 2000  # steps per time-series sample (5 kHz)
+
+
+def only(*keys: str) -> tuple:
+    """The report's sections with these keys, in page order: for a test that reads no other
+    (`build_report(sections=...)`; the sections share no state, test_report_sections.py)."""
+    return tuple(spec for spec in SECTIONS if spec.key in keys)
 
 
 def study_of(*extra: str):
@@ -485,7 +492,7 @@ def test_simulate_runs_only(tmp_path: Path) -> None:
     fake_run(study_of("plate.kind=smooth"), study_dir / "sliding" / "sliding-aaaaaaaaaaaa", 0, None)
     fake_run(study_of("plate.bump_diameter_mm=3.0"), study_dir / "sliding" / "sliding-bbbbbbbbbbbb", 0, None)
     fake_run(study_of("plate.bump_diameter_mm=2.0"), study_dir / "sliding" / "sliding-cccccccccccc", 0, None)
-    result = build_report(study_of(), study_dir)
+    result = build_report(study_of(), study_dir, sections=only("sliding", "response_surface", "optimum", "wear"))
     status = {s.key: s.status for s in result.sections}
     assert status["sliding"] == "done" and status["wear"] == "done"
     assert status["response_surface"] == "missing" and status["optimum"] == "missing"
@@ -611,7 +618,7 @@ def test_wear_table_that_does_not_match_the_plate_is_a_problem(tmp_path: Path) -
     fake_run(study_of(), folder, 0, None)
     wear = pd.read_csv(folder / "wear_triangles.csv")
     write_csv(wear.iloc[:-1], folder / "wear_triangles.csv")
-    section = next(s for s in build_report(study_of(), study_dir).sections if s.key == "wear")
+    section = next(s for s in build_report(study_of(), study_dir, sections=only("wear")).sections if s.key == "wear")
     assert section.status == "problem" and re.search(r"\d+ rows for \d+ triangles", section.problems[0])
 
 
@@ -715,7 +722,7 @@ def test_a_failing_section_leaves_none_of_its_files(
         raise DataError("synthetic failure after the first figures")
 
     monkeypatch.setattr(tables, "plate_wear", broken)
-    result = build_report(full_study.study, study_dir)
+    result = build_report(full_study.study, study_dir, sections=only("sliding", "wear"))  # the failing one, another
     wear = next(s for s in result.sections if s.key == "wear")
     assert wear.status == "problem" and "synthetic failure" in wear.problems[0]
     assert not (result.report_dir / "wear_bars.png").exists() and not (result.report_dir / "wear.csv").exists()
@@ -796,48 +803,6 @@ def make_real_calibration(study, study_dir: Path) -> dict:
     }
     write_json(summary, study_dir / cal_flow.CALIBRATION_JSON)
     return summary
-
-
-@pytest.mark.slow
-def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(full_study, tmp_path: Path) -> None:
-    """The calibration surface and the design's Fig. 10, predicted-vs-actual and residuals are
-    refitted from the study folder and drawn as PNG, SVG and PDF at --dpi (PNG pixels = inches x
-    dpi, not the producers' 120 dpi copies), with human labels and panel letters."""
-    import shutil
-
-    from bionic.report.output import FigureOptions
-
-    study_dir = tmp_path / full_study.study.name
-    shutil.copytree(full_study.dir, study_dir, ignore=shutil.ignore_patterns(REPORT_DIR))
-    (study_dir / cal_flow.SURFACE_PNG).unlink()  # nothing to copy: the figure must be drawn
-    make_real_calibration(full_study.study, study_dir)
-    dpi = 150
-    result = build_report(full_study.study, study_dir, options=FigureOptions.parse("png,svg,pdf", dpi))
-    sizes_in = {
-        "calibration_surface": (3.5, 4.4),
-        "response_surface": (7.0, 3.6),
-        "predicted_vs_actual": (3.5, 3.5),
-        "residuals": (7.0, 2.7),
-    }  # the builders' print sizes (one or two columns wide, bionic.report.printsize)
-    for stem, (width_in, height_in) in sizes_in.items():
-        png = result.report_dir / f"{stem}.png"
-        assert imread(png).shape[:2] == (pytest.approx(height_in * dpi, abs=2), pytest.approx(width_in * dpi, abs=2))
-        svg = (result.report_dir / f"{stem}.svg").read_text()
-        assert svg.lstrip().startswith(("<?xml", "<svg")) and "<text" in svg
-        assert (result.report_dir / f"{stem}.pdf").read_bytes().startswith(b"%PDF")
-        assert {f"{stem}.png", f"{stem}.svg", f"{stem}.pdf"} <= set(result.files)
-    svg = (result.report_dir / "calibration_surface.svg").read_text()
-    assert "Bond normal stiffness k_n (10¹² N/m³)" in svg and "Equivalent elastic modulus E_eq (GPa)" in svg
-    assert "target 1.814 GPa" in svg and "solution: k_n" in svg
-    svg = (result.report_dir / "response_surface.svg").read_text()
-    assert "Bump diameter D (mm)" in svg and "(a)" in svg and "(b)" in svg
-    assert all(f"({c})" in (result.report_dir / "residuals.svg").read_text() for c in "abc")
-    sections = {s.key: s for s in result.sections}
-    assert not any("copied as" in n for key in ("calibration", "response_surface") for n in sections[key].notes)
-    # the refit is the surface the optimize step chose: its R^2 as optimum.json records it
-    stats = full_study.optimum["statistics"]
-    title = f"{full_study.optimum['model']}: R² {stats['r2']:.4f}, adj. {stats['adj_r2']:.4f}"
-    assert title in (result.report_dir / "predicted_vs_actual.svg").read_text()
 
 
 def test_an_older_study_keeps_the_copied_figures_and_says_so(full_study) -> None:

@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk, ellipkm1, elliprd
 
 from bionic.errors import StudyError
@@ -180,6 +179,8 @@ def axis_ratio_squared(A_per_m: float, B_per_m: float) -> float:
     low = math.log(_MIN_AXIS_RATIO_SQ)
     if _curvature_ratio(_MIN_AXIS_RATIO_SQ) < ratio:
         raise StudyError(f"B/A = {ratio:.6g}: curvatures too different (contact ellipse thinner than 1e-8)")
+    from scipy.optimize import brentq  # here, not at import: scipy.optimize costs ~0.8 s of every CLI start
+
     log_p = brentq(lambda q: _curvature_ratio(math.exp(q)) - ratio, low, 0.0, xtol=1e-15, rtol=1e-15, maxiter=500)
     return math.exp(log_p)
 

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from bionic.errors import EngineOutputError
 
@@ -66,6 +65,8 @@ def bending_metrics(
             f"bending curve: only {len(window)} samples in the fit window {fit_force_fraction} of the "
             f"peak force; record more samples or a longer travel"
         )
+    from scipy import stats  # here, not at import: scipy.stats costs ~1.5 s and `bionic bend` validates first
+
     fit = stats.linregress(deflection[window], force[window])
     slope = float(fit.slope)
     if slope <= 0:

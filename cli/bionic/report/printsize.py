@@ -70,10 +70,23 @@ def printable(build: Callable[P, Figure]) -> Callable[P, Figure]:
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> Figure:
         with rc_context(PRINT_RC):
             fig = build(*args, **kwargs)
-            fig.draw_without_rendering()  # ticks and layout made under the same scale
+            make_first_ticks(fig)  # every later tick copies these: made under the same scale
         return fig
 
     return wrapper
+
+
+def make_first_ticks(fig: Figure) -> None:
+    """Make sure every axis of `fig` has its first major and minor tick now, under `PRINT_RC`:
+    matplotlib makes further ticks when the figure is drawn and each copies the first one's
+    label size, length and width. (An Axes usually makes its first tick when created; an axis
+    whose ticks were reset would otherwise get them at save time, at the default rc.) This
+    replaces a full draw of the figure here, which `savefig` repeats anyway: with constrained
+    layout a draw costs about as much as the save itself."""
+    for ax in fig.get_axes():
+        for axis in ax._axis_map.values():
+            axis.get_major_ticks(1)
+            axis.get_minor_ticks(1)
 
 
 def texts(fig: Figure) -> Iterator[Text]:
