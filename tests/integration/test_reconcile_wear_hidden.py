@@ -58,7 +58,7 @@ CASES = {
 #: discretisation table: m 0.586 / 0.575, lambda 1.04 / 1.05 mm at 3 strands / 0.25 mm slices); 25 % for
 #: grit, whose parameter is known to move by 19 % between those two (K_3/K for -64 %: 6.37 at 3 strands,
 #: 5.37 at 0.25 mm slices: the smooth plate's grain transit work grows with finer slices), so the model's
-#: K_3/K comes out above a finer-slice truth.  The truth is at 0.35 mm (half the engine cost of 0.25 mm);
+#: K_3/K comes out above a finer-slice truth.  The truth is at 0.35 mm (this module 451 -> 308 CPU-s against 0.25 mm);
 #: measured there (2026-12-21): m 0.601 +- 0.007 (truth 0.6), lambda 1.00 +- 0.03 mm (1.0), K_3/K 6.76 +-
 #: 0.12 (6.0: +13 %, inside 25 %)
 REL_TOL = {"pressure_power": 0.15, "track_engagement": 0.15, "third_body_grit": 0.25}

@@ -36,10 +36,7 @@ def sensitivity_command(
             typer.echo(f"  {response:24s} " + " ".join(f"{row[n]:14.4g}" for n in names))
         for s in result.parameters:
             pairs = zip(result.variant_labels, s.disc_differences, strict=False)
-            moves = ", ".join(
-                f"{label.partition(' = ')[0].split('.')[-1]} {label.partition(' = ')[2]}: {d:+.3g}"
-                for label, d in pairs
-            )
+            moves = ", ".join(f"{label}: {d:+.3g}" for label, d in pairs)
             typer.echo(
                 f"  {s.symbol} ({s.effect}): base {s.base:.4g} {s.unit}, sd inputs {s.sd_inputs:.3g}, "
                 f"seed {s.sd_seed:.3g}, discretisation {s.sd_disc:.3g}"

@@ -84,9 +84,11 @@ def make_first_ticks(fig: Figure) -> None:
     replaces a full draw of the figure here, which `savefig` repeats anyway: with constrained
     layout a draw costs about as much as the save itself."""
     for ax in fig.get_axes():
-        for axis in ax._axis_map.values():
-            axis.get_major_ticks(1)
-            axis.get_minor_ticks(1)
+        for name in ("xaxis", "yaxis", "zaxis"):  # zaxis: 3-D axes only
+            axis = getattr(ax, name, None)
+            if axis is not None:
+                axis.get_major_ticks(1)
+                axis.get_minor_ticks(1)
 
 
 def texts(fig: Figure) -> Iterator[Text]:

@@ -185,10 +185,11 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
     for k, (t0, t1) in enumerate(zip(times[:-1], times[1:], strict=True), start=1):
         span = float(t1 - t0)
         at_start = {name: stage_volumes_m3(start_run, law, plate.n_bumps, span) for name, law in laws.items()}
-        end_folder: Path | None = None
+        end: tuple[Path, RunContacts] | None = None
         if trapezoid:  # Heun: the rate on the predicted end plate, then the mean of both
             predicted = next_state(plate, state, at_start[driver], span)
-            end_folder, end_run = run_on(predicted, f"wear stage {k}/{n}: end plate")
+            end = run_on(predicted, f"wear stage {k}/{n}: end plate")
+            end_run = end[1]
             at_end = {name: stage_volumes_m3(end_run, law, plate.n_bumps, span) for name, law in laws.items()}
             stage = {name: 0.5 * (at_start[name] + at_end[name]) for name in laws}
             summary_run, contact_time_s = end_run, t1
@@ -205,7 +206,7 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
                 "mechanism": name,
                 "drives_geometry": name == driver,
                 "contact_time_h": contact_time_s / SECONDS_PER_HOUR,
-                "end_run_folder": end_folder.name if end_folder is not None else "",
+                "end_run_folder": end[0].name if end is not None else "",
             }
             rows.append(
                 {
@@ -241,8 +242,8 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
         if k < n:
             # the next stage starts from a run on this stage's end plate: with the trapezoid, the
             # predicted one (PEC: not rerun on the corrected plate; the difference is second order)
-            if trapezoid and end_folder is not None:
-                start_folder, start_run = end_folder, end_run
+            if end is not None:
+                start_folder, start_run = end
             else:
                 start_folder, start_run = run_on(state, f"wear stage {k + 1}/{n}")
 
