@@ -29,7 +29,7 @@ import pytest
 
 from bionic.calibration import bond_stiffness_for
 from bionic.engine.profile import EngineProfile
-from bionic.engine.run import DECK, PARAMS, RunSpec, prepare_run
+from bionic.engine.run import DECK, PARAMS, RunSpec, prepare_run, run_hash
 from bionic.kinds import registry
 from bionic.study import Study, load_study
 from bionic.workflows import calibrate as calibrate_flow
@@ -145,3 +145,41 @@ def test_quick_study_runs_keep_their_folders_decks_and_inputs(tmp_path: Path, pr
         if got[label] != expected[label]
     }
     assert not changed, f"run identities changed (old run folders would not be found): {changed}"
+
+
+@pytest.mark.parametrize("coretype", ["Prescott", "SkylakeX"])
+def test_run_identity_does_not_depend_on_the_cpu_blas_kernel(coretype: str, tmp_path: Path) -> None:
+    """The same study gets the same run folders on another CPU: OpenBLAS picks its kernel by CPU
+    (OPENBLAS_CORETYPE forces one), which moved the last bits of the springs, the stable timestep
+    and rotated coordinates, so every folder name changed with the machine (seen between two
+    machines here: all 35 golden runs but one).  The model's constants and coordinates are now
+    rounded far below physical precision (geometry.stalk.machine_independent)."""
+    import subprocess
+
+    labels = ["calibration-1", "doe-1", "pushed"]
+    script = (
+        "import json, sys; sys.path.insert(0, sys.argv[1]); import test_golden_runs as t\n"
+        "from bionic.engine.run import run_hash; from bionic.kinds import registry\n"
+        "jobs = t.golden_jobs(); out = {}\n"
+        "for label in sys.argv[2:]:\n"
+        "    kind, study, seed = jobs[label]()\n"
+        "    spec = registry.get(kind).spec(study, seed); out[label] = run_hash(spec, spec.render(), 'v')\n"
+        "print(json.dumps(out))\n"
+    )
+    env = {**os.environ, "OPENBLAS_CORETYPE": coretype}
+    done = subprocess.run(
+        [sys.executable, "-c", script, str(Path(__file__).parent), *labels],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    jobs = golden_jobs()
+    here = {}
+    for label in labels:
+        kind_name, study, seed = jobs[label]()
+        spec = registry.get(kind_name).spec(study, seed)
+        here[label] = run_hash(spec, spec.render(), "v")
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == here

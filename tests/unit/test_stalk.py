@@ -72,9 +72,15 @@ def test_targets_are_those_of_the_parallel_bonded_chain():
     st = stalk_of()
     springs = truss_springs(st)
     a, r_b = 1.0e-3, 2.5e-3
-    assert springs.EI_target_N_m2 == pytest.approx(2.592e12 * math.pi * r_b**4 / 4 * a, rel=1e-12)
-    assert springs.EA_target_N == pytest.approx(2.592e12 * math.pi * r_b**2 * a, rel=1e-12)
-    assert springs.GA_target_N == pytest.approx(2.5e12 * math.pi * r_b**2 * a, rel=1e-12)
+    assert springs.EI_target_N_m2 == pytest.approx(
+        2.592e12 * math.pi * r_b**4 / 4 * a, rel=2e-10
+    )  # constants kept to 10 digits (machine_independent)
+    assert springs.EA_target_N == pytest.approx(
+        2.592e12 * math.pi * r_b**2 * a, rel=2e-10
+    )  # constants kept to 10 digits (machine_independent)
+    assert springs.GA_target_N == pytest.approx(
+        2.5e12 * math.pi * r_b**2 * a, rel=2e-10
+    )  # constants kept to 10 digits (machine_independent)
 
 
 def test_rigid_section_limit_is_the_closed_form(monkeypatch):
@@ -130,7 +136,9 @@ def test_axial_stiffness_matched_with_core_and_outer_strands_far_out():
 def test_hollow_bond_uses_the_annulus():
     solid, hollow = truss_springs(stalk_of()), truss_springs(stalk_of("stalk.section=hollow"))
     ratio = second_moment_m4(stalk_of(), "hollow") / second_moment_m4(stalk_of(), "solid")
-    assert hollow.EI_target_N_m2 / solid.EI_target_N_m2 == pytest.approx(ratio, rel=1e-12)
+    assert hollow.EI_target_N_m2 / solid.EI_target_N_m2 == pytest.approx(
+        ratio, rel=2e-10
+    )  # constants kept to 10 digits (machine_independent)
     # the default wall makes I_hollow / I_solid the paper's 1.814 / 2.164
     assert ratio == pytest.approx(1.814 / 2.164, rel=2e-3)
 
@@ -166,7 +174,7 @@ def test_geometry_layout():
     assert len(low) == 2 and model.positions_m[low, 1].sum() == pytest.approx(0.0, abs=1e-15)
     lengths = np.linalg.norm(model.positions_m[model.bonds[:, 2]] - model.positions_m[model.bonds[:, 1]], axis=1)
     rest = np.array([model.bond_coeffs[t - 1][1] for t in model.bonds[:, 0]])
-    assert lengths == pytest.approx(rest, rel=1e-12)  # stress-free start
+    assert lengths == pytest.approx(rest, rel=2e-9)  # stress-free start (coordinates kept to 1 pm)
     assert model.max_bond_length_m() == pytest.approx(float(lengths.max()))
     assert set(model.strand_of_atom) == {1, 2, 3}
 

@@ -54,6 +54,32 @@ from bionic.errors import StudyError
 from bionic.study.stalk import StalkSection
 from bionic.units import MM
 
+#: significant digits kept of a model constant that linear algebra derives (springs, stable
+#: timestep): the BLAS kernel a CPU selects moves the last bit or two (seen: OpenBLAS's SkylakeX
+#: vs Zen kernels), and these numbers reach the deck, so unrounded they would give the same study
+#: a different run folder on another machine.  10 digits: far below any physical precision, and a
+#: value within 2 ulp of a rounding boundary (probability ~1e-6 per value) is the only way left.
+MODEL_DIGITS = 10
+
+
+def machine_independent(value: float) -> float:
+    """``value`` rounded to MODEL_DIGITS significant digits (identity across CPUs; see above)."""
+    value = float(value)
+    if not math.isfinite(value) or value == 0.0:
+        return value
+    return float(f"{value:.{MODEL_DIGITS - 1}e}")
+
+
+#: positions are kept to a picometre for the same reason (rotations are matrix products, the
+#: lattice's trigonometry is vectorised by CPU: both move the last bits of a coordinate)
+POSITION_DECIMALS_M = 12
+
+
+def machine_independent_positions(positions_m: np.ndarray) -> np.ndarray:
+    """Coordinates rounded to 1e-12 m (``+ 0.0`` turns a rounded -0.0 into 0.0)."""
+    return np.round(np.asarray(positions_m, dtype=float), POSITION_DECIMALS_M) + 0.0
+
+
 #: Axial stiffness of the core strand when the axial stiffness cannot be matched, and of the core
 #: ties (core to outer strands of the next slice), as a fraction of the outer axial spring.
 CORE_FLOOR_FRACTION = 0.05
@@ -152,6 +178,13 @@ class TrussSprings:
     EA_matched: bool
     rigid_section: dict[str, float] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        # every derived constant machine-independent (they come out of linear algebra)
+        for name, value in asdict(self).items():
+            if isinstance(value, float):
+                object.__setattr__(self, name, machine_independent(value))
+        object.__setattr__(self, "rigid_section", {k: machine_independent(v) for k, v in self.rigid_section.items()})
 
     @property
     def EI_ratio(self) -> float:
@@ -524,6 +557,14 @@ class StalkModel:
     #: None for the truss; the slices' rigid-body data for ``representation: rigid_slices``
     rigid: RigidSlices | None = field(default=None, compare=False)
 
+    def __post_init__(self) -> None:
+        # the same model on every machine (see machine_independent): coordinates to a picometre,
+        # the bond coefficients to MODEL_DIGITS significant digits
+        object.__setattr__(self, "positions_m", machine_independent_positions(self.positions_m))
+        object.__setattr__(
+            self, "bond_coeffs", [(machine_independent(k), machine_independent(r0)) for k, r0 in self.bond_coeffs]
+        )
+
     @property
     def n_atoms(self) -> int:
         return int(len(self.positions_m))
@@ -620,7 +661,7 @@ class StalkModel:
             load[q] += norm
         if not (load > 0).any():
             return math.inf
-        return float(2.0 / math.sqrt(load.max()))
+        return machine_independent(2.0 / math.sqrt(load.max()))
 
     def rigid_stiffness_matrix(self) -> np.ndarray:
         """Linear stiffness matrix (6 n_slices square, dense) of the springs between rigid slices;
@@ -957,6 +998,7 @@ def stalk_data_file(
             ),
         ]
     )
+    values[:, :3] = machine_independent_positions(values[:, :3])  # the bumps' too (see the model's)
     type_mol = list(zip(stalk_types, stalk_mols)) + [(e.type, e.molecule) for e in extra_atoms]
     if not np.isfinite(values).all():
         raise ValueError(f"non-finite number {values[~np.isfinite(values)][0]} in a data file")
@@ -1009,8 +1051,11 @@ def rigid_body_file(model: StalkModel, first_molecule: int) -> str:
     if model.rigid is None:
         raise ValueError("a rigid-body file needs a model of rigid slices")
     tensor = model.rigid.inertia_tensor_kg_m2(model.axis_direction)
-    inertia = [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2]]
-    mass = float(model.masses_kg().sum()) / model.n_slices
+    inertia = [
+        machine_independent(v)
+        for v in (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2])
+    ]
+    mass = machine_independent(float(model.masses_kg().sum()) / model.n_slices)
     lines = ["# rigid slices of the stalk: ID mass xcm ycm zcm ixx iyy izz ixy ixz iyz (written by bionic)"]
     lines.append(str(model.n_slices))
     for s, centre in enumerate(model.slice_centres_m()):
