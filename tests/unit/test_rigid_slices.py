@@ -10,6 +10,7 @@ import pytest
 
 from bionic.errors import StudyError
 from bionic.geometry.stalk import (
+    RING_ATOMS,
     build_stalk,
     cell_stiffness,
     mass_per_length_kg_per_m,
@@ -77,17 +78,47 @@ def test_layout_mass_and_inertia():
     the atoms carry the real mass; the slices have a cylinder slice's inertia."""
     st = stalk_of()
     model = build_stalk(st, 0.02)
-    per = st.strands + 1
+    per = st.strands + 1 + RING_ATOMS + 2  # bead, anchors, the mass atoms (ring and axis pair)
     assert model.n_atoms == per * model.n_slices
     beads = ~model.rigid.anchor_of_atom
     assert np.allclose(model.diameters_m[beads], st.outer_diameter_mm * 1e-3)
     assert np.all(model.diameters_m[~beads] < st.sphere_diameter_mm * 1e-3)
-    r = np.hypot(model.positions_m[~beads, 1], model.positions_m[~beads, 2])
+    anchors = model.strand_of_atom >= 1
+    r = np.hypot(model.positions_m[anchors, 1], model.positions_m[anchors, 2])
     assert np.allclose(r, truss_springs(load_study(None).stalk).strand_radius_m)
     assert np.allclose(model.positions_m[beads, 1:], 0.0)
-    assert model.mass_kg() == pytest.approx(mass_per_length_kg_per_m(st) * model.length_m, rel=1e-12)
+    # no atom reaches beyond its bead: only the beads ever touch a plate, a bump or a tool
+    radial = np.hypot(model.positions_m[:, 1], model.positions_m[:, 2]) + model.diameters_m / 2
+    assert np.all(radial <= st.outer_diameter_mm * 1e-3 / 2 + 1e-12)
+    assert model.mass_kg() == pytest.approx(mass_per_length_kg_per_m(st) * model.length_m, rel=1e-9)
     m, radius = model.rigid.slice_mass_kg, model.rigid.contact_radius_m
     assert model.rigid.axial_inertia_kg_m2 == pytest.approx(m * radius**2 / 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("override", ["stalk.section=solid", "stalk.section=hollow", "stalk.strands=6"])
+@pytest.mark.parametrize("spacing_mm", [1.0, 0.5, 0.25])
+def test_atoms_alone_carry_a_cylinder_slices_inertia(override, spacing_mm):
+    """`fix rigid` without an infile takes a body's mass, centre and inertia from its atoms (each
+    sphere 2/5 m r^2 about its centre plus m d^2): they must be the cylinder slice's, so the
+    sliding deck can define the bodies again at every reversal.  Tolerance 1e-8 (the masses are
+    kept to 10 digits)."""
+    st = stalk_of(override, f"stalk.slice_spacing_mm={spacing_mm}")
+    model = build_stalk(st, 0.02)
+    masses, rigid = model.masses_kg(), model.rigid
+    for s in (0, model.n_slices // 2):
+        atoms = model.atoms_of_slice(s)
+        m, pos, d = masses[atoms], model.positions_m[atoms], model.diameters_m[atoms]
+        centre = (m[:, None] * pos).sum(axis=0) / m.sum()
+        rel = pos - centre
+        tensor = sum(
+            mi * (ri @ ri * np.eye(3) - np.outer(ri, ri)) + 0.4 * mi * (di / 2) ** 2 * np.eye(3)
+            for mi, ri, di in zip(m, rel, d)
+        )
+        assert m.sum() == pytest.approx(rigid.slice_mass_kg, rel=1e-8)
+        assert centre == pytest.approx(pos[0], abs=1e-12)  # the bead's centre, on the axis
+        assert tensor == pytest.approx(
+            rigid.inertia_tensor_kg_m2(model.axis_direction), rel=1e-8, abs=1e-8 * tensor[0, 0]
+        )
     # bonds only between neighbouring slices
     slices = model.slice_of_atom[model.bonds[:, 1:]]
     assert np.all(slices[:, 1] - slices[:, 0] == 1)

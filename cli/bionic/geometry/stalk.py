@@ -874,23 +874,34 @@ def build_rigid_slices(stalk: StalkSection, length_m: float) -> StalkModel:
     springs = rigid_slice_springs(stalk)
     topology = section_topology(springs.strands, True, springs.strand_radius_m, a)
     inter = tuple(b for b in topology.bonds if b[3] == 1 and b[0] in ("axial", "diagonal"))
-    per_slice = len(topology.nodes_yz)  # bead (node 0, the "core") + n anchors
-    xs = (np.arange(n_slices) - (n_slices - 1) / 2) * a
-    positions = np.column_stack(
-        [
-            np.repeat(xs, per_slice),
-            np.tile(topology.nodes_yz[:, 0], n_slices),
-            np.tile(topology.nodes_yz[:, 1], n_slices),
-        ]
-    )
+    n_nodes = len(topology.nodes_yz)  # bead (node 0, the "core") + n anchors
     d = stalk.outer_diameter_mm * MM
     d_anchor = ANCHOR_DIAMETER_FRACTION * stalk.sphere_diameter_mm * MM
-    diameters = np.tile(np.r_[d, np.full(per_slice - 1, d_anchor)], n_slices)
     slice_mass = mass_per_length_kg_per_m(stalk) * a
-    density = slice_mass / (math.pi / 6.0 * (d**3 + (per_slice - 1) * d_anchor**3))
     r_out = d / 2
     r_in = r_out - stalk.wall_thickness_mm * MM if stalk.section == "hollow" else 0.0
     radial = (r_out**2 + r_in**2) / 2
+    axial_inertia, transverse_inertia = slice_mass * radial, slice_mass * (radial / 2 + a**2 / 12)
+    # the slice's own atoms: bead, anchors, then the mass atoms that give it a cylinder slice's
+    # inertia from its atoms alone (slice_mass_atoms), so `fix rigid` needs no infile and can be
+    # defined again from the atoms (the sliding deck does so at every stroke reversal)
+    mass_yz, masses = slice_mass_atoms(
+        topology.nodes_yz[1:], r_out, d_anchor, a, slice_mass, axial_inertia, transverse_inertia
+    )
+    section_yz = np.vstack([topology.nodes_yz, mass_yz[:, 1:]])
+    section_dx = np.r_[np.zeros(n_nodes), mass_yz[:, 0]]
+    per_slice = len(section_yz)
+    xs = (np.arange(n_slices) - (n_slices - 1) / 2) * a
+    positions = np.column_stack(
+        [
+            np.repeat(xs, per_slice) + np.tile(section_dx, n_slices),
+            np.tile(section_yz[:, 0], n_slices),
+            np.tile(section_yz[:, 1], n_slices),
+        ]
+    )
+    section_d = np.r_[d, np.full(per_slice - 1, d_anchor)]
+    diameters = np.tile(section_d, n_slices)
+    densities = np.tile(masses / (math.pi / 6.0 * section_d**3), n_slices)
     kinds = ("axial", "diagonal")
     type_of = {kind: t for t, kind in enumerate(kinds, start=1)}
     k_of = {"axial": springs.k_axial_N_per_m, "diagonal": springs.k_diagonal_N_per_m}
@@ -900,14 +911,15 @@ def build_rigid_slices(stalk: StalkSection, length_m: float) -> StalkModel:
         for kind, i, j, _ in inter
     ]
     anchor = np.tile(np.r_[False, np.ones(per_slice - 1, dtype=bool)], n_slices)
+    strands = np.r_[topology.strands, np.full(per_slice - n_nodes, -1)]
     return StalkModel(
         positions_m=positions,
         diameters_m=diameters,
-        densities_kg_per_m3=np.full(len(positions), density),
+        densities_kg_per_m3=densities,
         bonds=np.array(bonds, dtype=int),
         bond_coeffs=[(k_of[kind] / 2.0, topology.rest_lengths_m[kind]) for kind in kinds],
         slice_of_atom=np.repeat(np.arange(n_slices), per_slice),
-        strand_of_atom=np.tile(topology.strands, n_slices),
+        strand_of_atom=np.tile(strands, n_slices),
         bond_kinds=kinds,
         slice_spacing_m=a,
         length_m=n_slices * a,
@@ -915,11 +927,71 @@ def build_rigid_slices(stalk: StalkSection, length_m: float) -> StalkModel:
         rigid=RigidSlices(
             anchor_of_atom=anchor,
             slice_mass_kg=slice_mass,
-            axial_inertia_kg_m2=slice_mass * radial,
-            transverse_inertia_kg_m2=slice_mass * (radial / 2 + a**2 / 12),
+            axial_inertia_kg_m2=axial_inertia,
+            transverse_inertia_kg_m2=transverse_inertia,
             contact_radius_m=r_out,
         ),
     )
+
+
+#: of a rigid slice's mass: the anchors' share (they only carry the springs)
+ANCHOR_MASS_FRACTION = 1.0e-3
+#: mass atoms of a rigid slice: a ring of this many at the bead's rim, and a pair on the axis
+RING_ATOMS = 4
+
+
+def slice_mass_atoms(
+    anchors_yz: np.ndarray,
+    bead_radius_m: float,
+    small_diameter_m: float,
+    spacing_m: float,
+    slice_mass_kg: float,
+    axial_inertia_kg_m2: float,
+    transverse_inertia_kg_m2: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (dx, y, z relative to the slice centre) of a rigid slice's mass atoms and the
+    masses of all its atoms (bead, anchors, mass atoms), such that the atoms alone have the
+    slice's mass, its mass centre on the axis and a cylinder slice's inertia tensor.
+
+    A sphere of mass m and radius r contributes 2/5 m r^2 about every axis, a point at distance
+    rho from an axis m rho^2; `fix rigid` sums exactly these (overlaps ignored, fix_rigid.txt).
+    The bead alone would give 2/5 m R^2 about the axis instead of m (R^2 + R_i^2) / 2, so the
+    mass is shared between the bead (m_b), a ring of RING_ATOMS at radius rho just inside the
+    bead (m_r) and a pair on the axis at +-a/4 (m_c); the anchors keep ANCHOR_MASS_FRACTION.
+    Three linear equations (mass, axial and transverse moment) give m_b, m_r, m_c; a regular
+    ring or polygon of >= 3 equal masses has no products of inertia."""
+    R, r_small, a = bead_radius_m, small_diameter_m / 2, spacing_m
+    rho, delta = R - 0.75 * small_diameter_m, a / 4
+    own = 0.4 * r_small**2  # a small sphere's own 2/5 r^2
+    n_anchor = len(anchors_yz)
+    m_a = ANCHOR_MASS_FRACTION * slice_mass_kg
+    anchor_r2 = float(np.mean(np.sum(np.asarray(anchors_yz) ** 2, axis=1)))
+    system = np.array(
+        [
+            [1.0, 1.0, 1.0],
+            [0.4 * R**2, rho**2 + own, own],
+            [0.4 * R**2, rho**2 / 2 + own, delta**2 + own],
+        ]
+    )
+    rhs = np.array(
+        [
+            slice_mass_kg - m_a,
+            axial_inertia_kg_m2 - m_a * (anchor_r2 + own),
+            transverse_inertia_kg_m2 - m_a * (anchor_r2 / 2 + own),
+        ]
+    )
+    m_b, m_r, m_c = (machine_independent(v) for v in np.linalg.solve(system, rhs))
+    if min(m_b, m_r, m_c) <= 0:
+        raise StudyError(
+            f"rigid slices: no positive mass split gives a slice of spacing {a / MM:g} mm and radius "
+            f"{R / MM:g} mm a cylinder's inertia (bead {m_b:.3g}, ring {m_r:.3g}, axis {m_c:.3g} kg); "
+            "use a smaller stalk.slice_spacing_mm"
+        )
+    angles = math.pi / RING_ATOMS * (1 + 2 * np.arange(RING_ATOMS))
+    ring = np.column_stack([np.zeros(RING_ATOMS), rho * np.cos(angles), rho * np.sin(angles)])
+    axis = np.array([[-delta, 0.0, 0.0], [delta, 0.0, 0.0]])
+    masses = np.r_[m_b, np.full(n_anchor, m_a / n_anchor), np.full(RING_ATOMS, m_r / RING_ATOMS), [m_c / 2] * 2]
+    return np.vstack([ring, axis]), masses
 
 
 def timestep_for(model: StalkModel, safety: float, explicit_s: float | None = None) -> float:

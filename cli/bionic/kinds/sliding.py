@@ -33,7 +33,13 @@ from bionic.geometry.plate import (
     stl_bytes,
     triangle_csv,
 )
-from bionic.geometry.stalk import ExtraAtom, StalkModel, build_stalk, stalk_data_file, timestep_for
+from bionic.geometry.stalk import (
+    ExtraAtom,
+    StalkModel,
+    build_stalk,
+    stalk_data_file,
+    timestep_for,
+)
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
 from bionic.metrics.mechanisms import registry as mechanism_registry
 from bionic.study import Study
@@ -44,6 +50,9 @@ from bionic.units import MM
 GRAVITY = 9.81
 STALK_TYPE, BUMP_TYPE, PLATE_TYPE, LOAD_TYPE = 1, 2, 3, 4
 STALK_MOL, BUMP_MOL = 1, 2
+#: rigid slices (``stalk.representation: rigid_slices``): slice s is molecule FIRST_SLICE_MOL + s,
+#: above the bumps' (2) and a variant's (grit: 3) molecules; the anchors get the last atom type
+FIRST_SLICE_MOL = 4
 #: every file of a sliding run folder (docs/sliding.md): inputs, the engine's outputs, derived
 #: tables; role -> name (the template receives this as `files`)
 FILES = {
@@ -383,6 +392,25 @@ def _pair_table(pairs: dict[tuple[int, int], float], default: float) -> tuple[fl
     return tuple(v for row in table for v in row)
 
 
+def anchor_atom_type(pairs: PairTables) -> AtomType:
+    """The anchors of rigid slices as one more type: the stalk's material and the stalk's row of
+    every table (the deck excludes the type from every contact, so the values are never used)."""
+    n = pairs.n_types
+
+    def stalk_row(table: tuple[float, ...]) -> tuple[float, ...]:
+        return (*table[:n], table[0])
+
+    return AtomType(
+        pairs.youngs_Pa[0],
+        pairs.poisson[0],
+        stalk_row(pairs.restitution),
+        stalk_row(pairs.friction),
+        stalk_row(pairs.rolling_friction),
+        stalk_row(pairs.cohesion_J_per_m3),
+        stalk_row(pairs.k_finnie) if len(pairs.k_finnie) == n * n else None,
+    )
+
+
 def base_pair_tables(study: Study) -> PairTables:
     """The four base types' materials and contact tables (stalk-steel everywhere it touches)."""
     mat, sl = study.materials, study.sliding
@@ -455,6 +483,23 @@ class SlidingSetup:
     pairs: PairTables
     atoms: tuple[ExtraAtom, ...]
     n_bump_atoms: int
+    #: rigid slices: the anchors' atom type (the last one, after a variant's types); None: truss
+    anchor_type: int | None = None
+
+    @property
+    def rigid(self) -> bool:
+        return self.anchor_type is not None
+
+    @property
+    def contact_radius_m(self) -> float:
+        """Radius of the stalk's contact spheres: a truss sphere's, or a rigid slice's core bead."""
+        rigid = self.stalk.model.rigid
+        return rigid.contact_radius_m if rigid is not None else self.stalk.sphere_diameter_m / 2
+
+    def with_anchors(self) -> SlidingSetup:
+        """Rigid slices: one more atom type for the anchors (stalk material, never in contact)."""
+        pairs = self.pairs.with_type(anchor_atom_type(self.pairs))
+        return replace(self, pairs=pairs, anchor_type=pairs.n_types)
 
     @property
     def mesh_path(self) -> bool:
@@ -531,6 +576,8 @@ class SlidingSetup:
         }
         if sl.trajectory_rate_Hz > 0:  # only then: a study without a dump renders today's deck, same hash
             params["trajectory_every"] = max(1, round(1.0 / (sl.trajectory_rate_Hz * sch.timestep_s)))
+        if self.anchor_type is not None:  # only then: a truss run's params and deck are those of before
+            params.update(anchor_type=self.anchor_type, first_slice_molecule=FIRST_SLICE_MOL)
         return params
 
     def record(self) -> dict[str, JsonValue]:
@@ -545,7 +592,7 @@ class SlidingSetup:
             "bump_radius_m": plate.bump_radius_m,
             "n_stalk_atoms": model.n_atoms,
             "n_bump_atoms": self.n_bump_atoms,
-            "stalk_sphere_radius_m": self.stalk.sphere_diameter_m / 2,
+            "stalk_sphere_radius_m": self.contact_radius_m,
             "stalk_mass_kg": model.mass_kg(),
             "stalk_weight_N": model.mass_kg() * GRAVITY,
             "stalk_length_m": model.length_m,
@@ -580,6 +627,8 @@ class SlidingSetup:
         }
         if wear.mechanisms:  # only then: the default runs keep their identity
             record.update({"wear_mechanisms": list(wear.mechanisms), **mechanism_registry.setup_parameters(wear)})
+        if self.rigid:
+            record.update(stalk_representation="rigid_slices", first_slice_molecule=FIRST_SLICE_MOL)
         return record
 
 
@@ -637,8 +686,9 @@ def identity_inputs(setup: SlidingSetup, extra: Addition) -> dict[str, str | byt
             setup.box_m(),
             n_atom_types=setup.pairs.n_types,
             stalk_type=STALK_TYPE,
-            stalk_molecule=STALK_MOL,
+            stalk_molecule=FIRST_SLICE_MOL if setup.rigid else STALK_MOL,
             extra_atoms=setup.atoms,
+            anchor_type=setup.anchor_type,
         ),
         PLATE_STL: setup.plate_files.stl,
         PLATE_TRIANGLES_CSV: setup.plate_files.triangles_csv,
@@ -881,6 +931,8 @@ class SlidingKind(RunKind):
         setup = sliding_setup(study, seed)
         for extra in self.extra_types(setup):
             setup = setup.with_type(extra)
+        if setup.stalk.model.rigid is not None:
+            setup = setup.with_anchors()
         return setup.with_atoms(self.extra_atoms(setup))
 
     def spec(self, study: Study | None, seed: int = 0) -> RunSpec:
