@@ -45,7 +45,15 @@ DISCRETISATIONS = {
     "12 strands, 0.5 mm": ["stalk.strands=12"],
     "3 strands, 0.25 mm": ["stalk.strands=3", "sliding.slice_spacing_mm=0.25"],
 }
+#: the same table for rigid slices (issue 24): anchors per slice (N, 2N) and two slice spacings
+RIGID = "stalk.representation=rigid_slices"
+RIGID_DISCRETISATIONS = {
+    "rigid, 3 anchors, 0.5 mm": [RIGID, "stalk.strands=3"],
+    "rigid, 6 anchors, 0.5 mm": [RIGID, "stalk.strands=6"],
+    "rigid, 3 anchors, 0.25 mm": [RIGID, "stalk.strands=3", "sliding.slice_spacing_mm=0.25"],
+}
 REFERENCE = "3 strands, 0.5 mm"
+RIGID_REFERENCE = "rigid, 3 anchors, 0.5 mm"
 #: a metric or mechanism moving by more than this between discretisations is flagged
 FLAG = 0.10
 #: mechanism parameters of the table: the values that give -64 % on the reference discretisation
@@ -55,10 +63,12 @@ TABLE_PARAMETERS = {"pressure_power": 0.59, "pressure_power_run_in": 0.0, "track
 STALK_RADIUS_M = 2.5e-3
 
 
-def case_folders(workspace: Path, profile: EngineProfile, seed: int = 0) -> dict[tuple[str, str], Path]:
+def case_folders(
+    workspace: Path, profile: EngineProfile, seed: int = 0, cases: dict[str, list[str]] = DISCRETISATIONS
+) -> dict[tuple[str, str], Path]:
     """Prepared run folders {(discretisation, plate): folder} (runs are cached by their hash)."""
     folders = {}
-    for name, overrides in DISCRETISATIONS.items():
+    for name, overrides in cases.items():
         for plate in ("smooth", "bumped"):
             study = load_study(None, profile="quick", overrides=[f"plate.kind={plate}", *OPTIMUM, *overrides])
             folders[(name, plate)] = prepare_run(sliding_spec(study, seed), workspace, "wear-disc", profile)
@@ -105,7 +115,7 @@ def discretisation_table(folders: dict[tuple[str, str], Path]) -> pd.DataFrame:
     parameter that gives the paper's -64 %."""
     rows = {}
     pitch = None
-    for name in DISCRETISATIONS:
+    for name in dict.fromkeys(name for name, _ in folders):
         ms, ss, rs, cs, schs = load_run(folders[(name, "smooth")])
         mb, sb, rb, cb, schb = load_run(folders[(name, "bumped")])
         pitch = float(sb["plate"]["bump_pitch_m"])
@@ -150,9 +160,12 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--run-only", action="store_true")
+    parser.add_argument("--seed", type=int, default=0, help="placement seed of every run (scatter)")
+    parser.add_argument("--rigid", action="store_true", help="the rigid-slice cases instead of the truss's")
     args = parser.parse_args()
     profile = EngineProfile.from_environment()
-    folders = case_folders(args.workspace, profile)
+    cases, reference = (RIGID_DISCRETISATIONS, RIGID_REFERENCE) if args.rigid else (DISCRETISATIONS, REFERENCE)
+    folders = case_folders(args.workspace, profile, args.seed, cases)
     order = sorted(folders.values(), key=lambda f: 0 if "smooth" in str(f) else 1)
     raise_for_failures(LocalExecutor(profile, workers=args.workers, timeout_s=7200, progress=True).run(order))
     print(json.dumps({f"{k[0]} | {k[1]}": str(v) for k, v in folders.items()}, indent=1))
@@ -161,7 +174,7 @@ def main() -> None:
     table = discretisation_table(folders)
     with pd.option_context("display.width", 250, "display.max_columns", 50, "display.float_format", "{:.4g}".format):
         print(table.T.to_string())
-        spread = (table.max() - table.min()) / table.loc[REFERENCE].abs()
+        spread = (table.max() - table.min()) / table.loc[reference].abs()
         print("\nlargest change against the reference (flag > 10 %):")
         print(pd.DataFrame({"spread": spread, "flag": spread > FLAG}).to_string())
     if args.json:

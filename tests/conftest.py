@@ -22,6 +22,7 @@ ENGINE_CPU_S = {
     "test_sliding_modes.py": 285.0,
     "test_reconcile_honesty.py": 228.0,
     "test_reconcile.py": 217.0,
+    "test_sliding_rigid.py": 140.0,
     "test_doe_sliding.py": 131.0,
     "test_dask.py": 122.0,
     "test_calibrate.py": 108.0,

@@ -95,6 +95,17 @@ def test_layout_mass_and_inertia():
     assert model.rigid.axial_inertia_kg_m2 == pytest.approx(m * radius**2 / 2, rel=1e-12)
 
 
+def test_the_limits_count_every_atom_of_a_rigid_slice():
+    """The study's size estimate (study.limits, refused before any deck is built) counts a rigid
+    slice's atoms as the model builds them."""
+    from bionic.study.limits import RIGID_SLICE_MASS_ATOMS, _spheres_per_slice
+
+    study = load_study(None, overrides=[RIGID])
+    model = build_stalk(study.stalk, 0.02)
+    assert RIGID_SLICE_MASS_ATOMS == RING_ATOMS + 2
+    assert _spheres_per_slice(study) == model.n_atoms // model.n_slices
+
+
 @pytest.mark.parametrize("override", ["stalk.section=solid", "stalk.section=hollow", "stalk.strands=6"])
 @pytest.mark.parametrize("spacing_mm", [1.0, 0.5, 0.25])
 def test_atoms_alone_carry_a_cylinder_slices_inertia(override, spacing_mm):

@@ -735,6 +735,10 @@ def support_bins_x_m(columns_x_m: np.ndarray, stalk_half_length_m: float, bin_wi
 #: of the tracked sphere move by more than 10 % between 3, 6 and 12 strands - reported with this
 #: flag set (1.0) in metrics.json; quote them with stalk.strands and sliding.slice_spacing_mm
 VIBRATION_DISCRETISATION_DEPENDENT = True
+#: stalk representations whose vibration converged (docs/round-stalk.md section 6, bench/
+#: wear_discretisation.py --rigid): rigid slices at 0.5 and 0.25 mm, 3 and 6 anchors move the
+#: amplitude by 0.5 % and the frequency by 0.4 %, and match the rigid cylinder's ride within 1 %
+VIBRATION_CONVERGED_REPRESENTATIONS = frozenset({"rigid_slices"})
 
 
 def run_support_metrics(
@@ -756,5 +760,6 @@ def run_support_metrics(
         half_length,
         bins,
     )
-    out["vibration_discretisation_dependent"] = 1.0 if VIBRATION_DISCRETISATION_DEPENDENT else 0.0
+    converged = setup.get("stalk_representation", "truss") in VIBRATION_CONVERGED_REPRESENTATIONS
+    out["vibration_discretisation_dependent"] = 1.0 if VIBRATION_DISCRETISATION_DEPENDENT and not converged else 0.0
     return out

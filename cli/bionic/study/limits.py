@@ -55,10 +55,16 @@ def _slices(length_mm: float, spacing_mm: float) -> float:
     return length_mm / spacing_mm + 1
 
 
+#: a rigid slice's mass atoms (geometry.stalk.slice_mass_atoms: RING_ATOMS + the axis pair; a
+#: unit test keeps the two equal without this module importing the geometry)
+RIGID_SLICE_MASS_ATOMS = 6
+
+
 def _spheres_per_slice(study: StudyLike) -> int:
-    """Core strand or (rigid slices) core bead, plus the outer strands or anchors."""
-    core = study.stalk.core_strand or getattr(study.stalk, "representation", "truss") == "rigid_slices"
-    return study.stalk.strands + (1 if core else 0)
+    """Core strand or (rigid slices) core bead and mass atoms, plus the outer strands or anchors."""
+    if getattr(study.stalk, "representation", "truss") == "rigid_slices":
+        return study.stalk.strands + 1 + RIGID_SLICE_MASS_ATOMS
+    return study.stalk.strands + (1 if study.stalk.core_strand else 0)
 
 
 def _bonds_per_slice(study: StudyLike) -> int:
