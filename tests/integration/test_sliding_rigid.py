@@ -80,7 +80,8 @@ def test_rigid_slices_ride_the_bumps_like_a_rigid_cylinder(runs):
     pitch = float(setup["plate"]["bump_pitch_m"])
     passing_Hz = metrics["speed_m_per_s"] / (pitch / 2)
     assert metrics["vibration_amplitude_m"] == pytest.approx(metrics["vibration_rigid_amplitude_m"], rel=0.03)
-    resolution_Hz = 1.0 / metrics["steady_time_s"]  # the steady window's spectral resolution
+    resolution_Hz = metrics["vibration_frequency_resolution_Hz"]  # 1 / the steady window
+    assert resolution_Hz == pytest.approx(1.0 / metrics["steady_time_s"], rel=0.02)
     assert metrics["vibration_frequency_Hz"] == pytest.approx(passing_Hz, abs=resolution_Hz / 2)
     assert metrics["airborne_fraction"] == 0.0
     assert metrics["vibration_discretisation_dependent"] == 0.0

@@ -901,8 +901,9 @@ class SlidingKind(RunKind):
     files = FILES
     experiment = "sliding"
     #: 2: one contact-time definition on both plates, rigid baselines, wear-mechanism columns;
-    #: 3: track engagement at the middle of each sample's sliding (was its start)
-    version = 3
+    #: 3: track engagement at the middle of each sample's sliding (was its start);
+    #: 4: vibration_frequency_resolution_Hz
+    version = 4
 
     # ------------------------------------------------------------------- variant hooks
     def check(self, study: Study) -> None:

@@ -99,7 +99,8 @@ class SlidingGritKind(SlidingKind):
     name = "sliding_grit"
     template = "sliding_grit.lmp.j2"
     files = GRIT_FILES
-    version = 1
+    #: 2: vibration_frequency_resolution_Hz
+    version = 2
     headline = (
         "grit_grains",
         "grit_load_mean_N",

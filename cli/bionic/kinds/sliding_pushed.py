@@ -74,7 +74,8 @@ class SlidingPushedKind(SlidingKind):
     name = "sliding_pushed"
     template = "sliding_pushed.lmp.j2"
     files = PUSHED_FILES
-    version = 1
+    #: 2: vibration_frequency_resolution_Hz
+    version = 2
     headline = (
         "slip_ratio",
         "slip_speed_mean_m_per_s",

@@ -260,10 +260,14 @@ def vibration_metrics(ts: pd.DataFrame, schedule: Schedule) -> tuple[dict[str, f
     spectrum = spectrum.rename(columns={"psd_m2_per_Hz": "psd_track_m2_per_Hz"})
     if len(spec_com):
         spectrum["psd_com_m2_per_Hz"] = spec_com["psd_m2_per_Hz"].to_numpy()
+    t = st["t_s"].to_numpy()
+    # the spectrum's resolution: 1 / the steady window's length (a peak frequency means nothing finer)
+    resolution = 1.0 / (len(t) * float(np.median(np.diff(t)))) if len(t) >= 8 else math.nan
     return (
         {
             "vibration_amplitude_m": amp,
             "vibration_frequency_Hz": freq,
+            "vibration_frequency_resolution_Hz": resolution,
             "vibration_com_amplitude_m": amp_com,
             "vibration_com_frequency_Hz": freq_com,
             "stroke_frequency_Hz": stroke_frequency,

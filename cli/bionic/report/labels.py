@@ -39,6 +39,7 @@ LABELS: dict[str, tuple[str, str | None]] = {
     "vibration_frequency_Hz": ("Dominant vibration frequency", "Hz"),
     "vibration_com_amplitude_m": ("Vibration amplitude of the stalk's centre of mass", "m"),
     "vibration_com_frequency_Hz": ("Dominant frequency of the centre of mass", "Hz"),
+    "vibration_frequency_resolution_Hz": ("Frequency resolution of the vibration spectrum", "Hz"),
     "archard_volume_m3": ("Archard wear volume (simulated window)", "m³"),
     "archard_expected_m3": ("Archard volume expected from load x distance", "m³"),
     "archard_volume_mm3": ("Archard wear volume over the test duration", "mm³"),
