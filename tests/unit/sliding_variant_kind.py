@@ -9,7 +9,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import ClassVar
 
-from bionic.geometry.stalk import ExtraAtom
+from bionic.geometry.stalk_data import ExtraAtom
 from bionic.kinds.sliding import FILES, Addition, AtomType, SlidingKind, SlidingSetup
 from bionic.study import Study
 

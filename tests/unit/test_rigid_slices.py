@@ -14,12 +14,11 @@ from bionic.geometry.stalk import (
     build_stalk,
     cell_stiffness,
     mass_per_length_kg_per_m,
-    rigid_body_file,
     rigid_slice_springs,
     section_topology,
-    stalk_data_file,
     truss_springs,
 )
+from bionic.geometry.stalk_data import rigid_body_file, stalk_data_file
 from bionic.kinds.bending import bending_spec
 from bionic.kinds.rolling import RollingSetup, rolling_inertia, rolling_laws, rolling_spec
 from bionic.study import load_study

@@ -11,14 +11,13 @@ from scipy.sparse.linalg import spsolve
 import bionic.geometry.stalk as stalk_mod
 from bionic.errors import StudyError
 from bionic.geometry.stalk import (
-    ExtraAtom,
     build_stalk,
     equivalent_modulus_Pa,
     second_moment_m4,
-    stalk_data_file,
     timestep_for,
     truss_springs,
 )
+from bionic.geometry.stalk_data import ExtraAtom, stalk_data_file
 from bionic.study import load_study
 
 LAYOUTS = [

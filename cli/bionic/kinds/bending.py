@@ -21,15 +21,13 @@ import numpy as np
 from bionic.engine.run import PARAMS, RunSpec
 from bionic.errors import StudyError
 from bionic.geometry.stalk import (
-    ExtraAtom,
     StalkModel,
     build_stalk,
     equivalent_modulus_Pa,
-    rigid_body_file,
     second_moment_m4,
-    stalk_data_file,
     timestep_for,
 )
+from bionic.geometry.stalk_data import ExtraAtom, rigid_body_file, stalk_data_file
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
 from bionic.metrics.bending import BendingCurve, bending_metrics
 from bionic.study import Study

@@ -21,7 +21,8 @@ import numpy as np
 
 from bionic.engine.run import RunSpec
 from bionic.errors import StudyError
-from bionic.geometry.stalk import StalkModel, build_stalk, rigid_body_file, stalk_data_file, timestep_for
+from bionic.geometry.stalk import StalkModel, build_stalk, timestep_for
+from bionic.geometry.stalk_data import rigid_body_file, stalk_data_file
 from bionic.kinds.base import Parsed, RunKind
 from bionic.study import Study
 from bionic.study.limits import check_count

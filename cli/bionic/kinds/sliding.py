@@ -34,12 +34,11 @@ from bionic.geometry.plate import (
     triangle_csv,
 )
 from bionic.geometry.stalk import (
-    ExtraAtom,
     StalkModel,
     build_stalk,
-    stalk_data_file,
     timestep_for,
 )
+from bionic.geometry.stalk_data import ExtraAtom, stalk_data_file
 from bionic.kinds.base import METRICS_FILE, Parsed, RunKind
 from bionic.metrics.mechanisms import registry as mechanism_registry
 from bionic.study import Study

@@ -24,7 +24,7 @@ import numpy as np
 
 from bionic.engine.run import RunSpec
 from bionic.errors import StudyError
-from bionic.geometry.stalk import ExtraAtom
+from bionic.geometry.stalk_data import ExtraAtom
 from bionic.kinds.base import Parsed
 from bionic.kinds.sliding import FILES, Addition, AtomType, SlidingKind, SlidingSetup, parse_sliding, read_setup
 from bionic.study import Study
