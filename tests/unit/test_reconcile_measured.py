@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -111,6 +112,19 @@ def test_cli_bad_measured_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFix
     err = capsys.readouterr().err
     assert code == 2
     assert "bending_modulus_Pa = -1" in err and err.count("\n") == 1
+
+
+def test_cli_checks_the_csv_before_it_loads_the_workflow(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A bad CSV gets its one-line error with only the CSV reader loaded: the reconcile workflow
+    (statsmodels, scipy.stats, the run kinds: ~3 s of imports) is not imported first."""
+    monkeypatch.setitem(sys.modules, "bionic.reconcile.workflow", None)  # importing it now raises
+    path = _csv(tmp_path, "kind,id,kind\nbending,s1,bending\n")
+    code = main(["reconcile", "--measured", str(path), "--workspace", str(tmp_path / "runs"), "--profile", "quick"])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "'kind' appears twice" in err and err.count("\n") == 1
 
 
 def test_cli_requires_measured(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

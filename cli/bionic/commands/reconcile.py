@@ -49,12 +49,10 @@ def reconcile_command(
     input_uncertainty: InputUncertaintyOpt = None,
 ) -> None:
     """Compare the model with measured data, name the missing effect, refit and re-simulate."""
-    from bionic.reconcile.effects import LIBRARY
-    from bionic.reconcile.scales import SCALES
-    from bionic.reconcile.words import number, verdict_line
-    from bionic.reconcile.workflow import ReconcileOptions, reconcile
-
     if list_effects:
+        from bionic.reconcile.effects import LIBRARY
+        from bionic.reconcile.scales import SCALES
+
         base = options.load_study()
         cards = [e.card(base) for e in LIBRARY.values()]
         scales = list(SCALES.values())
@@ -98,6 +96,14 @@ def reconcile_command(
         raise StudyError(f"--alpha {alpha}: must be in (0, 0.5)")
     if bic_margin <= 0:
         raise StudyError(f"--bic-margin {bic_margin}: must be > 0")
+    # the CSV first, with only its reader loaded (~1 s): a bad file gets its one-line error
+    # before the workflow's import (statsmodels, scipy.stats, the run kinds: ~3 s)
+    from bionic.reconcile.measured import read_measured
+
+    data = read_measured(measured, u_rel=u_rel)
+    from bionic.reconcile.words import number, verdict_line
+    from bionic.reconcile.workflow import ReconcileOptions, reconcile
+
     names = [e.strip() for e in effects.split(",") if e.strip()] if effects else None
     session = options.open_session()
     settings = ReconcileOptions(
@@ -111,7 +117,7 @@ def reconcile_command(
         max_effects=max_effects,
         input_uncertainty=input_uncertainty,
     )
-    result = reconcile(session, measured, settings)
+    result = reconcile(session, data, settings)
     p = result.payload()
 
     def human() -> None:
