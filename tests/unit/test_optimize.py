@@ -17,6 +17,7 @@ from bionic.app import main
 from bionic.commands.envelope import flatten
 from bionic.errors import DesignError
 from bionic.files import json_plain
+from bionic.study import load_study
 from bionic.workflows import optimize as flow
 
 
@@ -149,13 +150,25 @@ def test_optimize_json_is_one_object_with_headline_numbers_and_paths(
     }
 
 
-def test_study_style_results_with_baseline_edge_optimum_and_warnings(tmp_path: Path) -> None:
+def test_study_style_results_with_baseline_edge_optimum_and_warnings(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """... and, analysed as the quick study's own design (its D and S ranges), the edge optimum's
+    next region is in optimum.json and the text report, each written once (not rewritten)."""
     path = _paper_like_results(tmp_path)
     goals = flow.parse_goals("min", None, 1)
     request = flow.csv_request(
         path, ["D", "S"], ["normal_force_total_mean_N"], goals, {"D": (2.0, 4.0), "S": (1.0, 3.0)}
     )
-    report = flow.analyze(request, tmp_path / "out")
+    written: list[str] = []
+    for name, path_arg in (("write_json", 1), ("atomic_write_text", 0)):  # every write of optimum.json / the text
+        real = getattr(flow, name)
+        monkeypatch.setattr(
+            flow, name, lambda *a, _r=real, _i=path_arg, **k: written.append(Path(a[_i]).name) or _r(*a, **k)
+        )
+    report = flow.analyze(request, tmp_path / "out", study=load_study(None, profile="quick"))
+    assert written.count("optimum.json") == 1 and written.count(flow.REPORT_TXT) == 1, written
+    assert report.next_region is not None and report.files["next_region_yaml"].is_file()
     a = report.primary
     assert len(a.surface.data) == 14  # the baseline row is the reference, not data
     assert a.baseline == pytest.approx(0.5047)
@@ -167,6 +180,8 @@ def test_study_style_results_with_baseline_edge_optimum_and_warnings(tmp_path: P
     assert "smooth plate (baseline)" in text
     saved = json.loads((tmp_path / "out" / "optimum.json").read_text())
     assert saved["change_vs_baseline_percent"] == pytest.approx(a.change_vs_baseline_percent)
+    assert "Next design region" in text and "S 1-3 -> " in text
+    assert saved["files"]["next_region_yaml"].endswith("next_region.yaml")
 
 
 @pytest.mark.slow

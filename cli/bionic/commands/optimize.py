@@ -81,9 +81,8 @@ def optimize(
             request.ranges = {**(request.ranges or {}), **(flow.parse_ranges(range_) or {})}
         out_dir = out or flow.study_out_dir(session, request.responses)
     out_dir = Path(out_dir)
-    report = flow.analyze(request, out_dir)
-    if not (data is not None and factor_list):  # a study's own design: its region can be shifted and run
-        flow.propose_next_region(session.study, report)
+    own_design = not (data is not None and factor_list)  # a study's own design: its region can be shifted and run
+    report = flow.analyze(request, out_dir, study=session.study if own_design else None)
     if confirm:
         flow.confirm(session, report, confirm)
     payload = report.payload()

@@ -195,8 +195,7 @@ def wear_analysis(session: Session, confirm_runs: int = 0) -> OptimizeReport | N
                 else "(results of an older bionic: rerun bionic doe)"
             )
         )
-    report = analyze(request, response_dir(session.study_dir, response))
-    propose_next_region(session.study, report)
+    report = analyze(request, response_dir(session.study_dir, response), study=session.study)
     if confirm_runs:
         confirm(session, report, confirm_runs)
     return report
@@ -454,8 +453,13 @@ def _analysis_warnings(surface: rsm.ResponseSurface, summary: rsm.FitSummary) ->
     return warnings
 
 
-def analyze(request: OptimizeRequest, out_dir: Path) -> OptimizeReport:
+def analyze(request: OptimizeRequest, out_dir: Path, study: Study | None = None) -> OptimizeReport:
     """Fit, summarise, optimise and plot every response; write the tables, figures and optimum.json.
+
+    `study`: the study whose own design the data are (a study's analysis, not `--data` with
+    `--factors`): an optimum on the edge of its region gets the shifted region proposed
+    (`propose_next_region`) before optimum.json and the text report are written, so each is
+    written once, atomically, already listing it.
 
     Every response is fitted and judged against its replicate scatter before anything is
     written: with `request.on_flat == "refuse"` a flat response stops the analysis (DesignError
@@ -485,6 +489,8 @@ def analyze(request: OptimizeRequest, out_dir: Path) -> OptimizeReport:
     report = OptimizeReport(request, analyses, desirability, files, out_dir)
     files["optimum_json"] = out_dir / OPTIMUM_JSON
     files["report_txt"] = out_dir / REPORT_TXT
+    if study is not None:
+        propose_next_region(study, report)
     write_outputs(report)
     return report
 
@@ -609,14 +615,13 @@ def write_outputs(report: OptimizeReport) -> None:
 
 def propose_next_region(study: Study, report: OptimizeReport) -> None:
     """An optimum on the edge of the design region: write the shifted region as a study file
-    beside optimum.json (workflows/next_region.py), name it in the report and rewrite the outputs
-    so optimum.json and the text report list it."""
+    beside optimum.json (workflows/next_region.py) and name it in the report, so the outputs
+    `write_outputs` writes next (`analyze(..., study=...)`) list it."""
     found = write_next_region(study, report.optimum_payload(), report.out_dir)
     if found is None:
         return
     report.next_region = found
     report.files["next_region_yaml"] = found.path
-    write_outputs(report)
 
 
 # --------------------------------------------------------------------------- confirmation

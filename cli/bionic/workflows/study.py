@@ -162,8 +162,7 @@ def _doe(session: Session) -> dict[str, Any]:
 def _optimize(session: Session, confirm_runs: int) -> dict[str, Any]:
     from bionic.workflows import optimize as flow
 
-    report = flow.analyze(flow.study_request(session), session.study_dir)
-    flow.propose_next_region(session.study, report)
+    report = flow.analyze(flow.study_request(session), session.study_dir, study=session.study)
     if confirm_runs:
         flow.confirm(session, report, confirm_runs)
     return report.payload()
