@@ -2,7 +2,10 @@
 7 in) and no text under 7 pt at that size, walked over the matplotlib Figure's text artists of a
 whole synthetic study's report (the figures are caught as the report saves them); the same report,
 built once at --format png,svg,pdf --dpi 150, shows the response surfaces redrawn in every format at
-that resolution."""
+that resolution.  Only the figures whose vector files a test reads (`VECTOR_CHECKED`) are saved
+as SVG and PDF; every other one as its PNG at that resolution (FigureOptions.save writing every
+format is test_report_print.py's test; the vector renders of the rest cost ~10 CPU-s and were
+never read)."""
 
 from __future__ import annotations
 
@@ -26,6 +29,8 @@ from bionic.workflows.report import build_report
 
 #: the resolution of the module's one report build (not the 200 dpi default: the PNG sizes must follow it)
 DPI = 150
+#: the figures whose SVG and PDF the format test reads: the only ones saved in the vector formats
+VECTOR_CHECKED = ("calibration_surface", "response_surface", "predicted_vs_actual", "residuals")
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +50,8 @@ def drawn(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace:
 
     def record(self: FigureOptions, fig: Any, png_path: Path) -> list[Path]:
         seen[Path(png_path).name] = fig
-        return save(self, fig, png_path)
+        options = self if Path(png_path).stem in VECTOR_CHECKED else FigureOptions(("png",), self.dpi)
+        return save(options, fig, png_path)
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(FigureOptions, "save", record)
@@ -139,6 +145,7 @@ def test_the_response_surfaces_are_redrawn_in_every_format_at_the_dpi(drawn: Sim
         "predicted_vs_actual": (3.5, 3.5),
         "residuals": (7.0, 2.7),
     }  # the builders' print sizes (one or two columns wide, bionic.report.printsize)
+    assert set(sizes_in) == set(VECTOR_CHECKED)
     for stem, (width_in, height_in) in sizes_in.items():
         png = result.report_dir / f"{stem}.png"
         assert imread(png).shape[:2] == (pytest.approx(height_in * DPI, abs=2), pytest.approx(width_in * DPI, abs=2))
