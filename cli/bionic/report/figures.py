@@ -27,7 +27,6 @@ from bionic.files import save_figure
 from bionic.metrics.sliding import SPECTRUM_ZERO_PAD, amplitude_spectrum
 from bionic.report import labels
 from bionic.report.printsize import DOUBLE_COLUMN_IN, Width, fit_line, new_figure, printable
-from bionic.rsm import desirability as _rsm_desirability
 
 #: Paper section 3.3: measured mass loss after 240 h (mean, standard deviation; None = not given).
 PAPER_MEASURED_MASS_LOSS_MG: dict[str, tuple[float, float | None]] = {
@@ -667,6 +666,9 @@ class Ramp:
 
     def desirability(self, y: np.ndarray | float) -> np.ndarray:
         """Derringer-Suich desirability of y with this ramp's limits (1 inside the range for a factor)."""
+        # here, not at import: bionic.rsm loads statsmodels (~1.5 s), which e.g. `bionic bend` never needs
+        from bionic.rsm.desirability import desirability as _rsm_desirability
+
         ys = np.atleast_1d(np.asarray(y, float))
         if self.goal == "in range":
             return ((ys >= self.low - 1e-12) & (ys <= self.high + 1e-12)).astype(float)

@@ -74,9 +74,9 @@ def bend_run(runner: Runner, study: Study, seed: int = 0) -> RunResult:
 
 def bend_study(session: Session, seed: int = 0, calibrated: bool = False) -> BendResult:
     """`bionic bend`: one bending run of the session's study (optionally with the calibrated
-    stiffness); writes metrics.json, force_deflection.csv and force_deflection.png in the run folder."""
-    from bionic.report.figures import plot_force_deflection
-
+    stiffness); writes metrics.json, force_deflection.csv and force_deflection.png in the run folder.
+    The figure code (matplotlib) is imported after the calibration is checked: a bad
+    calibration.json gets its one-line error without it."""
     study = session.study
     if calibrated:
         study, found = calibrated_study(study, session.runs_study_dir)
@@ -84,6 +84,8 @@ def bend_study(session: Session, seed: int = 0, calibrated: bool = False) -> Ben
             where = session.runs_study_dir
             raise StudyError(f"--calibrated: no calibration.json in {where}; run `bionic calibrate` first")
     folder, metrics = bend_run(session.runner, study, seed)
+    from bionic.report.figures import plot_force_deflection
+
     png = plot_force_deflection(
         curves_frame([folder], [f"seed {seed}"]),
         folder / FILES["plot"],
