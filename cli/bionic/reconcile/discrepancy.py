@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
+from statsmodels.regression.linear_model import WLS  # not statsmodels.api: it loads every model (~0.5 s)
 
 from bionic.reconcile.problem import Criteria, Problem
 
@@ -31,7 +31,7 @@ PREFERENCE = ("power", "linear", "two levels")
 
 
 def _wls(q: np.ndarray, u: np.ndarray, X: np.ndarray, sigma_known: bool) -> Any:
-    model = sm.WLS(q, X, weights=1.0 / u**2)
+    model = WLS(q, X, weights=1.0 / u**2)
     if sigma_known:
         return model.fit(cov_type="fixed scale", cov_kwds={"scale": 1.0})
     return model.fit()

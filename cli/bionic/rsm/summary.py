@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
+from statsmodels.regression.linear_model import OLS  # not statsmodels.api: it loads every model (~0.5 s)
 from statsmodels.stats.anova import anova_lm
 
 from bionic.rsm.data import checked_data, coded_factors, pure_error, ranges_for, replicate_groups
@@ -129,7 +129,7 @@ def estimable_fit(coded: np.ndarray, y: np.ndarray, terms: list[Term]) -> tuple[
     names = [t.name(LETTERS) for t in terms]
     aliases = find_aliases(model_matrix(coded, terms), names)
     kept = [t for t, n in zip(terms, names) if n not in aliases]
-    res = sm.OLS(y, pd.DataFrame(model_matrix(coded, kept), columns=[t.name(LETTERS) for t in kept])).fit()
+    res = OLS(y, pd.DataFrame(model_matrix(coded, kept), columns=[t.name(LETTERS) for t in kept])).fit()
     return res, kept, aliases
 
 
@@ -181,7 +181,7 @@ def _compare_models(coded: np.ndarray, y: np.ndarray, models: Sequence[str], ss_
     """Fit each candidate in turn and fill the sequential, lack-of-fit and statistics rows."""
     n, k = len(y), coded.shape[1]
     tables = _Tables(sequential=[("Mean vs Total", float(n * y.mean() ** 2), 1, NAN, NAN, "")])
-    previous = last_estimable = sm.OLS(y, np.ones((n, 1))).fit()
+    previous = last_estimable = OLS(y, np.ones((n, 1))).fit()
     previous_terms = [Term((0,) * k)]
     for i, m in enumerate(models):
         res, kept, aliases = estimable_fit(coded, y, model_terms(m, k))

@@ -17,8 +17,8 @@ from typing import Any, TypeAlias
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
 from scipy import stats
+from statsmodels.regression.linear_model import OLS  # not statsmodels.api: it loads every model (~0.5 s)
 
 from bionic.doe import to_coded
 from bionic.errors import DataError, DesignError
@@ -100,7 +100,7 @@ class FittedSurface:
         self.y = data[response].to_numpy(dtype=float)
         self.term_names = [t.name(LETTERS) for t in self.terms]
         self.X = model_matrix(self.coded, self.terms)
-        self.result = sm.OLS(self.y, pd.DataFrame(self.X, columns=self.term_names)).fit()
+        self.result = OLS(self.y, pd.DataFrame(self.X, columns=self.term_names)).fit()
         #: the coded coefficients as a plain array: `result.params` builds a pandas Series on every
         #: access (milliseconds), and an optimiser predicts tens of thousands of times
         self.params_coded = np.asarray(self.result.params, dtype=float)
