@@ -46,6 +46,19 @@ def test_importing_the_app_loads_no_rich() -> None:
     assert _loaded_after("import bionic.app", ("rich", "pyDOE3", "numpy")) == []
 
 
+def test_a_bad_study_fails_before_the_session_and_workflow_imports(tmp_path: Path) -> None:
+    """`bend`, `simulate`, `doe`, `calibrate` and `hertz` on a study over a limit answer with the
+    one-line error (exit 2) having loaded neither pandas nor the executors (~0.85 CPU-s a command)."""
+    over = "['--profile', 'quick', '--set', 'stalk.slice_spacing_mm=1e-6']"  # 3e8 spheres: over max_spheres
+    code = (
+        "from bionic.app import main\n"
+        f"codes = [main([c, *{over}, '--workspace', {str(tmp_path)!r}]) for c in "
+        "('bend', 'simulate', 'doe', 'calibrate', 'hertz')]\n"
+        "assert codes == [2] * 5, codes"
+    )
+    assert _loaded_after(code, ("pandas", "bionic.engine.executors", "bionic.session")) == []
+
+
 @pytest.mark.parametrize("k", range(1, 11))
 def test_ccd_blocks_equal_pydoe3s(k: int) -> None:
     assert np.array_equal(doe._factorial_2level(k), ff2n(k)[:, ::-1])

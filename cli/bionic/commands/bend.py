@@ -23,9 +23,9 @@ def bend(
     ] = False,
 ) -> None:
     """Simulate the three-point bending test; print E_eq = F L^3 / (48 S I) and write metrics.json."""
+    session = options.open_session()  # a bad study fails here, before the workflow's imports
     from bionic.workflows.bending import bend_study
 
-    session = options.open_session()
     result = bend_study(session, seed=seed, calibrated=calibrated)
     m = result.metrics
 

@@ -14,10 +14,10 @@ def calibrate(
     options: SessionOptions,
 ) -> None:
     """CCD over the bond normal/tangential stiffness, fit E_eq, solve for the target, verify."""
+    session = options.open_session()  # a bad study fails here, before the workflow's imports
     from bionic.commands.text import sig
     from bionic.workflows.calibrate import run_calibration
 
-    session = options.open_session()
     result = run_calibration(session)
     s = result.summary
 

@@ -145,12 +145,14 @@ class SessionOptions:
         return StudyOrigin(str(self.study) if self.study is not None else None, self.profile, self.overrides)
 
     def open_session(self) -> Session:
-        """Load and validate the study, set up the engine profile and the executor the user chose."""
+        """Load and validate the study, set up the engine profile and the executor the user chose.
+        The study first: a bad one gets its one-line error before the session's imports (the
+        executors, the runner, pandas: ~0.8 s)."""
+        resolved = self.load_study()
         from bionic.engine.executors import default_workers
         from bionic.engine.profile import EngineProfile
         from bionic.session import Session
 
-        resolved = self.load_study()
         workspace = Path(self.workspace)
         if workspace.exists() and not workspace.is_dir():
             raise StudyError(f"--workspace {workspace}: is a file, not a folder")

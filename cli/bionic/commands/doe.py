@@ -17,10 +17,10 @@ def doe(
     dry_run: Annotated[bool, typer.Option("--dry-run", help="only write design.csv (no engine runs)")] = False,
 ) -> None:
     """Run the design (default: 14-run face-centred CCD over D and S + the smooth plate); write results.csv."""
+    session = options.open_session()  # a bad study fails here, before the workflow's imports
     from bionic.units import unit_of
     from bionic.workflows.doe import BASELINE, run_doe
 
-    session = options.open_session()
     result = run_doe(session, dry_run=dry_run)
     payload = result.payload()
     payload["dry_run"] = dry_run

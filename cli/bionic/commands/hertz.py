@@ -12,11 +12,11 @@ ORDER = 60
 @session_options(*STUDY_OPTIONS)
 def hertz(options: SessionOptions) -> None:
     """Contact area and peak pressure of stalk and grain on a flat plate and on one bump vs bump radius."""
+    resolved = options.load_study()  # a bad study fails here, before the workflow's imports
     from bionic.study.folder import choose_folder
     from bionic.study_files import HERTZ_DIR
     from bionic.workflows.hertz import run_hertz
 
-    resolved = options.load_study()
     folder = choose_folder(options.workspace, resolved, options.origin())  # this resolved study's own folder
     if folder.note:
         notice(folder.note)

@@ -19,9 +19,9 @@ def sensitivity_command(
     out: Annotated[Path | None, typer.Option("--out", help="output folder (default: the study folder)")] = None,
 ) -> None:
     """Sample the unreported inputs (Morris), run smooth + bumped per sample, write sensitivity.json/.csv."""
+    session = options.open_session()  # a bad study fails here, before the workflow's imports
     from bionic.workflows.sensitivity import run_sensitivity
 
-    session = options.open_session()
     say = (lambda line: None) if options.json else typer.echo
     run = run_sensitivity(session, out_dir=out, say=say)
     result = run.result

@@ -37,17 +37,17 @@ def simulate_command(
 ) -> None:
     """Simulate the stalk sliding back and forth under a constant load; print the run folder and
     its headline metrics (all of them in metrics.json)."""
+    if plate is not None and plate not in PLATES:
+        raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
+    session = options.open_session()  # a bad study fails here, before the run kinds' imports
     from bionic.kinds.sliding import FILES
     from bionic.workflows.sliding import headline as kind_headline
     from bionic.workflows.sliding import output_files, simulate, sliding_kinds
 
-    if plate is not None and plate not in PLATES:
-        raise StudyError(f"--plate {plate!r}: allowed values are {', '.join(PLATES)}")
     allowed = sliding_kinds()
     if run_kind not in allowed:
         raise StudyError(f"--kind {run_kind!r}: allowed values are {', '.join(allowed)}")
     headline = kind_headline(run_kind)
-    session = options.open_session()
     folder, metrics = simulate(session, plate_kind=plate, seed=seed, kind=run_kind)  # type: ignore[arg-type]
     files = output_files(session, folder, run_kind)
     kind = plate or session.study.plate.kind

@@ -19,9 +19,9 @@ def wear_stages_command(
     """Run the wear test in wear.stages stages (each a sliding run on the plate the earlier stages
     wore; cached, a stopped loop resumes) and write wear_stages.csv (mass loss against time per
     plate and mechanism) and bump_heights.csv (height left per bump) in the study folder."""
+    session = options.open_session()  # a bad study fails here, before the workflow's imports
     from bionic.workflows.wear_stages import run_wear_stages
 
-    session = options.open_session()
     result = run_wear_stages(session, seed=seed)
     table = result.table
     end = table[table["stage"] == table["stage"].max()]
