@@ -146,16 +146,16 @@ class SessionOptions:
 
     def open_session(self) -> Session:
         """Load and validate the study, set up the engine profile and the executor the user chose.
-        The study first: a bad one gets its one-line error before the session's imports (the
-        executors, the runner, pandas: ~0.8 s)."""
+        The study and the workspace first: a bad one gets its one-line error before the
+        session's imports (the executors, the runner, pandas: ~0.8 s)."""
         resolved = self.load_study()
+        workspace = Path(self.workspace)
+        if workspace.exists() and not workspace.is_dir():
+            raise StudyError(f"--workspace {workspace}: is a file, not a folder")
         from bionic.engine.executors import default_workers
         from bionic.engine.profile import EngineProfile
         from bionic.session import Session
 
-        workspace = Path(self.workspace)
-        if workspace.exists() and not workspace.is_dir():
-            raise StudyError(f"--workspace {workspace}: is a file, not a folder")
         engine = EngineProfile.from_environment(np=resolved.engine.np, binary=self.liggghts)
         chosen = self.workers or resolved.engine.workers or default_workers(resolved.engine.np)
         progress = os.environ.get("BIONIC_PROGRESS", "1") != "0"
