@@ -4,6 +4,7 @@ SECONDS_PER_HOUR and a name's unit from bionic.units."""
 from __future__ import annotations
 
 import ast
+from functools import cache
 from pathlib import Path
 
 import bionic
@@ -12,7 +13,8 @@ from bionic.units import MM, SECONDS_PER_HOUR, UM, unit_ascii, unit_suffix, unit
 PACKAGE = Path(bionic.__file__).parent
 
 
-def _assigned_names(path: Path) -> set[str]:
+@cache  # each test walks every module of the package: parsed once for the three of them
+def _assigned_names(path: Path) -> frozenset[str]:
     tree = ast.parse(path.read_text(encoding="utf-8"))
     names = set()
     for node in tree.body:
@@ -20,7 +22,7 @@ def _assigned_names(path: Path) -> set[str]:
             names |= {t.id for t in node.targets if isinstance(t, ast.Name)}
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
             names.add(node.target.id)
-    return names
+    return frozenset(names)
 
 
 def test_mm_and_um_are_defined_once() -> None:
