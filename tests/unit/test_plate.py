@@ -358,6 +358,22 @@ def test_ascii_stl_round_trips_in_millimetres() -> None:
     assert np.allclose(loaded.vectors, mesh.triangles_m / MM, atol=1e-5)
 
 
+def test_the_ascii_stl_is_byte_for_byte_numpy_stls() -> None:
+    """stl_bytes writes the ASCII STL itself (numpy-stl's Python writer was most of a mesh plate's
+    set-up): the bytes are numpy-stl's own, so no run's plate.stl (and run hash) changes."""
+    from stl import Mode
+    from stl import mesh as stl_mesh
+
+    geom = plate_geometry(plate(), swept=Region(-5 * MM, 5 * MM, -4 * MM, 4 * MM), reach_m=2 * MM)
+    for mesh in (plate_mesh(geom, 12), plate_mesh(geom, 8, solid=True)):
+        solid = stl_mesh.Mesh(np.zeros(mesh.n_triangles, dtype=stl_mesh.Mesh.dtype), remove_empty_areas=False)
+        solid.vectors[:] = mesh.triangles_m / MM
+        solid.update_normals()
+        theirs = io.BytesIO()
+        solid.save("bionic_plate", fh=theirs, mode=Mode.ASCII, update_normals=False)
+        assert stl_bytes(mesh, "bionic_plate") == theirs.getvalue()
+
+
 def test_too_close_bumps_refuse_a_cracked_mesh() -> None:
     geom = plate_geometry(plate(bump_diameter_mm=3.0, bump_spacing_mm=3.0, spacing_mode="pitch", bumps_in="plate"))
     with pytest.raises(StudyError, match="plate.bump_spacing_mm"):

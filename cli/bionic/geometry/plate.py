@@ -722,12 +722,29 @@ def stl_bytes(mesh: PlateMesh, name: str = "bionic_plate", binary: bool = False)
     solid = stl_mesh.Mesh(data, remove_empty_areas=False)
     solid.vectors[:] = mesh.triangles_m / MM
     solid.update_normals()
+    if not binary:
+        return _ascii_stl(name, solid.normals, solid.vectors)
     buffer = io.BytesIO()
-    solid.save(name, fh=buffer, mode=Mode.BINARY if binary else Mode.ASCII, update_normals=False)
-    stl = buffer.getvalue()
-    if binary:  # numpy-stl's 80-byte header holds the wall-clock time: fix it, or every run hash differs
-        stl = f"bionic {name}".encode("ascii", "replace")[:80].ljust(80, b" ") + stl[80:]
-    return stl
+    solid.save(name, fh=buffer, mode=Mode.BINARY, update_normals=False)
+    # numpy-stl's 80-byte header holds the wall-clock time: fix it, or every run hash differs
+    return f"bionic {name}".encode("ascii", "replace")[:80].ljust(80, b" ") + buffer.getvalue()[80:]
+
+
+#: one facet of an ASCII STL as numpy-stl writes it (9 significant digits: float32 round-trips)
+_FACET = (
+    "facet normal %.9g %.9g %.9g\n  outer loop\n"
+    "    vertex %.9g %.9g %.9g\n    vertex %.9g %.9g %.9g\n    vertex %.9g %.9g %.9g\n"
+    "  endloop\nendfacet\n"
+)
+
+
+def _ascii_stl(name: str, normals: np.ndarray, vectors: np.ndarray) -> bytes:
+    """The bytes numpy-stl's ASCII writer produces for these float32 normals and vertices, built in
+    one pass (its pure-Python writer, ~0.2 s per 10 000 triangles, was most of a mesh plate's set-up)."""
+    rows = np.concatenate([normals.reshape(-1, 3), vectors.reshape(-1, 9)], axis=1).tolist()  # exact floats
+    label = name.encode("ascii", "replace")
+    body = "".join([_FACET % tuple(row) for row in rows]).encode("ascii")
+    return b"solid " + label + b"\n" + body + b"endsolid " + label + b"\n"
 
 
 def triangle_table(mesh: PlateMesh):  # -> pandas.DataFrame
