@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-import statsmodels.formula.api as smf
 from statsmodels.stats.anova import anova_lm
 
 from bionic import doe, rsm
@@ -85,6 +84,8 @@ def test_montgomery_example_fit_summary_suggests_quadratic_and_flags_cubic() -> 
 # ------------------------------------------------------------- independent statsmodels check
 def _hand_made(data: pd.DataFrame) -> tuple:
     """The same analysis written directly with the statsmodels formula API on coded factors."""
+    import statsmodels.formula.api as smf  # here: formulaic + patsy (~0.2 s) only for the worker that runs it
+
     coded = pd.DataFrame(
         {"x1": (data["time_min"] - 85.0) / 5.0, "x2": (data["temp_F"] - 175.0) / 5.0, "y": data["yield_pct"]}
     )
