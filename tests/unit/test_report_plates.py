@@ -29,6 +29,8 @@ pytestmark = pytest.mark.slow
 #: only the section under test, for the tests that read no other (`build_report(sections=...)`:
 #: the sections share no state, test_report_sections.py)
 PLATES_ONLY = tuple(spec for spec in SECTIONS if spec.key == "plates")
+#: the plates section behind the page's first section (the tests read the front page before it)
+PAPER_AND_PLATES = tuple(spec for spec in SECTIONS if spec.key in ("paper", "plates"))
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +40,12 @@ def confirmed(tmp_path_factory):
         folder = make_folder(tmp_path_factory.mktemp("plates"), 2, mp)
     finally:
         mp.undo()
-    folder.report = build_report(
-        folder.study, folder.dir, command_args="--workspace ws", options=FigureOptions.parse("png,svg", 120)
+    folder.report = build_report(  # only what the tests read: the response-surface redraws cost ~3 CPU-s
+        folder.study,
+        folder.dir,
+        command_args="--workspace ws",
+        options=FigureOptions.parse("png,svg", 120),
+        sections=PAPER_AND_PLATES,
     )
     folder.table = pd.read_csv(folder.report.report_dir / "which_plate.csv", keep_default_na=False, na_values=[""])
     return folder
