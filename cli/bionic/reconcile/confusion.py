@@ -26,8 +26,9 @@ import pandas as pd
 from bionic.reconcile import selection
 from bionic.reconcile.candidates import simulate_candidates
 from bionic.reconcile.effects import LIBRARY
-from bionic.reconcile.measured import RESPONSES, parse_measured
+from bionic.reconcile.measured import parse_measured
 from bionic.reconcile.problem import Criteria, Verdict
+from bionic.reconcile.responses import RESPONSES
 from bionic.reconcile.setup import set_up
 from bionic.reconcile.simulate import Point
 

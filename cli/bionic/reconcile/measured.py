@@ -24,15 +24,24 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import numpy as np
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from bionic.errors import DataError
-from bionic.reconcile.responses import RESPONSES
+
+if TYPE_CHECKING:  # pandas, numpy and the responses (the study, geometry) are imported where used: the
+    # CSV's syntax (duplicate column, not UTF-8, a row longer than the header) is checked without them
+    import pandas as pd
 
 KINDS = ("bending", "sliding")
+
+
+def __getattr__(name: str) -> Any:
+    """`RESPONSES` (bionic.reconcile.responses), still importable from here, loaded on first use."""
+    if name == "RESPONSES":
+        from bionic.reconcile.responses import RESPONSES
+
+        return RESPONSES
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)
@@ -255,6 +264,8 @@ def read_measured_table(path: Path) -> pd.DataFrame:
         lines.append(number)
     if header is None:
         raise DataError(f"{where}: no header row (an empty file?)")
+    import pandas as pd
+
     frame = pd.DataFrame(rows, columns=header, dtype=str)
     frame.attrs["lines"] = lines
     return frame
@@ -262,6 +273,10 @@ def read_measured_table(path: Path) -> pd.DataFrame:
 
 def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float | None = None) -> MeasuredData:
     """Validate a table of measurements (all cells as text or numbers) into observations."""
+    import pandas as pd
+
+    from bionic.reconcile.responses import RESPONSES
+
     if u_rel is not None and not (0 < u_rel < 1):
         raise DataError(f"--u-rel {u_rel}: a relative standard uncertainty must be in (0, 1)")
     frame = frame.rename(columns=lambda c: str(c).strip())
@@ -356,6 +371,8 @@ def parse_measured(frame: pd.DataFrame, source: str = "measured", u_rel: float |
 
 
 def _group_key(frame: pd.DataFrame, conditions: list[str]) -> pd.Series:
+    import pandas as pd
+
     parts = [frame["kind"], frame["response"]] + [
         frame[c].map(lambda v: "" if v is None else repr(v)) for c in conditions
     ]
@@ -365,6 +382,9 @@ def _group_key(frame: pd.DataFrame, conditions: list[str]) -> pd.Series:
 def _group_replicates(
     long: pd.DataFrame, source: str, conditions: list[str], u_rel: float | None, rows_read: int
 ) -> MeasuredData:
+    import numpy as np
+    import pandas as pd
+
     long = long.copy()
     long["key"] = _group_key(long, conditions)
     notes: list[str] = []

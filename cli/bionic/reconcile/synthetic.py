@@ -17,7 +17,8 @@ import numpy as np
 import pandas as pd
 
 from bionic.reconcile.effects import LIBRARY
-from bionic.reconcile.measured import RESPONSES, parse_measured
+from bionic.reconcile.measured import parse_measured
+from bionic.reconcile.responses import RESPONSES
 from bionic.reconcile.setup import set_up
 
 if TYPE_CHECKING:  # pragma: no cover
