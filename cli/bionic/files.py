@@ -13,9 +13,10 @@ import os
 import uuid
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
+if TYPE_CHECKING:  # only for the annotation: writing JSON or bytes (e.g. `bionic config init`) loads no pandas
+    import pandas as pd
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> Path:
