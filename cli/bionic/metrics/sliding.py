@@ -226,6 +226,12 @@ def _amplitude_to_psd(amplitude: np.ndarray, samples: int, n_fft: int, fs_Hz: fl
     return psd
 
 
+def spectral_resolution_Hz(t_s: np.ndarray) -> float:
+    """Frequency resolution of a spectrum of samples at times ``t_s``: 1 / the window's length."""
+    sample_rate_Hz = 1.0 / float(np.median(np.diff(t_s)))
+    return sample_rate_Hz / len(t_s)
+
+
 def vibration(t_s: np.ndarray, z_m: np.ndarray, min_frequency_Hz: float = 0.0) -> tuple[float, float, pd.DataFrame]:
     """(amplitude [m], dominant frequency [Hz], spectrum) of a displacement signal.
 
@@ -243,8 +249,7 @@ def vibration(t_s: np.ndarray, z_m: np.ndarray, min_frequency_Hz: float = 0.0) -
     fs = 1.0 / float(np.median(np.diff(t_s)))
     freq, amp = _hann_amplitude(detrended, 1.0 / fs, SPECTRUM_ZERO_PAD)
     psd = _amplitude_to_psd(amp, len(z_m), SPECTRUM_ZERO_PAD * len(z_m), fs)
-    resolution = fs / len(z_m)
-    valid = freq > max(min_frequency_Hz, resolution)
+    valid = freq > max(min_frequency_Hz, spectral_resolution_Hz(t_s))
     frequency = float(freq[valid][np.argmax(psd[valid])]) if valid.any() and psd[valid].max() > 0 else math.nan
     if amplitude < NO_VIBRATION_M:
         frequency = 0.0  # nothing moves (smooth plate): no dominant frequency
@@ -261,8 +266,8 @@ def vibration_metrics(ts: pd.DataFrame, schedule: Schedule) -> tuple[dict[str, f
     if len(spec_com):
         spectrum["psd_com_m2_per_Hz"] = spec_com["psd_m2_per_Hz"].to_numpy()
     t = st["t_s"].to_numpy()
-    # the spectrum's resolution: 1 / the steady window's length (a peak frequency means nothing finer)
-    resolution = 1.0 / (len(t) * float(np.median(np.diff(t)))) if len(t) >= 8 else math.nan
+    # the spectrum's resolution (a peak frequency means nothing finer); no spectrum below 8 samples
+    resolution = spectral_resolution_Hz(t) if len(t) >= 8 else math.nan
     return (
         {
             "vibration_amplitude_m": amp,
