@@ -151,7 +151,8 @@ class SlidingSection(Section):
     sphere_rotation: Literal["locked", "free"] = field(
         "locked",
         "stalk spheres without rotation (full sliding friction, the default) or free rotation with "
-        "rolling friction (materials.stalk_steel_rolling_friction, epsd2 model)",
+        "rolling friction (materials.stalk_steel_rolling_friction, epsd2 model); with "
+        "stalk.representation rigid_slices: the fastened slices' turn about the stalk's axis held or free",
     )
     cohesion_energy_density_J_per_m3: float = field(
         0.0, "stalk-steel SJKR cohesion energy density [J/m^3]; 0 = no adhesion", ge=0
