@@ -129,7 +129,7 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     # the wear response beside the force (bionic study's optimize_wear step, one confirmation run
     # at the wear optimum; the smooth baseline is the cached design run), then the report's three
     # plates; the force optimum's files are left as they were
-    wear = "wear_pressure_power_m0p6_mass_loss_mg"
+    wear = "wear_track_engagement_l1_mass_loss_mg"  # the default design.wear_response
     before = {name: (study_dir / name).read_bytes() for name in ("optimum.json", "confirmation.csv")}
     code, out, err = run_cli(
         capsys,
@@ -162,7 +162,7 @@ def test_doe_then_optimize_with_confirmation(capsys: pytest.CaptureFixture[str],
     assert table.loc["force-optimal", "force_confirmed_N"] == pytest.approx(conf["mean"], rel=1e-9)
     assert table.loc["smooth", "wear_confirmed_mg"] == pytest.approx(results[wear].iloc[-1], rel=1e-9)
     # physics: plain Archard (same load, same sliding distance) gives no drop on bumps (measured
-    # 1.02-1.16 on the quick profile: asserted > 0.9); the pressure power law at m = 0.6 < 1 wears
-    # less under the bumps' higher contact pressure (0.35 measured: asserted < 0.8)
+    # 1.02-1.16 on the quick profile: asserted > 0.9); track engagement at lambda = 1 mm wears less
+    # where the bumps interrupt the contact tracks (0.38 measured on the paper's plate: asserted < 0.8)
     assert report["archard_ratio_at_wear_optimum"] > 0.9
     assert table.loc["wear-optimal", "wear_confirmed_mg"] < 0.8 * table.loc["smooth", "wear_confirmed_mg"]

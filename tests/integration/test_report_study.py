@@ -68,7 +68,7 @@ def test_tiny_real_study_report(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert any("bionic calibrate" in t for t in payload["not_run_yet"]["calibration"])
     assert any("bionic optimize" in t for t in payload["not_run_yet"]["optimum"])
     assert any(
-        "--response wear_pressure_power_m0p6_mass_loss_mg --goal min" in t for t in payload["not_run_yet"]["plates"]
+        "--response wear_track_engagement_l1_mass_loss_mg --goal min" in t for t in payload["not_run_yet"]["plates"]
     )
     assert payload["problems"] == {}
     assert payload["smooth_run"] == runs["smooth"]["run_folder"]

@@ -165,3 +165,28 @@ def test_wear_mechanisms_reduce_to_archard_and_bumps_wear_less_only_through_them
     assert 0.9 < ratio("archard_mass_loss_mg") < 1.1
     assert 0.15 < ratio(curve_column("pressure_power", 0.5)) < 0.6
     assert 0.15 < ratio(curve_column("track_engagement", 1.0)) < 0.6
+
+
+def test_the_run_in_curve_is_calibrated_on_the_smooth_plate_it_would_see(smooth_and_bumped) -> None:
+    """The run-in's response curve calibrates K on an ideal smooth plate (one line contact of the
+    whole stalk carrying load + weight at the run's speed), so a bumped run alone gives an
+    end-of-test answer: on the real smooth run that plate's pressure-law wear is the DEM contacts'
+    within 0.5 % at m = 0, 0.5 and 1 (measured 0.02 % on the paper plate's runs), so the smooth run's
+    calibrated curve is the paper's 142.5 mg; the bumped plate's caps keep part of their height and
+    its run-in ratio lies between the initial-cap law's and Archard's (the caps flatten: the
+    pressure falls, m < 1 wears more)."""
+    from bionic.kinds.wear_stage import run_contacts
+    from bionic.metrics.mechanisms import curve_column
+    from bionic.metrics.mechanisms.laws import pressure_power as pp
+    from bionic.metrics.mechanisms.registry import PAPER_SMOOTH_MG
+
+    (smooth, bumped), (smooth_folder, _) = smooth_and_bumped
+    run = run_contacts(smooth_folder)
+    for m in (0.0, 0.5, 1.0):
+        assert pp.smooth_plate_mass_mg(run, m) == pytest.approx(pp.mass_loss_mg(run, m), rel=5e-3)
+        assert smooth[curve_column("pressure_power_run_in", m)] == pytest.approx(PAPER_SMOOTH_MG, rel=5e-3)
+    run_in = curve_column("pressure_power_run_in", 0.5)
+    left = bumped["wear_pressure_power_run_in_m0p5_height_left_fraction"]
+    assert 0.0 < left < 1.0
+    initial = bumped[curve_column("pressure_power", 0.5)] / smooth[curve_column("pressure_power", 0.5)]
+    assert initial < bumped[run_in] / smooth[run_in] < bumped["archard_mass_loss_mg"] / smooth["archard_mass_loss_mg"]

@@ -32,6 +32,11 @@ def small_bumped_run() -> tuple[pd.DataFrame, np.ndarray, dict, dict]:
         "pressure_exponent": 0.5,
         "engagement_length_m": 1e-3,
         "load_exponent": 2.0,
+        # what the smooth plate under the same stalk carries (the run-in's calibration)
+        "load_N": 0.25,
+        "stalk_weight_N": 0.05,
+        "stalk_length_m": 6e-3,
+        "speed_m_per_s": 0.2,
     }
     params = {"youngs_Pa": [1e8, 2e11, 2e11], "poisson": [0.3, 0.3, 0.3]}
     return contacts, np.arange(20, 80, 10), setup, params

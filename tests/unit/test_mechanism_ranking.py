@@ -15,14 +15,22 @@ from bionic.report import mechanism_ranking as mr
 
 PRESSURE = registry.law("pressure_power")
 TRACK = registry.law("track_engagement")
+RUN_IN = registry.law("pressure_power_run_in")
 
 
-def _row(point_type: str, D: float, S: float, archard: float, pressure, track) -> dict[str, float | str]:
-    """One results row: each curve law's mass loss on its grid from a function of the parameter."""
+def _row(
+    point_type: str, D: float, S: float, archard: float, pressure, track, run_in=None, left: float = 1.0
+) -> dict[str, float | str]:
+    """One results row: each curve law's mass loss on its grid from a function of the parameter
+    (the run-in: 0.3 + 0.5 m of the pressure law's smooth level unless given) and the run-in's
+    least height left (``left`` at every m)."""
     row: dict[str, float | str] = {"point_type": point_type, "D": D, "S": S, "mass_loss_mg": archard}
-    for law, f in ((PRESSURE, pressure), (TRACK, track)):
+    run_in = run_in or (lambda m: pressure(m) if point_type == "baseline" else 100.0 * (0.3 + 0.5 * m))
+    for law, f in ((PRESSURE, pressure), (TRACK, track), (RUN_IN, run_in)):
         for v in law.parameter.grid:
             row[law.curve_column(v)] = f(v)
+    for v in RUN_IN.parameter.grid:
+        row[RUN_IN.height_left_column(v)] = math.nan if point_type == "baseline" else left
     return row
 
 
@@ -36,14 +44,14 @@ def _tables(track_ratio_b: float = 0.2) -> tuple[pd.DataFrame, pd.DataFrame, pd.
     results = pd.DataFrame([smooth, paper, far])
     a = pd.DataFrame(
         [
-            _row("confirmation", 2.0, 1.0, 10.2, lambda m: 30.0, lambda l: 10.0 * 0.5),
-            _row("confirmation", 2.0, 1.0, 10.3, lambda m: 30.3, lambda l: 10.0 * 0.5),
+            _row("confirmation", 2.0, 1.0, 10.2, lambda m: 30.0, lambda l: 10.0 * 0.5, lambda m: 40.0, 0.6),
+            _row("confirmation", 2.0, 1.0, 10.3, lambda m: 30.3, lambda l: 10.0 * 0.5, lambda m: 40.2, 0.55),
         ]
     )
     b = pd.DataFrame(
         [
-            _row("confirmation", 2.0, 3.0, 11.0, lambda m: 50.0, lambda l: 10.0 * track_ratio_b),
-            _row("confirmation", 2.0, 3.0, 11.1, lambda m: 50.5, lambda l: 10.0 * track_ratio_b),
+            _row("confirmation", 2.0, 3.0, 11.0, lambda m: 50.0, lambda l: 10.0 * track_ratio_b, lambda m: 35.0, 0.0),
+            _row("confirmation", 2.0, 3.0, 11.1, lambda m: 50.5, lambda l: 10.0 * track_ratio_b, lambda m: 35.1, 0.1),
         ]
     )
     return results, a, b
@@ -93,10 +101,33 @@ def test_a_law_that_cannot_reach_the_paper_change_is_left_out_with_a_reason() ->
     results, a, b = _tables()
     cols = [PRESSURE.curve_column(v) for v in PRESSURE.parameter.grid]
     results.loc[results["point_type"] == "center", cols] = 90.0  # ratio 0.9 at every m
+    run_in = [RUN_IN.curve_column(v) for v in RUN_IN.parameter.grid]
+    results.loc[results["point_type"] == "center", run_in] = 42.0  # ratio 0.42 at every m
     ranking = mr.rank_plates(results, (("A", a), ("B", b)))
     assert not any(k.startswith("pressure power") for k in ranking.best_by_mechanism)
-    assert len(ranking.left_out) == 1 and "pressure power" in ranking.left_out[0]
-    assert "not a surviving mechanism" in ranking.left_out[0]
+    assert len(ranking.left_out) == 2 and all("not a surviving mechanism" in line for line in ranking.left_out)
+    assert "pressure power law dh/ds" in ranking.left_out[0] and "run-in" in ranking.left_out[1]
+
+
+def test_a_law_whose_caps_wear_flat_reports_the_height_left_and_a_plate_worn_flat() -> None:
+    """The run-in (-64 % at m = 0.12 on the paper's plate) ranks B first (35 vs 40 mg), and B's
+    most worn bump is flat at the end of the test: the sentence says so, and A keeps 55 %."""
+    results, a, b = _tables()
+    ranking = mr.rank_plates(results, (("A", a), ("B", b)))
+    run_in = next(k for k in ranking.best_by_mechanism if k.startswith("pressure power run in"))
+    assert run_in.endswith("m = 0.12")
+    assert ranking.best_by_mechanism[run_in] == "B"
+    rows = ranking.table[ranking.table["mechanism"] == run_in].set_index("plate")
+    assert rows.loc["A", "height_left_fraction"] == pytest.approx(0.55)
+    assert rows.loc["B", "height_left_fraction"] == 0.0
+    assert math.isnan(rows.loc["smooth", "height_left_fraction"])
+    assert f"{run_in}: B (-65 % vs smooth), a bump worn flat within the test" in ranking.sentence()
+    # laws that do not wear the caps flat have no height
+    assert (
+        ranking.table[~ranking.table["mechanism"].str.startswith("pressure power run in")]["height_left_fraction"]
+        .isna()
+        .all()
+    )
 
 
 def test_without_a_design_run_only_archard_is_ranked_and_the_reason_is_given() -> None:

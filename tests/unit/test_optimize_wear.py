@@ -35,11 +35,14 @@ def ws(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_the_schema_allows_exactly_the_wear_columns_the_runs_store() -> None:
-    """design.wear_response's list is plain Archard + the metrics' response curves (pressure_power m 0..1
-    by 0.1, track_engagement lambda on 9 lengths in mm) + the study-parameter mechanism columns."""
+    """design.wear_response's list is plain Archard + the metrics' response curves (pressure_power and
+    its run-in m 0..1 by 0.1, track_engagement lambda on 9 lengths in mm) + the study-parameter
+    mechanism columns; the run-in's height-left columns are not wear responses."""
     allowed = wear_responses()
     assert set(allowed) == {"none", "mass_loss_mg", *curve_columns(), *study_columns()}
-    assert len(allowed) == len(set(allowed)) == 2 + 11 + 9 + 3
+    assert len(allowed) == len(set(allowed)) == 2 + 11 + 11 + 9 + 3
+    assert "wear_pressure_power_run_in_m0p6_mass_loss_mg" in allowed
+    assert not any(c.endswith("height_left_fraction") for c in allowed)
     assert {
         "wear_pressure_power_m0_mass_loss_mg",
         "wear_pressure_power_m0p6_mass_loss_mg",

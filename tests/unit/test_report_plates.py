@@ -138,7 +138,8 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     section = next(s for s in r.sections if s.key == "plates")
     assert section.status == "done" and not section.problems
     notes = " ".join(section.notes)
-    assert "pressure power law dh/ds = K (p/H)^m, m = 0.6" in notes and "converged" in notes
+    # the default wear response: track engagement at lambda = 1 mm, flagged over the discretisation
+    assert "abrasive engagement growing with the track length, lambda = 1 mm" in notes and "FLAGGED" in notes
     ratio = archard_of(2, 3) / SMOOTH["mass_loss_mg"]
     assert f"its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate" in notes
     # the synthetic wear falls by 4 mg per mm of S: the two optima differ far beyond the interval
@@ -166,7 +167,7 @@ def test_the_section_front_page_and_json_name_the_mechanism_and_the_caveat(confi
     assert "Which plate" in front and "wear-optimal at D 2, S 3 mm" in front
     caveat = (
         f"gives no such drop: its bumped/smooth ratio is {ratio:.3g} at the wear-optimal plate's confirmation runs, "
-        "so the wear-optimal plate is a prediction of the pressure power law"
+        "so the wear-optimal plate is a prediction of the abrasive engagement growing with the track length"
     )
     assert html.escape(caveat) in front and caveat in notes  # one sentence, built once: front page and section
     assert "Wear response, predicted [95 % PI] (mg)" in page  # the table's human labels

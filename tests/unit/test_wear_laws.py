@@ -23,6 +23,7 @@ from synthetic_contacts import small_bumped_run
 from bionic.metrics import mechanisms as mech
 from bionic.metrics.mechanisms import registry
 from bionic.metrics.mechanisms.contacts import RunContacts
+from bionic.metrics.mechanisms.laws import pressure_power as pp
 from bionic.report import labels
 from bionic.report import plates as pl
 from bionic.study.design import DesignSection, wear_responses
@@ -130,15 +131,21 @@ def test_unregistered_the_law_is_gone_again() -> None:
 
 def test_every_curve_law_is_archard_at_its_neutral_parameter() -> None:
     """The registry's `neutral` is where each law reduces to plain Archard (the same mass loss as the
-    archard law's patch sum, 1e-9): what keeps a K calibrated with Archard meaningful."""
+    archard law's patch sum, 1e-9): what keeps a K calibrated with Archard meaningful.  A calibrated
+    curve (the run-in) is Archard at the K that gives the smooth plate the paper's rate."""
     contacts, steps, setup, params = small_bumped_run()
     run = RunContacts.build(contacts, steps, setup, mech.ContactGeometry.from_run(setup, params, 2.5e-3), 6e-3)
     archard = mech.mechanism_metrics(run, {}, names=["archard"])["wear_archard_patch_mass_loss_mg"]
     curve_laws = registry.curve_laws()
-    assert {w.name for w in curve_laws} == {"pressure_power", "track_engagement"}
+    assert {w.name for w in curve_laws} == {"pressure_power", "pressure_power_run_in", "track_engagement"}
+    assert [w.name for w in curve_laws if w.calibrated_curve] == ["pressure_power_run_in"]
     for w in curve_laws:
         assert w.parameter is not None and w.curve is not None
-        assert w.curve(run, w.parameter.neutral * w.parameter.si_scale) == pytest.approx(archard, rel=1e-9), w.name
+        expected = archard
+        if w.calibrated_curve:
+            rate_mg = registry.PAPER_SMOOTH_MG * run.duration_s / (registry.PAPER_TEST_HOURS * 3600.0)
+            expected = archard * rate_mg / pp.smooth_plate_mass_mg(run, 1.0)
+        assert w.curve(run, w.parameter.neutral * w.parameter.si_scale) == pytest.approx(expected, rel=1e-9), w.name
         other = max(w.parameter.grid, key=lambda v: abs(v - w.parameter.neutral))  # the farthest grid value
         assert w.curve(run, other * w.parameter.si_scale) != pytest.approx(archard, rel=1e-3), w.name
 

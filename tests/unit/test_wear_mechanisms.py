@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from scipy import integrate
 
-from bionic.geometry import hertz
+from bionic.geometry import hertz, worn
 from bionic.metrics import mechanisms as mech
 from bionic.metrics import sliding as sm
 from bionic.metrics.mechanisms import contacts
@@ -165,18 +165,16 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
             assert run_in > 1.5 * initial
             h = contacts.cap_height_m(np.array([run_in]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
             assert 0 < h < GEOMETRY.bump_height_m
-            # the same ODE by explicit Euler on `worn_bump_pressure_integral` (2 %)
+            # the same ODE by explicit Euler on the stage loop's worn-cap contact (2 %)
             volume, n = 0.0, 4000
+            R = GEOMETRY.bump_radius_m
             for _ in range(n):
-                hk = contacts.cap_height_m(np.array([volume]), GEOMETRY.bump_radius_m, GEOMETRY.bump_height_m)[0]
-                rate = (
-                    K
-                    / H**m
-                    * dt
-                    / T
-                    * np.sum(0.2 * ppr.worn_bump_pressure_integral(np.array([0.07, 0.07]), hk, GEOMETRY, m))
+                c = worn.worn_depth_m(volume, R, GEOMETRY.bump_height_m)
+                r_p = np.full(2, float(ppr.plateau_radius_m(c, R)))
+                integral = pp.worn_bump_pressure_integral(
+                    np.array([0.07, 0.07]), r_p, GEOMETRY.stalk_radius_m, R, GEOMETRY.E_eq_bump_Pa, m
                 )
-                volume += rate * duration / n
+                volume += K / H**m * dt / T * np.sum(0.2 * integral) * duration / n
             assert run_in == pytest.approx(volume, rel=0.02)
 
 
@@ -258,7 +256,7 @@ def test_support_metrics_mean_the_same_on_both_plates():
 
 def test_curves_interpolate_log_linearly_and_select_by_the_study():
     """A curve that is exactly exponential in m is interpolated exactly; outside the grid NaN;
-    no contact-data mechanism selected -> None (Archard)."""
+    no contact-data mechanism selected -> None (Archard); a calibrated curve is not rescaled."""
     metrics = {
         mech.curve_column("pressure_power", m): 4.0 * math.exp(2.0 * (m - 1.0)) for m in pp.PRESSURE_EXPONENT.grid
     }
@@ -282,7 +280,11 @@ def test_curves_interpolate_log_linearly_and_select_by_the_study():
         metrics, wear(("track_engagement",), lam=1.0, K=3e-5, Hs=2 * H)
     ) == pytest.approx(2.0 * 1.5, rel=1e-12)
     assert mech.study_mechanism_mass_loss_mg(metrics, wear(())) is None
-    assert mech.study_mechanism_mass_loss_mg(metrics, wear(("pressure_power_run_in",))) is None
+    # the run-in's curve is at K calibrated on the smooth plate's rate: the study's K and H do not scale it
+    metrics.update({mech.curve_column("pressure_power_run_in", m): 50.0 + 10 * m for m in pp.PRESSURE_EXPONENT.grid})
+    assert mech.study_mechanism_mass_loss_mg(
+        metrics, wear(("pressure_power_run_in",), 0.5, K=3e-5, Hs=2 * H)
+    ) == pytest.approx(55.0, rel=1e-12)
 
 
 def test_a_run_without_any_stalk_contact_has_zero_mechanism_wear():

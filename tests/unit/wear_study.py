@@ -23,7 +23,7 @@ from bionic.workflows import doe as doe_flow
 from bionic.workflows import optimize as opt_flow
 
 FORCE = "normal_force_per_patch_mean_N"
-WEAR = "wear_pressure_power_m0p6_mass_loss_mg"
+WEAR = "wear_track_engagement_l1_mass_loss_mg"
 SMOOTH = {FORCE: 0.51, WEAR: 130.0, "mass_loss_mg": 130.0}
 #: what a confirmation run i (1, 2, ...) adds to the known response: mean over 2 runs = 0
 CONFIRM_OFFSET = {FORCE: 0.002, WEAR: 0.5, "mass_loss_mg": 1.0}

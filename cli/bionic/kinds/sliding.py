@@ -901,8 +901,10 @@ class SlidingKind(RunKind):
     experiment = "sliding"
     #: 2: one contact-time definition on both plates, rigid baselines, wear-mechanism columns;
     #: 3: track engagement at the middle of each sample's sliding (was its start);
-    #: 4: vibration_frequency_resolution_Hz
-    version = 4
+    #: 4: vibration_frequency_resolution_Hz;
+    #: 5: the run-in's curve (K calibrated, caps wearing flat on the stage loop's worn-cap contact)
+    #: and its height-left columns
+    version = 5
 
     # ------------------------------------------------------------------- variant hooks
     def check(self, study: Study) -> None:

@@ -36,7 +36,8 @@ class WearStageKind(SlidingKind):
     name = "wear_stage"
     files = {**FILES, "plate_state": PLATE_STATE}
     experiment = ""  # a step of the loop, not an experiment a command offers on its own
-    version = 1
+    #: 2: the run-in's curve and height-left columns (the sliding kind's version 5)
+    version = 2
 
     def check(self, study: Study) -> None:
         if study.plate.representation != "mesh":

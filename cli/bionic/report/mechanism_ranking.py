@@ -42,6 +42,7 @@ COLUMNS = (
     "change_vs_smooth_percent",
     "rank",
     "tied_with",
+    "height_left_fraction",
 )
 
 
@@ -69,6 +70,24 @@ class LawChoice:
             return np.full(len(frame), math.nan)
         return np.array([float(np.interp(self.parameter, grid, row)) for row in block])
 
+    def height_left(self, frame: pd.DataFrame) -> float:
+        """The least fraction of its height a touched bump keeps at the end of the test, over the
+        rows of `frame`, at this parameter (NaN for a law that does not wear the caps flat)."""
+        if not math.isfinite(self.parameter):
+            return math.nan
+        law = registry.law(self.name)
+        if law.parameter is None or law.height_left is None:
+            return math.nan
+        pairs = [
+            (v, law.height_left_column(v)) for v in law.parameter.grid if law.height_left_column(v) in frame.columns
+        ]
+        if len(pairs) < 2:
+            return math.nan
+        grid = np.array([v for v, _ in pairs], dtype=float)
+        block = np.column_stack([pd.to_numeric(frame[c], errors="coerce").to_numpy(dtype=float) for _, c in pairs])
+        left = [float(np.interp(self.parameter, grid, row)) for row in block if np.isfinite(row).all()]
+        return min(left) if left else math.nan
+
 
 @dataclass(frozen=True)
 class Ranking:
@@ -93,6 +112,13 @@ class Ranking:
             rows = self.table[(self.table["mechanism"] == mechanism) & (self.table["plate"] == best.split(" = ")[0])]
             change = float(rows["change_vs_smooth_percent"].iloc[0]) if len(rows) else math.nan
             shown = f" ({change:+.0f} % vs smooth)" if math.isfinite(change) and best != "smooth" else ""
+            left = float(rows["height_left_fraction"].iloc[0]) if len(rows) else math.nan
+            if math.isfinite(left):
+                shown += (
+                    ", a bump worn flat within the test"
+                    if left <= 0.0
+                    else f", its most worn bump keeps {100 * left:.0f} % of its height"
+                )
             parts.append(f"{mechanism}: {best}{shown}")
         head = (
             "the plate that wears least depends on the mechanism"
@@ -214,6 +240,7 @@ def rank_plates(
     for law in laws:
         label = law.title + (f", {law.parameter_text}" if law.parameter_text else "")
         measured = [(name, law.values(frame)) for name, frame in groups]
+        frames = dict(groups)
         if not any(np.isfinite(v).any() for _, v in measured):
             continue
         means = {name: float(np.nanmean(v)) for name, v in measured}
@@ -247,6 +274,7 @@ def rank_plates(
                     ),
                     "rank": ranks[name],
                     "tied_with": ", ".join(ties[name]),
+                    "height_left_fraction": law.height_left(frames[name]) if name != "smooth" else math.nan,
                 }
             )
     return Ranking(pd.DataFrame(rows, columns=list(COLUMNS)), tuple(left_out), best)

@@ -62,10 +62,12 @@ class DesignSection(Section):
         source="assumption",
     )
     wear_response: str = field(
-        "wear_pressure_power_m0p6_mass_loss_mg",
-        "wear column optimised (goal min) beside the design response, or none: pressure-power wear at m = 0.6, "
-        "the mechanism whose bumped/smooth ratio converges over the stalk's discretisation (3.7 %; "
-        "docs/wear-mechanisms.md); plain Archard (mass_loss_mg) gives a ratio of ~1",
+        "wear_track_engagement_l1_mass_loss_mg",
+        "wear column optimised (goal min) beside the design response, or none: the plate's mass loss at the end "
+        "of the test under track engagement at lambda = 1 mm, the law that gives the paper's -64 % and whose rate "
+        "does not depend on the caps' shape, so one run holds for the whole test as the caps wear "
+        "(docs/wear-evolving.md); the pressure law holds on the initial caps for minutes only, and with the caps "
+        "wearing flat no m in [0, 1] gives -64 %; plain Archard (mass_loss_mg) gives a ratio of ~1",
         source="assumption",
     )
     goal: Literal["min", "max", "target"] = field("min", "optimisation goal", source="paper 3.2")

@@ -24,7 +24,7 @@ from bionic import rsm
 from bionic.calibration import calibrated_study
 from bionic.errors import DataError, DesignError, StudyError
 from bionic.files import atomic_write_text, json_plain, stored_paths, write_csv, write_json
-from bionic.metrics.mechanisms.registry import curve_columns, study_columns
+from bionic.metrics.mechanisms.registry import curve_columns, height_left_columns, study_columns
 from bionic.report import optimize_tables, rsm_plots
 from bionic.report.optimize_tables import render_text
 from bionic.study_files import CONFIRMATION_CSV, FIT_REPORT_TXT, OPTIMUM_JSON, RESPONSES_DIR, response_dir  # noqa: F401 - this flow's file names, re-exported
@@ -563,6 +563,7 @@ def moving_responses(request: OptimizeRequest) -> list[rsm.ResponseSignal]:
         *request.responses,
         *(f"coded_{f}" for f in request.factors),
         *curve_columns(),
+        *height_left_columns(),
     ]  # a mechanism's parameter scan is not a response of its own
     return rsm.moving_responses(request.data, request.factors, exclude)
 

@@ -98,8 +98,8 @@ def stage_mechanisms(study: Study) -> dict[str, MassLoss]:
 
     out: dict[str, MassLoss] = {"archard": archard.mass_loss_mg}
     for law in registry.curve_laws():
-        if law.parameter is None or law.curve is None:
-            continue
+        if law.parameter is None or law.curve is None or not law.stage_law:
+            continue  # a law that wears the caps itself would count the stages' flattening twice
         out[law.name] = partial(
             _at_value, law.curve, float(getattr(study.wear, law.parameter.field)) * law.parameter.si_scale
         )

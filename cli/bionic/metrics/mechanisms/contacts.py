@@ -261,6 +261,11 @@ class RunContacts:
     H_Pa: float
     density_kg_per_m3: float
     duration_s: float
+    #: what the smooth plate under the same stalk would carry (`pressure_power.smooth_plate_mass_mg`):
+    #: load + stalk weight [N], stalk length [m], sliding speed [m/s]; NaN when the set-up has none
+    normal_load_N: float = math.nan
+    stalk_length_m: float = math.nan
+    speed_m_per_s: float = math.nan
 
     @classmethod
     def build(
@@ -286,6 +291,9 @@ class RunContacts:
             float(setup["hardness_Pa"]),
             float(setup["steel_density_kg_per_m3"]),
             float(setup["test_duration_h"]) * SECONDS_PER_HOUR,
+            float(setup.get("load_N", math.nan)) + float(setup.get("stalk_weight_N", math.nan)),
+            float(setup.get("stalk_length_m", math.nan)),
+            float(setup.get("speed_m_per_s", math.nan)),
         )
 
     def to_mg(self, volume_m3: float, over_test: bool = False) -> float:

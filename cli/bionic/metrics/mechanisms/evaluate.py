@@ -17,10 +17,9 @@ import pandas as pd
 
 from bionic.metrics.mechanisms import registry
 from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts, track_statistics
+from bionic.metrics.mechanisms.registry import PAPER_BUMPED_MG as PAPER_BUMPED_MG  # re-exported
+from bionic.metrics.mechanisms.registry import PAPER_SMOOTH_MG
 
-#: the paper's wear test (section 2.4 / 3.3): smooth 142.5 +- 8.2 mg, bumped D 2.975 / S 1.0 51.3 mg
-PAPER_SMOOTH_MG = 142.5
-PAPER_BUMPED_MG = 51.3
 #: track statistics a run's metrics.json leaves out (`mechanism_metrics` has them)
 UNSTORED_TRACK_STATISTICS = ("track_established_bumps_fraction", "track_established_flat_fraction")
 
@@ -55,6 +54,13 @@ def mechanism_curves(run: RunContacts) -> dict[str, float]:
         if law.parameter is None or law.curve is None:
             continue
         out.update({law.curve_column(v): law.curve(run, v * law.parameter.si_scale) for v in law.parameter.grid})
+        if law.height_left is not None:
+            out.update(
+                {
+                    law.height_left_column(v): law.height_left(run, v * law.parameter.si_scale)
+                    for v in law.parameter.grid
+                }
+            )
     return out
 
 
@@ -143,6 +149,8 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
     if law.parameter is None:
         return None
     value = float(getattr(wear, law.parameter.field))
+    if law.calibrated_curve:  # K calibrated on the smooth plate's rate: the study's K and H do not enter
+        return mass_loss_from_curves(metrics, law.name, value)
     exponent = law.hardness_exponent(value)
     scale = (wear.archard_K / float(metrics["archard_K"])) * (
         float(metrics["hardness_Pa"]) / wear.hardness_Pa

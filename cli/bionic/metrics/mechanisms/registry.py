@@ -28,6 +28,19 @@ LAWS_PACKAGE = "bionic.metrics.mechanisms.laws"
 ARCHARD_COLUMN = "mass_loss_mg"
 #: design.wear_response value that switches the wear response off
 NO_WEAR_RESPONSE = "none"
+#: the paper's wear test (section 2.4 / 3.3): smooth 142.5 +- 8.2 mg, bumped D 2.975 / S 1.0 51.3 mg
+#: over 240 h; a law whose answer depends on K's level (the caps wearing flat) is calibrated on the
+#: smooth plate's rate, 142.5 mg / 240 h
+PAPER_SMOOTH_MG = 142.5
+PAPER_BUMPED_MG = 51.3
+PAPER_TEST_HOURS = 240.0
+
+
+def paper_smooth_mg(duration_s: float) -> float:
+    """The smooth plate's mass loss [mg] over ``duration_s`` at the paper's rate (142.5 mg / 240 h):
+    what a calibrated curve's K is set to give."""
+    return PAPER_SMOOTH_MG * duration_s / (PAPER_TEST_HOURS * 3600.0)
+
 
 #: mass loss [mg] of a run at a parameter value (in the parameter's SI unit, `Parameter.si_scale`)
 CurveFunction = Callable[["RunContacts", float], float]
@@ -86,6 +99,15 @@ class WearLaw:
     curve_label: str = ""  # "Mass loss, track engagement": + " lambda = 0.3 mm" per curve column
     selectable: bool = True  # may be named in wear.mechanisms
     curve: CurveFunction | None = None
+    #: True: the curve is at K calibrated so the smooth plate wears at the paper's rate (a law
+    #: nonlinear in K: its level sets how far the caps wear), not at the run's K; never rescaled
+    calibrated_curve: bool = False
+    #: least fraction of its height any touched bump keeps at the end of the test, at a grid value
+    #: (a law whose caps wear flat; the durability beside the mass loss)
+    height_left: CurveFunction | None = None
+    #: False: the law models the caps' wear itself, so a stage of the evolving-wear loop (which
+    #: wears the plate's own caps) must not evaluate it
+    stage_law: bool = True
     study_metrics: StudyFunction | None = None
     calibrated_ratio: RatioFunction | None = None
     #: exponent e of the hardness in the mass loss (~ K / H^e) at a parameter value: rescales a curve to the study's H
@@ -98,6 +120,12 @@ class WearLaw:
         if self.parameter is None or self.curve is None:
             raise ValueError(f"wear law {self.name!r} stores no response curve")
         return f"wear_{self.name}_{self.parameter.token}{token(value)}_mass_loss_mg"
+
+    def height_left_column(self, value: float) -> str:
+        """metrics.json column of the least height fraction left on a touched bump at a grid value."""
+        if self.parameter is None or self.height_left is None:
+            raise ValueError(f"wear law {self.name!r} stores no height left")
+        return f"wear_{self.name}_{self.parameter.token}{token(value)}_height_left_fraction"
 
     def curve_columns(self) -> tuple[str, ...]:
         if self.parameter is None or self.curve is None:
@@ -198,6 +226,17 @@ def curve_columns() -> tuple[str, ...]:
     """Every response-curve column a sliding run stores (a parameter scan of each mechanism, for
     reconcile's interpolation; not responses of their own)."""
     return tuple(c for w in curve_laws() for c in w.curve_columns())
+
+
+def height_left_columns() -> tuple[str, ...]:
+    """Every height-left column a sliding run stores (the durability beside a law's curve; not a
+    wear response: the least wear is not the most height)."""
+    return tuple(
+        w.height_left_column(v)
+        for w in curve_laws()
+        if w.height_left is not None and w.parameter is not None
+        for v in w.parameter.grid
+    )
 
 
 def parse_curve_column(column: str) -> tuple[WearLaw, str] | None:

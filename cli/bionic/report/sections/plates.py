@@ -132,7 +132,8 @@ def build(ctx: Context) -> tuple[Section, Facts]:
             Item(
                 ctx.csv(ranking.table, "which_plate_mechanisms.csv"),
                 "each plate under each mechanism: parameter and where it comes from, runs, mean "
-                "mass loss, change vs smooth, rank (1 = least wear), tied plates",
+                "mass loss, change vs smooth, rank (1 = least wear), tied plates, and for a law whose "
+                "caps wear flat the least fraction of its height a touched bump keeps at the end of the test",
                 inline=False,
             )
         )

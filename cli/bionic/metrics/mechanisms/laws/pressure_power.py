@@ -114,6 +114,7 @@ def worn_bump_pressure_integral(
     bump_radius_m: float,
     E_eq_Pa: float,
     m: float,
+    unworn: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """int p^m dA of the stalk (cylinder of radius Rc) crossing a bump worn to a plateau of
     radius r_p > 0.
@@ -123,13 +124,18 @@ def worn_bump_pressure_integral(
     The worn cap's gap is nowhere larger than the unworn sphere's, nor than the bare plateau's,
     so its contact is at least as large as either: where the unworn cap's Hertz ellipse is the
     larger contact (a plateau still small against it: the first ~µm of wear) the ellipse holds,
-    so h -> full height gives the unworn law.  At m = 1 every branch gives F."""
+    so h -> full height gives the unworn law.  At m = 1 every branch gives F.  ``unworn``: the
+    unworn ellipse's (int p^m dA, area) of these forces, when the caller has them (an ODE that
+    asks at every step)."""
     import numpy as np
 
     F = np.clip(np.asarray(force_N, float), 0.0, None)
     r = np.asarray(plateau_radius_m, float)
-    ellipse = bump_pressure_integral(F, stalk_radius_m, bump_radius_m, E_eq_Pa, m)
-    ellipse_area = bump_pressure_integral(F, stalk_radius_m, bump_radius_m, E_eq_Pa, 0.0)
+    if unworn is None:
+        ellipse = bump_pressure_integral(F, stalk_radius_m, bump_radius_m, E_eq_Pa, m)
+        ellipse_area = bump_pressure_integral(F, stalk_radius_m, bump_radius_m, E_eq_Pa, 0.0)
+    else:
+        ellipse, ellipse_area = unworn
     chord = 2.0 * r
     strip = line_pressure_integral(F, chord, stalk_radius_m, E_eq_Pa, m)
     strip_area = line_pressure_integral(F, chord, stalk_radius_m, E_eq_Pa, 0.0)  # 2 b chord
@@ -213,6 +219,28 @@ def mass_loss_mg(run: RunContacts, m: float, K: float | None = None) -> float:
     return run.to_mg(
         pressure_power_volume_m3(run.patches, run.geometry, run.sample_dt_s, run.coefficient(K), run.H_Pa, m)
     )
+
+
+def smooth_plate_mass_mg(run: RunContacts, m: float, K: float | None = None) -> float:
+    """Mass loss [mg] over the test of the smooth plate under this run's stalk, load and speed: one
+    line contact over the whole stalk length carrying load + weight, sliding at the run's speed for
+    the whole test.  What the smooth DEM run gives (docs/wear-evolving.md: within 1 % at m 0-1),
+    without it: the level a law nonlinear in K is calibrated against, on any run alone."""
+    import numpy as np
+
+    if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
+        raise ValueError("smooth_plate_mass_mg: the run's set-up has no load, stalk length or speed")
+    integral = float(
+        line_pressure_integral(
+            np.array([run.normal_load_N]),
+            np.array([run.stalk_length_m]),
+            run.geometry.stalk_radius_m,
+            run.geometry.E_eq_plate_Pa,
+            m,
+        )[0]
+    )
+    volume = run.coefficient(K) / run.H_Pa**m * run.speed_m_per_s * integral * run.duration_s
+    return run.to_mg(volume, over_test=True)
 
 
 def initial_cap_height_m(run: RunContacts, m: float, K: float) -> float:

@@ -1,11 +1,12 @@
 """pressure_power_run_in: the pressure power law with the bump caps wearing flat as the test goes on.
 
 Per bump, dV/dt = its simulated rate re-evaluated on a cap whose worn top is a plateau of radius
-r(h) = sqrt(2 R h - h^2) (a line contact of the mean chord pi r / 2 once that is longer than the
-Hertz ellipse), integrated over the test duration with K calibrated; a law integrated on the
-initial geometry for 240 h is not consistent with the ~0.3 mm flattening the measured mass
-implies (paper digest, "Scale facts for wear").  No response curve: it is nonlinear in K and
-costs an ODE per value.
+r(c) = sqrt(2 R c - c^2) at worn depth c (the contact the stage loop uses on a worn cap:
+`pressure_power.worn_bump_pressure_integral`), integrated over the test duration; a law
+integrated on the initial geometry for 240 h is not consistent with the ~0.3 mm flattening the
+measured mass implies (paper digest, "Scale facts for wear").  It is nonlinear in K (K's level sets
+how far the caps wear), so its response curve is at K calibrated on the smooth plate's rate (the
+paper's 142.5 mg per 240 h; `end_of_test`), with the height the most worn touched bump keeps.
 
 numpy/pandas/scipy are imported inside the functions (the declaration is read at CLI start-up).
 """
@@ -14,54 +15,34 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from bionic.metrics.mechanisms.laws.pressure_power import (
     PRESSURE_EXPONENT,
-    ellipse_pressure_factor,
-    line_pressure_integral,
+    bump_pressure_integral,
     pressure_power_volume_m3,
+    smooth_plate_mass_mg,
+    worn_bump_pressure_integral,
 )
 from bionic.metrics.mechanisms.laws.pressure_power import mass_loss_mg as pressure_power_mg
-from bionic.metrics.mechanisms.registry import WearLaw, register
+from bionic.metrics.mechanisms.registry import WearLaw, paper_smooth_mg, register
 
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
     import pandas as pd
 
-    from bionic.geometry import hertz
     from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
 
 
-def worn_bump_pressure_integral(
-    force_N: np.ndarray, h_m: float, geometry: ContactGeometry, m: float, unit: hertz.EllipticalContact | None = None
-) -> np.ndarray:
-    """int p^m dA of the stalk on a bump whose top is worn flat by h: the plateau of radius
-    r = sqrt(2 R h - h^2) carries a line contact over its mean chord pi r / 2 once that is longer
-    than the initial Hertz ellipse (2a); below that the spherical Hertz contact holds.  ``unit``:
-    the 1 N cylinder-on-sphere ellipse (computed if not given)."""
+def plateau_radius_m(worn_depth_m: np.ndarray, bump_radius_m: float) -> np.ndarray:
+    """Radius of the plateau a cap worn down by c leaves on a bump sphere of radius R:
+    sqrt(2 R c - c^2) (the stage loop's `geometry.plate.plateau_radius_m` for a cap of height
+    H0 - c)."""
     import numpy as np
 
-    from bionic.geometry import hertz
-
-    F = np.clip(np.asarray(force_N, float), 0.0, None)
-    if unit is None:
-        unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, geometry.bump_radius_m, geometry.E_eq_bump_Pa)
-    scale = F ** (1.0 / 3.0)
-    sphere = (
-        math.pi
-        * unit.semi_major_m
-        * unit.semi_minor_m
-        * scale**2
-        * (unit.max_pressure_Pa * scale) ** m
-        * ellipse_pressure_factor(m)
-    )
-    if h_m <= 0:
-        return sphere
-    R = geometry.bump_radius_m
-    chord = math.pi * math.sqrt(max(2.0 * R * h_m - h_m * h_m, 0.0)) / 2.0
-    line = line_pressure_integral(F, np.full(len(F), chord), geometry.stalk_radius_m, geometry.E_eq_bump_Pa, m)
-    return np.where(chord > 2.0 * unit.semi_major_m * scale, line, sphere)
+    c = np.asarray(worn_depth_m, float)
+    return np.sqrt(np.clip(2.0 * bump_radius_m * c - c * c, 0.0, None))
 
 
 def run_in_bump_volumes_m3(
@@ -77,62 +58,118 @@ def run_in_bump_volumes_m3(
     """Per-bump worn volume after ``duration_s`` of the test with the caps wearing flat.
 
     The simulated samples of a bump (force, slip, how often it is touched) are taken as its
-    steady duty; only the cap shape changes with its worn volume V (h = cap height of V).
-    dV/dt = K / H^m sum_samples v int p^m dA(F, h) dt_sample / T_steady, integrated by scipy
-    (LSODA); at m = 1 the rate does not depend on h (Archard)."""
+    steady duty; only the cap shape changes with its worn volume V (worn depth c of V, plateau
+    radius sqrt(2 R c - c^2)).  The contact on the worn cap is the stage loop's
+    (`pressure_power.worn_bump_pressure_integral`: the unworn ellipse, then a strip of the
+    plateau's chord, then a flat punch), so this is the stage loop's limit of many stages with
+    the contact duty of the initial run.  dV/dt = K / H^m sum_samples v int p^m dA dt_sample /
+    T_steady, integrated by scipy (LSODA); at m = 1 the rate does not depend on the cap (Archard).
+    Each bump's rate is tabulated once against its worn volume (`_rate_table`), so a solve costs
+    table look-ups, not the contact law at every step."""
     import numpy as np
     import pandas as pd
     from scipy import integrate
-
-    from bionic.geometry import hertz
-    from bionic.metrics.mechanisms.contacts import cap_height_m
 
     bumps = patches[patches["body"] > 0]
     if bumps.empty:
         return pd.Series(dtype=float)
     ids, index = np.unique(bumps["body"].to_numpy().astype(int), return_inverse=True)
-    F = np.clip(bumps["force_N"].to_numpy(), 0.0, None)
-    v = bumps["slip_m_per_s"].to_numpy()
-    R, h_max = geometry.bump_radius_m, geometry.bump_height_m
     scale = K / H_Pa**m * sample_dt_s / steady_time_s
-    unit = hertz.cylinder_on_sphere(1.0, geometry.stalk_radius_m, R, geometry.E_eq_bump_Pa)
-    cube = F ** (1.0 / 3.0)
-    sphere = v * (
-        math.pi
-        * unit.semi_major_m
-        * unit.semi_minor_m
-        * cube**2
-        * (unit.max_pressure_Pa * cube) ** m
-        * ellipse_pressure_factor(m)
-    )
-    E, Rs = geometry.E_eq_bump_Pa, geometry.stalk_radius_m
-    half_length = 2.0 * unit.semi_major_m * cube  # the initial ellipse's length 2a
+    if abs(m - 1.0) < 1e-12:
+        F = np.clip(bumps["force_N"].to_numpy(), 0.0, None)
+        v = bumps["slip_m_per_s"].to_numpy()
+        per_sample = v * bump_pressure_integral(
+            F, geometry.stalk_radius_m, geometry.bump_radius_m, geometry.E_eq_bump_Pa, m
+        )
+        return pd.Series(scale * np.bincount(index, weights=per_sample, minlength=len(ids)) * duration_s, index=ids)
+    volume_grid, table = _rate_table(bumps, index, len(ids), geometry, m)
+    table *= scale
+    rows = np.arange(len(ids))
+    last = len(volume_grid) - 2
 
     def rates(volumes: np.ndarray) -> np.ndarray:
-        """Worn-cap rate of every bump (vectorised over all its samples; `worn_bump_pressure_integral`)."""
-        h = cap_height_m(np.clip(volumes, 0.0, None), R, h_max)[index]
-        chord = math.pi * np.sqrt(np.clip(2.0 * R * h - h * h, 0.0, None)) / 2.0
-        line = v * line_pressure_integral(F, chord, Rs, E, m)
-        per_sample = np.where((h > 0) & (chord > half_length), line, sphere)
-        return scale * np.bincount(index, weights=per_sample, minlength=len(ids))
+        """Every bump's rate at its worn volume, linear between the table's volumes (the whole cap
+        worn: the rate of a cap worn flat)."""
+        V = np.clip(volumes, 0.0, volume_grid[-1])
+        j = np.clip(np.searchsorted(volume_grid, V, side="right") - 1, 0, last)
+        t = (V - volume_grid[j]) / (volume_grid[j + 1] - volume_grid[j])
+        return table[rows, j] * (1.0 - t) + table[rows, j + 1] * t
 
-    if abs(m - 1.0) < 1e-12:
-        return pd.Series(rates(np.zeros(len(ids))) * duration_s, index=ids)
     sol = integrate.solve_ivp(
         lambda t, v: rates(v), (0.0, duration_s), np.zeros(len(ids)), method="LSODA", rtol=1e-4, atol=1e-18
     )
     return pd.Series(sol.y[:, -1], index=ids)
 
 
+#: worn volumes of the rate table: 0, then log-spaced from 1e-9 of the whole cap's to all of it
+#: (the contact changes regime in the first ~5 um of wear, a volume ~1e-4 of the cap's)
+TABLE_POINTS = 150
+TABLE_SMALLEST = 1e-9
+
+
+def _rate_table(
+    bumps: pd.DataFrame, index: np.ndarray, n_bumps: int, geometry: ContactGeometry, m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(worn volumes [m^3], bumps x volumes table of sum_samples v int p^m dA) on the worn cap of
+    each volume: the stage loop's contact (`worn_bump_pressure_integral`) for all of a bump's
+    samples, computed in blocks of volumes to bound the memory."""
+    import numpy as np
+
+    from bionic.geometry.cap import worn_cap_volume_m3, worn_depth_m
+
+    R, h_max = geometry.bump_radius_m, geometry.bump_height_m
+    E, Rs = geometry.E_eq_bump_Pa, geometry.stalk_radius_m
+    full = float(worn_cap_volume_m3(h_max, R))
+    volumes = np.concatenate([[0.0], np.geomspace(TABLE_SMALLEST * full, full, TABLE_POINTS)])
+    radii = plateau_radius_m(worn_depth_m(volumes, R, h_max), R)
+    F = np.clip(bumps["force_N"].to_numpy(), 0.0, None)
+    v = bumps["slip_m_per_s"].to_numpy()
+    ellipse = bump_pressure_integral(F, Rs, R, E, m)
+    area = bump_pressure_integral(F, Rs, R, E, 0.0)
+    table = np.zeros((n_bumps, len(volumes)))
+    block = max(1, 200_000 // max(len(F), 1))
+    for start in range(0, len(volumes), block):
+        r = radii[start : start + block]
+        shape = (len(F), len(r))
+        per_sample = worn_bump_pressure_integral(
+            np.broadcast_to(F[:, None], shape).copy(),
+            np.broadcast_to(r[None, :], shape).copy(),
+            Rs,
+            R,
+            E,
+            m,
+            unworn=(np.broadcast_to(ellipse[:, None], shape), np.broadcast_to(area[:, None], shape)),
+        )
+        for col in range(len(r)):
+            table[:, start + col] = np.bincount(index, weights=v * per_sample[:, col], minlength=n_bumps)
+    return volumes, table
+
+
 # ---- one run ----------------------------------------------------------------------------------
 
 
+def bump_volumes_m3(run: RunContacts, m: float, K: float | None = None) -> pd.Series:
+    """Worn volume [m^3] of every bump the run touches over the whole test (by body id)."""
+    return run_in_bump_volumes_m3(
+        run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, run.coefficient(K), run.H_Pa, m, run.duration_s
+    )
+
+
+def worn_depths_m(run: RunContacts, volumes_m3: pd.Series) -> pd.Series:
+    """Worn depth [m] of each bump of `bump_volumes_m3` (the bump height once worn flat)."""
+    import pandas as pd
+
+    from bionic.geometry.cap import worn_depth_m
+
+    if volumes_m3.empty:
+        return pd.Series(dtype=float)
+    depths = worn_depth_m(volumes_m3.to_numpy(), run.geometry.bump_radius_m, run.geometry.bump_height_m)
+    return pd.Series(depths, index=volumes_m3.index)
+
+
 def mass_loss_mg(run: RunContacts, m: float, K: float | None = None) -> tuple[float, float]:
-    """(mass loss over the test with the caps wearing flat [mg], largest cap height worn [m])."""
-    import numpy as np
-
-    from bionic.metrics.mechanisms.contacts import cap_height_m
-
+    """(mass loss over the test with the caps wearing flat [mg], largest cap height worn [m]).
+    A bump worn flat keeps its ODE's volume (the stage loop books the excess on the flat plate)."""
     K = run.coefficient(K)
     flat = run.patches[run.patches["body"] == 0]
     v_flat = (
@@ -140,11 +177,9 @@ def mass_loss_mg(run: RunContacts, m: float, K: float | None = None) -> tuple[fl
         / run.steady_time_s
         * run.duration_s
     )
-    bumps = run_in_bump_volumes_m3(
-        run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, K, run.H_Pa, m, run.duration_s
-    )
-    h = cap_height_m(bumps.to_numpy(), run.geometry.bump_radius_m, run.geometry.bump_height_m) if len(bumps) else [0.0]
-    return run.to_mg(v_flat + float(bumps.sum()), over_test=True), float(np.max(h))
+    volumes = bump_volumes_m3(run, m, K)
+    depths = worn_depths_m(run, volumes)
+    return run.to_mg(v_flat + float(volumes.sum()), over_test=True), float(depths.max()) if len(depths) else 0.0
 
 
 def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, m: float, smooth_mg: float) -> dict[str, float]:
@@ -155,8 +190,49 @@ def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, m: float, smooth_
     return {"ratio": b / smooth_mg, "K": K_cal, "bumped_mg": b, "cap_height_max_m": h}
 
 
+@dataclass(frozen=True)
+class EndOfTest:
+    """The run-in on one run at one m with K calibrated on the smooth plate's rate: mass loss over
+    the test [mg] and the least fraction of its height any touched bump keeps."""
+
+    mass_loss_mg: float
+    height_left_fraction: float
+
+
+#: the last (run, m, answer): the mass-loss and height-left columns of one grid value read one ODE
+#: (the run itself is held, so an equal id can never be another run's)
+_last: list[tuple[RunContacts, float, EndOfTest]] = []
+
+
+def end_of_test(run: RunContacts, m: float) -> EndOfTest:
+    """The run-in at m with K set so the smooth plate under this run's stalk and load
+    (`pressure_power.smooth_plate_mass_mg`) wears at the paper's rate (142.5 mg per 240 h): how far
+    the caps wear depends on K's level, so the study's uncalibrated K (1e-5) would leave them almost
+    unworn.  One ODE per (run, m), kept for the two columns that read it."""
+    if _last and _last[0][0] is run and _last[0][1] == m:
+        return _last[0][2]
+    if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
+        return EndOfTest(math.nan, math.nan)  # a set-up without the smooth plate's inputs (hand-made)
+    K_cal = run.K * paper_smooth_mg(run.duration_s) / smooth_plate_mass_mg(run, m)
+    mass, worn_max_m = mass_loss_mg(run, m, K_cal)
+    h0 = run.geometry.bump_height_m
+    answer = EndOfTest(mass, float(1.0 - worn_max_m / h0) if h0 > 0 else 1.0)
+    _last[:] = [(run, m, answer)]
+    return answer
+
+
+def calibrated_mass_loss_mg(run: RunContacts, m: float) -> float:
+    """Its response curve: the end-of-test mass loss [mg] at m, K calibrated (`end_of_test`)."""
+    return end_of_test(run, m).mass_loss_mg
+
+
+def height_left_fraction(run: RunContacts, m: float) -> float:
+    """The least fraction of its height a touched bump keeps at the end of the test (`end_of_test`)."""
+    return end_of_test(run, m).height_left_fraction
+
+
 def study_metrics(run: RunContacts, values: Mapping[str, float]) -> dict[str, float]:
-    """Its study column and the largest cap height worn at the study's m."""
+    """Its study column and the largest cap height worn at the study's m (at the study's K)."""
     mass, h_max = mass_loss_mg(run, values[PRESSURE_EXPONENT.setup_key])
     return {LAW.study_column: mass, "wear_pressure_power_run_in_cap_height_max_m": h_max}
 
@@ -173,6 +249,11 @@ LAW = register(
         spread_pct=10.9,
         parameter=PRESSURE_EXPONENT,
         study_column="wear_pressure_power_run_in_mass_loss_mg",
+        curve_label="Mass loss at the end of the test, caps wearing flat (K calibrated)",
+        curve=calibrated_mass_loss_mg,
+        calibrated_curve=True,
+        height_left=height_left_fraction,
+        stage_law=False,
         study_metrics=study_metrics,
         calibrated_ratio=calibrated_ratio,
         hardness_exponent=_hardness_exponent,

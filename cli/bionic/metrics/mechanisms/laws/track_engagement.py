@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
-from bionic.metrics.mechanisms.registry import Parameter, WearLaw, register
+from bionic.metrics.mechanisms.registry import Parameter, WearLaw, paper_smooth_mg, register
 from bionic.units import MM
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -111,6 +111,34 @@ def calibrated_ratio(
     return {"ratio": b / smooth_mg, "K": K_cal, "bumped_mg": b}
 
 
+def height_left_fraction(run: RunContacts, engagement_length_m: float) -> float:
+    """The least fraction of its height a touched bump keeps at the end of the test, with K set so
+    the smooth plate under this run's stalk wears at the paper's rate (its flat track never breaks:
+    Archard on `pressure_power.smooth_plate_mass_mg` at m = 1).  The rate does not depend on the
+    cap's shape (m = 1), so each bump's share of the run times the test is its worn volume."""
+    import math
+
+    import numpy as np
+
+    from bionic.geometry.cap import worn_depth_m
+    from bionic.metrics.mechanisms.laws.pressure_power import smooth_plate_mass_mg
+
+    if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
+        return math.nan  # a set-up without the smooth plate's inputs (hand-made)
+    h0 = run.geometry.bump_height_m
+    t = run.tracks[run.tracks["step"].isin(np.asarray(run.steady_steps))]
+    g = engagement(t["s_m"].to_numpy(), engagement_length_m, sample_slide_m(t, run.sample_dt_s))
+    on_bump = (t["body"] > 0).to_numpy()
+    if h0 <= 0 or not on_bump.any():
+        return 1.0
+    K_cal = run.K * paper_smooth_mg(run.duration_s) / smooth_plate_mass_mg(run, 1.0)
+    rate = K_cal / run.H_Pa * t["fn_N"].to_numpy() * t["slip_m_per_s"].to_numpy() * g * run.sample_dt_s
+    per_bump = np.bincount(t["body"].to_numpy()[on_bump].astype(int), weights=rate[on_bump])
+    volumes = per_bump[per_bump > 0] / run.steady_time_s * run.duration_s
+    depths = worn_depth_m(volumes, run.geometry.bump_radius_m, h0)
+    return float(1.0 - np.max(depths) / h0) if len(depths) else 1.0
+
+
 def study_metrics(run: RunContacts, values: Mapping[str, float]) -> dict[str, float]:
     """Its study column at the study's lambda."""
     return {LAW.study_column: mass_loss_mg(run, values[ENGAGEMENT_LENGTH.setup_key])}
@@ -126,6 +154,7 @@ LAW = register(
         study_column="wear_track_engagement_mass_loss_mg",
         curve_label="Mass loss, track engagement",
         curve=mass_loss_mg,
+        height_left=height_left_fraction,
         study_metrics=study_metrics,
         calibrated_ratio=calibrated_ratio,
     )

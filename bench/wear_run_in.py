@@ -1,0 +1,112 @@
+"""The pressure law with the caps wearing flat (run-in) on the paper's plate: which exponent gives
+the paper's -64 % once the caps evolve, how far the caps wear, and how the per-run calibration
+(the ideal smooth plate, no smooth run) compares with the smooth DEM run (issue 21).
+
+Reads the smooth and bumped (D 2.975 / S 1.0) quick runs of `bench/wear_discretisation.py` (run
+there first, same workspace; cached by the run-folder hash), and prints per discretisation:
+- the run-in's bumped / smooth ratio over m with K calibrated on the smooth DEM run (what
+  `bionic reconcile` and the -64 % search use) and on the ideal smooth plate (the response curve
+  every run stores); the m that gives -64 % (or "none in [0, 1]") against the initial-cap law's;
+- per touched bump, the worn depth and the height left at the end of the test (at the initial-cap
+  law's -64 % exponent and at m = 0), against the ~0.2-0.3 mm the measured mass implies;
+- the ideal smooth plate against the smooth DEM run at m = 0, 0.5, 1;
+- the cost of one run-in solve.
+
+    PYTHONPATH=$PWD/cli .venv/bin/python bench/wear_run_in.py --workspace /tmp/ws [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from bionic.engine.profile import EngineProfile
+from bionic.metrics import mechanisms as mech
+from bionic.metrics.mechanisms.laws import pressure_power as pp
+from bionic.metrics.mechanisms.laws import pressure_power_run_in as ppr
+from bionic.metrics.mechanisms.paper import paper_parameter
+from wear_discretisation import DISCRETISATIONS, case_folders, load_run
+
+GRID = tuple(round(0.1 * k, 1) for k in range(11))
+TARGET = mech.PAPER_BUMPED_MG / mech.PAPER_SMOOTH_MG
+
+
+def one_case(smooth_folder: Path, bumped_folder: Path) -> dict:
+    _, _, smooth, _, _ = load_run(smooth_folder)
+    _, _, bumped, _, _ = load_run(bumped_folder)
+    m_initial = paper_parameter(smooth, bumped, "pressure_power")
+    m_run_in = paper_parameter(smooth, bumped, "pressure_power_run_in")
+    dem = {m: mech.calibrated_ratio(smooth, bumped, "pressure_power_run_in", m)["ratio"] for m in GRID}
+    ideal = {m: ppr.calibrated_mass_loss_mg(bumped, m) / mech.PAPER_SMOOTH_MG for m in GRID}
+    smooth_vs_ideal = {
+        m: pp.mass_loss_mg(smooth, m) / pp.smooth_plate_mass_mg(smooth, m) - 1.0 for m in (0.0, 0.5, 1.0)
+    }
+    caps = {}
+    for label, m in (("initial-cap m", m_initial), ("m = 0", 0.0)):
+        K_cal = smooth.K * mech.PAPER_SMOOTH_MG / pp.mass_loss_mg(smooth, m)
+        depths = ppr.worn_depths_m(bumped, ppr.bump_volumes_m3(bumped, m, K_cal))
+        h0 = bumped.geometry.bump_height_m
+        caps[f"{label} {m:.3f}"] = {
+            "touched_bumps": len(depths),
+            "worn_depth_median_mm": float(np.median(depths)) * 1e3,
+            "worn_depth_max_mm": float(depths.max()) * 1e3,
+            "height_left_min_fraction": float(1 - depths.max() / h0),
+            "bumps_worn_0p2_to_0p3_mm": int(((depths >= 0.2e-3) & (depths <= 0.3e-3)).sum()),
+            "worn_depths_mm": sorted(round(float(d) * 1e3, 4) for d in depths),
+        }
+    started = time.perf_counter()
+    ppr.mass_loss_mg(bumped, 0.3)
+    solve_s = time.perf_counter() - started
+    return {
+        "m_for_paper_initial_caps": m_initial,
+        "m_for_paper_run_in": m_run_in,
+        "ratio_run_in_dem_smooth": dem,
+        "ratio_run_in_ideal_smooth": ideal,
+        "smooth_dem_over_ideal_minus_1": smooth_vs_ideal,
+        "caps": caps,
+        "run_in_solve_s": solve_s,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workspace", type=Path, required=True)
+    parser.add_argument("--json", type=Path, default=None)
+    args = parser.parse_args()
+    folders = case_folders(args.workspace, EngineProfile.from_environment(), 0, DISCRETISATIONS)
+    out = {}
+    for name in DISCRETISATIONS:
+        result = one_case(folders[(name, "smooth")], folders[(name, "bumped")])
+        out[name] = result
+        m = result["m_for_paper_run_in"]
+        print(f"== {name}")
+        print(
+            f"  m for -64 %: initial caps {result['m_for_paper_initial_caps']:.3f}, caps wearing flat "
+            + ("none in [0, 1]" if not math.isfinite(m) else f"{m:.3f}")
+        )
+        print("  run-in bumped/smooth over m (smooth DEM calibration | ideal smooth):")
+        for g in GRID:
+            dem, ideal = result["ratio_run_in_dem_smooth"][g], result["ratio_run_in_ideal_smooth"][g]
+            print(f"    m {g:.1f}: {dem:.4f} | {ideal:.4f}")
+        print(
+            "  smooth DEM / ideal smooth - 1 at m 0 / 0.5 / 1: "
+            + " / ".join(f"{v:+.4f}" for v in result["smooth_dem_over_ideal_minus_1"].values())
+        )
+        for label, cap in result["caps"].items():
+            print(
+                f"  caps at {label}: {cap['touched_bumps']} touched, worn depth median "
+                f"{cap['worn_depth_median_mm']:.3f} mm, max {cap['worn_depth_max_mm']:.3f} mm, least height left "
+                f"{100 * cap['height_left_min_fraction']:.1f} %, {cap['bumps_worn_0p2_to_0p3_mm']} bumps 0.2-0.3 mm"
+            )
+        print(f"  one run-in solve: {result['run_in_solve_s']:.2f} s")
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=1, default=float))
+
+
+if __name__ == "__main__":
+    main()
