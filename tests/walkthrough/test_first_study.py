@@ -192,6 +192,7 @@ def _confirmation_peaks(run: Run) -> list[float]:
 
 
 POWER = "wear_pressure_power_m0p6_mass_loss_mg"
+TRACK = "wear_track_engagement_l1_mass_loss_mg"  # the default design.wear_response
 QUOTED.update(
     {
         "cal.runs": lambda r: r.json("calibration.json")["runs"],
@@ -240,6 +241,9 @@ QUOTED.update(
         "wear.power_smooth_mg": lambda r: _wear_of_shown(r, "smooth", POWER),
         "wear.power_bumped_mg": lambda r: _wear_of_shown(r, "bumped", POWER),
         "wear.power_change_pct": lambda r: _change_of_shown(r, POWER),
+        "wear.track_smooth_mg": lambda r: _wear_of_shown(r, "smooth", TRACK),
+        "wear.track_bumped_mg": lambda r: _wear_of_shown(r, "bumped", TRACK),
+        "wear.track_change_pct": lambda r: _change_of_shown(r, TRACK),
         "hertz.flat_mm2": lambda r: _hertz(r, "flat_area_mm2"),
         "hertz.bump_mm2": lambda r: _hertz(r, "bump_area_at_max_mm2"),
         "peak.Hz": lambda r: r.shown("bumped", "vibration_frequency_Hz"),

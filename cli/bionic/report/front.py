@@ -265,7 +265,7 @@ def wear_finding(choice: RunChoice | None, wear_response: str = "none") -> tuple
     models = [("plain Archard (same load x sliding distance on every plate)", "mass_loss_mg")]
     if wear_response not in ("none", "mass_loss_mg") and wear_response in a and wear_response in b:
         mech = mechanism_of(wear_response)
-        models.append((f"{mech.describe()} (a wear law of contact pressure)", wear_response))
+        models.append((f"{mech.describe()} (the study's wear response)", wear_response))
     parts = [
         f"{name}: {_g(a.get(column), 3)} -> {_g(b.get(column), 3)} mg ({_signed(_change(b, a, column))})"
         for name, column in models
@@ -276,9 +276,9 @@ def wear_finding(choice: RunChoice | None, wear_response: str = "none") -> tuple
             f"mass loss over {_g(a.get('test_duration_h'))} h, smooth -> bumped run shown, by competing wear "
             "models: " + "; ".join(parts) + "; measured in the paper (optimised plate): 142.5 -> 51.3 mg (-64 %)",
             "these are different models, not one result and its contradiction: Archard at the same load and "
-            "distance barely depends on the plate, the pressure law rewards the bumps' contact pattern; the "
-            "absolute values scale with the assumed K x speed (neither reported), only ratios to the smooth "
-            "plate are predictions",
+            "distance barely depends on the plate, the study's wear law rewards the bumps' contact pattern "
+            "(short, interrupted contacts or high contact pressure); the absolute values scale with the "
+            "assumed K x speed (neither reported), only ratios to the smooth plate are predictions",
         ),
     )
 
