@@ -609,9 +609,10 @@ WEAR_PRESSURE_POWER = register(
         scaling={"load_N": 0.12, "bump_spacing_mm": -0.02},  # bumped/smooth ratio, measured 0.5 -> 1 N, S 1 -> 3 mm
         how="wear.mechanisms: [pressure_power], wear.pressure_exponent: m (post-processing of the same runs: "
         "the run's stored curve of the mass loss over m)",
-        notes="initial cap geometry (docs/wear-mechanisms.md: -64 % at m = 0.59; with the caps wearing flat over "
-        "the 240 h the same -64 % needs m -> 0, see pressure_power_run_in there, not a reconcile effect: "
-        "nonlinear in K, docs/reconcile.md says why).",
+        notes="initial cap geometry (docs/wear-mechanisms.md: -64 % at m = 0.59, but the initial caps last minutes "
+        "of the 240 h; with the caps wearing flat (pressure_power_run_in on the worn-cap contact, "
+        "docs/wear-evolving.md) no m in [0, 1] gives -64 %; the run-in is not a reconcile effect: nonlinear in "
+        "K, docs/reconcile.md says why).",
     )
 )
 

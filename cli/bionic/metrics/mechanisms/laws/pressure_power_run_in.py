@@ -199,9 +199,9 @@ class EndOfTest:
     height_left_fraction: float
 
 
-#: the last (run, m, answer): the mass-loss and height-left columns of one grid value read one ODE
-#: (the run itself is held, so an equal id can never be another run's)
-_last: list[tuple[RunContacts, float, EndOfTest]] = []
+#: the last run and its answers by m: the mass-loss and height-left columns of a grid value read one
+#: ODE (the run itself is held, so an equal id can never be another run's)
+_last: list[tuple[RunContacts, dict[float, EndOfTest]]] = []
 
 
 def end_of_test(run: RunContacts, m: float) -> EndOfTest:
@@ -209,15 +209,18 @@ def end_of_test(run: RunContacts, m: float) -> EndOfTest:
     (`pressure_power.smooth_plate_mass_mg`) wears at the paper's rate (142.5 mg per 240 h): how far
     the caps wear depends on K's level, so the study's uncalibrated K (1e-5) would leave them almost
     unworn.  One ODE per (run, m), kept for the two columns that read it."""
-    if _last and _last[0][0] is run and _last[0][1] == m:
-        return _last[0][2]
+    if not (_last and _last[0][0] is run):
+        _last[:] = [(run, {})]
+    answers = _last[0][1]
+    if m in answers:
+        return answers[m]
     if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
         return EndOfTest(math.nan, math.nan)  # a set-up without the smooth plate's inputs (hand-made)
     K_cal = run.K * paper_smooth_mg(run.duration_s) / smooth_plate_mass_mg(run, m)
     mass, worn_max_m = mass_loss_mg(run, m, K_cal)
     h0 = run.geometry.bump_height_m
     answer = EndOfTest(mass, float(1.0 - worn_max_m / h0) if h0 > 0 else 1.0)
-    _last[:] = [(run, m, answer)]
+    answers[m] = answer
     return answer
 
 
