@@ -10,6 +10,9 @@ there first, same workspace; cached by the run-folder hash), and prints per disc
 - per touched bump, the worn depth and the height left at the end of the test (at the initial-cap
   law's -64 % exponent and at m = 0), against the ~0.2-0.3 mm the measured mass implies;
 - the ideal smooth plate against the smooth DEM run at m = 0, 0.5, 1;
+- the mass loss against time (10 min to 240 h) of both plates under Archard, the pressure law with
+  the caps wearing flat (at the initial-cap law's -64 % exponent) and track engagement (lambda =
+  1 mm), K calibrated so the smooth plate loses the paper's 142.5 mg in 240 h;
 - the cost of one run-in solve.
 
     PYTHONPATH=$PWD/cli .venv/bin/python bench/wear_run_in.py --workspace /tmp/ws [--json out.json]
@@ -59,6 +62,7 @@ def one_case(smooth_folder: Path, bumped_folder: Path) -> dict:
             "bumps_worn_0p2_to_0p3_mm": int(((depths >= 0.2e-3) & (depths <= 0.3e-3)).sum()),
             "worn_depths_mm": sorted(round(float(d) * 1e3, 4) for d in depths),
         }
+    history = mass_loss_history(smooth, bumped, m_initial)
     started = time.perf_counter()
     ppr.mass_loss_mg(bumped, 0.3)
     solve_s = time.perf_counter() - started
@@ -69,8 +73,32 @@ def one_case(smooth_folder: Path, bumped_folder: Path) -> dict:
         "ratio_run_in_ideal_smooth": ideal,
         "smooth_dem_over_ideal_minus_1": smooth_vs_ideal,
         "caps": caps,
+        "mass_loss_against_time_mg": history,
         "run_in_solve_s": solve_s,
     }
+
+
+HOURS = (1 / 6, 1.0, 10.0, 100.0, 240.0)
+
+
+def mass_loss_history(smooth, bumped, m: float) -> dict[str, dict[float, float]]:
+    """Mass loss [mg] at each of HOURS of the smooth and the bumped plate, K calibrated on the
+    smooth DEM run (142.5 mg at 240 h): Archard and track engagement grow linearly in time (their
+    rate does not depend on the caps), the run-in is integrated to each time."""
+    from dataclasses import replace
+
+    from bionic.metrics.mechanisms.laws import track_engagement as te
+
+    out: dict[str, dict[float, float]] = {}
+    K_archard = smooth.K * mech.PAPER_SMOOTH_MG / pp.mass_loss_mg(smooth, 1.0)
+    K_track = smooth.K * mech.PAPER_SMOOTH_MG / te.mass_loss_mg(smooth, 1e-3)
+    K_run_in = smooth.K * mech.PAPER_SMOOTH_MG / pp.mass_loss_mg(smooth, m)
+    for plate, run in (("smooth", smooth), ("bumped", bumped)):
+        at = {h: replace(run, duration_s=h * 3600.0) for h in HOURS}
+        out[f"{plate} archard"] = {h: pp.mass_loss_mg(r, 1.0, K_archard) for h, r in at.items()}
+        out[f"{plate} track lambda 1 mm"] = {h: te.mass_loss_mg(r, 1e-3, K_track) for h, r in at.items()}
+        out[f"{plate} run-in m {m:.3f}"] = {h: ppr.mass_loss_mg(r, m, K_run_in)[0] for h, r in at.items()}
+    return out
 
 
 def main() -> None:
@@ -103,6 +131,9 @@ def main() -> None:
                 f"{cap['worn_depth_median_mm']:.3f} mm, max {cap['worn_depth_max_mm']:.3f} mm, least height left "
                 f"{100 * cap['height_left_min_fraction']:.1f} %, {cap['bumps_worn_0p2_to_0p3_mm']} bumps 0.2-0.3 mm"
             )
+        print("  mass loss [mg] at " + " / ".join(f"{h:g} h" for h in HOURS) + " (K on the smooth run):")
+        for label, series in result["mass_loss_against_time_mg"].items():
+            print(f"    {label}: " + " / ".join(f"{v:.4g}" for v in series.values()))
         print(f"  one run-in solve: {result['run_in_solve_s']:.2f} s")
     if args.json:
         args.json.write_text(json.dumps(out, indent=1, default=float))

@@ -3,7 +3,7 @@
 A stalk of rigid slices fastened to the slider (y velocity prescribed through fix rigid's force
 flags, the turn about its axis held) slides on the smooth quick plate: Coulomb friction says the
 drive force is mu times the normal force and reverses with the stroke, and the normal force is the
-load plus the weight (tolerances 0.5 %; measured 0.05 % and 0.0002 %); only the core beads touch
+load plus the weight (tolerances 0.5 %; measured 0.04 % and 0.0001 % on a 20 mm stalk); only the core beads touch
 the plate (the anchors and mass atoms lie inside them).  The reversal is real: LIGGGHTS 3.8's
 fix rigid reads a body's velocity only when it is defined, so the deck defines the bodies again
 at every stroke - a deck that did not would leave the stalk at rest (seen: sliding distance
@@ -11,8 +11,8 @@ at every stroke - a deck that did not would leave the stalk at rest (seen: slidi
 centre needs friction only to turn, so it rolls without slip (body roll ratio 1 within 2 %, slip
 away from the reversals below 1 %) and wears the plate by sliding only where the fork strikes it
 at the reversals - unlike the truss, which glides on its spheres (docs/pushed-stalk.md).  One
-quick smooth run of each and the fastened stalk on the optimum bumped plate (~140 s of engine
-CPU in all)."""
+quick smooth run of each (the fastened stalk 20 mm long) and the fastened stalk on the optimum
+bumped plate (~90 s of CPU in all, 52 s wall on 2 idle cores)."""
 
 from __future__ import annotations
 
@@ -28,6 +28,9 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 RIGID = "stalk.representation=rigid_slices"
+#: the fastened stalk's Coulomb check holds for any length: a 20 mm stalk costs 0.4x (the pushed
+#: stalk stays 50 mm: at 20 mm its wear away from the reversals is 2.5 % of the total, its check 2 %)
+SHORT = "sliding.stalk_length_mm=20"
 #: the paper's optimum plate (D 2.975 mm, S 1 mm): bump-passing frequency v / (p / 2) = 100 Hz
 OPTIMUM_PLATE = ["plate.kind=bumped", "plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
 
@@ -36,7 +39,7 @@ OPTIMUM_PLATE = ["plate.kind=bumped", "plate.bump_diameter_mm=2.975", "plate.bum
 def runs(engine, tmp_path_factory) -> dict[str, tuple]:
     workspace = tmp_path_factory.mktemp("rigid-sliding")
     cases = {
-        "fastened": ("sliding", load_study(None, profile="quick", overrides=[RIGID, "plate.kind=smooth"])),
+        "fastened": ("sliding", load_study(None, profile="quick", overrides=[RIGID, SHORT, "plate.kind=smooth"])),
         "pushed": ("sliding_pushed", load_study(None, profile="quick", overrides=[RIGID, "plate.kind=smooth"])),
         "bumped": ("sliding", load_study(None, profile="quick", overrides=[RIGID, *OPTIMUM_PLATE])),
     }
