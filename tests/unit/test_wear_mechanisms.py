@@ -4,6 +4,7 @@ metrics (metrics/sliding.py): each against an analytic result with a stated tole
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -319,8 +320,8 @@ def test_wear_effects_are_post_processing_and_switch_the_mechanism_on():
 def test_the_ideal_smooth_plate_is_a_run_of_one_line_contact_and_calibrates_the_run_in():
     """`smooth_plate_mass_mg` is the pressure law on a run whose every sample is one line contact
     of the whole stalk (load + weight, slip = speed) (1e-12 at m = 0, 0.5, 1); the run-in's curve on
-    that run is the paper's smooth rate (142.5 mg per 240 h, here over 24 h), and at m = 1 the
-    calibrated curve of a bumped run is its Archard loss x the same factor."""
+    that run is the paper's smooth rate (142.5 mg per 240 h, here over 24 h); a run without the
+    smooth plate's inputs has no calibrated answer (NaN), and the ideal plate refuses it."""
     steps = np.arange(10, 110, 10)
     W, L, v, dt = 0.51, 50e-3, 0.2, 1e-3
     patches = pd.DataFrame({"step": steps, "body": 0, "patch": 0, "force_N": W, "slip_m_per_s": v, "length_m": L})
@@ -346,16 +347,7 @@ def test_the_ideal_smooth_plate_is_a_run_of_one_line_contact_and_calibrates_the_
     assert pp.smooth_plate_mass_mg(run, 1.0) == pytest.approx(
         run.to_mg(1e-5 / H * W * v * 24 * 3600.0, over_test=True), rel=1e-12
     )
-    without = contacts.RunContacts(
-        *[getattr(run, f) for f in ("patches", "tracks", "steady_steps")],
-        dt,
-        len(steps) * dt,
-        GEOMETRY,
-        1e-5,
-        H,
-        7850.0,
-        24 * 3600.0,
-    )
+    without = replace(run, normal_load_N=math.nan, stalk_length_m=math.nan, speed_m_per_s=math.nan)
     assert math.isnan(ppr.calibrated_mass_loss_mg(without, 0.5))  # no load, length or speed: no answer
     with pytest.raises(ValueError, match="no load, stalk length or speed"):
         pp.smooth_plate_mass_mg(without, 0.5)
