@@ -36,7 +36,6 @@ from bionic.metrics.mechanisms.paper import paper_parameter
 from wear_discretisation import DISCRETISATIONS, case_folders, load_run
 
 GRID = tuple(round(0.1 * k, 1) for k in range(11))
-TARGET = mech.PAPER_BUMPED_MG / mech.PAPER_SMOOTH_MG
 
 
 def one_case(smooth_folder: Path, bumped_folder: Path) -> dict:

@@ -361,7 +361,7 @@ def test_grit_ratio_for_paper_is_the_closed_form_the_reconcile_would_fit() -> No
     """At the returned K_3/K, the two plates' losses (own + K_3/K x three-body, the reconcile's
     third_body_mass_loss_mg) are in the paper's ratio 51.3 / 142.5; grains that cannot lower the
     bumped plate enough give NaN."""
-    from bionic.metrics.mechanisms.evaluate import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
+    from bionic.metrics.mechanisms.registry import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
     from bionic.reconcile.effects import third_body_mass_loss_mg
 
     study = load_study(None, profile="quick")

@@ -85,6 +85,7 @@ def test_a_worn_cap_is_the_sphere_cut_flat_at_the_height_left(worn_mm):
     (V(R) - pi c^2 (3R - c)/3) is off by no more than the unworn mesh's own tessellation error
     (-3.5 %) + 0.3 %; the footprint ring is the unworn one."""
     from bionic.geometry import plate as pl
+    from bionic.geometry.cap import plateau_radius_m
     from bionic.geometry.worn import worn_cap_volume_m3
 
     tess = pl.CapTessellation(10e-6)
@@ -99,7 +100,7 @@ def test_a_worn_cap_is_the_sphere_cut_flat_at_the_height_left(worn_mm):
     off_plateau = rest[rest[:, 2] < h]
     assert np.linalg.norm(off_plateau, axis=1) == pytest.approx(R_PAPER, rel=1e-12)
     plateau_vertices = np.unique(cap[top].reshape(-1, 3), axis=0)
-    r_p = pl.plateau_radius_m(R_PAPER, 0.0, h)
+    r_p = float(plateau_radius_m(R_PAPER, 0.0, h))
     assert np.hypot(plateau_vertices[:, 0], plateau_vertices[:, 1]) == pytest.approx(r_p, rel=1e-12)
     full = float(worn_cap_volume_m3(R_PAPER, R_PAPER))
     unworn_error = _projected_volume_m3(unworn) / full - 1.0  # the tessellation's own (-3.5 %)
@@ -162,7 +163,7 @@ def test_worn_depth_inverts_the_worn_cap_volume():
     assert worn_depth_m(2 * worn_cap_volume_m3(R_PAPER, R_PAPER), R_PAPER, R_PAPER) == pytest.approx(R_PAPER)
     # the issue's numbers: 5e-5 mm^3 is 3.2 um of height; 0.2-0.3 mm worn leaves plateaus of 0.74-0.89 mm
     assert worn_depth_m(5e-14, R_PAPER, R_PAPER) == pytest.approx(3.27e-6, rel=0.01)
-    from bionic.geometry.plate import plateau_radius_m
+    from bionic.geometry.cap import plateau_radius_m
 
     assert plateau_radius_m(R_PAPER, 0.0, R_PAPER - 0.2e-3) == pytest.approx(0.745e-3, rel=0.005)
     assert plateau_radius_m(R_PAPER, 0.0, R_PAPER - 0.3e-3) == pytest.approx(0.896e-3, rel=0.005)

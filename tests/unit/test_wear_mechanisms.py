@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from scipy import integrate
 
-from bionic.geometry import hertz, worn
+from bionic.geometry import cap, hertz, worn
 from bionic.metrics import mechanisms as mech
 from bionic.metrics import sliding as sm
 from bionic.metrics.mechanisms import contacts
@@ -171,7 +171,8 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
             R = GEOMETRY.bump_radius_m
             for _ in range(n):
                 c = worn.worn_depth_m(volume, R, GEOMETRY.bump_height_m)
-                r_p = np.full(2, float(ppr.plateau_radius_m(c, R)))
+                h0 = GEOMETRY.bump_height_m
+                r_p = np.full(2, float(cap.plateau_radius_m(R, R - h0, h0 - c)) if c > 0 else 0.0)
                 integral = pp.worn_bump_pressure_integral(
                     np.array([0.07, 0.07]), r_p, GEOMETRY.stalk_radius_m, R, GEOMETRY.E_eq_bump_Pa, m
                 )

@@ -12,7 +12,7 @@ from scipy import integrate
 from synthetic_contacts import small_bumped_run
 
 from bionic.geometry import hertz
-from bionic.geometry.plate import plateau_radius_m
+from bionic.geometry.cap import plateau_radius_m
 from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
 from bionic.metrics.mechanisms.laws import pressure_power as pp
 

@@ -1,4 +1,4 @@
-"""A bump's cap worn down from its top: volume from worn depth and back.
+"""A bump's cap worn down from its top: volume from worn depth and back, and the plateau it leaves.
 
 Why its own module: the wear laws (metrics) ask it without the plate's geometry, which imports the
 study schema (`geometry.worn` re-exports both for the stage loop).
@@ -15,6 +15,13 @@ def worn_cap_volume_m3(worn_depth_m: np.ndarray | float, radius_m: float) -> np.
     """Volume taken off the top of a bump of radius R worn down by c: pi c^2 (3R - c) / 3."""
     c = np.asarray(worn_depth_m, float)
     return math.pi * c * c * (3.0 * radius_m - c) / 3.0
+
+
+def plateau_radius_m(radius: float, flattening: float, height_left_m: np.ndarray | float) -> np.ndarray:
+    """Radius of the flat top of a bump cap worn down to ``height_left_m`` above the plate (the
+    sphere of radius R centred at z = -f cut at z = h): sqrt(R^2 - (h + f)^2); 0 when unworn."""
+    h = np.asarray(height_left_m, float)
+    return np.sqrt(np.clip(radius * radius - (h + flattening) ** 2, 0.0, None))
 
 
 def worn_depth_m(volume_m3: np.ndarray | float, radius_m: float, full_height_m: float) -> np.ndarray:

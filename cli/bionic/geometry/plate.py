@@ -454,12 +454,6 @@ def _graded_cap(
     return np.array(tris, dtype=float), rings[-1]
 
 
-def plateau_radius_m(radius: float, flattening: float, height_left_m: float) -> float:
-    """Radius of the flat top of a bump cap worn down to ``height_left_m`` above the plate (the
-    sphere of radius R centred at z = -f cut at z = h): sqrt(R^2 - (h + f)^2); 0 when unworn."""
-    return math.sqrt(max(radius * radius - (height_left_m + flattening) ** 2, 0.0))
-
-
 def _worn_rings(
     radius: float, flattening: float, height_left_m: float, segments: int, tessellation: CapTessellation | None
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bionic.errors import DataError, StudyError
-from bionic.geometry.cap import worn_cap_volume_m3, worn_depth_m
-from bionic.geometry.plate import PlateGeometry, plateau_radius_m
+from bionic.geometry.cap import plateau_radius_m, worn_cap_volume_m3, worn_depth_m
+from bionic.geometry.plate import PlateGeometry
 
 __all__ = ["PlateState", "stage_times_s", "worn_cap_volume_m3", "worn_depth_m"]
 

@@ -22,7 +22,8 @@ import numpy as np
 
 from bionic.engine.run import PARAMS, RunSpec
 from bionic.geometry import hertz
-from bionic.geometry.plate import PlateMesh, plateau_radius_m, stl_bytes, worn_cap
+from bionic.geometry.cap import plateau_radius_m
+from bionic.geometry.plate import PlateMesh, stl_bytes, worn_cap
 from bionic.kinds.base import Parsed, RunKind
 
 if TYPE_CHECKING:  # pragma: no cover

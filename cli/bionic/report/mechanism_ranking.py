@@ -17,7 +17,7 @@ noise is not a ranking.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,15 +76,11 @@ class LawChoice:
         if not math.isfinite(self.parameter):
             return math.nan
         law = registry.law(self.name)
-        if law.parameter is None or law.height_left is None:
+        if law.height_left is None:
             return math.nan
-        pairs = [
-            (v, law.height_left_column(v)) for v in law.parameter.grid if law.height_left_column(v) in frame.columns
-        ]
-        if len(pairs) < 2:
+        grid, block = _curves(law, frame, law.height_left_column)
+        if len(grid) < 2:
             return math.nan
-        grid = np.array([v for v, _ in pairs], dtype=float)
-        block = np.column_stack([pd.to_numeric(frame[c], errors="coerce").to_numpy(dtype=float) for _, c in pairs])
         left = [float(np.interp(self.parameter, grid, row)) for row in block if np.isfinite(row).all()]
         return min(left) if left else math.nan
 
@@ -128,11 +124,15 @@ class Ranking:
         return head + " — " + "; ".join(parts)
 
 
-def _curves(law: registry.WearLaw, frame: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
-    """(grid, rows x grid mass losses) of a curve law from the columns `frame` has."""
+def _curves(
+    law: registry.WearLaw, frame: pd.DataFrame, column: Callable[[float], str] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(grid, rows x grid values) of a curve law from the columns `frame` has: its mass losses, or
+    another per-grid-value column (``column``: grid value -> column name, e.g. its height left)."""
     if law.parameter is None:
         raise ValueError(f"wear law {law.name!r} has no parameter grid")
-    pairs = [(v, law.curve_column(v)) for v in law.parameter.grid if law.curve_column(v) in frame.columns]
+    name = column or law.curve_column
+    pairs = [(v, name(v)) for v in law.parameter.grid if name(v) in frame.columns]
     grid = np.array([v for v, _ in pairs], dtype=float)
     if not pairs:
         return grid, np.empty((len(frame), 0))
@@ -237,10 +237,10 @@ def rank_plates(
                 groups.append((name, runs))
     rows: list[dict[str, object]] = []
     best: dict[str, str] = {}
+    frames = dict(groups)
     for law in laws:
         label = law.title + (f", {law.parameter_text}" if law.parameter_text else "")
         measured = [(name, law.values(frame)) for name, frame in groups]
-        frames = dict(groups)
         if not any(np.isfinite(v).any() for _, v in measured):
             continue
         means = {name: float(np.nanmean(v)) for name, v in measured}

@@ -86,7 +86,7 @@ def grit_ratio_for_paper(smooth: Mapping[str, float], bumped: Mapping[str, float
     two-body loss A plus K_3/K x its grains' three-body loss G at K_3/K = 1 (linear in K_3), so
     (A_b + r G_b) / (A_s + r G_s) = t has the closed form r = (A_b - t A_s) / (t G_s - G_b).
     NaN when no positive r gives t (the grains cannot make the bumped plate wear that much less)."""
-    from bionic.metrics.mechanisms.evaluate import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
+    from bionic.metrics.mechanisms.registry import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
     from bionic.reconcile.effects import third_body_mass_loss_mg
 
     unit = study.with_values({"wear.third_body_K_ratio": 1.0})

@@ -20,6 +20,8 @@ from typing import Any
 # (the registry's `laws()` is not re-exported: `mechanisms.laws` is the package of law modules)
 from bionic.metrics.mechanisms.registry import (
     ARCHARD_COLUMN,
+    PAPER_BUMPED_MG,
+    PAPER_SMOOTH_MG,
     Parameter,
     WearLaw,
     curve_column,
@@ -48,8 +50,6 @@ _LAZY = {
     ),
     **dict.fromkeys(
         (
-            "PAPER_BUMPED_MG",
-            "PAPER_SMOOTH_MG",
             "MechanismParameters",
             "calibrated_ratio",
             "mass_loss_from_curves",
@@ -64,6 +64,8 @@ _LAZY = {
 }
 __all__ = [
     "ARCHARD_COLUMN",
+    "PAPER_BUMPED_MG",
+    "PAPER_SMOOTH_MG",
     "Parameter",
     "WearLaw",
     "curve_column",

@@ -73,11 +73,12 @@ class ContactGeometry:
 
 def worn_plateau_radii_m(height_left_m: Sequence[float], radius_m: float, full_height_m: float) -> tuple[float, ...]:
     """Plateau radius of each bump of a worn state (its sphere, centred at z = -(R - H0), cut at
-    the height h left: sqrt(R^2 - (h + f)^2), as `geometry.plate.plateau_radius_m` (not imported: that
-    closes a cycle through the study schema, which reads the laws); 0 for a bump at full height)."""
+    the height h left: `geometry.cap.plateau_radius_m`); 0 for a bump at full height."""
+    from bionic.geometry.cap import plateau_radius_m
+
     flattening = radius_m - full_height_m
     return tuple(
-        math.sqrt(max(radius_m**2 - (float(h) + flattening) ** 2, 0.0)) if float(h) < full_height_m else 0.0
+        float(plateau_radius_m(radius_m, flattening, float(h))) if float(h) < full_height_m else 0.0
         for h in height_left_m
     )
 
@@ -266,6 +267,11 @@ class RunContacts:
     normal_load_N: float = math.nan
     stalk_length_m: float = math.nan
     speed_m_per_s: float = math.nan
+
+    @property
+    def has_smooth_plate(self) -> bool:
+        """Whether the set-up gave the smooth plate's inputs (load, stalk length, speed)."""
+        return self.normal_load_N > 0 and self.stalk_length_m > 0 and self.speed_m_per_s > 0
 
     @classmethod
     def build(

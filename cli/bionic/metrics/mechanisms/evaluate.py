@@ -17,7 +17,6 @@ import pandas as pd
 
 from bionic.metrics.mechanisms import registry
 from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts, track_statistics
-from bionic.metrics.mechanisms.registry import PAPER_BUMPED_MG as PAPER_BUMPED_MG  # re-exported
 from bionic.metrics.mechanisms.registry import PAPER_SMOOTH_MG
 
 #: track statistics a run's metrics.json leaves out (`mechanism_metrics` has them)

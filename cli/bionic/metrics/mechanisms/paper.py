@@ -11,7 +11,8 @@ import math
 from collections.abc import Callable
 
 from bionic.metrics.mechanisms.contacts import RunContacts
-from bionic.metrics.mechanisms.evaluate import PAPER_BUMPED_MG, PAPER_SMOOTH_MG, calibrated_ratio
+from bionic.metrics.mechanisms.evaluate import calibrated_ratio
+from bionic.metrics.mechanisms.registry import PAPER_BUMPED_MG, PAPER_SMOOTH_MG
 
 #: searched range [SI] of each law's parameter and whether the search is on a log scale (an
 #: engagement length spans decades; lambda -> 0 is Archard, so the log range starts at 1 um)

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from bionic.errors import StudyError
-from bionic.metrics.mechanisms.registry import Parameter, WearLaw, register
+from bionic.metrics.mechanisms.registry import Parameter, WearLaw, paper_smooth_mg, register
 
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
@@ -228,7 +228,7 @@ def smooth_plate_mass_mg(run: RunContacts, m: float, K: float | None = None) -> 
     without it: the level a law nonlinear in K is calibrated against, on any run alone."""
     import numpy as np
 
-    if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
+    if not run.has_smooth_plate:
         raise ValueError("smooth_plate_mass_mg: the run's set-up has no load, stalk length or speed")
     integral = float(
         line_pressure_integral(
@@ -241,6 +241,12 @@ def smooth_plate_mass_mg(run: RunContacts, m: float, K: float | None = None) -> 
     )
     volume = run.coefficient(K) / run.H_Pa**m * run.speed_m_per_s * integral * run.duration_s
     return run.to_mg(volume, over_test=True)
+
+
+def paper_calibrated_K(run: RunContacts, m: float) -> float:
+    """K at which the smooth plate under this run's stalk (`smooth_plate_mass_mg` at exponent m)
+    wears at the paper's rate (142.5 mg / 240 h): the level of a law nonlinear in K."""
+    return run.K * paper_smooth_mg(run.duration_s) / smooth_plate_mass_mg(run, m)
 
 
 def initial_cap_height_m(run: RunContacts, m: float, K: float) -> float:

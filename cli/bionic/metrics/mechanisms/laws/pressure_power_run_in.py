@@ -21,28 +21,18 @@ from typing import TYPE_CHECKING
 from bionic.metrics.mechanisms.laws.pressure_power import (
     PRESSURE_EXPONENT,
     bump_pressure_integral,
+    paper_calibrated_K,
     pressure_power_volume_m3,
-    smooth_plate_mass_mg,
     worn_bump_pressure_integral,
 )
 from bionic.metrics.mechanisms.laws.pressure_power import mass_loss_mg as pressure_power_mg
-from bionic.metrics.mechanisms.registry import WearLaw, paper_smooth_mg, register
+from bionic.metrics.mechanisms.registry import WearLaw, register
 
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
     import pandas as pd
 
     from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
-
-
-def plateau_radius_m(worn_depth_m: np.ndarray, bump_radius_m: float) -> np.ndarray:
-    """Radius of the plateau a cap worn down by c leaves on a bump sphere of radius R:
-    sqrt(2 R c - c^2) (the stage loop's `geometry.plate.plateau_radius_m` for a cap of height
-    H0 - c)."""
-    import numpy as np
-
-    c = np.asarray(worn_depth_m, float)
-    return np.sqrt(np.clip(2.0 * bump_radius_m * c - c * c, 0.0, None))
 
 
 def run_in_bump_volumes_m3(
@@ -115,13 +105,14 @@ def _rate_table(
     samples, computed in blocks of volumes to bound the memory."""
     import numpy as np
 
-    from bionic.geometry.cap import worn_cap_volume_m3, worn_depth_m
+    from bionic.geometry.cap import plateau_radius_m, worn_cap_volume_m3, worn_depth_m
 
     R, h_max = geometry.bump_radius_m, geometry.bump_height_m
     E, Rs = geometry.E_eq_bump_Pa, geometry.stalk_radius_m
     full = float(worn_cap_volume_m3(h_max, R))
     volumes = np.concatenate([[0.0], np.geomspace(TABLE_SMALLEST * full, full, TABLE_POINTS)])
-    radii = plateau_radius_m(worn_depth_m(volumes, R, h_max), R)
+    depths = worn_depth_m(volumes, R, h_max)
+    radii = np.where(depths > 0, plateau_radius_m(R, R - h_max, h_max - depths), 0.0)
     F = np.clip(bumps["force_N"].to_numpy(), 0.0, None)
     v = bumps["slip_m_per_s"].to_numpy()
     ellipse = bump_pressure_integral(F, Rs, R, E, m)
@@ -214,10 +205,9 @@ def end_of_test(run: RunContacts, m: float) -> EndOfTest:
     answers = _last[0][1]
     if m in answers:
         return answers[m]
-    if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
+    if not run.has_smooth_plate:
         return EndOfTest(math.nan, math.nan)  # a set-up without the smooth plate's inputs (hand-made)
-    K_cal = run.K * paper_smooth_mg(run.duration_s) / smooth_plate_mass_mg(run, m)
-    mass, worn_max_m = mass_loss_mg(run, m, K_cal)
+    mass, worn_max_m = mass_loss_mg(run, m, paper_calibrated_K(run, m))
     h0 = run.geometry.bump_height_m
     answer = EndOfTest(mass, float(1.0 - worn_max_m / h0) if h0 > 0 else 1.0)
     answers[m] = answer

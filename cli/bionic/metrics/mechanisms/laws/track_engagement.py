@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
-from bionic.metrics.mechanisms.registry import Parameter, WearLaw, paper_smooth_mg, register
+from bionic.metrics.mechanisms.registry import Parameter, WearLaw, register
 from bionic.units import MM
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -84,9 +84,20 @@ def track_engagement_volume_m3(
     (s_mid: the track length at the middle of the sample's sliding, `engagement`)."""
     import numpy as np
 
+    _, power = engaged_power(tracks, steps, sample_dt_s, engagement_length_m)
+    return float(K / H_Pa * np.sum(power) * sample_dt_s)
+
+
+def engaged_power(
+    tracks: pd.DataFrame, steps: np.ndarray, sample_dt_s: float, engagement_length_m: float
+) -> tuple[pd.DataFrame, np.ndarray]:
+    """The track rows at ``steps`` and each one's Fn v_slip (1 - exp(-s_mid/lambda)) [W]: the law's
+    volume is K/H x their sum x dt, a body's share the sum over its rows."""
+    import numpy as np
+
     t = tracks[tracks["step"].isin(np.asarray(steps))]
     g = engagement(t["s_m"].to_numpy(), engagement_length_m, sample_slide_m(t, sample_dt_s))
-    return float(K / H_Pa * np.sum(t["fn_N"].to_numpy() * t["slip_m_per_s"].to_numpy() * g) * sample_dt_s)
+    return t, t["fn_N"].to_numpy() * t["slip_m_per_s"].to_numpy() * g
 
 
 # ---- one run ----------------------------------------------------------------------------------
@@ -121,18 +132,16 @@ def height_left_fraction(run: RunContacts, engagement_length_m: float) -> float:
     import numpy as np
 
     from bionic.geometry.cap import worn_depth_m
-    from bionic.metrics.mechanisms.laws.pressure_power import smooth_plate_mass_mg
+    from bionic.metrics.mechanisms.laws.pressure_power import paper_calibrated_K
 
-    if not (run.normal_load_N > 0 and run.stalk_length_m > 0 and run.speed_m_per_s > 0):
+    if not run.has_smooth_plate:
         return math.nan  # a set-up without the smooth plate's inputs (hand-made)
     h0 = run.geometry.bump_height_m
-    t = run.tracks[run.tracks["step"].isin(np.asarray(run.steady_steps))]
-    g = engagement(t["s_m"].to_numpy(), engagement_length_m, sample_slide_m(t, run.sample_dt_s))
+    t, power = engaged_power(run.tracks, run.steady_steps, run.sample_dt_s, engagement_length_m)
     on_bump = (t["body"] > 0).to_numpy()
     if h0 <= 0 or not on_bump.any():
         return 1.0
-    K_cal = run.K * paper_smooth_mg(run.duration_s) / smooth_plate_mass_mg(run, 1.0)
-    rate = K_cal / run.H_Pa * t["fn_N"].to_numpy() * t["slip_m_per_s"].to_numpy() * g * run.sample_dt_s
+    rate = paper_calibrated_K(run, 1.0) / run.H_Pa * power * run.sample_dt_s
     per_bump = np.bincount(t["body"].to_numpy()[on_bump].astype(int), weights=rate[on_bump])
     volumes = per_bump[per_bump > 0] / run.steady_time_s * run.duration_s
     depths = worn_depth_m(volumes, run.geometry.bump_radius_m, h0)
