@@ -21,13 +21,21 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from bionic.app import main
 from bionic.commands.envelope import flatten
 from bionic.engine.executors import LocalExecutor
+from bionic.metrics.mechanisms.laws import pressure_power_run_in as run_in
+from bionic.metrics.mechanisms.laws.pressure_power import paper_calibrated_K
+from bionic.reconcile.measured import parse_measured
+from bionic.reconcile.plan_models import run_contacts
+from bionic.reconcile.setup import set_up
 from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.session import Session
 from bionic.study import load_study
@@ -46,7 +54,7 @@ CONDITIONS = [
     {"plate_kind": "bumped", "bump_diameter_mm": 2.0, "bump_spacing_mm": 3.0},
     {"plate_kind": "bumped", "bump_diameter_mm": 4.0, "bump_spacing_mm": 2.0},
 ]
-EFFECTS = "wear_pressure_power,wear_track_engagement,wear_third_body_grit"
+EFFECTS = "wear_pressure_power,wear_track_engagement,wear_run_in,wear_third_body_grit"
 #: the hidden mechanisms: effect name, true parameter (the effect's own unit: m, lambda in mm, K_3/K)
 CASES = {
     "pressure_power": ("wear_pressure_power", 0.6),
@@ -200,3 +208,69 @@ def test_null_wear_truth_is_not_named(
     p = _reconcile(capsys, workspace, measured, tmp_path / "out")
     assert p["verdict"] in ("no missing effect", "unexplained"), p["words"]
     assert p["effects"] == [] and p["effect"] is None
+
+
+#: the hidden run-in: its exponent and its K as a multiple of the K at which the truth's smooth plate
+#: wears at the paper's rate (K of the pressure law has the unit Pa^m: 3e-4 is no level at m = 0.3)
+RUN_IN_M = 0.3
+RUN_IN_LEVEL = 2.0
+
+
+def _run_in_measured(truth_session: Session, folder: Path, rng_seed: int) -> tuple[Path, str, Callable[[float], float]]:
+    """The run-in's truth computed here, not by the code under test's stored curves: its ODE
+    (pressure_power_run_in.mass_loss_mg, the caps wearing flat over 240 h) on the truth runs' own
+    contact data at K = RUN_IN_LEVEL x the truth smooth plate's paper-rate K, plus 3 % noise."""
+    frame = pd.DataFrame([{"kind": "sliding", "id": f"s{i + 1}", **c} for i, c in enumerate(CONDITIONS)])
+    setup = set_up(
+        truth_session, parse_measured(frame.assign(mass_loss_mg=1.0, u_mass_loss_mg=1.0), "synthetic"), seed=TRUTH_SEED
+    )
+    _, folders = setup.sim.predict(setup.data, setup.point())
+    runs = [run_contacts(f) for f in folders]
+    K = RUN_IN_LEVEL * paper_calibrated_K(runs[0], RUN_IN_M)
+    clean = np.array([run_in.mass_loss_mg(r, RUN_IN_M, K)[0] for r in runs])
+    noisy = clean * (1.0 + NOISE * np.random.default_rng(rng_seed).standard_normal(len(clean)))
+    frame = frame.assign(mass_loss_mg=noisy, u_mass_loss_mg=NOISE * clean, data_origin="synthetic")
+    frame["id"] = ["smooth", "D2.975_S1", "D2_S3", "D4_S2"]
+    path = folder / "hidden_run_in.csv"
+    frame.to_csv(path, index=False)
+    words = (
+        f"truth run-in m = {RUN_IN_M}, K = {K:.3g}: clean "
+        + ", ".join(f"{i} {v:.4g} mg" for i, v in zip(frame["id"], clean))
+        + " (bumped / smooth "
+        + ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:])
+        + ")"
+    )
+    return path, words, lambda m: paper_calibrated_K(runs[0], m)
+
+
+def test_hidden_run_in_is_named_with_K_calibrated_where_it_is_linear(
+    truth_session: Session, workspace: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The caps wearing flat, hidden in the data: the bumped plates' loss is not proportional to K,
+    so reconcile fits K on the smooth row and predicts the bumped rows at it (the level curves every
+    run stores).  It must name the run-in (or tie it, with the weighing time as the measurement that
+    separates: the run-in's bumped / smooth ratio moves with it, the other laws' do not), recover m
+    within max(3 se, 15 %) and, when named, the level K sets (the smooth plate's rate against the
+    paper's) within 15 %.  Measured (2026-12-21): named, m 0.324 +- 0.021 (truth 0.3), level 2.0x,
+    chi^2 181 -> 1.5; the initial-cap pressure law, grit and track engagement lose by delta BIC 10-164."""
+    path, words, paper_K = _run_in_measured(truth_session, tmp_path, rng_seed=31)
+    p = _reconcile(capsys, workspace, (path, words), tmp_path / "out")
+    assert p["significance"]["significant"], "the hidden run-in must make a significant gap"
+    if p["verdict"] == "ambiguous":
+        assert "wear_run_in" in [p["best_candidate"], *p["tied"]], p["words"]
+        assert any("test_duration_h" in v for v in p["separating_conditions"].values()), p["separating_conditions"]
+    else:
+        assert p["verdict"] in ("effect", "partly explained"), p["verdict_reasons"]
+        assert [prm["effect"] for prm in p["parameters"]][:1] == ["wear_run_in"], p["words"]
+        # K of the pressure law has the unit Pa^m, so K itself moves with m (measured: m 0.324 for 0.3 gives
+        # K +20 %); the level it sets is m's: K over the K at which the smooth plate wears at the paper's
+        # rate (the ideal line contact of the same stalk), the truth's RUN_IN_LEVEL
+        (k,) = p["scales_reconciled"]
+        theta, _ = _recovered(p, "wear_run_in", RUN_IN_M)
+        level = k["value"] / paper_K(theta)
+        print(f"  run-in level: K / paper-rate K at m = {theta:.3g}: {level:.3f} (truth {RUN_IN_LEVEL})")
+        assert level == pytest.approx(RUN_IN_LEVEL, rel=0.15), (k["words"], level)
+        if p["verdict"] == "partly explained":
+            assert p["gap_after"]["chi2"] < 0.1 * p["gap_before"]["chi2"], (p["gap_before"], p["gap_after"])
+    theta, se = _recovered(p, "wear_run_in", RUN_IN_M)
+    assert math.isfinite(theta) and abs(theta - RUN_IN_M) < max(3 * se, 0.15 * RUN_IN_M), (theta, se)

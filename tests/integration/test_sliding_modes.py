@@ -62,12 +62,15 @@ def test_free_rotation_rolls_with_the_rolling_friction(workspace: Path, engine) 
 
 def test_halving_the_slice_spacing_changes_the_headline_metrics_by_at_most_5_percent(workspace: Path, engine) -> None:
     """Washboard check: the same stalk (k_n a and k_t a kept, so EI, EA, GA are the same) at
-    0.5 and 0.25 mm slice spacing on D 3 / S 1 bumps.  Discretisation-independent headline
-    metrics within 5 %; the vibration frequency within one periodogram bin."""
+    0.5 and 0.25 mm slice spacing on D 3 / S 1 bumps, one stroke.  Discretisation-independent
+    headline metrics within 5 % (measured: at most 0.8 % with one stroke, 0.4 % with two); the
+    vibration frequency within a tenth of a periodogram bin (measured 0.43 Hz of a 67 Hz bin; one
+    stroke's bin is wide, so the peak sits 8 % below the 100 Hz bump passing that two strokes
+    resolve: the check is that both discretisations see the same peak, not where it is)."""
     base, fine = run_all(
         [
             quick(
-                "plate.kind=bumped", "sliding.stalk_length_mm=20", "sliding.strokes=2", f"sliding.slice_spacing_mm={a}"
+                "plate.kind=bumped", "sliding.stalk_length_mm=20", "sliding.strokes=1", f"sliding.slice_spacing_mm={a}"
             )
             for a in (0.5, 0.25)
         ],
@@ -87,7 +90,7 @@ def test_halving_the_slice_spacing_changes_the_headline_metrics_by_at_most_5_per
     ):
         assert fine[key] == pytest.approx(base[key], rel=0.05), key
     resolution = 1.0 / base["steady_time_s"]
-    assert abs(fine["vibration_frequency_Hz"] - base["vibration_frequency_Hz"]) <= resolution
+    assert abs(fine["vibration_frequency_Hz"] - base["vibration_frequency_Hz"]) <= 0.1 * resolution
 
 
 def test_mesh_and_sphere_bumps_agree_and_in_deck_archard_matches_the_contacts(workspace: Path, engine) -> None:

@@ -11,8 +11,8 @@ at every stroke - a deck that did not would leave the stalk at rest (seen: slidi
 centre needs friction only to turn, so it rolls without slip (body roll ratio 1 within 2 %, slip
 away from the reversals below 1 %) and wears the plate by sliding only where the fork strikes it
 at the reversals - unlike the truss, which glides on its spheres (docs/pushed-stalk.md).  One
-quick smooth run of each (the fastened stalk 20 mm long) and the fastened stalk on the optimum
-bumped plate (~90 s of CPU in all, 52 s wall on 2 idle cores)."""
+quick smooth run of each (the fastened stalk 20 mm long) and the fastened 20 mm stalk on the optimum
+bumped plate."""
 
 from __future__ import annotations
 
@@ -28,8 +28,11 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 RIGID = "stalk.representation=rigid_slices"
-#: the fastened stalk's Coulomb check holds for any length: a 20 mm stalk costs 0.4x (the pushed
-#: stalk stays 50 mm: at 20 mm its wear away from the reversals is 2.5 % of the total, its check 2 %)
+#: the fastened stalk's Coulomb check and the ride over the bumps hold for any length: a 20 mm stalk
+#: costs 0.4x on the smooth plate, 0.24x on the bumps (63 -> 15 s; its amplitude 0.9 % off the rigid
+#: cylinder's at 20 mm, 0.7 % at 50 mm). The pushed stalk stays 50 mm: its roll ratio is 1.012 / 1.029 /
+#: 0.993 at 20 / 30 / 50 mm (check: 2 %), and at 20 mm its wear away from the reversals is 2.5 % of the
+#: total (check: 2 %; 0.32 % at 50 mm)
 SHORT = "sliding.stalk_length_mm=20"
 #: the paper's optimum plate (D 2.975 mm, S 1 mm): bump-passing frequency v / (p / 2) = 100 Hz
 OPTIMUM_PLATE = ["plate.kind=bumped", "plate.bump_diameter_mm=2.975", "plate.bump_spacing_mm=1.0"]
@@ -41,7 +44,7 @@ def runs(engine, tmp_path_factory) -> dict[str, tuple]:
     cases = {
         "fastened": ("sliding", load_study(None, profile="quick", overrides=[RIGID, SHORT, "plate.kind=smooth"])),
         "pushed": ("sliding_pushed", load_study(None, profile="quick", overrides=[RIGID, "plate.kind=smooth"])),
-        "bumped": ("sliding", load_study(None, profile="quick", overrides=[RIGID, *OPTIMUM_PLATE])),
+        "bumped": ("sliding", load_study(None, profile="quick", overrides=[RIGID, SHORT, *OPTIMUM_PLATE])),
     }
     folders = {
         name: prepare_run(registry.get(kind).spec(study, 0), workspace, "rigid", engine)
@@ -75,10 +78,10 @@ def test_fastened_rigid_slices_slide_with_coulomb_friction(runs):
 
 def test_rigid_slices_ride_the_bumps_like_a_rigid_cylinder(runs):
     """The micro-vibration of a round stalk is its ride over the bumps: amplitude within 3 % of
-    the rigid cylinder's on the same path (measured 0.7 %), at the bump-passing frequency within
-    half the spectrum's resolution (measured 99.8 Hz, resolution 28.5 Hz), never airborne; so the
-    discretisation flag is off for rigid slices (bench/wear_discretisation.py --rigid: 0.5 % over
-    0.5/0.25 mm and 3/6 anchors)."""
+    the rigid cylinder's on the same path (measured 0.9 % on the 20 mm stalk, 0.7 % at 50 mm), at
+    the bump-passing frequency within half the spectrum's resolution (measured 99.8 Hz, resolution
+    28.5 Hz), never airborne; so the discretisation flag is off for rigid slices
+    (bench/wear_discretisation.py --rigid: 0.5 % over 0.5/0.25 mm and 3/6 anchors)."""
     metrics, setup, _ = runs["bumped"]
     pitch = float(setup["plate"]["bump_pitch_m"])
     passing_Hz = metrics["speed_m_per_s"] / (pitch / 2)

@@ -192,6 +192,9 @@ def test_reconcile_on_every_edge_of_the_design_region(study: Study, tmp_path: Pa
     assert result.verdict == Verdict.EFFECT and p["effects"] == ["wear_pressure_power"], p["words"]
     assert p["parameters"][0]["value"] == pytest.approx(0.45, abs=0.02)
     assert "bump_flattening" in p["candidates"]  # tried on the edge rows, not crashed, not named
+    # the fake runs store no run-in level curves: the run-in is left out with one line, not fitted to NaN
+    skipped = {s["effect"]: s["reason"] for s in p["skipped_effects"]}
+    assert "wear_run_in" not in p["candidates"] and "do not give its prediction" in skipped["wear_run_in"]
     md = (Path(result.files["report"])).read_text()
     assert "range adapted to these rows: bump_flattening" in md
 

@@ -115,6 +115,7 @@ def test_applicable_effects_follow_the_measured_kinds_and_plates(study: Study) -
         "bump_flattening",
         "wear_pressure_power",
         "wear_track_engagement",
+        "wear_run_in",
         "wear_third_body_grit",
     }
     smooth = parse_measured(

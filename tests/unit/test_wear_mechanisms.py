@@ -159,7 +159,7 @@ def test_run_in_at_m_1_is_archard_and_below_1_wear_grows_as_the_cap_flattens():
     dt, T, duration = 1e-4, 2e-4, 240 * 3600.0
     for m, K in ((1.0, 1e-5), (0.0, 1e-7)):  # K of the calibrated scale (K / H^m differs by m)
         initial = pp.pressure_power_volume_m3(patches, GEOMETRY, dt, K, H, m) / T * duration
-        run_in = float(ppr.run_in_bump_volumes_m3(patches, GEOMETRY, T, dt, K, H, m, duration).sum())
+        run_in = float(ppr.run_in_bump_volumes_m3(patches, GEOMETRY, T, dt, K, H, m, (duration,)).sum().iloc[0])
         if m == 1.0:
             assert run_in == pytest.approx(initial, rel=1e-9)
         else:

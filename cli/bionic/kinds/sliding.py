@@ -903,8 +903,8 @@ class SlidingKind(RunKind):
     #: 3: track engagement at the middle of each sample's sliding (was its start);
     #: 4: vibration_frequency_resolution_Hz;
     #: 5: the run-in's curve (K calibrated, caps wearing flat on the stage loop's worn-cap contact)
-    #: and its height-left columns
-    version = 5
+    #: and its height-left columns; 6: the run-in's level curves (its mass loss over K, for reconcile)
+    version = 6
 
     # ------------------------------------------------------------------- variant hooks
     def check(self, study: Study) -> None:

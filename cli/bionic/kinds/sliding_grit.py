@@ -99,8 +99,8 @@ class SlidingGritKind(SlidingKind):
     name = "sliding_grit"
     template = "sliding_grit.lmp.j2"
     files = GRIT_FILES
-    #: 2: vibration_frequency_resolution_Hz; 3: the run-in's curve and height-left columns
-    version = 3
+    #: 2: vibration_frequency_resolution_Hz; 3: the run-in's curve and height-left columns; 4: its level curves
+    version = 4
     headline = (
         "grit_grains",
         "grit_load_mean_N",

@@ -74,8 +74,8 @@ class SlidingPushedKind(SlidingKind):
     name = "sliding_pushed"
     template = "sliding_pushed.lmp.j2"
     files = PUSHED_FILES
-    #: 2: vibration_frequency_resolution_Hz; 3: the run-in's curve and height-left columns
-    version = 3
+    #: 2: vibration_frequency_resolution_Hz; 3: the run-in's curve and height-left columns; 4: its level curves
+    version = 4
     headline = (
         "slip_ratio",
         "slip_speed_mean_m_per_s",

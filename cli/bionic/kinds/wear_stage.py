@@ -36,8 +36,9 @@ class WearStageKind(SlidingKind):
     name = "wear_stage"
     files = {**FILES, "plate_state": PLATE_STATE}
     experiment = ""  # a step of the loop, not an experiment a command offers on its own
-    #: 2: the run-in's curve and height-left columns (the sliding kind's version 5)
-    version = 2
+    #: 2: the run-in's curve and height-left columns (the sliding kind's version 5); 3: its level
+    #: curves (version 6)
+    version = 3
 
     def check(self, study: Study) -> None:
         if study.plate.representation != "mesh":

@@ -24,6 +24,7 @@ import numpy as np
 from bionic.reconcile import stats
 from bionic.reconcile.effects import Effect, RowRange, select_effects
 from bionic.reconcile.measured import MeasuredData
+from bionic.reconcile.scales import SCALES, with_scale_response
 from bionic.reconcile.selection import CandidateModel, Model
 from bionic.reconcile.setup import Setup
 from bionic.reconcile.simulate import Point, predict_response
@@ -155,15 +156,23 @@ def _candidate_model(effect: Effect, c: _Curves) -> Model:
         cache: dict[float, np.ndarray] = {}
         appliers = [_applier(effect, row) for row in rows]
 
+        def at(studies: Sequence[Study]) -> np.ndarray:
+            return np.array(
+                [predict_response(c.responses[i], c.metrics[i], studies[i], c.run_kinds[i]) for i in range(len(rows))]
+            )
+
         def exact(theta: float) -> np.ndarray:
             key = float(theta)
             if key not in cache:
-                cache[key] = np.array(
-                    [
-                        predict_response(c.responses[i], c.metrics[i], appliers[i](theta), c.run_kinds[i])
-                        for i in range(len(rows))
-                    ]
-                )
+                studies = [appliers[i](theta) for i in range(len(rows))]
+                values = at(studies)
+                if effect.scale_nonlinear:  # its rows at any scale factor (scales.ScaleDependent)
+
+                    def at_scale(name: str, factor: float, studies: list[Study] = studies) -> np.ndarray:
+                        return at([SCALES[name].times(study, factor) for study in studies])
+
+                    values = with_scale_response(values, at_scale)
+                cache[key] = values
             return cache[key]
 
         return exact
@@ -181,6 +190,14 @@ def _candidate_model(effect: Effect, c: _Curves) -> Model:
         return np.array([curves[i](effect.coordinate(theta, rows[i])) for i in range(len(rows))])
 
     return interpolated
+
+
+def _undefined_rows(effect: Effect, model: Model, bounds: tuple[float, float]) -> list[int]:
+    """Rows an exact effect's model cannot predict in the middle of its range (non-finite)."""
+    if not effect.exact:
+        return []
+    values = np.asarray(model(0.5 * (bounds[0] + bounds[1])), float)
+    return [int(i) for i in np.flatnonzero(~np.isfinite(values))]
 
 
 def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, point: Point | None = None) -> Candidates:
@@ -246,6 +263,16 @@ def simulate_candidates(setup: Setup, effects: Sequence[str] | None = None, poin
         curves = _Curves(responses, rows, exact_kinds, base_raw, own_metrics or base_metrics, grid, grid_pred)
         model = _candidate_model(effect, curves)
         bounds = on_rows[effect.name].bounds
+        undefined = [setup.labels[i] for i in _undefined_rows(effect, model, bounds)]
+        if undefined:
+            skipped.append(
+                {
+                    "effect": effect.name,
+                    "reason": f"its runs do not give its prediction of rows {', '.join(undefined)} (NaN: runs "
+                    "made before the curves it reads, or outside their range)",
+                }
+            )
+            continue
         if effect.floor_at_base:
             lowest = floor(effect, model, base_raw, bounds)
             if lowest is None or lowest >= bounds[1]:

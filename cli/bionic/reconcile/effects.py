@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 from bionic.errors import DataError, StudyError
@@ -107,6 +107,10 @@ class Effect:
     range_words: str = ""  # why the prior depends on a row's study (shown when the range adapts)
     floor_at_base: bool = False  # its mechanism only adds: the range starts where it stops lowering the model
     floor_words: str = ""  # the floor's argument, in words
+    #: its response is not proportional to a scale (a law nonlinear in K): its model gives the rows at
+    #: any scale factor (scales.ScaleDependent), so the scale is fitted on its reference rows and the
+    #: other rows are predicted at the fitted value, not multiplied by it
+    scale_nonlinear: bool = False
 
     @property
     def exact(self) -> bool:
@@ -310,14 +314,34 @@ def _wall_cap(hi: float, rows: Sequence[Study]) -> float:
     return min(hi, WALL_CAP_FRACTION * min(r.stalk.outer_diameter_mm for r in rows))
 
 
-def _bumped_rows(base: Study, observations: pd.DataFrame) -> str | None:
-    """Bump flattening acts only when a sliding row is on a bumped plate (a blank plate_kind: the study's)."""
+def _plates_of_rows(base: Study, observations: pd.DataFrame, response: str | None = None) -> list[str]:
+    """The plate kind of every sliding row (of `response`, if given; a blank plate_kind: the study's)."""
     sliding = observations[observations["kind"] == "sliding"]
-    kinds_of_plate = [
+    if response is not None:
+        sliding = sliding[sliding["response"] == response]
+    return [
         base.plate.kind if "plate_kind" not in sliding or v is None or (isinstance(v, float) and math.isnan(v)) else v
         for v in (sliding["plate_kind"] if "plate_kind" in sliding else [None] * len(sliding))
     ]
-    return None if "bumped" in kinds_of_plate else "acts on bumped plates; only smooth plates measured"
+
+
+def _bumped_rows(base: Study, observations: pd.DataFrame) -> str | None:
+    """Bump flattening acts only when a sliding row is on a bumped plate (a blank plate_kind: the study's)."""
+    if "bumped" in _plates_of_rows(base, observations):
+        return None
+    return "acts on bumped plates; only smooth plates measured"
+
+
+def _smooth_and_bumped_mass_loss(base: Study, observations: pd.DataFrame) -> str | None:
+    """The run-in needs K calibrated where it is linear (a smooth plate's mass loss) and a bumped
+    plate's mass loss to act on."""
+    plates = _plates_of_rows(base, observations, "mass_loss_mg")
+    if "smooth" not in plates:
+        return (
+            "needs a smooth plate's mass loss: its loss is not proportional to K on bumps, so K is calibrated "
+            "on the smooth rows (no caps to flatten); none measured"
+        )
+    return None if "bumped" in plates else "acts on bumped plates; no bumped plate's mass loss measured"
 
 
 # ------------------------------------------------------------------------------ the library
@@ -611,8 +635,7 @@ WEAR_PRESSURE_POWER = register(
         "the run's stored curve of the mass loss over m)",
         notes="initial cap geometry (docs/wear-mechanisms.md: -64 % at m = 0.59, but the initial caps last minutes "
         "of the 240 h; with the caps wearing flat (pressure_power_run_in on the worn-cap contact, "
-        "docs/wear-evolving.md) no m in [0, 1] gives -64 %; the run-in is not a reconcile effect: nonlinear in "
-        "K, docs/reconcile.md says why).",
+        "docs/wear-evolving.md) no m in [0, 1] gives -64 %; that law is the effect wear_run_in).",
     )
 )
 
@@ -641,6 +664,40 @@ WEAR_TRACK_ENGAGEMENT = register(
         scaling={"load_N": 0.25, "bump_spacing_mm": -0.03},  # bumped/smooth ratio, measured 0.5 -> 1 N, S 1 -> 3 mm
         how="wear.mechanisms: [track_engagement], wear.engagement_length_mm: lambda (post-processing of the same "
         "runs: the run's stored curve of the mass loss over lambda)",
+    )
+)
+
+
+#: the same parameter and prior as the pressure law (m = 1: a cap's rate does not depend on its shape)
+WEAR_RUN_IN = register(
+    replace(
+        WEAR_PRESSURE_POWER,
+        name="wear_run_in",
+        title="pressure-dependent wear with the bump caps wearing flat over the test (run-in)",
+        description="The local wear law is dh/ds = K (p/H)^m, and the bump caps wear flat as the test goes on: "
+        "each touched bump keeps the contact duty of the simulation (force, slip, how often it is touched) "
+        "while its cap's contact is re-evaluated on the worn cap (ellipse, plateau strip, flat punch) over the "
+        "whole test; with m < 1 a flattening cap's wear per unit load rises toward the line contact's, so the "
+        "bumped plate's advantage shrinks with time and with K's level.",
+        post=lambda m, s: {
+            "wear.mechanisms": ("pressure_power_run_in",),
+            "wear.pressure_exponent": float(m),
+            "wear.run_in_level": "archard_K",
+        },
+        # bumped/smooth ratio, measured at m = 0.3 with K at the paper's smooth rate (20 mm quick stalk, the
+        # same K at both values): 0.5 -> 1 N, S 1 -> 3 mm, weighed at 24 -> 240 h (at m = 0 / 0.6: 0.083 /
+        # 0.040, -0.17 / -0.03, 0.14 / 0.05); the initial-cap law's and track engagement's ratios do not
+        # move with the weighing time
+        scaling={"load_N": 0.065, "bump_spacing_mm": -0.10, "test_duration_h": 0.09},
+        needs_rows=_smooth_and_bumped_mass_loss,
+        scale_nonlinear=True,
+        how="wear.mechanisms: [pressure_power_run_in], wear.pressure_exponent: m, wear.run_in_level: archard_K "
+        "(post-processing of the same runs: each run's stored level curves of the mass loss over m and K)",
+        notes="the bumped plate's loss is not proportional to K (K's level sets how far the caps flatten: its "
+        "elasticity in K is 1.0-1.13), so K is fitted on the smooth rows, where it is, and the bumped rows are "
+        "predicted at the fitted K with its uncertainty through their derivative in K (scales.py); the mass "
+        "loss depends on K, H and the duration only through K H^-m T. On the paper's plate no m in [0, 1] "
+        "gives -64 % (docs/wear-evolving.md).",
     )
 )
 

@@ -4,8 +4,9 @@ Each mechanism predicts a row's mass loss as a function of its parameter theta a
 the study's wear coefficient K (the reconcile's scale): the reconcile effects (pressure power,
 track engagement, third-body grit) through the same candidate models the reconcile fits
 (candidates.simulate_candidates: the stored response curves, the grit runs), Archard as the base
-model, and the run-in law (the pressure law with the caps wearing flat; not a reconcile effect, its
-loss is not linear in K) by its ODE on the runs' contact data.  Every mechanism's (theta, ln f) is
+model, and the run-in law (the pressure law with the caps wearing flat; its loss is not linear in K)
+by its ODE on the runs' contact data at each (theta, f) (the reconcile's wear_run_in reads the
+runs' stored level curves instead).  Every mechanism's (theta, ln f) is
 fitted to the measured rows by weighted least squares and its covariance (Gauss-Newton, both rows'
 uncertainties) is propagated to the menu's predictions.  Test durations other than the study's
 need no run: the engine run does not depend on the duration, every law but the run-in scales

@@ -55,6 +55,13 @@ class Scale:
     def apply(self, study: Study, value: float) -> Study:
         return study.with_values({self.field: float(value)})
 
+    def times(self, study: Study, factor: float) -> Study:
+        """`study` with the value at factor x its own, copied without validating the whole study again
+        (a fit asks for thousands; a positive factor on a validated positive value stays valid)."""
+        section, name = self.field.split(".")
+        part = getattr(study, section)
+        return study.model_copy(update={section: part.model_copy(update={name: factor * float(getattr(part, name))})})
+
 
 ARCHARD_K = Scale(
     name="archard_K",
@@ -71,6 +78,42 @@ ARCHARD_K = Scale(
 
 #: the scale parameters; a new one is one entry
 SCALES: dict[str, Scale] = {s.name: s for s in (ARCHARD_K,)}
+
+
+#: (scale name, factor) -> the raw predictions of every row with that scale at factor x its study value
+AtScale = Callable[[str, float], np.ndarray]
+
+
+class ScaleDependent(np.ndarray):
+    """Raw predictions (at the study's scales) of a model some of whose rows are not proportional to
+    a scale (a law nonlinear in K: the run-in), with `at_scale` giving every row at any factor.  The
+    Calibrator fits the factor on the scale's reference rows, where the response is proportional to
+    it, and takes the other rows from `at_scale` at the fitted factor, their variance through the
+    derivative in the factor.  Arithmetic gives plain arrays (`at_scale` is dropped), so a product of
+    signatures carries it explicitly (`scale_response`, `with_scale_response`)."""
+
+    at_scale: AtScale | None
+
+    def __array_finalize__(self, obj: object) -> None:
+        self.at_scale = None
+
+
+def with_scale_response(values: np.ndarray, at_scale: AtScale) -> ScaleDependent:
+    """`values` as raw predictions that know themselves at any scale factor."""
+    out = np.asarray(values, float).view(ScaleDependent)
+    out.at_scale = at_scale
+    return out
+
+
+def scale_response(pred: object) -> AtScale | None:
+    """The predictions' `at_scale`, None for predictions proportional to every scale."""
+    return getattr(pred, "at_scale", None)
+
+
+#: relative step of the central difference of a nonlinear row in the scale factor
+_FACTOR_STEP = 1e-3
+#: a reference row must be proportional to its scale within this (else the calibration is not exact)
+_LINEAR_TOLERANCE = 1e-6
 
 
 @dataclass
@@ -126,7 +169,9 @@ class Calibrator:
         return len(self.plan)
 
     def __call__(self, pred: np.ndarray, keep: np.ndarray | None = None) -> Calibrated:
-        """Scale `pred` (rows outside `keep` are predicted but do not calibrate or count)."""
+        """Scale `pred` (rows outside `keep` are predicted but do not calibrate or count); rows of
+        predictions that are a ScaleDependent are taken at the fitted factor (module docstring)."""
+        at_scale = scale_response(pred)
         pred = np.asarray(pred, float).copy()
         n = len(pred)
         keep = np.ones(n, bool) if keep is None else np.asarray(keep, bool)
@@ -153,12 +198,19 @@ class Calibrator:
                     var *= sse / dof if dof > 0 else math.nan
             raw = pred.copy()
             pred[acts] = factor * raw[acts]
+            slope = raw  # d prediction / d factor
+            nonlinear = acts & ~ref if ref is not acts else np.zeros(n, bool)
+            if at_scale is not None and nonlinear.any() and math.isfinite(factor) and factor > 0:
+                if (cal & nonlinear).any():  # no reference row kept (leave-one-out): fit on the others' curves
+                    factor, var = _nonlinear_factor(at_scale, scale, y, s, cal, factor, self.sigma_known)
+                    pred[acts] = factor * raw[acts]
+                pred, slope = _nonlinear_rows(at_scale, scale, factor, raw, pred, nonlinear, cal & ~nonlinear)
             fits.append(ScaleFit(scale, acts, cal, factor, var))
             covered |= acts
             test = acts & keep & ~cal
             chi2 += float(np.sum(((y[cal] - pred[cal]) / s[cal]) ** 2))
             if test.any():
-                mt = raw[test]
+                mt = slope[test]
                 rt = y[test] - pred[test]
                 var_v = var if math.isfinite(var) else 0.0
                 cov = np.diag(s[test] ** 2) + var_v * np.outer(mt, mt)
@@ -209,3 +261,64 @@ class Calibrator:
         for f in cal.fits:
             study = f.scale.apply(study, f.factor * f.scale.value(study))
         return study
+
+
+def _nonlinear_rows(
+    at_scale: AtScale,
+    scale: Scale,
+    factor: float,
+    raw: np.ndarray,
+    pred: np.ndarray,
+    rows: np.ndarray,
+    reference: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(predictions, d predictions / d factor) with `rows` (the scale acts on them, they are not its
+    reference rows) taken from `at_scale` at the fitted factor (central difference for the
+    derivative).  A `reference` row must be proportional to the scale (what makes the fit exact):
+    else a ValueError names it."""
+    mid = np.asarray(at_scale(scale.name, factor), float)
+    finite = reference & np.isfinite(mid) & np.isfinite(raw)  # a row outside the curves' range is NaN either way
+    off = finite & ~np.isclose(mid, factor * raw, rtol=_LINEAR_TOLERANCE, atol=0.0)
+    if off.any():
+        names = ", ".join(str(int(i)) for i in np.flatnonzero(off))
+        raise ValueError(f"scale {scale.name}: reference rows {names} are not proportional to it")
+    up = np.asarray(at_scale(scale.name, factor * (1.0 + _FACTOR_STEP)), float)
+    down = np.asarray(at_scale(scale.name, factor * (1.0 - _FACTOR_STEP)), float)
+    pred, slope = pred.copy(), raw.copy()
+    pred[rows] = mid[rows]
+    slope[rows] = ((up - down) / (2.0 * _FACTOR_STEP * factor))[rows]
+    return pred, slope
+
+
+def _nonlinear_factor(
+    at_scale: AtScale,
+    scale: Scale,
+    y: np.ndarray,
+    s: np.ndarray,
+    cal: np.ndarray,
+    start: float,
+    sigma_known: bool,
+) -> tuple[float, float]:
+    """(factor, its variance) by weighted least squares of rows not proportional to the scale
+    (bounded Brent in log factor within 1000x of the proportional fit `start`; Gauss-Newton variance)."""
+    from scipy import optimize
+
+    w = 1.0 / s[cal] ** 2
+
+    def sse(log_f: float) -> float:
+        r = y[cal] - np.asarray(at_scale(scale.name, math.exp(log_f)), float)[cal]
+        value = float(np.sum(w * r * r))
+        return value if math.isfinite(value) else math.inf
+
+    centre = math.log(start)
+    best = optimize.minimize_scalar(sse, bounds=(centre - math.log(1e3), centre + math.log(1e3)), method="bounded")
+    factor = math.exp(float(best.x))
+    up = np.asarray(at_scale(scale.name, factor * (1.0 + _FACTOR_STEP)), float)[cal]
+    down = np.asarray(at_scale(scale.name, factor * (1.0 - _FACTOR_STEP)), float)[cal]
+    d = (up - down) / (2.0 * _FACTOR_STEP * factor)
+    info = float(np.sum(w * d * d))
+    var = 1.0 / info if info > 0 and math.isfinite(info) else math.inf
+    if not sigma_known:
+        dof = int(cal.sum()) - 1
+        var *= float(best.fun) / dof if dof > 0 else math.nan
+    return factor, var

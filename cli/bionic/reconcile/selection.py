@@ -36,7 +36,7 @@ from scipy import stats as sps
 from bionic.reconcile import stats, words
 from bionic.reconcile.effects import Effect
 from bionic.reconcile.problem import Criteria, Problem, Verdict
-from bionic.reconcile.scales import Calibrated
+from bionic.reconcile.scales import Calibrated, scale_response, with_scale_response
 
 #: theta -> raw predictions of every observation; {name: theta} -> the same with several effects
 Model = Callable[[float], np.ndarray]
@@ -157,11 +157,35 @@ def free_parameters(adopted: Sequence[Adopted]) -> int:
 
 
 def combined(base_raw: np.ndarray, models: dict[str, CandidateModel], thetas: dict[str, float]) -> np.ndarray:
-    """Predictions with several effects: the product of their relative signatures."""
-    out = np.asarray(base_raw, float).copy()
-    for name, theta in thetas.items():
-        out = out * (models[name].model(theta) / base_raw)
-    return out
+    """Predictions with several effects: the product of their relative signatures (`product`)."""
+    base = np.asarray(base_raw, float)
+    return product([(models[name].model(theta), base) for name, theta in thetas.items()], base)
+
+
+def product(ratios: Sequence[tuple[np.ndarray, np.ndarray]], start: np.ndarray) -> np.ndarray:
+    """start x prod(a / b) over the (a, b) pairs.  A factor nonlinear in a scale (scales.ScaleDependent:
+    the run-in's a) keeps its dependence: the product at scale factor f is its a at f times the other
+    factors (whose ratios do not depend on f); `start` is then the base the ratio was taken on."""
+    out = np.asarray(start, float).copy()
+    nonlinear = []
+    for a, b in ratios:
+        out = out * (np.asarray(a, float) / np.asarray(b, float))
+        at = scale_response(a)
+        if at is not None and scale_response(b) is None:  # a ratio of two such factors: second order, kept
+            nonlinear.append((at, np.asarray(a, float) / np.asarray(b, float)))
+    if not nonlinear:
+        return out
+    if len(nonlinear) > 1:
+        raise ValueError("two effects nonlinear in a scale cannot be combined")
+    at, own = nonlinear[0]
+    start_f = np.asarray(start, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        others = out / (start_f * own)  # the other factors' product
+
+    def at_scale(name: str, factor: float) -> np.ndarray:
+        return np.asarray(at(name, factor), float) * others
+
+    return with_scale_response(out, at_scale)
 
 
 def model_gap(problem: Problem, raw: np.ndarray, k_effects: int = 0, alpha: float = stats.ALPHA) -> ModelGap:
@@ -277,11 +301,9 @@ class RunStage:
         hats, earlier = dict(self.hats), [nm for nm in fitted_on if nm != new]
 
         def model(th: dict[str, float]) -> np.ndarray:
-            out = fitted_on[new].model(th[new])
-            for name in earlier:
-                m = fitted_on[name]
-                out = out * (m.model(th[name]) / m.model(hats[name]))
-            return out
+            lead = fitted_on[new].model(th[new])
+            ratios = [(fitted_on[nm].model(th[nm]), fitted_on[nm].model(hats[nm])) for nm in earlier]
+            return product([(lead, np.ones(len(lead))), *ratios], np.ones(len(lead)))
 
         return model
 
@@ -358,6 +380,10 @@ def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate:
         remaining = [
             nm for nm in effects if nm not in thetas and not any(conflict(effects[nm], effects[a]) for a in thetas)
         ]
+        if any(effects[a].scale_nonlinear for a in thetas):
+            # an effect nonlinear in a scale is adopted alone: a candidate on top of it would need every
+            # row of its model at any scale factor, which an interpolated engine curve does not give
+            remaining = []
         if number > 1 and plan.stop_when_exhausted and not remaining:
             break
         if number > 1 and plan.stop_when_closed and not model_gap(problem, stage.raw, free, criteria.alpha).significant:
@@ -387,7 +413,7 @@ def forward(problem: Problem, criteria: Criteria, start: CurveStage, resimulate:
         stage = resimulate(adopted, thetas)
         if decision.verdict == Verdict.AMBIGUOUS:
             break
-    return Selection(steps, adopted, problem.scaled(interpolated), np.asarray(stage.raw, float))
+    return Selection(steps, adopted, problem.scaled(interpolated), stage.raw)  # a ScaleDependent stays one
 
 
 def select(

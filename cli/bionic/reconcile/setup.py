@@ -16,8 +16,8 @@ import pandas as pd
 from bionic.reconcile.effects import Effect
 from bionic.reconcile.measured import MeasuredData
 from bionic.reconcile.problem import Problem
-from bionic.reconcile.scales import SCALES, Calibrator
-from bionic.reconcile.simulate import Point, Simulator, engine_study, row_study, run_kind_of
+from bionic.reconcile.scales import SCALES, Calibrator, with_scale_response
+from bionic.reconcile.simulate import Point, Simulator, engine_study, predict_response, row_study, run_kind_of
 from bionic.study import Study
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -54,11 +54,30 @@ class Setup:
             self.rows_of(engine_study(self.base, effects)),
             run_kind_of([e for e, _ in effects]),
             label,
+            any(e.scale_nonlinear for e, _ in effects),
         )
 
     def predict(self, point: Point) -> np.ndarray:
-        """Real predictions of every observation at `point` (cached runs)."""
-        return np.array(self.sim.predict(self.data, point)[0])
+        """Real predictions of every observation at `point` (cached runs); at a point with an effect
+        nonlinear in a scale, as a ScaleDependent (the same runs read at any scale factor)."""
+        values, folders = self.sim.predict(self.data, point)
+        if not point.scale_nonlinear:
+            return np.array(values)
+        obs = self.data.observations
+        kinds = [point.run_kind(str(obs.iloc[i]["kind"])) for i in range(self.data.n)]
+        responses = [str(r) for r in obs["response"]]
+        metrics = [self.sim.read(kinds[i], folders[i]) for i in range(self.data.n)]
+
+        def at_scale(name: str, factor: float) -> np.ndarray:
+            scale = SCALES[name]
+            return np.array(
+                [
+                    predict_response(responses[i], metrics[i], scale.times(point.rows[i], factor), kinds[i])
+                    for i in range(self.data.n)
+                ]
+            )
+
+        return with_scale_response(np.array(values), at_scale)
 
     def problem(
         self, y: np.ndarray, s: np.ndarray, *, sigma_known: bool = True, scales: Sequence[str] | None = None

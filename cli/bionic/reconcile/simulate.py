@@ -77,6 +77,7 @@ class Point:
     engine_rows: list[Study]
     run_kind: Callable[[str], str] = _same_kind
     label: str = "reconcile: base model"
+    scale_nonlinear: bool = False  # an effect at this point is not proportional to a scale (Setup.predict)
 
 
 def predict_response(response: str, metrics: Mapping[str, Any], study: Study, run_kind: str | None = None) -> float:

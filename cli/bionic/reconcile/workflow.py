@@ -574,14 +574,23 @@ def _headline(
             candidates[nm].effect.describe(candidates[nm].fit.theta, candidates[nm].fit.se, candidates[nm].bounds)
             for nm in decision.tied
         )
-        exact = [candidates[nm].fit for nm in named if nm in candidates and candidates[nm].fit.exactly_determined]
+        fits = {nm: candidates[nm].fit for nm in named if nm in candidates}
+        # an exactly determined fit passes through the data only when its parameter is free (inside its range)
+        exact = [f for f in fits.values() if f.exactly_determined and not f.at_bound]
+        edge = [nm for nm, f in fits.items() if f.exactly_determined and f.at_bound]
         note = (
             f"; {'each fit is' if len(exact) == len(named) else 'some fits are'} {EXACTLY_DETERMINED} "
-            f"({exact[0].n} observations, {exact[0].k} parameters with the scales): each passes through the data by "
-            "construction, so the data cannot tell them apart"
+            f"({exact[0].n} observations, {exact[0].k} parameters with the scales): "
+            + ("each passes" if len(exact) == len(named) else "those pass")
+            + " through the data by construction, so the data cannot tell them apart"
             if exact
             else ""
         )
+        if edge:
+            note += "; " + ", ".join(
+                f"{nm} stops at the edge of its range (chi^2 {fits[nm].chi2:.3g} left, within the BIC margin)"
+                for nm in edge
+            )
         return f"ambiguous: {head}; tied with {others}{note}"
     if verdict == Verdict.PARTLY_EXPLAINED:
         remain = next((r for r in reasons if "remains" in r), "a significant gap remains")

@@ -52,6 +52,7 @@ KEY_OMITTED_AT: dict[str, object] = {
     "wear.stage_first_s": 600.0,
     "wear.stage_law": "archard",
     "wear.stage_rule": "start",
+    "wear.run_in_level": "paper_smooth_rate",
 }
 #: what marks a folder as holding study-level outputs (a folder with only run folders holds none)
 STUDY_OUTPUTS: tuple[str, ...] = (

@@ -198,6 +198,8 @@ class SlidingSection(Section):
 #: wear mechanisms beyond Archard computed from a run's contact data (metrics/mechanisms/laws/,
 #: docs/wear-mechanisms.md)
 WearMechanism = Literal["pressure_power", "pressure_power_run_in", "track_engagement"]
+#: the K of pressure_power_run_in, a law nonlinear in K (its level sets how far the caps wear)
+RunInLevel = Literal["paper_smooth_rate", "archard_K"]
 #: laws that can wear the caps between the stages of an evolving-wear test (a per-bump rate)
 StageLaw = Literal["archard", "pressure_power", "track_engagement"]
 #: how a stage's rate is taken: at its start plate (explicit Euler) or the mean of its start and
@@ -238,6 +240,12 @@ class WearSection(Section):
         "1 - exp(-s/lambda) of the Archard rate after sliding s without interruption (0 = Archard)",
         ge=ENGAGEMENT_LENGTH.low,
         le=ENGAGEMENT_LENGTH.high,
+    )
+    run_in_level: RunInLevel = field(
+        "paper_smooth_rate",
+        "the K of pressure_power_run_in (how far its caps wear): paper_smooth_rate = the K at which the "
+        "smooth plate under the run's stalk loses the paper's 142.5 mg per 240 h (archard_K is not "
+        "calibrated); archard_K = wear.archard_K (a calibrated K: reconcile's wear_run_in effect sets it)",
     )
     stalk_contact_radius_mm: float | None = field(
         None,

@@ -29,6 +29,7 @@ from bionic.errors import DataError, StudyError
 from bionic.files import write_csv, write_json
 from bionic.kinds import registry
 from bionic.kinds.base import RunKind
+from bionic.metrics.mechanisms.registry import level_columns
 from bionic.study import Study
 from bionic.study_files import BASELINE, RESULTS_CSV, split_baseline  # noqa: F401 - re-exported
 
@@ -124,11 +125,12 @@ def run_design(
     jobs = [(study_of(row), int(row["seed"])) for _, row in table.iterrows()]
     results = runner.run(kind, jobs, label=label, order=execution_order(table), distinct=True)
     outcomes = runner.last.outcomes
+    internal = frozenset(level_columns())  # a law's mass loss over K: metrics.json only
     rows = [
         {
             k: float(v)
             for k, v in metrics.items()
-            if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+            if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and k not in internal
         }
         for _, metrics in results
     ]

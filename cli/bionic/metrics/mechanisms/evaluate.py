@@ -32,11 +32,13 @@ class MechanismParameters:
 
 
 class WearChoice(Protocol):
-    """What `study_mechanism_mass_loss_mg` reads of a study's wear section (plus each law's parameter field)."""
+    """What `study_mechanism_mass_loss_mg` reads of a study's wear section (plus each law's parameter
+    field, and ``run_in_level`` when it has one)."""
 
     mechanisms: Sequence[str]
     archard_K: float
     hardness_Pa: float
+    test_duration_h: float
 
 
 def _values(parameters: Mapping[str, float] | MechanismParameters) -> dict[str, float]:
@@ -60,6 +62,11 @@ def mechanism_curves(run: RunContacts) -> dict[str, float]:
                     for v in law.parameter.grid
                 }
             )
+        if law.level_curve is not None and law.level_reference is not None:
+            for v in law.parameter.grid:
+                si = v * law.parameter.si_scale
+                out[law.level_reference_column(v)] = float(law.level_reference(run, si))
+                out.update({law.level_column(v, k): float(x) for k, x in zip(law.K_levels, law.level_curve(run, si))})
     return out
 
 
@@ -148,6 +155,8 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
     if law.parameter is None:
         return None
     value = float(getattr(wear, law.parameter.field))
+    if law.calibrated_curve and getattr(wear, "run_in_level", "paper_smooth_rate") == "archard_K":
+        return level_mass_loss_mg(metrics, law.name, value, wear.archard_K, wear.hardness_Pa, wear.test_duration_h)
     if law.calibrated_curve:  # K calibrated on the smooth plate's rate: the study's K and H do not enter
         return mass_loss_from_curves(metrics, law.name, value)
     exponent = law.hardness_exponent(value)
@@ -155,3 +164,36 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
         float(metrics["hardness_Pa"]) / wear.hardness_Pa
     ) ** exponent
     return mass_loss_from_curves(metrics, law.name, value) * scale
+
+
+def level_mass_loss_mg(
+    metrics: Mapping[str, float], mechanism: str, value: float, K: float, hardness_Pa: float, duration_h: float
+) -> float:
+    """A law nonlinear in K (the run-in) at parameter ``value``, wear coefficient K, hardness H and
+    test duration T, from the run's level curves: every rate is K / H^m x the run's, so the wear
+    depends on them only through K H^-m T, which sets the level q = (K / K_ref) (H_run / H)^m
+    (T / T_run) on the curve of each neighbouring grid value (K_ref: its reference K); the mass is
+    PCHIP-interpolated in log mass over log q there (1e-3 of an ODE solve between the levels, which
+    are a factor 4 apart) and log-linearly between the two grid values, as the other curves.  NaN
+    outside the grid or the levels, and for metrics without level curves (a hand-made run)."""
+    from scipy.interpolate import PchipInterpolator
+
+    law = registry.law(mechanism)
+    if law.parameter is None or law.level_curve is None:
+        raise ValueError(f"wear mechanism {mechanism!r} stores no level curve")
+    grid = law.parameter.grid
+    if not grid[0] <= value <= grid[-1] or law.level_reference_column(grid[0]) not in metrics:
+        return math.nan  # outside the grid, or a run that stores no level curves
+    j = min(int(np.searchsorted(grid, value, side="right")) - 1, len(grid) - 2)
+    log_levels = np.log(np.asarray(law.K_levels, float))
+    H_run, T_run = float(metrics["hardness_Pa"]), float(metrics["test_duration_h"])
+    at_grid = []
+    for g in (grid[j], grid[j + 1]):
+        exponent = law.hardness_exponent(g)
+        q = K / float(metrics[law.level_reference_column(g)]) * (H_run / hardness_Pa) ** exponent * duration_h / T_run
+        masses = np.array([float(metrics[law.level_column(g, k)]) for k in law.K_levels])
+        if not (np.all(masses > 0) and q > 0 and log_levels[0] <= math.log(q) <= log_levels[-1]):
+            return math.nan
+        at_grid.append(float(np.exp(PchipInterpolator(log_levels, np.log(masses))(math.log(q)))))
+    t = (value - grid[j]) / (grid[j + 1] - grid[j])
+    return float(np.exp((1.0 - t) * math.log(at_grid[0]) + t * math.log(at_grid[1])))

@@ -44,6 +44,8 @@ def paper_smooth_mg(duration_s: float) -> float:
 
 #: mass loss [mg] of a run at a parameter value (in the parameter's SI unit, `Parameter.si_scale`)
 CurveFunction = Callable[["RunContacts", float], float]
+#: a law's mass loss [mg] at each of its K levels x the run's K, at one grid value
+LevelFunction = Callable[["RunContacts", float], Sequence[float]]
 #: a law's metrics.json columns at the study's parameters ({setup key: SI value})
 StudyFunction = Callable[["RunContacts", Mapping[str, float]], dict[str, float]]
 #: bumped/smooth ratio with K calibrated on the smooth run: (smooth, bumped, SI value, smooth mg) -> ratio, K, ...
@@ -105,6 +107,13 @@ class WearLaw:
     #: least fraction of its height any touched bump keeps at the end of the test, at a grid value
     #: (a law whose caps wear flat; the durability beside the mass loss)
     height_left: CurveFunction | None = None
+    #: a law nonlinear in K (its level sets how far the caps wear): the K factors of its level curve,
+    #: the curve, (run, grid value) -> the mass loss [mg] at each factor x the reference K, and that
+    #: reference K (run, grid value) -> K; stored by every sliding run so a fit can calibrate K on
+    #: them (reconcile); metrics.json only, not columns of a design's results
+    K_levels: tuple[float, ...] = ()
+    level_curve: LevelFunction | None = None
+    level_reference: CurveFunction | None = None
     #: False: the law models the caps' wear itself, so a stage of the evolving-wear loop (which
     #: wears the plate's own caps) must not evaluate it
     stage_law: bool = True
@@ -115,17 +124,38 @@ class WearLaw:
     #: labels of the law's other metrics.json columns: {column: (what it is, unit)}
     labels: Mapping[str, tuple[str, str]] = field(default_factory=dict)
 
+    def _grid_column(self, value: float, stored: object, what: str, suffix: str) -> str:
+        """wear_<law>_<token><value>_<suffix>: a column the law stores per grid value (`stored` None:
+        it stores no `what`, a ValueError)."""
+        if self.parameter is None or stored is None:
+            raise ValueError(f"wear law {self.name!r} stores no {what}")
+        return f"wear_{self.name}_{self.parameter.token}{token(value)}_{suffix}"
+
     def curve_column(self, value: float) -> str:
         """metrics.json column of the mass loss at a grid value: wear_pressure_power_m0p6_mass_loss_mg."""
-        if self.parameter is None or self.curve is None:
-            raise ValueError(f"wear law {self.name!r} stores no response curve")
-        return f"wear_{self.name}_{self.parameter.token}{token(value)}_mass_loss_mg"
+        return self._grid_column(value, self.curve, "response curve", "mass_loss_mg")
 
     def height_left_column(self, value: float) -> str:
         """metrics.json column of the least height fraction left on a touched bump at a grid value."""
-        if self.parameter is None or self.height_left is None:
-            raise ValueError(f"wear law {self.name!r} stores no height left")
-        return f"wear_{self.name}_{self.parameter.token}{token(value)}_height_left_fraction"
+        return self._grid_column(value, self.height_left, "height left", "height_left_fraction")
+
+    def level_column(self, value: float, level: float) -> str:
+        """metrics.json column of the mass loss at a grid value and K = level x the reference K:
+        wear_pressure_power_run_in_m0p6_Kx0p25_mass_loss_mg."""
+        return self._grid_column(value, self.level_curve, "level curve", f"Kx{token(level)}_mass_loss_mg")
+
+    def level_reference_column(self, value: float) -> str:
+        """metrics.json column of the K its level curve's factors multiply at a grid value."""
+        return self._grid_column(value, self.level_reference, "level curve", "reference_K")
+
+    def level_columns(self) -> tuple[str, ...]:
+        if self.parameter is None or self.level_curve is None or self.level_reference is None:
+            return ()
+        return tuple(
+            c
+            for v in self.parameter.grid
+            for c in (self.level_reference_column(v), *(self.level_column(v, k) for k in self.K_levels))
+        )
 
     def curve_columns(self) -> tuple[str, ...]:
         if self.parameter is None or self.curve is None:
@@ -226,6 +256,12 @@ def curve_columns() -> tuple[str, ...]:
     """Every response-curve column a sliding run stores (a parameter scan of each mechanism, for
     reconcile's interpolation; not responses of their own)."""
     return tuple(c for w in curve_laws() for c in w.curve_columns())
+
+
+def level_columns() -> tuple[str, ...]:
+    """Every level-curve column a sliding run stores (metrics.json only: a law's mass loss over K,
+    for a fit that calibrates K; not a column of a design's results table)."""
+    return tuple(c for w in curve_laws() for c in w.level_columns())
 
 
 def height_left_columns() -> tuple[str, ...]:

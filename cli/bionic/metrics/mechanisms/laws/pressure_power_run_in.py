@@ -14,7 +14,7 @@ numpy/pandas/scipy are imported inside the functions (the declaration is read at
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -43,9 +43,10 @@ def run_in_bump_volumes_m3(
     K: float,
     H_Pa: float,
     m: float,
-    duration_s: float,
-) -> pd.Series:
-    """Per-bump worn volume after ``duration_s`` of the test with the caps wearing flat.
+    durations_s: Sequence[float],
+) -> pd.DataFrame:
+    """Per-bump worn volume (rows: body id) at each of ``durations_s`` (columns, in the order
+    given) of the test with the caps wearing flat; one ODE solve serves every time.
 
     The simulated samples of a bump (force, slip, how often it is touched) are taken as its
     steady duty; only the cap shape changes with its worn volume V (worn depth c of V, plateau
@@ -60,9 +61,10 @@ def run_in_bump_volumes_m3(
     import pandas as pd
     from scipy import integrate
 
+    times = np.asarray(durations_s, float)
     bumps = patches[patches["body"] > 0]
     if bumps.empty:
-        return pd.Series(dtype=float)
+        return pd.DataFrame(index=pd.Index([], dtype=int), columns=range(len(times)), dtype=float)
     ids, index = np.unique(bumps["body"].to_numpy().astype(int), return_inverse=True)
     scale = K / H_Pa**m * sample_dt_s / steady_time_s
     if abs(m - 1.0) < 1e-12:
@@ -71,7 +73,8 @@ def run_in_bump_volumes_m3(
         per_sample = v * bump_pressure_integral(
             F, geometry.stalk_radius_m, geometry.bump_radius_m, geometry.E_eq_bump_Pa, m
         )
-        return pd.Series(scale * np.bincount(index, weights=per_sample, minlength=len(ids)) * duration_s, index=ids)
+        rate = scale * np.bincount(index, weights=per_sample, minlength=len(ids))
+        return pd.DataFrame(np.outer(rate, times), index=ids)
     volume_grid, table = _rate_table(bumps, index, len(ids), geometry, m)
     table *= scale
     rows = np.arange(len(ids))
@@ -85,10 +88,19 @@ def run_in_bump_volumes_m3(
         t = (V - volume_grid[j]) / (volume_grid[j + 1] - volume_grid[j])
         return table[rows, j] * (1.0 - t) + table[rows, j + 1] * t
 
+    order = np.argsort(times)
     sol = integrate.solve_ivp(
-        lambda t, v: rates(v), (0.0, duration_s), np.zeros(len(ids)), method="LSODA", rtol=1e-4, atol=1e-18
+        lambda t, v: rates(v),
+        (0.0, float(times[order[-1]])),
+        np.zeros(len(ids)),
+        method="LSODA",
+        rtol=1e-4,
+        atol=1e-18,
+        t_eval=times[order],
     )
-    return pd.Series(sol.y[:, -1], index=ids)
+    out = np.empty((len(ids), len(times)))
+    out[:, order] = sol.y
+    return pd.DataFrame(out, index=ids)
 
 
 #: worn volumes of the rate table: 0, then log-spaced from 1e-9 of the whole cap's to all of it
@@ -141,9 +153,11 @@ def _rate_table(
 
 def bump_volumes_m3(run: RunContacts, m: float, K: float | None = None) -> pd.Series:
     """Worn volume [m^3] of every bump the run touches over the whole test (by body id)."""
-    return run_in_bump_volumes_m3(
-        run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, run.coefficient(K), run.H_Pa, m, run.duration_s
+    K = run.coefficient(K)
+    volumes = run_in_bump_volumes_m3(
+        run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, K, run.H_Pa, m, (run.duration_s,)
     )
+    return volumes.iloc[:, 0].rename(None)
 
 
 def worn_depths_m(run: RunContacts, volumes_m3: pd.Series) -> pd.Series:
@@ -161,16 +175,30 @@ def worn_depths_m(run: RunContacts, volumes_m3: pd.Series) -> pd.Series:
 def mass_loss_mg(run: RunContacts, m: float, K: float | None = None) -> tuple[float, float]:
     """(mass loss over the test with the caps wearing flat [mg], largest cap height worn [m]).
     A bump worn flat keeps its ODE's volume (the stage loop books the excess on the flat plate)."""
-    K = run.coefficient(K)
+    masses, depths = masses_at_K_factors(run, m, (run.coefficient(K) / run.K,))
+    return float(masses[0]), float(depths[0])
+
+
+def masses_at_K_factors(run: RunContacts, m: float, factors: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    """Mass loss over the test [mg] and largest cap height worn [m] at K = factor x the run's K, per
+    factor.  Every rate is proportional to K (dV/dt = K g(V)), so the run-in depends on K and the
+    duration only through K x t: the wear at f K over the test is the wear at K over f x the test,
+    and one ODE solve serves every factor."""
+    import numpy as np
+
+    f = np.asarray(factors, float)
     flat = run.patches[run.patches["body"] == 0]
     v_flat = (
-        pressure_power_volume_m3(flat, run.geometry, run.sample_dt_s, K, run.H_Pa, m)
+        pressure_power_volume_m3(flat, run.geometry, run.sample_dt_s, run.K, run.H_Pa, m)
         / run.steady_time_s
         * run.duration_s
     )
-    volumes = bump_volumes_m3(run, m, K)
-    depths = worn_depths_m(run, volumes)
-    return run.to_mg(v_flat + float(volumes.sum()), over_test=True), float(depths.max()) if len(depths) else 0.0
+    volumes = run_in_bump_volumes_m3(
+        run.patches, run.geometry, run.steady_time_s, run.sample_dt_s, run.K, run.H_Pa, m, f * run.duration_s
+    )
+    masses = np.array([run.to_mg(v_flat * fi + float(volumes[j].sum()), over_test=True) for j, fi in enumerate(f)])
+    depths = np.array([float(worn_depths_m(run, volumes[j]).max()) if len(volumes) else 0.0 for j in range(len(f))])
+    return masses, depths
 
 
 def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, m: float, smooth_mg: float) -> dict[str, float]:
@@ -183,15 +211,25 @@ def calibrated_ratio(smooth: RunContacts, bumped: RunContacts, m: float, smooth_
 
 @dataclass(frozen=True)
 class EndOfTest:
-    """The run-in on one run at one m with K calibrated on the smooth plate's rate: mass loss over
-    the test [mg] and the least fraction of its height any touched bump keeps."""
+    """The run-in on one run at one m: with K calibrated on the smooth plate's rate (`reference_K`),
+    the mass loss over the test [mg] and the least fraction of its height any touched bump keeps;
+    and the mass loss at each of `K_LEVELS` x that K (the level curve a fit of K reads)."""
 
     mass_loss_mg: float
     height_left_fraction: float
+    reference_K: float
+    level_masses_mg: tuple[float, ...]
 
 
-#: the last run and its answers by m: the mass-loss and height-left columns of a grid value read one
-#: ODE (the run itself is held, so an equal id can never be another run's)
+#: the K levels of the stored level curve, as factors on the K at which the smooth plate under the
+#: run's stalk wears at the paper's rate (`reference_K`): factor 4 apart, 4^-7 to 4^7.  That K is
+#: 0.006 to 33 x the study's default 1e-5 over m = 0-1 (the unit of K / H^m changes with m), so the
+#: span holds the study's K and a K calibrated within 100x of it at every m; read log-log (PCHIP)
+#: by `evaluate.level_mass_loss_mg`
+K_LEVELS = tuple(4.0**k for k in range(-7, 8))
+
+#: the last run and its answers by m: the mass-loss, height-left and level columns of a grid value
+#: read one ODE (the run itself is held, so an equal id can never be another run's)
 _last: list[tuple[RunContacts, dict[float, EndOfTest]]] = []
 
 
@@ -199,19 +237,34 @@ def end_of_test(run: RunContacts, m: float) -> EndOfTest:
     """The run-in at m with K set so the smooth plate under this run's stalk and load
     (`pressure_power.smooth_plate_mass_mg`) wears at the paper's rate (142.5 mg per 240 h): how far
     the caps wear depends on K's level, so the study's uncalibrated K (1e-5) would leave them almost
-    unworn.  One ODE per (run, m), kept for the two columns that read it."""
+    unworn; and at each of `K_LEVELS` x that K.  One ODE per (run, m) (`masses_at_K_factors`),
+    kept for the columns that read it; NaN for a set-up without the smooth plate's inputs."""
     if not (_last and _last[0][0] is run):
         _last[:] = [(run, {})]
     answers = _last[0][1]
     if m in answers:
         return answers[m]
-    if not run.has_smooth_plate:
-        return EndOfTest(math.nan, math.nan)  # a set-up without the smooth plate's inputs (hand-made)
-    mass, worn_max_m = mass_loss_mg(run, m, paper_calibrated_K(run, m))
-    h0 = run.geometry.bump_height_m
-    answer = EndOfTest(mass, float(1.0 - worn_max_m / h0) if h0 > 0 else 1.0)
+    if not run.has_smooth_plate:  # a hand-made set-up: no reference level
+        answer = EndOfTest(math.nan, math.nan, math.nan, tuple(math.nan for _ in K_LEVELS))
+    else:
+        reference = paper_calibrated_K(run, m)
+        masses, worn_max_m = masses_at_K_factors(run, m, [reference / run.K * k for k in K_LEVELS])
+        at = K_LEVELS.index(1.0)
+        h0 = run.geometry.bump_height_m
+        left = float(1.0 - worn_max_m[at] / h0) if h0 > 0 else 1.0
+        answer = EndOfTest(float(masses[at]), left, reference, tuple(float(x) for x in masses))
     answers[m] = answer
     return answer
+
+
+def level_masses_mg(run: RunContacts, m: float) -> tuple[float, ...]:
+    """Its level curve at m: the end-of-test mass loss [mg] at each of `K_LEVELS` x `reference_K`."""
+    return end_of_test(run, m).level_masses_mg
+
+
+def reference_K(run: RunContacts, m: float) -> float:
+    """The K its level curve's factors multiply at m (`end_of_test`)."""
+    return end_of_test(run, m).reference_K
 
 
 def calibrated_mass_loss_mg(run: RunContacts, m: float) -> float:
@@ -246,6 +299,9 @@ LAW = register(
         curve=calibrated_mass_loss_mg,
         calibrated_curve=True,
         height_left=height_left_fraction,
+        K_levels=K_LEVELS,
+        level_curve=level_masses_mg,
+        level_reference=reference_K,
         stage_law=False,
         study_metrics=study_metrics,
         calibrated_ratio=calibrated_ratio,
