@@ -13,7 +13,10 @@ there first, same workspace; cached by the run-folder hash), and prints per disc
 - the mass loss against time (10 min to 240 h) of both plates under Archard, the pressure law with
   the caps wearing flat (at the initial-cap law's -64 % exponent) and track engagement (lambda =
   1 mm), K calibrated so the smooth plate loses the paper's 142.5 mg in 240 h;
-- the cost of one run-in solve.
+- the cost of one run-in solve;
+- the level curves reconcile's wear_run_in reads (the run-in at any K): the K x T law (one solve
+  for every K against a solve per K) and the stored curves read back against the ODE at random
+  (m, K) inside their range.
 
     PYTHONPATH=$PWD/cli .venv/bin/python bench/wear_run_in.py --workspace /tmp/ws [--json out.json]
 """
@@ -62,6 +65,7 @@ def one_case(smooth_folder: Path, bumped_folder: Path) -> dict:
             "worn_depths_mm": sorted(round(float(d) * 1e3, 4) for d in depths),
         }
     history = mass_loss_history(smooth, bumped, m_initial)
+    levels = level_curve_errors(bumped)
     started = time.perf_counter()
     ppr.mass_loss_mg(bumped, 0.3)
     solve_s = time.perf_counter() - started
@@ -74,6 +78,38 @@ def one_case(smooth_folder: Path, bumped_folder: Path) -> dict:
         "caps": caps,
         "mass_loss_against_time_mg": history,
         "run_in_solve_s": solve_s,
+        "level_curves": levels,
+    }
+
+
+def level_curve_errors(bumped, draws: int = 30, seed: int = 0) -> dict[str, float]:
+    """Largest relative error of (a) one solve at the run's K read at K x T for factors 1e-2..1e3
+    against a solve at each K, (b) `evaluate.level_mass_loss_mg` on the run's stored curves against
+    the ODE at `draws` random (m in [0, 1], K within 100x of the paper-rate K)."""
+    from bionic.metrics.mechanisms import evaluate
+
+    factors = (1e-2, 1.0, 30.0, 1e3)
+    worst_kt = 0.0
+    for m in (0.0, 0.5):
+        one_solve, _ = ppr.masses_at_K_factors(bumped, m, factors)
+        direct = [ppr.mass_loss_mg(bumped, m, f * bumped.K)[0] for f in factors]
+        worst_kt = max(worst_kt, float(np.max(np.abs(np.asarray(one_solve) / np.asarray(direct) - 1.0))))
+    metrics = {
+        **evaluate.mechanism_curves(bumped),
+        "hardness_Pa": bumped.H_Pa,
+        "test_duration_h": bumped.duration_s / 3600.0,
+    }
+    rng = np.random.default_rng(seed)
+    errors = []
+    for _ in range(draws):
+        m = float(rng.uniform(0.0, 1.0))
+        K = pp.paper_calibrated_K(bumped, m) * math.exp(float(rng.uniform(math.log(1e-2), math.log(1e2))))
+        got = evaluate.level_mass_loss_mg(metrics, "pressure_power_run_in", m, K, bumped.H_Pa, bumped.duration_s / 3600)
+        errors.append(got / ppr.mass_loss_mg(bumped, m, K)[0] - 1.0)
+    return {
+        "K_times_T_max_rel_error": worst_kt,
+        "level_read_max_rel_error": float(np.max(np.abs(errors))),
+        "level_read_median_rel_error": float(np.median(np.abs(errors))),
     }
 
 
@@ -134,6 +170,11 @@ def main() -> None:
         for label, series in result["mass_loss_against_time_mg"].items():
             print(f"    {label}: " + " / ".join(f"{v:.4g}" for v in series.values()))
         print(f"  one run-in solve: {result['run_in_solve_s']:.2f} s")
+        lv = result["level_curves"]
+        print(
+            f"  level curves: K x T law {lv['K_times_T_max_rel_error']:.1e}; stored curves against the ODE: "
+            f"max {lv['level_read_max_rel_error']:.1e}, median {lv['level_read_median_rel_error']:.1e}"
+        )
     if args.json:
         args.json.write_text(json.dumps(out, indent=1, default=float))
 
