@@ -22,6 +22,7 @@ import json
 import math
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,7 @@ from bionic.metrics.mechanisms.laws import pressure_power_run_in as run_in
 from bionic.metrics.mechanisms.laws.pressure_power import paper_calibrated_K
 from bionic.reconcile.measured import parse_measured
 from bionic.reconcile.plan_models import run_contacts
+from bionic.reconcile.problem import BIC_MARGIN
 from bionic.reconcile.setup import set_up
 from bionic.reconcile.synthetic import Synthetic, synthetic_measurements
 from bionic.session import Session
@@ -120,6 +122,7 @@ def _measured(
 
 def _reconcile(capsys: pytest.CaptureFixture[str], workspace: Path, measured: tuple[Path, str], out: Path) -> dict:
     measured, truth_words = measured
+    earlier = capsys.readouterr().out  # what the test printed before: kept, not parsed as the JSON
     started = time.time()
     code = main(
         [
@@ -150,7 +153,7 @@ def _reconcile(capsys: pytest.CaptureFixture[str], workspace: Path, measured: tu
         for nm, c in p["candidates"].items()
     )
     print(
-        f"\n[{measured.stem}] {truth_words}\n  verdict {p['verdict']}: {p['words']}\n"
+        f"{earlier}\n[{measured.stem}] {truth_words}\n  verdict {p['verdict']}: {p['words']}\n"
         f"  K = {k['value']:.4g} ± {k['se']:.2g}; before chi2 {g0['chi2']:.3g} (p {g0['p_value']:.2g}); after "
         + (f"chi2 {g1['chi2']:.3g} (p {g1['p_value']:.2g})" if g1 else "-")
         + f"\n  candidates: {cands}\n  separating: {p['separating_conditions']}\n"
@@ -214,57 +217,54 @@ def test_null_wear_truth_is_not_named(
 #: wears at the paper's rate (K of the pressure law has the unit Pa^m: 3e-4 is no level at m = 0.3)
 RUN_IN_M = 0.3
 RUN_IN_LEVEL = 2.0
+#: interrupted weighings: the smooth and the paper's plate weighed at 24 h too (the same runs serve:
+#: a weighing time changes how a run is read, not the run)
+WEIGHINGS = [{**CONDITIONS[0], "test_duration_h": 24.0}, {**CONDITIONS[1], "test_duration_h": 24.0}]
+IDS = ["smooth", "D2.975_S1", "D2_S3", "D4_S2"]
 
 
-def _run_in_measured(truth_session: Session, folder: Path, rng_seed: int) -> tuple[Path, str, Callable[[float], float]]:
+def _run_in_measured(
+    truth_session: Session, folder: Path, rng_seed: int, conditions: list[dict], ids: list[str]
+) -> tuple[Path, str, Callable[[float], float]]:
     """The run-in's truth computed here, not by the code under test's stored curves: its ODE
-    (pressure_power_run_in.mass_loss_mg, the caps wearing flat over 240 h) on the truth runs' own
-    contact data at K = RUN_IN_LEVEL x the truth smooth plate's paper-rate K, plus 3 % noise."""
-    frame = pd.DataFrame([{"kind": "sliding", "id": f"s{i + 1}", **c} for i, c in enumerate(CONDITIONS)])
+    (pressure_power_run_in.mass_loss_mg, the caps wearing flat to each row's weighing time) on the
+    truth runs' own contact data at K = RUN_IN_LEVEL x the truth smooth plate's paper-rate K, plus
+    3 % noise."""
+    frame = pd.DataFrame([{"kind": "sliding", "id": i, **c} for i, c in zip(ids, conditions)])
     setup = set_up(
         truth_session, parse_measured(frame.assign(mass_loss_mg=1.0, u_mass_loss_mg=1.0), "synthetic"), seed=TRUTH_SEED
     )
     _, folders = setup.sim.predict(setup.data, setup.point())
     runs = [run_contacts(f) for f in folders]
     K = RUN_IN_LEVEL * paper_calibrated_K(runs[0], RUN_IN_M)
-    clean = np.array([run_in.mass_loss_mg(r, RUN_IN_M, K)[0] for r in runs])
+    hours = [float(c.get("test_duration_h", truth_session.study.wear.test_duration_h)) for c in conditions]
+    clean = np.array(
+        [run_in.mass_loss_mg(replace(r, duration_s=h * 3600.0), RUN_IN_M, K)[0] for r, h in zip(runs, hours)]
+    )
     noisy = clean * (1.0 + NOISE * np.random.default_rng(rng_seed).standard_normal(len(clean)))
     frame = frame.assign(mass_loss_mg=noisy, u_mass_loss_mg=NOISE * clean, data_origin="synthetic")
-    frame["id"] = ["smooth", "D2.975_S1", "D2_S3", "D4_S2"]
-    path = folder / "hidden_run_in.csv"
+    path = folder / f"hidden_run_in_{len(ids)}rows.csv"
     frame.to_csv(path, index=False)
     words = (
         f"truth run-in m = {RUN_IN_M}, K = {K:.3g}: clean "
-        + ", ".join(f"{i} {v:.4g} mg" for i, v in zip(frame["id"], clean))
-        + " (bumped / smooth "
-        + ", ".join(f"{v / clean[0]:.3f}" for v in clean[1:])
-        + ")"
+        + ", ".join(f"{i} {v:.4g} mg" for i, v in zip(ids, clean))
+        + f"; {len(set(folders))} runs for {len(ids)} rows"
     )
     return path, words, lambda m: paper_calibrated_K(runs[0], m)
 
 
-def test_hidden_run_in_is_named_with_K_calibrated_where_it_is_linear(
-    truth_session: Session, workspace: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    """The caps wearing flat, hidden in the data: the bumped plates' loss is not proportional to K,
-    so reconcile fits K on the smooth row and predicts the bumped rows at it (the level curves every
-    run stores).  It must name the run-in (or tie it, with the weighing time as the measurement that
-    separates: the run-in's bumped / smooth ratio moves with it, the other laws' do not), recover m
-    within max(3 se, 15 %) and, when named, the level K sets (the smooth plate's rate against the
-    paper's) within 15 %.  Measured (2026-12-21): named, m 0.324 +- 0.021 (truth 0.3), level 2.0x,
-    chi^2 181 -> 1.5; the initial-cap pressure law, grit and track engagement lose by delta BIC 10-164."""
-    path, words, paper_K = _run_in_measured(truth_session, tmp_path, rng_seed=31)
-    p = _reconcile(capsys, workspace, (path, words), tmp_path / "out")
+def _check_run_in(p: dict, paper_K: Callable[[float], float], *, may_tie: bool) -> None:
+    """Named with m within max(3 se, 15 %) and the level K sets (K over the paper-rate K at the
+    fitted m: K of the pressure law has the unit Pa^m, so K itself moves with m) within 15 %; or,
+    where the rows cannot separate it (`may_tie`), tied with the weighing time as the measurement
+    that would."""
     assert p["significance"]["significant"], "the hidden run-in must make a significant gap"
-    if p["verdict"] == "ambiguous":
+    if may_tie and p["verdict"] == "ambiguous":
         assert "wear_run_in" in [p["best_candidate"], *p["tied"]], p["words"]
         assert any("test_duration_h" in v for v in p["separating_conditions"].values()), p["separating_conditions"]
     else:
         assert p["verdict"] in ("effect", "partly explained"), p["verdict_reasons"]
         assert [prm["effect"] for prm in p["parameters"]][:1] == ["wear_run_in"], p["words"]
-        # K of the pressure law has the unit Pa^m, so K itself moves with m (measured: m 0.324 for 0.3 gives
-        # K +20 %); the level it sets is m's: K over the K at which the smooth plate wears at the paper's
-        # rate (the ideal line contact of the same stalk), the truth's RUN_IN_LEVEL
         (k,) = p["scales_reconciled"]
         theta, _ = _recovered(p, "wear_run_in", RUN_IN_M)
         level = k["value"] / paper_K(theta)
@@ -274,3 +274,28 @@ def test_hidden_run_in_is_named_with_K_calibrated_where_it_is_linear(
             assert p["gap_after"]["chi2"] < 0.1 * p["gap_before"]["chi2"], (p["gap_before"], p["gap_after"])
     theta, se = _recovered(p, "wear_run_in", RUN_IN_M)
     assert math.isfinite(theta) and abs(theta - RUN_IN_M) < max(3 * se, 0.15 * RUN_IN_M), (theta, se)
+
+
+def test_hidden_run_in_is_named_with_K_calibrated_where_it_is_linear(
+    truth_session: Session, workspace: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The caps wearing flat, hidden in the data: the bumped plates' loss is not proportional to K,
+    so reconcile fits K on the smooth rows and predicts the bumped rows at it (the level curves every
+    run stores).  On the four plates at 240 h it must name the run-in or tie it (with the weighing
+    time as the measurement that separates: its bumped / smooth ratio moves with it, the other laws'
+    do not); with the smooth and the paper's plate weighed at 24 h too (no new run) it must name it,
+    the initial-cap law losing by more than the BIC margin.  Measured (2026-12-21), 4 rows: named,
+    m 0.324 +- 0.021 (truth 0.3), level 1.98x (truth 2), chi^2 181 -> 1.5, the others lose by delta BIC
+    10-164; 6 rows (4 runs): named, m 0.294 +- 0.018, level 2.01x, chi^2 424 -> 7.2, the initial-cap law
+    loses by delta BIC 42 (the paper's plate's bumped / smooth 0.525 at 24 h, 0.642 at 240 h)."""
+    path, words, paper_K = _run_in_measured(truth_session, tmp_path, 31, CONDITIONS, IDS)
+    p = _reconcile(capsys, workspace, (path, words), tmp_path / "out4")
+    _check_run_in(p, paper_K, may_tie=True)
+    path, words, paper_K = _run_in_measured(
+        truth_session, tmp_path, 32, [*CONDITIONS, *WEIGHINGS], [*IDS, "smooth_24h", "D2.975_S1_24h"]
+    )
+    p = _reconcile(capsys, workspace, (path, words), tmp_path / "out6")
+    _check_run_in(p, paper_K, may_tie=False)
+    assert p["engine_runs"]["executed"] == 0  # the 24 h rows read the 240 h rows' runs
+    c = p["candidates"]
+    assert c["wear_pressure_power"]["delta_bic_vs_base"] - c["wear_run_in"]["delta_bic_vs_base"] > BIC_MARGIN, c

@@ -187,3 +187,27 @@ def test_the_run_in_effect_is_post_processing_needs_smooth_and_bumped_mass_loss_
     assert effect.why_not(Study(), both) is None
     # it writes the pressure law's fields: never combined with it (selection.conflict)
     assert selection.conflict(effect, LIBRARY["wear_pressure_power"])
+
+
+def test_a_weighing_time_is_read_from_the_run_not_part_of_it():
+    """An interrupted weighing at 24 h of a condition reuses its 240 h run: the row's run is built at
+    the base study's duration and the Archard loss scales linearly to the row's (the run-in reads its
+    level curves at K x T: the test above)."""
+    from types import SimpleNamespace
+
+    from bionic.reconcile.responses import two_body_mass_loss_mg
+    from bionic.reconcile.simulate import Simulator
+
+    base = Study()
+    sim = Simulator(SimpleNamespace(study=base))  # type: ignore[arg-type]
+    row = base.with_values({"wear.test_duration_h": 24.0, "plate.kind": "smooth"})
+    assert sim.run_study(row) == base.with_values({"plate.kind": "smooth"})
+    metrics = {
+        "archard_mass_loss_mg": 10.0,
+        "archard_volume_m3": 1e-12,
+        "archard_K": base.wear.archard_K,
+        "hardness_Pa": base.wear.hardness_Pa,
+        "finnie_integral_N_m": 0.0,
+        "test_duration_h": base.wear.test_duration_h,
+    }
+    assert two_body_mass_loss_mg(metrics, row) == pytest.approx(10.0 * 24.0 / base.wear.test_duration_h)

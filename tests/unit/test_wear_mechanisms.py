@@ -282,6 +282,10 @@ def test_curves_interpolate_log_linearly_and_select_by_the_study():
         metrics, wear(("track_engagement",), lam=1.0, K=3e-5, Hs=2 * H)
     ) == pytest.approx(2.0 * 1.5, rel=1e-12)
     assert mech.study_mechanism_mass_loss_mg(metrics, wear(())) is None
+    # weighed at 24 h of a run made for 240 h: a law linear in time scales by 0.1 (the run does not change)
+    at_24h = wear(("track_engagement",), lam=1.0)
+    at_24h.test_duration_h = 24.0
+    assert mech.study_mechanism_mass_loss_mg({**metrics, "test_duration_h": 240.0}, at_24h) == pytest.approx(0.2)
     # the run-in's curve is at K calibrated on the smooth plate's rate: the study's K and H do not scale it
     metrics.update({mech.curve_column("pressure_power_run_in", m): 50.0 + 10 * m for m in pp.PRESSURE_EXPONENT.grid})
     assert mech.study_mechanism_mass_loss_mg(

@@ -41,10 +41,14 @@ def _metric(name: str) -> Callable[[Metrics, Study], float]:
 
 
 def two_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
-    """The stalk's own wear of the steel [mg]: a selected wear mechanism, else Archard (+ Finnie)."""
+    """The stalk's own wear of the steel [mg] over the study's test duration: a selected wear
+    mechanism, else Archard (+ Finnie).  The run's metrics are over its own duration (a run does
+    not depend on it: reconcile runs every weighing time of a condition once); every law but the
+    run-in is linear in time, the run-in reads its level curves at the study's K x T."""
     archard_mg = float(metrics["archard_mass_loss_mg"])
     volume = float(metrics["archard_volume_m3"])
     wear = study.wear
+    hours = float(metrics.get("test_duration_h", wear.test_duration_h))
     mechanism_mg = study_mechanism_mass_loss_mg(metrics, wear)  # a wear mechanism (docs/wear-mechanisms.md)
     if mechanism_mg is not None:
         return mechanism_mg
@@ -56,7 +60,7 @@ def two_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
     )
     if volume <= 0:
         return 0.0 if combined <= 0 else math.nan
-    return archard_mg / volume * combined
+    return archard_mg / volume * combined * wear.test_duration_h / hours
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,12 @@ def run_kind_of(effects: Sequence[Effect]) -> Callable[[str], str]:
     return kind_of
 
 
+#: study fields that change how a run is read, never the run: a row's value is set back to the base
+#: study's before its run is built (one run serves every weighing time), and the response scales to
+#: it (responses.two_body_mass_loss_mg)
+READ_ONLY_FIELDS: tuple[str, ...] = ("wear.test_duration_h",)
+
+
 def _same_kind(kind: str) -> str:
     return kind
 
@@ -128,8 +134,16 @@ class Simulator:
             self._metrics[folder] = dict(registry.get(kind).read(folder))
         return self._metrics[folder]
 
+    def run_study(self, study: Study) -> Study:
+        """The study a row's run is built from: its READ_ONLY_FIELDS at the base study's values."""
+        base = self.session.study
+        values = {f: base.get(f) for f in READ_ONLY_FIELDS if study.get(f) != base.get(f)}
+        return study.with_values(values) if values else study
+
     def run(self, jobs: Sequence[tuple[str, Study]], label: str) -> list[Path]:
-        """Folders of (kind, engine study) jobs, run where not done; one engine run per distinct folder."""
+        """Folders of (kind, engine study) jobs, run where not done; one engine run per distinct folder
+        (a row's weighing time is not part of its run: `run_study`)."""
+        jobs = [(kind, self.run_study(study)) for kind, study in jobs]
         by_kind: dict[str, list[int]] = {}
         for index, (kind, _) in enumerate(jobs):
             by_kind.setdefault(kind, []).append(index)

@@ -243,9 +243,11 @@ class WearSection(Section):
     )
     run_in_level: RunInLevel = field(
         "paper_smooth_rate",
-        "the K of pressure_power_run_in (how far its caps wear): paper_smooth_rate = the K at which the "
-        "smooth plate under the run's stalk loses the paper's 142.5 mg per 240 h (archard_K is not "
-        "calibrated); archard_K = wear.archard_K (a calibrated K: reconcile's wear_run_in effect sets it)",
+        "the K at which reconcile's mass-loss response reads pressure_power_run_in (how far its caps wear): "
+        "paper_smooth_rate = the K at which the smooth plate under the run's stalk loses the paper's 142.5 mg "
+        "per 240 h (archard_K is not calibrated; the runs' wear_pressure_power_run_in_m<m>_mass_loss_mg "
+        "curve); archard_K = wear.archard_K (a calibrated K: the wear_run_in effect sets it). A run's "
+        "wear_pressure_power_run_in_mass_loss_mg column is always at archard_K",
     )
     stalk_contact_radius_mm: float | None = field(
         None,

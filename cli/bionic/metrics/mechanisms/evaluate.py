@@ -33,12 +33,11 @@ class MechanismParameters:
 
 class WearChoice(Protocol):
     """What `study_mechanism_mass_loss_mg` reads of a study's wear section (plus each law's parameter
-    field, and ``run_in_level`` when it has one)."""
+    field, and ``test_duration_h`` and ``run_in_level`` when it has them)."""
 
     mechanisms: Sequence[str]
     archard_K: float
     hardness_Pa: float
-    test_duration_h: float
 
 
 def _values(parameters: Mapping[str, float] | MechanismParameters) -> dict[str, float]:
@@ -155,24 +154,33 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
     if law.parameter is None:
         return None
     value = float(getattr(wear, law.parameter.field))
+    # the study's duration against the run's (hand-made metrics or wear sections may have neither)
+    given = getattr(wear, "test_duration_h", None)
+    stored = metrics.get("test_duration_h", given)
+    run_hours = float(stored) if stored is not None else 1.0
+    hours = float(given) if given is not None else run_hours
     if law.calibrated_curve and getattr(wear, "run_in_level", "paper_smooth_rate") == "archard_K":
-        return level_mass_loss_mg(metrics, law.name, value, wear.archard_K, wear.hardness_Pa, wear.test_duration_h)
+        return level_mass_loss_mg(metrics, law.name, value, wear.archard_K, wear.hardness_Pa, hours)
     if law.calibrated_curve:  # K calibrated on the smooth plate's rate: the study's K and H do not enter
-        return mass_loss_from_curves(metrics, law.name, value)
+        if hours == run_hours:
+            return mass_loss_from_curves(metrics, law.name, value)
+        return level_mass_loss_mg(metrics, law.name, value, None, wear.hardness_Pa, hours)
     exponent = law.hardness_exponent(value)
     scale = (wear.archard_K / float(metrics["archard_K"])) * (
         float(metrics["hardness_Pa"]) / wear.hardness_Pa
     ) ** exponent
-    return mass_loss_from_curves(metrics, law.name, value) * scale
+    # every other law's loss is linear in the test duration (the run's curves are over the run's own)
+    return mass_loss_from_curves(metrics, law.name, value) * scale * hours / run_hours
 
 
 def level_mass_loss_mg(
-    metrics: Mapping[str, float], mechanism: str, value: float, K: float, hardness_Pa: float, duration_h: float
+    metrics: Mapping[str, float], mechanism: str, value: float, K: float | None, hardness_Pa: float, duration_h: float
 ) -> float:
     """A law nonlinear in K (the run-in) at parameter ``value``, wear coefficient K, hardness H and
     test duration T, from the run's level curves: every rate is K / H^m x the run's, so the wear
     depends on them only through K H^-m T, which sets the level q = (K / K_ref) (H_run / H)^m
-    (T / T_run) on the curve of each neighbouring grid value (K_ref: its reference K); the mass is
+    (T / T_run) on the curve of each neighbouring grid value (K_ref: its reference K; K None: K_ref
+    itself, the paper's smooth rate, q = T / T_run); the mass is
     PCHIP-interpolated in log mass over log q there (1e-3 of an ODE solve between the levels, which
     are a factor 4 apart) and log-linearly between the two grid values, as the other curves.  NaN
     outside the grid or the levels, and for metrics without level curves (a hand-made run)."""
@@ -190,7 +198,8 @@ def level_mass_loss_mg(
     at_grid = []
     for g in (grid[j], grid[j + 1]):
         exponent = law.hardness_exponent(g)
-        q = K / float(metrics[law.level_reference_column(g)]) * (H_run / hardness_Pa) ** exponent * duration_h / T_run
+        ref = float(metrics[law.level_reference_column(g)])
+        q = (1.0 if K is None else K / ref * (H_run / hardness_Pa) ** exponent) * duration_h / T_run
         masses = np.array([float(metrics[law.level_column(g, k)]) for k in law.K_levels])
         if not (np.all(masses > 0) and q > 0 and log_levels[0] <= math.log(q) <= log_levels[-1]):
             return math.nan
