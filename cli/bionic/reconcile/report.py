@@ -15,6 +15,8 @@ from bionic.report.printsize import DOUBLE_COLUMN_IN, fit_line, new_figure, prin
 
 #: rows labelled by name in the plot up to this many (more would overlap)
 LABELLED_ROWS = 16
+#: measured values spanning more than this factor are drawn on log axes (a decade of weighing times)
+LOG_SPAN = 8.0
 
 #: display scale and unit per response
 DISPLAY = {
@@ -88,14 +90,23 @@ def _measured_vs_predicted_figure(
             [meas, part["base"].to_numpy() * scale] + ([part["after"].to_numpy() * scale] if has_after else [])
         )
         lo, hi = float(np.min(values)), float(np.max(values))
-        pad = 0.05 * (hi - lo if hi > lo else abs(hi) or 1.0)
-        ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.4", lw=1, label="measured = predicted")
+        logarithmic = lo > 0 and hi / lo > LOG_SPAN  # interrupted weighings: values a decade apart
+        if logarithmic:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ends = [lo / 1.2, hi * 1.2]
+        else:
+            pad = 0.05 * (hi - lo if hi > lo else abs(hi) or 1.0)
+            ends = [lo - pad, hi + pad]
+        ax.plot(ends, ends, color="0.4", lw=1, label="measured = predicted")
         labels = [str(v) for v in part["label"]] if "label" in part.columns else [str(i) for i in range(len(part))]
         if len(labels) <= LABELLED_ROWS:
             for xm, ym, text in zip(meas, part["base"].to_numpy() * scale, labels):
                 ax.annotate(text, (xm, ym), textcoords="offset points", xytext=(5, 4), fontsize=8)
         column_in = DOUBLE_COLUMN_IN / len(names)
-        ax.set_xlabel(fit_line(f"measured {name} [{unit}] (bars: +-2u)", column_in, 8.0))
+        ax.set_xlabel(
+            fit_line(f"measured {name} [{unit}] (bars: +-2u{'; log axes' if logarithmic else ''})", column_in, 8.0)
+        )
         ax.set_ylabel(f"predicted [{unit}]")
         ax.legend()
         ax.grid(alpha=0.3)
