@@ -519,8 +519,8 @@ def test_a_mechanisms_parameter_scan_is_not_suggested_as_a_response() -> None:
 
     data = _quick_design()
     scan = curve_columns()
-    for k, name in enumerate(scan):  # strongly moving columns, as the real curves are
-        data[name] = data["normal_force_per_patch_mean_N"] * (10.0 + k)
+    moving_scan = {name: data["normal_force_per_patch_mean_N"] * (10.0 + k) for k, name in enumerate(scan)}
+    data = pd.concat([data, pd.DataFrame(moving_scan)], axis=1)  # strongly moving columns, as the real curves are
     request = flow.OptimizeRequest(data, ["D", "S"], ["normal_force_total_mean_N"], ["min"])
     moving = [s.response for s in flow.moving_responses(request)]
     assert moving and not set(moving) & set(scan)

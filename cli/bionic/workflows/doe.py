@@ -143,10 +143,10 @@ def run_design(
             metrics_frame = metrics_frame.drop(columns=name)
         else:
             metrics_frame = metrics_frame.rename(columns={name: f"metric_{name}"})
-    out = pd.concat([out, metrics_frame], axis=1)
-    out["run_folder"] = [str(folder) for folder, _ in results]
-    out["status"] = [o.status for o in outcomes]
-    return out
+    runs = pd.DataFrame({"run_folder": [str(folder) for folder, _ in results], "status": [o.status for o in outcomes]})
+    # one concat and a copy: columns inserted one by one into ~200 metric columns fragmented the frame
+    # (pandas' PerformanceWarning, 12 times per engine tier)
+    return pd.concat([out, metrics_frame, runs], axis=1).copy()
 
 
 # ----------------------------------------------------------------------------- bionic doe
