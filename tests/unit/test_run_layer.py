@@ -282,3 +282,24 @@ def test_sigterm_of_the_client_marks_the_run_interrupted(tmp_path: Path, fake_bi
     (folder,) = workspace.glob("*/bending/*")
     assert json.loads((folder / FAILED).read_text())["failure"] == "EngineInterrupted"
     assert run_status(folder) == "failed" and not (folder / RUNNING).exists()
+
+
+def test_an_engine_whose_client_died_before_the_death_signal_was_armed_never_starts() -> None:
+    """The launch wrapper (setpriv --pdeathsig KILL, then the armed-start guard) execs the engine only
+    if its parent is still the client whose pid it was given: a client killed between the fork and
+    setpriv's prctl (seen once in CI) leaves no orphan engine.  Checked with the guard itself: the
+    right parent runs the command, any other pid exits 125 without running it."""
+    import shutil
+
+    from bionic.engine.profile import ARMED_START
+
+    sh = shutil.which("sh")
+    assert sh is not None
+    ran = subprocess.run([sh, "-c", ARMED_START, "guard", str(os.getpid()), "echo", "ran"], capture_output=True)
+    assert ran.returncode == 0 and ran.stdout == b"ran\n"
+    orphan = subprocess.run([sh, "-c", ARMED_START, "guard", "1", "echo", "ran"], capture_output=True)
+    assert orphan.returncode == 125 and orphan.stdout == b""
+    argv = EngineProfile.from_environment().command("deck.lmp", "log.lammps")
+    if shutil.which("setpriv"):
+        assert argv[:4] == [shutil.which("setpriv"), "--pdeathsig", "KILL", "--"]
+        assert argv[argv.index(ARMED_START) + 2] == str(os.getpid())

@@ -52,6 +52,11 @@ LOOPBACK_UP_EXEC = (
 )
 
 
+#: after setpriv armed the parent-death signal: exec the engine only if the parent is still the client
+#: whose pid is $1 (else it died before the signal was armed: exit 125, nothing runs)
+ARMED_START = 'test "$PPID" = "$1" || exit 125; shift; exec "$@"'
+
+
 @dataclass(frozen=True)
 class EngineProfile:
     """A launch profile for LIGGGHTS."""
@@ -146,11 +151,16 @@ class EngineProfile:
             argv = [self.resolve_mpirun(), "-np", str(self.np), "--oversubscribe", *argv]
             if not self.mpi_interface:
                 argv = [*_netns_prefix(), *argv]
-        setpriv = shutil.which("setpriv")
-        if setpriv:
+        setpriv, sh = shutil.which("setpriv"), shutil.which("sh")
+        if setpriv and sh:
             # The engine gets SIGKILL when the client dies, even by SIGKILL, so a killed study
-            # never leaves an orphan engine writing into a run folder.
-            argv = [setpriv, "--pdeathsig", "KILL", "--", *argv]
+            # never leaves an orphan engine writing into a run folder.  A client killed between
+            # the fork and setpriv's prctl would not be seen (the signal is armed for the parent
+            # alive at that moment: seen once in CI, a study killed as it started its next run), so
+            # once armed, the engine starts only if its parent is still this client.  The script is
+            # a constant; the client's pid and the argv are its arguments, never parsed as shell.
+            client = str(os.getpid())
+            argv = [setpriv, "--pdeathsig", "KILL", "--", sh, "-c", ARMED_START, "bionic-engine", client, *argv]
         return argv
 
     def version(self) -> str:
