@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bionic.geometry.stalk import second_moment_m4
-from bionic.metrics.mechanisms import study_mechanism_mass_loss_mg
+from bionic.metrics.mechanisms import study_mechanism_mass_loss_mg, test_hours
 from bionic.study import Study
 from bionic.units import MM
 
@@ -48,7 +48,7 @@ def two_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
     archard_mg = float(metrics["archard_mass_loss_mg"])
     volume = float(metrics["archard_volume_m3"])
     wear = study.wear
-    hours = float(metrics.get("test_duration_h", wear.test_duration_h))
+    hours, run_hours = test_hours(metrics, wear)
     mechanism_mg = study_mechanism_mass_loss_mg(metrics, wear)  # a wear mechanism (docs/wear-mechanisms.md)
     if mechanism_mg is not None:
         return mechanism_mg
@@ -60,7 +60,7 @@ def two_body_mass_loss_mg(metrics: Metrics, study: Study) -> float:
     )
     if volume <= 0:
         return 0.0 if combined <= 0 else math.nan
-    return archard_mg / volume * combined * wear.test_duration_h / hours
+    return archard_mg / volume * combined * hours / run_hours
 
 
 @dataclass(frozen=True)

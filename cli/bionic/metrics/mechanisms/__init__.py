@@ -57,6 +57,7 @@ _LAZY = {
             "mechanism_metrics",
             "run_mechanism_metrics",
             "study_mechanism_mass_loss_mg",
+            "test_hours",
         ),
         "evaluate",
     ),

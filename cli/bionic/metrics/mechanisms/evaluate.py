@@ -136,6 +136,16 @@ def mass_loss_from_curves(metrics: Mapping[str, float], mechanism: str, value: f
     return float(np.exp(np.interp(value, grid, np.log(ys))))
 
 
+def test_hours(metrics: Mapping[str, float], wear: object) -> tuple[float, float]:
+    """(the study's test duration, the run's) [h]: a run's metrics are over its own duration, a
+    study may read them at another (an interrupted weighing); either missing (hand-made metrics or
+    wear sections) takes the other's, both missing 1 (no rescaling)."""
+    given = getattr(wear, "test_duration_h", None)
+    stored = metrics.get("test_duration_h", given)
+    run_hours = float(stored) if stored is not None else 1.0
+    return (float(given) if given is not None else run_hours), run_hours
+
+
 def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice) -> float | None:
     """The mass loss [mg] of the curve-storing mechanism a study's wear section selects
     (``wear.mechanisms``, at most one), at the study's K and H, from the run's stored curves (made
@@ -154,11 +164,7 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
     if law.parameter is None:
         return None
     value = float(getattr(wear, law.parameter.field))
-    # the study's duration against the run's (hand-made metrics or wear sections may have neither)
-    given = getattr(wear, "test_duration_h", None)
-    stored = metrics.get("test_duration_h", given)
-    run_hours = float(stored) if stored is not None else 1.0
-    hours = float(given) if given is not None else run_hours
+    hours, run_hours = test_hours(metrics, wear)
     if law.calibrated_curve and getattr(wear, "run_in_level", "paper_smooth_rate") == "archard_K":
         return level_mass_loss_mg(metrics, law.name, value, wear.archard_K, wear.hardness_Pa, hours)
     if law.calibrated_curve:  # K calibrated on the smooth plate's rate: the study's K and H do not enter

@@ -44,7 +44,7 @@ def paper_smooth_mg(duration_s: float) -> float:
 
 #: mass loss [mg] of a run at a parameter value (in the parameter's SI unit, `Parameter.si_scale`)
 CurveFunction = Callable[["RunContacts", float], float]
-#: a law's mass loss [mg] at each of its K levels x the run's K, at one grid value
+#: a law's mass loss [mg] at each of its K levels x its reference K, at one grid value
 LevelFunction = Callable[["RunContacts", float], Sequence[float]]
 #: a law's metrics.json columns at the study's parameters ({setup key: SI value})
 StudyFunction = Callable[["RunContacts", Mapping[str, float]], dict[str, float]]
