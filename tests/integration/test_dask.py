@@ -107,6 +107,8 @@ def test_scheduler_and_two_workers_give_the_local_results(engine: EngineProfile,
     assert [o.status for o in again] == ["cached"] * 4
 
 
+#: the smallest design the doe command runs (2 x 2 + the smooth baseline) on the shortest runs that
+#: still have a steady window: the test compares two executors, not the physics
 TINY_DOE = [
     "--profile",
     "quick",
@@ -119,9 +121,9 @@ TINY_DOE = [
     "--set",
     "sliding.strokes=1",
     "--set",
-    "sliding.stroke_mm=4",
+    "sliding.stroke_mm=2",
     "--set",
-    "sliding.stalk_length_mm=12",
+    "sliding.stalk_length_mm=8",
     "--json",
 ]
 

@@ -2,7 +2,7 @@
 `bionic optimize --confirm` on its results.csv.
 
 Reduced to stay inside the test budget: a 2x2 factorial over D and S plus 2 centre points
-(+ the smooth baseline), a 20 mm stalk and one stroke of 4 mm (a 3 mm steady window: the
+(+ the smooth baseline), a 12 mm stalk and one stroke of 4 mm (a 3 mm steady window: the
 force balance and the bump patches need no reversal). The full 14-run design is
 `make demo`. Physics checked on every row: under a constant load the time-averaged total normal
 force on the bottom plate equals load + stalk weight (2 %), whatever the plate.
@@ -35,7 +35,7 @@ REDUCED = [
     "--set",
     "sliding.stroke_mm=4",
     "--set",
-    "sliding.stalk_length_mm=20",
+    "sliding.stalk_length_mm=12",
 ]
 
 

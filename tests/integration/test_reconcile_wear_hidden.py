@@ -1,7 +1,7 @@
 """Hidden-effect tests of the wear mechanisms through `bionic reconcile` (the CLI, real engine).
 
 Per mechanism the "measured" CSV is made here by the simulator with the mechanism switched on at
-another discretisation and placement seed than the model the reconcile uses (truth: 0.35 mm
+another discretisation and placement seed than the model the reconcile uses (truth: 0.7 mm
 slices, seed 7, K = 3e-4; model: the study's 0.5 mm slices, seed 0, K = 1e-5), at four design
 points (smooth and three bumped plates differing in D and S), plus 3 % seeded Gaussian noise
 (u = 3 % given).  The reconcile is told nothing about the truth: it must name the mechanism and
@@ -47,7 +47,7 @@ pytestmark = pytest.mark.engine
 SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1"]
 #: the truth's discretisation and scale: not the model's
 TRUTH_K = 3e-4
-TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.35", f"wear.archard_K={TRUTH_K:g}"]
+TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.7", f"wear.archard_K={TRUTH_K:g}"]
 TRUTH_SEED = 7
 NOISE = 0.03
 CONDITIONS = [
@@ -68,9 +68,10 @@ CASES = {
 #: discretisation table: m 0.586 / 0.575, lambda 1.04 / 1.05 mm at 3 strands / 0.25 mm slices); 25 % for
 #: grit, whose parameter is known to move by 19 % between those two (K_3/K for -64 %: 6.37 at 3 strands,
 #: 5.37 at 0.25 mm slices: the smooth plate's grain transit work grows with finer slices), so the model's
-#: K_3/K comes out above a finer-slice truth.  The truth is at 0.35 mm (this module 451 -> 308 CPU-s against 0.25 mm);
-#: measured there (2026-12-21): m 0.601 +- 0.007 (truth 0.6), lambda 1.00 +- 0.03 mm (1.0), K_3/K 6.76 +-
-#: 0.12 (6.0: +13 %, inside 25 %)
+#: K_3/K comes out above a finer-slice truth.  The truth is coarser than the model, at 0.7 mm: its runs cost
+#: 0.2x those at 0.35 mm (8 runs: 35 s against 175 s of engine wall on 2 cores); measured there (2026-12-21):
+#: m 0.607 +- 0.007 (truth 0.6), lambda 0.970 +- 0.026 mm (1.0), K_3/K 6.37 +- 0.11 (6.0: +6 %); at 0.35 mm
+#: they were 0.601, 1.00 mm and 6.76 (+13 %)
 REL_TOL = {"pressure_power": 0.15, "track_engagement": 0.15, "third_body_grit": 0.25}
 
 
@@ -284,10 +285,10 @@ def test_hidden_run_in_is_named_with_K_calibrated_where_it_is_linear(
     run stores).  On the four plates at 240 h it must name the run-in or tie it (with the weighing
     time as the measurement that separates: its bumped / smooth ratio moves with it, the other laws'
     do not); with the smooth and the paper's plate weighed at 24 h too (no new run) it must name it,
-    the initial-cap law losing by more than the BIC margin.  Measured (2026-12-21), 4 rows: named,
-    m 0.324 +- 0.021 (truth 0.3), level 1.98x (truth 2), chi^2 181 -> 1.5, the others lose by delta BIC
-    10-164; 6 rows (4 runs): named, m 0.294 +- 0.018, level 2.01x, chi^2 424 -> 7.2, the initial-cap law
-    loses by delta BIC 42 (the paper's plate's bumped / smooth 0.525 at 24 h, 0.642 at 240 h)."""
+    the initial-cap law losing by more than the BIC margin.  Measured (2026-12-21, truth at 0.7 mm slices),
+    4 rows: named, m 0.354 +- 0.022 (truth 0.3), level 1.99x (truth 2), chi^2 169 -> 1.6, the others lose
+    by delta BIC 10-153; 6 rows (4 runs): named, m 0.312 +- 0.017, level 2.02x, chi^2 398 -> 7.8, the
+    initial-cap law loses by delta BIC 41."""
     path, words, paper_K = _run_in_measured(truth_session, tmp_path, 31, CONDITIONS, IDS)
     p = _reconcile(capsys, workspace, (path, words), tmp_path / "out4")
     _check_run_in(p, paper_K, may_tie=True)

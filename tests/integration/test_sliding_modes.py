@@ -28,6 +28,10 @@ def run_all(studies, workspace: Path, engine) -> list[dict[str, float]]:
 
 
 SHORT = ("sliding.stalk_length_mm=12", "sliding.strokes=1")
+#: a plate just large enough for the short stalk's stroke: the five bumps it rides (of the 25 within
+#: reach on the full plate, 7 touched) and their flat surround, so the mesh has ~1/4 of the triangles;
+#: a mesh run's step costs in proportion to them (docs/sliding.md)
+SMALL_PLATE = ("plate.length_mm=16", "plate.width_mm=10")
 
 
 def test_servo_load_plate_and_displacement_control(workspace: Path, engine) -> None:
@@ -97,11 +101,13 @@ def test_mesh_and_sphere_bumps_agree_and_in_deck_archard_matches_the_contacts(wo
     """The STL mesh path (default tessellation: 10 um chordal tolerance) against the exact
     fixed-sphere bumps (D 3 / S 1): mean total normal force within 2 %, force per contact patch,
     friction coefficient and Archard volume within 5 %.  The force per (stalk sphere, bump)
-    contact is guarded within 20 % only: measured +11 %, and no tessellation brings it within
-    5 % (the engine's facet contacts, docs/sliding.md "Do they agree?").  On the mesh, the
+    contact is guarded within 20 % only: measured +11 % on the full plate, +12 % on this small one
+    (the other four +0.4 / +1.3 / -0.6 / -0.1 %, 942 triangles, 29 s against 78 s for the full plate's
+    4682), and no tessellation brings it within 5 % (the engine's facet contacts, docs/sliding.md
+    "Do they agree?").  On the mesh, the
     in-deck Archard integral equals the per-contact post-processing within 2 %, and the
     engine's Finnie wear the Finnie formula applied to the contact samples within 10 %."""
-    common = ("plate.kind=bumped", *SHORT)
+    common = ("plate.kind=bumped", *SMALL_PLATE, *SHORT)
     spheres, mesh = run_all([quick(*common), quick(*common, "plate.representation=mesh")], workspace, engine)
     assert mesh["normal_force_total_mean_N"] == pytest.approx(spheres["normal_force_total_mean_N"], rel=0.02)
     assert mesh["normal_force_per_patch_mean_N"] == pytest.approx(spheres["normal_force_per_patch_mean_N"], rel=0.05)

@@ -1,6 +1,9 @@
 """Sliding physics with the real engine (quick profile, small cases); each test states its tolerance.
 
-Engine time of this module: about 25 s (two quick runs at once) on a 2-core machine.
+The stalk is 20 mm long, not the default 50 mm: no check here depends on the length (load, friction,
+Archard, the stroke, the support metrics against the rigid geometry at the same length), and the
+smooth run is the one tests/integration/test_reconcile_wear.py uses (the shared workspace runs it
+once).  Engine time: ~33 s of the two runs at once on 2 cores, against ~100 s at 50 mm.
 """
 
 from __future__ import annotations
@@ -28,14 +31,18 @@ def quick(*overrides: str):
     return load_study(None, profile="quick", overrides=list(overrides))
 
 
+#: the quick profile's two 4 mm strokes on a 20 mm stalk (the same runs as test_reconcile_wear.py's)
+SHORT = ("sliding.stalk_length_mm=20", "sliding.strokes=2", "sliding.stroke_mm=4")
+
+
 @pytest.fixture(scope="module")
 def smooth_and_bumped(shared_runs, engine):
-    """The default study (quick profile) on the smooth and on the bumped plate (D 3, S 1 mm)."""
+    """The quick study on the smooth and on the bumped plate (D 3, S 1 mm), the stalk 20 mm long."""
     from bionic.engine.executors import LocalExecutor
 
     workspace = shared_runs
     executor = LocalExecutor(engine, workers=2, timeout_s=900, progress=False)
-    studies = [quick("plate.kind=smooth"), quick("plate.kind=bumped")]
+    studies = [quick("plate.kind=smooth", *SHORT), quick("plate.kind=bumped", *SHORT)]
     folders = [prepare_run(sliding_spec(s), workspace, s.name, engine) for s in studies]
     raise_for_failures(executor.run(folders))
     return [read_sliding_metrics(f) for f in folders], folders
@@ -90,13 +97,16 @@ def test_the_stalk_follows_the_stroke_it_is_driven_on(smooth_and_bumped) -> None
 
 def test_bumps_keep_the_total_but_concentrate_it_on_fewer_contacts(smooth_and_bumped) -> None:
     """Same load on bumps (D 3, S 1): the total stays load + weight (2 %), while contacts drop,
-    the force per contact rises, the stalk spends far less time in contact and vibrates."""
+    the force per contact rises, the stalk spends far less time in contact and vibrates.  The time in
+    contact is bounded at 0.6 of the smooth plate's: a rigid cylinder on these bumps is in contact
+    0.50 (50 mm) to 0.51 (20 mm) of the time, and the DEM stalk 0.45 / 0.51 (the support metrics'
+    test compares the two within 20 %)."""
     (smooth, bumped), _ = smooth_and_bumped
     expected = bumped["load_N"] + bumped["stalk_weight_N"]
     assert bumped["normal_force_total_mean_N"] == pytest.approx(expected, rel=0.02)
     assert bumped["contacts_mean"] < 0.3 * smooth["contacts_mean"]
     assert bumped["normal_force_per_contact_mean_N"] > 3 * smooth["normal_force_per_contact_mean_N"]
-    assert bumped["contact_time_fraction"] < 0.5 * smooth["contact_time_fraction"]
+    assert bumped["contact_time_fraction"] < 0.6 * smooth["contact_time_fraction"]
     assert smooth["vibration_amplitude_m"] < 1e-8 < 1e-6 < bumped["vibration_amplitude_m"]
     # bump passing: the stalk crosses a row every half pitch; its vibration is at v / (p/2) or a
     # harmonic of it
@@ -136,10 +146,10 @@ def test_metrics_json_and_tables_are_written(smooth_and_bumped) -> None:
 def test_support_metrics_mean_the_same_on_both_plates_and_sit_at_the_rigid_geometry(smooth_and_bumped) -> None:
     """Smooth: never airborne, every support bin engaged (exactly 1).  Bumped (D 3, S 1): the
     engaged fraction of the column bins and the per-bump duty cycle are those of a rigid
-    cylinder on the same path within 20 % (measured 0.45 vs 0.50 and 0.23 vs 0.25 at D 2.975),
-    the stalk is off all supports less than 15 % of the time, and the vibration amplitude is the
-    rigid ride amplitude within a factor 2 (measured 0.74) - and flagged as discretisation-
-    dependent."""
+    cylinder on the same path within 20 % (measured 0.52 vs 0.51 and 0.27 vs 0.26 here; 0.45 vs
+    0.50 and 0.23 vs 0.25 at D 2.975 on a 50 mm stalk), the stalk is off all supports less than
+    15 % of the time, and the vibration amplitude is the rigid ride amplitude within a factor 2
+    (measured 0.74) - and flagged as discretisation-dependent."""
     (smooth, bumped), _ = smooth_and_bumped
     assert smooth["airborne_fraction"] == 0.0
     assert smooth["contact_time_fraction"] == 1.0

@@ -62,6 +62,26 @@ def test_reciprocal_interpolation_is_exact_for_added_compliance() -> None:
         assert curve(x) == pytest.approx(1 / (a + b * x), rel=1e-12)
 
 
+def test_row_curve_evaluates_scipys_pchip_inside_outside_and_at_the_breaks() -> None:
+    """RowCurve evaluates the PCHIP's pieces itself (a fit calls it ~10^5 times); it must be scipy's
+    PchipInterpolator with extrapolate=True to rounding, reciprocal or not, at the breaks too."""
+    from scipy.interpolate import PchipInterpolator
+
+    rng = np.random.default_rng(4)
+    coords = np.sort(rng.uniform(0.0, 2.0, 7))
+    values = 1.0 + rng.uniform(0.0, 3.0, 7)
+    points = np.concatenate([rng.uniform(-0.5, 2.5, 200), coords, [coords[0] - 1.0, coords[-1] + 1.0]])
+    for reciprocal in (False, True):
+        curve = stats.RowCurve(coords, values, reciprocal=reciprocal)
+        target = 1.0 / values if reciprocal else values
+        expected = PchipInterpolator(coords, target, extrapolate=True)(points)
+        expected = 1.0 / expected if reciprocal else expected
+        got = np.array([curve(x) for x in points])
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
+    assert math.isnan(stats.RowCurve(coords, values)(math.nan))
+    assert stats.RowCurve(np.array([1.0]), np.array([5.0]))(3.0) == 5.0
+
+
 def test_fit_recovers_parameter_and_its_standard_error() -> None:
     """Monte Carlo: the fitted theta scatters with the reported standard error (within 15 %)."""
     x = np.linspace(30, 70, 6)

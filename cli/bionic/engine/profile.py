@@ -22,6 +22,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -200,10 +201,15 @@ def _netns_prefix() -> tuple[str, ...]:
     return prefix if proc.returncode == 0 else ()
 
 
-@lru_cache(maxsize=8)
-def _probe(path: str, mtime: float) -> tuple[str, dict[str, set[str]]]:
-    """Run `liggghts -h` once per binary (cached on path + mtime), in a scratch folder (the
-    engine writes log.liggghts into its working folder) as an isolated singleton."""
+#: `liggghts -h` is run again this many times when its output holds no version: seen once in CI's
+#: engine tier (two `bionic bend` started 0.3 s apart on a loaded machine), not reproduced in 180
+#: concurrent probes under load; a real non-LIGGGHTS binary fails every attempt the same way
+PROBE_ATTEMPTS = 3
+
+
+def _help_text(path: str) -> tuple[int, str]:
+    """Exit code and output of `liggghts -h`, run in a scratch folder (the engine writes
+    log.liggghts into its working folder, Open MPI its session directory) as an isolated singleton."""
     try:
         with tempfile.TemporaryDirectory(prefix="bionic-probe-") as scratch:
             proc = subprocess.run(
@@ -212,15 +218,31 @@ def _probe(path: str, mtime: float) -> tuple[str, dict[str, set[str]]]:
                 text=True,
                 timeout=60,
                 cwd=scratch,
-                env={**os.environ, **ROOT_MPI_ENV, **SINGLE_HOST_MPI_ENV},
+                env={**os.environ, **ROOT_MPI_ENV, **SINGLE_HOST_MPI_ENV, MPI_SESSION_DIR_ENV: scratch},
                 stdin=subprocess.DEVNULL,
             )
     except (OSError, subprocess.TimeoutExpired) as exc:
         raise EngineNotFound(f"LIGGGHTS binary '{path}' cannot be run: {exc}") from None
-    text = proc.stdout + proc.stderr
-    match = re.search(r"Version ([^,)]+)", text)
-    if not match:
-        raise EngineNotFound(f"'{path}' does not look like LIGGGHTS (no version in `-h` output)")
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+@lru_cache(maxsize=8)
+def _probe(path: str, mtime: float) -> tuple[str, dict[str, set[str]]]:
+    """The version and the style lists of `liggghts -h`, once per binary (cached on path + mtime);
+    a run whose output holds no version is tried again (PROBE_ATTEMPTS), then refused with its
+    exit code and the start of its output."""
+    for attempt in range(PROBE_ATTEMPTS):
+        code, text = _help_text(path)
+        match = re.search(r"Version ([^,)]+)", text)
+        if match:
+            break
+        if attempt + 1 < PROBE_ATTEMPTS:
+            time.sleep(0.5 * (attempt + 1))
+    else:
+        start = " ".join(text.split())[:160] or "nothing"
+        raise EngineNotFound(
+            f"'{path}' does not look like LIGGGHTS (no version in `-h` output; exit code {code}, printed: {start})"
+        )
     styles: dict[str, set[str]] = {}
     current: str | None = None
     for line in text.splitlines():

@@ -15,6 +15,8 @@ ambiguous, with the cosine similarity of their signatures (> `collinear` = nearl
 
 from __future__ import annotations
 
+import bisect
+
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -179,11 +181,22 @@ class RowCurve:
         self._interp = (
             interpolate.PchipInterpolator(self.coords, target, extrapolate=True) if len(self.coords) >= 2 else None
         )
+        # the PCHIP's cubic pieces as plain floats: a fit evaluates one coordinate at a time, ~10^5
+        # times per reconcile, and scipy's call costs ~15 us of array handling per scalar
+        if self._interp is not None:
+            self._breaks = [float(x) for x in self._interp.x]
+            self._pieces = [tuple(float(c) for c in self._interp.c[:, i]) for i in range(self._interp.c.shape[1])]
 
     def __call__(self, coord: float) -> float:
+        """The interpolated response at one coordinate (the end pieces extrapolate, as scipy's
+        PPoly with extrapolate=True)."""
         if self._interp is None:
             return float(self.values[0])
-        value = float(self._interp(coord))
+        x = float(coord)
+        i = min(max(bisect.bisect_right(self._breaks, x) - 1, 0), len(self._pieces) - 1)
+        c3, c2, c1, c0 = self._pieces[i]
+        dx = x - self._breaks[i]
+        value = ((c3 * dx + c2) * dx + c1) * dx + c0
         return 1.0 / value if self.reciprocal else value
 
 

@@ -7,10 +7,11 @@ Why: this is the one place that loops over the registry; a law's own arithmetic 
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import pandas as pd
@@ -18,6 +19,9 @@ import pandas as pd
 from bionic.metrics.mechanisms import registry
 from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts, track_statistics
 from bionic.metrics.mechanisms.registry import PAPER_SMOOTH_MG
+
+if TYPE_CHECKING:
+    from scipy.interpolate import PchipInterpolator
 
 #: track statistics a run's metrics.json leaves out (`mechanism_metrics` has them)
 UNSTORED_TRACK_STATISTICS = ("track_established_bumps_fraction", "track_established_flat_fraction")
@@ -179,6 +183,24 @@ def study_mechanism_mass_loss_mg(metrics: Mapping[str, float], wear: WearChoice)
     return mass_loss_from_curves(metrics, law.name, value) * scale * hours / run_hours
 
 
+@functools.cache
+def _level_columns(mechanism: str, value: float) -> tuple[str, tuple[str, ...]]:
+    """The reference-K column and the level columns of a law at one grid value (built once: the
+    reconcile's fits read them thousands of times)."""
+    law = registry.law(mechanism)
+    return law.level_reference_column(value), tuple(law.level_column(value, k) for k in law.K_levels)
+
+
+@functools.lru_cache(maxsize=8192)
+def _log_mass_interpolant(log_levels: tuple[float, ...], log_masses: tuple[float, ...]) -> PchipInterpolator:
+    """PCHIP of log mass over log level for one run's level curve at one grid value: built once per
+    curve (a reconcile evaluates the same few curves thousands of times; building it was 70 % of a
+    wear reconcile's time)."""
+    from scipy.interpolate import PchipInterpolator
+
+    return PchipInterpolator(np.asarray(log_levels), np.asarray(log_masses))
+
+
 def level_mass_loss_mg(
     metrics: Mapping[str, float], mechanism: str, value: float, K: float | None, hardness_Pa: float, duration_h: float
 ) -> float:
@@ -190,8 +212,6 @@ def level_mass_loss_mg(
     PCHIP-interpolated in log mass over log q there (1e-3 of an ODE solve between the levels, which
     are a factor 4 apart) and log-linearly between the two grid values, as the other curves.  NaN
     outside the grid or the levels, and for metrics without level curves (a hand-made run)."""
-    from scipy.interpolate import PchipInterpolator
-
     law = registry.law(mechanism)
     if law.parameter is None or law.level_curve is None:
         raise ValueError(f"wear mechanism {mechanism!r} stores no level curve")
@@ -199,16 +219,18 @@ def level_mass_loss_mg(
     if not grid[0] <= value <= grid[-1] or law.level_reference_column(grid[0]) not in metrics:
         return math.nan  # outside the grid, or a run that stores no level curves
     j = min(int(np.searchsorted(grid, value, side="right")) - 1, len(grid) - 2)
-    log_levels = np.log(np.asarray(law.K_levels, float))
+    log_levels = tuple(math.log(k) for k in law.K_levels)
     H_run, T_run = float(metrics["hardness_Pa"]), float(metrics["test_duration_h"])
     at_grid = []
     for g in (grid[j], grid[j + 1]):
         exponent = law.hardness_exponent(g)
-        ref = float(metrics[law.level_reference_column(g)])
+        reference_column, columns = _level_columns(mechanism, g)
+        ref = float(metrics[reference_column])
         q = (1.0 if K is None else K / ref * (H_run / hardness_Pa) ** exponent) * duration_h / T_run
-        masses = np.array([float(metrics[law.level_column(g, k)]) for k in law.K_levels])
-        if not (np.all(masses > 0) and q > 0 and log_levels[0] <= math.log(q) <= log_levels[-1]):
+        masses = [float(metrics[c]) for c in columns]
+        if not (all(m > 0 for m in masses) and q > 0 and log_levels[0] <= math.log(q) <= log_levels[-1]):
             return math.nan
-        at_grid.append(float(np.exp(PchipInterpolator(log_levels, np.log(masses))(math.log(q)))))
+        interpolant = _log_mass_interpolant(log_levels, tuple(math.log(m) for m in masses))
+        at_grid.append(math.exp(float(interpolant(math.log(q)))))
     t = (value - grid[j]) / (grid[j + 1] - grid[j])
     return float(np.exp((1.0 - t) * math.log(at_grid[0]) + t * math.log(at_grid[1])))
