@@ -16,7 +16,6 @@ ambiguous, with the cosine similarity of their signatures (> `collinear` = nearl
 from __future__ import annotations
 
 import bisect
-
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
