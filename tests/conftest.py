@@ -16,23 +16,24 @@ from bionic.engine.profile import EngineProfile
 os.environ.setdefault("BIONIC_PROGRESS", "0")
 FIXTURES = Path(__file__).parent / "fixtures"
 #: CPU seconds of the heaviest engine test modules (engine runs included), measured with
-#: `BIONIC_TEST_CPU=FILE make test-engine` on 2 cores (2026-12-21); only their order matters (see below)
+#: `BIONIC_TEST_CPU=FILE make test-engine` on 2 cores (2026-12-21, after the cuts of commit 04b5d52);
+#: only their order matters (see below)
 ENGINE_CPU_S = {
-    "test_reconcile_wear_hidden.py": 310.0,
-    "test_sliding_modes.py": 285.0,
-    "test_reconcile_honesty.py": 228.0,
-    "test_reconcile.py": 217.0,
-    "test_sliding_rigid.py": 140.0,
-    "test_doe_sliding.py": 131.0,
-    "test_dask.py": 122.0,
-    "test_calibrate.py": 108.0,
-    "test_reconcile_wear.py": 94.0,
-    "test_sliding_physics.py": 92.0,
-    "test_reconcile_sliding.py": 86.0,
-    "test_sliding_pushed.py": 76.0,
-    "test_report_study.py": 74.0,
-    "test_resume.py": 59.0,
-    "test_bending_physics.py": 58.0,
+    "test_reconcile_honesty.py": 131.0,
+    "test_reconcile.py": 105.0,
+    "test_reconcile_wear_hidden.py": 102.0,
+    "test_sliding_rigid.py": 96.0,
+    "test_sliding_modes.py": 83.0,
+    "test_calibrate.py": 57.0,
+    "test_doe_sliding.py": 47.0,
+    "test_dask.py": 43.0,
+    "test_reconcile_sliding.py": 41.0,
+    "test_sliding_pushed.py": 37.0,
+    "test_report_study.py": 35.0,
+    "test_reconcile_wear.py": 32.0,
+    "test_resume.py": 31.0,
+    "test_bending_physics.py": 30.0,
+    "test_sliding_physics.py": 22.0,
 }
 INTEGRATION = Path(__file__).parent / "integration"
 
