@@ -65,11 +65,12 @@ def mechanism_curves(run: RunContacts) -> dict[str, float]:
                     for v in law.parameter.grid
                 }
             )
-        if law.level_curve is not None and law.level_reference is not None:
+        if law.levels is not None:
+            levels = law.levels
             for v in law.parameter.grid:
                 si = v * law.parameter.si_scale
-                out[law.level_reference_column(v)] = float(law.level_reference(run, si))
-                out.update({law.level_column(v, k): float(x) for k, x in zip(law.K_levels, law.level_curve(run, si))})
+                out[law.level_reference_column(v)] = float(levels.reference_K(run, si))
+                out.update({law.level_column(v, k): float(x) for k, x in zip(levels.factors, levels.masses(run, si))})
     return out
 
 
@@ -188,7 +189,9 @@ def _level_columns(mechanism: str, value: float) -> tuple[str, tuple[str, ...]]:
     """The reference-K column and the level columns of a law at one grid value (built once: the
     reconcile's fits read them thousands of times)."""
     law = registry.law(mechanism)
-    return law.level_reference_column(value), tuple(law.level_column(value, k) for k in law.K_levels)
+    if law.levels is None:
+        raise ValueError(f"wear mechanism {mechanism!r} stores no level curve")
+    return law.level_reference_column(value), tuple(law.level_column(value, k) for k in law.levels.factors)
 
 
 @functools.lru_cache(maxsize=8192)
@@ -213,13 +216,13 @@ def level_mass_loss_mg(
     are a factor 4 apart) and log-linearly between the two grid values, as the other curves.  NaN
     outside the grid or the levels, and for metrics without level curves (a hand-made run)."""
     law = registry.law(mechanism)
-    if law.parameter is None or law.level_curve is None:
+    if law.parameter is None or law.levels is None:
         raise ValueError(f"wear mechanism {mechanism!r} stores no level curve")
     grid = law.parameter.grid
     if not grid[0] <= value <= grid[-1] or law.level_reference_column(grid[0]) not in metrics:
         return math.nan  # outside the grid, or a run that stores no level curves
     j = min(int(np.searchsorted(grid, value, side="right")) - 1, len(grid) - 2)
-    log_levels = tuple(math.log(k) for k in law.K_levels)
+    log_levels = tuple(math.log(k) for k in law.levels.factors)
     H_run, T_run = float(metrics["hardness_Pa"]), float(metrics["test_duration_h"])
     at_grid = []
     for g in (grid[j], grid[j + 1]):

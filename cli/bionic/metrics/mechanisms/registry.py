@@ -84,6 +84,17 @@ def _one(value: float) -> float:
 
 
 @dataclass(frozen=True)
+class LevelCurves:
+    """A law nonlinear in K (its level sets how far the caps wear) stores, per grid value, its mass
+    loss at several K levels, so a fit can calibrate K on them (reconcile): metrics.json only, not
+    columns of a design's results."""
+
+    factors: tuple[float, ...]  # the levels, as factors on the reference K
+    masses: LevelFunction  # (run, grid value) -> the mass loss [mg] at each factor x the reference K
+    reference_K: CurveFunction  # (run, grid value) -> the reference K
+
+
+@dataclass(frozen=True)
 class WearLaw:
     """One wear mechanism: its declaration and its compute functions.
 
@@ -107,13 +118,8 @@ class WearLaw:
     #: least fraction of its height any touched bump keeps at the end of the test, at a grid value
     #: (a law whose caps wear flat; the durability beside the mass loss)
     height_left: CurveFunction | None = None
-    #: a law nonlinear in K (its level sets how far the caps wear): the K factors of its level curve,
-    #: the curve, (run, grid value) -> the mass loss [mg] at each factor x the reference K, and that
-    #: reference K (run, grid value) -> K; stored by every sliding run so a fit can calibrate K on
-    #: them (reconcile); metrics.json only, not columns of a design's results
-    K_levels: tuple[float, ...] = ()
-    level_curve: LevelFunction | None = None
-    level_reference: CurveFunction | None = None
+    #: a law nonlinear in K: the mass loss at several K levels per grid value (`LevelCurves`)
+    levels: LevelCurves | None = None
     #: False: the law models the caps' wear itself, so a stage of the evolving-wear loop (which
     #: wears the plate's own caps) must not evaluate it
     stage_law: bool = True
@@ -142,19 +148,19 @@ class WearLaw:
     def level_column(self, value: float, level: float) -> str:
         """metrics.json column of the mass loss at a grid value and K = level x the reference K:
         wear_pressure_power_run_in_m0p6_Kx0p25_mass_loss_mg."""
-        return self._grid_column(value, self.level_curve, "level curve", f"Kx{token(level)}_mass_loss_mg")
+        return self._grid_column(value, self.levels, "level curve", f"Kx{token(level)}_mass_loss_mg")
 
     def level_reference_column(self, value: float) -> str:
         """metrics.json column of the K its level curve's factors multiply at a grid value."""
-        return self._grid_column(value, self.level_reference, "level curve", "reference_K")
+        return self._grid_column(value, self.levels, "level curve", "reference_K")
 
     def level_columns(self) -> tuple[str, ...]:
-        if self.parameter is None or self.level_curve is None or self.level_reference is None:
+        if self.parameter is None or self.levels is None:
             return ()
         return tuple(
             c
             for v in self.parameter.grid
-            for c in (self.level_reference_column(v), *(self.level_column(v, k) for k in self.K_levels))
+            for c in (self.level_reference_column(v), *(self.level_column(v, k) for k in self.levels.factors))
         )
 
     def curve_columns(self) -> tuple[str, ...]:

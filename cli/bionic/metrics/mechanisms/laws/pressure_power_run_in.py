@@ -26,7 +26,7 @@ from bionic.metrics.mechanisms.laws.pressure_power import (
     worn_bump_pressure_integral,
 )
 from bionic.metrics.mechanisms.laws.pressure_power import mass_loss_mg as pressure_power_mg
-from bionic.metrics.mechanisms.registry import WearLaw, register
+from bionic.metrics.mechanisms.registry import LevelCurves, WearLaw, register
 
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
@@ -299,9 +299,7 @@ LAW = register(
         curve=calibrated_mass_loss_mg,
         calibrated_curve=True,
         height_left=height_left_fraction,
-        K_levels=K_LEVELS,
-        level_curve=level_masses_mg,
-        level_reference=reference_K,
+        levels=LevelCurves(K_LEVELS, level_masses_mg, reference_K),
         stage_law=False,
         study_metrics=study_metrics,
         calibrated_ratio=calibrated_ratio,
