@@ -1,6 +1,8 @@
 """The sliding path of `bionic reconcile` against the real simulator: a smooth-plate friction
 measurement made with free sphere rotation (rolling friction 0.1) hidden in it, one short run
-per model (20 mm stalk, one stroke of 4 mm: its 3 mm steady window gives the friction coefficient)."""
+per model (12 mm stalk, one stroke of 4 mm: its 3 mm steady window gives the friction coefficient).
+The runs go to the session's shared workspace: the base model's run is the smooth run of
+tests/integration/test_reconcile_wear_hidden.py's model, simulated once."""
 
 from __future__ import annotations
 
@@ -16,14 +18,12 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
-SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1", "sliding.stroke_mm=4", "plate.kind=smooth"]
+SHORT = ["sliding.stalk_length_mm=12", "sliding.strokes=1", "sliding.stroke_mm=4", "plate.kind=smooth"]
 
 
-def test_hidden_free_rotation_lowers_friction(engine, tmp_path: Path) -> None:
+def test_hidden_free_rotation_lowers_friction(engine, shared_runs: Path, tmp_path: Path) -> None:
     study = load_study(None, profile="quick", overrides=SHORT)
-    session = Session(
-        study, tmp_path / "runs", engine, LocalExecutor(engine, workers=2, progress=False), progress=False
-    )
+    session = Session(study, shared_runs, engine, LocalExecutor(engine, workers=2, progress=False), progress=False)
     frame, clean = synthetic_measurements(
         session,
         Synthetic(

@@ -13,7 +13,7 @@ Cost: the truth runs (4 sliding + 4 sliding_grit) serve every case (the contact-
 and the null are post-processing of the same runs); the model's runs (4 sliding + 4 sliding_grit)
 are shared by all reconciles through one workspace; the re-simulation of a post-processing effect
 reuses them (its parameter and the calibrated K only change how a run is read).  A short stalk
-(20 mm) and one stroke of 4 mm (a 3 mm steady window) keep it to 16 engine runs.
+(12 mm) and one stroke of 4 mm (a 3 mm steady window) keep it to 16 engine runs (80 CPU-s; 102 on 20 mm).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ from bionic.study import load_study
 
 pytestmark = pytest.mark.engine
 
-SHORT = ["sliding.stalk_length_mm=20", "sliding.strokes=1"]
+SHORT = ["sliding.stalk_length_mm=12", "sliding.strokes=1"]
 #: the truth's discretisation and scale: not the model's
 TRUTH_K = 3e-4
 TRUTH = [*SHORT, "sliding.slice_spacing_mm=0.7", f"wear.archard_K={TRUTH_K:g}"]
@@ -69,9 +69,9 @@ CASES = {
 #: grit, whose parameter is known to move by 19 % between those two (K_3/K for -64 %: 6.37 at 3 strands,
 #: 5.37 at 0.25 mm slices: the smooth plate's grain transit work grows with finer slices), so the model's
 #: K_3/K comes out above a finer-slice truth.  The truth is coarser than the model, at 0.7 mm: its runs cost
-#: 0.2x those at 0.35 mm (8 runs: 35 s against 175 s of engine wall on 2 cores); measured there (2026-12-21):
-#: m 0.607 +- 0.007 (truth 0.6), lambda 0.970 +- 0.026 mm (1.0), K_3/K 6.37 +- 0.11 (6.0: +6 %); at 0.35 mm
-#: they were 0.601, 1.00 mm and 6.76 (+13 %)
+#: 0.2x those at 0.35 mm (8 runs: 35 s against 175 s of engine wall on 2 cores); measured there on 12 mm
+#: stalks (2026-12-21): m 0.608 +- 0.008 (truth 0.6), lambda 1.00 +- 0.03 mm (1.0), K_3/K 6.35 +- 0.11
+#: (6.0: +6 %); at 0.35 mm on 20 mm stalks they were 0.601, 1.00 mm and 6.76 (+13 %)
 REL_TOL = {"pressure_power": 0.15, "track_engagement": 0.15, "third_body_grit": 0.25}
 
 
@@ -285,10 +285,10 @@ def test_hidden_run_in_is_named_with_K_calibrated_where_it_is_linear(
     run stores).  On the four plates at 240 h it must name the run-in or tie it (with the weighing
     time as the measurement that separates: its bumped / smooth ratio moves with it, the other laws'
     do not); with the smooth and the paper's plate weighed at 24 h too (no new run) it must name it,
-    the initial-cap law losing by more than the BIC margin.  Measured (2026-12-21, truth at 0.7 mm slices),
-    4 rows: named, m 0.354 +- 0.022 (truth 0.3), level 1.99x (truth 2), chi^2 169 -> 1.6, the others lose
-    by delta BIC 10-153; 6 rows (4 runs): named, m 0.312 +- 0.017, level 2.02x, chi^2 398 -> 7.8, the
-    initial-cap law loses by delta BIC 41."""
+    the initial-cap law losing by more than the BIC margin.  Measured (2026-12-21, truth at 0.7 mm slices,
+    12 mm stalks), 4 rows: tied, run-in m 0.377 +- 0.029 (truth 0.3) against grit and the initial-cap
+    law within delta BIC 0.9; 6 rows (4 runs): named, m 0.300 +- 0.023, level 2.00x (truth 2), chi^2
+    290 -> 8.9, the initial-cap law loses by delta BIC 51."""
     path, words, paper_K = _run_in_measured(truth_session, tmp_path, 31, CONDITIONS, IDS)
     p = _reconcile(capsys, workspace, (path, words), tmp_path / "out4")
     _check_run_in(p, paper_K, may_tie=True)
