@@ -3,7 +3,8 @@ were done before (no engine).
 
 - level: the run-in's mass loss read from a run's level curves (`evaluate.level_mass_loss_mg`) with
   its PCHIP built once per curve, against building it on every call (as before: 70 % of a wear
-  reconcile's time, 20 s -> 5 s for one `bionic reconcile` of the hidden-effect tests);
+  reconcile's time, ~20 s -> 1.3-2.0 s for one `bionic reconcile` of the hidden-effect tests on
+  cached runs);
 - row curve: an effect's per-row interpolated response (`stats.RowCurve`) from its cubic pieces,
   against scipy's PchipInterpolator called with one coordinate (half a bending reconcile's time).
 

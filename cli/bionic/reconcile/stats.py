@@ -177,19 +177,19 @@ class RowCurve:
         keep = np.concatenate([[True], np.diff(c) > 1e-15 * max(1.0, float(np.max(np.abs(c))))])
         self.coords, self.values = c[keep], v[keep]
         target = 1.0 / self.values if self.reciprocal else self.values
-        self._interp = (
-            interpolate.PchipInterpolator(self.coords, target, extrapolate=True) if len(self.coords) >= 2 else None
-        )
-        # the PCHIP's cubic pieces as plain floats: a fit evaluates one coordinate at a time, ~10^5
-        # times per reconcile, and scipy's call costs ~15 us of array handling per scalar
-        if self._interp is not None:
-            self._breaks = [float(x) for x in self._interp.x]
-            self._pieces = [tuple(float(c) for c in self._interp.c[:, i]) for i in range(self._interp.c.shape[1])]
+        # scipy's PCHIP kept as its cubic pieces in plain floats: a fit evaluates one coordinate at
+        # a time, ~10^5 times per reconcile, and scipy's call costs ~7 us of array handling per scalar
+        self._breaks: list[float] = []
+        self._pieces: list[tuple[float, ...]] = []
+        if len(self.coords) >= 2:
+            pchip = interpolate.PchipInterpolator(self.coords, target, extrapolate=True)
+            self._breaks = [float(x) for x in pchip.x]
+            self._pieces = [tuple(float(c) for c in pchip.c[:, i]) for i in range(pchip.c.shape[1])]
 
     def __call__(self, coord: float) -> float:
         """The interpolated response at one coordinate (the end pieces extrapolate, as scipy's
         PPoly with extrapolate=True)."""
-        if self._interp is None:
+        if not self._pieces:
             return float(self.values[0])
         x = float(coord)
         i = min(max(bisect.bisect_right(self._breaks, x) - 1, 0), len(self._pieces) - 1)
