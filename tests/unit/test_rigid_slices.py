@@ -77,7 +77,7 @@ def test_layout_mass_and_inertia():
     the atoms carry the real mass; the slices have a cylinder slice's inertia."""
     st = stalk_of()
     model = build_stalk(st, 0.02)
-    per = st.strands + 1 + RING_ATOMS + 2  # bead, anchors, the mass atoms (ring and axis pair)
+    per = st.strands + 1 + RING_ATOMS  # bead, anchors, the mass ring
     assert model.n_atoms == per * model.n_slices
     beads = ~model.rigid.anchor_of_atom
     assert np.allclose(model.diameters_m[beads], st.outer_diameter_mm * 1e-3)
@@ -101,7 +101,7 @@ def test_the_limits_count_every_atom_of_a_rigid_slice():
 
     study = load_study(None, overrides=[RIGID])
     model = build_stalk(study.stalk, 0.02)
-    assert RIGID_SLICE_MASS_ATOMS == RING_ATOMS + 2
+    assert RIGID_SLICE_MASS_ATOMS == RING_ATOMS
     assert _spheres_per_slice(study) == model.n_atoms // model.n_slices
 
 
@@ -222,3 +222,13 @@ def test_rolling_spec_both_representations():
     assert inertia / (mass * radius**2) == pytest.approx(0.5)
     with pytest.raises(StudyError, match="incline"):
         RollingSetup(incline_deg=90.0)
+
+
+def test_a_wall_too_thin_for_the_mass_ring_is_refused_with_the_fields_to_change():
+    """A 0.4 mm hollow wall at 1 mm slices would need the mass ring outside the bead: refused in
+    one message that names the two fields; at 0.5 mm slices the same wall builds."""
+    thin = ["stalk.section=hollow", "stalk.wall_thickness_mm=0.4"]
+    with pytest.raises(StudyError, match=r"slice_spacing_mm.*wall_thickness_mm"):
+        build_stalk(stalk_of(*thin, "stalk.slice_spacing_mm=1.0"), 0.02)
+    model = build_stalk(stalk_of(*thin, "stalk.slice_spacing_mm=0.5"), 0.02)
+    assert model.n_atoms == (3 + 1 + RING_ATOMS) * model.n_slices

@@ -936,8 +936,8 @@ def build_rigid_slices(stalk: StalkSection, length_m: float) -> StalkModel:
 
 #: of a rigid slice's mass: the anchors' share (they only carry the springs)
 ANCHOR_MASS_FRACTION = 1.0e-3
-#: mass atoms of a rigid slice: a ring of this many at the bead's rim, and a pair on the axis
-RING_ATOMS = 4
+#: mass atoms of a rigid slice: a ring of this many inside the bead
+RING_ATOMS = 3
 
 
 def slice_mass_atoms(
@@ -956,42 +956,40 @@ def slice_mass_atoms(
     A sphere of mass m and radius r contributes 2/5 m r^2 about every axis, a point at distance
     rho from an axis m rho^2; `fix rigid` sums exactly these (overlaps ignored, fix_rigid.txt).
     The bead alone would give 2/5 m R^2 about the axis instead of m (R^2 + R_i^2) / 2, so the
-    mass is shared between the bead (m_b), a ring of RING_ATOMS at radius rho just inside the
-    bead (m_r) and a pair on the axis at +-a/4 (m_c); the anchors keep ANCHOR_MASS_FRACTION.
-    Three linear equations (mass, axial and transverse moment) give m_b, m_r, m_c; a regular
-    ring or polygon of >= 3 equal masses has no products of inertia."""
-    R, r_small, a = bead_radius_m, small_diameter_m / 2, spacing_m
-    rho, delta = R - 0.75 * small_diameter_m, a / 4
+    mass is shared between the bead (m_b) and a ring of RING_ATOMS (m_r) whose radius rho is
+    solved for: mass, axial and transverse moment are three equations in m_b, m_r and rho^2
+    (the bead's 2/5 m R^2 about every axis supplies the slice's m a^2 / 12). The anchors keep
+    ANCHOR_MASS_FRACTION. A regular ring of >= 3 equal masses has no products of inertia.
+    `fix rigid` costs about as much per atom as a contact does, so the split uses as few mass
+    atoms as three equations allow (an earlier split with a fixed ring radius needed a ring of 4
+    and a pair on the axis: 10 atoms per 3-anchor slice instead of 7, 1.3x the run's cost)."""
+    R, r_small = bead_radius_m, small_diameter_m / 2
+    rho_max = R - 0.75 * small_diameter_m  # the ring stays inside the bead
     own = 0.4 * r_small**2  # a small sphere's own 2/5 r^2
-    n_anchor = len(anchors_yz)
     m_a = ANCHOR_MASS_FRACTION * slice_mass_kg
     anchor_r2 = float(np.mean(np.sum(np.asarray(anchors_yz) ** 2, axis=1)))
-    system = np.array(
-        [
-            [1.0, 1.0, 1.0],
-            [0.4 * R**2, rho**2 + own, own],
-            [0.4 * R**2, rho**2 / 2 + own, delta**2 + own],
-        ]
-    )
-    rhs = np.array(
-        [
-            slice_mass_kg - m_a,
-            axial_inertia_kg_m2 - m_a * (anchor_r2 + own),
-            transverse_inertia_kg_m2 - m_a * (anchor_r2 / 2 + own),
-        ]
-    )
-    m_b, m_r, m_c = (machine_independent(v) for v in np.linalg.solve(system, rhs))
-    if min(m_b, m_r, m_c) <= 0:
+    mass = slice_mass_kg - m_a
+    axial = axial_inertia_kg_m2 - m_a * (anchor_r2 + own)
+    transverse = transverse_inertia_kg_m2 - m_a * (anchor_r2 / 2 + own)
+    # m_b + m_r = mass, 2/5 R^2 m_b + (rho^2 + own) m_r = axial,
+    # 2/5 R^2 m_b + (rho^2 / 2 + own) m_r = transverse
+    m_b = (2 * transverse - axial - own * mass) / (0.4 * R**2 - own)
+    m_r = mass - m_b
+    rho2 = 2 * (axial - transverse) / m_r if m_r > 0 else math.inf
+    if m_b <= 0 or not 0 < rho2 <= rho_max**2:
         raise StudyError(
-            f"rigid slices: no positive mass split gives a slice of spacing {a / MM:g} mm and radius "
-            f"{R / MM:g} mm a cylinder's inertia (bead {m_b:.3g}, ring {m_r:.3g}, axis {m_c:.3g} kg); "
-            "use a smaller stalk.slice_spacing_mm"
+            f"rigid slices: no positive mass split gives a slice of spacing {spacing_m / MM:g} mm and "
+            f"radius {R / MM:g} mm a cylinder's inertia (its mass would have to sit "
+            f"{math.sqrt(rho2) / MM if math.isfinite(rho2) and rho2 > 0 else math.inf:.3g} mm off the "
+            f"axis, inside the bead at most {rho_max / MM:.3g} mm); use a smaller stalk.slice_spacing_mm "
+            "or a thicker stalk.wall_thickness_mm"
         )
+    rho = machine_independent(math.sqrt(rho2))
+    m_b, m_r = machine_independent(m_b), machine_independent(m_r)
     angles = math.pi / RING_ATOMS * (1 + 2 * np.arange(RING_ATOMS))
     ring = np.column_stack([np.zeros(RING_ATOMS), rho * np.cos(angles), rho * np.sin(angles)])
-    axis = np.array([[-delta, 0.0, 0.0], [delta, 0.0, 0.0]])
-    masses = np.r_[m_b, np.full(n_anchor, m_a / n_anchor), np.full(RING_ATOMS, m_r / RING_ATOMS), [m_c / 2] * 2]
-    return np.vstack([ring, axis]), masses
+    n_anchor = len(anchors_yz)
+    return ring, np.r_[m_b, np.full(n_anchor, m_a / n_anchor), np.full(RING_ATOMS, m_r / RING_ATOMS)]
 
 
 def timestep_for(model: StalkModel, safety: float, explicit_s: float | None = None) -> float:

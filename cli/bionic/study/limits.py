@@ -55,9 +55,9 @@ def _slices(length_mm: float, spacing_mm: float) -> float:
     return length_mm / spacing_mm + 1
 
 
-#: a rigid slice's mass atoms (geometry.stalk.slice_mass_atoms: RING_ATOMS + the axis pair; a
-#: unit test keeps the two equal without this module importing the geometry)
-RIGID_SLICE_MASS_ATOMS = 6
+#: a rigid slice's mass atoms (geometry.stalk.slice_mass_atoms: RING_ATOMS; a unit test keeps
+#: the two equal without this module importing the geometry)
+RIGID_SLICE_MASS_ATOMS = 3
 
 
 def _spheres_per_slice(study: StudyLike) -> int:
