@@ -47,6 +47,19 @@ RESPONSES_DIR = "responses"
 WEAR_STAGES_CSV = "wear_stages.csv"
 #: the height left of every bump of the bumped plate at the end of the test
 BUMP_HEIGHTS_CSV = "bump_heights.csv"
+#: `bionic wear-stages --check-stages`: each mechanism's end-of-test mass at N / 2 and N stages
+WEAR_STAGES_CONVERGENCE_CSV = "wear_stages_convergence.csv"
+
+
+def seeded(name: str, seed: int) -> str:
+    """A study-folder file of a run at placement seed ``seed``: the name itself at seed 0 (what
+    the report reads), ``<stem>_seed<seed><suffix>`` otherwise, so a loop at another seed never
+    overwrites the seed-0 table (the seed is a run option, not part of the study's key)."""
+    if seed == 0:
+        return name
+    stem, dot, suffix = name.rpartition(".")
+    return f"{stem}_seed{seed}{dot}{suffix}"
+
 
 # ------------------------------------------------------------------ bionic hertz
 HERTZ_DIR = "hertz"

@@ -242,3 +242,88 @@ def test_the_stage_rule_stays_out_of_the_study_key() -> None:
     base = load_study(None, profile="quick")
     assert study_key(base.with_values({"wear.stage_rule": "start"})) == study_key(base)
     assert study_key(base.with_values({"wear.stage_rule": "trapezoid"})) != study_key(base)
+
+
+def test_a_loop_at_another_seed_keeps_the_seed_0_tables(tmp_path: Path) -> None:
+    """The seed is a run option, not part of the study's key, so both loops share a study folder:
+    the seed-1 loop writes wear_stages_seed1.csv / bump_heights_seed1.csv beside the seed-0
+    tables and leaves those byte for byte (before, it overwrote them without a word)."""
+    first = run_wear_stages(_session(tmp_path, _Executor(), 2), read_contacts=_synthetic_contacts)
+    before = first.stages_csv.read_bytes(), first.heights_csv.read_bytes()
+    other = run_wear_stages(_session(tmp_path, _Executor(), 2), seed=1, read_contacts=_synthetic_contacts)
+    assert other.stages_csv.parent == first.stages_csv.parent
+    assert (other.stages_csv.name, other.heights_csv.name) == ("wear_stages_seed1.csv", "bump_heights_seed1.csv")
+    assert (first.stages_csv.read_bytes(), first.heights_csv.read_bytes()) == before
+
+
+def test_the_stage_count_check_compares_n_with_half_the_stages(tmp_path: Path) -> None:
+    """`check_stage_count`: the loop runs at N = 4 and at N / 2 = 2 stages; per mechanism the
+    convergence table holds both end-of-test bumped masses (equal to separate 2- and 4-stage loops,
+    1e-12), their change, and converged = |change| <= 2 %; the CSV is written beside the stage
+    table, and every mechanism outside the tolerance gets one warning naming it and wear.stages.
+    A one-stage study cannot be checked: refused in one line naming wear.stages."""
+    from bionic.errors import StudyError
+    from bionic.study_files import WEAR_STAGES_CONVERGENCE_CSV
+    from bionic.workflows.wear_stages import CONVERGENCE_COLUMNS, STAGE_COUNT_TOLERANCE
+
+    checked = run_wear_stages(
+        _session(tmp_path / "c", _Executor(), 4), read_contacts=_synthetic_contacts, check_stage_count=True
+    )
+    alone = {
+        n: run_wear_stages(_session(tmp_path / f"n{n}", _Executor(), n), read_contacts=_synthetic_contacts).table
+        for n in (2, 4)
+    }
+    table = checked.convergence
+    assert table is not None and tuple(table.columns) == CONVERGENCE_COLUMNS
+    assert set(table["mechanism"]) == {"archard", "pressure_power", "track_engagement"}
+    for row in table.itertuples(index=False):
+        for n, column in ((2, row.mass_loss_half_mg), (4, row.mass_loss_mg)):
+            end = alone[n][(alone[n]["plate"] == "bumped") & (alone[n]["mechanism"] == row.mechanism)]
+            assert column == pytest.approx(float(end["mass_loss_mg"].iloc[-1]), rel=1e-12)
+        assert row.change == pytest.approx(row.mass_loss_mg / row.mass_loss_half_mg - 1, rel=1e-12)
+        assert row.converged == (abs(row.change) <= STAGE_COUNT_TOLERANCE)
+    assert checked.convergence_csv is not None and checked.convergence_csv.name == WEAR_STAGES_CONVERGENCE_CSV
+    assert checked.convergence_csv.parent == checked.stages_csv.parent
+    assert len(pd.read_csv(checked.convergence_csv)) == 3
+    off = table[~table["converged"]]
+    # the synthetic pressure law moves +5 % from 2 to 4 trapezoid stages (docs/wear-evolving.md)
+    assert "pressure_power" in set(off["mechanism"]) and "archard" not in set(off["mechanism"])
+    warnings = checked.stage_count_warnings()
+    assert len(warnings) == len(off) and all("wear.stages" in w for w in warnings)
+    assert [w.split(": ")[1].split(" moves")[0] for w in warnings] == off["mechanism"].tolist()
+    assert checked.stage_count_converged == off.empty
+    with pytest.raises(StudyError, match=r"wear.stages = 1: .*>= 2"):
+        run_wear_stages(
+            _session(tmp_path / "one", _Executor(), 1), read_contacts=_synthetic_contacts, check_stage_count=True
+        )
+
+
+def test_the_report_says_whether_the_stage_count_was_checked_and_converged(tmp_path: Path) -> None:
+    """Without wear_stages_convergence.csv the section says the stage count was not checked; with
+    it the table is copied, `wear_stages_count_converged` is in the headline, and a mechanism
+    outside 2 % is a to-do line naming it and wear.stages, not a note."""
+    from test_report_workflow import study_of
+
+    from bionic.report.sections import wear_stages as section
+    from bionic.study_files import WEAR_STAGES_CONVERGENCE_CSV
+    from bionic.workflows.report import build_report
+
+    result = run_wear_stages(
+        _session(tmp_path, _Executor(), 4), read_contacts=_synthetic_contacts, check_stage_count=True
+    )
+    study = study_of()
+    study_dir = tmp_path / study.name
+    study_dir.mkdir()
+    for path in (result.stages_csv, result.heights_csv):
+        (study_dir / path.name).write_bytes(path.read_bytes())
+    (unchecked,) = build_report(study, study_dir, command_args="s.yaml", sections=(section.SECTION,)).sections
+    assert any("not checked" in note for note in unchecked.notes)
+    assert result.convergence_csv is not None
+    (study_dir / WEAR_STAGES_CONVERGENCE_CSV).write_bytes(result.convergence_csv.read_bytes())
+    report = build_report(study, study_dir, command_args="s.yaml", sections=(section.SECTION,))
+    (built,) = report.sections
+    assert WEAR_STAGES_CONVERGENCE_CSV in [i.name for i in built.items]
+    assert report.headline["wear_stages_count_converged"] is False
+    (todo,) = [t for t in built.todo if t.startswith("Stage count not converged")]
+    assert "pressure_power" in todo and "wear.stages" in todo
+    assert any(note.startswith("archard:") and "stages" in note for note in built.notes)

@@ -15,14 +15,22 @@ ORDER = 32
 def wear_stages_command(
     options: SessionOptions,
     seed: Annotated[int, typer.Option("--seed", min=0, help="placement seed (0: unperturbed stalk)")] = 0,
+    check_stages: Annotated[
+        bool,
+        typer.Option(
+            "--check-stages",
+            help="also run the loop at half the stages and compare every mechanism's end-of-test "
+            "mass (within 2 %: docs/wear-evolving.md); writes wear_stages_convergence.csv",
+        ),
+    ] = False,
 ) -> None:
     """Run the wear test in wear.stages stages (each a sliding run on the plate the earlier stages
     wore; cached, a stopped loop resumes) and write wear_stages.csv (mass loss against time per
     plate and mechanism) and bump_heights.csv (height left per bump) in the study folder."""
     session = options.open_session()  # a bad study fails here, before the workflow's imports
-    from bionic.workflows.wear_stages import run_wear_stages
+    from bionic.workflows.wear_stages import STAGE_COUNT_TOLERANCE, run_wear_stages
 
-    result = run_wear_stages(session, seed=seed)
+    result = run_wear_stages(session, seed=seed, check_stage_count=check_stages)
     table = result.table
     end = table[table["stage"] == table["stage"].max()]
     final = {
@@ -30,6 +38,10 @@ def wear_stages_command(
     }
     touched = result.heights[result.heights["worn_depth_mm"] > 0]
     files = {"wear_stages": str(result.stages_csv), "bump_heights": str(result.heights_csv)}
+    convergence = result.convergence
+    warnings = result.stage_count_warnings()
+    if result.convergence_csv is not None:
+        files["stage_convergence"] = str(result.convergence_csv)
     payload = {
         "study": session.study.name,
         "stages": int(table["stage"].max()),
@@ -40,6 +52,21 @@ def wear_stages_command(
         "summed_stage_volume_gap": result.volume_gap,
         "run_folders": [str(f) for f in result.folders],
         "files": files,
+        "stage_count_converged": result.stage_count_converged,
+        "stage_convergence": None
+        if convergence is None
+        else [
+            {
+                "mechanism": str(row.mechanism),
+                "stages_half": int(row.stages_half),
+                "stages": int(row.stages),
+                "mass_loss_half_mg": float(row.mass_loss_half_mg),
+                "mass_loss_mg": float(row.mass_loss_mg),
+                "change": float(row.change),
+                "converged": bool(row.converged),
+            }
+            for row in convergence.itertuples(index=False)
+        ],
     }
 
     def human() -> None:
@@ -60,8 +87,20 @@ def wear_stages_command(
                 f"{touched['height_left_mm'].max():.4g} mm; summed stage volumes vs worn volume: "
                 f"relative gap {result.volume_gap:.1e}"
             )
-        typer.echo(f"wrote {result.stages_csv}")
-        typer.echo(f"wrote {result.heights_csv}")
+        if convergence is not None:
+            for row in convergence.itertuples(index=False):
+                typer.echo(
+                    f"  {row.mechanism:18s} {row.stages_half} -> {row.stages} stages: {row.mass_loss_half_mg:.5g} -> "
+                    f"{row.mass_loss_mg:.5g} mg ({100 * row.change:+.2f} %)"
+                )
+            typer.echo(
+                f"stage count {'converged' if result.stage_count_converged else 'NOT converged'} "
+                f"(every mechanism within {100 * STAGE_COUNT_TOLERANCE:g} %)"
+            )
+        for warning in warnings:
+            typer.echo(f"warning: {warning}", err=True)
+        for path in files.values():
+            typer.echo(f"wrote {path}")
 
     emit(
         options.json,
@@ -70,7 +109,8 @@ def wear_stages_command(
         command="wear-stages",
         study=session.study.name,
         files=files,
-        headline={"stages": payload["stages"], **final},
+        headline={"stages": payload["stages"], "stage_count_converged": result.stage_count_converged, **final},
+        warnings=warnings or None,
     )
 
 

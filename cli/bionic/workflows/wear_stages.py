@@ -22,7 +22,8 @@ the next stage starts from the run on the predicted plate (PEC: not rerun on the
 N + 1 runs, second order in the stage length.
 
 Writes `wear_stages.csv` (one row per plate, mechanism and stage end) and `bump_heights.csv`
-(every bump's height left at the end of the test) in the study folder.
+(every bump's height left at the end of the test) in the study folder; a loop at another
+placement seed writes `wear_stages_seed<N>.csv` and `bump_heights_seed<N>.csv` beside them.
 """
 
 from __future__ import annotations
@@ -37,17 +38,19 @@ import numpy as np
 import pandas as pd
 
 from bionic.calibration import calibrated_study
+from bionic.errors import StudyError
 from bionic.files import write_csv
 from bionic.geometry.plate import PlateGeometry
 from bionic.geometry.worn import PlateState, stage_times_s
 from bionic.kinds import sliding
 from bionic.kinds.wear_stage import WearStageKind, next_state, run_contacts, stage_spec, stage_volumes_m3
 from bionic.study import Study
-from bionic.study_files import BUMP_HEIGHTS_CSV, WEAR_STAGES_CSV
+from bionic.study_files import BUMP_HEIGHTS_CSV, WEAR_STAGES_CONVERGENCE_CSV, WEAR_STAGES_CSV, seeded
 from bionic.units import SECONDS_PER_HOUR
 
 if TYPE_CHECKING:  # pragma: no cover
     from bionic.engine.run import RunSpec
+    from bionic.engine.runner import Runner
     from bionic.metrics.mechanisms.contacts import RunContacts
     from bionic.metrics.mechanisms.per_bump import MassLoss
     from bionic.metrics.mechanisms.registry import CurveFunction
@@ -127,10 +130,34 @@ def contact_summary(run: RunContacts, plate_kind: str) -> tuple[int, float, floa
     return touched, pressure, float(area.mean())
 
 
+#: the stage-count check's tolerance: the end-of-test bumped mass of every mechanism at N stages
+#: within this of the one at N / 2 (issue 21; docs/wear-evolving.md)
+STAGE_COUNT_TOLERANCE = 0.02
+#: the columns of wear_stages_convergence.csv
+CONVERGENCE_COLUMNS = ("mechanism", "stages_half", "stages", "mass_loss_half_mg", "mass_loss_mg", "change", "converged")
+
+
+@dataclass(frozen=True)
+class StageLoop:
+    """One loop's outcome before anything is written: the stage table, the bumps' heights, the
+    run folders, and the bookkeeping check (summed stage volumes of the driving law vs the
+    plate's worn volume)."""
+
+    table: pd.DataFrame
+    heights: pd.DataFrame
+    folders: tuple[Path, ...]
+    volume_gap: float
+
+    def end_mass_mg(self, plate_kind: str = "bumped") -> dict[str, float]:
+        """Mechanism -> mass loss [mg] at the end of the test on one plate."""
+        end = self.table[(self.table["stage"] == self.table["stage"].max()) & (self.table["plate"] == plate_kind)]
+        return {str(row.mechanism): float(row.mass_loss_mg) for row in end.itertuples(index=False)}
+
+
 @dataclass(frozen=True)
 class WearStagesResult:
-    """What one loop made: the stage table, the bumps' heights, the files, the run folders, and
-    the bookkeeping check (summed stage volumes of the driving law vs the plate's worn volume)."""
+    """What `run_wear_stages` made: the loop (table, heights, folders, volume gap), the files it
+    wrote, and, with the stage-count check, the comparison with half the stages."""
 
     table: pd.DataFrame
     heights: pd.DataFrame
@@ -138,12 +165,78 @@ class WearStagesResult:
     heights_csv: Path
     folders: tuple[Path, ...]
     volume_gap: float
+    convergence: pd.DataFrame | None = None
+    convergence_csv: Path | None = None
+
+    @property
+    def stage_count_converged(self) -> bool | None:
+        """Whether every mechanism's end-of-test bumped mass moved within STAGE_COUNT_TOLERANCE
+        from half the stages (None: not checked)."""
+        return None if self.convergence is None else bool(self.convergence["converged"].all())
+
+    def stage_count_warnings(self) -> list[str]:
+        """One line per mechanism that moved more than STAGE_COUNT_TOLERANCE from half the stages."""
+        if self.convergence is None:
+            return []
+        return [
+            f"stage count not converged: {row.mechanism} moves {100 * row.change:+.1f} % from "
+            f"{row.stages_half} to {row.stages} stages (tolerance {100 * STAGE_COUNT_TOLERANCE:g} %); "
+            "raise wear.stages"
+            for row in self.convergence[~self.convergence["converged"]].itertuples(index=False)
+        ]
 
 
-def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReader = run_contacts) -> WearStagesResult:
-    """Run the study's wear test in stages (see the module docstring) and write its two CSVs."""
+def stage_count_convergence(half: StageLoop, full: StageLoop) -> pd.DataFrame:
+    """Per mechanism, the end-of-test bumped mass at N / 2 and N stages, its relative change and
+    whether that is within STAGE_COUNT_TOLERANCE (CONVERGENCE_COLUMNS)."""
+    n_half, n_full = int(half.table["stage"].max()), int(full.table["stage"].max())
+    at_half, at_full = half.end_mass_mg(), full.end_mass_mg()
+    rows = []
+    for mechanism, mass in at_full.items():
+        before = at_half[mechanism]
+        change = mass / before - 1.0 if before > 0 else float("nan")
+        rows.append((mechanism, n_half, n_full, before, mass, change, bool(abs(change) <= STAGE_COUNT_TOLERANCE)))
+    return pd.DataFrame(rows, columns=list(CONVERGENCE_COLUMNS))
+
+
+def run_wear_stages(
+    session: Session,
+    seed: int = 0,
+    read_contacts: ContactReader = run_contacts,
+    check_stage_count: bool = False,
+) -> WearStagesResult:
+    """Run the study's wear test in stages (see the module docstring) and write its two CSVs.
+    With ``check_stage_count`` the loop runs at half the stages too (its own runs; log-spaced
+    stage times are not nested) and `wear_stages_convergence.csv` compares the two."""
     study, _ = calibrated_study(session.study, session.runs_study_dir)
-    runner = session.runner
+    n_stages = max(1, study.wear.stages)
+    if check_stage_count and n_stages < 2:
+        raise StudyError(
+            f"wear.stages = {study.wear.stages}: the stage-count check compares N with N / 2 stages, "
+            "so it needs wear.stages >= 2"
+        )
+    loop = stage_loop(study, session.runner, seed, read_contacts)
+    out = session.study_dir
+    convergence, convergence_csv = None, None
+    if check_stage_count:
+        half = stage_loop(study.with_values({"wear.stages": n_stages // 2}), session.runner, seed, read_contacts)
+        convergence = stage_count_convergence(half, loop)
+        convergence_csv = write_csv(convergence, out / seeded(WEAR_STAGES_CONVERGENCE_CSV, seed))
+    return WearStagesResult(
+        loop.table,
+        loop.heights,
+        write_csv(loop.table, out / seeded(WEAR_STAGES_CSV, seed)),
+        write_csv(loop.heights, out / seeded(BUMP_HEIGHTS_CSV, seed)),
+        loop.folders,
+        loop.volume_gap,
+        convergence,
+        convergence_csv,
+    )
+
+
+def stage_loop(study: Study, runner: Runner, seed: int, read_contacts: ContactReader) -> StageLoop:
+    """The loop itself on a calibrated study: the smooth run, then wear.stages stages on the
+    bumped plate (each cached through ``runner``); nothing is written."""
     bumped = study.with_values({"plate.kind": "bumped"})
     plate = sliding.build_plate(bumped)
     n_stages = max(1, study.wear.stages)
@@ -248,18 +341,9 @@ def run_wear_stages(session: Session, seed: int = 0, read_contacts: ContactReade
                 start_folder, start_run = run_on(state, f"wear stage {k + 1}/{n}")
 
     table = pd.DataFrame(rows, columns=list(STAGE_COLUMNS))
-    heights = bump_heights(plate, state)
     worn = float(state.worn_volume_m3(plate).sum())
     gap = abs(float(booked.sum()) - worn - float(beyond.sum())) / float(booked.sum()) if booked.sum() > 0 else 0.0
-    out = session.study_dir
-    return WearStagesResult(
-        table,
-        heights,
-        write_csv(table, out / WEAR_STAGES_CSV),
-        write_csv(heights, out / BUMP_HEIGHTS_CSV),
-        tuple(dict.fromkeys(folders)),
-        gap,
-    )
+    return StageLoop(table, bump_heights(plate, state), tuple(dict.fromkeys(folders)), gap)
 
 
 def bump_heights(plate: PlateGeometry, state: PlateState) -> pd.DataFrame:

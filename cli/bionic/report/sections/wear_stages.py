@@ -122,7 +122,7 @@ def bump_height_map_figure(heights: pd.DataFrame, bump_diameter_mm: float) -> Fi
 
 
 def build(ctx: Context) -> tuple[Section, Facts]:
-    s = Section(KEY, TITLE, f"{ctx.cmd('bionic wear-stages')} --set wear.stages=4")
+    s = Section(KEY, TITLE, f"{ctx.cmd('bionic wear-stages')} --set wear.stages=8 --check-stages")
     table = src.read_csv_file(ctx.study_dir / sf.WEAR_STAGES_CSV)
     heights = src.read_csv_file(ctx.study_dir / sf.BUMP_HEIGHTS_CSV)
     if table is None:
@@ -165,6 +165,27 @@ def build(ctx: Context) -> tuple[Section, Facts]:
                 f"{len(worn)} bumps worn: height left {g(worn['height_left_mm'].min())}-"
                 f"{g(worn['height_left_mm'].max())} mm of {g(full_mm)} mm" + (f"; {flat} worn flat" if flat else "")
             )
+    convergence = src.read_csv_file(ctx.study_dir / sf.WEAR_STAGES_CONVERGENCE_CSV)
+    if convergence is None:
+        s.notes.append(
+            "stage count not checked (--check-stages runs the loop at half the stages too and "
+            "compares every mechanism, within 2 %)"
+        )
+    else:
+        s.items.append(
+            Item(ctx.csv(convergence, sf.WEAR_STAGES_CONVERGENCE_CSV), "N / 2 against N stages", folded=True)
+        )
+        converged = convergence["converged"].astype(bool)
+        headline["wear_stages_count_converged"] = bool(converged.all())
+        for row, ok in zip(convergence.itertuples(index=False), converged, strict=True):
+            line = (
+                f"{row.mechanism}: {g(row.mass_loss_half_mg)} -> {g(row.mass_loss_mg)} mg from {row.stages_half} "
+                f"to {row.stages} stages ({100 * float(row.change):+.1f} %)"
+            )
+            if ok:
+                s.notes.append(line)
+            else:
+                s.todo.append(f"Stage count not converged: {line}; raise wear.stages.")
     s.status = "done" if heights is not None else "partial"
     return s, Facts(headline)
 
