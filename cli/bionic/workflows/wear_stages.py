@@ -208,13 +208,13 @@ def run_wear_stages(
     """Run the study's wear test in stages (see the module docstring) and write its two CSVs.
     With ``check_stage_count`` the loop runs at half the stages too (its own runs; log-spaced
     stage times are not nested) and `wear_stages_convergence.csv` compares the two."""
-    study, _ = calibrated_study(session.study, session.runs_study_dir)
-    n_stages = max(1, study.wear.stages)
-    if check_stage_count and n_stages < 2:
+    n_stages = max(1, session.study.wear.stages)
+    if check_stage_count and n_stages < 2:  # before anything runs
         raise StudyError(
-            f"wear.stages = {study.wear.stages}: the stage-count check compares N with N / 2 stages, "
-            "so it needs wear.stages >= 2"
+            f"wear.stages = {session.study.wear.stages}: the stage-count check compares N with N / 2 "
+            "stages, so it needs wear.stages >= 2"
         )
+    study, _ = calibrated_study(session.study, session.runs_study_dir)
     loop = stage_loop(study, session.runner, seed, read_contacts)
     out = session.study_dir
     convergence, convergence_csv = None, None
