@@ -31,7 +31,9 @@ LAYOUTS = [
 
 
 def stalk_of(*overrides: str):
-    return load_study(None, overrides=list(overrides)).stalk
+    """The truss's own tests name the representation, so they test the truss whatever the default
+    is (docs/round-stalk.md section 8: with rigid slices as the default, 22 of them failed)."""
+    return load_study(None, overrides=["stalk.representation=truss", *overrides]).stalk
 
 
 def three_point_stiffness(model, span_m: float) -> float:
