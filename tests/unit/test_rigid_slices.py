@@ -225,10 +225,15 @@ def test_rolling_spec_both_representations():
 
 
 def test_a_wall_too_thin_for_the_mass_ring_is_refused_with_the_fields_to_change():
-    """A 0.4 mm hollow wall at 1 mm slices would need the mass ring outside the bead: refused in
-    one message that names the two fields; at 0.5 mm slices the same wall builds."""
-    thin = ["stalk.section=hollow", "stalk.wall_thickness_mm=0.4"]
+    """A 0.25 mm hollow wall at 1 mm slices would need the mass ring's spheres to reach outside the
+    bead: refused in one message that names the two fields; at 0.5 mm slices the same wall builds,
+    and so does a 0.4 mm wall at 1 mm slices (refused by the first, fixed-radius split)."""
+    thin = ["stalk.section=hollow", "stalk.wall_thickness_mm=0.25"]
     with pytest.raises(StudyError, match=r"slice_spacing_mm.*wall_thickness_mm"):
         build_stalk(stalk_of(*thin, "stalk.slice_spacing_mm=1.0"), 0.02)
-    model = build_stalk(stalk_of(*thin, "stalk.slice_spacing_mm=0.5"), 0.02)
-    assert model.n_atoms == (3 + 1 + RING_ATOMS) * model.n_slices
+    for wall, spacing in ((0.25, 0.5), (0.4, 1.0)):
+        model = build_stalk(
+            stalk_of("stalk.section=hollow", f"stalk.wall_thickness_mm={wall}", f"stalk.slice_spacing_mm={spacing}"),
+            0.02,
+        )
+        assert model.n_atoms == (3 + 1 + RING_ATOMS) * model.n_slices

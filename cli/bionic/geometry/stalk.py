@@ -964,7 +964,7 @@ def slice_mass_atoms(
     atoms as three equations allow (an earlier split with a fixed ring radius needed a ring of 4
     and a pair on the axis: 10 atoms per 3-anchor slice instead of 7, 1.3x the run's cost)."""
     R, r_small = bead_radius_m, small_diameter_m / 2
-    rho_max = R - 0.75 * small_diameter_m  # the ring stays inside the bead
+    rho_max = R - r_small  # the ring's spheres stay inside the bead
     own = 0.4 * r_small**2  # a small sphere's own 2/5 r^2
     m_a = ANCHOR_MASS_FRACTION * slice_mass_kg
     anchor_r2 = float(np.mean(np.sum(np.asarray(anchors_yz) ** 2, axis=1)))
