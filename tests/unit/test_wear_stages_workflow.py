@@ -25,7 +25,7 @@ from bionic.metrics.mechanisms.contacts import ContactGeometry, RunContacts
 from bionic.session import Session
 from bionic.study import load_study
 from bionic.study_files import BUMP_HEIGHTS_CSV, WEAR_STAGES_CSV
-from bionic.workflows.wear_stages import STAGE_COLUMNS, run_wear_stages
+from bionic.workflows.wear_stages import STAGE_COLUMNS, WearStagesResult, run_wear_stages
 
 STEADY_S = 6e-3
 
@@ -256,7 +256,15 @@ def test_a_loop_at_another_seed_keeps_the_seed_0_tables(tmp_path: Path) -> None:
     assert (first.stages_csv.read_bytes(), first.heights_csv.read_bytes()) == before
 
 
-def test_the_stage_count_check_compares_n_with_half_the_stages(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def checked_loop(tmp_path_factory: pytest.TempPathFactory) -> WearStagesResult:
+    """A 4-stage loop with the stage-count check (it runs the 2-stage loop too), shared by the
+    tests of the check and of its report."""
+    folder = tmp_path_factory.mktemp("checked")
+    return run_wear_stages(_session(folder, _Executor(), 4), read_contacts=_synthetic_contacts, check_stage_count=True)
+
+
+def test_the_stage_count_check_compares_n_with_half_the_stages(tmp_path: Path, checked_loop: WearStagesResult) -> None:
     """`check_stage_count`: the loop runs at N = 4 and at N / 2 = 2 stages; per mechanism the
     convergence table holds both end-of-test bumped masses (equal to separate 2- and 4-stage loops,
     1e-12), their change, and converged = |change| <= 2 %; the CSV is written beside the stage
@@ -298,7 +306,9 @@ def test_the_stage_count_check_compares_n_with_half_the_stages(tmp_path: Path) -
         )
 
 
-def test_the_report_says_whether_the_stage_count_was_checked_and_converged(tmp_path: Path) -> None:
+def test_the_report_says_whether_the_stage_count_was_checked_and_converged(
+    tmp_path: Path, checked_loop: WearStagesResult
+) -> None:
     """Without wear_stages_convergence.csv the section says the stage count was not checked; with
     it the table is copied, `wear_stages_count_converged` is in the headline, and a mechanism
     outside 2 % is a to-do line naming it and wear.stages, not a note."""
