@@ -53,20 +53,8 @@ def wear_stages_command(
         "run_folders": [str(f) for f in result.folders],
         "files": files,
         "stage_count_converged": result.stage_count_converged,
-        "stage_convergence": None
-        if convergence is None
-        else [
-            {
-                "mechanism": str(row.mechanism),
-                "stages_half": int(row.stages_half),
-                "stages": int(row.stages),
-                "mass_loss_half_mg": float(row.mass_loss_half_mg),
-                "mass_loss_mg": float(row.mass_loss_mg),
-                "change": float(row.change),
-                "converged": bool(row.converged),
-            }
-            for row in convergence.itertuples(index=False)
-        ],
+        # json_plain (the envelope's) unwraps the frame's numpy scalars
+        "stage_convergence": None if convergence is None else convergence.to_dict(orient="records"),
     }
 
     def human() -> None:

@@ -962,7 +962,8 @@ def slice_mass_atoms(
     ANCHOR_MASS_FRACTION. A regular ring of >= 3 equal masses has no products of inertia.
     `fix rigid` costs about as much per atom as a contact does, so the split uses as few mass
     atoms as three equations allow (an earlier split with a fixed ring radius needed a ring of 4
-    and a pair on the axis: 10 atoms per 3-anchor slice instead of 7, 1.3x the run's cost)."""
+    and a pair on the axis: 10 atoms per 3-anchor slice instead of 7, 1.2x the sliding run's
+    cost: bench/bench_rigid_cost.py, 1.63x the truss against 1.35x)."""
     R, r_small = bead_radius_m, small_diameter_m / 2
     rho_max = R - r_small  # the ring's spheres stay inside the bead
     own = 0.4 * r_small**2  # a small sphere's own 2/5 r^2
